@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.20)
+project(mvemcal VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MVEMCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+option(MVEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MVEMCAL_BUILD_BENCH "Build the Google Benchmark target 'bench'" ON)
+
+# Every dependency comes from Debian's packages (scripts/install-deps installs them).
+find_package(Ceres 2.0 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(Boost 1.70 REQUIRED)  # headers only: Odeint
+# fast-cpp-csv-parser (libfccp-dev) ships a header and no CMake config.
+find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(mvemcal_warnings INTERFACE)
+target_compile_options(mvemcal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wnon-virtual-dtor -Wconversion-null)
+if(MVEMCAL_WARNINGS_AS_ERRORS)
+  target_compile_options(mvemcal_warnings INTERFACE -Werror)
+endif()
+
+# Ceres' headers are third-party: keep their warnings out of ours.
+get_target_property(_ceres_inc Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
+
+configure_file(src/common/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/mvemcal/version.h @ONLY)
+
+add_subdirectory(src)
+
+if(MVEMCAL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(MVEMCAL_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

@@ -1,0 +1,30 @@
+# One library target per module; the `mvemcal` executable on top.
+
+add_library(mvemcal_common INTERFACE)
+target_include_directories(mvemcal_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                    ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(mvemcal_common INTERFACE fmt::fmt)
+
+add_library(mvemcal_units units/units.cc units/quantities.cc)
+target_link_libraries(mvemcal_units PUBLIC mvemcal_common PRIVATE mvemcal_warnings)
+
+# Lookup tables and sub-model forms are header templates (double and ceres::Jet);
+# the registry and the plausibility checks are compiled once.
+add_library(mvemcal_tables INTERFACE)
+target_link_libraries(mvemcal_tables INTERFACE mvemcal_common)
+
+add_library(mvemcal_forms forms/registry.cc forms/plausibility.cc)
+target_link_libraries(mvemcal_forms PUBLIC mvemcal_tables mvemcal_units Ceres::ceres
+                                           Eigen3::Eigen PRIVATE mvemcal_warnings)
+
+add_library(mvemcal_engine engine/engine_spec.cc)
+target_link_libraries(mvemcal_engine PUBLIC mvemcal_units nlohmann_json::nlohmann_json
+                                     PRIVATE mvemcal_warnings)
+
+add_library(mvemcal_cli_lib cli/forms_command.cc cli/run.cc)
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine CLI11::CLI11
+                                             nlohmann_json::nlohmann_json
+                                      PRIVATE mvemcal_warnings)
+
+add_executable(mvemcal cli/main.cc)
+target_link_libraries(mvemcal PRIVATE mvemcal_cli_lib mvemcal_warnings)

@@ -1,0 +1,16 @@
+#pragma once
+// Subcommands of the `mvemcal` command line. Each Register* adds its CLI11 subcommand and
+// sets a callback; errors are thrown (InputError -> exit 2) and mapped in RunMvemcal.
+
+#include <CLI/CLI.hpp>
+
+namespace mvemcal {
+
+void RegisterFormsCommand(CLI::App& app);
+void RegisterEngineCommand(CLI::App& app);
+
+// The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
+// input, 1 internal failure), prints one line on stderr on failure.
+int RunMvemcal(int argc, char** argv);
+
+}  // namespace mvemcal

@@ -1,0 +1,46 @@
+#pragma once
+// The third error tier of DESIGN.md section 6: bad user input is an exception carrying the
+// place it was found (file, line, column where there is one) and what was expected. The
+// command line turns it into one line on stderr and exit code 2.
+
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace mvemcal {
+
+class InputError : public std::runtime_error {
+ public:
+  explicit InputError(std::string message) : std::runtime_error(message), message_(std::move(message)) {}
+  InputError(std::string file, int line, int column, std::string message)
+      : std::runtime_error(Format(file, line, column, message)),
+        file_(std::move(file)),
+        line_(line),
+        column_(column),
+        message_(std::move(message)) {}
+
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  int column() const { return column_; }
+  // The message without the location prefix.
+  const std::string& message() const { return message_; }
+
+  // "file:line:column: message", leaving out the parts that are unknown (0 or empty).
+  static std::string Format(const std::string& file, int line, int column,
+                            const std::string& message) {
+    std::string where = file;
+    if (line > 0) where += fmt::format(":{}", line);
+    if (line > 0 && column > 0) where += fmt::format(":{}", column);
+    return where.empty() ? message : where + ": " + message;
+  }
+
+ private:
+  std::string file_;
+  int line_ = 0;
+  int column_ = 0;
+  std::string message_;
+};
+
+}  // namespace mvemcal

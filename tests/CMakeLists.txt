@@ -1,0 +1,35 @@
+include(GoogleTest)
+
+# Reference data and fixtures live next to the tests that use them.
+set(MVEMCAL_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(mvemcal_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main mvemcal_warnings
+                                        ${MVEMCAL_TEST_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE
+      MVEMCAL_TEST_DATA_DIR="${MVEMCAL_TEST_DATA_DIR}"
+      MVEMCAL_BINARY="$<TARGET_FILE:mvemcal>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+set(MVEMCAL_TEST_LIBS mvemcal_units)
+mvemcal_test(units_test units/units_test.cc)
+
+set(MVEMCAL_TEST_LIBS mvemcal_forms)
+mvemcal_test(tables_test tables/lookup_table_test.cc)
+mvemcal_test(forms_test
+  forms/pressure_ratio_test.cc
+  forms/throttle_area_test.cc
+  forms/literature_values_test.cc
+  forms/jacobian_test.cc
+  forms/registry_test.cc
+  forms/plausibility_test.cc)
+
+set(MVEMCAL_TEST_LIBS mvemcal_engine)
+mvemcal_test(engine_test engine/engine_spec_test.cc)
+
+set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
+mvemcal_test(cli_test cli/cli_test.cc)
+add_dependencies(cli_test mvemcal)

@@ -1,0 +1,73 @@
+// The registry: every built-in form present once, with an equation number, a consistent
+// parameter table, and the slots the issue and DESIGN.md name.
+
+#include "forms/registry.h"
+
+#include <set>
+#include <string>
+#include <tuple>
+
+#include <gtest/gtest.h>
+
+#include "forms/all_forms.h"
+
+namespace mvemcal {
+namespace {
+
+TEST(Registry, HoldsEveryBuiltinFormAndTheMaps) {
+  EXPECT_EQ(FormRegistry().size(), std::tuple_size_v<BuiltinForms> + 2);
+  std::set<std::string> ids;
+  for (const FormInfo& f : FormRegistry()) {
+    EXPECT_TRUE(ids.insert(f.id).second) << "duplicate id " << f.id;
+    EXPECT_FALSE(f.equation.empty()) << f.id;
+    EXPECT_FALSE(f.title.empty()) << f.id;
+    EXPECT_FALSE(f.outputs.empty()) << f.id;
+    EXPECT_EQ(FindForm(f.id), &f);
+    for (const Parameter& p : f.params) {
+      EXPECT_LE(p.lower, p.value) << f.id << " " << p.name;
+      EXPECT_LE(p.value, p.upper) << f.id << " " << p.name;
+      EXPECT_FALSE(p.unit.empty()) << f.id << " " << p.name;
+    }
+    for (const Signal& s : f.inputs) EXPECT_LT(s.lower, s.upper) << f.id << " " << s.name;
+  }
+  EXPECT_EQ(FindForm("no.such_form"), nullptr);
+}
+
+TEST(Registry, EverySlotOfTheIssueIsFilled) {
+  const std::set<std::string> expected = {
+      "area.harrington_bolt", "area.moskwa", "area.moskwa_corrected", "cd.constant", "cd.sin",
+      "f.isentropic", "f.crossley_cook", "f.hendricks", "f.cho_hedrick", "g.one_minus_cos",
+      "g.hendricks", "g.hendricks_cos2", "g.cho_hedrick", "g.poly2", "g.poly3", "g.cos3",
+      "ve.taylor", "ve.hendricks_linear", "ve.hendricks_inverse", "ve.map", "eta_i.hendricks",
+      "eta_i.chang", "eta_i.otto", "eta_i.map", "friction.hendricks", "pumping.hendricks",
+      "load.cubic", "power.engine", "fuel_film.aquino", "fuel_film.hendricks_sorenson",
+      "manifold.isothermal", "manifold.isothermal_egr", "manifold.adiabatic",
+      "engine_flow.speed_density", "rotational.crankshaft"};
+  for (const std::string& id : expected) EXPECT_NE(FindForm(id), nullptr) << id;
+  for (Slot s : kAllSlots) EXPECT_FALSE(FormsOf(s).empty()) << SlotName(s);
+}
+
+TEST(Registry, SlotNamesRoundTripAndGroupsCoverTheThrottle) {
+  for (Slot s : kAllSlots) EXPECT_EQ(SlotFromName(SlotName(s)), s);
+  EXPECT_FALSE(SlotFromName("bogus").has_value());
+  const std::vector<Slot> throttle = SlotsOfGroup("throttle");
+  EXPECT_EQ(throttle.size(), 4u);
+  EXPECT_TRUE(SlotsOfGroup("bogus").empty());
+}
+
+TEST(Registry, MapsDefaultToTheRegressionAtTheirNodes) {
+  const FormInfo* map = FindForm("ve.map");
+  const FormInfo* regression = FindForm("ve.hendricks_linear");
+  ASSERT_NE(map, nullptr);
+  const Constants c;
+  for (double n : map->axis_x) {
+    for (double pm : map->axis_y) {
+      EXPECT_NEAR(map->Evaluate1(c, map->DefaultParams(), {n, pm}),
+                  regression->Evaluate1(c, regression->DefaultParams(), {n, pm}), 1e-14);
+    }
+  }
+  EXPECT_EQ(map->params.size(), map->axis_x.size() * map->axis_y.size());
+}
+
+}  // namespace
+}  // namespace mvemcal

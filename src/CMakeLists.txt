@@ -21,8 +21,13 @@ add_library(mvemcal_engine engine/engine_spec.cc)
 target_link_libraries(mvemcal_engine PUBLIC mvemcal_units nlohmann_json::nlohmann_json
                                      PRIVATE mvemcal_warnings)
 
+add_library(mvemcal_dynolog dynolog/dyno_log.cc dynolog/steady_state.cc dynolog/log_uses.cc)
+target_include_directories(mvemcal_dynolog PRIVATE ${FCCP_INCLUDE_DIR})
+target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine PRIVATE Threads::Threads
+                                      mvemcal_warnings)
+
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine CLI11::CLI11
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

@@ -158,7 +158,81 @@ void CheckKnownKeys(const json& object, const std::vector<std::string>& known,
   }
 }
 
+// Column map: canonical quantity -> {column, unit}; the unit must be of the quantity's
+// dimension. `prefix` is the key path of the map ("columns." in engine.json, "" in a separate
+// column-map file).
+std::map<std::string, ColumnMapping> ParseColumns(const json& object, const std::string& prefix,
+                                                  const Validator& v) {
+  std::map<std::string, ColumnMapping> columns;
+  if (!object.is_object()) v.Fail(prefix, "a column map must be a JSON object");
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string path = prefix + it.key();
+    const QuantityInfo* q = FindQuantity(it.key());
+    if (q == nullptr) {
+      std::string list;
+      for (const QuantityInfo& known : CanonicalQuantities()) {
+        list += (list.empty() ? "" : ", ") + std::string(known.name);
+      }
+      v.Fail(path, fmt::format("unknown quantity '{}' in the column map: expected one of {}",
+                               it.key(), list));
+    }
+    const json& entry = it.value();
+    if (!entry.is_object() || !entry.contains("column") || !entry["column"].is_string() ||
+        !entry.contains("unit") || !entry["unit"].is_string()) {
+      v.Fail(path, fmt::format("column map entry '{}' must be {{\"column\": \"NAME\", \"unit\": "
+                               "\"UNIT\"}}",
+                               it.key()));
+    }
+    for (auto field = entry.begin(); field != entry.end(); ++field) {
+      if (field.key() != "column" && field.key() != "unit") {
+        v.Fail(path, fmt::format("unknown key '{}' in column map entry '{}': expected column, "
+                                 "unit",
+                                 field.key(), it.key()));
+      }
+    }
+    const std::string unit = entry["unit"].get<std::string>();
+    try {
+      ParseUnit(unit, q->dimension, fmt::format("column map entry '{}'", it.key()));
+    } catch (const InputError& err) {
+      v.Fail(path, err.message());
+    }
+    columns[it.key()] = {entry["column"].get<std::string>(), unit};
+  }
+  return columns;
+}
+
 }  // namespace
+
+json ParseJsonText(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    const auto [line, column] = LineColumnOfByte(text, e.byte == 0 ? 0 : e.byte - 1);
+    std::string what = e.what();
+    const size_t colon = what.rfind(": ");
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+    throw InputError(source, line, column, "invalid JSON: " + what);
+  }
+}
+
+std::string ReadTextFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, fmt::format("cannot open the {}", what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
+                                                    const std::string& source) {
+  const json root = ParseJsonText(text, source);
+  Validator v(text, source);
+  return ParseColumns(root, "", v);
+}
+
+std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path) {
+  return ParseColumnMap(ReadTextFile(path, "column map"), path);
+}
 
 double EngineSpec::DisplacedVolume() const {
   return cylinders * 3.14159265358979323846 / 4.0 * bore * bore * stroke;
@@ -182,16 +256,7 @@ Constants EngineSpec::FormConstants() const {
 }
 
 EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::parse_error& e) {
-    const auto [line, column] = LineColumnOfByte(text, e.byte == 0 ? 0 : e.byte - 1);
-    std::string what = e.what();
-    const size_t colon = what.rfind(": ");
-    if (colon != std::string::npos) what = what.substr(colon + 2);
-    throw InputError(source, line, column, "invalid JSON: " + what);
-  }
+  const json root = ParseJsonText(text, source);
   Validator v(text, source);
   if (!root.is_object()) {
     throw InputError(source, 1, 1, "engine.json must be a JSON object of keys and values");
@@ -295,52 +360,12 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
                                displaced * 1e3));
   }
 
-  // Column map: canonical quantity -> {column, unit}; the unit must be of the quantity's
-  // dimension.
-  if (root.contains("columns")) {
-    for (auto it = root["columns"].begin(); it != root["columns"].end(); ++it) {
-      const std::string path = "columns." + it.key();
-      const QuantityInfo* q = FindQuantity(it.key());
-      if (q == nullptr) {
-        std::string list;
-        for (const QuantityInfo& known : CanonicalQuantities()) {
-          list += (list.empty() ? "" : ", ") + std::string(known.name);
-        }
-        v.Fail(path, fmt::format("unknown quantity '{}' in the column map: expected one of {}",
-                                 it.key(), list));
-      }
-      const json& entry = it.value();
-      if (!entry.is_object() || !entry.contains("column") || !entry["column"].is_string() ||
-          !entry.contains("unit") || !entry["unit"].is_string()) {
-        v.Fail(path, fmt::format("column map entry '{}' must be {{\"column\": \"NAME\", \"unit\": "
-                                 "\"UNIT\"}}",
-                                 it.key()));
-      }
-      for (auto field = entry.begin(); field != entry.end(); ++field) {
-        if (field.key() != "column" && field.key() != "unit") {
-          v.Fail(path, fmt::format("unknown key '{}' in column map entry '{}': expected column, "
-                                   "unit",
-                                   field.key(), it.key()));
-        }
-      }
-      const std::string unit = entry["unit"].get<std::string>();
-      try {
-        ParseUnit(unit, q->dimension, fmt::format("column map entry '{}'", it.key()));
-      } catch (const InputError& err) {
-        v.Fail(path, err.message());
-      }
-      e.columns[it.key()] = {entry["column"].get<std::string>(), unit};
-    }
-  }
+  if (root.contains("columns")) e.columns = ParseColumns(root["columns"], "columns.", v);
   return e;
 }
 
 EngineSpec LoadEngineSpec(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "cannot open the engine file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseEngineSpec(text.str(), path);
+  return ParseEngineSpec(ReadTextFile(path, "engine file"), path);
 }
 
 json EngineSpecToJson(const EngineSpec& e) {

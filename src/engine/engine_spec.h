@@ -62,6 +62,15 @@ struct EngineSpec {
 EngineSpec ParseEngineSpec(const std::string& text, const std::string& source);
 EngineSpec LoadEngineSpec(const std::string& path);
 
+// A column map on its own (the "columns" object of engine.json as a separate file):
+// {"engine_speed": {"column": "N", "unit": "rev/s"}, ...}; validated the same way.
+std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
+                                                    const std::string& source);
+std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path);
+
+// JSON text to a value; a syntax error is an InputError with line and column.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
+
 // SI numbers throughout (a bare number is SI), so ParseEngineSpec(ToJson(e)) == e.
 nlohmann::json EngineSpecToJson(const EngineSpec& engine);
 // Writes atomically (temporary file, then rename): never a half-written file.

@@ -26,8 +26,11 @@ target_include_directories(mvemcal_dynolog PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine PRIVATE Threads::Threads
                                       mvemcal_warnings)
 
-add_library(mvemcal_cli_lib cli/forms_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog CLI11::CLI11
+add_library(mvemcal_synth synth/reference_engine.cc)
+target_link_libraries(mvemcal_synth PUBLIC mvemcal_forms mvemcal_engine PRIVATE mvemcal_warnings)
+
+add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/run.cc)
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

@@ -8,6 +8,8 @@ namespace mvemcal {
 
 void RegisterFormsCommand(CLI::App& app);
 void RegisterEngineCommand(CLI::App& app);
+void RegisterInspectCommand(CLI::App& app);
+void RegisterGenerateCommand(CLI::App& app);
 
 // The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
 // input, 1 internal failure), prints one line on stderr on failure.

@@ -14,6 +14,8 @@ int RunMvemcal(int argc, char** argv) {
   app.require_subcommand(1);
   RegisterFormsCommand(app);
   RegisterEngineCommand(app);
+  RegisterInspectCommand(app);
+  RegisterGenerateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -11,9 +11,30 @@
 namespace mvemcal {
 namespace {
 
-// Centred moving average over `half` samples each side (fewer at the ends), by prefix sums.
-std::vector<double> MovingAverage(const std::vector<double>& x, size_t half) {
-  const size_t n = x.size();
+// Median of five, by a sorting network.
+double Median5(double a, double b, double c, double d, double e) {
+  auto sort2 = [](double& x, double& y) {
+    if (y < x) std::swap(x, y);
+  };
+  sort2(a, b);
+  sort2(d, e);
+  sort2(a, d);  // a is now the minimum of a, b, d, e
+  sort2(b, e);  // e is now the maximum of a, b, d, e
+  // The median of {b, c, d} (with the extremes a and e removed) is the median of five.
+  sort2(b, c);
+  sort2(c, d);
+  sort2(b, c);
+  return c;
+}
+
+// A 5-point moving median (removes single-sample spikes such as flow-meter outliers), then a
+// centred moving average over `half` samples each side (fewer at the ends), by prefix sums.
+std::vector<double> Smooth(const std::vector<double>& raw, size_t half) {
+  const size_t n = raw.size();
+  std::vector<double> x = raw;
+  for (size_t i = 2; i + 2 < n; ++i) {
+    x[i] = Median5(raw[i - 2], raw[i - 1], raw[i], raw[i + 1], raw[i + 2]);
+  }
   std::vector<double> prefix(n + 1, 0.0);
   for (size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
   std::vector<double> out(n);
@@ -72,7 +93,7 @@ bool SteadyStateOptions::IsValid(std::string* error) const {
   if (!(min_duration > 0.0)) return bad("min_duration must be positive");
   if (!(smoothing >= 0.0)) return bad("smoothing must be zero or positive");
   if (!(speed_tolerance > 0.0) || !(pressure_tolerance > 0.0) || !(throttle_tolerance > 0.0) ||
-      !(flow_tolerance > 0.0)) {
+      !(flow_tolerance > 0.0) || !(lambda_tolerance > 0.0) || !(spark_tolerance > 0.0)) {
     return bad("tolerances must be positive");
   }
   return true;
@@ -101,13 +122,15 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
   const Signal signals[] = {{"engine_speed", options.speed_tolerance, false},
                             {"manifold_pressure", options.pressure_tolerance, false},
                             {"throttle_angle", options.throttle_tolerance, false},
-                            {"air_mass_flow", options.flow_tolerance, true}};
+                            {"air_mass_flow", options.flow_tolerance, true},
+                            {"lambda", options.lambda_tolerance, false},
+                            {"spark_advance", options.spark_tolerance, false}};
   std::vector<std::vector<double>> smoothed;
-  smoothed.reserve(4);
+  smoothed.reserve(6);
   std::vector<RangeTracker> trackers;
   for (const Signal& s : signals) {
     if (!log.has(s.quantity)) continue;
-    smoothed.push_back(MovingAverage(log.at(s.quantity), half));
+    smoothed.push_back(Smooth(log.at(s.quantity), half));
   }
   size_t k = 0;
   for (const Signal& s : signals) {
@@ -115,40 +138,42 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
     trackers.emplace_back(&smoothed[k++], s.tolerance, s.relative);
   }
 
+  // Slide a window [begin, j] that is always steady (shrinking from the left when row j
+  // breaks it) and keep, per episode of overlapping steady windows, the longest one: within
+  // one held point the windows overlap, and a transition separates points because no steady
+  // window spans it. Keeping the longest (not the first) skips a settling tail at the start
+  // of a hold instead of splitting the hold in two.
   std::vector<SteadyWindow> windows;
-  auto emit_if_long = [&](size_t begin, size_t end) {
-    if (end > begin && t[end - 1] - t[begin] >= options.min_duration) {
-      windows.push_back({begin, end, t[begin], t[end - 1]});
-      return true;
-    }
-    return false;
-  };
   auto all_within = [&] {
     for (const RangeTracker& r : trackers) {
       if (!r.Within()) return false;
     }
     return true;
   };
+  auto emit = [&](size_t b, size_t e) {
+    if (e > b && t[e - 1] - t[b] >= options.min_duration) windows.push_back({b, e, t[b], t[e - 1]});
+  };
   size_t begin = 0;
+  bool have_best = false;
+  size_t best_begin = 0;
+  size_t best_end = 0;
   for (size_t j = 0; j < n; ++j) {
     for (RangeTracker& r : trackers) r.Push(j);
-    if (all_within()) continue;
-    // Row j breaks the window [begin, j): keep it if it was long enough, then start over at
-    // j; otherwise slide the start forward until [begin, j] is steady again.
-    if (emit_if_long(begin, j)) {
-      begin = j;
-      for (RangeTracker& r : trackers) {
-        r.Clear();
-        r.Push(j);
-      }
-      continue;
-    }
     while (begin < j && !all_within()) {
       ++begin;
       for (RangeTracker& r : trackers) r.PopBefore(begin);
     }
+    if (have_best && begin >= best_end) {
+      emit(best_begin, best_end);
+      have_best = false;
+    }
+    if (!have_best || t[j] - t[begin] > t[best_end - 1] - t[best_begin]) {
+      have_best = true;
+      best_begin = begin;
+      best_end = j + 1;
+    }
   }
-  emit_if_long(begin, n);
+  if (have_best) emit(best_begin, best_end);
   return windows;
 }
 

@@ -1,11 +1,12 @@
 #pragma once
 // Steady-state windows of a time-series dyno log: stretches where engine speed, manifold
-// pressure, throttle angle and air flow (those the log has) stay inside tolerances for at
-// least a minimum duration, each averaged into an operating point with standard deviations
+// pressure, throttle angle and air flow, and lambda and spark advance when logged (those the
+// log has), stay inside tolerances for at least a minimum duration, each averaged into an operating point with standard deviations
 // and its sample count; transitions between points are dropped.
 //
-// The signals are first smoothed with a centred moving average (sensor noise would
-// otherwise make the spread of a long window grow with its length); a window is steady when
+// The signals are first smoothed, a 5-point moving median against single-sample spikes then a
+// centred moving average (sensor noise would otherwise make the spread of a long window grow
+// with its length); a window is steady when
 // max - min of every smoothed signal stays within its tolerance (relative for air flow).
 // Windows are found in one pass with monotone deques (O(n)). The averages are of the raw
 // samples.
@@ -25,6 +26,9 @@ struct SteadyStateOptions {
   double pressure_tolerance = 2e3;        // Pa, max - min of smoothed Pm
   double throttle_tolerance = 0.00873;    // rad (0.5 deg)
   double flow_tolerance = 0.03;           // relative, (max - min) / min of smoothed flow
+  // Lambda and spark sweeps at a fixed speed and throttle are operating points too.
+  double lambda_tolerance = 0.02;         // max - min of smoothed lambda
+  double spark_tolerance = 0.01745;       // rad (1 deg)
 
   // Validates; writes the reason into *error when invalid (Ceres-style).
   bool IsValid(std::string* error) const;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <cstdio>
+#include <fstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -31,7 +33,60 @@ struct InspectOptions {
   double pressure_tolerance_kpa = 2.0;
   double throttle_tolerance_deg = 0.5;
   double flow_tolerance_percent = 3.0;
+  std::string use_slot;     // --for SLOT: require what that slot's fit needs
+  std::string points_out;   // --points-out FILE: the operating points as a CSV
 };
+
+// Rows a slot's fit needs at least (more than the parameters of its smallest forms).
+size_t MinimumRows(const std::string& slot) {
+  if (slot == "manifold" || slot == "rotational" || slot == "fuel_film") return 20;
+  if (slot == "thermal") return 10;
+  if (slot == "throttle" || slot == "pressure") return 8;
+  if (slot == "ve") return 5;
+  return 3;
+}
+
+// Writes the operating points as a canonical steady-points CSV, SI units, with each
+// quantity's standard deviation and the sample count. Temporary file, then rename.
+void WritePoints(const std::string& path, const DynoLog& log,
+                 const std::vector<OperatingPoint>& points) {
+  std::vector<std::string> quantities;
+  for (const LogColumn& c : log.columns) {
+    if (c.quantity != "time") quantities.push_back(c.quantity);
+  }
+  std::string text = fmt::format("# operating points of {} (mvemcal inspect)\n", log.path);
+  for (const std::string& m : log.metadata) text += "# " + m + "\n";
+  std::string header;
+  for (const std::string& q : quantities) {
+    const char* unit = SiSymbol(FindQuantity(q)->dimension);
+    header += fmt::format("{}[{}],", q, unit);
+  }
+  for (const std::string& q : quantities) {
+    header += fmt::format("{}_std[{}],", q, SiSymbol(FindQuantity(q)->dimension));
+  }
+  text += header + "samples,window_start_s,window_end_s,first_line,last_line\n";
+  for (const OperatingPoint& p : points) {
+    std::string row;
+    for (const std::string& q : quantities) row += fmt::format("{:.10g},", p.mean.at(q));
+    for (const std::string& q : quantities) row += fmt::format("{:.6g},", p.stddev.at(q));
+    text += row + fmt::format("{},{:.10g},{:.10g},{},{}\n", p.count, p.t_begin, p.t_end,
+                              p.first_line, p.last_line);
+  }
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, 0, 0, "cannot write the points file");
+    out << text;
+    if (!out) {
+      std::remove(temporary.c_str());
+      throw InputError(path, 0, 0, "failed while writing the points file");
+    }
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw InputError(path, 0, 0, "cannot move the points file into place");
+  }
+}
 
 // The unit an engineer reads a quantity in, for the ranges table.
 const char* DisplayUnit(const std::string& quantity) {
@@ -61,7 +116,24 @@ void RunInspect(const InspectOptions& o) {
   if (!o.columns.empty()) read.column_map = LoadColumnMap(o.columns);
   read.drop_invalid = o.drop_invalid;
   read.use = "inspect";
+  if (!o.use_slot.empty()) {
+    if (std::find(FitSlots().begin(), FitSlots().end(), o.use_slot) == FitSlots().end()) {
+      std::string list;
+      for (const std::string& s : FitSlots()) list += (list.empty() ? "" : ", ") + s;
+      throw InputError(fmt::format("--for: unknown slot '{}': expected one of {}", o.use_slot, list));
+    }
+    read.required = RequiredQuantities(o.use_slot);
+    read.use = fmt::format("the {} fit", o.use_slot);
+    read.min_rows = MinimumRows(o.use_slot);
+  }
   const DynoLog log = ReadDynoLog(o.log, read);
+  SteadyStateOptions steady = o.steady;
+  steady.speed_tolerance = o.speed_tolerance_rpm * 2.0 * 3.14159265358979323846 / 60.0;
+  steady.pressure_tolerance = o.pressure_tolerance_kpa * 1e3;
+  steady.throttle_tolerance = o.throttle_tolerance_deg * 3.14159265358979323846 / 180.0;
+  steady.flow_tolerance = o.flow_tolerance_percent / 100.0;
+  std::string why;
+  if (!steady.IsValid(&why)) throw InputError("steady-state options: " + why);
 
   std::cout << fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
                            log.is_time_series() ? "time series" : "table of steady points");
@@ -92,11 +164,6 @@ void RunInspect(const InspectOptions& o) {
   }
 
   if (log.is_time_series()) {
-    SteadyStateOptions steady = o.steady;
-    steady.speed_tolerance = o.speed_tolerance_rpm * 2.0 * 3.14159265358979323846 / 60.0;
-    steady.pressure_tolerance = o.pressure_tolerance_kpa * 1e3;
-    steady.throttle_tolerance = o.throttle_tolerance_deg * 3.14159265358979323846 / 180.0;
-    steady.flow_tolerance = o.flow_tolerance_percent / 100.0;
     const std::vector<SteadyWindow> windows = FindSteadyWindows(log, steady);
     const std::vector<OperatingPoint> points = AverageWindows(log, windows);
     size_t kept = 0;
@@ -125,6 +192,12 @@ void RunInspect(const InspectOptions& o) {
     }
   }
 
+  if (!o.points_out.empty()) {
+    const std::vector<OperatingPoint> points = OperatingPoints(log, steady);
+    WritePoints(o.points_out, log, points);
+    std::cout << fmt::format("\n  wrote {} operating points to {}\n", points.size(), o.points_out);
+  }
+
   std::cout << "\n  slots this log can feed:\n";
   for (const LogUse& use : LogUses(log)) {
     std::cout << fmt::format("    {:<11} {:<4} {}\n", use.slot, use.feeds ? "yes" : "no", use.reason);
@@ -143,6 +216,10 @@ void RegisterInspectCommand(CLI::App& app) {
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
   cmd->add_flag("--drop-invalid", o->drop_invalid,
                 "Drop rows with NaN, inf or empty cells instead of failing, and report how many");
+  cmd->add_option("--for", o->use_slot,
+                  "Check the log has what this slot's fit needs (columns, rows); exit 2 if not");
+  cmd->add_option("--points-out", o->points_out,
+                  "Write the operating points (steady windows, or the rows of a table) as CSV");
   cmd->add_option("--min-duration", o->steady.min_duration, "Steady window minimum duration [s]")
       ->capture_default_str();
   cmd->add_option("--smoothing", o->steady.smoothing, "Moving-average width before the checks [s]")

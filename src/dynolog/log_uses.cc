@@ -59,8 +59,14 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
     } else if (slot == "thermal" && motoring) {
       use.reason = "motoring log (fuel cut): no combustion";
     } else if ((slot == "friction" || slot == "pumping") && !motoring) {
-      use.feeds = true;
-      use.reason = "fired data: jointly with thermal (Willans structure)";
+      std::string thermal_missing;
+      for (const std::string& q : RequiredQuantities("thermal")) {
+        if (!log.has(q)) thermal_missing += (thermal_missing.empty() ? "" : ", ") + q;
+      }
+      use.feeds = thermal_missing.empty();
+      use.reason = use.feeds ? "fired data: jointly with thermal (Willans structure)"
+                             : "fired data without a motoring run needs the thermal columns "
+                               "too: missing " + thermal_missing;
     } else if ((slot == "friction" || slot == "pumping") && motoring) {
       use.feeds = true;
       use.reason = "motoring: brake torque = -(friction + pumping)";

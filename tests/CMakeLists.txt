@@ -30,6 +30,10 @@ mvemcal_test(forms_test
 set(MVEMCAL_TEST_LIBS mvemcal_engine)
 mvemcal_test(engine_test engine/engine_spec_test.cc)
 
+set(MVEMCAL_TEST_LIBS mvemcal_dynolog mvemcal_synth)
+mvemcal_test(dynolog_test dynolog/dyno_log_test.cc dynolog/steady_state_test.cc)
+mvemcal_test(synth_test synth/reference_campaign_test.cc)
+
 set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
-mvemcal_test(cli_test cli/cli_test.cc)
+mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc)
 add_dependencies(cli_test mvemcal)

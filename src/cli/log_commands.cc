@@ -51,8 +51,9 @@ size_t MinimumRows(const std::string& slot) {
 void WritePoints(const std::string& path, const DynoLog& log,
                  const std::vector<OperatingPoint>& points) {
   std::vector<std::string> quantities;
+  // Time is a window's, not a point's; throttle position is written as its angle.
   for (const LogColumn& c : log.columns) {
-    if (c.quantity != "time") quantities.push_back(c.quantity);
+    if (c.quantity != "time" && c.quantity != "throttle_position") quantities.push_back(c.quantity);
   }
   std::string text = fmt::format("# operating points of {} (mvemcal inspect)\n", log.path);
   for (const std::string& m : log.metadata) text += "# " + m + "\n";

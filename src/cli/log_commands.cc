@@ -146,7 +146,7 @@ void RunInspect(const InspectOptions& o) {
   std::cout << fmt::format("\n  {:<22} {:<26} {:<10} {:>12} {:>12} {:>12}  {}\n", "quantity",
                            "column", "file unit", "min", "mean", "max", "shown in");
   for (const LogColumn& c : log.columns) {
-    const std::vector<double>& v = log.at(c.quantity);
+    const Column& v = log.at(c.quantity);
     const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
     double sum = 0.0;
     for (double x : v) sum += x;

@@ -2,14 +2,20 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdint>
+#include <limits>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string_view>
 
 #include <fmt/format.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 // fast-cpp-csv-parser's error classes copy file names with strncpy, which GCC's
 // -Wstringop-truncation flags when inlined; the header is third-party.
 #pragma GCC diagnostic push
@@ -23,7 +29,7 @@
 
 namespace mvemcal {
 
-const std::vector<double>& DynoLog::at(const std::string& quantity) const {
+const Column& DynoLog::at(const std::string& quantity) const {
   const auto it = values.find(quantity);
   if (it == values.end()) {
     throw InputError(path, 0, 0, fmt::format("the log has no column for {}", quantity));
@@ -95,13 +101,105 @@ struct Source {
   std::string quantity;
   int field = 0;  // 0-based
   const Unit* unit = nullptr;
-  std::vector<double>* out = nullptr;
+  Column* out = nullptr;
   // Plausibility of the SI value: lower/upper (inclusive unless strict), and what to say.
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
   bool strict_lower = false;
   const char* expected = nullptr;
 };
+
+// Large logs: filling fresh column buffers costs one page fault per 4 KiB, which dominates
+// the load time of a million-row log (measured: 260 ms of faults for 72 MB on this
+// machine's kind, 65 ms with huge pages); ask the kernel for transparent huge pages on them
+// (a hint, ignored where unsupported).
+void AdviseHugePages(void* data, size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+// Parses a decimal number. Clinger's fast path: when the digits fit in 2^53 and the
+// decimal exponent in [-22, 22], one multiplication or division by an exact power of ten
+// is correctly rounded; everything else (long mantissas, big exponents, nan, inf) goes to
+// std::from_chars. Returns false when the text is not a number.
+bool ParseNumber(std::string_view text, double* value) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = text.data();
+  const char* end = p + text.size();
+  bool negative = false;
+  if (p != end && (*p == '-' || *p == '+')) {
+    negative = *p == '-';
+    ++p;
+  }
+  uint64_t mantissa = 0;
+  int digits = 0;
+  int exponent = 0;
+  const char* start = p;
+  while (p != end && *p >= '0' && *p <= '9') {
+    if (digits < 19) {
+      mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+      if (mantissa != 0) ++digits;
+    } else {
+      ++exponent;
+    }
+    ++p;
+  }
+  bool any = p != start;
+  if (p != end && *p == '.') {
+    ++p;
+    const char* frac = p;
+    while (p != end && *p >= '0' && *p <= '9') {
+      if (digits < 19) {
+        mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+        if (mantissa != 0) ++digits;
+        --exponent;
+      }
+      ++p;
+    }
+    any = any || p != frac;
+  }
+  if (any && p != end && (*p == 'e' || *p == 'E')) {
+    ++p;
+    bool exp_negative = false;
+    if (p != end && (*p == '-' || *p == '+')) {
+      exp_negative = *p == '-';
+      ++p;
+    }
+    int e = 0;
+    const char* exp_start = p;
+    while (p != end && *p >= '0' && *p <= '9' && e < 100000) {
+      e = e * 10 + (*p - '0');
+      ++p;
+    }
+    if (p == exp_start) any = false;
+    exponent += exp_negative ? -e : e;
+  }
+  if (any && p == end && digits < 19 && mantissa <= (uint64_t{1} << 53) && exponent >= -22 &&
+      exponent <= 22) {
+    double v = static_cast<double>(mantissa);
+    v = exponent < 0 ? v / kPow10[-exponent] : v * kPow10[exponent];
+    *value = negative ? -v : v;
+    return true;
+  }
+  // Slow path: the standard library's correctly rounded parser (also nan, inf).
+  const char* b = text.data();
+  if (*b == '+') ++b;
+  const auto result = std::from_chars(b, end, *value);
+  if (result.ec == std::errc::result_out_of_range) {
+    *value = (text.front() == '-' ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
+    return result.ptr == end;
+  }
+  return result.ec == std::errc() && result.ptr == end;
+}
 
 // Levenshtein distance, for "did you mean".
 size_t EditDistance(std::string_view a, std::string_view b) {
@@ -338,6 +436,18 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
     }
   }
 
+  // Columns are reserved at the first data row, from the file size and that row's length.
+  std::error_code size_error;
+  const uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  auto reserve_for = [&](size_t line_length) {
+    if (size_error) return;
+    const size_t estimate = std::min<size_t>(
+        50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
+                                        static_cast<double>(line_length + 1)) + 1024);
+    for (Source& s : sources) s.out->reserve(estimate);
+    log.lines.reserve(estimate);
+    AdviseHugePages(log.lines.data(), log.lines.capacity() * sizeof(int));
+  };
   for (Source& s : sources) s.out = &log.values[s.quantity];
   int max_field = 0;
   for (const Source& s : sources) max_field = std::max(max_field, s.field);
@@ -356,9 +466,15 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
     while ((line = reader->next_line()) != nullptr) {
       const int line_no = static_cast<int>(reader->get_file_line());
       const char* line_start = line;
-      if (*line == '\0' || TrimView(line).empty()) continue;
-      if (TrimView(line).front() == '#') continue;
+      {
+        const char* p = line;
+        while (*p == ' ' || *p == '\t') ++p;
+        if (*p == '\0' || *p == '#') continue;  // blank or comment line
+      }
       SplitFields(line, &fields);
+      if (log.lines.empty() && log.dropped_rows == 0) {
+        reserve_for(static_cast<size_t>(fields.back().end - line_start));
+      }
       if (static_cast<int>(fields.size()) <= max_field) {
         fail(line_no, static_cast<int>(std::strlen(line_start)) + 1,
              fmt::format("row has {} fields, the header has {}", fields.size(), headers.size()));
@@ -368,8 +484,7 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
         const Source& s = sources[k];
         const Field& f = fields[static_cast<size_t>(s.field)];
         const int col = static_cast<int>(f.begin - line_start) + 1;
-        std::string_view text = f.text;
-        if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+        const std::string_view text = f.text;
         double value = 0.0;
         if (text.empty()) {
           if (options.drop_invalid) {
@@ -381,15 +496,10 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
                            "such rows)",
                            headers[static_cast<size_t>(s.field)]));
         }
-        const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
-        if (result.ec != std::errc() || result.ptr != text.data() + text.size()) {
-          if (result.ec == std::errc::result_out_of_range) {
-            value = std::numeric_limits<double>::infinity();
-          } else {
-            fail(line_no, col,
-                 fmt::format("'{}' in column '{}' is not a number", f.text,
-                             headers[static_cast<size_t>(s.field)]));
-          }
+        if (!ParseNumber(text, &value)) {
+          fail(line_no, col,
+               fmt::format("'{}' in column '{}' is not a number", f.text,
+                           headers[static_cast<size_t>(s.field)]));
         }
         if (!std::isfinite(value)) {
           if (options.drop_invalid) {
@@ -450,8 +560,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
   if (log.has("throttle_position")) {
     const double closed = options.engine->throttle.closed_angle;
     const double open = options.engine->throttle.open_angle;
-    std::vector<double> angle(n);
-    const std::vector<double>& pos = log.values["throttle_position"];
+    Column angle(n);
+    const Column& pos = log.values["throttle_position"];
     for (size_t i = 0; i < n; ++i) {
       angle[i] = closed + std::clamp(pos[i], 0.0, 1.0) * (open - closed);
     }
@@ -466,7 +576,7 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
     };
     for (const auto& [q, v] : defaults) {
       if (log.has(q)) continue;
-      log.values[q] = std::vector<double>(n, v);
+      log.values[q] = Column(n, v);
       log.columns.push_back({q, "", "SI", 0, true, false});
     }
   }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "dynolog/column.h"
 #include "engine/engine_spec.h"
 
 namespace mvemcal {
@@ -35,13 +36,13 @@ struct DynoLog {
   std::vector<std::string> metadata;         // '#' lines before the header, '#' stripped
   std::vector<LogColumn> columns;            // in file order, then defaulted / derived ones
   std::vector<std::string> ignored_columns;  // headers neither canonical nor mapped
-  std::map<std::string, std::vector<double>> values;  // quantity -> SI values, one per row
+  std::map<std::string, Column> values;      // quantity -> SI values, one per row
   std::vector<int> lines;                    // file line of each row (for later messages)
   size_t dropped_rows = 0;                   // rows dropped by drop_invalid
 
   size_t rows() const { return lines.size(); }
   bool has(const std::string& quantity) const { return values.count(quantity) != 0; }
-  const std::vector<double>& at(const std::string& quantity) const;
+  const Column& at(const std::string& quantity) const;
   const LogColumn* column(const std::string& quantity) const;
   // A time series (has time) rather than a table of steady operating points.
   bool is_time_series() const { return has("time"); }

@@ -38,7 +38,7 @@ bool IsMotoring(const DynoLog& log) {
     }
   }
   if (!log.has("fuel_mass_flow")) return false;
-  const std::vector<double>& f = log.at("fuel_mass_flow");
+  const Column& f = log.at("fuel_mass_flow");
   return std::all_of(f.begin(), f.end(), [](double v) { return v <= 1e-7; });
 }
 

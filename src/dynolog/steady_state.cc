@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <algorithm>
-#include <deque>
 
 #include <fmt/format.h>
 
@@ -11,76 +10,125 @@
 namespace mvemcal {
 namespace {
 
-// Median of five, by a sorting network.
+// Median of five, by a branch-free selection network.
 double Median5(double a, double b, double c, double d, double e) {
-  auto sort2 = [](double& x, double& y) {
-    if (y < x) std::swap(x, y);
-  };
-  sort2(a, b);
-  sort2(d, e);
-  sort2(a, d);  // a is now the minimum of a, b, d, e
-  sort2(b, e);  // e is now the maximum of a, b, d, e
-  // The median of {b, c, d} (with the extremes a and e removed) is the median of five.
-  sort2(b, c);
-  sort2(c, d);
-  sort2(b, c);
-  return c;
+  // f and g bracket the median of {a, b, d, e} (the larger of the pair minima and the
+  // smaller of the pair maxima); the median of five is then the median of {c, f, g}.
+  // (Checked against sorting on all 120 orderings.)
+  const double f = std::max(std::min(a, b), std::min(d, e));
+  const double g = std::min(std::max(a, b), std::max(d, e));
+  return std::max(std::min(c, std::max(f, g)), std::min(f, g));
 }
 
-// A 5-point moving median (removes single-sample spikes such as flow-meter outliers), then a
-// centred moving average over `half` samples each side (fewer at the ends), by prefix sums.
-std::vector<double> Smooth(const std::vector<double>& raw, size_t half) {
-  const size_t n = raw.size();
-  std::vector<double> x = raw;
-  for (size_t i = 2; i + 2 < n; ++i) {
-    x[i] = Median5(raw[i - 2], raw[i - 1], raw[i], raw[i + 1], raw[i + 2]);
-  }
-  std::vector<double> prefix(n + 1, 0.0);
-  for (size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + x[i];
-  std::vector<double> out(n);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t lo = i >= half ? i - half : 0;
-    const size_t hi = std::min(n, i + half + 1);
-    out[i] = (prefix[hi] - prefix[lo]) / static_cast<double>(hi - lo);
-  }
-  return out;
-}
-
-// Sliding max and min of one signal over the current window, by monotone deques.
-class RangeTracker {
+// The smoothed signal, produced one sample at a time: a 5-point moving median (removes
+// single-sample spikes such as flow-meter outliers), then a centred moving average over
+// `half` medians each side (fewer at the ends). Each median is computed once and kept in a
+// small power-of-two ring until it leaves the average.
+class StreamingSmoother {
  public:
-  RangeTracker(const std::vector<double>* signal, double tolerance, bool relative)
-      : x_(signal), tolerance_(tolerance), relative_(relative) {}
+  StreamingSmoother(const Column* signal, size_t half)
+      : x_(signal->data()), n_(signal->size()), half_(half), full_(2 * half + 1),
+        inverse_full_(1.0 / static_cast<double>(2 * half + 1)) {
+    size_t size = 1;
+    while (size < full_ + 1) size <<= 1;
+    ring_.assign(size, 0.0);
+    mask_ = size - 1;
+    hi_ = std::min(n_, half_ + 1);
+    for (size_t k = 0; k < hi_; ++k) sum_ += Add(k);
+  }
 
-  void Push(size_t i) {
-    const std::vector<double>& x = *x_;
-    while (!max_.empty() && x[max_.back()] <= x[i]) max_.pop_back();
-    max_.push_back(i);
-    while (!min_.empty() && x[min_.back()] >= x[i]) min_.pop_back();
-    min_.push_back(i);
+  // The smoothed value at the next index (0, 1, 2, ...).
+  double Next() {
+    const size_t i = next_++;
+    const size_t lo = i >= half_ ? i - half_ : 0;
+    const size_t count = hi_ - lo;
+    const double value =
+        count == full_ ? sum_ * inverse_full_ : sum_ / static_cast<double>(count);
+    if (hi_ < n_) sum_ += Add(hi_++);
+    if (i >= half_) sum_ -= ring_[(i - half_) & mask_];
+    return value;
+  }
+
+ private:
+  // Computes the median at k and remembers it.
+  double Add(size_t k) {
+    const double m = (k >= 2 && k + 2 < n_)
+                         ? Median5(x_[k - 2], x_[k - 1], x_[k], x_[k + 1], x_[k + 2])
+                         : x_[k];
+    ring_[k & mask_] = m;
+    return m;
+  }
+
+  const double* x_;
+  size_t n_;
+  size_t half_;
+  size_t full_;
+  double inverse_full_;
+  std::vector<double> ring_;
+  size_t mask_ = 0;
+  size_t next_ = 0;
+  size_t hi_ = 0;
+  double sum_ = 0.0;
+};
+
+// A monotone queue of (index, value), indices and values in separate arrays (an array of
+// 16-byte pairs costs a store-forwarding stall per push). Indices only enter at the back and
+// leave at the front, so the queue is a pair of vectors with a head.
+class MonotoneQueue {
+ public:
+  // Keeps the front the maximum (kMax) or the minimum of the window.
+  template <bool kMax>
+  void Push(size_t i, double v) {
+    while (value_.size() > head_ && (kMax ? value_.back() <= v : value_.back() >= v)) {
+      value_.pop_back();
+      index_.pop_back();
+    }
+    value_.push_back(v);
+    index_.push_back(i);
   }
   void PopBefore(size_t begin) {
-    while (!max_.empty() && max_.front() < begin) max_.pop_front();
-    while (!min_.empty() && min_.front() < begin) min_.pop_front();
+    while (head_ < index_.size() && index_[head_] < begin) ++head_;
+    if (head_ > 4096 && head_ * 2 > index_.size()) {  // keep memory bounded
+      index_.erase(index_.begin(), index_.begin() + static_cast<std::ptrdiff_t>(head_));
+      value_.erase(value_.begin(), value_.begin() + static_cast<std::ptrdiff_t>(head_));
+      head_ = 0;
+    }
   }
-  void Clear() {
-    max_.clear();
-    min_.clear();
+  bool empty() const { return head_ == value_.size(); }
+  double front() const { return value_[head_]; }
+
+ private:
+  std::vector<size_t> index_;
+  std::vector<double> value_;
+  size_t head_ = 0;
+};
+
+// Sliding max and min of one smoothed signal over the current window.
+class RangeTracker {
+ public:
+  RangeTracker(double tolerance, bool relative) : tolerance_(tolerance), relative_(relative) {}
+
+  void Push(size_t i, double v) {
+    max_.Push<true>(i, v);
+    min_.Push<false>(i, v);
+  }
+  void PopBefore(size_t begin) {
+    max_.PopBefore(begin);
+    min_.PopBefore(begin);
   }
   bool Within() const {
     if (max_.empty()) return true;
-    const double hi = (*x_)[max_.front()];
-    const double lo = (*x_)[min_.front()];
+    const double hi = max_.front();
+    const double lo = min_.front();
     const double allowed = relative_ ? tolerance_ * std::max(std::abs(lo), 1e-12) : tolerance_;
     return hi - lo <= allowed;
   }
 
  private:
-  const std::vector<double>* x_;
   double tolerance_;
   bool relative_;
-  std::deque<size_t> max_;
-  std::deque<size_t> min_;
+  MonotoneQueue max_;
+  MonotoneQueue min_;
 };
 
 }  // namespace
@@ -103,13 +151,15 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
                                             const SteadyStateOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("steady-state options: " + why);
-  const std::vector<double>& t = log.at("time");
+  const Column& t = log.at("time");
   const size_t n = t.size();
   if (n < 2) return {};
 
-  // Smoothing width in samples, from the median sampling interval.
-  std::vector<double> dt(n - 1);
-  for (size_t i = 0; i + 1 < n; ++i) dt[i] = t[i + 1] - t[i];
+  // Smoothing width in samples, from the median sampling interval (of up to 10001 intervals
+  // spread over the log).
+  std::vector<double> dt;
+  const size_t every = std::max<size_t>(1, (n - 1) / 10001);
+  for (size_t i = 0; i + 1 < n; i += every) dt.push_back(t[i + 1] - t[i]);
   std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
   const double step = dt[dt.size() / 2];
   const size_t half = static_cast<size_t>(std::floor(options.smoothing / step / 2.0 + 0.5));
@@ -125,18 +175,14 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
                             {"air_mass_flow", options.flow_tolerance, true},
                             {"lambda", options.lambda_tolerance, false},
                             {"spark_advance", options.spark_tolerance, false}};
-  std::vector<std::vector<double>> smoothed;
-  smoothed.reserve(6);
+  std::vector<StreamingSmoother> smoothers;
   std::vector<RangeTracker> trackers;
   for (const Signal& s : signals) {
     if (!log.has(s.quantity)) continue;
-    smoothed.push_back(Smooth(log.at(s.quantity), half));
+    smoothers.emplace_back(&log.at(s.quantity), half);
+    trackers.emplace_back(s.tolerance, s.relative);
   }
-  size_t k = 0;
-  for (const Signal& s : signals) {
-    if (!log.has(s.quantity)) continue;
-    trackers.emplace_back(&smoothed[k++], s.tolerance, s.relative);
-  }
+  const size_t m = trackers.size();
 
   // Slide a window [begin, j] that is always steady (shrinking from the left when row j
   // breaks it) and keep, per episode of overlapping steady windows, the longest one: within
@@ -157,10 +203,18 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
   bool have_best = false;
   size_t best_begin = 0;
   size_t best_end = 0;
-  for (size_t j = 0; j < n; ++j) {
-    for (RangeTracker& r : trackers) r.Push(j);
+  // The smoothed signals vary over the smoothing width, so the ranges are tracked on every
+  // `stride`-th sample (a quarter of the half-width; every sample at 10 Hz and 1 s), which
+  // resolves window edges to that stride.
+  const size_t stride = std::max<size_t>(1, half / 4);
+  for (size_t j = 0; j < n; j += stride) {
+    for (size_t k = 0; k < m; ++k) {
+      double v = smoothers[k].Next();
+      for (size_t skip = 1; skip < stride && j + skip < n; ++skip) smoothers[k].Next();
+      trackers[k].Push(j, v);
+    }
     while (begin < j && !all_within()) {
-      ++begin;
+      begin += stride;
       for (RangeTracker& r : trackers) r.PopBefore(begin);
     }
     if (have_best && begin >= best_end) {

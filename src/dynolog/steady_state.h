@@ -8,8 +8,9 @@
 // centred moving average (sensor noise would otherwise make the spread of a long window grow
 // with its length); a window is steady when
 // max - min of every smoothed signal stays within its tolerance (relative for air flow).
-// Windows are found in one pass with monotone deques (O(n)). The averages are of the raw
-// samples.
+// Windows are found in one pass with monotone queues (O(n)), on every sample up to 40 Hz
+// logging and on every (half-width / 4)-th sample of faster logs, whose window edges are
+// resolved to that stride. The averages are of the raw samples.
 
 #include <map>
 #include <string>

@@ -38,6 +38,7 @@ get_target_property(_ceres_inc Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
 configure_file(src/common/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/mvemcal/version.h @ONLY)
 
 add_subdirectory(src)
+add_subdirectory(fitters)
 
 if(MVEMCAL_BUILD_TESTS)
   enable_testing()

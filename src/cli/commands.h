@@ -2,6 +2,8 @@
 // Subcommands of the `mvemcal` command line. Each Register* adds its CLI11 subcommand and
 // sets a callback; errors are thrown (InputError -> exit 2) and mapped in RunMvemcal.
 
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace mvemcal {
@@ -10,6 +12,8 @@ void RegisterFormsCommand(CLI::App& app);
 void RegisterEngineCommand(CLI::App& app);
 void RegisterInspectCommand(CLI::App& app);
 void RegisterGenerateCommand(CLI::App& app);
+// The full command line is recorded in fit results (provenance).
+void RegisterFitCommand(CLI::App& app, const std::string& command_line);
 
 // The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
 // input, 1 internal failure), prints one line on stderr on failure.

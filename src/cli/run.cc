@@ -16,6 +16,9 @@ int RunMvemcal(int argc, char** argv) {
   RegisterEngineCommand(app);
   RegisterInspectCommand(app);
   RegisterGenerateCommand(app);
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i > 0 ? " " : "") + std::string(argv[i]);
+  RegisterFitCommand(app, command_line);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

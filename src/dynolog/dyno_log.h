@@ -72,4 +72,21 @@ struct ReadOptions {
 // time not strictly increasing.
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
 
+// A plain numeric table for user-defined fits: columns by their header names (a header
+// "x[m]" may be referred to as "x[m]" or "x"), no units, no physics checks; the same CSV
+// conventions and the same errors (file, line, column) for malformed files, non-numeric
+// cells, NaN, inf and empty cells in the columns asked for.
+struct NumericTable {
+  std::string path;
+  std::vector<std::string> headers;         // as in the file
+  std::map<std::string, Column> columns;    // the requested columns, by requested name
+  // With `extended`: the same columns parsed in long double (strtold of the cell text), for
+  // residuals near the rounding of double data.
+  std::map<std::string, std::vector<long double>> extended;
+  std::vector<int> lines;
+  size_t rows() const { return lines.size(); }
+};
+NumericTable ReadNumericTable(const std::string& path, const std::vector<std::string>& columns,
+                              bool extended = false);
+
 }  // namespace mvemcal

@@ -1,0 +1,13 @@
+# Estimation: expressions, least squares with statistics (Ceres, Eigen, Boost.Math), fitters.
+find_package(OpenSSL REQUIRED)  # SHA-256 of input files (provenance)
+
+add_library(mvemcal_fitters
+  expression/expression.cc
+  core/fit_result.cc
+  core/least_squares.cc
+  custom/custom_fit.cc)
+target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres::ceres
+                                              Eigen3::Eigen Boost::headers
+                                              nlohmann_json::nlohmann_json
+                                      PRIVATE OpenSSL::Crypto mvemcal_warnings)

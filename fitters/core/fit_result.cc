@@ -1,0 +1,128 @@
+#include "fitters/core/fit_result.h"
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <openssl/evp.h>
+
+#include "common/error.h"
+
+namespace mvemcal {
+
+const ParameterEstimate& FitResult::param(const std::string& name) const {
+  for (const ParameterEstimate& p : params) {
+    if (p.name == name) return p;
+  }
+  throw std::out_of_range("no parameter " + name);
+}
+
+namespace {
+
+nlohmann::json Number(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+}  // namespace
+
+nlohmann::json ToJson(const FitResult& r) {
+  nlohmann::json j;
+  j["slot"] = r.slot;
+  j["form"] = r.form_id;
+  if (!r.expression.empty()) j["expression"] = r.expression;
+  j["parameters"] = nlohmann::json::array();
+  for (const ParameterEstimate& p : r.params) {
+    j["parameters"].push_back({{"name", p.name},
+                               {"value", p.value},
+                               {"std_error", Number(p.std_error)},
+                               {"ci95", {Number(p.ci_low), Number(p.ci_high)}},
+                               {"t", Number(p.t_statistic)},
+                               {"p_value", Number(p.p_value)},
+                               {"unit", p.unit},
+                               {"fixed", p.fixed},
+                               {"at_bound", p.at_bound},
+                               {"bounds", {Number(p.lower), Number(p.upper)}}});
+  }
+  j["statistics"] = {{"n", r.stats.n},       {"k", r.stats.k},       {"rss", r.stats.rss},
+                     {"s2", Number(r.stats.s2)}, {"rmse", r.stats.rmse}, {"r2", Number(r.stats.r2)},
+                     {"aicc", Number(r.stats.aicc)}, {"bic", Number(r.stats.bic)},
+                     {"cv_rmse", Number(r.stats.cv_rmse)}};
+  nlohmann::json corr = nlohmann::json::array();
+  for (int a = 0; a < r.correlation.rows(); ++a) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int b = 0; b < r.correlation.cols(); ++b) row.push_back(Number(r.correlation(a, b)));
+    corr.push_back(row);
+  }
+  j["correlation"] = corr;
+  j["rank"] = r.rank;
+  j["converged"] = r.converged;
+  j["solver_summary"] = r.solver_summary;
+  j["warnings"] = r.warnings;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const InputFile& f : r.inputs) inputs.push_back({{"file", f.path}, {"sha256", f.sha256}});
+  j["provenance"] = {{"inputs", inputs}, {"mvemcal_version", r.version}, {"command_line", r.command_line}};
+  return j;
+}
+
+std::string Report(const FitResult& r) {
+  std::string out;
+  out += fmt::format("fit {} {}{}\n", r.slot, r.form_id,
+                     r.expression.empty() ? "" : ": " + r.expression);
+  out += fmt::format("  {:<12} {:>14} {:>11} {:>27} {:>8} {:>9}  {}\n", "parameter", "value",
+                     "std error", "95 % interval", "t", "p", "unit");
+  for (const ParameterEstimate& p : r.params) {
+    const std::string ci = std::isfinite(p.ci_low)
+                               ? fmt::format("[{:.6g}, {:.6g}]", p.ci_low, p.ci_high)
+                               : std::string("-");
+    std::string flags;
+    if (p.fixed) flags += " (fixed)";
+    if (p.at_bound) flags += " (at bound)";
+    out += fmt::format("  {:<12} {:>14.8g} {:>11.4g} {:>27} {:>8.3g} {:>9.3g}  {}{}\n", p.name,
+                       p.value, p.std_error, ci, p.t_statistic, p.p_value, p.unit, flags);
+  }
+  out += fmt::format("  n = {}, k = {}, RSS = {:.6g}, RMSE = {:.6g}, R^2 = {:.6f}, AICc = {:.6g}, "
+                     "BIC = {:.6g}{}\n",
+                     r.stats.n, r.stats.k, r.stats.rss, r.stats.rmse, r.stats.r2, r.stats.aicc,
+                     r.stats.bic,
+                     std::isfinite(r.stats.cv_rmse) ? fmt::format(", CV RMSE = {:.6g}", r.stats.cv_rmse)
+                                                    : std::string());
+  if (r.correlation.rows() > 1) {
+    out += "  correlations |r| > 0.9:";
+    bool any = false;
+    for (int a = 0; a < r.correlation.rows(); ++a) {
+      for (int b = a + 1; b < r.correlation.cols(); ++b) {
+        if (std::abs(r.correlation(a, b)) > 0.9) {
+          out += fmt::format(" {}/{} {:.3f}", r.params[static_cast<size_t>(a)].name,
+                             r.params[static_cast<size_t>(b)].name, r.correlation(a, b));
+          any = true;
+        }
+      }
+    }
+    out += any ? "\n" : " none\n";
+  }
+  out += fmt::format("  {}: {}\n", r.converged ? "converged" : "NOT converged", r.solver_summary);
+  for (const std::string& w : r.warnings) out += "  warning: " + w + "\n";
+  return out;
+}
+
+std::string Sha256OfFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "cannot open the file to hash it");
+  EVP_MD_CTX* ctx = EVP_MD_CTX_new();
+  EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
+  char buffer[1 << 16];
+  while (in) {
+    in.read(buffer, sizeof(buffer));
+    EVP_DigestUpdate(ctx, buffer, static_cast<size_t>(in.gcount()));
+  }
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  EVP_DigestFinal_ex(ctx, digest, &length);
+  EVP_MD_CTX_free(ctx);
+  std::string hex;
+  for (unsigned int i = 0; i < length; ++i) hex += fmt::format("{:02x}", digest[i]);
+  return hex;
+}
+
+}  // namespace mvemcal

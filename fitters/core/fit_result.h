@@ -1,0 +1,75 @@
+#pragma once
+// The result of one fit (DESIGN.md section 4): for every parameter its value, standard error,
+// 95 % interval, t-statistic and p-value, unit and whether it sits at a bound; the fit
+// statistics; the correlation matrix; convergence, the solver's summary, warnings and
+// provenance. Written as JSON (ToJson) and as a readable report (Report).
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+namespace mvemcal {
+
+struct ParameterEstimate {
+  std::string name;
+  std::string unit;
+  double value = 0.0;
+  double std_error = std::numeric_limits<double>::quiet_NaN();
+  double ci_low = std::numeric_limits<double>::quiet_NaN();
+  double ci_high = std::numeric_limits<double>::quiet_NaN();
+  double t_statistic = std::numeric_limits<double>::quiet_NaN();
+  double p_value = std::numeric_limits<double>::quiet_NaN();
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  bool fixed = false;
+  bool at_bound = false;
+};
+
+struct FitStatistics {
+  size_t n = 0;        // observations
+  size_t k = 0;        // free parameters
+  double rss = 0.0;    // weighted residual sum of squares (at the loss' inliers, plain)
+  double s2 = 0.0;     // rss / (n - k)
+  double rmse = 0.0;   // sqrt(rss / n)
+  double r2 = 0.0;
+  double aicc = 0.0;
+  double bic = 0.0;
+  double cv_rmse = std::numeric_limits<double>::quiet_NaN();
+};
+
+struct InputFile {
+  std::string path;
+  std::string sha256;
+};
+
+struct FitResult {
+  std::string slot;
+  std::string form_id;
+  std::string expression;  // user-defined forms
+  std::vector<ParameterEstimate> params;
+  FitStatistics stats;
+  Eigen::MatrixXd correlation;  // over all parameters (fixed ones have 0 off-diagonal, 1 diag)
+  int rank = 0;                 // numerical rank of the Jacobian of the free parameters
+  bool converged = false;
+  std::string solver_summary;
+  std::vector<std::string> warnings;
+  std::vector<InputFile> inputs;
+  std::string version;
+  std::string command_line;
+  std::vector<double> residuals;  // y - f, unweighted, per observation
+
+  const ParameterEstimate& param(const std::string& name) const;
+};
+
+nlohmann::json ToJson(const FitResult& result);
+// The parameter table with units, errors, intervals, the correlations, the fit statistics
+// and the warnings, for stdout.
+std::string Report(const FitResult& result);
+
+// Hex SHA-256 of a file's bytes (provenance).
+std::string Sha256OfFile(const std::string& path);
+
+}  // namespace mvemcal

@@ -1,0 +1,413 @@
+#include "fitters/core/least_squares.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+#include <fmt/format.h>
+
+#include "common/error.h"
+
+namespace mvemcal {
+namespace {
+
+// Residuals r_i = sqrt(w_i) (y_i - f_i) for rows [begin, end).
+struct ChunkResidual {
+  const RowModel* model;
+  size_t begin;
+  size_t end;
+
+  template <typename T>
+  bool operator()(T const* const* params, T* residuals) const {
+    model->Predict(params[0], begin, end, residuals);
+    for (size_t i = begin; i < end; ++i) {
+      T& r = residuals[i - begin];
+      r = std::sqrt(model->weight(i)) * (model->observed(i) - r);
+    }
+    return true;
+  }
+};
+
+using ChunkCost = ceres::DynamicAutoDiffCostFunction<ChunkResidual, kJetStride>;
+
+std::unique_ptr<ChunkCost> MakeCost(const RowModel& model, size_t begin, size_t end) {
+  auto cost = std::make_unique<ChunkCost>(new ChunkResidual{&model, begin, end});
+  cost->AddParameterBlock(static_cast<int>(model.num_params()));
+  cost->SetNumResiduals(static_cast<int>(end - begin));
+  return cost;
+}
+
+ceres::LossFunction* MakeLoss(const LeastSquaresOptions& o) {
+  if (o.loss == "huber") return new ceres::HuberLoss(o.loss_scale);
+  if (o.loss == "soft_l1") return new ceres::SoftLOneLoss(o.loss_scale);
+  if (o.loss == "cauchy") return new ceres::CauchyLoss(o.loss_scale);
+  return nullptr;
+}
+
+// Weighted RSS in extended precision at p, or -1 when the model has no extended path.
+long double ExtendedRss(const RowModel& model, const std::vector<long double>& p) {
+  const size_t n = model.rows();
+  std::vector<LongJet8> pj(p.size());
+  for (size_t j = 0; j < p.size(); ++j) pj[j] = LongJet8(p[j]);
+  std::vector<LongJet8> f(std::min<size_t>(n, 4096));
+  long double rss = 0.0L;
+  for (size_t b = 0; b < n; b += 4096) {
+    const size_t e = std::min(n, b + 4096);
+    f.resize(e - b);
+    if (!model.PredictExtended(pj.data(), b, e, f.data())) return -1.0L;
+    for (size_t i = b; i < e; ++i) {
+      const long double d = model.observed_extended(i) - f[i - b].a;
+      rss += static_cast<long double>(model.weight(i)) * d * d;
+    }
+  }
+  return rss;
+}
+
+// A few Gauss-Newton steps in long double from the double solution, with exact derivatives
+// (Jets over long double). Double-precision LM stops where rounding of the residuals hides
+// further progress; on problems whose residuals are near the data's rounding (NIST Lanczos1)
+// this polish recovers the last digits. Unbounded, unweighted-loss fits only; a step is
+// kept only when it lowers the extended RSS.
+void PolishExtended(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                    std::vector<double>* x) {
+  const size_t n = model.rows();
+  std::vector<size_t> free;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (specs[j].fixed) continue;
+    if (std::isfinite(specs[j].lower) || std::isfinite(specs[j].upper)) return;
+    free.push_back(j);
+  }
+  if (free.empty() || n <= free.size()) return;
+  std::vector<long double> p(x->begin(), x->end());
+  long double rss = ExtendedRss(model, p);
+  if (rss < 0) return;
+  using Matrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  for (int iteration = 0; iteration < 4; ++iteration) {
+    Matrix J(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(free.size()));
+    Vector r(static_cast<Eigen::Index>(n));
+    std::vector<LongJet8> pj(p.size());
+    std::vector<LongJet8> f(n);
+    for (size_t start = 0; start < free.size(); start += kJetStride) {
+      for (size_t j = 0; j < p.size(); ++j) pj[j] = LongJet8(p[j]);
+      for (size_t c = start; c < std::min(free.size(), start + kJetStride); ++c) {
+        pj[free[c]] = LongJet8(p[free[c]], static_cast<int>(c - start));
+      }
+      if (!model.PredictExtended(pj.data(), 0, n, f.data())) return;
+      for (size_t i = 0; i < n; ++i) {
+        const long double sw = std::sqrt(static_cast<long double>(model.weight(i)));
+        r(static_cast<Eigen::Index>(i)) = sw * (model.observed_extended(i) - f[i].a);
+        for (size_t c = start; c < std::min(free.size(), start + kJetStride); ++c) {
+          J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = sw * f[i].v[c - start];
+        }
+      }
+    }
+    const Vector step = J.colPivHouseholderQr().solve(r);
+    std::vector<long double> trial = p;
+    for (size_t c = 0; c < free.size(); ++c) trial[free[c]] += step(static_cast<Eigen::Index>(c));
+    const long double trial_rss = ExtendedRss(model, trial);
+    if (!(trial_rss < rss)) break;
+    p = trial;
+    rss = trial_rss;
+  }
+  for (size_t j = 0; j < p.size(); ++j) (*x)[j] = static_cast<double>(p[j]);
+}
+
+}  // namespace
+
+bool LeastSquaresOptions::IsValid(std::string* error) const {
+  auto bad = [&](const std::string& what) {
+    if (error != nullptr) *error = what;
+    return false;
+  };
+  if (loss != "none" && loss != "huber" && loss != "soft_l1" && loss != "cauchy") {
+    return bad(fmt::format("unknown loss '{}': expected none, huber, soft_l1 or cauchy", loss));
+  }
+  if (!(loss_scale > 0.0)) return bad("the loss scale must be positive");
+  if (max_iterations < 1) return bad("max_iterations must be at least 1");
+  if (rows_per_block < 1) return bad("rows_per_block must be at least 1");
+  return true;
+}
+
+void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                    const std::vector<double>& values, const LeastSquaresOptions& options,
+                    FitResult* result) {
+  const size_t n = model.rows();
+  const size_t k_all = specs.size();
+  std::vector<size_t> free;
+  for (size_t j = 0; j < k_all; ++j) {
+    if (!specs[j].fixed) free.push_back(j);
+  }
+  const size_t k = free.size();
+
+  // Jacobian of the weighted residuals (n x k_all) and the residuals, through the same Jets.
+  Eigen::MatrixXd J(n, k_all);
+  Eigen::VectorXd r(n);
+  result->residuals.assign(n, 0.0);
+  std::vector<Jet8> p(k_all);
+  std::vector<Jet8> f;
+  const size_t block = 4096;
+  for (size_t start = 0; start < k_all || start == 0; start += kJetStride) {
+    for (size_t j = 0; j < k_all; ++j) {
+      p[j] = (j >= start && j < start + kJetStride) ? Jet8(values[j], static_cast<int>(j - start))
+                                                     : Jet8(values[j]);
+    }
+    for (size_t b = 0; b < n; b += block) {
+      const size_t e = std::min(n, b + block);
+      f.resize(e - b);
+      model.Predict(p.data(), b, e, f.data());
+      for (size_t i = b; i < e; ++i) {
+        const double sw = std::sqrt(model.weight(i));
+        r(static_cast<Eigen::Index>(i)) = sw * (model.observed(i) - f[i - b].a);
+        result->residuals[i] = model.observed(i) - f[i - b].a;
+        for (size_t j = start; j < std::min(k_all, start + kJetStride); ++j) {
+          J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = -sw * f[i - b].v[j - start];
+        }
+      }
+    }
+    if (k_all == 0) break;
+  }
+
+  FitStatistics& s = result->stats;
+  s.n = n;
+  s.k = k;
+  s.rss = r.squaredNorm();
+  {
+    std::vector<long double> fx(std::min<size_t>(n, block));
+    long double rss = 0.0L;
+    bool extended = n > 0;
+    for (size_t b = 0; b < n && extended; b += block) {
+      const size_t e = std::min(n, b + block);
+      fx.resize(e - b);
+      extended = model.PredictExtended(values.data(), b, e, fx.data());
+      for (size_t i = b; extended && i < e; ++i) {
+        const long double d = model.observed_extended(i) - fx[i - b];
+        rss += static_cast<long double>(model.weight(i)) * d * d;
+      }
+    }
+    if (extended) s.rss = static_cast<double>(rss);
+  }
+  const double dof = static_cast<double>(n) - static_cast<double>(k);
+  s.s2 = dof > 0 ? s.rss / dof : std::numeric_limits<double>::quiet_NaN();
+  s.rmse = std::sqrt(s.rss / static_cast<double>(n));
+  double wsum = 0.0, wy = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    wsum += model.weight(i);
+    wy += model.weight(i) * model.observed(i);
+  }
+  const double mean = wy / wsum;
+  double tss = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    tss += model.weight(i) * (model.observed(i) - mean) * (model.observed(i) - mean);
+  }
+  s.r2 = tss > 0 ? 1.0 - s.rss / tss : std::numeric_limits<double>::quiet_NaN();
+  const double nn = static_cast<double>(n);
+  const double kk = static_cast<double>(k);
+  const double loglik_term = nn * std::log(std::max(s.rss, 1e-300) / nn);
+  s.aicc = loglik_term + 2.0 * kk +
+           (nn - kk - 1.0 > 0 ? 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0)
+                              : std::numeric_limits<double>::infinity());
+  s.bic = loglik_term + kk * std::log(nn);
+
+  // Covariance s^2 (J'J)^-1 over the free parameters, by SVD of the column-scaled Jacobian.
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all),
+                                              static_cast<Eigen::Index>(k_all));
+  result->rank = 0;
+  if (k > 0) {
+    Eigen::MatrixXd Jf(n, k);
+    Eigen::VectorXd scale(k);
+    for (size_t c = 0; c < k; ++c) {
+      Jf.col(static_cast<Eigen::Index>(c)) = J.col(static_cast<Eigen::Index>(free[c]));
+      // Relative sensitivities: columns scaled by |p_j|, so units do not matter but a
+      // parameter the residuals do not respond to (a zero column) stays visible.
+      const double magnitude = std::abs(values[free[c]]);
+      scale(static_cast<Eigen::Index>(c)) = magnitude > 0 ? magnitude : 1.0;
+      Jf.col(static_cast<Eigen::Index>(c)) *= scale(static_cast<Eigen::Index>(c));
+    }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf, Eigen::ComputeThinV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    const double smax = sv.size() > 0 ? sv(0) : 0.0;
+    Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());
+    for (Eigen::Index i = 0; i < sv.size(); ++i) {
+      if (sv(i) > options.rank_tolerance * smax) {
+        inv2(i) = 1.0 / (sv(i) * sv(i));
+        ++result->rank;
+      } else {
+        // A direction the data cannot determine: name the combination.
+        const Eigen::VectorXd v = svd.matrixV().col(i);
+        std::vector<std::pair<double, size_t>> parts;
+        for (size_t c = 0; c < k; ++c) parts.push_back({std::abs(v(static_cast<Eigen::Index>(c))), c});
+        std::sort(parts.rbegin(), parts.rend());
+        std::string combination;
+        for (const auto& [weight, c] : parts) {
+          if (weight < 0.05) break;
+          combination += fmt::format("{}{:+.3f}*{}", combination.empty() ? "" : " ",
+                                     v(static_cast<Eigen::Index>(c)), specs[free[c]].name);
+        }
+        result->warnings.push_back(fmt::format(
+            "rank deficient: the data do not determine the combination ({}) of the "
+            "parameters (relative changes); their estimates and errors are not meaningful "
+            "separately (singular value {:.2g} of {:.2g})",
+            combination, sv(i), smax));
+      }
+    }
+    const Eigen::MatrixXd V = svd.matrixV();
+    const Eigen::MatrixXd cov_scaled = V * inv2.asDiagonal() * V.transpose();
+    for (size_t a = 0; a < k; ++a) {
+      for (size_t b = 0; b < k; ++b) {
+        cov(static_cast<Eigen::Index>(free[a]), static_cast<Eigen::Index>(free[b])) =
+            s.s2 * scale(static_cast<Eigen::Index>(a)) * cov_scaled(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) *
+            scale(static_cast<Eigen::Index>(b));
+      }
+    }
+  }
+  const bool full_rank = result->rank == static_cast<int>(k);
+
+  double t_quantile = std::numeric_limits<double>::quiet_NaN();
+  std::unique_ptr<boost::math::students_t_distribution<double>> t_dist;
+  if (dof > 0) {
+    t_dist = std::make_unique<boost::math::students_t_distribution<double>>(dof);
+    t_quantile = boost::math::quantile(*t_dist, 0.975);
+  }
+  result->params.clear();
+  for (size_t j = 0; j < k_all; ++j) {
+    ParameterEstimate e;
+    e.name = specs[j].name;
+    e.unit = specs[j].unit;
+    e.value = values[j];
+    e.lower = specs[j].lower;
+    e.upper = specs[j].upper;
+    e.fixed = specs[j].fixed;
+    const double width = std::max(std::abs(e.value), 1.0) * 1e-9;
+    e.at_bound = !e.fixed && ((std::isfinite(e.lower) && e.value - e.lower <= width) ||
+                              (std::isfinite(e.upper) && e.upper - e.value <= width));
+    if (!e.fixed && full_rank && dof > 0) {
+      e.std_error = std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
+      e.ci_low = e.value - t_quantile * e.std_error;
+      e.ci_high = e.value + t_quantile * e.std_error;
+      e.t_statistic = e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      e.p_value = std::isfinite(e.t_statistic)
+                      ? 2.0 * boost::math::cdf(boost::math::complement(*t_dist, std::abs(e.t_statistic)))
+                      : 0.0;
+    }
+    if (e.at_bound) {
+      result->warnings.push_back(fmt::format(
+          "parameter {} = {:.6g} is at its bound [{:g}, {:g}]: its interval assumes it is free",
+          e.name, e.value, e.lower, e.upper));
+    }
+    result->params.push_back(e);
+  }
+  result->correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_all),
+                                                  static_cast<Eigen::Index>(k_all));
+  for (size_t a = 0; a < k_all; ++a) {
+    for (size_t b = 0; b < k_all; ++b) {
+      const double da = cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a));
+      const double db = cov(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(b));
+      if (a != b && da > 0 && db > 0) {
+        result->correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+            cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) / std::sqrt(da * db);
+      }
+    }
+  }
+  if (dof <= 0) {
+    result->warnings.push_back(fmt::format(
+        "{} observations for {} free parameters: no degrees of freedom for errors", n, k));
+  }
+}
+
+FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                          const LeastSquaresOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  // Ceres reports non-finite trial points through glog warnings on stderr; a trial step into
+  // overflow is routine for a trust-region method and the command line owns stderr.
+  static const bool quiet = [] {
+    FLAGS_minloglevel = google::GLOG_ERROR;
+    return true;
+  }();
+  (void)quiet;
+  if (specs.size() != model.num_params()) {
+    throw std::invalid_argument("FitLeastSquares: parameter count mismatch");
+  }
+  std::vector<double> x;
+  for (const ParameterSpec& p : specs) x.push_back(p.start);
+  const size_t n = model.rows();
+
+  // One solve from `start` with the given initial trust region; x holds the solution.
+  auto solve = [&](std::vector<double>* point, double radius) {
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+    problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    const size_t per_block = options.loss == "none" ? options.rows_per_block : 1;
+    for (size_t b = 0; b < n; b += per_block) {
+      problem.AddResidualBlock(MakeCost(model, b, std::min(n, b + per_block)).release(),
+                               MakeLoss(options), point->data());
+    }
+    std::vector<int> fixed;
+    for (size_t j = 0; j < specs.size(); ++j) {
+      if (specs[j].fixed) fixed.push_back(static_cast<int>(j));
+    }
+    if (fixed.size() == specs.size()) {
+      problem.SetParameterBlockConstant(point->data());
+    } else if (!fixed.empty()) {
+      problem.SetManifold(point->data(),
+                          new ceres::SubsetManifold(static_cast<int>(specs.size()), fixed));
+    }
+    for (size_t j = 0; j < specs.size(); ++j) {
+      if (specs[j].fixed) continue;
+      if (std::isfinite(specs[j].lower)) {
+        problem.SetParameterLowerBound(point->data(), static_cast<int>(j), specs[j].lower);
+      }
+      if (std::isfinite(specs[j].upper)) {
+        problem.SetParameterUpperBound(point->data(), static_cast<int>(j), specs[j].upper);
+      }
+    }
+    ceres::Solver::Options solver;
+    solver.trust_region_strategy_type = options.method == LeastSquaresOptions::Method::kDogleg
+                                            ? ceres::DOGLEG
+                                            : ceres::LEVENBERG_MARQUARDT;
+    solver.linear_solver_type = ceres::DENSE_QR;
+    solver.max_num_iterations = options.max_iterations;
+    solver.function_tolerance = options.function_tolerance;
+    solver.gradient_tolerance = options.gradient_tolerance;
+    solver.parameter_tolerance = options.parameter_tolerance;
+    solver.num_threads = 1;
+    solver.use_nonmonotonic_steps = options.nonmonotonic_steps;
+    solver.initial_trust_region_radius = radius;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+    return summary;
+  };
+
+  ceres::Solver::Summary summary = solve(&x, options.initial_trust_region_radius);
+  auto finish = [&](const std::vector<double>& values, const ceres::Solver::Summary& sum) {
+    FitResult r;
+    r.converged = sum.termination_type == ceres::CONVERGENCE;
+    r.solver_summary = sum.BriefReport();
+    if (!r.converged) r.warnings.push_back("the solver did not converge: " + sum.message);
+    FillStatistics(model, specs, values, options, &r);
+    return r;
+  };
+  if (options.loss == "none") PolishExtended(model, specs, &x);
+  FitResult result = finish(x, summary);
+  const int k_free = static_cast<int>(std::count_if(specs.begin(), specs.end(),
+                                                    [](const ParameterSpec& p) { return !p.fixed; }));
+  if (options.conservative_trust_region_radius > 0 &&
+      (!result.converged || result.rank < k_free)) {
+    std::vector<double> retry;
+    for (const ParameterSpec& p : specs) retry.push_back(p.start);
+    const ceres::Solver::Summary second = solve(&retry, options.conservative_trust_region_radius);
+    if (second.final_cost < summary.final_cost) {
+      if (options.loss == "none") PolishExtended(model, specs, &retry);
+      result = finish(retry, second);
+      result.solver_summary += " (after a restart with a damped initial trust region)";
+    }
+  }
+  return result;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,95 @@
+#pragma once
+// Weighted, bounded, robust nonlinear least squares on Ceres, with the statistics of every
+// fit (DESIGN.md section 5): covariance scaled by s^2 = RSS/(n-k), standard errors, 95 %
+// intervals from the t distribution, correlations, t-statistics and p-values, R^2, RMSE,
+// AICc, BIC, parameters at a bound flagged, and rank deficiency detected and reported with
+// the combination of parameters that the data cannot separate.
+//
+// A model is a RowModel: predictions for a range of rows, in double and in the ceres::Jet
+// the solver differentiates with. Residuals are evaluated in chunks of rows per Ceres
+// residual block (one row per block when a robust loss needs per-observation weighting).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <ceres/jet.h>
+
+#include "fitters/core/fit_result.h"
+
+namespace mvemcal {
+
+// The Jet the generic path differentiates with: parameters are seeded in chunks of 8.
+inline constexpr int kJetStride = 8;
+using Jet8 = ceres::Jet<double, kJetStride>;
+using LongJet8 = ceres::Jet<long double, kJetStride>;
+
+class RowModel {
+ public:
+  virtual ~RowModel() = default;
+  virtual size_t rows() const = 0;
+  virtual size_t num_params() const = 0;
+  virtual double observed(size_t row) const = 0;
+  // The observation in extended precision, where the model keeps one (see PredictExtended).
+  virtual long double observed_extended(size_t row) const { return observed(row); }
+  virtual double weight(size_t /*row*/) const { return 1.0; }
+  // f at rows [begin, end) into out[0 .. end-begin).
+  virtual void Predict(const double* params, size_t begin, size_t end, double* out) const = 0;
+  virtual void Predict(const Jet8* params, size_t begin, size_t end, Jet8* out) const = 0;
+  // Optionally f in extended precision, so the final residual sum of squares of a fit with
+  // residuals near the rounding of the data (NIST Lanczos1, RSS 1e-25) is not rounding
+  // noise. Returns false when the model has no such path.
+  virtual bool PredictExtended(const double* /*params*/, size_t /*begin*/, size_t /*end*/,
+                               long double* /*out*/) const {
+    return false;
+  }
+  // And its derivatives, for a final Gauss-Newton polish in extended precision.
+  virtual bool PredictExtended(const LongJet8* /*params*/, size_t /*begin*/, size_t /*end*/,
+                               LongJet8* /*out*/) const {
+    return false;
+  }
+};
+
+struct ParameterSpec {
+  std::string name;
+  std::string unit;
+  double start = 0.0;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  bool fixed = false;
+};
+
+struct LeastSquaresOptions {
+  enum class Method { kLevenbergMarquardt, kDogleg };
+  Method method = Method::kLevenbergMarquardt;
+  std::string loss = "none";  // none, huber, soft_l1, cauchy
+  double loss_scale = 1.0;    // in units of the residual
+  int max_iterations = 1000;
+  double function_tolerance = 1e-15;
+  double gradient_tolerance = 1e-15;
+  double parameter_tolerance = 1e-15;
+  size_t rows_per_block = 256;
+  bool nonmonotonic_steps = false;
+  double initial_trust_region_radius = 1e4;
+  // When the first solve ends rank deficient (typically in a flat region such as an
+  // exponential rate run off to infinity) or unconverged, solve again from the start with
+  // this heavily damped initial trust region and keep the lower cost. 0 disables.
+  double conservative_trust_region_radius = 1e-4;
+  // Relative singular value (of the column-scaled Jacobian) below which a direction is
+  // taken as not identifiable.
+  double rank_tolerance = 1e-9;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Fits and fills every field of FitResult but slot, form_id, expression and provenance.
+FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& params,
+                          const LeastSquaresOptions& options);
+
+// The statistics of a fit at `values`, from the Jacobian of the weighted residuals there:
+// used by FitLeastSquares and by the linear fast paths.
+void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                    const std::vector<double>& values, const LeastSquaresOptions& options,
+                    FitResult* result);
+
+}  // namespace mvemcal

@@ -1,0 +1,162 @@
+// The least-squares core against independent truth: a straight line against the closed-form
+// OLS estimates and their textbook standard errors; rank deficiency detected and named;
+// fixed parameters, bounds, and a robust loss against gross outliers.
+
+#include "fitters/core/least_squares.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/test_util.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::Near;
+
+// y = f(p, x) for a generic two-form model.
+class LambdaModel : public RowModel {
+ public:
+  enum Kind { kLine, kProduct, kExponential };
+  LambdaModel(Kind kind, std::vector<double> x, std::vector<double> y)
+      : kind_(kind), x_(std::move(x)), y_(std::move(y)) {}
+  size_t rows() const override { return x_.size(); }
+  size_t num_params() const override { return kind_ == kProduct ? 3 : 2; }
+  double observed(size_t i) const override { return y_[i]; }
+  void Predict(const double* p, size_t b, size_t e, double* out) const override { Run(p, b, e, out); }
+  void Predict(const Jet8* p, size_t b, size_t e, Jet8* out) const override { Run(p, b, e, out); }
+
+ private:
+  template <typename T>
+  void Run(const T* p, size_t b, size_t e, T* out) const {
+    using std::exp;
+    for (size_t i = b; i < e; ++i) {
+      switch (kind_) {
+        case kLine: out[i - b] = p[0] + p[1] * x_[i]; break;
+        case kProduct: out[i - b] = p[0] * p[1] * x_[i] + p[2]; break;
+        case kExponential: out[i - b] = p[0] * exp(-p[1] * x_[i]); break;
+      }
+    }
+  }
+  Kind kind_;
+  std::vector<double> x_, y_;
+};
+
+std::vector<ParameterSpec> Specs(std::vector<double> start) {
+  std::vector<ParameterSpec> s;
+  for (size_t j = 0; j < start.size(); ++j) {
+    ParameterSpec p;
+    p.name = "p" + std::to_string(j);
+    p.start = start[j];
+    s.push_back(p);
+  }
+  return s;
+}
+
+TEST(LeastSquares, StraightLineMatchesClosedFormOls) {
+  // Data from y = 2 + 0.5 x + N(0, 0.3), std::mt19937 seed 11.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.3);
+  std::vector<double> x, y;
+  for (int i = 0; i < 40; ++i) {
+    x.push_back(i * 0.25);
+    y.push_back(2.0 + 0.5 * x.back() + noise(rng));
+  }
+  // Closed form: b = Sxy/Sxx, a = ybar - b xbar; s^2 = RSS/(n-2);
+  // se(b) = s/sqrt(Sxx), se(a) = s sqrt(1/n + xbar^2/Sxx).
+  const double n = static_cast<double>(x.size());
+  double xbar = 0, ybar = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    xbar += x[i] / n;
+    ybar += y[i] / n;
+  }
+  double sxx = 0, sxy = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sxx += (x[i] - xbar) * (x[i] - xbar);
+    sxy += (x[i] - xbar) * (y[i] - ybar);
+  }
+  const double b = sxy / sxx, a = ybar - b * xbar;
+  double rss = 0;
+  for (size_t i = 0; i < x.size(); ++i) rss += std::pow(y[i] - a - b * x[i], 2);
+  const double s = std::sqrt(rss / (n - 2));
+  const FitResult fit = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), {});
+  ASSERT_TRUE(fit.converged) << fit.solver_summary;
+  EXPECT_TRUE(Near(fit.params[0].value, a, 1e-10));
+  EXPECT_TRUE(Near(fit.params[1].value, b, 1e-10));
+  EXPECT_TRUE(Near(fit.params[1].std_error, s / std::sqrt(sxx), 1e-8));
+  EXPECT_TRUE(Near(fit.params[0].std_error, s * std::sqrt(1 / n + xbar * xbar / sxx), 1e-8));
+  EXPECT_TRUE(Near(fit.stats.rss, rss, 1e-10));
+  // t(0.975, 38) = 2.024394164 (tables).
+  EXPECT_TRUE(Near(fit.params[1].ci_high - fit.params[1].value, 2.024394164 * fit.params[1].std_error, 1e-8));
+  EXPECT_EQ(fit.rank, 2);
+  EXPECT_TRUE(fit.warnings.empty());
+  // AICc and BIC from their definitions.
+  EXPECT_TRUE(Near(fit.stats.bic, n * std::log(rss / n) + 2 * std::log(n), 1e-10));
+  EXPECT_TRUE(Near(fit.stats.aicc, n * std::log(rss / n) + 4 + 12 / (n - 3), 1e-10));
+}
+
+TEST(LeastSquares, RankDeficiencyIsDetectedAndNamed) {
+  // y = p0 * p1 * x + p2: only the product p0 p1 is determined.
+  std::vector<double> x, y;
+  for (int i = 0; i < 20; ++i) {
+    x.push_back(i);
+    y.push_back(3.0 * i + 1.0 + 0.01 * ((i * 7) % 5 - 2));
+  }
+  const FitResult fit = FitLeastSquares(LambdaModel(LambdaModel::kProduct, x, y), Specs({1, 1, 0}), {});
+  EXPECT_EQ(fit.rank, 2);
+  ASSERT_FALSE(fit.warnings.empty());
+  bool named = false;
+  for (const std::string& w : fit.warnings) {
+    named |= w.find("rank deficient") != std::string::npos && w.find("p0") != std::string::npos &&
+             w.find("p1") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+  EXPECT_TRUE(std::isnan(fit.params[0].std_error));  // no arbitrary numbers
+  EXPECT_TRUE(Near(fit.params[0].value * fit.params[1].value, 3.0, 1e-3));
+}
+
+TEST(LeastSquares, FixedParametersAndBounds) {
+  std::vector<double> x, y;
+  for (int i = 0; i < 30; ++i) {
+    x.push_back(i * 0.1);
+    y.push_back(5.0 * std::exp(-1.3 * x.back()));
+  }
+  auto specs = Specs({4.0, 1.0});
+  specs[1].fixed = true;
+  specs[1].start = 1.3;
+  const FitResult fixed = FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), specs, {});
+  EXPECT_TRUE(Near(fixed.params[0].value, 5.0, 1e-10));
+  EXPECT_EQ(fixed.params[1].value, 1.3);
+  EXPECT_TRUE(fixed.params[1].fixed);
+  EXPECT_EQ(fixed.stats.k, 1u);
+  auto bounded = Specs({4.0, 1.0});
+  bounded[0].upper = 4.5;
+  const FitResult b = FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), bounded, {});
+  EXPECT_TRUE(Near(b.params[0].value, 4.5, 1e-9));
+  EXPECT_TRUE(b.params[0].at_bound);
+}
+
+TEST(LeastSquares, HuberResistsGrossOutliers) {
+  // y = 2 + 0.5 x + N(0, 0.1), 2 of 100 points shifted by +5 (seed 5).
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.1);
+  std::vector<double> x, y;
+  for (int i = 0; i < 100; ++i) {
+    x.push_back(i * 0.1);
+    y.push_back(2.0 + 0.5 * x.back() + noise(rng) + (i == 90 || i == 95 ? 5.0 : 0.0));
+  }
+  const FitResult plain = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), {});
+  LeastSquaresOptions robust;
+  robust.loss = "huber";
+  robust.loss_scale = 0.2;
+  const FitResult huber = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), robust);
+  EXPECT_LT(std::abs(huber.params[1].value - 0.5), std::abs(plain.params[1].value - 0.5) / 3);
+  EXPECT_THROW(FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}),
+                               [] { LeastSquaresOptions o; o.loss = "bogus"; return o; }()),
+               std::exception);
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -172,6 +172,23 @@ FitResult FitCustom(const CustomFitRequest& request) {
       throw InputError(fmt::format("--start: parameter {} does not appear in the expression", p));
     }
   }
+  // Names that are neither parameters nor columns get one clear message.
+  {
+    const NumericTable header = ReadNumericTable(request.data, {});
+    for (const std::string& name : variables) {
+      const bool is_column = std::any_of(header.headers.begin(), header.headers.end(),
+                                         [&](const std::string& h) {
+                                           return h == name || h.substr(0, h.find('[')) == name;
+                                         });
+      if (!is_column) {
+        std::string have;
+        for (const std::string& h : header.headers) have += (have.empty() ? "" : ", ") + h;
+        throw InputError(fmt::format("--expr: '{}' is neither a parameter (give it in --start) "
+                                     "nor a column of {} (columns: {})",
+                                     name, request.data, have));
+      }
+    }
+  }
   const NumericTable table = ReadNumericTable(request.data, columns, /*extended=*/true);
   model.Bind(parameters, variables);
   target.Bind({}, variables);

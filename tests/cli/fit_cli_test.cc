@@ -1,0 +1,82 @@
+// `mvemcal fit custom`: a NIST problem end to end (certified values, JSON contract with
+// provenance), and bad usage or bad input exiting 2 with the place and no output file.
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "common/test_util.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::FileExists;
+using mvemcal::testing::ReadFile;
+using mvemcal::testing::RunMvemcal;
+
+// NIST Misra1a (tests/fitters/nist/Misra1a.dat), as a CSV.
+std::string MisraCsv() {
+  const std::string path = ::testing::TempDir() + "/fit_cli_misra1a.csv";
+  std::ofstream out(path);
+  out << "y,x\n10.07,77.6\n14.73,114.9\n17.94,141.1\n23.93,190.8\n29.61,239.9\n35.18,289.0\n"
+         "40.02,332.8\n44.82,378.4\n50.76,434.8\n55.05,477.3\n61.01,536.8\n66.40,593.1\n"
+         "75.47,689.1\n81.78,760.0\n";
+  return path;
+}
+
+TEST(FitCli, CustomFitMatchesCertifiedValuesAndWritesTheContract) {
+  const std::string out = ::testing::TempDir() + "/fit_cli_misra1a.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit custom --data " + MisraCsv() +
+                                " --expr \"y = b1*(1-exp[-b2*x])\" --start b1=500,b2=1e-4 --out " + out,
+                            "fit_ok");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("converged"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  // Certified: b1 = 2.3894212918E+02 (sd 2.7070075241E+00), b2 = 5.5015643181E-04.
+  EXPECT_NEAR(j["parameters"][0]["value"].get<double>(), 238.94212918, 1e-6);
+  EXPECT_NEAR(j["parameters"][0]["std_error"].get<double>(), 2.7070075241, 1e-7);
+  EXPECT_NEAR(j["parameters"][1]["value"].get<double>(), 5.5015643181e-4, 1e-12);
+  EXPECT_NEAR(j["statistics"]["rss"].get<double>(), 1.2455138894e-01, 1e-9);
+  EXPECT_EQ(j["statistics"]["n"], 14);
+  EXPECT_EQ(j["parameters"][0]["ci95"].size(), 2u);
+  EXPECT_EQ(j["provenance"]["inputs"][0]["sha256"].get<std::string>().size(), 64u);
+  EXPECT_NE(j["provenance"]["command_line"].get<std::string>().find("fit custom"), std::string::npos);
+  EXPECT_TRUE(j["converged"].get<bool>());
+}
+
+TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/fit_cli_should_not_exist.json";
+  const std::string data = MisraCsv();
+  struct Case {
+    std::string args;
+    std::string message;
+  };
+  const Case cases[] = {
+      {"--expr \"y = b1*(1-exp(-b2*x)\" --start b1=500,b2=1e-4", "--expr:1:21: expected ')'"},
+      {"--expr \"y = b1*(1-exp(-b2*z))\" --start b1=500,b2=1e-4", "'z' is neither a parameter"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500", "'b2' is neither a parameter"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=abc", "not a finite number"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --fix b3=1", "b3 is not a parameter"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --loss bogus", "unknown loss 'bogus'"},
+      {"--expr \"b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4", "expected 'response = model'"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.args);
+    std::remove(out.c_str());
+    const auto r = RunMvemcal("fit custom --data " + data + " " + c.args + " --out " + out, "fit_bad");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_FALSE(FileExists(out));
+  }
+  const auto missing = RunMvemcal("fit custom --data /nonexistent.csv --expr \"y = a*x\" --start a=1 --out " + out,
+                                  "fit_missing");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_FALSE(FileExists(out));
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -136,11 +136,6 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
                     FitResult* result) {
   const size_t n = model.rows();
   const size_t k_all = specs.size();
-  std::vector<size_t> free;
-  for (size_t j = 0; j < k_all; ++j) {
-    if (!specs[j].fixed) free.push_back(j);
-  }
-  const size_t k = free.size();
 
   // Jacobian of the weighted residuals (n x k_all) and the residuals, through the same Jets.
   Eigen::MatrixXd J(n, k_all);
@@ -170,10 +165,12 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
     if (k_all == 0) break;
   }
 
-  FitStatistics& s = result->stats;
-  s.n = n;
-  s.k = k;
-  s.rss = r.squaredNorm();
+  std::vector<double> observed(n), weights(n);
+  for (size_t i = 0; i < n; ++i) {
+    observed[i] = model.observed(i);
+    weights[i] = model.weight(i);
+  }
+  StatisticsFromJacobian(-J, r, observed, weights, specs, values, options, result);
   {
     std::vector<long double> fx(std::min<size_t>(n, block));
     long double rss = 0.0L;
@@ -187,21 +184,50 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
         rss += static_cast<long double>(model.weight(i)) * d * d;
       }
     }
-    if (extended) s.rss = static_cast<double>(rss);
+    if (extended) {
+      // Refresh the RSS-derived statistics from the extended-precision sum.
+      FitStatistics& s = result->stats;
+      s.rss = static_cast<double>(rss);
+      const double nn = static_cast<double>(n);
+      const double kk = static_cast<double>(s.k);
+      s.rmse = std::sqrt(s.rss / nn);
+      const double loglik_term = nn * std::log(std::max(s.rss, 1e-300) / nn);
+      s.aicc = loglik_term + 2.0 * kk +
+               (nn - kk - 1.0 > 0 ? 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0)
+                                  : std::numeric_limits<double>::infinity());
+      s.bic = loglik_term + kk * std::log(nn);
+    }
   }
+}
+
+void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                            const std::vector<double>& observed,
+                            const std::vector<double>& weights,
+                            const std::vector<ParameterSpec>& specs,
+                            const std::vector<double>& values, const LeastSquaresOptions& options,
+                            FitResult* result) {
+  const size_t n = observed.size();
+  const size_t k_all = specs.size();
+  std::vector<size_t> free;
+  for (size_t j = 0; j < k_all; ++j) {
+    if (!specs[j].fixed) free.push_back(j);
+  }
+  const size_t k = free.size();
+  FitStatistics& s = result->stats;
+  s.n = n;
+  s.k = k;
+  s.rss = r.squaredNorm();
   const double dof = static_cast<double>(n) - static_cast<double>(k);
   s.s2 = dof > 0 ? s.rss / dof : std::numeric_limits<double>::quiet_NaN();
   s.rmse = std::sqrt(s.rss / static_cast<double>(n));
   double wsum = 0.0, wy = 0.0;
   for (size_t i = 0; i < n; ++i) {
-    wsum += model.weight(i);
-    wy += model.weight(i) * model.observed(i);
+    wsum += weights[i];
+    wy += weights[i] * observed[i];
   }
   const double mean = wy / wsum;
   double tss = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    tss += model.weight(i) * (model.observed(i) - mean) * (model.observed(i) - mean);
-  }
+  for (size_t i = 0; i < n; ++i) tss += weights[i] * (observed[i] - mean) * (observed[i] - mean);
   s.r2 = tss > 0 ? 1.0 - s.rss / tss : std::numeric_limits<double>::quiet_NaN();
   const double nn = static_cast<double>(n);
   const double kk = static_cast<double>(k);
@@ -226,7 +252,12 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
       scale(static_cast<Eigen::Index>(c)) = magnitude > 0 ? magnitude : 1.0;
       Jf.col(static_cast<Eigen::Index>(c)) *= scale(static_cast<Eigen::Index>(c));
     }
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jf, Eigen::ComputeThinV);
+    // The singular values and right vectors of J are those of R in J = QR (k x k): one QR of
+    // the tall matrix, then a small SVD.
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jf);
+    const Eigen::MatrixXd R =
+        qr.matrixQR().topRows(static_cast<Eigen::Index>(std::min(n, k))).triangularView<Eigen::Upper>();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeThinV);
     const Eigen::VectorXd& sv = svd.singularValues();
     const double smax = sv.size() > 0 ? sv(0) : 0.0;
     Eigen::VectorXd inv2 = Eigen::VectorXd::Zero(sv.size());

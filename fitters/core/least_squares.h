@@ -86,8 +86,18 @@ struct LeastSquaresOptions {
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& params,
                           const LeastSquaresOptions& options);
 
-// The statistics of a fit at `values`, from the Jacobian of the weighted residuals there:
-// used by FitLeastSquares and by the linear fast paths.
+// The statistics of a fit at `values` from the Jacobian J (n x k_all) of the weighted
+// model (d sqrt(w) f / dp) and the weighted residuals r there. The linear fast paths call
+// it with their design matrix.
+void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                            const std::vector<double>& observed,
+                            const std::vector<double>& weights,
+                            const std::vector<ParameterSpec>& specs,
+                            const std::vector<double>& values, const LeastSquaresOptions& options,
+                            FitResult* result);
+
+// The statistics of a fit at `values`, from the Jacobian of the weighted residuals there
+// (through the model's Jets).
 void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& specs,
                     const std::vector<double>& values, const LeastSquaresOptions& options,
                     FitResult* result);

@@ -8,6 +8,7 @@ namespace mvemcal {
 // C_d constant over the angle (the seed's choice in chapter 5).
 struct ConstantDischarge {
   static constexpr const char* kId = "cd.constant";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kDischarge;
   static constexpr const char* kEquation = "5.1";
   static constexpr const char* kTitle = "constant discharge coefficient";
@@ -27,6 +28,7 @@ struct ConstantDischarge {
 // "Simple Car"); cd_max = 1 is the published form.
 struct SineDischarge {
   static constexpr const char* kId = "cd.sin";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kDischarge;
   static constexpr const char* kEquation = "3.36";
   static constexpr const char* kTitle = "sin(theta) discharge coefficient";

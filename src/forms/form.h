@@ -85,6 +85,10 @@ inline constexpr double kKwToW = 1e3;
 inline constexpr double kRadToDeg = 180.0 / kPi;
 inline constexpr double kDegToRad = kPi / 180.0;
 
+// The Jet the fitters differentiate forms with (parameters seeded in chunks of 8; a form with
+// more parameters is differentiated in several passes).
+using FitJet = ceres::Jet<double, 8>;
+
 // The scalar part of a double or a (nested) ceres::Jet: for branching on a value.
 inline double ScalarPart(double v) { return v; }
 template <typename U, int N>

@@ -10,6 +10,7 @@ namespace mvemcal {
 // 4.81: P_friction = n (p1 + p2 n + p3 n^2).
 struct HendricksFriction {
   static constexpr const char* kId = "friction.hendricks";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kFriction;
   static constexpr const char* kEquation = "4.81";
   static constexpr const char* kTitle = "Hendricks friction polynomial";
@@ -31,6 +32,7 @@ struct HendricksFriction {
 // n = -p4/p5 = 4.7 krpm; the plausibility checks report it.
 struct HendricksPumping {
   static constexpr const char* kId = "pumping.hendricks";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kPumping;
   static constexpr const char* kEquation = "4.82";
   static constexpr const char* kTitle = "Hendricks pumping loss";
@@ -52,6 +54,7 @@ struct HendricksPumping {
 // load at 3000 rpm, the order of the seed's chapter-6 net power.
 struct CubicLoad {
   static constexpr const char* kId = "load.cubic";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kLoad;
   static constexpr const char* kEquation = "4.83";
   static constexpr const char* kTitle = "dyno load p6 n^3";

@@ -122,6 +122,15 @@ struct NormalisedOf<Form, std::void_t<decltype(Form::kNormalised)>> {
   static constexpr bool value = Form::kNormalised;
 };
 
+template <typename Form, typename = void>
+struct LinearOf {
+  static constexpr bool value = false;
+};
+template <typename Form>
+struct LinearOf<Form, std::void_t<decltype(Form::kLinearInParams)>> {
+  static constexpr bool value = Form::kLinearInParams;
+};
+
 // Value and Jacobian of a static form with one ceres::Jet sized at compile time to hold
 // every parameter and input (as a fitter's AutoDiffCostFunction would size it).
 template <typename Form>
@@ -165,6 +174,10 @@ FormInfo MakeInfo() {
     Form::Evaluate(c, p, x, y);
   };
   info.evaluate_with_jacobian = &EvaluateWithJet<Form>;
+  info.evaluate_fit_jet = [](const Constants& c, const FitJet* p, const FitJet* x, FitJet* y) {
+    Form::Evaluate(c, p, x, y);
+  };
+  info.linear_in_params = LinearOf<Form>::value;
   return info;
 }
 
@@ -201,6 +214,10 @@ FormInfo MakeSpeedPressureMap(std::string id, Slot slot, std::string title, Sign
   info.evaluate = [xs, ys](const Constants&, const double* p, const double* x, double* y) {
     EvaluateSpeedPressureMap(xs, ys, p, x, y);
   };
+  info.evaluate_fit_jet = [xs, ys](const Constants&, const FitJet* p, const FitJet* x, FitJet* y) {
+    EvaluateSpeedPressureMap(xs, ys, p, x, y);
+  };
+  info.linear_in_params = true;  // bilinear weights times cells
   const int np = static_cast<int>(info.params.size());
   info.evaluate_with_jacobian = [xs, ys, np](const Constants&, const double* p,
                                              const double* x, double* y, double* dy_dp,

@@ -54,6 +54,13 @@ struct FormInfo {
                      double* outputs, double* dy_dp, double* dy_dx)>
       evaluate_with_jacobian;
 
+  // The same under the fitters' Jet (data inputs enter as constants).
+  std::function<void(const Constants&, const FitJet* params, const FitJet* inputs,
+                     FitJet* outputs)>
+      evaluate_fit_jet;
+  // Whether the outputs are linear in the parameters (a direct QR solve applies).
+  bool linear_in_params = false;
+
   bool is_map() const { return !axis_x.empty(); }
   std::vector<double> DefaultParams() const;
   // Convenience for single-output forms.

@@ -65,6 +65,7 @@ struct HendricksAngle {
 
 struct HendricksCos2Angle {
   static constexpr const char* kId = "g.hendricks_cos2";
+  static constexpr bool kLinearInParams = true;  // affine: 1 + linear
   static constexpr Slot kSlot = Slot::kThrottleAngle;
   static constexpr const char* kEquation = "4.15";
   static constexpr const char* kTitle = "Hendricks 1 - phi2 cos + phi3 cos^2";
@@ -112,6 +113,7 @@ struct ChoHedrickAngle {
 // 4.17, Powell-Cook, phi in degrees; not normalised.
 struct Poly2Angle {
   static constexpr const char* kId = "g.poly2";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kThrottleAngle;
   static constexpr const char* kEquation = "4.17";
   static constexpr const char* kTitle = "Powell-Cook 2nd-degree polynomial";
@@ -133,6 +135,7 @@ struct Poly2Angle {
 // 4.18, Crossley-Cook, phi in degrees; not normalised (phi13 sign corrected, see above).
 struct Poly3Angle {
   static constexpr const char* kId = "g.poly3";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kThrottleAngle;
   static constexpr const char* kEquation = "4.18";
   static constexpr const char* kTitle = "Crossley-Cook 3rd-degree polynomial";
@@ -155,6 +158,7 @@ struct Poly3Angle {
 // 4.19, the seed's choice: a cubic in cos(phi).
 struct Cos3Angle {
   static constexpr const char* kId = "g.cos3";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kThrottleAngle;
   static constexpr const char* kEquation = "4.19";
   static constexpr const char* kTitle = "3rd-degree cosine polynomial";

@@ -26,6 +26,7 @@ inline constexpr SignalSpec kVolumetricEfficiencyOutput = {"eta_v", "-", "-", 0.
 
 struct TaylorVolumetricEfficiency {
   static constexpr const char* kId = "ve.taylor";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kVolumetricEfficiency;
   static constexpr const char* kEquation = "4.39";
   static constexpr const char* kTitle = "Taylor ideal-cycle volumetric efficiency";
@@ -49,6 +50,7 @@ struct TaylorVolumetricEfficiency {
 // 4.40: e1 + e2 Pm + e3 n + e4 n^2, Pm in bar, n in krpm.
 struct HendricksLinearVolumetricEfficiency {
   static constexpr const char* kId = "ve.hendricks_linear";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kVolumetricEfficiency;
   static constexpr const char* kEquation = "4.40";
   static constexpr const char* kTitle = "Hendricks regression in speed and pressure";
@@ -71,6 +73,7 @@ struct HendricksLinearVolumetricEfficiency {
 // 4.41: e5 + e6 / Pm, Pm in bar (eta_v Pm linear in Pm, 4.42).
 struct HendricksInverseVolumetricEfficiency {
   static constexpr const char* kId = "ve.hendricks_inverse";
+  static constexpr bool kLinearInParams = true;
   static constexpr Slot kSlot = Slot::kVolumetricEfficiency;
   static constexpr const char* kEquation = "4.41-4.42";
   static constexpr const char* kTitle = "Hendricks e5 + e6/Pm";

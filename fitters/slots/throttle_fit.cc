@@ -1,0 +1,316 @@
+#include "fitters/slots/throttle_fit.h"
+
+#include <cmath>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <fmt/format.h>
+
+#include "common/error.h"
+#include "forms/registry.h"
+
+namespace mvemcal {
+namespace {
+
+const FormInfo& RequireForm(const std::string& id, Slot slot) {
+  const FormInfo* f = FindForm(id);
+  if (f == nullptr || f->slot != slot) {
+    std::string list;
+    for (const FormInfo* g : FormsOf(slot)) list += (list.empty() ? "" : ", ") + g->id;
+    throw InputError(fmt::format("unknown {} form '{}': expected one of {}", SlotName(slot), id, list));
+  }
+  return *f;
+}
+
+// m = scale * g(phi; theta_g) * f(pr; theta_f) * ambient, where `scale` is M_thr (or 1 in the
+// a-parameterisation of a linear g, whose coefficients then carry M_thr), optionally divided
+// by g(open).
+class ThrottleModel : public RowModel {
+ public:
+  ThrottleModel(const ThrottlePoints& points, const Constants& c, const FormInfo& g,
+                const FormInfo& f, bool has_scale, bool divide_by_open)
+      : points_(points), c_(c), g_(g), f_(f), has_scale_(has_scale), divide_(divide_by_open) {}
+
+  size_t rows() const override { return points_.size(); }
+  size_t num_params() const override {
+    return (has_scale_ ? 1 : 0) + g_.params.size() + f_.params.size();
+  }
+  double observed(size_t i) const override { return points_.flow[i]; }
+  double weight(size_t i) const override { return points_.weight.empty() ? 1.0 : points_.weight[i]; }
+  void Predict(const double* p, size_t b, size_t e, double* out) const override {
+    Run(p, b, e, out, g_.evaluate, f_.evaluate);
+  }
+  void Predict(const Jet8* p, size_t b, size_t e, Jet8* out) const override {
+    Run(p, b, e, out, g_.evaluate_fit_jet, f_.evaluate_fit_jet);
+  }
+
+ private:
+  template <typename T, typename Eval>
+  void Run(const T* p, size_t b, size_t e, T* out, const Eval& eval_g, const Eval& eval_f) const {
+    const T scale = has_scale_ ? p[0] : T(1.0);
+    const T* pg = p + (has_scale_ ? 1 : 0);
+    const T* pf = pg + g_.params.size();
+    T open_value = T(1.0);
+    if (divide_) {
+      const T x_open = T(c_.open_angle);
+      eval_g(c_, pg, &x_open, &open_value);
+    }
+    for (size_t i = b; i < e; ++i) {
+      const T phi = T(points_.angle[i]);
+      const T pr = T(points_.pressure_ratio[i]);
+      T g, f;
+      eval_g(c_, pg, &phi, &g);
+      eval_f(c_, pf, &pr, &f);
+      out[i - b] = scale * g / open_value * f * points_.ambient_factor[i];
+    }
+  }
+
+  const ThrottlePoints& points_;
+  Constants c_;
+  const FormInfo& g_;
+  const FormInfo& f_;
+  bool has_scale_;
+  bool divide_;
+};
+
+// The basis of an affine form: g(theta) = g0 + sum_j theta_j b_j, from its Jacobian at 0.
+void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0, double* basis) {
+  std::vector<double> zero(form.params.size(), 0.0);
+  std::vector<double> dp(form.params.size());
+  double y = 0.0;
+  form.evaluate_with_jacobian(c, zero.data(), &x, &y, dp.data(), nullptr);
+  *g0 = y;
+  for (size_t j = 0; j < dp.size(); ++j) basis[j] = dp[j];
+}
+
+}  // namespace
+
+ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p_ref, double t_ref,
+                                      const SteadyStateOptions& steady) {
+  ThrottlePoints points;
+  for (const DynoLog& log : logs) {
+    for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow", "ambient_pressure",
+                          "ambient_temperature"}) {
+      if (!log.has(q)) {
+        throw InputError(log.path, 0, 0, fmt::format("the throttle fit needs {} (give it or an engine "
+                                                     "with defaults)", q));
+      }
+    }
+    for (const OperatingPoint& p : OperatingPoints(log, steady)) {
+      const double p0 = p.mean.at("ambient_pressure");
+      const double t0 = p.mean.at("ambient_temperature");
+      points.angle.push_back(p.mean.at("throttle_angle"));
+      points.pressure_ratio.push_back(p.mean.at("manifold_pressure") / p0);
+      points.ambient_factor.push_back(p0 / p_ref * std::sqrt(t_ref / t0));
+      points.flow.push_back(p.mean.at("air_mass_flow"));
+    }
+    points.inputs.push_back({log.path, Sha256OfFile(log.path)});
+  }
+  return points;
+}
+
+FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
+                      const ThrottleFitOptions& options) {
+  // Keep the informative points; weight them.
+  ThrottlePoints points;
+  points.inputs = all_points.inputs;
+  size_t dropped = 0;
+  for (size_t i = 0; i < all_points.size(); ++i) {
+    if (all_points.pressure_ratio[i] > options.max_pressure_ratio) {
+      ++dropped;
+      continue;
+    }
+    points.angle.push_back(all_points.angle[i]);
+    points.pressure_ratio.push_back(all_points.pressure_ratio[i]);
+    points.ambient_factor.push_back(all_points.ambient_factor[i]);
+    points.flow.push_back(all_points.flow[i]);
+    if (options.relative_errors) {
+      const double m = std::max(std::abs(all_points.flow[i]), 1e-6);
+      points.weight.push_back(1.0 / (m * m));
+    }
+  }
+  const FormInfo& g = RequireForm(options.g_form, Slot::kThrottleAngle);
+  const FormInfo& f = RequireForm(options.f_form, Slot::kPressure);
+  const size_t n = points.size();
+  const size_t kg = g.params.size();
+  const size_t kf = f.params.size();
+  if (n < 1 + kg + kf + 1) {
+    throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
+                                 g.id, f.id, 1 + kg + kf, n));
+  }
+  // A linear g without a constant part (the polynomials) carries the scale of M_thr.
+  double g0_open = 0.0;
+  std::vector<double> basis_open(kg);
+  if (g.linear_in_params && kg > 0) AffineBasis(g, c, c.open_angle, &g0_open, basis_open.data());
+  const bool scale_in_g = g.linear_in_params && kg > 0 && g0_open == 0.0 && [&] {
+    std::vector<double> zero(kg, 0.0);
+    for (double deg : {10.0, 45.0, 80.0}) {
+      const double x = deg * 3.14159265358979323846 / 180.0;
+      if (std::abs(g.Evaluate1(c, zero, {x})) > 0) return false;  // has a fixed part
+    }
+    return true;
+  }();
+
+  std::vector<ParameterSpec> g_specs, f_specs;
+  for (const Parameter& p : g.params) g_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+  for (const Parameter& p : f.params) f_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+  ParameterSpec m_spec{"M_thr", "kg/s", 0.1, 0.0, 5.0, false};
+
+  FitResult result;
+  if (scale_in_g && options.normalise) {
+    // a = M_thr * theta: fit the a's (with f's own parameters), then M_thr = g_a(open).
+    std::vector<ParameterSpec> a_specs;
+    for (size_t j = 0; j < kg; ++j) {
+      ParameterSpec s = g_specs[j];
+      s.name = "a_" + s.name;
+      s.start = 0.1 * g_specs[j].start;
+      s.lower = -std::numeric_limits<double>::infinity();
+      s.upper = std::numeric_limits<double>::infinity();
+      a_specs.push_back(s);
+    }
+    for (const ParameterSpec& s : f_specs) a_specs.push_back(s);
+    std::vector<double> a(a_specs.size());
+    FitResult a_fit;
+    if (options.fast_path && kf == 0 && options.least_squares.loss == "none") {
+      // Design matrix X_ij = b_j(phi_i) f(pr_i) ambient_i: one QR solve.
+      Eigen::MatrixXd X(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(kg));
+      Eigen::VectorXd y(static_cast<Eigen::Index>(n));
+      std::vector<double> b(kg);
+      for (size_t i = 0; i < n; ++i) {
+        double g0 = 0.0;
+        AffineBasis(g, c, points.angle[i], &g0, b.data());
+        double fi = 0.0;
+        f.evaluate(c, nullptr, &points.pressure_ratio[i], &fi);
+        const double w = fi * points.ambient_factor[i];
+        const double sw = points.weight.empty() ? 1.0 : std::sqrt(points.weight[i]);
+        for (size_t j = 0; j < kg; ++j) {
+          X(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = sw * b[j] * w;
+        }
+        y(static_cast<Eigen::Index>(i)) = sw * points.flow[i];
+      }
+      const Eigen::VectorXd sol = X.colPivHouseholderQr().solve(y);
+      for (size_t j = 0; j < kg; ++j) a[j] = sol(static_cast<Eigen::Index>(j));
+      const Eigen::VectorXd r = y - X * sol;
+      std::vector<double> obs(points.flow.begin(), points.flow.end());
+      std::vector<double> wts = points.weight.empty() ? std::vector<double>(n, 1.0) : points.weight;
+      StatisticsFromJacobian(X, r, obs, wts, a_specs, a, options.least_squares, &a_fit);
+      a_fit.residuals.resize(n);
+      for (size_t i = 0; i < n; ++i) {
+        const double sw = points.weight.empty() ? 1.0 : std::sqrt(points.weight[i]);
+        a_fit.residuals[i] = r(static_cast<Eigen::Index>(i)) / sw;
+      }
+      a_fit.converged = true;
+      a_fit.solver_summary = "linear in its coefficients: one QR solve";
+    } else {
+      ThrottleModel model(points, c, g, f, /*has_scale=*/false, /*divide=*/false);
+      a_fit = FitLeastSquares(model, a_specs, options.least_squares);
+      for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
+    }
+    // Delta method: M = b_open . a, theta_j = a_j / M.
+    double M = 0.0;
+    for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];
+    const size_t k_all = a_specs.size();
+    Eigen::MatrixXd cov_a = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
+    for (size_t p = 0; p < k_all; ++p) {
+      for (size_t q = 0; q < k_all; ++q) {
+        cov_a(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) =
+            a_fit.correlation(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) *
+            a_fit.params[p].std_error * a_fit.params[q].std_error;
+      }
+    }
+    // G: d(M, theta, theta_f)/d(a, theta_f).
+    const size_t k_out = 1 + k_all;
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_all));
+    for (size_t j = 0; j < kg; ++j) G(0, static_cast<Eigen::Index>(j)) = basis_open[j];
+    for (size_t j = 0; j < kg; ++j) {
+      for (size_t l = 0; l < kg; ++l) {
+        G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(l)) =
+            (j == l ? 1.0 / M : 0.0) - a[j] * basis_open[l] / (M * M);
+      }
+    }
+    for (size_t j = kg; j < k_all; ++j) G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(j)) = 1.0;
+    const Eigen::MatrixXd cov = G * cov_a * G.transpose();
+    result = a_fit;
+    result.params.clear();
+    std::vector<ParameterSpec> out_specs = {m_spec};
+    for (const ParameterSpec& s : g_specs) out_specs.push_back(s);
+    for (const ParameterSpec& s : f_specs) out_specs.push_back(s);
+    std::vector<double> values = {M};
+    for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
+    for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
+    const double t975 = std::isfinite(a_fit.params[0].std_error)
+                            ? (a_fit.params[0].ci_high - a_fit.params[0].value) / a_fit.params[0].std_error
+                            : std::numeric_limits<double>::quiet_NaN();
+    result.correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_out));
+    for (size_t p = 0; p < k_out; ++p) {
+      ParameterEstimate e;
+      e.name = out_specs[p].name;
+      e.unit = out_specs[p].unit;
+      e.value = values[p];
+      e.lower = out_specs[p].lower;
+      e.upper = out_specs[p].upper;
+      e.std_error = std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p))));
+      e.ci_low = e.value - t975 * e.std_error;
+      e.ci_high = e.value + t975 * e.std_error;
+      e.t_statistic = e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      result.params.push_back(e);
+      for (size_t q = 0; q < k_out; ++q) {
+        const double d = cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p)) *
+                         cov(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q));
+        if (p != q && d > 0) {
+          result.correlation(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) =
+              cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) / std::sqrt(d);
+        }
+      }
+    }
+    const double dof = static_cast<double>(n) - static_cast<double>(k_all);
+    if (dof > 0) {
+      const boost::math::students_t_distribution<double> t_dist(dof);
+      for (ParameterEstimate& e : result.params) {
+        if (std::isfinite(e.t_statistic)) {
+          e.p_value = 2.0 * boost::math::cdf(boost::math::complement(t_dist, std::abs(e.t_statistic)));
+        }
+      }
+    }
+    result.warnings.push_back(fmt::format(
+        "g normalised: {} is fitted as M_thr * g with g(open) = 1 (the coefficients of g sum "
+        "to 1 at {:g} deg), so M_thr is the wide-open choked flow",
+        g.id, c.open_angle * 180.0 / 3.14159265358979323846));
+  } else {
+    std::vector<ParameterSpec> specs = {m_spec};
+    for (const ParameterSpec& s : g_specs) specs.push_back(s);
+    for (const ParameterSpec& s : f_specs) specs.push_back(s);
+    // Start M_thr from the largest flow (wide open, choked) over g there.
+    double max_flow = 0.0;
+    for (double m : points.flow) max_flow = std::max(max_flow, m);
+    double g_open = 1.0;
+    {
+      std::vector<double> p0 = g.DefaultParams();
+      const double g_lit = g.Evaluate1(c, p0, {c.open_angle});
+      if (std::abs(g_lit) > 1e-12) g_open = g_lit;
+    }
+    specs[0].start = std::max(1e-6, max_flow / g_open);
+    specs[0].upper = std::max(specs[0].upper, 10.0 * specs[0].start);
+    if (scale_in_g) {
+      specs[0].lower = -std::numeric_limits<double>::infinity();
+      specs[0].upper = std::numeric_limits<double>::infinity();
+    }
+    ThrottleModel model(points, c, g, f, /*has_scale=*/true, /*divide=*/false);
+    result = FitLeastSquares(model, specs, options.least_squares);
+  }
+  if (dropped > 0) {
+    result.warnings.push_back(fmt::format(
+        "left out {} of {} points with Pm/P0 > {:g}: there the flow is set by the engine and "
+        "the pressure function is too steep for the throttle to be identified",
+        dropped, all_points.size(), options.max_pressure_ratio));
+  }
+  if (options.relative_errors) {
+    result.warnings.push_back("weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
+                              "of relative residuals");
+  }
+  result.slot = "throttle";
+  result.form_id = g.id + "*" + f.id;
+  result.inputs = points.inputs;
+  return result;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,59 @@
+#pragma once
+// The throttle slot: m_thr = M_thr * g(phi) * f(Pm/P0) * (P0/P0_ref) sqrt(T0_ref/T0), with g
+// and f any registered throttle_angle and pressure forms, from throttle-flow points (steady
+// operating points of a dyno log: angle, Pm/P0, P0, T0, air flow). The ambient factor keeps
+// M_thr the wide-open choked flow at the engine's reference ambient when the logs carry
+// their own upstream state.
+//
+// Identifiability: a g form that carries its own scale (the polynomials 4.17-4.19) makes
+// M_thr and that scale inseparable. With `normalise` (the default) such a g is fitted as
+// a = M_thr * theta and reported as M_thr = g_a(open) and theta = a / M_thr, so g(open) = 1;
+// without it the fit reports the rank deficiency and names the combination.
+//
+// Fast path: when g is linear in its coefficients and f has no free parameter (the seed's
+// cos^3 x Crossley-Cook), the fit is one QR solve of the design matrix, no iterations.
+
+#include <string>
+#include <vector>
+
+#include "dynolog/dyno_log.h"
+#include "dynolog/steady_state.h"
+#include "fitters/core/fit_result.h"
+#include "fitters/core/least_squares.h"
+#include "forms/constants.h"
+
+namespace mvemcal {
+
+struct ThrottlePoints {
+  std::vector<double> angle;  // rad
+  std::vector<double> pressure_ratio;
+  std::vector<double> ambient_factor;  // (P0/P0_ref) sqrt(T0_ref/T0)
+  std::vector<double> flow;   // kg/s
+  std::vector<double> weight;  // empty: unweighted
+  std::vector<InputFile> inputs;
+  size_t size() const { return flow.size(); }
+};
+
+// The steady points of throttle logs (windows of time series, rows of tables).
+ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double reference_pressure,
+                                      double reference_temperature,
+                                      const SteadyStateOptions& steady);
+
+struct ThrottleFitOptions {
+  std::string g_form = "g.cos3";
+  std::string f_form = "f.crossley_cook";
+  bool normalise = true;
+  bool fast_path = true;  // use the direct QR solve when it applies
+  // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is
+  // set by the engine and f is so steep there that 0.1 kPa of pressure noise moves the
+  // prediction by tens of percent. They are left out (and counted in a warning).
+  double max_pressure_ratio = 0.98;
+  // Sensor errors on flow are relative (about 1 %): weight each point by 1 / flow^2.
+  bool relative_errors = true;
+  LeastSquaresOptions least_squares;
+};
+
+FitResult FitThrottle(const ThrottlePoints& points, const Constants& constants,
+                      const ThrottleFitOptions& options);
+
+}  // namespace mvemcal

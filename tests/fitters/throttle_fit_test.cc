@@ -1,0 +1,133 @@
+// The throttle slot fitter: parameter recovery from synthetic points with known truth
+// (normalised cos^3 g x Crossley-Cook f, 1 % noise, std::mt19937 seed 31, and 200 replicas
+// for interval coverage), the fast QR path against the iterative one, the rank-deficient
+// M_thr x unnormalised-g case named, and the fit on the bundled sweep.
+
+#include "fitters/slots/throttle_fit.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "common/test_util.h"
+#include "engine/engine_spec.h"
+#include "forms/registry.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::Near;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// A monotone normalised cos^3 g: 1 - cos written as a cubic plus a small cubic term, g(90) = 1.
+const std::vector<double> kTruthG = {1.0, -1.3, 0.4, -0.1};
+constexpr double kTruthM = 0.128;
+
+ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84) {
+  const Constants c;
+  const FormInfo* g = FindForm("g.cos3");
+  const FormInfo* f = FindForm("f.crossley_cook");
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  std::uniform_real_distribution<double> pr(0.1, 0.98);
+  ThrottlePoints points;
+  for (int s = 0; s < 4; ++s) {
+    for (size_t k = 0; k < per_speed; ++k) {
+      const double angle = (7.0 + 83.0 * static_cast<double>(k) / static_cast<double>(per_speed - 1)) * kDeg;
+      const double r = pr(rng);
+      const double m = kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, {}, {r});
+      points.angle.push_back(angle);
+      points.pressure_ratio.push_back(r);
+      points.ambient_factor.push_back(1.0);
+      points.flow.push_back(m * (1.0 + noise * n01(rng)) + 1e-5 * noise * n01(rng));
+    }
+  }
+  return points;
+}
+
+TEST(ThrottleFit, RecoversKnownTruthWithNormalisedG) {
+  const ThrottlePoints points = Synthetic(31, 0.01);
+  const FitResult fit = FitThrottle(points, Constants{}, {});
+  ASSERT_TRUE(fit.converged);
+  EXPECT_EQ(fit.params[0].name, "M_thr");
+  EXPECT_NEAR(fit.params[0].value, kTruthM, 3 * fit.params[0].std_error);
+  for (size_t j = 0; j < 4; ++j) {
+    EXPECT_NEAR(fit.params[1 + j].value, kTruthG[j], 3 * fit.params[1 + j].std_error + 1e-9) << j;
+  }
+  // g(open) = 1: cos(90 deg) = 0, so phi14 = 1.
+  EXPECT_TRUE(Near(fit.params[1].value, 1.0, 1e-12));
+}
+
+TEST(ThrottleFit, FastPathEqualsTheIterativeFit) {
+  const ThrottlePoints points = Synthetic(32, 0.01);
+  ThrottleFitOptions slow;
+  slow.fast_path = false;
+  const FitResult a = FitThrottle(points, Constants{}, {});
+  const FitResult b = FitThrottle(points, Constants{}, slow);
+  for (size_t j = 0; j < a.params.size(); ++j) {
+    EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-6, 1e-9)) << a.params[j].name;
+    EXPECT_TRUE(Near(a.params[j].std_error, b.params[j].std_error, 1e-4, 1e-12)) << a.params[j].name;
+  }
+  EXPECT_TRUE(Near(a.stats.rss, b.stats.rss, 1e-8));
+}
+
+TEST(ThrottleFit, IntervalsCoverTheTruth) {
+  // 200 seeded replicas (seeds 1000..1199): the 95 % interval of M_thr contains the truth
+  // between 90 % and 99 % of the time.
+  int covered = 0;
+  const int replicas = 200;
+  for (int r = 0; r < replicas; ++r) {
+    const FitResult fit = FitThrottle(Synthetic(1000 + r, 0.01, 30), Constants{}, {});
+    const ParameterEstimate& m = fit.params[0];
+    if (m.ci_low <= kTruthM && kTruthM <= m.ci_high) ++covered;
+  }
+  EXPECT_GE(covered, 180);
+  EXPECT_LE(covered, 198);
+}
+
+TEST(ThrottleFit, UnnormalisedPolynomialGIsRankDeficientAndNamed) {
+  ThrottleFitOptions o;
+  o.normalise = false;
+  const FitResult fit = FitThrottle(Synthetic(33, 0.01), Constants{}, o);
+  bool named = false;
+  for (const std::string& w : fit.warnings) {
+    named |= w.find("rank deficient") != std::string::npos && w.find("M_thr") != std::string::npos &&
+             w.find("phi14") != std::string::npos;
+  }
+  EXPECT_TRUE(named);
+  EXPECT_TRUE(std::isnan(fit.params[0].std_error));
+}
+
+TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
+  const EngineSpec engine = LoadEngineSpec(std::string(MVEMCAL_TEST_DATA_DIR) +
+                                           "/../datasets/reference-engine/engine.json");
+  ReadOptions read;
+  read.engine = &engine;
+  const DynoLog sweep = ReadDynoLog(std::string(MVEMCAL_TEST_DATA_DIR) +
+                                        "/../datasets/reference-engine/throttle_sweep.csv",
+                                    read);
+  const ThrottlePoints points = ThrottlePointsFromLogs({sweep}, engine.ambient_pressure,
+                                                       engine.ambient_temperature, {});
+  EXPECT_EQ(points.size(), 336u);
+  for (const char* g : {"g.cos3", "g.hendricks_cos2", "g.cho_hedrick", "g.one_minus_cos"}) {
+    for (const char* f : {"f.crossley_cook", "f.isentropic", "f.hendricks"}) {
+      ThrottleFitOptions o;
+      o.g_form = g;
+      o.f_form = f;
+      const FitResult fit = FitThrottle(points, engine.FormConstants(), o);
+      // The truth is no g x f product (physical area, angle-dependent C_d), and the points
+      // near Pm = P0 are left out, so M_thr is an extrapolation for the polynomials: only
+      // convergence and a reasonable description of the data are asserted; ranking the
+      // candidates is the compare command's job.
+      EXPECT_TRUE(fit.converged) << g << " x " << f << ": " << fit.solver_summary;
+      EXPECT_TRUE(std::isfinite(fit.params[0].value)) << g << " x " << f;
+      EXPECT_GT(fit.stats.r2, 0.8) << g << " x " << f;
+      EXPECT_LT(fit.stats.rmse, 0.4) << g << " x " << f;  // relative residuals
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -200,13 +200,10 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
   }
 }
 
-void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
-                            const std::vector<double>& observed,
-                            const std::vector<double>& weights,
-                            const std::vector<ParameterSpec>& specs,
-                            const std::vector<double>& values, const LeastSquaresOptions& options,
-                            FitResult* result) {
-  const size_t n = observed.size();
+void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, double rss,
+                      double tss, size_t n, const std::vector<ParameterSpec>& specs,
+                      const std::vector<double>& values, const LeastSquaresOptions& options,
+                      FitResult* result) {
   const size_t k_all = specs.size();
   std::vector<size_t> free;
   for (size_t j = 0; j < k_all; ++j) {
@@ -216,18 +213,10 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
   FitStatistics& s = result->stats;
   s.n = n;
   s.k = k;
-  s.rss = r.squaredNorm();
+  s.rss = rss;
   const double dof = static_cast<double>(n) - static_cast<double>(k);
   s.s2 = dof > 0 ? s.rss / dof : std::numeric_limits<double>::quiet_NaN();
   s.rmse = std::sqrt(s.rss / static_cast<double>(n));
-  double wsum = 0.0, wy = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    wsum += weights[i];
-    wy += weights[i] * observed[i];
-  }
-  const double mean = wy / wsum;
-  double tss = 0.0;
-  for (size_t i = 0; i < n; ++i) tss += weights[i] * (observed[i] - mean) * (observed[i] - mean);
   s.r2 = tss > 0 ? 1.0 - s.rss / tss : std::numeric_limits<double>::quiet_NaN();
   const double nn = static_cast<double>(n);
   const double kk = static_cast<double>(k);
@@ -242,21 +231,8 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                                               static_cast<Eigen::Index>(k_all));
   result->rank = 0;
   if (k > 0) {
-    Eigen::MatrixXd Jf(n, k);
-    Eigen::VectorXd scale(k);
-    for (size_t c = 0; c < k; ++c) {
-      Jf.col(static_cast<Eigen::Index>(c)) = J.col(static_cast<Eigen::Index>(free[c]));
-      // Relative sensitivities: columns scaled by |p_j|, so units do not matter but a
-      // parameter the residuals do not respond to (a zero column) stays visible.
-      const double magnitude = std::abs(values[free[c]]);
-      scale(static_cast<Eigen::Index>(c)) = magnitude > 0 ? magnitude : 1.0;
-      Jf.col(static_cast<Eigen::Index>(c)) *= scale(static_cast<Eigen::Index>(c));
-    }
-    // The singular values and right vectors of J are those of R in J = QR (k x k): one QR of
-    // the tall matrix, then a small SVD.
-    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jf);
-    const Eigen::MatrixXd R =
-        qr.matrixQR().topRows(static_cast<Eigen::Index>(std::min(n, k))).triangularView<Eigen::Upper>();
+    // R'R = (J S)'(J S) over the free columns: its SVD gives the singular values and right
+    // vectors of the scaled Jacobian.
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeThinV);
     const Eigen::VectorXd& sv = svd.singularValues();
     const double smax = sv.size() > 0 ? sv(0) : 0.0;
@@ -346,6 +322,75 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
     result->warnings.push_back(fmt::format(
         "{} observations for {} free parameters: no degrees of freedom for errors", n, k));
   }
+}
+
+void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                            const std::vector<double>& observed,
+                            const std::vector<double>& weights,
+                            const std::vector<ParameterSpec>& specs,
+                            const std::vector<double>& values, const LeastSquaresOptions& options,
+                            FitResult* result) {
+  const size_t n = observed.size();
+  std::vector<size_t> free;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (!specs[j].fixed) free.push_back(j);
+  }
+  const size_t k = free.size();
+  double wsum = 0.0, wy = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    wsum += weights[i];
+    wy += weights[i] * observed[i];
+  }
+  const double mean = wy / wsum;
+  double tss = 0.0;
+  for (size_t i = 0; i < n; ++i) tss += weights[i] * (observed[i] - mean) * (observed[i] - mean);
+  // Relative sensitivities: columns scaled by |p_j|, so units do not matter but a parameter
+  // the residuals do not respond to (a zero column) stays visible.
+  Eigen::VectorXd scale(static_cast<Eigen::Index>(k));
+  Eigen::MatrixXd R;
+  if (k > 0) {
+    Eigen::MatrixXd Jf(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(k));
+    for (size_t c = 0; c < k; ++c) {
+      const double magnitude = std::abs(values[free[c]]);
+      scale(static_cast<Eigen::Index>(c)) = magnitude > 0 ? magnitude : 1.0;
+      Jf.col(static_cast<Eigen::Index>(c)) =
+          J.col(static_cast<Eigen::Index>(free[c])) * scale(static_cast<Eigen::Index>(c));
+    }
+    // One QR of the tall matrix; the small R carries its singular structure.
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jf);
+    R = qr.matrixQR().topRows(static_cast<Eigen::Index>(std::min(n, k))).triangularView<Eigen::Upper>();
+  }
+  StatisticsFromR(R, scale, r.squaredNorm(), tss, n, specs, values, options, result);
+}
+
+void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, double tss, size_t n,
+                                   const std::vector<ParameterSpec>& specs,
+                                   const std::vector<double>& values,
+                                   const LeastSquaresOptions& options, FitResult* result) {
+  std::vector<size_t> free;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (!specs[j].fixed) free.push_back(j);
+  }
+  const size_t k = free.size();
+  Eigen::VectorXd scale(static_cast<Eigen::Index>(k));
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k));
+  for (size_t a = 0; a < k; ++a) {
+    const double magnitude = std::abs(values[free[a]]);
+    scale(static_cast<Eigen::Index>(a)) = magnitude > 0 ? magnitude : 1.0;
+  }
+  for (size_t a = 0; a < k; ++a) {
+    for (size_t b = 0; b < k; ++b) {
+      A(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+          scale(static_cast<Eigen::Index>(a)) *
+          gram(static_cast<Eigen::Index>(free[a]), static_cast<Eigen::Index>(free[b])) *
+          scale(static_cast<Eigen::Index>(b));
+    }
+  }
+  // R = sqrt(Lambda) Q' from A = Q Lambda Q', so R'R = A even when A is singular.
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(A);
+  const Eigen::VectorXd lambda = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  const Eigen::MatrixXd R = lambda.asDiagonal() * eig.eigenvectors().transpose();
+  StatisticsFromR(R, scale, rss, tss, n, specs, values, options, result);
 }
 
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& specs,

@@ -96,6 +96,13 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                             const std::vector<double>& values, const LeastSquaresOptions& options,
                             FitResult* result);
 
+// The same from the normal equations: gram = J'J over all parameters (n observations), the
+// RSS and the total sum of squares, for fast paths that never hold J.
+void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, double tss, size_t n,
+                                   const std::vector<ParameterSpec>& specs,
+                                   const std::vector<double>& values,
+                                   const LeastSquaresOptions& options, FitResult* result);
+
 // The statistics of a fit at `values`, from the Jacobian of the weighted residuals there
 // (through the model's Jets).
 void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& specs,

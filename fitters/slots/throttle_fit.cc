@@ -1,5 +1,6 @@
 #include "fitters/slots/throttle_fit.h"
 
+#include <array>
 #include <cmath>
 
 #include <boost/math/distributions/students_t.hpp>
@@ -110,27 +111,31 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& options) {
-  // Keep the informative points; weight them.
-  ThrottlePoints points;
-  points.inputs = all_points.inputs;
+  // The informative points and their weights.
   size_t dropped = 0;
-  for (size_t i = 0; i < all_points.size(); ++i) {
-    if (all_points.pressure_ratio[i] > options.max_pressure_ratio) {
-      ++dropped;
-      continue;
+  for (double pr : all_points.pressure_ratio) dropped += pr > options.max_pressure_ratio ? 1 : 0;
+  auto used = [&](size_t i) { return all_points.pressure_ratio[i] <= options.max_pressure_ratio; };
+  auto weight_of = [&](size_t i) {
+    if (!options.relative_errors) return all_points.weight.empty() ? 1.0 : all_points.weight[i];
+    const double m = std::max(std::abs(all_points.flow[i]), 1e-6);
+    return 1.0 / (m * m);
+  };
+  // The general path works on a filtered copy; the fast path streams over the points.
+  ThrottlePoints points;
+  auto make_copy = [&] {
+    points.inputs = all_points.inputs;
+    for (size_t i = 0; i < all_points.size(); ++i) {
+      if (!used(i)) continue;
+      points.angle.push_back(all_points.angle[i]);
+      points.pressure_ratio.push_back(all_points.pressure_ratio[i]);
+      points.ambient_factor.push_back(all_points.ambient_factor[i]);
+      points.flow.push_back(all_points.flow[i]);
+      points.weight.push_back(weight_of(i));
     }
-    points.angle.push_back(all_points.angle[i]);
-    points.pressure_ratio.push_back(all_points.pressure_ratio[i]);
-    points.ambient_factor.push_back(all_points.ambient_factor[i]);
-    points.flow.push_back(all_points.flow[i]);
-    if (options.relative_errors) {
-      const double m = std::max(std::abs(all_points.flow[i]), 1e-6);
-      points.weight.push_back(1.0 / (m * m));
-    }
-  }
+  };
   const FormInfo& g = RequireForm(options.g_form, Slot::kThrottleAngle);
   const FormInfo& f = RequireForm(options.f_form, Slot::kPressure);
-  const size_t n = points.size();
+  const size_t n = all_points.size() - dropped;
   const size_t kg = g.params.size();
   const size_t kf = f.params.size();
   if (n < 1 + kg + kf + 1) {
@@ -170,37 +175,89 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     for (const ParameterSpec& s : f_specs) a_specs.push_back(s);
     std::vector<double> a(a_specs.size());
     FitResult a_fit;
-    if (options.fast_path && kf == 0 && options.least_squares.loss == "none") {
-      // Design matrix X_ij = b_j(phi_i) f(pr_i) ambient_i: one QR solve.
-      Eigen::MatrixXd X(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(kg));
-      Eigen::VectorXd y(static_cast<Eigen::Index>(n));
-      std::vector<double> b(kg);
-      for (size_t i = 0; i < n; ++i) {
-        double g0 = 0.0;
-        AffineBasis(g, c, points.angle[i], &g0, b.data());
-        double fi = 0.0;
-        f.evaluate(c, nullptr, &points.pressure_ratio[i], &fi);
-        const double w = fi * points.ambient_factor[i];
-        const double sw = points.weight.empty() ? 1.0 : std::sqrt(points.weight[i]);
-        for (size_t j = 0; j < kg; ++j) {
-          X(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = sw * b[j] * w;
+    if (options.fast_path && kf == 0 && kg <= 4 && options.least_squares.loss == "none") {
+      // Streaming normal equations: rows x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are built
+      // in blocks of 512 points (small reused buffers, no n x k matrix) and accumulated into
+      // X'X, X'y and y'y in long double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits.
+      // One pass over the data, then a k x k solve (column-scaled LDLT) and the statistics
+      // from the same k x k system.
+      constexpr size_t kBlock = 512;
+      const Eigen::Index K = static_cast<Eigen::Index>(kg);
+      std::array<double, kBlock> offset{}, fv{};
+      std::vector<double> basis(kBlock * kg);
+      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX =
+          Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>::Zero(K, K);
+      Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty =
+          Eigen::Matrix<long double, Eigen::Dynamic, 1>::Zero(K);
+      long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
+      std::array<double, kBlock> angle{}, pr{}, amb{}, flow{}, weight{};
+      size_t next = 0;
+      const size_t total = all_points.size();
+      while (next < total) {
+        size_t m = 0;
+        for (; next < total && m < kBlock; ++next) {
+          if (!used(next)) continue;
+          angle[m] = all_points.angle[next];
+          pr[m] = all_points.pressure_ratio[next];
+          amb[m] = all_points.ambient_factor[next];
+          flow[m] = all_points.flow[next];
+          weight[m] = weight_of(next);
+          ++m;
         }
-        y(static_cast<Eigen::Index>(i)) = sw * points.flow[i];
+        g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
+        f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
+        // Block sums in double (512 terms), carried into the long double totals.
+        double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
+        const size_t kk = std::min<size_t>(kg, 4);
+        for (size_t i = 0; i < m; ++i) {
+          const double w = weight[i];
+          const double sw = std::sqrt(w);
+          const double scale = sw * fv[i] * amb[i];
+          double xi[4];
+          for (size_t j = 0; j < kk; ++j) xi[j] = basis[i * kg + j] * scale;
+          const double yi = sw * flow[i];
+          for (size_t p = 0; p < kk; ++p) {
+            bxty[p] += xi[p] * yi;
+            for (size_t q = p; q < kk; ++q) bxtx[p][q] += xi[p] * xi[q];
+          }
+          byty += yi * yi;
+          bw += w;
+          bwy += w * flow[i];
+          bwyy += w * flow[i] * flow[i];
+        }
+        for (size_t p = 0; p < kk; ++p) {
+          Xty(static_cast<Eigen::Index>(p)) += bxty[p];
+          for (size_t q = p; q < kk; ++q) {
+            XtX(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += bxtx[p][q];
+          }
+        }
+        yty += byty;
+        wsum += bw;
+        wy += bwy;
+        wyy += bwyy;
       }
-      const Eigen::VectorXd sol = X.colPivHouseholderQr().solve(y);
+      for (Eigen::Index p = 0; p < K; ++p) {
+        for (Eigen::Index q = 0; q < p; ++q) XtX(p, q) = XtX(q, p);
+      }
+      const Eigen::MatrixXd gram = XtX.cast<double>();
+      Eigen::VectorXd scale(K);
+      for (Eigen::Index j = 0; j < K; ++j) scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
+      const Eigen::MatrixXd A = scale.asDiagonal() * gram * scale.asDiagonal();
+      const Eigen::VectorXd sol =
+          scale.asDiagonal() * A.ldlt().solve(scale.asDiagonal() * Xty.cast<double>());
       for (size_t j = 0; j < kg; ++j) a[j] = sol(static_cast<Eigen::Index>(j));
-      const Eigen::VectorXd r = y - X * sol;
-      std::vector<double> obs(points.flow.begin(), points.flow.end());
-      std::vector<double> wts = points.weight.empty() ? std::vector<double>(n, 1.0) : points.weight;
-      StatisticsFromJacobian(X, r, obs, wts, a_specs, a, options.least_squares, &a_fit);
-      a_fit.residuals.resize(n);
-      for (size_t i = 0; i < n; ++i) {
-        const double sw = points.weight.empty() ? 1.0 : std::sqrt(points.weight[i]);
-        a_fit.residuals[i] = r(static_cast<Eigen::Index>(i)) / sw;
-      }
+      const Eigen::Matrix<long double, Eigen::Dynamic, 1> al = sol.cast<long double>();
+      const long double rss_l = yty - 2.0L * al.dot(Xty) + al.dot(XtX * al);
+      // Total sum of squares of the weighted observations about their weighted mean.
+      const long double mean = wy / wsum;
+      const long double tss_l = wyy - wsum * mean * mean;
+      StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss_l, 0.0L)),
+                                    static_cast<double>(tss_l), n, a_specs, a,
+                                    options.least_squares, &a_fit);
       a_fit.converged = true;
-      a_fit.solver_summary = "linear in its coefficients: one QR solve";
+      a_fit.solver_summary = "linear in its coefficients: one direct solve";
     } else {
+      make_copy();
       ThrottleModel model(points, c, g, f, /*has_scale=*/false, /*divide=*/false);
       a_fit = FitLeastSquares(model, a_specs, options.least_squares);
       for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
@@ -279,6 +336,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     std::vector<ParameterSpec> specs = {m_spec};
     for (const ParameterSpec& s : g_specs) specs.push_back(s);
     for (const ParameterSpec& s : f_specs) specs.push_back(s);
+    make_copy();
     // Start M_thr from the largest flow (wide open, choked) over g there.
     double max_flow = 0.0;
     for (double m : points.flow) max_flow = std::max(max_flow, m);
@@ -309,7 +367,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   }
   result.slot = "throttle";
   result.form_id = g.id + "*" + f.id;
-  result.inputs = points.inputs;
+  result.inputs = all_points.inputs;
   return result;
 }
 

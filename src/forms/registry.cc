@@ -178,6 +178,32 @@ FormInfo MakeInfo() {
     Form::Evaluate(c, p, x, y);
   };
   info.linear_in_params = LinearOf<Form>::value;
+  info.evaluate_many = [](const Constants& c, const double* p, const double* x, size_t n,
+                          size_t stride, double* y) {
+    std::array<double, Form::kOutputs.size()> out{};
+    for (size_t i = 0; i < n; ++i) {
+      Form::Evaluate(c, p, x + i * stride, out.data());
+      y[i] = out[0];
+    }
+  };
+  if constexpr (LinearOf<Form>::value) {
+    info.linear_basis = [](const Constants& c, const double* x, size_t n, size_t stride,
+                           double* offset, double* basis) {
+      constexpr int kP = static_cast<int>(Form::kParams.size());
+      constexpr int kI = static_cast<int>(Form::kInputs.size());
+      using J = ceres::Jet<double, std::max(1, kP)>;
+      std::array<J, std::max(1, kP)> p;
+      for (int j = 0; j < kP; ++j) p[j] = J(0.0, j);
+      std::array<J, std::max(1, kI)> xj;
+      std::array<J, Form::kOutputs.size()> y;
+      for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < kI; ++k) xj[k] = J(x[i * stride + k]);
+        Form::Evaluate(c, p.data(), xj.data(), y.data());
+        offset[i] = y[0].a;
+        for (int j = 0; j < kP; ++j) basis[i * kP + j] = y[0].v[j];
+      }
+    };
+  }
   return info;
 }
 

@@ -60,6 +60,16 @@ struct FormInfo {
       evaluate_fit_jet;
   // Whether the outputs are linear in the parameters (a direct QR solve applies).
   bool linear_in_params = false;
+  // Output 0 at n points in one call (inputs[i * stride + k] is input k of point i); the
+  // loop over points is compiled into the form, for the fitters' fast paths.
+  std::function<void(const Constants&, const double* params, const double* inputs, size_t n,
+                     size_t stride, double* outputs)>
+      evaluate_many;
+  // For forms linear (affine) in their parameters: output 0 = offset + sum_j p_j basis_j at n
+  // points, offset[i] and basis[i * num_params + j] from one Jet evaluation per point.
+  std::function<void(const Constants&, const double* inputs, size_t n, size_t stride,
+                     double* offset, double* basis)>
+      linear_basis;
 
   bool is_map() const { return !axis_x.empty(); }
   std::vector<double> DefaultParams() const;

@@ -70,7 +70,8 @@ TEST(ThrottleFit, FastPathEqualsTheIterativeFit) {
     EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-6, 1e-9)) << a.params[j].name;
     EXPECT_TRUE(Near(a.params[j].std_error, b.params[j].std_error, 1e-4, 1e-12)) << a.params[j].name;
   }
-  EXPECT_TRUE(Near(a.stats.rss, b.stats.rss, 1e-8));
+  // The fast path sums the normal equations (RSS = y'y - 2a'X'y + a'X'Xa): ~1e-8 relative.
+  EXPECT_TRUE(Near(a.stats.rss, b.stats.rss, 1e-7));
 }
 
 TEST(ThrottleFit, IntervalsCoverTheTruth) {

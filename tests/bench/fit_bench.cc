@@ -1,0 +1,61 @@
+// The throttle fit of the figure: cos^3 g x Crossley-Cook f, N = 1e3, 1e4, 1e5
+// synthetic points (1 % noise, std::mt19937 seed 7), through the QR fast path (with all
+// statistics) and, for comparison in the same process, through the general iterative path
+// (Ceres LM on batched residual blocks, autodiff through the forms).
+
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "fitters/slots/throttle_fit.h"
+#include "forms/registry.h"
+
+namespace mvemcal {
+namespace {
+
+ThrottlePoints Points(size_t n) {
+  const Constants c;
+  const FormInfo* g = FindForm("g.cos3");
+  const FormInfo* f = FindForm("f.crossley_cook");
+  const std::vector<double> truth = {1.0, -1.3, 0.4, -0.1};
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::uniform_real_distribution<double> angle(c.closed_angle, c.open_angle);
+  std::uniform_real_distribution<double> pr(0.1, 0.97);
+  ThrottlePoints p;
+  for (size_t i = 0; i < n; ++i) {
+    const double a = angle(rng), r = pr(rng);
+    p.angle.push_back(a);
+    p.pressure_ratio.push_back(r);
+    p.ambient_factor.push_back(1.0);
+    p.flow.push_back(0.128 * g->Evaluate1(c, truth, {a}) * f->Evaluate1(c, {}, {r}) * (1.0 + noise(rng)));
+  }
+  return p;
+}
+
+void BM_ThrottleFitFast(benchmark::State& state) {
+  const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
+  double m = 0.0;
+  for (auto _ : state) {
+    m = FitThrottle(points, Constants{}, {}).params[0].value;
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["M_thr"] = m;
+}
+BENCHMARK(BM_ThrottleFitFast)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+void BM_ThrottleFitIterative(benchmark::State& state) {
+  const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
+  ThrottleFitOptions o;
+  o.fast_path = false;
+  double m = 0.0;
+  for (auto _ : state) {
+    m = FitThrottle(points, Constants{}, o).params[0].value;
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["M_thr"] = m;
+}
+BENCHMARK(BM_ThrottleFitIterative)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace mvemcal

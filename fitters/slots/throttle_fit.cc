@@ -309,6 +309,13 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       e.ci_low = e.value - t975 * e.std_error;
       e.ci_high = e.value + t975 * e.std_error;
       e.t_statistic = e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      if (p > 0 && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
+        // Determined by the normalisation g(open) = 1 alone (e.g. phi14 = 1 when cos(open) = 0).
+        e.fixed = true;
+        e.std_error = 0.0;
+        e.ci_low = e.ci_high = e.value;
+        e.t_statistic = std::numeric_limits<double>::quiet_NaN();
+      }
       result.params.push_back(e);
       for (size_t q = 0; q < k_out; ++q) {
         const double d = cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p)) *

@@ -5,12 +5,17 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "cli/commands.h"
 #include "common/error.h"
+#include "dynolog/dyno_log.h"
+#include "dynolog/steady_state.h"
+#include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/slots/throttle_fit.h"
 #include "mvemcal/version.h"
 
 namespace mvemcal {
@@ -51,11 +56,75 @@ void WriteAtomically(const std::string& path, const std::string& text) {
   }
 }
 
+struct FitThrottleOptions {
+  std::string engine;
+  std::vector<std::string> data;
+  std::string columns;
+  std::string form = "g.cos3*f.crossley_cook";
+  bool no_normalise = false;
+  bool drop_invalid = false;
+  double max_pressure_ratio = 0.98;
+  std::string loss = "none";
+  double loss_scale = 0.02;
+  std::string out;
+};
+
+void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
+  auto o = std::make_shared<FitThrottleOptions>();
+  CLI::App* cmd = fit->add_subcommand(
+      "throttle", "Fit M_thr * g(phi) * f(Pm/P0) to throttle-flow points of dyno logs");
+  cmd->add_option("--engine", o->engine, "engine.json")->required();
+  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
+  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  cmd->add_option("--form", o->form, "g and f forms as G*F, ids as `mvemcal forms` prints them")
+      ->capture_default_str();
+  cmd->add_flag("--no-normalise", o->no_normalise,
+                "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
+  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
+                  "Leave out points with Pm/P0 above this")
+      ->capture_default_str();
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")->capture_default_str();
+  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->callback([o, command_line]() {
+    const EngineSpec engine = LoadEngineSpec(o->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    read.drop_invalid = o->drop_invalid;
+    read.required = {"throttle_angle", "manifold_pressure", "air_mass_flow"};
+    read.use = "the throttle fit";
+    std::vector<DynoLog> logs;
+    for (const std::string& path : o->data) logs.push_back(ReadDynoLog(path, read));
+    const ThrottlePoints points = ThrottlePointsFromLogs(logs, engine.ambient_pressure,
+                                                         engine.ambient_temperature, {});
+    ThrottleFitOptions options;
+    const size_t star = o->form.find('*');
+    if (star == std::string::npos) {
+      throw InputError(fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
+    }
+    options.g_form = o->form.substr(0, star);
+    options.f_form = o->form.substr(star + 1);
+    options.normalise = !o->no_normalise;
+    options.max_pressure_ratio = o->max_pressure_ratio;
+    options.least_squares.loss = o->loss;
+    options.least_squares.loss_scale = o->loss_scale;
+    FitResult result = FitThrottle(points, engine.FormConstants(), options);
+    result.version = kVersion;
+    result.command_line = command_line;
+    WriteAtomically(o->out, ToJson(result).dump(2) + "\n");
+    std::cout << Report(result);
+  });
+}
+
 }  // namespace
 
 void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
   fit->require_subcommand(1);
+  RegisterFitThrottle(fit, command_line);
   auto o = std::make_shared<FitCustomOptions>();
   CLI::App* custom = fit->add_subcommand(
       "custom", "Fit any expression over named CSV columns, with exact derivatives");

@@ -78,5 +78,46 @@ TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
   EXPECT_FALSE(FileExists(out));
 }
 
+TEST(FitCli, ThrottleOnTheBundledSweep) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/fit_cli_throttle.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                                "/throttle_sweep.csv --form g.hendricks_cos2*f.isentropic --out " + out,
+                            "fit_throttle");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["slot"], "throttle");
+  EXPECT_EQ(j["form"], "g.hendricks_cos2*f.isentropic");
+  EXPECT_EQ(j["parameters"][0]["name"], "M_thr");
+  EXPECT_EQ(j["parameters"][0]["unit"], "kg/s");
+  EXPECT_TRUE(j["converged"].get<bool>());
+  // The foreign-named twin through its column map gives the same fit.
+  const std::string out2 = ::testing::TempDir() + "/fit_cli_throttle_liu.json";
+  const auto r2 = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                                 "/throttle_sweep_liu.csv --columns " + dataset +
+                                 "/throttle_sweep_liu.columns.json --form g.hendricks_cos2*f.isentropic --out " + out2,
+                             "fit_throttle_liu");
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const nlohmann::json j2 = nlohmann::json::parse(ReadFile(out2));
+  EXPECT_NEAR(j2["parameters"][0]["value"].get<double>(), j["parameters"][0]["value"].get<double>(),
+              1e-6 * j["parameters"][0]["value"].get<double>());
+  // Bad usage: an unknown form, a log without air flow.
+  std::remove(out.c_str());
+  const auto bad = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                                  "/throttle_sweep.csv --form g.bogus*f.isentropic --out " + out,
+                              "fit_throttle_bad");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("unknown throttle_angle form 'g.bogus'"), std::string::npos) << bad.err;
+  const auto missing = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                                      "/load_curve.csv --out " + out,
+                                  "fit_throttle_missing");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("missing required column 'air_mass_flow' for the throttle fit"),
+            std::string::npos)
+      << missing.err;
+  EXPECT_FALSE(FileExists(out));
+}
+
 }  // namespace
 }  // namespace mvemcal

@@ -3,6 +3,8 @@
 
 #include "forms/registry.h"
 
+#include <cmath>
+#include <random>
 #include <set>
 #include <string>
 #include <tuple>
@@ -53,6 +55,39 @@ TEST(Registry, SlotNamesRoundTripAndGroupsCoverTheThrottle) {
   const std::vector<Slot> throttle = SlotsOfGroup("throttle");
   EXPECT_EQ(throttle.size(), 4u);
   EXPECT_TRUE(SlotsOfGroup("bogus").empty());
+}
+
+TEST(Registry, LinearFlagsAreTrue) {
+  // A form flagged linear (affine) in its parameters satisfies f(t p + (1-t) q) =
+  // t f(p) + (1-t) f(q) everywhere; one with parameters that is not flagged must violate it
+  // somewhere, so the flag is neither missing nor wrong. Points: std::mt19937 seed 3.
+  const Constants c;
+  std::mt19937 rng(3);
+  for (const FormInfo& f : FormRegistry()) {
+    if (f.params.empty()) continue;
+    double worst = 0.0;
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> x(f.inputs.size()), p = f.DefaultParams(), q = f.DefaultParams(), m(p.size());
+      for (size_t i = 0; i < x.size(); ++i) {
+        x[i] = std::uniform_real_distribution<double>(f.inputs[i].lower, f.inputs[i].upper)(rng);
+      }
+      for (size_t j = 0; j < p.size(); ++j) {
+        q[j] *= 1.0 + std::uniform_real_distribution<double>(-0.3, 0.3)(rng);
+        m[j] = 0.3 * p[j] + 0.7 * q[j];
+      }
+      const double fp = f.Evaluate1(c, p, x), fq = f.Evaluate1(c, q, x), fm = f.Evaluate1(c, m, x);
+      if (!std::isfinite(fp) || !std::isfinite(fq) || !std::isfinite(fm)) continue;
+      worst = std::max(worst, std::abs(fm - (0.3 * fp + 0.7 * fq)) / (1e-12 + std::abs(fp) + std::abs(fq)));
+    }
+    if (f.linear_in_params) {
+      EXPECT_LT(worst, 1e-12) << f.id << " is flagged linear but is not";
+      if (!f.is_map()) {
+        EXPECT_TRUE(static_cast<bool>(f.linear_basis)) << f.id;
+      }
+    } else {
+      EXPECT_GT(worst, 1e-9) << f.id << " looks linear in its parameters: flag it";
+    }
+  }
 }
 
 TEST(Registry, MapsDefaultToTheRegressionAtTheirNodes) {

@@ -6,7 +6,8 @@ add_library(mvemcal_fitters
   core/fit_result.cc
   core/least_squares.cc
   custom/custom_fit.cc
-  slots/throttle_fit.cc)
+  slots/throttle_fit.cc
+  slots/form_fit.cc)
 target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres::ceres
                                               Eigen3::Eigen Boost::headers

@@ -34,9 +34,9 @@ set(MVEMCAL_TEST_LIBS mvemcal_dynolog mvemcal_synth)
 mvemcal_test(dynolog_test dynolog/dyno_log_test.cc dynolog/steady_state_test.cc)
 mvemcal_test(synth_test synth/reference_campaign_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_fitters)
+set(MVEMCAL_TEST_LIBS mvemcal_fitters mvemcal_synth)
 mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc fitters/least_squares_test.cc
-  fitters/throttle_fit_test.cc)
+  fitters/throttle_fit_test.cc fitters/form_fit_test.cc)
 
 set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
 mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc)

@@ -15,6 +15,7 @@
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "mvemcal/version.h"
 
@@ -119,12 +120,88 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
   });
 }
 
+struct FitSlotOptions {
+  std::string engine;
+  std::vector<std::string> data;
+  std::string columns;
+  std::string form;
+  std::string friction_form = "friction.hendricks";
+  std::string pumping_form = "pumping.hendricks";
+  std::string fix;
+  bool drop_invalid = false;
+  std::string loss = "none";
+  double loss_scale = 1.0;
+  std::string out;
+};
+
+void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& help,
+                     const std::string& command_line) {
+  auto o = std::make_shared<FitSlotOptions>();
+  CLI::App* cmd = fit->add_subcommand(slot, help);
+  cmd->add_option("--engine", o->engine, "engine.json")->required();
+  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
+  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  if (slot != "losses") cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
+  if (slot == "losses" || slot == "thermal") {
+    cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
+    cmd->add_option("--pumping-form", o->pumping_form, "Pumping form")->capture_default_str();
+  }
+  cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
+  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")->capture_default_str();
+  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")->capture_default_str();
+  cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->callback([o, slot, command_line]() {
+    const EngineSpec engine = LoadEngineSpec(o->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    read.drop_invalid = o->drop_invalid;
+    read.use = fmt::format("the {} fit", slot);
+    if (slot == "ve") read.required = {"engine_speed", "manifold_pressure", "air_mass_flow"};
+    if (slot == "load") read.required = {"engine_speed", "load_power"};
+    if (slot == "losses") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    if (slot == "thermal") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    std::vector<OperatingPoint> points;
+    FitResult result;
+    std::vector<InputFile> inputs;
+    for (const std::string& path : o->data) {
+      const DynoLog log = ReadDynoLog(path, read);
+      for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
+      inputs.push_back({path, Sha256OfFile(path)});
+    }
+    SlotFitRequest request;
+    request.slot = slot;
+    request.form = o->form;
+    request.friction_form = o->friction_form;
+    request.pumping_form = o->pumping_form;
+    for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
+    request.least_squares.loss = o->loss;
+    request.least_squares.loss_scale = o->loss_scale;
+    result = FitSlot(points, engine, request);
+    result.inputs = inputs;
+    result.version = kVersion;
+    result.command_line = command_line;
+    WriteAtomically(o->out, ToJson(result).dump(2) + "\n");
+    std::cout << Report(result);
+  });
+}
+
 }  // namespace
 
 void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
   fit->require_subcommand(1);
   RegisterFitThrottle(fit, command_line);
+  RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
+                  command_line);
+  RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
+  RegisterFitSlot(fit, "losses",
+                  "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "thermal",
+                  "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",
+                  command_line);
   auto o = std::make_shared<FitCustomOptions>();
   CLI::App* custom = fit->add_subcommand(
       "custom", "Fit any expression over named CSV columns, with exact derivatives");

@@ -119,5 +119,31 @@ TEST(FitCli, ThrottleOnTheBundledSweep) {
   EXPECT_FALSE(FileExists(out));
 }
 
+TEST(FitCli, SlotFitsOnTheBundledEngine) {
+  const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/fit_cli_slot.json";
+  std::remove(out.c_str());
+  const auto load = RunMvemcal("fit load --engine " + d + "/engine.json --data " + d +
+                                   "/load_curve.csv --out " + out,
+                               "fit_load");
+  ASSERT_EQ(load.exit_code, 0) << load.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["slot"], "load");
+  EXPECT_NEAR(j["parameters"][0]["value"].get<double>(), 0.42, 0.002);  // truth.json p6
+  const auto losses = RunMvemcal("fit losses --engine " + d + "/engine.json --data " + d +
+                                     "/motoring.csv --out " + out,
+                                 "fit_losses");
+  EXPECT_EQ(losses.exit_code, 0) << losses.err;
+  EXPECT_NE(losses.out.find("friction.hendricks+pumping.hendricks"), std::string::npos);
+  std::remove(out.c_str());
+  const auto bad = RunMvemcal("fit ve --engine " + d + "/engine.json --data " + d +
+                                  "/load_curve.csv --out " + out,
+                              "fit_ve_bad");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("missing required column 'air_mass_flow' for the ve fit"), std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(FileExists(out));
+}
+
 }  // namespace
 }  // namespace mvemcal

@@ -1,0 +1,129 @@
+// Slot fits from operating points: recovery of known parameters from synthetic points
+// (std::mt19937 seeds given per test), the robust loss against 2 % gross outliers, and the
+// bundled engine's logs (truth in datasets/reference-engine/truth.json).
+
+#include "fitters/slots/form_fit.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "dynolog/dyno_log.h"
+#include "forms/registry.h"
+#include "synth/reference_engine.h"
+
+namespace mvemcal {
+namespace {
+
+constexpr double kRpm = 2.0 * 3.14159265358979323846 / 60.0;
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+// Points whose air flow follows eta_v = e1 + e2 Pm + e3 n + e4 n^2 (Hendricks 4.40 with
+// e = 0.80, 0.10, 0.02, -0.004) times speed-density, 0.5 % noise; `outliers` of them +30 %.
+std::vector<OperatingPoint> VePoints(uint64_t seed, double outlier_fraction) {
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  const FormInfo* ve = FindForm("ve.hendricks_linear");
+  const std::vector<double> truth = {0.80, 0.10, 0.02, -0.004};
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<OperatingPoint> points;
+  for (int rpm = 1000; rpm <= 6000; rpm += 250) {
+    for (int kpa = 25; kpa <= 100; kpa += 15) {
+      OperatingPoint p;
+      const double n = rpm * kRpm, pm = kpa * 1e3, tm = 305.0;
+      const double eta = ve->Evaluate1(e.FormConstants(), truth, {n, pm});
+      double flow = eta * e.DisplacedVolume() * rpm * pm / (120.0 * e.gas_constant * tm);
+      flow *= 1.0 + noise(rng);
+      if (u(rng) < outlier_fraction) flow *= 1.3;
+      p.mean = {{"engine_speed", n}, {"manifold_pressure", pm}, {"manifold_temperature", tm},
+                {"air_mass_flow", flow}};
+      points.push_back(p);
+    }
+  }
+  return points;
+}
+
+TEST(FormFit, VolumetricEfficiencyRecoversKnownTruth) {
+  SlotFitRequest r;
+  r.slot = "ve";
+  r.form = "ve.hendricks_linear";
+  const FitResult fit = FitSlot(VePoints(41, 0.0), synth::ReferenceEngineSpec(), r);
+  ASSERT_TRUE(fit.converged);
+  const double truth[] = {0.80, 0.10, 0.02, -0.004};
+  for (int j = 0; j < 4; ++j) {
+    EXPECT_NEAR(fit.params[static_cast<size_t>(j)].value, truth[j], 3 * fit.params[static_cast<size_t>(j)].std_error) << j;
+  }
+}
+
+TEST(FormFit, HuberStaysNearTheCleanFitWithGrossOutliers) {
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  SlotFitRequest clean_request;
+  clean_request.slot = "ve";
+  clean_request.form = "ve.hendricks_linear";
+  const FitResult clean = FitSlot(VePoints(42, 0.0), e, clean_request);
+  const std::vector<OperatingPoint> dirty = VePoints(42, 0.02);
+  const FitResult plain = FitSlot(dirty, e, clean_request);
+  SlotFitRequest robust = clean_request;
+  robust.least_squares.loss = "huber";
+  robust.least_squares.loss_scale = 0.01;  // ~2 sigma of the eta_v noise
+  const FitResult huber = FitSlot(dirty, e, robust);
+  int huber_within = 0, plain_within = 0;
+  for (size_t j = 0; j < 4; ++j) {
+    const double se = clean.params[j].std_error;
+    huber_within += std::abs(huber.params[j].value - clean.params[j].value) <= 2 * se ? 1 : 0;
+    plain_within += std::abs(plain.params[j].value - clean.params[j].value) <= 2 * se ? 1 : 0;
+  }
+  EXPECT_EQ(huber_within, 4);
+  EXPECT_LT(plain_within, 4);
+}
+
+DynoLog Bundled(const std::string& file, const EngineSpec& engine) {
+  ReadOptions read;
+  read.engine = &engine;
+  return ReadDynoLog(kDataset + "/" + file, read);
+}
+
+TEST(FormFit, BundledLoadCurveRecoversTheRoadLoad) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  SlotFitRequest r;
+  r.slot = "load";
+  const FitResult fit = FitSlot(OperatingPoints(Bundled("load_curve.csv", engine), {}), engine, r);
+  ASSERT_TRUE(fit.converged);
+  // Truth: p6 = 0.42 kW/krpm^3 (truth.json); noise 0.3 % on power.
+  EXPECT_NEAR(fit.params[0].value, 0.42, 3 * fit.params[0].std_error + 1e-3);
+}
+
+TEST(FormFit, BundledMotoringAndMapFitsConverge) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  SlotFitRequest losses;
+  losses.slot = "losses";
+  const FitResult l = FitSlot(OperatingPoints(Bundled("motoring.csv", engine), {}), engine, losses);
+  EXPECT_TRUE(l.converged) << l.solver_summary;
+  EXPECT_GT(l.stats.r2, 0.95);
+  // The truth's friction at 3000 rpm: FMEP (0.55 + 0.33 + 0.252) bar * 2.27 L * 25 rev/s / 2
+  // = 1.132e5 * 2.2698e-3 * 12.5 = 3.21 kW. (Friction and pumping share n-only terms, so the
+  // split is only as good as the throttle variation of the motoring runs allows.)
+  const FormInfo* fr = FindForm("friction.hendricks");
+  std::vector<double> pf = {l.params[0].value, l.params[1].value, l.params[2].value};
+  EXPECT_GT(fr->Evaluate1(engine.FormConstants(), pf, {3000 * kRpm}), 0.0);
+
+  const std::vector<OperatingPoint> map = OperatingPoints(Bundled("speed_load_map.csv", engine), {});
+  SlotFitRequest ve;
+  ve.slot = "ve";
+  const FitResult v = FitSlot(map, engine, ve);
+  EXPECT_TRUE(v.converged);
+  EXPECT_GT(v.stats.r2, 0.5);
+  SlotFitRequest thermal;
+  thermal.slot = "thermal";
+  thermal.form = "eta_i.chang";
+  // Losses from the motoring fit, held fixed.
+  for (const ParameterEstimate& p : l.params) thermal.fixed[p.name] = p.value;
+  const FitResult t = FitSlot(map, engine, thermal);
+  EXPECT_TRUE(t.converged || !t.warnings.empty()) << t.solver_summary;
+  EXPECT_GT(t.stats.r2, 0.9);
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -10,6 +10,6 @@ add_library(mvemcal_fitters
   slots/form_fit.cc)
 target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres::ceres
-                                              Eigen3::Eigen Boost::headers
+                                              Eigen3::Eigen Boost::headers NLopt::nlopt
                                               nlohmann_json::nlohmann_json
                                       PRIVATE OpenSSL::Crypto mvemcal_warnings)

@@ -5,6 +5,7 @@
 
 #include <boost/math/distributions/students_t.hpp>
 #include <ceres/ceres.h>
+#include <nlopt.hpp>
 #include <glog/logging.h>
 #include <fmt/format.h>
 
@@ -410,6 +411,64 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   std::vector<double> x;
   for (const ParameterSpec& p : specs) x.push_back(p.start);
   const size_t n = model.rows();
+  std::string global_note;
+  if (options.multistart > 0) {
+    std::vector<size_t> free;
+    for (size_t j = 0; j < specs.size(); ++j) {
+      if (specs[j].fixed) continue;
+      if (!std::isfinite(specs[j].lower) || !std::isfinite(specs[j].upper)) {
+        throw InputError(fmt::format("--multistart searches within the bounds: give {} finite "
+                                     "bounds (--bound {}=LOW:HIGH)",
+                                     specs[j].name, specs[j].name));
+      }
+      free.push_back(j);
+    }
+    if (!free.empty()) {
+      struct Context {
+        const RowModel* model;
+        std::vector<double> point;
+        const std::vector<size_t>* free;
+        std::vector<double> f;
+      } ctx{&model, x, &free, std::vector<double>(n)};
+      auto cost = [](unsigned, const double* z, double*, void* data) -> double {
+        Context* c = static_cast<Context*>(data);
+        for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
+        c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());
+        double sum = 0.0;
+        for (size_t i = 0; i < c->f.size(); ++i) {
+          const double r = c->model->observed(i) - c->f[i];
+          sum += c->model->weight(i) * r * r;
+        }
+        return std::isfinite(sum) ? sum : std::numeric_limits<double>::max();
+      };
+      nlopt::srand(options.seed);
+      nlopt::opt global(nlopt::GN_MLSL_LDS, static_cast<unsigned>(free.size()));
+      nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(free.size()));
+      local.set_xtol_rel(1e-8);
+      local.set_maxeval(200);
+      global.set_local_optimizer(local);
+      std::vector<double> lo, hi, z;
+      for (size_t j : free) {
+        lo.push_back(specs[j].lower);
+        hi.push_back(specs[j].upper);
+        z.push_back(std::clamp(specs[j].start, specs[j].lower, specs[j].upper));
+      }
+      global.set_lower_bounds(lo);
+      global.set_upper_bounds(hi);
+      global.set_min_objective(cost, &ctx);
+      global.set_maxeval(200 * options.multistart);
+      double best = 0.0;
+      try {
+        global.optimize(z, best);
+      } catch (const std::exception&) {
+        // NLopt signals a reached budget or a roundoff stop by throwing in some versions;
+        // the best point found so far is in z either way.
+      }
+      for (size_t k = 0; k < free.size(); ++k) x[free[k]] = z[k];
+      global_note = fmt::format(" (global search: NLopt MLSL, {} evaluations, seed {})",
+                                200 * options.multistart, options.seed);
+    }
+  }
 
   // One solve from `start` with the given initial trust region; x holds the solution.
   auto solve = [&](std::vector<double>* point, double radius) {
@@ -470,6 +529,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   };
   if (options.loss == "none") PolishExtended(model, specs, &x);
   FitResult result = finish(x, summary);
+  result.solver_summary += global_note;
   const int k_free = static_cast<int>(std::count_if(specs.begin(), specs.end(),
                                                     [](const ParameterSpec& p) { return !p.fixed; }));
   if (options.conservative_trust_region_radius > 0 &&

@@ -75,6 +75,12 @@ struct LeastSquaresOptions {
   // exponential rate run off to infinity) or unconverged, solve again from the start with
   // this heavily damped initial trust region and keep the lower cost. 0 disables.
   double conservative_trust_region_radius = 1e-4;
+  // Global search: > 0 runs NLopt's MLSL (low-discrepancy starts, local BOBYQA) over the
+  // bounds, every free parameter needing finite bounds, with about 200 * multistart cost
+  // evaluations, then polishes the best point with Ceres. The same seed gives the same
+  // result.
+  int multistart = 0;
+  unsigned long seed = 1;
   // Relative singular value (of the column-scaled Jacobian) below which a direction is
   // taken as not identifiable.
   double rank_tolerance = 1e-9;

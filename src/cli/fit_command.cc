@@ -36,6 +36,8 @@ struct FitCustomOptions {
   bool nonmonotonic = false;
   double initial_radius = 1e4;
   double tolerance = 1e-15;
+  int multistart = 0;
+  unsigned long seed = 1;
   std::string out;
 };
 
@@ -226,6 +228,10 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   custom->add_option("--tolerance", o->tolerance,
                      "Relative function, gradient and parameter tolerance of the solver")
       ->capture_default_str();
+  custom->add_option("--multistart", o->multistart,
+                     "Global search over the bounds (NLopt MLSL) with ~200*N evaluations, then "
+                     "a Ceres polish; needs --bound for every free parameter");
+  custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
   custom->add_option("--out", o->out, "Fit result JSON")->required();
   custom->callback([o, command_line]() {
     CustomFitRequest request;
@@ -243,6 +249,8 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     request.options.function_tolerance = o->tolerance;
     request.options.gradient_tolerance = o->tolerance;
     request.options.parameter_tolerance = o->tolerance;
+    request.options.multistart = o->multistart;
+    request.options.seed = o->seed;
     if (o->method == "lm") {
       request.options.method = LeastSquaresOptions::Method::kLevenbergMarquardt;
     } else if (o->method == "dogleg") {

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "common/error.h"
 #include "fitters/custom/custom_fit.h"
 
 namespace mvemcal {
@@ -153,6 +154,27 @@ TEST(Nist, EveryProblemFromBothStarts) {
                                     "publishes 9.4)\n",
                                     average, counted);
   EXPECT_GT(average, 9.4);  // the goal: above Ceres' published average
+}
+
+TEST(Nist, MultistartIsDeterministicAndNeedsBounds) {
+  // BoxBOD from a start in the flat valley (b2 large), with the global search over bounds.
+  const NistProblem p = Load("BoxBOD");
+  CustomFitRequest request;
+  request.data = WriteCsv(p);
+  request.expression = kModels.at("BoxBOD");
+  request.start = {{"b1", 1.0}, {"b2", 5.0}};
+  request.bounds = {{"b1", {0.0, 1000.0}}, {"b2", {0.0, 10.0}}};
+  request.options.multistart = 10;
+  request.options.seed = 7;
+  const FitResult a = FitCustom(request);
+  const FitResult b = FitCustom(request);
+  EXPECT_EQ(a.params[0].value, b.params[0].value);  // same seed, same result, bit for bit
+  EXPECT_EQ(a.params[1].value, b.params[1].value);
+  EXPECT_GE(Lre(a.params[0].value, p.certified[0]), 6.0);
+  EXPECT_GE(Lre(a.params[1].value, p.certified[1]), 6.0);
+  EXPECT_NE(a.solver_summary.find("global search"), std::string::npos);
+  request.bounds.erase("b2");
+  EXPECT_THROW(FitCustom(request), InputError);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "mvemcal/version.h"
@@ -195,6 +196,22 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
   fit->require_subcommand(1);
   RegisterFitThrottle(fit, command_line);
+  {
+    auto dataset = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    CLI::App* all = fit->add_subcommand(
+        "all", "Fit every slot the dataset can feed and write the parameter set");
+    all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
+        ->required();
+    all->add_option("--out", *out, "Parameter set JSON")->required();
+    all->callback([dataset, out, command_line]() {
+      FitAllReport report = FitAll(*dataset);
+      report.parameter_set["provenance"] = {{"mvemcal_version", kVersion},
+                                            {"command_line", command_line}};
+      WriteAtomically(*out, report.parameter_set.dump(2) + "\n");
+      std::cout << report.text;
+    });
+  }
   RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
                   command_line);
   RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);

@@ -145,5 +145,21 @@ TEST(FitCli, SlotFitsOnTheBundledEngine) {
   EXPECT_FALSE(FileExists(out));
 }
 
+TEST(FitCli, FitAllWritesTheParameterSet) {
+  const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/fit_cli_params.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit all --dataset " + d + " --out " + out, "fit_all");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  for (const char* slot : {"throttle", "ve", "losses", "thermal", "load"}) {
+    ASSERT_TRUE(j["slots"].contains(slot)) << slot;
+    EXPECT_TRUE(j["slots"][slot]["converged"].get<bool>()) << slot;
+  }
+  EXPECT_EQ(j["engine"]["cylinders"], 4);
+  EXPECT_NE(r.out.find("manifold  not fitted"), std::string::npos) << r.out;
+  EXPECT_EQ(RunMvemcal("fit all --dataset /nonexistent --out " + out, "fit_all_bad").exit_code, 2);
+}
+
 }  // namespace
 }  // namespace mvemcal

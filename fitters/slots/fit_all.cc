@@ -1,0 +1,198 @@
+#include "fitters/slots/fit_all.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "common/error.h"
+#include "dynolog/dyno_log.h"
+#include "dynolog/log_uses.h"
+#include "engine/engine_spec.h"
+#include "fitters/slots/form_fit.h"
+#include "fitters/slots/throttle_fit.h"
+#include "forms/registry.h"
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct LogEntry {
+  std::string file;
+  std::string columns;
+  std::vector<std::string> feeds;
+};
+
+std::vector<LogEntry> Manifest(const std::string& dir) {
+  std::vector<LogEntry> logs;
+  const fs::path manifest = fs::path(dir) / "manifest.json";
+  if (fs::exists(manifest)) {
+    std::ifstream in(manifest);
+    std::stringstream text;
+    text << in.rdbuf();
+    const nlohmann::json j = ParseJsonText(text.str(), manifest.string());
+    if (!j.contains("logs") || !j["logs"].is_array()) {
+      throw InputError(manifest.string(), 0, 0, "expected a \"logs\" array");
+    }
+    for (const auto& entry : j["logs"]) {
+      LogEntry e;
+      e.file = entry.value("file", "");
+      e.columns = entry.value("columns", "");
+      if (entry.contains("feeds")) e.feeds = entry["feeds"].get<std::vector<std::string>>();
+      if (e.file.empty()) throw InputError(manifest.string(), 0, 0, "a log entry without \"file\"");
+      logs.push_back(e);
+    }
+    return logs;
+  }
+  for (const auto& f : fs::directory_iterator(dir)) {
+    if (f.path().extension() == ".csv") logs.push_back({f.path().filename().string(), "", {}});
+  }
+  std::sort(logs.begin(), logs.end(), [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
+  return logs;
+}
+
+bool Usable(const FitResult& r) {
+  const size_t free = std::count_if(r.params.begin(), r.params.end(),
+                                    [](const ParameterEstimate& p) { return !p.fixed; });
+  return r.converged && r.rank >= static_cast<int>(free) && std::isfinite(r.stats.aicc);
+}
+
+}  // namespace
+
+FitAllReport FitAll(const std::string& dir) {
+  const EngineSpec engine = LoadEngineSpec((fs::path(dir) / "engine.json").string());
+  const Constants c = engine.FormConstants();
+  std::map<std::string, std::vector<DynoLog>> by_slot;
+  for (const LogEntry& e : Manifest(dir)) {
+    ReadOptions read;
+    read.engine = &engine;
+    if (!e.columns.empty()) read.column_map = LoadColumnMap((fs::path(dir) / e.columns).string());
+    DynoLog log = ReadDynoLog((fs::path(dir) / e.file).string(), read);
+    std::vector<std::string> feeds = e.feeds;
+    if (feeds.empty()) {
+      for (const LogUse& u : LogUses(log)) {
+        if (u.feeds) feeds.push_back(u.slot);
+      }
+    }
+    for (const std::string& slot : feeds) by_slot[slot].push_back(log);
+  }
+  FitAllReport report;
+  nlohmann::json slots;
+  auto keep = [&](const std::string& slot, const FitResult& best, size_t candidates) {
+    slots[slot] = ToJson(best);
+    report.text += fmt::format("{:<9} {:<45} AICc {:>10.4g}  RMSE {:.4g}  ({} candidates)\n", slot,
+                               best.form_id, best.stats.aicc, best.stats.rmse, candidates);
+  };
+
+  if (by_slot.count("throttle") != 0) {
+    // The first throttle log only (a twin in other names holds the same points).
+    const ThrottlePoints points = ThrottlePointsFromLogs({by_slot["throttle"].front()},
+                                                         engine.ambient_pressure,
+                                                         engine.ambient_temperature, {});
+    FitResult best;
+    bool have = false;
+    size_t tried = 0;
+    for (const FormInfo* g : FormsOf(Slot::kThrottleAngle)) {
+      for (const FormInfo* f : FormsOf(Slot::kPressure)) {
+        ThrottleFitOptions o;
+        o.g_form = g->id;
+        o.f_form = f->id;
+        ++tried;
+        try {
+          const FitResult r = FitThrottle(points, c, o);
+          if (Usable(r) && (!have || r.stats.aicc < best.stats.aicc)) {
+            best = r;
+            have = true;
+          }
+        } catch (const std::exception&) {
+        }
+      }
+    }
+    if (have) keep("throttle", best, tried);
+  }
+
+  auto points_of = [&](const std::string& slot) {
+    std::vector<OperatingPoint> points;
+    for (const DynoLog& log : by_slot[slot]) {
+      for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
+    }
+    return points;
+  };
+  auto best_of = [&](const std::string& slot, Slot form_slot, const std::vector<OperatingPoint>& points,
+                     const std::map<std::string, double>& fixed) {
+    // Full-rank converged fits first; when no candidate is identifiable (e.g. Chang's additive
+    // model has redundant offsets), the best converged one, with its rank warning.
+    FitResult best, fallback;
+    bool have = false, have_fallback = false;
+    size_t tried = 0;
+    for (const FormInfo* f : FormsOf(form_slot)) {
+      if (f->params.empty()) continue;
+      SlotFitRequest r;
+      r.slot = slot;
+      r.form = f->id;
+      r.fixed = fixed;
+      ++tried;
+      try {
+        const FitResult fit = FitSlot(points, engine, r);
+        if (Usable(fit) && (!have || fit.stats.aicc < best.stats.aicc)) {
+          best = fit;
+          have = true;
+        } else if (fit.converged && (!have_fallback || fit.stats.rss < fallback.stats.rss)) {
+          fallback = fit;
+          have_fallback = true;
+        }
+      } catch (const std::exception&) {
+      }
+    }
+    if (have) {
+      keep(slot, best, tried);
+    } else if (have_fallback) {
+      fallback.warnings.push_back("no candidate form of this slot is identifiable from these "
+                                  "data; this is the converged one of lowest RSS");
+      keep(slot, fallback, tried);
+      best = fallback;
+    } else {
+      report.text += fmt::format("{:<9} no candidate converged ({} tried)\n", slot, tried);
+    }
+    return best;
+  };
+
+  std::map<std::string, double> losses;
+  if (by_slot.count("friction") != 0) {
+    std::vector<DynoLog> motoring;
+    for (const DynoLog& log : by_slot["friction"]) {
+      if (IsMotoring(log)) motoring.push_back(log);
+    }
+    if (!motoring.empty()) {
+      std::vector<OperatingPoint> points;
+      for (const DynoLog& log : motoring) {
+        for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
+      }
+      SlotFitRequest r;
+      r.slot = "losses";
+      const FitResult fit = FitSlot(points, engine, r);
+      keep("losses", fit, 1);
+      for (const ParameterEstimate& p : fit.params) losses[p.name] = p.value;
+    }
+  }
+  if (by_slot.count("ve") != 0) best_of("ve", Slot::kVolumetricEfficiency, points_of("ve"), {});
+  if (by_slot.count("thermal") != 0) {
+    best_of("thermal", Slot::kThermalEfficiency, points_of("thermal"), losses);
+  }
+  if (by_slot.count("load") != 0) best_of("load", Slot::kLoad, points_of("load"), {});
+  for (const char* slot : {"manifold", "rotational", "fuel_film"}) {
+    if (by_slot.count(slot) != 0) {
+      report.text += fmt::format("{:<9} not fitted: the dynamic fitters are not built yet\n", slot);
+    }
+  }
+
+  report.parameter_set = {{"engine", EngineSpecToJson(engine)}, {"slots", slots}};
+  return report;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,23 @@
+#pragma once
+// `mvemcal fit all --dataset DIR --out PARAMS.json`: every slot the dataset can feed, each
+// with the candidate form of lowest AICc among those that converge with full rank (a
+// first ranking; `mvemcal compare` ranks properly with cross-validation), written as the
+// parameter set the simulator reads: the engine plus one fit result per slot.
+//
+// Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
+// "feeds": [...], "columns"}]), else from the columns each log has (LogUses).
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace mvemcal {
+
+struct FitAllReport {
+  nlohmann::json parameter_set;
+  std::string text;  // a readable summary per slot
+};
+
+FitAllReport FitAll(const std::string& dataset_directory);
+
+}  // namespace mvemcal

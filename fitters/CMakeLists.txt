@@ -3,6 +3,7 @@ find_package(OpenSSL REQUIRED)  # SHA-256 of input files (provenance)
 
 add_library(mvemcal_fitters
   expression/expression.cc
+  expression/expression_form.cc
   core/fit_result.cc
   core/least_squares.cc
   custom/custom_fit.cc

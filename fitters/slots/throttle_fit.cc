@@ -133,8 +133,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       points.weight.push_back(weight_of(i));
     }
   };
-  const FormInfo& g = RequireForm(options.g_form, Slot::kThrottleAngle);
-  const FormInfo& f = RequireForm(options.f_form, Slot::kPressure);
+  const FormInfo& g = options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
+  const FormInfo& f = options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
   const size_t n = all_points.size() - dropped;
   const size_t kg = g.params.size();
   const size_t kf = f.params.size();

@@ -13,6 +13,7 @@
 // Fast path: when g is linear in its coefficients and f has no free parameter (the seed's
 // cos^3 x Crossley-Cook), the fit is one QR solve of the design matrix, no iterations.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
 #include "forms/constants.h"
+#include "forms/registry.h"
 
 namespace mvemcal {
 
@@ -42,6 +44,9 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double r
 struct ThrottleFitOptions {
   std::string g_form = "g.cos3";
   std::string f_form = "f.crossley_cook";
+  // User-defined forms (MakeExpressionForm) replace g_form / f_form when set.
+  std::shared_ptr<FormInfo> g_custom;
+  std::shared_ptr<FormInfo> f_custom;
   bool normalise = true;
   bool fast_path = true;  // use the direct QR solve when it applies
   // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is

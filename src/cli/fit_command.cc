@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,8 @@
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/expression/expression.h"
+#include "fitters/expression/expression_form.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
@@ -61,6 +64,8 @@ void WriteAtomically(const std::string& path, const std::string& text) {
 }
 
 struct FitThrottleOptions {
+  std::vector<std::string> expr;
+  std::string start;
   std::string engine;
   std::vector<std::string> data;
   std::string columns;
@@ -82,6 +87,10 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
   cmd->add_option("--form", o->form, "g and f forms as G*F, ids as `mvemcal forms` prints them")
       ->capture_default_str();
+  cmd->add_option("--expr", o->expr,
+                  "User-defined g or f replacing that part of --form, e.g. \"g = a0 + "
+                  "a1*cos(phi) + a2*cos(phi)^2\" (phi rad, phi_deg deg, pr = Pm/P0)");
+  cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. a0=1,a1=-1");
   cmd->add_flag("--no-normalise", o->no_normalise,
                 "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
   cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
@@ -112,6 +121,18 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
     options.g_form = o->form.substr(0, star);
     options.f_form = o->form.substr(star + 1);
     options.normalise = !o->no_normalise;
+    std::map<std::string, double> start;
+    for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
+    for (const std::string& e : o->expr) {
+      const Expression parsed = Expression::Parse(e, "--expr");
+      if (parsed.target() == "g") {
+        options.g_custom = MakeExpressionForm(e, Slot::kThrottleAngle, start);
+      } else if (parsed.target() == "f") {
+        options.f_custom = MakeExpressionForm(e, Slot::kPressure, start);
+      } else {
+        throw InputError(fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", parsed.target()));
+      }
+    }
     options.max_pressure_ratio = o->max_pressure_ratio;
     options.least_squares.loss = o->loss;
     options.least_squares.loss_scale = o->loss_scale;

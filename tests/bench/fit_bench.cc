@@ -7,6 +7,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include "dynolog/dyno_log.h"
+#include "engine/engine_spec.h"
+#include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "forms/registry.h"
 
@@ -56,6 +59,30 @@ void BM_ThrottleFitIterative(benchmark::State& state) {
   state.counters["M_thr"] = m;
 }
 BENCHMARK(BM_ThrottleFitIterative)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+// The Hendricks thermal model (22 parameters) with the Hendricks losses on the bundled speed x
+// load map's 78 steady points (the second figure).
+void BM_HendricksThermalOnBundledMap(benchmark::State& state) {
+  static const EngineSpec engine = LoadEngineSpec(std::string(MVEMCAL_SOURCE_DIR) +
+                                                  "/datasets/reference-engine/engine.json");
+  ReadOptions read;
+  read.engine = &engine;
+  static const std::vector<OperatingPoint> points = OperatingPoints(
+      ReadDynoLog(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine/speed_load_map.csv",
+                  read),
+      {});
+  SlotFitRequest r;
+  r.slot = "thermal";
+  r.form = "eta_i.hendricks";
+  double rmse = 0.0;
+  for (auto _ : state) {
+    rmse = FitSlot(points, engine, r).stats.rmse;
+    benchmark::DoNotOptimize(rmse);
+  }
+  state.counters["rmse_W"] = rmse;
+  state.counters["points"] = static_cast<double>(points.size());
+}
+BENCHMARK(BM_HendricksThermalOnBundledMap)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mvemcal

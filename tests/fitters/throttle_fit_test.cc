@@ -12,6 +12,8 @@
 
 #include "common/test_util.h"
 #include "engine/engine_spec.h"
+#include "common/error.h"
+#include "fitters/expression/expression_form.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -128,6 +130,25 @@ TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
       EXPECT_LT(fit.stats.rmse, 0.4) << g << " x " << f;  // relative residuals
     }
   }
+}
+
+TEST(ThrottleFit, UserExpressionFormEqualsTheBuiltInForm) {
+  // "g = 1 - a*cos(phi) + b*cos(phi)^2" is eq 4.15 written by hand: same fit, same errors.
+  const ThrottlePoints points = Synthetic(34, 0.01);
+  ThrottleFitOptions builtin;
+  builtin.g_form = "g.hendricks_cos2";
+  ThrottleFitOptions user;
+  user.g_custom = MakeExpressionForm("g = 1 - a*cos(phi) + b*cos(phi)^2", Slot::kThrottleAngle,
+                                     {{"a", 1.4073}, {"b", 0.4087}});
+  const FitResult x = FitThrottle(points, Constants{}, builtin);
+  const FitResult y = FitThrottle(points, Constants{}, user);
+  ASSERT_EQ(x.params.size(), y.params.size());
+  for (size_t j = 0; j < x.params.size(); ++j) {
+    EXPECT_TRUE(Near(x.params[j].value, y.params[j].value, 1e-7)) << j;
+    EXPECT_TRUE(Near(x.params[j].std_error, y.params[j].std_error, 1e-5)) << j;
+  }
+  EXPECT_THROW(MakeExpressionForm("h = phi", Slot::kThrottleAngle, {}), InputError);
+  EXPECT_THROW(MakeExpressionForm("g = a*phi", Slot::kThrottleAngle, {{"zz", 1.0}}), InputError);
 }
 
 }  // namespace

@@ -1,0 +1,21 @@
+#pragma once
+// A user-defined candidate form for a slot, from an expression, the way the seed edits the
+// symbolic equations of its MapleSim components:
+//   throttle angle:  "g = a0 + a1*cos(phi) + a2*cos(phi)^2"   (phi in rad, phi_deg in deg)
+//   pressure:        "f = 1 - exp(k*(pr - 1))"                 (pr = Pm/P0)
+// Every other name is a parameter (start values from `start`, 1 when not given). The form is
+// evaluated by the expression program in double and under the fitters' Jet (exact
+// derivatives) and plugs into the slot fitters like a built-in form.
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "forms/registry.h"
+
+namespace mvemcal {
+
+std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
+                                             const std::map<std::string, double>& start);
+
+}  // namespace mvemcal

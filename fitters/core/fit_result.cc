@@ -42,7 +42,8 @@ nlohmann::json ToJson(const FitResult& r) {
                                {"unit", p.unit},
                                {"fixed", p.fixed},
                                {"at_bound", p.at_bound},
-                               {"bounds", {Number(p.lower), Number(p.upper)}}});
+                               {"bounds", {Number(p.lower), Number(p.upper)}},
+                               {"profile95", {Number(p.profile_low), Number(p.profile_high)}}});
   }
   j["statistics"] = {{"n", r.stats.n},       {"k", r.stats.k},       {"rss", r.stats.rss},
                      {"s2", Number(r.stats.s2)}, {"rmse", r.stats.rmse}, {"r2", Number(r.stats.r2)},
@@ -80,6 +81,10 @@ std::string Report(const FitResult& r) {
     if (p.at_bound) flags += " (at bound)";
     out += fmt::format("  {:<12} {:>14.8g} {:>11.4g} {:>27} {:>8.3g} {:>9.3g}  {}{}\n", p.name,
                        p.value, p.std_error, ci, p.t_statistic, p.p_value, p.unit, flags);
+    if (std::isfinite(p.profile_low) || std::isfinite(p.profile_high)) {
+      out += fmt::format("  {:<12} profile 95 % interval [{:.6g}, {:.6g}]\n", "", p.profile_low,
+                         p.profile_high);
+    }
   }
   out += fmt::format("  n = {}, k = {}, RSS = {:.6g}, RMSE = {:.6g}, R^2 = {:.6f}, AICc = {:.6g}, "
                      "BIC = {:.6g}{}\n",

@@ -26,6 +26,10 @@ struct ParameterEstimate {
   double upper = std::numeric_limits<double>::infinity();
   bool fixed = false;
   bool at_bound = false;
+  // Profile-likelihood 95 % interval (on request): where the RSS with this parameter held
+  // and the others refitted rises to RSS (1 + F(0.95; 1, n-k) / (n-k)).
+  double profile_low = std::numeric_limits<double>::quiet_NaN();
+  double profile_high = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct FitStatistics {

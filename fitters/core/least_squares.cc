@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <ceres/ceres.h>
 #include <nlopt.hpp>
@@ -114,6 +115,58 @@ void PolishExtended(const RowModel& model, const std::vector<ParameterSpec>& spe
     rss = trial_rss;
   }
   for (size_t j = 0; j < p.size(); ++j) (*x)[j] = static_cast<double>(p[j]);
+}
+
+// One Ceres solve from *point (overwritten with the solution) with the given initial trust
+// region, parameters fixed and bounded as `specs` say.
+ceres::Solver::Summary SolveOnce(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                                 const LeastSquaresOptions& options, std::vector<double>* point,
+                                 double radius) {
+  const size_t n = model.rows();
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  const size_t per_block = options.loss == "none" ? options.rows_per_block : 1;
+  for (size_t b = 0; b < n; b += per_block) {
+    problem.AddResidualBlock(MakeCost(model, b, std::min(n, b + per_block)).release(),
+                             MakeLoss(options), point->data());
+  }
+  std::vector<int> fixed;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (specs[j].fixed) fixed.push_back(static_cast<int>(j));
+  }
+  if (fixed.size() == specs.size()) {
+    problem.SetParameterBlockConstant(point->data());
+  } else if (!fixed.empty()) {
+    problem.SetManifold(point->data(),
+                        new ceres::SubsetManifold(static_cast<int>(specs.size()), fixed));
+  }
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (specs[j].fixed) continue;
+    if (std::isfinite(specs[j].lower)) {
+      problem.SetParameterLowerBound(point->data(), static_cast<int>(j), specs[j].lower);
+    }
+    if (std::isfinite(specs[j].upper)) {
+      problem.SetParameterUpperBound(point->data(), static_cast<int>(j), specs[j].upper);
+    }
+  }
+  ceres::Solver::Options solver;
+  solver.trust_region_strategy_type = options.method == LeastSquaresOptions::Method::kDogleg
+                                          ? ceres::DOGLEG
+                                          : ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.num_threads = 1;
+  solver.use_nonmonotonic_steps = options.nonmonotonic_steps;
+  solver.initial_trust_region_radius = radius;
+  solver.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem, &summary);
+  return summary;
 }
 
 }  // namespace
@@ -470,52 +523,8 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
     }
   }
 
-  // One solve from `start` with the given initial trust region; x holds the solution.
   auto solve = [&](std::vector<double>* point, double radius) {
-    ceres::Problem::Options problem_options;
-    problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-    problem_options.loss_function_ownership = ceres::TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    const size_t per_block = options.loss == "none" ? options.rows_per_block : 1;
-    for (size_t b = 0; b < n; b += per_block) {
-      problem.AddResidualBlock(MakeCost(model, b, std::min(n, b + per_block)).release(),
-                               MakeLoss(options), point->data());
-    }
-    std::vector<int> fixed;
-    for (size_t j = 0; j < specs.size(); ++j) {
-      if (specs[j].fixed) fixed.push_back(static_cast<int>(j));
-    }
-    if (fixed.size() == specs.size()) {
-      problem.SetParameterBlockConstant(point->data());
-    } else if (!fixed.empty()) {
-      problem.SetManifold(point->data(),
-                          new ceres::SubsetManifold(static_cast<int>(specs.size()), fixed));
-    }
-    for (size_t j = 0; j < specs.size(); ++j) {
-      if (specs[j].fixed) continue;
-      if (std::isfinite(specs[j].lower)) {
-        problem.SetParameterLowerBound(point->data(), static_cast<int>(j), specs[j].lower);
-      }
-      if (std::isfinite(specs[j].upper)) {
-        problem.SetParameterUpperBound(point->data(), static_cast<int>(j), specs[j].upper);
-      }
-    }
-    ceres::Solver::Options solver;
-    solver.trust_region_strategy_type = options.method == LeastSquaresOptions::Method::kDogleg
-                                            ? ceres::DOGLEG
-                                            : ceres::LEVENBERG_MARQUARDT;
-    solver.linear_solver_type = ceres::DENSE_QR;
-    solver.max_num_iterations = options.max_iterations;
-    solver.function_tolerance = options.function_tolerance;
-    solver.gradient_tolerance = options.gradient_tolerance;
-    solver.parameter_tolerance = options.parameter_tolerance;
-    solver.num_threads = 1;
-    solver.use_nonmonotonic_steps = options.nonmonotonic_steps;
-    solver.initial_trust_region_radius = radius;
-    solver.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem, &summary);
-    return summary;
+    return SolveOnce(model, specs, options, point, radius);
   };
 
   ceres::Solver::Summary summary = solve(&x, options.initial_trust_region_radius);
@@ -530,6 +539,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   if (options.loss == "none") PolishExtended(model, specs, &x);
   FitResult result = finish(x, summary);
   result.solver_summary += global_note;
+  std::vector<double> best_x = x;
   const int k_free = static_cast<int>(std::count_if(specs.begin(), specs.end(),
                                                     [](const ParameterSpec& p) { return !p.fixed; }));
   if (options.conservative_trust_region_radius > 0 &&
@@ -540,7 +550,59 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
     if (second.final_cost < summary.final_cost) {
       if (options.loss == "none") PolishExtended(model, specs, &retry);
       result = finish(retry, second);
+      best_x = retry;
       result.solver_summary += " (after a restart with a damped initial trust region)";
+    }
+  }
+  if (options.profile) {
+    if (options.loss != "none") {
+      result.warnings.push_back("profile intervals are computed for plain least squares only");
+    } else if (result.rank == k_free && result.stats.n > result.stats.k) {
+      const double dof = static_cast<double>(result.stats.n - result.stats.k);
+      const boost::math::fisher_f_distribution<double> F(1.0, dof);
+      const double threshold = result.stats.rss * (1.0 + boost::math::quantile(F, 0.95) / dof);
+      LeastSquaresOptions inner = options;
+      inner.multistart = 0;
+      for (size_t j = 0; j < specs.size(); ++j) {
+        ParameterEstimate& e = result.params[j];
+        if (e.fixed || !std::isfinite(e.std_error) || e.std_error <= 0) continue;
+        std::vector<ParameterSpec> held = specs;
+        held[j].fixed = true;
+        auto profile_rss = [&](double v) {
+          std::vector<double> point = best_x;
+          point[j] = v;
+          held[j].start = v;
+          const ceres::Solver::Summary s = SolveOnce(model, held, inner, &point, options.initial_trust_region_radius);
+          return 2.0 * s.final_cost;
+        };
+        for (int side : {-1, 1}) {
+          const double bound = side < 0 ? specs[j].lower : specs[j].upper;
+          double inside = e.value;
+          double outside = std::numeric_limits<double>::quiet_NaN();
+          for (double m = 1.0; m <= 64.0; m *= 2.0) {
+            double v = e.value + side * m * e.std_error;
+            if (std::isfinite(bound) && side * (v - bound) > 0) v = bound;
+            if (profile_rss(v) > threshold) {
+              outside = v;
+              break;
+            }
+            inside = v;
+            if (std::isfinite(bound) && v == bound) break;
+          }
+          double edge = inside;
+          if (std::isfinite(outside)) {
+            for (int it = 0; it < 30; ++it) {
+              const double mid = 0.5 * (inside + outside);
+              (profile_rss(mid) > threshold ? outside : inside) = mid;
+            }
+            edge = 0.5 * (inside + outside);
+          }
+          (side < 0 ? e.profile_low : e.profile_high) = edge;
+        }
+      }
+    } else {
+      result.warnings.push_back("no profile intervals: the fit is rank deficient or has no "
+                                "degrees of freedom");
     }
   }
   return result;

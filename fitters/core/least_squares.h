@@ -81,6 +81,8 @@ struct LeastSquaresOptions {
   // result.
   int multistart = 0;
   unsigned long seed = 1;
+  // Profile-likelihood intervals of every free parameter (plain least squares only).
+  bool profile = false;
   // Relative singular value (of the column-scaled Jacobian) below which a direction is
   // taken as not identifiable.
   double rank_tolerance = 1e-9;

@@ -42,6 +42,7 @@ struct FitCustomOptions {
   double tolerance = 1e-15;
   int multistart = 0;
   unsigned long seed = 1;
+  bool profile = false;
   std::string out;
 };
 
@@ -270,6 +271,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
                      "Global search over the bounds (NLopt MLSL) with ~200*N evaluations, then "
                      "a Ceres polish; needs --bound for every free parameter");
   custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
+  custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
   custom->add_option("--out", o->out, "Fit result JSON")->required();
   custom->callback([o, command_line]() {
     CustomFitRequest request;
@@ -288,6 +290,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     request.options.gradient_tolerance = o->tolerance;
     request.options.parameter_tolerance = o->tolerance;
     request.options.multistart = o->multistart;
+    request.options.profile = o->profile;
     request.options.seed = o->seed;
     if (o->method == "lm") {
       request.options.method = LeastSquaresOptions::Method::kLevenbergMarquardt;

@@ -97,6 +97,36 @@ TEST(LeastSquares, StraightLineMatchesClosedFormOls) {
   EXPECT_TRUE(Near(fit.stats.aicc, n * std::log(rss / n) + 4 + 12 / (n - 3), 1e-10));
 }
 
+TEST(LeastSquares, ProfileIntervalsEqualWaldIntervalsForALinearModel) {
+  // For a model linear in its parameters the profile RSS is exactly quadratic, and with the
+  // F(1, n-k) threshold (= t^2) the profile interval is the t interval.
+  std::mt19937 rng(12);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  std::vector<double> x, y;
+  for (int i = 0; i < 25; ++i) {
+    x.push_back(i * 0.4);
+    y.push_back(1.0 - 0.3 * x.back() + noise(rng));
+  }
+  LeastSquaresOptions o;
+  o.profile = true;
+  const FitResult fit = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), o);
+  for (const ParameterEstimate& p : fit.params) {
+    EXPECT_TRUE(Near(p.profile_low, p.ci_low, 1e-6, 1e-9)) << p.name;
+    EXPECT_TRUE(Near(p.profile_high, p.ci_high, 1e-6, 1e-9)) << p.name;
+  }
+  // A nonlinear model: the profile interval is asymmetric about the estimate and contains it.
+  std::vector<double> xe, ye;
+  for (int i = 0; i < 20; ++i) {
+    xe.push_back(i * 0.2);
+    ye.push_back(5.0 * std::exp(-1.3 * xe.back()) + noise(rng));
+  }
+  const FitResult e = FitLeastSquares(LambdaModel(LambdaModel::kExponential, xe, ye), Specs({4.0, 1.0}), o);
+  const ParameterEstimate& k = e.params[1];
+  EXPECT_LT(k.profile_low, k.value);
+  EXPECT_GT(k.profile_high, k.value);
+  EXPECT_GT(std::abs((k.profile_high - k.value) - (k.value - k.profile_low)), 1e-4);
+}
+
 TEST(LeastSquares, RankDeficiencyIsDetectedAndNamed) {
   // y = p0 * p1 * x + p2: only the product p0 p1 is determined.
   std::vector<double> x, y;

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "common/progress.h"
 #include "dynolog/dyno_log.h"
 #include "dynolog/log_uses.h"
 #include "engine/engine_spec.h"
@@ -83,6 +84,7 @@ FitAllReport FitAll(const std::string& dir) {
   }
   FitAllReport report;
   nlohmann::json slots;
+  Progress progress("fit all");
   auto keep = [&](const std::string& slot, const FitResult& best, size_t candidates) {
     slots[slot] = ToJson(best);
     report.text += fmt::format("{:<9} {:<45} AICc {:>10.4g}  RMSE {:.4g}  ({} candidates)\n", slot,
@@ -103,6 +105,7 @@ FitAllReport FitAll(const std::string& dir) {
         o.g_form = g->id;
         o.f_form = f->id;
         ++tried;
+        progress.Update(0.5 * tried / 28.0, "throttle " + o.g_form + "*" + o.f_form);
         try {
           const FitResult r = FitThrottle(points, c, o);
           if (Usable(r) && (!have || r.stats.aicc < best.stats.aicc)) {
@@ -137,6 +140,7 @@ FitAllReport FitAll(const std::string& dir) {
       r.form = f->id;
       r.fixed = fixed;
       ++tried;
+      progress.Update(0.6, slot + " " + f->id);
       try {
         const FitResult fit = FitSlot(points, engine, r);
         if (Usable(fit) && (!have || fit.stats.aicc < best.stats.aicc)) {

@@ -57,6 +57,27 @@ TEST(FormFit, VolumetricEfficiencyRecoversKnownTruth) {
   }
 }
 
+TEST(FormFit, VolumetricEfficiencyIntervalsCoverTheTruth) {
+  // 200 replicas (seeds 2000..2199): each parameter's 95 % interval holds the truth 90-99 %
+  // of the time.
+  const double truth[] = {0.80, 0.10, 0.02, -0.004};
+  int covered[4] = {0, 0, 0, 0};
+  SlotFitRequest r;
+  r.slot = "ve";
+  r.form = "ve.hendricks_linear";
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  for (int k = 0; k < 200; ++k) {
+    const FitResult fit = FitSlot(VePoints(2000 + k, 0.0), e, r);
+    for (size_t j = 0; j < 4; ++j) {
+      covered[j] += fit.params[j].ci_low <= truth[j] && truth[j] <= fit.params[j].ci_high ? 1 : 0;
+    }
+  }
+  for (int j = 0; j < 4; ++j) {
+    EXPECT_GE(covered[j], 180) << "e" << j + 1;
+    EXPECT_LE(covered[j], 198) << "e" << j + 1;
+  }
+}
+
 TEST(FormFit, HuberStaysNearTheCleanFitWithGrossOutliers) {
   const EngineSpec e = synth::ReferenceEngineSpec();
   SlotFitRequest clean_request;

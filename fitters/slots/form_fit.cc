@@ -62,15 +62,6 @@ class SumOfForms : public RowModel {
   size_t num_params_;
 };
 
-const FormInfo& Require(const std::string& id, Slot slot) {
-  const FormInfo* f = FindForm(id);
-  if (f == nullptr || f->slot != slot) {
-    std::string list;
-    for (const FormInfo* g : FormsOf(slot)) list += (list.empty() ? "" : ", ") + g->id;
-    throw InputError(fmt::format("unknown {} form '{}': expected one of {}", SlotName(slot), id, list));
-  }
-  return *f;
-}
 
 double Need(const OperatingPoint& p, const std::string& q, const std::string& slot) {
   const auto it = p.mean.find(q);
@@ -115,7 +106,7 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
   };
   std::string form_id;
   if (request.slot == "ve") {
-    const FormInfo& f = Require(request.form.empty() ? "ve.hendricks_linear" : request.form,
+    const FormInfo& f = RequireForm(request.form.empty() ? "ve.hendricks_linear" : request.form,
                                 Slot::kVolumetricEfficiency);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) {
@@ -127,13 +118,13 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     }
     form_id = f.id;
   } else if (request.slot == "load") {
-    const FormInfo& f = Require(request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
+    const FormInfo& f = RequireForm(request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) response.push_back(Need(p, "load_power", "load"));
     form_id = f.id;
   } else if (request.slot == "losses") {
-    const FormInfo& fr = Require(request.friction_form, Slot::kFriction);
-    const FormInfo& pu = Require(request.pumping_form, Slot::kPumping);
+    const FormInfo& fr = RequireForm(request.friction_form, Slot::kFriction);
+    const FormInfo& pu = RequireForm(request.pumping_form, Slot::kPumping);
     add_term(fr, 1.0, false);
     add_term(pu, 1.0, false);
     for (const OperatingPoint& p : points) {
@@ -141,10 +132,10 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     }
     form_id = fr.id + "+" + pu.id;
   } else if (request.slot == "thermal") {
-    const FormInfo& th = Require(request.form.empty() ? "eta_i.hendricks" : request.form,
+    const FormInfo& th = RequireForm(request.form.empty() ? "eta_i.hendricks" : request.form,
                                  Slot::kThermalEfficiency);
-    const FormInfo& fr = Require(request.friction_form, Slot::kFriction);
-    const FormInfo& pu = Require(request.pumping_form, Slot::kPumping);
+    const FormInfo& fr = RequireForm(request.friction_form, Slot::kFriction);
+    const FormInfo& pu = RequireForm(request.pumping_form, Slot::kPumping);
     add_term(th, 1.0, true);
     add_term(fr, -1.0, false);
     add_term(pu, -1.0, false);

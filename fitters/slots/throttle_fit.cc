@@ -12,15 +12,6 @@
 namespace mvemcal {
 namespace {
 
-const FormInfo& RequireForm(const std::string& id, Slot slot) {
-  const FormInfo* f = FindForm(id);
-  if (f == nullptr || f->slot != slot) {
-    std::string list;
-    for (const FormInfo* g : FormsOf(slot)) list += (list.empty() ? "" : ", ") + g->id;
-    throw InputError(fmt::format("unknown {} form '{}': expected one of {}", SlotName(slot), id, list));
-  }
-  return *f;
-}
 
 // m = scale * g(phi; theta_g) * f(pr; theta_f) * ambient, where `scale` is M_thr (or 1 in the
 // a-parameterisation of a linear g, whose coefficients then carry M_thr), optionally divided

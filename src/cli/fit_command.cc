@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "dynolog/dyno_log.h"
 #include "dynolog/steady_state.h"
@@ -45,24 +46,6 @@ struct FitCustomOptions {
   bool profile = false;
   std::string out;
 };
-
-// Writes text to path through a temporary file and a rename: never half a file.
-void WriteAtomically(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, 0, "cannot write the output file");
-    out << text;
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw InputError(path, 0, 0, "failed while writing the output file");
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw InputError(path, 0, 0, "cannot move the output file into place");
-  }
-}
 
 struct FitThrottleOptions {
   std::vector<std::string> expr;
@@ -140,7 +123,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
     FitResult result = FitThrottle(points, engine.FormConstants(), options);
     result.version = kVersion;
     result.command_line = command_line;
-    WriteAtomically(o->out, ToJson(result).dump(2) + "\n");
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
   });
 }
@@ -207,7 +190,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     result.inputs = inputs;
     result.version = kVersion;
     result.command_line = command_line;
-    WriteAtomically(o->out, ToJson(result).dump(2) + "\n");
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
   });
 }
@@ -230,7 +213,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       FitAllReport report = FitAll(*dataset);
       report.parameter_set["provenance"] = {{"mvemcal_version", kVersion},
                                             {"command_line", command_line}};
-      WriteAtomically(*out, report.parameter_set.dump(2) + "\n");
+      WriteFileAtomically(*out, report.parameter_set.dump(2) + "\n");
       std::cout << report.text;
     });
   }
@@ -302,7 +285,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     FitResult result = FitCustom(request);
     result.version = kVersion;
     result.command_line = command_line;
-    WriteAtomically(o->out, ToJson(result).dump(2) + "\n");
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
   });
 }

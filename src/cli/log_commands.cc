@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "cli/commands.h"
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "dynolog/dyno_log.h"
 #include "dynolog/log_uses.h"
@@ -73,20 +74,7 @@ void WritePoints(const std::string& path, const DynoLog& log,
     text += row + fmt::format("{},{:.10g},{:.10g},{},{}\n", p.count, p.t_begin, p.t_end,
                               p.first_line, p.last_line);
   }
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, 0, "cannot write the points file");
-    out << text;
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw InputError(path, 0, 0, "failed while writing the points file");
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw InputError(path, 0, 0, "cannot move the points file into place");
-  }
+  WriteFileAtomically(path, text);
 }
 
 // The unit an engineer reads a quantity in, for the ranges table.

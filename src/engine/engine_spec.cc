@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "common/atomic_file.h"
 #include "common/error.h"
 #include "units/quantities.h"
 #include "units/units.h"
@@ -391,20 +392,7 @@ json EngineSpecToJson(const EngineSpec& e) {
 }
 
 void SaveEngineSpec(const EngineSpec& engine, const std::string& path) {
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, 0, 0, "cannot write the engine file");
-    out << EngineSpecToJson(engine).dump(2) << '\n';
-    if (!out) {
-      std::remove(temporary.c_str());
-      throw InputError(path, 0, 0, "failed while writing the engine file");
-    }
-  }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw InputError(path, 0, 0, "cannot move the engine file into place");
-  }
+  WriteFileAtomically(path, EngineSpecToJson(engine).dump(2) + "\n");
 }
 
 }  // namespace mvemcal

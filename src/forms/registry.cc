@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "common/error.h"
 #include "forms/all_forms.h"
 #include "forms/maps.h"
 
@@ -328,6 +329,17 @@ const FormInfo* FindForm(std::string_view id) {
     if (f.id == id) return &f;
   }
   return nullptr;
+}
+
+const FormInfo& RequireForm(std::string_view id, Slot slot) {
+  const FormInfo* f = FindForm(id);
+  if (f == nullptr || f->slot != slot) {
+    std::string list;
+    for (const FormInfo* g : FormsOf(slot)) list += (list.empty() ? "" : ", ") + g->id;
+    throw InputError(
+        fmt::format("unknown {} form '{}': expected one of {}", SlotName(slot), id, list));
+  }
+  return *f;
 }
 
 std::vector<const FormInfo*> FormsOf(Slot slot) {

@@ -82,6 +82,8 @@ struct FormInfo {
 const std::vector<FormInfo>& FormRegistry();
 // The form with this id, or nullptr.
 const FormInfo* FindForm(std::string_view id);
+// The form with this id in this slot; an InputError listing the slot's forms otherwise.
+const FormInfo& RequireForm(std::string_view id, Slot slot);
 // The forms of one slot, in registry order.
 std::vector<const FormInfo*> FormsOf(Slot slot);
 // "ve" -> Slot::kVolumetricEfficiency; also accepts a group name via SlotsOfGroup.

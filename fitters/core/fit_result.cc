@@ -1,11 +1,11 @@
 #include "fitters/core/fit_result.h"
 
+#include <fmt/format.h>
+#include <openssl/evp.h>
+
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
-
-#include <fmt/format.h>
-#include <openssl/evp.h>
 
 #include "common/error.h"
 
@@ -45,9 +45,14 @@ nlohmann::json ToJson(const FitResult& r) {
                                {"bounds", {Number(p.lower), Number(p.upper)}},
                                {"profile95", {Number(p.profile_low), Number(p.profile_high)}}});
   }
-  j["statistics"] = {{"n", r.stats.n},       {"k", r.stats.k},       {"rss", r.stats.rss},
-                     {"s2", Number(r.stats.s2)}, {"rmse", r.stats.rmse}, {"r2", Number(r.stats.r2)},
-                     {"aicc", Number(r.stats.aicc)}, {"bic", Number(r.stats.bic)},
+  j["statistics"] = {{"n", r.stats.n},
+                     {"k", r.stats.k},
+                     {"rss", r.stats.rss},
+                     {"s2", Number(r.stats.s2)},
+                     {"rmse", r.stats.rmse},
+                     {"r2", Number(r.stats.r2)},
+                     {"aicc", Number(r.stats.aicc)},
+                     {"bic", Number(r.stats.bic)},
                      {"cv_rmse", Number(r.stats.cv_rmse)}};
   nlohmann::json corr = nlohmann::json::array();
   for (int a = 0; a < r.correlation.rows(); ++a) {
@@ -62,7 +67,8 @@ nlohmann::json ToJson(const FitResult& r) {
   j["warnings"] = r.warnings;
   nlohmann::json inputs = nlohmann::json::array();
   for (const InputFile& f : r.inputs) inputs.push_back({{"file", f.path}, {"sha256", f.sha256}});
-  j["provenance"] = {{"inputs", inputs}, {"mvemcal_version", r.version}, {"command_line", r.command_line}};
+  j["provenance"] = {
+      {"inputs", inputs}, {"mvemcal_version", r.version}, {"command_line", r.command_line}};
   return j;
 }
 
@@ -86,12 +92,12 @@ std::string Report(const FitResult& r) {
                          p.profile_high);
     }
   }
-  out += fmt::format("  n = {}, k = {}, RSS = {:.6g}, RMSE = {:.6g}, R^2 = {:.6f}, AICc = {:.6g}, "
-                     "BIC = {:.6g}{}\n",
-                     r.stats.n, r.stats.k, r.stats.rss, r.stats.rmse, r.stats.r2, r.stats.aicc,
-                     r.stats.bic,
-                     std::isfinite(r.stats.cv_rmse) ? fmt::format(", CV RMSE = {:.6g}", r.stats.cv_rmse)
-                                                    : std::string());
+  out += fmt::format(
+      "  n = {}, k = {}, RSS = {:.6g}, RMSE = {:.6g}, R^2 = {:.6f}, AICc = {:.6g}, "
+      "BIC = {:.6g}{}\n",
+      r.stats.n, r.stats.k, r.stats.rss, r.stats.rmse, r.stats.r2, r.stats.aicc, r.stats.bic,
+      std::isfinite(r.stats.cv_rmse) ? fmt::format(", CV RMSE = {:.6g}", r.stats.cv_rmse)
+                                     : std::string());
   if (r.correlation.rows() > 1) {
     out += "  correlations |r| > 0.9:";
     bool any = false;

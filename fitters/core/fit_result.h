@@ -4,12 +4,11 @@
 // statistics; the correlation matrix; convergence, the solver's summary, warnings and
 // provenance. Written as JSON (ToJson) and as a readable report (Report).
 
+#include <Eigen/Dense>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <nlohmann/json.hpp>
 
 namespace mvemcal {
 
@@ -33,11 +32,11 @@ struct ParameterEstimate {
 };
 
 struct FitStatistics {
-  size_t n = 0;        // observations
-  size_t k = 0;        // free parameters
-  double rss = 0.0;    // weighted residual sum of squares (at the loss' inliers, plain)
-  double s2 = 0.0;     // rss / (n - k)
-  double rmse = 0.0;   // sqrt(rss / n)
+  size_t n = 0;       // observations
+  size_t k = 0;       // free parameters
+  double rss = 0.0;   // weighted residual sum of squares (at the loss' inliers, plain)
+  double s2 = 0.0;    // rss / (n - k)
+  double rmse = 0.0;  // sqrt(rss / n)
   double r2 = 0.0;
   double aicc = 0.0;
   double bic = 0.0;

@@ -1,14 +1,14 @@
 #include "fitters/core/least_squares.h"
 
-#include <algorithm>
-#include <cmath>
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+#include <glog/logging.h>
 
+#include <algorithm>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/students_t.hpp>
-#include <ceres/ceres.h>
+#include <cmath>
 #include <nlopt.hpp>
-#include <glog/logging.h>
-#include <fmt/format.h>
 
 #include "common/error.h"
 #include "common/progress.h"
@@ -202,7 +202,7 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
   for (size_t start = 0; start < k_all || start == 0; start += kJetStride) {
     for (size_t j = 0; j < k_all; ++j) {
       p[j] = (j >= start && j < start + kJetStride) ? Jet8(values[j], static_cast<int>(j - start))
-                                                     : Jet8(values[j]);
+                                                    : Jet8(values[j]);
     }
     for (size_t b = 0; b < n; b += block) {
       const size_t e = std::min(n, b + block);
@@ -213,7 +213,8 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
         r(static_cast<Eigen::Index>(i)) = sw * (model.observed(i) - f[i - b].a);
         result->residuals[i] = model.observed(i) - f[i - b].a;
         for (size_t j = start; j < std::min(k_all, start + kJetStride); ++j) {
-          J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = -sw * f[i - b].v[j - start];
+          J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+              -sw * f[i - b].v[j - start];
         }
       }
     }
@@ -255,10 +256,10 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
   }
 }
 
-void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, double rss,
-                      double tss, size_t n, const std::vector<ParameterSpec>& specs,
-                      const std::vector<double>& values, const LeastSquaresOptions& options,
-                      FitResult* result) {
+void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, double rss, double tss,
+                     size_t n, const std::vector<ParameterSpec>& specs,
+                     const std::vector<double>& values, const LeastSquaresOptions& options,
+                     FitResult* result) {
   const size_t k_all = specs.size();
   std::vector<size_t> free;
   for (size_t j = 0; j < k_all; ++j) {
@@ -282,8 +283,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   s.bic = loglik_term + kk * std::log(nn);
 
   // Covariance s^2 (J'J)^-1 over the free parameters, by SVD of the column-scaled Jacobian.
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all),
-                                              static_cast<Eigen::Index>(k_all));
+  Eigen::MatrixXd cov =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
   result->rank = 0;
   if (k > 0) {
     // R'R = (J S)'(J S) over the free columns: its SVD gives the singular values and right
@@ -300,7 +301,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
         // A direction the data cannot determine: name the combination.
         const Eigen::VectorXd v = svd.matrixV().col(i);
         std::vector<std::pair<double, size_t>> parts;
-        for (size_t c = 0; c < k; ++c) parts.push_back({std::abs(v(static_cast<Eigen::Index>(c))), c});
+        for (size_t c = 0; c < k; ++c)
+          parts.push_back({std::abs(v(static_cast<Eigen::Index>(c))), c});
         std::sort(parts.rbegin(), parts.rend());
         std::string combination;
         for (const auto& [weight, c] : parts) {
@@ -320,7 +322,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
     for (size_t a = 0; a < k; ++a) {
       for (size_t b = 0; b < k; ++b) {
         cov(static_cast<Eigen::Index>(free[a]), static_cast<Eigen::Index>(free[b])) =
-            s.s2 * scale(static_cast<Eigen::Index>(a)) * cov_scaled(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) *
+            s.s2 * scale(static_cast<Eigen::Index>(a)) *
+            cov_scaled(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) *
             scale(static_cast<Eigen::Index>(b));
       }
     }
@@ -346,13 +349,16 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
     e.at_bound = !e.fixed && ((std::isfinite(e.lower) && e.value - e.lower <= width) ||
                               (std::isfinite(e.upper) && e.upper - e.value <= width));
     if (!e.fixed && full_rank && dof > 0) {
-      e.std_error = std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
+      e.std_error =
+          std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
       e.ci_low = e.value - t_quantile * e.std_error;
       e.ci_high = e.value + t_quantile * e.std_error;
-      e.t_statistic = e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
-      e.p_value = std::isfinite(e.t_statistic)
-                      ? 2.0 * boost::math::cdf(boost::math::complement(*t_dist, std::abs(e.t_statistic)))
-                      : 0.0;
+      e.t_statistic =
+          e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      e.p_value =
+          std::isfinite(e.t_statistic)
+              ? 2.0 * boost::math::cdf(boost::math::complement(*t_dist, std::abs(e.t_statistic)))
+              : 0.0;
     }
     if (e.at_bound) {
       result->warnings.push_back(fmt::format(
@@ -361,8 +367,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
     }
     result->params.push_back(e);
   }
-  result->correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_all),
-                                                  static_cast<Eigen::Index>(k_all));
+  result->correlation =
+      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
   for (size_t a = 0; a < k_all; ++a) {
     for (size_t b = 0; b < k_all; ++b) {
       const double da = cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a));
@@ -380,8 +386,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
 }
 
 void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
-                            const std::vector<double>& observed,
-                            const std::vector<double>& weights,
+                            const std::vector<double>& observed, const std::vector<double>& weights,
                             const std::vector<ParameterSpec>& specs,
                             const std::vector<double>& values, const LeastSquaresOptions& options,
                             FitResult* result) {
@@ -413,7 +418,9 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
     }
     // One QR of the tall matrix; the small R carries its singular structure.
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Jf);
-    R = qr.matrixQR().topRows(static_cast<Eigen::Index>(std::min(n, k))).triangularView<Eigen::Upper>();
+    R = qr.matrixQR()
+            .topRows(static_cast<Eigen::Index>(std::min(n, k)))
+            .triangularView<Eigen::Upper>();
   }
   StatisticsFromR(R, scale, r.squaredNorm(), tss, n, specs, values, options, result);
 }
@@ -471,9 +478,10 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
     for (size_t j = 0; j < specs.size(); ++j) {
       if (specs[j].fixed) continue;
       if (!std::isfinite(specs[j].lower) || !std::isfinite(specs[j].upper)) {
-        throw InputError(fmt::format("--multistart searches within the bounds: give {} finite "
-                                     "bounds (--bound {}=LOW:HIGH)",
-                                     specs[j].name, specs[j].name));
+        throw InputError(
+            fmt::format("--multistart searches within the bounds: give {} finite "
+                        "bounds (--bound {}=LOW:HIGH)",
+                        specs[j].name, specs[j].name));
       }
       free.push_back(j);
     }
@@ -548,10 +556,9 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   FitResult result = finish(x, summary);
   result.solver_summary += global_note;
   std::vector<double> best_x = x;
-  const int k_free = static_cast<int>(std::count_if(specs.begin(), specs.end(),
-                                                    [](const ParameterSpec& p) { return !p.fixed; }));
-  if (options.conservative_trust_region_radius > 0 &&
-      (!result.converged || result.rank < k_free)) {
+  const int k_free = static_cast<int>(
+      std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
+  if (options.conservative_trust_region_radius > 0 && (!result.converged || result.rank < k_free)) {
     std::vector<double> retry;
     for (const ParameterSpec& p : specs) retry.push_back(p.start);
     const ceres::Solver::Summary second = solve(&retry, options.conservative_trust_region_radius);
@@ -580,7 +587,8 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
           std::vector<double> point = best_x;
           point[j] = v;
           held[j].start = v;
-          const ceres::Solver::Summary s = SolveOnce(model, held, inner, &point, options.initial_trust_region_radius);
+          const ceres::Solver::Summary s =
+              SolveOnce(model, held, inner, &point, options.initial_trust_region_radius);
           return 2.0 * s.final_cost;
         };
         for (int side : {-1, 1}) {
@@ -609,8 +617,9 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
         }
       }
     } else {
-      result.warnings.push_back("no profile intervals: the fit is rank deficient or has no "
-                                "degrees of freedom");
+      result.warnings.push_back(
+          "no profile intervals: the fit is rank deficient or has no "
+          "degrees of freedom");
     }
   }
   return result;

@@ -9,11 +9,11 @@
 // the solver differentiates with. Residuals are evaluated in chunks of rows per Ceres
 // residual block (one row per block when a robust loss needs per-observation weighting).
 
+#include <ceres/jet.h>
+
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <ceres/jet.h>
 
 #include "fitters/core/fit_result.h"
 
@@ -98,8 +98,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
 // model (d sqrt(w) f / dp) and the weighted residuals r there. The linear fast paths call
 // it with their design matrix.
 void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
-                            const std::vector<double>& observed,
-                            const std::vector<double>& weights,
+                            const std::vector<double>& observed, const std::vector<double>& weights,
                             const std::vector<ParameterSpec>& specs,
                             const std::vector<double>& values, const LeastSquaresOptions& options,
                             FitResult* result);

@@ -1,10 +1,10 @@
 #include "fitters/custom/custom_fit.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 #include "dynolog/dyno_log.h"
@@ -19,9 +19,13 @@ class ExpressionModel : public RowModel {
                   std::vector<long double> data_extended, size_t width,
                   std::vector<double> observed, std::vector<long double> observed_extended,
                   std::vector<double> weights)
-      : model_(std::move(model)), num_params_(num_params), data_(std::move(data)),
-        data_extended_(std::move(data_extended)), width_(width),
-        observed_(std::move(observed)), observed_extended_(std::move(observed_extended)),
+      : model_(std::move(model)),
+        num_params_(num_params),
+        data_(std::move(data)),
+        data_extended_(std::move(data_extended)),
+        width_(width),
+        observed_(std::move(observed)),
+        observed_extended_(std::move(observed_extended)),
         weights_(std::move(weights)) {}
 
   size_t rows() const override { return observed_.size(); }
@@ -88,7 +92,8 @@ std::vector<std::pair<std::string, double>> ParseAssignments(const std::string& 
   size_t start = 0;
   while (start <= text.size()) {
     const size_t comma = text.find(',', start);
-    const std::string item = Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    const std::string item =
+        Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (!item.empty()) {
       const size_t eq = item.find('=');
       if (eq == std::string::npos) {
@@ -112,7 +117,8 @@ std::map<std::string, std::pair<double, double>> ParseBounds(const std::string& 
   size_t start = 0;
   while (start <= text.size()) {
     const size_t comma = text.find(',', start);
-    const std::string item = Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    const std::string item =
+        Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (!item.empty()) {
       const size_t eq = item.find('=');
       const size_t colon = item.find(':', eq == std::string::npos ? 0 : eq);
@@ -145,7 +151,8 @@ FitResult FitCustom(const CustomFitRequest& request) {
   if (parameters.empty()) throw InputError("--start: give a starting value for every parameter");
   for (const auto& [name, value] : request.fixed) {
     if (std::find(parameters.begin(), parameters.end(), name) == parameters.end()) {
-      throw InputError(fmt::format("--fix: {} is not a parameter (parameters come from --start)", name));
+      throw InputError(
+          fmt::format("--fix: {} is not a parameter (parameters come from --start)", name));
     }
   }
   for (const auto& [name, b] : request.bounds) {
@@ -157,13 +164,15 @@ FitResult FitCustom(const CustomFitRequest& request) {
   Expression target = Expression::Parse(model.target(), "--expr (left side)");
   std::vector<std::string> variables;
   for (const std::string& name : model.names()) {
-    if (std::find(parameters.begin(), parameters.end(), name) == parameters.end()) variables.push_back(name);
+    if (std::find(parameters.begin(), parameters.end(), name) == parameters.end())
+      variables.push_back(name);
   }
   for (const std::string& name : target.names()) {
     if (std::find(parameters.begin(), parameters.end(), name) != parameters.end()) {
       throw InputError(fmt::format("--expr: the left side uses the parameter {}", name));
     }
-    if (std::find(variables.begin(), variables.end(), name) == variables.end()) variables.push_back(name);
+    if (std::find(variables.begin(), variables.end(), name) == variables.end())
+      variables.push_back(name);
   }
   std::vector<std::string> columns = variables;
   if (!request.weights.empty()) columns.push_back(request.weights);
@@ -176,16 +185,16 @@ FitResult FitCustom(const CustomFitRequest& request) {
   {
     const NumericTable header = ReadNumericTable(request.data, {});
     for (const std::string& name : variables) {
-      const bool is_column = std::any_of(header.headers.begin(), header.headers.end(),
-                                         [&](const std::string& h) {
-                                           return h == name || h.substr(0, h.find('[')) == name;
-                                         });
+      const bool is_column = std::any_of(
+          header.headers.begin(), header.headers.end(),
+          [&](const std::string& h) { return h == name || h.substr(0, h.find('[')) == name; });
       if (!is_column) {
         std::string have;
         for (const std::string& h : header.headers) have += (have.empty() ? "" : ", ") + h;
-        throw InputError(fmt::format("--expr: '{}' is neither a parameter (give it in --start) "
-                                     "nor a column of {} (columns: {})",
-                                     name, request.data, have));
+        throw InputError(
+            fmt::format("--expr: '{}' is neither a parameter (give it in --start) "
+                        "nor a column of {} (columns: {})",
+                        name, request.data, have));
       }
     }
   }

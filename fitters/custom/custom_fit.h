@@ -15,12 +15,12 @@
 namespace mvemcal {
 
 struct CustomFitRequest {
-  std::string data;        // CSV path
-  std::string expression;  // "target = model"
+  std::string data;                                   // CSV path
+  std::string expression;                             // "target = model"
   std::vector<std::pair<std::string, double>> start;  // every parameter, in order
-  std::map<std::string, double> fixed;                 // parameters held at a value
+  std::map<std::string, double> fixed;                // parameters held at a value
   std::map<std::string, std::pair<double, double>> bounds;
-  std::string weights;     // optional column of weights
+  std::string weights;  // optional column of weights
   LeastSquaresOptions options;
 };
 

@@ -1,11 +1,11 @@
 #include "fitters/expression/expression.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
 #include <optional>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 
@@ -21,16 +21,16 @@ struct FunctionName {
 };
 
 constexpr FunctionName kFunctions[] = {
-    {"exp", Expression::Function::kExp, 1},     {"log", Expression::Function::kLog, 1},
-    {"ln", Expression::Function::kLog, 1},      {"log10", Expression::Function::kLog10, 1},
-    {"sqrt", Expression::Function::kSqrt, 1},   {"sin", Expression::Function::kSin, 1},
-    {"cos", Expression::Function::kCos, 1},     {"tan", Expression::Function::kTan, 1},
-    {"asin", Expression::Function::kAsin, 1},   {"acos", Expression::Function::kAcos, 1},
-    {"atan", Expression::Function::kAtan, 1},   {"arctan", Expression::Function::kAtan, 1},
-    {"sinh", Expression::Function::kSinh, 1},   {"cosh", Expression::Function::kCosh, 1},
-    {"tanh", Expression::Function::kTanh, 1},   {"abs", Expression::Function::kAbs, 1},
-    {"pow", Expression::Function::kPow, 2},     {"atan2", Expression::Function::kAtan2, 2},
-    {"min", Expression::Function::kMin, 2},     {"max", Expression::Function::kMax, 2},
+    {"exp", Expression::Function::kExp, 1},   {"log", Expression::Function::kLog, 1},
+    {"ln", Expression::Function::kLog, 1},    {"log10", Expression::Function::kLog10, 1},
+    {"sqrt", Expression::Function::kSqrt, 1}, {"sin", Expression::Function::kSin, 1},
+    {"cos", Expression::Function::kCos, 1},   {"tan", Expression::Function::kTan, 1},
+    {"asin", Expression::Function::kAsin, 1}, {"acos", Expression::Function::kAcos, 1},
+    {"atan", Expression::Function::kAtan, 1}, {"arctan", Expression::Function::kAtan, 1},
+    {"sinh", Expression::Function::kSinh, 1}, {"cosh", Expression::Function::kCosh, 1},
+    {"tanh", Expression::Function::kTanh, 1}, {"abs", Expression::Function::kAbs, 1},
+    {"pow", Expression::Function::kPow, 2},   {"atan2", Expression::Function::kAtan2, 2},
+    {"min", Expression::Function::kMin, 2},   {"max", Expression::Function::kMax, 2},
 };
 
 // Recursive-descent parser emitting postfix instructions.
@@ -212,7 +212,8 @@ class Parser {
           if (!Accept(',')) Fail(fmt::format("{} takes {} arguments", name, f->arity));
           ParseSum();
         }
-        if (!Accept(open == '(' ? ')' : ']')) Fail(fmt::format("expected ')' after the arguments of {}", name));
+        if (!Accept(open == '(' ? ')' : ']'))
+          Fail(fmt::format("expected ')' after the arguments of {}", name));
         Emit({f->arity == 1 ? Expression::Op::kCall1 : Expression::Op::kCall2, f->function},
              f->arity == 1 ? 0 : -1);
         return;
@@ -247,8 +248,10 @@ Expression Expression::Parse(std::string_view text, const std::string& source) {
   const size_t eq = text.find('=');
   if (eq != std::string_view::npos) {
     std::string_view lhs = text.substr(0, eq);
-    while (!lhs.empty() && std::isspace(static_cast<unsigned char>(lhs.front()))) lhs.remove_prefix(1);
-    while (!lhs.empty() && std::isspace(static_cast<unsigned char>(lhs.back()))) lhs.remove_suffix(1);
+    while (!lhs.empty() && std::isspace(static_cast<unsigned char>(lhs.front())))
+      lhs.remove_prefix(1);
+    while (!lhs.empty() && std::isspace(static_cast<unsigned char>(lhs.back())))
+      lhs.remove_suffix(1);
     e.target_ = std::string(lhs);
     // log[y] = ... (NIST Nelson) keeps the whole left side as the target's expression text.
     offset = eq + 1;
@@ -276,9 +279,10 @@ void Expression::Bind(const std::vector<std::string>& parameters,
       std::string have;
       for (const std::string& n : parameters) have += (have.empty() ? "" : ", ") + n;
       for (const std::string& n : variables) have += (have.empty() ? "" : ", ") + n;
-      throw InputError(fmt::format("--expr: '{}' is neither a parameter (give it in --start) nor "
-                                   "a data column; known: {}",
-                                   name, have));
+      throw InputError(
+          fmt::format("--expr: '{}' is neither a parameter (give it in --start) nor "
+                      "a data column; known: {}",
+                      name, have));
     }
   }
   bound_ = true;

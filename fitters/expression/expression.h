@@ -15,24 +15,51 @@
 // sin cos tan asin acos atan arctan sinh cosh tanh abs pow atan2 min max; the constant pi.
 // A name is a parameter or a data column, decided when the expression is bound.
 
+#include <ceres/jet.h>
+
 #include <array>
 #include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <ceres/jet.h>
-
 namespace mvemcal {
 
 class Expression {
  public:
   enum class Op : unsigned char {
-    kConst, kParam, kVar, kAdd, kSub, kMul, kDiv, kNeg, kPow, kPowInt, kCall1, kCall2
+    kConst,
+    kParam,
+    kVar,
+    kAdd,
+    kSub,
+    kMul,
+    kDiv,
+    kNeg,
+    kPow,
+    kPowInt,
+    kCall1,
+    kCall2
   };
   enum class Function : unsigned char {
-    kExp, kLog, kLog10, kSqrt, kSin, kCos, kTan, kAsin, kAcos, kAtan, kSinh, kCosh, kTanh,
-    kAbs, kPow, kAtan2, kMin, kMax
+    kExp,
+    kLog,
+    kLog10,
+    kSqrt,
+    kSin,
+    kCos,
+    kTan,
+    kAsin,
+    kAcos,
+    kAtan,
+    kSinh,
+    kCosh,
+    kTanh,
+    kAbs,
+    kPow,
+    kAtan2,
+    kMin,
+    kMax
   };
   struct Instruction {
     Op op;
@@ -65,8 +92,8 @@ class Expression {
   std::string text_;
   std::string target_;
   std::vector<std::string> names_;
-  std::vector<Instruction> program_;   // postfix; kParam/kVar refer to names_ until bound
-  std::vector<int> name_of_;           // for kParam / kVar instructions: index into names_
+  std::vector<Instruction> program_;  // postfix; kParam/kVar refer to names_ until bound
+  std::vector<int> name_of_;          // for kParam / kVar instructions: index into names_
   size_t depth_ = 0;
   bool bound_ = false;
 };
@@ -90,21 +117,36 @@ T Call1(Expression::Function f, const T& a) {
   using std::tan;
   using std::tanh;
   switch (f) {
-    case Expression::Function::kExp: return exp(a);
-    case Expression::Function::kLog: return log(a);
-    case Expression::Function::kLog10: return log10(a);
-    case Expression::Function::kSqrt: return sqrt(a);
-    case Expression::Function::kSin: return sin(a);
-    case Expression::Function::kCos: return cos(a);
-    case Expression::Function::kTan: return tan(a);
-    case Expression::Function::kAsin: return asin(a);
-    case Expression::Function::kAcos: return acos(a);
-    case Expression::Function::kAtan: return atan(a);
-    case Expression::Function::kSinh: return sinh(a);
-    case Expression::Function::kCosh: return cosh(a);
-    case Expression::Function::kTanh: return tanh(a);
-    case Expression::Function::kAbs: return abs(a);
-    default: return a;
+    case Expression::Function::kExp:
+      return exp(a);
+    case Expression::Function::kLog:
+      return log(a);
+    case Expression::Function::kLog10:
+      return log10(a);
+    case Expression::Function::kSqrt:
+      return sqrt(a);
+    case Expression::Function::kSin:
+      return sin(a);
+    case Expression::Function::kCos:
+      return cos(a);
+    case Expression::Function::kTan:
+      return tan(a);
+    case Expression::Function::kAsin:
+      return asin(a);
+    case Expression::Function::kAcos:
+      return acos(a);
+    case Expression::Function::kAtan:
+      return atan(a);
+    case Expression::Function::kSinh:
+      return sinh(a);
+    case Expression::Function::kCosh:
+      return cosh(a);
+    case Expression::Function::kTanh:
+      return tanh(a);
+    case Expression::Function::kAbs:
+      return abs(a);
+    default:
+      return a;
   }
 }
 
@@ -113,11 +155,16 @@ T Call2(Expression::Function f, const T& a, const T& b) {
   using std::atan2;
   using std::pow;
   switch (f) {
-    case Expression::Function::kPow: return pow(a, b);
-    case Expression::Function::kAtan2: return atan2(a, b);
-    case Expression::Function::kMin: return a < b ? a : b;
-    case Expression::Function::kMax: return a < b ? b : a;
-    default: return a;
+    case Expression::Function::kPow:
+      return pow(a, b);
+    case Expression::Function::kAtan2:
+      return atan2(a, b);
+    case Expression::Function::kMin:
+      return a < b ? a : b;
+    case Expression::Function::kMax:
+      return a < b ? b : a;
+    default:
+      return a;
   }
 }
 
@@ -145,15 +192,38 @@ T Expression::Evaluate(const T* parameters, const V* variables) const {
   size_t top = 0;
   for (const Instruction& in : program_) {
     switch (in.op) {
-      case Op::kConst: stack[top++] = T(in.value); break;
-      case Op::kParam: stack[top++] = parameters[in.index]; break;
-      case Op::kVar: stack[top++] = T(variables[in.index]); break;
-      case Op::kAdd: --top; stack[top - 1] = stack[top - 1] + stack[top]; break;
-      case Op::kSub: --top; stack[top - 1] = stack[top - 1] - stack[top]; break;
-      case Op::kMul: --top; stack[top - 1] = stack[top - 1] * stack[top]; break;
-      case Op::kDiv: --top; stack[top - 1] = stack[top - 1] / stack[top]; break;
-      case Op::kNeg: stack[top - 1] = -stack[top - 1]; break;
-      case Op::kPow: --top; stack[top - 1] = pow(stack[top - 1], stack[top]); break;
+      case Op::kConst:
+        stack[top++] = T(in.value);
+        break;
+      case Op::kParam:
+        stack[top++] = parameters[in.index];
+        break;
+      case Op::kVar:
+        stack[top++] = T(variables[in.index]);
+        break;
+      case Op::kAdd:
+        --top;
+        stack[top - 1] = stack[top - 1] + stack[top];
+        break;
+      case Op::kSub:
+        --top;
+        stack[top - 1] = stack[top - 1] - stack[top];
+        break;
+      case Op::kMul:
+        --top;
+        stack[top - 1] = stack[top - 1] * stack[top];
+        break;
+      case Op::kDiv:
+        --top;
+        stack[top - 1] = stack[top - 1] / stack[top];
+        break;
+      case Op::kNeg:
+        stack[top - 1] = -stack[top - 1];
+        break;
+      case Op::kPow:
+        --top;
+        stack[top - 1] = pow(stack[top - 1], stack[top]);
+        break;
       case Op::kPowInt:
         stack[top - 1] = expression_internal::PowInt(stack[top - 1], in.index);
         break;

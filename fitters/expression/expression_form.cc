@@ -1,8 +1,8 @@
 #include "fitters/expression/expression_form.h"
 
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "common/error.h"
 #include "fitters/expression/expression.h"
@@ -23,18 +23,20 @@ std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
     variables = {"pr"};
     inputs = {{"pressure_ratio", "-", "-", 0.05, 1.0}};
   } else {
-    throw InputError(fmt::format("--expr: user-defined forms are for the throttle_angle (g = ...) "
-                                 "and pressure (f = ...) slots so far, not {}",
-                                 SlotName(slot)));
+    throw InputError(
+        fmt::format("--expr: user-defined forms are for the throttle_angle (g = ...) "
+                    "and pressure (f = ...) slots so far, not {}",
+                    SlotName(slot)));
   }
   auto expression = std::make_shared<Expression>(Expression::Parse(text, "--expr"));
   if (expression->target() != output) {
-    throw InputError(fmt::format("--expr: a {} form is written \"{} = ...\", got '{}'", SlotName(slot),
-                                 output, expression->target()));
+    throw InputError(fmt::format("--expr: a {} form is written \"{} = ...\", got '{}'",
+                                 SlotName(slot), output, expression->target()));
   }
   std::vector<std::string> params;
   for (const std::string& name : expression->names()) {
-    if (std::find(variables.begin(), variables.end(), name) == variables.end()) params.push_back(name);
+    if (std::find(variables.begin(), variables.end(), name) == variables.end())
+      params.push_back(name);
   }
   for (const auto& [name, value] : start) {
     if (std::find(params.begin(), params.end(), name) == params.end()) {
@@ -57,7 +59,8 @@ std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
   info->inputs = inputs;
   info->outputs = {{output, "-", "-", 0.0, slot == Slot::kPressure ? 1.0 : kInf}};
   const bool angle = slot == Slot::kThrottleAngle;
-  info->evaluate = [expression, angle](const Constants&, const double* p, const double* x, double* y) {
+  info->evaluate = [expression, angle](const Constants&, const double* p, const double* x,
+                                       double* y) {
     const double vars[2] = {x[0], angle ? x[0] * kRadToDeg : 0.0};
     y[0] = expression->Evaluate(p, vars);
   };

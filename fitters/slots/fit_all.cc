@@ -1,13 +1,13 @@
 #include "fitters/slots/fit_all.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 #include "common/progress.h"
@@ -53,7 +53,8 @@ std::vector<LogEntry> Manifest(const std::string& dir) {
   for (const auto& f : fs::directory_iterator(dir)) {
     if (f.path().extension() == ".csv") logs.push_back({f.path().filename().string(), "", {}});
   }
-  std::sort(logs.begin(), logs.end(), [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
+  std::sort(logs.begin(), logs.end(),
+            [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
   return logs;
 }
 
@@ -93,9 +94,8 @@ FitAllReport FitAll(const std::string& dir) {
 
   if (by_slot.count("throttle") != 0) {
     // The first throttle log only (a twin in other names holds the same points).
-    const ThrottlePoints points = ThrottlePointsFromLogs({by_slot["throttle"].front()},
-                                                         engine.ambient_pressure,
-                                                         engine.ambient_temperature, {});
+    const ThrottlePoints points = ThrottlePointsFromLogs(
+        {by_slot["throttle"].front()}, engine.ambient_pressure, engine.ambient_temperature, {});
     FitResult best;
     bool have = false;
     size_t tried = 0;
@@ -126,7 +126,8 @@ FitAllReport FitAll(const std::string& dir) {
     }
     return points;
   };
-  auto best_of = [&](const std::string& slot, Slot form_slot, const std::vector<OperatingPoint>& points,
+  auto best_of = [&](const std::string& slot, Slot form_slot,
+                     const std::vector<OperatingPoint>& points,
                      const std::map<std::string, double>& fixed) {
     // Full-rank converged fits first; when no candidate is identifiable (e.g. Chang's additive
     // model has redundant offsets), the best converged one, with its rank warning.
@@ -156,8 +157,9 @@ FitAllReport FitAll(const std::string& dir) {
     if (have) {
       keep(slot, best, tried);
     } else if (have_fallback) {
-      fallback.warnings.push_back("no candidate form of this slot is identifiable from these "
-                                  "data; this is the converged one of lowest RSS");
+      fallback.warnings.push_back(
+          "no candidate form of this slot is identifiable from these "
+          "data; this is the converged one of lowest RSS");
       keep(slot, fallback, tried);
       best = fallback;
     } else {

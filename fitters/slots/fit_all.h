@@ -7,9 +7,8 @@
 // Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
 // "feeds": [...], "columns"}]), else from the columns each log has (LogUses).
 
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace mvemcal {
 

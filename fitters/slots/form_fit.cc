@@ -1,9 +1,9 @@
 #include "fitters/slots/form_fit.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 #include "forms/registry.h"
@@ -13,9 +13,9 @@ namespace {
 
 struct Term {
   const FormInfo* form;
-  size_t offset;                 // first parameter in the joint vector
-  double sign;                   // +1 or -1
-  bool times_fuel_power = false; // multiply by H_f m_f (thermal)
+  size_t offset;                            // first parameter in the joint vector
+  double sign;                              // +1 or -1
+  bool times_fuel_power = false;            // multiply by H_f m_f (thermal)
   std::vector<std::vector<double>> inputs;  // per point
 };
 
@@ -23,8 +23,11 @@ class SumOfForms : public RowModel {
  public:
   SumOfForms(Constants c, std::vector<Term> terms, std::vector<double> response,
              std::vector<double> fuel_power, size_t num_params)
-      : c_(c), terms_(std::move(terms)), response_(std::move(response)),
-        fuel_power_(std::move(fuel_power)), num_params_(num_params) {}
+      : c_(c),
+        terms_(std::move(terms)),
+        response_(std::move(response)),
+        fuel_power_(std::move(fuel_power)),
+        num_params_(num_params) {}
   size_t rows() const override { return response_.size(); }
   size_t num_params() const override { return num_params_; }
   double observed(size_t i) const override { return response_[i]; }
@@ -62,11 +65,11 @@ class SumOfForms : public RowModel {
   size_t num_params_;
 };
 
-
 double Need(const OperatingPoint& p, const std::string& q, const std::string& slot) {
   const auto it = p.mean.find(q);
   if (it == p.mean.end()) {
-    throw InputError(fmt::format("the {} fit needs {} in the logs (line {})", slot, q, p.first_line));
+    throw InputError(
+        fmt::format("the {} fit needs {} in the logs (line {})", slot, q, p.first_line));
   }
   return it->second;
 }
@@ -107,7 +110,7 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
   std::string form_id;
   if (request.slot == "ve") {
     const FormInfo& f = RequireForm(request.form.empty() ? "ve.hendricks_linear" : request.form,
-                                Slot::kVolumetricEfficiency);
+                                    Slot::kVolumetricEfficiency);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) {
       const double n_rpm = Need(p, "engine_speed", "ve") * 60.0 / (2.0 * 3.14159265358979323846);
@@ -118,7 +121,8 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     }
     form_id = f.id;
   } else if (request.slot == "load") {
-    const FormInfo& f = RequireForm(request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
+    const FormInfo& f =
+        RequireForm(request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) response.push_back(Need(p, "load_power", "load"));
     form_id = f.id;
@@ -133,7 +137,7 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     form_id = fr.id + "+" + pu.id;
   } else if (request.slot == "thermal") {
     const FormInfo& th = RequireForm(request.form.empty() ? "eta_i.hendricks" : request.form,
-                                 Slot::kThermalEfficiency);
+                                     Slot::kThermalEfficiency);
     const FormInfo& fr = RequireForm(request.friction_form, Slot::kFriction);
     const FormInfo& pu = RequireForm(request.pumping_form, Slot::kPumping);
     add_term(th, 1.0, true);
@@ -152,12 +156,14 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     }
     form_id = th.id + "-" + fr.id + "-" + pu.id;
   } else {
-    throw InputError(fmt::format("unknown slot '{}' for a form fit: expected ve, load, losses or "
-                                 "thermal",
-                                 request.slot));
+    throw InputError(
+        fmt::format("unknown slot '{}' for a form fit: expected ve, load, losses or "
+                    "thermal",
+                    request.slot));
   }
   for (const auto& [name, value] : request.fixed) {
-    if (std::none_of(specs.begin(), specs.end(), [&](const ParameterSpec& s) { return s.name == name; })) {
+    if (std::none_of(specs.begin(), specs.end(),
+                     [&](const ParameterSpec& s) { return s.name == name; })) {
       throw InputError(fmt::format("--fix: {} is not a parameter of {}", name, form_id));
     }
   }

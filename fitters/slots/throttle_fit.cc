@@ -1,17 +1,16 @@
 #include "fitters/slots/throttle_fit.h"
 
-#include <array>
-#include <cmath>
-
-#include <boost/math/distributions/students_t.hpp>
 #include <fmt/format.h>
+
+#include <array>
+#include <boost/math/distributions/students_t.hpp>
+#include <cmath>
 
 #include "common/error.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
 namespace {
-
 
 // m = scale * g(phi; theta_g) * f(pr; theta_f) * ambient, where `scale` is M_thr (or 1 in the
 // a-parameterisation of a linear g, whose coefficients then carry M_thr), optionally divided
@@ -27,7 +26,9 @@ class ThrottleModel : public RowModel {
     return (has_scale_ ? 1 : 0) + g_.params.size() + f_.params.size();
   }
   double observed(size_t i) const override { return points_.flow[i]; }
-  double weight(size_t i) const override { return points_.weight.empty() ? 1.0 : points_.weight[i]; }
+  double weight(size_t i) const override {
+    return points_.weight.empty() ? 1.0 : points_.weight[i];
+  }
   void Predict(const double* p, size_t b, size_t e, double* out) const override {
     Run(p, b, e, out, g_.evaluate, f_.evaluate);
   }
@@ -80,11 +81,13 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
                                       const SteadyStateOptions& steady) {
   ThrottlePoints points;
   for (const DynoLog& log : logs) {
-    for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow", "ambient_pressure",
-                          "ambient_temperature"}) {
+    for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow",
+                          "ambient_pressure", "ambient_temperature"}) {
       if (!log.has(q)) {
-        throw InputError(log.path, 0, 0, fmt::format("the throttle fit needs {} (give it or an engine "
-                                                     "with defaults)", q));
+        throw InputError(log.path, 0, 0,
+                         fmt::format("the throttle fit needs {} (give it or an engine "
+                                     "with defaults)",
+                                     q));
       }
     }
     for (const OperatingPoint& p : OperatingPoints(log, steady)) {
@@ -124,8 +127,10 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       points.weight.push_back(weight_of(i));
     }
   };
-  const FormInfo& g = options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
-  const FormInfo& f = options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
+  const FormInfo& g =
+      options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
+  const FormInfo& f =
+      options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
   const size_t n = all_points.size() - dropped;
   const size_t kg = g.params.size();
   const size_t kf = f.params.size();
@@ -147,8 +152,10 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   }();
 
   std::vector<ParameterSpec> g_specs, f_specs;
-  for (const Parameter& p : g.params) g_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
-  for (const Parameter& p : f.params) f_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+  for (const Parameter& p : g.params)
+    g_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+  for (const Parameter& p : f.params)
+    f_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
   ParameterSpec m_spec{"M_thr", "kg/s", 0.1, 0.0, 5.0, false};
 
   FitResult result;
@@ -232,7 +239,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       }
       const Eigen::MatrixXd gram = XtX.cast<double>();
       Eigen::VectorXd scale(K);
-      for (Eigen::Index j = 0; j < K; ++j) scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
+      for (Eigen::Index j = 0; j < K; ++j)
+        scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
       const Eigen::MatrixXd A = scale.asDiagonal() * gram * scale.asDiagonal();
       const Eigen::VectorXd sol =
           scale.asDiagonal() * A.ldlt().solve(scale.asDiagonal() * Xty.cast<double>());
@@ -257,7 +265,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     double M = 0.0;
     for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];
     const size_t k_all = a_specs.size();
-    Eigen::MatrixXd cov_a = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
+    Eigen::MatrixXd cov_a =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
     for (size_t p = 0; p < k_all; ++p) {
       for (size_t q = 0; q < k_all; ++q) {
         cov_a(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) =
@@ -267,7 +276,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     }
     // G: d(M, theta, theta_f)/d(a, theta_f).
     const size_t k_out = 1 + k_all;
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_all));
+    Eigen::MatrixXd G =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_all));
     for (size_t j = 0; j < kg; ++j) G(0, static_cast<Eigen::Index>(j)) = basis_open[j];
     for (size_t j = 0; j < kg; ++j) {
       for (size_t l = 0; l < kg; ++l) {
@@ -275,7 +285,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
             (j == l ? 1.0 / M : 0.0) - a[j] * basis_open[l] / (M * M);
       }
     }
-    for (size_t j = kg; j < k_all; ++j) G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(j)) = 1.0;
+    for (size_t j = kg; j < k_all; ++j)
+      G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(j)) = 1.0;
     const Eigen::MatrixXd cov = G * cov_a * G.transpose();
     result = a_fit;
     result.params.clear();
@@ -285,10 +296,12 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     std::vector<double> values = {M};
     for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
     for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
-    const double t975 = std::isfinite(a_fit.params[0].std_error)
-                            ? (a_fit.params[0].ci_high - a_fit.params[0].value) / a_fit.params[0].std_error
-                            : std::numeric_limits<double>::quiet_NaN();
-    result.correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_out));
+    const double t975 =
+        std::isfinite(a_fit.params[0].std_error)
+            ? (a_fit.params[0].ci_high - a_fit.params[0].value) / a_fit.params[0].std_error
+            : std::numeric_limits<double>::quiet_NaN();
+    result.correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_out),
+                                                   static_cast<Eigen::Index>(k_out));
     for (size_t p = 0; p < k_out; ++p) {
       ParameterEstimate e;
       e.name = out_specs[p].name;
@@ -296,10 +309,12 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       e.value = values[p];
       e.lower = out_specs[p].lower;
       e.upper = out_specs[p].upper;
-      e.std_error = std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p))));
+      e.std_error =
+          std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p))));
       e.ci_low = e.value - t975 * e.std_error;
       e.ci_high = e.value + t975 * e.std_error;
-      e.t_statistic = e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      e.t_statistic =
+          e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
       if (p > 0 && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
         // Determined by the normalisation g(open) = 1 alone (e.g. phi14 = 1 when cos(open) = 0).
         e.fixed = true;
@@ -322,7 +337,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       const boost::math::students_t_distribution<double> t_dist(dof);
       for (ParameterEstimate& e : result.params) {
         if (std::isfinite(e.t_statistic)) {
-          e.p_value = 2.0 * boost::math::cdf(boost::math::complement(t_dist, std::abs(e.t_statistic)));
+          e.p_value =
+              2.0 * boost::math::cdf(boost::math::complement(t_dist, std::abs(e.t_statistic)));
         }
       }
     }
@@ -360,8 +376,9 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
         dropped, all_points.size(), options.max_pressure_ratio));
   }
   if (options.relative_errors) {
-    result.warnings.push_back("weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
-                              "of relative residuals");
+    result.warnings.push_back(
+        "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
+        "of relative residuals");
   }
   result.slot = "throttle";
   result.form_id = g.id + "*" + f.id;

@@ -30,8 +30,8 @@ struct ThrottlePoints {
   std::vector<double> angle;  // rad
   std::vector<double> pressure_ratio;
   std::vector<double> ambient_factor;  // (P0/P0_ref) sqrt(T0_ref/T0)
-  std::vector<double> flow;   // kg/s
-  std::vector<double> weight;  // empty: unweighted
+  std::vector<double> flow;            // kg/s
+  std::vector<double> weight;          // empty: unweighted
   std::vector<InputFile> inputs;
   size_t size() const { return flow.size(); }
 };

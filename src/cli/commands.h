@@ -2,9 +2,8 @@
 // Subcommands of the `mvemcal` command line. Each Register* adds its CLI11 subcommand and
 // sets a callback; errors are thrown (InputError -> exit 2) and mapped in RunMvemcal.
 
-#include <string>
-
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace mvemcal {
 

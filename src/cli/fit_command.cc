@@ -1,14 +1,14 @@
 // `mvemcal fit custom --data CSV --expr "y = ..." --start b1=..,b2=.. --out FIT.json`.
 
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <memory>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "cli/commands.h"
 #include "common/atomic_file.h"
@@ -81,7 +81,8 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Leave out points with Pm/P0 above this")
       ->capture_default_str();
-  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")->capture_default_str();
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
+      ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
@@ -95,12 +96,13 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
     read.use = "the throttle fit";
     std::vector<DynoLog> logs;
     for (const std::string& path : o->data) logs.push_back(ReadDynoLog(path, read));
-    const ThrottlePoints points = ThrottlePointsFromLogs(logs, engine.ambient_pressure,
-                                                         engine.ambient_temperature, {});
+    const ThrottlePoints points =
+        ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
     ThrottleFitOptions options;
     const size_t star = o->form.find('*');
     if (star == std::string::npos) {
-      throw InputError(fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
+      throw InputError(
+          fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
     }
     options.g_form = o->form.substr(0, star);
     options.f_form = o->form.substr(star + 1);
@@ -114,7 +116,8 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
       } else if (parsed.target() == "f") {
         options.f_custom = MakeExpressionForm(e, Slot::kPressure, start);
       } else {
-        throw InputError(fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", parsed.target()));
+        throw InputError(
+            fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", parsed.target()));
       }
     }
     options.max_pressure_ratio = o->max_pressure_ratio;
@@ -156,8 +159,10 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   }
   cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
   cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
-  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")->capture_default_str();
-  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")->capture_default_str();
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
+      ->capture_default_str();
+  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
   cmd->callback([o, slot, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
@@ -247,8 +252,9 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
                    "Allow non-monotonic trust-region steps (can escape shallow valleys)");
   custom->add_option("--initial-radius", o->initial_radius, "Initial trust-region radius")
       ->capture_default_str();
-  custom->add_option("--tolerance", o->tolerance,
-                     "Relative function, gradient and parameter tolerance of the solver")
+  custom
+      ->add_option("--tolerance", o->tolerance,
+                   "Relative function, gradient and parameter tolerance of the solver")
       ->capture_default_str();
   custom->add_option("--multistart", o->multistart,
                      "Global search over the bounds (NLopt MLSL) with ~200*N evaluations, then "

@@ -1,11 +1,11 @@
 // `mvemcal forms [--slot S] [--json] [--check]` and `mvemcal engine ENGINE.json [--save OUT]`.
 
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
-#include <string>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "cli/commands.h"
 #include "common/error.h"
@@ -39,9 +39,10 @@ std::vector<const FormInfo*> Selected(const std::string& slot_or_group) {
   if (slots.empty()) {
     std::string names;
     for (Slot s : kAllSlots) names += std::string(names.empty() ? "" : ", ") + SlotName(s);
-    throw InputError(fmt::format("--slot: unknown slot '{}': expected one of {} (or a group: "
-                                 "throttle, manifold, engine)",
-                                 slot_or_group, names));
+    throw InputError(
+        fmt::format("--slot: unknown slot '{}': expected one of {} (or a group: "
+                    "throttle, manifold, engine)",
+                    slot_or_group, names));
   }
   for (Slot s : slots) {
     for (const FormInfo* f : FormsOf(s)) out.push_back(f);
@@ -135,15 +136,16 @@ void RunForms(const FormsOptions& options) {
                              outputs);
     if (!f->note.empty()) std::cout << fmt::format("    note: {}\n", f->note);
     if (f->is_map()) {
-      std::cout << fmt::format("    {} cells over {} speeds x {} pressures (defaults from the "
-                               "literature regression)\n",
-                               f->params.size(), f->axis_x.size(), f->axis_y.size());
+      std::cout << fmt::format(
+          "    {} cells over {} speeds x {} pressures (defaults from the "
+          "literature regression)\n",
+          f->params.size(), f->axis_x.size(), f->axis_y.size());
     } else if (!f->params.empty()) {
-      std::cout << fmt::format("    {:<10} {:>12} {:>12} {:>12}  {}\n", "param", "default",
-                               "lower", "upper", "unit");
+      std::cout << fmt::format("    {:<10} {:>12} {:>12} {:>12}  {}\n", "param", "default", "lower",
+                               "upper", "unit");
       for (const Parameter& p : f->params) {
-        std::cout << fmt::format("    {:<10} {:>12.6g} {:>12.6g} {:>12.6g}  {}\n", p.name,
-                                 p.value, p.lower, p.upper, p.unit);
+        std::cout << fmt::format("    {:<10} {:>12.6g} {:>12.6g} {:>12.6g}  {}\n", p.name, p.value,
+                                 p.lower, p.upper, p.unit);
       }
     }
     if (options.check) {

@@ -1,14 +1,14 @@
 // `mvemcal inspect LOG.csv --engine E` and `mvemcal generate-dataset --out DIR`.
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <iostream>
-#include <memory>
 #include <cstdio>
 #include <fstream>
+#include <iostream>
+#include <memory>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "cli/commands.h"
 #include "common/atomic_file.h"
@@ -34,8 +34,8 @@ struct InspectOptions {
   double pressure_tolerance_kpa = 2.0;
   double throttle_tolerance_deg = 0.5;
   double flow_tolerance_percent = 3.0;
-  std::string use_slot;     // --for SLOT: require what that slot's fit needs
-  std::string points_out;   // --points-out FILE: the operating points as a CSV
+  std::string use_slot;    // --for SLOT: require what that slot's fit needs
+  std::string points_out;  // --points-out FILE: the operating points as a CSV
 };
 
 // Rows a slot's fit needs at least (more than the parameters of its smallest forms).
@@ -82,12 +82,18 @@ const char* DisplayUnit(const std::string& quantity) {
   const QuantityInfo* q = FindQuantity(quantity);
   if (q == nullptr) return "-";
   switch (q->dimension) {
-    case Dimension::kPressure: return "kPa";
-    case Dimension::kAngularSpeed: return "rpm";
-    case Dimension::kAngle: return "deg";
-    case Dimension::kMassFlow: return "g/s";
-    case Dimension::kPower: return "kW";
-    default: return SiSymbol(q->dimension);
+    case Dimension::kPressure:
+      return "kPa";
+    case Dimension::kAngularSpeed:
+      return "rpm";
+    case Dimension::kAngle:
+      return "deg";
+    case Dimension::kMassFlow:
+      return "g/s";
+    case Dimension::kPower:
+      return "kW";
+    default:
+      return SiSymbol(q->dimension);
   }
 }
 
@@ -109,7 +115,8 @@ void RunInspect(const InspectOptions& o) {
     if (std::find(FitSlots().begin(), FitSlots().end(), o.use_slot) == FitSlots().end()) {
       std::string list;
       for (const std::string& s : FitSlots()) list += (list.empty() ? "" : ", ") + s;
-      throw InputError(fmt::format("--for: unknown slot '{}': expected one of {}", o.use_slot, list));
+      throw InputError(
+          fmt::format("--for: unknown slot '{}': expected one of {}", o.use_slot, list));
     }
     read.required = RequiredQuantities(o.use_slot);
     read.use = fmt::format("the {} fit", o.use_slot);
@@ -163,16 +170,18 @@ void RunInspect(const InspectOptions& o) {
         windows.size(), steady.min_duration, o.speed_tolerance_rpm, o.pressure_tolerance_kpa,
         o.throttle_tolerance_deg, o.flow_tolerance_percent, kept, log.rows());
     std::vector<std::string> shown;
-    for (const char* q : {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow",
-                          "brake_torque"}) {
+    for (const char* q :
+         {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow", "brake_torque"}) {
       if (log.has(q)) shown.push_back(q);
     }
     std::string head = fmt::format("  {:>4} {:>9} {:>9} {:>6}", "#", "t0 [s]", "t1 [s]", "n");
-    for (const std::string& q : shown) head += fmt::format(" {:>22}", q + " [" + DisplayUnit(q) + "]");
+    for (const std::string& q : shown)
+      head += fmt::format(" {:>22}", q + " [" + DisplayUnit(q) + "]");
     std::cout << head << '\n';
     for (size_t i = 0; i < points.size(); ++i) {
       const OperatingPoint& p = points[i];
-      std::string line = fmt::format("  {:>4} {:>9.2f} {:>9.2f} {:>6}", i + 1, p.t_begin, p.t_end, p.count);
+      std::string line =
+          fmt::format("  {:>4} {:>9.2f} {:>9.2f} {:>6}", i + 1, p.t_begin, p.t_end, p.count);
       for (const std::string& q : shown) {
         line += fmt::format(" {:>12.5g} +/- {:<6.2g}", Show(q, p.mean.at(q)),
                             std::abs(Show(q, p.stddev.at(q)) - Show(q, 0.0)));
@@ -189,7 +198,8 @@ void RunInspect(const InspectOptions& o) {
 
   std::cout << "\n  slots this log can feed:\n";
   for (const LogUse& use : LogUses(log)) {
-    std::cout << fmt::format("    {:<11} {:<4} {}\n", use.slot, use.feeds ? "yes" : "no", use.reason);
+    std::cout << fmt::format("    {:<11} {:<4} {}\n", use.slot, use.feeds ? "yes" : "no",
+                             use.reason);
   }
 }
 
@@ -198,8 +208,9 @@ void RunInspect(const InspectOptions& o) {
 void RegisterInspectCommand(CLI::App& app) {
   auto o = std::make_shared<InspectOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "inspect", "Read and check a dyno log: columns, units, ranges, steady-state windows and the "
-                 "slots it can feed");
+      "inspect",
+      "Read and check a dyno log: columns, units, ranges, steady-state windows and the "
+      "slots it can feed");
   cmd->add_option("LOG", o->log, "Dyno log CSV")->required();
   cmd->add_option("--engine", o->engine, "engine.json (throttle range, defaults, column map)");
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
@@ -217,9 +228,11 @@ void RegisterInspectCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--pressure-tol", o->pressure_tolerance_kpa, "Steady: max - min of Pm [kPa]")
       ->capture_default_str();
-  cmd->add_option("--throttle-tol", o->throttle_tolerance_deg, "Steady: max - min of throttle [deg]")
+  cmd->add_option("--throttle-tol", o->throttle_tolerance_deg,
+                  "Steady: max - min of throttle [deg]")
       ->capture_default_str();
-  cmd->add_option("--flow-tol", o->flow_tolerance_percent, "Steady: (max - min)/min of air flow [%]")
+  cmd->add_option("--flow-tol", o->flow_tolerance_percent,
+                  "Steady: (max - min)/min of air flow [%]")
       ->capture_default_str();
   cmd->callback([o]() { RunInspect(*o); });
 }

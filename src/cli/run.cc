@@ -8,8 +8,9 @@
 namespace mvemcal {
 
 int RunMvemcal(int argc, char** argv) {
-  CLI::App app{"mvemcal: calibrate mean value engine models of spark-ignition engines from "
-               "dyno logs"};
+  CLI::App app{
+      "mvemcal: calibrate mean value engine models of spark-ignition engines from "
+      "dyno logs"};
   app.set_version_flag("--version", std::string("mvemcal ") + kVersion);
   app.require_subcommand(1);
   RegisterFormsCommand(app);

@@ -3,17 +3,18 @@
 // place it was found (file, line, column where there is one) and what was expected. The
 // command line turns it into one line on stderr and exit code 2.
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 #include <string>
 #include <utility>
-
-#include <fmt/format.h>
 
 namespace mvemcal {
 
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(std::string message) : std::runtime_error(message), message_(std::move(message)) {}
+  explicit InputError(std::string message)
+      : std::runtime_error(message), message_(std::move(message)) {}
   InputError(std::string file, int line, int column, std::string message)
       : std::runtime_error(Format(file, line, column, message)),
         file_(std::move(file)),

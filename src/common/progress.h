@@ -3,18 +3,19 @@
 // one second has passed, nothing at all when stderr is not a terminal (logs and tests stay
 // clean), and the bar is erased when done.
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <string>
-
-#include <unistd.h>
 
 namespace mvemcal {
 
 class Progress {
  public:
   explicit Progress(std::string label)
-      : label_(std::move(label)), start_(std::chrono::steady_clock::now()),
+      : label_(std::move(label)),
+        start_(std::chrono::steady_clock::now()),
         enabled_(isatty(fileno(stderr)) != 0) {}
   ~Progress() { Done(); }
   Progress(const Progress&) = delete;

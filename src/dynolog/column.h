@@ -32,8 +32,8 @@ struct LargeBufferAllocator {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
     if (bytes >= kThreshold) {
       const size_t length = RoundUp(bytes);
-      void* raw = mmap(nullptr, length + kHuge, PROT_READ | PROT_WRITE,
-                       MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+      void* raw =
+          mmap(nullptr, length + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
       if (raw == MAP_FAILED) throw std::bad_alloc();
       const uintptr_t raw_begin = reinterpret_cast<uintptr_t>(raw);
       const uintptr_t begin = (raw_begin + kHuge - 1) & ~(kHuge - 1);

@@ -1,18 +1,18 @@
 #include "dynolog/dyno_log.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
-#include <cstdint>
-#include <limits>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string_view>
-
-#include <fmt/format.h>
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -208,7 +208,8 @@ size_t EditDistance(std::string_view a, std::string_view b) {
   for (size_t i = 1; i <= a.size(); ++i) {
     cur[0] = i;
     for (size_t j = 1; j <= b.size(); ++j) {
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1] ? 1 : 0)});
     }
     std::swap(prev, cur);
   }
@@ -299,9 +300,10 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
     throw InputError(path, static_cast<int>(reader->get_file_line()), 0, e.what());
   }
   if (line == nullptr) {
-    fail(0, 0, any_line ? "no header row: the file holds only comments or blank lines"
-                        : "empty file: expected a header row such as "
-                          "time[s],engine_speed[rpm],manifold_pressure[kPa],...");
+    fail(0, 0,
+         any_line ? "no header row: the file holds only comments or blank lines"
+                  : "empty file: expected a header row such as "
+                    "time[s],engine_speed[rpm],manifold_pressure[kPa],...");
   }
 
   std::vector<Field> fields;
@@ -394,7 +396,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
     sources.push_back(s);
     log.columns.push_back({quantity, name, unit_text, static_cast<int>(i) + 1, false, false});
   }
-  if (quantity_field.count("throttle_angle") != 0 && quantity_field.count("throttle_position") != 0) {
+  if (quantity_field.count("throttle_angle") != 0 &&
+      quantity_field.count("throttle_position") != 0) {
     fail(header_line, header_col(static_cast<size_t>(quantity_field["throttle_position"])),
          "duplicate throttle columns: give throttle_angle or throttle_position, not both");
   }
@@ -441,9 +444,10 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
   const uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
   auto reserve_for = [&](size_t line_length) {
     if (size_error) return;
-    const size_t estimate = std::min<size_t>(
-        50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
-                                        static_cast<double>(line_length + 1)) + 1024);
+    const size_t estimate =
+        std::min<size_t>(50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
+                                                         static_cast<double>(line_length + 1)) +
+                                         1024);
     for (Source& s : sources) s.out->reserve(estimate);
     log.lines.reserve(estimate);
     AdviseHugePages(log.lines.data(), log.lines.capacity() * sizeof(int));
@@ -515,8 +519,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
         if (s.expected != nullptr &&
             (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper)) {
           fail(line_no, col,
-               fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
-                           f.text, s.unit->symbol, s.expected));
+               fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity, f.text,
+                           s.unit->symbol, s.expected));
         }
         row[k] = si;
       }
@@ -527,7 +531,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
       if (time_index >= 0) {
         const double t = row[static_cast<size_t>(time_index)];
         if (!(t > previous_time)) {
-          const Field& f = fields[static_cast<size_t>(sources[static_cast<size_t>(time_index)].field)];
+          const Field& f =
+              fields[static_cast<size_t>(sources[static_cast<size_t>(time_index)].field)];
           fail(line_no, static_cast<int>(f.begin - line_start) + 1,
                fmt::format("time {} is not after the previous row's (line {}): a time series must "
                            "be strictly increasing",
@@ -551,8 +556,9 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
              : std::string("a header but no data rows"));
   }
   if (log.rows() < options.min_rows) {
-    fail(0, 0, fmt::format("only {} data rows: {} needs at least {}", log.rows(), options.use,
-                           options.min_rows));
+    fail(0, 0,
+         fmt::format("only {} data rows: {} needs at least {}", log.rows(), options.use,
+                     options.min_rows));
   }
 
   // Derived and defaulted columns.
@@ -587,7 +593,8 @@ NumericTable ReadNumericTable(const std::string& path, const std::vector<std::st
                               bool extended) {
   FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
-    throw InputError(path, 0, 0, fmt::format("cannot open the data file: {}", std::strerror(errno)));
+    throw InputError(path, 0, 0,
+                     fmt::format("cannot open the data file: {}", std::strerror(errno)));
   }
   std::unique_ptr<io::LineReader> reader;
   try {
@@ -608,8 +615,9 @@ NumericTable ReadNumericTable(const std::string& path, const std::vector<std::st
     break;
   }
   if (line == nullptr) {
-    throw InputError(path, 0, 0, any_line ? "no header row: the file holds only comments"
-                                          : "empty file: expected a header row of column names");
+    throw InputError(path, 0, 0,
+                     any_line ? "no header row: the file holds only comments"
+                              : "empty file: expected a header row of column names");
   }
   std::vector<Field> fields;
   SplitFields(line, &fields);
@@ -643,9 +651,9 @@ NumericTable ReadNumericTable(const std::string& path, const std::vector<std::st
     }
     SplitFields(line, &fields);
     if (static_cast<int>(fields.size()) <= max_field) {
-      throw InputError(path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
-                       fmt::format("row has {} fields, the header has {}", fields.size(),
-                                   table.headers.size()));
+      throw InputError(
+          path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
+          fmt::format("row has {} fields, the header has {}", fields.size(), table.headers.size()));
     }
     for (size_t k = 0; k < sources.size(); ++k) {
       const auto& [field, out] = sources[k];

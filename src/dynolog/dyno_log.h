@@ -23,12 +23,12 @@
 namespace mvemcal {
 
 struct LogColumn {
-  std::string quantity;     // canonical name ("engine_speed")
-  std::string header;       // as written in the file ("N"), empty when defaulted
-  std::string unit;         // the file's unit ("rev/s"), or "SI" when defaulted
-  int field = 0;            // 1-based field index in the file, 0 when not from the file
-  bool defaulted = false;   // filled with the engine.json value
-  bool derived = false;     // throttle_angle computed from throttle_position
+  std::string quantity;    // canonical name ("engine_speed")
+  std::string header;      // as written in the file ("N"), empty when defaulted
+  std::string unit;        // the file's unit ("rev/s"), or "SI" when defaulted
+  int field = 0;           // 1-based field index in the file, 0 when not from the file
+  bool defaulted = false;  // filled with the engine.json value
+  bool derived = false;    // throttle_angle computed from throttle_position
 };
 
 struct DynoLog {
@@ -78,8 +78,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
 // cells, NaN, inf and empty cells in the columns asked for.
 struct NumericTable {
   std::string path;
-  std::vector<std::string> headers;         // as in the file
-  std::map<std::string, Column> columns;    // the requested columns, by requested name
+  std::vector<std::string> headers;       // as in the file
+  std::map<std::string, Column> columns;  // the requested columns, by requested name
   // With `extended`: the same columns parsed in long double (strtold of the cell text), for
   // residuals near the rounding of double data.
   std::map<std::string, std::vector<long double>> extended;

@@ -1,17 +1,16 @@
 #include "dynolog/log_uses.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
-
-#include <fmt/format.h>
 
 namespace mvemcal {
 
 const std::vector<std::string>& FitSlots() {
-  static const std::vector<std::string> slots = {"throttle", "pressure", "ve",
-                                                 "thermal",  "friction", "pumping",
-                                                 "load",     "manifold", "rotational",
-                                                 "fuel_film"};
+  static const std::vector<std::string> slots = {"throttle",   "pressure", "ve",   "thermal",
+                                                 "friction",   "pumping",  "load", "manifold",
+                                                 "rotational", "fuel_film"};
   return slots;
 }
 
@@ -20,9 +19,12 @@ std::vector<std::string> RequiredQuantities(const std::string& slot) {
     return {"throttle_angle", "manifold_pressure", "air_mass_flow", "ambient_pressure",
             "ambient_temperature"};
   }
-  if (slot == "ve") return {"engine_speed", "manifold_pressure", "air_mass_flow", "manifold_temperature"};
-  if (slot == "thermal") return {"engine_speed", "manifold_pressure", "air_mass_flow", "brake_torque"};
-  if (slot == "friction" || slot == "pumping") return {"engine_speed", "manifold_pressure", "brake_torque"};
+  if (slot == "ve")
+    return {"engine_speed", "manifold_pressure", "air_mass_flow", "manifold_temperature"};
+  if (slot == "thermal")
+    return {"engine_speed", "manifold_pressure", "air_mass_flow", "brake_torque"};
+  if (slot == "friction" || slot == "pumping")
+    return {"engine_speed", "manifold_pressure", "brake_torque"};
   if (slot == "load") return {"engine_speed", "load_power"};
   if (slot == "manifold") return {"time", "throttle_angle", "manifold_pressure", "engine_speed"};
   if (slot == "rotational") return {"time", "engine_speed", "brake_torque"};
@@ -66,16 +68,17 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
       use.feeds = thermal_missing.empty();
       use.reason = use.feeds ? "fired data: jointly with thermal (Willans structure)"
                              : "fired data without a motoring run needs the thermal columns "
-                               "too: missing " + thermal_missing;
+                               "too: missing " +
+                                   thermal_missing;
     } else if ((slot == "friction" || slot == "pumping") && motoring) {
       use.feeds = true;
       use.reason = "motoring: brake torque = -(friction + pumping)";
     } else {
       use.feeds = true;
-      use.reason = log.is_time_series() && slot != "manifold" && slot != "rotational" &&
-                           slot != "fuel_film"
-                       ? "steady-state windows of the time series"
-                       : (log.is_time_series() ? "time series" : "steady points");
+      use.reason =
+          log.is_time_series() && slot != "manifold" && slot != "rotational" && slot != "fuel_film"
+              ? "steady-state windows of the time series"
+              : (log.is_time_series() ? "time series" : "steady points");
     }
     uses.push_back(std::move(use));
   }

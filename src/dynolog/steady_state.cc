@@ -1,9 +1,9 @@
 #include "dynolog/steady_state.h"
 
-#include <cmath>
-#include <algorithm>
-
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include "common/error.h"
 
@@ -27,7 +27,10 @@ double Median5(double a, double b, double c, double d, double e) {
 class StreamingSmoother {
  public:
   StreamingSmoother(const Column* signal, size_t half)
-      : x_(signal->data()), n_(signal->size()), half_(half), full_(2 * half + 1),
+      : x_(signal->data()),
+        n_(signal->size()),
+        half_(half),
+        full_(2 * half + 1),
         inverse_full_(1.0 / static_cast<double>(2 * half + 1)) {
     size_t size = 1;
     while (size < full_ + 1) size <<= 1;
@@ -42,8 +45,7 @@ class StreamingSmoother {
     const size_t i = next_++;
     const size_t lo = i >= half_ ? i - half_ : 0;
     const size_t count = hi_ - lo;
-    const double value =
-        count == full_ ? sum_ * inverse_full_ : sum_ / static_cast<double>(count);
+    const double value = count == full_ ? sum_ * inverse_full_ : sum_ / static_cast<double>(count);
     if (hi_ < n_) sum_ += Add(hi_++);
     if (i >= half_) sum_ -= ring_[(i - half_) & mask_];
     return value;
@@ -52,9 +54,8 @@ class StreamingSmoother {
  private:
   // Computes the median at k and remembers it.
   double Add(size_t k) {
-    const double m = (k >= 2 && k + 2 < n_)
-                         ? Median5(x_[k - 2], x_[k - 1], x_[k], x_[k + 1], x_[k + 2])
-                         : x_[k];
+    const double m =
+        (k >= 2 && k + 2 < n_) ? Median5(x_[k - 2], x_[k - 1], x_[k], x_[k + 1], x_[k + 2]) : x_[k];
     ring_[k & mask_] = m;
     return m;
   }
@@ -147,8 +148,7 @@ bool SteadyStateOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log,
-                                            const SteadyStateOptions& options) {
+std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log, const SteadyStateOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("steady-state options: " + why);
   const Column& t = log.at("time");
@@ -256,8 +256,7 @@ std::vector<OperatingPoint> AverageWindows(const DynoLog& log,
   return points;
 }
 
-std::vector<OperatingPoint> OperatingPoints(const DynoLog& log,
-                                            const SteadyStateOptions& options) {
+std::vector<OperatingPoint> OperatingPoints(const DynoLog& log, const SteadyStateOptions& options) {
   if (log.is_time_series()) return AverageWindows(log, FindSteadyWindows(log, options));
   std::vector<OperatingPoint> points(log.rows());
   for (size_t i = 0; i < log.rows(); ++i) {

@@ -1,8 +1,8 @@
 #pragma once
 // Steady-state windows of a time-series dyno log: stretches where engine speed, manifold
 // pressure, throttle angle and air flow, and lambda and spark advance when logged (those the
-// log has), stay inside tolerances for at least a minimum duration, each averaged into an operating point with standard deviations
-// and its sample count; transitions between points are dropped.
+// log has), stay inside tolerances for at least a minimum duration, each averaged into an operating
+// point with standard deviations and its sample count; transitions between points are dropped.
 //
 // The signals are first smoothed, a 5-point moving median against single-sample spikes then a
 // centred moving average (sensor noise would otherwise make the spread of a long window grow
@@ -21,15 +21,15 @@
 namespace mvemcal {
 
 struct SteadyStateOptions {
-  double min_duration = 4.0;       // s, a point must be held this long
-  double smoothing = 1.0;          // s, width of the moving average
+  double min_duration = 4.0;                   // s, a point must be held this long
+  double smoothing = 1.0;                      // s, width of the moving average
   double speed_tolerance = 5.235987755982989;  // rad/s (50 rpm), max - min of smoothed speed
-  double pressure_tolerance = 2e3;        // Pa, max - min of smoothed Pm
-  double throttle_tolerance = 0.00873;    // rad (0.5 deg)
-  double flow_tolerance = 0.03;           // relative, (max - min) / min of smoothed flow
+  double pressure_tolerance = 2e3;             // Pa, max - min of smoothed Pm
+  double throttle_tolerance = 0.00873;         // rad (0.5 deg)
+  double flow_tolerance = 0.03;                // relative, (max - min) / min of smoothed flow
   // Lambda and spark sweeps at a fixed speed and throttle are operating points too.
-  double lambda_tolerance = 0.02;         // max - min of smoothed lambda
-  double spark_tolerance = 0.01745;       // rad (1 deg)
+  double lambda_tolerance = 0.02;    // max - min of smoothed lambda
+  double spark_tolerance = 0.01745;  // rad (1 deg)
 
   // Validates; writes the reason into *error when invalid (Ceres-style).
   bool IsValid(std::string* error) const;

@@ -1,5 +1,7 @@
 #include "engine/engine_spec.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -7,8 +9,6 @@
 #include <functional>
 #include <optional>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "common/atomic_file.h"
 #include "common/error.h"
@@ -35,23 +35,41 @@ struct KeySpec {
 
 const std::vector<KeySpec>& ScalarKeys() {
   static const std::vector<KeySpec> keys = {
-      {"bore", Dimension::kLength, true, 0, 0.030, 0.200, "mm", [](EngineSpec& e) -> double& { return e.bore; }},
-      {"stroke", Dimension::kLength, true, 0, 0.030, 0.200, "mm", [](EngineSpec& e) -> double& { return e.stroke; }},
-      {"compression_ratio", Dimension::kDimensionless, true, 0, 4.0, 25.0, "-", [](EngineSpec& e) -> double& { return e.compression_ratio; }},
-      {"manifold_volume", Dimension::kVolume, true, 0, 1e-4, 0.05, "L", [](EngineSpec& e) -> double& { return e.manifold_volume; }},
-      {"ambient_pressure", Dimension::kPressure, false, 100e3, 50e3, 350e3, "kPa", [](EngineSpec& e) -> double& { return e.ambient_pressure; }},
-      {"ambient_temperature", Dimension::kTemperature, false, 300.0, 220.0, 400.0, "K", [](EngineSpec& e) -> double& { return e.ambient_temperature; }},
+      {"bore", Dimension::kLength, true, 0, 0.030, 0.200, "mm",
+       [](EngineSpec& e) -> double& { return e.bore; }},
+      {"stroke", Dimension::kLength, true, 0, 0.030, 0.200, "mm",
+       [](EngineSpec& e) -> double& { return e.stroke; }},
+      {"compression_ratio", Dimension::kDimensionless, true, 0, 4.0, 25.0, "-",
+       [](EngineSpec& e) -> double& { return e.compression_ratio; }},
+      {"manifold_volume", Dimension::kVolume, true, 0, 1e-4, 0.05, "L",
+       [](EngineSpec& e) -> double& { return e.manifold_volume; }},
+      {"ambient_pressure", Dimension::kPressure, false, 100e3, 50e3, 350e3, "kPa",
+       [](EngineSpec& e) -> double& { return e.ambient_pressure; }},
+      {"ambient_temperature", Dimension::kTemperature, false, 300.0, 220.0, 400.0, "K",
+       [](EngineSpec& e) -> double& { return e.ambient_temperature; }},
       // manifold_temperature defaults to ambient_temperature (handled below).
-      {"manifold_temperature", Dimension::kTemperature, false, 0.0, 220.0, 450.0, "K", [](EngineSpec& e) -> double& { return e.manifold_temperature; }},
-      {"gas_constant", Dimension::kSpecificGasConstant, false, 287.0, 250.0, 320.0, "J/(kg*K)", [](EngineSpec& e) -> double& { return e.gas_constant; }},
-      {"gamma", Dimension::kDimensionless, false, 1.4, 1.2, 1.67, "-", [](EngineSpec& e) -> double& { return e.gamma; }},
-      {"inertia", Dimension::kInertia, false, 0.2, 0.01, 20.0, "kg*m^2", [](EngineSpec& e) -> double& { return e.inertia; }},
-      {"throttle.bore", Dimension::kLength, true, 0, 0.015, 0.150, "mm", [](EngineSpec& e) -> double& { return e.throttle.bore; }},
-      {"throttle.pin_diameter", Dimension::kLength, true, 0, 0.0, 0.030, "mm", [](EngineSpec& e) -> double& { return e.throttle.pin_diameter; }},
-      {"throttle.closed_angle", Dimension::kAngle, true, 0, 0.0, 20.0 * 3.14159265358979323846 / 180.0, "deg", [](EngineSpec& e) -> double& { return e.throttle.closed_angle; }},
-      {"throttle.open_angle", Dimension::kAngle, true, 0, 45.0 * 3.14159265358979323846 / 180.0, 3.14159265358979323846 / 2.0, "deg", [](EngineSpec& e) -> double& { return e.throttle.open_angle; }},
-      {"fuel.lower_heating_value", Dimension::kSpecificEnergy, false, 43e6, 15e6, 125e6, "MJ/kg", [](EngineSpec& e) -> double& { return e.fuel.lower_heating_value; }},
-      {"fuel.stoichiometric_afr", Dimension::kDimensionless, false, 14.67, 2.0, 40.0, "-", [](EngineSpec& e) -> double& { return e.fuel.stoichiometric_afr; }},
+      {"manifold_temperature", Dimension::kTemperature, false, 0.0, 220.0, 450.0, "K",
+       [](EngineSpec& e) -> double& { return e.manifold_temperature; }},
+      {"gas_constant", Dimension::kSpecificGasConstant, false, 287.0, 250.0, 320.0, "J/(kg*K)",
+       [](EngineSpec& e) -> double& { return e.gas_constant; }},
+      {"gamma", Dimension::kDimensionless, false, 1.4, 1.2, 1.67, "-",
+       [](EngineSpec& e) -> double& { return e.gamma; }},
+      {"inertia", Dimension::kInertia, false, 0.2, 0.01, 20.0, "kg*m^2",
+       [](EngineSpec& e) -> double& { return e.inertia; }},
+      {"throttle.bore", Dimension::kLength, true, 0, 0.015, 0.150, "mm",
+       [](EngineSpec& e) -> double& { return e.throttle.bore; }},
+      {"throttle.pin_diameter", Dimension::kLength, true, 0, 0.0, 0.030, "mm",
+       [](EngineSpec& e) -> double& { return e.throttle.pin_diameter; }},
+      {"throttle.closed_angle", Dimension::kAngle, true, 0, 0.0,
+       20.0 * 3.14159265358979323846 / 180.0, "deg",
+       [](EngineSpec& e) -> double& { return e.throttle.closed_angle; }},
+      {"throttle.open_angle", Dimension::kAngle, true, 0, 45.0 * 3.14159265358979323846 / 180.0,
+       3.14159265358979323846 / 2.0, "deg",
+       [](EngineSpec& e) -> double& { return e.throttle.open_angle; }},
+      {"fuel.lower_heating_value", Dimension::kSpecificEnergy, false, 43e6, 15e6, 125e6, "MJ/kg",
+       [](EngineSpec& e) -> double& { return e.fuel.lower_heating_value; }},
+      {"fuel.stoichiometric_afr", Dimension::kDimensionless, false, 14.67, 2.0, 40.0, "-",
+       [](EngineSpec& e) -> double& { return e.fuel.stoichiometric_afr; }},
   };
   return keys;
 }
@@ -64,7 +82,8 @@ std::pair<int, int> LocateKey(const std::string& text, const std::string& path) 
   size_t start = 0;
   while (start <= path.size()) {
     const size_t dot = path.find('.', start);
-    const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    const std::string part =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     pos = text.find("\"" + part + "\"", from);
     if (pos == std::string::npos) return {0, 0};
     from = pos + 1;
@@ -112,7 +131,8 @@ class Validator {
     size_t start = 0;
     while (true) {
       const size_t dot = path.find('.', start);
-      const std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      const std::string part =
+          path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
       if (!node->is_object()) return nullptr;
       const auto it = node->find(part);
       if (it == node->end()) return nullptr;
@@ -153,8 +173,8 @@ void CheckKnownKeys(const json& object, const std::vector<std::string>& known,
     if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      v.Fail(prefix + it.key(), fmt::format("unknown key '{}{}': expected one of {}", prefix,
-                                            it.key(), list));
+      v.Fail(prefix + it.key(),
+             fmt::format("unknown key '{}{}': expected one of {}", prefix, it.key(), list));
     }
   }
 }
@@ -262,12 +282,12 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   if (!root.is_object()) {
     throw InputError(source, 1, 1, "engine.json must be a JSON object of keys and values");
   }
-  CheckKnownKeys(root,
-                 {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio",
-                  "manifold_volume", "manifold_temperature", "ambient_pressure",
-                  "ambient_temperature", "gas_constant", "gamma", "inertia", "throttle", "fuel",
-                  "columns"},
-                 "", v);
+  CheckKnownKeys(
+      root,
+      {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio", "manifold_volume",
+       "manifold_temperature", "ambient_pressure", "ambient_temperature", "gas_constant", "gamma",
+       "inertia", "throttle", "fuel", "columns"},
+      "", v);
   for (const char* section : {"throttle", "fuel", "columns"}) {
     const auto it = root.find(section);
     if (it != root.end() && !it->is_object()) {
@@ -278,8 +298,9 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
     CheckKnownKeys(root["throttle"], {"bore", "pin_diameter", "closed_angle", "open_angle"},
                    "throttle.", v);
   } else {
-    v.Fail("throttle", "missing required key 'throttle' (bore, pin_diameter, closed_angle, "
-                       "open_angle)");
+    v.Fail("throttle",
+           "missing required key 'throttle' (bore, pin_diameter, closed_angle, "
+           "open_angle)");
   }
   if (root.contains("fuel")) {
     CheckKnownKeys(root["fuel"], {"lower_heating_value", "stoichiometric_afr"}, "fuel.", v);
@@ -311,10 +332,10 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
     double& field = key.field(e);
     if (value == nullptr) {
       if (key.required) {
-        v.Fail(key.path, fmt::format("missing required key '{}' (a {}, e.g. \"{}\")", key.path,
-                                     DimensionName(key.dimension),
-                                     v.Show(0.5 * (key.lower + key.upper), key.display_unit,
-                                            key.dimension)));
+        v.Fail(key.path,
+               fmt::format("missing required key '{}' (a {}, e.g. \"{}\")", key.path,
+                           DimensionName(key.dimension),
+                           v.Show(0.5 * (key.lower + key.upper), key.display_unit, key.dimension)));
       }
       field = key.default_value;
       e.defaulted.push_back(key.path);
@@ -327,12 +348,11 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
                                    v.Show(field, key.display_unit, key.dimension)));
     }
     if (field < key.lower || field > key.upper) {
-      v.Fail(key.path,
-             fmt::format("key '{}' = {} is implausible: expected a {} between {} and {}",
-                         key.path, v.Show(field, key.display_unit, key.dimension),
-                         DimensionName(key.dimension),
-                         v.Show(key.lower, key.display_unit, key.dimension),
-                         v.Show(key.upper, key.display_unit, key.dimension)));
+      v.Fail(key.path, fmt::format("key '{}' = {} is implausible: expected a {} between {} and {}",
+                                   key.path, v.Show(field, key.display_unit, key.dimension),
+                                   DimensionName(key.dimension),
+                                   v.Show(key.lower, key.display_unit, key.dimension),
+                                   v.Show(key.upper, key.display_unit, key.dimension)));
     }
   }
   if (std::find(e.defaulted.begin(), e.defaulted.end(), "manifold_temperature") !=
@@ -342,10 +362,10 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
 
   // Relations between keys.
   if (e.throttle.pin_diameter >= e.throttle.bore) {
-    v.Fail("throttle.pin_diameter", fmt::format("key 'throttle.pin_diameter' = {:g} mm must be "
-                                                "smaller than throttle.bore = {:g} mm",
-                                                e.throttle.pin_diameter * 1e3,
-                                                e.throttle.bore * 1e3));
+    v.Fail("throttle.pin_diameter",
+           fmt::format("key 'throttle.pin_diameter' = {:g} mm must be "
+                       "smaller than throttle.bore = {:g} mm",
+                       e.throttle.pin_diameter * 1e3, e.throttle.bore * 1e3));
   }
   if (e.throttle.closed_angle >= e.throttle.open_angle) {
     v.Fail("throttle.closed_angle",

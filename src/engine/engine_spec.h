@@ -5,10 +5,9 @@
 // InputErrors naming the key (and its line and column in the file).
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "forms/constants.h"
 

@@ -23,9 +23,9 @@ namespace mvemcal {
 using BuiltinForms = std::tuple<
     // throttle
     HarringtonBoltArea<false>, HarringtonBoltArea<true>, MoskwaArea<false>, MoskwaArea<true>,
-    ConstantDischarge, SineDischarge, IsentropicPressure, CrossleyCookPressure,
-    HendricksPressure, ChoHedrickPressure, OneMinusCosAngle, HendricksAngle, HendricksCos2Angle,
-    ChoHedrickAngle, Poly2Angle, Poly3Angle, Cos3Angle,
+    ConstantDischarge, SineDischarge, IsentropicPressure, CrossleyCookPressure, HendricksPressure,
+    ChoHedrickPressure, OneMinusCosAngle, HendricksAngle, HendricksCos2Angle, ChoHedrickAngle,
+    Poly2Angle, Poly3Angle, Cos3Angle,
     // manifold
     TaylorVolumetricEfficiency, HendricksLinearVolumetricEfficiency,
     HendricksInverseVolumetricEfficiency, IsothermalManifold, IsothermalEgrManifold,

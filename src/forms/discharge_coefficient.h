@@ -16,7 +16,8 @@ struct ConstantDischarge {
   static constexpr std::array<ParamSpec, 1> kParams{{{"cd", "-", 0.8, 0.05, 1.2}}};
   static constexpr std::array<SignalSpec, 1> kInputs{
       {{"throttle_angle", "rad", "rad", 0.12217304763960307, 1.5707963267948966}}};
-  static constexpr std::array<SignalSpec, 1> kOutputs{{{"discharge_coefficient", "-", "-", 0.0, 1.0}}};
+  static constexpr std::array<SignalSpec, 1> kOutputs{
+      {{"discharge_coefficient", "-", "-", 0.0, 1.0}}};
 
   template <typename T>
   static void Evaluate(const Constants& /*c*/, const T* p, const T* x, T* y) {
@@ -36,7 +37,8 @@ struct SineDischarge {
   static constexpr std::array<ParamSpec, 1> kParams{{{"cd_max", "-", 1.0, 0.05, 1.2}}};
   static constexpr std::array<SignalSpec, 1> kInputs{
       {{"throttle_angle", "rad", "deg", 0.12217304763960307, 1.5707963267948966}}};
-  static constexpr std::array<SignalSpec, 1> kOutputs{{{"discharge_coefficient", "-", "-", 0.0, 1.0}}};
+  static constexpr std::array<SignalSpec, 1> kOutputs{
+      {{"discharge_coefficient", "-", "-", 0.0, 1.0}}};
 
   template <typename T>
   static void Evaluate(const Constants& /*c*/, const T* p, const T* x, T* y) {

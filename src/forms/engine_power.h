@@ -22,10 +22,10 @@ struct EnginePower {
       {"pumping_power", "W", "W", 0.0, 5e3},
   }};
   static constexpr std::array<SignalSpec, 5> kOutputs{{
-      {"fuel_mass_flow", "kg/s", "kg/s", 0.0, kInf},   // 4.56
-      {"fuel_power", "W", "W", 0.0, kInf},             // 4.55
-      {"indicated_power", "W", "W", 0.0, kInf},        // 4.57
-      {"brake_power", "W", "W", -kInf, kInf},          // 4.58
+      {"fuel_mass_flow", "kg/s", "kg/s", 0.0, kInf},    // 4.56
+      {"fuel_power", "W", "W", 0.0, kInf},              // 4.55
+      {"indicated_power", "W", "W", 0.0, kInf},         // 4.57
+      {"brake_power", "W", "W", -kInf, kInf},           // 4.58
       {"mechanical_efficiency", "-", "-", -kInf, 1.0},  // 4.59
   }};
 

@@ -11,11 +11,11 @@
 // outputs are SI; a form that the literature writes in krpm, bar or kW converts at its own
 // boundary, inside Evaluate, and nowhere else.
 
+#include <ceres/jet.h>
+
 #include <array>
 #include <cmath>
 #include <limits>
-
-#include <ceres/jet.h>
 
 #include "forms/constants.h"
 
@@ -40,11 +40,20 @@ enum class Slot {
   kRotational,
 };
 
-inline constexpr std::array<Slot, 14> kAllSlots = {
-    Slot::kThrottleArea, Slot::kDischarge,  Slot::kThrottleAngle, Slot::kPressure,
-    Slot::kVolumetricEfficiency, Slot::kThermalEfficiency, Slot::kFriction, Slot::kPumping,
-    Slot::kLoad,         Slot::kPower,      Slot::kFuelFilm,      Slot::kManifold,
-    Slot::kEngineFlow,   Slot::kRotational};
+inline constexpr std::array<Slot, 14> kAllSlots = {Slot::kThrottleArea,
+                                                   Slot::kDischarge,
+                                                   Slot::kThrottleAngle,
+                                                   Slot::kPressure,
+                                                   Slot::kVolumetricEfficiency,
+                                                   Slot::kThermalEfficiency,
+                                                   Slot::kFriction,
+                                                   Slot::kPumping,
+                                                   Slot::kLoad,
+                                                   Slot::kPower,
+                                                   Slot::kFuelFilm,
+                                                   Slot::kManifold,
+                                                   Slot::kEngineFlow,
+                                                   Slot::kRotational};
 
 // The name used on the command line and in JSON ("throttle_angle", "ve", "thermal", ...).
 const char* SlotName(Slot slot);

@@ -27,7 +27,8 @@ struct AquinoFuelFilm {
   static constexpr Slot kSlot = Slot::kFuelFilm;
   static constexpr const char* kEquation = "4.44-4.49";
   static constexpr const char* kTitle = "Aquino film mass model";
-  static constexpr const char* kNote = "x linear in throttle angle (deg); T in K; state = film mass";
+  static constexpr const char* kNote =
+      "x linear in throttle angle (deg); T in K; state = film mass";
   static constexpr std::array<ParamSpec, 4> kParams{{{"f1", "s", 5e6, 1.0, 1e9},
                                                      {"f2", "1/K", 0.0473, 0.0, 0.2},
                                                      {"f3", "deg", 46.0, 1.0, 1000.0},
@@ -38,17 +39,18 @@ struct AquinoFuelFilm {
       {"manifold_temperature", "K", "K", 290.0, 340.0},
       {"throttle_angle", "rad", "deg", 0.12217304763960307, 0.8},
   }};
-  static constexpr std::array<SignalSpec, 4> kOutputs{
-      {{"d_film_mass", "kg/s", "kg/s", -kInf, kInf}, kFuelToCylinders, kWallFraction,
-       kFilmTimeConstant}};
+  static constexpr std::array<SignalSpec, 4> kOutputs{{{"d_film_mass", "kg/s", "kg/s", -kInf, kInf},
+                                                       kFuelToCylinders,
+                                                       kWallFraction,
+                                                       kFilmTimeConstant}};
 
   template <typename T>
   static void Evaluate(const Constants& /*c*/, const T* p, const T* x, T* y) {
     using std::exp;
-    const T tau = p[0] * exp(-p[1] * x[2]);              // 4.48
-    const T wall = x[3] * kRadToDeg / p[2] + p[3];       // 4.49
-    y[0] = -x[0] / tau + wall * x[1];                    // 4.44
-    y[1] = (1.0 - wall) * x[1] + x[0] / tau;             // 4.46-4.47
+    const T tau = p[0] * exp(-p[1] * x[2]);         // 4.48
+    const T wall = x[3] * kRadToDeg / p[2] + p[3];  // 4.49
+    y[0] = -x[0] / tau + wall * x[1];               // 4.44
+    y[1] = (1.0 - wall) * x[1] + x[0] / tau;        // 4.46-4.47
     y[2] = wall;
     y[3] = tau;
   }
@@ -60,7 +62,8 @@ struct HendricksSorensonFuelFilm {
   static constexpr Slot kSlot = Slot::kFuelFilm;
   static constexpr const char* kEquation = "4.50-4.54";
   static constexpr const char* kTitle = "Hendricks-Sorenson film flow model";
-  static constexpr const char* kNote = "n in krpm, Pm in bar; state = film flow; 4.54 coefficients renamed f12-f14";
+  static constexpr const char* kNote =
+      "n in krpm, Pm in bar; state = film flow; 4.54 coefficients renamed f12-f14";
   static constexpr std::array<ParamSpec, 10> kParams{{
       {"f5", "s/bar^2", 1.35, -10.0, 10.0},
       {"f6", "1/krpm", -0.672, -10.0, 10.0},
@@ -80,7 +83,9 @@ struct HendricksSorensonFuelFilm {
       kManifoldPressureInput,
   }};
   static constexpr std::array<SignalSpec, 4> kOutputs{
-      {{"d_film_flow", "kg/s^2", "kg/s^2", -kInf, kInf}, kFuelToCylinders, kWallFraction,
+      {{"d_film_flow", "kg/s^2", "kg/s^2", -kInf, kInf},
+       kFuelToCylinders,
+       kWallFraction,
        kFilmTimeConstant}};
 
   template <typename T>

@@ -36,9 +36,11 @@ struct HendricksPumping {
   static constexpr Slot kSlot = Slot::kPumping;
   static constexpr const char* kEquation = "4.82";
   static constexpr const char* kTitle = "Hendricks pumping loss";
-  static constexpr const char* kNote = "kW with n in krpm, Pm in bar; published p4 < 0 gives P < 0 below 4.7 krpm";
+  static constexpr const char* kNote =
+      "kW with n in krpm, Pm in bar; published p4 < 0 gives P < 0 below 4.7 krpm";
   static constexpr std::array<ParamSpec, 2> kParams{
-      {{"p4", "kW/(krpm*bar)", -0.969, -50.0, 50.0}, {"p5", "kW/(krpm^2*bar)", 0.206, -20.0, 20.0}}};
+      {{"p4", "kW/(krpm*bar)", -0.969, -50.0, 50.0},
+       {"p5", "kW/(krpm^2*bar)", 0.206, -20.0, 20.0}}};
   static constexpr std::array<SignalSpec, 2> kInputs{{kEngineSpeedInput, kManifoldPressureInput}};
   static constexpr std::array<SignalSpec, 1> kOutputs{{{"pumping_power", "W", "kW", 0.0, kInf}}};
 

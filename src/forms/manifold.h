@@ -105,7 +105,8 @@ struct SpeedDensityEngineFlow {
       {"manifold_pressure", "Pa", "Pa", 20e3, 105e3},
       kManifoldTemperatureInput,
   }};
-  static constexpr std::array<SignalSpec, 1> kOutputs{{{"engine_air_flow", "kg/s", "kg/s", 0.0, kInf}}};
+  static constexpr std::array<SignalSpec, 1> kOutputs{
+      {{"engine_air_flow", "kg/s", "kg/s", 0.0, kInf}}};
 
   template <typename T>
   static void Evaluate(const Constants& c, const T* /*p*/, const T* x, T* y) {

@@ -14,8 +14,8 @@ namespace mvemcal {
 // over (speed_nodes, pressure_nodes), clamped beyond the edges.
 template <typename T>
 void EvaluateSpeedPressureMap(const std::vector<double>& speed_nodes,
-                              const std::vector<double>& pressure_nodes, const T* cells,
-                              const T* x, T* y) {
+                              const std::vector<double>& pressure_nodes, const T* cells, const T* x,
+                              T* y) {
   y[0] = T(Interpolate2D(speed_nodes.data(), static_cast<int>(speed_nodes.size()),
                          pressure_nodes.data(), static_cast<int>(pressure_nodes.size()), cells,
                          x[0], x[1]));

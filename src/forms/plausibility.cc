@@ -1,10 +1,10 @@
 #include "forms/plausibility.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
-
-#include <fmt/format.h>
 
 #include "forms/thermal_efficiency.h"
 
@@ -61,7 +61,8 @@ std::string Where(const FormInfo& form, const std::vector<double>& x) {
   std::string out = " at ";
   for (size_t i = 0; i < x.size(); ++i) {
     if (i > 0) out += ", ";
-    out += fmt::format("{} = {}", form.inputs[i].name, FormatForHumans(x[i], form.inputs[i].si_unit));
+    out +=
+        fmt::format("{} = {}", form.inputs[i].name, FormatForHumans(x[i], form.inputs[i].si_unit));
   }
   return out;
 }
@@ -85,14 +86,13 @@ void CheckMonotone(const FormInfo& form, const std::vector<Sample>& samples, boo
       const Signal& in = form.inputs[0];
       findings->push_back(
           {"monotone",
-           fmt::format("{} is not {} in {}: {} {} at {} = {}, then {} {} at {}",
-                       form.outputs[0].name, increasing ? "non-decreasing" : "non-increasing",
-                       in.name, increasing ? "rises to" : "falls to",
-                       fmt::format("{:.4g}", samples[extreme].y[0]), in.name,
-                       FormatForHumans(samples[extreme].x[0], in.si_unit),
-                       increasing ? "falls to" : "rises to",
-                       fmt::format("{:.4g}", samples[worst].y[0]),
-                       FormatForHumans(samples[worst].x[0], in.si_unit))});
+           fmt::format(
+               "{} is not {} in {}: {} {} at {} = {}, then {} {} at {}", form.outputs[0].name,
+               increasing ? "non-decreasing" : "non-increasing", in.name,
+               increasing ? "rises to" : "falls to", fmt::format("{:.4g}", samples[extreme].y[0]),
+               in.name, FormatForHumans(samples[extreme].x[0], in.si_unit),
+               increasing ? "falls to" : "rises to", fmt::format("{:.4g}", samples[worst].y[0]),
+               FormatForHumans(samples[worst].x[0], in.si_unit))});
       return;
     }
     if (sign * (samples[i].y[0] - samples[extreme].y[0]) > 0) extreme = i;
@@ -135,8 +135,8 @@ PlausibilityReport CheckPlausibility(const FormInfo& form, const std::vector<dou
         worst = nullptr;
         break;
       }
-      const double excess = std::max(out.lower - y - Tolerance(out.lower),
-                                     y - out.upper - Tolerance(out.upper));
+      const double excess =
+          std::max(out.lower - y - Tolerance(out.lower), y - out.upper - Tolerance(out.upper));
       if (excess > worst_excess) {
         worst_excess = excess;
         worst = &s;
@@ -144,9 +144,9 @@ PlausibilityReport CheckPlausibility(const FormInfo& form, const std::vector<dou
     }
     if (worst != nullptr) {
       report.findings.push_back(
-          {"range", fmt::format("{} = {:.4g} is outside its plausible range [{:g}, {:g}]{}",
-                                out.name, worst->y[o], out.lower, out.upper,
-                                Where(form, worst->x))});
+          {"range",
+           fmt::format("{} = {:.4g} is outside its plausible range [{:g}, {:g}]{}", out.name,
+                       worst->y[o], out.lower, out.upper, Where(form, worst->x))});
     }
   }
 

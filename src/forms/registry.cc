@@ -1,12 +1,12 @@
 #include "forms/registry.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <string>
 #include <tuple>
 #include <utility>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 #include "forms/all_forms.h"
@@ -16,20 +16,34 @@ namespace mvemcal {
 
 const char* SlotName(Slot slot) {
   switch (slot) {
-    case Slot::kThrottleArea: return "throttle_area";
-    case Slot::kDischarge: return "discharge";
-    case Slot::kThrottleAngle: return "throttle_angle";
-    case Slot::kPressure: return "pressure";
-    case Slot::kVolumetricEfficiency: return "ve";
-    case Slot::kThermalEfficiency: return "thermal";
-    case Slot::kFriction: return "friction";
-    case Slot::kPumping: return "pumping";
-    case Slot::kLoad: return "load";
-    case Slot::kPower: return "power";
-    case Slot::kFuelFilm: return "fuel_film";
-    case Slot::kManifold: return "manifold";
-    case Slot::kEngineFlow: return "engine_flow";
-    case Slot::kRotational: return "rotational";
+    case Slot::kThrottleArea:
+      return "throttle_area";
+    case Slot::kDischarge:
+      return "discharge";
+    case Slot::kThrottleAngle:
+      return "throttle_angle";
+    case Slot::kPressure:
+      return "pressure";
+    case Slot::kVolumetricEfficiency:
+      return "ve";
+    case Slot::kThermalEfficiency:
+      return "thermal";
+    case Slot::kFriction:
+      return "friction";
+    case Slot::kPumping:
+      return "pumping";
+    case Slot::kLoad:
+      return "load";
+    case Slot::kPower:
+      return "power";
+    case Slot::kFuelFilm:
+      return "fuel_film";
+    case Slot::kManifold:
+      return "manifold";
+    case Slot::kEngineFlow:
+      return "engine_flow";
+    case Slot::kRotational:
+      return "rotational";
   }
   return "?";
 }
@@ -39,17 +53,20 @@ const char* SlotGroup(Slot slot) {
     case Slot::kThrottleArea:
     case Slot::kDischarge:
     case Slot::kThrottleAngle:
-    case Slot::kPressure: return "throttle";
+    case Slot::kPressure:
+      return "throttle";
     case Slot::kVolumetricEfficiency:
     case Slot::kManifold:
     case Slot::kEngineFlow:
-    case Slot::kFuelFilm: return "manifold";
+    case Slot::kFuelFilm:
+      return "manifold";
     case Slot::kThermalEfficiency:
     case Slot::kFriction:
     case Slot::kPumping:
     case Slot::kLoad:
     case Slot::kPower:
-    case Slot::kRotational: return "engine";
+    case Slot::kRotational:
+      return "engine";
   }
   return "?";
 }
@@ -135,8 +152,8 @@ struct LinearOf<Form, std::void_t<decltype(Form::kLinearInParams)>> {
 // Value and Jacobian of a static form with one ceres::Jet sized at compile time to hold
 // every parameter and input (as a fitter's AutoDiffCostFunction would size it).
 template <typename Form>
-void EvaluateWithJet(const Constants& c, const double* p, const double* x, double* y,
-                     double* dy_dp, double* dy_dx) {
+void EvaluateWithJet(const Constants& c, const double* p, const double* x, double* y, double* dy_dp,
+                     double* dy_dx) {
   constexpr int kP = static_cast<int>(Form::kParams.size());
   constexpr int kI = static_cast<int>(Form::kInputs.size());
   constexpr int kO = static_cast<int>(Form::kOutputs.size());
@@ -228,9 +245,9 @@ FormInfo MakeSpeedPressureMap(std::string id, Slot slot, std::string title, Sign
   info.axis_y = DefaultMapPressureNodes();
   for (double n : info.axis_x) {
     for (double pm : info.axis_y) {
-      info.params.push_back({fmt::format("cell[{:g}rpm,{:g}kPa]", std::round(n * kRadPerSecToRpm),
-                                         pm * kPaToKpa),
-                             output.si_unit, default_cell(n, pm), lower, upper});
+      info.params.push_back(
+          {fmt::format("cell[{:g}rpm,{:g}kPa]", std::round(n * kRadPerSecToRpm), pm * kPaToKpa),
+           output.si_unit, default_cell(n, pm), lower, upper});
     }
   }
   info.inputs = {{"engine_speed", "rad/s", "rad/s", 83.77580409572782, 680.678408277788},
@@ -246,9 +263,8 @@ FormInfo MakeSpeedPressureMap(std::string id, Slot slot, std::string title, Sign
   };
   info.linear_in_params = true;  // bilinear weights times cells
   const int np = static_cast<int>(info.params.size());
-  info.evaluate_with_jacobian = [xs, ys, np](const Constants&, const double* p,
-                                             const double* x, double* y, double* dy_dp,
-                                             double* dy_dx) {
+  info.evaluate_with_jacobian = [xs, ys, np](const Constants&, const double* p, const double* x,
+                                             double* y, double* dy_dp, double* dy_dx) {
     constexpr int kStride = 8;
     using J = ceres::Jet<double, kStride>;
     const int total = np + 2;

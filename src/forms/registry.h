@@ -35,7 +35,7 @@ struct FormInfo {
   Slot slot = Slot::kThrottleAngle;
   std::string equation;  // the seed's equation number(s)
   std::string title;
-  std::string note;       // corrections to the printed equation, units of the literature form
+  std::string note;         // corrections to the printed equation, units of the literature form
   bool normalised = false;  // throttle_angle forms meant to span [0, 1]
   std::vector<Parameter> params;
   std::vector<Signal> inputs;
@@ -45,18 +45,16 @@ struct FormInfo {
   std::vector<double> axis_y;
 
   // outputs = form(params, inputs), SI in and out.
-  std::function<void(const Constants&, const double* params, const double* inputs,
-                     double* outputs)>
+  std::function<void(const Constants&, const double* params, const double* inputs, double* outputs)>
       evaluate;
   // The same, with exact derivatives through ceres::Jet: dy_dp is outputs x params and
   // dy_dx outputs x inputs, both row-major; either may be null.
-  std::function<void(const Constants&, const double* params, const double* inputs,
-                     double* outputs, double* dy_dp, double* dy_dx)>
+  std::function<void(const Constants&, const double* params, const double* inputs, double* outputs,
+                     double* dy_dp, double* dy_dx)>
       evaluate_with_jacobian;
 
   // The same under the fitters' Jet (data inputs enter as constants).
-  std::function<void(const Constants&, const FitJet* params, const FitJet* inputs,
-                     FitJet* outputs)>
+  std::function<void(const Constants&, const FitJet* params, const FitJet* inputs, FitJet* outputs)>
       evaluate_fit_jet;
   // Whether the outputs are linear in the parameters (a direct QR solve applies).
   bool linear_in_params = false;

@@ -139,7 +139,8 @@ struct Poly3Angle {
   static constexpr Slot kSlot = Slot::kThrottleAngle;
   static constexpr const char* kEquation = "4.18";
   static constexpr const char* kTitle = "Crossley-Cook 3rd-degree polynomial";
-  static constexpr const char* kNote = "not normalised; phi in degrees; phi13 = -0.00063 as in the source";
+  static constexpr const char* kNote =
+      "not normalised; phi in degrees; phi13 = -0.00063 as in the source";
   static constexpr bool kNormalised = false;
   static constexpr std::array<ParamSpec, 4> kParams{{{"phi10", "-", 2.821, -1e3, 1e3},
                                                      {"phi11", "1/deg", -0.05231, -1e2, 1e2},

@@ -83,9 +83,8 @@ struct MoskwaArea {
       kSmallAngleCorrection ? "area.moskwa_corrected" : "area.moskwa";
   static constexpr Slot kSlot = Slot::kThrottleArea;
   static constexpr const char* kEquation = kSmallAngleCorrection ? "4.4-4.7" : "4.4-4.6";
-  static constexpr const char* kTitle = kSmallAngleCorrection
-                                            ? "Moskwa area, small-angle correction"
-                                            : "Moskwa throttle area";
+  static constexpr const char* kTitle =
+      kSmallAngleCorrection ? "Moskwa area, small-angle correction" : "Moskwa throttle area";
   static constexpr const char* kNote =
       "saturation at arccos(a cos phi_0) in the absolute angle (4.5 as printed is relative)";
   static constexpr std::array<ParamSpec, 0> kParams{};

@@ -14,14 +14,14 @@
 
 namespace mvemcal {
 
-inline constexpr SignalSpec kEngineSpeedInput = {"engine_speed", "rad/s", "krpm",
-                                                 83.77580409572782, 680.678408277788};
+inline constexpr SignalSpec kEngineSpeedInput = {"engine_speed", "rad/s", "krpm", 83.77580409572782,
+                                                 680.678408277788};
 inline constexpr SignalSpec kEngineSpeedInputRpm = {"engine_speed", "rad/s", "rpm",
                                                     83.77580409572782, 680.678408277788};
 inline constexpr SignalSpec kManifoldPressureInput = {"manifold_pressure", "Pa", "bar", 20e3,
                                                       105e3};
-inline constexpr SignalSpec kManifoldPressureInputKpa = {"manifold_pressure", "Pa", "kPa",
-                                                         20e3, 105e3};
+inline constexpr SignalSpec kManifoldPressureInputKpa = {"manifold_pressure", "Pa", "kPa", 20e3,
+                                                         105e3};
 inline constexpr SignalSpec kVolumetricEfficiencyOutput = {"eta_v", "-", "-", 0.2, 1.3};
 
 struct TaylorVolumetricEfficiency {

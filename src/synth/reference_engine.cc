@@ -1,12 +1,12 @@
 #include "synth/reference_engine.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "forms/pressure_ratio.h"
@@ -121,12 +121,12 @@ double TruthModel::FuelFlow(double speed, double manifold_pressure, double lambd
   return EngineFlow(speed, manifold_pressure) / (lambda * engine.fuel.stoichiometric_afr);
 }
 
-double TruthModel::BrakePower(double speed, double manifold_pressure, double lambda,
-                              double spark, bool fired) const {
-  const double indicated =
-      fired ? IndicatedEfficiency(speed, manifold_pressure, lambda, spark) *
-                  FuelFlow(speed, manifold_pressure, lambda) * engine.fuel.lower_heating_value
-            : 0.0;
+double TruthModel::BrakePower(double speed, double manifold_pressure, double lambda, double spark,
+                              bool fired) const {
+  const double indicated = fired ? IndicatedEfficiency(speed, manifold_pressure, lambda, spark) *
+                                       FuelFlow(speed, manifold_pressure, lambda) *
+                                       engine.fuel.lower_heating_value
+                                 : 0.0;
   return indicated - FrictionPower(speed) - PumpingPower(speed, manifold_pressure);
 }
 
@@ -149,20 +149,21 @@ namespace {
 // Sensor noise of the campaign (one standard deviation).
 struct Noise {
   double flow_rel = 0.01;
-  double pressure = 300.0;        // Pa
-  double speed = 5.0 * kRpm;      // rad/s
-  double torque = 0.4;            // N*m
+  double pressure = 300.0;    // Pa
+  double speed = 5.0 * kRpm;  // rad/s
+  double torque = 0.4;        // N*m
   double lambda = 0.005;
   double spark = 0.2 * kDeg;
   double throttle = 0.05 * kDeg;
-  double temperature = 0.3;       // K
-  double outlier_rate = 0.004;    // fraction of flow samples with a gross error
-  double outlier_size = 0.15;     // relative
+  double temperature = 0.3;     // K
+  double outlier_rate = 0.004;  // fraction of flow samples with a gross error
+  double outlier_size = 0.15;   // relative
 };
 
 double MeasuredFlow(double flow, const Noise& noise, Random* rng) {
   double m = flow * (1.0 + noise.flow_rel * rng->Normal());
-  if (rng->Uniform() < noise.outlier_rate) m *= 1.0 + (rng->Uniform() < 0.5 ? -1 : 1) * noise.outlier_size;
+  if (rng->Uniform() < noise.outlier_rate)
+    m *= 1.0 + (rng->Uniform() < 0.5 ? -1 : 1) * noise.outlier_size;
   return std::max(0.0, m);
 }
 
@@ -180,9 +181,9 @@ struct Sample {
 };
 
 // Simulates the engine on the dyno: manifold filling (4.36 with the truth's flows) by
-// backward Euler at 2 ms, a 30 ms throttle actuator lag, a 0.25 s flow-meter lag, and either a speed-controlled
-// dyno (speed follows the command exactly) or a road-load dyno (P_load = p6 n^3 plus an extra
-// torque, crankshaft 4.76). Samples at `rate` Hz with sensor noise.
+// backward Euler at 2 ms, a 30 ms throttle actuator lag, a 0.25 s flow-meter lag, and either a
+// speed-controlled dyno (speed follows the command exactly) or a road-load dyno (P_load = p6 n^3
+// plus an extra torque, crankshaft 4.76). Samples at `rate` Hz with sensor noise.
 std::vector<Sample> Simulate(const TruthModel& truth, double duration, double rate,
                              const std::function<Command(double)>& command, bool road_load,
                              bool fired, const Noise& noise, Random* rng) {
@@ -198,7 +199,9 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
   std::vector<Sample> samples;
   const long steps = static_cast<long>(std::llround(duration / dt));
   const long every = static_cast<long>(std::llround(1.0 / (rate * dt)));
-  auto spark_of = [&](const Command& c, double w, double p) { return truth.MbtAdvance(w, p) + c.spark_offset; };
+  auto spark_of = [&](const Command& c, double w, double p) {
+    return truth.MbtAdvance(w, p) + c.spark_offset;
+  };
   for (long k = 0; k <= steps; ++k) {
     const double t = k * dt;
     const Command c = command(t);
@@ -216,8 +219,9 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
       s.torque = brake / speed + noise.torque * rng->Normal();
       s.fuel = fired ? truth.FuelFlow(speed, pm, c.lambda) * (1.0 + 0.005 * rng->Normal()) : 0.0;
-      const double load = road_load ? truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed
-                                    : brake;
+      const double load =
+          road_load ? truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed
+                    : brake;
       s.load_power = load * (1.0 + 0.005 * rng->Normal());
       samples.push_back(s);
     }
@@ -304,9 +308,8 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
     commands.push_back(c);
   }
   const double duration = points.size() * (transition + hold) - 1.0 / rate;
-  const std::vector<Sample> samples =
-      Simulate(truth, duration, rate, HoldProfile(commands, transition, hold), false, fired,
-               Noise{}, rng);
+  const std::vector<Sample> samples = Simulate(
+      truth, duration, rate, HoldProfile(commands, transition, hold), false, fired, Noise{}, rng);
   GeneratedLog log;
   log.file_name = file_name;
   for (size_t k = 0; k < points.size(); ++k) {
@@ -321,10 +324,10 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
                       "air_mass_flow[kg/h],manifold_temperature[degC],lambda[-],"
                       "spark_advance[deg],brake_torque[N*m],fuel_mass_flow[g/s]");
     for (const Sample& s : samples) {
-      log.text += fmt::format("{:.2f},{:.1f},{:.3f},{:.3f},{:.3f},{:.2f},{:.4f},{:.2f},{:.2f},{:.4f}\n",
-                              s.t, s.speed / kRpm, 100.0 * Position(truth.engine, s.throttle),
-                              s.pm * 1e-3, s.flow * 3600.0, s.tm - 273.15, s.lambda,
-                              s.spark / kDeg, s.torque, s.fuel * 1e3);
+      log.text += fmt::format(
+          "{:.2f},{:.1f},{:.3f},{:.3f},{:.3f},{:.2f},{:.4f},{:.2f},{:.2f},{:.4f}\n", s.t,
+          s.speed / kRpm, 100.0 * Position(truth.engine, s.throttle), s.pm * 1e-3, s.flow * 3600.0,
+          s.tm - 273.15, s.lambda, s.spark / kDeg, s.torque, s.fuel * 1e3);
     }
   } else {
     log.text = Header({"mode: motoring (fuel cut); raw 10 Hz time series",
@@ -333,9 +336,9 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
                       "air_mass_flow[g/s],manifold_temperature[K],brake_torque[N*m],"
                       "fuel_mass_flow[g/s]");
     for (const Sample& s : samples) {
-      log.text += fmt::format("{:.2f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.2f},0\n", s.t,
-                              s.speed / kRpm, s.throttle / kDeg, s.pm * 1e-3, s.flow * 1e3, s.tm,
-                              s.torque);
+      log.text +=
+          fmt::format("{:.2f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.2f},0\n", s.t, s.speed / kRpm,
+                      s.throttle / kDeg, s.pm * 1e-3, s.flow * 1e3, s.tm, s.torque);
     }
   }
   return log;
@@ -392,15 +395,18 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
   }
   write("throttle_sweep.csv", sweep);
   write("throttle_sweep_liu.csv", liu);
-  write("throttle_sweep_liu.columns.json", nlohmann::json({
-      {"engine_speed", {{"column", "N"}, {"unit", "rev/s"}}},
-      {"throttle_position", {{"column", "alpha"}, {"unit", "-"}}},
-      {"manifold_pressure", {{"column", "p_im"}, {"unit", "Pa"}}},
-      {"air_mass_flow", {{"column", "m_dot_at"}, {"unit", "kg/s"}}},
-      {"ambient_pressure", {{"column", "p_amb"}, {"unit", "Pa"}}},
-      {"ambient_temperature", {{"column", "T_amb"}, {"unit", "K"}}},
-      {"manifold_temperature", {{"column", "T_im"}, {"unit", "K"}}},
-  }).dump(2) + "\n");
+  write("throttle_sweep_liu.columns.json",
+        nlohmann::json({
+                           {"engine_speed", {{"column", "N"}, {"unit", "rev/s"}}},
+                           {"throttle_position", {{"column", "alpha"}, {"unit", "-"}}},
+                           {"manifold_pressure", {{"column", "p_im"}, {"unit", "Pa"}}},
+                           {"air_mass_flow", {{"column", "m_dot_at"}, {"unit", "kg/s"}}},
+                           {"ambient_pressure", {{"column", "p_amb"}, {"unit", "Pa"}}},
+                           {"ambient_temperature", {{"column", "T_amb"}, {"unit", "K"}}},
+                           {"manifold_temperature", {{"column", "T_im"}, {"unit", "K"}}},
+                       })
+                .dump(2) +
+            "\n");
 
   // 2. Speed x load map, raw 10 Hz: 6 speeds x 7 throttle positions at lambda 1 and MBT, then
   // lambda 0.9 / 1.1 and spark -8 / +4 deg from MBT at 9 points.
@@ -408,12 +414,14 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
   const double positions[] = {0.04, 0.08, 0.14, 0.24, 0.40, 0.62, 1.0};
   for (int rpm = 1000; rpm <= 6000; rpm += 1000) {
     for (double pos : positions) {
-      map.push_back({rpm * kRpm, e.throttle.closed_angle + pos * (e.throttle.open_angle - e.throttle.closed_angle)});
+      map.push_back({rpm * kRpm, e.throttle.closed_angle +
+                                     pos * (e.throttle.open_angle - e.throttle.closed_angle)});
     }
   }
   for (double rpm : {2000.0, 3500.0, 5000.0}) {
     for (double pos : {0.14, 0.40, 1.0}) {
-      const double angle = e.throttle.closed_angle + pos * (e.throttle.open_angle - e.throttle.closed_angle);
+      const double angle =
+          e.throttle.closed_angle + pos * (e.throttle.open_angle - e.throttle.closed_angle);
       map.push_back({rpm * kRpm, angle, 0.9, 0.0});
       map.push_back({rpm * kRpm, angle, 1.1, 0.0});
       map.push_back({rpm * kRpm, angle, 1.0, -8.0 * kDeg});
@@ -455,8 +463,8 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
     const double p = truth.SteadyManifoldPressure(angle, w);
     const double power = truth.p6 * 1e3 * std::pow(Krpm(w), 3);
     load += fmt::format("{:.1f},{:.1f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
-                        deg, (p + 100.0 * rng.Normal()) * 1e-3,
-                        power / w + 0.2 * rng.Normal(), power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
+                        deg, (p + 100.0 * rng.Normal()) * 1e-3, power / w + 0.2 * rng.Normal(),
+                        power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
   }
   write("load_curve.csv", load);
 
@@ -469,13 +477,17 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
       c.throttle = deg * kDeg;
       steps.push_back(c);
     }
-    auto profile = [steps](double t) { return steps[std::min(steps.size() - 1, static_cast<size_t>(t / 5.0))]; };
-    const std::vector<Sample> s = Simulate(truth, 29.99, 100.0, profile, false, true, Noise{}, &rng);
-    std::string text = Header({"synthetic throttle steps at 2500 rpm (speed held by the dyno), "
-                               "100 Hz: manifold dynamics",
-                               "generator: mvemcal generate-dataset (truth in truth.json)"},
-                              "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
-                              "air_mass_flow[g/s],manifold_temperature[K]");
+    auto profile = [steps](double t) {
+      return steps[std::min(steps.size() - 1, static_cast<size_t>(t / 5.0))];
+    };
+    const std::vector<Sample> s =
+        Simulate(truth, 29.99, 100.0, profile, false, true, Noise{}, &rng);
+    std::string text =
+        Header({"synthetic throttle steps at 2500 rpm (speed held by the dyno), "
+                "100 Hz: manifold dynamics",
+                "generator: mvemcal generate-dataset (truth in truth.json)"},
+               "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
+               "air_mass_flow[g/s],manifold_temperature[K]");
     for (const Sample& x : s) {
       text += fmt::format("{:.2f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f}\n", x.t, x.speed / kRpm,
                           x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm);
@@ -509,11 +521,12 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
       return c;
     };
     const std::vector<Sample> s = Simulate(truth, 39.98, 50.0, start, true, true, Noise{}, &rng);
-    std::string text = Header({"synthetic load steps on a road-load dyno (p6 n^3 plus torque "
-                               "steps) at 25 deg throttle, 50 Hz: crankshaft dynamics",
-                               "generator: mvemcal generate-dataset (truth in truth.json)"},
-                              "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
-                              "brake_torque[N*m],load_power[kW]");
+    std::string text =
+        Header({"synthetic load steps on a road-load dyno (p6 n^3 plus torque "
+                "steps) at 25 deg throttle, 50 Hz: crankshaft dynamics",
+                "generator: mvemcal generate-dataset (truth in truth.json)"},
+               "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
+               "brake_torque[N*m],load_power[kW]");
     for (const Sample& x : s) {
       text += fmt::format("{:.2f},{:.1f},{:.3f},{:.3f},{:.2f},{:.4f}\n", x.t, x.speed / kRpm,
                           x.throttle / kDeg, x.pm * 1e-3, x.torque, x.load_power * 1e-3);
@@ -527,45 +540,73 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
   const nlohmann::json manifest = {
       {"engine", "engine.json"},
       {"logs",
-       {{{"file", "throttle_sweep.csv"}, {"kind", "steady points"}, {"feeds", {"throttle", "pressure"}}},
-        {{"file", "throttle_sweep_liu.csv"}, {"kind", "steady points, foreign names"},
-         {"columns", "throttle_sweep_liu.columns.json"}, {"feeds", {"throttle", "pressure"}}},
-        {{"file", "speed_load_map.csv"}, {"kind", "time series"}, {"feeds", {"ve", "thermal", "friction", "pumping"}}},
-        {{"file", "motoring.csv"}, {"kind", "time series, fuel cut"}, {"feeds", {"friction", "pumping"}}},
+       {{{"file", "throttle_sweep.csv"},
+         {"kind", "steady points"},
+         {"feeds", {"throttle", "pressure"}}},
+        {{"file", "throttle_sweep_liu.csv"},
+         {"kind", "steady points, foreign names"},
+         {"columns", "throttle_sweep_liu.columns.json"},
+         {"feeds", {"throttle", "pressure"}}},
+        {{"file", "speed_load_map.csv"},
+         {"kind", "time series"},
+         {"feeds", {"ve", "thermal", "friction", "pumping"}}},
+        {{"file", "motoring.csv"},
+         {"kind", "time series, fuel cut"},
+         {"feeds", {"friction", "pumping"}}},
         {{"file", "load_curve.csv"}, {"kind", "steady points"}, {"feeds", {"load"}}},
         {{"file", "throttle_steps.csv"}, {"kind", "time series"}, {"feeds", {"manifold"}}},
         {{"file", "load_steps.csv"}, {"kind", "time series"}, {"feeds", {"rotational"}}}}}};
   write("manifest.json", manifest.dump(2) + "\n");
   const nlohmann::json truth_json = {
       {"seed", seed},
-      {"throttle", {{"area", "Moskwa (4.4-4.6) + leak"}, {"leak_area_m2", truth.leak_area},
-                    {"cd", "cd_closed + cd_gain (1 - exp(-(phi - phi0)/cd_scale_deg))"},
-                    {"cd_closed", truth.cd_closed}, {"cd_gain", truth.cd_gain},
-                    {"cd_scale_deg", truth.cd_scale_deg}, {"flow", "isentropic orifice, gamma 1.4"}}},
+      {"throttle",
+       {{"area", "Moskwa (4.4-4.6) + leak"},
+        {"leak_area_m2", truth.leak_area},
+        {"cd", "cd_closed + cd_gain (1 - exp(-(phi - phi0)/cd_scale_deg))"},
+        {"cd_closed", truth.cd_closed},
+        {"cd_gain", truth.cd_gain},
+        {"cd_scale_deg", truth.cd_scale_deg},
+        {"flow", "isentropic orifice, gamma 1.4"}}},
       {"volumetric_efficiency",
-       {{"form", "(peak - curv (n - n_peak)^2) (1 - residual exp(-pm/residual_bar)) + ripple "
-                 "sin(2 pi n / ripple_krpm + 0.6); n in krpm, pm in bar"},
-        {"peak", truth.ve_peak}, {"n_peak_krpm", truth.ve_peak_krpm}, {"curv", truth.ve_curvature},
-        {"residual", truth.ve_residual}, {"residual_bar", truth.ve_residual_bar},
-        {"ripple", truth.ve_ripple}, {"ripple_krpm", truth.ve_ripple_krpm}}},
+       {{"form",
+         "(peak - curv (n - n_peak)^2) (1 - residual exp(-pm/residual_bar)) + ripple "
+         "sin(2 pi n / ripple_krpm + 0.6); n in krpm, pm in bar"},
+        {"peak", truth.ve_peak},
+        {"n_peak_krpm", truth.ve_peak_krpm},
+        {"curv", truth.ve_curvature},
+        {"residual", truth.ve_residual},
+        {"residual_bar", truth.ve_residual_bar},
+        {"ripple", truth.ve_ripple},
+        {"ripple_krpm", truth.ve_ripple_krpm}}},
       {"indicated_efficiency",
-       {{"form", "eta_max (1 - 0.30 n^-0.85)(0.90 + 0.22 pm - 0.12 pm^2)(1 - k (lambda - 1.05)^2)"
-                 "(1 - 0.0004 (spark - mbt)^2), k = 1.6 rich / 0.8 lean, mbt = 12 + 5 n - 10 pm deg"},
+       {{"form",
+         "eta_max (1 - 0.30 n^-0.85)(0.90 + 0.22 pm - 0.12 pm^2)(1 - k (lambda - 1.05)^2)"
+         "(1 - 0.0004 (spark - mbt)^2), k = 1.6 rich / 0.8 lean, mbt = 12 + 5 n - 10 pm deg"},
         {"eta_max", truth.eta_max}}},
-      {"friction", {{"form", "FMEP (f0 + f1 n + f2 n^2) bar, P = FMEP V_d n_rev/2"},
-                    {"f0_bar", truth.fmep0_bar}, {"f1_bar", truth.fmep1_bar}, {"f2_bar", truth.fmep2_bar}}},
-      {"pumping", {{"form", "(P_exh - Pm) V_d n_rev/2, P_exh = P0 + b (m_e/0.08)^2"},
-                   {"backpressure_pa", truth.backpressure_pa}}},
+      {"friction",
+       {{"form", "FMEP (f0 + f1 n + f2 n^2) bar, P = FMEP V_d n_rev/2"},
+        {"f0_bar", truth.fmep0_bar},
+        {"f1_bar", truth.fmep1_bar},
+        {"f2_bar", truth.fmep2_bar}}},
+      {"pumping",
+       {{"form", "(P_exh - Pm) V_d n_rev/2, P_exh = P0 + b (m_e/0.08)^2"},
+        {"backpressure_pa", truth.backpressure_pa}}},
       {"manifold_temperature_K", truth.manifold_temperature},
       {"manifold_volume_m3", e.manifold_volume},
       {"inertia_kgm2", truth.inertia},
       {"load_p6_kW_per_krpm3", truth.p6},
-      {"noise", {{"flow", "1 % (0.3 % in averaged tables)"}, {"manifold_pressure", "0.3 kPa (0.1)"},
-                 {"speed", "5 rpm"}, {"torque", "0.4 N*m"}, {"lambda", 0.005},
-                 {"flow_outliers", "0.4 % of samples +/- 15 %; rows 58 and 204 of the sweep +8 %"},
-                 {"flow_sensor_lag_s", 0.25}, {"throttle_actuator_lag_s", 0.03}}}};
+      {"noise",
+       {{"flow", "1 % (0.3 % in averaged tables)"},
+        {"manifold_pressure", "0.3 kPa (0.1)"},
+        {"speed", "5 rpm"},
+        {"torque", "0.4 N*m"},
+        {"lambda", 0.005},
+        {"flow_outliers", "0.4 % of samples +/- 15 %; rows 58 and 204 of the sweep +8 %"},
+        {"flow_sensor_lag_s", 0.25},
+        {"throttle_actuator_lag_s", 0.03}}}};
   write("truth.json", truth_json.dump(2) + "\n");
-  write("README.md", fmt::format(R"(# reference-engine: a synthetic dyno campaign
+  write("README.md",
+        fmt::format(R"(# reference-engine: a synthetic dyno campaign
 
 **These data are synthetic.** No engine was measured. They were written by
 `mvemcal generate-dataset --out datasets/reference-engine --seed {seed}` from a known truth
@@ -612,16 +653,16 @@ wide open at 90 deg, manifold 4 L, gasoline (43 MJ/kg, 14.67), ambient 100 kPa a
 `manifest.json` says which log feeds which slot; `mvemcal inspect LOG --engine engine.json`
 shows the columns, ranges, steady-state windows and the slots each log can feed.
 )",
-      fmt::arg("seed", seed), fmt::arg("leak", truth.leak_area), fmt::arg("cd0", truth.cd_closed),
-      fmt::arg("cdg", truth.cd_gain), fmt::arg("cds", truth.cd_scale_deg),
-      fmt::arg("vp", truth.ve_peak), fmt::arg("vc", truth.ve_curvature),
-      fmt::arg("vn", truth.ve_peak_krpm), fmt::arg("vr", truth.ve_residual),
-      fmt::arg("vrb", truth.ve_residual_bar), fmt::arg("vrip", truth.ve_ripple),
-      fmt::arg("vrk", truth.ve_ripple_krpm), fmt::arg("tm", truth.manifold_temperature),
-      fmt::arg("eta", truth.eta_max), fmt::arg("f0", truth.fmep0_bar),
-      fmt::arg("f1", truth.fmep1_bar), fmt::arg("f2", truth.fmep2_bar),
-      fmt::arg("bp", truth.backpressure_pa), fmt::arg("p6", truth.p6),
-      fmt::arg("inertia", truth.inertia)));
+                    fmt::arg("seed", seed), fmt::arg("leak", truth.leak_area),
+                    fmt::arg("cd0", truth.cd_closed), fmt::arg("cdg", truth.cd_gain),
+                    fmt::arg("cds", truth.cd_scale_deg), fmt::arg("vp", truth.ve_peak),
+                    fmt::arg("vc", truth.ve_curvature), fmt::arg("vn", truth.ve_peak_krpm),
+                    fmt::arg("vr", truth.ve_residual), fmt::arg("vrb", truth.ve_residual_bar),
+                    fmt::arg("vrip", truth.ve_ripple), fmt::arg("vrk", truth.ve_ripple_krpm),
+                    fmt::arg("tm", truth.manifold_temperature), fmt::arg("eta", truth.eta_max),
+                    fmt::arg("f0", truth.fmep0_bar), fmt::arg("f1", truth.fmep1_bar),
+                    fmt::arg("f2", truth.fmep2_bar), fmt::arg("bp", truth.backpressure_pa),
+                    fmt::arg("p6", truth.p6), fmt::arg("inertia", truth.inertia)));
 }
 
 }  // namespace mvemcal::synth

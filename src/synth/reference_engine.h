@@ -25,34 +25,34 @@ namespace mvemcal::synth {
 
 // The truth, SI unless named otherwise. Defaults are the bundled campaign's.
 struct TruthModel {
-  EngineSpec engine;             // geometry and constants as the user knows them
-  double leak_area = 1.2e-5;     // m^2, idle bypass and plate clearance
-  double cd_closed = 0.62;       // discharge coefficient near closure
-  double cd_gain = 0.20;         // rise of C_d with opening ...
-  double cd_scale_deg = 15.0;    // ... over this many degrees
-  double ve_peak = 0.92;         // eta_v at the tuned speed, wide open
+  EngineSpec engine;           // geometry and constants as the user knows them
+  double leak_area = 1.2e-5;   // m^2, idle bypass and plate clearance
+  double cd_closed = 0.62;     // discharge coefficient near closure
+  double cd_gain = 0.20;       // rise of C_d with opening ...
+  double cd_scale_deg = 15.0;  // ... over this many degrees
+  double ve_peak = 0.92;       // eta_v at the tuned speed, wide open
   double ve_peak_krpm = 3.8;
-  double ve_curvature = 0.010;   // 1/krpm^2
-  double ve_residual = 0.11;     // loss of eta_v at low pressure (residual gas) ...
-  double ve_residual_bar = 0.25; // ... decaying over this pressure
-  double ve_ripple = 0.018;      // tuning ripple amplitude ...
-  double ve_ripple_krpm = 1.7;   // ... and period in speed
+  double ve_curvature = 0.010;    // 1/krpm^2
+  double ve_residual = 0.11;      // loss of eta_v at low pressure (residual gas) ...
+  double ve_residual_bar = 0.25;  // ... decaying over this pressure
+  double ve_ripple = 0.018;       // tuning ripple amplitude ...
+  double ve_ripple_krpm = 1.7;    // ... and period in speed
   double eta_max = 0.395;
   double fmep0_bar = 0.55, fmep1_bar = 0.11, fmep2_bar = 0.028;  // FMEP in krpm
-  double backpressure_pa = 8e3;  // exhaust back pressure at 0.08 kg/s, quadratic in flow
+  double backpressure_pa = 8e3;         // exhaust back pressure at 0.08 kg/s, quadratic in flow
   double manifold_temperature = 305.0;  // K
-  double inertia = 0.2;          // kg*m^2
-  double p6 = 0.42;              // kW/krpm^3, dyno road-load coefficient
+  double inertia = 0.2;                 // kg*m^2
+  double p6 = 0.42;                     // kW/krpm^3, dyno road-load coefficient
 
   double DischargeCoefficient(double throttle_angle) const;
   double ThrottleFlow(double throttle_angle, double manifold_pressure) const;  // kg/s
   double VolumetricEfficiency(double speed, double manifold_pressure) const;
-  double EngineFlow(double speed, double manifold_pressure) const;            // kg/s
-  double MbtAdvance(double speed, double manifold_pressure) const;            // rad
+  double EngineFlow(double speed, double manifold_pressure) const;  // kg/s
+  double MbtAdvance(double speed, double manifold_pressure) const;  // rad
   double IndicatedEfficiency(double speed, double manifold_pressure, double lambda,
                              double spark) const;
-  double FrictionPower(double speed) const;                                   // W
-  double PumpingPower(double speed, double manifold_pressure) const;          // W
+  double FrictionPower(double speed) const;                           // W
+  double PumpingPower(double speed, double manifold_pressure) const;  // W
   double FuelFlow(double speed, double manifold_pressure, double lambda) const;
   // Brake power with combustion (fired) or without (motoring: fuel cut).
   double BrakePower(double speed, double manifold_pressure, double lambda, double spark,

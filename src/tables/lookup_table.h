@@ -54,8 +54,7 @@ inline void CheckNodes(const std::vector<double>& nodes, const char* axis) {
 // may each be double or ceres::Jet; the result has the type of their product.
 template <typename X, typename V>
 auto Interpolate1D(const double* nodes, int n, const V* values, const X& x,
-                   Extrapolation extrapolation = Extrapolation::kClamp)
-    -> decltype(values[0] * x) {
+                   Extrapolation extrapolation = Extrapolation::kClamp) -> decltype(values[0] * x) {
   using R = decltype(values[0] * x);
   const double xs = ScalarPart(x);
   if (extrapolation == Extrapolation::kClamp) {
@@ -71,8 +70,8 @@ auto Interpolate1D(const double* nodes, int n, const V* values, const X& x,
 
 // Bilinear interpolation of values (row-major: values[i * ny + j] at (xs[i], ys[j])).
 template <typename X, typename Y, typename V>
-auto Interpolate2D(const double* xs, int nx, const double* ys, int ny, const V* values,
-                   const X& x, const Y& y, Extrapolation extrapolation = Extrapolation::kClamp)
+auto Interpolate2D(const double* xs, int nx, const double* ys, int ny, const V* values, const X& x,
+                   const Y& y, Extrapolation extrapolation = Extrapolation::kClamp)
     -> decltype(values[0] * x * y) {
   using R = decltype(values[0] * x * y);
   // Clamping is applied to the coordinates, which makes the table constant (zero slope)
@@ -130,7 +129,9 @@ class Table2D {
  public:
   Table2D(std::vector<double> xs, std::vector<double> ys, std::vector<double> values,
           Extrapolation extrapolation = Extrapolation::kClamp)
-      : xs_(std::move(xs)), ys_(std::move(ys)), values_(std::move(values)),
+      : xs_(std::move(xs)),
+        ys_(std::move(ys)),
+        values_(std::move(values)),
         extrapolation_(extrapolation) {
     table_internal::CheckNodes(xs_, "x");
     table_internal::CheckNodes(ys_, "y");

@@ -10,7 +10,7 @@
 namespace mvemcal {
 
 struct QuantityInfo {
-  const char* name;       // canonical column name
+  const char* name;  // canonical column name
   Dimension dimension;
   const char* description;
 };

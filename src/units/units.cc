@@ -1,12 +1,12 @@
 #include "units/units.h"
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "common/error.h"
 
@@ -33,9 +33,13 @@ const std::vector<Unit>& Table() {
 
       {"K", Dimension::kTemperature, 1.0, 0.0},
       {"degC", Dimension::kTemperature, 1.0, 273.15},
-      {"\xC2\xB0" "C", Dimension::kTemperature, 1.0, 273.15},
+      {"\xC2\xB0"
+       "C",
+       Dimension::kTemperature, 1.0, 273.15},
       {"degF", Dimension::kTemperature, 5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0},
-      {"\xC2\xB0" "F", Dimension::kTemperature, 5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0},
+      {"\xC2\xB0"
+       "F",
+       Dimension::kTemperature, 5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0},
 
       {"rad/s", Dimension::kAngularSpeed, 1.0, 0.0},
       {"rpm", Dimension::kAngularSpeed, 2.0 * kPi / 60.0, 0.0},
@@ -126,44 +130,76 @@ std::string KnownList(Dimension dimension) {
 
 const char* DimensionName(Dimension dimension) {
   switch (dimension) {
-    case Dimension::kDimensionless: return "dimensionless quantity";
-    case Dimension::kPressure: return "pressure";
-    case Dimension::kTemperature: return "temperature";
-    case Dimension::kAngularSpeed: return "rotational speed";
-    case Dimension::kAngle: return "angle";
-    case Dimension::kMassFlow: return "mass flow";
-    case Dimension::kTorque: return "torque";
-    case Dimension::kPower: return "power";
-    case Dimension::kTime: return "time";
-    case Dimension::kLength: return "length";
-    case Dimension::kArea: return "area";
-    case Dimension::kVolume: return "volume";
-    case Dimension::kMass: return "mass";
-    case Dimension::kSpecificEnergy: return "specific energy";
-    case Dimension::kInertia: return "moment of inertia";
-    case Dimension::kSpecificGasConstant: return "specific gas constant";
+    case Dimension::kDimensionless:
+      return "dimensionless quantity";
+    case Dimension::kPressure:
+      return "pressure";
+    case Dimension::kTemperature:
+      return "temperature";
+    case Dimension::kAngularSpeed:
+      return "rotational speed";
+    case Dimension::kAngle:
+      return "angle";
+    case Dimension::kMassFlow:
+      return "mass flow";
+    case Dimension::kTorque:
+      return "torque";
+    case Dimension::kPower:
+      return "power";
+    case Dimension::kTime:
+      return "time";
+    case Dimension::kLength:
+      return "length";
+    case Dimension::kArea:
+      return "area";
+    case Dimension::kVolume:
+      return "volume";
+    case Dimension::kMass:
+      return "mass";
+    case Dimension::kSpecificEnergy:
+      return "specific energy";
+    case Dimension::kInertia:
+      return "moment of inertia";
+    case Dimension::kSpecificGasConstant:
+      return "specific gas constant";
   }
   return "?";
 }
 
 const char* SiSymbol(Dimension dimension) {
   switch (dimension) {
-    case Dimension::kDimensionless: return "-";
-    case Dimension::kPressure: return "Pa";
-    case Dimension::kTemperature: return "K";
-    case Dimension::kAngularSpeed: return "rad/s";
-    case Dimension::kAngle: return "rad";
-    case Dimension::kMassFlow: return "kg/s";
-    case Dimension::kTorque: return "N*m";
-    case Dimension::kPower: return "W";
-    case Dimension::kTime: return "s";
-    case Dimension::kLength: return "m";
-    case Dimension::kArea: return "m^2";
-    case Dimension::kVolume: return "m^3";
-    case Dimension::kMass: return "kg";
-    case Dimension::kSpecificEnergy: return "J/kg";
-    case Dimension::kInertia: return "kg*m^2";
-    case Dimension::kSpecificGasConstant: return "J/(kg*K)";
+    case Dimension::kDimensionless:
+      return "-";
+    case Dimension::kPressure:
+      return "Pa";
+    case Dimension::kTemperature:
+      return "K";
+    case Dimension::kAngularSpeed:
+      return "rad/s";
+    case Dimension::kAngle:
+      return "rad";
+    case Dimension::kMassFlow:
+      return "kg/s";
+    case Dimension::kTorque:
+      return "N*m";
+    case Dimension::kPower:
+      return "W";
+    case Dimension::kTime:
+      return "s";
+    case Dimension::kLength:
+      return "m";
+    case Dimension::kArea:
+      return "m^2";
+    case Dimension::kVolume:
+      return "m^3";
+    case Dimension::kMass:
+      return "kg";
+    case Dimension::kSpecificEnergy:
+      return "J/kg";
+    case Dimension::kInertia:
+      return "kg*m^2";
+    case Dimension::kSpecificGasConstant:
+      return "J/(kg*K)";
   }
   return "?";
 }
@@ -188,8 +224,7 @@ const Unit& ParseUnit(std::string_view symbol, Dimension expected, std::string_v
   const Unit* unit = FindUnit(symbol);
   if (unit == nullptr) {
     throw InputError(fmt::format("unknown unit '{}' for {}: expected a {} unit, one of: {}",
-                                 Trim(symbol), what, DimensionName(expected),
-                                 KnownList(expected)));
+                                 Trim(symbol), what, DimensionName(expected), KnownList(expected)));
   }
   if (unit->dimension != expected) {
     throw InputError(fmt::format("unit '{}' for {} is a {} unit: expected a {} unit, one of: {}",
@@ -202,16 +237,17 @@ const Unit& ParseUnit(std::string_view symbol, Dimension expected, std::string_v
 double ParseQuantity(std::string_view text, Dimension expected, std::string_view what) {
   const std::string trimmed(Trim(text));
   if (trimmed.empty()) {
-    throw InputError(fmt::format("empty value for {}: expected a number with a {} unit",
-                                 what, DimensionName(expected)));
+    throw InputError(fmt::format("empty value for {}: expected a number with a {} unit", what,
+                                 DimensionName(expected)));
   }
   const char* begin = trimmed.c_str();
   char* end = nullptr;
   const double value = std::strtod(begin, &end);
   if (end == begin) {
-    throw InputError(fmt::format("'{}' for {} does not start with a number: expected e.g. "
-                                 "'1.5 {}'",
-                                 trimmed, what, KnownList(expected).substr(0, KnownList(expected).find(' '))));
+    throw InputError(
+        fmt::format("'{}' for {} does not start with a number: expected e.g. "
+                    "'1.5 {}'",
+                    trimmed, what, KnownList(expected).substr(0, KnownList(expected).find(' '))));
   }
   if (!std::isfinite(value)) {
     throw InputError(fmt::format("'{}' for {} is not a finite number", trimmed, what));

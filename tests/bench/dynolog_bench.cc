@@ -6,6 +6,9 @@
 // BM_LoadVsBareReader times both in the same iteration and reports their ratio
 // (mvemcal / bare): the issue asks for at most 1.3.
 
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,9 +16,6 @@
 #include <fstream>
 #include <random>
 #include <string>
-
-#include <benchmark/benchmark.h>
-#include <fmt/format.h>
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wstringop-truncation"
@@ -41,8 +41,10 @@ const std::string& BenchLog() {
     std::normal_distribution<double> noise(0.0, 1.0);
     std::FILE* f = std::fopen(p.c_str(), "wb");
     std::fputs("# generated for the dyno-log benchmark\n", f);
-    std::fputs("time[s],engine_speed[rpm],manifold_pressure[kPa],throttle_angle[deg],"
-               "air_mass_flow[g/s],manifold_temperature[K],lambda[-],brake_torque[N*m]\n", f);
+    std::fputs(
+        "time[s],engine_speed[rpm],manifold_pressure[kPa],throttle_angle[deg],"
+        "air_mass_flow[g/s],manifold_temperature[K],lambda[-],brake_torque[N*m]\n",
+        f);
     for (size_t i = 0; i < kRows; ++i) {
       const double t = i * 0.01;
       const int hold = static_cast<int>(t / 10.0);
@@ -50,13 +52,13 @@ const std::string& BenchLog() {
       const double throttle = 10.0 + 7.0 * (hold % 11);
       const double pm = 20.0 + 0.8 * throttle;
       const double flow = 1e-3 * speed * pm / 40.0;
-      std::fputs(fmt::format("{:.4f},{:.5f},{:.6f},{:.6f},{:.8f},{:.5f},{:.7f},{:.5f}\n", t,
-                             speed + 5.0 * noise(rng), pm + 0.3 * noise(rng),
-                             throttle + 0.05 * noise(rng), flow * (1.0 + 0.01 * noise(rng)),
-                             305.0 + 0.3 * noise(rng), 1.0 + 0.005 * noise(rng),
-                             100.0 + 0.4 * noise(rng))
-                     .c_str(),
-                 f);
+      std::fputs(
+          fmt::format("{:.4f},{:.5f},{:.6f},{:.6f},{:.8f},{:.5f},{:.7f},{:.5f}\n", t,
+                      speed + 5.0 * noise(rng), pm + 0.3 * noise(rng), throttle + 0.05 * noise(rng),
+                      flow * (1.0 + 0.01 * noise(rng)), 305.0 + 0.3 * noise(rng),
+                      1.0 + 0.005 * noise(rng), 100.0 + 0.4 * noise(rng))
+              .c_str(),
+          f);
     }
     std::fclose(f);
     return p;
@@ -69,9 +71,9 @@ double BareReaderSeconds(const std::string& path) {
   io::CSVReader<8, io::trim_chars<' ', '\t'>, io::double_quote_escape<',', '"'>,
                 io::throw_on_overflow, io::single_line_comment<'#'>>
       in(path);
-  in.read_header(io::ignore_extra_column, "time[s]", "engine_speed[rpm]",
-                 "manifold_pressure[kPa]", "throttle_angle[deg]", "air_mass_flow[g/s]",
-                 "manifold_temperature[K]", "lambda[-]", "brake_torque[N*m]");
+  in.read_header(io::ignore_extra_column, "time[s]", "engine_speed[rpm]", "manifold_pressure[kPa]",
+                 "throttle_angle[deg]", "air_mass_flow[g/s]", "manifold_temperature[K]",
+                 "lambda[-]", "brake_torque[N*m]");
   double a, b, c, d, e, f, g, h;
   double sum = 0.0;
   size_t rows = 0;

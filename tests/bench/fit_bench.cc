@@ -3,9 +3,9 @@
 // statistics) and, for comparison in the same process, through the general iterative path
 // (Ceres LM on batched residual blocks, autodiff through the forms).
 
-#include <random>
-
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 #include "dynolog/dyno_log.h"
 #include "engine/engine_spec.h"
@@ -31,7 +31,8 @@ ThrottlePoints Points(size_t n) {
     p.angle.push_back(a);
     p.pressure_ratio.push_back(r);
     p.ambient_factor.push_back(1.0);
-    p.flow.push_back(0.128 * g->Evaluate1(c, truth, {a}) * f->Evaluate1(c, {}, {r}) * (1.0 + noise(rng)));
+    p.flow.push_back(0.128 * g->Evaluate1(c, truth, {a}) * f->Evaluate1(c, {}, {r}) *
+                     (1.0 + noise(rng)));
   }
   return p;
 }
@@ -58,13 +59,17 @@ void BM_ThrottleFitIterative(benchmark::State& state) {
   }
   state.counters["M_thr"] = m;
 }
-BENCHMARK(BM_ThrottleFitIterative)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ThrottleFitIterative)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond);
 
 // The Hendricks thermal model (22 parameters) with the Hendricks losses on the bundled speed x
 // load map's 78 steady points (the second figure).
 void BM_HendricksThermalOnBundledMap(benchmark::State& state) {
-  static const EngineSpec engine = LoadEngineSpec(std::string(MVEMCAL_SOURCE_DIR) +
-                                                  "/datasets/reference-engine/engine.json");
+  static const EngineSpec engine =
+      LoadEngineSpec(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine/engine.json");
   ReadOptions read;
   read.engine = &engine;
   static const std::vector<OperatingPoint> points = OperatingPoints(

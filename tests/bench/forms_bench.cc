@@ -3,13 +3,13 @@
 // map forms through the registry. Inputs are spread over each form's envelope so branches are
 // exercised as in a fit.
 
+#include <benchmark/benchmark.h>
+
 #include <array>
 #include <random>
 #include <string>
 #include <tuple>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "forms/all_forms.h"
 #include "forms/registry.h"

@@ -2,14 +2,14 @@
 // its equation number, and bad usage or bad input exits 2 with one line naming the place,
 // leaving no output file.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include "common/test_util.h"
 #include "forms/registry.h"

@@ -1,12 +1,12 @@
 // `mvemcal fit custom`: a NIST problem end to end (certified values, JSON contract with
 // provenance), and bad usage or bad input exiting 2 with the place and no output file.
 
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <fstream>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "common/test_util.h"
 
@@ -30,9 +30,10 @@ std::string MisraCsv() {
 TEST(FitCli, CustomFitMatchesCertifiedValuesAndWritesTheContract) {
   const std::string out = ::testing::TempDir() + "/fit_cli_misra1a.json";
   std::remove(out.c_str());
-  const auto r = RunMvemcal("fit custom --data " + MisraCsv() +
-                                " --expr \"y = b1*(1-exp[-b2*x])\" --start b1=500,b2=1e-4 --out " + out,
-                            "fit_ok");
+  const auto r =
+      RunMvemcal("fit custom --data " + MisraCsv() +
+                     " --expr \"y = b1*(1-exp[-b2*x])\" --start b1=500,b2=1e-4 --out " + out,
+                 "fit_ok");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("converged"), std::string::npos) << r.out;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
@@ -44,7 +45,8 @@ TEST(FitCli, CustomFitMatchesCertifiedValuesAndWritesTheContract) {
   EXPECT_EQ(j["statistics"]["n"], 14);
   EXPECT_EQ(j["parameters"][0]["ci95"].size(), 2u);
   EXPECT_EQ(j["provenance"]["inputs"][0]["sha256"].get<std::string>().size(), 64u);
-  EXPECT_NE(j["provenance"]["command_line"].get<std::string>().find("fit custom"), std::string::npos);
+  EXPECT_NE(j["provenance"]["command_line"].get<std::string>().find("fit custom"),
+            std::string::npos);
   EXPECT_TRUE(j["converged"].get<bool>());
 }
 
@@ -60,20 +62,24 @@ TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
       {"--expr \"y = b1*(1-exp(-b2*z))\" --start b1=500,b2=1e-4", "'z' is neither a parameter"},
       {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500", "'b2' is neither a parameter"},
       {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=abc", "not a finite number"},
-      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --fix b3=1", "b3 is not a parameter"},
-      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --loss bogus", "unknown loss 'bogus'"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --fix b3=1",
+       "b3 is not a parameter"},
+      {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --loss bogus",
+       "unknown loss 'bogus'"},
       {"--expr \"b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4", "expected 'response = model'"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
     std::remove(out.c_str());
-    const auto r = RunMvemcal("fit custom --data " + data + " " + c.args + " --out " + out, "fit_bad");
+    const auto r =
+        RunMvemcal("fit custom --data " + data + " " + c.args + " --out " + out, "fit_bad");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_FALSE(FileExists(out));
   }
-  const auto missing = RunMvemcal("fit custom --data /nonexistent.csv --expr \"y = a*x\" --start a=1 --out " + out,
-                                  "fit_missing");
+  const auto missing =
+      RunMvemcal("fit custom --data /nonexistent.csv --expr \"y = a*x\" --start a=1 --out " + out,
+                 "fit_missing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_FALSE(FileExists(out));
 }
@@ -82,9 +88,10 @@ TEST(FitCli, ThrottleOnTheBundledSweep) {
   const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
   const std::string out = ::testing::TempDir() + "/fit_cli_throttle.json";
   std::remove(out.c_str());
-  const auto r = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
-                                "/throttle_sweep.csv --form g.hendricks_cos2*f.isentropic --out " + out,
-                            "fit_throttle");
+  const auto r =
+      RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                     "/throttle_sweep.csv --form g.hendricks_cos2*f.isentropic --out " + out,
+                 "fit_throttle");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
   EXPECT_EQ(j["slot"], "throttle");
@@ -94,23 +101,25 @@ TEST(FitCli, ThrottleOnTheBundledSweep) {
   EXPECT_TRUE(j["converged"].get<bool>());
   // The foreign-named twin through its column map gives the same fit.
   const std::string out2 = ::testing::TempDir() + "/fit_cli_throttle_liu.json";
-  const auto r2 = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
-                                 "/throttle_sweep_liu.csv --columns " + dataset +
-                                 "/throttle_sweep_liu.columns.json --form g.hendricks_cos2*f.isentropic --out " + out2,
-                             "fit_throttle_liu");
+  const auto r2 = RunMvemcal(
+      "fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+          "/throttle_sweep_liu.csv --columns " + dataset +
+          "/throttle_sweep_liu.columns.json --form g.hendricks_cos2*f.isentropic --out " + out2,
+      "fit_throttle_liu");
   ASSERT_EQ(r2.exit_code, 0) << r2.err;
   const nlohmann::json j2 = nlohmann::json::parse(ReadFile(out2));
   EXPECT_NEAR(j2["parameters"][0]["value"].get<double>(), j["parameters"][0]["value"].get<double>(),
               1e-6 * j["parameters"][0]["value"].get<double>());
   // Bad usage: an unknown form, a log without air flow.
   std::remove(out.c_str());
-  const auto bad = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
-                                  "/throttle_sweep.csv --form g.bogus*f.isentropic --out " + out,
-                              "fit_throttle_bad");
+  const auto bad =
+      RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
+                     "/throttle_sweep.csv --form g.bogus*f.isentropic --out " + out,
+                 "fit_throttle_bad");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("unknown throttle_angle form 'g.bogus'"), std::string::npos) << bad.err;
-  const auto missing = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " + dataset +
-                                      "/load_curve.csv --out " + out,
+  const auto missing = RunMvemcal("fit throttle --engine " + dataset + "/engine.json --data " +
+                                      dataset + "/load_curve.csv --out " + out,
                                   "fit_throttle_missing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("missing required column 'air_mass_flow' for the throttle fit"),
@@ -123,24 +132,25 @@ TEST(FitCli, SlotFitsOnTheBundledEngine) {
   const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
   const std::string out = ::testing::TempDir() + "/fit_cli_slot.json";
   std::remove(out.c_str());
-  const auto load = RunMvemcal("fit load --engine " + d + "/engine.json --data " + d +
-                                   "/load_curve.csv --out " + out,
-                               "fit_load");
+  const auto load = RunMvemcal(
+      "fit load --engine " + d + "/engine.json --data " + d + "/load_curve.csv --out " + out,
+      "fit_load");
   ASSERT_EQ(load.exit_code, 0) << load.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
   EXPECT_EQ(j["slot"], "load");
   EXPECT_NEAR(j["parameters"][0]["value"].get<double>(), 0.42, 0.002);  // truth.json p6
-  const auto losses = RunMvemcal("fit losses --engine " + d + "/engine.json --data " + d +
-                                     "/motoring.csv --out " + out,
-                                 "fit_losses");
+  const auto losses = RunMvemcal(
+      "fit losses --engine " + d + "/engine.json --data " + d + "/motoring.csv --out " + out,
+      "fit_losses");
   EXPECT_EQ(losses.exit_code, 0) << losses.err;
   EXPECT_NE(losses.out.find("friction.hendricks+pumping.hendricks"), std::string::npos);
   std::remove(out.c_str());
-  const auto bad = RunMvemcal("fit ve --engine " + d + "/engine.json --data " + d +
-                                  "/load_curve.csv --out " + out,
-                              "fit_ve_bad");
+  const auto bad = RunMvemcal(
+      "fit ve --engine " + d + "/engine.json --data " + d + "/load_curve.csv --out " + out,
+      "fit_ve_bad");
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("missing required column 'air_mass_flow' for the ve fit"), std::string::npos)
+  EXPECT_NE(bad.err.find("missing required column 'air_mass_flow' for the ve fit"),
+            std::string::npos)
       << bad.err;
   EXPECT_FALSE(FileExists(out));
 }

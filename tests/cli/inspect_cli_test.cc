@@ -1,11 +1,11 @@
 // `mvemcal inspect` on bad logs: exit code 2, one line naming file, line and column with the
 // reason, and no output file; on good logs: exit 0, the windows and the slots it can feed.
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/test_util.h"
 #include "dynolog/malformed_cases.h"
@@ -46,8 +46,8 @@ TEST(InspectCli, EveryMalformedLogExitsTwoWithPlaceAndWritesNothing) {
 }
 
 TEST(InspectCli, MissingColumnOrRowsForASlotExitTwo) {
-  const auto r = RunMvemcal("inspect " + kData + "/valid.csv --engine " + kEngine + " --for thermal",
-                            "inspect_for");
+  const auto r = RunMvemcal(
+      "inspect " + kData + "/valid.csv --engine " + kEngine + " --for thermal", "inspect_for");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("missing required column 'brake_torque' for the thermal fit"),
             std::string::npos)
@@ -57,7 +57,8 @@ TEST(InspectCli, MissingColumnOrRowsForASlotExitTwo) {
   EXPECT_EQ(rows.exit_code, 2);
   EXPECT_NE(rows.err.find("only 4 data rows: the ve fit needs at least 5"), std::string::npos)
       << rows.err;
-  EXPECT_EQ(RunMvemcal("inspect " + kData + "/valid.csv --for bogus", "inspect_bogus").exit_code, 2);
+  EXPECT_EQ(RunMvemcal("inspect " + kData + "/valid.csv --for bogus", "inspect_bogus").exit_code,
+            2);
   EXPECT_EQ(RunMvemcal("inspect /nonexistent.csv", "inspect_missing").exit_code, 2);
 }
 
@@ -82,17 +83,17 @@ TEST(InspectCli, BundledMapShowsWindowsAndSlotsAndWritesPoints) {
   EXPECT_NE(r.out.find("load        no   missing load_power"), std::string::npos) << r.out;
   EXPECT_TRUE(FileExists(out));
   // The points file reads back as a table of 78 steady points.
-  const auto back = RunMvemcal("inspect " + out + " --engine " + kDataset + "/engine.json",
-                               "inspect_points");
+  const auto back =
+      RunMvemcal("inspect " + out + " --engine " + kDataset + "/engine.json", "inspect_points");
   EXPECT_EQ(back.exit_code, 0) << back.err;
   EXPECT_NE(back.out.find("78 rows, table of steady points"), std::string::npos) << back.out;
   std::remove(out.c_str());
 }
 
 TEST(InspectCli, MotoringLogFeedsFrictionAndPumpingNotThermal) {
-  const auto r = RunMvemcal("inspect " + kDataset + "/motoring.csv --engine " + kDataset +
-                                "/engine.json",
-                            "inspect_motoring");
+  const auto r =
+      RunMvemcal("inspect " + kDataset + "/motoring.csv --engine " + kDataset + "/engine.json",
+                 "inspect_motoring");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("steady-state windows: 33"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("friction    yes  motoring"), std::string::npos) << r.out;

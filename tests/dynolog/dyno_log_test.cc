@@ -4,13 +4,13 @@
 
 #include "dynolog/dyno_log.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/error.h"
 #include "common/test_util.h"
@@ -78,9 +78,10 @@ TEST(DynoLog, FormatVariantsLoadToTheSameValues) {
   const DynoLog reference = ReadDynoLog(kData + "/valid.csv", {});
   // UTF-8 BOM, CRLF line ends, blank line after the comments, quoted numbers and header
   // names, an extra column with a quoted comma, trailing blanks.
-  std::string variant = "\xEF\xBB\xBF# bench 3, 2026-12-01\r\n\r\n"
-                        "\"time[s]\",engine_speed[rpm],manifold_pressure[kPa] ,throttle_angle[deg],"
-                        "air_mass_flow[g/s],operator_note\r\n";
+  std::string variant =
+      "\xEF\xBB\xBF# bench 3, 2026-12-01\r\n\r\n"
+      "\"time[s]\",engine_speed[rpm],manifold_pressure[kPa] ,throttle_angle[deg],"
+      "air_mass_flow[g/s],operator_note\r\n";
   variant += "0.0,\"2000\",45.0,20.0,20.5,\"warm, stable\"\r\n";
   variant += "0.1,2001, 45.1 ,20.0,20.6,\"say \"\"hi\"\"\"\r\n";
   variant += "0.2,1999,44.9,20.0,+20.4,\r\n";

@@ -5,10 +5,10 @@
 
 #include "dynolog/steady_state.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <fstream>
-
-#include <gtest/gtest.h>
 
 #include "common/test_util.h"
 #include "synth/reference_engine.h"
@@ -81,8 +81,8 @@ TEST(SteadyState, AveragesRecoverTheHeldValues) {
 }
 
 TEST(SteadyState, TablesOfSteadyPointsAreTakenAsTheyAre) {
-  const std::string path = std::string(MVEMCAL_TEST_DATA_DIR) +
-                           "/../datasets/reference-engine/throttle_sweep.csv";
+  const std::string path =
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine/throttle_sweep.csv";
   const EngineSpec engine = synth::ReferenceEngineSpec();
   ReadOptions options;
   options.engine = &engine;

@@ -3,11 +3,11 @@
 
 #include "engine/engine_spec.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/error.h"
 #include "common/test_util.h"
@@ -18,7 +18,8 @@ namespace {
 using mvemcal::testing::Near;
 using mvemcal::testing::ReadFile;
 
-const std::string kExample = std::string(MVEMCAL_TEST_DATA_DIR) + "/engine/data/design_example.json";
+const std::string kExample =
+    std::string(MVEMCAL_TEST_DATA_DIR) + "/engine/data/design_example.json";
 
 TEST(EngineSpec, DesignExampleLoadsAsWritten) {
   const EngineSpec e = LoadEngineSpec(kExample);
@@ -88,40 +89,47 @@ void ExpectError(const std::string& text, const std::string& needle, int line = 
 TEST(EngineSpec, MissingRequiredKeyNamesIt) {
   ExpectError(Edit("\"stroke\": \"100 mm\",", ""), "missing required key 'stroke'");
   ExpectError(Edit("\"cylinders\": 4,", ""), "missing required key 'cylinders'");
-  ExpectError(Edit("\"pin_diameter\": \"8 mm\",", ""), "missing required key 'throttle.pin_diameter'");
+  ExpectError(Edit("\"pin_diameter\": \"8 mm\",", ""),
+              "missing required key 'throttle.pin_diameter'");
 }
 
 TEST(EngineSpec, NegativeAndImplausibleValuesNameTheKeyAndLine) {
   ExpectError(Edit("\"bore\": 0.085", "\"bore\": -0.085"), "key 'bore'", 3);
   ExpectError(Edit("\"bore\": 0.085", "\"bore\": -0.085"), "must be positive");
   ExpectError(Edit("\"bore\": 0.085", "\"bore\": \"850 mm\""), "implausible");
-  ExpectError(Edit("\"compression_ratio\": 9.8", "\"compression_ratio\": 40"), "key 'compression_ratio'", 5);
+  ExpectError(Edit("\"compression_ratio\": 9.8", "\"compression_ratio\": 40"),
+              "key 'compression_ratio'", 5);
   ExpectError(Edit("\"cylinders\": 4", "\"cylinders\": 4.5"), "key 'cylinders'", 2);
   ExpectError(Edit("\"open_angle\": \"90 deg\"", "\"open_angle\": \"120 deg\""),
               "key 'throttle.open_angle'", 8);
-  ExpectError(Edit("\"pin_diameter\": \"8 mm\"", "\"pin_diameter\": \"70 mm\""), "throttle.pin_diameter");
+  ExpectError(Edit("\"pin_diameter\": \"8 mm\"", "\"pin_diameter\": \"70 mm\""),
+              "throttle.pin_diameter");
 }
 
 TEST(EngineSpec, UnitErrorsNameTheKey) {
   ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 kPa\""), "key 'stroke'", 4);
   ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 kPa\""), "pressure");
-  ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 furlong\""), "unknown unit 'furlong'");
+  ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 furlong\""),
+              "unknown unit 'furlong'");
   ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": true"), "key 'stroke' must be a number");
 }
 
 TEST(EngineSpec, UnknownKeysAreErrors) {
   ExpectError(Edit("\"cylinders\": 4", "\"cylindres\": 4"), "unknown key 'cylindres'", 2);
-  ExpectError(Edit("\"bore\": \"64 mm\"", "\"diameter\": \"64 mm\""), "unknown key 'throttle.diameter'");
+  ExpectError(Edit("\"bore\": \"64 mm\"", "\"diameter\": \"64 mm\""),
+              "unknown key 'throttle.diameter'");
 }
 
 TEST(EngineSpec, ColumnMapIsValidated) {
-  const std::string with_columns = Edit(
-      "\"cylinders\": 4,", "\"cylinders\": 4, \"columns\": {\"manifold_pressure\": {\"column\": "
-                          "\"p_im\", \"unit\": \"K\"}},");
+  const std::string with_columns =
+      Edit("\"cylinders\": 4,",
+           "\"cylinders\": 4, \"columns\": {\"manifold_pressure\": {\"column\": "
+           "\"p_im\", \"unit\": \"K\"}},");
   ExpectError(with_columns, "column map entry 'manifold_pressure'");
   ExpectError(with_columns, "temperature");
-  ExpectError(Edit("\"cylinders\": 4,", "\"cylinders\": 4, \"columns\": {\"speed\": {\"column\": "
-                                        "\"N\", \"unit\": \"rpm\"}},"),
+  ExpectError(Edit("\"cylinders\": 4,",
+                   "\"cylinders\": 4, \"columns\": {\"speed\": {\"column\": "
+                   "\"N\", \"unit\": \"rpm\"}},"),
               "unknown quantity 'speed'");
 }
 

@@ -4,10 +4,10 @@
 
 #include "fitters/expression/expression.h"
 
-#include <cmath>
-
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "common/error.h"
 
@@ -26,7 +26,7 @@ TEST(Expression, PrecedenceAndPowers) {
   EXPECT_DOUBLE_EQ(Eval("1 + 2*3 - 4/2", {}, {}, none, none), 5.0);
   EXPECT_DOUBLE_EQ(Eval("2^3^2", {}, {}, none, none), 512.0);  // right associative
   EXPECT_DOUBLE_EQ(Eval("2**3**2", {}, {}, none, none), 512.0);
-  EXPECT_DOUBLE_EQ(Eval("-2^2", {}, {}, none, none), -4.0);     // -(2^2)
+  EXPECT_DOUBLE_EQ(Eval("-2^2", {}, {}, none, none), -4.0);  // -(2^2)
   EXPECT_DOUBLE_EQ(Eval("(1+1)**(-2)", {}, {}, none, none), 0.25);
   EXPECT_DOUBLE_EQ(Eval("4**(-.5)", {}, {}, none, none), 0.5);
   EXPECT_DOUBLE_EQ(Eval("2*-3", {}, {}, none, none), -6.0);
@@ -36,12 +36,15 @@ TEST(Expression, PrecedenceAndPowers) {
 
 TEST(Expression, FunctionsConstantsAndNames) {
   const double x = 0.3, b = 1.7;
-  EXPECT_DOUBLE_EQ(Eval("exp(-b*x) + log(b) + sqrt(x) + sin(x)*cos(x) + tan(x)", {b}, {x}, {"b"}, {"x"}),
-                   std::exp(-b * x) + std::log(b) + std::sqrt(x) + std::sin(x) * std::cos(x) + std::tan(x));
-  EXPECT_DOUBLE_EQ(Eval("arctan[b/(x-4)]/pi + atan2(x, b) + abs(-x) + pow(b, x)", {b}, {x}, {"b"}, {"x"}),
-                   std::atan(b / (x - 4)) / M_PI + std::atan2(x, b) + x + std::pow(b, x));
-  EXPECT_DOUBLE_EQ(Eval("min(x, b) + max(x, b) + log10(100) + ln(b) + tanh(x)", {b}, {x}, {"b"}, {"x"}),
-                   x + b + 2.0 + std::log(b) + std::tanh(x));
+  EXPECT_DOUBLE_EQ(
+      Eval("exp(-b*x) + log(b) + sqrt(x) + sin(x)*cos(x) + tan(x)", {b}, {x}, {"b"}, {"x"}),
+      std::exp(-b * x) + std::log(b) + std::sqrt(x) + std::sin(x) * std::cos(x) + std::tan(x));
+  EXPECT_DOUBLE_EQ(
+      Eval("arctan[b/(x-4)]/pi + atan2(x, b) + abs(-x) + pow(b, x)", {b}, {x}, {"b"}, {"x"}),
+      std::atan(b / (x - 4)) / M_PI + std::atan2(x, b) + x + std::pow(b, x));
+  EXPECT_DOUBLE_EQ(
+      Eval("min(x, b) + max(x, b) + log10(100) + ln(b) + tanh(x)", {b}, {x}, {"b"}, {"x"}),
+      x + b + 2.0 + std::log(b) + std::tanh(x));
   const Expression e = Expression::Parse("y = a0 + a1*cos(phi) + a2*cos(phi)^2");
   EXPECT_EQ(e.target(), "y");
   EXPECT_EQ(e.names(), (std::vector<std::string>{"a0", "a1", "phi", "a2"}));

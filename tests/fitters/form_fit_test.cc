@@ -4,10 +4,10 @@
 
 #include "fitters/slots/form_fit.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "dynolog/dyno_log.h"
 #include "forms/registry.h"
@@ -37,7 +37,9 @@ std::vector<OperatingPoint> VePoints(uint64_t seed, double outlier_fraction) {
       double flow = eta * e.DisplacedVolume() * rpm * pm / (120.0 * e.gas_constant * tm);
       flow *= 1.0 + noise(rng);
       if (u(rng) < outlier_fraction) flow *= 1.3;
-      p.mean = {{"engine_speed", n}, {"manifold_pressure", pm}, {"manifold_temperature", tm},
+      p.mean = {{"engine_speed", n},
+                {"manifold_pressure", pm},
+                {"manifold_temperature", tm},
                 {"air_mass_flow", flow}};
       points.push_back(p);
     }
@@ -53,7 +55,9 @@ TEST(FormFit, VolumetricEfficiencyRecoversKnownTruth) {
   ASSERT_TRUE(fit.converged);
   const double truth[] = {0.80, 0.10, 0.02, -0.004};
   for (int j = 0; j < 4; ++j) {
-    EXPECT_NEAR(fit.params[static_cast<size_t>(j)].value, truth[j], 3 * fit.params[static_cast<size_t>(j)].std_error) << j;
+    EXPECT_NEAR(fit.params[static_cast<size_t>(j)].value, truth[j],
+                3 * fit.params[static_cast<size_t>(j)].std_error)
+        << j;
   }
 }
 
@@ -130,7 +134,8 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   std::vector<double> pf = {l.params[0].value, l.params[1].value, l.params[2].value};
   EXPECT_GT(fr->Evaluate1(engine.FormConstants(), pf, {3000 * kRpm}), 0.0);
 
-  const std::vector<OperatingPoint> map = OperatingPoints(Bundled("speed_load_map.csv", engine), {});
+  const std::vector<OperatingPoint> map =
+      OperatingPoints(Bundled("speed_load_map.csv", engine), {});
   SlotFitRequest ve;
   ve.slot = "ve";
   const FitResult v = FitSlot(map, engine, ve);

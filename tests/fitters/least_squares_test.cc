@@ -4,10 +4,10 @@
 
 #include "fitters/core/least_squares.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "common/test_util.h"
 
@@ -25,7 +25,9 @@ class LambdaModel : public RowModel {
   size_t rows() const override { return x_.size(); }
   size_t num_params() const override { return kind_ == kProduct ? 3 : 2; }
   double observed(size_t i) const override { return y_[i]; }
-  void Predict(const double* p, size_t b, size_t e, double* out) const override { Run(p, b, e, out); }
+  void Predict(const double* p, size_t b, size_t e, double* out) const override {
+    Run(p, b, e, out);
+  }
   void Predict(const Jet8* p, size_t b, size_t e, Jet8* out) const override { Run(p, b, e, out); }
 
  private:
@@ -34,9 +36,15 @@ class LambdaModel : public RowModel {
     using std::exp;
     for (size_t i = b; i < e; ++i) {
       switch (kind_) {
-        case kLine: out[i - b] = p[0] + p[1] * x_[i]; break;
-        case kProduct: out[i - b] = p[0] * p[1] * x_[i] + p[2]; break;
-        case kExponential: out[i - b] = p[0] * exp(-p[1] * x_[i]); break;
+        case kLine:
+          out[i - b] = p[0] + p[1] * x_[i];
+          break;
+        case kProduct:
+          out[i - b] = p[0] * p[1] * x_[i] + p[2];
+          break;
+        case kExponential:
+          out[i - b] = p[0] * exp(-p[1] * x_[i]);
+          break;
       }
     }
   }
@@ -89,7 +97,8 @@ TEST(LeastSquares, StraightLineMatchesClosedFormOls) {
   EXPECT_TRUE(Near(fit.params[0].std_error, s * std::sqrt(1 / n + xbar * xbar / sxx), 1e-8));
   EXPECT_TRUE(Near(fit.stats.rss, rss, 1e-10));
   // t(0.975, 38) = 2.024394164 (tables).
-  EXPECT_TRUE(Near(fit.params[1].ci_high - fit.params[1].value, 2.024394164 * fit.params[1].std_error, 1e-8));
+  EXPECT_TRUE(Near(fit.params[1].ci_high - fit.params[1].value,
+                   2.024394164 * fit.params[1].std_error, 1e-8));
   EXPECT_EQ(fit.rank, 2);
   EXPECT_TRUE(fit.warnings.empty());
   // AICc and BIC from their definitions.
@@ -120,7 +129,8 @@ TEST(LeastSquares, ProfileIntervalsEqualWaldIntervalsForALinearModel) {
     xe.push_back(i * 0.2);
     ye.push_back(5.0 * std::exp(-1.3 * xe.back()) + noise(rng));
   }
-  const FitResult e = FitLeastSquares(LambdaModel(LambdaModel::kExponential, xe, ye), Specs({4.0, 1.0}), o);
+  const FitResult e =
+      FitLeastSquares(LambdaModel(LambdaModel::kExponential, xe, ye), Specs({4.0, 1.0}), o);
   const ParameterEstimate& k = e.params[1];
   EXPECT_LT(k.profile_low, k.value);
   EXPECT_GT(k.profile_high, k.value);
@@ -134,7 +144,8 @@ TEST(LeastSquares, RankDeficiencyIsDetectedAndNamed) {
     x.push_back(i);
     y.push_back(3.0 * i + 1.0 + 0.01 * ((i * 7) % 5 - 2));
   }
-  const FitResult fit = FitLeastSquares(LambdaModel(LambdaModel::kProduct, x, y), Specs({1, 1, 0}), {});
+  const FitResult fit =
+      FitLeastSquares(LambdaModel(LambdaModel::kProduct, x, y), Specs({1, 1, 0}), {});
   EXPECT_EQ(fit.rank, 2);
   ASSERT_FALSE(fit.warnings.empty());
   bool named = false;
@@ -181,10 +192,15 @@ TEST(LeastSquares, HuberResistsGrossOutliers) {
   LeastSquaresOptions robust;
   robust.loss = "huber";
   robust.loss_scale = 0.2;
-  const FitResult huber = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), robust);
+  const FitResult huber =
+      FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), robust);
   EXPECT_LT(std::abs(huber.params[1].value - 0.5), std::abs(plain.params[1].value - 0.5) / 3);
   EXPECT_THROW(FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}),
-                               [] { LeastSquaresOptions o; o.loss = "bogus"; return o; }()),
+                               [] {
+                                 LeastSquaresOptions o;
+                                 o.loss = "bogus";
+                                 return o;
+                               }()),
                std::exception);
 }
 

@@ -5,14 +5,14 @@
 
 #include "fitters/slots/throttle_fit.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 
-#include <gtest/gtest.h>
-
+#include "common/error.h"
 #include "common/test_util.h"
 #include "engine/engine_spec.h"
-#include "common/error.h"
 #include "fitters/expression/expression_form.h"
 #include "forms/registry.h"
 
@@ -37,7 +37,8 @@ ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84) {
   ThrottlePoints points;
   for (int s = 0; s < 4; ++s) {
     for (size_t k = 0; k < per_speed; ++k) {
-      const double angle = (7.0 + 83.0 * static_cast<double>(k) / static_cast<double>(per_speed - 1)) * kDeg;
+      const double angle =
+          (7.0 + 83.0 * static_cast<double>(k) / static_cast<double>(per_speed - 1)) * kDeg;
       const double r = pr(rng);
       const double m = kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, {}, {r});
       points.angle.push_back(angle);
@@ -70,7 +71,8 @@ TEST(ThrottleFit, FastPathEqualsTheIterativeFit) {
   const FitResult b = FitThrottle(points, Constants{}, slow);
   for (size_t j = 0; j < a.params.size(); ++j) {
     EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-6, 1e-9)) << a.params[j].name;
-    EXPECT_TRUE(Near(a.params[j].std_error, b.params[j].std_error, 1e-4, 1e-12)) << a.params[j].name;
+    EXPECT_TRUE(Near(a.params[j].std_error, b.params[j].std_error, 1e-4, 1e-12))
+        << a.params[j].name;
   }
   // The fast path sums the normal equations (RSS = y'y - 2a'X'y + a'X'Xa): ~1e-8 relative.
   EXPECT_TRUE(Near(a.stats.rss, b.stats.rss, 1e-7));
@@ -96,8 +98,8 @@ TEST(ThrottleFit, UnnormalisedPolynomialGIsRankDeficientAndNamed) {
   const FitResult fit = FitThrottle(Synthetic(33, 0.01), Constants{}, o);
   bool named = false;
   for (const std::string& w : fit.warnings) {
-    named |= w.find("rank deficient") != std::string::npos && w.find("M_thr") != std::string::npos &&
-             w.find("phi14") != std::string::npos;
+    named |= w.find("rank deficient") != std::string::npos &&
+             w.find("M_thr") != std::string::npos && w.find("phi14") != std::string::npos;
   }
   EXPECT_TRUE(named);
   EXPECT_TRUE(std::isnan(fit.params[0].std_error));
@@ -108,11 +110,11 @@ TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
                                            "/../datasets/reference-engine/engine.json");
   ReadOptions read;
   read.engine = &engine;
-  const DynoLog sweep = ReadDynoLog(std::string(MVEMCAL_TEST_DATA_DIR) +
-                                        "/../datasets/reference-engine/throttle_sweep.csv",
-                                    read);
-  const ThrottlePoints points = ThrottlePointsFromLogs({sweep}, engine.ambient_pressure,
-                                                       engine.ambient_temperature, {});
+  const DynoLog sweep = ReadDynoLog(
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine/throttle_sweep.csv",
+      read);
+  const ThrottlePoints points =
+      ThrottlePointsFromLogs({sweep}, engine.ambient_pressure, engine.ambient_temperature, {});
   EXPECT_EQ(points.size(), 336u);
   for (const char* g : {"g.cos3", "g.hendricks_cos2", "g.cho_hedrick", "g.one_minus_cos"}) {
     for (const char* f : {"f.crossley_cook", "f.isentropic", "f.hendricks"}) {

@@ -5,11 +5,11 @@
 // differences disagree is on a kink of a piecewise form (choking, saturation, lambda branch)
 // and is skipped; the test requires that most points are kink-free.
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "forms/registry.h"
 

@@ -2,9 +2,9 @@
 // (the arithmetic is in the comments), through the SI boundary of each form: a wrong unit
 // conversion (rpm for krpm, Pa for bar, W for kW) fails here by orders of magnitude.
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "common/test_util.h"
 #include "forms/all_forms.h"
@@ -47,7 +47,8 @@ TEST(ThrottleAngleForms, ValuesAt45Degrees) {
 TEST(VolumetricEfficiencyForms, Hendricks) {
   // 4.40 at 3000 rpm = 3 krpm, 50 kPa = 0.5 bar:
   // 0.696 + 0.16*0.5 - 0.0262*3 - 0.00643*9 = 0.696 + 0.08 - 0.0786 - 0.05787 = 0.63953.
-  EXPECT_TRUE(Near(Eval<HendricksLinearVolumetricEfficiency>({Rpm(3000), Kpa(50)}), 0.63953, 1e-12));
+  EXPECT_TRUE(
+      Near(Eval<HendricksLinearVolumetricEfficiency>({Rpm(3000), Kpa(50)}), 0.63953, 1e-12));
   // 4.41 at 0.5 bar: 0.952 - 0.0793/0.5 = 0.7934.
   EXPECT_TRUE(Near(Eval<HendricksInverseVolumetricEfficiency>({Kpa(50)}), 0.7934, 1e-12));
   // 4.42: eta_v Pm is linear in Pm with slope e5 and intercept e6.
@@ -81,8 +82,7 @@ TEST(ThermalEfficiencyForms, Hendricks) {
   //      theta2 = -56.55*0.5 + 57.34 + 14.1 = 43.165; min = 40.3764 deg (< h22 = 45).
   const std::vector<double> h = mvemcal::testing::Defaults<HendricksThermalEfficiency>();
   EXPECT_TRUE(Near(HendricksThermalEfficiency::MbtAdvanceDeg(h.data(), 3.0, 0.5), 40.3764, 1e-12));
-  const double at_mbt =
-      Eval<HendricksThermalEfficiency>({Rpm(3000), Kpa(50), 1.0, Deg(40.3764)});
+  const double at_mbt = Eval<HendricksThermalEfficiency>({Rpm(3000), Kpa(50), 1.0, Deg(40.3764)});
   EXPECT_TRUE(Near(at_mbt, 0.3992007451333159, 1e-12));
   // Spark 30 deg: 10.3764 deg retarded, 1 - 0.00048*107.670 = 0.948319.
   EXPECT_TRUE(Near(Eval<HendricksThermalEfficiency>({Rpm(3000), Kpa(50), 1.0, Deg(30.0)}),
@@ -106,8 +106,8 @@ TEST(ThermalEfficiencyForms, Chang) {
   //   eta_vd  = 45.7 - 13.8 * 567.45^-0.083 = 37.5473
   //   eta = -157.5 + 0.962*41.4277 + 1.016*37.396 + 0.854*36.8688 + 0.647*37.1357
   //         + 0.647*37.5744 + 1.037*37.5473 = 39.1077 %.
-  EXPECT_TRUE(Near(Eval<ChangThermalEfficiency>({Rpm(3000), Kpa(50), 1.0}), 0.3910767325666831,
-                   1e-12));
+  EXPECT_TRUE(
+      Near(Eval<ChangThermalEfficiency>({Rpm(3000), Kpa(50), 1.0}), 0.3910767325666831, 1e-12));
   // 4.64: lambda = 1 up to 85 kPa, then 1/(1 + (0.0419*(95-85))^2) = 1/1.175561 = 0.850658.
   EXPECT_EQ(ChangLambdaSchedule(Kpa(80)), 1.0);
   EXPECT_TRUE(Near(ChangLambdaSchedule(Kpa(95)), 1.0 / (1.0 + 0.419 * 0.419), 1e-14));
@@ -131,8 +131,8 @@ TEST(EnginePowerForm, PowerChain) {
   EXPECT_TRUE(Near(Eval<EnginePower>(x, {}, {}, 1), mf * 43e6, 1e-14));
   EXPECT_TRUE(Near(Eval<EnginePower>(x, {}, {}, 2), 0.4 * mf * 43e6, 1e-14));
   EXPECT_TRUE(Near(Eval<EnginePower>(x, {}, {}, 3), 0.4 * mf * 43e6 - 9000.0, 1e-14));
-  EXPECT_TRUE(Near(Eval<EnginePower>(x, {}, {}, 4), (0.4 * mf * 43e6 - 9000.0) / (0.4 * mf * 43e6),
-                   1e-14));
+  EXPECT_TRUE(
+      Near(Eval<EnginePower>(x, {}, {}, 4), (0.4 * mf * 43e6 - 9000.0) / (0.4 * mf * 43e6), 1e-14));
 }
 
 TEST(ManifoldForms, SpeedDensityAndFilling) {
@@ -142,7 +142,8 @@ TEST(ManifoldForms, SpeedDensityAndFilling) {
                    0.026362377377684397, 1e-12));
   // The Modelica listing's form: etaV Ncyl S pi B^2 n Pm / NEng / R / Tm / 240 with NEng = 2.
   const double modelica = 0.8 * 4 * 0.1 * kPi * 0.085 * 0.085 * 3000 * 5e4 / 2 / 287 / 300 / 240;
-  EXPECT_TRUE(Near(Eval<SpeedDensityEngineFlow>({0.8, Rpm(3000), Kpa(50), 300.0}), modelica, 1e-12));
+  EXPECT_TRUE(
+      Near(Eval<SpeedDensityEngineFlow>({0.8, Rpm(3000), Kpa(50), 300.0}), modelica, 1e-12));
   // 4.36: 287 * 300 / 0.004 * (0.03 - 0.02) = 215250 Pa/s.
   EXPECT_TRUE(Near(Eval<IsothermalManifold>({0.03, 0.02, 300.0}), 215250.0, 1e-12));
   // 4.34 with 2 g/s of EGR: 287 * 300 / 0.004 * 0.012 = 258300 Pa/s.
@@ -161,8 +162,10 @@ TEST(FuelFilmForms, LiteratureTimeConstantsAndFractions) {
   EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 3), 3.438201346994595, 1e-12));
   EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 2), 0.3287826086956522, 1e-12));
   // 4.44: dm/dt = -1e-4/3.4382 + 0.328783*2e-3; 4.47: m_f = (1-x) 2e-3 + 1e-4/3.4382.
-  EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 0), -1e-4 / 3.438201346994595 + 0.3287826086956522 * 2e-3, 1e-12));
-  EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 1), (1 - 0.3287826086956522) * 2e-3 + 1e-4 / 3.438201346994595, 1e-12));
+  EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 0),
+                   -1e-4 / 3.438201346994595 + 0.3287826086956522 * 2e-3, 1e-12));
+  EXPECT_TRUE(Near(Eval<AquinoFuelFilm>(xa, {}, {}, 1),
+                   (1 - 0.3287826086956522) * 2e-3 + 1e-4 / 3.438201346994595, 1e-12));
   // Hendricks-Sorenson 4.53 at 3 krpm, 0.5 bar:
   // 1.35 (-0.672*3 + 1.68)(0.5 - 0.852)^2 + (-0.06*3 + 0.15) + 0.56
   //   = 1.35 * -0.336 * 0.123904 - 0.03 + 0.56 = 0.473797 s; 4.54: -0.1385 - 0.165 + 0.68 = 0.3765.

@@ -4,9 +4,9 @@
 
 #include "forms/plausibility.h"
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 namespace mvemcal {
 namespace {
@@ -42,11 +42,11 @@ TEST(Plausibility, SeedCos3CoefficientsAreNotMonotone) {
 }
 
 TEST(Plausibility, PhysicalFormsPass) {
-  for (const char* id : {"g.one_minus_cos", "g.hendricks_cos2", "g.cho_hedrick", "g.poly3",
-                         "f.isentropic", "f.crossley_cook", "f.hendricks", "f.cho_hedrick",
-                         "area.moskwa", "area.harrington_bolt", "ve.hendricks_linear",
-                         "ve.hendricks_inverse", "ve.taylor", "ve.map", "eta_i.hendricks",
-                         "eta_i.chang", "eta_i.map", "friction.hendricks", "load.cubic"}) {
+  for (const char* id :
+       {"g.one_minus_cos", "g.hendricks_cos2", "g.cho_hedrick", "g.poly3", "f.isentropic",
+        "f.crossley_cook", "f.hendricks", "f.cho_hedrick", "area.moskwa", "area.harrington_bolt",
+        "ve.hendricks_linear", "ve.hendricks_inverse", "ve.taylor", "ve.map", "eta_i.hendricks",
+        "eta_i.chang", "eta_i.map", "friction.hendricks", "load.cubic"}) {
     const PlausibilityReport r = Check(id);
     EXPECT_TRUE(r.plausible()) << id << ":\n" << All(r);
   }

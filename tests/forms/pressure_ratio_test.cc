@@ -4,9 +4,9 @@
 
 #include "forms/pressure_ratio.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "common/test_util.h"
 #include "forms/form_eval.h"
@@ -32,14 +32,13 @@ TEST(PressureRatio, HendricksCriticalRatioFromP1P2) {
 TEST(PressureRatio, ContinuousAtSwitchPoints) {
   const double eps = 1e-9;
   const double pc = CriticalPressureRatio(1.4);
-  EXPECT_TRUE(Near(Eval<IsentropicPressure>({pc - eps}), Eval<IsentropicPressure>({pc + eps}),
-                   1e-7));
+  EXPECT_TRUE(
+      Near(Eval<IsentropicPressure>({pc - eps}), Eval<IsentropicPressure>({pc + eps}), 1e-7));
   EXPECT_TRUE(Near(Eval<IsentropicPressure>({pc + eps}), 1.0, 1e-7));
-  EXPECT_TRUE(Near(Eval<CrossleyCookPressure>({0.5 - eps}), Eval<CrossleyCookPressure>({0.5 + eps}),
-                   1e-7));
+  EXPECT_TRUE(
+      Near(Eval<CrossleyCookPressure>({0.5 - eps}), Eval<CrossleyCookPressure>({0.5 + eps}), 1e-7));
   const double hc = HendricksPressure::CriticalRatio(0.4404, 2.3143);
-  EXPECT_TRUE(Near(Eval<HendricksPressure>({hc - eps}), Eval<HendricksPressure>({hc + eps}),
-                   1e-7));
+  EXPECT_TRUE(Near(Eval<HendricksPressure>({hc - eps}), Eval<HendricksPressure>({hc + eps}), 1e-7));
   // Flow reversal at pr = 1 for every form: both sides tend to 0.
   EXPECT_NEAR(Eval<IsentropicPressure>({1.0 + 1e-12}), 0.0, 1e-5);
   EXPECT_NEAR(Eval<ChoHedrickPressure>({1.0 + 1e-12}), 0.0, 1e-9);
@@ -107,8 +106,7 @@ TEST(OrificeFlow, MatchesTheModelicaListing) {
     const double modelica =
         (std::pow(2.0 / (g + 1.0), g / (g - 1.0)) < pr)
             ? cda * P0 * std::pow(pr, 1.0 / g) * std::sqrt(2.0) *
-                  std::sqrt(g / (g - 1.0) * (1.0 - std::pow(pr, (g - 1.0) / g))) /
-                  std::sqrt(R * T0)
+                  std::sqrt(g / (g - 1.0) * (1.0 - std::pow(pr, (g - 1.0) / g))) / std::sqrt(R * T0)
             : cda * P0 * std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * g - 2.0)) /
                   std::sqrt(R * T0);
     EXPECT_TRUE(Near(OrificeMassFlow(cda, P0, T0, pr * P0, g, R), modelica, 1e-12)) << pr;

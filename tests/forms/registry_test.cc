@@ -3,13 +3,13 @@
 
 #include "forms/registry.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
 #include <set>
 #include <string>
 #include <tuple>
-
-#include <gtest/gtest.h>
 
 #include "forms/all_forms.h"
 
@@ -36,15 +36,41 @@ TEST(Registry, HoldsEveryBuiltinFormAndTheMaps) {
 }
 
 TEST(Registry, EverySlotOfTheIssueIsFilled) {
-  const std::set<std::string> expected = {
-      "area.harrington_bolt", "area.moskwa", "area.moskwa_corrected", "cd.constant", "cd.sin",
-      "f.isentropic", "f.crossley_cook", "f.hendricks", "f.cho_hedrick", "g.one_minus_cos",
-      "g.hendricks", "g.hendricks_cos2", "g.cho_hedrick", "g.poly2", "g.poly3", "g.cos3",
-      "ve.taylor", "ve.hendricks_linear", "ve.hendricks_inverse", "ve.map", "eta_i.hendricks",
-      "eta_i.chang", "eta_i.otto", "eta_i.map", "friction.hendricks", "pumping.hendricks",
-      "load.cubic", "power.engine", "fuel_film.aquino", "fuel_film.hendricks_sorenson",
-      "manifold.isothermal", "manifold.isothermal_egr", "manifold.adiabatic",
-      "engine_flow.speed_density", "rotational.crankshaft"};
+  const std::set<std::string> expected = {"area.harrington_bolt",
+                                          "area.moskwa",
+                                          "area.moskwa_corrected",
+                                          "cd.constant",
+                                          "cd.sin",
+                                          "f.isentropic",
+                                          "f.crossley_cook",
+                                          "f.hendricks",
+                                          "f.cho_hedrick",
+                                          "g.one_minus_cos",
+                                          "g.hendricks",
+                                          "g.hendricks_cos2",
+                                          "g.cho_hedrick",
+                                          "g.poly2",
+                                          "g.poly3",
+                                          "g.cos3",
+                                          "ve.taylor",
+                                          "ve.hendricks_linear",
+                                          "ve.hendricks_inverse",
+                                          "ve.map",
+                                          "eta_i.hendricks",
+                                          "eta_i.chang",
+                                          "eta_i.otto",
+                                          "eta_i.map",
+                                          "friction.hendricks",
+                                          "pumping.hendricks",
+                                          "load.cubic",
+                                          "power.engine",
+                                          "fuel_film.aquino",
+                                          "fuel_film.hendricks_sorenson",
+                                          "manifold.isothermal",
+                                          "manifold.isothermal_egr",
+                                          "manifold.adiabatic",
+                                          "engine_flow.speed_density",
+                                          "rotational.crankshaft"};
   for (const std::string& id : expected) EXPECT_NE(FindForm(id), nullptr) << id;
   for (Slot s : kAllSlots) EXPECT_FALSE(FormsOf(s).empty()) << SlotName(s);
 }
@@ -67,7 +93,8 @@ TEST(Registry, LinearFlagsAreTrue) {
     if (f.params.empty()) continue;
     double worst = 0.0;
     for (int trial = 0; trial < 20; ++trial) {
-      std::vector<double> x(f.inputs.size()), p = f.DefaultParams(), q = f.DefaultParams(), m(p.size());
+      std::vector<double> x(f.inputs.size()), p = f.DefaultParams(), q = f.DefaultParams(),
+                                              m(p.size());
       for (size_t i = 0; i < x.size(); ++i) {
         x[i] = std::uniform_real_distribution<double>(f.inputs[i].lower, f.inputs[i].upper)(rng);
       }
@@ -77,7 +104,8 @@ TEST(Registry, LinearFlagsAreTrue) {
       }
       const double fp = f.Evaluate1(c, p, x), fq = f.Evaluate1(c, q, x), fm = f.Evaluate1(c, m, x);
       if (!std::isfinite(fp) || !std::isfinite(fq) || !std::isfinite(fm)) continue;
-      worst = std::max(worst, std::abs(fm - (0.3 * fp + 0.7 * fq)) / (1e-12 + std::abs(fp) + std::abs(fq)));
+      worst = std::max(
+          worst, std::abs(fm - (0.3 * fp + 0.7 * fq)) / (1e-12 + std::abs(fp) + std::abs(fq)));
     }
     if (f.linear_in_params) {
       EXPECT_LT(worst, 1e-12) << f.id << " is flagged linear but is not";

@@ -3,9 +3,9 @@
 
 #include "forms/throttle_area.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "common/test_util.h"
 #include "forms/form_eval.h"
@@ -37,7 +37,7 @@ TEST(ThrottleArea, SaturatedAreaAtAndBeyondTheSaturationAngle) {
 
 TEST(ThrottleArea, ZeroAtTheClosedAngle) {
   EXPECT_EQ(Eval<MoskwaArea<false>>({Deg(7.0)}), 0.0);
-  EXPECT_EQ(Eval<MoskwaArea<false>>({Deg(3.0)}), 0.0);  // below closed: no negative area
+  EXPECT_EQ(Eval<MoskwaArea<false>>({Deg(3.0)}), 0.0);           // below closed: no negative area
   EXPECT_LT(Eval<MoskwaArea<false>>({Deg(7.0 + 1e-6)}), 1e-10);  // vs 2.7e-3 wide open
   EXPECT_GT(Eval<MoskwaArea<false>>({Deg(7.5)}), 0.0);
 }
@@ -56,8 +56,8 @@ TEST(ThrottleArea, HarringtonBoltAgreesWithMoskwa) {
     EXPECT_TRUE(Near(Eval<HarringtonBoltArea<false>>({Deg(deg)}),
                      Eval<MoskwaArea<false>>({Deg(deg)}), 1e-9))
         << deg;
-    EXPECT_TRUE(Near(Eval<HarringtonBoltArea<true>>({Deg(deg)}),
-                     Eval<MoskwaArea<true>>({Deg(deg)}), 1e-9))
+    EXPECT_TRUE(
+        Near(Eval<HarringtonBoltArea<true>>({Deg(deg)}), Eval<MoskwaArea<true>>({Deg(deg)}), 1e-9))
         << deg;
   }
 }

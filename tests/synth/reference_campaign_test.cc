@@ -2,14 +2,13 @@
 // reproduces every committed file byte for byte, and the truth model behaves physically
 // (flows balance at the steady manifold pressure, the throttle saturates, eta_v has its ripple).
 
-#include "synth/reference_engine.h"
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <set>
 
-#include <gtest/gtest.h>
-
 #include "common/test_util.h"
+#include "synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {

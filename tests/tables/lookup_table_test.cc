@@ -3,10 +3,10 @@
 
 #include "tables/lookup_table.h"
 
-#include <vector>
-
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
+
+#include <vector>
 
 #include "common/test_util.h"
 

@@ -3,10 +3,10 @@
 
 #include "units/units.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "common/error.h"
 #include "common/test_util.h"
@@ -41,9 +41,13 @@ const Case kCases[] = {
     {"1 atm", Dimension::kPressure, 101325.0},
     {"300 K", Dimension::kTemperature, 300.0},
     {"25 degC", Dimension::kTemperature, 298.15},
-    {"25 \xC2\xB0" "C", Dimension::kTemperature, 298.15},
+    {"25 \xC2\xB0"
+     "C",
+     Dimension::kTemperature, 298.15},
     {"212 degF", Dimension::kTemperature, 373.15},
-    {"32 \xC2\xB0" "F", Dimension::kTemperature, 273.15},
+    {"32 \xC2\xB0"
+     "F",
+     Dimension::kTemperature, 273.15},
     {"100 rad/s", Dimension::kAngularSpeed, 100.0},
     {"3000 rpm", Dimension::kAngularSpeed, 3000.0 * 2.0 * kPi / 60.0},
     {"3000 1/min", Dimension::kAngularSpeed, 100.0 * kPi},
@@ -102,8 +106,7 @@ const Case kCases[] = {
 
 TEST(Units, EverySupportedUnitConvertsToSi) {
   for (const Case& c : kCases) {
-    EXPECT_TRUE(Near(ParseQuantity(c.text, c.dimension, "test"), c.si, 1e-12, 1e-12))
-        << c.text;
+    EXPECT_TRUE(Near(ParseQuantity(c.text, c.dimension, "test"), c.si, 1e-12, 1e-12)) << c.text;
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "forms/pressure_ratio.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -65,6 +66,54 @@ class ThrottleModel : public RowModel {
   bool divide_;
 };
 
+// m = C_d(phi; theta) A(phi) K P0/sqrt(R T0) f_isentropic(pr), K the choked flow function.
+class PhysicalThrottleModel : public RowModel {
+ public:
+  PhysicalThrottleModel(const ThrottlePoints& points, const Constants& c, const FormInfo& cd,
+                        const FormInfo& area)
+      : points_(points), c_(c), cd_(cd) {
+    const double g = c.gamma;
+    const double psi_choked =
+        std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * (g - 1.0)));
+    const double k = points.reference_pressure /
+                     std::sqrt(c.gas_constant * points.reference_temperature) * psi_choked;
+    // Everything but C_d, per point.
+    for (size_t i = 0; i < points.size(); ++i) {
+      double a = 0.0;
+      area.evaluate(c, nullptr, &points.angle[i], &a);
+      const double f = IsentropicPressureFunction(points.pressure_ratio[i], g);
+      factor_.push_back(a * k * f * points.ambient_factor[i]);
+    }
+  }
+  size_t rows() const override { return points_.size(); }
+  size_t num_params() const override { return cd_.params.size(); }
+  double observed(size_t i) const override { return points_.flow[i]; }
+  double weight(size_t i) const override {
+    return points_.weight.empty() ? 1.0 : points_.weight[i];
+  }
+  void Predict(const double* p, size_t b, size_t e, double* out) const override {
+    for (size_t i = b; i < e; ++i) {
+      double cd = 0.0;
+      cd_.evaluate(c_, p, &points_.angle[i], &cd);
+      out[i - b] = cd * factor_[i];
+    }
+  }
+  void Predict(const Jet8* p, size_t b, size_t e, Jet8* out) const override {
+    for (size_t i = b; i < e; ++i) {
+      const Jet8 x(points_.angle[i]);
+      Jet8 cd;
+      cd_.evaluate_fit_jet(c_, p, &x, &cd);
+      out[i - b] = cd * factor_[i];
+    }
+  }
+
+ private:
+  const ThrottlePoints& points_;
+  Constants c_;
+  const FormInfo& cd_;
+  std::vector<double> factor_;
+};
+
 // The basis of an affine form: g(theta) = g0 + sum_j theta_j b_j, from its Jacobian at 0.
 void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0, double* basis) {
   std::vector<double> zero(form.params.size(), 0.0);
@@ -100,6 +149,8 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
     }
     points.inputs.push_back({log.path, Sha256OfFile(log.path)});
   }
+  points.reference_pressure = p_ref;
+  points.reference_temperature = t_ref;
   return points;
 }
 
@@ -118,6 +169,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   ThrottlePoints points;
   auto make_copy = [&] {
     points.inputs = all_points.inputs;
+    points.reference_pressure = all_points.reference_pressure;
+    points.reference_temperature = all_points.reference_temperature;
     for (size_t i = 0; i < all_points.size(); ++i) {
       if (!used(i)) continue;
       points.angle.push_back(all_points.angle[i]);
@@ -127,6 +180,29 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       points.weight.push_back(weight_of(i));
     }
   };
+  if (options.physical) {
+    const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
+    const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
+    make_copy();
+    if (points.size() <= cd.params.size() + 1) {
+      throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
+                                   cd.id, area.id, cd.params.size() + 1, points.size()));
+    }
+    std::vector<ParameterSpec> specs;
+    for (const Parameter& p : cd.params) {
+      specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+    }
+    PhysicalThrottleModel model(points, c, cd, area);
+    FitResult result = FitLeastSquares(model, specs, options.least_squares);
+    if (dropped > 0) {
+      result.warnings.push_back(fmt::format("left out {} of {} points with Pm/P0 > {:g}", dropped,
+                                            all_points.size(), options.max_pressure_ratio));
+    }
+    result.slot = "throttle";
+    result.form_id = cd.id + "*" + area.id;
+    result.inputs = all_points.inputs;
+    return result;
+  }
   const FormInfo& g =
       options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
   const FormInfo& f =

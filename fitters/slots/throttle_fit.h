@@ -33,6 +33,8 @@ struct ThrottlePoints {
   std::vector<double> flow;            // kg/s
   std::vector<double> weight;          // empty: unweighted
   std::vector<InputFile> inputs;
+  double reference_pressure = 100e3;     // P0_ref of the ambient factor [Pa]
+  double reference_temperature = 300.0;  // T0_ref [K]
   size_t size() const { return flow.size(); }
 };
 
@@ -48,6 +50,12 @@ struct ThrottleFitOptions {
   std::shared_ptr<FormInfo> g_custom;
   std::shared_ptr<FormInfo> f_custom;
   bool normalise = true;
+  // The physical form instead: m = C_d(phi) A_thr(phi) P0 / sqrt(R T0) Psi(Pm/P0), with
+  // cd_form and area_form from the registry and the isentropic flow function (gamma of the
+  // engine). Set by a --form of the shape cd.X*area.Y.
+  bool physical = false;
+  std::string cd_form = "cd.constant";
+  std::string area_form = "area.moskwa";
   bool fast_path = true;  // use the direct QR solve when it applies
   // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is
   // set by the engine and f is so steep there that 0.1 kPa of pressure noise moves the

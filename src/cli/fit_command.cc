@@ -69,7 +69,9 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
-  cmd->add_option("--form", o->form, "g and f forms as G*F, ids as `mvemcal forms` prints them")
+  cmd->add_option("--form", o->form,
+                  "G*F (M_thr g f) or CD*AREA (the physical C_d A_thr isentropic flow), ids as "
+                  "`mvemcal forms` prints them")
       ->capture_default_str();
   cmd->add_option("--expr", o->expr,
                   "User-defined g or f replacing that part of --form, e.g. \"g = a0 + "
@@ -106,6 +108,11 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
     }
     options.g_form = o->form.substr(0, star);
     options.f_form = o->form.substr(star + 1);
+    if (options.g_form.rfind("cd.", 0) == 0) {
+      options.physical = true;
+      options.cd_form = options.g_form;
+      options.area_form = options.f_form;
+    }
     options.normalise = !o->no_normalise;
     std::map<std::string, double> start;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;

@@ -14,6 +14,7 @@
 #include "common/test_util.h"
 #include "engine/engine_spec.h"
 #include "fitters/expression/expression_form.h"
+#include "forms/pressure_ratio.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -132,6 +133,37 @@ TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
       EXPECT_LT(fit.stats.rmse, 0.4) << g << " x " << f;  // relative residuals
     }
   }
+}
+
+TEST(ThrottleFit, PhysicalFormRecoversTheDischargeCoefficient) {
+  // m = 0.7 * A_moskwa(phi) * P0/sqrt(R T0) * Psi(pr) with 1 % noise (seed 35).
+  const Constants c;
+  std::mt19937 rng(35);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  std::uniform_real_distribution<double> pr(0.1, 0.97);
+  ThrottlePoints points;
+  points.reference_pressure = 1e5;
+  points.reference_temperature = 300.0;
+  const FormInfo* area = FindForm("area.moskwa");
+  for (int k = 0; k < 200; ++k) {
+    const double angle = (10.0 + 75.0 * k / 199.0) * kDeg;
+    const double r = pr(rng);
+    const double a = area->Evaluate1(c, {}, {angle});
+    points.angle.push_back(angle);
+    points.pressure_ratio.push_back(r);
+    points.ambient_factor.push_back(1.0);
+    points.flow.push_back(OrificeMassFlow(0.7 * a, 1e5, 300.0, r * 1e5, c.gamma, c.gas_constant) *
+                          (1.0 + noise(rng)));
+  }
+  ThrottleFitOptions o;
+  o.physical = true;
+  o.cd_form = "cd.constant";
+  o.area_form = "area.moskwa";
+  const FitResult fit = FitThrottle(points, c, o);
+  ASSERT_TRUE(fit.converged);
+  EXPECT_EQ(fit.form_id, "cd.constant*area.moskwa");
+  EXPECT_NEAR(fit.params[0].value, 0.7, 3 * fit.params[0].std_error);
+  EXPECT_LT(fit.params[0].std_error, 0.002);
 }
 
 TEST(ThrottleFit, UserExpressionFormEqualsTheBuiltInForm) {

@@ -14,4 +14,4 @@ target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres::ceres
                                               Eigen3::Eigen Boost::headers NLopt::nlopt
                                               nlohmann_json::nlohmann_json
-                                      PRIVATE OpenSSL::Crypto mvemcal_warnings)
+                                      PRIVATE OpenSSL::Crypto Threads::Threads mvemcal_warnings)

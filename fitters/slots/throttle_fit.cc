@@ -5,6 +5,7 @@
 #include <array>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <thread>
 
 #include "common/error.h"
 #include "forms/pressure_ratio.h"
@@ -255,61 +256,85 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       // X'X, X'y and y'y in long double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits.
       // One pass over the data, then a k x k solve (column-scaled LDLT) and the statistics
       // from the same k x k system.
-      constexpr size_t kBlock = 512;
       const Eigen::Index K = static_cast<Eigen::Index>(kg);
-      std::array<double, kBlock> offset{}, fv{};
-      std::vector<double> basis(kBlock * kg);
-      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX =
-          Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>::Zero(K, K);
-      Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty =
-          Eigen::Matrix<long double, Eigen::Dynamic, 1>::Zero(K);
-      long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
-      std::array<double, kBlock> angle{}, pr{}, amb{}, flow{}, weight{};
-      size_t next = 0;
-      const size_t total = all_points.size();
-      while (next < total) {
-        size_t m = 0;
-        for (; next < total && m < kBlock; ++next) {
-          if (!used(next)) continue;
-          angle[m] = all_points.angle[next];
-          pr[m] = all_points.pressure_ratio[next];
-          amb[m] = all_points.ambient_factor[next];
-          flow[m] = all_points.flow[next];
-          weight[m] = weight_of(next);
-          ++m;
-        }
-        g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
-        f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
-        // Block sums in double (512 terms), carried into the long double totals.
-        double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
+      // Sums over a range of points (blocks of 512 in double, carried in long double).
+      struct Sums {
+        long double xtx[4][4] = {};
+        long double xty[4] = {};
+        long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
+      };
+      auto accumulate = [&](size_t first, size_t last, Sums* out) {
+        constexpr size_t kBlock = 512;
+        std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, weight{};
+        std::vector<double> basis(kBlock * kg);
         const size_t kk = std::min<size_t>(kg, 4);
-        for (size_t i = 0; i < m; ++i) {
-          const double w = weight[i];
-          const double sw = std::sqrt(w);
-          const double scale = sw * fv[i] * amb[i];
-          double xi[4];
-          for (size_t j = 0; j < kk; ++j) xi[j] = basis[i * kg + j] * scale;
-          const double yi = sw * flow[i];
+        size_t next = first;
+        while (next < last) {
+          size_t m = 0;
+          for (; next < last && m < kBlock; ++next) {
+            if (!used(next)) continue;
+            angle[m] = all_points.angle[next];
+            pr[m] = all_points.pressure_ratio[next];
+            amb[m] = all_points.ambient_factor[next];
+            flow[m] = all_points.flow[next];
+            weight[m] = weight_of(next);
+            ++m;
+          }
+          g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
+          f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
+          double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
+          for (size_t i = 0; i < m; ++i) {
+            const double w = weight[i];
+            const double sw = std::sqrt(w);
+            const double scale = sw * fv[i] * amb[i];
+            double xi[4];
+            for (size_t j = 0; j < kk; ++j) xi[j] = basis[i * kg + j] * scale;
+            const double yi = sw * flow[i];
+            for (size_t p = 0; p < kk; ++p) {
+              bxty[p] += xi[p] * yi;
+              for (size_t q = p; q < kk; ++q) bxtx[p][q] += xi[p] * xi[q];
+            }
+            byty += yi * yi;
+            bw += w;
+            bwy += w * flow[i];
+            bwyy += w * flow[i] * flow[i];
+          }
           for (size_t p = 0; p < kk; ++p) {
-            bxty[p] += xi[p] * yi;
-            for (size_t q = p; q < kk; ++q) bxtx[p][q] += xi[p] * xi[q];
+            out->xty[p] += bxty[p];
+            for (size_t q = p; q < kk; ++q) out->xtx[p][q] += bxtx[p][q];
           }
-          byty += yi * yi;
-          bw += w;
-          bwy += w * flow[i];
-          bwyy += w * flow[i] * flow[i];
+          out->yty += byty;
+          out->wsum += bw;
+          out->wy += bwy;
+          out->wyy += bwyy;
         }
-        for (size_t p = 0; p < kk; ++p) {
-          Xty(static_cast<Eigen::Index>(p)) += bxty[p];
-          for (size_t q = p; q < kk; ++q) {
-            XtX(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) += bxtx[p][q];
-          }
+      };
+      // Large inputs are split over two threads (the machines this runs on have two cores).
+      const size_t total = all_points.size();
+      Sums sums;
+      if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
+        Sums second;
+        std::thread worker(accumulate, total / 2, total, &second);
+        accumulate(0, total / 2, &sums);
+        worker.join();
+        for (size_t p = 0; p < 4; ++p) {
+          sums.xty[p] += second.xty[p];
+          for (size_t q = 0; q < 4; ++q) sums.xtx[p][q] += second.xtx[p][q];
         }
-        yty += byty;
-        wsum += bw;
-        wy += bwy;
-        wyy += bwyy;
+        sums.yty += second.yty;
+        sums.wsum += second.wsum;
+        sums.wy += second.wy;
+        sums.wyy += second.wyy;
+      } else {
+        accumulate(0, total, &sums);
       }
+      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX(K, K);
+      Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty(K);
+      for (Eigen::Index p = 0; p < K; ++p) {
+        Xty(p) = sums.xty[p];
+        for (Eigen::Index q = p; q < K; ++q) XtX(p, q) = sums.xtx[p][q];
+      }
+      const long double yty = sums.yty, wsum = sums.wsum, wy = sums.wy, wyy = sums.wyy;
       for (Eigen::Index p = 0; p < K; ++p) {
         for (Eigen::Index q = 0; q < p; ++q) XtX(p, q) = XtX(q, p);
       }

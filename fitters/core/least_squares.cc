@@ -256,6 +256,60 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
   }
 }
 
+void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
+                        const Eigen::MatrixXd& cov, bool full_rank, double dof, FitResult* result) {
+  const size_t k_all = specs.size();
+  double t_quantile = std::numeric_limits<double>::quiet_NaN();
+  std::unique_ptr<boost::math::students_t_distribution<double>> t_dist;
+  if (dof > 0) {
+    t_dist = std::make_unique<boost::math::students_t_distribution<double>>(dof);
+    t_quantile = boost::math::quantile(*t_dist, 0.975);
+  }
+  result->params.clear();
+  for (size_t j = 0; j < k_all; ++j) {
+    ParameterEstimate e;
+    e.name = specs[j].name;
+    e.unit = specs[j].unit;
+    e.value = values[j];
+    e.lower = specs[j].lower;
+    e.upper = specs[j].upper;
+    e.fixed = specs[j].fixed;
+    const double width = std::max(std::abs(e.value), 1.0) * 1e-9;
+    e.at_bound = !e.fixed && ((std::isfinite(e.lower) && std::abs(e.value - e.lower) <= width) ||
+                              (std::isfinite(e.upper) && std::abs(e.upper - e.value) <= width));
+    if (!e.fixed && full_rank && dof > 0) {
+      e.std_error =
+          std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
+      e.ci_low = e.value - t_quantile * e.std_error;
+      e.ci_high = e.value + t_quantile * e.std_error;
+      e.t_statistic =
+          e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
+      e.p_value =
+          std::isfinite(e.t_statistic)
+              ? 2.0 * boost::math::cdf(boost::math::complement(*t_dist, std::abs(e.t_statistic)))
+              : 0.0;
+    }
+    if (e.at_bound) {
+      result->warnings.push_back(fmt::format(
+          "parameter {} = {:.6g} is at its bound [{:g}, {:g}]: its interval assumes it is free",
+          e.name, e.value, e.lower, e.upper));
+    }
+    result->params.push_back(e);
+  }
+  result->correlation =
+      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
+  for (size_t a = 0; a < k_all; ++a) {
+    for (size_t b = 0; b < k_all; ++b) {
+      const double da = cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a));
+      const double db = cov(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(b));
+      if (a != b && da > 0 && db > 0) {
+        result->correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+            cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) / std::sqrt(da * db);
+      }
+    }
+  }
+}
+
 void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, double rss, double tss,
                      size_t n, const std::vector<ParameterSpec>& specs,
                      const std::vector<double>& values, const LeastSquaresOptions& options,
@@ -328,57 +382,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
       }
     }
   }
-  const bool full_rank = result->rank == static_cast<int>(k);
-
-  double t_quantile = std::numeric_limits<double>::quiet_NaN();
-  std::unique_ptr<boost::math::students_t_distribution<double>> t_dist;
-  if (dof > 0) {
-    t_dist = std::make_unique<boost::math::students_t_distribution<double>>(dof);
-    t_quantile = boost::math::quantile(*t_dist, 0.975);
-  }
-  result->params.clear();
-  for (size_t j = 0; j < k_all; ++j) {
-    ParameterEstimate e;
-    e.name = specs[j].name;
-    e.unit = specs[j].unit;
-    e.value = values[j];
-    e.lower = specs[j].lower;
-    e.upper = specs[j].upper;
-    e.fixed = specs[j].fixed;
-    const double width = std::max(std::abs(e.value), 1.0) * 1e-9;
-    e.at_bound = !e.fixed && ((std::isfinite(e.lower) && e.value - e.lower <= width) ||
-                              (std::isfinite(e.upper) && e.upper - e.value <= width));
-    if (!e.fixed && full_rank && dof > 0) {
-      e.std_error =
-          std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
-      e.ci_low = e.value - t_quantile * e.std_error;
-      e.ci_high = e.value + t_quantile * e.std_error;
-      e.t_statistic =
-          e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
-      e.p_value =
-          std::isfinite(e.t_statistic)
-              ? 2.0 * boost::math::cdf(boost::math::complement(*t_dist, std::abs(e.t_statistic)))
-              : 0.0;
-    }
-    if (e.at_bound) {
-      result->warnings.push_back(fmt::format(
-          "parameter {} = {:.6g} is at its bound [{:g}, {:g}]: its interval assumes it is free",
-          e.name, e.value, e.lower, e.upper));
-    }
-    result->params.push_back(e);
-  }
-  result->correlation =
-      Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
-  for (size_t a = 0; a < k_all; ++a) {
-    for (size_t b = 0; b < k_all; ++b) {
-      const double da = cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a));
-      const double db = cov(static_cast<Eigen::Index>(b), static_cast<Eigen::Index>(b));
-      if (a != b && da > 0 && db > 0) {
-        result->correlation(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
-            cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) / std::sqrt(da * db);
-      }
-    }
-  }
+  FillParameterTable(specs, values, cov, result->rank == static_cast<int>(k), dof, result);
   if (dof <= 0) {
     result->warnings.push_back(fmt::format(
         "{} observations for {} free parameters: no degrees of freedom for errors", n, k));

@@ -103,6 +103,12 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
                             const std::vector<double>& values, const LeastSquaresOptions& options,
                             FitResult* result);
 
+// The parameter table of a fit from its covariance (over all parameters; fixed ones have zero
+// rows): standard errors, t intervals with `dof` degrees of freedom, t and p, at-bound flags
+// and warnings, the correlation matrix. Errors are left NaN when !full_rank or dof <= 0.
+void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
+                        const Eigen::MatrixXd& cov, bool full_rank, double dof, FitResult* result);
+
 // The same from the normal equations: gram = J'J over all parameters (n observations), the
 // RSS and the total sum of squares, for fast paths that never hold J.
 void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, double tss, size_t n,

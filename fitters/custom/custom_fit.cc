@@ -86,57 +86,60 @@ double ParseDouble(const std::string& text, const std::string& what) {
 
 }  // namespace
 
-std::vector<std::pair<std::string, double>> ParseAssignments(const std::string& text,
-                                                             const std::string& what) {
-  std::vector<std::pair<std::string, double>> out;
+namespace {
+
+// "a, b ,c" -> {"a", "b", "c"}: comma-separated items, trimmed, empty ones dropped.
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
   size_t start = 0;
   while (start <= text.size()) {
     const size_t comma = text.find(',', start);
-    const std::string item =
+    std::string item =
         Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (!item.empty()) {
-      const size_t eq = item.find('=');
-      if (eq == std::string::npos) {
-        throw InputError(fmt::format("{}: '{}' must be name=value", what, item));
-      }
-      const std::string name = Trim(item.substr(0, eq));
-      if (name.empty()) throw InputError(fmt::format("{}: '{}' has no name", what, item));
-      for (const auto& [n, v] : out) {
-        if (n == name) throw InputError(fmt::format("{}: {} given twice", what, name));
-      }
-      out.push_back({name, ParseDouble(Trim(item.substr(eq + 1)), what + " " + name)});
-    }
+    if (!item.empty()) items.push_back(std::move(item));
     if (comma == std::string::npos) break;
     start = comma + 1;
+  }
+  return items;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, double>> ParseAssignments(const std::string& text,
+                                                             const std::string& what) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const std::string& item : SplitList(text)) {
+    const size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw InputError(fmt::format("{}: '{}' must be name=value", what, item));
+    }
+    const std::string name = Trim(item.substr(0, eq));
+    if (name.empty()) throw InputError(fmt::format("{}: '{}' has no name", what, item));
+    for (const auto& [n, v] : out) {
+      if (n == name) throw InputError(fmt::format("{}: {} given twice", what, name));
+    }
+    out.push_back({name, ParseDouble(Trim(item.substr(eq + 1)), what + " " + name)});
   }
   return out;
 }
 
 std::map<std::string, std::pair<double, double>> ParseBounds(const std::string& text) {
   std::map<std::string, std::pair<double, double>> out;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item =
-        Trim(text.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
-    if (!item.empty()) {
-      const size_t eq = item.find('=');
-      const size_t colon = item.find(':', eq == std::string::npos ? 0 : eq);
-      if (eq == std::string::npos || colon == std::string::npos) {
-        throw InputError(fmt::format("--bound: '{}' must be name=lower:upper", item));
-      }
-      const std::string name = Trim(item.substr(0, eq));
-      const std::string lo = Trim(item.substr(eq + 1, colon - eq - 1));
-      const std::string hi = Trim(item.substr(colon + 1));
-      const double inf = std::numeric_limits<double>::infinity();
-      out[name] = {lo.empty() ? -inf : ParseDouble(lo, "--bound " + name),
-                   hi.empty() ? inf : ParseDouble(hi, "--bound " + name)};
-      if (!(out[name].first < out[name].second)) {
-        throw InputError(fmt::format("--bound {}: lower {} is not below upper {}", name, lo, hi));
-      }
+  for (const std::string& item : SplitList(text)) {
+    const size_t eq = item.find('=');
+    const size_t colon = item.find(':', eq == std::string::npos ? 0 : eq);
+    if (eq == std::string::npos || colon == std::string::npos) {
+      throw InputError(fmt::format("--bound: '{}' must be name=lower:upper", item));
     }
-    if (comma == std::string::npos) break;
-    start = comma + 1;
+    const std::string name = Trim(item.substr(0, eq));
+    const std::string lo = Trim(item.substr(eq + 1, colon - eq - 1));
+    const std::string hi = Trim(item.substr(colon + 1));
+    const double inf = std::numeric_limits<double>::infinity();
+    out[name] = {lo.empty() ? -inf : ParseDouble(lo, "--bound " + name),
+                 hi.empty() ? inf : ParseDouble(hi, "--bound " + name)};
+    if (!(out[name].first < out[name].second)) {
+      throw InputError(fmt::format("--bound {}: lower {} is not below upper {}", name, lo, hi));
+    }
   }
   return out;
 }

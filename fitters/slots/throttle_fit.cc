@@ -392,55 +392,30 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     result = a_fit;
     result.params.clear();
     std::vector<ParameterSpec> out_specs = {m_spec};
-    for (const ParameterSpec& s : g_specs) out_specs.push_back(s);
+    for (ParameterSpec s : g_specs) {
+      // Derived from the unbounded a's: the literature bounds of theta do not apply.
+      s.lower = -std::numeric_limits<double>::infinity();
+      s.upper = std::numeric_limits<double>::infinity();
+      out_specs.push_back(s);
+    }
     for (const ParameterSpec& s : f_specs) out_specs.push_back(s);
     std::vector<double> values = {M};
     for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
     for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
-    const double t975 =
-        std::isfinite(a_fit.params[0].std_error)
-            ? (a_fit.params[0].ci_high - a_fit.params[0].value) / a_fit.params[0].std_error
-            : std::numeric_limits<double>::quiet_NaN();
-    result.correlation = Eigen::MatrixXd::Identity(static_cast<Eigen::Index>(k_out),
-                                                   static_cast<Eigen::Index>(k_out));
-    for (size_t p = 0; p < k_out; ++p) {
-      ParameterEstimate e;
-      e.name = out_specs[p].name;
-      e.unit = out_specs[p].unit;
-      e.value = values[p];
-      e.lower = out_specs[p].lower;
-      e.upper = out_specs[p].upper;
-      e.std_error =
-          std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p))));
-      e.ci_low = e.value - t975 * e.std_error;
-      e.ci_high = e.value + t975 * e.std_error;
-      e.t_statistic =
-          e.std_error > 0 ? e.value / e.std_error : std::numeric_limits<double>::infinity();
-      if (p > 0 && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
+    const double dof = static_cast<double>(n) - static_cast<double>(k_all);
+    const std::vector<std::string> keep = result.warnings;
+    result.warnings.clear();
+    FillParameterTable(out_specs, values, cov, a_fit.rank == static_cast<int>(k_all), dof, &result);
+    result.warnings.insert(result.warnings.begin(), keep.begin(), keep.end());
+    for (size_t p = 1; p < k_out; ++p) {
+      ParameterEstimate& e = result.params[p];
+      if (std::isfinite(e.std_error) && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
         // Determined by the normalisation g(open) = 1 alone (e.g. phi14 = 1 when cos(open) = 0).
         e.fixed = true;
         e.std_error = 0.0;
         e.ci_low = e.ci_high = e.value;
         e.t_statistic = std::numeric_limits<double>::quiet_NaN();
-      }
-      result.params.push_back(e);
-      for (size_t q = 0; q < k_out; ++q) {
-        const double d = cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(p)) *
-                         cov(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q));
-        if (p != q && d > 0) {
-          result.correlation(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) =
-              cov(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) / std::sqrt(d);
-        }
-      }
-    }
-    const double dof = static_cast<double>(n) - static_cast<double>(k_all);
-    if (dof > 0) {
-      const boost::math::students_t_distribution<double> t_dist(dof);
-      for (ParameterEstimate& e : result.params) {
-        if (std::isfinite(e.t_statistic)) {
-          e.p_value =
-              2.0 * boost::math::cdf(boost::math::complement(t_dist, std::abs(e.t_statistic)));
-        }
+        e.p_value = std::numeric_limits<double>::quiet_NaN();
       }
     }
     result.warnings.push_back(fmt::format(

@@ -289,6 +289,20 @@ std::string Header(const std::vector<std::string>& comments, const std::string& 
   return out + columns + "\n";
 }
 
+// The speed at which a road-load dyno (p6 n^3) balances the fired engine at a throttle angle,
+// lambda 1 and MBT spark (bisection between 600 and 7000 rpm).
+double RoadLoadSpeed(const TruthModel& truth, double angle) {
+  double lo = 600 * kRpm, hi = 7000 * kRpm;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double p = truth.SteadyManifoldPressure(angle, mid);
+    const double net = truth.BrakePower(mid, p, 1.0, truth.MbtAdvance(mid, p), true) -
+                       truth.p6 * 1e3 * std::pow(Krpm(mid), 3);
+    (net > 0 ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double Position(const EngineSpec& e, double angle) {
   return (angle - e.throttle.closed_angle) / (e.throttle.open_angle - e.throttle.closed_angle);
 }
@@ -449,17 +463,7 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
                             "brake_torque[N*m],load_power[kW]");
   for (double deg : {12.0, 15.0, 18.0, 22.0, 27.0, 33.0, 40.0, 50.0, 65.0, 90.0}) {
     const double angle = deg * kDeg;
-    double lo = 600 * kRpm, hi = 7000 * kRpm;
-    auto net = [&](double w) {
-      const double p = truth.SteadyManifoldPressure(angle, w);
-      return truth.BrakePower(w, p, 1.0, truth.MbtAdvance(w, p), true) -
-             truth.p6 * 1e3 * std::pow(Krpm(w), 3);
-    };
-    for (int i = 0; i < 100; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      (net(mid) > 0 ? lo : hi) = mid;
-    }
-    const double w = 0.5 * (lo + hi);
+    const double w = RoadLoadSpeed(truth, angle);
     const double p = truth.SteadyManifoldPressure(angle, w);
     const double power = truth.p6 * 1e3 * std::pow(Krpm(w), 3);
     load += fmt::format("{:.1f},{:.1f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
@@ -506,15 +510,7 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
     };
     // Start at the speed where the road load balances 25 deg.
     const double angle = 25.0 * kDeg;
-    double lo = 600 * kRpm, hi = 7000 * kRpm;
-    for (int i = 0; i < 100; ++i) {
-      const double mid = 0.5 * (lo + hi);
-      const double p = truth.SteadyManifoldPressure(angle, mid);
-      const double net = truth.BrakePower(mid, p, 1.0, truth.MbtAdvance(mid, p), true) -
-                         truth.p6 * 1e3 * std::pow(Krpm(mid), 3);
-      (net > 0 ? lo : hi) = mid;
-    }
-    const double w0 = 0.5 * (lo + hi);
+    const double w0 = RoadLoadSpeed(truth, angle);
     auto start = [profile, w0](double t) {
       Command c = profile(t);
       c.speed = w0;  // initial speed only; road-load mode integrates it

@@ -31,6 +31,8 @@ class SumOfForms : public RowModel {
   size_t rows() const override { return response_.size(); }
   size_t num_params() const override { return num_params_; }
   double observed(size_t i) const override { return response_[i]; }
+  double weight(size_t i) const override { return weights_.empty() ? 1.0 : weights_[i]; }
+  void SetWeights(std::vector<double> w) { weights_ = std::move(w); }
   void Predict(const double* p, size_t b, size_t e, double* out) const override {
     for (size_t i = b; i < e; ++i) {
       double sum = 0.0;
@@ -63,6 +65,7 @@ class SumOfForms : public RowModel {
   std::vector<double> response_;
   std::vector<double> fuel_power_;
   size_t num_params_;
+  std::vector<double> weights_;
 };
 
 double Need(const OperatingPoint& p, const std::string& q, const std::string& slot) {
@@ -174,7 +177,13 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
                                  request.slot, form_id, free, points.size()));
   }
   fuel_power.resize(response.size(), 0.0);
+  // The dyno's absorbed power is measured with a relative error: weight by 1 / P^2.
+  std::vector<double> weights;
+  if (request.slot == "load") {
+    for (double p : response) weights.push_back(1.0 / std::max(p * p, 1e-12));
+  }
   SumOfForms model(c, std::move(terms), std::move(response), std::move(fuel_power), specs.size());
+  model.SetWeights(std::move(weights));
   FitResult result = FitLeastSquares(model, specs, request.least_squares);
   result.slot = request.slot;
   result.form_id = form_id;

@@ -3,6 +3,7 @@
 // registered forms (the throttle has its own fitter):
 // - ve:       eta_v = m_air 120 R Tm / (V_d n Pm)                 <- a ve form
 // - load:     load_power                                           <- a load form
+//             (weighted by 1 / P^2: the dyno's power error is relative)
 // - losses:   motoring (fuel cut): -T_b w = P_friction + P_pumping <- friction + pumping forms
 // - thermal:  fired: T_b w = eta_i H_f m_f - P_friction - P_pumping (the Willans structure),
 //             jointly with the loss forms, or with them fixed from a motoring fit.

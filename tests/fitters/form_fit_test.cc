@@ -82,6 +82,60 @@ TEST(FormFit, VolumetricEfficiencyIntervalsCoverTheTruth) {
   }
 }
 
+// Motoring points from friction (4.81) and pumping (4.82) with known coefficients, noise
+// 100 W, 6 speeds x 4 pressures; the 95 % intervals hold the truth 90-99 % of the time over 200
+// replicas (seeds 3000..3199). The same for the load p6 n^3 (noise 0.5 %).
+TEST(FormFit, LossAndLoadIntervalsCoverTheTruth) {
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  const Constants c = e.FormConstants();
+  const FormInfo* fr = FindForm("friction.hendricks");
+  const FormInfo* pu = FindForm("pumping.hendricks");
+  const FormInfo* ld = FindForm("load.cubic");
+  const std::vector<double> friction = {1.2, 0.3, 0.02}, pumping = {0.4, 0.05};
+  const double p6 = 0.42;
+  int covered_losses[5] = {0, 0, 0, 0, 0};
+  int covered_load = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::mt19937 rng(3000 + k);
+    std::normal_distribution<double> n100(0.0, 100.0), rel(0.0, 0.005);
+    std::vector<OperatingPoint> motoring, load;
+    for (int rpm = 1000; rpm <= 6000; rpm += 1000) {
+      const double w = rpm * kRpm;
+      for (double kpa : {20.0, 40.0, 70.0, 95.0}) {
+        const double loss =
+            fr->Evaluate1(c, friction, {w}) + pu->Evaluate1(c, pumping, {w, kpa * 1e3}) + n100(rng);
+        OperatingPoint p;
+        p.mean = {
+            {"engine_speed", w}, {"manifold_pressure", kpa * 1e3}, {"brake_torque", -loss / w}};
+        motoring.push_back(p);
+      }
+      OperatingPoint q;
+      q.mean = {{"engine_speed", w},
+                {"load_power", ld->Evaluate1(c, {p6}, {w}) * (1.0 + rel(rng))}};
+      load.push_back(q);
+    }
+    SlotFitRequest losses;
+    losses.slot = "losses";
+    const FitResult l = FitSlot(motoring, e, losses);
+    const double truth[] = {friction[0], friction[1], friction[2], pumping[0], pumping[1]};
+    for (size_t j = 0; j < 5; ++j) {
+      covered_losses[j] +=
+          l.params[j].ci_low <= truth[j] && truth[j] <= l.params[j].ci_high ? 1 : 0;
+    }
+    SlotFitRequest r;
+    r.slot = "load";
+    const FitResult fit = FitSlot(load, e, r);
+    covered_load += fit.params[0].ci_low <= p6 && p6 <= fit.params[0].ci_high ? 1 : 0;
+  }
+  for (int j = 0; j < 5; ++j) {
+    EXPECT_GE(covered_losses[j], 180) << j;
+    EXPECT_LE(covered_losses[j], 198) << j;
+  }
+  // The load fit weights by 1/P^2 (relative power errors), so its interval is nominal too.
+  EXPECT_GE(covered_load, 180);
+  EXPECT_LE(covered_load, 198);
+}
+
 TEST(FormFit, HuberStaysNearTheCleanFitWithGrossOutliers) {
   const EngineSpec e = synth::ReferenceEngineSpec();
   SlotFitRequest clean_request;

@@ -259,19 +259,23 @@ void SetLimits(Source* s, const EngineSpec* engine) {
   }
 }
 
-}  // namespace
-
-DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
+// The file's lines through fast-cpp-csv-parser; an InputError when it cannot be read.
+std::unique_ptr<io::LineReader> OpenLines(const std::string& path, const char* what) {
   FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
-    throw InputError(path, 0, 0, fmt::format("cannot open the log file: {}", std::strerror(errno)));
+    throw InputError(path, 0, 0, fmt::format("cannot open the {}: {}", what, std::strerror(errno)));
   }
-  std::unique_ptr<io::LineReader> reader;
   try {
-    reader = std::make_unique<io::LineReader>(path, file);
+    return std::make_unique<io::LineReader>(path, file);
   } catch (const io::error::base& e) {
     throw InputError(path, 0, 0, e.what());
   }
+}
+
+}  // namespace
+
+DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
 
   DynoLog log;
   log.path = path;
@@ -591,17 +595,7 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
 
 NumericTable ReadNumericTable(const std::string& path, const std::vector<std::string>& wanted,
                               bool extended) {
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    throw InputError(path, 0, 0,
-                     fmt::format("cannot open the data file: {}", std::strerror(errno)));
-  }
-  std::unique_ptr<io::LineReader> reader;
-  try {
-    reader = std::make_unique<io::LineReader>(path, file);
-  } catch (const io::error::base& e) {
-    throw InputError(path, 0, 0, e.what());
-  }
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "data file");
   NumericTable table;
   table.path = path;
   char* line = nullptr;

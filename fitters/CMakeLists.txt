@@ -9,7 +9,9 @@ add_library(mvemcal_fitters
   custom/custom_fit.cc
   slots/throttle_fit.cc
   slots/form_fit.cc
-  slots/fit_all.cc)
+  slots/fit_all.cc
+  select/compare.cc
+  select/candidates.cc)
 target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres::ceres
                                               Eigen3::Eigen Boost::headers NLopt::nlopt

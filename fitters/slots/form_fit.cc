@@ -3,9 +3,11 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "common/error.h"
+#include "fitters/core/folds.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -89,16 +91,173 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const s
   return x;
 }
 
+// Penalised least squares of a model affine in its free parameters, one or more of which are
+// map cells: minimise sum w (y - offset - X b)^2 + lambda |D b|^2, D the second differences
+// of each map's cells along speed and along pressure (a bilinear map is not penalised, so
+// cells outside the data are extrapolated linearly instead of left undetermined). The weight
+// is chosen by K-fold cross-validation; the statistics use the effective number of
+// parameters edf = trace((X'WX + lambda D'D)^-1 X'WX) and the sandwich covariance
+// s^2 A^-1 X'WX A^-1 with s^2 = RSS / (n - edf).
+FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequest& request) {
+  const RowModel& model = *problem.model;
+  const std::vector<ParameterSpec>& specs = problem.specs;
+  std::vector<size_t> free;
+  std::vector<int> position(specs.size(), -1);
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (!specs[j].fixed) {
+      position[j] = static_cast<int>(free.size());
+      free.push_back(j);
+    }
+  }
+  const Eigen::Index N = static_cast<Eigen::Index>(n), K = static_cast<Eigen::Index>(free.size());
+  std::vector<double> v0(specs.size());
+  for (size_t j = 0; j < specs.size(); ++j) v0[j] = specs[j].fixed ? specs[j].start : 0.0;
+  Eigen::VectorXd offset(N), y(N), w(N);
+  model.Predict(v0.data(), 0, n, offset.data());
+  Eigen::MatrixXd X(N, K);
+  std::vector<double> column(n);
+  for (Eigen::Index c = 0; c < K; ++c) {
+    std::vector<double> v = v0;
+    v[free[static_cast<size_t>(c)]] = 1.0;
+    model.Predict(v.data(), 0, n, column.data());
+    for (Eigen::Index i = 0; i < N; ++i) X(i, c) = column[static_cast<size_t>(i)] - offset(i);
+  }
+  for (Eigen::Index i = 0; i < N; ++i) {
+    y(i) = model.observed(static_cast<size_t>(i));
+    w(i) = model.weight(static_cast<size_t>(i));
+  }
+  // Second differences along each axis of every map part.
+  std::vector<std::array<int, 3>> stencils;
+  for (const SlotProblem::Part& part : problem.parts) {
+    if (!part.form->is_map()) continue;
+    const int nx = static_cast<int>(part.form->axis_x.size());
+    const int ny = static_cast<int>(part.form->axis_y.size());
+    auto at = [&](int ix, int iy) {
+      return position[part.offset + static_cast<size_t>(ix * ny + iy)];
+    };
+    for (int ix = 0; ix < nx; ++ix) {
+      for (int iy = 1; iy + 1 < ny; ++iy)
+        stencils.push_back({at(ix, iy - 1), at(ix, iy), at(ix, iy + 1)});
+    }
+    for (int iy = 0; iy < ny; ++iy) {
+      for (int ix = 1; ix + 1 < nx; ++ix)
+        stencils.push_back({at(ix - 1, iy), at(ix, iy), at(ix + 1, iy)});
+    }
+  }
+  Eigen::MatrixXd DtD = Eigen::MatrixXd::Zero(K, K);
+  for (const auto& st : stencils) {
+    if (st[0] < 0 || st[1] < 0 || st[2] < 0) continue;  // a fixed cell: not penalised
+    const double coef[3] = {1.0, -2.0, 1.0};
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) DtD(st[a], st[b]) += coef[a] * coef[b];
+    }
+  }
+  const Eigen::VectorXd r0 = y - offset;
+  const Eigen::MatrixXd XtWX = X.transpose() * w.asDiagonal() * X;
+  const double scale = XtWX.trace() / std::max(DtD.trace(), 1e-300);
+  auto solve = [&](double lambda, const std::vector<Eigen::Index>& rows) {
+    Eigen::MatrixXd A = lambda * scale * DtD;
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(K);
+    for (Eigen::Index i : rows) {
+      A.noalias() += w(i) * X.row(i).transpose() * X.row(i);
+      b.noalias() += w(i) * r0(i) * X.row(i).transpose();
+    }
+    return Eigen::VectorXd(A.ldlt().solve(b));
+  };
+  double lambda = request.smoothness;
+  std::string how = "given";
+  if (lambda < 0) {
+    const std::vector<int> fold =
+        FoldAssignment(n, request.smoothness_folds, request.smoothness_seed);
+    double best = std::numeric_limits<double>::infinity();
+    for (int e = -12; e <= 4; ++e) {
+      const double candidate = std::pow(10.0, 0.5 * e);
+      double sse = 0.0;
+      for (int k = 0; k < request.smoothness_folds; ++k) {
+        std::vector<Eigen::Index> train, test;
+        for (Eigen::Index i = 0; i < N; ++i)
+          (fold[static_cast<size_t>(i)] == k ? test : train).push_back(i);
+        const Eigen::VectorXd beta = solve(candidate, train);
+        for (Eigen::Index i : test) {
+          const double r = r0(i) - X.row(i).dot(beta);
+          sse += w(i) * r * r;
+        }
+      }
+      if (std::isfinite(sse) && sse < best) {
+        best = sse;
+        lambda = candidate;
+      }
+    }
+    how = fmt::format("chosen by {}-fold cross-validation", request.smoothness_folds);
+  }
+  std::vector<Eigen::Index> all(static_cast<size_t>(N));
+  for (Eigen::Index i = 0; i < N; ++i) all[static_cast<size_t>(i)] = i;
+  const Eigen::VectorXd beta = solve(lambda, all);
+  const Eigen::MatrixXd A = XtWX + lambda * scale * DtD;
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  const Eigen::MatrixXd AinvXtWX = ldlt.solve(XtWX);
+  const double edf = AinvXtWX.trace();
+  const Eigen::VectorXd resid = r0 - X * beta;
+  const double rss = resid.dot(w.asDiagonal() * resid);
+  const double wsum = w.sum();
+  const double mean = w.dot(y) / wsum;
+  const double tss = (y.array() - mean).square().matrix().dot(w);
+  const double dof = static_cast<double>(n) - edf;
+  const double s2 = dof > 0 ? rss / dof : std::numeric_limits<double>::quiet_NaN();
+  const Eigen::MatrixXd cov_free = s2 * AinvXtWX * ldlt.solve(Eigen::MatrixXd::Identity(K, K));
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(specs.size()),
+                                              static_cast<Eigen::Index>(specs.size()));
+  std::vector<double> values = v0;
+  for (Eigen::Index a = 0; a < K; ++a) {
+    values[free[static_cast<size_t>(a)]] = beta(a);
+    for (Eigen::Index b = 0; b < K; ++b) {
+      cov(static_cast<Eigen::Index>(free[static_cast<size_t>(a)]),
+          static_cast<Eigen::Index>(free[static_cast<size_t>(b)])) = cov_free(a, b);
+    }
+  }
+  FitResult result;
+  FillParameterTable(specs, values, cov, /*full_rank=*/true, dof, &result);
+  FitStatistics& st = result.stats;
+  st.n = n;
+  st.k = static_cast<size_t>(std::lround(edf));
+  st.rss = rss;
+  st.s2 = s2;
+  st.rmse = std::sqrt(rss / static_cast<double>(n));
+  st.r2 = tss > 0 ? 1.0 - rss / tss : std::numeric_limits<double>::quiet_NaN();
+  const double nn = static_cast<double>(n);
+  const double loglik = nn * std::log(std::max(rss, 1e-300) / nn);
+  st.aicc = loglik + 2.0 * edf +
+            (nn - edf - 1.0 > 0 ? 2.0 * edf * (edf + 1.0) / (nn - edf - 1.0)
+                                : std::numeric_limits<double>::infinity());
+  st.bic = loglik + edf * std::log(nn);
+  result.rank = static_cast<int>(K);
+  result.converged = true;
+  result.solver_summary = fmt::format(
+      "penalised least squares: second differences of the map cells weighted {:.3g} ({}), "
+      "{:.1f} effective parameters of {}",
+      lambda, how, edf, K);
+  result.warnings.push_back(fmt::format(
+      "map cells smoothed (weight {:.3g}, {}): k, AICc and BIC use the {:.1f} effective "
+      "parameters; intervals are conditional on the weight",
+      lambda, how, edf));
+  for (Eigen::Index i = 0; i < N; ++i) {
+    result.residuals.push_back(y(i) - offset(i) - X.row(i).dot(beta));
+  }
+  return result;
+}
+
 }  // namespace
 
-FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
-                  const SlotFitRequest& request) {
+SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                             const SlotFitRequest& request) {
+  SlotProblem problem;
   const Constants c = engine.FormConstants();
   std::vector<Term> terms;
   std::vector<ParameterSpec> specs;
   std::vector<double> response, fuel_power;
   auto add_term = [&](const FormInfo& f, double sign, bool fuel) {
     Term t{&f, specs.size(), sign, fuel, {}};
+    problem.parts.push_back({&f, specs.size()});
     for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, request.slot));
     for (const Parameter& q : f.params) {
       ParameterSpec s{q.name, q.unit, q.value, q.lower, q.upper, false};
@@ -170,24 +329,55 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
       throw InputError(fmt::format("--fix: {} is not a parameter of {}", name, form_id));
     }
   }
-  size_t free = 0;
-  for (const ParameterSpec& s : specs) free += s.fixed ? 0 : 1;
-  if (points.size() <= free) {
-    throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
-                                 request.slot, form_id, free, points.size()));
-  }
   fuel_power.resize(response.size(), 0.0);
   // The dyno's absorbed power is measured with a relative error: weight by 1 / P^2.
   std::vector<double> weights;
   if (request.slot == "load") {
     for (double p : response) weights.push_back(1.0 / std::max(p * p, 1e-12));
   }
-  SumOfForms model(c, std::move(terms), std::move(response), std::move(fuel_power), specs.size());
-  model.SetWeights(std::move(weights));
-  FitResult result = FitLeastSquares(model, specs, request.least_squares);
+  auto model = std::make_unique<SumOfForms>(c, std::move(terms), std::move(response),
+                                            std::move(fuel_power), specs.size());
+  model->SetWeights(std::move(weights));
+  problem.model = std::move(model);
+  problem.specs = std::move(specs);
+  problem.form_id = form_id;
+  return problem;
+}
+
+FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                  const SlotFitRequest& request) {
+  const SlotProblem problem = BuildSlotProblem(points, engine, request);
+  size_t free = 0;
+  for (const ParameterSpec& s : problem.specs) free += s.fixed ? 0 : 1;
+  if (points.size() <= free) {
+    throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
+                                 request.slot, problem.form_id, free, points.size()));
+  }
+  const bool has_map = std::any_of(problem.parts.begin(), problem.parts.end(),
+                                   [](const SlotProblem::Part& p) { return p.form->is_map(); });
+  const bool affine =
+      std::all_of(problem.parts.begin(), problem.parts.end(),
+                  [](const SlotProblem::Part& p) { return p.form->linear_in_params; });
+  FitResult result = has_map && affine && request.least_squares.loss == "none"
+                         ? FitSmoothedMap(problem, points.size(), request)
+                         : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
   result.slot = request.slot;
-  result.form_id = form_id;
+  result.form_id = problem.form_id;
   return result;
+}
+
+std::vector<double> PredictSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                                const SlotFitRequest& request, const std::vector<double>& values) {
+  SlotFitRequest no_fixed = request;
+  no_fixed.fixed.clear();  // values carry every parameter
+  const SlotProblem problem = BuildSlotProblem(points, engine, no_fixed);
+  if (values.size() != problem.specs.size()) {
+    throw std::logic_error(fmt::format("PredictSlot: {} values for the {} parameters of {}",
+                                       values.size(), problem.specs.size(), problem.form_id));
+  }
+  std::vector<double> out(points.size());
+  problem.model->Predict(values.data(), 0, points.size(), out.data());
+  return out;
 }
 
 }  // namespace mvemcal

@@ -11,6 +11,7 @@
 // spark_advance, ambient_pressure, ...); lambda defaults to 1 when not logged.
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "engine/engine_spec.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
+#include "forms/registry.h"
 
 namespace mvemcal {
 
@@ -28,10 +30,44 @@ struct SlotFitRequest {
   std::string pumping_form = "pumping.hendricks";
   // Loss parameters held fixed (e.g. from a motoring fit) when fitting thermal.
   std::map<std::string, double> fixed;
-  LeastSquaresOptions least_squares;
+  LeastSquaresOptions least_squares = SlotDefaults();
+  // Map forms (ve.map, eta_i.map): the cells are fitted by penalised least squares with the
+  // squared second differences of the cells along both axes times this weight (relative to
+  // trace(X'WX) / trace(D'D)); negative: chosen by K-fold cross-validation over 10^-6..10^2.
+  double smoothness = -1.0;
+  int smoothness_folds = 5;
+  unsigned long smoothness_seed = 1;
+
+  // Dyno data carry ~3 significant digits: relative tolerances of 1e-12 end the solve long
+  // before the noise, where the NIST defaults (1e-15) can spend 1000 iterations creeping
+  // along the flat valleys of the 22-parameter Hendricks eta_i.
+  static LeastSquaresOptions SlotDefaults() {
+    LeastSquaresOptions o;
+    o.function_tolerance = o.gradient_tolerance = o.parameter_tolerance = 1e-12;
+    return o;
+  }
 };
 
 FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                   const SlotFitRequest& request);
+
+// The model of a slot fit over given points, for fitting, prediction (cross-validation,
+// reports) and the physics checks of each part.
+struct SlotProblem {
+  struct Part {
+    const FormInfo* form;
+    size_t offset;  // first parameter of this form in the joint vector
+  };
+  std::unique_ptr<RowModel> model;
+  std::vector<ParameterSpec> specs;
+  std::vector<Part> parts;
+  std::string form_id;
+};
+SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                             const SlotFitRequest& request);
+
+// The slot's prediction at each point with the parameter values of a fit (in its order).
+std::vector<double> PredictSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                                const SlotFitRequest& request, const std::vector<double>& values);
 
 }  // namespace mvemcal

@@ -462,4 +462,45 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   return result;
 }
 
+std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constants& c,
+                                    const ThrottleFitOptions& options,
+                                    const std::vector<double>& values) {
+  std::vector<double> out(points.size());
+  if (options.physical) {
+    const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
+    const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
+    if (values.size() != cd.params.size()) {
+      throw std::logic_error("PredictThrottle: wrong number of values for " + cd.id);
+    }
+    PhysicalThrottleModel model(points, c, cd, area);
+    model.Predict(values.data(), 0, points.size(), out.data());
+    return out;
+  }
+  const FormInfo& g =
+      options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
+  const FormInfo& f =
+      options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
+  ThrottleModel model(points, c, g, f, /*has_scale=*/true, /*divide=*/false);
+  if (values.size() != model.num_params()) {
+    throw std::logic_error("PredictThrottle: wrong number of values for " + g.id + "*" + f.id);
+  }
+  model.Predict(values.data(), 0, points.size(), out.data());
+  return out;
+}
+
+ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows) {
+  ThrottlePoints out;
+  out.inputs = points.inputs;
+  out.reference_pressure = points.reference_pressure;
+  out.reference_temperature = points.reference_temperature;
+  for (size_t i : rows) {
+    out.angle.push_back(points.angle[i]);
+    out.pressure_ratio.push_back(points.pressure_ratio[i]);
+    out.ambient_factor.push_back(points.ambient_factor[i]);
+    out.flow.push_back(points.flow[i]);
+    if (!points.weight.empty()) out.weight.push_back(points.weight[i]);
+  }
+  return out;
+}
+
 }  // namespace mvemcal

@@ -69,4 +69,14 @@ struct ThrottleFitOptions {
 FitResult FitThrottle(const ThrottlePoints& points, const Constants& constants,
                       const ThrottleFitOptions& options);
 
+// The flow [kg/s] at every point (all of them, whatever their pressure ratio) with the
+// parameter values of a FitThrottle result with these options, in its order: M_thr, g's,
+// f's (or C_d's for the physical form).
+std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constants& constants,
+                                    const ThrottleFitOptions& options,
+                                    const std::vector<double>& values);
+
+// The points at `rows`, in that order (inputs and references kept).
+ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows);
+
 }  // namespace mvemcal

@@ -1,0 +1,413 @@
+#include "fitters/select/candidates.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "common/error.h"
+#include "dynolog/log_uses.h"
+#include "fitters/expression/expression.h"
+#include "fitters/expression/expression_form.h"
+#include "forms/plausibility.h"
+#include "forms/pressure_ratio.h"
+#include "forms/registry.h"
+
+namespace mvemcal {
+namespace {
+
+bool Selected(const CandidateSelection& s, const std::string& id) {
+  if (s.forms.empty()) return true;
+  for (const std::string& f : s.forms) {
+    if (f == "all" || f == id) return true;
+  }
+  // Components of G*F or F+P.
+  size_t begin = 0;
+  while (begin <= id.size()) {
+    const size_t end = id.find_first_of("*+-", begin);
+    const std::string part = id.substr(begin, end == std::string::npos ? end : end - begin);
+    if (std::find(s.forms.begin(), s.forms.end(), part) != s.forms.end()) return true;
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  return false;
+}
+
+std::vector<double> Values(const FitResult& fit) {
+  std::vector<double> v;
+  for (const ParameterEstimate& p : fit.params) v.push_back(p.value);
+  return v;
+}
+
+std::vector<std::string> Check(const FormInfo& form, const std::vector<double>& params,
+                               const Constants& c) {
+  std::vector<std::string> out;
+  for (const Finding& f : CheckPlausibility(form, params, c).findings) {
+    out.push_back(form.id + ": " + f.message);
+  }
+  return out;
+}
+
+Curve CurveOf(const FormInfo& form, const std::vector<double>& params, const Constants& c,
+              const std::string& figure, const std::string& label, double x0, double x1,
+              double display_scale) {
+  Curve curve{figure, label, {}, {}};
+  constexpr int kSamples = 91;
+  for (int i = 0; i < kSamples; ++i) {
+    const double x = x0 + (x1 - x0) * i / (kSamples - 1);
+    double y = 0.0;
+    form.evaluate(c, params.data(), &x, &y);
+    curve.x.push_back(x * display_scale);
+    curve.y.push_back(y);
+  }
+  return curve;
+}
+
+struct ThrottleData {
+  ThrottlePoints points;
+  Constants constants;
+};
+
+// One throttle candidate: options say which forms (or expressions) and how.
+Candidate ThrottleCandidate(const std::shared_ptr<const ThrottleData>& data,
+                            const ThrottleFitOptions& options, const std::string& id) {
+  Candidate c;
+  c.id = id;
+  c.fit = [data, options](const std::vector<size_t>& rows) {
+    return FitThrottle(SubsetOf(data->points, rows), data->constants, options);
+  };
+  c.predict = [data, options](const FitResult& fit) {
+    return PredictThrottle(data->points, data->constants, options, Values(fit));
+  };
+  c.check = [data, options](const FitResult& fit) {
+    const std::vector<double> v = Values(fit);
+    const Constants& k = data->constants;
+    if (options.physical) return Check(RequireForm(options.cd_form, Slot::kDischarge), v, k);
+    const FormInfo& g =
+        options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
+    const FormInfo& f =
+        options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
+    std::vector<std::string> out =
+        Check(g, std::vector<double>(v.begin() + 1, v.begin() + 1 + g.params.size()), k);
+    const std::vector<std::string> fo =
+        Check(f, std::vector<double>(v.begin() + 1 + g.params.size(), v.end()), k);
+    out.insert(out.end(), fo.begin(), fo.end());
+    return out;
+  };
+  c.curves = [data, options, id](const FitResult& fit) {
+    std::vector<Curve> out;
+    if (options.physical) return out;
+    const std::vector<double> v = Values(fit);
+    const Constants& k = data->constants;
+    const FormInfo& g =
+        options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
+    const FormInfo& f =
+        options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
+    out.push_back(CurveOf(g, std::vector<double>(v.begin() + 1, v.begin() + 1 + g.params.size()), k,
+                          "g", id, k.closed_angle, k.open_angle, 180.0 / kPi));
+    out.push_back(CurveOf(f, std::vector<double>(v.begin() + 1 + g.params.size(), v.end()), k, "f",
+                          id, 0.0, 1.0, 1.0));
+    return out;
+  };
+  return c;
+}
+
+std::shared_ptr<const ThrottleData> UsablePoints(const ThrottlePoints& points, const Constants& c,
+                                                 const ThrottleFitOptions& base,
+                                                 ComparisonProblem* problem) {
+  std::vector<size_t> rows;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points.pressure_ratio[i] <= base.max_pressure_ratio) rows.push_back(i);
+  }
+  auto data = std::make_shared<ThrottleData>(ThrottleData{SubsetOf(points, rows), c});
+  if (rows.size() < points.size()) {
+    problem->notes.push_back(fmt::format(
+        "{} of {} points with Pm/P0 > {:g} left out of every candidate: there the flow is set "
+        "by the engine, not the throttle",
+        points.size() - rows.size(), points.size(), base.max_pressure_ratio));
+  }
+  problem->response = "air mass flow [kg/s]";
+  problem->axis = "throttle angle [deg]";
+  for (size_t i = 0; i < data->points.size(); ++i) {
+    problem->observed.push_back(data->points.flow[i]);
+    problem->axis_value.push_back(data->points.angle[i] * 180.0 / kPi);
+    if (base.relative_errors) {
+      const double m = std::max(std::abs(data->points.flow[i]), 1e-6);
+      problem->weight.push_back(1.0 / (m * m));
+    }
+  }
+  problem->metric = base.relative_errors ? "relative flow residual [-]" : "flow residual [kg/s]";
+  return data;
+}
+
+std::shared_ptr<FormInfo> ExpressionFor(const std::string& text, char target,
+                                        const CandidateSelection& selection) {
+  const Expression parsed = Expression::Parse(text, "--expr");
+  if (parsed.target() != std::string(1, target)) return nullptr;
+  return MakeExpressionForm(text, target == 'g' ? Slot::kThrottleAngle : Slot::kPressure,
+                            selection.start);
+}
+
+}  // namespace
+
+ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constants& c,
+                                     const CandidateSelection& selection,
+                                     const ThrottleFitOptions& base) {
+  ComparisonProblem problem;
+  problem.slot = "throttle";
+  const auto data = UsablePoints(points, c, base, &problem);
+  ThrottleFitOptions o = base;
+  o.max_pressure_ratio = 1.0;  // already applied
+  o.physical = false;
+  const std::vector<const FormInfo*> gs = FormsOf(Slot::kThrottleAngle);
+  const std::vector<const FormInfo*> fs = FormsOf(Slot::kPressure);
+  for (const FormInfo* g : gs) {
+    for (const FormInfo* f : fs) {
+      const std::string id = g->id + "*" + f->id;
+      if (!Selected(selection, id)) continue;
+      o.g_form = g->id;
+      o.f_form = f->id;
+      problem.candidates.push_back(ThrottleCandidate(data, o, id));
+    }
+  }
+  for (const FormInfo* cd : FormsOf(Slot::kDischarge)) {
+    for (const FormInfo* area : FormsOf(Slot::kThrottleArea)) {
+      const std::string id = cd->id + "*" + area->id;
+      if (!Selected(selection, id)) continue;
+      ThrottleFitOptions p = o;
+      p.physical = true;
+      p.cd_form = cd->id;
+      p.area_form = area->id;
+      problem.candidates.push_back(ThrottleCandidate(data, p, id));
+    }
+  }
+  for (const std::string& text : selection.expressions) {
+    if (auto user_g = ExpressionFor(text, 'g', selection)) {
+      for (const FormInfo* f : fs) {
+        ThrottleFitOptions e = o;
+        e.g_custom = user_g;
+        e.f_form = f->id;
+        problem.candidates.push_back(ThrottleCandidate(data, e, user_g->id + "*" + f->id));
+      }
+    } else if (auto user_f = ExpressionFor(text, 'f', selection)) {
+      for (const FormInfo* g : gs) {
+        ThrottleFitOptions e = o;
+        e.f_custom = user_f;
+        e.g_form = g->id;
+        problem.candidates.push_back(ThrottleCandidate(data, e, g->id + "*" + user_f->id));
+      }
+    } else {
+      throw InputError(fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", text));
+    }
+  }
+  if (problem.candidates.empty()) {
+    throw InputError("--forms: no throttle candidate matches (ids as `mvemcal forms` prints them)");
+  }
+  return problem;
+}
+
+ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constants& c,
+                                     const CandidateSelection& selection,
+                                     const ThrottleFitOptions& base) {
+  ComparisonProblem problem;
+  problem.slot = "pressure";
+  const auto data = UsablePoints(points, c, base, &problem);
+  const FormInfo& g = RequireForm(selection.pressure_g_form, Slot::kThrottleAngle);
+  problem.notes.push_back(
+      fmt::format("every f is fitted with M_thr and the throttle angle form {} (--g)", g.id));
+  ThrottleFitOptions o = base;
+  o.max_pressure_ratio = 1.0;
+  o.physical = false;
+  o.g_form = g.id;
+  const FormInfo& isentropic = RequireForm("f.isentropic", Slot::kPressure);
+  Curve standard = CurveOf(isentropic, {}, c, "f", "isentropic standard (4.7)", 0.0, 1.0, 1.0);
+  problem.reference_curves.push_back(standard);
+  auto add = [&](ThrottleFitOptions e, const FormInfo& f) {
+    Candidate cand = ThrottleCandidate(data, e, f.id);
+    const size_t kg = g.params.size();
+    cand.extras = [data, standard, e, kg](const FitResult& fit) {
+      const FormInfo& ff = e.f_custom ? *e.f_custom : RequireForm(e.f_form, Slot::kPressure);
+      const std::vector<double> v = Values(fit);
+      const std::vector<double> pf(v.begin() + 1 + static_cast<std::ptrdiff_t>(kg), v.end());
+      const Curve mine = CurveOf(ff, pf, data->constants, "f", "", 0.0, 1.0, 1.0);
+      double sum = 0.0, worst = 0.0;
+      for (size_t i = 0; i < mine.y.size(); ++i) {
+        const double d = mine.y[i] - standard.y[i];
+        sum += d * d;
+        worst = std::max(worst, std::abs(d));
+      }
+      return std::map<std::string, double>{
+          {"isentropic_rms", std::sqrt(sum / static_cast<double>(mine.y.size()))},
+          {"isentropic_max", worst}};
+    };
+    problem.candidates.push_back(std::move(cand));
+  };
+  for (const FormInfo* f : FormsOf(Slot::kPressure)) {
+    if (!Selected(selection, f->id)) continue;
+    o.f_form = f->id;
+    add(o, *f);
+  }
+  for (const std::string& text : selection.expressions) {
+    auto f = ExpressionFor(text, 'f', selection);
+    if (!f)
+      throw InputError(fmt::format("--expr: the pressure slot takes \"f = ...\": '{}'", text));
+    ThrottleFitOptions e = o;
+    e.f_custom = f;
+    add(e, *f);
+  }
+  if (problem.candidates.empty()) throw InputError("--forms: no pressure form matches");
+  return problem;
+}
+
+ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
+                                 const EngineSpec& engine, const CandidateSelection& selection) {
+  if (!selection.expressions.empty()) {
+    throw InputError(fmt::format(
+        "--expr: user expressions are taken by the throttle and pressure slots, not {}", slot));
+  }
+  ComparisonProblem problem;
+  problem.slot = slot;
+  auto shared_points = std::make_shared<const std::vector<OperatingPoint>>(points);
+  const Constants c = engine.FormConstants();
+  std::vector<SlotFitRequest> requests;
+  Slot form_slot;
+  if (slot == "ve") {
+    form_slot = Slot::kVolumetricEfficiency;
+    problem.response = "volumetric efficiency [-]";
+    problem.metric = "eta_v residual [-]";
+  } else if (slot == "thermal") {
+    form_slot = Slot::kThermalEfficiency;
+    problem.response = "brake power [W]";
+    problem.metric = "brake power residual [W]";
+    problem.notes.push_back(
+        selection.fixed_losses.empty()
+            ? "eta_i fitted jointly with friction.hendricks and pumping.hendricks (Willans)"
+            : "eta_i fitted with the losses held at the motoring fit");
+  } else if (slot == "friction") {
+    form_slot = Slot::kFriction;
+    problem.response = "loss power, motoring [W]";
+    problem.metric = "loss power residual [W]";
+    problem.notes.push_back("each friction form fitted with pumping.hendricks");
+  } else if (slot == "pumping") {
+    form_slot = Slot::kPumping;
+    problem.response = "loss power, motoring [W]";
+    problem.metric = "loss power residual [W]";
+    problem.notes.push_back("each pumping form fitted with friction.hendricks");
+  } else if (slot == "load") {
+    form_slot = Slot::kLoad;
+    problem.response = "load power [W]";
+    problem.metric = "relative load power residual [-]";
+  } else {
+    throw InputError(fmt::format(
+        "compare: unknown slot '{}': expected throttle, pressure, ve, thermal, friction, pumping "
+        "or load",
+        slot));
+  }
+  for (const FormInfo* f : FormsOf(form_slot)) {
+    if (!Selected(selection, f->id)) continue;
+    SlotFitRequest r;
+    if (slot == "friction") {
+      r.slot = "losses";
+      r.friction_form = f->id;
+    } else if (slot == "pumping") {
+      r.slot = "losses";
+      r.pumping_form = f->id;
+    } else {
+      r.slot = slot;
+      r.form = f->id;
+    }
+    if (slot == "thermal") r.fixed = selection.fixed_losses;
+    requests.push_back(r);
+  }
+  if (requests.empty()) throw InputError(fmt::format("--forms: no {} form matches", slot));
+  {
+    const SlotProblem base = BuildSlotProblem(points, engine, requests.front());
+    for (size_t i = 0; i < points.size(); ++i) {
+      problem.observed.push_back(base.model->observed(i));
+      problem.weight.push_back(base.model->weight(i));
+      problem.axis_value.push_back(points[i].mean.at("engine_speed") * 30.0 / kPi);
+    }
+    problem.axis = "engine speed [rpm]";
+  }
+  auto engine_copy = std::make_shared<const EngineSpec>(engine);
+  for (const SlotFitRequest& r : requests) {
+    Candidate cand;
+    cand.id = BuildSlotProblem({}, engine, r).form_id;
+    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows) {
+      std::vector<OperatingPoint> subset;
+      subset.reserve(rows.size());
+      for (size_t i : rows) subset.push_back((*shared_points)[i]);
+      return FitSlot(subset, *engine_copy, r);
+    };
+    cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
+      return PredictSlot(*shared_points, *engine_copy, r, Values(fit));
+    };
+    cand.check = [engine_copy, r, c](const FitResult& fit) {
+      const SlotProblem p = BuildSlotProblem({}, *engine_copy, r);
+      const std::vector<double> v = Values(fit);
+      std::vector<std::string> out;
+      for (const SlotProblem::Part& part : p.parts) {
+        const auto first = v.begin() + static_cast<std::ptrdiff_t>(part.offset);
+        const std::vector<std::string> f =
+            Check(*part.form,
+                  std::vector<double>(
+                      first, first + static_cast<std::ptrdiff_t>(part.form->params.size())),
+                  c);
+        out.insert(out.end(), f.begin(), f.end());
+      }
+      return out;
+    };
+    problem.candidates.push_back(std::move(cand));
+  }
+  return problem;
+}
+
+ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+                                  const EngineSpec& engine, CandidateSelection selection,
+                                  const ThrottleFitOptions& throttle_base) {
+  const Constants c = engine.FormConstants();
+  if (slot == "throttle" || slot == "pressure") {
+    const ThrottlePoints points =
+        ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+    return slot == "throttle" ? ThrottleComparison(points, c, selection, throttle_base)
+                              : PressureComparison(points, c, selection, throttle_base);
+  }
+  std::vector<OperatingPoint> fired, motoring;
+  for (const DynoLog& log : logs) {
+    const bool fuel_cut = IsMotoring(log);
+    for (OperatingPoint& p : OperatingPoints(log, {})) {
+      (fuel_cut ? motoring : fired).push_back(std::move(p));
+    }
+  }
+  std::string note;
+  std::vector<OperatingPoint> points;
+  if (slot == "friction" || slot == "pumping") {
+    if (motoring.empty()) {
+      throw InputError(fmt::format(
+          "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
+          "motoring brake torque",
+          slot));
+    }
+    points = std::move(motoring);
+  } else if (slot == "thermal") {
+    if (!motoring.empty() && selection.fixed_losses.empty()) {
+      SlotFitRequest losses;
+      losses.slot = "losses";
+      const FitResult fit = FitSlot(motoring, engine, losses);
+      for (const ParameterEstimate& p : fit.params) selection.fixed_losses[p.name] = p.value;
+      note = fmt::format("losses from the {} motoring points: {}", motoring.size(), fit.form_id);
+    }
+    points = std::move(fired);
+  } else {
+    points = std::move(fired);
+    for (OperatingPoint& p : motoring) points.push_back(std::move(p));
+  }
+  if (points.empty())
+    throw InputError(fmt::format("compare {}: no operating points in the data", slot));
+  ComparisonProblem problem = SlotComparison(slot, points, engine, selection);
+  if (!note.empty()) problem.notes.push_back(note);
+  return problem;
+}
+
+}  // namespace mvemcal

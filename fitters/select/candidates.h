@@ -1,0 +1,54 @@
+#pragma once
+// The candidates of each slot for `mvemcal compare`, as ComparisonProblems:
+// - throttle: every g form crossed with every f form, the physical C_d * A_thr forms, and
+//   user expressions ("g = ..." crossed with every f, "f = ..." with every g);
+// - pressure: every f form (and "f = ..." expressions) with one g form, scored against the
+//   data and against the isentropic standard (rms and max |f - f_isentropic| on [0, 1]);
+// - ve, thermal, friction, pumping, load: every form of the slot, maps included.
+// The data are the same for every candidate of a problem: the throttle's points are those
+// with Pm/P0 up to max_pressure_ratio (the rest carry no information on the throttle).
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "dynolog/steady_state.h"
+#include "engine/engine_spec.h"
+#include "fitters/select/compare.h"
+#include "fitters/slots/form_fit.h"
+#include "fitters/slots/throttle_fit.h"
+
+namespace mvemcal {
+
+struct CandidateSelection {
+  // Form ids to keep; empty or "all": every form. A throttle candidate G*F is kept when
+  // G*F, G or F is listed.
+  std::vector<std::string> forms;
+  std::vector<std::string> expressions;    // "g = ...", "f = ..."
+  std::map<std::string, double> start;     // start values of the expressions' parameters
+  std::string pressure_g_form = "g.cos3";  // the g of the pressure comparison
+  // Loss parameters held fixed in the thermal comparison (from a motoring fit).
+  std::map<std::string, double> fixed_losses;
+};
+
+ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constants& constants,
+                                     const CandidateSelection& selection,
+                                     const ThrottleFitOptions& base);
+
+ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constants& constants,
+                                     const CandidateSelection& selection,
+                                     const ThrottleFitOptions& base);
+
+// slot: ve, thermal, friction, pumping or load.
+ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
+                                 const EngineSpec& engine, const CandidateSelection& selection);
+
+// The problem of any slot from dyno logs: throttle and pressure from the logs' steady
+// throttle-flow points; ve, load from their operating points; friction and pumping from the
+// motoring (fuel cut) logs; thermal from the fired logs, with the losses fitted to the
+// motoring logs first and held fixed when there are any.
+ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+                                  const EngineSpec& engine, CandidateSelection selection,
+                                  const ThrottleFitOptions& throttle_base);
+
+}  // namespace mvemcal

@@ -1,0 +1,250 @@
+#include "fitters/select/compare.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <numeric>
+#include <random>
+#include <thread>
+
+#include "common/progress.h"
+
+namespace mvemcal {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The q-quantile of values (linear between order statistics); NaN when empty.
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double WeightOf(const ComparisonProblem& p, size_t i) {
+  return p.weight.empty() ? 1.0 : p.weight[i];
+}
+
+// sqrt(sum w e^2 / n) over rows, from predictions at every row; NaN if any is not finite.
+double WeightedRmse(const ComparisonProblem& p, const std::vector<size_t>& rows,
+                    const std::vector<double>& prediction) {
+  if (rows.empty()) return kNaN;
+  double sum = 0.0;
+  for (size_t i : rows) {
+    const double e = p.observed[i] - prediction[i];
+    sum += WeightOf(p, i) * e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(rows.size()));
+}
+
+// A fit stopped by the iteration limit whose cost had fallen still predicts.
+bool AtIterationLimit(const FitResult& r) {
+  return !r.converged && std::isfinite(r.stats.rss) &&
+         r.solver_summary.find("NO_CONVERGENCE") != std::string::npos;
+}
+
+bool Converged(const FitResult& r, std::string* why) {
+  if (!r.converged) {
+    *why = "did not converge: " + r.solver_summary;
+    return false;
+  }
+  if (!std::isfinite(r.stats.rss)) {
+    *why = "non-finite residuals";
+    return false;
+  }
+  return true;
+}
+
+void Score(const ComparisonProblem& problem, const Candidate& c, const std::vector<int>& fold,
+           const CompareOptions& options, CandidateScore* s) {
+  const size_t n = problem.observed.size();
+  s->id = c.id;
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), size_t{0});
+  try {
+    s->fit = c.fit(all);
+    if (!Converged(s->fit, &s->failure)) return;
+    s->prediction = c.predict(s->fit);
+  } catch (const std::exception& e) {
+    s->failure = e.what();
+    return;
+  }
+  s->ok = true;
+  s->k = s->fit.stats.k;
+  s->rmse = WeightedRmse(problem, all, s->prediction);
+  s->aicc = s->fit.stats.aicc;
+  s->bic = s->fit.stats.bic;
+  std::vector<double> abs_err, rel_err;
+  for (size_t i = 0; i < n; ++i) {
+    const double e = std::abs(problem.observed[i] - s->prediction[i]);
+    abs_err.push_back(e);
+    if (problem.observed[i] != 0.0) rel_err.push_back(100.0 * e / std::abs(problem.observed[i]));
+  }
+  s->max_abs_error = *std::max_element(abs_err.begin(), abs_err.end());
+  s->rel_median = Quantile(rel_err, 0.5);
+  s->rel_p95 = Quantile(rel_err, 0.95);
+  for (const ParameterEstimate& p : s->fit.params) {
+    if (!p.fixed && std::isfinite(p.p_value) && p.p_value > 0.05) {
+      s->not_significant.push_back(p.name);
+    }
+  }
+  if (c.check) s->findings = c.check(s->fit);
+  if (c.extras) s->extras = c.extras(s->fit);
+  if (c.curves) s->curves = c.curves(s->fit);
+
+  // K-fold cross-validation: every row predicted by the fit that did not see it.
+  std::vector<double> held_out(n, kNaN);
+  for (int k = 0; k < options.folds; ++k) {
+    std::vector<size_t> train, test;
+    for (size_t i = 0; i < n; ++i) (fold[i] == k ? test : train).push_back(i);
+    try {
+      const FitResult r = c.fit(train);
+      std::string why;
+      // A fold fit stopped by the iteration limit still predicts (its cost had fallen);
+      // it is counted and said, not taken as a failure.
+      if (AtIterationLimit(r)) {
+        ++s->cv_at_iteration_limit;
+      } else if (!Converged(r, &why)) {
+        if (s->cv_failures++ == 0) s->cv_failure = fmt::format("fold {}: {}", k + 1, why);
+        continue;
+      }
+      const std::vector<double> pred = c.predict(r);
+      for (size_t i : test) held_out[i] = pred[i];
+    } catch (const std::exception& e) {
+      if (s->cv_failures++ == 0) s->cv_failure = fmt::format("fold {}: {}", k + 1, e.what());
+    }
+  }
+  if (s->cv_failures == 0) s->cv_rmse = WeightedRmse(problem, all, held_out);
+
+  // Extrapolation: fit the interior of the axis range, predict the ends.
+  const double tail = 0.5 * (1.0 - options.interior);
+  const double lo = Quantile(problem.axis_value, tail);
+  const double hi = Quantile(problem.axis_value, 1.0 - tail);
+  std::vector<size_t> inner, ends;
+  for (size_t i = 0; i < n; ++i) {
+    (problem.axis_value[i] >= lo && problem.axis_value[i] <= hi ? inner : ends).push_back(i);
+  }
+  if (!ends.empty()) {
+    try {
+      const FitResult r = c.fit(inner);
+      std::string why;
+      if (Converged(r, &why) || AtIterationLimit(r)) {
+        s->extrapolation_rmse = WeightedRmse(problem, ends, c.predict(r));
+      }
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+}  // namespace
+
+bool CompareOptions::IsValid(std::string* error) const {
+  static const char* kColumns[] = {
+      "cv_rmse",       "rmse",       "aicc",    "bic", "akaike_weight", "extrapolation_rmse",
+      "max_abs_error", "rel_median", "rel_p95", "k"};
+  if (folds < 2) {
+    *error = fmt::format("--cv: need at least 2 folds, got {}", folds);
+    return false;
+  }
+  if (!(interior > 0.0 && interior < 1.0)) {
+    *error = "the interior fraction of the extrapolation score must be in (0, 1)";
+    return false;
+  }
+  if (std::find(std::begin(kColumns), std::end(kColumns), rank_by) == std::end(kColumns)) {
+    std::string list;
+    for (const char* c : kColumns) list += std::string(list.empty() ? "" : ", ") + c;
+    *error = fmt::format("--rank-by: unknown column '{}': expected one of {}", rank_by, list);
+    return false;
+  }
+  return true;
+}
+
+double ScoreColumn(const CandidateScore& s, const std::string& column) {
+  if (column == "cv_rmse") return s.cv_rmse;
+  if (column == "rmse") return s.rmse;
+  if (column == "aicc") return s.aicc;
+  if (column == "bic") return s.bic;
+  if (column == "akaike_weight") return s.akaike_weight;
+  if (column == "extrapolation_rmse") return s.extrapolation_rmse;
+  if (column == "max_abs_error") return s.max_abs_error;
+  if (column == "rel_median") return s.rel_median;
+  if (column == "rel_p95") return s.rel_p95;
+  if (column == "k") return static_cast<double>(s.k);
+  return kNaN;
+}
+
+ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  const size_t n = problem.observed.size();
+  const std::vector<int> fold = FoldAssignment(n, options.folds, options.seed);
+  std::vector<CandidateScore> scores(problem.candidates.size());
+
+  // Candidates are independent: a small pool of threads takes them in turn.
+  Progress progress("compare " + problem.slot);
+  std::mutex mutex;
+  std::atomic<size_t> next{0}, done{0};
+  auto worker = [&] {
+    for (size_t i = next++; i < scores.size(); i = next++) {
+      Score(problem, problem.candidates[i], fold, options, &scores[i]);
+      const size_t finished = ++done;
+      std::lock_guard<std::mutex> lock(mutex);
+      progress.Update(static_cast<double>(finished) / static_cast<double>(scores.size()),
+                      problem.candidates[i].id);
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(scores.size())));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+
+  ComparisonResult result;
+  result.slot = problem.slot;
+  result.response = problem.response;
+  result.axis = problem.axis;
+  result.metric = problem.metric;
+  result.rank_by = options.rank_by;
+  result.folds = options.folds;
+  result.seed = options.seed;
+  result.n = n;
+  result.reference_curves = problem.reference_curves;
+  result.notes = problem.notes;
+  result.observed = problem.observed;
+  result.axis_value = problem.axis_value;
+  for (CandidateScore& s : scores) (s.ok ? result.ranked : result.failed).push_back(std::move(s));
+
+  // Akaike weights over the candidates with a finite AICc.
+  double best_aicc = std::numeric_limits<double>::infinity();
+  for (const CandidateScore& s : result.ranked) {
+    if (std::isfinite(s.aicc)) best_aicc = std::min(best_aicc, s.aicc);
+  }
+  double total = 0.0;
+  for (CandidateScore& s : result.ranked) {
+    if (!std::isfinite(s.aicc)) continue;
+    s.delta_aicc = s.aicc - best_aicc;
+    total += std::exp(-0.5 * s.delta_aicc);
+  }
+  for (CandidateScore& s : result.ranked) {
+    if (std::isfinite(s.delta_aicc)) s.akaike_weight = std::exp(-0.5 * s.delta_aicc) / total;
+  }
+
+  const bool descending = options.rank_by == "akaike_weight";
+  std::stable_sort(result.ranked.begin(), result.ranked.end(),
+                   [&](const CandidateScore& a, const CandidateScore& b) {
+                     const double x = ScoreColumn(a, options.rank_by);
+                     const double y = ScoreColumn(b, options.rank_by);
+                     if (std::isnan(x) != std::isnan(y)) return std::isnan(y);  // NaN last
+                     if (std::isnan(x)) return false;
+                     return descending ? x > y : x < y;
+                   });
+  return result;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,298 @@
+#include "report/compare_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <numeric>
+#include <set>
+
+#include "common/atomic_file.h"
+#include "report/gnuplot.h"
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Num(double v, int digits = 4) {
+  if (std::isnan(v)) return "";
+  return fmt::format("{:.{}g}", v, digits);
+}
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string out;
+  for (size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
+  return out;
+}
+
+// CSV field: quoted when it holds a comma, quote or newline.
+std::string Field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// Markdown table cell: pipes escaped.
+std::string Cell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::vector<std::string> ExtraNames(const ComparisonResult& r) {
+  std::set<std::string> names;
+  for (const CandidateScore& s : r.ranked) {
+    for (const auto& [k, v] : s.extras) names.insert(k);
+  }
+  return {names.begin(), names.end()};
+}
+
+std::string Plausibility(const CandidateScore& s) {
+  return s.findings.empty() ? "plausible" : Join(s.findings, "; ");
+}
+
+}  // namespace
+
+std::string RankingText(const ComparisonResult& r) {
+  std::string out = fmt::format(
+      "compare {}: {} candidates on {} points, ranked by {} ({}-fold CV, seed {}); RMSE in {}\n",
+      r.slot, r.ranked.size() + r.failed.size(), r.n, r.rank_by, r.folds, r.seed, r.metric);
+  size_t width = 9;
+  for (const CandidateScore& s : r.ranked) width = std::max(width, s.id.size());
+  width = std::min<size_t>(width, 60);
+  out += fmt::format("{:>3} {:<{}} {:>3} {:>10} {:>10} {:>10} {:>10} {:>7} {:>10} {:>8} {}\n", "#",
+                     "candidate", width, "k", "CV RMSE", "RMSE", "extrap.", "dAICc", "weight",
+                     "rel p95 %", "physics", "not significant");
+  int rank = 0;
+  for (const CandidateScore& s : r.ranked) {
+    out += fmt::format("{:>3} {:<{}} {:>3} {:>10} {:>10} {:>10} {:>10} {:>7} {:>10} {:>8} {}\n",
+                       ++rank, s.id.substr(0, 60), width, s.k, Num(s.cv_rmse), Num(s.rmse),
+                       Num(s.extrapolation_rmse), Num(s.delta_aicc, 3), Num(s.akaike_weight, 2),
+                       Num(s.rel_p95, 3), s.findings.empty() ? "ok" : "FLAGGED",
+                       Join(s.not_significant, ","));
+  }
+  for (const CandidateScore& s : r.failed) {
+    out += fmt::format("  - {} failed: {}\n", s.id, s.failure);
+  }
+  for (const std::string& note : r.notes) out += "note: " + note + "\n";
+  return out;
+}
+
+std::string RankingCsv(const ComparisonResult& r) {
+  const std::vector<std::string> extras = ExtraNames(r);
+  std::string out =
+      "rank,candidate,status,k,cv_rmse,rmse,max_abs_error,rel_median_pct,rel_p95_pct,aicc,bic,"
+      "delta_aicc,akaike_weight,extrapolation_rmse,cv_failed_folds";
+  for (const std::string& e : extras) out += "," + e;
+  out += ",not_significant,plausibility,reason\n";
+  int rank = 0;
+  for (const CandidateScore& s : r.ranked) {
+    out += fmt::format("{},{},ok,{},{},{},{},{},{},{},{},{},{},{},{}", ++rank, Field(s.id), s.k,
+                       Num(s.cv_rmse, 9), Num(s.rmse, 9), Num(s.max_abs_error, 9),
+                       Num(s.rel_median, 6), Num(s.rel_p95, 6), Num(s.aicc, 9), Num(s.bic, 9),
+                       Num(s.delta_aicc, 6), Num(s.akaike_weight, 6), Num(s.extrapolation_rmse, 9),
+                       s.cv_failures);
+    for (const std::string& e : extras) {
+      const auto it = s.extras.find(e);
+      out += "," + (it == s.extras.end() ? std::string() : Num(it->second, 6));
+    }
+    std::string reason = s.cv_failure;
+    if (s.cv_at_iteration_limit > 0) {
+      reason += fmt::format("{}{} fold fit(s) stopped at the iteration limit",
+                            reason.empty() ? "" : "; ", s.cv_at_iteration_limit);
+    }
+    out += fmt::format(",{},{},{}\n", Field(Join(s.not_significant, " ")), Field(Plausibility(s)),
+                       Field(reason));
+  }
+  for (const CandidateScore& s : r.failed) {
+    out += fmt::format(",{},failed,,,,,,,,,,,,", Field(s.id));
+    for (size_t e = 0; e < extras.size(); ++e) out += ",";
+    out += fmt::format(",,,{}\n", Field(s.failure));
+  }
+  return out;
+}
+
+std::string Verdict(const ComparisonResult& r) {
+  if (r.ranked.empty()) return "No candidate converged; see the failures below.";
+  const CandidateScore& best = r.ranked.front();
+  std::string v = fmt::format("**{}** ranks first by {} ({} = {}", best.id, r.rank_by, r.rank_by,
+                              Num(ScoreColumn(best, r.rank_by)));
+  if (r.ranked.size() > 1) {
+    const CandidateScore& second = r.ranked[1];
+    const double a = ScoreColumn(best, r.rank_by), b = ScoreColumn(second, r.rank_by);
+    v += fmt::format("; the runner-up {} has {}", second.id, Num(b));
+    if (std::isfinite(a) && std::isfinite(b) && a != 0.0) {
+      v += fmt::format(", {:.1f} % {}", 100.0 * std::abs(b - a) / std::abs(a),
+                       b >= a ? "worse" : "better");
+    }
+  }
+  v += ")";
+  if (std::isfinite(best.akaike_weight)) {
+    v += fmt::format(" and holds {:.0f} % of the Akaike weight", 100.0 * best.akaike_weight);
+  }
+  v += ". ";
+  // The candidate with the most Akaike weight, when it is another one.
+  const auto heaviest = std::max_element(
+      r.ranked.begin(), r.ranked.end(), [](const CandidateScore& a, const CandidateScore& b) {
+        const double x = std::isnan(a.akaike_weight) ? -1.0 : a.akaike_weight;
+        const double y = std::isnan(b.akaike_weight) ? -1.0 : b.akaike_weight;
+        return x < y;
+      });
+  if (heaviest->id != best.id && std::isfinite(heaviest->akaike_weight)) {
+    v += fmt::format("By AICc {} is preferred ({:.0f} % of the weight). ", heaviest->id,
+                     100.0 * heaviest->akaike_weight);
+  }
+  v += best.findings.empty()
+           ? "Its fitted forms pass every physics check. "
+           : fmt::format("Its fitted forms fail physics checks: {}. ", Join(best.findings, "; "));
+  if (!best.not_significant.empty()) {
+    v += fmt::format("Terms not significant at 5 %: {}. ", Join(best.not_significant, ", "));
+  }
+  const auto extrap = std::min_element(
+      r.ranked.begin(), r.ranked.end(), [](const CandidateScore& a, const CandidateScore& b) {
+        const double x = std::isnan(a.extrapolation_rmse) ? INFINITY : a.extrapolation_rmse;
+        const double y = std::isnan(b.extrapolation_rmse) ? INFINITY : b.extrapolation_rmse;
+        return x < y;
+      });
+  if (std::isfinite(extrap->extrapolation_rmse)) {
+    v += fmt::format(
+        "Fitted on the interior of the {} range and asked for its ends, {} extrapolates best "
+        "({}; the winner: {}).",
+        r.axis, extrap->id, Num(extrap->extrapolation_rmse), Num(best.extrapolation_rmse));
+  }
+  if (!r.failed.empty())
+    v += fmt::format(" {} candidate(s) failed (listed below).", r.failed.size());
+  return v;
+}
+
+std::string RankingMarkdown(const ComparisonResult& r) {
+  std::string out = fmt::format("# Candidate forms of the {} slot\n\n", r.slot);
+  out += fmt::format(
+      "{} points; response {}; RMSE, CV RMSE and the extrapolation score in {}. Ranked by {} "
+      "({}-fold cross-validation, fold seed {}).\n\n",
+      r.n, r.response, r.metric, r.rank_by, r.folds, r.seed);
+  out += Verdict(r) + "\n\n";
+  out +=
+      "| # | candidate | k | CV RMSE | RMSE | max abs error | rel. error median % | rel. error "
+      "p95 % | AICc | BIC | dAICc | Akaike weight | extrapolation | not significant | physics |\n";
+  out += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  int rank = 0;
+  for (const CandidateScore& s : r.ranked) {
+    out += fmt::format(
+        "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ++rank,
+        Cell(s.id), s.k, Num(s.cv_rmse), Num(s.rmse), Num(s.max_abs_error), Num(s.rel_median, 3),
+        Num(s.rel_p95, 3), Num(s.aicc, 6), Num(s.bic, 6), Num(s.delta_aicc, 3),
+        Num(s.akaike_weight, 2), Num(s.extrapolation_rmse), Cell(Join(s.not_significant, ", ")),
+        Cell(Plausibility(s)));
+  }
+  const std::vector<std::string> extras = ExtraNames(r);
+  if (!extras.empty()) {
+    out += "\n| candidate |";
+    for (const std::string& e : extras) out += " " + e + " |";
+    out += "\n|---|";
+    for (size_t i = 0; i < extras.size(); ++i) out += "---|";
+    out += "\n";
+    for (const CandidateScore& s : r.ranked) {
+      out += "| `" + Cell(s.id) + "` |";
+      for (const std::string& e : extras) {
+        const auto it = s.extras.find(e);
+        out += " " + (it == s.extras.end() ? std::string() : Num(it->second)) + " |";
+      }
+      out += "\n";
+    }
+  }
+  if (!r.failed.empty()) {
+    out += "\n## Failed candidates\n\n";
+    for (const CandidateScore& s : r.failed) out += fmt::format("- `{}`: {}\n", s.id, s.failure);
+  }
+  if (!r.notes.empty()) {
+    out += "\n## Notes\n\n";
+    for (const std::string& n : r.notes) out += "- " + n + "\n";
+  }
+  return out;
+}
+
+ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& dir, size_t plotted) {
+  ComparisonFiles files;
+  fs::create_directories(dir);
+  const fs::path base(dir);
+  WriteFileAtomically((base / "compare.csv").string(), RankingCsv(r));
+  WriteFileAtomically((base / "compare.md").string(), RankingMarkdown(r));
+  files.written = {(base / "compare.csv").string(), (base / "compare.md").string()};
+  const size_t shown = std::min(plotted, r.ranked.size());
+
+  std::vector<size_t> order(r.axis_value.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return r.axis_value[a] < r.axis_value[b]; });
+  Plot fit{fmt::format("{}: the {} best candidates over the data", r.slot, shown),
+           r.axis,
+           r.response,
+           {},
+           false};
+  fit.series.push_back({"measured", r.axis_value, r.observed, true});
+  Plot residuals{
+      fmt::format("{}: residuals (measured - fitted)", r.slot), r.axis, r.response, {}, true};
+  for (size_t c = 0; c < shown; ++c) {
+    const CandidateScore& s = r.ranked[c];
+    PlotSeries p{s.id, {}, {}, true}, e{s.id, {}, {}, true};
+    for (size_t i : order) {
+      p.x.push_back(r.axis_value[i]);
+      p.y.push_back(s.prediction[i]);
+      e.x.push_back(r.axis_value[i]);
+      e.y.push_back(r.observed[i] - s.prediction[i]);
+    }
+    fit.series.push_back(p);
+    residuals.series.push_back(e);
+  }
+  std::vector<std::pair<std::string, Plot>> plots = {{"fit", fit}, {"residuals", residuals}};
+  // Curves of the fitted forms, one figure each (g over the angle, f over Pm/P0).
+  std::map<std::string, Plot> curves;
+  auto add_curve = [&](const Curve& c) {
+    Plot& p = curves[c.figure];
+    if (p.title.empty()) {
+      if (c.figure == "g") {
+        p = {"throttle angle functions g(phi) as fitted (figure 4.6)",
+             "throttle angle [deg]",
+             "g [-]",
+             {},
+             false};
+      } else if (c.figure == "f") {
+        p = {"pressure ratio functions f(Pm/P0) as fitted (figure 4.5)",
+             "Pm/P0 [-]",
+             "f [-]",
+             {},
+             false};
+      } else {
+        p = {c.figure, "", "", {}, false};
+      }
+    }
+    p.series.push_back({c.label, c.x, c.y, false});
+  };
+  for (const Curve& c : r.reference_curves) add_curve(c);
+  std::set<std::string> seen;  // one f curve per f form in the throttle's figure
+  for (size_t c = 0; c < shown; ++c) {
+    for (const Curve& curve : r.ranked[c].curves) {
+      if (!seen.insert(curve.figure + "|" + curve.label).second) continue;
+      add_curve(curve);
+    }
+  }
+  for (auto& [name, p] : curves) plots.push_back({name == "g" ? "g_forms" : name + "_forms", p});
+  for (const auto& [name, p] : plots) {
+    std::string error;
+    if (RenderPlot(p, (base / name).string(), &error)) {
+      files.written.push_back((base / (name + ".svg")).string());
+      files.written.push_back((base / (name + ".png")).string());
+    } else {
+      files.warnings.push_back("plots not drawn: " + error);
+      break;
+    }
+  }
+  return files;
+}
+
+}  // namespace mvemcal

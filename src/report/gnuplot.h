@@ -1,0 +1,29 @@
+#pragma once
+// Figures rendered by gnuplot (gnuplot-nox): one script with inline data blocks per figure,
+// written to BASE.svg and BASE.png. Each output appears whole or not at all (rendered to a
+// temporary name, then renamed).
+
+#include <string>
+#include <vector>
+
+namespace mvemcal {
+
+struct PlotSeries {
+  std::string label;
+  std::vector<double> x, y;
+  bool points = false;  // markers (data) instead of a line
+};
+
+struct Plot {
+  std::string title, xlabel, ylabel;
+  std::vector<PlotSeries> series;
+  bool zero_line = false;  // a dashed y = 0 (residual plots)
+};
+
+// False with the reason when gnuplot is missing or fails; nothing is left behind then.
+bool RenderPlot(const Plot& plot, const std::string& base_path, std::string* error);
+
+// Whether a gnuplot executable is on the PATH.
+bool HaveGnuplot();
+
+}  // namespace mvemcal

@@ -170,6 +170,16 @@ ceres::Solver::Summary SolveOnce(const RowModel& model, const std::vector<Parame
   return summary;
 }
 
+// AICc and BIC of a Gaussian likelihood at the RSS with k effective parameters.
+void SetInformationCriteria(double kk, FitStatistics* s) {
+  const double nn = static_cast<double>(s->n);
+  const double loglik_term = nn * std::log(std::max(s->rss, 1e-300) / nn);
+  s->aicc = loglik_term + 2.0 * kk +
+            (nn - kk - 1.0 > 0 ? 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0)
+                               : std::numeric_limits<double>::infinity());
+  s->bic = loglik_term + kk * std::log(nn);
+}
+
 }  // namespace
 
 bool LeastSquaresOptions::IsValid(std::string* error) const {
@@ -244,14 +254,9 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
       // Refresh the RSS-derived statistics from the extended-precision sum.
       FitStatistics& s = result->stats;
       s.rss = static_cast<double>(rss);
-      const double nn = static_cast<double>(n);
-      const double kk = static_cast<double>(s.k);
-      s.rmse = std::sqrt(s.rss / nn);
-      const double loglik_term = nn * std::log(std::max(s.rss, 1e-300) / nn);
-      s.aicc = loglik_term + 2.0 * kk +
-               (nn - kk - 1.0 > 0 ? 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0)
-                                  : std::numeric_limits<double>::infinity());
-      s.bic = loglik_term + kk * std::log(nn);
+      s.rmse = std::sqrt(s.rss / static_cast<double>(n));
+      SetInformationCriteria(
+          static_cast<double>(std::min<size_t>(s.k, static_cast<size_t>(result->rank))), &s);
     }
   }
 }
@@ -328,13 +333,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   s.s2 = dof > 0 ? s.rss / dof : std::numeric_limits<double>::quiet_NaN();
   s.rmse = std::sqrt(s.rss / static_cast<double>(n));
   s.r2 = tss > 0 ? 1.0 - s.rss / tss : std::numeric_limits<double>::quiet_NaN();
-  const double nn = static_cast<double>(n);
-  const double kk = static_cast<double>(k);
-  const double loglik_term = nn * std::log(std::max(s.rss, 1e-300) / nn);
-  s.aicc = loglik_term + 2.0 * kk +
-           (nn - kk - 1.0 > 0 ? 2.0 * kk * (kk + 1.0) / (nn - kk - 1.0)
-                              : std::numeric_limits<double>::infinity());
-  s.bic = loglik_term + kk * std::log(nn);
+  SetInformationCriteria(static_cast<double>(k), &s);
 
   // Covariance s^2 (J'J)^-1 over the free parameters, by SVD of the column-scaled Jacobian.
   Eigen::MatrixXd cov =
@@ -381,6 +380,13 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
             scale(static_cast<Eigen::Index>(b));
       }
     }
+  }
+  if (k > 0 && result->rank < static_cast<int>(k)) {
+    // The likelihood has rank identifiable directions, not k: count those.
+    SetInformationCriteria(static_cast<double>(result->rank), &s);
+    result->warnings.push_back(
+        fmt::format("AICc and BIC count the {} identifiable directions, not the {} parameters",
+                    result->rank, k));
   }
   FillParameterTable(specs, values, cov, result->rank == static_cast<int>(k), dof, result);
   if (dof <= 0) {

@@ -76,7 +76,9 @@ void Score(const ComparisonProblem& problem, const Candidate& c, const std::vect
     return;
   }
   s->ok = true;
-  s->k = s->fit.stats.k;
+  // Effective parameters: the identifiable directions of a rank-deficient fit.
+  s->k = s->fit.rank > 0 ? std::min<size_t>(s->fit.stats.k, static_cast<size_t>(s->fit.rank))
+                         : s->fit.stats.k;
   s->rmse = WeightedRmse(problem, all, s->prediction);
   s->aicc = s->fit.stats.aicc;
   s->bic = s->fit.stats.bic;

@@ -9,6 +9,8 @@
 
 #include "dynolog/dyno_log.h"
 #include "engine/engine_spec.h"
+#include "fitters/select/candidates.h"
+#include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "forms/registry.h"
@@ -88,6 +90,30 @@ void BM_HendricksThermalOnBundledMap(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(points.size());
 }
 BENCHMARK(BM_HendricksThermalOnBundledMap)->Unit(benchmark::kMillisecond);
+
+// `mvemcal compare throttle` on the bundled sweep: every g x f pair and the physical forms,
+// each fitted on all points, on 5 folds and on the interior of the angle range (the issue's
+// figure: under a second). Arg = worker threads.
+void BM_CompareThrottleBundled(benchmark::State& state) {
+  static const EngineSpec engine =
+      LoadEngineSpec(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine/engine.json");
+  ReadOptions read;
+  read.engine = &engine;
+  static const DynoLog log = ReadDynoLog(
+      std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine/throttle_sweep.csv", read);
+  const ComparisonProblem problem =
+      ProblemFromLogs("throttle", {log}, engine, {}, ThrottleFitOptions{});
+  CompareOptions options;
+  options.threads = static_cast<int>(state.range(0));
+  size_t ranked = 0;
+  for (auto _ : state) {
+    ranked = Compare(problem, options).ranked.size();
+    benchmark::DoNotOptimize(ranked);
+  }
+  state.counters["candidates"] = static_cast<double>(problem.candidates.size());
+  state.counters["ranked"] = static_cast<double>(ranked);
+}
+BENCHMARK(BM_CompareThrottleBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mvemcal

@@ -160,6 +160,8 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
   ThrottleFitOptions o = base;
   o.max_pressure_ratio = 1.0;  // already applied
   o.physical = false;
+  problem.reference_curves.push_back(CurveOf(RequireForm("f.isentropic", Slot::kPressure), {}, c,
+                                             "f", "isentropic standard (4.7)", 0.0, 1.0, 1.0));
   const std::vector<const FormInfo*> gs = FormsOf(Slot::kThrottleAngle);
   const std::vector<const FormInfo*> fs = FormsOf(Slot::kPressure);
   for (const FormInfo* g : gs) {

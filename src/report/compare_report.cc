@@ -250,6 +250,15 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
     residuals.series.push_back(e);
   }
   std::vector<std::pair<std::string, Plot>> plots = {{"fit", fit}, {"residuals", residuals}};
+  // Every fitted candidate over the data, one small panel each, in rank order.
+  std::vector<Plot> panels;
+  for (size_t c = 0; c < r.ranked.size(); ++c) {
+    const CandidateScore& s = r.ranked[c];
+    Plot p{fmt::format("#{} {}", c + 1, s.id.substr(0, 48)), "", "", {}, false};
+    p.series.push_back({"measured", r.axis_value, r.observed, true});
+    p.series.push_back({"fitted", r.axis_value, s.prediction, true});
+    panels.push_back(std::move(p));
+  }
   // Curves of the fitted forms, one figure each (g over the angle, f over Pm/P0).
   std::map<std::string, Plot> curves;
   auto add_curve = [&](const Curve& c) {
@@ -282,6 +291,18 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
     }
   }
   for (auto& [name, p] : curves) plots.push_back({name == "g" ? "g_forms" : name + "_forms", p});
+  if (!panels.empty()) {
+    std::string error;
+    const std::string title = fmt::format(
+        "{}: every candidate (measured: first colour, fitted: second) over {}", r.slot, r.axis);
+    if (RenderPanels(title, panels, 4, (base / "candidates").string(), &error)) {
+      files.written.push_back((base / "candidates.svg").string());
+      files.written.push_back((base / "candidates.png").string());
+    } else {
+      files.warnings.push_back("plots not drawn: " + error);
+      return files;
+    }
+  }
   for (const auto& [name, p] : plots) {
     std::string error;
     if (RenderPlot(p, (base / name).string(), &error)) {

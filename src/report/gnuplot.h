@@ -23,6 +23,10 @@ struct Plot {
 // False with the reason when gnuplot is missing or fails; nothing is left behind then.
 bool RenderPlot(const Plot& plot, const std::string& base_path, std::string* error);
 
+// Small multiples: one panel per plot, `columns` across, in one figure.
+bool RenderPanels(const std::string& title, const std::vector<Plot>& panels, int columns,
+                  const std::string& base_path, std::string* error);
+
 // Whether a gnuplot executable is on the PATH.
 bool HaveGnuplot();
 

@@ -242,5 +242,34 @@ TEST(Compare, BundledThrottleTopIsStableAcrossFoldSeeds) {
   EXPECT_EQ(tops.size(), 1u) << *tops.begin();
 }
 
+TEST(Compare, FrictionAndPumpingFromMotoringRecoverTheNoise) {
+  // Motoring (fuel cut) points from the literature friction and pumping forms, noise of
+  // 50 W on the loss power, seed 24.
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  const Constants c = e.FormConstants();
+  const FormInfo& fr = RequireForm("friction.hendricks", Slot::kFriction);
+  const FormInfo& pu = RequireForm("pumping.hendricks", Slot::kPumping);
+  synth::Random rng(24);
+  std::vector<OperatingPoint> points;
+  for (int rpm = 1000; rpm <= 6000; rpm += 250) {
+    for (int kpa = 25; kpa <= 95; kpa += 35) {
+      const double n = rpm * kRpm, pm = kpa * 1e3;
+      const double loss = fr.Evaluate1(c, fr.DefaultParams(), {n, pm}) +
+                          pu.Evaluate1(c, pu.DefaultParams(), {n, pm});
+      OperatingPoint p;
+      p.mean = {{"engine_speed", n},
+                {"manifold_pressure", pm},
+                {"brake_torque", -(loss + 50.0 * rng.Normal()) / n}};
+      points.push_back(p);
+    }
+  }
+  for (const char* slot : {"friction", "pumping"}) {
+    const ComparisonResult r = Compare(SlotComparison(slot, points, e, {}), CompareOptions{});
+    ASSERT_EQ(r.ranked.size(), 1u) << slot;
+    EXPECT_EQ(r.ranked.front().id, "friction.hendricks+pumping.hendricks");
+    EXPECT_NEAR(r.ranked.front().cv_rmse, 50.0, 10.0) << slot;
+  }
+}
+
 }  // namespace
 }  // namespace mvemcal

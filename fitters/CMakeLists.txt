@@ -6,6 +6,7 @@ add_library(mvemcal_fitters
   expression/expression_form.cc
   core/fit_result.cc
   core/least_squares.cc
+  core/penalised.cc
   custom/custom_fit.cc
   slots/throttle_fit.cc
   slots/form_fit.cc

@@ -29,13 +29,19 @@ target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine PRIVATE Threads::Thr
 add_library(mvemcal_synth synth/reference_engine.cc)
 target_link_libraries(mvemcal_synth PUBLIC mvemcal_forms mvemcal_engine PRIVATE mvemcal_warnings)
 
+# The model library: the parameter set and the embedded MVEM simulator (Boost.Odeint).
+add_library(mvemcal_sim model/parameter_set.cc sim/slot_function.cc sim/mvem.cc sim/scenario.cc
+                        sim/simulator.cc)
+target_link_libraries(mvemcal_sim PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog Boost::headers
+                                  Eigen3::Eigen PRIVATE mvemcal_warnings)
+
 # Report writers: tables (text, CSV, Markdown), gnuplot figures, the HTML page.
 add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_fitters mvemcal_common PRIVATE mvemcal_warnings)
 
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc
-                            cli/compare_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report CLI11::CLI11
+                            cli/compare_command.cc cli/simulate_command.cc cli/run.cc)
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

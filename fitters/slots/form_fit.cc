@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "common/error.h"
-#include "fitters/core/folds.h"
+#include "fitters/core/penalised.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -127,84 +127,28 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
     w(i) = model.weight(static_cast<size_t>(i));
   }
   // Second differences along each axis of every map part.
-  std::vector<std::array<int, 3>> stencils;
+  Eigen::MatrixXd DtD = Eigen::MatrixXd::Zero(K, K);
   for (const SlotProblem::Part& part : problem.parts) {
     if (!part.form->is_map()) continue;
     const int nx = static_cast<int>(part.form->axis_x.size());
     const int ny = static_cast<int>(part.form->axis_y.size());
-    auto at = [&](int ix, int iy) {
-      return position[part.offset + static_cast<size_t>(ix * ny + iy)];
-    };
-    for (int ix = 0; ix < nx; ++ix) {
-      for (int iy = 1; iy + 1 < ny; ++iy)
-        stencils.push_back({at(ix, iy - 1), at(ix, iy), at(ix, iy + 1)});
-    }
-    for (int iy = 0; iy < ny; ++iy) {
-      for (int ix = 1; ix + 1 < nx; ++ix)
-        stencils.push_back({at(ix - 1, iy), at(ix, iy), at(ix + 1, iy)});
-    }
-  }
-  Eigen::MatrixXd DtD = Eigen::MatrixXd::Zero(K, K);
-  for (const auto& st : stencils) {
-    if (st[0] < 0 || st[1] < 0 || st[2] < 0) continue;  // a fixed cell: not penalised
-    const double coef[3] = {1.0, -2.0, 1.0};
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) DtD(st[a], st[b]) += coef[a] * coef[b];
-    }
+    const std::vector<int> cells(
+        position.begin() + static_cast<std::ptrdiff_t>(part.offset),
+        position.begin() + static_cast<std::ptrdiff_t>(part.offset + nx * ny));
+    AddSecondDifferences(nx, ny, cells, &DtD);
   }
   const Eigen::VectorXd r0 = y - offset;
-  const Eigen::MatrixXd XtWX = X.transpose() * w.asDiagonal() * X;
-  const double scale = XtWX.trace() / std::max(DtD.trace(), 1e-300);
-  auto solve = [&](double lambda, const std::vector<Eigen::Index>& rows) {
-    Eigen::MatrixXd A = lambda * scale * DtD;
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(K);
-    for (Eigen::Index i : rows) {
-      A.noalias() += w(i) * X.row(i).transpose() * X.row(i);
-      b.noalias() += w(i) * r0(i) * X.row(i).transpose();
-    }
-    return Eigen::VectorXd(A.ldlt().solve(b));
-  };
-  double lambda = request.smoothness;
-  std::string how = "given";
-  if (lambda < 0) {
-    const std::vector<int> fold =
-        FoldAssignment(n, request.smoothness_folds, request.smoothness_seed);
-    double best = std::numeric_limits<double>::infinity();
-    for (int e = -12; e <= 4; ++e) {
-      const double candidate = std::pow(10.0, 0.5 * e);
-      double sse = 0.0;
-      for (int k = 0; k < request.smoothness_folds; ++k) {
-        std::vector<Eigen::Index> train, test;
-        for (Eigen::Index i = 0; i < N; ++i)
-          (fold[static_cast<size_t>(i)] == k ? test : train).push_back(i);
-        const Eigen::VectorXd beta = solve(candidate, train);
-        for (Eigen::Index i : test) {
-          const double r = r0(i) - X.row(i).dot(beta);
-          sse += w(i) * r * r;
-        }
-      }
-      if (std::isfinite(sse) && sse < best) {
-        best = sse;
-        lambda = candidate;
-      }
-    }
-    how = fmt::format("chosen by {}-fold cross-validation", request.smoothness_folds);
-  }
-  std::vector<Eigen::Index> all(static_cast<size_t>(N));
-  for (Eigen::Index i = 0; i < N; ++i) all[static_cast<size_t>(i)] = i;
-  const Eigen::VectorXd beta = solve(lambda, all);
-  const Eigen::MatrixXd A = XtWX + lambda * scale * DtD;
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
-  const Eigen::MatrixXd AinvXtWX = ldlt.solve(XtWX);
-  const double edf = AinvXtWX.trace();
-  const Eigen::VectorXd resid = r0 - X * beta;
-  const double rss = resid.dot(w.asDiagonal() * resid);
+  const PenalisedFit pf = SolvePenalised(X, r0, w, DtD, request.smoothness,
+                                         request.smoothness_folds, request.smoothness_seed);
+  const Eigen::VectorXd& beta = pf.beta;
+  const double lambda = pf.lambda, edf = pf.edf, rss = pf.rss;
+  const std::string& how = pf.how;
   const double wsum = w.sum();
   const double mean = w.dot(y) / wsum;
   const double tss = (y.array() - mean).square().matrix().dot(w);
   const double dof = static_cast<double>(n) - edf;
   const double s2 = dof > 0 ? rss / dof : std::numeric_limits<double>::quiet_NaN();
-  const Eigen::MatrixXd cov_free = s2 * AinvXtWX * ldlt.solve(Eigen::MatrixXd::Identity(K, K));
+  const Eigen::MatrixXd& cov_free = pf.covariance;
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(specs.size()),
                                               static_cast<Eigen::Index>(specs.size()));
   std::vector<double> values = v0;

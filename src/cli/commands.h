@@ -14,6 +14,7 @@ void RegisterGenerateCommand(CLI::App& app);
 // The full command line is recorded in fit results (provenance).
 void RegisterFitCommand(CLI::App& app, const std::string& command_line);
 void RegisterCompareCommand(CLI::App& app);
+void RegisterSimulateCommand(CLI::App& app);
 
 // The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
 // input, 1 internal failure), prints one line on stderr on failure.

@@ -21,6 +21,7 @@ int RunMvemcal(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) command_line += (i > 0 ? " " : "") + std::string(argv[i]);
   RegisterFitCommand(app, command_line);
   RegisterCompareCommand(app);
+  RegisterSimulateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

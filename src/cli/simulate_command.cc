@@ -1,0 +1,56 @@
+// `mvemcal simulate --params P.json [--scenario S.json] --out TRACE.csv`.
+
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "cli/commands.h"
+#include "common/atomic_file.h"
+#include "model/parameter_set.h"
+#include "sim/mvem.h"
+#include "sim/simulator.h"
+
+namespace mvemcal {
+
+void RegisterSimulateCommand(CLI::App& app) {
+  struct Options {
+    std::string params, scenario, out, manifold = "isothermal";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "Run the fitted MVEM (PID speed control, dyno load) over a scenario");
+  cmd->add_option("--params", o->params, "Parameter set JSON (mvemcal fit all)")->required();
+  cmd->add_option("--scenario", o->scenario,
+                  "Scenario JSON; default: the seed's chapter 6 (2000 rpm, ramps to 3000, 3500, "
+                  "4000 and 5000 rpm at 60 s, load step at 100 s, 120 s)");
+  cmd->add_option("--manifold", o->manifold, "isothermal or adiabatic")->capture_default_str();
+  cmd->add_option("--out", o->out, "Trace CSV: every state and signal over time")->required();
+  cmd->callback([o]() {
+    const ParameterSet set = LoadParameterSet(o->params);
+    Mvem model = Mvem::FromParameterSet(set);
+    if (o->manifold == "adiabatic") {
+      model.set_manifold(Mvem::Manifold::kAdiabatic);
+    } else if (o->manifold != "isothermal") {
+      throw InputError(
+          fmt::format("--manifold: expected isothermal or adiabatic, got '{}'", o->manifold));
+    }
+    const std::vector<Scenario> scenarios =
+        o->scenario.empty() ? DefaultScenarios() : LoadScenarios(o->scenario);
+    std::vector<Trace> traces;
+    for (const Scenario& s : scenarios) traces.push_back(Simulate(model, s));
+    WriteFileAtomically(o->out, TraceCsv(traces));
+    for (const Trace& t : traces) {
+      const TraceSample& end = t.samples.back();
+      std::cout << fmt::format(
+          "{:<12} {:>6} steps  end: {:7.1f} rpm  Pm {:6.2f} kPa  throttle {:5.2f} deg  brake "
+          "{:6.2f} kW\n",
+          t.name, t.steps, end.state[kSpeed] * kRadPerSecToRpm, end.state[kPm] * 1e-3,
+          end.signals.throttle_angle * kRadToDeg, end.signals.brake_power * 1e-3);
+    }
+    std::cout << fmt::format("wrote {}\n", o->out);
+  });
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,137 @@
+#include "sim/mvem.h"
+
+#include <fmt/format.h>
+
+#include "common/error.h"
+
+namespace mvemcal {
+namespace {
+
+std::vector<std::string> Split(const std::string& id, char sep) {
+  std::vector<std::string> parts;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = id.find(sep, begin);
+    parts.push_back(id.substr(begin, end == std::string::npos ? end : end - begin));
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  return parts;
+}
+
+const FormInfo& Form(const std::string& id, Slot slot, const ParameterSet& set,
+                     const std::string& entry) {
+  if (id.rfind("expr:", 0) == 0) {
+    throw InputError(
+        set.source, 0, 0,
+        fmt::format("slots.{}: user-expression forms are not simulated yet ({})", entry, id));
+  }
+  const FormInfo* f = FindForm(id);
+  if (f == nullptr || f->slot != slot) {
+    throw InputError(
+        set.source, 0, 0,
+        fmt::format("slots.{}: '{}' is not a {} form (see `mvemcal forms`)", entry, id, entry));
+  }
+  return *f;
+}
+
+// The next `count` values of a slot entry, from `*offset` on.
+std::vector<double> Take(const SlotParameters& s, size_t count, size_t* offset,
+                         const ParameterSet& set) {
+  if (*offset + count > s.values.size()) {
+    throw InputError(set.source, 0, 0,
+                     fmt::format("slots.{}: {} has {} parameters, its forms need more", s.slot,
+                                 s.form_id, s.values.size()));
+  }
+  std::vector<double> v(s.values.begin() + static_cast<std::ptrdiff_t>(*offset),
+                        s.values.begin() + static_cast<std::ptrdiff_t>(*offset + count));
+  *offset += count;
+  return v;
+}
+
+}  // namespace
+
+Mvem Mvem::FromParameterSet(const ParameterSet& set) {
+  Mvem m;
+  m.engine_ = set.engine;
+  m.c_ = set.engine.FormConstants();
+  m.manifold_volume_ = set.engine.manifold_volume;
+  m.inertia_ = set.engine.inertia;
+  PidGains gains;
+  gains.closed_angle_deg = m.c_.closed_angle * kRadToDeg;
+  gains.open_angle_deg = m.c_.open_angle * kRadToDeg;
+  m.pid_ = PidController(gains);
+
+  const SlotParameters& thr = set.at("throttle");
+  const std::vector<std::string> tp = Split(thr.form_id, '*');
+  if (tp.size() != 2) {
+    throw InputError(set.source, 0, 0,
+                     fmt::format("slots.throttle: form '{}' is not G*F or CD*AREA", thr.form_id));
+  }
+  m.throttle_.id = thr.form_id;
+  m.throttle_.reference_pressure = set.engine.ambient_pressure;
+  m.throttle_.reference_temperature = set.engine.ambient_temperature;
+  size_t offset = 0;
+  if (tp[0].rfind("cd.", 0) == 0) {
+    m.throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
+    const FormInfo& cd = Form(tp[0], Slot::kDischarge, set, "throttle");
+    const FormInfo& area = Form(tp[1], Slot::kThrottleArea, set, "throttle");
+    m.throttle_.cd = SlotFunction::FromForm(cd, Take(thr, cd.params.size(), &offset, set));
+    m.throttle_.area = SlotFunction::FromForm(area, {});
+  } else {
+    m.throttle_.kind = ThrottleSubmodel::Kind::kProduct;
+    const FormInfo& g = Form(tp[0], Slot::kThrottleAngle, set, "throttle");
+    const FormInfo& f = Form(tp[1], Slot::kPressure, set, "throttle");
+    m.throttle_.max_flow = Take(thr, 1, &offset, set)[0];
+    m.throttle_.g = SlotFunction::FromForm(g, Take(thr, g.params.size(), &offset, set));
+    m.throttle_.f = SlotFunction::FromForm(f, Take(thr, f.params.size(), &offset, set));
+  }
+
+  const SlotParameters& ve = set.at("ve");
+  m.ve_ =
+      SlotFunction::FromForm(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve"), ve.values);
+
+  const SlotParameters& th = set.at("thermal");
+  const std::vector<std::string> parts = Split(th.form_id, '-');
+  offset = 0;
+  const FormInfo& eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
+  m.eta_i_ = SlotFunction::FromForm(eta, Take(th, eta.params.size(), &offset, set));
+  m.hendricks_mbt_ = eta.id == "eta_i.hendricks";
+  if (set.has("losses")) {
+    const SlotParameters& lo = set.at("losses");
+    const std::vector<std::string> lp = Split(lo.form_id, '+');
+    if (lp.size() != 2) {
+      throw InputError(set.source, 0, 0,
+                       fmt::format("slots.losses: form '{}' is not FRICTION+PUMPING", lo.form_id));
+    }
+    size_t o = 0;
+    const FormInfo& fr = Form(lp[0], Slot::kFriction, set, "losses");
+    const FormInfo& pu = Form(lp[1], Slot::kPumping, set, "losses");
+    m.friction_ = SlotFunction::FromForm(fr, Take(lo, fr.params.size(), &o, set));
+    m.pumping_ = SlotFunction::FromForm(pu, Take(lo, pu.params.size(), &o, set));
+  } else if (parts.size() == 3) {
+    const FormInfo& fr = Form(parts[1], Slot::kFriction, set, "thermal");
+    const FormInfo& pu = Form(parts[2], Slot::kPumping, set, "thermal");
+    m.friction_ = SlotFunction::FromForm(fr, Take(th, fr.params.size(), &offset, set));
+    m.pumping_ = SlotFunction::FromForm(pu, Take(th, pu.params.size(), &offset, set));
+  } else {
+    throw InputError(set.source, 0, 0,
+                     "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
+                     "fit with its friction and pumping forms");
+  }
+  const SlotParameters& load = set.at("load");
+  m.load_ = SlotFunction::FromForm(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  return m;
+}
+
+SimState Mvem::InitialState(double speed, const MvemInputs& u) const {
+  SimState x{};
+  x[kPm] = u.ambient_pressure;
+  x[kSpeed] = speed;
+  x[kIntegral] = pid_.gains().closed_angle_deg;
+  x[kFilter] = speed * kRadPerSecToRpm;
+  x[kTm] = engine_.manifold_temperature;
+  return x;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,240 @@
+#pragma once
+// The embedded mean value engine model (thesis chapters 4-6): throttle, intake manifold,
+// engine (speed-density air flow, eta_i, friction, pumping), crankshaft and dyno load, with a
+// PID speed controller on the throttle angle. The calibrated sub-models come from a
+// parameter set (or lookup tables, sim/slot_function.h); the fixed physics are the form
+// structs themselves (manifold 4.36 / 4.32-4.33, speed density 4.37, power 4.55-4.58,
+// crankshaft 4.76). Like Drake's systems, the model holds parameters only: the state lives
+// in the integrator's vector, and CalcTimeDerivatives is one templated function that runs in
+// double and under the fitters' Jet.
+//
+// State: x[kPm] manifold pressure [Pa], x[kSpeed] crankshaft speed [rad/s], x[kIntegral] the
+// PID's integral term [deg], x[kFilter] the derivative filter's speed [rpm], x[kTm] manifold
+// temperature [K] (constant unless the manifold is adiabatic).
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+
+#include "forms/engine_power.h"
+#include "forms/form.h"
+#include "forms/manifold.h"
+#include "forms/pressure_ratio.h"
+#include "forms/rotational.h"
+#include "forms/thermal_efficiency.h"
+#include "model/parameter_set.h"
+#include "sim/pid.h"
+#include "sim/slot_function.h"
+
+namespace mvemcal {
+
+inline constexpr int kPm = 0, kSpeed = 1, kIntegral = 2, kFilter = 3, kTm = 4;
+inline constexpr int kStates = 5;
+using SimState = std::array<double, kStates>;
+
+// The throttle slot: M_thr g(phi) f(Pm/P0), the physical C_d A_thr(phi) isentropic flow, or
+// a table of the flow over (angle, Pm/P0); all at the reference ambient, scaled by
+// (P0/P0_ref) sqrt(T0_ref/T0).
+struct ThrottleSubmodel {
+  enum class Kind { kProduct, kPhysical, kTable };
+  Kind kind = Kind::kProduct;
+  double max_flow = 0.1;  // M_thr [kg/s]
+  SlotFunction g, f;      // product
+  SlotFunction cd, area;  // physical
+  SlotFunction table;     // flow [kg/s] over (angle, Pm/P0)
+  double reference_pressure = 100e3;
+  double reference_temperature = 300.0;
+  std::string id;
+};
+
+// The operating inputs at a time: from the scenario and the controller.
+struct MvemInputs {
+  double speed_reference = 0.0;  // rad/s
+  double load_step = 0.0;        // W, added to the dyno load
+  double lambda = 1.0;
+  double spark_advance = NAN;      // rad; NaN: MBT of the Hendricks eta_i (else unused)
+  double throttle_override = NAN;  // rad; set: open loop (the PID is bypassed)
+  double ambient_pressure = 100e3;
+  double ambient_temperature = 300.0;
+};
+
+// Every algebraic signal at a state (SI).
+template <typename T>
+struct MvemSignals {
+  T throttle_angle, pressure_ratio, throttle_flow, engine_flow, eta_v, eta_i, spark_advance;
+  T fuel_flow, fuel_power, indicated_power, friction_power, pumping_power, loss_power;
+  T brake_power, load_power, net_power, brake_torque, controller_output;
+};
+
+class Mvem {
+ public:
+  enum class Manifold { kIsothermal, kAdiabatic };
+
+  Mvem() = default;
+  // The fitted model of a parameter set (slots throttle, ve, thermal, losses or the thermal
+  // fit's own losses, load); InputError when a slot the simulator needs is missing.
+  static Mvem FromParameterSet(const ParameterSet& set);
+
+  const Constants& constants() const { return c_; }
+  const EngineSpec& engine() const { return engine_; }
+  ThrottleSubmodel& throttle() { return throttle_; }
+  const ThrottleSubmodel& throttle() const { return throttle_; }
+  SlotFunction& ve() { return ve_; }
+  SlotFunction& eta_i() { return eta_i_; }
+  SlotFunction& friction() { return friction_; }
+  SlotFunction& pumping() { return pumping_; }  // may be empty (a combined loss table)
+  SlotFunction& load() { return load_; }
+  const SlotFunction& ve() const { return ve_; }
+  const SlotFunction& eta_i() const { return eta_i_; }
+  const SlotFunction& friction() const { return friction_; }
+  const SlotFunction& pumping() const { return pumping_; }
+  const SlotFunction& load() const { return load_; }
+  PidController& controller() { return pid_; }
+  const PidController& controller() const { return pid_; }
+  void set_manifold(Manifold m) { manifold_ = m; }
+  Manifold manifold() const { return manifold_; }
+  double manifold_volume() const { return manifold_volume_; }
+  double inertia() const { return inertia_; }
+
+  // The throttle flow [kg/s] at an angle [rad] and manifold pressure.
+  template <typename T>
+  T ThrottleFlow(const T& angle, const T& pm, const MvemInputs& u) const {
+    T s[kSimSignals];
+    for (T& v : s) v = T(0.0);
+    s[static_cast<int>(SimSignal::kThrottleAngle)] = angle;
+    s[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
+    s[static_cast<int>(SimSignal::kAmbientPressure)] = T(u.ambient_pressure);
+    s[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
+    s[static_cast<int>(SimSignal::kManifoldPressure)] = pm;
+    return ThrottleFlowAt(s, u);
+  }
+
+  // dx/dt and the signals at (t, x) with inputs u.
+  template <typename T>
+  void CalcTimeDerivatives(const T* x, const MvemInputs& u, T* dx, MvemSignals<T>* out) const {
+    using std::sqrt;
+    MvemSignals<T> s;
+    const T pm = x[kPm];
+    const T w = x[kSpeed];
+    const T tm = manifold_ == Manifold::kAdiabatic ? x[kTm] : T(engine_.manifold_temperature);
+    const T n_rpm = w * kRadPerSecToRpm;
+    // Controller: the throttle angle [deg] from the speed error.
+    T d_integral, d_filter, u_deg;
+    const T angle_deg = pid_.Output(T(u.speed_reference * kRadPerSecToRpm), n_rpm, x[kIntegral],
+                                    x[kFilter], &u_deg, &d_integral, &d_filter);
+    s.controller_output = u_deg;
+    s.throttle_angle =
+        std::isnan(u.throttle_override) ? angle_deg * kDegToRad : T(u.throttle_override);
+    T sig[kSimSignals];
+    sig[static_cast<int>(SimSignal::kEngineSpeed)] = w;
+    sig[static_cast<int>(SimSignal::kManifoldPressure)] = pm;
+    sig[static_cast<int>(SimSignal::kManifoldTemperature)] = tm;
+    sig[static_cast<int>(SimSignal::kLambda)] = T(u.lambda);
+    sig[static_cast<int>(SimSignal::kAmbientPressure)] = T(u.ambient_pressure);
+    sig[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
+    sig[static_cast<int>(SimSignal::kThrottleAngle)] = s.throttle_angle;
+    sig[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
+    if (std::isnan(u.spark_advance) && hendricks_mbt_) {
+      const std::vector<double>& h = eta_i_.params();
+      T hp[22];
+      for (int i = 0; i < 22; ++i) hp[i] = T(h[static_cast<size_t>(i)]);
+      s.spark_advance =
+          HendricksThermalEfficiency::MbtAdvanceDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
+          kDegToRad;
+    } else {
+      s.spark_advance = T(std::isnan(u.spark_advance) ? 0.0 : u.spark_advance);
+    }
+    sig[static_cast<int>(SimSignal::kSparkAdvance)] = s.spark_advance;
+    s.pressure_ratio = sig[static_cast<int>(SimSignal::kPressureRatio)];
+
+    s.throttle_flow = ThrottleFlowAt(sig, u);
+    s.eta_v = ve_(c_, sig);
+    {
+      const T in[4] = {s.eta_v, w, pm, tm};
+      SpeedDensityEngineFlow::Evaluate(c_, static_cast<const T*>(nullptr), in, &s.engine_flow);
+    }
+    s.eta_i = eta_i_(c_, sig);
+    s.friction_power = friction_(c_, sig);
+    s.pumping_power = pumping_.empty() ? T(0.0) : pumping_(c_, sig);
+    {
+      const T in[5] = {s.engine_flow, T(u.lambda), s.eta_i, s.friction_power, s.pumping_power};
+      T y[5];
+      EnginePower::Evaluate(c_, static_cast<const T*>(nullptr), in, y);
+      s.fuel_flow = y[0];
+      s.fuel_power = y[1];
+      s.indicated_power = y[2];
+      s.brake_power = y[3];
+    }
+    s.loss_power = s.friction_power + s.pumping_power;
+    s.load_power = load_(c_, sig) + u.load_step;
+    s.net_power = s.brake_power - s.load_power;
+    {
+      const T in[3] = {w, s.brake_power, s.load_power};
+      const T p[1] = {T(inertia_)};
+      T y[2];
+      CrankshaftDynamics::Evaluate(c_, p, in, y);
+      dx[kSpeed] = y[0];
+      s.brake_torque = y[1];
+    }
+    if (manifold_ == Manifold::kAdiabatic) {
+      const T in[7] = {
+          s.throttle_flow,         T(0.0), s.engine_flow, pm, tm, T(u.ambient_temperature),
+          T(u.ambient_temperature)};
+      const T p[1] = {T(manifold_volume_)};
+      T y[2];
+      AdiabaticManifold::Evaluate(c_, p, in, y);
+      dx[kPm] = y[0];
+      dx[kTm] = y[1];
+    } else {
+      const T in[3] = {s.throttle_flow, s.engine_flow, tm};
+      const T p[1] = {T(manifold_volume_)};
+      IsothermalManifold::Evaluate(c_, p, in, &dx[kPm]);
+      dx[kTm] = T(0.0);
+    }
+    dx[kIntegral] = std::isnan(u.throttle_override) ? d_integral : T(0.0);
+    dx[kFilter] = d_filter;
+    if (out != nullptr) *out = s;
+  }
+
+  // The initial state: speed, manifold at ambient pressure, throttle closed.
+  SimState InitialState(double speed, const MvemInputs& u) const;
+
+ private:
+  template <typename T>
+  T ThrottleFlowAt(const T* sig, const MvemInputs& u) const {
+    using std::sqrt;
+    const double ambient = u.ambient_pressure / throttle_.reference_pressure *
+                           std::sqrt(throttle_.reference_temperature / u.ambient_temperature);
+    switch (throttle_.kind) {
+      case ThrottleSubmodel::Kind::kProduct:
+        return throttle_.max_flow * throttle_.g(c_, sig) * throttle_.f(c_, sig) * ambient;
+      case ThrottleSubmodel::Kind::kPhysical: {
+        const T area = throttle_.area(c_, sig);
+        const T cd = throttle_.cd(c_, sig);
+        return OrificeMassFlow(T(cd * area), T(u.ambient_pressure), T(u.ambient_temperature),
+                               sig[static_cast<int>(SimSignal::kManifoldPressure)], c_.gamma,
+                               c_.gas_constant);
+      }
+      case ThrottleSubmodel::Kind::kTable:
+        return throttle_.table(c_, sig) * ambient;
+    }
+    return T(0.0);
+  }
+
+  EngineSpec engine_;
+  Constants c_;
+  ThrottleSubmodel throttle_;
+  SlotFunction ve_, eta_i_, friction_, pumping_, load_;
+  bool hendricks_mbt_ = false;
+  PidController pid_;
+  Manifold manifold_ = Manifold::kIsothermal;
+  double manifold_volume_ = 0.004;
+  double inertia_ = 0.2;
+
+ public:
+  // Whether eta_i is Hendricks' product model (its parameters give the MBT spark).
+  void set_hendricks_mbt(bool on) { hendricks_mbt_ = on; }
+};
+
+}  // namespace mvemcal

@@ -1,0 +1,219 @@
+#include "sim/scenario.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/error.h"
+#include "dynolog/dyno_log.h"
+#include "engine/engine_spec.h"
+#include "tables/lookup_table.h"
+#include "units/units.h"
+
+namespace mvemcal {
+
+std::vector<double> Scenario::Breakpoints() const {
+  std::vector<double> t;
+  for (const SpeedChange& s : speed) {
+    t.push_back(s.at);
+    if (s.ramp > 0) t.push_back(s.at + s.ramp);
+  }
+  for (const LoadStep& l : load_steps) t.push_back(l.at);
+  t.erase(std::remove_if(t.begin(), t.end(), [&](double x) { return x <= 0 || x >= end_time; }),
+          t.end());
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  return t;
+}
+
+std::vector<std::pair<double, double>> Scenario::Phases() const {
+  std::vector<double> starts = {0.0};
+  for (const SpeedChange& s : speed) starts.push_back(s.at);
+  for (const LoadStep& l : load_steps) starts.push_back(l.at);
+  std::sort(starts.begin(), starts.end());
+  starts.erase(std::unique(starts.begin(), starts.end()), starts.end());
+  std::vector<std::pair<double, double>> phases;
+  for (size_t i = 0; i < starts.size(); ++i) {
+    if (starts[i] >= end_time) break;
+    phases.push_back(
+        {starts[i], i + 1 < starts.size() ? std::min(starts[i + 1], end_time) : end_time});
+  }
+  return phases;
+}
+
+double Scenario::SpeedReference(double t, double segment_start) const {
+  if (!trace_speed.empty()) {
+    return Interpolate1D(trace_time.data(), static_cast<int>(trace_time.size()), trace_speed.data(),
+                         t);
+  }
+  double ref = initial_speed;
+  for (const SpeedChange& s : speed) {
+    if (s.at > segment_start) break;
+    const double from = ref;
+    if (s.ramp <= 0 || segment_start >= s.at + s.ramp) {
+      ref = s.to;
+    } else {
+      // Inside the ramp's segment: its linear law, also past the segment's end.
+      return from + (s.to - from) * (t - s.at) / s.ramp;
+    }
+  }
+  return ref;
+}
+
+double Scenario::LoadStepPower(double /*t*/, double segment_start) const {
+  double p = 0.0;
+  for (const LoadStep& l : load_steps) {
+    if (l.at <= segment_start) p += l.power;
+  }
+  return p;
+}
+
+double Scenario::ThrottleTrace(double t) const {
+  if (trace_throttle.empty()) return NAN;
+  return Interpolate1D(trace_time.data(), static_cast<int>(trace_time.size()),
+                       trace_throttle.data(), t);
+}
+
+std::vector<Scenario> DefaultScenarios() {
+  std::vector<Scenario> out;
+  for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {
+    Scenario s;
+    s.name = fmt::format("{:g} rpm", rpm);
+    s.speed = {{60.0, 0.0, rpm * 3.14159265358979323846 / 30.0}};  // a step
+    s.load_steps = {{100.0, 5000.0}};
+    out.push_back(s);
+  }
+  return out;
+}
+
+namespace {
+
+double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
+                const std::string& path) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    try {
+      return ParseQuantity(j.get<std::string>(), dim, key);
+    } catch (const InputError& e) {
+      throw InputError(path, 0, 0, fmt::format("\"{}\": {}", key, e.what()));
+    }
+  }
+  throw InputError(path, 0, 0, fmt::format("\"{}\": expected a number or a quantity string", key));
+}
+
+void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
+  static const char* kKeys[] = {
+      "name",           "end_time", "output_interval",   "initial_speed", "speed",
+      "load_steps",     "lambda",   "spark_advance",     "controller",    "speed_trace",
+      "throttle_trace", "cases",    "relative_tolerance"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
+    }
+  }
+  if (j.contains("name")) s->name = j["name"].get<std::string>();
+  if (j.contains("end_time"))
+    s->end_time = Quantity(j["end_time"], Dimension::kTime, "end_time", path);
+  if (j.contains("output_interval")) {
+    s->output_interval = Quantity(j["output_interval"], Dimension::kTime, "output_interval", path);
+  }
+  if (j.contains("initial_speed")) {
+    s->initial_speed =
+        Quantity(j["initial_speed"], Dimension::kAngularSpeed, "initial_speed", path);
+  }
+  if (j.contains("speed")) {
+    s->speed.clear();
+    for (const auto& e : j["speed"]) {
+      SpeedChange c;
+      c.at = Quantity(e.value("at", nlohmann::json(0.0)), Dimension::kTime, "speed.at", path);
+      c.ramp = Quantity(e.value("ramp", nlohmann::json(0.0)), Dimension::kTime, "speed.ramp", path);
+      if (!e.contains("to")) throw InputError(path, 0, 0, "\"speed\": every change needs \"to\"");
+      c.to = Quantity(e["to"], Dimension::kAngularSpeed, "speed.to", path);
+      s->speed.push_back(c);
+    }
+    std::sort(s->speed.begin(), s->speed.end(),
+              [](const SpeedChange& a, const SpeedChange& b) { return a.at < b.at; });
+  }
+  if (j.contains("load_steps")) {
+    s->load_steps.clear();
+    for (const auto& e : j["load_steps"]) {
+      LoadStep l;
+      l.at = Quantity(e.value("at", nlohmann::json(0.0)), Dimension::kTime, "load_steps.at", path);
+      if (!e.contains("power")) throw InputError(path, 0, 0, "\"load_steps\": needs \"power\"");
+      l.power = Quantity(e["power"], Dimension::kPower, "load_steps.power", path);
+      s->load_steps.push_back(l);
+    }
+  }
+  if (j.contains("lambda"))
+    s->lambda = Quantity(j["lambda"], Dimension::kDimensionless, "lambda", path);
+  if (j.contains("spark_advance")) {
+    s->spark_advance = j["spark_advance"] == "mbt"
+                           ? NAN
+                           : Quantity(j["spark_advance"], Dimension::kAngle, "spark_advance", path);
+  }
+  if (j.contains("relative_tolerance")) {
+    s->relative_tolerance = j["relative_tolerance"].get<double>();
+  }
+  if (j.contains("controller")) {
+    const nlohmann::json& c = j["controller"];
+    s->has_controller = true;
+    if (c.contains("kp")) s->controller.kp = c["kp"].get<double>();
+    if (c.contains("ki")) s->controller.ki = c["ki"].get<double>();
+    if (c.contains("kd")) s->controller.kd = c["kd"].get<double>();
+    if (c.contains("derivative_filter")) {
+      s->controller.derivative_filter =
+          Quantity(c["derivative_filter"], Dimension::kTime, "controller.derivative_filter", path);
+    }
+    if (c.contains("tracking")) {
+      s->controller.tracking =
+          Quantity(c["tracking"], Dimension::kTime, "controller.tracking", path);
+    }
+  }
+  for (const char* key : {"speed_trace", "throttle_trace"}) {
+    if (!j.contains(key)) continue;
+    const std::filesystem::path file =
+        std::filesystem::path(path).parent_path() / j[key].get<std::string>();
+    ReadOptions read;
+    const std::string quantity =
+        std::string(key) == "speed_trace" ? "engine_speed" : "throttle_angle";
+    read.required = {"time", quantity};
+    read.use = std::string("the scenario's ") + key;
+    const DynoLog log = ReadDynoLog(file.string(), read);
+    const Column& t = log.at("time");
+    const Column& v = log.at(quantity);
+    s->trace_time.assign(t.begin(), t.end());
+    (quantity == "engine_speed" ? s->trace_speed : s->trace_throttle).assign(v.begin(), v.end());
+    if (!s->trace_time.empty()) s->end_time = std::min(s->end_time, s->trace_time.back());
+  }
+  if (!(s->end_time > 0)) throw InputError(path, 0, 0, "\"end_time\" must be positive");
+  if (!(s->output_interval > 0))
+    throw InputError(path, 0, 0, "\"output_interval\" must be positive");
+}
+
+}  // namespace
+
+std::vector<Scenario> LoadScenarios(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, 0, "cannot open the scenario");
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = ParseJsonText(text.str(), path);
+  if (!j.is_object()) throw InputError(path, 1, 1, "expected a scenario object");
+  Scenario base;
+  Apply(j, path, &base);
+  if (!j.contains("cases")) return {base};
+  std::vector<Scenario> out;
+  for (const auto& c : j["cases"]) {
+    Scenario s = base;
+    Apply(c, path, &s);
+    out.push_back(s);
+  }
+  if (out.empty()) throw InputError(path, 0, 0, "\"cases\" is empty");
+  return out;
+}
+
+}  // namespace mvemcal

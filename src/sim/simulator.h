@@ -1,0 +1,48 @@
+#pragma once
+// Runs the MVEM over a scenario with Boost.Odeint's adaptive Dormand-Prince 5(4) and its
+// dense output. The scenario's discontinuities (speed steps, ramp ends, load steps) split the
+// run into segments: each segment's inputs follow one smooth law, extended past its end, so no
+// step straddles a jump and the step size never collapses; the stepper restarts at each
+// boundary from the dense-output state there. The states are scaled (Pm in kPa) so one
+// tolerance fits all of them.
+
+#include <string>
+#include <vector>
+
+#include "sim/mvem.h"
+#include "sim/scenario.h"
+
+namespace mvemcal {
+
+struct TraceSample {
+  double time = 0.0;
+  MvemInputs inputs;
+  SimState state{};
+  MvemSignals<double> signals{};
+};
+
+struct Trace {
+  std::string name;
+  std::vector<TraceSample> samples;  // at the output times (and every segment end)
+  SimState final_state{};
+  size_t steps = 0;
+  size_t rhs_evaluations = 0;
+  // The sample nearest to t (the last one at or before it).
+  const TraceSample& At(double t) const;
+};
+
+struct SimulationOptions {
+  bool record = true;  // samples every output_interval; otherwise only segment ends
+  double initial_step = 1e-3;
+};
+
+Trace Simulate(const Mvem& model, const Scenario& scenario, const SimulationOptions& options = {});
+
+// The inputs of the scenario at t in the segment starting at segment_start.
+MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
+                          double segment_start);
+
+// Every state and signal over time, one row per sample, `case` naming the scenario case.
+std::string TraceCsv(const std::vector<Trace>& traces);
+
+}  // namespace mvemcal

@@ -1,0 +1,130 @@
+#include "sim/slot_function.h"
+
+#include <fmt/format.h>
+
+#include <array>
+
+#include "common/error.h"
+#include "tables/lookup_table.h"
+
+namespace mvemcal {
+
+SimSignal SimSignalFromName(const std::string& name, const std::string& form_id) {
+  static const std::pair<const char*, SimSignal> kNames[] = {
+      {"engine_speed", SimSignal::kEngineSpeed},
+      {"manifold_pressure", SimSignal::kManifoldPressure},
+      {"manifold_temperature", SimSignal::kManifoldTemperature},
+      {"lambda", SimSignal::kLambda},
+      {"spark_advance", SimSignal::kSparkAdvance},
+      {"ambient_pressure", SimSignal::kAmbientPressure},
+      {"ambient_temperature", SimSignal::kAmbientTemperature},
+      {"throttle_angle", SimSignal::kThrottleAngle},
+      {"pressure_ratio", SimSignal::kPressureRatio},
+  };
+  for (const auto& [n, s] : kNames) {
+    if (name == n) return s;
+  }
+  throw InputError(fmt::format("the simulator cannot feed input '{}' of {}", name, form_id));
+}
+
+SlotFunction SlotFunction::FromForm(const FormInfo& form, std::vector<double> params,
+                                    std::shared_ptr<const FormInfo> owner) {
+  if (params.size() != form.params.size()) {
+    throw InputError(fmt::format("{} takes {} parameters, the parameter set gives {}", form.id,
+                                 form.params.size(), params.size()));
+  }
+  SlotFunction f;
+  f.kind_ = Kind::kForm;
+  f.id_ = form.id;
+  f.form_ = &form;
+  f.owner_ = std::move(owner);
+  f.outputs_ = std::max<size_t>(1, form.outputs.size());
+  for (const Signal& s : form.inputs) {
+    f.inputs_.push_back(static_cast<int>(SimSignalFromName(s.name, form.id)));
+  }
+  f.set_params(std::move(params));
+  return f;
+}
+
+void SlotFunction::set_params(std::vector<double> params) {
+  params_ = std::move(params);
+  params_jet_.clear();
+  for (double v : params_) params_jet_.push_back(FitJet(v));
+  if (kind_ == Kind::kTable1D || kind_ == Kind::kTable2D) cells_ = params_;
+}
+
+SlotFunction SlotFunction::Table2D(std::string id, SimSignal x, SimSignal y, std::vector<double> xs,
+                                   std::vector<double> ys, std::vector<double> cells) {
+  table_internal::CheckNodes(xs, "x");
+  table_internal::CheckNodes(ys, "y");
+  if (cells.size() != xs.size() * ys.size()) {
+    throw std::invalid_argument("Table2D: cells do not match the axes of " + id);
+  }
+  SlotFunction f;
+  f.kind_ = Kind::kTable2D;
+  f.id_ = std::move(id);
+  f.inputs_ = {static_cast<int>(x), static_cast<int>(y)};
+  f.xs_ = std::move(xs);
+  f.ys_ = std::move(ys);
+  f.set_params(std::move(cells));
+  return f;
+}
+
+SlotFunction SlotFunction::Table1D(std::string id, SimSignal x, std::vector<double> xs,
+                                   std::vector<double> values) {
+  table_internal::CheckNodes(xs, "x");
+  if (values.size() != xs.size()) {
+    throw std::invalid_argument("Table1D: values do not match the axis of " + id);
+  }
+  SlotFunction f;
+  f.kind_ = Kind::kTable1D;
+  f.id_ = std::move(id);
+  f.inputs_ = {static_cast<int>(x)};
+  f.xs_ = std::move(xs);
+  f.set_params(std::move(values));
+  return f;
+}
+
+double SlotFunction::operator()(const Constants& c, const double* signals) const {
+  switch (kind_) {
+    case Kind::kForm: {
+      std::array<double, 8> x{}, y{};
+      for (size_t k = 0; k < inputs_.size(); ++k) x[k] = signals[inputs_[k]];
+      form_->evaluate(c, params_.data(), x.data(), y.data());
+      return y[0];
+    }
+    case Kind::kTable1D:
+      return Interpolate1D(xs_.data(), static_cast<int>(xs_.size()), cells_.data(),
+                           signals[inputs_[0]]);
+    case Kind::kTable2D:
+      return Interpolate2D(xs_.data(), static_cast<int>(xs_.size()), ys_.data(),
+                           static_cast<int>(ys_.size()), cells_.data(), signals[inputs_[0]],
+                           signals[inputs_[1]]);
+    case Kind::kNone:
+      break;
+  }
+  throw std::logic_error("an empty slot function was evaluated");
+}
+
+FitJet SlotFunction::operator()(const Constants& c, const FitJet* signals) const {
+  switch (kind_) {
+    case Kind::kForm: {
+      std::array<FitJet, 8> x{}, y{};
+      for (size_t k = 0; k < inputs_.size(); ++k) x[k] = signals[inputs_[k]];
+      form_->evaluate_fit_jet(c, params_jet_.data(), x.data(), y.data());
+      return y[0];
+    }
+    case Kind::kTable1D:
+      return Interpolate1D(xs_.data(), static_cast<int>(xs_.size()), cells_.data(),
+                           signals[inputs_[0]]);
+    case Kind::kTable2D:
+      return Interpolate2D(xs_.data(), static_cast<int>(xs_.size()), ys_.data(),
+                           static_cast<int>(ys_.size()), cells_.data(), signals[inputs_[0]],
+                           signals[inputs_[1]]);
+    case Kind::kNone:
+      break;
+  }
+  throw std::logic_error("an empty slot function was evaluated");
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,68 @@
+#pragma once
+// One calibrated scalar function of the simulator: a registered form with parameter values
+// (a built-in form, a map form, or a user expression) or a lookup table over one or two of
+// the simulator's signals. Forms and tables are interchangeable in every slot (DESIGN.md
+// section 5): the simulator only asks for the value at its signals, in double or under the
+// fitters' Jet (the steady-state solver's derivatives). Inputs are bound by name once.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "forms/registry.h"
+
+namespace mvemcal {
+
+// The signals a slot function may read (SI).
+enum class SimSignal {
+  kEngineSpeed,
+  kManifoldPressure,
+  kManifoldTemperature,
+  kLambda,
+  kSparkAdvance,
+  kAmbientPressure,
+  kAmbientTemperature,
+  kThrottleAngle,
+  kPressureRatio,
+  kCount
+};
+inline constexpr int kSimSignals = static_cast<int>(SimSignal::kCount);
+
+// "engine_speed" -> kEngineSpeed ...; throws InputError for a name the simulator lacks.
+SimSignal SimSignalFromName(const std::string& name, const std::string& form_id);
+
+class SlotFunction {
+ public:
+  SlotFunction() = default;
+  // A form (kept alive by `owner` for user expressions) with its parameter values.
+  static SlotFunction FromForm(const FormInfo& form, std::vector<double> params,
+                               std::shared_ptr<const FormInfo> owner = nullptr);
+  // Bilinear over (x, y) nodes, cells row-major (x outer), clamped at the edges.
+  static SlotFunction Table2D(std::string id, SimSignal x, SimSignal y, std::vector<double> xs,
+                              std::vector<double> ys, std::vector<double> cells);
+  static SlotFunction Table1D(std::string id, SimSignal x, std::vector<double> xs,
+                              std::vector<double> values);
+
+  double operator()(const Constants& c, const double* signals) const;
+  FitJet operator()(const Constants& c, const FitJet* signals) const;
+
+  bool empty() const { return kind_ == Kind::kNone; }
+  const std::string& id() const { return id_; }
+  const FormInfo* form() const { return form_; }
+  const std::vector<double>& params() const { return params_; }
+  void set_params(std::vector<double> params);
+
+ private:
+  enum class Kind { kNone, kForm, kTable1D, kTable2D };
+  Kind kind_ = Kind::kNone;
+  std::string id_;
+  const FormInfo* form_ = nullptr;
+  std::shared_ptr<const FormInfo> owner_;
+  std::vector<double> params_;
+  std::vector<FitJet> params_jet_;
+  std::vector<int> inputs_;
+  std::vector<double> xs_, ys_, cells_;
+  size_t outputs_ = 1;
+};
+
+}  // namespace mvemcal

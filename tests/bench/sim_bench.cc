@@ -1,0 +1,56 @@
+// The simulator: the default chapter-6 scenario (120 s, one case) on the parameter set that
+// `mvemcal fit all` writes for the bundled engine. scipy's solve_ivp takes about 19 ms (LSODA)
+// and 37 ms (RK45) on the same equations on this kind of machine (the baseline).
+
+#include <benchmark/benchmark.h>
+
+#include "fitters/slots/fit_all.h"
+#include "model/parameter_set.h"
+#include "sim/mvem.h"
+#include "sim/simulator.h"
+
+namespace mvemcal {
+namespace {
+
+const Mvem& BundledModel() {
+  static const Mvem model = [] {
+    const FitAllReport fit = FitAll(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine");
+    return Mvem::FromParameterSet(ParseParameterSet(fit.parameter_set, "fit all"));
+  }();
+  return model;
+}
+
+void BM_SimulateChapter6(benchmark::State& state) {
+  const Mvem& model = BundledModel();
+  Scenario scenario = DefaultScenarios()[static_cast<size_t>(state.range(0))];
+  SimulationOptions options;
+  options.record = false;
+  Trace trace;
+  for (auto _ : state) {
+    trace = Simulate(model, scenario, options);
+    benchmark::DoNotOptimize(trace.final_state);
+  }
+  state.counters["steps"] = static_cast<double>(trace.steps);
+  state.counters["rhs"] = static_cast<double>(trace.rhs_evaluations);
+  state.counters["real_time_factor"] = benchmark::Counter(
+      scenario.end_time * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimulateChapter6)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
+void BM_MvemDerivatives(benchmark::State& state) {
+  const Mvem& model = BundledModel();
+  const Scenario scenario = DefaultScenarios()[0];
+  const MvemInputs u = ScenarioInputs(model, scenario, 30.0, 0.0);
+  SimState x = model.InitialState(2000.0 / kRadPerSecToRpm, u);
+  x[kPm] = 40e3;
+  SimState dx;
+  for (auto _ : state) {
+    model.CalcTimeDerivatives(x.data(), u, dx.data(), static_cast<MvemSignals<double>*>(nullptr));
+    benchmark::DoNotOptimize(dx);
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_MvemDerivatives);
+
+}  // namespace
+}  // namespace mvemcal

@@ -39,6 +39,9 @@ mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc fitter
   fitters/throttle_fit_test.cc fitters/form_fit_test.cc fitters/compare_test.cc)
 
 set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
+set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_fitters mvemcal_synth)
+mvemcal_test(sim_test sim/simulator_test.cc)
+
 mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc
   cli/compare_cli_test.cc)
 add_dependencies(cli_test mvemcal)

@@ -51,16 +51,23 @@ std::vector<double> Take(const SlotParameters& s, size_t count, size_t* offset,
 
 }  // namespace
 
-Mvem Mvem::FromParameterSet(const ParameterSet& set) {
+Mvem Mvem::FromEngine(const EngineSpec& engine) {
   Mvem m;
-  m.engine_ = set.engine;
-  m.c_ = set.engine.FormConstants();
-  m.manifold_volume_ = set.engine.manifold_volume;
-  m.inertia_ = set.engine.inertia;
+  m.engine_ = engine;
+  m.c_ = engine.FormConstants();
+  m.manifold_volume_ = engine.manifold_volume;
+  m.inertia_ = engine.inertia;
   PidGains gains;
   gains.closed_angle_deg = m.c_.closed_angle * kRadToDeg;
   gains.open_angle_deg = m.c_.open_angle * kRadToDeg;
   m.pid_ = PidController(gains);
+  m.throttle_.reference_pressure = engine.ambient_pressure;
+  m.throttle_.reference_temperature = engine.ambient_temperature;
+  return m;
+}
+
+Mvem Mvem::FromParameterSet(const ParameterSet& set) {
+  Mvem m = FromEngine(set.engine);
 
   const SlotParameters& thr = set.at("throttle");
   const std::vector<std::string> tp = Split(thr.form_id, '*');

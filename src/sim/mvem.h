@@ -75,6 +75,9 @@ class Mvem {
   // The fitted model of a parameter set (slots throttle, ve, thermal, losses or the thermal
   // fit's own losses, load); InputError when a slot the simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
+  // An engine with default controller and no sub-models yet (tests, table models): set every
+  // slot through the accessors before simulating.
+  static Mvem FromEngine(const EngineSpec& engine);
 
   const Constants& constants() const { return c_; }
   const EngineSpec& engine() const { return engine_; }
@@ -93,6 +96,8 @@ class Mvem {
   PidController& controller() { return pid_; }
   const PidController& controller() const { return pid_; }
   void set_manifold(Manifold m) { manifold_ = m; }
+  void set_inertia(double i) { inertia_ = i; }
+  void set_manifold_volume(double v) { manifold_volume_ = v; }
   Manifold manifold() const { return manifold_; }
   double manifold_volume() const { return manifold_volume_; }
   double inertia() const { return inertia_; }

@@ -1,0 +1,106 @@
+#include "sim/steady_state.h"
+
+#include <fmt/format.h>
+
+#include <boost/math/tools/roots.hpp>
+#include <cmath>
+#include <functional>
+
+namespace mvemcal {
+namespace {
+
+// The root of f on [lo, hi] (f(lo), f(hi) of opposite signs) to full double precision.
+bool Root(const std::function<double(double)>& f, double lo, double hi, double* x) {
+  const double flo = f(lo), fhi = f(hi);
+  if (!std::isfinite(flo) || !std::isfinite(fhi)) return false;
+  if (flo == 0.0) return *x = lo, true;
+  if (fhi == 0.0) return *x = hi, true;
+  if ((flo < 0) == (fhi < 0)) return false;
+  boost::uintmax_t iterations = 200;
+  const auto r = boost::math::tools::toms748_solve(
+      f, lo, hi, flo, fhi, boost::math::tools::eps_tolerance<double>(52), iterations);
+  *x = 0.5 * (r.first + r.second);
+  return true;
+}
+
+// Signals at a state with the throttle forced to `angle` and the PID out of the way.
+MvemSignals<double> SignalsAt(const Mvem& model, double speed, double angle, double pm,
+                              MvemInputs u) {
+  u.throttle_override = angle;
+  SimState x = model.InitialState(speed, u);
+  x[kPm] = pm;
+  SimState dx;
+  MvemSignals<double> s;
+  model.CalcTimeDerivatives(x.data(), u, dx.data(), &s);
+  return s;
+}
+
+}  // namespace
+
+SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,
+                               const MvemInputs& inputs) {
+  SteadyPoint p;
+  p.speed = speed;
+  p.angle = angle;
+  const double p0 = inputs.ambient_pressure;
+  auto balance = [&](double pm) {
+    const MvemSignals<double> s = SignalsAt(model, speed, angle, pm, inputs);
+    return s.throttle_flow - s.engine_flow;
+  };
+  double pm = 0.0;
+  if (!Root(balance, 1e-3 * p0, p0, &pm)) {
+    p.why =
+        fmt::format("no manifold pressure in (0, P0] balances the flows at {:.4g} deg, {:.5g} rpm",
+                    angle * kRadToDeg, speed * kRadPerSecToRpm);
+    return p;
+  }
+  p.manifold_pressure = pm;
+  p.signals = SignalsAt(model, speed, angle, pm, inputs);
+  p.ok = true;
+  return p;
+}
+
+SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs& inputs) {
+  SteadyPoint p;
+  p.speed = speed;
+  const double p0 = inputs.ambient_pressure;
+  const double open = model.constants().open_angle;
+  const double closed = model.constants().closed_angle;
+  // Brake power minus load at Pm (the engine side does not depend on the throttle).
+  auto surplus = [&](double pm) {
+    const MvemSignals<double> s = SignalsAt(model, speed, open, pm, inputs);
+    return s.brake_power - s.load_power;
+  };
+  double pm = 0.0;
+  if (!Root(surplus, 1e-3 * p0, 0.999 * p0, &pm)) {
+    p.why = fmt::format("the engine cannot carry the load at {:.5g} rpm below ambient pressure",
+                        speed * kRadPerSecToRpm);
+    return p;
+  }
+  const MvemSignals<double> engine_side = SignalsAt(model, speed, open, pm, inputs);
+  auto passes = [&](double angle) {
+    return model.ThrottleFlow(angle, pm, inputs) - engine_side.engine_flow;
+  };
+  // The first sign change from closed upwards (a PID opening from closed stops there).
+  constexpr int kScan = 166;
+  double lo = closed, angle = NAN;
+  for (int i = 1; i <= kScan; ++i) {
+    const double hi = closed + (open - closed) * i / kScan;
+    if (passes(lo) <= 0.0 && passes(hi) >= 0.0) {
+      if (Root(passes, lo, hi, &angle)) break;
+    }
+    lo = hi;
+  }
+  if (std::isnan(angle)) {
+    p.why = fmt::format("no throttle angle passes {:.4g} kg/s at {:.4g} kPa",
+                        engine_side.engine_flow, pm * 1e-3);
+    return p;
+  }
+  p.angle = angle;
+  p.manifold_pressure = pm;
+  p.signals = SignalsAt(model, speed, angle, pm, inputs);
+  p.ok = true;
+  return p;
+}
+
+}  // namespace mvemcal

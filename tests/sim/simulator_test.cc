@@ -1,0 +1,129 @@
+// The simulator against exact solutions and the algebraic steady state: manifold filling with
+// constant flows is a first-order exponential; on the bundled engine's fitted parameter set
+// (mvemcal fit all) the end of a long constant-speed run equals the root-found steady state
+// within 1e-6 and the flows balance there; the PID reaches every chapter-6 setpoint without
+// sustained oscillation, the throttle pins at 90 degrees on the big steps and anti-windup
+// keeps the overshoot small.
+
+#include "sim/simulator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fitters/slots/fit_all.h"
+#include "sim/steady_state.h"
+#include "synth/reference_engine.h"
+
+namespace mvemcal {
+namespace {
+
+constexpr double kRpm = 3.14159265358979323846 / 30.0;
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+const Mvem& Bundled() {
+  static const Mvem model = Mvem::FromParameterSet(
+      ParseParameterSet(FitAll(kDataset).parameter_set, "fit all of the bundled engine"));
+  return model;
+}
+
+TEST(Simulator, ManifoldFillingIsTheExactExponential) {
+  // Constant throttle flow m0 (a flat table), constant eta_v and a speed held by an inertia
+  // of 1e15 kg m^2: dPm/dt = R Tm / Vm (m0 - a Pm), a = eta_v Vd n / (120 R Tm).
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  Mvem m = Mvem::FromEngine(e);
+  const double m0 = 0.02, eta_v = 0.85;
+  m.throttle().kind = ThrottleSubmodel::Kind::kTable;
+  m.throttle().table =
+      SlotFunction::Table2D("flat", SimSignal::kThrottleAngle, SimSignal::kPressureRatio,
+                            {0.0, 2.0}, {0.0, 2.0}, {m0, m0, m0, m0});
+  m.ve() = SlotFunction::Table1D("flat", SimSignal::kEngineSpeed, {0.0, 1e4}, {eta_v, eta_v});
+  m.eta_i() = SlotFunction::Table1D("flat", SimSignal::kEngineSpeed, {0.0, 1e4}, {0.3, 0.3});
+  m.friction() = SlotFunction::Table1D("zero", SimSignal::kEngineSpeed, {0.0, 1e4}, {0.0, 0.0});
+  m.load() = SlotFunction::Table1D("zero", SimSignal::kEngineSpeed, {0.0, 1e4}, {0.0, 0.0});
+  m.set_inertia(1e15);
+  Scenario s;
+  s.end_time = 1.0;
+  s.output_interval = 0.01;
+  s.trace_time = {0.0, 10.0};
+  s.trace_throttle = {0.5, 0.5};  // open loop
+  const Trace trace = Simulate(m, s);
+  const double n = s.initial_speed;
+  const double rt_v = e.gas_constant * e.manifold_temperature / e.manifold_volume;
+  const double a =
+      eta_v * e.DisplacedVolume() * (n / kRpm) / (120.0 * e.gas_constant * e.manifold_temperature);
+  const double p_inf = m0 / a, tau = 1.0 / (rt_v * a), p0 = e.ambient_pressure;
+  double worst = 0.0;
+  for (const TraceSample& x : trace.samples) {
+    const double exact = p_inf + (p0 - p_inf) * std::exp(-x.time / tau);
+    worst = std::max(worst, std::abs(x.state[kPm] - exact) / exact);
+  }
+  // Dormand-Prince 5(4) at relative tolerance 1e-7: the global error stays within a few 1e-7.
+  EXPECT_LT(worst, 1e-6) << "tau " << tau;
+  EXPECT_GT(trace.samples.size(), 100u);
+}
+
+TEST(Simulator, EndStateEqualsTheAlgebraicSteadyState) {
+  const Mvem& m = Bundled();
+  Scenario s;
+  s.end_time = 300.0;
+  s.output_interval = 10.0;
+  s.initial_speed = 2500.0 * kRpm;
+  const Trace trace = Simulate(m, s);
+  const MvemInputs u = ScenarioInputs(m, s, s.end_time, 0.0);
+  const SteadyPoint steady = SteadyStateAtLoad(m, u.speed_reference, u);
+  ASSERT_TRUE(steady.ok) << steady.why;
+  const TraceSample& end = trace.samples.back();
+  EXPECT_NEAR(end.state[kPm], steady.manifold_pressure, 1e-6 * steady.manifold_pressure);
+  EXPECT_NEAR(end.state[kSpeed], u.speed_reference, 1e-6 * u.speed_reference);
+  EXPECT_NEAR(end.signals.throttle_angle, steady.angle, 1e-6 * steady.angle);
+  // Mass balance: what the throttle passes the engine takes.
+  EXPECT_NEAR(end.signals.throttle_flow, end.signals.engine_flow, 1e-6 * end.signals.engine_flow);
+  // And the closure solver from that angle finds the same manifold pressure.
+  const SteadyPoint closure = SteadyStateAtAngle(m, u.speed_reference, steady.angle, u);
+  ASSERT_TRUE(closure.ok) << closure.why;
+  EXPECT_NEAR(closure.manifold_pressure, steady.manifold_pressure, 1e-9 * steady.manifold_pressure);
+}
+
+TEST(Simulator, PidReachesEverySetpointAndSaturatesOnBigSteps) {
+  const Mvem& m = Bundled();
+  for (Scenario s : DefaultScenarios()) {
+    s.output_interval = 0.01;  // the saturation after the step lasts a fraction of a second
+    const Trace trace = Simulate(m, s);
+    for (const auto& [begin, end] : s.Phases()) {
+      const MvemInputs u = ScenarioInputs(m, s, end, begin);
+      // Settled at the end of the phase, no sustained oscillation over its last 10 s.
+      double lo = 1e300, hi = -1e300;
+      for (const TraceSample& x : trace.samples) {
+        if (x.time < end - 10.0 || x.time > end - 1e-9) continue;
+        lo = std::min(lo, x.state[kSpeed]);
+        hi = std::max(hi, x.state[kSpeed]);
+      }
+      EXPECT_NEAR(trace.At(end - 1e-6).state[kSpeed] / kRpm, u.speed_reference / kRpm, 1.0)
+          << s.name << " phase ending " << end;
+      EXPECT_LT((hi - lo) / kRpm, 2.0) << s.name << " phase ending " << end;
+    }
+    double max_speed = 0.0, max_integral = -1e300;
+    bool pinned = false;
+    for (const TraceSample& x : trace.samples) {
+      if (x.time < 60.0 || x.time > 70.0) continue;
+      max_speed = std::max(max_speed, x.state[kSpeed]);
+      max_integral = std::max(max_integral, x.state[kIntegral]);
+      if (x.signals.controller_output > 90.0) {
+        pinned = true;
+        EXPECT_DOUBLE_EQ(x.signals.throttle_angle, m.constants().open_angle);
+      }
+    }
+    const double target = s.speed.front().to;
+    if (target >= 5000.0 * kRpm) {
+      EXPECT_TRUE(pinned) << s.name << ": never pinned open";
+    }
+    // Anti-windup: the integral term stays within the throttle's range and the overshoot
+    // after leaving saturation is small.
+    EXPECT_LT(max_integral, 90.0) << s.name;
+    EXPECT_LT(max_speed, 1.05 * target) << s.name;
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

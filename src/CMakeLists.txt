@@ -21,9 +21,10 @@ add_library(mvemcal_engine engine/engine_spec.cc)
 target_link_libraries(mvemcal_engine PUBLIC mvemcal_units nlohmann_json::nlohmann_json
                                      PRIVATE mvemcal_warnings)
 
-add_library(mvemcal_dynolog dynolog/dyno_log.cc dynolog/steady_state.cc dynolog/log_uses.cc)
+add_library(mvemcal_dynolog dynolog/dyno_log.cc dynolog/steady_state.cc dynolog/log_uses.cc
+                            dynolog/dataset.cc)
 target_include_directories(mvemcal_dynolog PRIVATE ${FCCP_INCLUDE_DIR})
-target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine PRIVATE Threads::Threads
+target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine nlohmann_json::nlohmann_json PRIVATE Threads::Threads
                                       mvemcal_warnings)
 
 add_library(mvemcal_synth synth/reference_engine.cc)
@@ -35,13 +36,17 @@ add_library(mvemcal_sim model/parameter_set.cc sim/slot_function.cc sim/mvem.cc 
 target_link_libraries(mvemcal_sim PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog Boost::headers
                                   Eigen3::Eigen PRIVATE mvemcal_warnings)
 
+# Validation: table 6.1, closure, uncertainty.
+add_library(mvemcal_validate validate/validation.cc)
+target_link_libraries(mvemcal_validate PUBLIC mvemcal_sim mvemcal_fitters PRIVATE mvemcal_warnings)
+
 # Report writers: tables (text, CSV, Markdown), gnuplot figures, the HTML page.
 add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_fitters mvemcal_common PRIVATE mvemcal_warnings)
 
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc
-                            cli/compare_command.cc cli/simulate_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim CLI11::CLI11
+                            cli/compare_command.cc cli/simulate_command.cc cli/validate_command.cc cli/run.cc)
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

@@ -11,6 +11,7 @@
 
 #include "common/error.h"
 #include "common/progress.h"
+#include "dynolog/dataset.h"
 #include "dynolog/dyno_log.h"
 #include "dynolog/log_uses.h"
 #include "engine/engine_spec.h"
@@ -23,41 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct LogEntry {
-  std::string file;
-  std::string columns;
-  std::vector<std::string> feeds;
-};
-
-std::vector<LogEntry> Manifest(const std::string& dir) {
-  std::vector<LogEntry> logs;
-  const fs::path manifest = fs::path(dir) / "manifest.json";
-  if (fs::exists(manifest)) {
-    std::ifstream in(manifest);
-    std::stringstream text;
-    text << in.rdbuf();
-    const nlohmann::json j = ParseJsonText(text.str(), manifest.string());
-    if (!j.contains("logs") || !j["logs"].is_array()) {
-      throw InputError(manifest.string(), 0, 0, "expected a \"logs\" array");
-    }
-    for (const auto& entry : j["logs"]) {
-      LogEntry e;
-      e.file = entry.value("file", "");
-      e.columns = entry.value("columns", "");
-      if (entry.contains("feeds")) e.feeds = entry["feeds"].get<std::vector<std::string>>();
-      if (e.file.empty()) throw InputError(manifest.string(), 0, 0, "a log entry without \"file\"");
-      logs.push_back(e);
-    }
-    return logs;
-  }
-  for (const auto& f : fs::directory_iterator(dir)) {
-    if (f.path().extension() == ".csv") logs.push_back({f.path().filename().string(), "", {}});
-  }
-  std::sort(logs.begin(), logs.end(),
-            [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
-  return logs;
-}
-
 bool Usable(const FitResult& r) {
   const size_t free = std::count_if(r.params.begin(), r.params.end(),
                                     [](const ParameterEstimate& p) { return !p.fixed; });
@@ -66,23 +32,13 @@ bool Usable(const FitResult& r) {
 
 }  // namespace
 
-FitAllReport FitAll(const std::string& dir) {
-  const EngineSpec engine = LoadEngineSpec((fs::path(dir) / "engine.json").string());
+FitAllReport FitAll(const std::string& dir) { return FitAll(LoadDataset(dir)); }
+
+FitAllReport FitAll(const Dataset& dataset) {
+  const EngineSpec& engine = dataset.engine;
   const Constants c = engine.FormConstants();
   std::map<std::string, std::vector<DynoLog>> by_slot;
-  for (const LogEntry& e : Manifest(dir)) {
-    ReadOptions read;
-    read.engine = &engine;
-    if (!e.columns.empty()) read.column_map = LoadColumnMap((fs::path(dir) / e.columns).string());
-    DynoLog log = ReadDynoLog((fs::path(dir) / e.file).string(), read);
-    std::vector<std::string> feeds = e.feeds;
-    if (feeds.empty()) {
-      for (const LogUse& u : LogUses(log)) {
-        if (u.feeds) feeds.push_back(u.slot);
-      }
-    }
-    for (const std::string& slot : feeds) by_slot[slot].push_back(log);
-  }
+  for (const auto& [slot, indices] : dataset.by_slot) by_slot[slot] = dataset.LogsFor(slot);
   FitAllReport report;
   nlohmann::json slots;
   Progress progress("fit all");

@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "dynolog/dataset.h"
+
 namespace mvemcal {
 
 struct FitAllReport {
@@ -18,5 +20,6 @@ struct FitAllReport {
 };
 
 FitAllReport FitAll(const std::string& dataset_directory);
+FitAllReport FitAll(const Dataset& dataset);
 
 }  // namespace mvemcal

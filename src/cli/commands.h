@@ -15,6 +15,12 @@ void RegisterGenerateCommand(CLI::App& app);
 void RegisterFitCommand(CLI::App& app, const std::string& command_line);
 void RegisterCompareCommand(CLI::App& app);
 void RegisterSimulateCommand(CLI::App& app);
+void RegisterValidateCommand(CLI::App& app);
+
+struct ValidationResult;
+// The validation tables as one Markdown page, and all of them written into a directory.
+std::string ValidationMarkdown(const ValidationResult& v);
+void WriteValidation(const ValidationResult& v, const std::string& dir);
 
 // The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
 // input, 1 internal failure), prints one line on stderr on failure.

@@ -22,6 +22,7 @@ int RunMvemcal(int argc, char** argv) {
   RegisterFitCommand(app, command_line);
   RegisterCompareCommand(app);
   RegisterSimulateCommand(app);
+  RegisterValidateCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

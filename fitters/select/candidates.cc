@@ -74,8 +74,10 @@ Candidate ThrottleCandidate(const std::shared_ptr<const ThrottleData>& data,
                             const ThrottleFitOptions& options, const std::string& id) {
   Candidate c;
   c.id = id;
-  c.fit = [data, options](const std::vector<size_t>& rows) {
-    return FitThrottle(SubsetOf(data->points, rows), data->constants, options);
+  c.fit = [data, options](const std::vector<size_t>& rows, const FitResult* warm) {
+    ThrottleFitOptions o = options;
+    if (warm != nullptr) o.start = Values(*warm);
+    return FitThrottle(SubsetOf(data->points, rows), data->constants, o);
   };
   c.predict = [data, options](const FitResult& fit) {
     return PredictThrottle(data->points, data->constants, options, Values(fit));
@@ -336,11 +338,19 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   for (const SlotFitRequest& r : requests) {
     Candidate cand;
     cand.id = BuildSlotProblem({}, engine, r).form_id;
-    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows) {
+    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows,
+                                               const FitResult* warm) {
       std::vector<OperatingPoint> subset;
       subset.reserve(rows.size());
       for (size_t i : rows) subset.push_back((*shared_points)[i]);
-      return FitSlot(subset, *engine_copy, r);
+      SlotFitRequest request = r;
+      if (warm != nullptr) {
+        // From the fit on all rows the optimum of a subset is near: a short budget suffices
+        // (a rank-deficient fit otherwise creeps along its flat directions to the limit).
+        for (const ParameterEstimate& p : warm->params) request.start[p.name] = p.value;
+        request.least_squares.max_iterations = 100;
+      }
+      return FitSlot(subset, *engine_copy, request);
     };
     cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
       return PredictSlot(*shared_points, *engine_copy, r, Values(fit));

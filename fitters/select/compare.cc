@@ -68,7 +68,7 @@ void Score(const ComparisonProblem& problem, const Candidate& c, const std::vect
   std::vector<size_t> all(n);
   std::iota(all.begin(), all.end(), size_t{0});
   try {
-    s->fit = c.fit(all);
+    s->fit = c.fit(all, nullptr);
     if (!Converged(s->fit, &s->failure)) return;
     s->prediction = c.predict(s->fit);
   } catch (const std::exception& e) {
@@ -106,7 +106,7 @@ void Score(const ComparisonProblem& problem, const Candidate& c, const std::vect
     std::vector<size_t> train, test;
     for (size_t i = 0; i < n; ++i) (fold[i] == k ? test : train).push_back(i);
     try {
-      const FitResult r = c.fit(train);
+      const FitResult r = c.fit(train, &s->fit);
       std::string why;
       // A fold fit stopped by the iteration limit still predicts (its cost had fallen);
       // it is counted and said, not taken as a failure.
@@ -134,7 +134,7 @@ void Score(const ComparisonProblem& problem, const Candidate& c, const std::vect
   }
   if (!ends.empty()) {
     try {
-      const FitResult r = c.fit(inner);
+      const FitResult r = c.fit(inner, &s->fit);
       std::string why;
       if (Converged(r, &why) || AtIterationLimit(r)) {
         s->extrapolation_rmse = WeightedRmse(problem, ends, c.predict(r));

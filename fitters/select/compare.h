@@ -31,8 +31,9 @@ struct Curve {
 
 struct Candidate {
   std::string id;  // form ids exactly as `mvemcal forms` prints them (G*F for the throttle)
-  // Fits on the given rows of the problem.
-  std::function<FitResult(const std::vector<size_t>& rows)> fit;
+  // Fits on the given rows of the problem; `warm` (may be null) is the fit on all rows, a
+  // start for the fold and interior fits.
+  std::function<FitResult(const std::vector<size_t>& rows, const FitResult* warm)> fit;
   // The response at every row of the problem with a fit's parameter values.
   std::function<std::vector<double>(const FitResult& fit)> predict;
   // Physics findings of the fitted forms (empty: plausible).

@@ -209,6 +209,9 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
         s.fixed = true;
         s.start = it->second;
       }
+      if (auto it = request.start.find(q.name); !s.fixed && it != request.start.end()) {
+        s.start = std::min(std::max(it->second, s.lower), s.upper);
+      }
       specs.push_back(s);
     }
     terms.push_back(std::move(t));

@@ -30,6 +30,8 @@ struct SlotFitRequest {
   std::string pumping_form = "pumping.hendricks";
   // Loss parameters held fixed (e.g. from a motoring fit) when fitting thermal.
   std::map<std::string, double> fixed;
+  // Start values of free parameters (e.g. a previous fit), instead of the literature's.
+  std::map<std::string, double> start;
   LeastSquaresOptions least_squares = SlotDefaults();
   // Map forms (ve.map, eta_i.map): the cells are fitted by penalised least squares with the
   // squared second differences of the cells along both axes times this weight (relative to

@@ -193,6 +193,9 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     for (const Parameter& p : cd.params) {
       specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
     }
+    if (options.start.size() == specs.size()) {
+      for (size_t j = 0; j < specs.size(); ++j) specs[j].start = options.start[j];
+    }
     PhysicalThrottleModel model(points, c, cd, area);
     FitResult result = FitLeastSquares(model, specs, options.least_squares);
     if (dropped > 0) {
@@ -248,6 +251,10 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       a_specs.push_back(s);
     }
     for (const ParameterSpec& s : f_specs) a_specs.push_back(s);
+    if (options.start.size() == 1 + kg + kf) {
+      for (size_t j = 0; j < kg; ++j) a_specs[j].start = options.start[0] * options.start[1 + j];
+      for (size_t j = 0; j < kf; ++j) a_specs[kg + j].start = options.start[1 + kg + j];
+    }
     std::vector<double> a(a_specs.size());
     FitResult a_fit;
     if (options.fast_path && kf == 0 && kg <= 4 && options.least_squares.loss == "none") {
@@ -441,6 +448,11 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     if (scale_in_g) {
       specs[0].lower = -std::numeric_limits<double>::infinity();
       specs[0].upper = std::numeric_limits<double>::infinity();
+    }
+    if (options.start.size() == specs.size()) {
+      for (size_t j = 0; j < specs.size(); ++j) {
+        specs[j].start = std::min(std::max(options.start[j], specs[j].lower), specs[j].upper);
+      }
     }
     ThrottleModel model(points, c, g, f, /*has_scale=*/true, /*divide=*/false);
     result = FitLeastSquares(model, specs, options.least_squares);

@@ -57,6 +57,8 @@ struct ThrottleFitOptions {
   std::string cd_form = "cd.constant";
   std::string area_form = "area.moskwa";
   bool fast_path = true;  // use the direct QR solve when it applies
+  // Start values in the result's order (M_thr, g's, f's; or C_d's), e.g. a previous fit.
+  std::vector<double> start;
   // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is
   // set by the engine and f is so steep there that 0.1 kPa of pressure noise moves the
   // prediction by tens of percent. They are left out (and counted in a warning).

@@ -291,28 +291,16 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
     }
   }
   for (auto& [name, p] : curves) plots.push_back({name == "g" ? "g_forms" : name + "_forms", p});
+  GnuplotBatch batch;
   if (!panels.empty()) {
-    std::string error;
-    const std::string title = fmt::format(
-        "{}: every candidate (measured: first colour, fitted: second) over {}", r.slot, r.axis);
-    if (RenderPanels(title, panels, 4, (base / "candidates").string(), &error)) {
-      files.written.push_back((base / "candidates.svg").string());
-      files.written.push_back((base / "candidates.png").string());
-    } else {
-      files.warnings.push_back("plots not drawn: " + error);
-      return files;
-    }
+    batch.AddPanels(fmt::format("{}: every candidate (measured: first colour, fitted: second) "
+                                "over {}",
+                                r.slot, r.axis),
+                    panels, 4, (base / "candidates").string());
   }
-  for (const auto& [name, p] : plots) {
-    std::string error;
-    if (RenderPlot(p, (base / name).string(), &error)) {
-      files.written.push_back((base / (name + ".svg")).string());
-      files.written.push_back((base / (name + ".png")).string());
-    } else {
-      files.warnings.push_back("plots not drawn: " + error);
-      break;
-    }
-  }
+  for (const auto& [name, p] : plots) batch.Add(p, (base / name).string());
+  std::string error;
+  if (!batch.Run(&error, &files.written)) files.warnings.push_back("plots not drawn: " + error);
   return files;
 }
 

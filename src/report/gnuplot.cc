@@ -70,62 +70,83 @@ std::string PlotScript(const Plot& plot, size_t first, std::string* command) {
   return data;
 }
 
-// Runs a script that draws `body` once per terminal into BASE.svg and BASE.png.
-bool Render(const std::string& data, const std::string& setup, const std::string& body, int width,
-            int height, const std::string& base, std::string* error) {
-  const std::string tag = fmt::format(".tmp{}", static_cast<long>(getpid()));
-  const std::string script_path = base + tag + ".gp";
-  const std::string svg_tmp = base + tag + ".svg", png_tmp = base + tag + ".png";
-  {
-    std::ofstream gp(script_path);
-    gp << data << "set encoding utf8\nset grid\n" << setup;
-    gp << fmt::format(
-        "set terminal svg size {},{} dynamic font 'Sans,11' background rgb 'white' "
-        "noenhanced\n",
-        width, height);
-    gp << "set output " << Quoted(svg_tmp) << "\n" << body << "unset output\n";
-    gp << fmt::format("set terminal pngcairo size {},{} font 'Sans,10' noenhanced\n", width,
-                      height);
-    gp << "set output " << Quoted(png_tmp) << "\n" << body << "unset output\n";
-  }
-  const int status =
-      std::system(fmt::format("gnuplot {} > /dev/null 2>&1", ShellQuoted(script_path)).c_str());
-  std::error_code ec;
-  fs::remove(script_path, ec);
-  if (status != 0 || !fs::exists(svg_tmp) || !fs::exists(png_tmp)) {
-    fs::remove(svg_tmp, ec);
-    fs::remove(png_tmp, ec);
-    *error = HaveGnuplot() ? "gnuplot failed on " + base : "gnuplot is not installed";
-    return false;
-  }
-  fs::rename(svg_tmp, base + ".svg");
-  fs::rename(png_tmp, base + ".png");
-  return true;
-}
-
 }  // namespace
 
-bool RenderPlot(const Plot& plot, const std::string& base, std::string* error) {
+void GnuplotBatch::Add(const Plot& plot, const std::string& base) {
   std::string command;
-  const std::string data = PlotScript(plot, 0, &command);
-  return Render(data, "set key outside right top\n", command, 900, 520, base, error);
+  std::string data = PlotScript(plot, blocks_, &command);
+  blocks_ += plot.series.size();
+  figures_.push_back({std::move(data), "set key outside right top\n", command, base, 900, 520});
 }
 
-bool RenderPanels(const std::string& title, const std::vector<Plot>& panels, int columns,
-                  const std::string& base, std::string* error) {
+void GnuplotBatch::AddPanels(const std::string& title, const std::vector<Plot>& panels, int columns,
+                             const std::string& base) {
   std::string data, body;
-  size_t block = 0;
   for (const Plot& p : panels) {
     std::string command;
-    data += PlotScript(p, block, &command);
-    block += p.series.size();
+    data += PlotScript(p, blocks_, &command);
+    blocks_ += p.series.size();
     body += command;
   }
   const int rows = std::max(1, (static_cast<int>(panels.size()) + columns - 1) / columns);
   body = fmt::format("set multiplot layout {},{} title {}\n", rows, columns, Quoted(title)) + body +
          "unset multiplot\n";
-  return Render(data, "set key off\nset xlabel\nset ylabel\n", body, 300 * columns, 40 + 230 * rows,
-                base, error);
+  figures_.push_back(
+      {std::move(data), "set key off\n", body, base, 300 * columns, 40 + 230 * rows});
+}
+
+bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
+  if (figures_.empty()) return true;
+  const std::string tag = fmt::format(".tmp{}", static_cast<long>(getpid()));
+  const std::string script_path = figures_.front().base + tag + ".gp";
+  {
+    std::ofstream gp(script_path);
+    for (const Figure& f : figures_) gp << f.data;
+    gp << "set encoding utf8\n";
+    for (const Figure& f : figures_) {
+      gp << "reset\nset grid\n" << f.setup;
+      gp << fmt::format(
+          "set terminal svg size {},{} dynamic font 'Sans,11' background rgb 'white' "
+          "noenhanced\n",
+          f.width, f.height);
+      gp << "set output " << Quoted(f.base + tag + ".svg") << "\n" << f.body << "unset output\n";
+      gp << fmt::format("set terminal pngcairo size {},{} font 'Sans,10' noenhanced\n", f.width,
+                        f.height);
+      gp << "set output " << Quoted(f.base + tag + ".png") << "\n" << f.body << "unset output\n";
+    }
+  }
+  const int status =
+      std::system(fmt::format("gnuplot {} > /dev/null 2>&1", ShellQuoted(script_path)).c_str());
+  std::error_code ec;
+  fs::remove(script_path, ec);
+  bool ok = status == 0;
+  for (const Figure& f : figures_) {
+    ok = ok && fs::exists(f.base + tag + ".svg") && fs::exists(f.base + tag + ".png");
+  }
+  if (!ok) {
+    for (const Figure& f : figures_) {
+      fs::remove(f.base + tag + ".svg", ec);
+      fs::remove(f.base + tag + ".png", ec);
+    }
+    *error =
+        HaveGnuplot() ? "gnuplot failed on " + figures_.front().base : "gnuplot is not installed";
+    return false;
+  }
+  for (const Figure& f : figures_) {
+    for (const char* ext : {".svg", ".png"}) {
+      fs::rename(f.base + tag + ext, f.base + ext);
+      if (written != nullptr) written->push_back(f.base + ext);
+    }
+  }
+  figures_.clear();
+  blocks_ = 0;
+  return true;
+}
+
+bool RenderPlot(const Plot& plot, const std::string& base, std::string* error) {
+  GnuplotBatch batch;
+  batch.Add(plot, base);
+  return batch.Run(error);
 }
 
 }  // namespace mvemcal

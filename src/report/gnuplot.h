@@ -20,12 +20,29 @@ struct Plot {
   bool zero_line = false;  // a dashed y = 0 (residual plots)
 };
 
-// False with the reason when gnuplot is missing or fails; nothing is left behind then.
-bool RenderPlot(const Plot& plot, const std::string& base_path, std::string* error);
+// Many figures rendered by one gnuplot process (a process costs ~60 ms to start here).
+class GnuplotBatch {
+ public:
+  void Add(const Plot& plot, const std::string& base_path);
+  // Small multiples: one panel per plot, `columns` across, in one figure.
+  void AddPanels(const std::string& title, const std::vector<Plot>& panels, int columns,
+                 const std::string& base_path);
+  // Renders every figure to BASE.svg and BASE.png. False with the reason when gnuplot is
+  // missing or fails; nothing is left behind then. `written` gets the paths on success.
+  bool Run(std::string* error, std::vector<std::string>* written = nullptr);
+  bool empty() const { return figures_.empty(); }
 
-// Small multiples: one panel per plot, `columns` across, in one figure.
-bool RenderPanels(const std::string& title, const std::vector<Plot>& panels, int columns,
-                  const std::string& base_path, std::string* error);
+ private:
+  struct Figure {
+    std::string data, setup, body, base;
+    int width, height;
+  };
+  std::vector<Figure> figures_;
+  size_t blocks_ = 0;
+};
+
+// One figure (a batch of one).
+bool RenderPlot(const Plot& plot, const std::string& base_path, std::string* error);
 
 // Whether a gnuplot executable is on the PATH.
 bool HaveGnuplot();

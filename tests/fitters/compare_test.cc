@@ -192,7 +192,7 @@ TEST(Compare, FailingCandidateIsListedNotFatal) {
   }
   Candidate good;
   good.id = "mean";
-  good.fit = [&p](const std::vector<size_t>& rows) {
+  good.fit = [&p](const std::vector<size_t>& rows, const FitResult*) {
     FitResult r;
     double m = 0.0;
     for (size_t i : rows) m += p.observed[i];
@@ -210,7 +210,7 @@ TEST(Compare, FailingCandidateIsListedNotFatal) {
   };
   Candidate bad = good;
   bad.id = "broken";
-  bad.fit = [](const std::vector<size_t>&) -> FitResult {
+  bad.fit = [](const std::vector<size_t>&, const FitResult*) -> FitResult {
     throw std::runtime_error("singular design");
   };
   p.candidates = {bad, good};

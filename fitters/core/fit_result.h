@@ -57,6 +57,7 @@ struct FitResult {
   Eigen::MatrixXd correlation;  // over all parameters (fixed ones have 0 off-diagonal, 1 diag)
   int rank = 0;                 // numerical rank of the Jacobian of the free parameters
   bool converged = false;
+  int iterations = 0;  // solver iterations of the kept solve (0: a direct solve)
   std::string solver_summary;
   std::vector<std::string> warnings;
   std::vector<InputFile> inputs;

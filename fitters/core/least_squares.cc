@@ -558,6 +558,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
     FitResult r;
     r.converged = sum.termination_type == ceres::CONVERGENCE;
     r.solver_summary = sum.BriefReport();
+    r.iterations = static_cast<int>(sum.iterations.size());
     if (!r.converged) r.warnings.push_back("the solver did not converge: " + sum.message);
     FillStatistics(model, specs, values, options, &r);
     return r;

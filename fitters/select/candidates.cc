@@ -76,7 +76,7 @@ Candidate ThrottleCandidate(const std::shared_ptr<const ThrottleData>& data,
   c.id = id;
   c.fit = [data, options](const std::vector<size_t>& rows, const FitResult* warm) {
     ThrottleFitOptions o = options;
-    if (warm != nullptr) o.start = Values(*warm);
+    if (warm != nullptr) o.least_squares.max_iterations = std::max(50, 2 * warm->iterations);
     return FitThrottle(SubsetOf(data->points, rows), data->constants, o);
   };
   c.predict = [data, options](const FitResult& fit) {
@@ -345,10 +345,10 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
       for (size_t i : rows) subset.push_back((*shared_points)[i]);
       SlotFitRequest request = r;
       if (warm != nullptr) {
-        // From the fit on all rows the optimum of a subset is near: a short budget suffices
-        // (a rank-deficient fit otherwise creeps along its flat directions to the limit).
-        for (const ParameterEstimate& p : warm->params) request.start[p.name] = p.value;
-        request.least_squares.max_iterations = 100;
+        // Fold and interior fits start where the fit on all rows started (a start at its
+        // optimum would leak the held-out rows into the fit through the flat directions of
+        // an over-parameterised form), with the iteration budget the full fit needed.
+        request.least_squares.max_iterations = std::max(50, 2 * warm->iterations);
       }
       return FitSlot(subset, *engine_copy, request);
     };

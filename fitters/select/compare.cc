@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <numeric>
 #include <random>
@@ -61,8 +62,8 @@ bool Converged(const FitResult& r, std::string* why) {
   return true;
 }
 
-void Score(const ComparisonProblem& problem, const Candidate& c, const std::vector<int>& fold,
-           const CompareOptions& options, CandidateScore* s) {
+// The fit on all rows of a candidate and its scores there.
+void Score(const ComparisonProblem& problem, const Candidate& c, CandidateScore* s) {
   const size_t n = problem.observed.size();
   s->id = c.id;
   std::vector<size_t> all(n);
@@ -99,48 +100,76 @@ void Score(const ComparisonProblem& problem, const Candidate& c, const std::vect
   if (c.check) s->findings = c.check(s->fit);
   if (c.extras) s->extras = c.extras(s->fit);
   if (c.curves) s->curves = c.curves(s->fit);
+}
 
-  // K-fold cross-validation: every row predicted by the fit that did not see it.
+// One held-out fit of a candidate: fold k (k < folds) or the interior of the axis (k = folds).
+struct SubFit {
+  bool done = false, ok = false, at_limit = false;
+  std::string why;
+  std::vector<double> prediction;
+};
+
+void RunSubFit(const ComparisonProblem& problem, const Candidate& c, const CandidateScore& s,
+               const std::vector<int>& fold, const CompareOptions& options, int k, SubFit* out) {
+  const size_t n = problem.observed.size();
+  std::vector<size_t> train;
+  if (k < options.folds) {
+    for (size_t i = 0; i < n; ++i) {
+      if (fold[i] != k) train.push_back(i);
+    }
+  } else {
+    const double tail = 0.5 * (1.0 - options.interior);
+    const double lo = Quantile(problem.axis_value, tail);
+    const double hi = Quantile(problem.axis_value, 1.0 - tail);
+    for (size_t i = 0; i < n; ++i) {
+      if (problem.axis_value[i] >= lo && problem.axis_value[i] <= hi) train.push_back(i);
+    }
+    if (train.size() == n) return;  // no ends to predict
+  }
+  out->done = true;
+  try {
+    const FitResult r = c.fit(train, &s.fit);
+    // A fit stopped by the iteration limit still predicts (its cost had fallen); it is
+    // counted and said, not taken as a failure.
+    out->at_limit = AtIterationLimit(r);
+    if (!out->at_limit && !Converged(r, &out->why)) return;
+    out->prediction = c.predict(r);
+    out->ok = true;
+  } catch (const std::exception& e) {
+    out->why = e.what();
+  }
+}
+
+// K-fold cross-validation (every row predicted by the fit that did not see it) and the
+// extrapolation score (fit on the interior of the axis range, predict the ends).
+void Aggregate(const ComparisonProblem& problem, const std::vector<int>& fold,
+               const CompareOptions& options, const std::vector<SubFit>& subs, CandidateScore* s) {
+  const size_t n = problem.observed.size();
+  std::vector<size_t> all(n);
+  std::iota(all.begin(), all.end(), size_t{0});
   std::vector<double> held_out(n, kNaN);
   for (int k = 0; k < options.folds; ++k) {
-    std::vector<size_t> train, test;
-    for (size_t i = 0; i < n; ++i) (fold[i] == k ? test : train).push_back(i);
-    try {
-      const FitResult r = c.fit(train, &s->fit);
-      std::string why;
-      // A fold fit stopped by the iteration limit still predicts (its cost had fallen);
-      // it is counted and said, not taken as a failure.
-      if (AtIterationLimit(r)) {
-        ++s->cv_at_iteration_limit;
-      } else if (!Converged(r, &why)) {
-        if (s->cv_failures++ == 0) s->cv_failure = fmt::format("fold {}: {}", k + 1, why);
-        continue;
-      }
-      const std::vector<double> pred = c.predict(r);
-      for (size_t i : test) held_out[i] = pred[i];
-    } catch (const std::exception& e) {
-      if (s->cv_failures++ == 0) s->cv_failure = fmt::format("fold {}: {}", k + 1, e.what());
+    const SubFit& f = subs[static_cast<size_t>(k)];
+    if (f.at_limit) ++s->cv_at_iteration_limit;
+    if (!f.ok) {
+      if (s->cv_failures++ == 0) s->cv_failure = fmt::format("fold {}: {}", k + 1, f.why);
+      continue;
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (fold[i] == k) held_out[i] = f.prediction[i];
     }
   }
   if (s->cv_failures == 0) s->cv_rmse = WeightedRmse(problem, all, held_out);
-
-  // Extrapolation: fit the interior of the axis range, predict the ends.
-  const double tail = 0.5 * (1.0 - options.interior);
-  const double lo = Quantile(problem.axis_value, tail);
-  const double hi = Quantile(problem.axis_value, 1.0 - tail);
-  std::vector<size_t> inner, ends;
-  for (size_t i = 0; i < n; ++i) {
-    (problem.axis_value[i] >= lo && problem.axis_value[i] <= hi ? inner : ends).push_back(i);
-  }
-  if (!ends.empty()) {
-    try {
-      const FitResult r = c.fit(inner, &s->fit);
-      std::string why;
-      if (Converged(r, &why) || AtIterationLimit(r)) {
-        s->extrapolation_rmse = WeightedRmse(problem, ends, c.predict(r));
-      }
-    } catch (const std::exception&) {
+  const SubFit& e = subs[static_cast<size_t>(options.folds)];
+  if (e.ok) {
+    const double tail = 0.5 * (1.0 - options.interior);
+    const double lo = Quantile(problem.axis_value, tail);
+    const double hi = Quantile(problem.axis_value, 1.0 - tail);
+    std::vector<size_t> ends;
+    for (size_t i = 0; i < n; ++i) {
+      if (problem.axis_value[i] < lo || problem.axis_value[i] > hi) ends.push_back(i);
     }
+    s->extrapolation_rmse = WeightedRmse(problem, ends, e.prediction);
   }
 }
 
@@ -188,24 +217,42 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
   const std::vector<int> fold = FoldAssignment(n, options.folds, options.seed);
   std::vector<CandidateScore> scores(problem.candidates.size());
 
-  // Candidates are independent: a small pool of threads takes them in turn.
+  // Every fit is independent: a small pool of threads takes them in turn, first the fits on
+  // all rows (the held-out fits need their iteration counts), then every fold and interior
+  // fit of every candidate, so a slow candidate's folds spread over the threads.
   Progress progress("compare " + problem.slot);
   std::mutex mutex;
-  std::atomic<size_t> next{0}, done{0};
-  auto worker = [&] {
-    for (size_t i = next++; i < scores.size(); i = next++) {
-      Score(problem, problem.candidates[i], fold, options, &scores[i]);
-      const size_t finished = ++done;
-      std::lock_guard<std::mutex> lock(mutex);
-      progress.Update(static_cast<double>(finished) / static_cast<double>(scores.size()),
-                      problem.candidates[i].id);
-    }
+  const size_t per = static_cast<size_t>(options.folds) + 1;
+  const size_t total_tasks = scores.size() * (1 + per);
+  std::atomic<size_t> done{0};
+  std::vector<std::vector<SubFit>> subs(scores.size(), std::vector<SubFit>(per));
+  auto run_pool = [&](size_t count, const std::function<void(size_t)>& task) {
+    std::atomic<size_t> next{0};
+    auto worker = [&] {
+      for (size_t i = next++; i < count; i = next++) {
+        task(i);
+        const size_t finished = ++done;
+        std::lock_guard<std::mutex> lock(mutex);
+        progress.Update(static_cast<double>(finished) / static_cast<double>(total_tasks),
+                        problem.candidates[i % scores.size()].id);
+      }
+    };
+    const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(count)));
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (std::thread& t : pool) t.join();
   };
-  const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(scores.size())));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  run_pool(scores.size(), [&](size_t i) { Score(problem, problem.candidates[i], &scores[i]); });
+  run_pool(scores.size() * per, [&](size_t t) {
+    const size_t i = t % scores.size();
+    if (!scores[i].ok) return;
+    RunSubFit(problem, problem.candidates[i], scores[i], fold, options,
+              static_cast<int>(t / scores.size()), &subs[i][t / scores.size()]);
+  });
+  for (size_t i = 0; i < scores.size(); ++i) {
+    if (scores[i].ok) Aggregate(problem, fold, options, subs[i], &scores[i]);
+  }
 
   ComparisonResult result;
   result.slot = problem.slot;

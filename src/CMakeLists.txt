@@ -41,12 +41,17 @@ add_library(mvemcal_validate validate/validation.cc)
 target_link_libraries(mvemcal_validate PUBLIC mvemcal_sim mvemcal_fitters PRIVATE mvemcal_warnings)
 
 # Report writers: tables (text, CSV, Markdown), gnuplot figures, the HTML page.
-add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc)
+add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_fitters mvemcal_common PRIVATE mvemcal_warnings)
 
+# The whole job (`mvemcal run`).
+add_library(mvemcal_pipeline pipeline/pipeline.cc)
+target_link_libraries(mvemcal_pipeline PUBLIC mvemcal_validate mvemcal_report PRIVATE Threads::Threads
+                                       mvemcal_warnings)
+
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc
-                            cli/compare_command.cc cli/simulate_command.cc cli/validate_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate CLI11::CLI11
+                            cli/compare_command.cc cli/simulate_command.cc cli/validate_command.cc cli/run_command.cc cli/run.cc)
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate mvemcal_pipeline CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

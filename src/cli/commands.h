@@ -16,6 +16,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line);
 void RegisterCompareCommand(CLI::App& app);
 void RegisterSimulateCommand(CLI::App& app);
 void RegisterValidateCommand(CLI::App& app);
+void RegisterRunCommand(CLI::App& app);
 
 struct ValidationResult;
 // The validation tables as one Markdown page, and all of them written into a directory.

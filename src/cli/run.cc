@@ -23,6 +23,7 @@ int RunMvemcal(int argc, char** argv) {
   RegisterCompareCommand(app);
   RegisterSimulateCommand(app);
   RegisterValidateCommand(app);
+  RegisterRunCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -216,7 +216,8 @@ std::string RankingMarkdown(const ComparisonResult& r) {
   return out;
 }
 
-ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& dir, size_t plotted) {
+ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& dir, size_t plotted,
+                                GnuplotBatch* shared, bool every_candidate_panel) {
   ComparisonFiles files;
   fs::create_directories(dir);
   const fs::path base(dir);
@@ -291,8 +292,9 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
     }
   }
   for (auto& [name, p] : curves) plots.push_back({name == "g" ? "g_forms" : name + "_forms", p});
-  GnuplotBatch batch;
-  if (!panels.empty()) {
+  GnuplotBatch own;
+  GnuplotBatch& batch = shared != nullptr ? *shared : own;
+  if (every_candidate_panel && !panels.empty()) {
     batch.AddPanels(fmt::format("{}: every candidate (measured: first colour, fitted: second) "
                                 "over {}",
                                 r.slot, r.axis),
@@ -300,7 +302,9 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
   }
   for (const auto& [name, p] : plots) batch.Add(p, (base / name).string());
   std::string error;
-  if (!batch.Run(&error, &files.written)) files.warnings.push_back("plots not drawn: " + error);
+  if (shared == nullptr && !batch.Run(&error, &files.written)) {
+    files.warnings.push_back("plots not drawn: " + error);
+  }
   return files;
 }
 

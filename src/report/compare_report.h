@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fitters/select/compare.h"
+#include "report/gnuplot.h"
 
 namespace mvemcal {
 
@@ -27,7 +28,10 @@ struct ComparisonFiles {
 
 // Writes DIR/compare.csv, DIR/compare.md and DIR/*.svg|png (created if missing). Every file
 // is written whole (temporary name, then rename).
+// With `batch` the figures are added to it (rendered when the caller runs it) instead of
+// being rendered here.
 ComparisonFiles WriteComparison(const ComparisonResult& result, const std::string& dir,
-                                size_t plotted_candidates = 6);
+                                size_t plotted_candidates = 6, GnuplotBatch* batch = nullptr,
+                                bool every_candidate_panel = true);
 
 }  // namespace mvemcal

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,26 +44,50 @@ bool HaveGnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") ==
 
 namespace {
 
+// The finite points of a series; for long lines, only those a straight segment between the
+// kept neighbours would miss by more than 0.1 % of the range (steady stretches of a time
+// series collapse to their ends; the figure looks the same at a fraction of the size).
+std::vector<size_t> Kept(const PlotSeries& series) {
+  std::vector<size_t> finite;
+  for (size_t i = 0; i < series.x.size() && i < series.y.size(); ++i) {
+    if (std::isfinite(series.x[i]) && std::isfinite(series.y[i])) finite.push_back(i);
+  }
+  if (series.points || finite.size() < 400) return finite;
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t i : finite) {
+    lo = std::min(lo, series.y[i]);
+    hi = std::max(hi, series.y[i]);
+  }
+  const double tol = 1e-3 * std::max(hi - lo, 1e-300);
+  std::vector<size_t> kept = {finite.front()};
+  for (size_t k = 1; k + 1 < finite.size(); ++k) {
+    const size_t a = kept.back(), i = finite[k], b = finite[k + 1];
+    const double t = (series.x[i] - series.x[a]) / (series.x[b] - series.x[a]);
+    const double line = series.y[a] + t * (series.y[b] - series.y[a]);
+    if (!(std::abs(series.y[i] - line) <= tol)) kept.push_back(i);
+  }
+  kept.push_back(finite.back());
+  return kept;
+}
+
 // The data blocks and the plot command of one plot; blocks are numbered from `first`.
 std::string PlotScript(const Plot& plot, size_t first, std::string* command) {
   std::string data;
   for (size_t s = 0; s < plot.series.size(); ++s) {
     data += fmt::format("$D{} << EOD\n", first + s);
     const PlotSeries& series = plot.series[s];
-    for (size_t i = 0; i < series.x.size() && i < series.y.size(); ++i) {
-      if (std::isfinite(series.x[i]) && std::isfinite(series.y[i])) {
-        data += fmt::format("{:.9g} {:.9g}\n", series.x[i], series.y[i]);
-      }
-    }
+    for (size_t i : Kept(series)) data += fmt::format("{:.7g} {:.7g}\n", series.x[i], series.y[i]);
     data += "EOD\n";
   }
   *command = fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nplot ", Quoted(plot.title),
                          Quoted(plot.xlabel), Quoted(plot.ylabel));
   for (size_t s = 0; s < plot.series.size(); ++s) {
     const PlotSeries& series = plot.series[s];
-    *command +=
-        fmt::format("{}$D{} using 1:2 with {} title {}", s == 0 ? "" : ", ", first + s,
-                    series.points ? "points pt 7 ps 0.5" : "lines lw 1.5", Quoted(series.label));
+    std::string style = series.points ? "points pt 7 ps 0.5" : "lines lw 1.5";
+    if (series.dashed) style += " dt 2";
+    if (series.color > 0) style += fmt::format(" lt {}", series.color);
+    *command += fmt::format("{}$D{} using 1:2 with {} title {}", s == 0 ? "" : ", ", first + s,
+                            style, Quoted(series.label));
   }
   if (plot.zero_line) *command += ", 0 with lines dt 2 lc rgb 'black' notitle";
   if (plot.series.empty()) *command += "0 notitle";
@@ -110,6 +135,7 @@ bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
           "noenhanced\n",
           f.width, f.height);
       gp << "set output " << Quoted(f.base + tag + ".svg") << "\n" << f.body << "unset output\n";
+      if (!png_) continue;
       gp << fmt::format("set terminal pngcairo size {},{} font 'Sans,10' noenhanced\n", f.width,
                         f.height);
       gp << "set output " << Quoted(f.base + tag + ".png") << "\n" << f.body << "unset output\n";
@@ -121,7 +147,7 @@ bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
   fs::remove(script_path, ec);
   bool ok = status == 0;
   for (const Figure& f : figures_) {
-    ok = ok && fs::exists(f.base + tag + ".svg") && fs::exists(f.base + tag + ".png");
+    ok = ok && fs::exists(f.base + tag + ".svg") && (!png_ || fs::exists(f.base + tag + ".png"));
   }
   if (!ok) {
     for (const Figure& f : figures_) {
@@ -134,6 +160,7 @@ bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
   }
   for (const Figure& f : figures_) {
     for (const char* ext : {".svg", ".png"}) {
+      if (!png_ && std::string(ext) == ".png") continue;
       fs::rename(f.base + tag + ext, f.base + ext);
       if (written != nullptr) written->push_back(f.base + ext);
     }

@@ -12,6 +12,8 @@ struct PlotSeries {
   std::string label;
   std::vector<double> x, y;
   bool points = false;  // markers (data) instead of a line
+  bool dashed = false;
+  int color = 0;  // 0: gnuplot's sequence; else linetype number (same number, same colour)
 };
 
 struct Plot {
@@ -31,6 +33,8 @@ class GnuplotBatch {
   // missing or fails; nothing is left behind then. `written` gets the paths on success.
   bool Run(std::string* error, std::vector<std::string>* written = nullptr);
   bool empty() const { return figures_.empty(); }
+  // PNG next to every SVG (default); off for pages that inline the SVG only.
+  void set_png(bool png) { png_ = png; }
 
  private:
   struct Figure {
@@ -39,6 +43,7 @@ class GnuplotBatch {
   };
   std::vector<Figure> figures_;
   size_t blocks_ = 0;
+  bool png_ = true;
 };
 
 // One figure (a batch of one).

@@ -1,0 +1,108 @@
+#include "report/html.h"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <sstream>
+
+namespace mvemcal {
+
+std::string HtmlEscape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string HtmlTable(const std::vector<std::string>& header,
+                      const std::vector<std::vector<std::string>>& rows, bool numeric) {
+  std::string out = "<table><thead><tr>";
+  for (const std::string& h : header) out += "<th>" + HtmlEscape(h) + "</th>";
+  out += "</tr></thead><tbody>\n";
+  for (const auto& row : rows) {
+    out += "<tr>";
+    for (size_t i = 0; i < row.size(); ++i) {
+      out += (numeric && i > 0 ? "<td class=\"n\">" : "<td>") + HtmlEscape(row[i]) + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</tbody></table>\n";
+}
+
+std::string InlineSvg(const std::string& path, const std::string& caption) {
+  std::ifstream in(path);
+  if (!in) return "<p class=\"note\">(figure not drawn: " + HtmlEscape(path) + ")</p>\n";
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string svg = text.str();
+  const size_t start = svg.find("<svg");
+  if (start != std::string::npos) svg = svg.substr(start);
+  return "<figure>" + svg + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+}
+
+std::string HtmlPage(const std::string& title, const std::string& body) {
+  return fmt::format(
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{}</title>\n"
+      "<style>\nbody{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
+      "color:#222}}\nh1,h2,h3{{color:#124}}\ntable{{border-collapse:collapse;margin:0.5em 0 1.5em;"
+      "font-size:0.85em}}\nth,td{{border:1px solid #ccc;padding:0.2em 0.5em}}\nth{{background:"
+      "#eef}}\ntd.n{{text-align:right;font-variant-numeric:tabular-nums}}\nfigure{{margin:1em 0}}"
+      "\nfigure svg{{max-width:100%;height:auto}}\nfigcaption{{font-size:0.85em;color:#555}}\n"
+      ".note{{color:#777}}\n.warn{{color:#a40}}\n</style></head><body>\n{}\n</body></html>\n",
+      HtmlEscape(title), body);
+}
+
+std::string CsvToHtmlTable(const std::string& csv, size_t max_rows) {
+  std::istringstream in(csv);
+  std::string line;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::string cur;
+    bool quoted = false;
+    for (size_t i = 0; i < l.size(); ++i) {
+      const char c = l[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < l.size() && l[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else if (c == '"') {
+          quoted = false;
+        } else {
+          cur += c;
+        }
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        f.push_back(cur);
+        cur.clear();
+      } else {
+        cur += c;
+      }
+    }
+    f.push_back(cur);
+    return f;
+  };
+  if (std::getline(in, line)) header = split(line);
+  while (std::getline(in, line) && rows.size() < max_rows) rows.push_back(split(line));
+  return HtmlTable(header, rows, false);
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,21 @@
+#pragma once
+// Small helpers for the self-contained HTML report: escaping, tables, inline SVG.
+
+#include <string>
+#include <vector>
+
+namespace mvemcal {
+
+std::string HtmlEscape(const std::string& text);
+// A table with a header row; cells are escaped. `numeric` right-aligns columns from 1 on.
+std::string HtmlTable(const std::vector<std::string>& header,
+                      const std::vector<std::vector<std::string>>& rows, bool numeric = true);
+// An SVG file's <svg> element, for inlining (XML prolog and DOCTYPE stripped); a note when
+// the file is missing (figures not drawn).
+std::string InlineSvg(const std::string& path, const std::string& caption);
+// The page around a body: title, a little CSS, no external resources.
+std::string HtmlPage(const std::string& title, const std::string& body);
+// A CSV text (one header row, commas, simple quoting) as an HTML table.
+std::string CsvToHtmlTable(const std::string& csv, size_t max_rows = 1000);
+
+}  // namespace mvemcal

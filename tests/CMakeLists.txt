@@ -42,6 +42,9 @@ set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_fitters mvemcal_synth)
 mvemcal_test(sim_test sim/simulator_test.cc)
 
+set(MVEMCAL_TEST_LIBS mvemcal_pipeline)
+mvemcal_test(pipeline_test pipeline/report_drift_test.cc)
+
 mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc
   cli/compare_cli_test.cc)
 add_dependencies(cli_test mvemcal)

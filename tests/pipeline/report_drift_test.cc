@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -20,8 +21,34 @@ namespace fs = std::filesystem;
 
 const fs::path kRoot = fs::path(MVEMCAL_TEST_DATA_DIR) / "..";
 
-std::vector<std::vector<std::string>> ReadCsv(const fs::path& path) {
+// The committed version of a file: `git show HEAD:path` when the tree is a git checkout (the
+// main command may have regenerated the working copy, as the README's setup does), else
+// the working copy.
+std::string Committed(const fs::path& rel) {
+  const std::string command =
+      "git -C '" + kRoot.string() + "' show 'HEAD:" + rel.string() + "' 2>/dev/null";
+  std::string text;
+  if (FILE* pipe = popen(command.c_str(), "r")) {
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) text.append(buffer, n);
+    if (pclose(pipe) == 0 && !text.empty()) return text;
+  }
+  std::ifstream in(kRoot / rel);
+  std::stringstream all;
+  all << in.rdbuf();
+  return all.str();
+}
+
+std::string ReadText(const fs::path& path) {
   std::ifstream in(path);
+  std::stringstream all;
+  all << in.rdbuf();
+  return all.str();
+}
+
+std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
+  std::istringstream in(text);
   std::vector<std::vector<std::string>> rows;
   for (std::string line; std::getline(in, line);) {
     std::vector<std::string> fields;
@@ -67,8 +94,8 @@ TEST(ReportDrift, CommittedTablesMatchTheCode) {
     ++tables;
     const fs::path rel = fs::relative(entry.path(), committed);
     ASSERT_TRUE(fs::exists(fresh / rel)) << rel << " is no longer produced";
-    const auto a = ReadCsv(entry.path());
-    const auto b = ReadCsv(fresh / rel);
+    const auto a = ParseCsv(Committed(fs::path("reports") / "reference-engine" / rel));
+    const auto b = ParseCsv(ReadText(fresh / rel));
     ASSERT_EQ(a.size(), b.size()) << rel << ": row count drifted";
     for (size_t r = 0; r < a.size(); ++r) {
       ASSERT_EQ(a[r].size(), b[r].size()) << rel << " line " << r + 1 << ": columns drifted";

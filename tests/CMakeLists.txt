@@ -42,6 +42,9 @@ set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_fitters mvemcal_synth)
 mvemcal_test(sim_test sim/simulator_test.cc)
 
+set(MVEMCAL_TEST_LIBS mvemcal_validate)
+mvemcal_test(validate_test validate/validation_test.cc)
+
 set(MVEMCAL_TEST_LIBS mvemcal_pipeline)
 mvemcal_test(pipeline_test pipeline/report_drift_test.cc)
 

@@ -17,6 +17,7 @@
 #include "engine/engine_spec.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "forms/plausibility.h"
 #include "forms/registry.h"
 
 namespace mvemcal {
@@ -52,8 +53,10 @@ FitAllReport FitAll(const Dataset& dataset) {
     // The first throttle log only (a twin in other names holds the same points).
     const ThrottlePoints points = ThrottlePointsFromLogs(
         {by_slot["throttle"].front()}, engine.ambient_pressure, engine.ambient_temperature, {});
+    // Candidates whose fitted g and f pass the physics checks first (a g that is not monotone
+    // has two steady throttle angles for one flow), then the lowest AICc.
     FitResult best;
-    bool have = false;
+    bool have = false, best_plausible = false;
     size_t tried = 0;
     for (const FormInfo* g : FormsOf(Slot::kThrottleAngle)) {
       for (const FormInfo* f : FormsOf(Slot::kPressure)) {
@@ -64,13 +67,24 @@ FitAllReport FitAll(const Dataset& dataset) {
         progress.Update(0.5 * tried / 28.0, "throttle " + o.g_form + "*" + o.f_form);
         try {
           const FitResult r = FitThrottle(points, c, o);
-          if (Usable(r) && (!have || r.stats.aicc < best.stats.aicc)) {
+          std::vector<double> v;
+          for (const ParameterEstimate& p : r.params) v.push_back(p.value);
+          const auto mid = v.begin() + 1 + static_cast<std::ptrdiff_t>(g->params.size());
+          const bool plausible =
+              CheckPlausibility(*g, std::vector<double>(v.begin() + 1, mid), c).plausible() &&
+              CheckPlausibility(*f, std::vector<double>(mid, v.end()), c).plausible();
+          if (Usable(r) && (!have || (plausible && !best_plausible) ||
+                            (plausible == best_plausible && r.stats.aicc < best.stats.aicc))) {
             best = r;
             have = true;
+            best_plausible = plausible;
           }
         } catch (const std::exception&) {
         }
       }
+    }
+    if (have && !best_plausible) {
+      best.warnings.push_back("no throttle candidate passes the physics checks; lowest AICc kept");
     }
     if (have) keep("throttle", best, tried);
   }

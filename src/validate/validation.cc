@@ -327,7 +327,7 @@ ValidationResult Validate(const ParameterSet& params, const Dataset& dataset,
       row.time = pe.time;
       row.simulation = qs[q];
       row.experimental = qe[q];
-      row.error_pct = (qs[q] - qe[q]) / qs[q] * 100.0;  // eq 6.5
+      row.error_pct = ErrorPercent(qs[q], qe[q]);
       if (!u_sim.empty()) {
         row.simulation_u95 = 1.96 * u_sim[e * nq + q];
         row.error_u95 = 100.0 * std::abs(qe[q]) / (qs[q] * qs[q]) * row.simulation_u95;

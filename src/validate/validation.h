@@ -29,6 +29,11 @@
 
 namespace mvemcal {
 
+// Eq 6.5: (simulation - experimental) / simulation * 100.
+inline double ErrorPercent(double simulation, double experimental) {
+  return (simulation - experimental) / simulation * 100.0;
+}
+
 // The experimental model of a dataset (every slot a table from its measured points).
 Mvem LookupTableModel(const Dataset& dataset);
 

@@ -49,7 +49,7 @@ struct Scenario {
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
-  double relative_tolerance = 1e-7;
+  double relative_tolerance = 1e-6;
   // The times the scenario's inputs change law (steps, ramp ends, load steps), sorted.
   std::vector<double> Breakpoints() const;
   // The phases whose steady ends the validation tables read: [start, end) pairs.

@@ -88,9 +88,9 @@ SlotFunction SlotFunction::Table1D(std::string id, SimSignal x, std::vector<doub
 double SlotFunction::operator()(const Constants& c, const double* signals) const {
   switch (kind_) {
     case Kind::kForm: {
-      std::array<double, 8> x{}, y{};
+      double x[8], y[8];
       for (size_t k = 0; k < inputs_.size(); ++k) x[k] = signals[inputs_[k]];
-      form_->evaluate(c, params_.data(), x.data(), y.data());
+      form_->evaluate(c, params_.data(), x, y);
       return y[0];
     }
     case Kind::kTable1D:

@@ -1,10 +1,9 @@
-// The simulator: the default chapter-6 scenario (120 s, one case) on the parameter set that
-// `mvemcal fit all` writes for the bundled engine. scipy's solve_ivp takes about 19 ms (LSODA)
-// and 37 ms (RK45) on the same equations on this kind of machine (the baseline).
+// The simulator: the default chapter-6 scenario (120 s, one case per setpoint) on the
+// parameter set of the bundled engine's committed report. scipy's solve_ivp takes about 19 ms
+// (LSODA) and 37 ms (RK45) on the same equations on this kind of machine (the baseline).
 
 #include <benchmark/benchmark.h>
 
-#include "fitters/slots/fit_all.h"
 #include "model/parameter_set.h"
 #include "sim/mvem.h"
 #include "sim/simulator.h"
@@ -12,11 +11,10 @@
 namespace mvemcal {
 namespace {
 
+// The parameter set the main command (`mvemcal run`) chose for the bundled engine.
 const Mvem& BundledModel() {
-  static const Mvem model = [] {
-    const FitAllReport fit = FitAll(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine");
-    return Mvem::FromParameterSet(ParseParameterSet(fit.parameter_set, "fit all"));
-  }();
+  static const Mvem model = Mvem::FromParameterSet(LoadParameterSet(
+      std::string(MVEMCAL_SOURCE_DIR) + "/reports/reference-engine/parameters.json"));
   return model;
 }
 

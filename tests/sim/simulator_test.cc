@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
+#include <iostream>
 
 #include "fitters/slots/fit_all.h"
 #include "sim/steady_state.h"
@@ -45,6 +47,7 @@ TEST(Simulator, ManifoldFillingIsTheExactExponential) {
   Scenario s;
   s.end_time = 1.0;
   s.output_interval = 0.01;
+  s.relative_tolerance = 1e-8;
   s.trace_time = {0.0, 10.0};
   s.trace_throttle = {0.5, 0.5};  // open loop
   const Trace trace = Simulate(m, s);
@@ -58,7 +61,7 @@ TEST(Simulator, ManifoldFillingIsTheExactExponential) {
     const double exact = p_inf + (p0 - p_inf) * std::exp(-x.time / tau);
     worst = std::max(worst, std::abs(x.state[kPm] - exact) / exact);
   }
-  // Dormand-Prince 5(4) at relative tolerance 1e-7: the global error stays within a few 1e-7.
+  // Dormand-Prince 5(4) at relative tolerance 1e-8: the global error stays below 1e-6.
   EXPECT_LT(worst, 1e-6) << "tau " << tau;
   EXPECT_GT(trace.samples.size(), 100u);
 }
@@ -68,6 +71,7 @@ TEST(Simulator, EndStateEqualsTheAlgebraicSteadyState) {
   Scenario s;
   s.end_time = 300.0;
   s.output_interval = 10.0;
+  s.relative_tolerance = 1e-9;
   s.initial_speed = 2500.0 * kRpm;
   const Trace trace = Simulate(m, s);
   const MvemInputs u = ScenarioInputs(m, s, s.end_time, 0.0);
@@ -123,6 +127,43 @@ TEST(Simulator, PidReachesEverySetpointAndSaturatesOnBigSteps) {
     EXPECT_LT(max_integral, 90.0) << s.name;
     EXPECT_LT(max_speed, 1.05 * target) << s.name;
   }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The model templated on the scalar: its Jacobian under the fitters' Jet equals central
+// differences of the double model (the steady-state and stiffness analyses rely on it).
+TEST(Simulator, JetJacobianMatchesFiniteDifferences) {
+  const Mvem& m = Bundled();
+  Scenario s;
+  const MvemInputs u = ScenarioInputs(m, s, 30.0, 0.0);
+  SimState x = m.InitialState(2600.0 * kRpm, u);
+  x[kPm] = 45e3;
+  x[kIntegral] = 15.0;
+  x[kFilter] = 2590.0;
+  FitJet xj[kStates], dxj[kStates];
+  for (int i = 0; i < kStates; ++i) xj[i] = FitJet(x[i], i);
+  m.CalcTimeDerivatives(xj, u, dxj, static_cast<MvemSignals<FitJet>*>(nullptr));
+  Eigen::Matrix<double, kStates, kStates> J;
+  for (int j = 0; j < kStates; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
+    SimState a = x, b = x, da, db;
+    a[j] += h;
+    b[j] -= h;
+    m.CalcTimeDerivatives(a.data(), u, da.data(), static_cast<MvemSignals<double>*>(nullptr));
+    m.CalcTimeDerivatives(b.data(), u, db.data(), static_cast<MvemSignals<double>*>(nullptr));
+    for (int i = 0; i < kStates; ++i) {
+      const double fd = (da[i] - db[i]) / (2.0 * h);
+      J(i, j) = dxj[i].v[j];
+      EXPECT_NEAR(dxj[i].v[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << i << "," << j;
+    }
+  }
+  const Eigen::EigenSolver<Eigen::Matrix<double, kStates, kStates>> eig(J);
+  std::cout << "eigenvalues " << eig.eigenvalues().transpose() << "\n";
 }
 
 }  // namespace

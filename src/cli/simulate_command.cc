@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "common/atomic_file.h"
+#include "common/error.h"
 #include "model/parameter_set.h"
 #include "sim/mvem.h"
 #include "sim/simulator.h"
@@ -16,7 +17,7 @@ namespace mvemcal {
 
 void RegisterSimulateCommand(CLI::App& app) {
   struct Options {
-    std::string params, scenario, out, manifold = "isothermal";
+    std::string params, scenario, out, manifold = "isothermal", fuel_film;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -26,6 +27,9 @@ void RegisterSimulateCommand(CLI::App& app) {
                   "Scenario JSON; default: the seed's chapter 6 (2000 rpm, ramps to 3000, 3500, "
                   "4000 and 5000 rpm at 60 s, load step at 100 s, 120 s)");
   cmd->add_option("--manifold", o->manifold, "isothermal or adiabatic")->capture_default_str();
+  cmd->add_option("--fuel-film", o->fuel_film,
+                  "Add a fuel-film state: fuel_film.aquino or fuel_film.hendricks_sorenson "
+                  "(literature parameters unless the parameter set has a fuel_film slot)");
   cmd->add_option("--out", o->out, "Trace CSV: every state and signal over time")->required();
   cmd->callback([o]() {
     const ParameterSet set = LoadParameterSet(o->params);
@@ -35,6 +39,10 @@ void RegisterSimulateCommand(CLI::App& app) {
     } else if (o->manifold != "isothermal") {
       throw InputError(
           fmt::format("--manifold: expected isothermal or adiabatic, got '{}'", o->manifold));
+    }
+    if (!o->fuel_film.empty() && model.fuel_film() == nullptr) {
+      const FormInfo& f = RequireForm(o->fuel_film, Slot::kFuelFilm);
+      model.set_fuel_film(f, f.DefaultParams());
     }
     const std::vector<Scenario> scenarios =
         o->scenario.empty() ? DefaultScenarios() : LoadScenarios(o->scenario);

@@ -128,7 +128,35 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   }
   const SlotParameters& load = set.at("load");
   m.load_ = SlotFunction::FromForm(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  if (set.has("fuel_film")) {
+    const SlotParameters& ff = set.at("fuel_film");
+    m.set_fuel_film(Form(ff.form_id, Slot::kFuelFilm, set, "fuel_film"), ff.values);
+  }
   return m;
+}
+
+void Mvem::set_fuel_film(const FormInfo& form, std::vector<double> params) {
+  if (form.slot != Slot::kFuelFilm || form.outputs.size() != 4 || form.inputs.size() != 4) {
+    throw InputError(fmt::format("'{}' is not a fuel-film form", form.id));
+  }
+  if (params.size() != form.params.size()) {
+    throw InputError(
+        fmt::format("{} takes {} parameters, got {}", form.id, form.params.size(), params.size()));
+  }
+  film_inputs_.clear();
+  for (const Signal& s : form.inputs) {
+    if (s.name == "film_mass" || s.name == "film_flow") {
+      film_inputs_.push_back(kFilmStateInput);
+    } else if (s.name == "injected_fuel_flow") {
+      film_inputs_.push_back(kInjectedFuelInput);
+    } else {
+      film_inputs_.push_back(static_cast<int>(SimSignalFromName(s.name, form.id)));
+    }
+  }
+  film_ = &form;
+  film_params_ = std::move(params);
+  film_params_jet_.clear();
+  for (double v : film_params_) film_params_jet_.push_back(FitJet(v));
 }
 
 SimState Mvem::InitialState(double speed, const MvemInputs& u) const {
@@ -138,6 +166,15 @@ SimState Mvem::InitialState(double speed, const MvemInputs& u) const {
   x[kIntegral] = pid_.gains().closed_angle_deg;
   x[kFilter] = speed * kRadPerSecToRpm;
   x[kTm] = engine_.manifold_temperature;
+  if (film_ != nullptr && !eta_i_.empty() && !ve_.empty() && !friction_.empty() && !load_.empty()) {
+    // The film in equilibrium with the initial injection: mass X tau m_fi (Aquino), flow
+    // X m_fi (Hendricks-Sorenson), from the wall fraction and time constant there.
+    SimState dx;
+    MvemSignals<double> s;
+    CalcTimeDerivatives(x.data(), u, dx.data(), &s);
+    const bool mass_state = film_->inputs.front().name == "film_mass";
+    x[kFilm] = s.wall_fraction * s.injected_fuel_flow * (mass_state ? s.film_time_constant : 1.0);
+  }
   return x;
 }
 

@@ -10,7 +10,14 @@
 //
 // State: x[kPm] manifold pressure [Pa], x[kSpeed] crankshaft speed [rad/s], x[kIntegral] the
 // PID's integral term [deg], x[kFilter] the derivative filter's speed [rpm], x[kTm] manifold
-// temperature [K] (constant unless the manifold is adiabatic).
+// temperature [K] (constant unless the manifold is adiabatic), x[kFilm] the fuel film's state
+// (film mass [kg] for Aquino, film flow [kg/s] for Hendricks-Sorenson; constant without one).
+//
+// Fuel: the injectors meter m_fi = m_air / (lambda L_th) for the scenario's lambda from the
+// fresh air the engine takes (perfect feed-forward); with a fuel film the cylinders get the
+// film model's fuel flow instead, and the actual lambda follows (lean on a tip-in). EGR: an
+// inflow m_egr into the manifold (4.22, 4.34); the charge's fresh-air share is that of the
+// inflow, m_thr / (m_thr + m_egr).
 
 #include <algorithm>
 #include <array>
@@ -29,8 +36,8 @@
 
 namespace mvemcal {
 
-inline constexpr int kPm = 0, kSpeed = 1, kIntegral = 2, kFilter = 3, kTm = 4;
-inline constexpr int kStates = 5;
+inline constexpr int kPm = 0, kSpeed = 1, kIntegral = 2, kFilter = 3, kTm = 4, kFilm = 5;
+inline constexpr int kStates = 6;
 using SimState = std::array<double, kStates>;
 
 // The throttle slot: M_thr g(phi) f(Pm/P0), the physical C_d A_thr(phi) isentropic flow, or
@@ -57,6 +64,8 @@ struct MvemInputs {
   double throttle_override = NAN;  // rad; set: open loop (the PID is bypassed)
   double ambient_pressure = 100e3;
   double ambient_temperature = 300.0;
+  double egr_flow = 0.0;           // kg/s into the manifold
+  double egr_temperature = 400.0;  // K (adiabatic manifold)
 };
 
 // Every algebraic signal at a state (SI).
@@ -65,6 +74,7 @@ struct MvemSignals {
   T throttle_angle, pressure_ratio, throttle_flow, engine_flow, eta_v, eta_i, spark_advance;
   T fuel_flow, fuel_power, indicated_power, friction_power, pumping_power, loss_power;
   T brake_power, load_power, net_power, brake_torque, controller_output;
+  T fresh_air_flow, injected_fuel_flow, lambda, wall_fraction, film_time_constant;
 };
 
 class Mvem {
@@ -96,6 +106,9 @@ class Mvem {
   PidController& controller() { return pid_; }
   const PidController& controller() const { return pid_; }
   void set_manifold(Manifold m) { manifold_ = m; }
+  // A fuel-film form (fuel_film.aquino or fuel_film.hendricks_sorenson) with its values.
+  void set_fuel_film(const FormInfo& form, std::vector<double> params);
+  const FormInfo* fuel_film() const { return film_; }
   void set_inertia(double i) { inertia_ = i; }
   void set_manifold_volume(double v) { manifold_volume_ = v; }
   Manifold manifold() const { return manifold_; }
@@ -159,11 +172,38 @@ class Mvem {
       const T in[4] = {s.eta_v, w, pm, tm};
       SpeedDensityEngineFlow::Evaluate(c_, static_cast<const T*>(nullptr), in, &s.engine_flow);
     }
+    // Fuel: injected for the target lambda from the fresh air, through the film if any.
+    const T inflow = s.throttle_flow + u.egr_flow;
+    s.fresh_air_flow = ScalarPart(inflow) > 0.0 && u.egr_flow > 0.0
+                           ? T(s.engine_flow * s.throttle_flow / inflow)
+                           : s.engine_flow;
+    s.injected_fuel_flow = s.fresh_air_flow / (u.lambda * c_.stoichiometric_afr);
+    T fuel = s.injected_fuel_flow;
+    dx[kFilm] = T(0.0);
+    s.wall_fraction = T(0.0);
+    s.film_time_constant = T(0.0);
+    if (film_ != nullptr) {
+      T in[4], y[4];
+      for (size_t k = 0; k < film_inputs_.size(); ++k) {
+        const int i = film_inputs_[k];
+        in[k] = i == kFilmStateInput      ? x[kFilm]
+                : i == kInjectedFuelInput ? s.injected_fuel_flow
+                                          : sig[i];
+      }
+      EvaluateFilm(in, y);
+      dx[kFilm] = y[0];
+      fuel = y[1];
+      s.wall_fraction = y[2];
+      s.film_time_constant = y[3];
+    }
+    s.lambda = ScalarPart(fuel) > 1e-12 ? T(s.fresh_air_flow / (fuel * c_.stoichiometric_afr))
+                                        : T(u.lambda);
+    sig[static_cast<int>(SimSignal::kLambda)] = s.lambda;
     s.eta_i = eta_i_(c_, sig);
     s.friction_power = friction_(c_, sig);
     s.pumping_power = pumping_.empty() ? T(0.0) : pumping_(c_, sig);
     {
-      const T in[5] = {s.engine_flow, T(u.lambda), s.eta_i, s.friction_power, s.pumping_power};
+      const T in[5] = {s.fresh_air_flow, s.lambda, s.eta_i, s.friction_power, s.pumping_power};
       T y[5];
       EnginePower::Evaluate(c_, static_cast<const T*>(nullptr), in, y);
       s.fuel_flow = y[0];
@@ -183,18 +223,17 @@ class Mvem {
       s.brake_torque = y[1];
     }
     if (manifold_ == Manifold::kAdiabatic) {
-      const T in[7] = {
-          s.throttle_flow,         T(0.0), s.engine_flow, pm, tm, T(u.ambient_temperature),
-          T(u.ambient_temperature)};
+      const T in[7] = {s.throttle_flow,          T(u.egr_flow),       s.engine_flow, pm, tm,
+                       T(u.ambient_temperature), T(u.egr_temperature)};
       const T p[1] = {T(manifold_volume_)};
       T y[2];
       AdiabaticManifold::Evaluate(c_, p, in, y);
       dx[kPm] = y[0];
       dx[kTm] = y[1];
     } else {
-      const T in[3] = {s.throttle_flow, s.engine_flow, tm};
+      const T in[4] = {s.throttle_flow, T(u.egr_flow), s.engine_flow, tm};
       const T p[1] = {T(manifold_volume_)};
-      IsothermalManifold::Evaluate(c_, p, in, &dx[kPm]);
+      IsothermalEgrManifold::Evaluate(c_, p, in, &dx[kPm]);
       dx[kTm] = T(0.0);
     }
     dx[kIntegral] = std::isnan(u.throttle_override) ? d_integral : T(0.0);
@@ -227,8 +266,20 @@ class Mvem {
     return T(0.0);
   }
 
+  static constexpr int kFilmStateInput = -1, kInjectedFuelInput = -2;
+  void EvaluateFilm(const double* in, double* y) const {
+    film_->evaluate(c_, film_params_.data(), in, y);
+  }
+  void EvaluateFilm(const FitJet* in, FitJet* y) const {
+    film_->evaluate_fit_jet(c_, film_params_jet_.data(), in, y);
+  }
+
   EngineSpec engine_;
   Constants c_;
+  const FormInfo* film_ = nullptr;
+  std::vector<double> film_params_;
+  std::vector<FitJet> film_params_jet_;
+  std::vector<int> film_inputs_;
   ThrottleSubmodel throttle_;
   SlotFunction ve_, eta_i_, friction_, pumping_, load_;
   bool hendricks_mbt_ = false;

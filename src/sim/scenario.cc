@@ -107,9 +107,9 @@ double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
 
 void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   static const char* kKeys[] = {
-      "name",           "end_time", "output_interval",   "initial_speed", "speed",
-      "load_steps",     "lambda",   "spark_advance",     "controller",    "speed_trace",
-      "throttle_trace", "cases",    "relative_tolerance"};
+      "name",           "end_time", "output_interval",    "initial_speed", "speed",
+      "load_steps",     "lambda",   "spark_advance",      "controller",    "speed_trace",
+      "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
@@ -154,6 +154,13 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
     s->spark_advance = j["spark_advance"] == "mbt"
                            ? NAN
                            : Quantity(j["spark_advance"], Dimension::kAngle, "spark_advance", path);
+  }
+  if (j.contains("egr_flow")) {
+    s->egr_flow = Quantity(j["egr_flow"], Dimension::kMassFlow, "egr_flow", path);
+  }
+  if (j.contains("egr_temperature")) {
+    s->egr_temperature =
+        Quantity(j["egr_temperature"], Dimension::kTemperature, "egr_temperature", path);
   }
   if (j.contains("relative_tolerance")) {
     s->relative_tolerance = j["relative_tolerance"].get<double>();

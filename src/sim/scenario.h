@@ -11,6 +11,7 @@
 //     "speed": [{"at": "60 s", "ramp": "2 s", "to": "3000 rpm"}, ...],
 //     "load_steps": [{"at": "100 s", "power": "5 kW"}],
 //     "lambda": 1.0, "spark_advance": "mbt" | "25 deg",
+//     "egr_flow": "2 g/s", "egr_temperature": "400 K",
 //     "controller": {"kp": 0.01, "ki": 0.02, "kd": 0.0005, "derivative_filter": "0.05 s",
 //                    "tracking": "0.5 s"},
 //     "speed_trace": "cycle.csv" | "throttle_trace": "measured.csv",
@@ -45,7 +46,9 @@ struct Scenario {
   std::vector<SpeedChange> speed;
   std::vector<LoadStep> load_steps;
   double lambda = 1.0;
-  double spark_advance = NAN;  // rad; NaN: MBT
+  double spark_advance = NAN;      // rad; NaN: MBT
+  double egr_flow = 0.0;           // kg/s
+  double egr_temperature = 400.0;  // K
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI

@@ -13,7 +13,8 @@ namespace {
 namespace odeint = boost::numeric::odeint;
 
 // Integration variables: the state divided by these.
-constexpr SimState kScale = {1e3, 1.0, 1.0, 1.0, 1.0};
+// Pm in kPa; the film's state in mg or mg/s.
+constexpr SimState kScale = {1e3, 1.0, 1.0, 1.0, 1.0, 1e-6};
 
 }  // namespace
 
@@ -33,6 +34,8 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   u.throttle_override = scenario.ThrottleTrace(t);
   u.ambient_pressure = model.engine().ambient_pressure;
   u.ambient_temperature = model.engine().ambient_temperature;
+  u.egr_flow = scenario.egr_flow;
+  u.egr_temperature = scenario.egr_temperature;
   return u;
 }
 
@@ -125,20 +128,23 @@ std::string TraceCsv(const std::vector<Trace>& traces) {
       "throttle_air_flow[kg/s],engine_air_flow[kg/s],eta_v[-],eta_i[-],spark_advance[deg],"
       "lambda[-],fuel_mass_flow[kg/s],fuel_power[kW],indicated_power[kW],friction_power[kW],"
       "pumping_power[kW],loss_power[kW],brake_power[kW],load_power[kW],net_power[kW],"
-      "brake_torque[N*m]\n";
+      "brake_torque[N*m],lambda_actual[-],injected_fuel_flow[kg/s],fuel_film_state[-],"
+      "wall_fraction[-],egr_flow[kg/s]\n";
   for (const Trace& tr : traces) {
     for (const TraceSample& s : tr.samples) {
       const MvemSignals<double>& g = s.signals;
       out += fmt::format(
           "{},{:.6g},{:.6g},{:.7g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-          "{:.5g},{:.4g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
+          "{:.5g},{:.4g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:."
+          "6g},{:.6g},{:.6g},{:.4g},{:.6g}\n",
           tr.name, s.time, s.inputs.speed_reference * kRadPerSecToRpm,
           s.state[kSpeed] * kRadPerSecToRpm, s.state[kPm] * 1e-3, s.state[kTm],
           g.throttle_angle * kRadToDeg, g.controller_output, s.state[kIntegral], g.throttle_flow,
           g.engine_flow, g.eta_v, g.eta_i, g.spark_advance * kRadToDeg, s.inputs.lambda,
           g.fuel_flow, g.fuel_power * 1e-3, g.indicated_power * 1e-3, g.friction_power * 1e-3,
           g.pumping_power * 1e-3, g.loss_power * 1e-3, g.brake_power * 1e-3, g.load_power * 1e-3,
-          g.net_power * 1e-3, g.brake_torque);
+          g.net_power * 1e-3, g.brake_torque, g.lambda, g.injected_fuel_flow, s.state[kFilm],
+          g.wall_fraction, s.inputs.egr_flow);
     }
   }
   return out;

@@ -71,8 +71,20 @@ SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs&
     const MvemSignals<double> s = SignalsAt(model, speed, open, pm, inputs);
     return s.brake_power - s.load_power;
   };
-  double pm = 0.0;
-  if (!Root(surplus, 1e-3 * p0, 0.999 * p0, &pm)) {
+  // The lowest manifold pressure that carries the load (brake power minus load need not be
+  // monotone in Pm: a scan finds the first sign change, then TOMS 748 its root, so small
+  // changes of the parameters never jump to another root).
+  double pm = NAN;
+  constexpr int kPmScan = 64;
+  double pm_lo = 1e-3 * p0, f_lo = surplus(pm_lo);
+  for (int i = 1; i <= kPmScan; ++i) {
+    const double pm_hi = 1e-3 * p0 + (0.999 - 1e-3) * p0 * i / kPmScan;
+    const double f_hi = surplus(pm_hi);
+    if (f_lo <= 0.0 && f_hi >= 0.0 && Root(surplus, pm_lo, pm_hi, &pm)) break;
+    pm_lo = pm_hi;
+    f_lo = f_hi;
+  }
+  if (std::isnan(pm)) {
     p.why = fmt::format("the engine cannot carry the load at {:.5g} rpm below ambient pressure",
                         speed * kRadPerSecToRpm);
     return p;

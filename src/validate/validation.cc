@@ -205,7 +205,7 @@ std::vector<double> DeltaMethodStd(const ParameterSet& params,
       const double sd = std::sqrt(std::max(0.0, slot.covariance(j, j)));
       if (sd <= 0.0) continue;
       any = true;
-      const double h = 1e-3 * sd;
+      const double h = 1e-2 * sd;
       ParameterSet plus = params, minus = params;
       SetValue(&plus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] + h);
       SetValue(&minus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] - h);

@@ -89,7 +89,7 @@ std::vector<double> SteadyQuantities(const Mvem& model, double speed, const Mvem
 const std::vector<std::pair<std::string, std::string>>& Table61Quantities();
 
 // Standard deviations of f(parameters) by the delta method over every slot's covariance
-// (central differences at 1e-3 standard errors); undetermined parameters contribute nothing.
+// (central differences at 1e-2 standard errors); undetermined parameters contribute nothing.
 std::vector<double> DeltaMethodStd(const ParameterSet& params,
                                    const std::function<std::vector<double>(const Mvem&)>& f);
 // The same by Monte Carlo: `samples` parameter sets drawn from N(values, covariance) per slot.

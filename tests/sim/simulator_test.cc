@@ -11,7 +11,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
-#include <iostream>
 
 #include "fitters/slots/fit_all.h"
 #include "sim/steady_state.h"
@@ -162,8 +161,63 @@ TEST(Simulator, JetJacobianMatchesFiniteDifferences) {
       EXPECT_NEAR(dxj[i].v[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << i << "," << j;
     }
   }
+  // Every mode is stable at this running point (the manifold's, about -9 1/s, is the fastest:
+  // it bounds the explicit integrator's step).
   const Eigen::EigenSolver<Eigen::Matrix<double, kStates, kStates>> eig(J);
-  std::cout << "eigenvalues " << eig.eigenvalues().transpose() << "\n";
+  for (Eigen::Index i = 0; i < kStates; ++i) EXPECT_LE(eig.eigenvalues()(i).real(), 1e-9);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Fuel film (Aquino, literature parameters): on a throttle tip-in the cylinders run lean while
+// the film fills, and at steady state the film is in equilibrium (mass = X tau m_fi) and the
+// cylinders get what is injected (lambda back at its target).
+TEST(Simulator, FuelFilmLeansOutOnTipInAndSettles) {
+  Mvem m = Bundled();
+  const FormInfo& aquino = RequireForm("fuel_film.aquino", Slot::kFuelFilm);
+  m.set_fuel_film(aquino, aquino.DefaultParams());
+  Scenario s;
+  s.initial_speed = 3000.0 * kRpm;
+  s.end_time = 60.0;
+  s.output_interval = 0.01;
+  s.trace_time = {0.0, 20.0, 20.001, 100.0};
+  s.trace_throttle = {15.0 * kDegToRad, 15.0 * kDegToRad, 30.0 * kDegToRad, 30.0 * kDegToRad};
+  Mvem held = m;
+  held.set_inertia(1e15);
+  const Trace t = Simulate(held, s);
+  double max_lambda = 0.0;
+  for (const TraceSample& x : t.samples) {
+    if (x.time > 20.0 && x.time < 25.0) max_lambda = std::max(max_lambda, x.signals.lambda);
+  }
+  EXPECT_GT(max_lambda, 1.02);  // lean on the tip-in
+  const TraceSample& end = t.samples.back();
+  EXPECT_NEAR(end.signals.lambda, 1.0, 1e-5);
+  EXPECT_NEAR(
+      end.state[kFilm],
+      end.signals.wall_fraction * end.signals.film_time_constant * end.signals.injected_fuel_flow,
+      1e-5 * end.state[kFilm]);
+}
+
+// EGR: at steady state the manifold's inflows balance the engine's flow.
+TEST(Simulator, EgrInflowBalancesAtSteadyState) {
+  const Mvem& m = Bundled();
+  Scenario s;
+  s.initial_speed = 3000.0 * kRpm;
+  s.end_time = 200.0;
+  s.output_interval = 10.0;
+  s.egr_flow = 0.002;
+  s.relative_tolerance = 1e-9;
+  const Trace t = Simulate(m, s);
+  const TraceSample& end = t.samples.back();
+  EXPECT_NEAR(end.signals.throttle_flow + 0.002, end.signals.engine_flow,
+              1e-6 * end.signals.engine_flow);
+  EXPECT_NEAR(end.signals.fresh_air_flow, end.signals.throttle_flow,
+              1e-6 * end.signals.throttle_flow);
+  EXPECT_NEAR(end.state[kSpeed], 3000.0 * kRpm, 1e-3);
 }
 
 }  // namespace

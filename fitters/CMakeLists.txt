@@ -10,7 +10,6 @@ add_library(mvemcal_fitters
   custom/custom_fit.cc
   slots/throttle_fit.cc
   slots/form_fit.cc
-  slots/fit_all.cc
   select/compare.cc
   select/candidates.cc)
 target_include_directories(mvemcal_fitters PUBLIC ${PROJECT_SOURCE_DIR})
@@ -18,3 +17,9 @@ target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres
                                               Eigen3::Eigen Boost::headers NLopt::nlopt
                                               nlohmann_json::nlohmann_json
                                       PRIVATE OpenSSL::Crypto Threads::Threads mvemcal_warnings)
+
+# Fitters of the dynamics: they integrate the embedded model (src/sim).
+add_library(mvemcal_dynamic_fitters dynamic/manifold_fit.cc slots/fit_all.cc)
+target_include_directories(mvemcal_dynamic_fitters PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mvemcal_dynamic_fitters PUBLIC mvemcal_fitters mvemcal_sim
+                                              PRIVATE mvemcal_warnings Threads::Threads)

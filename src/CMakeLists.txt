@@ -51,7 +51,7 @@ target_link_libraries(mvemcal_pipeline PUBLIC mvemcal_validate mvemcal_report PR
 
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc
                             cli/compare_command.cc cli/simulate_command.cc cli/validate_command.cc cli/run_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate mvemcal_pipeline CLI11::CLI11
+target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate mvemcal_pipeline mvemcal_dynamic_fitters CLI11::CLI11
                                              nlohmann_json::nlohmann_json
                                       PRIVATE mvemcal_warnings)
 

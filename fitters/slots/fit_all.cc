@@ -15,10 +15,12 @@
 #include "dynolog/dyno_log.h"
 #include "dynolog/log_uses.h"
 #include "engine/engine_spec.h"
+#include "fitters/dynamic/manifold_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "forms/plausibility.h"
 #include "forms/registry.h"
+#include "model/parameter_set.h"
 
 namespace mvemcal {
 namespace {
@@ -99,10 +101,11 @@ FitAllReport FitAll(const Dataset& dataset) {
   auto best_of = [&](const std::string& slot, Slot form_slot,
                      const std::vector<OperatingPoint>& points,
                      const std::map<std::string, double>& fixed) {
-    // Full-rank converged fits first; when no candidate is identifiable (e.g. Chang's additive
-    // model has redundant offsets), the best converged one, with its rank warning.
-    FitResult best, fallback;
-    bool have = false, have_fallback = false;
+    // The converged candidate of lowest AICc (which counts a rank-deficient fit's
+    // identifiable directions, not its parameters: its predictions are fine, its separate
+    // parameter values are not, and the fit's rank warning says so).
+    FitResult best;
+    bool have = false;
     size_t tried = 0;
     for (const FormInfo* f : FormsOf(form_slot)) {
       if (f->params.empty()) continue;
@@ -114,24 +117,21 @@ FitAllReport FitAll(const Dataset& dataset) {
       progress.Update(0.6, slot + " " + f->id);
       try {
         const FitResult fit = FitSlot(points, engine, r);
-        if (Usable(fit) && (!have || fit.stats.aicc < best.stats.aicc)) {
+        if (fit.converged && std::isfinite(fit.stats.aicc) &&
+            (!have || fit.stats.aicc < best.stats.aicc)) {
           best = fit;
           have = true;
-        } else if (fit.converged && (!have_fallback || fit.stats.rss < fallback.stats.rss)) {
-          fallback = fit;
-          have_fallback = true;
         }
       } catch (const std::exception&) {
       }
     }
     if (have) {
+      if (!Usable(best)) {
+        best.warnings.push_back(
+            "kept by AICc although not every parameter is identifiable from these data: use "
+            "its predictions, not its separate parameter values");
+      }
       keep(slot, best, tried);
-    } else if (have_fallback) {
-      fallback.warnings.push_back(
-          "no candidate form of this slot is identifiable from these "
-          "data; this is the converged one of lowest RSS");
-      keep(slot, fallback, tried);
-      best = fallback;
     } else {
       report.text += fmt::format("{:<9} no candidate converged ({} tried)\n", slot, tried);
     }
@@ -161,9 +161,22 @@ FitAllReport FitAll(const Dataset& dataset) {
     best_of("thermal", Slot::kThermalEfficiency, points_of("thermal"), losses);
   }
   if (by_slot.count("load") != 0) best_of("load", Slot::kLoad, points_of("load"), {});
-  for (const char* slot : {"manifold", "rotational", "fuel_film"}) {
+  if (by_slot.count("manifold") != 0 && slots.contains("throttle") && slots.contains("ve")) {
+    // The manifold volume from the first throttle-step log, with the throttle and ve just
+    // fitted.
+    const ParameterSet partial = ParseParameterSet(
+        {{"engine", EngineSpecToJson(engine)}, {"slots", slots}}, dataset.directory);
+    try {
+      const FitResult fit =
+          FitManifoldVolume(by_slot["manifold"].front(), Mvem::FromPartialParameterSet(partial));
+      keep("manifold", fit, 1);
+    } catch (const InputError& e) {
+      report.text += fmt::format("{:<9} not fitted: {}\n", "manifold", e.what());
+    }
+  }
+  for (const char* slot : {"rotational", "fuel_film"}) {
     if (by_slot.count(slot) != 0) {
-      report.text += fmt::format("{:<9} not fitted: the dynamic fitters are not built yet\n", slot);
+      report.text += fmt::format("{:<9} not fitted: this dynamic fitter is not built yet\n", slot);
     }
   }
 

@@ -1,8 +1,10 @@
 #pragma once
 // `mvemcal fit all --dataset DIR --out PARAMS.json`: every slot the dataset can feed, each
-// with the candidate form of lowest AICc among those that converge with full rank (a
-// first ranking; `mvemcal compare` ranks properly with cross-validation), written as the
-// parameter set the simulator reads: the engine plus one fit result per slot.
+// with the candidate form of lowest AICc among those that converge (the throttle's: among
+// those whose g and f pass the physics checks, with full rank, when there are any; a first
+// ranking: `mvemcal compare` and `run` rank with cross-validation), then the manifold volume
+// from a throttle-step log with those sub-models, written as the parameter set the
+// simulator reads: the engine plus one fit result per slot.
 //
 // Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
 // "feeds": [...], "columns"}]), else from the columns each log has (LogUses).

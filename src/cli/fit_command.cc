@@ -17,11 +17,13 @@
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/dynamic/manifold_fit.h"
 #include "fitters/expression/expression.h"
 #include "fitters/expression/expression_form.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "model/parameter_set.h"
 #include "mvemcal/version.h"
 
 namespace mvemcal {
@@ -227,6 +229,35 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
                                             {"command_line", command_line}};
       WriteFileAtomically(*out, report.parameter_set.dump(2) + "\n");
       std::cout << report.text;
+    });
+  }
+  {
+    struct ManifoldOptions {
+      std::string params, data, columns, out;
+    };
+    auto mo = std::make_shared<ManifoldOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "manifold",
+        "Fit the manifold volume to a throttle-step log with the parameter set's throttle and ve");
+    m->add_option("--params", mo->params, "Parameter set JSON with throttle and ve (fit all)")
+        ->required();
+    m->add_option("--data", mo->data, "Throttle-step time series (time, angle, speed, Pm)")
+        ->required();
+    m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
+    m->add_option("--out", mo->out, "Fit result JSON")->required();
+    m->callback([mo, command_line]() {
+      const ParameterSet set = LoadParameterSet(mo->params);
+      ReadOptions read;
+      read.engine = &set.engine;
+      if (!mo->columns.empty()) read.column_map = LoadColumnMap(mo->columns);
+      read.required = {"time", "throttle_angle", "engine_speed", "manifold_pressure"};
+      read.use = "the manifold fit";
+      const DynoLog log = ReadDynoLog(mo->data, read);
+      FitResult result = FitManifoldVolume(log, Mvem::FromPartialParameterSet(set));
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(mo->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
     });
   }
   RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",

@@ -66,6 +66,30 @@ Mvem Mvem::FromEngine(const EngineSpec& engine) {
   return m;
 }
 
+Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
+  ParameterSet full = set;
+  // Placeholders for the missing slots, never evaluated by the caller.
+  auto placeholder = [&](const std::string& slot, const std::string& form) {
+    if (full.has(slot)) return;
+    SlotParameters p;
+    p.slot = slot;
+    p.form_id = form;
+    p.values = FindForm(form.substr(0, form.find_first_of("*-+")))->DefaultParams();
+    if (slot == "throttle") p.values.insert(p.values.begin(), 0.1);
+    if (slot == "thermal") {
+      for (const char* f : {"friction.hendricks", "pumping.hendricks"}) {
+        for (double v : FindForm(f)->DefaultParams()) p.values.push_back(v);
+      }
+    }
+    full.slots[slot] = p;
+  };
+  placeholder("throttle", "g.poly2*f.isentropic");
+  placeholder("ve", "ve.hendricks_linear");
+  placeholder("thermal", "eta_i.hendricks-friction.hendricks-pumping.hendricks");
+  placeholder("load", "load.cubic");
+  return FromParameterSet(full);
+}
+
 Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   Mvem m = FromEngine(set.engine);
 
@@ -128,6 +152,7 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   }
   const SlotParameters& load = set.at("load");
   m.load_ = SlotFunction::FromForm(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("fuel_film")) {
     const SlotParameters& ff = set.at("fuel_film");
     m.set_fuel_film(Form(ff.form_id, Slot::kFuelFilm, set, "fuel_film"), ff.values);

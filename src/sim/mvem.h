@@ -85,6 +85,9 @@ class Mvem {
   // The fitted model of a parameter set (slots throttle, ve, thermal, losses or the thermal
   // fit's own losses, load); InputError when a slot the simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
+  // Only the slots the set has (throttle, ve, ...), the others left empty: for fitters of the
+  // dynamics that need some sub-models (the manifold's: throttle and ve).
+  static Mvem FromPartialParameterSet(const ParameterSet& set);
   // An engine with default controller and no sub-models yet (tests, table models): set every
   // slot through the accessors before simulating.
   static Mvem FromEngine(const EngineSpec& engine);

@@ -141,7 +141,7 @@ TEST(Simulator, JetJacobianMatchesFiniteDifferences) {
   Scenario s;
   const MvemInputs u = ScenarioInputs(m, s, 30.0, 0.0);
   SimState x = m.InitialState(2600.0 * kRpm, u);
-  x[kPm] = 45e3;
+  x[kPm] = 55e3;  // away from the kinks of the Hendricks MBT spark (min, cap)
   x[kIntegral] = 15.0;
   x[kFilter] = 2590.0;
   FitJet xj[kStates], dxj[kStates];

@@ -1,0 +1,22 @@
+#pragma once
+// The manifold slot from a throttle-step log (a time series with throttle angle, speed and
+// manifold pressure): the volume V_m of the isothermal manifold 4.36 such that
+//   dPm/dt = R Tm / V_m (m_thr(phi(t), Pm) - m_e(n(t), Pm)),
+// integrated over the log with the measured angle, speed and temperature (piecewise linear)
+// and the model's fitted throttle and volumetric efficiency, reproduces the measured Pm(t).
+// One parameter: Brent's minimisation of the RSS over log V_m (Boost.Math), then the
+// statistics from the Jacobian by central differences. The steps carry the information;
+// steady stretches only check the static fit.
+
+#include "dynolog/dyno_log.h"
+#include "fitters/core/fit_result.h"
+#include "sim/mvem.h"
+
+namespace mvemcal {
+
+FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model);
+
+// Pm(t) at the log's times for a manifold volume (the first sample's Pm as the start).
+std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& model, double volume);
+
+}  // namespace mvemcal

@@ -12,21 +12,12 @@
 #include <thread>
 
 #include "common/progress.h"
+#include "common/quantile.h"
 
 namespace mvemcal {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The q-quantile of values (linear between order statistics); NaN when empty.
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
 
 double WeightOf(const ComparisonProblem& p, size_t i) {
   return p.weight.empty() ? 1.0 : p.weight[i];

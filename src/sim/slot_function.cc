@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <type_traits>
 
 #include "common/error.h"
 #include "tables/lookup_table.h"
@@ -85,12 +86,17 @@ SlotFunction SlotFunction::Table1D(std::string id, SimSignal x, std::vector<doub
   return f;
 }
 
-double SlotFunction::operator()(const Constants& c, const double* signals) const {
+template <typename T>
+T SlotFunction::Eval(const Constants& c, const T* signals) const {
   switch (kind_) {
     case Kind::kForm: {
-      double x[8], y[8];
+      T x[8], y[8];
       for (size_t k = 0; k < inputs_.size(); ++k) x[k] = signals[inputs_[k]];
-      form_->evaluate(c, params_.data(), x, y);
+      if constexpr (std::is_same_v<T, double>) {
+        form_->evaluate(c, params_.data(), x, y);
+      } else {
+        form_->evaluate_fit_jet(c, params_jet_.data(), x, y);
+      }
       return y[0];
     }
     case Kind::kTable1D:
@@ -106,25 +112,12 @@ double SlotFunction::operator()(const Constants& c, const double* signals) const
   throw std::logic_error("an empty slot function was evaluated");
 }
 
+double SlotFunction::operator()(const Constants& c, const double* signals) const {
+  return Eval(c, signals);
+}
+
 FitJet SlotFunction::operator()(const Constants& c, const FitJet* signals) const {
-  switch (kind_) {
-    case Kind::kForm: {
-      std::array<FitJet, 8> x{}, y{};
-      for (size_t k = 0; k < inputs_.size(); ++k) x[k] = signals[inputs_[k]];
-      form_->evaluate_fit_jet(c, params_jet_.data(), x.data(), y.data());
-      return y[0];
-    }
-    case Kind::kTable1D:
-      return Interpolate1D(xs_.data(), static_cast<int>(xs_.size()), cells_.data(),
-                           signals[inputs_[0]]);
-    case Kind::kTable2D:
-      return Interpolate2D(xs_.data(), static_cast<int>(xs_.size()), ys_.data(),
-                           static_cast<int>(ys_.size()), cells_.data(), signals[inputs_[0]],
-                           signals[inputs_[1]]);
-    case Kind::kNone:
-      break;
-  }
-  throw std::logic_error("an empty slot function was evaluated");
+  return Eval(c, signals);
 }
 
 }  // namespace mvemcal

@@ -54,6 +54,8 @@ class SlotFunction {
 
  private:
   enum class Kind { kNone, kForm, kTable1D, kTable2D };
+  template <typename T>
+  T Eval(const Constants& c, const T* signals) const;
   Kind kind_ = Kind::kNone;
   std::string id_;
   const FormInfo* form_ = nullptr;

@@ -7,6 +7,7 @@
 #include <map>
 
 #include "common/error.h"
+#include "common/quantile.h"
 #include "dynolog/log_uses.h"
 #include "dynolog/steady_state.h"
 #include "fitters/core/penalised.h"
@@ -36,15 +37,6 @@ std::vector<OperatingPoint> PointsOf(const std::vector<DynoLog>& logs, int motor
 double Mean(const OperatingPoint& p, const std::string& q, double fallback) {
   const auto it = p.mean.find(q);
   return it == p.mean.end() ? fallback : it->second;
-}
-
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
 MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {

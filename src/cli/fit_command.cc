@@ -14,6 +14,7 @@
 #include "common/atomic_file.h"
 #include "common/error.h"
 #include "dynolog/dyno_log.h"
+#include "dynolog/log_uses.h"
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
@@ -161,9 +162,12 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  const bool motoring = slot == "losses" || slot == "friction" || slot == "pumping";
   if (slot != "losses") cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
-  if (slot == "losses" || slot == "thermal") {
+  if (slot == "losses" || slot == "thermal" || slot == "pumping") {
     cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
+  }
+  if (slot == "losses" || slot == "thermal" || slot == "friction") {
     cmd->add_option("--pumping-form", o->pumping_form, "Pumping form")->capture_default_str();
   }
   cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
@@ -173,7 +177,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
-  cmd->callback([o, slot, command_line]() {
+  cmd->callback([o, slot, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read;
     read.engine = &engine;
@@ -182,21 +186,30 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     read.use = fmt::format("the {} fit", slot);
     if (slot == "ve") read.required = {"engine_speed", "manifold_pressure", "air_mass_flow"};
     if (slot == "load") read.required = {"engine_speed", "load_power"};
-    if (slot == "losses") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    if (motoring) read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
     if (slot == "thermal") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
     std::vector<OperatingPoint> points;
     FitResult result;
     std::vector<InputFile> inputs;
     for (const std::string& path : o->data) {
       const DynoLog log = ReadDynoLog(path, read);
+      if (motoring && !IsMotoring(log)) {
+        throw InputError(path, 0, 0,
+                         fmt::format("the {} fit takes motoring (fuel cut) logs: expected a "
+                                     "'# motoring' or '# fuel cut' comment line or a "
+                                     "fuel_mass_flow column of zeros",
+                                     slot));
+      }
       for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
       inputs.push_back({path, Sha256OfFile(path)});
     }
     SlotFitRequest request;
-    request.slot = slot;
+    // friction and pumping are fitted together from motoring torque (the losses fit), the
+    // named one with --form, the other with its default or --friction-form / --pumping-form.
+    request.slot = motoring ? "losses" : slot;
     request.form = o->form;
-    request.friction_form = o->friction_form;
-    request.pumping_form = o->pumping_form;
+    request.friction_form = slot == "friction" && !o->form.empty() ? o->form : o->friction_form;
+    request.pumping_form = slot == "pumping" && !o->form.empty() ? o->form : o->pumping_form;
     for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
     request.least_squares.loss = o->loss;
     request.least_squares.loss_scale = o->loss_scale;
@@ -265,6 +278,12 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
   RegisterFitSlot(fit, "losses",
                   "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "friction",
+                  "Fit a friction form (with pumping) to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "pumping",
+                  "Fit a pumping form (with friction) to motoring (fuel cut) brake torque",
                   command_line);
   RegisterFitSlot(fit, "thermal",
                   "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",

@@ -173,5 +173,27 @@ TEST(FitCli, FitAllWritesTheParameterSet) {
   EXPECT_EQ(RunMvemcal("fit all --dataset /nonexistent --out " + out, "fit_all_bad").exit_code, 2);
 }
 
+TEST(FitCli, FrictionAndPumpingFitMotoringLogsOnly) {
+  const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/fit_cli_friction.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit friction --engine " + d + "/engine.json --data " + d +
+                                "/motoring.csv --form friction.hendricks --out " + out,
+                            "fit_friction");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["form"], "friction.hendricks+pumping.hendricks");
+  EXPECT_TRUE(j["converged"].get<bool>());
+  // A fired log is refused with exit 2 and nothing written.
+  const std::string bad = ::testing::TempDir() + "/fit_cli_pumping_bad.json";
+  std::remove(bad.c_str());
+  const auto fired = RunMvemcal(
+      "fit pumping --engine " + d + "/engine.json --data " + d + "/speed_load_map.csv --out " + bad,
+      "fit_pumping_fired");
+  EXPECT_EQ(fired.exit_code, 2);
+  EXPECT_NE(fired.err.find("motoring (fuel cut) logs"), std::string::npos) << fired.err;
+  EXPECT_FALSE(FileExists(bad));
+}
+
 }  // namespace
 }  // namespace mvemcal

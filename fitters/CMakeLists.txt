@@ -19,7 +19,8 @@ target_link_libraries(mvemcal_fitters PUBLIC mvemcal_dynolog mvemcal_forms Ceres
                                       PRIVATE OpenSSL::Crypto Threads::Threads mvemcal_warnings)
 
 # Fitters of the dynamics: they integrate the embedded model (src/sim).
-add_library(mvemcal_dynamic_fitters dynamic/manifold_fit.cc slots/fit_all.cc)
+add_library(mvemcal_dynamic_fitters dynamic/one_parameter.cc dynamic/manifold_fit.cc
+                                    slots/fit_all.cc)
 target_include_directories(mvemcal_dynamic_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_dynamic_fitters PUBLIC mvemcal_fitters mvemcal_sim
                                               PRIVATE mvemcal_warnings Threads::Threads)

@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
-#include <boost/math/tools/minima.hpp>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <fstream>
 
 #include "common/error.h"
 #include "fitters/core/least_squares.h"
+#include "fitters/dynamic/one_parameter.h"
 #include "tables/lookup_table.h"
 
 namespace mvemcal {
@@ -68,30 +68,105 @@ FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model) {
       r(static_cast<Eigen::Index>(i)) = (pm[i] - sim[i]) * 1e-3;
     return r;
   };
-  auto rss = [&](double log_v) { return residuals(std::exp(log_v)).squaredNorm(); };
-  const auto best = boost::math::tools::brent_find_minima(rss, std::log(1e-4), std::log(0.05), 24);
-  const double v = std::exp(best.first);
-  const Eigen::VectorXd r = residuals(v);
-  const double h = 1e-3 * v;
-  Eigen::MatrixXd J(r.size(), 1);
-  // d(sim)/dV in kPa per m^3: the residual is measured - simulated.
-  J.col(0) = (residuals(v - h) - residuals(v + h)) / (2.0 * h);
   std::vector<double> observed(pm.begin(), pm.end());
   for (double& o : observed) o *= 1e-3;
-  const std::vector<double> weights(observed.size(), 1.0);
-  const std::vector<ParameterSpec> specs = {{"manifold_volume", "m^3", v, 1e-4, 0.05, false}};
-  FitResult result;
-  StatisticsFromJacobian(J, r, observed, weights, specs, {v}, LeastSquaresOptions{}, &result);
+  FitResult result =
+      FitOneParameter(residuals, observed, {"manifold_volume", "m^3", 0.004, 1e-4, 0.05, false});
   result.slot = "manifold";
   result.form_id = "manifold.isothermal";
-  result.converged = true;
   result.solver_summary = fmt::format(
       "Brent on log V over [0.1 L, 50 L]: RSS {:.4g} kPa^2 at {:.4g} L; throttle {}, ve {}",
-      r.squaredNorm(), v * 1e3, model.throttle().id, model.ve().id());
-  result.residuals.assign(r.data(), r.data() + r.size());
+      result.stats.rss, result.params[0].value * 1e3, model.throttle().id, model.ve().id());
   for (double& e : result.residuals) e *= 1e3;  // Pa
   if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
   result.warnings.push_back("residuals and RMSE in kPa of manifold pressure");
+  return result;
+}
+
+// The crankshaft: I dw/dt = T_b - P_load / w (4.76). Integrating it open loop over a whole
+// log would turn any small bias of the measured torques into a drift of the speed, so the
+// balance is taken window by window: over windows of 0.5 s, the measured change of speed
+// against the integral of (T_b - P_load / w) (trapezoids on the measured signals),
+//   dw_k = x_k / I + c L,
+// a straight line whose slope is 1 / I and whose intercept absorbs a constant torque bias
+// (c = bias / I). Ordinary least squares, then I = 1 / slope by the delta method.
+FitResult FitCrankshaftInertia(const DynoLog& log) {
+  for (const char* q : {"time", "engine_speed", "brake_torque", "load_power"}) {
+    if (!log.has(q)) {
+      throw InputError(log.path, 0, 0, fmt::format("the crankshaft fit needs {} in the log", q));
+    }
+  }
+  const Column& t = log.at("time");
+  const Column& w = log.at("engine_speed");
+  const Column& tq = log.at("brake_torque");
+  const Column& load = log.at("load_power");
+  constexpr double kWindow = 0.5;
+  std::vector<double> x, y;
+  size_t start = 0;
+  double integral = 0.0;
+  for (size_t i = 1; i < t.size(); ++i) {
+    const double a = tq[i - 1] - load[i - 1] / std::max(w[i - 1], 1.0);
+    const double b = tq[i] - load[i] / std::max(w[i], 1.0);
+    integral += 0.5 * (a + b) * (t[i] - t[i - 1]);
+    if (t[i] - t[start] >= kWindow - 1e-9) {
+      x.push_back(integral);
+      y.push_back(w[i] - w[start]);
+      start = i;
+      integral = 0.0;
+    }
+  }
+  const Eigen::Index n = static_cast<Eigen::Index>(x.size());
+  if (n < 4) throw InputError(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log");
+  Eigen::MatrixXd X(n, 2);
+  Eigen::VectorXd Y(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    X(k, 0) = x[static_cast<size_t>(k)];
+    X(k, 1) = 1.0;
+    Y(k) = y[static_cast<size_t>(k)];
+  }
+  const Eigen::VectorXd beta = X.colPivHouseholderQr().solve(Y);
+  const Eigen::VectorXd r = Y - X * beta;
+  const double dof = static_cast<double>(n) - 2.0;
+  const double s2 = r.squaredNorm() / dof;
+  const Eigen::Matrix2d cov_beta = s2 * (X.transpose() * X).inverse();
+  const double slope = beta(0);
+  if (!(slope > 0.0)) {
+    throw InputError(log.path, 0, 0,
+                     "the speed does not follow the torque balance (slope <= 0): no load steps?");
+  }
+  const double inertia = 1.0 / slope, bias = beta(1) * inertia / kWindow;
+  // Delta method: (I, b) = (1/s, c I / L).
+  Eigen::Matrix2d G;
+  G << -1.0 / (slope * slope), 0.0, -beta(1) / (slope * slope) / kWindow, inertia / kWindow;
+  const Eigen::MatrixXd cov = G * cov_beta * G.transpose();
+  const std::vector<ParameterSpec> specs = {
+      {"inertia", "kg*m^2", inertia, 0.0, INFINITY, false},
+      {"torque_bias", "N*m", bias, -INFINITY, INFINITY, false}};
+  FitResult result;
+  FillParameterTable(specs, {inertia, bias}, cov, true, dof, &result);
+  FitStatistics& st = result.stats;
+  st.n = static_cast<size_t>(n);
+  st.k = 2;
+  st.rss = r.squaredNorm();
+  st.s2 = s2;
+  st.rmse = std::sqrt(st.rss / static_cast<double>(n));
+  const double mean = Y.mean();
+  const double tss = (Y.array() - mean).square().sum();
+  st.r2 = tss > 0 ? 1.0 - st.rss / tss : NAN;
+  const double nn = static_cast<double>(n);
+  st.aicc = nn * std::log(std::max(st.rss, 1e-300) / nn) + 4.0 + 12.0 / (nn - 3.0);
+  st.bic = nn * std::log(std::max(st.rss, 1e-300) / nn) + 2.0 * std::log(nn);
+  result.rank = 2;
+  result.slot = "rotational";
+  result.form_id = "rotational.crankshaft";
+  result.converged = true;
+  result.solver_summary = fmt::format(
+      "least squares over {} windows of {:g} s: speed change against the integral of T_b - "
+      "P_load / w",
+      n, kWindow);
+  result.residuals.assign(r.data(), r.data() + r.size());
+  if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
+  result.warnings.push_back("residuals and RMSE in rad/s of speed change per window");
   return result;
 }
 

@@ -19,4 +19,8 @@ FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model);
 // Pm(t) at the log's times for a manifold volume (the first sample's Pm as the start).
 std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& model, double volume);
 
+// The rotational slot from a load-step log (time, speed, brake torque, load power): the
+// inertia I of 4.76, I dw/dt = T_b - P_load / w, and a constant torque bias of the sensors.
+FitResult FitCrankshaftInertia(const DynoLog& log);
+
 }  // namespace mvemcal

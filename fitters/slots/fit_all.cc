@@ -174,7 +174,14 @@ FitAllReport FitAll(const Dataset& dataset) {
       report.text += fmt::format("{:<9} not fitted: {}\n", "manifold", e.what());
     }
   }
-  for (const char* slot : {"rotational", "fuel_film"}) {
+  if (by_slot.count("rotational") != 0) {
+    try {
+      keep("rotational", FitCrankshaftInertia(by_slot["rotational"].front()), 1);
+    } catch (const InputError& e) {
+      report.text += fmt::format("{:<9} not fitted: {}\n", "rotational", e.what());
+    }
+  }
+  for (const char* slot : {"fuel_film"}) {
     if (by_slot.count(slot) != 0) {
       report.text += fmt::format("{:<9} not fitted: this dynamic fitter is not built yet\n", slot);
     }

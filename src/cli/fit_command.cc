@@ -273,6 +273,31 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       std::cout << Report(result);
     });
   }
+  {
+    struct RotationalOptions {
+      std::string engine, data, columns, out;
+    };
+    auto ro = std::make_shared<RotationalOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "rotational", "Fit the crankshaft inertia to a load-step log (speed, torque, load power)");
+    m->add_option("--engine", ro->engine, "engine.json")->required();
+    m->add_option("--data", ro->data, "Load-step time series")->required();
+    m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
+    m->add_option("--out", ro->out, "Fit result JSON")->required();
+    m->callback([ro, command_line]() {
+      const EngineSpec engine = LoadEngineSpec(ro->engine);
+      ReadOptions read;
+      read.engine = &engine;
+      if (!ro->columns.empty()) read.column_map = LoadColumnMap(ro->columns);
+      read.required = {"time", "engine_speed", "brake_torque", "load_power"};
+      read.use = "the crankshaft fit";
+      FitResult result = FitCrankshaftInertia(ReadDynoLog(ro->data, read));
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
+    });
+  }
   RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
                   command_line);
   RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);

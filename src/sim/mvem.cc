@@ -153,6 +153,7 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   const SlotParameters& load = set.at("load");
   m.load_ = SlotFunction::FromForm(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
+  if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");
   if (set.has("fuel_film")) {
     const SlotParameters& ff = set.at("fuel_film");
     m.set_fuel_film(Form(ff.form_id, Slot::kFuelFilm, set, "fuel_film"), ff.values);

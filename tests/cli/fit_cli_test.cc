@@ -162,12 +162,12 @@ TEST(FitCli, FitAllWritesTheParameterSet) {
   const auto r = RunMvemcal("fit all --dataset " + d + " --out " + out, "fit_all");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
-  for (const char* slot : {"throttle", "ve", "losses", "thermal", "load", "manifold"}) {
+  for (const char* slot :
+       {"throttle", "ve", "losses", "thermal", "load", "manifold", "rotational"}) {
     ASSERT_TRUE(j["slots"].contains(slot)) << slot;
     EXPECT_TRUE(j["slots"][slot]["converged"].get<bool>()) << slot;
   }
   EXPECT_EQ(j["engine"]["cylinders"], 4);
-  EXPECT_NE(r.out.find("rotational not fitted"), std::string::npos) << r.out;
   // The manifold volume from the throttle steps, near the truth (4 L, truth.json).
   EXPECT_NEAR(j["slots"]["manifold"]["parameters"][0]["value"].get<double>(), 0.004, 0.0002);
   EXPECT_EQ(RunMvemcal("fit all --dataset /nonexistent --out " + out, "fit_all_bad").exit_code, 2);

@@ -40,3 +40,20 @@ TEST(ManifoldFit, RecoversAKnownVolumeAndTheBundledTruth) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The crankshaft inertia from the bundled load steps against its truth (0.2 kg m^2).
+TEST(CrankshaftFit, RecoversTheBundledInertia) {
+  const Dataset d = LoadDataset(kDataset);
+  const FitResult fit = FitCrankshaftInertia(d.LogsFor("rotational").front());
+  const ParameterEstimate& i = fit.param("inertia");
+  EXPECT_NEAR(i.value, 0.2, 0.01);
+  EXPECT_LT(i.ci_low, 0.2);
+  EXPECT_GT(i.ci_high, 0.2);
+  EXPECT_LT(std::abs(fit.param("torque_bias").value), 0.5);
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -1,0 +1,32 @@
+#include "fitters/dynamic/one_parameter.h"
+
+#include <boost/math/tools/minima.hpp>
+#include <cmath>
+
+namespace mvemcal {
+
+FitResult FitOneParameter(const std::function<Eigen::VectorXd(double)>& residuals,
+                          const std::vector<double>& observed, const ParameterSpec& spec) {
+  auto rss = [&](double log_p) { return residuals(std::exp(log_p)).squaredNorm(); };
+  const auto best =
+      boost::math::tools::brent_find_minima(rss, std::log(spec.lower), std::log(spec.upper), 24);
+  const double p = std::exp(best.first);
+  const Eigen::VectorXd r = residuals(p);
+  const double h = 1e-3 * p;
+  Eigen::MatrixXd J(r.size(), 1);
+  // d(simulated)/dp: the residual is measured - simulated.
+  J.col(0) = (residuals(p - h) - residuals(p + h)) / (2.0 * h);
+  ParameterSpec s = spec;
+  s.start = p;
+  FitResult result;
+  StatisticsFromJacobian(J, r, observed, std::vector<double>(observed.size(), 1.0), {s}, {p},
+                         LeastSquaresOptions{}, &result);
+  result.converged = true;
+  result.residuals.assign(r.data(), r.data() + r.size());
+  result.warnings.push_back(
+      "fitted by simulation to a time series: its residuals are correlated, so the interval "
+      "is optimistic");
+  return result;
+}
+
+}  // namespace mvemcal

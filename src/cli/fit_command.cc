@@ -65,16 +65,30 @@ struct FitThrottleOptions {
   std::string out;
 };
 
-void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
+// `fit throttle`, and `fit pressure` (the same fit, named by its f: --form F with --g G,
+// reported as the pressure slot).
+void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pressure) {
   auto o = std::make_shared<FitThrottleOptions>();
-  CLI::App* cmd = fit->add_subcommand(
-      "throttle", "Fit M_thr * g(phi) * f(Pm/P0) to throttle-flow points of dyno logs");
+  auto g_form = std::make_shared<std::string>("g.poly3");
+  if (pressure) o->form = "f.crossley_cook";
+  CLI::App* cmd =
+      pressure
+          ? fit->add_subcommand("pressure",
+                                "Fit a pressure-ratio function f(Pm/P0) (with M_thr and a "
+                                "throttle angle function --g) to throttle-flow points")
+          : fit->add_subcommand(
+                "throttle", "Fit M_thr * g(phi) * f(Pm/P0) to throttle-flow points of dyno logs");
+  if (pressure) {
+    cmd->add_option("--g", *g_form, "The throttle angle form fitted with it")
+        ->capture_default_str();
+  }
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
   cmd->add_option("--form", o->form,
-                  "G*F (M_thr g f) or CD*AREA (the physical C_d A_thr isentropic flow), ids as "
-                  "`mvemcal forms` prints them")
+                  pressure ? "The pressure form F, as `mvemcal forms` prints it"
+                           : "G*F (M_thr g f) or CD*AREA (the physical C_d A_thr isentropic "
+                             "flow), ids as `mvemcal forms` prints them")
       ->capture_default_str();
   cmd->add_option("--expr", o->expr,
                   "User-defined g or f replacing that part of --form, e.g. \"g = a0 + "
@@ -91,7 +105,15 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
-  cmd->callback([o, command_line]() {
+  cmd->callback([o, g_form, pressure, command_line]() {
+    if (pressure) {
+      if (o->form.find('*') != std::string::npos) {
+        throw InputError(
+            fmt::format("--form: '{}': give the pressure form alone (and --g)", o->form));
+      }
+      RequireForm(o->form, Slot::kPressure);
+      o->form = *g_form + "*" + o->form;
+    }
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read;
     read.engine = &engine;
@@ -134,6 +156,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line) {
     options.least_squares.loss = o->loss;
     options.least_squares.loss_scale = o->loss_scale;
     FitResult result = FitThrottle(points, engine.FormConstants(), options);
+    if (pressure) result.slot = "pressure";
     result.version = kVersion;
     result.command_line = command_line;
     WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
@@ -227,7 +250,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
 void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
   fit->require_subcommand(1);
-  RegisterFitThrottle(fit, command_line);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/false);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/true);
   {
     auto dataset = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();

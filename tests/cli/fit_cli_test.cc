@@ -195,5 +195,26 @@ TEST(FitCli, FrictionAndPumpingFitMotoringLogsOnly) {
   EXPECT_FALSE(FileExists(bad));
 }
 
+TEST(FitCli, PressureSlotFitsAnFWithItsG) {
+  const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/fit_cli_pressure.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit pressure --engine " + d + "/engine.json --data " + d +
+                                "/throttle_sweep.csv --form f.hendricks --g g.poly3 --out " + out,
+                            "fit_pressure");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["slot"], "pressure");
+  EXPECT_EQ(j["form"], "g.poly3*f.hendricks");
+  bool has_p1 = false;
+  for (const auto& p : j["parameters"]) has_p1 = has_p1 || p["name"] == "p1";
+  EXPECT_TRUE(has_p1);
+  const auto bad = RunMvemcal("fit pressure --engine " + d + "/engine.json --data " + d +
+                                  "/throttle_sweep.csv --form g.poly3 --out " + out + ".bad",
+                              "fit_pressure_bad");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_FALSE(FileExists(out + ".bad"));
+}
+
 }  // namespace
 }  // namespace mvemcal

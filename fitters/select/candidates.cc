@@ -151,6 +151,12 @@ std::shared_ptr<FormInfo> ExpressionFor(const std::string& text, char target,
                             selection.start);
 }
 
+// The reference of the pressure functions' figure (the seed's 4.5).
+Curve IsentropicStandard(const Constants& c) {
+  return CurveOf(RequireForm("f.isentropic", Slot::kPressure), {}, c, "f",
+                 "isentropic standard (4.7)", 0.0, 1.0, 1.0);
+}
+
 }  // namespace
 
 ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constants& c,
@@ -162,8 +168,7 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
   ThrottleFitOptions o = base;
   o.max_pressure_ratio = 1.0;  // already applied
   o.physical = false;
-  problem.reference_curves.push_back(CurveOf(RequireForm("f.isentropic", Slot::kPressure), {}, c,
-                                             "f", "isentropic standard (4.7)", 0.0, 1.0, 1.0));
+  problem.reference_curves.push_back(IsentropicStandard(c));
   const std::vector<const FormInfo*> gs = FormsOf(Slot::kThrottleAngle);
   const std::vector<const FormInfo*> fs = FormsOf(Slot::kPressure);
   for (const FormInfo* g : gs) {
@@ -224,8 +229,7 @@ ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constan
   o.max_pressure_ratio = 1.0;
   o.physical = false;
   o.g_form = g.id;
-  const FormInfo& isentropic = RequireForm("f.isentropic", Slot::kPressure);
-  Curve standard = CurveOf(isentropic, {}, c, "f", "isentropic standard (4.7)", 0.0, 1.0, 1.0);
+  const Curve standard = IsentropicStandard(c);
   problem.reference_curves.push_back(standard);
   auto add = [&](ThrottleFitOptions e, const FormInfo& f) {
     Candidate cand = ThrottleCandidate(data, e, f.id);

@@ -111,10 +111,7 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
     SimState zb;
     stepper.calc_state(b, zb);
     z = zb;
-    record(z, b);
-    if (!options.record) {
-      // keep only segment ends
-    }
+    record(z, b);  // every segment end, also when not recording the output times
   }
   for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * kScale[i];
   trace.rhs_evaluations = rhs;

@@ -40,7 +40,7 @@ mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc fitter
 
 set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_dynamic_fitters mvemcal_synth)
-mvemcal_test(sim_test sim/simulator_test.cc sim/manifold_fit_test.cc)
+mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc sim/manifold_fit_test.cc)
 
 set(MVEMCAL_TEST_LIBS mvemcal_validate mvemcal_dynamic_fitters)
 mvemcal_test(validate_test validate/validation_test.cc)
@@ -48,6 +48,6 @@ mvemcal_test(validate_test validate/validation_test.cc)
 set(MVEMCAL_TEST_LIBS mvemcal_pipeline)
 mvemcal_test(pipeline_test pipeline/report_drift_test.cc)
 
-mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc
+mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc cli/simulate_cli_test.cc
   cli/compare_cli_test.cc)
 add_dependencies(cli_test mvemcal)

@@ -199,8 +199,12 @@ class Mvem {
       s.wall_fraction = y[2];
       s.film_time_constant = y[3];
     }
-    s.lambda = ScalarPart(fuel) > 1e-12 ? T(s.fresh_air_flow / (fuel * c_.stoichiometric_afr))
-                                        : T(u.lambda);
+    // Without a film the cylinders get the metered fuel and lambda is the target exactly: a
+    // recomputed ratio would round to either side of 1 and flip the branch of a form that is
+    // piecewise in lambda (Hendricks' eta_lambda), a noise the step control then chases.
+    s.lambda = film_ != nullptr && ScalarPart(fuel) > 1e-12
+                   ? T(s.fresh_air_flow / (fuel * c_.stoichiometric_afr))
+                   : T(u.lambda);
     sig[static_cast<int>(SimSignal::kLambda)] = s.lambda;
     s.eta_i = eta_i_(c_, sig);
     s.friction_power = friction_(c_, sig);

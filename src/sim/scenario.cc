@@ -109,7 +109,8 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   static const char* kKeys[] = {
       "name",           "end_time", "output_interval",    "initial_speed", "speed",
       "load_steps",     "lambda",   "spark_advance",      "controller",    "speed_trace",
-      "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature"};
+      "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature",
+      "stepper"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
@@ -163,7 +164,23 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
         Quantity(j["egr_temperature"], Dimension::kTemperature, "egr_temperature", path);
   }
   if (j.contains("relative_tolerance")) {
+    if (!j["relative_tolerance"].is_number()) {
+      throw InputError(path, 0, 0, "\"relative_tolerance\": expected a number");
+    }
     s->relative_tolerance = j["relative_tolerance"].get<double>();
+    if (!(s->relative_tolerance > 0.0 && s->relative_tolerance < 0.1)) {
+      throw InputError(path, 0, 0, "\"relative_tolerance\": expected a number in (0, 0.1)");
+    }
+  }
+  if (j.contains("stepper")) {
+    const std::string name = j["stepper"].is_string() ? j["stepper"].get<std::string>() : "";
+    if (name == StepperName(Stepper::kRosenbrock4)) {
+      s->stepper = Stepper::kRosenbrock4;
+    } else if (name == StepperName(Stepper::kDormandPrince5)) {
+      s->stepper = Stepper::kDormandPrince5;
+    } else {
+      throw InputError(path, 0, 0, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\"");
+    }
   }
   if (j.contains("controller")) {
     const nlohmann::json& c = j["controller"];
@@ -202,6 +219,10 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
 }
 
 }  // namespace
+
+const char* StepperName(Stepper s) {
+  return s == Stepper::kRosenbrock4 ? "rosenbrock4" : "dopri5";
+}
 
 std::vector<Scenario> LoadScenarios(const std::string& path) {
   std::ifstream in(path);

@@ -15,6 +15,7 @@
 //     "controller": {"kp": 0.01, "ki": 0.02, "kd": 0.0005, "derivative_filter": "0.05 s",
 //                    "tracking": "0.5 s"},
 //     "speed_trace": "cycle.csv" | "throttle_trace": "measured.csv",
+//     "stepper": "rosenbrock4" | "dopri5", "relative_tolerance": 1e-5,
 //     "cases": [{"name": "3000 rpm", "speed": [...]}, ...] }
 // A case overrides any key of the scenario it sits in. Trace CSVs are dyno logs (time and
 // engine_speed or throttle_angle columns, any unit).
@@ -38,6 +39,11 @@ struct LoadStep {
   double power = 0.0;  // W, added from `at` on
 };
 
+// The integrator (sim/simulator.h): Rosenbrock 4(3) with the model's exact Jacobian (the
+// default: the manifold mode makes the loop stiff at speed), or Dormand-Prince 5(4).
+enum class Stepper { kRosenbrock4, kDormandPrince5 };
+const char* StepperName(Stepper s);
+
 struct Scenario {
   std::string name = "scenario";
   double end_time = 120.0;
@@ -52,7 +58,8 @@ struct Scenario {
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
-  double relative_tolerance = 1e-6;
+  Stepper stepper = Stepper::kRosenbrock4;
+  double relative_tolerance = 1e-4;  // and the absolute one, on the scaled states
   // The times the scenario's inputs change law (steps, ramp ends, load steps), sorted.
   std::vector<double> Breakpoints() const;
   // The phases whose steady ends the validation tables read: [start, end) pairs.

@@ -1,5 +1,7 @@
 #include "sim/simulator.h"
 
+#include "sim/rosenbrock.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,10 +13,6 @@ namespace mvemcal {
 namespace {
 
 namespace odeint = boost::numeric::odeint;
-
-// Integration variables: the state divided by these.
-// Pm in kPa; the film's state in mg or mg/s.
-constexpr SimState kScale = {1e3, 1.0, 1.0, 1.0, 1.0, 1e-6};
 
 }  // namespace
 
@@ -39,6 +37,138 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   return u;
 }
 
+namespace {
+
+using RosenbrockStepper = Rosenbrock4Dense<kStates>;
+using RosenbrockVector = RosenbrockStepper::Vector;
+using RosenbrockMatrix = RosenbrockStepper::Matrix;
+
+// The integration of one scenario: the scaled right-hand side, its Jacobian, the samples.
+class Run {
+ public:
+  Run(const Mvem& model, const Scenario& scenario, const SimulationOptions& options, Trace* trace)
+      : model_(model), scenario_(scenario), options_(options), trace_(trace) {}
+
+  template <typename State>
+  void Rhs(const State& z, State& dz, double t) {
+    ++trace_->rhs_evaluations;
+    SimState x, dx;
+    for (int i = 0; i < kStates; ++i) x[i] = z[i] * kScale[i];
+    const MvemInputs u = ScenarioInputs(model_, scenario_, t, segment_start_);
+    model_.CalcTimeDerivatives(x.data(), u, dx.data(), static_cast<MvemSignals<double>*>(nullptr));
+    for (int i = 0; i < kStates; ++i) dz[i] = dx[i] / kScale[i];
+  }
+
+  // d(dz/dt)/dz from one evaluation of the model under the Jet (exact), and d(dz/dt)/dt. A
+  // column that is not finite (the isentropic f has an infinite slope at Pm = P0, where the
+  // default scenario starts) is replaced by a central difference.
+  void Jacobian(const RosenbrockVector& z, RosenbrockMatrix& jac, double t,
+                RosenbrockVector& dfdt) {
+    ++trace_->jacobian_evaluations;
+    const MvemInputs u = ScenarioInputs(model_, scenario_, t, segment_start_);
+    FitJet x[kStates], dx[kStates];
+    for (int i = 0; i < kStates; ++i) {
+      x[i] = FitJet(z[i] * kScale[i]);
+      x[i].v[i] = kScale[i];
+    }
+    model_.CalcTimeDerivatives(x, u, dx, static_cast<MvemSignals<FitJet>*>(nullptr));
+    for (int i = 0; i < kStates; ++i) {
+      for (int j = 0; j < kStates; ++j) jac(i, j) = dx[i].v[j] / kScale[i];
+    }
+    for (int j = 0; j < kStates; ++j) {
+      bool finite = true;
+      for (int i = 0; i < kStates; ++i) finite = finite && std::isfinite(jac(i, j));
+      if (finite) continue;
+      const double h = 1e-7 * (1.0 + std::abs(z[j]));
+      RosenbrockVector zp = z, zm = z, fp, fm;
+      zp[j] += h;
+      zm[j] -= h;
+      Rhs(zp, fp, t);
+      Rhs(zm, fm, t);
+      for (int i = 0; i < kStates; ++i) jac(i, j) = (fp[i] - fm[i]) / (2.0 * h);
+    }
+    // The inputs' time dependence (ramps, traces); none in most segments.
+    const double h = 1e-6 * (1.0 + std::abs(t));
+    const MvemInputs u1 = ScenarioInputs(model_, scenario_, t + h, segment_start_);
+    const bool constant = u1.speed_reference == u.speed_reference &&
+                          u1.load_step == u.load_step &&
+                          (u1.throttle_override == u.throttle_override ||
+                           (std::isnan(u1.throttle_override) && std::isnan(u.throttle_override)));
+    if (constant) {
+      for (int i = 0; i < kStates; ++i) dfdt[i] = 0.0;
+      return;
+    }
+    RosenbrockVector f0, f1;
+    Rhs(z, f0, t);
+    Rhs(z, f1, t + h);
+    for (int i = 0; i < kStates; ++i) dfdt[i] = (f1[i] - f0[i]) / h;
+  }
+
+  template <typename State>
+  void Record(const State& z, double t) {
+    TraceSample s;
+    s.time = t;
+    for (int i = 0; i < kStates; ++i) s.state[i] = z[i] * kScale[i];
+    s.inputs = ScenarioInputs(model_, scenario_, t, segment_start_);
+    SimState dx;
+    model_.CalcTimeDerivatives(s.state.data(), s.inputs, dx.data(), &s.signals);
+    std::vector<TraceSample>& samples = trace_->samples;
+    if (!samples.empty() && std::abs(samples.back().time - t) < 1e-12) {
+      samples.back() = s;
+    } else {
+      samples.push_back(s);
+    }
+  }
+
+  // Segment by segment from z (scaled) at 0 to the end; z holds the end state.
+  template <typename DenseStepper, typename System, typename State>
+  void Integrate(DenseStepper& stepper, System& system, State& z) {
+    std::vector<double> bounds = {0.0};
+    for (double b : scenario_.Breakpoints()) bounds.push_back(b);
+    bounds.push_back(scenario_.end_time);
+    Record(z, 0.0);
+    size_t next_output = 1;
+    State zi = z;
+    for (size_t k = 0; k + 1 < bounds.size(); ++k) {
+      const double a = bounds[k], b = bounds[k + 1];
+      if (b <= a) continue;
+      segment_start_ = a;
+      stepper.initialize(z, a, std::min(options_.initial_step, b - a));
+      while (true) {
+        // Outputs inside the current step, by dense interpolation.
+        while (options_.record) {
+          const double t_out = static_cast<double>(next_output) * scenario_.output_interval;
+          if (t_out > b + 1e-12 || t_out > stepper.current_time() + 1e-12) break;
+          stepper.calc_state(t_out, zi);
+          Record(zi, t_out);
+          ++next_output;
+        }
+        if (stepper.current_time() >= b - 1e-12) break;
+        stepper.do_step(system);
+        ++trace_->steps;
+      }
+      stepper.calc_state(b, zi);
+      z = zi;
+      Record(z, b);  // every segment end, also when not recording the output times
+    }
+  }
+
+ private:
+  // Integration variables: the state divided by these (Pm in kPa; the film in mg or mg/s).
+  static constexpr SimState kScale = {1e3, 1.0, 1.0, 1.0, 1.0, 1e-6};
+
+  const Mvem& model_;
+  const Scenario& scenario_;
+  const SimulationOptions& options_;
+  Trace* trace_;
+  double segment_start_ = 0.0;
+
+ public:
+  static double Scale(int i) { return kScale[static_cast<size_t>(i)]; }
+};
+
+}  // namespace
+
 Trace Simulate(const Mvem& base_model, const Scenario& scenario, const SimulationOptions& options) {
   // A scenario with its own gains runs on a copy of the model.
   std::unique_ptr<Mvem> tuned;
@@ -52,69 +182,31 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
   const Mvem& model = tuned ? *tuned : base_model;
   Trace trace;
   trace.name = scenario.name;
-  std::vector<double> bounds = {0.0};
-  for (double b : scenario.Breakpoints()) bounds.push_back(b);
-  bounds.push_back(scenario.end_time);
-
-  const MvemInputs u0 = ScenarioInputs(model, scenario, 0.0, 0.0);
-  SimState x = model.InitialState(scenario.initial_speed, u0);
-  SimState z;
-  for (int i = 0; i < kStates; ++i) z[i] = x[i] / kScale[i];
-
-  double segment_start = 0.0;
-  size_t rhs = 0;
-  auto system = [&](const SimState& zz, SimState& dz, double t) {
-    ++rhs;
-    SimState xx;
-    for (int i = 0; i < kStates; ++i) xx[i] = zz[i] * kScale[i];
-    const MvemInputs u = ScenarioInputs(model, scenario, t, segment_start);
-    SimState dx;
-    model.CalcTimeDerivatives(xx.data(), u, dx.data(), static_cast<MvemSignals<double>*>(nullptr));
-    for (int i = 0; i < kStates; ++i) dz[i] = dx[i] / kScale[i];
-  };
-  auto record = [&](const SimState& zz, double t) {
-    TraceSample s;
-    s.time = t;
-    for (int i = 0; i < kStates; ++i) s.state[i] = zz[i] * kScale[i];
-    s.inputs = ScenarioInputs(model, scenario, t, segment_start);
-    SimState dx;
-    model.CalcTimeDerivatives(s.state.data(), s.inputs, dx.data(), &s.signals);
-    if (!trace.samples.empty() && std::abs(trace.samples.back().time - t) < 1e-12) {
-      trace.samples.back() = s;
-    } else {
-      trace.samples.push_back(s);
-    }
-  };
-  const double rtol = scenario.relative_tolerance;
-  auto stepper = odeint::make_dense_output(rtol, rtol, odeint::runge_kutta_dopri5<SimState>());
-  record(z, 0.0);
-  size_t next_output = 1;
-  for (size_t k = 0; k + 1 < bounds.size(); ++k) {
-    const double a = bounds[k], b = bounds[k + 1];
-    if (b <= a) continue;
-    segment_start = a;
-    stepper.initialize(z, a, std::min(options.initial_step, b - a));
-    while (true) {
-      // Outputs inside the current step, by dense interpolation.
-      while (options.record) {
-        const double t_out = static_cast<double>(next_output) * scenario.output_interval;
-        if (t_out > b + 1e-12 || t_out > stepper.current_time() + 1e-12) break;
-        SimState zi;
-        stepper.calc_state(t_out, zi);
-        record(zi, t_out);
-        ++next_output;
-      }
-      if (stepper.current_time() >= b - 1e-12) break;
-      stepper.do_step(system);
-      ++trace.steps;
-    }
-    SimState zb;
-    stepper.calc_state(b, zb);
-    z = zb;
-    record(z, b);  // every segment end, also when not recording the output times
+  trace.stepper = scenario.stepper;
+  Run run(model, scenario, options, &trace);
+  const SimState x0 =
+      model.InitialState(scenario.initial_speed, ScenarioInputs(model, scenario, 0.0, 0.0));
+  const double tol = scenario.relative_tolerance;
+  if (scenario.stepper == Stepper::kRosenbrock4) {
+    RosenbrockVector z;
+    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / Run::Scale(i);
+    RosenbrockStepper stepper(tol, tol);
+    auto rhs = [&run](const RosenbrockVector& zz, RosenbrockVector& dz, double t) {
+      run.Rhs(zz, dz, t);
+    };
+    auto jacobian = [&run](const RosenbrockVector& zz, RosenbrockMatrix& j, double t,
+                           RosenbrockVector& dfdt) { run.Jacobian(zz, j, t, dfdt); };
+    auto system = std::make_pair(rhs, jacobian);
+    run.Integrate(stepper, system, z);
+    for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * Run::Scale(i);
+  } else {
+    SimState z;
+    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / Run::Scale(i);
+    auto stepper = odeint::make_dense_output(tol, tol, odeint::runge_kutta_dopri5<SimState>());
+    auto rhs = [&run](const SimState& zz, SimState& dz, double t) { run.Rhs(zz, dz, t); };
+    run.Integrate(stepper, rhs, z);  // odeint takes the system by value
+    for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * Run::Scale(i);
   }
-  for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * kScale[i];
-  trace.rhs_evaluations = rhs;
   return trace;
 }
 

@@ -1,6 +1,10 @@
 #pragma once
-// Runs the MVEM over a scenario with Boost.Odeint's adaptive Dormand-Prince 5(4) and its
-// dense output. The scenario's discontinuities (speed steps, ramp ends, load steps) split the
+// Runs the MVEM over a scenario with one of Boost.Odeint's adaptive steppers and its dense
+// output: Rosenbrock 4(3) (the default) with the exact Jacobian of the templated model under
+// the Jet, or Dormand-Prince 5(4). The loop is stiff where it sits still: the manifold's
+// filling mode is -15 1/s at 3000 rpm and -65 1/s at 5000 rpm, so Dormand-Prince is held to
+// steps of ~0.2 and ~0.05 s by stability in the steady phases whatever the tolerance, while
+// Rosenbrock's steps grow to the phase's length; in the transients both follow the accuracy. The scenario's discontinuities (speed steps, ramp ends, load steps) split the
 // run into segments: each segment's inputs follow one smooth law, extended past its end, so no
 // step straddles a jump and the step size never collapses; the stepper restarts at each
 // boundary from the dense-output state there. The states are scaled (Pm in kPa) so one
@@ -25,8 +29,10 @@ struct Trace {
   std::string name;
   std::vector<TraceSample> samples;  // at the output times (and every segment end)
   SimState final_state{};
+  Stepper stepper = Stepper::kRosenbrock4;
   size_t steps = 0;
   size_t rhs_evaluations = 0;
+  size_t jacobian_evaluations = 0;  // Rosenbrock only
   // The sample nearest to t (the last one at or before it).
   const TraceSample& At(double t) const;
 };

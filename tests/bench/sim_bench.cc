@@ -18,9 +18,13 @@ const Mvem& BundledModel() {
   return model;
 }
 
-void BM_SimulateChapter6(benchmark::State& state) {
+// One case of the default scenario with its default stepper (Rosenbrock 4(3), the Jet's
+// Jacobian) and tolerance; /dopri5 the same case with Dormand-Prince 5(4) at the same
+// tolerance, the baseline of the same process.
+void SimulateCase(benchmark::State& state, Stepper stepper) {
   const Mvem& model = BundledModel();
   Scenario scenario = DefaultScenarios()[static_cast<size_t>(state.range(0))];
+  scenario.stepper = stepper;
   SimulationOptions options;
   options.record = false;
   Trace trace;
@@ -28,12 +32,19 @@ void BM_SimulateChapter6(benchmark::State& state) {
     trace = Simulate(model, scenario, options);
     benchmark::DoNotOptimize(trace.final_state);
   }
+  state.SetLabel(scenario.name);
   state.counters["steps"] = static_cast<double>(trace.steps);
   state.counters["rhs"] = static_cast<double>(trace.rhs_evaluations);
+  state.counters["jacobians"] = static_cast<double>(trace.jacobian_evaluations);
   state.counters["real_time_factor"] = benchmark::Counter(
       scenario.end_time * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
+void BM_SimulateChapter6(benchmark::State& state) { SimulateCase(state, Stepper::kRosenbrock4); }
+void BM_SimulateChapter6Dopri5(benchmark::State& state) {
+  SimulateCase(state, Stepper::kDormandPrince5);
+}
 BENCHMARK(BM_SimulateChapter6)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulateChapter6Dopri5)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_MvemDerivatives(benchmark::State& state) {
   const Mvem& model = BundledModel();

@@ -28,7 +28,9 @@ const Mvem& Bundled() {
   return model;
 }
 
-TEST(Simulator, ManifoldFillingIsTheExactExponential) {
+class BothSteppers : public ::testing::TestWithParam<Stepper> {};
+
+TEST_P(BothSteppers, ManifoldFillingIsTheExactExponential) {
   // Constant throttle flow m0 (a flat table), constant eta_v and a speed held by an inertia
   // of 1e15 kg m^2: dPm/dt = R Tm / Vm (m0 - a Pm), a = eta_v Vd n / (120 R Tm).
   const EngineSpec e = synth::ReferenceEngineSpec();
@@ -47,6 +49,7 @@ TEST(Simulator, ManifoldFillingIsTheExactExponential) {
   s.end_time = 1.0;
   s.output_interval = 0.01;
   s.relative_tolerance = 1e-8;
+  s.stepper = GetParam();
   s.trace_time = {0.0, 10.0};
   s.trace_throttle = {0.5, 0.5};  // open loop
   const Trace trace = Simulate(m, s);
@@ -60,17 +63,21 @@ TEST(Simulator, ManifoldFillingIsTheExactExponential) {
     const double exact = p_inf + (p0 - p_inf) * std::exp(-x.time / tau);
     worst = std::max(worst, std::abs(x.state[kPm] - exact) / exact);
   }
-  // Dormand-Prince 5(4) at relative tolerance 1e-8: the global error stays below 1e-6.
+  // Either stepper at relative tolerance 1e-8: the global error stays below 1e-6.
   EXPECT_LT(worst, 1e-6) << "tau " << tau;
   EXPECT_GT(trace.samples.size(), 100u);
 }
 
-TEST(Simulator, EndStateEqualsTheAlgebraicSteadyState) {
+TEST_P(BothSteppers, EndStateEqualsTheAlgebraicSteadyState) {
   const Mvem& m = Bundled();
   Scenario s;
   s.end_time = 300.0;
   s.output_interval = 10.0;
-  s.relative_tolerance = 1e-9;
+  s.stepper = GetParam();
+  // Rosenbrock at its default tolerance (1e-4); Dormand-Prince needs 1e-9: held at its
+  // stability limit in a steady state, its step control leaves an error of the order of
+  // the tolerance (3e-5 at 1e-4) where Rosenbrock's error vanishes with the derivatives.
+  if (GetParam() == Stepper::kDormandPrince5) s.relative_tolerance = 1e-9;
   s.initial_speed = 2500.0 * kRpm;
   const Trace trace = Simulate(m, s);
   const MvemInputs u = ScenarioInputs(m, s, s.end_time, 0.0);
@@ -86,6 +93,45 @@ TEST(Simulator, EndStateEqualsTheAlgebraicSteadyState) {
   const SteadyPoint closure = SteadyStateAtAngle(m, u.speed_reference, steady.angle, u);
   ASSERT_TRUE(closure.ok) << closure.why;
   EXPECT_NEAR(closure.manifold_pressure, steady.manifold_pressure, 1e-9 * steady.manifold_pressure);
+}
+
+INSTANTIATE_TEST_SUITE_P(Simulator, BothSteppers,
+                         ::testing::Values(Stepper::kRosenbrock4, Stepper::kDormandPrince5),
+                         [](const auto& p) { return std::string(StepperName(p.param)); });
+
+// The default stepper and tolerance against Dormand-Prince at 1e-10 over every chapter-6
+// case: the whole trajectory (not only the steady ends) within 5e-4, the steady ends within
+// 1e-6; and without a fuel film lambda is the scenario's exactly (a recomputed ratio rounded
+// across 1 flips Hendricks' piecewise eta_lambda).
+TEST(Simulator, DefaultStepperFollowsATightReference) {
+  const Mvem& m = Bundled();
+  for (const Scenario& s : DefaultScenarios()) {
+    EXPECT_EQ(s.stepper, Stepper::kRosenbrock4);
+    Scenario tight = s;
+    tight.stepper = Stepper::kDormandPrince5;
+    tight.relative_tolerance = 1e-10;
+    const Trace fast = Simulate(m, s);
+    const Trace ref = Simulate(m, tight);
+    ASSERT_EQ(fast.samples.size(), ref.samples.size()) << s.name;
+    double worst_pm = 0.0, worst_speed = 0.0;
+    for (size_t i = 0; i < ref.samples.size(); ++i) {
+      const TraceSample& a = fast.samples[i];
+      const TraceSample& b = ref.samples[i];
+      ASSERT_DOUBLE_EQ(a.time, b.time);
+      worst_pm = std::max(worst_pm, std::abs(a.state[kPm] - b.state[kPm]) / b.state[kPm]);
+      worst_speed =
+          std::max(worst_speed, std::abs(a.state[kSpeed] - b.state[kSpeed]) / b.state[kSpeed]);
+      ASSERT_EQ(a.signals.lambda, s.lambda) << s.name << " t " << a.time;
+    }
+    EXPECT_LT(worst_pm, 5e-4) << s.name;
+    EXPECT_LT(worst_speed, 5e-4) << s.name;
+    for (int i : {kPm, kSpeed}) {
+      EXPECT_NEAR(fast.final_state[i], ref.final_state[i], 1e-6 * ref.final_state[i]) << s.name;
+    }
+    // Stiffness: the Rosenbrock steps grow through the steady phases where Dormand-Prince is
+    // held by stability.
+    EXPECT_LT(3 * fast.steps, ref.steps) << s.name;
+  }
 }
 
 TEST(Simulator, PidReachesEverySetpointAndSaturatesOnBigSteps) {

@@ -1,0 +1,142 @@
+// `mvemcal simulate` and `mvemcal validate` end to end on the committed parameter set of the
+// bundled engine: a speed step to 3000 rpm settles at the setpoint with both steppers and the
+// two traces agree; the validation tables are written; a bad scenario or option exits 2,
+// names the file and key, and writes nothing.
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/test_util.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::FileExists;
+using mvemcal::testing::ReadFile;
+using mvemcal::testing::RunMvemcal;
+
+const std::string kRoot = std::string(MVEMCAL_TEST_DATA_DIR) + "/..";
+const std::string kParams = kRoot + "/reports/reference-engine/parameters.json";
+
+std::string WriteText(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The CSV's rows as columns by header name.
+std::vector<std::vector<std::string>> Rows(const std::string& csv) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(csv);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::istringstream l(line);
+    std::string c;
+    while (std::getline(l, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+size_t Column(const std::vector<std::string>& header, const std::string& name) {
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) return i;
+  }
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+TEST(SimulateCli, SpeedStepSettlesWithBothSteppersAndTheyAgree) {
+  const std::string scenario = WriteText(
+      "sim_cli_step.json",
+      R"({"name": "step", "end_time": "30 s", "output_interval": "0.5 s",
+          "initial_speed": "2000 rpm", "speed": [{"at": "10 s", "ramp": "1 s", "to": "3000 rpm"}],
+          "load_steps": [{"at": "20 s", "power": "2 kW"}]})");
+  std::vector<std::vector<std::vector<std::string>>> traces;
+  for (const std::string stepper : {"rosenbrock4", "dopri5"}) {
+    const std::string out = ::testing::TempDir() + "/sim_cli_" + stepper + ".csv";
+    std::remove(out.c_str());
+    const auto r = RunMvemcal("simulate --params " + kParams + " --scenario " + scenario +
+                                  " --stepper " + stepper + " --tolerance 1e-6 --out " + out,
+                              "sim_" + stepper);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find(stepper), std::string::npos) << r.out;
+    traces.push_back(Rows(ReadFile(out)));
+  }
+  const auto& a = traces[0];
+  const auto& b = traces[1];
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 60u);
+  const auto& header = a[0];
+  for (const char* name : {"time[s]", "engine_speed[rpm]", "manifold_pressure[kPa]",
+                           "throttle_angle[deg]", "throttle_air_flow[kg/s]", "eta_v[-]",
+                           "eta_i[-]", "brake_power[kW]", "net_power[kW]", "brake_torque[N*m]"}) {
+    Column(header, name);
+  }
+  const size_t speed = Column(header, "engine_speed[rpm]");
+  const size_t pm = Column(header, "manifold_pressure[kPa]");
+  const size_t net = Column(header, "net_power[kW]");
+  EXPECT_NEAR(std::stod(a.back()[speed]), 3000.0, 1.0);
+  EXPECT_NEAR(std::stod(a.back()[net]), 0.0, 0.05);  // settled: brake = load
+  for (size_t i = 1; i < a.size(); ++i) {
+    EXPECT_NEAR(std::stod(a[i][speed]), std::stod(b[i][speed]), 1e-3 * std::stod(b[i][speed]))
+        << "row " << i;
+    EXPECT_NEAR(std::stod(a[i][pm]), std::stod(b[i][pm]), 1e-3 * std::stod(b[i][pm]))
+        << "row " << i;
+  }
+}
+
+TEST(SimulateCli, ValidateWritesTheTables) {
+  const std::string dir = ::testing::TempDir() + "/validate_cli";
+  std::filesystem::remove_all(dir);
+  const auto r = RunMvemcal("validate --params " + kParams + " --dataset " + kRoot +
+                                "/datasets/reference-engine --out " + dir,
+                            "validate_ok");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"table_6_1.csv", "closure.csv", "closure_points.csv", "validation.md"}) {
+    EXPECT_TRUE(FileExists(dir + "/" + f)) << f;
+  }
+  const auto rows = Rows(ReadFile(dir + "/table_6_1.csv"));
+  EXPECT_GT(rows.size(), 10u);
+}
+
+TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/sim_cli_should_not_exist.csv";
+  std::remove(out.c_str());
+  struct Case {
+    std::string args, message;
+  };
+  const std::string bad_stepper =
+      WriteText("sim_cli_bad_stepper.json", R"({"stepper": "euler"})");
+  const std::string bad_key = WriteText("sim_cli_bad_key.json", R"({"end_tiem": "3 s"})");
+  const std::string bad_unit = WriteText("sim_cli_bad_unit.json", R"({"end_time": "3 kg"})");
+  const Case cases[] = {
+      {"--scenario " + bad_stepper, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\""},
+      {"--scenario " + bad_key, "unknown key \"end_tiem\""},
+      {"--scenario " + bad_unit, "end_time"},
+      {"--stepper euler", "--stepper: expected rosenbrock4 or dopri5"},
+      {"--tolerance 2", "--tolerance"},
+  };
+  for (const Case& c : cases) {
+    const auto r = RunMvemcal("simulate --params " + kParams + " " + c.args + " --out " + out,
+                              "sim_bad");
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_FALSE(FileExists(out)) << c.args;
+  }
+  // The file is named in the error.
+  const auto r = RunMvemcal("simulate --params " + kParams + " --scenario " + bad_stepper +
+                                " --out " + out,
+                            "sim_bad_name");
+  EXPECT_NE(r.err.find("sim_cli_bad_stepper.json"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace mvemcal

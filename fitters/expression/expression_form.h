@@ -3,6 +3,9 @@
 // symbolic equations of its MapleSim components:
 //   throttle angle:  "g = a0 + a1*cos(phi) + a2*cos(phi)^2"   (phi in rad, phi_deg in deg)
 //   pressure:        "f = 1 - exp(k*(pr - 1))"                 (pr = Pm/P0)
+//   engine slots:    "eta_v = e0 + e1*n + e2*pm", "eta_i = ...", "friction_power = ..." (kW),
+//                    "pumping_power = ..." (kW), "load_power = p6*n_krpm^3" (kW), over
+//                    n [rpm], n_krpm, w [rad/s], pm [kPa], pm_bar, tm [K], lambda, spark [deg]
 // Every other name is a parameter (start values from `start`, 1 when not given). The form is
 // evaluated by the expression program in double and under the fitters' Jet (exact
 // derivatives) and plugs into the slot fitters like a built-in form.
@@ -14,6 +17,9 @@
 #include "forms/registry.h"
 
 namespace mvemcal {
+
+// The variables and outputs, for --help texts.
+std::string ExpressionVariablesHelp();
 
 std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
                                              const std::map<std::string, double>& start);

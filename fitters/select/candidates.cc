@@ -143,12 +143,23 @@ std::shared_ptr<const ThrottleData> UsablePoints(const ThrottlePoints& points, c
   return data;
 }
 
+// The start values of the parameters this expression has (--start serves every --expr).
+std::map<std::string, double> StartFor(const std::string& text,
+                                       const std::map<std::string, double>& start) {
+  const std::vector<std::string> names = Expression::Parse(text, "--expr").names();
+  std::map<std::string, double> own;
+  for (const auto& [name, value] : start) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) own[name] = value;
+  }
+  return own;
+}
+
 std::shared_ptr<FormInfo> ExpressionFor(const std::string& text, char target,
                                         const CandidateSelection& selection) {
   const Expression parsed = Expression::Parse(text, "--expr");
   if (parsed.target() != std::string(1, target)) return nullptr;
   return MakeExpressionForm(text, target == 'g' ? Slot::kThrottleAngle : Slot::kPressure,
-                            selection.start);
+                            StartFor(text, selection.start));
 }
 
 // The reference of the pressure functions' figure (the seed's 4.5).
@@ -270,10 +281,6 @@ ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constan
 
 ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
                                  const EngineSpec& engine, const CandidateSelection& selection) {
-  if (!selection.expressions.empty()) {
-    throw InputError(fmt::format(
-        "--expr: user expressions are taken by the throttle and pressure slots, not {}", slot));
-  }
   ComparisonProblem problem;
   problem.slot = slot;
   auto shared_points = std::make_shared<const std::vector<OperatingPoint>>(points);
@@ -324,6 +331,22 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     } else {
       r.slot = slot;
       r.form = f->id;
+    }
+    if (slot == "thermal") r.fixed = selection.fixed_losses;
+    requests.push_back(r);
+  }
+  // User candidates: "eta_v = ...", "eta_i = ...", "friction_power = ..." (kW) ...
+  for (const std::string& text : selection.expressions) {
+    SlotFitRequest r;
+    r.slot = slot == "friction" || slot == "pumping" ? "losses" : slot;
+    std::shared_ptr<const FormInfo> f =
+        MakeExpressionForm(text, form_slot, StartFor(text, selection.start));
+    if (slot == "friction") {
+      r.custom_friction = f;
+    } else if (slot == "pumping") {
+      r.custom_pumping = f;
+    } else {
+      r.custom_form = f;
     }
     if (slot == "thermal") r.fixed = selection.fixed_losses;
     requests.push_back(r);

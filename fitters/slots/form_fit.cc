@@ -217,9 +217,21 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     terms.push_back(std::move(t));
   };
   std::string form_id;
+  // A user form (kept alive by the problem) or a registered one.
+  auto Chosen = [&problem](const std::shared_ptr<const FormInfo>& custom, const std::string& id,
+                           Slot slot) -> const FormInfo& {
+    if (!custom) return RequireForm(id, slot);
+    if (custom->slot != slot) {
+      throw InputError(fmt::format("{} is a {} form, not a {} form", custom->id,
+                                   SlotName(custom->slot), SlotName(slot)));
+    }
+    problem.owners.push_back(custom);
+    return *custom;
+  };
   if (request.slot == "ve") {
-    const FormInfo& f = RequireForm(request.form.empty() ? "ve.hendricks_linear" : request.form,
-                                    Slot::kVolumetricEfficiency);
+    const FormInfo& f =
+        Chosen(request.custom_form, request.form.empty() ? "ve.hendricks_linear" : request.form,
+               Slot::kVolumetricEfficiency);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) {
       const double n_rpm = Need(p, "engine_speed", "ve") * 60.0 / (2.0 * 3.14159265358979323846);
@@ -231,13 +243,13 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     form_id = f.id;
   } else if (request.slot == "load") {
     const FormInfo& f =
-        RequireForm(request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
+        Chosen(request.custom_form, request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) response.push_back(Need(p, "load_power", "load"));
     form_id = f.id;
   } else if (request.slot == "losses") {
-    const FormInfo& fr = RequireForm(request.friction_form, Slot::kFriction);
-    const FormInfo& pu = RequireForm(request.pumping_form, Slot::kPumping);
+    const FormInfo& fr = Chosen(request.custom_friction, request.friction_form, Slot::kFriction);
+    const FormInfo& pu = Chosen(request.custom_pumping, request.pumping_form, Slot::kPumping);
     add_term(fr, 1.0, false);
     add_term(pu, 1.0, false);
     for (const OperatingPoint& p : points) {
@@ -245,10 +257,11 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     }
     form_id = fr.id + "+" + pu.id;
   } else if (request.slot == "thermal") {
-    const FormInfo& th = RequireForm(request.form.empty() ? "eta_i.hendricks" : request.form,
-                                     Slot::kThermalEfficiency);
-    const FormInfo& fr = RequireForm(request.friction_form, Slot::kFriction);
-    const FormInfo& pu = RequireForm(request.pumping_form, Slot::kPumping);
+    const FormInfo& th =
+        Chosen(request.custom_form, request.form.empty() ? "eta_i.hendricks" : request.form,
+               Slot::kThermalEfficiency);
+    const FormInfo& fr = Chosen(request.custom_friction, request.friction_form, Slot::kFriction);
+    const FormInfo& pu = Chosen(request.custom_pumping, request.pumping_form, Slot::kPumping);
     add_term(th, 1.0, true);
     add_term(fr, -1.0, false);
     add_term(pu, -1.0, false);

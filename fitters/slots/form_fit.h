@@ -28,6 +28,9 @@ struct SlotFitRequest {
   std::string form;  // ve / load / thermal form id
   std::string friction_form = "friction.hendricks";
   std::string pumping_form = "pumping.hendricks";
+  // User-defined forms (fitters/expression/expression_form.h) instead of `form`,
+  // `friction_form` or `pumping_form`.
+  std::shared_ptr<const FormInfo> custom_form, custom_friction, custom_pumping;
   // Loss parameters held fixed (e.g. from a motoring fit) when fitting thermal.
   std::map<std::string, double> fixed;
   // Start values of free parameters (e.g. a previous fit), instead of the literature's.
@@ -64,6 +67,7 @@ struct SlotProblem {
   std::vector<ParameterSpec> specs;
   std::vector<Part> parts;
   std::string form_id;
+  std::vector<std::shared_ptr<const FormInfo>> owners;  // the user forms the parts point at
 };
 SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                              const SlotFitRequest& request);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -172,11 +173,26 @@ struct FitSlotOptions {
   std::string friction_form = "friction.hendricks";
   std::string pumping_form = "pumping.hendricks";
   std::string fix;
+  std::vector<std::string> expr;
+  std::string start;
   bool drop_invalid = false;
   std::string loss = "none";
   double loss_scale = 1.0;
   std::string out;
 };
+
+// The slot a user expression's target names: eta_v -> ve, friction_power -> friction ...
+Slot ExpressionSlot(const std::string& text) {
+  const std::string target = Expression::Parse(text, "--expr").target();
+  if (target == "eta_v") return Slot::kVolumetricEfficiency;
+  if (target == "eta_i") return Slot::kThermalEfficiency;
+  if (target == "friction_power") return Slot::kFriction;
+  if (target == "pumping_power") return Slot::kPumping;
+  if (target == "load_power") return Slot::kLoad;
+  throw InputError(fmt::format(
+      "--expr: '{}' must assign eta_v, eta_i, friction_power, pumping_power or load_power",
+      text));
+}
 
 void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& help,
                      const std::string& command_line) {
@@ -194,6 +210,10 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     cmd->add_option("--pumping-form", o->pumping_form, "Pumping form")->capture_default_str();
   }
   cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
+  cmd->add_option("--expr", o->expr,
+                  "A user-defined form instead of --form (exact derivatives): " +
+                      ExpressionVariablesHelp() + "; e.g. \"eta_v = e0 + e1*n + e2*pm\"");
+  cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. e0=0.8");
   cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
@@ -234,6 +254,47 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     request.friction_form = slot == "friction" && !o->form.empty() ? o->form : o->friction_form;
     request.pumping_form = slot == "pumping" && !o->form.empty() ? o->form : o->pumping_form;
     for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
+    std::map<std::string, double> start;
+    for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
+    const Slot main_slot = slot == "ve"        ? Slot::kVolumetricEfficiency
+                           : slot == "thermal" ? Slot::kThermalEfficiency
+                           : slot == "load"    ? Slot::kLoad
+                           : slot == "pumping" ? Slot::kPumping
+                                               : Slot::kFriction;
+    for (const std::string& e : o->expr) {
+      const Slot target = ExpressionSlot(e);
+      if (target == main_slot && !o->form.empty()) {
+        throw InputError(fmt::format("--expr and --form both name the {} form: give one", slot));
+      }
+      const bool loss_form = target == Slot::kFriction || target == Slot::kPumping;
+      const bool takes = target == main_slot || (loss_form && (motoring || slot == "thermal"));
+      if (!takes) {
+        throw InputError(fmt::format("--expr: the {} fit takes no {} form: '{}'", slot,
+                                     SlotName(target), e));
+      }
+      // Start values belong to the expression that has the parameter.
+      std::map<std::string, double> own;
+      const std::vector<std::string> names = Expression::Parse(e, "--expr").names();
+      for (const auto& [name, value] : start) {
+        if (std::find(names.begin(), names.end(), name) != names.end()) own[name] = value;
+      }
+      std::shared_ptr<const FormInfo> form = MakeExpressionForm(e, target, own);
+      if (target == Slot::kFriction) {
+        request.custom_friction = form;
+      } else if (target == Slot::kPumping) {
+        request.custom_pumping = form;
+      } else {
+        request.custom_form = form;
+      }
+    }
+    for (const auto& [name, value] : start) {
+      bool found = false;
+      for (const auto& f : {request.custom_form, request.custom_friction, request.custom_pumping}) {
+        if (!f) continue;
+        for (const Parameter& q : f->params) found = found || q.name == name;
+      }
+      if (!found) throw InputError(fmt::format("--start: {} is not a parameter of any --expr", name));
+    }
     request.least_squares.loss = o->loss;
     request.least_squares.loss_scale = o->loss_scale;
     result = FitSlot(points, engine, request);

@@ -92,6 +92,15 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
 
 Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   Mvem m = FromEngine(set.engine);
+  for (const auto& [name, slot] : set.slots) {
+    if (slot.form_id.find("expr:") != std::string::npos) {
+      throw InputError(
+          set.source, 0, 0,
+          fmt::format("slots.{}: user-expression forms are not simulated yet ({}); fit a "
+                      "registered form for this slot to simulate",
+                      name, slot.form_id));
+    }
+  }
 
   const SlotParameters& thr = set.at("throttle");
   const std::vector<std::string> tp = Split(thr.form_id, '*');

@@ -90,7 +90,8 @@ TEST(CompareCli, BadUsageExitsTwoAndWritesNothing) {
       {"compare ve --cv 1" + data, "at least 2 folds"},
       {"compare ve --rank-by beauty" + data, "unknown column 'beauty'"},
       {"compare ve --forms ve.nope" + data, "no ve form matches"},
-      {"compare ve --expr \"g = a*phi\"" + data, "throttle and pressure slots"},
+      {"compare ve --expr \"g = a*phi\"" + data, "a ve form is written \"eta_v = ...\""},
+      {"compare ve --expr \"eta_v = a*n\" --start b=1" + data, "--start: b is not a parameter"},
       {"compare friction" + data, "no motoring (fuel cut) log"},
   };
   for (const Case& c : cases) {
@@ -99,6 +100,57 @@ TEST(CompareCli, BadUsageExitsTwoAndWritesNothing) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
     EXPECT_FALSE(FileExists(dir)) << c.args;
   }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// A user candidate in an engine slot: ranked with the registered forms; the expression
+// written as ve.hendricks_linear scores what that form scores (same RSS-based AICc).
+TEST(CompareCli, VeTakesAUserExpressionBesideTheRegisteredForms) {
+  const std::string dir = ::testing::TempDir() + "/compare_ve_expr";
+  std::filesystem::remove_all(dir);
+  const auto r = mvemcal::testing::RunMvemcal(
+      "compare ve --engine " + kDataset + "/engine.json --data " + kDataset +
+          "/speed_load_map.csv --forms ve.hendricks_linear --expr "
+          "\"eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)\" --start a=0.8 --out " +
+          dir,
+      "compare_ve_expr");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = mvemcal::testing::ReadFile(dir + "/compare.csv");
+  std::istringstream in(csv);
+  std::string header, line;
+  std::getline(in, header);
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 2u) << csv;
+  // Columns: find aicc.
+  std::vector<std::string> names;
+  {
+    std::istringstream h(header);
+    std::string c;
+    while (std::getline(h, c, ',')) names.push_back(c);
+  }
+  size_t aicc = names.size();
+  for (size_t i = 0; i < names.size(); ++i) aicc = names[i] == "aicc" ? i : aicc;
+  ASSERT_LT(aicc, names.size()) << header;
+  std::vector<double> values;
+  bool saw_user = false;
+  for (const std::string& row : rows) {
+    saw_user = saw_user || row.find("expr:eta_v") != std::string::npos;
+    // The expression has commas in none of its text here, so a plain split works.
+    std::vector<std::string> cells;
+    std::istringstream l(row);
+    std::string c;
+    while (std::getline(l, c, ',')) cells.push_back(c);
+    ASSERT_GT(cells.size(), aicc) << row;  // (getline drops an empty last field)
+    values.push_back(std::stod(cells[aicc]));
+  }
+  EXPECT_TRUE(saw_user) << csv;
+  EXPECT_NEAR(values[0], values[1], 1e-6 * std::abs(values[1])) << csv;
 }
 
 }  // namespace

@@ -218,3 +218,69 @@ TEST(FitCli, PressureSlotFitsAnFWithItsG) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+const std::string kBundled = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+// `fit ve --expr` and `fit friction --expr` on the bundled logs: the user form is fitted and
+// written with its text as the form id; the friction expression written as friction.hendricks
+// gives that form's values. Misuse exits 2 and writes nothing.
+TEST(FitCli, EngineSlotsTakeUserExpressions) {
+  const std::string out = ::testing::TempDir() + "/fit_cli_ve_expr.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit ve --engine " + kBundled + "/engine.json --data " + kBundled +
+                                "/speed_load_map.csv --expr \"eta_v = e0 + e1*n + e2*pm\" "
+                                "--start e0=0.8 --out " + out,
+                            "fit_ve_expr");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["form"].get<std::string>(), "expr:eta_v = e0 + e1*n + e2*pm");
+  EXPECT_EQ(j["parameters"].size(), 3u);
+  EXPECT_TRUE(j["converged"].get<bool>());
+
+  const std::string a = ::testing::TempDir() + "/fit_cli_friction_expr.json";
+  const std::string b = ::testing::TempDir() + "/fit_cli_friction_form.json";
+  const std::string data =
+      " --engine " + kBundled + "/engine.json --data " + kBundled + "/motoring.csv --out ";
+  ASSERT_EQ(RunMvemcal("fit friction --expr "
+                       "\"friction_power = n_krpm*(f0 + n_krpm*(f1 + n_krpm*f2))\"" +
+                           data + a,
+                       "fit_fr_expr")
+                .exit_code,
+            0);
+  ASSERT_EQ(RunMvemcal("fit friction --form friction.hendricks" + data + b, "fit_fr_form").exit_code,
+            0);
+  const nlohmann::json ja = nlohmann::json::parse(ReadFile(a));
+  const nlohmann::json jb = nlohmann::json::parse(ReadFile(b));
+  ASSERT_EQ(ja["parameters"].size(), jb["parameters"].size());
+  for (size_t k = 0; k < ja["parameters"].size(); ++k) {
+    const double va = ja["parameters"][k]["value"].get<double>();
+    const double vb = jb["parameters"][k]["value"].get<double>();
+    EXPECT_NEAR(va, vb, 1e-6 * std::abs(vb)) << k;
+  }
+
+  const std::string bad = ::testing::TempDir() + "/fit_cli_expr_should_not_exist.json";
+  std::remove(bad.c_str());
+  const std::string ve = " --engine " + kBundled + "/engine.json --data " + kBundled +
+                         "/speed_load_map.csv --out " + bad;
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"fit ve --form ve.hendricks_linear --expr \"eta_v = a*n\"" + ve, "give one"},
+      {"fit ve --expr \"eta_i = a*n\"" + ve, "the ve fit takes no thermal form"},
+      {"fit ve --expr \"y = a*n\"" + ve, "must assign eta_v"},
+      {"fit ve --expr \"eta_v = a*n\" --start b=2" + ve, "--start: b is not a parameter"},
+  };
+  for (const Case& c : cases) {
+    const auto rr = RunMvemcal(c.args, "fit_expr_bad");
+    EXPECT_EQ(rr.exit_code, 2) << c.args << "\n" << rr.err;
+    EXPECT_NE(rr.err.find(c.message), std::string::npos) << c.args << "\n" << rr.err;
+    EXPECT_FALSE(FileExists(bad)) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

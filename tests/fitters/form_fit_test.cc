@@ -9,7 +9,9 @@
 #include <cmath>
 #include <random>
 
+#include "common/error.h"
 #include "dynolog/dyno_log.h"
+#include "fitters/expression/expression_form.h"
 #include "forms/registry.h"
 #include "synth/reference_engine.h"
 
@@ -203,6 +205,79 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   const FitResult t = FitSlot(map, engine, thermal);
   EXPECT_TRUE(t.converged || !t.warnings.empty()) << t.solver_summary;
   EXPECT_GT(t.stats.r2, 0.9);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// A user expression written as a registered form is that form: on the same data (VePoints
+// seed 43; motoring points from friction and pumping with known coefficients, seed 44) the
+// fit of "eta_v = ..." or "friction_power = ..." (kW) gives the registered form's values,
+// standard errors and RSS, so the expression's variables (n_krpm, pm_bar) and units are
+// those of the forms.
+TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  auto same = [](const FitResult& a, const FitResult& b) {
+    ASSERT_EQ(a.params.size(), b.params.size());
+    for (size_t j = 0; j < a.params.size(); ++j) {
+      // Both stop at the solver's tolerance from different starts: 1e-6.
+      EXPECT_NEAR(a.params[j].value, b.params[j].value, 1e-6 * std::abs(b.params[j].value)) << j;
+      EXPECT_NEAR(a.params[j].std_error, b.params[j].std_error, 1e-6 * b.params[j].std_error)
+          << j;
+    }
+    EXPECT_NEAR(a.stats.rss, b.stats.rss, 1e-9 * b.stats.rss);
+  };
+  const std::vector<OperatingPoint> ve_points = VePoints(43, 0.0);
+  SlotFitRequest registered;
+  registered.slot = "ve";
+  registered.form = "ve.hendricks_linear";
+  SlotFitRequest user;
+  user.slot = "ve";
+  user.custom_form = MakeExpressionForm("eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)",
+                                        Slot::kVolumetricEfficiency, {{"a", 0.8}});
+  const FitResult ve_user = FitSlot(ve_points, e, user);
+  same(ve_user, FitSlot(ve_points, e, registered));
+  EXPECT_EQ(ve_user.form_id, "expr:eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)");
+
+  const Constants c = e.FormConstants();
+  std::mt19937 rng(44);
+  std::normal_distribution<double> noise(0.0, 100.0);
+  std::vector<OperatingPoint> motoring;
+  for (int rpm = 1000; rpm <= 6000; rpm += 500) {
+    for (double kpa : {20.0, 40.0, 70.0, 95.0}) {
+      const double w = rpm * kRpm;
+      const double loss = FindForm("friction.hendricks")->Evaluate1(c, {1.2, 0.3, 0.02}, {w}) +
+                          FindForm("pumping.hendricks")->Evaluate1(c, {0.4, 0.05}, {w, kpa * 1e3}) +
+                          noise(rng);
+      OperatingPoint p;
+      p.mean = {{"engine_speed", w}, {"manifold_pressure", kpa * 1e3}, {"brake_torque", -loss / w}};
+      motoring.push_back(p);
+    }
+  }
+  SlotFitRequest losses;
+  losses.slot = "losses";
+  SlotFitRequest user_losses = losses;
+  user_losses.custom_friction = MakeExpressionForm(
+      "friction_power = n_krpm*(f0 + n_krpm*(f1 + n_krpm*f2))", Slot::kFriction, {});
+  user_losses.custom_pumping =
+      MakeExpressionForm("pumping_power = n*1e-3*(q0 + q1*n/1000)*pm/100", Slot::kPumping, {});
+  same(FitSlot(motoring, e, user_losses), FitSlot(motoring, e, losses));
+}
+
+TEST(FormFit, UserExpressionErrorsNameTheSlotAndTarget) {
+  EXPECT_THROW(MakeExpressionForm("y = a*n", Slot::kVolumetricEfficiency, {}), InputError);
+  EXPECT_THROW(MakeExpressionForm("eta_v = a*n", Slot::kVolumetricEfficiency, {{"b", 1.0}}),
+               InputError);
+  EXPECT_THROW(MakeExpressionForm("m = a", Slot::kManifold, {}), InputError);
+  try {
+    MakeExpressionForm("eta_i = a*n", Slot::kVolumetricEfficiency, {});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& err) {
+    EXPECT_NE(std::string(err.what()).find("\"eta_v = ...\""), std::string::npos) << err.what();
+  }
 }
 
 }  // namespace

@@ -33,7 +33,7 @@ target_link_libraries(mvemcal_synth PUBLIC mvemcal_forms mvemcal_engine PRIVATE 
 # The model library: the parameter set and the embedded MVEM simulator (Boost.Odeint).
 add_library(mvemcal_sim model/parameter_set.cc sim/slot_function.cc sim/mvem.cc sim/scenario.cc
                         sim/simulator.cc sim/steady_state.cc)
-target_link_libraries(mvemcal_sim PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog Boost::headers
+target_link_libraries(mvemcal_sim PUBLIC mvemcal_forms mvemcal_expression mvemcal_engine mvemcal_dynolog Boost::headers
                                   Eigen3::Eigen PRIVATE mvemcal_warnings)
 
 # Validation: table 6.1, closure, uncertainty.

@@ -50,6 +50,27 @@ constexpr Output kEngineOutputs[] = {
 
 }  // namespace
 
+std::string ExpressionFormId(const std::string& text) { return "expr{" + text + "}"; }
+
+std::string ExpressionOfFormId(const std::string& id) {
+  if (id.size() < 6 || id.rfind("expr{", 0) != 0 || id.back() != '}') return "";
+  return id.substr(5, id.size() - 6);
+}
+
+std::vector<std::string> SplitFormId(const std::string& id, char sep) {
+  std::vector<std::string> parts(1);
+  int depth = 0;
+  for (char ch : id) {
+    depth += ch == '{' ? 1 : ch == '}' ? -1 : 0;
+    if (ch == sep && depth == 0) {
+      parts.emplace_back();
+    } else {
+      parts.back() += ch;
+    }
+  }
+  return parts;
+}
+
 std::string ExpressionVariablesHelp() {
   return "g = ... over phi [rad] or phi_deg; f = ... over pr (Pm/P0); eta_v, eta_i, "
          "friction_power [kW], pumping_power [kW] or load_power [kW] = ... over n [rpm], n_krpm, "
@@ -123,7 +144,7 @@ std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
   }
   expression->Bind(params, variables);
   auto info = std::make_shared<FormInfo>();
-  info->id = "expr:" + text;
+  info->id = ExpressionFormId(text);
   info->slot = slot;
   info->equation = "user";
   info->title = "user-defined: " + text;

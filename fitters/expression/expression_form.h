@@ -13,10 +13,17 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "forms/registry.h"
 
 namespace mvemcal {
+
+// A user form's id is its text in braces, "expr{eta_v = e0 + e1*n}", so composite slot ids
+// ("G*F", "F+P", "E-F-P") split at the separators outside braces.
+std::string ExpressionFormId(const std::string& text);
+std::string ExpressionOfFormId(const std::string& id);  // "" unless an expression's id
+std::vector<std::string> SplitFormId(const std::string& id, char sep);
 
 // The variables and outputs, for --help texts.
 std::string ExpressionVariablesHelp();

@@ -232,7 +232,7 @@ RunSummary RunPipeline(const RunOptions& o) {
       continue;
     }
     for (const CandidateScore& s : r.result.ranked) {
-      if (s.findings.empty() && s.id.rfind("expr:", 0) != 0) {
+      if (s.findings.empty() && s.id.find("expr{") == std::string::npos) {
         r.pick = &s;
         break;
       }

@@ -3,28 +3,31 @@
 #include <fmt/format.h>
 
 #include "common/error.h"
+#include "fitters/expression/expression_form.h"
 
 namespace mvemcal {
 namespace {
 
-std::vector<std::string> Split(const std::string& id, char sep) {
-  std::vector<std::string> parts;
-  size_t begin = 0;
-  while (true) {
-    const size_t end = id.find(sep, begin);
-    parts.push_back(id.substr(begin, end == std::string::npos ? end : end - begin));
-    if (end == std::string::npos) break;
-    begin = end + 1;
-  }
-  return parts;
-}
+// A form of a slot entry: registered, or a user expression rebuilt from its id (its
+// parameters in order of first appearance, as when it was fitted), owned by `owner`.
+struct FormRef {
+  const FormInfo* form = nullptr;
+  std::shared_ptr<const FormInfo> owner;
+  const FormInfo& operator*() const { return *form; }
+  const FormInfo* operator->() const { return form; }
+};
 
-const FormInfo& Form(const std::string& id, Slot slot, const ParameterSet& set,
-                     const std::string& entry) {
-  if (id.rfind("expr:", 0) == 0) {
-    throw InputError(
-        set.source, 0, 0,
-        fmt::format("slots.{}: user-expression forms are not simulated yet ({})", entry, id));
+FormRef Form(const std::string& id, Slot slot, const ParameterSet& set, const std::string& entry) {
+  const std::string text = ExpressionOfFormId(id);
+  if (!text.empty()) {
+    try {
+      FormRef r;
+      r.owner = MakeExpressionForm(text, slot, {});
+      r.form = r.owner.get();
+      return r;
+    } catch (const InputError& e) {
+      throw InputError(set.source, 0, 0, fmt::format("slots.{}: {}", entry, e.what()));
+    }
   }
   const FormInfo* f = FindForm(id);
   if (f == nullptr || f->slot != slot) {
@@ -32,7 +35,11 @@ const FormInfo& Form(const std::string& id, Slot slot, const ParameterSet& set,
         set.source, 0, 0,
         fmt::format("slots.{}: '{}' is not a {} form (see `mvemcal forms`)", entry, id, entry));
   }
-  return *f;
+  return {f, nullptr};
+}
+
+SlotFunction FromRef(const FormRef& r, std::vector<double> params) {
+  return SlotFunction::FromForm(*r.form, std::move(params), r.owner);
 }
 
 // The next `count` values of a slot entry, from `*offset` on.
@@ -92,18 +99,9 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
 
 Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   Mvem m = FromEngine(set.engine);
-  for (const auto& [name, slot] : set.slots) {
-    if (slot.form_id.find("expr:") != std::string::npos) {
-      throw InputError(
-          set.source, 0, 0,
-          fmt::format("slots.{}: user-expression forms are not simulated yet ({}); fit a "
-                      "registered form for this slot to simulate",
-                      name, slot.form_id));
-    }
-  }
 
   const SlotParameters& thr = set.at("throttle");
-  const std::vector<std::string> tp = Split(thr.form_id, '*');
+  const std::vector<std::string> tp = SplitFormId(thr.form_id, '*');
   if (tp.size() != 2) {
     throw InputError(set.source, 0, 0,
                      fmt::format("slots.throttle: form '{}' is not G*F or CD*AREA", thr.form_id));
@@ -114,58 +112,61 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   size_t offset = 0;
   if (tp[0].rfind("cd.", 0) == 0) {
     m.throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
-    const FormInfo& cd = Form(tp[0], Slot::kDischarge, set, "throttle");
-    const FormInfo& area = Form(tp[1], Slot::kThrottleArea, set, "throttle");
-    m.throttle_.cd = SlotFunction::FromForm(cd, Take(thr, cd.params.size(), &offset, set));
-    m.throttle_.area = SlotFunction::FromForm(area, {});
+    const FormRef cd = Form(tp[0], Slot::kDischarge, set, "throttle");
+    const FormRef area = Form(tp[1], Slot::kThrottleArea, set, "throttle");
+    m.throttle_.cd = FromRef(cd, Take(thr, cd->params.size(), &offset, set));
+    m.throttle_.area = FromRef(area, {});
   } else {
     m.throttle_.kind = ThrottleSubmodel::Kind::kProduct;
-    const FormInfo& g = Form(tp[0], Slot::kThrottleAngle, set, "throttle");
-    const FormInfo& f = Form(tp[1], Slot::kPressure, set, "throttle");
+    const FormRef g = Form(tp[0], Slot::kThrottleAngle, set, "throttle");
+    const FormRef f = Form(tp[1], Slot::kPressure, set, "throttle");
     m.throttle_.max_flow = Take(thr, 1, &offset, set)[0];
-    m.throttle_.g = SlotFunction::FromForm(g, Take(thr, g.params.size(), &offset, set));
-    m.throttle_.f = SlotFunction::FromForm(f, Take(thr, f.params.size(), &offset, set));
+    m.throttle_.g = FromRef(g, Take(thr, g->params.size(), &offset, set));
+    m.throttle_.f = FromRef(f, Take(thr, f->params.size(), &offset, set));
   }
 
   const SlotParameters& ve = set.at("ve");
-  m.ve_ =
-      SlotFunction::FromForm(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve"), ve.values);
+  m.ve_ = FromRef(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve"), ve.values);
 
   const SlotParameters& th = set.at("thermal");
-  const std::vector<std::string> parts = Split(th.form_id, '-');
+  const std::vector<std::string> parts = SplitFormId(th.form_id, '-');
   offset = 0;
-  const FormInfo& eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
-  m.eta_i_ = SlotFunction::FromForm(eta, Take(th, eta.params.size(), &offset, set));
-  m.hendricks_mbt_ = eta.id == "eta_i.hendricks";
+  const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
+  m.eta_i_ = FromRef(eta, Take(th, eta->params.size(), &offset, set));
+  m.hendricks_mbt_ = eta->id == "eta_i.hendricks";
   if (set.has("losses")) {
     const SlotParameters& lo = set.at("losses");
-    const std::vector<std::string> lp = Split(lo.form_id, '+');
+    const std::vector<std::string> lp = SplitFormId(lo.form_id, '+');
     if (lp.size() != 2) {
       throw InputError(set.source, 0, 0,
                        fmt::format("slots.losses: form '{}' is not FRICTION+PUMPING", lo.form_id));
     }
     size_t o = 0;
-    const FormInfo& fr = Form(lp[0], Slot::kFriction, set, "losses");
-    const FormInfo& pu = Form(lp[1], Slot::kPumping, set, "losses");
-    m.friction_ = SlotFunction::FromForm(fr, Take(lo, fr.params.size(), &o, set));
-    m.pumping_ = SlotFunction::FromForm(pu, Take(lo, pu.params.size(), &o, set));
+    const FormRef fr = Form(lp[0], Slot::kFriction, set, "losses");
+    const FormRef pu = Form(lp[1], Slot::kPumping, set, "losses");
+    m.friction_ = FromRef(fr, Take(lo, fr->params.size(), &o, set));
+    m.pumping_ = FromRef(pu, Take(lo, pu->params.size(), &o, set));
   } else if (parts.size() == 3) {
-    const FormInfo& fr = Form(parts[1], Slot::kFriction, set, "thermal");
-    const FormInfo& pu = Form(parts[2], Slot::kPumping, set, "thermal");
-    m.friction_ = SlotFunction::FromForm(fr, Take(th, fr.params.size(), &offset, set));
-    m.pumping_ = SlotFunction::FromForm(pu, Take(th, pu.params.size(), &offset, set));
+    const FormRef fr = Form(parts[1], Slot::kFriction, set, "thermal");
+    const FormRef pu = Form(parts[2], Slot::kPumping, set, "thermal");
+    m.friction_ = FromRef(fr, Take(th, fr->params.size(), &offset, set));
+    m.pumping_ = FromRef(pu, Take(th, pu->params.size(), &offset, set));
   } else {
     throw InputError(set.source, 0, 0,
                      "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
                      "fit with its friction and pumping forms");
   }
   const SlotParameters& load = set.at("load");
-  m.load_ = SlotFunction::FromForm(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  m.load_ = FromRef(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");
   if (set.has("fuel_film")) {
     const SlotParameters& ff = set.at("fuel_film");
-    m.set_fuel_film(Form(ff.form_id, Slot::kFuelFilm, set, "fuel_film"), ff.values);
+    const FormRef film = Form(ff.form_id, Slot::kFuelFilm, set, "fuel_film");
+    if (film.owner) {
+      throw InputError(set.source, 0, 0, "slots.fuel_film: user forms are not taken there");
+    }
+    m.set_fuel_film(*film, ff.values);
   }
   return m;
 }

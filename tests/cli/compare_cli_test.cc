@@ -70,7 +70,7 @@ TEST(CompareCli, ThrottleFiguresIncludeGAndFForms) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string csv = ReadFile(dir + "/compare.csv");
   EXPECT_NE(csv.find("g.poly2*f.isentropic"), std::string::npos);
-  EXPECT_NE(csv.find("expr:g = a0 + a1*cos(phi)*f.crossley_cook"), std::string::npos);
+  EXPECT_NE(csv.find("expr{g = a0 + a1*cos(phi)}*f.crossley_cook"), std::string::npos);
   EXPECT_EQ(csv.find("g.hendricks*"), std::string::npos);  // filtered out
   EXPECT_NE(r.out.find("4-fold CV, seed 3"), std::string::npos) << r.out;
   EXPECT_TRUE(FileExists(dir + "/g_forms.svg"));
@@ -140,7 +140,7 @@ TEST(CompareCli, VeTakesAUserExpressionBesideTheRegisteredForms) {
   std::vector<double> values;
   bool saw_user = false;
   for (const std::string& row : rows) {
-    saw_user = saw_user || row.find("expr:eta_v") != std::string::npos;
+    saw_user = saw_user || row.find("expr{eta_v") != std::string::npos;
     // The expression has commas in none of its text here, so a plain split works.
     std::vector<std::string> cells;
     std::istringstream l(row);

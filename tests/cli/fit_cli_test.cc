@@ -236,7 +236,7 @@ TEST(FitCli, EngineSlotsTakeUserExpressions) {
                             "fit_ve_expr");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
-  EXPECT_EQ(j["form"].get<std::string>(), "expr:eta_v = e0 + e1*n + e2*pm");
+  EXPECT_EQ(j["form"].get<std::string>(), "expr{eta_v = e0 + e1*n + e2*pm}");
   EXPECT_EQ(j["parameters"].size(), 3u);
   EXPECT_TRUE(j["converged"].get<bool>());
 

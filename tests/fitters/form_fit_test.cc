@@ -240,7 +240,7 @@ TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
                                         Slot::kVolumetricEfficiency, {{"a", 0.8}});
   const FitResult ve_user = FitSlot(ve_points, e, user);
   same(ve_user, FitSlot(ve_points, e, registered));
-  EXPECT_EQ(ve_user.form_id, "expr:eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)");
+  EXPECT_EQ(ve_user.form_id, "expr{eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)}");
 
   const Constants c = e.FormConstants();
   std::mt19937 rng(44);

@@ -12,6 +12,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "common/error.h"
 #include "fitters/slots/fit_all.h"
 #include "sim/steady_state.h"
 #include "synth/reference_engine.h"
@@ -264,6 +265,52 @@ TEST(Simulator, EgrInflowBalancesAtSteadyState) {
   EXPECT_NEAR(end.signals.fresh_air_flow, end.signals.throttle_flow,
               1e-6 * end.signals.throttle_flow);
   EXPECT_NEAR(end.state[kSpeed], 3000.0 * kRpm, 1e-3);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// User forms in the parameter set: the committed set with its load and friction forms
+// rewritten as expressions ("load_power = p6*n_krpm^3", the friction polynomial with signs
+// and products that a naive split of "F+P" would cut) simulates as the registered forms do.
+TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
+  const std::string path =
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json";
+  const ParameterSet registered = LoadParameterSet(path);
+  ParameterSet user = registered;
+  ASSERT_EQ(user.slots.at("load").form_id, "load.cubic");
+  ASSERT_EQ(user.slots.at("losses").form_id, "friction.hendricks+pumping.hendricks");
+  user.slots.at("load").form_id = "expr{load_power = p6*n_krpm^3}";
+  user.slots.at("losses").form_id =
+      "expr{friction_power = n_krpm*(f0 + n_krpm*(f1 - n_krpm*(-f2)))}+pumping.hendricks";
+  const Mvem a = Mvem::FromParameterSet(registered);
+  const Mvem b = Mvem::FromParameterSet(user);
+  EXPECT_EQ(b.load().id(), "expr{load_power = p6*n_krpm^3}");
+  const Scenario s = DefaultScenarios()[1];
+  const Trace ta = Simulate(a, s);
+  const Trace tb = Simulate(b, s);
+  ASSERT_EQ(ta.samples.size(), tb.samples.size());
+  for (size_t i = 0; i < ta.samples.size(); i += 50) {
+    for (int k : {kPm, kSpeed}) {
+      EXPECT_NEAR(tb.samples[i].state[k], ta.samples[i].state[k],
+                  1e-9 * std::abs(ta.samples[i].state[k]))
+          << "t " << ta.samples[i].time;
+    }
+  }
+  // A broken expression in a parameter set names the file and the slot.
+  ParameterSet bad = registered;
+  bad.source = "bad.json";
+  bad.slots.at("load").form_id = "expr{eta_v = p6*n}";
+  try {
+    Mvem::FromParameterSet(bad);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("slots.load"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "dynolog/dyno_log.h"
 #include "fitters/expression/expression_form.h"
 #include "forms/registry.h"
+#include "forms/thermal_efficiency.h"
 #include "synth/reference_engine.h"
 
 namespace mvemcal {
@@ -277,6 +278,87 @@ TEST(FormFit, UserExpressionErrorsNameTheSlotAndTarget) {
     ADD_FAILURE() << "no error";
   } catch (const InputError& err) {
     EXPECT_NE(std::string(err.what()).find("\"eta_v = ...\""), std::string::npos) << err.what();
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The thermal slot's joint (Willans) fit: P_b = H_f eta_i m_f - P_friction - P_pumping with
+// eta_i Hendricks' product model. Fired points from known parameters (Hendricks' literature
+// eta_i at MBT, friction 1.2, 0.3, 0.02 and pumping 0.4, 0.05), 6 speeds x 5 pressures,
+// noise 50 W on the brake power; h1-h3 (eta_n), the three friction and the two pumping
+// coefficients free, the rest of eta_i held at the truth (on one map the full 22 are not
+// identifiable, which the rank check reports). Over 200 replicas (seeds 5000..5199) every
+// free parameter's 95 % interval holds the truth 90-99 % of the time (187-192 of 200 here).
+// At 150 W the linearised intervals of eta_n's shape h2 and exponent h3 drift to 89 % and
+// 99.5 % (the model is far from linear in them at that noise); the others stay at 92-96 %.
+TEST(FormFit, ThermalWillansIntervalsCoverTheTruth) {
+  const double kNoise = 50.0;  // W
+  const EngineSpec e = synth::ReferenceEngineSpec();
+  const Constants c = e.FormConstants();
+  const FormInfo* th = FindForm("eta_i.hendricks");
+  const FormInfo* fr = FindForm("friction.hendricks");
+  const FormInfo* pu = FindForm("pumping.hendricks");
+  const std::vector<double> h = th->DefaultParams();
+  const std::vector<double> friction = {1.2, 0.3, 0.02}, pumping = {0.4, 0.05};
+  int covered[8] = {};
+  int converged = 0;
+  for (int k = 0; k < 200; ++k) {
+    std::mt19937 rng(5000 + k);
+    std::normal_distribution<double> noise(0.0, kNoise);
+    std::vector<OperatingPoint> points;
+    for (int rpm = 1000; rpm <= 6000; rpm += 1000) {
+      for (double kpa : {30.0, 45.0, 60.0, 80.0, 95.0}) {
+        const double w = rpm * kRpm, pm = kpa * 1e3;
+        const double spark =
+            HendricksThermalEfficiency::MbtAdvanceDeg(h.data(), w * kRadPerSecToKrpm,
+                                                      pm * kPaToBar) *
+            kDegToRad;
+        const double eta = th->Evaluate1(c, h, {w, pm, 1.0, spark});
+        // Air by speed density at eta_v 0.85, fuel at lambda 1.
+        const double air =
+            0.85 * e.DisplacedVolume() * rpm * pm / (120.0 * e.gas_constant * 305.0);
+        const double fuel = air / e.fuel.stoichiometric_afr;
+        const double brake = e.fuel.lower_heating_value * eta * fuel -
+                             fr->Evaluate1(c, friction, {w}) - pu->Evaluate1(c, pumping, {w, pm}) +
+                             noise(rng);
+        OperatingPoint p;
+        p.mean = {{"engine_speed", w},       {"manifold_pressure", pm},
+                  {"lambda", 1.0},           {"spark_advance", spark},
+                  {"fuel_mass_flow", fuel},  {"air_mass_flow", air},
+                  {"brake_torque", brake / w}};
+        points.push_back(p);
+      }
+    }
+    SlotFitRequest r;
+    r.slot = "thermal";
+    r.form = "eta_i.hendricks";
+    for (size_t j = 0; j < th->params.size(); ++j) {
+      const std::string& name = th->params[j].name;
+      if (name != "h1" && name != "h2" && name != "h3") r.fixed[name] = h[j];
+    }
+    const FitResult fit = FitSlot(points, e, r);
+    converged += fit.converged ? 1 : 0;
+    const double truth[] = {h[0], h[1], h[2], friction[0], friction[1], friction[2], pumping[0],
+                            pumping[1]};
+    // The free parameters in the fit's order: h1-h3, then the losses'.
+    std::vector<const ParameterEstimate*> free;
+    for (const ParameterEstimate& p : fit.params) {
+      if (!p.fixed) free.push_back(&p);
+    }
+    ASSERT_EQ(free.size(), 8u) << "replica " << k;
+    for (size_t j = 0; j < 8; ++j) {
+      covered[j] += free[j]->ci_low <= truth[j] && truth[j] <= free[j]->ci_high ? 1 : 0;
+    }
+  }
+  EXPECT_GE(converged, 195);
+  for (int j = 0; j < 8; ++j) {
+    EXPECT_GE(covered[j], 180) << "free parameter " << j;
+    EXPECT_LE(covered[j], 198) << "free parameter " << j;
   }
 }
 

@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <fstream>
 
 #include "common/error.h"
+#include "common/quantile.h"
 #include "fitters/core/least_squares.h"
 #include "fitters/dynamic/one_parameter.h"
 #include "tables/lookup_table.h"
@@ -102,17 +104,37 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
   const Column& load = log.at("load_power");
   constexpr double kWindow = 0.5;
   std::vector<double> x, y;
-  size_t start = 0;
+  // Windows do not share a sample: consecutive speed changes sharing an endpoint would have
+  // errors correlated at -1/2 (their sum telescopes), and OLS would overstate the error of
+  // the slope (coverage 100 % instead of 95 % in the test).
+  // A step of the net torque T_b - P_load / w between two samples (a load step of the dyno,
+  // a torque step) leaves the integral over that interval undetermined by the data (the
+  // trapezoid puts the jump halfway): windows holding a jump larger than ten times the median
+  // sample-to-sample change and 10 % of the net torque's range are left out (a bias of 1 %
+  // in I on the test's synthetic steps otherwise).
+  std::vector<double> net(t.size()), change;
+  for (size_t i = 0; i < t.size(); ++i) net[i] = tq[i] - load[i] / std::max(w[i], 1.0);
+  const auto [lo, hi] = std::minmax_element(net.begin(), net.end());
+  for (size_t i = 1; i < t.size(); ++i) change.push_back(std::abs(net[i] - net[i - 1]));
+  const double jump =
+      change.empty() ? INFINITY : std::max(10.0 * Quantile(change, 0.5), 0.1 * (*hi - *lo));
+  size_t start = 0, jumps = 0;
   double integral = 0.0;
+  bool has_jump = false;
   for (size_t i = 1; i < t.size(); ++i) {
-    const double a = tq[i - 1] - load[i - 1] / std::max(w[i - 1], 1.0);
-    const double b = tq[i] - load[i] / std::max(w[i], 1.0);
-    integral += 0.5 * (a + b) * (t[i] - t[i - 1]);
+    if (i == start) continue;
+    integral += 0.5 * (net[i - 1] + net[i]) * (t[i] - t[i - 1]);
+    has_jump = has_jump || std::abs(net[i] - net[i - 1]) > jump;
     if (t[i] - t[start] >= kWindow - 1e-9) {
-      x.push_back(integral);
-      y.push_back(w[i] - w[start]);
-      start = i;
+      if (has_jump) {
+        ++jumps;
+      } else {
+        x.push_back(integral);
+        y.push_back(w[i] - w[start]);
+      }
+      start = i + 1;
       integral = 0.0;
+      has_jump = false;
     }
   }
   const Eigen::Index n = static_cast<Eigen::Index>(x.size());
@@ -162,8 +184,8 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
   result.converged = true;
   result.solver_summary = fmt::format(
       "least squares over {} windows of {:g} s: speed change against the integral of T_b - "
-      "P_load / w",
-      n, kWindow);
+      "P_load / w; {} windows with a torque step between samples left out",
+      n, kWindow, jumps);
   result.residuals.assign(r.data(), r.data() + r.size());
   if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
   result.warnings.push_back("residuals and RMSE in rad/s of speed change per window");

@@ -57,3 +57,87 @@ TEST(CrankshaftFit, RecoversTheBundledInertia) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Interval coverage of the dynamic slots over 200 seeded replicas (synth::Random seeds
+// 7000..7199 and 8000..8199): the manifold volume from the bundled steps' angle and speed
+// over 4-7 s (the step at 5 s) with Pm simulated at 6 L plus white noise of 0.2 kPa; the inertia from a synthetic load-step
+// log (brake torque stepping 80 / 120 N m every 5 s against a cubic dyno load, I = 0.2 kg m^2,
+// RK4 at 1 ms, logged at 100 Hz for 60 s, speed noise 0.1 rad/s and torque noise 0.5 N m).
+// The 95 % intervals hold the truth 90-99 % of the time.
+TEST(DynamicFits, IntervalsCoverTheTruth) {
+  const Dataset d = LoadDataset(kDataset);
+  const Mvem model =
+      Mvem::FromPartialParameterSet(ParseParameterSet(FitAll(d).parameter_set, "fit all"));
+  const DynoLog whole = d.LogsFor("manifold").front();
+  DynoLog steps;
+  steps.path = "synthetic";
+  for (size_t i = 0; i < whole.rows(); ++i) {
+    const double t = whole.at("time")[i];
+    if (t < 4.0 || t >= 7.0) continue;
+    steps.lines.push_back(whole.lines[i]);
+    for (const auto& [name, column] : whole.values) steps.values[name].push_back(column[i]);
+  }
+  const std::vector<double> pm = SimulateManifoldPressure(steps, model, 0.006);
+  int covered_volume = 0;
+  for (int k = 0; k < 200; ++k) {
+    synth::Random rng(7000 + static_cast<uint64_t>(k));
+    DynoLog log = steps;
+    Column& column = log.values.at("manifold_pressure");
+    for (size_t i = 0; i < pm.size(); ++i) column[i] = pm[i] + 200.0 * rng.Normal();
+    const ParameterEstimate& v = FitManifoldVolume(log, model).param("manifold_volume");
+    covered_volume += v.ci_low <= 0.006 && 0.006 <= v.ci_high ? 1 : 0;
+  }
+  EXPECT_GE(covered_volume, 180);
+  EXPECT_LE(covered_volume, 198);
+
+  // The load-step trajectory, once; the noise per replica.
+  const double inertia = 0.2, p6 = 1.16e3;  // W / krpm^3
+  auto load = [&](double w) {
+    const double n = w * 30.0 / 3.14159265358979323846 / 1000.0;
+    return p6 * n * n * n;
+  };
+  auto torque = [](double t) { return static_cast<int>(t / 5.0) % 2 == 0 ? 80.0 : 120.0; };
+  std::vector<double> time, speed, brake, absorbed;
+  double w = 300.0;
+  const double h = 1e-3;
+  for (int i = 0; i <= 60000; ++i) {
+    const double t = i * h;
+    if (i % 10 == 0) {
+      time.push_back(t);
+      speed.push_back(w);
+      brake.push_back(torque(t));
+      absorbed.push_back(load(w));
+    }
+    auto f = [&](double tt, double ww) { return (torque(tt) - load(ww) / ww) / inertia; };
+    const double k1 = f(t, w), k2 = f(t + h / 2, w + h / 2 * k1), k3 = f(t + h / 2, w + h / 2 * k2),
+                 k4 = f(t + h, w + h * k3);
+    w += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  int covered_inertia = 0;
+  for (int k = 0; k < 200; ++k) {
+    synth::Random rng(8000 + static_cast<uint64_t>(k));
+    DynoLog log;
+    log.path = "synthetic";
+    log.lines.resize(time.size());
+    log.values["time"] = Column(time.begin(), time.end());
+    Column ws, tqs, loads;
+    for (size_t i = 0; i < time.size(); ++i) {
+      ws.push_back(speed[i] + 0.1 * rng.Normal());
+      tqs.push_back(brake[i] + 0.5 * rng.Normal());
+      loads.push_back(absorbed[i]);
+    }
+    log.values["engine_speed"] = ws;
+    log.values["brake_torque"] = tqs;
+    log.values["load_power"] = loads;
+    const ParameterEstimate& i = FitCrankshaftInertia(log).param("inertia");
+    covered_inertia += i.ci_low <= inertia && inertia <= i.ci_high ? 1 : 0;
+  }
+  EXPECT_GE(covered_inertia, 180);
+  EXPECT_LE(covered_inertia, 198);
+}
+
+}  // namespace
+}  // namespace mvemcal

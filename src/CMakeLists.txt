@@ -46,7 +46,8 @@ target_link_libraries(mvemcal_report PUBLIC mvemcal_fitters mvemcal_common PRIVA
 
 # The whole job (`mvemcal run`).
 add_library(mvemcal_pipeline pipeline/pipeline.cc)
-target_link_libraries(mvemcal_pipeline PUBLIC mvemcal_validate mvemcal_report PRIVATE Threads::Threads
+target_link_libraries(mvemcal_pipeline PUBLIC mvemcal_validate mvemcal_report mvemcal_dynamic_fitters
+                                       PRIVATE Threads::Threads
                                        mvemcal_warnings)
 
 add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc

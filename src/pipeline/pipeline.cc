@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <set>
 #include <thread>
 
@@ -14,6 +15,7 @@
 #include "dynolog/dataset.h"
 #include "dynolog/log_uses.h"
 #include "dynolog/steady_state.h"
+#include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
 #include "forms/maps.h"
 #include "mvemcal/version.h"
@@ -276,6 +278,37 @@ RunSummary RunPipeline(const RunOptions& o) {
     summary.forms[to] = r->pick->id;
     write(out / fmt::format("fit_{}.csv", to), FitCsv(f));
   }
+  // The dynamics: the manifold volume from the throttle steps (with the throttle and ve just
+  // chosen) and the crankshaft inertia from the load steps; engine.json's values otherwise.
+  std::vector<FitResult> dynamics;
+  auto dynamic = [&](const std::string& slot, const std::function<FitResult()>& fit) {
+    try {
+      FitResult f = fit();
+      dynamics.push_back(f);
+      f.version = kVersion;
+      f.command_line = "mvemcal run " + o.dataset;
+      slots[slot] = ToJson(f);
+      summary.forms[slot] = f.form_id;
+      write(out / fmt::format("fit_{}.csv", slot), FitCsv(f));
+    } catch (const InputError& e) {
+      summary.warnings.push_back(
+          fmt::format("{}: not fitted ({}); engine.json's value is used", slot, e.what()));
+    }
+  };
+  const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
+  if (!manifold_logs.empty() && slots.contains("throttle") && slots.contains("ve")) {
+    dynamic("manifold", [&] {
+      const ParameterSet partial = ParseParameterSet(
+          {{"engine", EngineSpecToJson(d.engine)}, {"slots", slots}}, d.directory);
+      return FitManifoldVolume(manifold_logs.front(), Mvem::FromPartialParameterSet(partial));
+    });
+  }
+  const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
+  if (!rotational_logs.empty()) {
+    dynamic("rotational", [&] { return FitCrankshaftInertia(rotational_logs.front()); });
+  }
+  stage("fit the dynamics");
+
   const nlohmann::json set_json = {
       {"engine", EngineSpecToJson(d.engine)},
       {"slots", slots},
@@ -347,6 +380,23 @@ RunSummary RunPipeline(const RunOptions& o) {
   html += "<h2>Summary</h2>\n" +
           HtmlTable({"slot", "chosen form", "CV RMSE", "RMSE", "metric", "candidates", "why"},
                     pick_rows, false);
+  // The dynamics, fitted by simulation (manifold) and torque balance (crankshaft).
+  if (!dynamics.empty()) {
+    std::vector<std::vector<std::string>> rows;
+    md += "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
+          "|---|---|---|---|---|---|---|\n";
+    for (const FitResult& f : dynamics) {
+      const ParameterEstimate& p = f.params.front();
+      const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
+      rows.push_back({f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit,
+                      f.solver_summary});
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
+                        Num(p.std_error), ci, p.unit, f.solver_summary);
+    }
+    html += "<h3>Dynamics</h3>\n" +
+            HtmlTable({"slot", "parameter", "value", "std error", "95 % interval", "unit", "how"},
+                      rows, false);
+  }
   html +=
       "<h3>Logs</h3>\n" + HtmlTable({"file", "rows", "steady points", "feeds"}, logs_rows, false);
   if (!summary.warnings.empty()) {

@@ -260,7 +260,11 @@ ValidationResult Validate(const ParameterSet& params, const Dataset& dataset,
                           const ValidationOptions& options) {
   ValidationResult result;
   const Mvem fitted = Mvem::FromParameterSet(params);
-  const Mvem table = LookupTableModel(dataset);
+  // The same MVEM with lookup tables in the static slots: its dynamics (manifold volume,
+  // inertia) are the parameter set's, so the two differ by the sub-models only.
+  Mvem table = LookupTableModel(dataset);
+  table.set_manifold_volume(fitted.manifold_volume());
+  table.set_inertia(fitted.inertia());
   for (const auto& [name, slot] : params.slots) {
     if (!slot.undetermined.empty()) {
       result.notes.push_back(fmt::format(

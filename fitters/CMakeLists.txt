@@ -24,6 +24,7 @@ target_link_libraries(mvemcal_fitters PUBLIC mvemcal_expression mvemcal_dynolog 
 
 # Fitters of the dynamics: they integrate the embedded model (src/sim).
 add_library(mvemcal_dynamic_fitters dynamic/one_parameter.cc dynamic/manifold_fit.cc
+                                    dynamic/fuel_film_fit.cc
                                     slots/fit_all.cc)
 target_include_directories(mvemcal_dynamic_fitters PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mvemcal_dynamic_fitters PUBLIC mvemcal_fitters mvemcal_sim

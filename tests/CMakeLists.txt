@@ -40,7 +40,8 @@ mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc fitter
 
 set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_dynamic_fitters mvemcal_synth)
-mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc sim/manifold_fit_test.cc)
+mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc sim/manifold_fit_test.cc
+  sim/fuel_film_fit_test.cc)
 
 set(MVEMCAL_TEST_LIBS mvemcal_validate mvemcal_dynamic_fitters)
 mvemcal_test(validate_test validate/validation_test.cc)

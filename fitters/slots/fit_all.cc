@@ -15,6 +15,7 @@
 #include "dynolog/dyno_log.h"
 #include "dynolog/log_uses.h"
 #include "engine/engine_spec.h"
+#include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
@@ -181,9 +182,11 @@ FitAllReport FitAll(const Dataset& dataset) {
       report.text += fmt::format("{:<9} not fitted: {}\n", "rotational", e.what());
     }
   }
-  for (const char* slot : {"fuel_film"}) {
-    if (by_slot.count(slot) != 0) {
-      report.text += fmt::format("{:<9} not fitted: this dynamic fitter is not built yet\n", slot);
+  if (by_slot.count("fuel_film") != 0) {
+    try {
+      keep("fuel_film", FitFuelFilm(by_slot["fuel_film"].front(), engine), 1);
+    } catch (const InputError& e) {
+      report.text += fmt::format("{:<9} not fitted: {}\n", "fuel_film", e.what());
     }
   }
 

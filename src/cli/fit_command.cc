@@ -19,6 +19,7 @@
 #include "dynolog/steady_state.h"
 #include "engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/expression/expression.h"
 #include "fitters/expression/expression_form.h"
@@ -380,6 +381,44 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       result.version = kVersion;
       result.command_line = command_line;
       WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
+    });
+  }
+  {
+    struct FilmOptions {
+      std::string engine, data, columns, form = "fuel_film.aquino", fix, out;
+    };
+    auto fo = std::make_shared<FilmOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "fuel_film",
+        "Fit a wall-wetting form to tip-in transients (time, air flow, injected fuel, lambda)");
+    m->add_option("--engine", fo->engine, "engine.json")->required();
+    m->add_option("--data", fo->data,
+                  "Time series with time, air_mass_flow, fuel_mass_flow (injected), lambda and "
+                  "what the form reads (throttle_angle, manifold_temperature; or engine_speed, "
+                  "manifold_pressure)")
+        ->required();
+    m->add_option("--columns", fo->columns, "Column map JSON for foreign column names");
+    m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
+        ->capture_default_str();
+    m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
+    m->add_option("--out", fo->out, "Fit result JSON")->required();
+    m->callback([fo, command_line]() {
+      const EngineSpec engine = LoadEngineSpec(fo->engine);
+      ReadOptions read;
+      read.engine = &engine;
+      if (!fo->columns.empty()) read.column_map = LoadColumnMap(fo->columns);
+      read.required = {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
+      read.use = "the fuel-film fit";
+      FuelFilmFitRequest request;
+      request.form = fo->form;
+      for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
+        request.fixed[name] = value;
+      }
+      FitResult result = FitFuelFilm(ReadDynoLog(fo->data, read), engine, request);
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(fo->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
     });
   }

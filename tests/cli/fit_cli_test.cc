@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -280,6 +283,73 @@ TEST(FitCli, EngineSlotsTakeUserExpressions) {
     EXPECT_NE(rr.err.find(c.message), std::string::npos) << c.args << "\n" << rr.err;
     EXPECT_FALSE(FileExists(bad)) << c.args;
   }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// `fit fuel_film` on a tip-in log written as a CSV (throttle 10 -> 30 deg at 2 s, air lagging
+// by 0.15 s, lambda from Aquino's film with f1 3e6 s, f2 0.0473 1/K at 320 K, f3 60 deg, f4
+// -0.05, away from the defaults; Euler at 0.1 ms, logged at 100 Hz, no noise): f3 and f4 come
+// back within 1 %, f2 is
+// held and said so; a log without lambda exits 2 naming the file.
+TEST(FitCli, FuelFilmFromATipInLog) {
+  const double afr = 14.67, tau = 3e6 * std::exp(-0.0473 * 320.0);
+  auto angle = [](double t) { return t < 2.0 ? 10.0 : t < 2.1 ? 10.0 + 200.0 * (t - 2.0) : 30.0; };
+  auto target = [&](double t) { return 0.005 + 0.0008 * (angle(t) - 10.0); };
+  double air = target(0.0);
+  double film = (10.0 / 60.0 - 0.05) * tau * air / afr;
+  std::string csv =
+      "time[s],air_mass_flow[kg/s],fuel_mass_flow[kg/s],lambda[-],throttle_angle[deg],"
+      "manifold_temperature[K]\n";
+  std::string no_lambda = "time[s],air_mass_flow[kg/s],fuel_mass_flow[kg/s]\n";
+  const double h = 1e-4;
+  for (int i = 0; i <= 80000; ++i) {
+    const double t = i * h;
+    const double wall = angle(t) / 60.0 - 0.05;
+    if (i % 100 == 0) {
+      const double fi = air / afr, fc = (1.0 - wall) * fi + film / tau;
+      csv += fmt::format("{:.2f},{:.9g},{:.9g},{:.9g},{:.6g},320\n", t, air, fi, air / (fc * afr),
+                         angle(t));
+      no_lambda += fmt::format("{:.2f},{:.9g},{:.9g}\n", t, air, fi);
+    }
+    const double dfilm = wall * air / afr - film / tau;
+    air += h * (target(t) - air) / 0.15;
+    film += h * dfilm;
+  }
+  const std::string data = ::testing::TempDir() + "/fit_cli_tipin.csv";
+  std::ofstream(data) << csv;
+  const std::string out = ::testing::TempDir() + "/fit_cli_film.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit fuel_film --engine " + kBundled + "/engine.json --data " + data +
+                                " --out " + out,
+                            "fit_film");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("f2 held"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(j["slot"].get<std::string>(), "fuel_film");
+  double f3 = 0.0, f4 = 0.0;
+  for (const auto& p : j["parameters"]) {
+    if (p["name"] == "f3") f3 = p["value"].get<double>();
+    if (p["name"] == "f4") f4 = p["value"].get<double>();
+  }
+  EXPECT_NEAR(f3, 60.0, 0.6);
+  EXPECT_NEAR(f4, -0.05, 2e-3);
+
+  const std::string bad = ::testing::TempDir() + "/fit_cli_tipin_no_lambda.csv";
+  std::ofstream(bad) << no_lambda;
+  const std::string bad_out = ::testing::TempDir() + "/fit_cli_film_should_not_exist.json";
+  std::remove(bad_out.c_str());
+  const auto rb = RunMvemcal("fit fuel_film --engine " + kBundled + "/engine.json --data " + bad +
+                                 " --out " + bad_out,
+                             "fit_film_bad");
+  EXPECT_EQ(rb.exit_code, 2) << rb.err;
+  EXPECT_NE(rb.err.find("fit_cli_tipin_no_lambda.csv"), std::string::npos) << rb.err;
+  EXPECT_NE(rb.err.find("lambda"), std::string::npos) << rb.err;
+  EXPECT_FALSE(FileExists(bad_out));
 }
 
 }  // namespace

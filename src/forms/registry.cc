@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -149,6 +151,67 @@ struct LinearOf<Form, std::void_t<decltype(Form::kLinearInParams)>> {
   static constexpr bool value = Form::kLinearInParams;
 };
 
+// The scalar a linear form's basis is evaluated in: a value and its gradient in the
+// parameters, like a ceres::Jet, but a function of it (cos, sin) acts on the value alone. That
+// is exact for a form linear in its parameters, whose nonlinear functions can only see the
+// inputs and constants (gradient zero), and it spares the sincos a Jet's cos computes for the
+// derivative that is zero anyway: a third of the throttle fast path's time.
+template <int K>
+struct BasisScalar {
+  double a = 0.0;
+  Eigen::Matrix<double, K, 1> v = Eigen::Matrix<double, K, 1>::Zero();
+  BasisScalar() = default;
+  BasisScalar(double value) : a(value) {}  // NOLINT: implicit, as double -> Jet
+  BasisScalar(double value, const Eigen::Matrix<double, K, 1>& g) : a(value), v(g) {}
+};
+template <int K>
+BasisScalar<K> operator+(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+  return {x.a + y.a, x.v + y.v};
+}
+template <int K>
+BasisScalar<K> operator-(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+  return {x.a - y.a, x.v - y.v};
+}
+template <int K>
+BasisScalar<K> operator-(const BasisScalar<K>& x) {
+  return {-x.a, -x.v};
+}
+template <int K>
+BasisScalar<K> operator*(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+  return {x.a * y.a, x.a * y.v + y.a * x.v};
+}
+template <int K>
+BasisScalar<K> operator/(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+  const double inv = 1.0 / y.a;
+  return {x.a * inv, (x.v - x.a * inv * y.v) * inv};
+}
+#define MVEMCAL_BASIS_MIXED(op)                                             \
+  template <int K>                                                          \
+  BasisScalar<K> operator op(const BasisScalar<K>& x, double y) {           \
+    return x op BasisScalar<K>(y);                                          \
+  }                                                                         \
+  template <int K>                                                          \
+  BasisScalar<K> operator op(double x, const BasisScalar<K>& y) {           \
+    return BasisScalar<K>(x) op y;                                          \
+  }
+MVEMCAL_BASIS_MIXED(+)
+MVEMCAL_BASIS_MIXED(-)
+MVEMCAL_BASIS_MIXED(*)
+MVEMCAL_BASIS_MIXED(/)
+#undef MVEMCAL_BASIS_MIXED
+template <int K>
+BasisScalar<K> cos(const BasisScalar<K>& x) {
+  return BasisScalar<K>(std::cos(x.a));
+}
+template <int K>
+BasisScalar<K> sin(const BasisScalar<K>& x) {
+  return BasisScalar<K>(std::sin(x.a));
+}
+template <int K>
+double ScalarPart(const BasisScalar<K>& x) {
+  return x.a;
+}
+
 // Value and Jacobian of a static form with one ceres::Jet sized at compile time to hold
 // every parameter and input (as a fitter's AutoDiffCostFunction would size it).
 template <typename Form>
@@ -209,9 +272,9 @@ FormInfo MakeInfo() {
                            double* offset, double* basis) {
       constexpr int kP = static_cast<int>(Form::kParams.size());
       constexpr int kI = static_cast<int>(Form::kInputs.size());
-      using J = ceres::Jet<double, std::max(1, kP)>;
+      using J = BasisScalar<std::max(1, kP)>;
       std::array<J, std::max(1, kP)> p;
-      for (int j = 0; j < kP; ++j) p[j] = J(0.0, j);
+      for (int j = 0; j < kP; ++j) p[j].v[j] = 1.0;
       std::array<J, std::max(1, kI)> xj;
       std::array<J, Form::kOutputs.size()> y;
       for (size_t i = 0; i < n; ++i) {

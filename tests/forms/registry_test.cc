@@ -118,6 +118,40 @@ TEST(Registry, LinearFlagsAreTrue) {
   }
 }
 
+// The fast paths' basis of a linear form (offset + basis . p, evaluated without derivative
+// arithmetic on the inputs) is the form itself: against its double evaluation at random
+// parameters and inputs (std::mt19937 seed 5), 1e-12 relative.
+TEST(Registry, LinearBasisReproducesTheForm) {
+  const Constants c;
+  std::mt19937 rng(5);
+  int checked = 0;
+  for (const FormInfo& f : FormRegistry()) {
+    if (!f.linear_basis) continue;
+    ++checked;
+    const size_t k = f.params.size(), ni = f.inputs.size();
+    std::vector<double> x(3 * ni);
+    for (size_t r = 0; r < 3; ++r) {
+      for (size_t i = 0; i < ni; ++i) {
+        x[r * ni + i] =
+            std::uniform_real_distribution<double>(f.inputs[i].lower, f.inputs[i].upper)(rng);
+      }
+    }
+    std::vector<double> offset(3), basis(3 * k);
+    f.linear_basis(c, x.data(), 3, ni, offset.data(), basis.data());
+    std::vector<double> p = f.DefaultParams();
+    for (double& v : p) v *= std::uniform_real_distribution<double>(0.5, 1.5)(rng);
+    for (size_t r = 0; r < 3; ++r) {
+      double y = offset[r];
+      for (size_t j = 0; j < k; ++j) y += basis[r * k + j] * p[j];
+      const double want =
+          f.Evaluate1(c, p, std::vector<double>(x.begin() + static_cast<std::ptrdiff_t>(r * ni),
+                                                x.begin() + static_cast<std::ptrdiff_t>((r + 1) * ni)));
+      EXPECT_NEAR(y, want, 1e-12 * (1.0 + std::abs(want))) << f.id;
+    }
+  }
+  EXPECT_GE(checked, 10);
+}
+
 TEST(Registry, MapsDefaultToTheRegressionAtTheirNodes) {
   const FormInfo* map = FindForm("ve.map");
   const FormInfo* regression = FindForm("ve.hendricks_linear");

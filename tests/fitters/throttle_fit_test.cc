@@ -80,17 +80,23 @@ TEST(ThrottleFit, FastPathEqualsTheIterativeFit) {
 }
 
 TEST(ThrottleFit, IntervalsCoverTheTruth) {
-  // 200 seeded replicas (seeds 1000..1199): the 95 % interval of M_thr contains the truth
-  // between 90 % and 99 % of the time.
-  int covered = 0;
+  // 200 seeded replicas (seeds 1000..1199): the 95 % intervals of M_thr and of g's free
+  // coefficients phi15-phi17 (phi14 = 1 is fixed by g(open) = 1, cos(90 deg) = 0) contain
+  // the truth between 90 % and 99 % of the time.
+  int covered[4] = {};
   const int replicas = 200;
   for (int r = 0; r < replicas; ++r) {
     const FitResult fit = FitThrottle(Synthetic(1000 + r, 0.01, 30), Constants{}, {});
-    const ParameterEstimate& m = fit.params[0];
-    if (m.ci_low <= kTruthM && kTruthM <= m.ci_high) ++covered;
+    const double truth[4] = {kTruthM, kTruthG[1], kTruthG[2], kTruthG[3]};
+    for (size_t j = 0; j < 4; ++j) {
+      const ParameterEstimate& p = fit.params[j == 0 ? 0 : j + 1];
+      if (p.ci_low <= truth[j] && truth[j] <= p.ci_high) ++covered[j];
+    }
   }
-  EXPECT_GE(covered, 180);
-  EXPECT_LE(covered, 198);
+  for (int j = 0; j < 4; ++j) {
+    EXPECT_GE(covered[j], 180) << j;
+    EXPECT_LE(covered[j], 198) << j;
+  }
 }
 
 TEST(ThrottleFit, UnnormalisedPolynomialGIsRankDeficientAndNamed) {

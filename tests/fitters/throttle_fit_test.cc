@@ -28,10 +28,12 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 const std::vector<double> kTruthG = {1.0, -1.3, 0.4, -0.1};
 constexpr double kTruthM = 0.128;
 
-ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84) {
+ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84,
+                         const std::string& f_form = "f.crossley_cook",
+                         const std::vector<double>& f_params = {}) {
   const Constants c;
   const FormInfo* g = FindForm("g.cos3");
-  const FormInfo* f = FindForm("f.crossley_cook");
+  const FormInfo* f = FindForm(f_form);
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   std::uniform_real_distribution<double> pr(0.1, 0.98);
@@ -41,7 +43,8 @@ ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84) {
       const double angle =
           (7.0 + 83.0 * static_cast<double>(k) / static_cast<double>(per_speed - 1)) * kDeg;
       const double r = pr(rng);
-      const double m = kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, {}, {r});
+      const double m =
+          kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, f_params, {r});
       points.angle.push_back(angle);
       points.pressure_ratio.push_back(r);
       points.ambient_factor.push_back(1.0);
@@ -97,6 +100,29 @@ TEST(ThrottleFit, IntervalsCoverTheTruth) {
     EXPECT_GE(covered[j], 180) << j;
     EXPECT_LE(covered[j], 198) << j;
   }
+}
+
+// The pressure slot: f's own parameters through the joint (iterative) throttle fit. Cho and
+// Hedrick's f = 1 - exp(k (pr - 1)) with k = 6 (not its default 9), cos^3 g, 1 % noise; over
+// 200 replicas (seeds 1200..1399) the 95 % intervals of k and M_thr hold the truth 90-99 %.
+TEST(ThrottleFit, PressureFormIntervalsCoverTheTruth) {
+  int covered_k = 0, covered_m = 0, converged = 0;
+  ThrottleFitOptions o;
+  o.f_form = "f.cho_hedrick";
+  for (int r = 0; r < 200; ++r) {
+    const FitResult fit =
+        FitThrottle(Synthetic(1200 + r, 0.01, 30, "f.cho_hedrick", {6.0}), Constants{}, o);
+    converged += fit.converged ? 1 : 0;
+    const ParameterEstimate& k = fit.params.back();
+    ASSERT_EQ(k.name, "k");
+    covered_k += k.ci_low <= 6.0 && 6.0 <= k.ci_high ? 1 : 0;
+    covered_m += fit.params[0].ci_low <= kTruthM && kTruthM <= fit.params[0].ci_high ? 1 : 0;
+  }
+  EXPECT_GE(converged, 195);
+  EXPECT_GE(covered_k, 180);
+  EXPECT_LE(covered_k, 198);
+  EXPECT_GE(covered_m, 180);
+  EXPECT_LE(covered_m, 198);
 }
 
 TEST(ThrottleFit, UnnormalisedPolynomialGIsRankDeficientAndNamed) {

@@ -6,6 +6,7 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <thread>
+#include <type_traits>
 
 #include "common/error.h"
 #include "forms/pressure_ratio.h"
@@ -290,21 +291,31 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
           g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
           f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
           double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
-          for (size_t i = 0; i < m; ++i) {
-            const double w = weight[i];
-            const double sw = std::sqrt(w);
-            const double scale = sw * fv[i] * amb[i];
-            double xi[4];
-            for (size_t j = 0; j < kk; ++j) xi[j] = basis[i * kg + j] * scale;
-            const double yi = sw * flow[i];
-            for (size_t p = 0; p < kk; ++p) {
-              bxty[p] += xi[p] * yi;
-              for (size_t q = p; q < kk; ++q) bxtx[p][q] += xi[p] * xi[q];
+          // The block's sums with the column count known at compile time (unrolled).
+          auto block = [&](auto columns) {
+            constexpr size_t kK = decltype(columns)::value;
+            for (size_t i = 0; i < m; ++i) {
+              const double w = weight[i];
+              const double sw = std::sqrt(w);
+              const double scale = sw * fv[i] * amb[i];
+              double xi[kK];
+              for (size_t j = 0; j < kK; ++j) xi[j] = basis[i * kK + j] * scale;
+              const double yi = sw * flow[i];
+              for (size_t p = 0; p < kK; ++p) {
+                bxty[p] += xi[p] * yi;
+                for (size_t q = p; q < kK; ++q) bxtx[p][q] += xi[p] * xi[q];
+              }
+              byty += yi * yi;
+              bw += w;
+              bwy += w * flow[i];
+              bwyy += w * flow[i] * flow[i];
             }
-            byty += yi * yi;
-            bw += w;
-            bwy += w * flow[i];
-            bwyy += w * flow[i] * flow[i];
+          };
+          switch (kk) {
+            case 1: block(std::integral_constant<size_t, 1>()); break;
+            case 2: block(std::integral_constant<size_t, 2>()); break;
+            case 3: block(std::integral_constant<size_t, 3>()); break;
+            default: block(std::integral_constant<size_t, 4>()); break;
           }
           for (size_t p = 0; p < kk; ++p) {
             out->xty[p] += bxty[p];

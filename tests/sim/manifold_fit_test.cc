@@ -87,7 +87,8 @@ TEST(DynamicFits, IntervalsCoverTheTruth) {
     DynoLog log = steps;
     Column& column = log.values.at("manifold_pressure");
     for (size_t i = 0; i < pm.size(); ++i) column[i] = pm[i] + 200.0 * rng.Normal();
-    const ParameterEstimate& v = FitManifoldVolume(log, model).param("manifold_volume");
+    const FitResult fit = FitManifoldVolume(log, model);
+    const ParameterEstimate& v = fit.param("manifold_volume");
     covered_volume += v.ci_low <= 0.006 && 0.006 <= v.ci_high ? 1 : 0;
   }
   EXPECT_GE(covered_volume, 180);
@@ -132,7 +133,8 @@ TEST(DynamicFits, IntervalsCoverTheTruth) {
     log.values["engine_speed"] = ws;
     log.values["brake_torque"] = tqs;
     log.values["load_power"] = loads;
-    const ParameterEstimate& i = FitCrankshaftInertia(log).param("inertia");
+    const FitResult fit = FitCrankshaftInertia(log);
+    const ParameterEstimate& i = fit.param("inertia");
     covered_inertia += i.ci_low <= inertia && inertia <= i.ci_high ? 1 : 0;
   }
   EXPECT_GE(covered_inertia, 180);

@@ -8,8 +8,10 @@ namespace mvemcal {
 FitResult FitOneParameter(const std::function<Eigen::VectorXd(double)>& residuals,
                           const std::vector<double>& observed, const ParameterSpec& spec) {
   auto rss = [&](double log_p) { return residuals(std::exp(log_p)).squaredNorm(); };
+  // 16 bits: log p to 3e-5, i.e. p to 3e-5 relative, far inside any interval a time series
+  // gives (the manifold volume's is 2e-3); each bit more costs a simulation of the log.
   const auto best =
-      boost::math::tools::brent_find_minima(rss, std::log(spec.lower), std::log(spec.upper), 24);
+      boost::math::tools::brent_find_minima(rss, std::log(spec.lower), std::log(spec.upper), 16);
   const double p = std::exp(best.first);
   const Eigen::VectorXd r = residuals(p);
   const double h = 1e-3 * p;

@@ -19,11 +19,14 @@ struct Variable {
   const char* signal;
   double scale;  // user unit per SI unit
 };
-constexpr Variable kEngineVariables[] = {
-    {"n", "engine_speed", kRadPerSecToRpm},     {"n_krpm", "engine_speed", kRadPerSecToKrpm},
-    {"w", "engine_speed", 1.0},                 {"pm", "manifold_pressure", kPaToKpa},
-    {"pm_bar", "manifold_pressure", kPaToBar},  {"tm", "manifold_temperature", 1.0},
-    {"lambda", "lambda", 1.0},                  {"spark", "spark_advance", kRadToDeg}};
+constexpr Variable kEngineVariables[] = {{"n", "engine_speed", kRadPerSecToRpm},
+                                         {"n_krpm", "engine_speed", kRadPerSecToKrpm},
+                                         {"w", "engine_speed", 1.0},
+                                         {"pm", "manifold_pressure", kPaToKpa},
+                                         {"pm_bar", "manifold_pressure", kPaToBar},
+                                         {"tm", "manifold_temperature", 1.0},
+                                         {"lambda", "lambda", 1.0},
+                                         {"spark", "spark_advance", kRadToDeg}};
 
 Signal SignalNamed(const std::string& name) {
   if (name == "engine_speed") return {name, "rad/s", "rpm", 83.77580409572782, 680.678408277788};
@@ -41,12 +44,11 @@ struct Output {
   double to_si;
   double lower, upper;
 };
-constexpr Output kEngineOutputs[] = {
-    {Slot::kVolumetricEfficiency, "eta_v", "-", 1.0, 0.2, 1.3},
-    {Slot::kThermalEfficiency, "eta_i", "-", 1.0, 0.0, 0.5},
-    {Slot::kFriction, "friction_power", "kW", 1e3, 0.0, kInf},
-    {Slot::kPumping, "pumping_power", "kW", 1e3, 0.0, kInf},
-    {Slot::kLoad, "load_power", "kW", 1e3, 0.0, kInf}};
+constexpr Output kEngineOutputs[] = {{Slot::kVolumetricEfficiency, "eta_v", "-", 1.0, 0.2, 1.3},
+                                     {Slot::kThermalEfficiency, "eta_i", "-", 1.0, 0.0, 0.5},
+                                     {Slot::kFriction, "friction_power", "kW", 1e3, 0.0, kInf},
+                                     {Slot::kPumping, "pumping_power", "kW", 1e3, 0.0, kInf},
+                                     {Slot::kLoad, "load_power", "kW", 1e3, 0.0, kInf}};
 
 }  // namespace
 
@@ -69,6 +71,25 @@ std::vector<std::string> SplitFormId(const std::string& id, char sep) {
     }
   }
   return parts;
+}
+
+std::map<std::string, double> StartValuesFor(const std::string& text,
+                                             const std::map<std::string, double>& start) {
+  const std::vector<std::string> names = Expression::Parse(text, "--expr").names();
+  std::map<std::string, double> own;
+  for (const auto& [name, value] : start) {
+    if (std::find(names.begin(), names.end(), name) != names.end()) own[name] = value;
+  }
+  return own;
+}
+
+void CheckStartValues(const std::vector<std::string>& texts,
+                      const std::map<std::string, double>& start) {
+  for (const auto& [name, value] : start) {
+    bool found = false;
+    for (const std::string& t : texts) found = found || !StartValuesFor(t, {{name, value}}).empty();
+    if (!found) throw InputError(fmt::format("--start: {} is not a parameter of any --expr", name));
+  }
 }
 
 std::string ExpressionVariablesHelp() {
@@ -105,8 +126,8 @@ std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
     const Output* out = nullptr;
     for (const Output& o : kEngineOutputs) out = o.slot == slot ? &o : out;
     if (out == nullptr) {
-      throw InputError(fmt::format("--expr: user-defined forms are not taken by the {} slot",
-                                   SlotName(slot)));
+      throw InputError(
+          fmt::format("--expr: user-defined forms are not taken by the {} slot", SlotName(slot)));
     }
     output = out->name;
     output_unit = out->unit;
@@ -168,8 +189,9 @@ std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,
   info->evaluate = [eval](const Constants&, const double* p, const double* x, double* y) {
     y[0] = eval(p, x);
   };
-  info->evaluate_fit_jet = [eval](const Constants&, const FitJet* p, const FitJet* x,
-                                  FitJet* y) { y[0] = eval(p, x); };
+  info->evaluate_fit_jet = [eval](const Constants&, const FitJet* p, const FitJet* x, FitJet* y) {
+    y[0] = eval(p, x);
+  };
   info->evaluate_many = [eval](const Constants&, const double* p, const double* x, size_t n,
                                size_t stride, double* y) {
     for (size_t i = 0; i < n; ++i) y[i] = eval(p, x + i * stride);

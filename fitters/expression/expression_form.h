@@ -25,6 +25,13 @@ std::string ExpressionFormId(const std::string& text);
 std::string ExpressionOfFormId(const std::string& id);  // "" unless an expression's id
 std::vector<std::string> SplitFormId(const std::string& id, char sep);
 
+// --start serves every --expr: the values of the parameters this expression has; and a check
+// that each given name belongs to one of the expressions (InputError otherwise).
+std::map<std::string, double> StartValuesFor(const std::string& text,
+                                             const std::map<std::string, double>& start);
+void CheckStartValues(const std::vector<std::string>& texts,
+                      const std::map<std::string, double>& start);
+
 // The variables and outputs, for --help texts.
 std::string ExpressionVariablesHelp();
 

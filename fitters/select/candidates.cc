@@ -143,23 +143,12 @@ std::shared_ptr<const ThrottleData> UsablePoints(const ThrottlePoints& points, c
   return data;
 }
 
-// The start values of the parameters this expression has (--start serves every --expr).
-std::map<std::string, double> StartFor(const std::string& text,
-                                       const std::map<std::string, double>& start) {
-  const std::vector<std::string> names = Expression::Parse(text, "--expr").names();
-  std::map<std::string, double> own;
-  for (const auto& [name, value] : start) {
-    if (std::find(names.begin(), names.end(), name) != names.end()) own[name] = value;
-  }
-  return own;
-}
-
 std::shared_ptr<FormInfo> ExpressionFor(const std::string& text, char target,
                                         const CandidateSelection& selection) {
   const Expression parsed = Expression::Parse(text, "--expr");
   if (parsed.target() != std::string(1, target)) return nullptr;
   return MakeExpressionForm(text, target == 'g' ? Slot::kThrottleAngle : Slot::kPressure,
-                            StartFor(text, selection.start));
+                            StartValuesFor(text, selection.start));
 }
 
 // The reference of the pressure functions' figure (the seed's 4.5).
@@ -340,7 +329,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     SlotFitRequest r;
     r.slot = slot == "friction" || slot == "pumping" ? "losses" : slot;
     std::shared_ptr<const FormInfo> f =
-        MakeExpressionForm(text, form_slot, StartFor(text, selection.start));
+        MakeExpressionForm(text, form_slot, StartValuesFor(text, selection.start));
     if (slot == "friction") {
       r.custom_friction = f;
     } else if (slot == "pumping") {

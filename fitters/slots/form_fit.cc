@@ -242,8 +242,8 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     }
     form_id = f.id;
   } else if (request.slot == "load") {
-    const FormInfo& f =
-        Chosen(request.custom_form, request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
+    const FormInfo& f = Chosen(request.custom_form,
+                               request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
     add_term(f, 1.0, false);
     for (const OperatingPoint& p : points) response.push_back(Need(p, "load_power", "load"));
     form_id = f.id;

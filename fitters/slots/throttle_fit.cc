@@ -312,10 +312,18 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
             }
           };
           switch (kk) {
-            case 1: block(std::integral_constant<size_t, 1>()); break;
-            case 2: block(std::integral_constant<size_t, 2>()); break;
-            case 3: block(std::integral_constant<size_t, 3>()); break;
-            default: block(std::integral_constant<size_t, 4>()); break;
+            case 1:
+              block(std::integral_constant<size_t, 1>());
+              break;
+            case 2:
+              block(std::integral_constant<size_t, 2>());
+              break;
+            case 3:
+              block(std::integral_constant<size_t, 3>());
+              break;
+            default:
+              block(std::integral_constant<size_t, 4>());
+              break;
           }
           for (size_t p = 0; p < kk; ++p) {
             out->xty[p] += bxty[p];

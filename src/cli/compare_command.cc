@@ -3,7 +3,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -13,9 +12,8 @@
 #include "common/error.h"
 #include "dynolog/dyno_log.h"
 #include "engine/engine_spec.h"
-#include "fitters/expression/expression.h"
-#include "fitters/expression/expression_form.h"
 #include "fitters/custom/custom_fit.h"
+#include "fitters/expression/expression_form.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
 #include "report/compare_report.h"
@@ -57,7 +55,8 @@ void RegisterCompareCommand(CLI::App& app) {
       ->delimiter(',');
   cmd->add_option("--expr", o->expr,
                   "User candidates: \"g = ...\" (crossed with every f), \"f = ...\", or the "
-                  "engine slots' " + ExpressionVariablesHelp());
+                  "engine slots' " +
+                      ExpressionVariablesHelp());
   cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. a0=1,a1=-1");
   cmd->add_option("--g", o->g_form, "The throttle angle form of the pressure comparison")
       ->capture_default_str();
@@ -92,16 +91,9 @@ void RegisterCompareCommand(CLI::App& app) {
     selection.forms = o->forms;
     selection.expressions = o->expr;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) {
-      bool found = false;
-      for (const std::string& e : o->expr) {
-        const std::vector<std::string> names = Expression::Parse(e, "--expr").names();
-        found = found || std::find(names.begin(), names.end(), name) != names.end();
-      }
-      if (!found) {
-        throw InputError(fmt::format("--start: {} is not a parameter of any --expr", name));
-      }
       selection.start[name] = value;
     }
+    CheckStartValues(o->expr, selection.start);
     selection.pressure_g_form = o->g_form;
     ThrottleFitOptions throttle;
     throttle.max_pressure_ratio = o->max_pressure_ratio;

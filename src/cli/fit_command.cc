@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <cstdio>
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -191,8 +191,7 @@ Slot ExpressionSlot(const std::string& text) {
   if (target == "pumping_power") return Slot::kPumping;
   if (target == "load_power") return Slot::kLoad;
   throw InputError(fmt::format(
-      "--expr: '{}' must assign eta_v, eta_i, friction_power, pumping_power or load_power",
-      text));
+      "--expr: '{}' must assign eta_v, eta_i, friction_power, pumping_power or load_power", text));
 }
 
 void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& help,
@@ -270,16 +269,11 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       const bool loss_form = target == Slot::kFriction || target == Slot::kPumping;
       const bool takes = target == main_slot || (loss_form && (motoring || slot == "thermal"));
       if (!takes) {
-        throw InputError(fmt::format("--expr: the {} fit takes no {} form: '{}'", slot,
-                                     SlotName(target), e));
+        throw InputError(
+            fmt::format("--expr: the {} fit takes no {} form: '{}'", slot, SlotName(target), e));
       }
-      // Start values belong to the expression that has the parameter.
-      std::map<std::string, double> own;
-      const std::vector<std::string> names = Expression::Parse(e, "--expr").names();
-      for (const auto& [name, value] : start) {
-        if (std::find(names.begin(), names.end(), name) != names.end()) own[name] = value;
-      }
-      std::shared_ptr<const FormInfo> form = MakeExpressionForm(e, target, own);
+      std::shared_ptr<const FormInfo> form =
+          MakeExpressionForm(e, target, StartValuesFor(e, start));
       if (target == Slot::kFriction) {
         request.custom_friction = form;
       } else if (target == Slot::kPumping) {
@@ -288,14 +282,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
         request.custom_form = form;
       }
     }
-    for (const auto& [name, value] : start) {
-      bool found = false;
-      for (const auto& f : {request.custom_form, request.custom_friction, request.custom_pumping}) {
-        if (!f) continue;
-        for (const Parameter& q : f->params) found = found || q.name == name;
-      }
-      if (!found) throw InputError(fmt::format("--start: {} is not a parameter of any --expr", name));
-    }
+    CheckStartValues(o->expr, start);
     request.least_squares.loss = o->loss;
     request.least_squares.loss_scale = o->loss_scale;
     result = FitSlot(points, engine, request);

@@ -59,13 +59,13 @@ void RegisterSimulateCommand(CLI::App& app) {
           fmt::format("--stepper: expected rosenbrock4 or dopri5, got '{}'", o->stepper));
     }
     if (o->tolerance != 0.0 && !(o->tolerance > 0.0 && o->tolerance < 0.1)) {
-      throw InputError(fmt::format("--tolerance: expected a number in (0, 0.1), got {}",
-                                   o->tolerance));
+      throw InputError(
+          fmt::format("--tolerance: expected a number in (0, 0.1), got {}", o->tolerance));
     }
     for (Scenario& s : scenarios) {
       if (!o->stepper.empty()) {
         s.stepper = o->stepper == StepperName(Stepper::kRosenbrock4) ? Stepper::kRosenbrock4
-                                                                      : Stepper::kDormandPrince5;
+                                                                     : Stepper::kDormandPrince5;
       }
       if (o->tolerance != 0.0) s.relative_tolerance = o->tolerance;
     }
@@ -77,8 +77,9 @@ void RegisterSimulateCommand(CLI::App& app) {
       std::cout << fmt::format(
           "{:<12} {:>6} steps ({})  end: {:7.1f} rpm  Pm {:6.2f} kPa  throttle {:5.2f} deg  brake "
           "{:6.2f} kW\n",
-          t.name, t.steps, StepperName(t.stepper), end.state[kSpeed] * kRadPerSecToRpm, end.state[kPm] * 1e-3,
-          end.signals.throttle_angle * kRadToDeg, end.signals.brake_power * 1e-3);
+          t.name, t.steps, StepperName(t.stepper), end.state[kSpeed] * kRadPerSecToRpm,
+          end.state[kPm] * 1e-3, end.signals.throttle_angle * kRadToDeg,
+          end.signals.brake_power * 1e-3);
     }
     std::cout << fmt::format("wrote {}\n", o->out);
   });

@@ -185,14 +185,14 @@ BasisScalar<K> operator/(const BasisScalar<K>& x, const BasisScalar<K>& y) {
   const double inv = 1.0 / y.a;
   return {x.a * inv, (x.v - x.a * inv * y.v) * inv};
 }
-#define MVEMCAL_BASIS_MIXED(op)                                             \
-  template <int K>                                                          \
-  BasisScalar<K> operator op(const BasisScalar<K>& x, double y) {           \
-    return x op BasisScalar<K>(y);                                          \
-  }                                                                         \
-  template <int K>                                                          \
-  BasisScalar<K> operator op(double x, const BasisScalar<K>& y) {           \
-    return BasisScalar<K>(x) op y;                                          \
+#define MVEMCAL_BASIS_MIXED(op)                                   \
+  template <int K>                                                \
+  BasisScalar<K> operator op(const BasisScalar<K>& x, double y) { \
+    return x op BasisScalar<K>(y);                                \
+  }                                                               \
+  template <int K>                                                \
+  BasisScalar<K> operator op(double x, const BasisScalar<K>& y) { \
+    return BasisScalar<K>(x) op y;                                \
   }
 MVEMCAL_BASIS_MIXED(+)
 MVEMCAL_BASIS_MIXED(-)

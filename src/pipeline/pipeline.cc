@@ -383,13 +383,14 @@ RunSummary RunPipeline(const RunOptions& o) {
   // The dynamics, fitted by simulation (manifold) and torque balance (crankshaft).
   if (!dynamics.empty()) {
     std::vector<std::vector<std::string>> rows;
-    md += "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
-          "|---|---|---|---|---|---|---|\n";
+    md +=
+        "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
+        "|---|---|---|---|---|---|---|\n";
     for (const FitResult& f : dynamics) {
       const ParameterEstimate& p = f.params.front();
       const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
-      rows.push_back({f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit,
-                      f.solver_summary});
+      rows.push_back(
+          {f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit, f.solver_summary});
       md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
                         Num(p.std_error), ci, p.unit, f.solver_summary);
     }

@@ -47,8 +47,8 @@ class Rosenbrock4Dense {
     system.second(x_, jac_, t_, dfdt_);
     for (int tries = 0;; ++tries) {
       if (tries >= 500 || !(std::abs(dt_) > 1e-14 * (1.0 + std::abs(t_)))) {
-        throw std::runtime_error("the Rosenbrock step size collapsed at t = " +
-                                 std::to_string(t_) + " s (the model is not smooth there)");
+        throw std::runtime_error("the Rosenbrock step size collapsed at t = " + std::to_string(t_) +
+                                 " s (the model is not smooth there)");
       }
       Step(system);
       const double err = Error();
@@ -133,8 +133,7 @@ class Rosenbrock4Dense {
     g_[2] = lu.solve(dn + dt * kD3 * dfdt_ + (kC31 * g_[0] + kC32 * g_[1]) / dt);
     xtmp = x_ + kA41 * g_[0] + kA42 * g_[1] + kA43 * g_[2];
     system.first(xtmp, dn, t_ + kC4 * dt);
-    g_[3] =
-        lu.solve(dn + dt * kD4 * dfdt_ + (kC41 * g_[0] + kC42 * g_[1] + kC43 * g_[2]) / dt);
+    g_[3] = lu.solve(dn + dt * kD4 * dfdt_ + (kC41 * g_[0] + kC42 * g_[1] + kC43 * g_[2]) / dt);
     xtmp = x_ + kA51 * g_[0] + kA52 * g_[1] + kA53 * g_[2] + kA54 * g_[3];
     system.first(xtmp, dn, t_ + dt);
     g_[4] = lu.solve(dn + (kC51 * g_[0] + kC52 * g_[1] + kC53 * g_[2] + kC54 * g_[3]) / dt);

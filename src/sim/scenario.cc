@@ -220,9 +220,7 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
 
 }  // namespace
 
-const char* StepperName(Stepper s) {
-  return s == Stepper::kRosenbrock4 ? "rosenbrock4" : "dopri5";
-}
+const char* StepperName(Stepper s) { return s == Stepper::kRosenbrock4 ? "rosenbrock4" : "dopri5"; }
 
 std::vector<Scenario> LoadScenarios(const std::string& path) {
   std::ifstream in(path);

@@ -1,13 +1,13 @@
 #include "sim/simulator.h"
 
-#include "sim/rosenbrock.h"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <memory>
+
+#include "sim/rosenbrock.h"
 
 namespace mvemcal {
 namespace {
@@ -90,8 +90,7 @@ class Run {
     // The inputs' time dependence (ramps, traces); none in most segments.
     const double h = 1e-6 * (1.0 + std::abs(t));
     const MvemInputs u1 = ScenarioInputs(model_, scenario_, t + h, segment_start_);
-    const bool constant = u1.speed_reference == u.speed_reference &&
-                          u1.load_step == u.load_step &&
+    const bool constant = u1.speed_reference == u.speed_reference && u1.load_step == u.load_step &&
                           (u1.throttle_override == u.throttle_override ||
                            (std::isnan(u1.throttle_override) && std::isnan(u.throttle_override)));
     if (constant) {

@@ -4,11 +4,11 @@
 // the Jet, or Dormand-Prince 5(4). The loop is stiff where it sits still: the manifold's
 // filling mode is -15 1/s at 3000 rpm and -65 1/s at 5000 rpm, so Dormand-Prince is held to
 // steps of ~0.2 and ~0.05 s by stability in the steady phases whatever the tolerance, while
-// Rosenbrock's steps grow to the phase's length; in the transients both follow the accuracy. The scenario's discontinuities (speed steps, ramp ends, load steps) split the
-// run into segments: each segment's inputs follow one smooth law, extended past its end, so no
-// step straddles a jump and the step size never collapses; the stepper restarts at each
-// boundary from the dense-output state there. The states are scaled (Pm in kPa) so one
-// tolerance fits all of them.
+// Rosenbrock's steps grow to the phase's length; in the transients both follow the accuracy. The
+// scenario's discontinuities (speed steps, ramp ends, load steps) split the run into segments: each
+// segment's inputs follow one smooth law, extended past its end, so no step straddles a jump and
+// the step size never collapses; the stepper restarts at each boundary from the dense-output state
+// there. The states are scaled (Pm in kPa) so one tolerance fits all of them.
 
 #include <string>
 #include <vector>

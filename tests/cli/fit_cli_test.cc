@@ -1,9 +1,8 @@
 // `mvemcal fit custom`: a NIST problem end to end (certified values, JSON contract with
 // provenance), and bad usage or bad input exiting 2 with the place and no output file.
 
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
@@ -235,7 +234,8 @@ TEST(FitCli, EngineSlotsTakeUserExpressions) {
   std::remove(out.c_str());
   const auto r = RunMvemcal("fit ve --engine " + kBundled + "/engine.json --data " + kBundled +
                                 "/speed_load_map.csv --expr \"eta_v = e0 + e1*n + e2*pm\" "
-                                "--start e0=0.8 --out " + out,
+                                "--start e0=0.8 --out " +
+                                out,
                             "fit_ve_expr");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
@@ -253,8 +253,8 @@ TEST(FitCli, EngineSlotsTakeUserExpressions) {
                        "fit_fr_expr")
                 .exit_code,
             0);
-  ASSERT_EQ(RunMvemcal("fit friction --form friction.hendricks" + data + b, "fit_fr_form").exit_code,
-            0);
+  ASSERT_EQ(
+      RunMvemcal("fit friction --form friction.hendricks" + data + b, "fit_fr_form").exit_code, 0);
   const nlohmann::json ja = nlohmann::json::parse(ReadFile(a));
   const nlohmann::json jb = nlohmann::json::parse(ReadFile(b));
   ASSERT_EQ(ja["parameters"].size(), jb["parameters"].size());
@@ -324,9 +324,9 @@ TEST(FitCli, FuelFilmFromATipInLog) {
   std::ofstream(data) << csv;
   const std::string out = ::testing::TempDir() + "/fit_cli_film.json";
   std::remove(out.c_str());
-  const auto r = RunMvemcal("fit fuel_film --engine " + kBundled + "/engine.json --data " + data +
-                                " --out " + out,
-                            "fit_film");
+  const auto r = RunMvemcal(
+      "fit fuel_film --engine " + kBundled + "/engine.json --data " + data + " --out " + out,
+      "fit_film");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("f2 held"), std::string::npos) << r.out;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
@@ -343,9 +343,9 @@ TEST(FitCli, FuelFilmFromATipInLog) {
   std::ofstream(bad) << no_lambda;
   const std::string bad_out = ::testing::TempDir() + "/fit_cli_film_should_not_exist.json";
   std::remove(bad_out.c_str());
-  const auto rb = RunMvemcal("fit fuel_film --engine " + kBundled + "/engine.json --data " + bad +
-                                 " --out " + bad_out,
-                             "fit_film_bad");
+  const auto rb = RunMvemcal(
+      "fit fuel_film --engine " + kBundled + "/engine.json --data " + bad + " --out " + bad_out,
+      "fit_film_bad");
   EXPECT_EQ(rb.exit_code, 2) << rb.err;
   EXPECT_NE(rb.err.find("fit_cli_tipin_no_lambda.csv"), std::string::npos) << rb.err;
   EXPECT_NE(rb.err.find("lambda"), std::string::npos) << rb.err;

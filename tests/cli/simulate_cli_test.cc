@@ -54,9 +54,9 @@ size_t Column(const std::vector<std::string>& header, const std::string& name) {
 }
 
 TEST(SimulateCli, SpeedStepSettlesWithBothSteppersAndTheyAgree) {
-  const std::string scenario = WriteText(
-      "sim_cli_step.json",
-      R"({"name": "step", "end_time": "30 s", "output_interval": "0.5 s",
+  const std::string scenario =
+      WriteText("sim_cli_step.json",
+                R"({"name": "step", "end_time": "30 s", "output_interval": "0.5 s",
           "initial_speed": "2000 rpm", "speed": [{"at": "10 s", "ramp": "1 s", "to": "3000 rpm"}],
           "load_steps": [{"at": "20 s", "power": "2 kW"}]})");
   std::vector<std::vector<std::vector<std::string>>> traces;
@@ -76,8 +76,8 @@ TEST(SimulateCli, SpeedStepSettlesWithBothSteppersAndTheyAgree) {
   ASSERT_GT(a.size(), 60u);
   const auto& header = a[0];
   for (const char* name : {"time[s]", "engine_speed[rpm]", "manifold_pressure[kPa]",
-                           "throttle_angle[deg]", "throttle_air_flow[kg/s]", "eta_v[-]",
-                           "eta_i[-]", "brake_power[kW]", "net_power[kW]", "brake_torque[N*m]"}) {
+                           "throttle_angle[deg]", "throttle_air_flow[kg/s]", "eta_v[-]", "eta_i[-]",
+                           "brake_power[kW]", "net_power[kW]", "brake_torque[N*m]"}) {
     Column(header, name);
   }
   const size_t speed = Column(header, "engine_speed[rpm]");
@@ -113,8 +113,7 @@ TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
   struct Case {
     std::string args, message;
   };
-  const std::string bad_stepper =
-      WriteText("sim_cli_bad_stepper.json", R"({"stepper": "euler"})");
+  const std::string bad_stepper = WriteText("sim_cli_bad_stepper.json", R"({"stepper": "euler"})");
   const std::string bad_key = WriteText("sim_cli_bad_key.json", R"({"end_tiem": "3 s"})");
   const std::string bad_unit = WriteText("sim_cli_bad_unit.json", R"({"end_time": "3 kg"})");
   const Case cases[] = {
@@ -125,16 +124,16 @@ TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
       {"--tolerance 2", "--tolerance"},
   };
   for (const Case& c : cases) {
-    const auto r = RunMvemcal("simulate --params " + kParams + " " + c.args + " --out " + out,
-                              "sim_bad");
+    const auto r =
+        RunMvemcal("simulate --params " + kParams + " " + c.args + " --out " + out, "sim_bad");
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_FALSE(FileExists(out)) << c.args;
   }
   // The file is named in the error.
-  const auto r = RunMvemcal("simulate --params " + kParams + " --scenario " + bad_stepper +
-                                " --out " + out,
-                            "sim_bad_name");
+  const auto r =
+      RunMvemcal("simulate --params " + kParams + " --scenario " + bad_stepper + " --out " + out,
+                 "sim_bad_name");
   EXPECT_NE(r.err.find("sim_cli_bad_stepper.json"), std::string::npos) << r.err;
 }
 

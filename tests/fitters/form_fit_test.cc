@@ -226,8 +226,7 @@ TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
     for (size_t j = 0; j < a.params.size(); ++j) {
       // Both stop at the solver's tolerance from different starts: 1e-6.
       EXPECT_NEAR(a.params[j].value, b.params[j].value, 1e-6 * std::abs(b.params[j].value)) << j;
-      EXPECT_NEAR(a.params[j].std_error, b.params[j].std_error, 1e-6 * b.params[j].std_error)
-          << j;
+      EXPECT_NEAR(a.params[j].std_error, b.params[j].std_error, 1e-6 * b.params[j].std_error) << j;
     }
     EXPECT_NEAR(a.stats.rss, b.stats.rss, 1e-9 * b.stats.rss);
   };
@@ -314,22 +313,19 @@ TEST(FormFit, ThermalWillansIntervalsCoverTheTruth) {
     for (int rpm = 1000; rpm <= 6000; rpm += 1000) {
       for (double kpa : {30.0, 45.0, 60.0, 80.0, 95.0}) {
         const double w = rpm * kRpm, pm = kpa * 1e3;
-        const double spark =
-            HendricksThermalEfficiency::MbtAdvanceDeg(h.data(), w * kRadPerSecToKrpm,
-                                                      pm * kPaToBar) *
-            kDegToRad;
+        const double spark = HendricksThermalEfficiency::MbtAdvanceDeg(
+                                 h.data(), w * kRadPerSecToKrpm, pm * kPaToBar) *
+                             kDegToRad;
         const double eta = th->Evaluate1(c, h, {w, pm, 1.0, spark});
         // Air by speed density at eta_v 0.85, fuel at lambda 1.
-        const double air =
-            0.85 * e.DisplacedVolume() * rpm * pm / (120.0 * e.gas_constant * 305.0);
+        const double air = 0.85 * e.DisplacedVolume() * rpm * pm / (120.0 * e.gas_constant * 305.0);
         const double fuel = air / e.fuel.stoichiometric_afr;
         const double brake = e.fuel.lower_heating_value * eta * fuel -
                              fr->Evaluate1(c, friction, {w}) - pu->Evaluate1(c, pumping, {w, pm}) +
                              noise(rng);
         OperatingPoint p;
-        p.mean = {{"engine_speed", w},       {"manifold_pressure", pm},
-                  {"lambda", 1.0},           {"spark_advance", spark},
-                  {"fuel_mass_flow", fuel},  {"air_mass_flow", air},
+        p.mean = {{"engine_speed", w},        {"manifold_pressure", pm}, {"lambda", 1.0},
+                  {"spark_advance", spark},   {"fuel_mass_flow", fuel},  {"air_mass_flow", air},
                   {"brake_torque", brake / w}};
         points.push_back(p);
       }
@@ -343,8 +339,8 @@ TEST(FormFit, ThermalWillansIntervalsCoverTheTruth) {
     }
     const FitResult fit = FitSlot(points, e, r);
     converged += fit.converged ? 1 : 0;
-    const double truth[] = {h[0], h[1], h[2], friction[0], friction[1], friction[2], pumping[0],
-                            pumping[1]};
+    const double truth[] = {h[0],        h[1],        h[2],       friction[0],
+                            friction[1], friction[2], pumping[0], pumping[1]};
     // The free parameters in the fit's order: h1-h3, then the losses'.
     std::vector<const ParameterEstimate*> free;
     for (const ParameterEstimate& p : fit.params) {

@@ -45,8 +45,7 @@ ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84,
       const double angle =
           (7.0 + 83.0 * static_cast<double>(k) / static_cast<double>(per_speed - 1)) * kDeg;
       const double r = pr(rng);
-      const double m =
-          kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, f_params, {r});
+      const double m = kTruthM * g->Evaluate1(c, kTruthG, {angle}) * f->Evaluate1(c, f_params, {r});
       points.angle.push_back(angle);
       points.pressure_ratio.push_back(r);
       points.ambient_factor.push_back(1.0);

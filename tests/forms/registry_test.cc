@@ -144,8 +144,9 @@ TEST(Registry, LinearBasisReproducesTheForm) {
       double y = offset[r];
       for (size_t j = 0; j < k; ++j) y += basis[r * k + j] * p[j];
       const double want =
-          f.Evaluate1(c, p, std::vector<double>(x.begin() + static_cast<std::ptrdiff_t>(r * ni),
-                                                x.begin() + static_cast<std::ptrdiff_t>((r + 1) * ni)));
+          f.Evaluate1(c, p,
+                      std::vector<double>(x.begin() + static_cast<std::ptrdiff_t>(r * ni),
+                                          x.begin() + static_cast<std::ptrdiff_t>((r + 1) * ni)));
       EXPECT_NEAR(y, want, 1e-12 * (1.0 + std::abs(want))) << f.id;
     }
   }

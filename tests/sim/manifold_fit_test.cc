@@ -63,10 +63,10 @@ namespace {
 
 // Interval coverage of the dynamic slots over 200 seeded replicas (synth::Random seeds
 // 7000..7199 and 8000..8199): the manifold volume from the bundled steps' angle and speed
-// over 4-7 s (the step at 5 s) with Pm simulated at 6 L plus white noise of 0.2 kPa; the inertia from a synthetic load-step
-// log (brake torque stepping 80 / 120 N m every 5 s against a cubic dyno load, I = 0.2 kg m^2,
-// RK4 at 1 ms, logged at 100 Hz for 60 s, speed noise 0.1 rad/s and torque noise 0.5 N m).
-// The 95 % intervals hold the truth 90-99 % of the time.
+// over 4-7 s (the step at 5 s) with Pm simulated at 6 L plus white noise of 0.2 kPa; the inertia
+// from a synthetic load-step log (brake torque stepping 80 / 120 N m every 5 s against a cubic dyno
+// load, I = 0.2 kg m^2, RK4 at 1 ms, logged at 100 Hz for 60 s, speed noise 0.1 rad/s and torque
+// noise 0.5 N m). The 95 % intervals hold the truth 90-99 % of the time.
 TEST(DynamicFits, IntervalsCoverTheTruth) {
   const Dataset d = LoadDataset(kDataset);
   const Mvem model =

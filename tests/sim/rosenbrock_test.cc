@@ -50,7 +50,7 @@ void VanDerPolJacobian(const V& x, M& j) {
 }
 
 struct Run {
-  std::vector<double> times;         // accepted step ends
+  std::vector<double> times;               // accepted step ends
   std::vector<std::vector<double>> dense;  // at 0.05, 0.10, ...
 };
 

@@ -167,6 +167,13 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     const double m = std::max(std::abs(all_points.flow[i]), 1e-6);
     return 1.0 / (m * m);
   };
+  // sqrt(weight_of(i)) without the square root where it is known (relative errors, none).
+  auto sqrt_weight_of = [&](size_t i) {
+    if (!options.relative_errors) {
+      return all_points.weight.empty() ? 1.0 : std::sqrt(all_points.weight[i]);
+    }
+    return 1.0 / std::max(std::abs(all_points.flow[i]), 1e-6);
+  };
   // The general path works on a filtered copy; the fast path streams over the points.
   ThrottlePoints points;
   auto make_copy = [&] {
@@ -273,42 +280,58 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       };
       auto accumulate = [&](size_t first, size_t last, Sums* out) {
         constexpr size_t kBlock = 512;
-        std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, weight{};
+        std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, root_weight{};
         std::vector<double> basis(kBlock * kg);
         const size_t kk = std::min<size_t>(kg, 4);
         size_t next = first;
         while (next < last) {
           size_t m = 0;
-          for (; next < last && m < kBlock; ++next) {
-            if (!used(next)) continue;
-            angle[m] = all_points.angle[next];
-            pr[m] = all_points.pressure_ratio[next];
-            amb[m] = all_points.ambient_factor[next];
-            flow[m] = all_points.flow[next];
-            weight[m] = weight_of(next);
-            ++m;
+          const double *pa = angle.data(), *ppr = pr.data(), *pamb = amb.data(),
+                       *pflow = flow.data();
+          // A block whose points are all used is read in place; others are gathered.
+          const size_t end = std::min(last, next + kBlock);
+          bool all_used = true;
+          for (size_t i = next; i < end; ++i) all_used = all_used && used(i);
+          if (all_used) {
+            m = end - next;
+            pa = &all_points.angle[next];
+            ppr = &all_points.pressure_ratio[next];
+            pamb = &all_points.ambient_factor[next];
+            pflow = &all_points.flow[next];
+            for (size_t i = 0; i < m; ++i) root_weight[i] = sqrt_weight_of(next + i);
+            next = end;
+          } else {
+            for (; next < last && m < kBlock; ++next) {
+              if (!used(next)) continue;
+              angle[m] = all_points.angle[next];
+              pr[m] = all_points.pressure_ratio[next];
+              amb[m] = all_points.ambient_factor[next];
+              flow[m] = all_points.flow[next];
+              root_weight[m] = sqrt_weight_of(next);
+              ++m;
+            }
           }
-          g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
-          f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
+          g.linear_basis(c, pa, m, 1, offset.data(), basis.data());
+          f.evaluate_many(c, nullptr, ppr, m, 1, fv.data());
           double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
           // The block's sums with the column count known at compile time (unrolled).
           auto block = [&](auto columns) {
             constexpr size_t kK = decltype(columns)::value;
             for (size_t i = 0; i < m; ++i) {
-              const double w = weight[i];
-              const double sw = std::sqrt(w);
-              const double scale = sw * fv[i] * amb[i];
+              const double sw = root_weight[i];
+              const double w = sw * sw;
+              const double scale = sw * fv[i] * pamb[i];
               double xi[kK];
               for (size_t j = 0; j < kK; ++j) xi[j] = basis[i * kK + j] * scale;
-              const double yi = sw * flow[i];
+              const double yi = sw * pflow[i];
               for (size_t p = 0; p < kK; ++p) {
                 bxty[p] += xi[p] * yi;
                 for (size_t q = p; q < kK; ++q) bxtx[p][q] += xi[p] * xi[q];
               }
               byty += yi * yi;
               bw += w;
-              bwy += w * flow[i];
-              bwyy += w * flow[i] * flow[i];
+              bwy += w * pflow[i];
+              bwyy += w * pflow[i] * pflow[i];
             }
           };
           switch (kk) {

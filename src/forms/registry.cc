@@ -165,23 +165,23 @@ struct BasisScalar {
   BasisScalar(double value, const Eigen::Matrix<double, K, 1>& g) : a(value), v(g) {}
 };
 template <int K>
-BasisScalar<K> operator+(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+inline BasisScalar<K> operator+(const BasisScalar<K>& x, const BasisScalar<K>& y) {
   return {x.a + y.a, x.v + y.v};
 }
 template <int K>
-BasisScalar<K> operator-(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+inline BasisScalar<K> operator-(const BasisScalar<K>& x, const BasisScalar<K>& y) {
   return {x.a - y.a, x.v - y.v};
 }
 template <int K>
-BasisScalar<K> operator-(const BasisScalar<K>& x) {
+inline BasisScalar<K> operator-(const BasisScalar<K>& x) {
   return {-x.a, -x.v};
 }
 template <int K>
-BasisScalar<K> operator*(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+inline BasisScalar<K> operator*(const BasisScalar<K>& x, const BasisScalar<K>& y) {
   return {x.a * y.a, x.a * y.v + y.a * x.v};
 }
 template <int K>
-BasisScalar<K> operator/(const BasisScalar<K>& x, const BasisScalar<K>& y) {
+inline BasisScalar<K> operator/(const BasisScalar<K>& x, const BasisScalar<K>& y) {
   const double inv = 1.0 / y.a;
   return {x.a * inv, (x.v - x.a * inv * y.v) * inv};
 }

@@ -83,6 +83,38 @@ TEST(ThrottleFit, FastPathEqualsTheIterativeFit) {
   EXPECT_TRUE(Near(a.stats.rss, b.stats.rss, 1e-7));
 }
 
+// Points above the informative pressure ratio are left out of the fast path's sums whether
+// its blocks are read in place or gathered: 60 000 points (both threads, blocks of 512) with
+// every 7th of the first half moved to Pm/P0 = 0.99 fit as the points that remain, and as
+// the iterative fit does.
+TEST(ThrottleFit, FastPathLeavesOutTheWideOpenPointsInEveryBlock) {
+  ThrottlePoints all = Synthetic(34, 0.01, 15000);
+  ThrottlePoints kept;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (i % 7 == 3 && i < 30000) {
+      all.pressure_ratio[i] = 0.99;  // the first half only: some blocks stay whole
+      continue;
+    }
+    kept.angle.push_back(all.angle[i]);
+    kept.pressure_ratio.push_back(all.pressure_ratio[i]);
+    kept.ambient_factor.push_back(all.ambient_factor[i]);
+    kept.flow.push_back(all.flow[i]);
+  }
+  ASSERT_EQ(all.size(), 60000u);
+  const FitResult a = FitThrottle(all, Constants{}, {});
+  const FitResult b = FitThrottle(kept, Constants{}, {});
+  ThrottleFitOptions slow;
+  slow.fast_path = false;
+  const FitResult c = FitThrottle(all, Constants{}, slow);
+  EXPECT_EQ(a.stats.n, kept.size());
+  for (size_t j = 0; j < a.params.size(); ++j) {
+    // Other block boundaries round the normal equations differently (cos^3's basis is
+    // ill-conditioned, ~1e6): 1e-8; one wide-open point let in moves them by ~1e-4.
+    EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-8, 1e-12)) << a.params[j].name;
+    EXPECT_TRUE(Near(a.params[j].value, c.params[j].value, 1e-6, 1e-9)) << a.params[j].name;
+  }
+}
+
 TEST(ThrottleFit, IntervalsCoverTheTruth) {
   // 200 seeded replicas (seeds 1000..1199): the 95 % intervals of M_thr and of g's free
   // coefficients phi15-phi17 (phi14 = 1 is fixed by g(open) = 1, cos(90 deg) = 0) contain

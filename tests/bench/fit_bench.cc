@@ -67,6 +67,21 @@ BENCHMARK(BM_ThrottleFitIterative)
     ->Arg(100000)
     ->Unit(benchmark::kMillisecond);
 
+// A separable fit: cos^3 g x Cho-Hedrick f (k free) on the same points: the joint Ceres fit
+// of the a's and k (no variable projection yet).
+void BM_ThrottleFitSeparable(benchmark::State& state) {
+  const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
+  ThrottleFitOptions o;
+  o.f_form = "f.cho_hedrick";
+  double m = 0.0;
+  for (auto _ : state) {
+    m = FitThrottle(points, Constants{}, o).params[0].value;
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["M_thr"] = m;
+}
+BENCHMARK(BM_ThrottleFitSeparable)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+
 // The Hendricks thermal model (22 parameters) with the Hendricks losses on the bundled speed x
 // load map's 78 steady points (the second figure).
 void BM_HendricksThermalOnBundledMap(benchmark::State& state) {

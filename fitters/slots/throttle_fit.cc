@@ -1,5 +1,6 @@
 #include "fitters/slots/throttle_fit.h"
 
+#include <ceres/ceres.h>
 #include <fmt/format.h>
 
 #include <array>
@@ -114,6 +115,96 @@ class PhysicalThrottleModel : public RowModel {
   Constants c_;
   const FormInfo& cd_;
   std::vector<double> factor_;
+};
+
+// Variable projection (Golub-Pereyra, with Kaufman's Jacobian) of the separable model
+// m = sum_j a_j b_j(phi) f(pr; theta) ambient: for f's parameters theta the a's solve the
+// weighted linear least squares exactly (k x k normal equations, column-scaled), and the
+// residual of that solution is minimised over theta alone. The Jacobian is
+// P_perp (dX/dtheta) a, P_perp = I - X (X'X)^-1 X', with df/dtheta from the Jet.
+class ProjectedThrottleCost : public ceres::CostFunction {
+ public:
+  ProjectedThrottleCost(const ThrottlePoints& points, const Constants& c, const FormInfo& g,
+                        const FormInfo& f)
+      : points_(points), c_(c), f_(f), k_(static_cast<Eigen::Index>(g.params.size())) {
+    const size_t n = points.size();
+    std::vector<double> offset(n), basis(n * g.params.size());
+    g.linear_basis(c, points.angle.data(), n, 1, offset.data(), basis.data());
+    basis_ =
+        Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+            basis.data(), static_cast<Eigen::Index>(n), k_);
+    z_.resize(static_cast<Eigen::Index>(n));
+    root_weight_.resize(static_cast<Eigen::Index>(n));
+    for (size_t i = 0; i < n; ++i) {
+      root_weight_(Eigen::Index(i)) = std::sqrt(points.weight[i]);
+      z_(Eigen::Index(i)) = root_weight_(Eigen::Index(i)) * points.flow[i];
+    }
+    set_num_residuals(static_cast<int>(n));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(f.params.size()));
+  }
+
+  // The linear coefficients at theta (and the weighted design matrix, residuals, f's
+  // derivatives on request).
+  Eigen::VectorXd Solve(const double* theta, Eigen::MatrixXd* x_out, Eigen::MatrixXd* df) const {
+    const Eigen::Index n = z_.size();
+    const size_t kf = f_.params.size();
+    Eigen::VectorXd scale(n);
+    FitJet p[8];
+    for (size_t j = 0; j < kf; ++j) p[j] = FitJet(theta[j], static_cast<int>(j));
+    if (df != nullptr) df->resize(n, static_cast<Eigen::Index>(kf));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const FitJet pr(points_.pressure_ratio[static_cast<size_t>(i)]);
+      FitJet fv;
+      f_.evaluate_fit_jet(c_, p, &pr, &fv);
+      const double w = root_weight_(i) * points_.ambient_factor[static_cast<size_t>(i)];
+      scale(i) = w * fv.a;
+      if (df != nullptr) {
+        for (size_t k = 0; k < kf; ++k) (*df)(i, Eigen::Index(k)) = w * fv.v[Eigen::Index(k)];
+      }
+    }
+    Eigen::MatrixXd x = scale.asDiagonal() * basis_;
+    const Eigen::MatrixXd gram = x.transpose() * x;
+    Eigen::VectorXd d(k_);
+    for (Eigen::Index j = 0; j < k_; ++j) d(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
+    ldlt_.compute(d.asDiagonal() * gram * d.asDiagonal());
+    col_scale_ = d;
+    const Eigen::VectorXd a = d.asDiagonal() * ldlt_.solve(d.asDiagonal() * (x.transpose() * z_));
+    if (x_out != nullptr) *x_out = std::move(x);
+    return a;
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Index n = z_.size();
+    Eigen::MatrixXd x, df;
+    const Eigen::VectorXd a = Solve(parameters[0], &x, jacobians ? &df : nullptr);
+    Eigen::Map<Eigen::VectorXd> r(residuals, n);
+    r = x * a - z_;
+    if (!r.allFinite()) return false;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      const Eigen::Index kf = df.cols();
+      Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(
+          jacobians[0], n, kf);
+      const Eigen::VectorXd ga = basis_ * a;  // g_a(phi_i)
+      for (Eigen::Index k = 0; k < kf; ++k) {
+        const Eigen::VectorXd u = ga.cwiseProduct(df.col(k));
+        const Eigen::VectorXd coef =
+            col_scale_.asDiagonal() * ldlt_.solve(col_scale_.asDiagonal() * (x.transpose() * u));
+        jac.col(k) = u - x * coef;
+      }
+    }
+    return true;
+  }
+
+ private:
+  const ThrottlePoints& points_;
+  Constants c_;
+  const FormInfo& f_;
+  Eigen::Index k_;
+  Eigen::MatrixXd basis_;
+  Eigen::VectorXd z_, root_weight_;
+  mutable Eigen::LDLT<Eigen::MatrixXd> ldlt_;
+  mutable Eigen::VectorXd col_scale_;
 };
 
 // The basis of an affine form: g(theta) = g0 + sum_j theta_j b_j, from its Jacobian at 0.
@@ -408,7 +499,53 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     } else {
       make_copy();
       ThrottleModel model(points, c, g, f, /*has_scale=*/false, /*divide=*/false);
-      a_fit = FitLeastSquares(model, a_specs, options.least_squares);
+      const std::vector<ParameterSpec> default_specs = a_specs;
+      bool projected = false;
+      if (options.fast_path && kf > 0 && kf <= 8 && options.least_squares.loss == "none" &&
+          options.least_squares.multistart == 0 && options.start.empty()) {
+        // Separable: f's parameters by variable projection, then the joint problem from that
+        // optimum (a step or two) for the joint statistics.
+        std::vector<double> theta;
+        for (size_t j = 0; j < kf; ++j) theta.push_back(a_specs[kg + j].start);
+        auto* cost = new ProjectedThrottleCost(points, c, g, f);
+        ceres::Problem problem;
+        problem.AddResidualBlock(cost, nullptr, theta.data());
+        for (size_t j = 0; j < kf; ++j) {
+          const ParameterSpec& sp = a_specs[kg + j];
+          if (std::isfinite(sp.lower))
+            problem.SetParameterLowerBound(theta.data(), int(j), sp.lower);
+          if (std::isfinite(sp.upper))
+            problem.SetParameterUpperBound(theta.data(), int(j), sp.upper);
+        }
+        ceres::Solver::Options so;
+        so.linear_solver_type = ceres::DENSE_QR;
+        // A smooth projection converges in a few iterations; one that does not (a kink in f)
+        // is left to the joint fit rather than ground against the iteration limit.
+        so.max_num_iterations = std::min(options.least_squares.max_iterations, 50);
+        so.function_tolerance = options.least_squares.function_tolerance;
+        so.gradient_tolerance = options.least_squares.gradient_tolerance;
+        so.parameter_tolerance = options.least_squares.parameter_tolerance;
+        so.logging_type = ceres::SILENT;
+        ceres::Solver::Summary summary;
+        ceres::Solve(so, &problem, &summary);
+        const Eigen::VectorXd a0 = cost->Solve(theta.data(), nullptr, nullptr);
+        if (summary.termination_type == ceres::CONVERGENCE && a0.allFinite()) {
+          projected = true;
+          for (size_t j = 0; j < kg; ++j) a_specs[j].start = a0(Eigen::Index(j));
+          for (size_t j = 0; j < kf; ++j) a_specs[kg + j].start = theta[j];
+        }
+      }
+      LeastSquaresOptions polish = options.least_squares;
+      // From the projected optimum the joint problem needs a step or two; one that needs
+      // more is crawling along a kink, and the fallback below is cheaper.
+      if (projected) polish.max_iterations = std::min(polish.max_iterations, 25);
+      a_fit = FitLeastSquares(model, a_specs, polish);
+      if (projected && !a_fit.converged) {
+        // A kink in f (Hendricks' switch at p_c) can hold the projection where the joint
+        // problem crawls: the joint fit from the literature start, the better one kept.
+        FitResult plain = FitLeastSquares(model, default_specs, options.least_squares);
+        if (plain.converged || plain.stats.rss < a_fit.stats.rss) a_fit = std::move(plain);
+      }
       for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
     }
     // Delta method: M = b_open . a, theta_j = a_j / M.

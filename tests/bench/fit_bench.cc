@@ -67,12 +67,14 @@ BENCHMARK(BM_ThrottleFitIterative)
     ->Arg(100000)
     ->Unit(benchmark::kMillisecond);
 
-// A separable fit: cos^3 g x Cho-Hedrick f (k free) on the same points: the joint Ceres fit
-// of the a's and k (no variable projection yet).
+// A separable fit: cos^3 g x Cho-Hedrick f (k free) on the same points. Arg 2 = 1: variable
+// projection over k, then the joint polish (the default); 0: the joint Ceres fit alone, the
+// baseline in the same process.
 void BM_ThrottleFitSeparable(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;
   o.f_form = "f.cho_hedrick";
+  o.fast_path = state.range(1) == 1;
   double m = 0.0;
   for (auto _ : state) {
     m = FitThrottle(points, Constants{}, o).params[0].value;
@@ -80,7 +82,12 @@ void BM_ThrottleFitSeparable(benchmark::State& state) {
   }
   state.counters["M_thr"] = m;
 }
-BENCHMARK(BM_ThrottleFitSeparable)->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ThrottleFitSeparable)
+    ->Args({1000, 1})
+    ->Args({1000, 0})
+    ->Args({10000, 1})
+    ->Args({10000, 0})
+    ->Unit(benchmark::kMillisecond);
 
 // The Hendricks thermal model (22 parameters) with the Hendricks losses on the bundled speed x
 // load map's 78 steady points (the second figure).

@@ -115,6 +115,30 @@ TEST(ThrottleFit, FastPathLeavesOutTheWideOpenPointsInEveryBlock) {
   }
 }
 
+// A linear g with a parametrised f is separable: variable projection over f's parameters
+// (then the joint problem from its optimum) reaches the joint fit's optimum and statistics,
+// for cos^3 x Cho-Hedrick (k = 6) and cos^3 x Hendricks (p1 0.5, p2 2.6).
+TEST(ThrottleFit, VariableProjectionEqualsTheJointFit) {
+  for (const auto& [form, params] : std::vector<std::pair<std::string, std::vector<double>>>{
+           {"f.cho_hedrick", {6.0}}, {"f.hendricks", {0.50, 2.6}}}) {
+    const ThrottlePoints points = Synthetic(35, 0.01, 84, form, params);
+    ThrottleFitOptions o;
+    o.f_form = form;
+    ThrottleFitOptions joint = o;
+    joint.fast_path = false;
+    const FitResult a = FitThrottle(points, Constants{}, o);
+    const FitResult b = FitThrottle(points, Constants{}, joint);
+    ASSERT_TRUE(a.converged) << form;
+    EXPECT_LE(a.stats.rss, b.stats.rss * (1.0 + 1e-9)) << form;
+    for (size_t j = 0; j < a.params.size(); ++j) {
+      EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-6, 1e-9))
+          << form << " " << a.params[j].name;
+      EXPECT_TRUE(Near(a.params[j].std_error, b.params[j].std_error, 1e-4, 1e-12))
+          << form << " " << a.params[j].name;
+    }
+  }
+}
+
 TEST(ThrottleFit, IntervalsCoverTheTruth) {
   // 200 seeded replicas (seeds 1000..1199): the 95 % intervals of M_thr and of g's free
   // coefficients phi15-phi17 (phi14 = 1 is fixed by g(open) = 1, cos(90 deg) = 0) contain

@@ -35,7 +35,7 @@ endif()
 # Ceres' headers are third-party: keep their warnings out of ours.
 get_target_property(_ceres_inc Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
 
-configure_file(src/common/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/mvemcal/version.h @ONLY)
+configure_file(src/model/common/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/mvemcal/version.h @ONLY)
 
 add_subdirectory(src)
 add_subdirectory(fitters)

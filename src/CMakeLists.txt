@@ -1,60 +1,58 @@
-# One library target per module; the `mvemcal` executable on top.
+# The layers, bottom up (DESIGN.md section 3), one library each, linking only those below:
+#   model -> data -> sim -> estimation (fitters/) -> validation -> report -> app.
+# sim needs the model alone; validation runs and compares models and fits nothing.
+# Includes are written from the layer's folder ("model/forms/registry.h", "sim/mvem.h",
+# "fitters/core/least_squares.h"), and tests/layering checks every one of them.
 
-add_library(mvemcal_common INTERFACE)
-target_include_directories(mvemcal_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}
-                                                    ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(mvemcal_common INTERFACE fmt::fmt)
-
-add_library(mvemcal_units units/units.cc units/quantities.cc)
-target_link_libraries(mvemcal_units PUBLIC mvemcal_common PRIVATE mvemcal_warnings)
-
-# Lookup tables and sub-model forms are header templates (double and ceres::Jet);
-# the registry and the plausibility checks are compiled once.
-add_library(mvemcal_tables INTERFACE)
-target_link_libraries(mvemcal_tables INTERFACE mvemcal_common)
-
-add_library(mvemcal_forms forms/registry.cc forms/plausibility.cc)
-target_link_libraries(mvemcal_forms PUBLIC mvemcal_tables mvemcal_units Ceres::ceres
-                                           Eigen3::Eigen PRIVATE mvemcal_warnings)
-
-add_library(mvemcal_engine engine/engine_spec.cc)
-target_link_libraries(mvemcal_engine PUBLIC mvemcal_units nlohmann_json::nlohmann_json
+# model: units, tables, forms, expression forms, engine, parameter set, scenario.
+add_library(mvemcal_model
+  model/units/units.cc model/units/quantities.cc
+  model/forms/registry.cc model/forms/plausibility.cc
+  model/expression/expression.cc model/expression/expression_form.cc
+  model/engine/engine_spec.cc
+  model/params/parameter_set.cc
+  model/scenario/scenario.cc)
+target_include_directories(mvemcal_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                ${PROJECT_BINARY_DIR}/generated)
+target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
+                                            nlohmann_json::nlohmann_json
                                      PRIVATE mvemcal_warnings)
 
-add_library(mvemcal_dynolog dynolog/dyno_log.cc dynolog/steady_state.cc dynolog/log_uses.cc
-                            dynolog/dataset.cc)
-target_include_directories(mvemcal_dynolog PRIVATE ${FCCP_INCLUDE_DIR})
-target_link_libraries(mvemcal_dynolog PUBLIC mvemcal_engine nlohmann_json::nlohmann_json PRIVATE Threads::Threads
-                                      mvemcal_warnings)
+# data: dyno logs (on fast-cpp-csv-parser), steady-state windows, datasets, scenario files,
+# and the synthetic reference campaign (its truth engine is its own code, independent of
+# the model under test).
+add_library(mvemcal_data
+  data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
+  data/dynolog/dataset.cc
+  data/scenario/scenario_file.cc
+  data/synth/reference_engine.cc)
+target_include_directories(mvemcal_data PRIVATE ${FCCP_INCLUDE_DIR})
+target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads mvemcal_warnings)
 
-add_library(mvemcal_synth synth/reference_engine.cc)
-target_link_libraries(mvemcal_synth PUBLIC mvemcal_forms mvemcal_engine PRIVATE mvemcal_warnings)
+# sim: the embedded MVEM, its steppers and the steady-state solver.
+add_library(mvemcal_sim sim/slot_function.cc sim/mvem.cc sim/simulator.cc sim/steady_state.cc)
+target_link_libraries(mvemcal_sim PUBLIC mvemcal_model Boost::headers PRIVATE mvemcal_warnings)
 
-# The model library: the parameter set and the embedded MVEM simulator (Boost.Odeint).
-add_library(mvemcal_sim model/parameter_set.cc sim/slot_function.cc sim/mvem.cc sim/scenario.cc
-                        sim/simulator.cc sim/steady_state.cc)
-target_link_libraries(mvemcal_sim PUBLIC mvemcal_forms mvemcal_expression mvemcal_engine mvemcal_dynolog Boost::headers
-                                  Eigen3::Eigen PRIVATE mvemcal_warnings)
+# estimation: fitters/ (its own CMakeLists), mvemcal_estimation.
 
-# Validation: table 6.1, closure, uncertainty.
-add_library(mvemcal_validate validate/validation.cc)
-target_link_libraries(mvemcal_validate PUBLIC mvemcal_sim mvemcal_fitters PRIVATE mvemcal_warnings)
+# validation: table 6.1, closure, uncertainty.
+add_library(mvemcal_validation validation/validation.cc)
+target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE mvemcal_warnings)
 
-# Report writers: tables (text, CSV, Markdown), gnuplot figures, the HTML page.
+# report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.
 add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc)
-target_link_libraries(mvemcal_report PUBLIC mvemcal_fitters mvemcal_common PRIVATE mvemcal_warnings)
+target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
+                                     PRIVATE mvemcal_warnings)
 
-# The whole job (`mvemcal run`).
-add_library(mvemcal_pipeline pipeline/pipeline.cc)
-target_link_libraries(mvemcal_pipeline PUBLIC mvemcal_validate mvemcal_report mvemcal_dynamic_fitters
-                                       PRIVATE Threads::Threads
-                                       mvemcal_warnings)
+# app: the pipeline (`mvemcal run`) and the command line.
+add_library(mvemcal_app
+  app/pipeline/pipeline.cc
+  app/cli/forms_command.cc app/cli/log_commands.cc app/cli/fit_command.cc
+  app/cli/compare_command.cc app/cli/simulate_command.cc app/cli/validate_command.cc
+  app/cli/run_command.cc app/cli/run.cc)
+target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_validation mvemcal_estimation
+                                         CLI11::CLI11
+                                  PRIVATE Threads::Threads mvemcal_warnings)
 
-add_library(mvemcal_cli_lib cli/forms_command.cc cli/log_commands.cc cli/fit_command.cc
-                            cli/compare_command.cc cli/simulate_command.cc cli/validate_command.cc cli/run_command.cc cli/run.cc)
-target_link_libraries(mvemcal_cli_lib PUBLIC mvemcal_forms mvemcal_engine mvemcal_dynolog mvemcal_synth mvemcal_fitters mvemcal_report mvemcal_sim mvemcal_validate mvemcal_pipeline mvemcal_dynamic_fitters CLI11::CLI11
-                                             nlohmann_json::nlohmann_json
-                                      PRIVATE mvemcal_warnings)
-
-add_executable(mvemcal cli/main.cc)
-target_link_libraries(mvemcal PRIVATE mvemcal_cli_lib mvemcal_warnings)
+add_executable(mvemcal app/cli/main.cc)
+target_link_libraries(mvemcal PRIVATE mvemcal_app mvemcal_warnings)

@@ -1,6 +1,7 @@
 include(GoogleTest)
 
-# Reference data and fixtures live next to the tests that use them.
+# Reference data and fixtures live next to the tests that use them; the folders mirror the
+# layers of src/ and fitters/.
 set(MVEMCAL_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 function(mvemcal_test name)
@@ -14,41 +15,51 @@ function(mvemcal_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-set(MVEMCAL_TEST_LIBS mvemcal_units)
-mvemcal_test(units_test units/units_test.cc)
+# The layering check on the tree, and on a fixture tree that breaks it (the check must fail
+# there, naming the offending include).
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                               -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.cmake)
+add_test(NAME layering_detects_violation
+         COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}/layering/violating_tree
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/layering/check_layers.cmake)
+set_tests_properties(layering_detects_violation PROPERTIES
+    PASS_REGULAR_EXPRESSION "src/sim/bad.h:4: the sim layer includes \"data/dynolog/dyno_log.h\"")
 
-set(MVEMCAL_TEST_LIBS mvemcal_forms)
-mvemcal_test(tables_test tables/lookup_table_test.cc)
+# model
+set(MVEMCAL_TEST_LIBS mvemcal_model)
+mvemcal_test(units_test model/units/units_test.cc)
+mvemcal_test(tables_test model/tables/lookup_table_test.cc)
 mvemcal_test(forms_test
-  forms/pressure_ratio_test.cc
-  forms/throttle_area_test.cc
-  forms/literature_values_test.cc
-  forms/jacobian_test.cc
-  forms/registry_test.cc
-  forms/plausibility_test.cc)
+  model/forms/pressure_ratio_test.cc
+  model/forms/throttle_area_test.cc
+  model/forms/literature_values_test.cc
+  model/forms/jacobian_test.cc
+  model/forms/registry_test.cc
+  model/forms/plausibility_test.cc)
+mvemcal_test(engine_test model/engine/engine_spec_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_engine)
-mvemcal_test(engine_test engine/engine_spec_test.cc)
+# data
+set(MVEMCAL_TEST_LIBS mvemcal_data)
+mvemcal_test(dynolog_test data/dynolog/dyno_log_test.cc data/dynolog/steady_state_test.cc)
+mvemcal_test(synth_test data/synth/reference_campaign_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_dynolog mvemcal_synth)
-mvemcal_test(dynolog_test dynolog/dyno_log_test.cc dynolog/steady_state_test.cc)
-mvemcal_test(synth_test synth/reference_campaign_test.cc)
+# estimation
+set(MVEMCAL_TEST_LIBS mvemcal_estimation)
+mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc
+  fitters/least_squares_test.cc fitters/throttle_fit_test.cc fitters/form_fit_test.cc
+  fitters/compare_test.cc fitters/manifold_fit_test.cc fitters/fuel_film_fit_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_fitters mvemcal_synth)
-mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc fitters/least_squares_test.cc
-  fitters/throttle_fit_test.cc fitters/form_fit_test.cc fitters/compare_test.cc)
+# sim (its tests take fitted parameter sets and the synthetic campaign)
+set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_estimation mvemcal_data)
+mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_forms nlohmann_json::nlohmann_json)
-set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_dynamic_fitters mvemcal_synth)
-mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc sim/manifold_fit_test.cc
-  sim/fuel_film_fit_test.cc)
+# validation
+set(MVEMCAL_TEST_LIBS mvemcal_validation mvemcal_estimation)
+mvemcal_test(validate_test validation/validation_test.cc)
 
-set(MVEMCAL_TEST_LIBS mvemcal_validate mvemcal_dynamic_fitters)
-mvemcal_test(validate_test validate/validation_test.cc)
-
-set(MVEMCAL_TEST_LIBS mvemcal_pipeline)
-mvemcal_test(pipeline_test pipeline/report_drift_test.cc)
-
-mvemcal_test(cli_test cli/cli_test.cc cli/inspect_cli_test.cc cli/fit_cli_test.cc cli/simulate_cli_test.cc
-  cli/compare_cli_test.cc)
+# app
+set(MVEMCAL_TEST_LIBS mvemcal_app)
+mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc)
+mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
+  app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc)
 add_dependencies(cli_test mvemcal)

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "common/error.h"
+#include "model/common/error.h"
 
 namespace mvemcal {
 

@@ -10,8 +10,8 @@
 #include <cmath>
 #include <nlopt.hpp>
 
-#include "common/error.h"
-#include "common/progress.h"
+#include "model/common/error.h"
+#include "model/common/progress.h"
 
 namespace mvemcal {
 namespace {

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "fitters/core/folds.h"
-#include "tables/lookup_table.h"
+#include "model/tables/lookup_table.h"
 
 namespace mvemcal {
 

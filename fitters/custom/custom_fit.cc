@@ -6,9 +6,9 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "common/error.h"
-#include "dynolog/dyno_log.h"
-#include "fitters/expression/expression.h"
+#include "model/common/error.h"
+#include "data/dynolog/dyno_log.h"
+#include "model/expression/expression.h"
 
 namespace mvemcal {
 namespace {

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <vector>
 
-#include "common/error.h"
+#include "model/common/error.h"
 #include "fitters/core/least_squares.h"
-#include "forms/registry.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

@@ -19,8 +19,8 @@
 #include <map>
 #include <string>
 
-#include "dynolog/dyno_log.h"
-#include "engine/engine_spec.h"
+#include "data/dynolog/dyno_log.h"
+#include "model/engine/engine_spec.h"
 #include "fitters/core/fit_result.h"
 
 namespace mvemcal {

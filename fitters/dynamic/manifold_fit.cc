@@ -7,11 +7,11 @@
 #include <cmath>
 #include <fstream>
 
-#include "common/error.h"
-#include "common/quantile.h"
+#include "model/common/error.h"
+#include "model/common/quantile.h"
 #include "fitters/core/least_squares.h"
 #include "fitters/dynamic/one_parameter.h"
-#include "tables/lookup_table.h"
+#include "model/tables/lookup_table.h"
 
 namespace mvemcal {
 

@@ -8,7 +8,7 @@
 // statistics from the Jacobian by central differences. The steps carry the information;
 // steady stretches only check the static fit.
 
-#include "dynolog/dyno_log.h"
+#include "data/dynolog/dyno_log.h"
 #include "fitters/core/fit_result.h"
 #include "sim/mvem.h"
 

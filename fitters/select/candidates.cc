@@ -6,13 +6,13 @@
 #include <cmath>
 #include <memory>
 
-#include "common/error.h"
-#include "dynolog/log_uses.h"
-#include "fitters/expression/expression.h"
-#include "fitters/expression/expression_form.h"
-#include "forms/plausibility.h"
-#include "forms/pressure_ratio.h"
-#include "forms/registry.h"
+#include "model/common/error.h"
+#include "data/dynolog/log_uses.h"
+#include "model/expression/expression.h"
+#include "model/expression/expression_form.h"
+#include "model/forms/plausibility.h"
+#include "model/forms/pressure_ratio.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "dynolog/steady_state.h"
-#include "engine/engine_spec.h"
+#include "data/dynolog/steady_state.h"
+#include "model/engine/engine_spec.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"

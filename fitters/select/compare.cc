@@ -11,8 +11,8 @@
 #include <random>
 #include <thread>
 
-#include "common/progress.h"
-#include "common/quantile.h"
+#include "model/common/progress.h"
+#include "model/common/quantile.h"
 
 namespace mvemcal {
 namespace {

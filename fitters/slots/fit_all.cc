@@ -9,19 +9,19 @@
 #include <map>
 #include <sstream>
 
-#include "common/error.h"
-#include "common/progress.h"
-#include "dynolog/dataset.h"
-#include "dynolog/dyno_log.h"
-#include "dynolog/log_uses.h"
-#include "engine/engine_spec.h"
+#include "model/common/error.h"
+#include "model/common/progress.h"
+#include "data/dynolog/dataset.h"
+#include "data/dynolog/dyno_log.h"
+#include "data/dynolog/log_uses.h"
+#include "model/engine/engine_spec.h"
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
-#include "forms/plausibility.h"
-#include "forms/registry.h"
-#include "model/parameter_set.h"
+#include "model/forms/plausibility.h"
+#include "model/forms/registry.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 namespace {

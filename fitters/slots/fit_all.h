@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "dynolog/dataset.h"
+#include "data/dynolog/dataset.h"
 
 namespace mvemcal {
 

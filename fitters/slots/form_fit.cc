@@ -6,9 +6,9 @@
 #include <array>
 #include <cmath>
 
-#include "common/error.h"
+#include "model/common/error.h"
 #include "fitters/core/penalised.h"
-#include "forms/registry.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

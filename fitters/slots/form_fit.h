@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "dynolog/steady_state.h"
-#include "engine/engine_spec.h"
+#include "data/dynolog/steady_state.h"
+#include "model/engine/engine_spec.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
-#include "forms/registry.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 

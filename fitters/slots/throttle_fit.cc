@@ -9,9 +9,9 @@
 #include <thread>
 #include <type_traits>
 
-#include "common/error.h"
-#include "forms/pressure_ratio.h"
-#include "forms/registry.h"
+#include "model/common/error.h"
+#include "model/forms/pressure_ratio.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-#include "dynolog/dyno_log.h"
-#include "dynolog/steady_state.h"
+#include "data/dynolog/dyno_log.h"
+#include "data/dynolog/steady_state.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
-#include "forms/constants.h"
-#include "forms/registry.h"
+#include "model/forms/constants.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 

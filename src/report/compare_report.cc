@@ -9,7 +9,7 @@
 #include <numeric>
 #include <set>
 
-#include "common/atomic_file.h"
+#include "model/common/atomic_file.h"
 #include "report/gnuplot.h"
 
 namespace mvemcal {

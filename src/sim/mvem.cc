@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include "common/error.h"
-#include "fitters/expression/expression_form.h"
+#include "model/common/error.h"
+#include "model/expression/expression_form.h"
 
 namespace mvemcal {
 namespace {

@@ -24,13 +24,13 @@
 #include <cmath>
 #include <string>
 
-#include "forms/engine_power.h"
-#include "forms/form.h"
-#include "forms/manifold.h"
-#include "forms/pressure_ratio.h"
-#include "forms/rotational.h"
-#include "forms/thermal_efficiency.h"
-#include "model/parameter_set.h"
+#include "model/forms/engine_power.h"
+#include "model/forms/form.h"
+#include "model/forms/manifold.h"
+#include "model/forms/pressure_ratio.h"
+#include "model/forms/rotational.h"
+#include "model/forms/thermal_efficiency.h"
+#include "model/params/parameter_set.h"
 #include "sim/pid.h"
 #include "sim/slot_function.h"
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "sim/mvem.h"
-#include "sim/scenario.h"
+#include "model/scenario/scenario.h"
 
 namespace mvemcal {
 

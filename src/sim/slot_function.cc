@@ -5,8 +5,8 @@
 #include <array>
 #include <type_traits>
 
-#include "common/error.h"
-#include "tables/lookup_table.h"
+#include "model/common/error.h"
+#include "model/tables/lookup_table.h"
 
 namespace mvemcal {
 

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "forms/registry.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 

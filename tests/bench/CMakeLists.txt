@@ -1,6 +1,6 @@
 # `bench`: Google Benchmark. Speed is measured here, never in a unit test.
 add_executable(bench forms_bench.cc dynolog_bench.cc fit_bench.cc sim_bench.cc)
 target_include_directories(bench PRIVATE ${FCCP_INCLUDE_DIR})
-target_link_libraries(bench PRIVATE mvemcal_dynamic_fitters mvemcal_sim mvemcal_forms mvemcal_dynolog mvemcal_synth mvemcal_fitters
+target_link_libraries(bench PRIVATE mvemcal_estimation
                                     benchmark::benchmark Threads::Threads mvemcal_warnings)
 target_compile_definitions(bench PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -22,9 +22,9 @@
 #include <libfccp/csv.h>
 #pragma GCC diagnostic pop
 
-#include "dynolog/dyno_log.h"
-#include "dynolog/steady_state.h"
-#include "synth/reference_engine.h"
+#include "data/dynolog/dyno_log.h"
+#include "data/dynolog/steady_state.h"
+#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {

@@ -7,13 +7,13 @@
 
 #include <random>
 
-#include "dynolog/dyno_log.h"
-#include "engine/engine_spec.h"
+#include "data/dynolog/dyno_log.h"
+#include "model/engine/engine_spec.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
-#include "forms/registry.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

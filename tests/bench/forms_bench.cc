@@ -11,8 +11,8 @@
 #include <tuple>
 #include <vector>
 
-#include "forms/all_forms.h"
-#include "forms/registry.h"
+#include "model/forms/all_forms.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "model/parameter_set.h"
+#include "model/params/parameter_set.h"
 #include "sim/mvem.h"
 #include "sim/simulator.h"
 

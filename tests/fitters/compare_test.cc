@@ -11,10 +11,10 @@
 #include <cmath>
 #include <set>
 
-#include "dynolog/dyno_log.h"
+#include "data/dynolog/dyno_log.h"
 #include "fitters/select/candidates.h"
-#include "forms/registry.h"
-#include "synth/reference_engine.h"
+#include "model/forms/registry.h"
+#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {

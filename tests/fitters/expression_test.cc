@@ -2,14 +2,14 @@
 // arithmetic written in C++, exact derivatives under ceres::Jet against the analytic ones,
 // and errors that point at the offending column.
 
-#include "fitters/expression/expression.h"
+#include "model/expression/expression.h"
 
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "common/error.h"
+#include "model/common/error.h"
 
 namespace mvemcal {
 namespace {

@@ -9,12 +9,12 @@
 #include <cmath>
 #include <random>
 
-#include "common/error.h"
-#include "dynolog/dyno_log.h"
-#include "fitters/expression/expression_form.h"
-#include "forms/registry.h"
-#include "forms/thermal_efficiency.h"
-#include "synth/reference_engine.h"
+#include "model/common/error.h"
+#include "data/dynolog/dyno_log.h"
+#include "model/expression/expression_form.h"
+#include "model/forms/registry.h"
+#include "model/forms/thermal_efficiency.h"
+#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {

@@ -15,7 +15,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "common/error.h"
+#include "model/common/error.h"
 #include "fitters/custom/custom_fit.h"
 
 namespace mvemcal {

@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
+#include "model/common/error.h"
 #include "common/test_util.h"
-#include "engine/engine_spec.h"
-#include "fitters/expression/expression_form.h"
-#include "forms/pressure_ratio.h"
-#include "forms/registry.h"
+#include "model/engine/engine_spec.h"
+#include "model/expression/expression_form.h"
+#include "model/forms/pressure_ratio.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 namespace {

@@ -12,10 +12,10 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "common/error.h"
+#include "model/common/error.h"
 #include "fitters/slots/fit_all.h"
 #include "sim/steady_state.h"
-#include "synth/reference_engine.h"
+#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {

@@ -1,0 +1,492 @@
+// `mvemcal fit custom --data CSV --expr "y = ..." --start b1=..,b2=.. --out FIT.json`.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/cli/commands.h"
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "data/dynolog/dyno_log.h"
+#include "data/dynolog/log_uses.h"
+#include "data/dynolog/steady_state.h"
+#include "model/engine/engine_spec.h"
+#include "fitters/custom/custom_fit.h"
+#include "fitters/dynamic/fuel_film_fit.h"
+#include "fitters/dynamic/manifold_fit.h"
+#include "model/expression/expression.h"
+#include "model/expression/expression_form.h"
+#include "fitters/slots/fit_all.h"
+#include "fitters/slots/form_fit.h"
+#include "fitters/slots/throttle_fit.h"
+#include "model/params/parameter_set.h"
+#include "mvemcal/version.h"
+
+namespace mvemcal {
+namespace {
+
+struct FitCustomOptions {
+  std::string data;
+  std::string expr;
+  std::string start;
+  std::string fix;
+  std::string bounds;
+  std::string weights;
+  std::string loss = "none";
+  double loss_scale = 1.0;
+  std::string method = "lm";
+  int max_iterations = 1000;
+  bool nonmonotonic = false;
+  double initial_radius = 1e4;
+  double tolerance = 1e-15;
+  int multistart = 0;
+  unsigned long seed = 1;
+  bool profile = false;
+  std::string out;
+};
+
+struct FitThrottleOptions {
+  std::vector<std::string> expr;
+  std::string start;
+  std::string engine;
+  std::vector<std::string> data;
+  std::string columns;
+  std::string form = "g.cos3*f.crossley_cook";
+  bool no_normalise = false;
+  bool drop_invalid = false;
+  double max_pressure_ratio = 0.98;
+  std::string loss = "none";
+  double loss_scale = 0.02;
+  std::string out;
+};
+
+// `fit throttle`, and `fit pressure` (the same fit, named by its f: --form F with --g G,
+// reported as the pressure slot).
+void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pressure) {
+  auto o = std::make_shared<FitThrottleOptions>();
+  auto g_form = std::make_shared<std::string>("g.poly3");
+  if (pressure) o->form = "f.crossley_cook";
+  CLI::App* cmd =
+      pressure
+          ? fit->add_subcommand("pressure",
+                                "Fit a pressure-ratio function f(Pm/P0) (with M_thr and a "
+                                "throttle angle function --g) to throttle-flow points")
+          : fit->add_subcommand(
+                "throttle", "Fit M_thr * g(phi) * f(Pm/P0) to throttle-flow points of dyno logs");
+  if (pressure) {
+    cmd->add_option("--g", *g_form, "The throttle angle form fitted with it")
+        ->capture_default_str();
+  }
+  cmd->add_option("--engine", o->engine, "engine.json")->required();
+  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
+  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  cmd->add_option("--form", o->form,
+                  pressure ? "The pressure form F, as `mvemcal forms` prints it"
+                           : "G*F (M_thr g f) or CD*AREA (the physical C_d A_thr isentropic "
+                             "flow), ids as `mvemcal forms` prints them")
+      ->capture_default_str();
+  cmd->add_option("--expr", o->expr,
+                  "User-defined g or f replacing that part of --form, e.g. \"g = a0 + "
+                  "a1*cos(phi) + a2*cos(phi)^2\" (phi rad, phi_deg deg, pr = Pm/P0)");
+  cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. a0=1,a1=-1");
+  cmd->add_flag("--no-normalise", o->no_normalise,
+                "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
+  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
+                  "Leave out points with Pm/P0 above this")
+      ->capture_default_str();
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
+      ->capture_default_str();
+  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->callback([o, g_form, pressure, command_line]() {
+    if (pressure) {
+      if (o->form.find('*') != std::string::npos) {
+        throw InputError(
+            fmt::format("--form: '{}': give the pressure form alone (and --g)", o->form));
+      }
+      RequireForm(o->form, Slot::kPressure);
+      o->form = *g_form + "*" + o->form;
+    }
+    const EngineSpec engine = LoadEngineSpec(o->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    read.drop_invalid = o->drop_invalid;
+    read.required = {"throttle_angle", "manifold_pressure", "air_mass_flow"};
+    read.use = "the throttle fit";
+    std::vector<DynoLog> logs;
+    for (const std::string& path : o->data) logs.push_back(ReadDynoLog(path, read));
+    const ThrottlePoints points =
+        ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+    ThrottleFitOptions options;
+    const size_t star = o->form.find('*');
+    if (star == std::string::npos) {
+      throw InputError(
+          fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
+    }
+    options.g_form = o->form.substr(0, star);
+    options.f_form = o->form.substr(star + 1);
+    if (options.g_form.rfind("cd.", 0) == 0) {
+      options.physical = true;
+      options.cd_form = options.g_form;
+      options.area_form = options.f_form;
+    }
+    options.normalise = !o->no_normalise;
+    std::map<std::string, double> start;
+    for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
+    for (const std::string& e : o->expr) {
+      const Expression parsed = Expression::Parse(e, "--expr");
+      if (parsed.target() == "g") {
+        options.g_custom = MakeExpressionForm(e, Slot::kThrottleAngle, start);
+      } else if (parsed.target() == "f") {
+        options.f_custom = MakeExpressionForm(e, Slot::kPressure, start);
+      } else {
+        throw InputError(
+            fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", parsed.target()));
+      }
+    }
+    options.max_pressure_ratio = o->max_pressure_ratio;
+    options.least_squares.loss = o->loss;
+    options.least_squares.loss_scale = o->loss_scale;
+    FitResult result = FitThrottle(points, engine.FormConstants(), options);
+    if (pressure) result.slot = "pressure";
+    result.version = kVersion;
+    result.command_line = command_line;
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
+    std::cout << Report(result);
+  });
+}
+
+struct FitSlotOptions {
+  std::string engine;
+  std::vector<std::string> data;
+  std::string columns;
+  std::string form;
+  std::string friction_form = "friction.hendricks";
+  std::string pumping_form = "pumping.hendricks";
+  std::string fix;
+  std::vector<std::string> expr;
+  std::string start;
+  bool drop_invalid = false;
+  std::string loss = "none";
+  double loss_scale = 1.0;
+  std::string out;
+};
+
+// The slot a user expression's target names: eta_v -> ve, friction_power -> friction ...
+Slot ExpressionSlot(const std::string& text) {
+  const std::string target = Expression::Parse(text, "--expr").target();
+  if (target == "eta_v") return Slot::kVolumetricEfficiency;
+  if (target == "eta_i") return Slot::kThermalEfficiency;
+  if (target == "friction_power") return Slot::kFriction;
+  if (target == "pumping_power") return Slot::kPumping;
+  if (target == "load_power") return Slot::kLoad;
+  throw InputError(fmt::format(
+      "--expr: '{}' must assign eta_v, eta_i, friction_power, pumping_power or load_power", text));
+}
+
+void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& help,
+                     const std::string& command_line) {
+  auto o = std::make_shared<FitSlotOptions>();
+  CLI::App* cmd = fit->add_subcommand(slot, help);
+  cmd->add_option("--engine", o->engine, "engine.json")->required();
+  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
+  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  const bool motoring = slot == "losses" || slot == "friction" || slot == "pumping";
+  if (slot != "losses") cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
+  if (slot == "losses" || slot == "thermal" || slot == "pumping") {
+    cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
+  }
+  if (slot == "losses" || slot == "thermal" || slot == "friction") {
+    cmd->add_option("--pumping-form", o->pumping_form, "Pumping form")->capture_default_str();
+  }
+  cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
+  cmd->add_option("--expr", o->expr,
+                  "A user-defined form instead of --form (exact derivatives): " +
+                      ExpressionVariablesHelp() + "; e.g. \"eta_v = e0 + e1*n + e2*pm\"");
+  cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. e0=0.8");
+  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
+      ->capture_default_str();
+  cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->callback([o, slot, motoring, command_line]() {
+    const EngineSpec engine = LoadEngineSpec(o->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    read.drop_invalid = o->drop_invalid;
+    read.use = fmt::format("the {} fit", slot);
+    if (slot == "ve") read.required = {"engine_speed", "manifold_pressure", "air_mass_flow"};
+    if (slot == "load") read.required = {"engine_speed", "load_power"};
+    if (motoring) read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    if (slot == "thermal") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    std::vector<OperatingPoint> points;
+    FitResult result;
+    std::vector<InputFile> inputs;
+    for (const std::string& path : o->data) {
+      const DynoLog log = ReadDynoLog(path, read);
+      if (motoring && !IsMotoring(log)) {
+        throw InputError(path, 0, 0,
+                         fmt::format("the {} fit takes motoring (fuel cut) logs: expected a "
+                                     "'# motoring' or '# fuel cut' comment line or a "
+                                     "fuel_mass_flow column of zeros",
+                                     slot));
+      }
+      for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
+      inputs.push_back({path, Sha256OfFile(path)});
+    }
+    SlotFitRequest request;
+    // friction and pumping are fitted together from motoring torque (the losses fit), the
+    // named one with --form, the other with its default or --friction-form / --pumping-form.
+    request.slot = motoring ? "losses" : slot;
+    request.form = o->form;
+    request.friction_form = slot == "friction" && !o->form.empty() ? o->form : o->friction_form;
+    request.pumping_form = slot == "pumping" && !o->form.empty() ? o->form : o->pumping_form;
+    for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
+    std::map<std::string, double> start;
+    for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
+    const Slot main_slot = slot == "ve"        ? Slot::kVolumetricEfficiency
+                           : slot == "thermal" ? Slot::kThermalEfficiency
+                           : slot == "load"    ? Slot::kLoad
+                           : slot == "pumping" ? Slot::kPumping
+                                               : Slot::kFriction;
+    for (const std::string& e : o->expr) {
+      const Slot target = ExpressionSlot(e);
+      if (target == main_slot && !o->form.empty()) {
+        throw InputError(fmt::format("--expr and --form both name the {} form: give one", slot));
+      }
+      const bool loss_form = target == Slot::kFriction || target == Slot::kPumping;
+      const bool takes = target == main_slot || (loss_form && (motoring || slot == "thermal"));
+      if (!takes) {
+        throw InputError(
+            fmt::format("--expr: the {} fit takes no {} form: '{}'", slot, SlotName(target), e));
+      }
+      std::shared_ptr<const FormInfo> form =
+          MakeExpressionForm(e, target, StartValuesFor(e, start));
+      if (target == Slot::kFriction) {
+        request.custom_friction = form;
+      } else if (target == Slot::kPumping) {
+        request.custom_pumping = form;
+      } else {
+        request.custom_form = form;
+      }
+    }
+    CheckStartValues(o->expr, start);
+    request.least_squares.loss = o->loss;
+    request.least_squares.loss_scale = o->loss_scale;
+    result = FitSlot(points, engine, request);
+    result.inputs = inputs;
+    result.version = kVersion;
+    result.command_line = command_line;
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
+    std::cout << Report(result);
+  });
+}
+
+}  // namespace
+
+void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
+  CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
+  fit->require_subcommand(1);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/false);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/true);
+  {
+    auto dataset = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    CLI::App* all = fit->add_subcommand(
+        "all", "Fit every slot the dataset can feed and write the parameter set");
+    all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
+        ->required();
+    all->add_option("--out", *out, "Parameter set JSON")->required();
+    all->callback([dataset, out, command_line]() {
+      FitAllReport report = FitAll(*dataset);
+      report.parameter_set["provenance"] = {{"mvemcal_version", kVersion},
+                                            {"command_line", command_line}};
+      WriteFileAtomically(*out, report.parameter_set.dump(2) + "\n");
+      std::cout << report.text;
+    });
+  }
+  {
+    struct ManifoldOptions {
+      std::string params, data, columns, out;
+    };
+    auto mo = std::make_shared<ManifoldOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "manifold",
+        "Fit the manifold volume to a throttle-step log with the parameter set's throttle and ve");
+    m->add_option("--params", mo->params, "Parameter set JSON with throttle and ve (fit all)")
+        ->required();
+    m->add_option("--data", mo->data, "Throttle-step time series (time, angle, speed, Pm)")
+        ->required();
+    m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
+    m->add_option("--out", mo->out, "Fit result JSON")->required();
+    m->callback([mo, command_line]() {
+      const ParameterSet set = LoadParameterSet(mo->params);
+      ReadOptions read;
+      read.engine = &set.engine;
+      if (!mo->columns.empty()) read.column_map = LoadColumnMap(mo->columns);
+      read.required = {"time", "throttle_angle", "engine_speed", "manifold_pressure"};
+      read.use = "the manifold fit";
+      const DynoLog log = ReadDynoLog(mo->data, read);
+      FitResult result = FitManifoldVolume(log, Mvem::FromPartialParameterSet(set));
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(mo->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
+    });
+  }
+  {
+    struct RotationalOptions {
+      std::string engine, data, columns, out;
+    };
+    auto ro = std::make_shared<RotationalOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "rotational", "Fit the crankshaft inertia to a load-step log (speed, torque, load power)");
+    m->add_option("--engine", ro->engine, "engine.json")->required();
+    m->add_option("--data", ro->data, "Load-step time series")->required();
+    m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
+    m->add_option("--out", ro->out, "Fit result JSON")->required();
+    m->callback([ro, command_line]() {
+      const EngineSpec engine = LoadEngineSpec(ro->engine);
+      ReadOptions read;
+      read.engine = &engine;
+      if (!ro->columns.empty()) read.column_map = LoadColumnMap(ro->columns);
+      read.required = {"time", "engine_speed", "brake_torque", "load_power"};
+      read.use = "the crankshaft fit";
+      FitResult result = FitCrankshaftInertia(ReadDynoLog(ro->data, read));
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
+    });
+  }
+  {
+    struct FilmOptions {
+      std::string engine, data, columns, form = "fuel_film.aquino", fix, out;
+    };
+    auto fo = std::make_shared<FilmOptions>();
+    CLI::App* m = fit->add_subcommand(
+        "fuel_film",
+        "Fit a wall-wetting form to tip-in transients (time, air flow, injected fuel, lambda)");
+    m->add_option("--engine", fo->engine, "engine.json")->required();
+    m->add_option("--data", fo->data,
+                  "Time series with time, air_mass_flow, fuel_mass_flow (injected), lambda and "
+                  "what the form reads (throttle_angle, manifold_temperature; or engine_speed, "
+                  "manifold_pressure)")
+        ->required();
+    m->add_option("--columns", fo->columns, "Column map JSON for foreign column names");
+    m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
+        ->capture_default_str();
+    m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
+    m->add_option("--out", fo->out, "Fit result JSON")->required();
+    m->callback([fo, command_line]() {
+      const EngineSpec engine = LoadEngineSpec(fo->engine);
+      ReadOptions read;
+      read.engine = &engine;
+      if (!fo->columns.empty()) read.column_map = LoadColumnMap(fo->columns);
+      read.required = {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
+      read.use = "the fuel-film fit";
+      FuelFilmFitRequest request;
+      request.form = fo->form;
+      for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
+        request.fixed[name] = value;
+      }
+      FitResult result = FitFuelFilm(ReadDynoLog(fo->data, read), engine, request);
+      result.version = kVersion;
+      result.command_line = command_line;
+      WriteFileAtomically(fo->out, ToJson(result).dump(2) + "\n");
+      std::cout << Report(result);
+    });
+  }
+  RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
+                  command_line);
+  RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
+  RegisterFitSlot(fit, "losses",
+                  "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "friction",
+                  "Fit a friction form (with pumping) to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "pumping",
+                  "Fit a pumping form (with friction) to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "thermal",
+                  "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",
+                  command_line);
+  auto o = std::make_shared<FitCustomOptions>();
+  CLI::App* custom = fit->add_subcommand(
+      "custom", "Fit any expression over named CSV columns, with exact derivatives");
+  custom->add_option("--data", o->data, "CSV with a header of column names")->required();
+  custom->add_option("--expr", o->expr, "Model, e.g. \"y = b1*(1-exp(-b2*x))\"")->required();
+  custom->add_option("--start", o->start, "Starting values, e.g. b1=500,b2=1e-4")->required();
+  custom->add_option("--fix", o->fix, "Hold parameters at a value, e.g. b2=1e-4");
+  custom->add_option("--bound", o->bounds, "Bounds, e.g. b1=0:1000,b2=:1 (empty side: none)");
+  custom->add_option("--weights", o->weights, "Column of observation weights");
+  custom->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
+      ->capture_default_str();
+  custom->add_option("--loss-scale", o->loss_scale, "Scale of the robust loss (residual units)")
+      ->capture_default_str();
+  custom->add_option("--method", o->method, "Trust region: lm (Levenberg-Marquardt) or dogleg")
+      ->capture_default_str();
+  custom->add_option("--max-iterations", o->max_iterations, "Solver iteration limit")
+      ->capture_default_str();
+  custom->add_flag("--nonmonotonic", o->nonmonotonic,
+                   "Allow non-monotonic trust-region steps (can escape shallow valleys)");
+  custom->add_option("--initial-radius", o->initial_radius, "Initial trust-region radius")
+      ->capture_default_str();
+  custom
+      ->add_option("--tolerance", o->tolerance,
+                   "Relative function, gradient and parameter tolerance of the solver")
+      ->capture_default_str();
+  custom->add_option("--multistart", o->multistart,
+                     "Global search over the bounds (NLopt MLSL) with ~200*N evaluations, then "
+                     "a Ceres polish; needs --bound for every free parameter");
+  custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
+  custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
+  custom->add_option("--out", o->out, "Fit result JSON")->required();
+  custom->callback([o, command_line]() {
+    CustomFitRequest request;
+    request.data = o->data;
+    request.expression = o->expr;
+    request.start = ParseAssignments(o->start, "--start");
+    for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
+    request.bounds = ParseBounds(o->bounds);
+    request.weights = o->weights;
+    request.options.loss = o->loss;
+    request.options.loss_scale = o->loss_scale;
+    request.options.max_iterations = o->max_iterations;
+    request.options.nonmonotonic_steps = o->nonmonotonic;
+    request.options.initial_trust_region_radius = o->initial_radius;
+    request.options.function_tolerance = o->tolerance;
+    request.options.gradient_tolerance = o->tolerance;
+    request.options.parameter_tolerance = o->tolerance;
+    request.options.multistart = o->multistart;
+    request.options.profile = o->profile;
+    request.options.seed = o->seed;
+    if (o->method == "lm") {
+      request.options.method = LeastSquaresOptions::Method::kLevenbergMarquardt;
+    } else if (o->method == "dogleg") {
+      request.options.method = LeastSquaresOptions::Method::kDogleg;
+    } else {
+      throw InputError(fmt::format("--method: unknown '{}': expected lm or dogleg", o->method));
+    }
+    FitResult result = FitCustom(request);
+    result.version = kVersion;
+    result.command_line = command_line;
+    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
+    std::cout << Report(result);
+  });
+}
+
+}  // namespace mvemcal

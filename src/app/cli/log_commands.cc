@@ -1,0 +1,255 @@
+// `mvemcal inspect LOG.csv --engine E` and `mvemcal generate-dataset --out DIR`.
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "app/cli/commands.h"
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "data/dynolog/dyno_log.h"
+#include "data/dynolog/log_uses.h"
+#include "data/dynolog/steady_state.h"
+#include "model/engine/engine_spec.h"
+#include "data/synth/reference_engine.h"
+#include "model/units/quantities.h"
+#include "model/units/units.h"
+
+namespace mvemcal {
+namespace {
+
+struct InspectOptions {
+  std::string log;
+  std::string engine;
+  std::string columns;
+  bool drop_invalid = false;
+  SteadyStateOptions steady;
+  double speed_tolerance_rpm = 50.0;
+  double pressure_tolerance_kpa = 2.0;
+  double throttle_tolerance_deg = 0.5;
+  double flow_tolerance_percent = 3.0;
+  std::string use_slot;    // --for SLOT: require what that slot's fit needs
+  std::string points_out;  // --points-out FILE: the operating points as a CSV
+};
+
+// Rows a slot's fit needs at least (more than the parameters of its smallest forms).
+size_t MinimumRows(const std::string& slot) {
+  if (slot == "manifold" || slot == "rotational" || slot == "fuel_film") return 20;
+  if (slot == "thermal") return 10;
+  if (slot == "throttle" || slot == "pressure") return 8;
+  if (slot == "ve") return 5;
+  return 3;
+}
+
+// Writes the operating points as a canonical steady-points CSV, SI units, with each
+// quantity's standard deviation and the sample count. Temporary file, then rename.
+void WritePoints(const std::string& path, const DynoLog& log,
+                 const std::vector<OperatingPoint>& points) {
+  std::vector<std::string> quantities;
+  // Time is a window's, not a point's; throttle position is written as its angle.
+  for (const LogColumn& c : log.columns) {
+    if (c.quantity != "time" && c.quantity != "throttle_position") quantities.push_back(c.quantity);
+  }
+  std::string text = fmt::format("# operating points of {} (mvemcal inspect)\n", log.path);
+  for (const std::string& m : log.metadata) text += "# " + m + "\n";
+  std::string header;
+  for (const std::string& q : quantities) {
+    const char* unit = SiSymbol(FindQuantity(q)->dimension);
+    header += fmt::format("{}[{}],", q, unit);
+  }
+  for (const std::string& q : quantities) {
+    header += fmt::format("{}_std[{}],", q, SiSymbol(FindQuantity(q)->dimension));
+  }
+  text += header + "samples,window_start_s,window_end_s,first_line,last_line\n";
+  for (const OperatingPoint& p : points) {
+    std::string row;
+    for (const std::string& q : quantities) row += fmt::format("{:.10g},", p.mean.at(q));
+    for (const std::string& q : quantities) row += fmt::format("{:.6g},", p.stddev.at(q));
+    text += row + fmt::format("{},{:.10g},{:.10g},{},{}\n", p.count, p.t_begin, p.t_end,
+                              p.first_line, p.last_line);
+  }
+  WriteFileAtomically(path, text);
+}
+
+// The unit an engineer reads a quantity in, for the ranges table.
+const char* DisplayUnit(const std::string& quantity) {
+  const QuantityInfo* q = FindQuantity(quantity);
+  if (q == nullptr) return "-";
+  switch (q->dimension) {
+    case Dimension::kPressure:
+      return "kPa";
+    case Dimension::kAngularSpeed:
+      return "rpm";
+    case Dimension::kAngle:
+      return "deg";
+    case Dimension::kMassFlow:
+      return "g/s";
+    case Dimension::kPower:
+      return "kW";
+    default:
+      return SiSymbol(q->dimension);
+  }
+}
+
+double Show(const std::string& quantity, double si) {
+  const QuantityInfo* q = FindQuantity(quantity);
+  if (q == nullptr) return si;
+  return FindUnit(DisplayUnit(quantity))->FromSi(si);
+}
+
+void RunInspect(const InspectOptions& o) {
+  std::unique_ptr<EngineSpec> engine;
+  if (!o.engine.empty()) engine = std::make_unique<EngineSpec>(LoadEngineSpec(o.engine));
+  ReadOptions read;
+  read.engine = engine.get();
+  if (!o.columns.empty()) read.column_map = LoadColumnMap(o.columns);
+  read.drop_invalid = o.drop_invalid;
+  read.use = "inspect";
+  if (!o.use_slot.empty()) {
+    if (std::find(FitSlots().begin(), FitSlots().end(), o.use_slot) == FitSlots().end()) {
+      std::string list;
+      for (const std::string& s : FitSlots()) list += (list.empty() ? "" : ", ") + s;
+      throw InputError(
+          fmt::format("--for: unknown slot '{}': expected one of {}", o.use_slot, list));
+    }
+    read.required = RequiredQuantities(o.use_slot);
+    read.use = fmt::format("the {} fit", o.use_slot);
+    read.min_rows = MinimumRows(o.use_slot);
+  }
+  const DynoLog log = ReadDynoLog(o.log, read);
+  SteadyStateOptions steady = o.steady;
+  steady.speed_tolerance = o.speed_tolerance_rpm * 2.0 * 3.14159265358979323846 / 60.0;
+  steady.pressure_tolerance = o.pressure_tolerance_kpa * 1e3;
+  steady.throttle_tolerance = o.throttle_tolerance_deg * 3.14159265358979323846 / 180.0;
+  steady.flow_tolerance = o.flow_tolerance_percent / 100.0;
+  std::string why;
+  if (!steady.IsValid(&why)) throw InputError("steady-state options: " + why);
+
+  std::cout << fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
+                           log.is_time_series() ? "time series" : "table of steady points");
+  for (const std::string& m : log.metadata) std::cout << "  # " << m << '\n';
+  if (log.dropped_rows > 0) {
+    std::cout << fmt::format("  dropped {} rows with NaN, inf or empty cells (--drop-invalid)\n",
+                             log.dropped_rows);
+  }
+  std::cout << fmt::format("\n  {:<22} {:<26} {:<10} {:>12} {:>12} {:>12}  {}\n", "quantity",
+                           "column", "file unit", "min", "mean", "max", "shown in");
+  for (const LogColumn& c : log.columns) {
+    const Column& v = log.at(c.quantity);
+    const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    const std::string source = c.defaulted ? "(engine.json default)"
+                               : c.derived ? "(from throttle_position)"
+                                           : fmt::format("{} (col {})", c.header, c.field);
+    std::cout << fmt::format("  {:<22} {:<26} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}  {}\n",
+                             c.quantity, source, c.defaulted ? "" : c.unit, Show(c.quantity, *lo),
+                             Show(c.quantity, sum / v.size()), Show(c.quantity, *hi),
+                             DisplayUnit(c.quantity));
+  }
+  if (!log.ignored_columns.empty()) {
+    std::string list;
+    for (const std::string& c : log.ignored_columns) list += (list.empty() ? "" : ", ") + c;
+    std::cout << "  ignored columns: " << list << '\n';
+  }
+
+  if (log.is_time_series()) {
+    const std::vector<SteadyWindow> windows = FindSteadyWindows(log, steady);
+    const std::vector<OperatingPoint> points = AverageWindows(log, windows);
+    size_t kept = 0;
+    for (const SteadyWindow& w : windows) kept += w.end - w.begin;
+    std::cout << fmt::format(
+        "\n  steady-state windows: {} (min {:g} s; tolerances {:g} rpm, {:g} kPa, {:g} deg, "
+        "{:g} % flow; {} of {} rows kept, transitions dropped)\n",
+        windows.size(), steady.min_duration, o.speed_tolerance_rpm, o.pressure_tolerance_kpa,
+        o.throttle_tolerance_deg, o.flow_tolerance_percent, kept, log.rows());
+    std::vector<std::string> shown;
+    for (const char* q :
+         {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow", "brake_torque"}) {
+      if (log.has(q)) shown.push_back(q);
+    }
+    std::string head = fmt::format("  {:>4} {:>9} {:>9} {:>6}", "#", "t0 [s]", "t1 [s]", "n");
+    for (const std::string& q : shown)
+      head += fmt::format(" {:>22}", q + " [" + DisplayUnit(q) + "]");
+    std::cout << head << '\n';
+    for (size_t i = 0; i < points.size(); ++i) {
+      const OperatingPoint& p = points[i];
+      std::string line =
+          fmt::format("  {:>4} {:>9.2f} {:>9.2f} {:>6}", i + 1, p.t_begin, p.t_end, p.count);
+      for (const std::string& q : shown) {
+        line += fmt::format(" {:>12.5g} +/- {:<6.2g}", Show(q, p.mean.at(q)),
+                            std::abs(Show(q, p.stddev.at(q)) - Show(q, 0.0)));
+      }
+      std::cout << line << '\n';
+    }
+  }
+
+  if (!o.points_out.empty()) {
+    const std::vector<OperatingPoint> points = OperatingPoints(log, steady);
+    WritePoints(o.points_out, log, points);
+    std::cout << fmt::format("\n  wrote {} operating points to {}\n", points.size(), o.points_out);
+  }
+
+  std::cout << "\n  slots this log can feed:\n";
+  for (const LogUse& use : LogUses(log)) {
+    std::cout << fmt::format("    {:<11} {:<4} {}\n", use.slot, use.feeds ? "yes" : "no",
+                             use.reason);
+  }
+}
+
+}  // namespace
+
+void RegisterInspectCommand(CLI::App& app) {
+  auto o = std::make_shared<InspectOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "inspect",
+      "Read and check a dyno log: columns, units, ranges, steady-state windows and the "
+      "slots it can feed");
+  cmd->add_option("LOG", o->log, "Dyno log CSV")->required();
+  cmd->add_option("--engine", o->engine, "engine.json (throttle range, defaults, column map)");
+  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  cmd->add_flag("--drop-invalid", o->drop_invalid,
+                "Drop rows with NaN, inf or empty cells instead of failing, and report how many");
+  cmd->add_option("--for", o->use_slot,
+                  "Check the log has what this slot's fit needs (columns, rows); exit 2 if not");
+  cmd->add_option("--points-out", o->points_out,
+                  "Write the operating points (steady windows, or the rows of a table) as CSV");
+  cmd->add_option("--min-duration", o->steady.min_duration, "Steady window minimum duration [s]")
+      ->capture_default_str();
+  cmd->add_option("--smoothing", o->steady.smoothing, "Moving-average width before the checks [s]")
+      ->capture_default_str();
+  cmd->add_option("--speed-tol", o->speed_tolerance_rpm, "Steady: max - min of speed [rpm]")
+      ->capture_default_str();
+  cmd->add_option("--pressure-tol", o->pressure_tolerance_kpa, "Steady: max - min of Pm [kPa]")
+      ->capture_default_str();
+  cmd->add_option("--throttle-tol", o->throttle_tolerance_deg,
+                  "Steady: max - min of throttle [deg]")
+      ->capture_default_str();
+  cmd->add_option("--flow-tol", o->flow_tolerance_percent,
+                  "Steady: (max - min)/min of air flow [%]")
+      ->capture_default_str();
+  cmd->callback([o]() { RunInspect(*o); });
+}
+
+void RegisterGenerateCommand(CLI::App& app) {
+  auto out = std::make_shared<std::string>();
+  auto seed = std::make_shared<uint64_t>(20261214);
+  CLI::App* cmd = app.add_subcommand(
+      "generate-dataset",
+      "Write the synthetic reference-engine campaign (truth model documented in its README)");
+  cmd->add_option("--out", *out, "Output directory")->required();
+  cmd->add_option("--seed", *seed, "Random seed; the same seed reproduces the files byte for byte")
+      ->capture_default_str();
+  cmd->callback([out, seed]() {
+    synth::WriteReferenceCampaign(*out, *seed);
+    std::cout << fmt::format("wrote the reference-engine campaign to {} (seed {})\n", *out, *seed);
+  });
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,77 @@
+// `mvemcal run [DATASET_DIR] [--out DIR]`: the whole pipeline; default: the bundled engine.
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "app/cli/commands.h"
+#include "model/common/error.h"
+#include "fitters/custom/custom_fit.h"
+#include "app/pipeline/pipeline.h"
+
+namespace mvemcal {
+
+void RegisterRunCommand(CLI::App& app) {
+  struct Options {
+    std::string dataset, out;
+    std::vector<std::string> forms;
+    int folds = 5;
+    unsigned long seed = 1;
+    bool no_figures = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "The whole job: check the logs, compare and fit every slot, validate, report");
+  cmd->add_option("dataset", o->dataset,
+                  "Dataset directory (engine.json, logs, manifest.json); default: the bundled "
+                  "datasets/reference-engine");
+  cmd->add_option("--out", o->out, "Report directory; default: reports/<dataset name>");
+  cmd->add_option("--form", o->forms,
+                  "Use this candidate for a slot instead of the ranking's choice, e.g. "
+                  "throttle=g.poly3*f.isentropic");
+  cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
+  cmd->add_flag("--no-figures", o->no_figures, "Skip the gnuplot figures");
+  cmd->callback([o]() {
+    namespace fs = std::filesystem;
+    RunOptions r;
+    r.dataset = o->dataset;
+    if (r.dataset.empty()) {
+      r.dataset = "datasets/reference-engine";
+#ifdef MVEMCAL_SOURCE_DIR
+      if (!fs::exists(r.dataset)) r.dataset = std::string(MVEMCAL_SOURCE_DIR) + "/" + r.dataset;
+#endif
+    }
+    if (!fs::is_directory(r.dataset)) {
+      throw InputError(r.dataset, 0, 0, "no such dataset directory");
+    }
+    r.out = o->out;
+    if (r.out.empty()) {
+      r.out = (fs::path("reports") / fs::path(r.dataset).lexically_normal().filename()).string();
+    }
+    for (const std::string& f : o->forms) {
+      const size_t eq = f.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == f.size()) {
+        throw InputError(fmt::format("--form: expected SLOT=FORM, got '{}'", f));
+      }
+      r.chosen[f.substr(0, eq)] = f.substr(eq + 1);
+    }
+    r.folds = o->folds;
+    r.seed = o->seed;
+    r.figures = !o->no_figures;
+    const RunSummary s = RunPipeline(r);
+    std::cout << fmt::format("mvemcal run: {} in {:.2f} s\n", s.dataset, s.seconds);
+    std::string stages;
+    for (const auto& [name, t] : s.stages)
+      stages += fmt::format("{}{} {:.2f} s", stages.empty() ? "" : ", ", name, t);
+    std::cout << "  " << stages << "\n";
+    for (const auto& [slot, form] : s.forms) std::cout << fmt::format("  {:<9} {}\n", slot, form);
+    for (const std::string& w : s.warnings) std::cout << "  warning: " << w << "\n";
+    std::cout << fmt::format("wrote {} files; open {}/index.html\n", s.written.size(), r.out);
+  });
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,30 @@
+#pragma once
+// A dataset directory: engine.json, its dyno logs and which slot each log feeds, from
+// DIR/manifest.json when present ({"logs": [{"file", "feeds": [...], "columns"}]}) or else
+// from the columns each log has (LogUses). The one place that reads a campaign for `fit
+// all`, `validate` and `run`.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/dyno_log.h"
+#include "model/engine/engine_spec.h"
+
+namespace mvemcal {
+
+struct Dataset {
+  std::string directory;
+  std::string name;  // the directory's name
+  EngineSpec engine;
+  std::vector<DynoLog> logs;                           // in manifest (or file name) order
+  std::map<std::string, std::vector<size_t>> by_slot;  // slot -> indices into logs
+  bool from_manifest = false;
+
+  // The logs that feed a slot (empty when none).
+  std::vector<DynoLog> LogsFor(const std::string& slot) const;
+};
+
+Dataset LoadDataset(const std::string& directory);
+
+}  // namespace mvemcal

@@ -1,0 +1,673 @@
+#include "data/dynolog/dyno_log.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string_view>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+// fast-cpp-csv-parser's error classes copy file names with strncpy, which GCC's
+// -Wstringop-truncation flags when inlined; the header is third-party.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-truncation"
+#include <libfccp/csv.h>
+#pragma GCC diagnostic pop
+
+#include "model/common/error.h"
+#include "model/units/quantities.h"
+#include "model/units/units.h"
+
+namespace mvemcal {
+
+const Column& DynoLog::at(const std::string& quantity) const {
+  const auto it = values.find(quantity);
+  if (it == values.end()) {
+    throw InputError(path, 0, 0, fmt::format("the log has no column for {}", quantity));
+  }
+  return it->second;
+}
+
+const LogColumn* DynoLog::column(const std::string& quantity) const {
+  for (const LogColumn& c : columns) {
+    if (c.quantity == quantity) return &c;
+  }
+  return nullptr;
+}
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+struct Field {
+  const char* begin;  // raw text, quotes included
+  const char* end;
+  std::string_view text;  // trimmed and unquoted
+};
+
+std::string_view TrimView(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// Splits one line at commas outside double quotes. Quoted fields are unquoted in place
+// ("" becomes "), which is safe because the unquoted text is never longer.
+void SplitFields(char* line, std::vector<Field>* fields) {
+  fields->clear();
+  char* p = line;
+  while (true) {
+    char* begin = p;
+    while (*p == ' ' || *p == '\t') ++p;
+    if (*p == '"') {
+      char* out = p;
+      char* start = p;
+      ++p;
+      while (*p != '\0') {
+        if (*p == '"') {
+          if (p[1] == '"') {
+            *out++ = '"';
+            p += 2;
+            continue;
+          }
+          ++p;
+          break;
+        }
+        *out++ = *p++;
+      }
+      char* text_end = out;
+      while (*p != ',' && *p != '\0') ++p;  // anything after the closing quote is ignored
+      fields->push_back({begin, p, TrimView(std::string_view(start, text_end - start))});
+    } else {
+      while (*p != ',' && *p != '\0') ++p;
+      fields->push_back({begin, p, TrimView(std::string_view(begin, p - begin))});
+    }
+    if (*p == '\0') return;
+    ++p;  // past the comma
+  }
+}
+
+// One column of the file that feeds a quantity.
+struct Source {
+  std::string quantity;
+  int field = 0;  // 0-based
+  const Unit* unit = nullptr;
+  Column* out = nullptr;
+  // Plausibility of the SI value: lower/upper (inclusive unless strict), and what to say.
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
+  bool strict_lower = false;
+  const char* expected = nullptr;
+};
+
+// Large logs: filling fresh column buffers costs one page fault per 4 KiB, which dominates
+// the load time of a million-row log (measured: 260 ms of faults for 72 MB on this
+// machine's kind, 65 ms with huge pages); ask the kernel for transparent huge pages on them
+// (a hint, ignored where unsupported).
+void AdviseHugePages(void* data, size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
+  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
+  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
+
+// Parses a decimal number. Clinger's fast path: when the digits fit in 2^53 and the
+// decimal exponent in [-22, 22], one multiplication or division by an exact power of ten
+// is correctly rounded; everything else (long mantissas, big exponents, nan, inf) goes to
+// std::from_chars. Returns false when the text is not a number.
+bool ParseNumber(std::string_view text, double* value) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = text.data();
+  const char* end = p + text.size();
+  bool negative = false;
+  if (p != end && (*p == '-' || *p == '+')) {
+    negative = *p == '-';
+    ++p;
+  }
+  uint64_t mantissa = 0;
+  int digits = 0;
+  int exponent = 0;
+  const char* start = p;
+  while (p != end && *p >= '0' && *p <= '9') {
+    if (digits < 19) {
+      mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+      if (mantissa != 0) ++digits;
+    } else {
+      ++exponent;
+    }
+    ++p;
+  }
+  bool any = p != start;
+  if (p != end && *p == '.') {
+    ++p;
+    const char* frac = p;
+    while (p != end && *p >= '0' && *p <= '9') {
+      if (digits < 19) {
+        mantissa = mantissa * 10 + static_cast<uint64_t>(*p - '0');
+        if (mantissa != 0) ++digits;
+        --exponent;
+      }
+      ++p;
+    }
+    any = any || p != frac;
+  }
+  if (any && p != end && (*p == 'e' || *p == 'E')) {
+    ++p;
+    bool exp_negative = false;
+    if (p != end && (*p == '-' || *p == '+')) {
+      exp_negative = *p == '-';
+      ++p;
+    }
+    int e = 0;
+    const char* exp_start = p;
+    while (p != end && *p >= '0' && *p <= '9' && e < 100000) {
+      e = e * 10 + (*p - '0');
+      ++p;
+    }
+    if (p == exp_start) any = false;
+    exponent += exp_negative ? -e : e;
+  }
+  if (any && p == end && digits < 19 && mantissa <= (uint64_t{1} << 53) && exponent >= -22 &&
+      exponent <= 22) {
+    double v = static_cast<double>(mantissa);
+    v = exponent < 0 ? v / kPow10[-exponent] : v * kPow10[exponent];
+    *value = negative ? -v : v;
+    return true;
+  }
+  // Slow path: the standard library's correctly rounded parser (also nan, inf).
+  const char* b = text.data();
+  if (*b == '+') ++b;
+  const auto result = std::from_chars(b, end, *value);
+  if (result.ec == std::errc::result_out_of_range) {
+    *value = (text.front() == '-' ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
+    return result.ptr == end;
+  }
+  return result.ec == std::errc() && result.ptr == end;
+}
+
+// Levenshtein distance, for "did you mean".
+size_t EditDistance(std::string_view a, std::string_view b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      cur[j] =
+          std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1] ? 1 : 0)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+// The canonical quantity within two edits of `name` (a likely typo), or nullptr.
+const char* NearestQuantity(std::string_view name) {
+  if (name.size() < 4) return nullptr;
+  for (const QuantityInfo& q : CanonicalQuantities()) {
+    if (EditDistance(name, q.name) <= 2) return q.name;
+  }
+  return nullptr;
+}
+
+void SetLimits(Source* s, const EngineSpec* engine) {
+  const std::string& q = s->quantity;
+  if (q == "manifold_pressure" || q == "ambient_pressure") {
+    s->lower = 0.0;
+    s->strict_lower = true;
+    s->expected = "an absolute pressure above 0";
+  } else if (q == "air_mass_flow" || q == "fuel_mass_flow") {
+    s->lower = 0.0;
+    s->expected = "a mass flow of at least 0";
+  } else if (q == "engine_speed") {
+    s->lower = 0.0;
+    s->expected = "a speed of at least 0";
+  } else if (q == "manifold_temperature" || q == "ambient_temperature") {
+    s->lower = 0.0;
+    s->strict_lower = true;
+    s->expected = "an absolute temperature above 0 K";
+  } else if (q == "lambda") {
+    s->lower = 0.0;
+    s->strict_lower = true;
+    s->expected = "a lambda above 0";
+  } else if (q == "throttle_position") {
+    s->lower = -0.005;
+    s->upper = 1.005;
+    s->expected = "a throttle position between 0 and 100 %";
+  } else if (q == "throttle_angle") {
+    // Sensor tolerance of 1 deg around the engine's mechanical range.
+    const double closed = engine != nullptr ? engine->throttle.closed_angle : 0.0;
+    const double open = engine != nullptr ? engine->throttle.open_angle : 90.0 * kDeg;
+    s->lower = closed - 1.0 * kDeg;
+    s->upper = open + 1.0 * kDeg;
+    s->expected = "a throttle angle within the engine's closed and open angles";
+  }
+}
+
+// The file's lines through fast-cpp-csv-parser; an InputError when it cannot be read.
+std::unique_ptr<io::LineReader> OpenLines(const std::string& path, const char* what) {
+  FILE* file = std::fopen(path.c_str(), "rb");
+  if (file == nullptr) {
+    throw InputError(path, 0, 0, fmt::format("cannot open the {}: {}", what, std::strerror(errno)));
+  }
+  try {
+    return std::make_unique<io::LineReader>(path, file);
+  } catch (const io::error::base& e) {
+    throw InputError(path, 0, 0, e.what());
+  }
+}
+
+}  // namespace
+
+DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
+
+  DynoLog log;
+  log.path = path;
+  auto fail = [&](int line, int column, const std::string& message) -> void {
+    throw InputError(path, line, column, message);
+  };
+
+  // Comment lines, then the header.
+  char* line = nullptr;
+  int header_line = 0;
+  bool any_line = false;
+  try {
+    while ((line = reader->next_line()) != nullptr) {
+      any_line = true;
+      std::string_view view = TrimView(line);
+      if (view.empty()) continue;
+      if (view.front() == '#') {
+        view.remove_prefix(1);
+        log.metadata.emplace_back(TrimView(view));
+        continue;
+      }
+      header_line = static_cast<int>(reader->get_file_line());
+      break;
+    }
+  } catch (const io::error::base& e) {
+    throw InputError(path, static_cast<int>(reader->get_file_line()), 0, e.what());
+  }
+  if (line == nullptr) {
+    fail(0, 0,
+         any_line ? "no header row: the file holds only comments or blank lines"
+                  : "empty file: expected a header row such as "
+                    "time[s],engine_speed[rpm],manifold_pressure[kPa],...");
+  }
+
+  std::vector<Field> fields;
+  const char* header_start = line;
+  SplitFields(line, &fields);
+  const std::vector<Field> header_fields = fields;
+  std::vector<std::string> headers;
+  for (const Field& f : header_fields) headers.emplace_back(f.text);
+
+  // The effective column map: the engine's, overridden by the options'.
+  std::map<std::string, ColumnMapping> column_map;
+  if (options.engine != nullptr) column_map = options.engine->columns;
+  for (const auto& [q, m] : options.column_map) column_map[q] = m;
+
+  std::vector<Source> sources;
+  std::map<std::string, int> quantity_field;  // quantity -> 0-based field
+  auto header_col = [&](size_t i) {
+    return static_cast<int>(header_fields[i].begin - header_start) + 1;
+  };
+  for (size_t i = 0; i < headers.size(); ++i) {
+    const std::string& name = headers[i];
+    for (size_t j = 0; j < i; ++j) {
+      if (headers[j] == name) {
+        fail(header_line, header_col(i),
+             fmt::format("duplicate column '{}' (also column {})", name, header_col(j)));
+      }
+    }
+    if (name.empty()) {
+      fail(header_line, header_col(i), "empty column name in the header");
+    }
+    std::string quantity;
+    std::string unit_text;
+    for (const auto& [q, m] : column_map) {
+      if (m.column == name) {
+        quantity = q;
+        unit_text = m.unit;
+      }
+    }
+    if (quantity.empty()) {
+      const size_t open = name.find('[');
+      const std::string base = name.substr(0, open);
+      const QuantityInfo* q = FindQuantity(base);
+      if (q == nullptr) {
+        // Extra columns are ignored, but a near miss of a canonical name is a typo.
+        if (const char* near = NearestQuantity(base)) {
+          fail(header_line, header_col(i),
+               fmt::format("unknown column '{}': did you mean {}? (map foreign names with a "
+                           "column map)",
+                           name, near));
+        }
+        log.ignored_columns.push_back(name);
+        continue;
+      }
+      if (open == std::string::npos) {
+        if (q->dimension != Dimension::kDimensionless) {
+          fail(header_line, header_col(i),
+               fmt::format("column '{}' has no unit: expected e.g. {}[{}]", name, base,
+                           SiSymbol(q->dimension)));
+        }
+        unit_text = "-";
+      } else {
+        const size_t close = name.find(']', open);
+        if (close == std::string::npos || close != name.size() - 1) {
+          fail(header_line, header_col(i),
+               fmt::format("column '{}': expected name[unit], e.g. {}[{}]", name, base,
+                           SiSymbol(q->dimension)));
+        }
+        unit_text = name.substr(open + 1, close - open - 1);
+      }
+      quantity = base;
+    }
+    const QuantityInfo* q = FindQuantity(quantity);
+    const Unit* unit = nullptr;
+    try {
+      unit = &ParseUnit(unit_text, q->dimension, fmt::format("column '{}'", name));
+    } catch (const InputError& e) {
+      fail(header_line, header_col(i), e.message());
+    }
+    if (quantity_field.count(quantity) != 0) {
+      fail(header_line, header_col(i),
+           fmt::format("duplicate column for {}: '{}' and '{}'", quantity, name,
+                       headers[static_cast<size_t>(quantity_field[quantity])]));
+    }
+    quantity_field[quantity] = static_cast<int>(i);
+    Source s;
+    s.quantity = quantity;
+    s.field = static_cast<int>(i);
+    s.unit = unit;
+    SetLimits(&s, options.engine);
+    sources.push_back(s);
+    log.columns.push_back({quantity, name, unit_text, static_cast<int>(i) + 1, false, false});
+  }
+  if (quantity_field.count("throttle_angle") != 0 &&
+      quantity_field.count("throttle_position") != 0) {
+    fail(header_line, header_col(static_cast<size_t>(quantity_field["throttle_position"])),
+         "duplicate throttle columns: give throttle_angle or throttle_position, not both");
+  }
+  for (const auto& [q, m] : column_map) {
+    if (quantity_field.count(q) == 0 &&
+        std::find(headers.begin(), headers.end(), m.column) == headers.end()) {
+      // A map for a column the file does not have: fine unless the use needs it.
+      const bool needed =
+          std::find(options.required.begin(), options.required.end(), q) != options.required.end();
+      if (needed) {
+        fail(header_line, 0,
+             fmt::format("unknown column '{}': the column map gives it for {}, but the header "
+                         "has no such column",
+                         m.column, q));
+      }
+    }
+  }
+  if (quantity_field.count("throttle_position") != 0 && options.engine == nullptr) {
+    fail(header_line, header_col(static_cast<size_t>(quantity_field["throttle_position"])),
+         "throttle_position needs the engine's closed and open angles: give --engine");
+  }
+
+  // Required columns: present, defaultable from the engine, or derivable.
+  auto available = [&](const std::string& q) {
+    if (quantity_field.count(q) != 0) return true;
+    if (q == "throttle_angle") return quantity_field.count("throttle_position") != 0;
+    if (q == "ambient_pressure" || q == "ambient_temperature" || q == "manifold_temperature") {
+      return options.engine != nullptr;
+    }
+    return false;
+  };
+  for (const std::string& q : options.required) {
+    if (!available(q)) {
+      std::string have;
+      for (const std::string& h : headers) have += (have.empty() ? "" : ", ") + h;
+      fail(header_line, 0,
+           fmt::format("missing required column '{}' for {}: the header has {}", q, options.use,
+                       have));
+    }
+  }
+
+  // Columns are reserved at the first data row, from the file size and that row's length.
+  std::error_code size_error;
+  const uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
+  auto reserve_for = [&](size_t line_length) {
+    if (size_error) return;
+    const size_t estimate =
+        std::min<size_t>(50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
+                                                         static_cast<double>(line_length + 1)) +
+                                         1024);
+    for (Source& s : sources) s.out->reserve(estimate);
+    log.lines.reserve(estimate);
+    AdviseHugePages(log.lines.data(), log.lines.capacity() * sizeof(int));
+  };
+  for (Source& s : sources) s.out = &log.values[s.quantity];
+  int max_field = 0;
+  for (const Source& s : sources) max_field = std::max(max_field, s.field);
+  const int time_index = [&] {
+    for (size_t k = 0; k < sources.size(); ++k) {
+      if (sources[k].quantity == "time") return static_cast<int>(k);
+    }
+    return -1;
+  }();
+
+  // Rows.
+  std::vector<double> row(sources.size());
+  double previous_time = -std::numeric_limits<double>::infinity();
+  int previous_time_line = 0;
+  try {
+    while ((line = reader->next_line()) != nullptr) {
+      const int line_no = static_cast<int>(reader->get_file_line());
+      const char* line_start = line;
+      {
+        const char* p = line;
+        while (*p == ' ' || *p == '\t') ++p;
+        if (*p == '\0' || *p == '#') continue;  // blank or comment line
+      }
+      SplitFields(line, &fields);
+      if (log.lines.empty() && log.dropped_rows == 0) {
+        reserve_for(static_cast<size_t>(fields.back().end - line_start));
+      }
+      if (static_cast<int>(fields.size()) <= max_field) {
+        fail(line_no, static_cast<int>(std::strlen(line_start)) + 1,
+             fmt::format("row has {} fields, the header has {}", fields.size(), headers.size()));
+      }
+      bool invalid = false;
+      for (size_t k = 0; k < sources.size(); ++k) {
+        const Source& s = sources[k];
+        const Field& f = fields[static_cast<size_t>(s.field)];
+        const int col = static_cast<int>(f.begin - line_start) + 1;
+        const std::string_view text = f.text;
+        double value = 0.0;
+        if (text.empty()) {
+          if (options.drop_invalid) {
+            invalid = true;
+            break;
+          }
+          fail(line_no, col,
+               fmt::format("empty cell in column '{}': expected a number (--drop-invalid drops "
+                           "such rows)",
+                           headers[static_cast<size_t>(s.field)]));
+        }
+        if (!ParseNumber(text, &value)) {
+          fail(line_no, col,
+               fmt::format("'{}' in column '{}' is not a number", f.text,
+                           headers[static_cast<size_t>(s.field)]));
+        }
+        if (!std::isfinite(value)) {
+          if (options.drop_invalid) {
+            invalid = true;
+            break;
+          }
+          fail(line_no, col,
+               fmt::format("'{}' in column '{}' is not a finite number (--drop-invalid drops such "
+                           "rows)",
+                           f.text, headers[static_cast<size_t>(s.field)]));
+        }
+        const double si = s.unit->ToSi(value);
+        if (s.expected != nullptr &&
+            (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper)) {
+          fail(line_no, col,
+               fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity, f.text,
+                           s.unit->symbol, s.expected));
+        }
+        row[k] = si;
+      }
+      if (invalid) {
+        ++log.dropped_rows;
+        continue;
+      }
+      if (time_index >= 0) {
+        const double t = row[static_cast<size_t>(time_index)];
+        if (!(t > previous_time)) {
+          const Field& f =
+              fields[static_cast<size_t>(sources[static_cast<size_t>(time_index)].field)];
+          fail(line_no, static_cast<int>(f.begin - line_start) + 1,
+               fmt::format("time {} is not after the previous row's (line {}): a time series must "
+                           "be strictly increasing",
+                           f.text, previous_time_line));
+        }
+        previous_time = t;
+        previous_time_line = line_no;
+      }
+      for (size_t k = 0; k < sources.size(); ++k) sources[k].out->push_back(row[k]);
+      log.lines.push_back(line_no);
+    }
+  } catch (const io::error::base& e) {
+    throw InputError(path, static_cast<int>(reader->get_file_line()), 0, e.what());
+  }
+
+  if (log.rows() == 0) {
+    fail(header_line, 0,
+         log.dropped_rows > 0
+             ? fmt::format("no valid data rows: all {} rows had NaN, inf or empty cells",
+                           log.dropped_rows)
+             : std::string("a header but no data rows"));
+  }
+  if (log.rows() < options.min_rows) {
+    fail(0, 0,
+         fmt::format("only {} data rows: {} needs at least {}", log.rows(), options.use,
+                     options.min_rows));
+  }
+
+  // Derived and defaulted columns.
+  const size_t n = log.rows();
+  if (log.has("throttle_position")) {
+    const double closed = options.engine->throttle.closed_angle;
+    const double open = options.engine->throttle.open_angle;
+    Column angle(n);
+    const Column& pos = log.values["throttle_position"];
+    for (size_t i = 0; i < n; ++i) {
+      angle[i] = closed + std::clamp(pos[i], 0.0, 1.0) * (open - closed);
+    }
+    log.values["throttle_angle"] = std::move(angle);
+    log.columns.push_back({"throttle_angle", "", "from throttle_position", 0, false, true});
+  }
+  if (options.engine != nullptr) {
+    const std::pair<const char*, double> defaults[] = {
+        {"ambient_pressure", options.engine->ambient_pressure},
+        {"ambient_temperature", options.engine->ambient_temperature},
+        {"manifold_temperature", options.engine->manifold_temperature},
+    };
+    for (const auto& [q, v] : defaults) {
+      if (log.has(q)) continue;
+      log.values[q] = Column(n, v);
+      log.columns.push_back({q, "", "SI", 0, true, false});
+    }
+  }
+  return log;
+}
+
+NumericTable ReadNumericTable(const std::string& path, const std::vector<std::string>& wanted,
+                              bool extended) {
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "data file");
+  NumericTable table;
+  table.path = path;
+  char* line = nullptr;
+  int header_line = 0;
+  bool any_line = false;
+  while ((line = reader->next_line()) != nullptr) {
+    any_line = true;
+    const std::string_view view = TrimView(line);
+    if (view.empty() || view.front() == '#') continue;
+    header_line = static_cast<int>(reader->get_file_line());
+    break;
+  }
+  if (line == nullptr) {
+    throw InputError(path, 0, 0,
+                     any_line ? "no header row: the file holds only comments"
+                              : "empty file: expected a header row of column names");
+  }
+  std::vector<Field> fields;
+  SplitFields(line, &fields);
+  for (const Field& f : fields) table.headers.emplace_back(f.text);
+  std::vector<std::pair<int, Column*>> sources;
+  std::vector<std::vector<long double>*> extended_out;
+  for (const std::string& name : wanted) {
+    int found = -1;
+    for (size_t i = 0; i < table.headers.size(); ++i) {
+      const std::string& h = table.headers[i];
+      if (h == name || h.substr(0, h.find('[')) == name) found = static_cast<int>(i);
+    }
+    if (found < 0) {
+      std::string have;
+      for (const std::string& h : table.headers) have += (have.empty() ? "" : ", ") + h;
+      throw InputError(path, header_line, 0,
+                       fmt::format("no column '{}': the header has {}", name, have));
+    }
+    sources.push_back({found, &table.columns[name]});
+    extended_out.push_back(extended ? &table.extended[name] : nullptr);
+  }
+  int max_field = 0;
+  for (const auto& s : sources) max_field = std::max(max_field, s.first);
+  while ((line = reader->next_line()) != nullptr) {
+    const int line_no = static_cast<int>(reader->get_file_line());
+    const char* line_start = line;
+    {
+      const char* p = line;
+      while (*p == ' ' || *p == '\t') ++p;
+      if (*p == '\0' || *p == '#') continue;
+    }
+    SplitFields(line, &fields);
+    if (static_cast<int>(fields.size()) <= max_field) {
+      throw InputError(
+          path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
+          fmt::format("row has {} fields, the header has {}", fields.size(), table.headers.size()));
+    }
+    for (size_t k = 0; k < sources.size(); ++k) {
+      const auto& [field, out] = sources[k];
+      const Field& f = fields[static_cast<size_t>(field)];
+      double value = 0.0;
+      if (f.text.empty() || !ParseNumber(f.text, &value) || !std::isfinite(value)) {
+        throw InputError(path, line_no, static_cast<int>(f.begin - line_start) + 1,
+                         fmt::format("'{}' in column '{}' is not a finite number", f.text,
+                                     table.headers[static_cast<size_t>(field)]));
+      }
+      out->push_back(value);
+      if (extended_out[k] != nullptr) {
+        const std::string text(f.text);
+        extended_out[k]->push_back(std::strtold(text.c_str(), nullptr));
+      }
+    }
+    table.lines.push_back(line_no);
+  }
+  if (table.rows() == 0) throw InputError(path, header_line, 0, "a header but no data rows");
+  return table;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,92 @@
+#pragma once
+// Dyno logs in (DESIGN.md section 4): a CSV file to validated SI columns.
+//
+// Format: comma-separated, optional leading '#' comment lines (kept as metadata), one header
+// row, CRLF or LF line ends, a UTF-8 BOM tolerated, fields optionally double-quoted ("" is a
+// quote inside a quoted field). Canonical headers carry their unit, `manifold_pressure[kPa]`;
+// dimensionless quantities may omit it (`lambda`). Foreign names come in through a column map
+// (engine.json "columns" or a separate file). Columns that are neither canonical nor mapped
+// are ignored (and listed). Every value is converted to SI on load; throttle position is
+// mapped to an angle through the engine's closed and open angles; ambient pressure and
+// temperature and manifold temperature default from engine.json when absent.
+//
+// Bad input is an InputError naming file, line and column (character column of the field)
+// and what was expected; see ReadDynoLog.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/column.h"
+#include "model/engine/engine_spec.h"
+
+namespace mvemcal {
+
+struct LogColumn {
+  std::string quantity;    // canonical name ("engine_speed")
+  std::string header;      // as written in the file ("N"), empty when defaulted
+  std::string unit;        // the file's unit ("rev/s"), or "SI" when defaulted
+  int field = 0;           // 1-based field index in the file, 0 when not from the file
+  bool defaulted = false;  // filled with the engine.json value
+  bool derived = false;    // throttle_angle computed from throttle_position
+};
+
+struct DynoLog {
+  std::string path;
+  std::vector<std::string> metadata;         // '#' lines before the header, '#' stripped
+  std::vector<LogColumn> columns;            // in file order, then defaulted / derived ones
+  std::vector<std::string> ignored_columns;  // headers neither canonical nor mapped
+  std::map<std::string, Column> values;      // quantity -> SI values, one per row
+  std::vector<int> lines;                    // file line of each row (for later messages)
+  size_t dropped_rows = 0;                   // rows dropped by drop_invalid
+
+  size_t rows() const { return lines.size(); }
+  bool has(const std::string& quantity) const { return values.count(quantity) != 0; }
+  const Column& at(const std::string& quantity) const;
+  const LogColumn* column(const std::string& quantity) const;
+  // A time series (has time) rather than a table of steady operating points.
+  bool is_time_series() const { return has("time"); }
+};
+
+struct ReadOptions {
+  // Engine: throttle range (position to angle, range checks), defaults for ambient state and
+  // manifold temperature, and its column map. May be null for logs that need none of these.
+  const EngineSpec* engine = nullptr;
+  // Extra column map (e.g. --columns FILE); entries override the engine's.
+  std::map<std::string, ColumnMapping> column_map;
+  // Drop rows with NaN, inf or empty cells in used columns (and count them) instead of
+  // failing.
+  bool drop_invalid = false;
+  // Quantities the requested use needs, and how to name that use in messages.
+  std::vector<std::string> required;
+  std::string use = "this use";
+  size_t min_rows = 1;
+};
+
+// Reads and validates a log. Throws InputError (exit code 2 at the command line) for: a file
+// that cannot be read, an empty file, a header with no rows, fewer than min_rows rows, an
+// unknown or duplicate column, a column map naming a column the header lacks, a missing
+// required column, an unknown unit or one of the wrong dimension, a non-numeric cell, NaN or
+// inf (unless drop_invalid), physically impossible values (absolute pressure <= 0, negative
+// flow, negative speed, temperature <= 0 K, lambda <= 0, throttle outside its range), and
+// time not strictly increasing.
+DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
+
+// A plain numeric table for user-defined fits: columns by their header names (a header
+// "x[m]" may be referred to as "x[m]" or "x"), no units, no physics checks; the same CSV
+// conventions and the same errors (file, line, column) for malformed files, non-numeric
+// cells, NaN, inf and empty cells in the columns asked for.
+struct NumericTable {
+  std::string path;
+  std::vector<std::string> headers;       // as in the file
+  std::map<std::string, Column> columns;  // the requested columns, by requested name
+  // With `extended`: the same columns parsed in long double (strtold of the cell text), for
+  // residuals near the rounding of double data.
+  std::map<std::string, std::vector<long double>> extended;
+  std::vector<int> lines;
+  size_t rows() const { return lines.size(); }
+};
+NumericTable ReadNumericTable(const std::string& path, const std::vector<std::string>& columns,
+                              bool extended = false);
+
+}  // namespace mvemcal

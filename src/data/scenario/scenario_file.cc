@@ -1,0 +1,168 @@
+#include "data/scenario/scenario_file.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "data/dynolog/dyno_log.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
+#include "model/units/units.h"
+
+namespace mvemcal {
+
+namespace {
+
+double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
+                const std::string& path) {
+  if (j.is_number()) return j.get<double>();
+  if (j.is_string()) {
+    try {
+      return ParseQuantity(j.get<std::string>(), dim, key);
+    } catch (const InputError& e) {
+      throw InputError(path, 0, 0, fmt::format("\"{}\": {}", key, e.what()));
+    }
+  }
+  throw InputError(path, 0, 0, fmt::format("\"{}\": expected a number or a quantity string", key));
+}
+
+void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
+  static const char* kKeys[] = {
+      "name",           "end_time", "output_interval",    "initial_speed", "speed",
+      "load_steps",     "lambda",   "spark_advance",      "controller",    "speed_trace",
+      "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature",
+      "stepper"};
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
+    }
+  }
+  if (j.contains("name")) s->name = j["name"].get<std::string>();
+  if (j.contains("end_time"))
+    s->end_time = Quantity(j["end_time"], Dimension::kTime, "end_time", path);
+  if (j.contains("output_interval")) {
+    s->output_interval = Quantity(j["output_interval"], Dimension::kTime, "output_interval", path);
+  }
+  if (j.contains("initial_speed")) {
+    s->initial_speed =
+        Quantity(j["initial_speed"], Dimension::kAngularSpeed, "initial_speed", path);
+  }
+  if (j.contains("speed")) {
+    s->speed.clear();
+    for (const auto& e : j["speed"]) {
+      SpeedChange c;
+      c.at = Quantity(e.value("at", nlohmann::json(0.0)), Dimension::kTime, "speed.at", path);
+      c.ramp = Quantity(e.value("ramp", nlohmann::json(0.0)), Dimension::kTime, "speed.ramp", path);
+      if (!e.contains("to")) throw InputError(path, 0, 0, "\"speed\": every change needs \"to\"");
+      c.to = Quantity(e["to"], Dimension::kAngularSpeed, "speed.to", path);
+      s->speed.push_back(c);
+    }
+    std::sort(s->speed.begin(), s->speed.end(),
+              [](const SpeedChange& a, const SpeedChange& b) { return a.at < b.at; });
+  }
+  if (j.contains("load_steps")) {
+    s->load_steps.clear();
+    for (const auto& e : j["load_steps"]) {
+      LoadStep l;
+      l.at = Quantity(e.value("at", nlohmann::json(0.0)), Dimension::kTime, "load_steps.at", path);
+      if (!e.contains("power")) throw InputError(path, 0, 0, "\"load_steps\": needs \"power\"");
+      l.power = Quantity(e["power"], Dimension::kPower, "load_steps.power", path);
+      s->load_steps.push_back(l);
+    }
+  }
+  if (j.contains("lambda"))
+    s->lambda = Quantity(j["lambda"], Dimension::kDimensionless, "lambda", path);
+  if (j.contains("spark_advance")) {
+    s->spark_advance = j["spark_advance"] == "mbt"
+                           ? NAN
+                           : Quantity(j["spark_advance"], Dimension::kAngle, "spark_advance", path);
+  }
+  if (j.contains("egr_flow")) {
+    s->egr_flow = Quantity(j["egr_flow"], Dimension::kMassFlow, "egr_flow", path);
+  }
+  if (j.contains("egr_temperature")) {
+    s->egr_temperature =
+        Quantity(j["egr_temperature"], Dimension::kTemperature, "egr_temperature", path);
+  }
+  if (j.contains("relative_tolerance")) {
+    if (!j["relative_tolerance"].is_number()) {
+      throw InputError(path, 0, 0, "\"relative_tolerance\": expected a number");
+    }
+    s->relative_tolerance = j["relative_tolerance"].get<double>();
+    if (!(s->relative_tolerance > 0.0 && s->relative_tolerance < 0.1)) {
+      throw InputError(path, 0, 0, "\"relative_tolerance\": expected a number in (0, 0.1)");
+    }
+  }
+  if (j.contains("stepper")) {
+    const std::string name = j["stepper"].is_string() ? j["stepper"].get<std::string>() : "";
+    if (name == StepperName(Stepper::kRosenbrock4)) {
+      s->stepper = Stepper::kRosenbrock4;
+    } else if (name == StepperName(Stepper::kDormandPrince5)) {
+      s->stepper = Stepper::kDormandPrince5;
+    } else {
+      throw InputError(path, 0, 0, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\"");
+    }
+  }
+  if (j.contains("controller")) {
+    const nlohmann::json& c = j["controller"];
+    s->has_controller = true;
+    if (c.contains("kp")) s->controller.kp = c["kp"].get<double>();
+    if (c.contains("ki")) s->controller.ki = c["ki"].get<double>();
+    if (c.contains("kd")) s->controller.kd = c["kd"].get<double>();
+    if (c.contains("derivative_filter")) {
+      s->controller.derivative_filter =
+          Quantity(c["derivative_filter"], Dimension::kTime, "controller.derivative_filter", path);
+    }
+    if (c.contains("tracking")) {
+      s->controller.tracking =
+          Quantity(c["tracking"], Dimension::kTime, "controller.tracking", path);
+    }
+  }
+  for (const char* key : {"speed_trace", "throttle_trace"}) {
+    if (!j.contains(key)) continue;
+    const std::filesystem::path file =
+        std::filesystem::path(path).parent_path() / j[key].get<std::string>();
+    ReadOptions read;
+    const std::string quantity =
+        std::string(key) == "speed_trace" ? "engine_speed" : "throttle_angle";
+    read.required = {"time", quantity};
+    read.use = std::string("the scenario's ") + key;
+    const DynoLog log = ReadDynoLog(file.string(), read);
+    const Column& t = log.at("time");
+    const Column& v = log.at(quantity);
+    s->trace_time.assign(t.begin(), t.end());
+    (quantity == "engine_speed" ? s->trace_speed : s->trace_throttle).assign(v.begin(), v.end());
+    if (!s->trace_time.empty()) s->end_time = std::min(s->end_time, s->trace_time.back());
+  }
+  if (!(s->end_time > 0)) throw InputError(path, 0, 0, "\"end_time\" must be positive");
+  if (!(s->output_interval > 0))
+    throw InputError(path, 0, 0, "\"output_interval\" must be positive");
+}
+
+}  // namespace
+
+std::vector<Scenario> LoadScenarios(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, 0, "cannot open the scenario");
+  std::stringstream text;
+  text << in.rdbuf();
+  const nlohmann::json j = ParseJsonText(text.str(), path);
+  if (!j.is_object()) throw InputError(path, 1, 1, "expected a scenario object");
+  Scenario base;
+  Apply(j, path, &base);
+  if (!j.contains("cases")) return {base};
+  std::vector<Scenario> out;
+  for (const auto& c : j["cases"]) {
+    Scenario s = base;
+    Apply(c, path, &s);
+    out.push_back(s);
+  }
+  if (out.empty()) throw InputError(path, 0, 0, "\"cases\" is empty");
+  return out;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,111 @@
+#pragma once
+// The truth model of the bundled synthetic dyno campaign (datasets/reference-engine/) and
+// its generator. The truth is deliberately richer than every candidate form of the
+// literature, so that fitting and comparing forms is a real question:
+// - throttle: physical Moskwa area plus a leakage area, an angle-dependent discharge
+//   coefficient, isentropic compressible flow (not any g x f product);
+// - volumetric efficiency: a surface over speed and pressure with a tuning ripple in speed;
+// - indicated efficiency: speed, pressure, lambda (asymmetric) and spark relative to an MBT
+//   schedule;
+// - friction from an FMEP polynomial, pumping from the pressure difference across the
+//   engine with exhaust back pressure rising with flow;
+// - sensors: Gaussian noise (about 1 % on flow, 0.3 kPa on pressure, 5 rpm on speed), a few
+//   gross flow outliers, and a first-order lag on the flow meter in time series.
+// Random numbers: std::mt19937_64 (its output is fixed by the C++ standard) with our own
+// uniform and Box-Muller normal, so a seed reproduces the files byte for byte.
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "model/engine/engine_spec.h"
+
+namespace mvemcal::synth {
+
+// The truth, SI unless named otherwise. Defaults are the bundled campaign's.
+struct TruthModel {
+  EngineSpec engine;           // geometry and constants as the user knows them
+  double leak_area = 1.2e-5;   // m^2, idle bypass and plate clearance
+  double cd_closed = 0.62;     // discharge coefficient near closure
+  double cd_gain = 0.20;       // rise of C_d with opening ...
+  double cd_scale_deg = 15.0;  // ... over this many degrees
+  double ve_peak = 0.92;       // eta_v at the tuned speed, wide open
+  double ve_peak_krpm = 3.8;
+  double ve_curvature = 0.010;    // 1/krpm^2
+  double ve_residual = 0.11;      // loss of eta_v at low pressure (residual gas) ...
+  double ve_residual_bar = 0.25;  // ... decaying over this pressure
+  double ve_ripple = 0.018;       // tuning ripple amplitude ...
+  double ve_ripple_krpm = 1.7;    // ... and period in speed
+  double eta_max = 0.395;
+  double fmep0_bar = 0.55, fmep1_bar = 0.11, fmep2_bar = 0.028;  // FMEP in krpm
+  double backpressure_pa = 8e3;         // exhaust back pressure at 0.08 kg/s, quadratic in flow
+  double manifold_temperature = 305.0;  // K
+  double inertia = 0.2;                 // kg*m^2
+  double p6 = 0.42;                     // kW/krpm^3, dyno road-load coefficient
+
+  double DischargeCoefficient(double throttle_angle) const;
+  double ThrottleFlow(double throttle_angle, double manifold_pressure) const;  // kg/s
+  double VolumetricEfficiency(double speed, double manifold_pressure) const;
+  double EngineFlow(double speed, double manifold_pressure) const;  // kg/s
+  double MbtAdvance(double speed, double manifold_pressure) const;  // rad
+  double IndicatedEfficiency(double speed, double manifold_pressure, double lambda,
+                             double spark) const;
+  double FrictionPower(double speed) const;                           // W
+  double PumpingPower(double speed, double manifold_pressure) const;  // W
+  double FuelFlow(double speed, double manifold_pressure, double lambda) const;
+  // Brake power with combustion (fired) or without (motoring: fuel cut).
+  double BrakePower(double speed, double manifold_pressure, double lambda, double spark,
+                    bool fired) const;
+  // The manifold pressure where throttle and engine flows balance (bisection).
+  double SteadyManifoldPressure(double throttle_angle, double speed) const;
+};
+
+// The reference engine as engine.json describes it (the seed's engine of chapter 6).
+EngineSpec ReferenceEngineSpec();
+
+// Deterministic random numbers (see above).
+class Random {
+ public:
+  explicit Random(uint64_t seed) : engine_(seed) {}
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  double Normal();
+  uint64_t Next() { return engine_(); }
+
+ private:
+  std::mt19937_64 engine_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+// A time-series log built from holds: the rows in [begin, end) of each hold are at a
+// constant operating point (after the transition into it).
+struct HoldInterval {
+  double t_begin = 0.0;
+  double t_end = 0.0;
+};
+
+struct GeneratedLog {
+  std::string file_name;
+  std::string text;                 // the CSV
+  std::vector<HoldInterval> holds;  // for time series built from holds
+};
+
+// A speed x load map as a raw 10 Hz time series: `points` operating points (speed [rad/s],
+// throttle angle [rad], lambda, spark offset from MBT [rad]), each reached by a ramp of
+// `transition` s and held for `hold` s.
+struct MapPoint {
+  double speed;
+  double throttle_angle;
+  double lambda = 1.0;
+  double spark_offset = 0.0;
+};
+GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<MapPoint>& points,
+                                   double transition, double hold, double rate, bool fired,
+                                   Random* rng, const std::string& file_name);
+
+// Writes the whole bundled campaign into `directory` (created if missing): engine.json,
+// manifest.json, truth.json, README.md and the CSV logs.
+void WriteReferenceCampaign(const std::string& directory, uint64_t seed);
+
+}  // namespace mvemcal::synth

@@ -1,0 +1,418 @@
+#include "model/engine/engine_spec.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <sstream>
+
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "model/units/quantities.h"
+#include "model/units/units.h"
+
+namespace mvemcal {
+namespace {
+
+using nlohmann::json;
+
+// One scalar key of engine.json: where it goes, its dimension, whether it is required (or its
+// default), and its plausible range (SI) with the unit to show that range in.
+struct KeySpec {
+  const char* path;  // "bore", "throttle.closed_angle"
+  Dimension dimension;
+  bool required;
+  double default_value;
+  double lower;
+  double upper;
+  const char* display_unit;
+  std::function<double&(EngineSpec&)> field;
+};
+
+const std::vector<KeySpec>& ScalarKeys() {
+  static const std::vector<KeySpec> keys = {
+      {"bore", Dimension::kLength, true, 0, 0.030, 0.200, "mm",
+       [](EngineSpec& e) -> double& { return e.bore; }},
+      {"stroke", Dimension::kLength, true, 0, 0.030, 0.200, "mm",
+       [](EngineSpec& e) -> double& { return e.stroke; }},
+      {"compression_ratio", Dimension::kDimensionless, true, 0, 4.0, 25.0, "-",
+       [](EngineSpec& e) -> double& { return e.compression_ratio; }},
+      {"manifold_volume", Dimension::kVolume, true, 0, 1e-4, 0.05, "L",
+       [](EngineSpec& e) -> double& { return e.manifold_volume; }},
+      {"ambient_pressure", Dimension::kPressure, false, 100e3, 50e3, 350e3, "kPa",
+       [](EngineSpec& e) -> double& { return e.ambient_pressure; }},
+      {"ambient_temperature", Dimension::kTemperature, false, 300.0, 220.0, 400.0, "K",
+       [](EngineSpec& e) -> double& { return e.ambient_temperature; }},
+      // manifold_temperature defaults to ambient_temperature (handled below).
+      {"manifold_temperature", Dimension::kTemperature, false, 0.0, 220.0, 450.0, "K",
+       [](EngineSpec& e) -> double& { return e.manifold_temperature; }},
+      {"gas_constant", Dimension::kSpecificGasConstant, false, 287.0, 250.0, 320.0, "J/(kg*K)",
+       [](EngineSpec& e) -> double& { return e.gas_constant; }},
+      {"gamma", Dimension::kDimensionless, false, 1.4, 1.2, 1.67, "-",
+       [](EngineSpec& e) -> double& { return e.gamma; }},
+      {"inertia", Dimension::kInertia, false, 0.2, 0.01, 20.0, "kg*m^2",
+       [](EngineSpec& e) -> double& { return e.inertia; }},
+      {"throttle.bore", Dimension::kLength, true, 0, 0.015, 0.150, "mm",
+       [](EngineSpec& e) -> double& { return e.throttle.bore; }},
+      {"throttle.pin_diameter", Dimension::kLength, true, 0, 0.0, 0.030, "mm",
+       [](EngineSpec& e) -> double& { return e.throttle.pin_diameter; }},
+      {"throttle.closed_angle", Dimension::kAngle, true, 0, 0.0,
+       20.0 * 3.14159265358979323846 / 180.0, "deg",
+       [](EngineSpec& e) -> double& { return e.throttle.closed_angle; }},
+      {"throttle.open_angle", Dimension::kAngle, true, 0, 45.0 * 3.14159265358979323846 / 180.0,
+       3.14159265358979323846 / 2.0, "deg",
+       [](EngineSpec& e) -> double& { return e.throttle.open_angle; }},
+      {"fuel.lower_heating_value", Dimension::kSpecificEnergy, false, 43e6, 15e6, 125e6, "MJ/kg",
+       [](EngineSpec& e) -> double& { return e.fuel.lower_heating_value; }},
+      {"fuel.stoichiometric_afr", Dimension::kDimensionless, false, 14.67, 2.0, 40.0, "-",
+       [](EngineSpec& e) -> double& { return e.fuel.stoichiometric_afr; }},
+  };
+  return keys;
+}
+
+// Best-effort 1-based line and column of a key in the JSON text ("throttle.bore" finds
+// "bore" after "throttle"), so errors can point into the file.
+std::pair<int, int> LocateKey(const std::string& text, const std::string& path) {
+  size_t from = 0;
+  size_t pos = std::string::npos;
+  size_t start = 0;
+  while (start <= path.size()) {
+    const size_t dot = path.find('.', start);
+    const std::string part =
+        path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    pos = text.find("\"" + part + "\"", from);
+    if (pos == std::string::npos) return {0, 0};
+    from = pos + 1;
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  int line = 1;
+  int column = 1;
+  for (size_t i = 0; i < pos; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return {line, column};
+}
+
+std::pair<int, int> LineColumnOfByte(const std::string& text, size_t byte) {
+  int line = 1;
+  int column = 1;
+  for (size_t i = 0; i < byte && i < text.size(); ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return {line, column};
+}
+
+class Validator {
+ public:
+  Validator(const std::string& text, const std::string& source) : text_(text), source_(source) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& message) const {
+    const auto [line, column] = LocateKey(text_, key);
+    throw InputError(source_, line, column, message);
+  }
+
+  const json* Child(const json& root, const std::string& path) const {
+    const json* node = &root;
+    size_t start = 0;
+    while (true) {
+      const size_t dot = path.find('.', start);
+      const std::string part =
+          path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      if (!node->is_object()) return nullptr;
+      const auto it = node->find(part);
+      if (it == node->end()) return nullptr;
+      node = &*it;
+      if (dot == std::string::npos) return node;
+      start = dot + 1;
+    }
+  }
+
+  double Quantity(const json& value, const KeySpec& key) const {
+    const std::string what = fmt::format("key '{}'", key.path);
+    if (value.is_number()) return value.get<double>();
+    if (value.is_string()) {
+      try {
+        return ParseQuantity(value.get<std::string>(), key.dimension, what);
+      } catch (const InputError& e) {
+        Fail(key.path, e.message());
+      }
+    }
+    Fail(key.path, fmt::format("key '{}' must be a number (SI) or a string with a unit, e.g. "
+                               "\"{} {}\"; got {}",
+                               key.path, 1, key.display_unit, value.dump()));
+  }
+
+  std::string Show(double si, const char* display_unit, Dimension dim) const {
+    const Unit& unit = ParseUnit(display_unit, dim, "display");
+    return fmt::format("{:g} {}", unit.FromSi(si), display_unit);
+  }
+
+ private:
+  const std::string& text_;
+  const std::string& source_;
+};
+
+void CheckKnownKeys(const json& object, const std::vector<std::string>& known,
+                    const std::string& prefix, const Validator& v) {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    if (std::find(known.begin(), known.end(), it.key()) == known.end()) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      v.Fail(prefix + it.key(),
+             fmt::format("unknown key '{}{}': expected one of {}", prefix, it.key(), list));
+    }
+  }
+}
+
+// Column map: canonical quantity -> {column, unit}; the unit must be of the quantity's
+// dimension. `prefix` is the key path of the map ("columns." in engine.json, "" in a separate
+// column-map file).
+std::map<std::string, ColumnMapping> ParseColumns(const json& object, const std::string& prefix,
+                                                  const Validator& v) {
+  std::map<std::string, ColumnMapping> columns;
+  if (!object.is_object()) v.Fail(prefix, "a column map must be a JSON object");
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string path = prefix + it.key();
+    const QuantityInfo* q = FindQuantity(it.key());
+    if (q == nullptr) {
+      std::string list;
+      for (const QuantityInfo& known : CanonicalQuantities()) {
+        list += (list.empty() ? "" : ", ") + std::string(known.name);
+      }
+      v.Fail(path, fmt::format("unknown quantity '{}' in the column map: expected one of {}",
+                               it.key(), list));
+    }
+    const json& entry = it.value();
+    if (!entry.is_object() || !entry.contains("column") || !entry["column"].is_string() ||
+        !entry.contains("unit") || !entry["unit"].is_string()) {
+      v.Fail(path, fmt::format("column map entry '{}' must be {{\"column\": \"NAME\", \"unit\": "
+                               "\"UNIT\"}}",
+                               it.key()));
+    }
+    for (auto field = entry.begin(); field != entry.end(); ++field) {
+      if (field.key() != "column" && field.key() != "unit") {
+        v.Fail(path, fmt::format("unknown key '{}' in column map entry '{}': expected column, "
+                                 "unit",
+                                 field.key(), it.key()));
+      }
+    }
+    const std::string unit = entry["unit"].get<std::string>();
+    try {
+      ParseUnit(unit, q->dimension, fmt::format("column map entry '{}'", it.key()));
+    } catch (const InputError& err) {
+      v.Fail(path, err.message());
+    }
+    columns[it.key()] = {entry["column"].get<std::string>(), unit};
+  }
+  return columns;
+}
+
+}  // namespace
+
+json ParseJsonText(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    const auto [line, column] = LineColumnOfByte(text, e.byte == 0 ? 0 : e.byte - 1);
+    std::string what = e.what();
+    const size_t colon = what.rfind(": ");
+    if (colon != std::string::npos) what = what.substr(colon + 2);
+    throw InputError(source, line, column, "invalid JSON: " + what);
+  }
+}
+
+std::string ReadTextFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, fmt::format("cannot open the {}", what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
+                                                    const std::string& source) {
+  const json root = ParseJsonText(text, source);
+  Validator v(text, source);
+  return ParseColumns(root, "", v);
+}
+
+std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path) {
+  return ParseColumnMap(ReadTextFile(path, "column map"), path);
+}
+
+double EngineSpec::DisplacedVolume() const {
+  return cylinders * 3.14159265358979323846 / 4.0 * bore * bore * stroke;
+}
+
+Constants EngineSpec::FormConstants() const {
+  Constants c;
+  c.cylinders = cylinders;
+  c.bore = bore;
+  c.stroke = stroke;
+  c.compression_ratio = compression_ratio;
+  c.gas_constant = gas_constant;
+  c.gamma = gamma;
+  c.throttle_bore = throttle.bore;
+  c.pin_diameter = throttle.pin_diameter;
+  c.closed_angle = throttle.closed_angle;
+  c.open_angle = throttle.open_angle;
+  c.lower_heating_value = fuel.lower_heating_value;
+  c.stoichiometric_afr = fuel.stoichiometric_afr;
+  return c;
+}
+
+EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
+  const json root = ParseJsonText(text, source);
+  Validator v(text, source);
+  if (!root.is_object()) {
+    throw InputError(source, 1, 1, "engine.json must be a JSON object of keys and values");
+  }
+  CheckKnownKeys(
+      root,
+      {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio", "manifold_volume",
+       "manifold_temperature", "ambient_pressure", "ambient_temperature", "gas_constant", "gamma",
+       "inertia", "throttle", "fuel", "columns"},
+      "", v);
+  for (const char* section : {"throttle", "fuel", "columns"}) {
+    const auto it = root.find(section);
+    if (it != root.end() && !it->is_object()) {
+      v.Fail(section, fmt::format("key '{}' must be an object", section));
+    }
+  }
+  if (root.contains("throttle")) {
+    CheckKnownKeys(root["throttle"], {"bore", "pin_diameter", "closed_angle", "open_angle"},
+                   "throttle.", v);
+  } else {
+    v.Fail("throttle",
+           "missing required key 'throttle' (bore, pin_diameter, closed_angle, "
+           "open_angle)");
+  }
+  if (root.contains("fuel")) {
+    CheckKnownKeys(root["fuel"], {"lower_heating_value", "stoichiometric_afr"}, "fuel.", v);
+  }
+
+  EngineSpec e;
+  for (const char* key : {"name", "provenance"}) {
+    if (!root.contains(key)) continue;
+    if (!root[key].is_string()) v.Fail(key, fmt::format("key '{}' must be a string", key));
+    (std::string(key) == "name" ? e.name : e.provenance) = root[key].get<std::string>();
+  }
+
+  // cylinders: a positive integer.
+  if (!root.contains("cylinders")) {
+    v.Fail("cylinders", "missing required key 'cylinders' (number of cylinders, e.g. 4)");
+  }
+  {
+    const json& n = root["cylinders"];
+    if (!n.is_number_integer() || n.get<long long>() < 1 || n.get<long long>() > 16) {
+      v.Fail("cylinders", fmt::format("key 'cylinders' = {} is implausible: expected an integer "
+                                      "from 1 to 16",
+                                      n.dump()));
+    }
+    e.cylinders = n.get<int>();
+  }
+
+  for (const KeySpec& key : ScalarKeys()) {
+    const json* value = v.Child(root, key.path);
+    double& field = key.field(e);
+    if (value == nullptr) {
+      if (key.required) {
+        v.Fail(key.path,
+               fmt::format("missing required key '{}' (a {}, e.g. \"{}\")", key.path,
+                           DimensionName(key.dimension),
+                           v.Show(0.5 * (key.lower + key.upper), key.display_unit, key.dimension)));
+      }
+      field = key.default_value;
+      e.defaulted.push_back(key.path);
+      continue;
+    }
+    field = v.Quantity(*value, key);
+    if (!std::isfinite(field)) v.Fail(key.path, fmt::format("key '{}' is not finite", key.path));
+    if (field < 0.0 || (field == 0.0 && key.lower > 0.0)) {
+      v.Fail(key.path, fmt::format("key '{}' = {} must be positive", key.path,
+                                   v.Show(field, key.display_unit, key.dimension)));
+    }
+    if (field < key.lower || field > key.upper) {
+      v.Fail(key.path, fmt::format("key '{}' = {} is implausible: expected a {} between {} and {}",
+                                   key.path, v.Show(field, key.display_unit, key.dimension),
+                                   DimensionName(key.dimension),
+                                   v.Show(key.lower, key.display_unit, key.dimension),
+                                   v.Show(key.upper, key.display_unit, key.dimension)));
+    }
+  }
+  if (std::find(e.defaulted.begin(), e.defaulted.end(), "manifold_temperature") !=
+      e.defaulted.end()) {
+    e.manifold_temperature = e.ambient_temperature;
+  }
+
+  // Relations between keys.
+  if (e.throttle.pin_diameter >= e.throttle.bore) {
+    v.Fail("throttle.pin_diameter",
+           fmt::format("key 'throttle.pin_diameter' = {:g} mm must be "
+                       "smaller than throttle.bore = {:g} mm",
+                       e.throttle.pin_diameter * 1e3, e.throttle.bore * 1e3));
+  }
+  if (e.throttle.closed_angle >= e.throttle.open_angle) {
+    v.Fail("throttle.closed_angle",
+           fmt::format("key 'throttle.closed_angle' = {:g} deg must be below throttle.open_angle "
+                       "= {:g} deg",
+                       e.throttle.closed_angle * 180.0 / 3.14159265358979323846,
+                       e.throttle.open_angle * 180.0 / 3.14159265358979323846));
+  }
+  const double displaced = e.DisplacedVolume();
+  if (displaced < 50e-6 || displaced > 10e-3) {
+    v.Fail("bore", fmt::format("bore, stroke and cylinders give a displacement of {:.3g} L, "
+                               "outside 0.05-10 L",
+                               displaced * 1e3));
+  }
+
+  if (root.contains("columns")) e.columns = ParseColumns(root["columns"], "columns.", v);
+  return e;
+}
+
+EngineSpec LoadEngineSpec(const std::string& path) {
+  return ParseEngineSpec(ReadTextFile(path, "engine file"), path);
+}
+
+json EngineSpecToJson(const EngineSpec& e) {
+  json j;
+  if (!e.name.empty()) j["name"] = e.name;
+  if (!e.provenance.empty()) j["provenance"] = e.provenance;
+  j["cylinders"] = e.cylinders;
+  EngineSpec copy = e;
+  for (const KeySpec& key : ScalarKeys()) {
+    const double value = key.field(copy);
+    const std::string path = key.path;
+    const size_t dot = path.find('.');
+    if (dot == std::string::npos) {
+      j[path] = value;
+    } else {
+      j[path.substr(0, dot)][path.substr(dot + 1)] = value;
+    }
+  }
+  for (const auto& [quantity, mapping] : e.columns) {
+    j["columns"][quantity] = {{"column", mapping.column}, {"unit", mapping.unit}};
+  }
+  return j;
+}
+
+void SaveEngineSpec(const EngineSpec& engine, const std::string& path) {
+  WriteFileAtomically(path, EngineSpecToJson(engine).dump(2) + "\n");
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,78 @@
+#pragma once
+// engine.json (DESIGN.md section 4): geometry and constants of one engine. A bare number is
+// SI; a string with a unit ("85 mm", "7 deg", "1 bar", "43 MJ/kg") is accepted everywhere.
+// Loading validates every key: unknown, missing, non-positive or implausible values are
+// InputErrors naming the key (and its line and column in the file).
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "model/forms/constants.h"
+
+namespace mvemcal {
+
+// Which CSV column holds a canonical quantity, and in which unit (a column map entry).
+struct ColumnMapping {
+  std::string column;
+  std::string unit;
+};
+
+struct ThrottleSpec {
+  double bore = 0.0;          // m
+  double pin_diameter = 0.0;  // m
+  double closed_angle = 0.0;  // rad
+  double open_angle = 0.0;    // rad
+};
+
+struct FuelSpec {
+  double lower_heating_value = 43e6;  // J/kg
+  double stoichiometric_afr = 14.67;  // -
+};
+
+struct EngineSpec {
+  std::string name;
+  std::string provenance;
+  int cylinders = 0;
+  double bore = 0.0;                  // m
+  double stroke = 0.0;                // m
+  double compression_ratio = 0.0;     // -
+  double manifold_volume = 0.0;       // m^3
+  double manifold_temperature = 0.0;  // K
+  double ambient_pressure = 0.0;      // Pa, throttle upstream
+  double ambient_temperature = 0.0;   // K, throttle upstream
+  double gas_constant = 287.0;        // J/(kg*K)
+  double gamma = 1.4;                 // -
+  double inertia = 0.0;               // kg*m^2
+  ThrottleSpec throttle;
+  FuelSpec fuel;
+  std::map<std::string, ColumnMapping> columns;  // canonical quantity -> column
+  // Keys that were absent and took their documented default ("gamma", "fuel.lower_heating_value").
+  std::vector<std::string> defaulted;
+
+  // Total swept volume N_cyl * pi/4 * B^2 * S [m^3].
+  double DisplacedVolume() const;
+  // The constants the sub-model forms read.
+  Constants FormConstants() const;
+};
+
+// Parses and validates engine.json text; `source` names the file in error messages.
+EngineSpec ParseEngineSpec(const std::string& text, const std::string& source);
+EngineSpec LoadEngineSpec(const std::string& path);
+
+// A column map on its own (the "columns" object of engine.json as a separate file):
+// {"engine_speed": {"column": "N", "unit": "rev/s"}, ...}; validated the same way.
+std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
+                                                    const std::string& source);
+std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path);
+
+// JSON text to a value; a syntax error is an InputError with line and column.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
+
+// SI numbers throughout (a bare number is SI), so ParseEngineSpec(ToJson(e)) == e.
+nlohmann::json EngineSpecToJson(const EngineSpec& engine);
+// Writes atomically (temporary file, then rename): never a half-written file.
+void SaveEngineSpec(const EngineSpec& engine, const std::string& path);
+
+}  // namespace mvemcal

@@ -1,0 +1,118 @@
+#include "model/params/parameter_set.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "model/common/error.h"
+
+namespace mvemcal {
+
+double SlotParameters::value(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (names[i] == name) return values[i];
+  }
+  throw InputError(fmt::format("the {} entry ({}) has no parameter {}", slot, form_id, name));
+}
+
+const SlotParameters& ParameterSet::at(const std::string& slot) const {
+  const auto it = slots.find(slot);
+  if (it == slots.end()) {
+    std::string present;
+    for (const auto& [name, s] : slots) present += (present.empty() ? "" : ", ") + name;
+    throw InputError(source, 0, 0,
+                     fmt::format("the parameter set has no \"{}\" slot (it has: {})", slot,
+                                 present.empty() ? "none" : present));
+  }
+  return it->second;
+}
+
+namespace {
+
+double NumberOr(const nlohmann::json& j, double fallback) {
+  return j.is_number() ? j.get<double>() : fallback;
+}
+
+SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
+                         const std::string& source) {
+  auto fail = [&](const std::string& what) {
+    throw InputError(source, 0, 0, fmt::format("slots.{}: {}", name, what));
+  };
+  if (!j.is_object()) fail("expected a fit result object");
+  SlotParameters s;
+  s.slot = name;
+  s.fit = j;
+  if (!j.contains("form") || !j["form"].is_string()) fail("expected \"form\" (a form id)");
+  s.form_id = j["form"].get<std::string>();
+  if (j.contains("expression") && j["expression"].is_string()) {
+    s.expression = j["expression"].get<std::string>();
+  }
+  if (!j.contains("parameters") || !j["parameters"].is_array()) {
+    fail("expected a \"parameters\" array");
+  }
+  std::vector<double> se;
+  for (const auto& p : j["parameters"]) {
+    if (!p.contains("name") || !p.contains("value") || !p["value"].is_number()) {
+      fail("every parameter needs a \"name\" and a numeric \"value\"");
+    }
+    s.names.push_back(p["name"].get<std::string>());
+    s.values.push_back(p["value"].get<double>());
+    const bool fixed = p.value("fixed", false);
+    const double e = p.contains("std_error") ? NumberOr(p["std_error"], NAN) : NAN;
+    if (!fixed && !std::isfinite(e)) s.undetermined.push_back(s.names.back());
+    se.push_back(fixed || !std::isfinite(e) ? 0.0 : e);
+  }
+  const Eigen::Index k = static_cast<Eigen::Index>(se.size());
+  s.covariance = Eigen::MatrixXd::Zero(k, k);
+  const nlohmann::json corr = j.value("correlation", nlohmann::json::array());
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index b = 0; b < k; ++b) {
+      double r = a == b ? 1.0 : 0.0;
+      if (corr.is_array() && static_cast<Eigen::Index>(corr.size()) == k &&
+          corr[static_cast<size_t>(a)].is_array() &&
+          static_cast<Eigen::Index>(corr[static_cast<size_t>(a)].size()) == k) {
+        r = NumberOr(corr[static_cast<size_t>(a)][static_cast<size_t>(b)], r);
+      }
+      s.covariance(a, b) = r * se[static_cast<size_t>(a)] * se[static_cast<size_t>(b)];
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& source) {
+  if (!j.is_object() || !j.contains("engine") || !j.contains("slots") || !j["slots"].is_object()) {
+    throw InputError(source, 0, 0,
+                     "expected a parameter set: {\"engine\": {...}, \"slots\": {...}} as "
+                     "`mvemcal fit all` writes it");
+  }
+  ParameterSet set;
+  set.source = source;
+  set.engine = ParseEngineSpec(j["engine"].dump(), source + " (engine)");
+  for (const auto& [name, entry] : j["slots"].items()) {
+    set.slots[name] = ParseSlot(name, entry, source);
+  }
+  if (j.contains("provenance")) set.provenance = j["provenance"];
+  return set;
+}
+
+ParameterSet LoadParameterSet(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, 0, 0, "cannot open the parameter set");
+  std::stringstream text;
+  text << in.rdbuf();
+  return ParseParameterSet(ParseJsonText(text.str(), path), path);
+}
+
+nlohmann::json ParameterSetToJson(const ParameterSet& set) {
+  nlohmann::json slots = nlohmann::json::object();
+  for (const auto& [name, s] : set.slots) slots[name] = s.fit;
+  nlohmann::json j = {{"engine", EngineSpecToJson(set.engine)}, {"slots", slots}};
+  if (!set.provenance.is_null()) j["provenance"] = set.provenance;
+  return j;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,48 @@
+#pragma once
+// The parameter set (DESIGN.md section 4): the engine plus one fit result per slot, as
+// `mvemcal fit all` writes it and the simulator reads it. Each slot keeps its form id (G*F
+// for the throttle, F+P for the losses, E-F-P for the thermal fit with its losses), the
+// values of every parameter in the form's order, and their covariance rebuilt from the
+// standard errors and correlations (zero rows for fixed or undetermined parameters, which
+// are listed).
+
+#include <Eigen/Dense>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "model/engine/engine_spec.h"
+#include "model/forms/registry.h"
+
+namespace mvemcal {
+
+struct SlotParameters {
+  std::string slot;
+  std::string form_id;
+  std::string expression;  // user-defined forms
+  std::vector<std::string> names;
+  std::vector<double> values;
+  Eigen::MatrixXd covariance;             // over all parameters
+  std::vector<std::string> undetermined;  // free parameters without a standard error
+  nlohmann::json fit;                     // the fit result as read
+  double value(const std::string& name) const;
+};
+
+struct ParameterSet {
+  EngineSpec engine;
+  std::map<std::string, SlotParameters> slots;
+  std::string source;  // file name, for messages
+  nlohmann::json provenance;
+
+  bool has(const std::string& slot) const { return slots.count(slot) != 0; }
+  // The slot's entry; an InputError naming the file and the slots present otherwise.
+  const SlotParameters& at(const std::string& slot) const;
+};
+
+ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& source);
+ParameterSet LoadParameterSet(const std::string& path);
+nlohmann::json ParameterSetToJson(const ParameterSet& set);
+
+}  // namespace mvemcal

@@ -1,0 +1,388 @@
+#include "validation/validation.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "model/common/error.h"
+#include "model/common/quantile.h"
+#include "data/dynolog/log_uses.h"
+#include "data/dynolog/steady_state.h"
+
+namespace mvemcal {
+namespace {
+
+std::vector<OperatingPoint> PointsOf(const std::vector<DynoLog>& logs, int motoring) {
+  std::vector<OperatingPoint> out;
+  for (const DynoLog& log : logs) {
+    const bool m = IsMotoring(log);
+    if ((motoring == 1 && !m) || (motoring == 0 && m)) continue;
+    for (OperatingPoint& p : OperatingPoints(log, {})) out.push_back(std::move(p));
+  }
+  return out;
+}
+
+double Mean(const OperatingPoint& p, const std::string& q, double fallback) {
+  const auto it = p.mean.find(q);
+  return it == p.mean.end() ? fallback : it->second;
+}
+
+MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
+  MvemInputs u;
+  u.lambda = Mean(p, "lambda", 1.0);
+  u.spark_advance = Mean(p, "spark_advance", NAN);
+  u.ambient_pressure = Mean(p, "ambient_pressure", m.engine().ambient_pressure);
+  u.ambient_temperature = Mean(p, "ambient_temperature", m.engine().ambient_temperature);
+  return u;
+}
+
+// Replaces every parameter value of a slot entry (in the fit result JSON too).
+void SetValue(SlotParameters* s, size_t j, double v) { s->values[j] = v; }
+
+}  // namespace
+
+const std::vector<std::pair<std::string, std::string>>& Table61Quantities() {
+  static const std::vector<std::pair<std::string, std::string>> q = {
+      {"throttle air mass flow", "kg/s"},
+      {"volumetric efficiency", "-"},
+      {"thermal efficiency", "-"},
+      {"net (brake) power", "kW"},
+      {"manifold pressure", "kPa"},
+      {"throttle angle", "deg"},
+      {"brake torque", "N*m"}};
+  return q;
+}
+
+namespace {
+
+std::vector<double> Quantities(const MvemSignals<double>& s, double pm) {
+  return {s.throttle_flow,      s.eta_v,   s.eta_i,
+          s.brake_power * 1e-3, pm * 1e-3, s.throttle_angle * kRadToDeg,
+          s.brake_torque};
+}
+
+}  // namespace
+
+std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs) {
+  const SteadyPoint p = SteadyStateAtLoad(model, speed, inputs);
+  if (!p.ok) return std::vector<double>(Table61Quantities().size(), NAN);
+  return Quantities(p.signals, p.manifold_pressure);
+}
+
+std::vector<double> DeltaMethodStd(const ParameterSet& params,
+                                   const std::function<std::vector<double>(const Mvem&)>& f) {
+  const std::vector<double> base = f(Mvem::FromParameterSet(params));
+  std::vector<double> var(base.size(), 0.0);
+  for (const auto& [name, slot] : params.slots) {
+    const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(base.size()), k);
+    bool any = false;
+    for (Eigen::Index j = 0; j < k; ++j) {
+      const double sd = std::sqrt(std::max(0.0, slot.covariance(j, j)));
+      if (sd <= 0.0) continue;
+      any = true;
+      const double h = 1e-2 * sd;
+      ParameterSet plus = params, minus = params;
+      SetValue(&plus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] + h);
+      SetValue(&minus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] - h);
+      const std::vector<double> yp = f(Mvem::FromParameterSet(plus));
+      const std::vector<double> ym = f(Mvem::FromParameterSet(minus));
+      for (size_t i = 0; i < base.size(); ++i) {
+        J(static_cast<Eigen::Index>(i), j) = (yp[i] - ym[i]) / (2.0 * h);
+      }
+    }
+    if (!any) continue;
+    const Eigen::MatrixXd V = J * slot.covariance * J.transpose();
+    for (size_t i = 0; i < base.size(); ++i)
+      var[i] += V(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+  }
+  for (double& v : var) v = std::sqrt(std::max(0.0, v));
+  return var;
+}
+
+std::vector<double> MonteCarloStd(const ParameterSet& params,
+                                  const std::function<std::vector<double>(const Mvem&)>& f,
+                                  int samples, unsigned long seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  // A square root of each slot's covariance (eigen-decomposition: semi-definite is fine).
+  std::map<std::string, Eigen::MatrixXd> root;
+  for (const auto& [name, slot] : params.slots) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(slot.covariance);
+    root[name] = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  }
+  std::vector<double> sum, sum2;
+  int used = 0;
+  for (int s = 0; s < samples; ++s) {
+    ParameterSet draw = params;
+    for (auto& [name, slot] : draw.slots) {
+      const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
+      Eigen::VectorXd z(k);
+      for (Eigen::Index j = 0; j < k; ++j) z(j) = normal(rng);
+      const Eigen::VectorXd d = root[name] * z;
+      for (Eigen::Index j = 0; j < k; ++j) slot.values[static_cast<size_t>(j)] += d(j);
+    }
+    const std::vector<double> y = f(Mvem::FromParameterSet(draw));
+    if (std::any_of(y.begin(), y.end(), [](double v) { return !std::isfinite(v); })) continue;
+    sum.resize(y.size(), 0.0);
+    sum2.resize(y.size(), 0.0);
+    for (size_t i = 0; i < y.size(); ++i) {
+      sum[i] += y[i];
+      sum2[i] += y[i] * y[i];
+    }
+    ++used;
+  }
+  std::vector<double> sd(sum.size());
+  for (size_t i = 0; i < sum.size(); ++i) {
+    const double mean = sum[i] / used;
+    sd[i] = std::sqrt(std::max(0.0, (sum2[i] - used * mean * mean) / (used - 1)));
+  }
+  return sd;
+}
+
+ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
+                          const Dataset& dataset, const ValidationOptions& options) {
+  ValidationResult result;
+  const Mvem fitted = Mvem::FromParameterSet(params);
+  // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
+  // the two differ by the static sub-models only.
+  Mvem table = reference;
+  table.set_manifold_volume(fitted.manifold_volume());
+  table.set_inertia(fitted.inertia());
+  for (const auto& [name, slot] : params.slots) {
+    if (!slot.undetermined.empty()) {
+      result.notes.push_back(fmt::format(
+          "{}: {} of {} parameters have no standard error (the fit is rank deficient); their "
+          "uncertainty is not carried into the +/- columns",
+          name, slot.undetermined.size(), slot.values.size()));
+    }
+  }
+
+  // Table 6.1.
+  struct PhaseEnd {
+    std::string scenario, phase;
+    double time, segment_start;
+    size_t trace;
+  };
+  std::vector<PhaseEnd> ends;
+  for (size_t k = 0; k < options.scenarios.size(); ++k) {
+    const Scenario& s = options.scenarios[k];
+    result.simulation.push_back(Simulate(fitted, s, options.simulation));
+    result.experimental.push_back(Simulate(table, s, options.simulation));
+    for (const auto& [begin, end] : s.Phases()) {
+      const double ref = s.SpeedReference(end, begin);
+      const double step = s.LoadStepPower(end, begin);
+      std::string phase = fmt::format("{:.0f} rpm", ref * kRadPerSecToRpm);
+      if (step != 0.0) phase += fmt::format(" + {:g} kW load", step * 1e-3);
+      // The common first phase is reported once.
+      if (k > 0 && begin == 0.0 && !ends.empty() && ends.front().phase == phase) continue;
+      ends.push_back({s.name, phase, end, begin, k});
+    }
+  }
+  auto steady_all = [&](const Mvem& m) {
+    std::vector<double> out;
+    for (const PhaseEnd& pe : ends) {
+      const Scenario& s = options.scenarios[pe.trace];
+      const MvemInputs u = ScenarioInputs(m, s, pe.time, pe.segment_start);
+      const std::vector<double> q = SteadyQuantities(m, u.speed_reference, u);
+      out.insert(out.end(), q.begin(), q.end());
+    }
+    return out;
+  };
+  std::vector<double> u_sim;
+  if (options.uncertainty) u_sim = DeltaMethodStd(params, steady_all);
+  const size_t nq = Table61Quantities().size();
+  for (size_t e = 0; e < ends.size(); ++e) {
+    const PhaseEnd& pe = ends[e];
+    const TraceSample& a = result.simulation[pe.trace].At(pe.time);
+    const TraceSample& b = result.experimental[pe.trace].At(pe.time);
+    const std::vector<double> qs = Quantities(a.signals, a.state[kPm]);
+    const std::vector<double> qe = Quantities(b.signals, b.state[kPm]);
+    for (size_t q = 0; q < nq; ++q) {
+      Table61Row row;
+      row.quantity = Table61Quantities()[q].first;
+      row.unit = Table61Quantities()[q].second;
+      row.scenario = pe.scenario;
+      row.phase = pe.phase;
+      row.time = pe.time;
+      row.simulation = qs[q];
+      row.experimental = qe[q];
+      row.error_pct = ErrorPercent(qs[q], qe[q]);
+      if (!u_sim.empty()) {
+        row.simulation_u95 = 1.96 * u_sim[e * nq + q];
+        row.error_u95 = 100.0 * std::abs(qe[q]) / (qs[q] * qs[q]) * row.simulation_u95;
+      }
+      result.table61.push_back(row);
+    }
+  }
+  std::stable_sort(
+      result.table61.begin(), result.table61.end(), [](const Table61Row& x, const Table61Row& y) {
+        const auto& q = Table61Quantities();
+        auto idx = [&](const std::string& n) {
+          return std::find_if(q.begin(), q.end(), [&](const auto& p) { return p.first == n; }) -
+                 q.begin();
+        };
+        return idx(x.quantity) < idx(y.quantity);
+      });
+
+  // Closure over the measured fired operating points.
+  std::vector<OperatingPoint> points;
+  for (const char* slot : {"thermal", "ve"}) {
+    for (OperatingPoint& p : PointsOf(dataset.LogsFor(slot), 0)) {
+      if (p.mean.count("throttle_angle") == 0 || p.mean.count("brake_torque") == 0) continue;
+      points.push_back(std::move(p));
+    }
+    if (!points.empty()) break;
+  }
+  auto closure_all = [&](const Mvem& m) {
+    std::vector<double> out;
+    for (const OperatingPoint& p : points) {
+      const SteadyPoint s = SteadyStateAtAngle(m, p.mean.at("engine_speed"),
+                                               p.mean.at("throttle_angle"), InputsAt(m, p));
+      out.push_back(s.ok ? s.manifold_pressure : NAN);
+      out.push_back(s.ok ? s.signals.engine_flow : NAN);
+      out.push_back(s.ok ? s.signals.brake_torque : NAN);
+    }
+    return out;
+  };
+  const std::vector<double> model_values = closure_all(fitted);
+  std::vector<double> u_closure;
+  if (options.uncertainty && !points.empty()) u_closure = DeltaMethodStd(params, closure_all);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const OperatingPoint& p = points[i];
+    ClosurePoint c;
+    c.line = p.first_line;
+    c.speed_rpm = p.mean.at("engine_speed") * kRadPerSecToRpm;
+    c.angle_deg = p.mean.at("throttle_angle") * kRadToDeg;
+    c.measured_pm = p.mean.at("manifold_pressure") * 1e-3;
+    c.measured_flow = Mean(p, "air_mass_flow", NAN);
+    c.measured_torque = p.mean.at("brake_torque");
+    c.model_pm = model_values[3 * i] * 1e-3;
+    c.model_flow = model_values[3 * i + 1];
+    c.model_torque = model_values[3 * i + 2];
+    c.ok = std::isfinite(c.model_pm);
+    if (!c.ok) c.why = "no steady state at this angle and speed";
+    if (!u_closure.empty()) {
+      c.pm_u95 = 1.96 * u_closure[3 * i] * 1e-3;
+      c.flow_u95 = 1.96 * u_closure[3 * i + 1];
+      c.torque_u95 = 1.96 * u_closure[3 * i + 2];
+    }
+    const std::string speed = c.speed_rpm < 2500    ? "low speed"
+                              : c.speed_rpm <= 4500 ? "mid speed"
+                                                    : "high speed";
+    c.region = speed + (c.measured_pm < 60.0 ? ", part load" : ", high load");
+    result.closure_points.push_back(c);
+  }
+  std::vector<std::string> regions = {"all"};
+  for (const ClosurePoint& c : result.closure_points) {
+    if (std::find(regions.begin(), regions.end(), c.region) == regions.end()) {
+      regions.push_back(c.region);
+    }
+  }
+  std::sort(regions.begin() + 1, regions.end());
+  struct Q {
+    const char* name;
+    double ClosurePoint::*measured;
+    double ClosurePoint::*model;
+    double ClosurePoint::*u95;
+  };
+  const Q qs[] = {{"manifold pressure", &ClosurePoint::measured_pm, &ClosurePoint::model_pm,
+                   &ClosurePoint::pm_u95},
+                  {"air mass flow", &ClosurePoint::measured_flow, &ClosurePoint::model_flow,
+                   &ClosurePoint::flow_u95},
+                  {"brake torque", &ClosurePoint::measured_torque, &ClosurePoint::model_torque,
+                   &ClosurePoint::torque_u95}};
+  for (const Q& q : qs) {
+    for (const std::string& region : regions) {
+      std::vector<double> abs_err, u;
+      double worst = 0.0;
+      for (const ClosurePoint& c : result.closure_points) {
+        if (!c.ok || (region != "all" && c.region != region)) continue;
+        const double m = c.*(q.measured);
+        if (!std::isfinite(m) || m == 0.0) continue;
+        const double e = (c.*(q.model) - m) / m * 100.0;
+        abs_err.push_back(std::abs(e));
+        u.push_back(std::abs(c.*(q.u95) / m) * 100.0);
+        if (std::abs(e) > std::abs(worst)) worst = e;
+      }
+      if (abs_err.empty()) continue;
+      result.closure.push_back({q.name, region, abs_err.size(), Quantile(abs_err, 0.5),
+                                Quantile(abs_err, 0.95), worst, Quantile(u, 0.5)});
+    }
+  }
+  const size_t failed =
+      static_cast<size_t>(std::count_if(result.closure_points.begin(), result.closure_points.end(),
+                                        [](const ClosurePoint& c) { return !c.ok; }));
+  if (failed > 0) {
+    result.notes.push_back(fmt::format("closure: no steady state for {} of {} points", failed,
+                                       result.closure_points.size()));
+  }
+  return result;
+}
+
+std::string Table61Csv(const std::vector<Table61Row>& rows) {
+  std::string out =
+      "quantity,unit,scenario,phase,time[s],simulation,simulation_u95,experimental,error_pct,"
+      "error_pct_u95\n";
+  for (const Table61Row& r : rows) {
+    out += fmt::format("{},{},{},{},{:g},{:.6g},{:.3g},{:.6g},{:.4g},{:.3g}\n", r.quantity, r.unit,
+                       r.scenario, r.phase, r.time, r.simulation, r.simulation_u95, r.experimental,
+                       r.error_pct, r.error_u95);
+  }
+  return out;
+}
+
+std::string Table61Markdown(const std::vector<Table61Row>& rows) {
+  std::string out =
+      "| quantity | phase | simulation | +/- (95 %) | experimental | error % | +/- |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const Table61Row& r : rows) {
+    out += fmt::format("| {} [{}] | {} | {:.4g} | {:.2g} | {:.4g} | {:.2f} | {:.2f} |\n",
+                       r.quantity, r.unit, r.phase, r.simulation, r.simulation_u95, r.experimental,
+                       r.error_pct, r.error_u95);
+  }
+  return out;
+}
+
+std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
+  std::string out =
+      "quantity,region,points,median_abs_error_pct,p95_abs_error_pct,worst_error_pct,"
+      "median_u95_pct\n";
+  for (const ClosureSummary& r : rows) {
+    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{:.3g}\n", r.quantity, r.region, r.points,
+                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct, r.median_u95_pct);
+  }
+  return out;
+}
+
+std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points) {
+  std::string out =
+      "line,region,engine_speed[rpm],throttle_angle[deg],measured_pm[kPa],model_pm[kPa],"
+      "model_pm_u95[kPa],measured_air_flow[kg/s],model_air_flow[kg/s],model_air_flow_u95[kg/s],"
+      "measured_torque[N*m],model_torque[N*m],model_torque_u95[N*m],status\n";
+  for (const ClosurePoint& c : points) {
+    out += fmt::format(
+        "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{:.3g},{:.5g},{:.5g},{:.3g},{:.5g},"
+        "{:.5g},{:.3g},{}\n",
+        c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm, c.pm_u95,
+        c.measured_flow, c.model_flow, c.flow_u95, c.measured_torque, c.model_torque, c.torque_u95,
+        c.ok ? "ok" : c.why);
+  }
+  return out;
+}
+
+std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
+  std::string out =
+      "| quantity | region | points | median abs error % | p95 abs error % | worst error % | "
+      "median +/- % |\n|---|---|---|---|---|---|---|\n";
+  for (const ClosureSummary& r : rows) {
+    out +=
+        fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", r.quantity, r.region,
+                    r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct, r.median_u95_pct);
+  }
+  return out;
+}
+
+}  // namespace mvemcal

@@ -1,0 +1,103 @@
+#pragma once
+// Validation three ways (DESIGN.md section 5, thesis chapter 6):
+// - table 6.1: the MVEM with the fitted forms ("simulation") against the same MVEM with every
+//   slot a lookup table built from the measured data ("experimental"), both run over the
+//   scenario; at the steady end of each phase the throttle air mass flow, eta_v, eta_i, net
+//   (brake) power, manifold pressure, throttle angle and brake torque, with error % =
+//   (sim - exp) / sim * 100 (eq 6.5);
+// - closure: for every measured steady operating point, the fitted model's steady state at
+//   the measured throttle angle and speed (manifold pressure, air flow, brake torque) against
+//   what was measured: median, 95th percentile and worst |error| per region of the map;
+// - uncertainty: the parameter covariance of every slot carried into both tables by the
+//   delta method (central differences of the steady-state solution), printed as a 95 %
+//   +/- column; MonteCarloSpread checks it by sampling.
+//
+// The experimental model is given: the lookup-table model of fitters/tables/lookup_model.h.
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/dataset.h"
+#include "model/params/parameter_set.h"
+#include "sim/mvem.h"
+#include "model/scenario/scenario.h"
+#include "sim/simulator.h"
+#include "sim/steady_state.h"
+
+namespace mvemcal {
+
+// Eq 6.5: (simulation - experimental) / simulation * 100.
+inline double ErrorPercent(double simulation, double experimental) {
+  return (simulation - experimental) / simulation * 100.0;
+}
+
+struct Table61Row {
+  std::string quantity;  // "throttle air mass flow"
+  std::string unit;      // "kg/s"
+  std::string scenario;  // case name
+  std::string phase;     // "2000 rpm", "3000 rpm", "3000 rpm + load step"
+  double time = 0.0;     // s, the phase end sampled
+  double simulation = 0.0, experimental = 0.0, error_pct = 0.0;
+  double simulation_u95 = 0.0;  // +/- of the simulation value (95 %, delta method)
+  double error_u95 = 0.0;       // +/- of the error %
+};
+
+struct ClosurePoint {
+  int line = 0;  // of the log
+  double speed_rpm = 0.0, angle_deg = 0.0;
+  double measured_pm = 0.0, model_pm = 0.0, pm_u95 = 0.0;              // kPa
+  double measured_flow = 0.0, model_flow = 0.0, flow_u95 = 0.0;        // kg/s
+  double measured_torque = 0.0, model_torque = 0.0, torque_u95 = 0.0;  // N*m
+  std::string region;
+  bool ok = false;
+  std::string why;
+};
+
+struct ClosureSummary {
+  std::string quantity, region;
+  size_t points = 0;
+  double median_abs_pct = 0.0, p95_abs_pct = 0.0, worst_pct = 0.0;  // worst: signed
+  double median_u95_pct = 0.0;  // median +/- of the model value, % of measured
+};
+
+struct ValidationOptions {
+  std::vector<Scenario> scenarios = DefaultScenarios();
+  bool uncertainty = true;
+  SimulationOptions simulation;
+};
+
+struct ValidationResult {
+  std::vector<Table61Row> table61;
+  std::vector<ClosurePoint> closure_points;
+  std::vector<ClosureSummary> closure;
+  std::vector<Trace> simulation, experimental;  // one per scenario
+  std::vector<std::string> notes;
+};
+
+// `reference` is the "experimental" model of table 6.1 (the lookup-table model that
+// fitters/tables/lookup_model.h estimates from the dataset); the validation fits nothing.
+ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
+                          const Dataset& dataset, const ValidationOptions& options = {});
+
+// The steady quantities of table 6.1 at (speed, inputs) for a model, in the table's order.
+std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs);
+// Their names and units, in that order.
+const std::vector<std::pair<std::string, std::string>>& Table61Quantities();
+
+// Standard deviations of f(parameters) by the delta method over every slot's covariance
+// (central differences at 1e-2 standard errors); undetermined parameters contribute nothing.
+std::vector<double> DeltaMethodStd(const ParameterSet& params,
+                                   const std::function<std::vector<double>(const Mvem&)>& f);
+// The same by Monte Carlo: `samples` parameter sets drawn from N(values, covariance) per slot.
+std::vector<double> MonteCarloStd(const ParameterSet& params,
+                                  const std::function<std::vector<double>(const Mvem&)>& f,
+                                  int samples, unsigned long seed);
+
+std::string Table61Csv(const std::vector<Table61Row>& rows);
+std::string Table61Markdown(const std::vector<Table61Row>& rows);
+std::string ClosureCsv(const std::vector<ClosureSummary>& rows);
+std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points);
+std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows);
+
+}  // namespace mvemcal

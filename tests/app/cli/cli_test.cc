@@ -1,0 +1,107 @@
+// The mvemcal binary: --version and --help, `forms --json` lists every registered form with
+// its equation number, and bad usage or bad input exits 2 with one line naming the place,
+// leaving no output file.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "common/test_util.h"
+#include "model/forms/registry.h"
+#include "mvemcal/version.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::FileExists;
+using mvemcal::testing::RunMvemcal;
+
+TEST(Cli, VersionAndHelp) {
+  const auto v = RunMvemcal("--version", "version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.out.find(kVersion), std::string::npos) << v.out;
+  for (const char* sub : {"", "forms", "engine"}) {
+    const auto h = RunMvemcal(std::string(sub) + " --help", std::string("help_") + sub);
+    EXPECT_EQ(h.exit_code, 0) << sub;
+    EXPECT_NE(h.out.find("Usage"), std::string::npos) << sub << h.out;
+  }
+}
+
+TEST(Cli, FormsJsonListsEveryFormWithItsEquation) {
+  const auto r = RunMvemcal("forms --json --check", "forms_json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  std::set<std::string> listed;
+  for (const auto& f : j["forms"]) {
+    listed.insert(f["id"].get<std::string>());
+    EXPECT_FALSE(f["equation"].get<std::string>().empty());
+    EXPECT_TRUE(f["parameters"].is_array());
+    EXPECT_TRUE(f["plausibility"].is_array());
+  }
+  for (const FormInfo& f : FormRegistry()) EXPECT_EQ(listed.count(f.id), 1u) << f.id;
+  // The seed's cos^3 coefficients are flagged in the listing too.
+  for (const auto& f : j["forms"]) {
+    if (f["id"] == "g.cos3") {
+      EXPECT_FALSE(f["plausibility"].empty());
+    }
+  }
+}
+
+TEST(Cli, FormsBySlotAndGroup) {
+  const auto r = RunMvemcal("forms --slot pressure --json", "forms_slot");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["forms"].size(), 4u);
+  for (const auto& f : j["forms"]) EXPECT_EQ(f["slot"], "pressure");
+  const auto g = RunMvemcal("forms --slot throttle", "forms_group");
+  EXPECT_EQ(g.exit_code, 0);
+  EXPECT_NE(g.out.find("g.cos3"), std::string::npos);
+  EXPECT_NE(g.out.find("area.moskwa"), std::string::npos);
+}
+
+TEST(Cli, BadUsageExitsTwo) {
+  const auto r = RunMvemcal("forms --slot bogus", "bad_slot");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown slot 'bogus'"), std::string::npos) << r.err;
+  EXPECT_EQ(RunMvemcal("frobnicate", "bad_sub").exit_code, 2);
+  EXPECT_EQ(RunMvemcal("", "no_sub").exit_code, 2);
+}
+
+TEST(Cli, BadEngineFileExitsTwoWithPlaceAndWritesNothing) {
+  const std::string dir = ::testing::TempDir();
+  const std::string bad = dir + "/cli_bad_engine.json";
+  const std::string out = dir + "/cli_should_not_exist.json";
+  std::remove(out.c_str());
+  {
+    std::ofstream f(bad);
+    f << "{\n  \"cylinders\": 4,\n  \"bore\": \"-85 mm\",\n  \"stroke\": \"100 mm\",\n"
+         "  \"compression_ratio\": 9.8, \"manifold_volume\": \"4 L\",\n"
+         "  \"throttle\": {\"bore\": \"64 mm\", \"pin_diameter\": \"8 mm\",\n"
+         "    \"closed_angle\": \"7 deg\", \"open_angle\": \"90 deg\"}\n}\n";
+  }
+  const auto r = RunMvemcal("engine " + bad + " --save " + out, "bad_engine");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(bad + ":3:3"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("key 'bore'"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(FileExists(out));
+}
+
+TEST(Cli, EngineValidatesAndSaves) {
+  const std::string out = ::testing::TempDir() + "/cli_engine_saved.json";
+  const auto r = RunMvemcal(std::string("engine ") + MVEMCAL_TEST_DATA_DIR +
+                                "/model/engine/data/design_example.json --save " + out,
+                            "engine_ok");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("displacement 2.27 L"), std::string::npos) << r.out;
+  EXPECT_TRUE(FileExists(out));
+  std::remove(out.c_str());
+}
+
+}  // namespace
+}  // namespace mvemcal

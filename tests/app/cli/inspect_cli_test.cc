@@ -1,0 +1,104 @@
+// `mvemcal inspect` on bad logs: exit code 2, one line naming file, line and column with the
+// reason, and no output file; on good logs: exit 0, the windows and the slots it can feed.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "common/test_util.h"
+#include "data/dynolog/malformed_cases.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::FileExists;
+using mvemcal::testing::RunMvemcal;
+
+const std::string kData = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data";
+const std::string kEngine = std::string(MVEMCAL_TEST_DATA_DIR) + "/model/engine/data/design_example.json";
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+std::string Place(const std::string& file, int line, int column) {
+  std::string where = file;
+  if (line > 0) where += ":" + std::to_string(line);
+  if (line > 0 && column > 0) where += ":" + std::to_string(column);
+  return where + ": ";
+}
+
+TEST(InspectCli, EveryMalformedLogExitsTwoWithPlaceAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/inspect_points_should_not_exist.csv";
+  for (const auto& c : mvemcal::testing::kMalformedCases) {
+    SCOPED_TRACE(c.file);
+    std::remove(out.c_str());
+    const std::string log = kData + "/malformed/" + c.file;
+    const auto r = RunMvemcal("inspect " + log + " --engine " + kEngine + " --points-out " + out,
+                              "inspect_bad");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.find("mvemcal: " + Place(log, c.line, c.column)), 0u) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_FALSE(FileExists(out));
+    EXPECT_FALSE(FileExists(out + ".tmp"));
+  }
+}
+
+TEST(InspectCli, MissingColumnOrRowsForASlotExitTwo) {
+  const auto r = RunMvemcal(
+      "inspect " + kData + "/valid.csv --engine " + kEngine + " --for thermal", "inspect_for");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("missing required column 'brake_torque' for the thermal fit"),
+            std::string::npos)
+      << r.err;
+  const auto rows = RunMvemcal("inspect " + kData + "/valid.csv --engine " + kEngine + " --for ve",
+                               "inspect_rows");
+  EXPECT_EQ(rows.exit_code, 2);
+  EXPECT_NE(rows.err.find("only 4 data rows: the ve fit needs at least 5"), std::string::npos)
+      << rows.err;
+  EXPECT_EQ(RunMvemcal("inspect " + kData + "/valid.csv --for bogus", "inspect_bogus").exit_code,
+            2);
+  EXPECT_EQ(RunMvemcal("inspect /nonexistent.csv", "inspect_missing").exit_code, 2);
+}
+
+TEST(InspectCli, DropInvalidReportsHowMany) {
+  const auto r = RunMvemcal(
+      "inspect " + kData + "/malformed/nan_cell.csv --engine " + kEngine + " --drop-invalid",
+      "inspect_drop");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("dropped 1 rows with NaN, inf or empty cells"), std::string::npos) << r.out;
+}
+
+TEST(InspectCli, BundledMapShowsWindowsAndSlotsAndWritesPoints) {
+  const std::string out = ::testing::TempDir() + "/inspect_map_points.csv";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("inspect " + kDataset + "/speed_load_map.csv --engine " + kDataset +
+                                "/engine.json --points-out " + out,
+                            "inspect_map");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 42 base points and 36 lambda / spark variations, each held 12 s.
+  EXPECT_NE(r.out.find("steady-state windows: 78"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("thermal     yes"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("load        no   missing load_power"), std::string::npos) << r.out;
+  EXPECT_TRUE(FileExists(out));
+  // The points file reads back as a table of 78 steady points.
+  const auto back =
+      RunMvemcal("inspect " + out + " --engine " + kDataset + "/engine.json", "inspect_points");
+  EXPECT_EQ(back.exit_code, 0) << back.err;
+  EXPECT_NE(back.out.find("78 rows, table of steady points"), std::string::npos) << back.out;
+  std::remove(out.c_str());
+}
+
+TEST(InspectCli, MotoringLogFeedsFrictionAndPumpingNotThermal) {
+  const auto r =
+      RunMvemcal("inspect " + kDataset + "/motoring.csv --engine " + kDataset + "/engine.json",
+                 "inspect_motoring");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("steady-state windows: 33"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("friction    yes  motoring"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("thermal     no   motoring"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -1,0 +1,207 @@
+// Reading dyno logs: every malformed file of the corpus is rejected with its line, column and
+// message; format variants (BOM, CRLF, quotes, comments, extra columns) load to the same
+// values; units convert; a column-mapped foreign log equals its canonical twin.
+
+#include "data/dynolog/dyno_log.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "model/common/error.h"
+#include "common/test_util.h"
+#include "data/dynolog/malformed_cases.h"
+
+namespace mvemcal {
+namespace {
+
+using mvemcal::testing::Near;
+
+const std::string kData = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data";
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+EngineSpec Engine() {
+  return LoadEngineSpec(std::string(MVEMCAL_TEST_DATA_DIR) + "/model/engine/data/design_example.json");
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+TEST(DynoLog, MalformedCorpusIsRejectedWithPlaceAndReason) {
+  const EngineSpec engine = Engine();
+  ReadOptions options;
+  options.engine = &engine;
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kData + "/malformed")) {
+    (void)entry;
+    ++files;
+  }
+  EXPECT_EQ(files, std::size(mvemcal::testing::kMalformedCases))
+      << "every corpus file needs its expected error";
+  for (const auto& c : mvemcal::testing::kMalformedCases) {
+    SCOPED_TRACE(c.file);
+    const std::string path = kData + "/malformed/" + c.file;
+    try {
+      ReadDynoLog(path, options);
+      ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.file(), path);
+      EXPECT_EQ(e.line(), c.line) << e.what();
+      EXPECT_EQ(e.column(), c.column) << e.what();
+      EXPECT_NE(e.message().find(c.message), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(DynoLog, ValidLogLoadsInSi) {
+  const DynoLog log = ReadDynoLog(kData + "/valid.csv", {});
+  ASSERT_EQ(log.rows(), 4u);
+  EXPECT_TRUE(log.is_time_series());
+  EXPECT_EQ(log.metadata.at(0), "bench 3, 2026-12-01");
+  EXPECT_TRUE(Near(log.at("engine_speed")[0], 2000.0 * 2.0 * 3.14159265358979323846 / 60.0, 1e-14));
+  EXPECT_TRUE(Near(log.at("manifold_pressure")[1], 45100.0, 1e-14));
+  EXPECT_TRUE(Near(log.at("throttle_angle")[0], 20.0 * 3.14159265358979323846 / 180.0, 1e-14));
+  EXPECT_TRUE(Near(log.at("air_mass_flow")[2], 0.0204, 1e-14));
+  EXPECT_EQ(log.lines, (std::vector<int>{3, 4, 5, 6}));
+  EXPECT_FALSE(log.has("ambient_pressure"));  // no engine: no defaults
+}
+
+TEST(DynoLog, FormatVariantsLoadToTheSameValues) {
+  const std::string plain = mvemcal::testing::ReadFile(kData + "/valid.csv");
+  const DynoLog reference = ReadDynoLog(kData + "/valid.csv", {});
+  // UTF-8 BOM, CRLF line ends, blank line after the comments, quoted numbers and header
+  // names, an extra column with a quoted comma, trailing blanks.
+  std::string variant =
+      "\xEF\xBB\xBF# bench 3, 2026-12-01\r\n\r\n"
+      "\"time[s]\",engine_speed[rpm],manifold_pressure[kPa] ,throttle_angle[deg],"
+      "air_mass_flow[g/s],operator_note\r\n";
+  variant += "0.0,\"2000\",45.0,20.0,20.5,\"warm, stable\"\r\n";
+  variant += "0.1,2001, 45.1 ,20.0,20.6,\"say \"\"hi\"\"\"\r\n";
+  variant += "0.2,1999,44.9,20.0,+20.4,\r\n";
+  variant += "0.3,2000,45.0,20.0,20.5,x";  // no newline at the end
+  const DynoLog log = ReadDynoLog(Write("variant.csv", variant), {});
+  ASSERT_EQ(log.rows(), reference.rows());
+  for (const auto& [q, v] : reference.values) EXPECT_EQ(log.at(q), v) << q;
+  EXPECT_EQ(log.ignored_columns, (std::vector<std::string>{"operator_note"}));
+}
+
+TEST(DynoLog, UnitsOfHeadersConvert) {
+  const std::string text =
+      "time[ms],engine_speed[krpm],manifold_pressure[psi],throttle_position[%],"
+      "air_mass_flow[kg/h],manifold_temperature[degC],ambient_pressure[mbar],brake_torque[Nm],"
+      "lambda,spark_advance[rad],fuel_mass_flow[mg/s],load_power[kW]\n"
+      "0,3,7.25,50,72,25,1013.25,120,1.0,0.5,2500,12.5\n"
+      "100,3,7.25,50,72,25,1013.25,120,1.0,0.5,2500,12.5\n";
+  const EngineSpec engine = Engine();
+  ReadOptions options;
+  options.engine = &engine;
+  const DynoLog log = ReadDynoLog(Write("units.csv", text), options);
+  EXPECT_TRUE(Near(log.at("time")[1], 0.1, 1e-15));
+  EXPECT_TRUE(Near(log.at("engine_speed")[0], 100.0 * 3.14159265358979323846, 1e-14));
+  EXPECT_TRUE(Near(log.at("manifold_pressure")[0], 7.25 * 6894.757293168361, 1e-14));
+  // 50 % of the travel from 7 to 90 deg: 48.5 deg.
+  EXPECT_TRUE(Near(log.at("throttle_angle")[0], 48.5 * 3.14159265358979323846 / 180.0, 1e-14));
+  EXPECT_TRUE(Near(log.at("air_mass_flow")[0], 0.02, 1e-14));
+  EXPECT_TRUE(Near(log.at("manifold_temperature")[0], 298.15, 1e-14));
+  EXPECT_TRUE(Near(log.at("ambient_pressure")[0], 101325.0, 1e-14));
+  EXPECT_TRUE(Near(log.at("fuel_mass_flow")[0], 2.5e-3, 1e-14));
+  EXPECT_TRUE(Near(log.at("load_power")[0], 12500.0, 1e-14));
+  // Defaults from the engine for what the log lacks.
+  EXPECT_TRUE(Near(log.at("ambient_temperature")[0], 300.0, 1e-14));
+  EXPECT_TRUE(log.column("ambient_temperature")->defaulted);
+  EXPECT_TRUE(log.column("throttle_angle")->derived);
+}
+
+TEST(DynoLog, ColumnMappedForeignLogEqualsItsCanonicalTwin) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  ReadOptions canonical_options;
+  canonical_options.engine = &engine;
+  const DynoLog canonical = ReadDynoLog(kDataset + "/throttle_sweep.csv", canonical_options);
+  ReadOptions foreign_options = canonical_options;
+  foreign_options.column_map = LoadColumnMap(kDataset + "/throttle_sweep_liu.columns.json");
+  const DynoLog foreign = ReadDynoLog(kDataset + "/throttle_sweep_liu.csv", foreign_options);
+  ASSERT_EQ(foreign.rows(), canonical.rows());
+  for (const char* q : {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow",
+                        "ambient_pressure", "ambient_temperature", "manifold_temperature"}) {
+    for (size_t i = 0; i < canonical.rows(); ++i) {
+      ASSERT_TRUE(Near(foreign.at(q)[i], canonical.at(q)[i], 1e-9, 1e-12)) << q << " row " << i;
+    }
+  }
+  EXPECT_EQ(foreign.ignored_columns, (std::vector<std::string>{"operator_note"}));
+}
+
+TEST(DynoLog, DropInvalidDropsAndCounts) {
+  ReadOptions options;
+  options.drop_invalid = true;
+  const DynoLog log = ReadDynoLog(kData + "/malformed/nan_cell.csv", options);
+  EXPECT_EQ(log.rows(), 3u);
+  EXPECT_EQ(log.dropped_rows, 1u);
+  EXPECT_EQ(log.lines, (std::vector<int>{3, 5, 6}));
+  // Non-numeric text is never dropped silently.
+  EXPECT_THROW(ReadDynoLog(kData + "/malformed/non_numeric.csv", options), InputError);
+}
+
+TEST(DynoLog, RequiredColumnsAndRowsForAUse) {
+  ReadOptions options;
+  options.required = {"engine_speed", "brake_torque"};
+  options.use = "the thermal fit";
+  try {
+    ReadDynoLog(kData + "/valid.csv", options);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_NE(e.message().find("missing required column 'brake_torque' for the thermal fit"),
+              std::string::npos)
+        << e.what();
+  }
+  ReadOptions rows;
+  rows.min_rows = 10;
+  rows.use = "the throttle fit";
+  try {
+    ReadDynoLog(kData + "/valid.csv", rows);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("only 4 data rows: the throttle fit needs at least 10"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(DynoLog, ColumnMapErrors) {
+  ReadOptions options;
+  options.column_map["brake_torque"] = {"T_b", "N*m"};
+  options.required = {"brake_torque"};
+  try {
+    ReadDynoLog(kData + "/valid.csv", options);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("unknown column 'T_b'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseColumnMap(R"({"engine_speed": {"column": "N", "unit": "kPa"}})", "map.json"),
+               InputError);
+  EXPECT_THROW(ParseColumnMap(R"({"speed": {"column": "N", "unit": "rpm"}})", "map.json"),
+               InputError);
+}
+
+TEST(DynoLog, ThrottlePositionNeedsTheEngine) {
+  try {
+    ReadDynoLog(kDataset + "/speed_load_map.csv", {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("needs the engine's closed and open angles"), std::string::npos);
+  }
+}
+
+TEST(DynoLog, MissingFileIsAnInputError) {
+  EXPECT_THROW(ReadDynoLog("/nonexistent/log.csv", {}), InputError);
+}
+
+}  // namespace
+}  // namespace mvemcal

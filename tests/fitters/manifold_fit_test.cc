@@ -1,0 +1,145 @@
+// The manifold volume from throttle steps: recovery from a synthetic log simulated with a
+// known volume (6 L) and 0.2 kPa noise (Random seed 31), and the bundled throttle-step log
+// against its truth (4 L, datasets/reference-engine/truth.json) with the fitted sub-models.
+
+#include "fitters/dynamic/manifold_fit.h"
+
+#include <gtest/gtest.h>
+
+#include "data/dynolog/dataset.h"
+#include "fitters/slots/fit_all.h"
+#include "data/synth/reference_engine.h"
+
+namespace mvemcal {
+namespace {
+
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+TEST(ManifoldFit, RecoversAKnownVolumeAndTheBundledTruth) {
+  const Dataset d = LoadDataset(kDataset);
+  const nlohmann::json set = FitAll(d).parameter_set;
+  const Mvem model = Mvem::FromPartialParameterSet(ParseParameterSet(set, "fit all"));
+  // The bundled log's fit is in the parameter set: within 5 % of the truth.
+  const double bundled = set["slots"]["manifold"]["parameters"][0]["value"].get<double>();
+  EXPECT_NEAR(bundled, 0.004, 0.05 * 0.004);
+
+  // A synthetic log: the bundled steps' angle and speed, Pm simulated with 6 L plus noise.
+  DynoLog log = d.LogsFor("manifold").front();
+  log.path = "synthetic";
+  const std::vector<double> pm = SimulateManifoldPressure(log, model, 0.006);
+  synth::Random rng(31);
+  Column& column = log.values.at("manifold_pressure");
+  for (size_t i = 0; i < pm.size(); ++i) column[i] = pm[i] + 200.0 * rng.Normal();
+  const FitResult fit = FitManifoldVolume(log, model);
+  const ParameterEstimate& v = fit.param("manifold_volume");
+  EXPECT_NEAR(v.value, 0.006, 3.0 * v.std_error);
+  EXPECT_LT(v.ci_low, 0.006);
+  EXPECT_GT(v.ci_high, 0.006);
+  EXPECT_NEAR(fit.stats.rmse, 0.2, 0.02);  // kPa: the noise
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The crankshaft inertia from the bundled load steps against its truth (0.2 kg m^2).
+TEST(CrankshaftFit, RecoversTheBundledInertia) {
+  const Dataset d = LoadDataset(kDataset);
+  const FitResult fit = FitCrankshaftInertia(d.LogsFor("rotational").front());
+  const ParameterEstimate& i = fit.param("inertia");
+  EXPECT_NEAR(i.value, 0.2, 0.01);
+  EXPECT_LT(i.ci_low, 0.2);
+  EXPECT_GT(i.ci_high, 0.2);
+  EXPECT_LT(std::abs(fit.param("torque_bias").value), 0.5);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Interval coverage of the dynamic slots over 200 seeded replicas (synth::Random seeds
+// 7000..7199 and 8000..8199): the manifold volume from the bundled steps' angle and speed
+// over 4-7 s (the step at 5 s) with Pm simulated at 6 L plus white noise of 0.2 kPa; the inertia
+// from a synthetic load-step log (brake torque stepping 80 / 120 N m every 5 s against a cubic dyno
+// load, I = 0.2 kg m^2, RK4 at 1 ms, logged at 100 Hz for 60 s, speed noise 0.1 rad/s and torque
+// noise 0.5 N m). The 95 % intervals hold the truth 90-99 % of the time.
+TEST(DynamicFits, IntervalsCoverTheTruth) {
+  const Dataset d = LoadDataset(kDataset);
+  const Mvem model =
+      Mvem::FromPartialParameterSet(ParseParameterSet(FitAll(d).parameter_set, "fit all"));
+  const DynoLog whole = d.LogsFor("manifold").front();
+  DynoLog steps;
+  steps.path = "synthetic";
+  for (size_t i = 0; i < whole.rows(); ++i) {
+    const double t = whole.at("time")[i];
+    if (t < 4.0 || t >= 7.0) continue;
+    steps.lines.push_back(whole.lines[i]);
+    for (const auto& [name, column] : whole.values) steps.values[name].push_back(column[i]);
+  }
+  const std::vector<double> pm = SimulateManifoldPressure(steps, model, 0.006);
+  int covered_volume = 0;
+  for (int k = 0; k < 200; ++k) {
+    synth::Random rng(7000 + static_cast<uint64_t>(k));
+    DynoLog log = steps;
+    Column& column = log.values.at("manifold_pressure");
+    for (size_t i = 0; i < pm.size(); ++i) column[i] = pm[i] + 200.0 * rng.Normal();
+    const FitResult fit = FitManifoldVolume(log, model);
+    const ParameterEstimate& v = fit.param("manifold_volume");
+    covered_volume += v.ci_low <= 0.006 && 0.006 <= v.ci_high ? 1 : 0;
+  }
+  EXPECT_GE(covered_volume, 180);
+  EXPECT_LE(covered_volume, 198);
+
+  // The load-step trajectory, once; the noise per replica.
+  const double inertia = 0.2, p6 = 1.16e3;  // W / krpm^3
+  auto load = [&](double w) {
+    const double n = w * 30.0 / 3.14159265358979323846 / 1000.0;
+    return p6 * n * n * n;
+  };
+  auto torque = [](double t) { return static_cast<int>(t / 5.0) % 2 == 0 ? 80.0 : 120.0; };
+  std::vector<double> time, speed, brake, absorbed;
+  double w = 300.0;
+  const double h = 1e-3;
+  for (int i = 0; i <= 60000; ++i) {
+    const double t = i * h;
+    if (i % 10 == 0) {
+      time.push_back(t);
+      speed.push_back(w);
+      brake.push_back(torque(t));
+      absorbed.push_back(load(w));
+    }
+    auto f = [&](double tt, double ww) { return (torque(tt) - load(ww) / ww) / inertia; };
+    const double k1 = f(t, w), k2 = f(t + h / 2, w + h / 2 * k1), k3 = f(t + h / 2, w + h / 2 * k2),
+                 k4 = f(t + h, w + h * k3);
+    w += h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  int covered_inertia = 0;
+  for (int k = 0; k < 200; ++k) {
+    synth::Random rng(8000 + static_cast<uint64_t>(k));
+    DynoLog log;
+    log.path = "synthetic";
+    log.lines.resize(time.size());
+    log.values["time"] = Column(time.begin(), time.end());
+    Column ws, tqs, loads;
+    for (size_t i = 0; i < time.size(); ++i) {
+      ws.push_back(speed[i] + 0.1 * rng.Normal());
+      tqs.push_back(brake[i] + 0.5 * rng.Normal());
+      loads.push_back(absorbed[i]);
+    }
+    log.values["engine_speed"] = ws;
+    log.values["brake_torque"] = tqs;
+    log.values["load_power"] = loads;
+    const FitResult fit = FitCrankshaftInertia(log);
+    const ParameterEstimate& i = fit.param("inertia");
+    covered_inertia += i.ci_low <= inertia && inertia <= i.ci_high ? 1 : 0;
+  }
+  EXPECT_GE(covered_inertia, 180);
+  EXPECT_LE(covered_inertia, 198);
+}
+
+}  // namespace
+}  // namespace mvemcal

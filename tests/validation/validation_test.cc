@@ -1,0 +1,149 @@
+// Validation: eq 6.5 against the thesis' own table 6.1; the table-6.1 rows against the
+// traces they are read from; the closure solver against the integrator (an open-loop run at
+// the measured angle and a held speed settles at the root-found manifold pressure); the
+// delta-method +/- against a Monte Carlo run with many samples (seed 7); the lookup-table
+// model against the measurements it is built from.
+
+#include "validation/validation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "data/dynolog/steady_state.h"
+#include "fitters/slots/fit_all.h"
+#include "fitters/slots/throttle_fit.h"
+#include "fitters/tables/lookup_model.h"
+
+namespace mvemcal {
+namespace {
+
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+// `fit all` of the bundled engine, with the throttle of the run's choice (g.poly3 *
+// f.hendricks, first by CV and physically plausible; fit all's lowest-AICc g.cos3 is not
+// monotone, and a g that is not monotone has two steady throttle angles for one flow).
+struct Bundled {
+  Dataset dataset = LoadDataset(kDataset);
+  ParameterSet params = [this] {
+    nlohmann::json set = FitAll(dataset).parameter_set;
+    const EngineSpec& e = dataset.engine;
+    ThrottleFitOptions o;
+    o.g_form = "g.poly3";
+    o.f_form = "f.hendricks";
+    set["slots"]["throttle"] =
+        ToJson(FitThrottle(ThrottlePointsFromLogs({dataset.LogsFor("throttle").front()},
+                                                  e.ambient_pressure, e.ambient_temperature, {}),
+                           e.FormConstants(), o));
+    return ParseParameterSet(set, "fit all");
+  }();
+};
+
+const Bundled& Get() {
+  static const Bundled b;
+  return b;
+}
+
+TEST(Validation, ErrorPercentReproducesTheThesisTable61) {
+  // Table 6.1 of the thesis: simulation, experimental, error %.
+  const double rows[][3] = {{0.006, 0.011, -83.33}, {0.0388, 0.0391, -0.77}, {0.0421, 0.0401, 4.75},
+                            {0.07, 0.064, 8.57},    {0.794, 0.814, -2.52},   {0.44, 0.437, 0.68},
+                            {2.532, 3.611, -42.61}, {29.34, 27.69, 5.62},    {13.13, 20.02, -52.48},
+                            {62.71, 58.37, 6.92}};
+  for (const auto& r : rows) EXPECT_NEAR(ErrorPercent(r[0], r[1]), r[2], 0.006) << r[0];
+}
+
+TEST(Validation, Table61RowsAreReadFromTheTracesAtPhaseEnds) {
+  const Bundled& b = Get();
+  ValidationOptions o;
+  o.scenarios = {DefaultScenarios()[0]};
+  o.uncertainty = false;
+  const ValidationResult v = Validate(b.params, LookupTableModel(b.dataset), b.dataset, o);
+  // 7 quantities x 3 phases (2000 rpm, 3000 rpm, 3000 rpm + load).
+  ASSERT_EQ(v.table61.size(), 21u);
+  for (const Table61Row& r : v.table61) {
+    EXPECT_DOUBLE_EQ(r.error_pct, (r.simulation - r.experimental) / r.simulation * 100.0);
+    if (r.quantity == "manifold pressure") {
+      EXPECT_NEAR(r.simulation, v.simulation[0].At(r.time).state[kPm] * 1e-3, 1e-12);
+      EXPECT_NEAR(r.experimental, v.experimental[0].At(r.time).state[kPm] * 1e-3, 1e-12);
+    }
+    if (r.quantity == "throttle angle" && r.phase == "3000 rpm") {
+      EXPECT_EQ(r.time, 100.0);
+    }
+  }
+  // The phase ends are steady: the fitted model's rows equal its algebraic steady state.
+  const Mvem m = Mvem::FromParameterSet(b.params);
+  const MvemInputs u = ScenarioInputs(m, o.scenarios[0], 100.0, 60.0);
+  const std::vector<double> steady = SteadyQuantities(m, u.speed_reference, u);
+  for (const Table61Row& r : v.table61) {
+    if (r.phase != "3000 rpm") continue;
+    const size_t q =
+        static_cast<size_t>(std::find_if(Table61Quantities().begin(), Table61Quantities().end(),
+                                         [&](const auto& p) { return p.first == r.quantity; }) -
+                            Table61Quantities().begin());
+    EXPECT_NEAR(r.simulation, steady[q], 1e-4 * std::abs(steady[q])) << r.quantity;
+  }
+}
+
+TEST(Validation, ClosureSolverAgreesWithTheIntegrator) {
+  const Bundled& b = Get();
+  Mvem m = Mvem::FromParameterSet(b.params);
+  m.set_inertia(1e15);  // the speed is held
+  for (double rpm : {1500.0, 3500.0, 5500.0}) {
+    const double speed = rpm / kRadPerSecToRpm, angle = 25.0 * kDegToRad;
+    Scenario s;
+    s.initial_speed = speed;
+    s.end_time = 20.0;
+    s.output_interval = 1.0;
+    s.trace_time = {0.0, 100.0};
+    s.trace_throttle = {angle, angle};
+    const Trace t = Simulate(m, s);
+    const MvemInputs u = ScenarioInputs(m, s, 20.0, 0.0);
+    const SteadyPoint p = SteadyStateAtAngle(m, speed, angle, u);
+    ASSERT_TRUE(p.ok) << p.why;
+    EXPECT_NEAR(t.samples.back().state[kPm], p.manifold_pressure, 1e-6 * p.manifold_pressure)
+        << rpm;
+    EXPECT_NEAR(p.signals.throttle_flow, p.signals.engine_flow, 1e-9 * p.signals.engine_flow);
+  }
+}
+
+TEST(Validation, DeltaMethodMatchesMonteCarlo) {
+  const Bundled& b = Get();
+  auto f = [](const Mvem& m) {
+    MvemInputs u;
+    u.ambient_pressure = m.engine().ambient_pressure;
+    u.ambient_temperature = m.engine().ambient_temperature;
+    return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
+  };
+  const std::vector<double> delta = DeltaMethodStd(b.params, f);
+  const std::vector<double> mc = MonteCarloStd(b.params, f, 2000, 7);
+  ASSERT_EQ(delta.size(), mc.size());
+  for (size_t q = 0; q < delta.size(); ++q) {
+    // 2000 samples: the sample standard deviation is within ~3 % (1 sigma) of the truth;
+    // allow 15 % for that and the mild nonlinearity.
+    EXPECT_NEAR(delta[q], mc[q], 0.15 * mc[q] + 1e-12) << Table61Quantities()[q].first;
+    EXPECT_GT(mc[q], 0.0) << Table61Quantities()[q].first;
+  }
+}
+
+TEST(Validation, LookupTablesReproduceTheMeasurements) {
+  const Bundled& b = Get();
+  const Mvem table = LookupTableModel(b.dataset);
+  const EngineSpec& e = b.dataset.engine;
+  const ThrottlePoints tp = ThrottlePointsFromLogs({b.dataset.LogsFor("throttle").front()},
+                                                   e.ambient_pressure, e.ambient_temperature, {});
+  std::vector<double> err;
+  MvemInputs u;
+  u.ambient_pressure = e.ambient_pressure;
+  u.ambient_temperature = e.ambient_temperature;
+  for (size_t i = 0; i < tp.size(); ++i) {
+    if (tp.pressure_ratio[i] > 0.95) continue;  // the table's steep edge at Pm = P0
+    const double m = table.ThrottleFlow(tp.angle[i], tp.pressure_ratio[i] * e.ambient_pressure, u);
+    err.push_back(std::abs(m * tp.ambient_factor[i] - tp.flow[i]) / tp.flow[i]);
+  }
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 0.03);  // median within 3 %
+}
+
+}  // namespace
+}  // namespace mvemcal

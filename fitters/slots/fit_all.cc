@@ -36,6 +36,24 @@ bool Usable(const FitResult& r) {
 
 }  // namespace
 
+FitResult FitSparkMap(const Dataset& dataset) {
+  std::vector<OperatingPoint> points;
+  for (const DynoLog& log : dataset.LogsFor("thermal")) {
+    if (IsMotoring(log)) continue;
+    for (OperatingPoint& p : OperatingPoints(log, {})) {
+      if (p.mean.count("spark_advance") != 0) points.push_back(std::move(p));
+    }
+  }
+  if (points.empty()) {
+    throw InputError(dataset.directory, 0, 0,
+                     "no fired steady point logs spark_advance: no spark map");
+  }
+  SlotFitRequest r;
+  r.slot = "spark";
+  r.form = "spark.map";
+  return FitSlot(points, dataset.engine, r);
+}
+
 FitAllReport FitAll(const std::string& dir) { return FitAll(LoadDataset(dir)); }
 
 FitAllReport FitAll(const Dataset& dataset) {
@@ -162,6 +180,13 @@ FitAllReport FitAll(const Dataset& dataset) {
     best_of("thermal", Slot::kThermalEfficiency, points_of("thermal"), losses);
   }
   if (by_slot.count("load") != 0) best_of("load", Slot::kLoad, points_of("load"), {});
+  if (by_slot.count("thermal") != 0) {
+    try {
+      keep("spark", FitSparkMap(dataset), 1);
+    } catch (const InputError& e) {
+      report.text += fmt::format("{:<9} not fitted: {}\n", "spark", e.what());
+    }
+  }
   if (by_slot.count("manifold") != 0 && slots.contains("throttle") && slots.contains("ve")) {
     // The manifold volume from the first throttle-step log, with the throttle and ve just
     // fitted.

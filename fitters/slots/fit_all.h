@@ -13,6 +13,7 @@
 #include <string>
 
 #include "data/dynolog/dataset.h"
+#include "fitters/core/fit_result.h"
 
 namespace mvemcal {
 
@@ -20,6 +21,11 @@ struct FitAllReport {
   nlohmann::json parameter_set;
   std::string text;  // a readable summary per slot
 };
+
+// The spark map (slot "spark", form spark.map) from the fired steady points of the logs that
+// feed the thermal slot and log spark_advance: the engine's spark schedule, which the
+// simulator runs by default. InputError when no fired point logs spark.
+FitResult FitSparkMap(const Dataset& dataset);
 
 FitAllReport FitAll(const std::string& dataset_directory);
 FitAllReport FitAll(const Dataset& dataset);

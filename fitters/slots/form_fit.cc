@@ -241,6 +241,13 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
                          (engine.DisplacedVolume() * n_rpm * pm));
     }
     form_id = f.id;
+  } else if (request.slot == "spark") {
+    // The engine's spark schedule as logged (the simulator's default spark).
+    const FormInfo& f = Chosen(request.custom_form,
+                               request.form.empty() ? "spark.map" : request.form, Slot::kSpark);
+    add_term(f, 1.0, false);
+    for (const OperatingPoint& p : points) response.push_back(Need(p, "spark_advance", "spark"));
+    form_id = f.id;
   } else if (request.slot == "load") {
     const FormInfo& f = Chosen(request.custom_form,
                                request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
@@ -279,8 +286,8 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     form_id = th.id + "-" + fr.id + "-" + pu.id;
   } else {
     throw InputError(
-        fmt::format("unknown slot '{}' for a form fit: expected ve, load, losses or "
-                    "thermal",
+        fmt::format("unknown slot '{}' for a form fit: expected ve, spark, load, losses "
+                    "or thermal",
                     request.slot));
   }
   for (const auto& [name, value] : request.fixed) {

@@ -158,6 +158,10 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   }
   const SlotParameters& load = set.at("load");
   m.load_ = FromRef(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  if (set.has("spark")) {
+    const SlotParameters& sp = set.at("spark");
+    m.spark_ = FromRef(Form(sp.form_id, Slot::kSpark, set, "spark"), sp.values);
+  }
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");
   if (set.has("fuel_film")) {

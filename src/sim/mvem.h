@@ -60,7 +60,11 @@ struct MvemInputs {
   double speed_reference = 0.0;  // rad/s
   double load_step = 0.0;        // W, added to the dyno load
   double lambda = 1.0;
-  double spark_advance = NAN;      // rad; NaN: MBT of the Hendricks eta_i (else unused)
+  // rad. NaN: the engine's spark map (the parameter set's "spark" slot, from the logs) when
+  // the model has one, else the model's MBT; with spark_mbt the model's MBT always (the
+  // vertex of the Hendricks spark factor, BestSparkDeg; 0 for an eta_i without spark).
+  double spark_advance = NAN;
+  bool spark_mbt = false;
   double throttle_override = NAN;  // rad; set: open loop (the PID is bypassed)
   double ambient_pressure = 100e3;
   double ambient_temperature = 300.0;
@@ -101,11 +105,13 @@ class Mvem {
   SlotFunction& friction() { return friction_; }
   SlotFunction& pumping() { return pumping_; }  // may be empty (a combined loss table)
   SlotFunction& load() { return load_; }
+  SlotFunction& spark() { return spark_; }  // may be empty (no spark map: MBT)
   const SlotFunction& ve() const { return ve_; }
   const SlotFunction& eta_i() const { return eta_i_; }
   const SlotFunction& friction() const { return friction_; }
   const SlotFunction& pumping() const { return pumping_; }
   const SlotFunction& load() const { return load_; }
+  const SlotFunction& spark() const { return spark_; }
   PidController& controller() { return pid_; }
   const PidController& controller() const { return pid_; }
   void set_manifold(Manifold m) { manifold_ = m; }
@@ -156,15 +162,19 @@ class Mvem {
     sig[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
     sig[static_cast<int>(SimSignal::kThrottleAngle)] = s.throttle_angle;
     sig[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
-    if (std::isnan(u.spark_advance) && hendricks_mbt_) {
+    if (!std::isnan(u.spark_advance)) {
+      s.spark_advance = T(u.spark_advance);
+    } else if (!u.spark_mbt && !spark_.empty()) {
+      s.spark_advance = spark_(c_, sig);
+    } else if (hendricks_mbt_) {
       const std::vector<double>& h = eta_i_.params();
       T hp[22];
       for (int i = 0; i < 22; ++i) hp[i] = T(h[static_cast<size_t>(i)]);
       s.spark_advance =
-          HendricksThermalEfficiency::MbtAdvanceDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
+          HendricksThermalEfficiency::BestSparkDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
           kDegToRad;
     } else {
-      s.spark_advance = T(std::isnan(u.spark_advance) ? 0.0 : u.spark_advance);
+      s.spark_advance = T(0.0);
     }
     sig[static_cast<int>(SimSignal::kSparkAdvance)] = s.spark_advance;
     s.pressure_ratio = sig[static_cast<int>(SimSignal::kPressureRatio)];
@@ -288,7 +298,7 @@ class Mvem {
   std::vector<FitJet> film_params_jet_;
   std::vector<int> film_inputs_;
   ThrottleSubmodel throttle_;
-  SlotFunction ve_, eta_i_, friction_, pumping_, load_;
+  SlotFunction ve_, eta_i_, friction_, pumping_, load_, spark_;
   bool hendricks_mbt_ = false;
   PidController pid_;
   Manifold manifold_ = Manifold::kIsothermal;

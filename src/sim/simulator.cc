@@ -29,6 +29,7 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   u.load_step = scenario.LoadStepPower(t, segment_start);
   u.lambda = scenario.lambda;
   u.spark_advance = scenario.spark_advance;
+  u.spark_mbt = scenario.spark_mbt;
   u.throttle_override = scenario.ThrottleTrace(t);
   u.ambient_pressure = model.engine().ambient_pressure;
   u.ambient_temperature = model.engine().ambient_temperature;

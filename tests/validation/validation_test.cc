@@ -113,6 +113,10 @@ TEST(Validation, DeltaMethodMatchesMonteCarlo) {
     MvemInputs u;
     u.ambient_pressure = m.engine().ambient_pressure;
     u.ambient_temperature = m.engine().ambient_temperature;
+    // A given spark: the spark map's uncertainty reaches eta_i only at second order where
+    // the map runs the engine at its efficiency vertex (first derivative zero), which the
+    // delta method cannot see and the Monte Carlo does (8.2e-5 against 1.1e-4 there).
+    u.spark_advance = 25.0 * kDegToRad;
     return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
   };
   const std::vector<double> delta = DeltaMethodStd(b.params, f);

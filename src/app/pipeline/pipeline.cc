@@ -17,6 +17,7 @@
 #include "data/dynolog/steady_state.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
+#include "fitters/slots/fit_all.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/forms/maps.h"
 #include "mvemcal/version.h"
@@ -120,6 +121,7 @@ void AddMaps(const Mvem& m, const fs::path& dir, GnuplotBatch* batch) {
       u.ambient_pressure = m.engine().ambient_pressure;
       u.ambient_temperature = m.engine().ambient_temperature;
       u.throttle_override = c.open_angle;
+      u.spark_mbt = true;
       SimState x = m.InitialState(rpm / kRadPerSecToRpm, u);
       x[kPm] = kpa * 1e3;
       SimState dx;
@@ -285,7 +287,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   auto dynamic = [&](const std::string& slot, const std::function<FitResult()>& fit) {
     try {
       FitResult f = fit();
-      dynamics.push_back(f);
+      if (slot != "spark") dynamics.push_back(f);
       f.version = kVersion;
       f.command_line = "mvemcal run " + o.dataset;
       slots[slot] = ToJson(f);
@@ -303,6 +305,12 @@ RunSummary RunPipeline(const RunOptions& o) {
           {{"engine", EngineSpecToJson(d.engine)}, {"slots", slots}}, d.directory);
       return FitManifoldVolume(manifold_logs.front(), Mvem::FromPartialParameterSet(partial));
     });
+  }
+  // The spark map from the fired logs: the simulator's default spark (the model's MBT only
+  // where a scenario asks for it).
+  if (d.by_slot.count("thermal") != 0) {
+    dynamic("spark", [&] { return FitSparkMap(d); });
+    if (!slots.contains("spark")) summary.warnings.back() += " (the model's MBT is run instead)";
   }
   const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
   if (!rotational_logs.empty()) {

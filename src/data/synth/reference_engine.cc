@@ -359,10 +359,14 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
 }
 
 void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
   TruthModel truth;
   truth.engine = ReferenceEngineSpec();
+  WriteCampaign(directory, seed, truth);
+}
+
+void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
   const EngineSpec& e = truth.engine;
   Random rng(seed);
   auto write = [&](const std::string& name, const std::string& text) {

@@ -107,5 +107,7 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
 // Writes the whole bundled campaign into `directory` (created if missing): engine.json,
 // manifest.json, truth.json, README.md and the CSV logs.
 void WriteReferenceCampaign(const std::string& directory, uint64_t seed);
+// The same campaign for another truth engine (other geometry and coefficients).
+void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth);
 
 }  // namespace mvemcal::synth

@@ -38,9 +38,10 @@ enum class Slot {
   kManifold,
   kEngineFlow,
   kRotational,
+  kSpark,
 };
 
-inline constexpr std::array<Slot, 14> kAllSlots = {Slot::kThrottleArea,
+inline constexpr std::array<Slot, 15> kAllSlots = {Slot::kThrottleArea,
                                                    Slot::kDischarge,
                                                    Slot::kThrottleAngle,
                                                    Slot::kPressure,
@@ -53,7 +54,8 @@ inline constexpr std::array<Slot, 14> kAllSlots = {Slot::kThrottleArea,
                                                    Slot::kFuelFilm,
                                                    Slot::kManifold,
                                                    Slot::kEngineFlow,
-                                                   Slot::kRotational};
+                                                   Slot::kRotational,
+                                                   Slot::kSpark};
 
 // The name used on the command line and in JSON ("throttle_angle", "ve", "thermal", ...).
 const char* SlotName(Slot slot);

@@ -46,6 +46,8 @@ const char* SlotName(Slot slot) {
       return "engine_flow";
     case Slot::kRotational:
       return "rotational";
+    case Slot::kSpark:
+      return "spark";
   }
   return "?";
 }
@@ -68,6 +70,7 @@ const char* SlotGroup(Slot slot) {
     case Slot::kLoad:
     case Slot::kPower:
     case Slot::kRotational:
+    case Slot::kSpark:
       return "engine";
   }
   return "?";
@@ -387,9 +390,20 @@ std::vector<FormInfo> BuildRegistry() {
         return y;
       });
 
+  // The engine's spark schedule as the logs hold it (the simulator's default spark), with
+  // Hendricks' 4.74 schedule at the nodes as its default cells.
+  FormInfo spark_map = MakeSpeedPressureMap(
+      "spark.map", Slot::kSpark, "spark-advance map over (n, Pm)",
+      {"spark_advance", "rad", "deg", -0.2, 1.0}, -0.35, 1.2, [&](double n, double pm) {
+        return HendricksThermalEfficiency::MbtAdvanceDeg(eta_p.data(), n * kRadPerSecToKrpm,
+                                                         pm * kPaToBar) *
+               kDegToRad;
+      });
+
   // Registry order: slot by slot, built-in order within a slot.
   forms.push_back(std::move(ve_map));
   forms.push_back(std::move(eta_map));
+  forms.push_back(std::move(spark_map));
   std::stable_sort(forms.begin(), forms.end(), [](const FormInfo& a, const FormInfo& b) {
     return static_cast<int>(a.slot) < static_cast<int>(b.slot);
   });

@@ -86,7 +86,8 @@ struct HendricksThermalEfficiency {
       {kEngineSpeedInput, kManifoldPressureInput, kLambdaInput, kSparkAdvanceInput}};
   static constexpr std::array<SignalSpec, 1> kOutputs{{kThermalEfficiencyOutput}};
 
-  // theta_mbt in degrees (4.74).
+  // theta_mbt in degrees: the schedule of 4.74, the reference the spark factor's d is taken
+  // from. Not the model's MBT once a fit moves the vertex with h14: that is BestSparkDeg.
   template <typename T>
   static T MbtAdvanceDeg(const T* h, const T& n_krpm, const T& pm_bar) {
     const T n47 = ScalarPart(n_krpm) < ScalarPart(h[16]) ? T(h[15] * n_krpm) : T(h[15] * h[16]);
@@ -95,6 +96,17 @@ struct HendricksThermalEfficiency {
     T mbt = ScalarPart(theta1) < ScalarPart(theta2) ? theta1 : theta2;
     if (ScalarPart(h[21]) < ScalarPart(mbt)) mbt = h[21] + 0.0 * mbt;
     return mbt;
+  }
+
+  // The model's own MBT in degrees: the spark advance where the spark factor h13 + h14 d +
+  // h15 d^2 peaks, theta_mbt - h14 / (2 h15). One definition for the simulator ("mbt"
+  // spark), the reports and the checks. Without curvature (h15 = 0) there is no vertex and
+  // the 4.74 schedule is returned.
+  template <typename T>
+  static T BestSparkDeg(const T* h, const T& n_krpm, const T& pm_bar) {
+    const T schedule = MbtAdvanceDeg(h, n_krpm, pm_bar);
+    if (!(ScalarPart(h[14]) < 0.0)) return schedule;
+    return schedule - h[13] / (2.0 * h[14]);
   }
 
   template <typename T>

@@ -10,7 +10,7 @@
 //     "initial_speed": "2000 rpm",
 //     "speed": [{"at": "60 s", "ramp": "2 s", "to": "3000 rpm"}, ...],
 //     "load_steps": [{"at": "100 s", "power": "5 kW"}],
-//     "lambda": 1.0, "spark_advance": "mbt" | "25 deg",
+//     "lambda": 1.0, "spark_advance": "mbt" | "25 deg" (absent: the logged spark map),
 //     "egr_flow": "2 g/s", "egr_temperature": "400 K",
 //     "controller": {"kp": 0.01, "ki": 0.02, "kd": 0.0005, "derivative_filter": "0.05 s",
 //                    "tracking": "0.5 s"},
@@ -53,7 +53,10 @@ struct Scenario {
   std::vector<SpeedChange> speed;
   std::vector<LoadStep> load_steps;
   double lambda = 1.0;
-  double spark_advance = NAN;      // rad; NaN: MBT
+  // rad; NaN: the engine's logged spark map (the parameter set's "spark" slot), or the
+  // model's MBT when it has none; "spark_advance": "mbt" sets spark_mbt.
+  double spark_advance = NAN;
+  bool spark_mbt = false;
   double egr_flow = 0.0;           // kg/s
   double egr_temperature = 400.0;  // K
   bool has_controller = false;

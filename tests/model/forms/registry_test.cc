@@ -17,7 +17,8 @@ namespace mvemcal {
 namespace {
 
 TEST(Registry, HoldsEveryBuiltinFormAndTheMaps) {
-  EXPECT_EQ(FormRegistry().size(), std::tuple_size_v<BuiltinForms> + 2);
+  // The built-in forms and the three maps (ve.map, eta_i.map, spark.map).
+  EXPECT_EQ(FormRegistry().size(), std::tuple_size_v<BuiltinForms> + 3);
   std::set<std::string> ids;
   for (const FormInfo& f : FormRegistry()) {
     EXPECT_TRUE(ids.insert(f.id).second) << "duplicate id " << f.id;

@@ -1,0 +1,140 @@
+// The fitted model against the engine it was fitted to. On a synthetic campaign the truth
+// engine is known (src/data/synth: its own code, richer than every candidate form), so the
+// parameter set that `mvemcal run` fits, simulated through the thesis' chapter-6 scenarios,
+// must reproduce the truth engine at the end of every table-6.1 phase: the truth solved at
+// the same speed setpoint and dyno load (p6 n^3, +5 kW in the load-step phase), lambda 1 and
+// the truth's spark schedule (MBT: the campaign's logs run there). Within 2 % in throttle air
+// flow, manifold pressure, eta_v, eta_i, brake torque and throttle angle; for the bundled
+// engine and for a second engine of other geometry and other truth coefficients, generated
+// here (seed recorded), so that nothing is tuned to one dataset.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "app/pipeline/pipeline.h"
+#include "data/synth/reference_engine.h"
+#include "model/params/parameter_set.h"
+#include "sim/mvem.h"
+#include "sim/simulator.h"
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kKrpm = 1000.0 * 3.14159265358979323846 / 30.0;  // rad/s per krpm
+
+struct Steady {
+  double flow, pm, eta_v, eta_i, torque, angle_deg;
+};
+
+// The truth engine's steady state at speed w [rad/s] carrying `load` [W]: the throttle angle
+// where brake power meets the load (bisection; brake power rises with the angle).
+Steady TruthSteady(const synth::TruthModel& truth, double w, double load) {
+  const EngineSpec& e = truth.engine;
+  auto net = [&](double angle, double* pm, double* spark) {
+    *pm = truth.SteadyManifoldPressure(angle, w);
+    *spark = truth.MbtAdvance(w, *pm);
+    return truth.BrakePower(w, *pm, 1.0, *spark, true) - load;
+  };
+  double lo = e.throttle.closed_angle, hi = e.throttle.open_angle, pm = 0.0, spark = 0.0;
+  EXPECT_LT(net(lo, &pm, &spark), 0.0);
+  EXPECT_GT(net(hi, &pm, &spark), 0.0);
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (net(mid, &pm, &spark) < 0.0 ? lo : hi) = mid;
+  }
+  const double angle = 0.5 * (lo + hi);
+  net(angle, &pm, &spark);
+  return {truth.ThrottleFlow(angle, pm),
+          pm,
+          truth.VolumetricEfficiency(w, pm),
+          truth.IndicatedEfficiency(w, pm, 1.0, spark),
+          load / w,
+          angle * 180.0 / 3.14159265358979323846};
+}
+
+// Runs the pipeline on `dataset`, then every default scenario's phase ends against the truth.
+void ExpectFittedModelReproducesTruth(const std::string& dataset,
+                                      const synth::TruthModel& truth) {
+  const fs::path out = fs::path(::testing::TempDir()) / ("truth_" + fs::path(dataset).filename().string());
+  fs::remove_all(out);
+  RunOptions o;
+  o.dataset = dataset;
+  o.out = out.string();
+  o.figures = false;
+  RunPipeline(o);
+  const Mvem model = Mvem::FromParameterSet(LoadParameterSet((out / "parameters.json").string()));
+  int compared = 0;
+  for (const Scenario& s : DefaultScenarios()) {
+    const Trace trace = Simulate(model, s);
+    for (const auto& [begin, end] : s.Phases()) {
+      const double w = s.SpeedReference(end, begin);
+      const double load = truth.p6 * 1e3 * std::pow(w / kKrpm, 3) + s.LoadStepPower(end, begin);
+      const Steady t = TruthSteady(truth, w, load);
+      const TraceSample& x = trace.At(end);
+      const Steady m{x.signals.throttle_flow,
+                     x.state[kPm],
+                     x.signals.eta_v,
+                     x.signals.eta_i,
+                     x.signals.brake_power / x.state[kSpeed],
+                     x.signals.throttle_angle * 180.0 / 3.14159265358979323846};
+      const std::string where = s.name + " at " + std::to_string(end) + " s";
+      auto near = [&](const char* what, double fitted, double truth_value) {
+        EXPECT_NEAR(fitted / truth_value, 1.0, 0.02)
+            << what << ", " << where << ": fitted " << fitted << ", truth " << truth_value;
+      };
+      near("throttle air flow", m.flow, t.flow);
+      near("manifold pressure", m.pm, t.pm);
+      near("eta_v", m.eta_v, t.eta_v);
+      near("eta_i", m.eta_i, t.eta_i);
+      near("brake torque", m.torque, t.torque);
+      near("throttle angle", m.angle_deg, t.angle_deg);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 12);  // 3 phases x 4 cases (the common 2000 rpm phase in each)
+}
+
+TEST(FittedModelAgainstTruth, BundledEngineWithinTwoPercentAtEveryTable61PhaseEnd) {
+  synth::TruthModel truth;
+  truth.engine = synth::ReferenceEngineSpec();
+  ExpectFittedModelReproducesTruth(std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine",
+                                   truth);
+}
+
+TEST(FittedModelAgainstTruth, SecondEngineOfOtherGeometryAndCoefficients) {
+  // A 1.6 L engine: other bore, stroke, compression, manifold, throttle bore, and truth
+  // coefficients away from the bundled ones. Generator: synth::WriteCampaign, seed 20261216.
+  synth::TruthModel truth;
+  EngineSpec& e = truth.engine;
+  e = synth::ReferenceEngineSpec();
+  e.name = "second-engine";
+  e.bore = 0.079;
+  e.stroke = 0.0815;
+  e.compression_ratio = 10.5;
+  e.manifold_volume = 0.003;
+  e.inertia = 0.15;
+  e.throttle.bore = 0.056;
+  truth.ve_peak = 0.95;
+  truth.ve_peak_krpm = 4.4;
+  truth.ve_ripple_krpm = 1.9;
+  truth.eta_max = 0.38;
+  truth.fmep0_bar = 0.45;
+  truth.fmep1_bar = 0.09;
+  truth.backpressure_pa = 6e3;
+  truth.manifold_temperature = 310.0;
+  truth.inertia = 0.15;
+  truth.p6 = 0.30;
+  e.manifold_temperature = truth.manifold_temperature;
+  const fs::path dir = fs::path(::testing::TempDir()) / "second-engine";
+  fs::remove_all(dir);
+  synth::WriteCampaign(dir.string(), 20261216, truth);
+  ExpectFittedModelReproducesTruth(dir.string(), truth);
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -1,6 +1,7 @@
 #include "validation/validation.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,6 +14,11 @@
 
 namespace mvemcal {
 namespace {
+
+// A +/- cell: empty when not determined (NaN).
+std::string U95(double v, const char* format) {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string();
+}
 
 std::vector<OperatingPoint> PointsOf(const std::vector<DynoLog>& logs, int motoring) {
   std::vector<OperatingPoint> out;
@@ -38,8 +44,6 @@ MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
   return u;
 }
 
-// Replaces every parameter value of a slot entry (in the fit result JSON too).
-void SetValue(SlotParameters* s, size_t j, double v) { s->values[j] = v; }
 
 }  // namespace
 
@@ -71,24 +75,40 @@ std::vector<double> SteadyQuantities(const Mvem& model, double speed, const Mvem
   return Quantities(p.signals, p.manifold_pressure);
 }
 
-std::vector<double> DeltaMethodStd(const ParameterSet& params,
-                                   const std::function<std::vector<double>(const Mvem&)>& f) {
+DeltaMethodResult DeltaMethod(const ParameterSet& params,
+                              const std::function<std::vector<double>(const Mvem&)>& f) {
   const std::vector<double> base = f(Mvem::FromParameterSet(params));
   std::vector<double> var(base.size(), 0.0);
+  std::vector<std::map<std::string, std::vector<std::string>>> depends(base.size());
+  auto perturbed = [&](const std::string& name, size_t j, double h) {
+    ParameterSet plus = params, minus = params;
+    plus.slots[name].values[j] += h;
+    minus.slots[name].values[j] -= h;
+    return std::make_pair(f(Mvem::FromParameterSet(plus)), f(Mvem::FromParameterSet(minus)));
+  };
   for (const auto& [name, slot] : params.slots) {
     const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(base.size()), k);
     bool any = false;
     for (Eigen::Index j = 0; j < k; ++j) {
+      const size_t uj = static_cast<size_t>(j);
       const double sd = std::sqrt(std::max(0.0, slot.covariance(j, j)));
+      const bool undetermined = std::find(slot.undetermined.begin(), slot.undetermined.end(),
+                                          slot.names[uj]) != slot.undetermined.end();
+      if (undetermined) {
+        // Which quantities move with it (a relative step): their variance is not known.
+        const double h = 1e-6 * std::max(std::abs(slot.values[uj]), 1e-3);
+        const auto [yp, ym] = perturbed(name, uj, h);
+        for (size_t i = 0; i < base.size(); ++i) {
+          if (std::abs(yp[i] - ym[i]) > 1e-9 * std::max(std::abs(base[i]), 1e-300)) {
+            depends[i][name].push_back(slot.names[uj]);
+          }
+        }
+      }
       if (sd <= 0.0) continue;
       any = true;
       const double h = 1e-2 * sd;
-      ParameterSet plus = params, minus = params;
-      SetValue(&plus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] + h);
-      SetValue(&minus.slots[name], static_cast<size_t>(j), slot.values[static_cast<size_t>(j)] - h);
-      const std::vector<double> yp = f(Mvem::FromParameterSet(plus));
-      const std::vector<double> ym = f(Mvem::FromParameterSet(minus));
+      const auto [yp, ym] = perturbed(name, uj, h);
       for (size_t i = 0; i < base.size(); ++i) {
         J(static_cast<Eigen::Index>(i), j) = (yp[i] - ym[i]) / (2.0 * h);
       }
@@ -98,8 +118,21 @@ std::vector<double> DeltaMethodStd(const ParameterSet& params,
     for (size_t i = 0; i < base.size(); ++i)
       var[i] += V(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
   }
-  for (double& v : var) v = std::sqrt(std::max(0.0, v));
-  return var;
+  DeltaMethodResult out;
+  for (size_t i = 0; i < base.size(); ++i) {
+    std::string note;
+    for (const auto& [slot, names] : depends[i]) {
+      note += fmt::format("{}{}: {}", note.empty() ? "" : "; ", slot, fmt::join(names, " "));
+    }
+    out.std.push_back(note.empty() ? std::sqrt(std::max(0.0, var[i])) : NAN);
+    out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
+  }
+  return out;
+}
+
+std::vector<double> DeltaMethodStd(const ParameterSet& params,
+                                   const std::function<std::vector<double>(const Mvem&)>& f) {
+  return DeltaMethod(params, f).std;
 }
 
 std::vector<double> MonteCarloStd(const ParameterSet& params,
@@ -154,8 +187,8 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
   for (const auto& [name, slot] : params.slots) {
     if (!slot.undetermined.empty()) {
       result.notes.push_back(fmt::format(
-          "{}: {} of {} parameters have no standard error (the fit is rank deficient); their "
-          "uncertainty is not carried into the +/- columns",
+          "{}: {} of {} parameters have no standard error (the fit is rank deficient); every "
+          "+/- of a value that depends on them reads \"not determined\", not a number",
           name, slot.undetermined.size(), slot.values.size()));
     }
   }
@@ -191,8 +224,8 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
     }
     return out;
   };
-  std::vector<double> u_sim;
-  if (options.uncertainty) u_sim = DeltaMethodStd(params, steady_all);
+  DeltaMethodResult u_sim;
+  if (options.uncertainty) u_sim = DeltaMethod(params, steady_all);
   const size_t nq = Table61Quantities().size();
   for (size_t e = 0; e < ends.size(); ++e) {
     const PhaseEnd& pe = ends[e];
@@ -210,9 +243,10 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
       row.simulation = qs[q];
       row.experimental = qe[q];
       row.error_pct = ErrorPercent(qs[q], qe[q]);
-      if (!u_sim.empty()) {
-        row.simulation_u95 = 1.96 * u_sim[e * nq + q];
+      if (!u_sim.std.empty()) {
+        row.simulation_u95 = 1.96 * u_sim.std[e * nq + q];
         row.error_u95 = 100.0 * std::abs(qe[q]) / (qs[q] * qs[q]) * row.simulation_u95;
+        row.u95_note = u_sim.undetermined[e * nq + q];
       }
       result.table61.push_back(row);
     }
@@ -248,8 +282,8 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
     return out;
   };
   const std::vector<double> model_values = closure_all(fitted);
-  std::vector<double> u_closure;
-  if (options.uncertainty && !points.empty()) u_closure = DeltaMethodStd(params, closure_all);
+  DeltaMethodResult u_closure;
+  if (options.uncertainty && !points.empty()) u_closure = DeltaMethod(params, closure_all);
   for (size_t i = 0; i < points.size(); ++i) {
     const OperatingPoint& p = points[i];
     ClosurePoint c;
@@ -264,10 +298,10 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
     c.model_torque = model_values[3 * i + 2];
     c.ok = std::isfinite(c.model_pm);
     if (!c.ok) c.why = "no steady state at this angle and speed";
-    if (!u_closure.empty()) {
-      c.pm_u95 = 1.96 * u_closure[3 * i] * 1e-3;
-      c.flow_u95 = 1.96 * u_closure[3 * i + 1];
-      c.torque_u95 = 1.96 * u_closure[3 * i + 2];
+    if (!u_closure.std.empty()) {
+      c.pm_u95 = 1.96 * u_closure.std[3 * i] * 1e-3;
+      c.flow_u95 = 1.96 * u_closure.std[3 * i + 1];
+      c.torque_u95 = 1.96 * u_closure.std[3 * i + 2];
     }
     const std::string speed = c.speed_rpm < 2500    ? "low speed"
                               : c.speed_rpm <= 4500 ? "mid speed"
@@ -304,12 +338,13 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
         if (!std::isfinite(m) || m == 0.0) continue;
         const double e = (c.*(q.model) - m) / m * 100.0;
         abs_err.push_back(std::abs(e));
-        u.push_back(std::abs(c.*(q.u95) / m) * 100.0);
+        if (std::isfinite(c.*(q.u95))) u.push_back(std::abs(c.*(q.u95) / m) * 100.0);
         if (std::abs(e) > std::abs(worst)) worst = e;
       }
       if (abs_err.empty()) continue;
       result.closure.push_back({q.name, region, abs_err.size(), Quantile(abs_err, 0.5),
-                                Quantile(abs_err, 0.95), worst, Quantile(u, 0.5)});
+                                Quantile(abs_err, 0.95), worst,
+                                u.empty() ? NAN : Quantile(u, 0.5)});
     }
   }
   const size_t failed =
@@ -325,11 +360,13 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
 std::string Table61Csv(const std::vector<Table61Row>& rows) {
   std::string out =
       "quantity,unit,scenario,phase,time[s],simulation,simulation_u95,experimental,error_pct,"
-      "error_pct_u95\n";
+      "error_pct_u95,u95_note\n";
   for (const Table61Row& r : rows) {
-    out += fmt::format("{},{},{},{},{:g},{:.6g},{:.3g},{:.6g},{:.4g},{:.3g}\n", r.quantity, r.unit,
-                       r.scenario, r.phase, r.time, r.simulation, r.simulation_u95, r.experimental,
-                       r.error_pct, r.error_u95);
+    // Not determined: empty +/- cells and the reason, never a number.
+    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{:.6g},{:.4g},{},{}\n", r.quantity, r.unit,
+                       r.scenario, r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
+                       r.experimental, r.error_pct, U95(r.error_u95, "{:.3g}"),
+                       r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"");
   }
   return out;
 }
@@ -339,9 +376,11 @@ std::string Table61Markdown(const std::vector<Table61Row>& rows) {
       "| quantity | phase | simulation | +/- (95 %) | experimental | error % | +/- |\n"
       "|---|---|---|---|---|---|---|\n";
   for (const Table61Row& r : rows) {
-    out += fmt::format("| {} [{}] | {} | {:.4g} | {:.2g} | {:.4g} | {:.2f} | {:.2f} |\n",
-                       r.quantity, r.unit, r.phase, r.simulation, r.simulation_u95, r.experimental,
-                       r.error_pct, r.error_u95);
+    const std::string nd = "not determined";
+    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {:.4g} | {:.2f} | {} |\n", r.quantity,
+                       r.unit, r.phase, r.simulation,
+                       r.u95_note.empty() ? U95(r.simulation_u95, "{:.2g}") : nd, r.experimental,
+                       r.error_pct, r.u95_note.empty() ? U95(r.error_u95, "{:.2f}") : nd);
   }
   return out;
 }
@@ -351,8 +390,9 @@ std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
       "quantity,region,points,median_abs_error_pct,p95_abs_error_pct,worst_error_pct,"
       "median_u95_pct\n";
   for (const ClosureSummary& r : rows) {
-    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{:.3g}\n", r.quantity, r.region, r.points,
-                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct, r.median_u95_pct);
+    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{}\n", r.quantity, r.region, r.points,
+                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
+                       U95(r.median_u95_pct, "{:.3g}"));
   }
   return out;
 }
@@ -364,11 +404,11 @@ std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points) {
       "measured_torque[N*m],model_torque[N*m],model_torque_u95[N*m],status\n";
   for (const ClosurePoint& c : points) {
     out += fmt::format(
-        "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{:.3g},{:.5g},{:.5g},{:.3g},{:.5g},"
-        "{:.5g},{:.3g},{}\n",
-        c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm, c.pm_u95,
-        c.measured_flow, c.model_flow, c.flow_u95, c.measured_torque, c.model_torque, c.torque_u95,
-        c.ok ? "ok" : c.why);
+        "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{},{:.5g},{:.5g},{},{:.5g},"
+        "{:.5g},{},{}\n",
+        c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm,
+        U95(c.pm_u95, "{:.3g}"), c.measured_flow, c.model_flow, U95(c.flow_u95, "{:.3g}"),
+        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), c.ok ? "ok" : c.why);
   }
   return out;
 }
@@ -379,8 +419,10 @@ std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
       "median +/- % |\n|---|---|---|---|---|---|---|\n";
   for (const ClosureSummary& r : rows) {
     out +=
-        fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", r.quantity, r.region,
-                    r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct, r.median_u95_pct);
+        fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
+                    r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
+                    std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
+                                                    : std::string("not determined"));
   }
   return out;
 }

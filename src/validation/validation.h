@@ -41,6 +41,9 @@ struct Table61Row {
   double simulation = 0.0, experimental = 0.0, error_pct = 0.0;
   double simulation_u95 = 0.0;  // +/- of the simulation value (95 %, delta method)
   double error_u95 = 0.0;       // +/- of the error %
+  // Empty, or why the +/- is not determined (NaN above): the rank-deficient parameters the
+  // value depends on, "rank deficient: thermal: h1 h2 ...".
+  std::string u95_note;
 };
 
 struct ClosurePoint {
@@ -86,7 +89,16 @@ std::vector<double> SteadyQuantities(const Mvem& model, double speed, const Mvem
 const std::vector<std::pair<std::string, std::string>>& Table61Quantities();
 
 // Standard deviations of f(parameters) by the delta method over every slot's covariance
-// (central differences at 1e-2 standard errors); undetermined parameters contribute nothing.
+// (central differences at 1e-2 standard errors). A value that moves with a parameter the fit
+// left undetermined (rank deficient, no standard error) has no standard deviation: NaN, and
+// `undetermined` names those parameters by slot.
+struct DeltaMethodResult {
+  std::vector<double> std;
+  std::vector<std::string> undetermined;  // per value: empty, or "rank deficient: ..."
+};
+DeltaMethodResult DeltaMethod(const ParameterSet& params,
+                              const std::function<std::vector<double>(const Mvem&)>& f);
+// DeltaMethod(...).std.
 std::vector<double> DeltaMethodStd(const ParameterSet& params,
                                    const std::function<std::vector<double>(const Mvem&)>& f);
 // The same by Monte Carlo: `samples` parameter sets drawn from N(values, covariance) per slot.

@@ -122,11 +122,49 @@ TEST(Validation, DeltaMethodMatchesMonteCarlo) {
   const std::vector<double> delta = DeltaMethodStd(b.params, f);
   const std::vector<double> mc = MonteCarloStd(b.params, f, 2000, 7);
   ASSERT_EQ(delta.size(), mc.size());
+  size_t compared = 0;
   for (size_t q = 0; q < delta.size(); ++q) {
+    // Values that depend on the rank-deficient thermal parameters have no delta-method
+    // standard deviation (NaN; the Monte Carlo, drawing from the same covariance, leaves them
+    // out silently): compared where it is determined.
+    if (std::isnan(delta[q])) continue;
+    ++compared;
     // 2000 samples: the sample standard deviation is within ~3 % (1 sigma) of the truth;
     // allow 15 % for that and the mild nonlinearity.
     EXPECT_NEAR(delta[q], mc[q], 0.15 * mc[q] + 1e-12) << Table61Quantities()[q].first;
     EXPECT_GT(mc[q], 0.0) << Table61Quantities()[q].first;
+  }
+  EXPECT_GE(compared, 2u);
+}
+
+TEST(Validation, PlusMinusIsNotDeterminedWhereAValueDependsOnRankDeficientParameters) {
+  // The bundled thermal fit (the 22-parameter Hendricks eta_i with the losses) is rank
+  // deficient on these data: its fit says so, and leaves parameters without a standard
+  // error. A steady value that moves with them (eta_i, and the air flow and Pm that carry
+  // the load) has no +/-: NaN and the parameters named by slot, never a number that leaves
+  // them out. Net brake power at a loaded steady state equals the dyno load, whatever eta_i:
+  // its +/- is determined (by the load fit alone).
+  const Bundled& b = Get();
+  ASSERT_FALSE(b.params.at("thermal").undetermined.empty());
+  auto f = [](const Mvem& m) {
+    MvemInputs u;
+    u.ambient_pressure = m.engine().ambient_pressure;
+    u.ambient_temperature = m.engine().ambient_temperature;
+    return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
+  };
+  const DeltaMethodResult r = DeltaMethod(b.params, f);
+  const auto& q = Table61Quantities();
+  ASSERT_EQ(r.std.size(), q.size());
+  for (size_t i = 0; i < q.size(); ++i) {
+    if (q[i].first == "thermal efficiency" || q[i].first == "throttle air mass flow" ||
+        q[i].first == "manifold pressure") {
+      EXPECT_TRUE(std::isnan(r.std[i])) << q[i].first;
+      EXPECT_NE(r.undetermined[i].find("thermal: "), std::string::npos) << q[i].first;
+    }
+    if (q[i].first == "net (brake) power") {
+      EXPECT_TRUE(std::isfinite(r.std[i]) && r.std[i] > 0.0) << r.undetermined[i];
+      EXPECT_TRUE(r.undetermined[i].empty()) << r.undetermined[i];
+    }
   }
 }
 

@@ -9,16 +9,16 @@
 #include <map>
 #include <sstream>
 
-#include "model/common/error.h"
-#include "model/common/progress.h"
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "model/common/error.h"
+#include "model/common/progress.h"
+#include "model/engine/engine_spec.h"
 #include "model/forms/plausibility.h"
 #include "model/forms/registry.h"
 #include "model/params/parameter_set.h"
@@ -38,11 +38,8 @@ bool Usable(const FitResult& r) {
 
 FitResult FitSparkMap(const Dataset& dataset) {
   std::vector<OperatingPoint> points;
-  for (const DynoLog& log : dataset.LogsFor("thermal")) {
-    if (IsMotoring(log)) continue;
-    for (OperatingPoint& p : OperatingPoints(log, {})) {
-      if (p.mean.count("spark_advance") != 0) points.push_back(std::move(p));
-    }
+  for (OperatingPoint& p : SteadyPointsOf(dataset.LogsFor("thermal"), LogKind::kFired)) {
+    if (p.mean.count("spark_advance") != 0) points.push_back(std::move(p));
   }
   if (points.empty()) {
     throw InputError(dataset.directory, 0, 0,

@@ -6,8 +6,8 @@
 #include <array>
 #include <cmath>
 
-#include "model/common/error.h"
 #include "fitters/core/penalised.h"
+#include "model/common/error.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {

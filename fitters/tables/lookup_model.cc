@@ -23,22 +23,6 @@ std::vector<double> Linspace(double a, double b, int n) {
   return v;
 }
 
-// The steady points of the logs: motoring 1 the motoring logs only, 0 the fired ones, -1 all.
-std::vector<OperatingPoint> PointsOf(const std::vector<DynoLog>& logs, int motoring) {
-  std::vector<OperatingPoint> out;
-  for (const DynoLog& log : logs) {
-    const bool m = IsMotoring(log);
-    if ((motoring == 1 && !m) || (motoring == 0 && m)) continue;
-    for (OperatingPoint& p : OperatingPoints(log, {})) out.push_back(std::move(p));
-  }
-  return out;
-}
-
-double Mean(const OperatingPoint& p, const std::string& q, double fallback) {
-  const auto it = p.mean.find(q);
-  return it == p.mean.end() ? fallback : it->second;
-}
-
 }  // namespace
 
 Mvem LookupTableModel(const Dataset& dataset) {
@@ -78,15 +62,16 @@ Mvem LookupTableModel(const Dataset& dataset) {
     SlotFitRequest r;
     r.slot = "ve";
     r.form = "ve.map";
-    const FitResult fit = FitSlot(PointsOf(need("ve"), 0), e, r);
+    const FitResult fit = FitSlot(SteadyPointsOf(need("ve"), LogKind::kFired), e, r);
     std::vector<double> cells;
     for (const ParameterEstimate& p : fit.params) cells.push_back(p.value);
     m.ve() = SlotFunction::Table2D("eta_v table", SimSignal::kEngineSpeed,
                                    SimSignal::kManifoldPressure, speed_nodes, pm_nodes, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
-  std::vector<OperatingPoint> motoring = PointsOf(dataset.LogsFor("friction"), 1);
-  if (motoring.empty()) motoring = PointsOf(dataset.LogsFor("pumping"), 1);
+  std::vector<OperatingPoint> motoring =
+      SteadyPointsOf(dataset.LogsFor("friction"), LogKind::kMotoring);
+  if (motoring.empty()) motoring = SteadyPointsOf(dataset.LogsFor("pumping"), LogKind::kMotoring);
   if (motoring.empty()) {
     throw InputError(dataset.directory, 0, 0,
                      "the lookup-table model needs a motoring (fuel cut) log for the losses");
@@ -107,9 +92,9 @@ Mvem LookupTableModel(const Dataset& dataset) {
   {
     std::vector<double> x, y, z;
     double signals[kSimSignals] = {};
-    for (const OperatingPoint& p : PointsOf(need("thermal"), 0)) {
+    for (const OperatingPoint& p : SteadyPointsOf(need("thermal"), LogKind::kFired)) {
       const double n = p.mean.at("engine_speed"), pm = p.mean.at("manifold_pressure");
-      const double lambda = Mean(p, "lambda", 1.0);
+      const double lambda = MeanOr(p, "lambda", 1.0);
       const double fuel = p.mean.count("fuel_mass_flow") != 0
                               ? p.mean.at("fuel_mass_flow")
                               : p.mean.at("air_mass_flow") / (lambda * e.fuel.stoichiometric_afr);
@@ -127,7 +112,7 @@ Mvem LookupTableModel(const Dataset& dataset) {
   }
   {
     std::map<double, std::pair<double, int>> by_speed;
-    for (const OperatingPoint& p : PointsOf(need("load"), -1)) {
+    for (const OperatingPoint& p : SteadyPointsOf(need("load"), LogKind::kAll)) {
       auto& [sum, count] = by_speed[p.mean.at("engine_speed")];
       sum += p.mean.at("load_power");
       ++count;

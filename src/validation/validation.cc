@@ -7,10 +7,10 @@
 #include <cmath>
 #include <map>
 
-#include "model/common/error.h"
-#include "model/common/quantile.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
+#include "model/common/error.h"
+#include "model/common/quantile.h"
 
 namespace mvemcal {
 namespace {
@@ -20,30 +20,14 @@ std::string U95(double v, const char* format) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string();
 }
 
-std::vector<OperatingPoint> PointsOf(const std::vector<DynoLog>& logs, int motoring) {
-  std::vector<OperatingPoint> out;
-  for (const DynoLog& log : logs) {
-    const bool m = IsMotoring(log);
-    if ((motoring == 1 && !m) || (motoring == 0 && m)) continue;
-    for (OperatingPoint& p : OperatingPoints(log, {})) out.push_back(std::move(p));
-  }
-  return out;
-}
-
-double Mean(const OperatingPoint& p, const std::string& q, double fallback) {
-  const auto it = p.mean.find(q);
-  return it == p.mean.end() ? fallback : it->second;
-}
-
 MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
   MvemInputs u;
-  u.lambda = Mean(p, "lambda", 1.0);
-  u.spark_advance = Mean(p, "spark_advance", NAN);
-  u.ambient_pressure = Mean(p, "ambient_pressure", m.engine().ambient_pressure);
-  u.ambient_temperature = Mean(p, "ambient_temperature", m.engine().ambient_temperature);
+  u.lambda = MeanOr(p, "lambda", 1.0);
+  u.spark_advance = MeanOr(p, "spark_advance", NAN);
+  u.ambient_pressure = MeanOr(p, "ambient_pressure", m.engine().ambient_pressure);
+  u.ambient_temperature = MeanOr(p, "ambient_temperature", m.engine().ambient_temperature);
   return u;
 }
-
 
 }  // namespace
 
@@ -175,8 +159,8 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
   return sd;
 }
 
-ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
-                          const Dataset& dataset, const ValidationOptions& options) {
+ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
+                          const ValidationOptions& options) {
   ValidationResult result;
   const Mvem fitted = Mvem::FromParameterSet(params);
   // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
@@ -264,7 +248,7 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
   // Closure over the measured fired operating points.
   std::vector<OperatingPoint> points;
   for (const char* slot : {"thermal", "ve"}) {
-    for (OperatingPoint& p : PointsOf(dataset.LogsFor(slot), 0)) {
+    for (OperatingPoint& p : SteadyPointsOf(dataset.LogsFor(slot), LogKind::kFired)) {
       if (p.mean.count("throttle_angle") == 0 || p.mean.count("brake_torque") == 0) continue;
       points.push_back(std::move(p));
     }
@@ -291,7 +275,7 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
     c.speed_rpm = p.mean.at("engine_speed") * kRadPerSecToRpm;
     c.angle_deg = p.mean.at("throttle_angle") * kRadToDeg;
     c.measured_pm = p.mean.at("manifold_pressure") * 1e-3;
-    c.measured_flow = Mean(p, "air_mass_flow", NAN);
+    c.measured_flow = MeanOr(p, "air_mass_flow", NAN);
     c.measured_torque = p.mean.at("brake_torque");
     c.model_pm = model_values[3 * i] * 1e-3;
     c.model_flow = model_values[3 * i + 1];
@@ -390,9 +374,9 @@ std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
       "quantity,region,points,median_abs_error_pct,p95_abs_error_pct,worst_error_pct,"
       "median_u95_pct\n";
   for (const ClosureSummary& r : rows) {
-    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{}\n", r.quantity, r.region, r.points,
-                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                       U95(r.median_u95_pct, "{:.3g}"));
+    out +=
+        fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{}\n", r.quantity, r.region, r.points,
+                    r.median_abs_pct, r.p95_abs_pct, r.worst_pct, U95(r.median_u95_pct, "{:.3g}"));
   }
   return out;
 }
@@ -418,11 +402,10 @@ std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
       "| quantity | region | points | median abs error % | p95 abs error % | worst error % | "
       "median +/- % |\n|---|---|---|---|---|---|---|\n";
   for (const ClosureSummary& r : rows) {
-    out +=
-        fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
-                    r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                    std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
-                                                    : std::string("not determined"));
+    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
+                       r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
+                       std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
+                                                       : std::string("not determined"));
   }
   return out;
 }

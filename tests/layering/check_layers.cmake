@@ -10,14 +10,13 @@ if(NOT DEFINED ROOT)
   message(FATAL_ERROR "check_layers: set -DROOT=<source tree>")
 endif()
 
-# The layer a file lives in, from its path relative to ROOT.
-function(file_layer rel out)
-  foreach(pair "src/model/;model" "src/data/;data" "src/sim/;sim" "fitters/;estimation"
-               "src/validation/;validation" "src/report/;report" "src/export/;report"
-               "src/app/;app")
+# The layer of a path: the layer of the first "prefix;layer" pair whose prefix starts it.
+function(layer_of path out)
+  foreach(pair IN LISTS ARGN)
+    string(REPLACE ":" ";" pair "${pair}")
     list(GET pair 0 prefix)
     list(GET pair 1 layer)
-    string(FIND "${rel}" "${prefix}" at)
+    string(FIND "${path}" "${prefix}" at)
     if(at EQUAL 0)
       set(${out} ${layer} PARENT_SCOPE)
       return()
@@ -26,20 +25,11 @@ function(file_layer rel out)
   set(${out} "" PARENT_SCOPE)
 endfunction()
 
-# The layer an include names, from its first path components.
-function(include_layer inc out)
-  foreach(pair "model/;model" "mvemcal/;model" "data/;data" "sim/;sim" "fitters/;estimation"
-               "validation/;validation" "report/;report" "export/;report" "app/;app")
-    list(GET pair 0 prefix)
-    list(GET pair 1 layer)
-    string(FIND "${inc}" "${prefix}" at)
-    if(at EQUAL 0)
-      set(${out} ${layer} PARENT_SCOPE)
-      return()
-    endif()
-  endforeach()
-  set(${out} "" PARENT_SCOPE)
-endfunction()
+# Where files live (relative to ROOT), and what includes name (from the include roots).
+set(file_folders src/model/:model src/data/:data src/sim/:sim fitters/:estimation
+    src/validation/:validation src/report/:report src/export/:report src/app/:app)
+set(include_folders model/:model mvemcal/:model data/:data sim/:sim fitters/:estimation
+    validation/:validation report/:report export/:report app/:app)
 
 set(allowed_model model)
 set(allowed_data model data)
@@ -54,7 +44,7 @@ file(GLOB_RECURSE files RELATIVE "${ROOT}" "${ROOT}/src/*.h" "${ROOT}/src/*.cc"
 set(errors "")
 set(checked 0)
 foreach(rel IN LISTS files)
-  file_layer("${rel}" layer)
+  layer_of("${rel}" layer ${file_folders})
   if(layer STREQUAL "")
     string(APPEND errors "${rel}: not in any layer's folder\n")
     continue()
@@ -63,7 +53,7 @@ foreach(rel IN LISTS files)
   file(READ "${ROOT}/${rel}" text)
   foreach(line IN LISTS lines)
     string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*\"([^\"]*)\".*" "\\1" inc "${line}")
-    include_layer("${inc}" target)
+    layer_of("${inc}" target ${include_folders})
     math(EXPR checked "${checked} + 1")
     if(target STREQUAL "")
       string(APPEND errors "${rel}: #include \"${inc}\" names no layer (write it from its layer's folder: model/..., data/..., sim/..., fitters/..., validation/..., report/..., app/...)\n")

@@ -9,9 +9,6 @@
 #include <set>
 #include <thread>
 
-#include "model/common/atomic_file.h"
-#include "model/common/error.h"
-#include "model/common/progress.h"
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
@@ -19,6 +16,9 @@
 #include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/tables/lookup_model.h"
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "model/common/progress.h"
 #include "model/forms/maps.h"
 #include "mvemcal/version.h"
 #include "report/compare_report.h"

@@ -85,4 +85,21 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
   return uses;
 }
 
+std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, LogKind kind) {
+  std::vector<OperatingPoint> out;
+  for (const DynoLog& log : logs) {
+    const bool motoring = IsMotoring(log);
+    if ((kind == LogKind::kMotoring && !motoring) || (kind == LogKind::kFired && motoring)) {
+      continue;
+    }
+    for (OperatingPoint& p : OperatingPoints(log, {})) out.push_back(std::move(p));
+  }
+  return out;
+}
+
+double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback) {
+  const auto it = p.mean.find(quantity);
+  return it == p.mean.end() ? fallback : it->second;
+}
+
 }  // namespace mvemcal

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/steady_state.h"
 
 namespace mvemcal {
 
@@ -27,5 +28,13 @@ const std::vector<std::string>& FitSlots();
 bool IsMotoring(const DynoLog& log);
 
 std::vector<LogUse> LogUses(const DynoLog& log);
+
+// The steady operating points (default windows) of the logs of a kind: the fired ones (not
+// motoring), the motoring ones, or all.
+enum class LogKind { kAll, kFired, kMotoring };
+std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, LogKind kind);
+
+// A point's mean of a quantity, or `fallback` when its log lacks it.
+double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback);
 
 }  // namespace mvemcal

@@ -78,9 +78,8 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
     s->lambda = Quantity(j["lambda"], Dimension::kDimensionless, "lambda", path);
   if (j.contains("spark_advance")) {
     s->spark_mbt = j["spark_advance"] == "mbt";
-    s->spark_advance = s->spark_mbt ? NAN
-                                    : Quantity(j["spark_advance"], Dimension::kAngle,
-                                               "spark_advance", path);
+    s->spark_advance =
+        s->spark_mbt ? NAN : Quantity(j["spark_advance"], Dimension::kAngle, "spark_advance", path);
   }
   if (j.contains("egr_flow")) {
     s->egr_flow = Quantity(j["egr_flow"], Dimension::kMassFlow, "egr_flow", path);

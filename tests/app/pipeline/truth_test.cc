@@ -58,9 +58,9 @@ Steady TruthSteady(const synth::TruthModel& truth, double w, double load) {
 }
 
 // Runs the pipeline on `dataset`, then every default scenario's phase ends against the truth.
-void ExpectFittedModelReproducesTruth(const std::string& dataset,
-                                      const synth::TruthModel& truth) {
-  const fs::path out = fs::path(::testing::TempDir()) / ("truth_" + fs::path(dataset).filename().string());
+void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::TruthModel& truth) {
+  const fs::path out =
+      fs::path(::testing::TempDir()) / ("truth_" + fs::path(dataset).filename().string());
   fs::remove_all(out);
   RunOptions o;
   o.dataset = dataset;
@@ -102,8 +102,8 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset,
 TEST(FittedModelAgainstTruth, BundledEngineWithinTwoPercentAtEveryTable61PhaseEnd) {
   synth::TruthModel truth;
   truth.engine = synth::ReferenceEngineSpec();
-  ExpectFittedModelReproducesTruth(std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine",
-                                   truth);
+  ExpectFittedModelReproducesTruth(
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine", truth);
 }
 
 TEST(FittedModelAgainstTruth, SecondEngineOfOtherGeometryAndCoefficients) {

@@ -263,6 +263,12 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
 
 void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
                         const Eigen::MatrixXd& cov, bool full_rank, double dof, FitResult* result) {
+  FillParameterTable(specs, values, cov, std::vector<bool>(specs.size(), full_rank), dof, result);
+}
+
+void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
+                        const Eigen::MatrixXd& cov, const std::vector<bool>& estimable, double dof,
+                        FitResult* result) {
   const size_t k_all = specs.size();
   double t_quantile = std::numeric_limits<double>::quiet_NaN();
   std::unique_ptr<boost::math::students_t_distribution<double>> t_dist;
@@ -282,7 +288,7 @@ void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vect
     const double width = std::max(std::abs(e.value), 1.0) * 1e-9;
     e.at_bound = !e.fixed && ((std::isfinite(e.lower) && std::abs(e.value - e.lower) <= width) ||
                               (std::isfinite(e.upper) && std::abs(e.upper - e.value) <= width));
-    if (!e.fixed && full_rank && dof > 0) {
+    if (!e.fixed && estimable[j] && dof > 0) {
       e.std_error =
           std::sqrt(std::max(0.0, cov(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(j))));
       e.ci_low = e.value - t_quantile * e.std_error;
@@ -339,6 +345,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   Eigen::MatrixXd cov =
       Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
   result->rank = 0;
+  // Which parameters no undetermined direction involves: their projection on the null space.
+  std::vector<double> null_weight(k, 0.0);
   if (k > 0) {
     // R'R = (J S)'(J S) over the free columns: its SVD gives the singular values and right
     // vectors of the scaled Jacobian.
@@ -353,6 +361,8 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
       } else {
         // A direction the data cannot determine: name the combination.
         const Eigen::VectorXd v = svd.matrixV().col(i);
+        for (size_t c = 0; c < k; ++c)
+          null_weight[c] += v(static_cast<Eigen::Index>(c)) * v(static_cast<Eigen::Index>(c));
         std::vector<std::pair<double, size_t>> parts;
         for (size_t c = 0; c < k; ++c)
           parts.push_back({std::abs(v(static_cast<Eigen::Index>(c))), c});
@@ -388,7 +398,11 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
         fmt::format("AICc and BIC count the {} identifiable directions, not the {} parameters",
                     result->rank, k));
   }
-  FillParameterTable(specs, values, cov, result->rank == static_cast<int>(k), dof, result);
+  // A parameter whose unit vector lies in the row space (null-space weight below 1e-8) is
+  // estimable, and the pseudo-inverse gives its variance.
+  std::vector<bool> estimable(k_all, false);
+  for (size_t c = 0; c < k; ++c) estimable[free[c]] = null_weight[c] < 1e-8;
+  FillParameterTable(specs, values, cov, estimable, dof, result);
   if (dof <= 0) {
     result->warnings.push_back(fmt::format(
         "{} observations for {} free parameters: no degrees of freedom for errors", n, k));

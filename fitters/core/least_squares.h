@@ -108,6 +108,12 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
 // and warnings, the correlation matrix. Errors are left NaN when !full_rank or dof <= 0.
 void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
                         const Eigen::MatrixXd& cov, bool full_rank, double dof, FitResult* result);
+// The same with a flag per parameter: a rank-deficient fit still determines the parameters
+// that no undetermined combination involves (their unit vector lies in the row space of the
+// Jacobian); those keep their errors, the others are left NaN.
+void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
+                        const Eigen::MatrixXd& cov, const std::vector<bool>& estimable,
+                        double dof, FitResult* result);
 
 // The same from the normal equations: gram = J'J over all parameters (n observations), the
 // RSS and the total sum of squares, for fast paths that never hold J.

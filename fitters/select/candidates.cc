@@ -41,10 +41,25 @@ std::vector<double> Values(const FitResult& fit) {
 }
 
 std::vector<std::string> Check(const FormInfo& form, const std::vector<double>& params,
-                               const Constants& c) {
+                               const Constants& c, const InputEnvelope& envelope = {}) {
   std::vector<std::string> out;
-  for (const Finding& f : CheckPlausibility(form, params, c).findings) {
+  for (const Finding& f : CheckPlausibility(form, params, c, envelope).findings) {
     out.push_back(form.id + ": " + f.message);
+  }
+  return out;
+}
+
+// The data's own envelope: every quantity's [min, max] over the operating points.
+InputEnvelope DataEnvelope(const std::vector<OperatingPoint>& points) {
+  InputEnvelope out;
+  for (const OperatingPoint& p : points) {
+    for (const auto& [name, value] : p.mean) {
+      auto [it, fresh] = out.try_emplace(name, value, value);
+      if (!fresh) {
+        it->second.first = std::min(it->second.first, value);
+        it->second.second = std::max(it->second.second, value);
+      }
+    }
   }
   return out;
 }
@@ -274,6 +289,9 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   problem.slot = slot;
   auto shared_points = std::make_shared<const std::vector<OperatingPoint>>(points);
   const Constants c = engine.FormConstants();
+  // Physics checks over the data's own envelope (a form need not hold where nothing was
+  // measured: the gas-exchange pumping is rightly negative above ambient pressure).
+  const InputEnvelope envelope = DataEnvelope(points);
   std::vector<SlotFitRequest> requests;
   Slot form_slot;
   if (slot == "ve") {
@@ -286,18 +304,20 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     problem.metric = "brake power residual [W]";
     problem.notes.push_back(
         selection.fixed_losses.empty()
-            ? "eta_i fitted jointly with friction.hendricks and pumping.hendricks (Willans)"
-            : "eta_i fitted with the losses held at the motoring fit");
+            ? fmt::format("eta_i fitted jointly with {} and {} on the fired and the motoring "
+                          "points in one problem (motoring: brake = -(friction + pumping))",
+                          selection.friction_form, selection.pumping_form)
+            : "eta_i fitted with the losses held at the given values");
   } else if (slot == "friction") {
     form_slot = Slot::kFriction;
     problem.response = "loss power, motoring [W]";
     problem.metric = "loss power residual [W]";
-    problem.notes.push_back("each friction form fitted with pumping.hendricks");
+    problem.notes.push_back("each friction form fitted with " + selection.pumping_form);
   } else if (slot == "pumping") {
     form_slot = Slot::kPumping;
     problem.response = "loss power, motoring [W]";
     problem.metric = "loss power residual [W]";
-    problem.notes.push_back("each pumping form fitted with friction.hendricks");
+    problem.notes.push_back("each pumping form fitted with " + selection.friction_form);
   } else if (slot == "load") {
     form_slot = Slot::kLoad;
     problem.response = "load power [W]";
@@ -311,6 +331,8 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   for (const FormInfo* f : FormsOf(form_slot)) {
     if (!Selected(selection, f->id)) continue;
     SlotFitRequest r;
+    r.friction_form = selection.friction_form;
+    r.pumping_form = selection.pumping_form;
     if (slot == "friction") {
       r.slot = "losses";
       r.friction_form = f->id;
@@ -328,6 +350,8 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   for (const std::string& text : selection.expressions) {
     SlotFitRequest r;
     r.slot = slot == "friction" || slot == "pumping" ? "losses" : slot;
+    r.friction_form = selection.friction_form;
+    r.pumping_form = selection.pumping_form;
     std::shared_ptr<const FormInfo> f =
         MakeExpressionForm(text, form_slot, StartValuesFor(text, selection.start));
     if (slot == "friction") {
@@ -371,7 +395,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
       return PredictSlot(*shared_points, *engine_copy, r, Values(fit));
     };
-    cand.check = [engine_copy, r, c](const FitResult& fit) {
+    cand.check = [engine_copy, r, c, envelope](const FitResult& fit) {
       const SlotProblem p = BuildSlotProblem({}, *engine_copy, r);
       const std::vector<double> v = Values(fit);
       std::vector<std::string> out;
@@ -381,7 +405,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
             Check(*part.form,
                   std::vector<double>(
                       first, first + static_cast<std::ptrdiff_t>(part.form->params.size())),
-                  c);
+                  c, envelope);
         out.insert(out.end(), f.begin(), f.end());
       }
       return out;
@@ -419,14 +443,20 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
     }
     points = std::move(motoring);
   } else if (slot == "thermal") {
-    if (!motoring.empty() && selection.fixed_losses.empty()) {
-      SlotFitRequest losses;
-      losses.slot = "losses";
-      const FitResult fit = FitSlot(motoring, engine, losses);
-      for (const ParameterEstimate& p : fit.params) selection.fixed_losses[p.name] = p.value;
-      note = fmt::format("losses from the {} motoring points: {}", motoring.size(), fit.form_id);
-    }
+    // One problem: the fired points identify eta_i against the losses, the motoring points
+    // (no fuel: brake = -(friction + pumping)) the losses themselves.
+    note = fmt::format("{} fired and {} motoring points", fired.size(), motoring.size());
     points = std::move(fired);
+    if (selection.fixed_losses.empty()) {
+      for (OperatingPoint& p : motoring) {
+        // A fuel cut, also where only the metadata says so. eta_i is multiplied by the zero
+        // fuel power there: its combustion inputs only need a value.
+        p.mean["fuel_mass_flow"] = 0.0;
+        p.mean.try_emplace("spark_advance", 0.0);
+        p.mean.try_emplace("lambda", 1.0);
+        points.push_back(std::move(p));
+      }
+    }
   } else {
     points = std::move(fired);
     for (OperatingPoint& p : motoring) points.push_back(std::move(p));

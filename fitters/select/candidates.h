@@ -27,7 +27,12 @@ struct CandidateSelection {
   std::vector<std::string> expressions;    // "g = ...", "f = ..."
   std::map<std::string, double> start;     // start values of the expressions' parameters
   std::string pressure_g_form = "g.cos3";  // the g of the pressure comparison
-  // Loss parameters held fixed in the thermal comparison (from a motoring fit).
+  // The loss forms: fitted jointly with every eta_i candidate in the thermal comparison
+  // (fired and motoring points in one problem), and each the companion of the other's
+  // comparison (friction forms with `pumping_form`, pumping forms with `friction_form`).
+  std::string friction_form = "friction.hendricks";
+  std::string pumping_form = "pumping.gas_exchange";
+  // Loss parameters to hold fixed in the thermal comparison instead (none by default).
   std::map<std::string, double> fixed_losses;
 };
 

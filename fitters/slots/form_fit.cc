@@ -79,11 +79,19 @@ double Need(const OperatingPoint& p, const std::string& q, const std::string& sl
   return it->second;
 }
 
-std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const std::string& slot) {
+// A form's inputs at a point; lambda 1 and the engine's ambient where the log has none.
+std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const EngineSpec& engine,
+                             const std::string& slot) {
   std::vector<double> x;
   for (const Signal& s : f.inputs) {
-    if (s.name == "lambda" && p.mean.count("lambda") == 0) {
+    if (p.mean.count(s.name) != 0) {
+      x.push_back(p.mean.at(s.name));
+    } else if (s.name == "lambda") {
       x.push_back(1.0);
+    } else if (s.name == "ambient_pressure") {
+      x.push_back(engine.ambient_pressure);
+    } else if (s.name == "ambient_temperature") {
+      x.push_back(engine.ambient_temperature);
     } else {
       x.push_back(Need(p, s.name, slot));
     }
@@ -202,7 +210,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   auto add_term = [&](const FormInfo& f, double sign, bool fuel) {
     Term t{&f, specs.size(), sign, fuel, {}};
     problem.parts.push_back({&f, specs.size()});
-    for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, request.slot));
+    for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, engine, request.slot));
     for (const Parameter& q : f.params) {
       ParameterSpec s{q.name, q.unit, q.value, q.lower, q.upper, false};
       if (auto it = request.fixed.find(q.name); it != request.fixed.end()) {

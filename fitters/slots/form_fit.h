@@ -27,7 +27,8 @@ struct SlotFitRequest {
   std::string slot;  // ve, load, losses, thermal
   std::string form;  // ve / load / thermal form id
   std::string friction_form = "friction.hendricks";
-  std::string pumping_form = "pumping.hendricks";
+  // The physics' sign by default (4.82's regression goes negative below 4.7 krpm).
+  std::string pumping_form = "pumping.gas_exchange";
   // User-defined forms (fitters/expression/expression_form.h) instead of `form`,
   // `friction_form` or `pumping_form`.
   std::shared_ptr<const FormInfo> custom_form, custom_friction, custom_pumping;

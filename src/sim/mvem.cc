@@ -134,7 +134,14 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
   m.eta_i_ = FromRef(eta, Take(th, eta->params.size(), &offset, set));
   m.hendricks_mbt_ = eta->id == "eta_i.hendricks";
-  if (set.has("losses")) {
+  // The thermal fit's own losses when it has them (fitted with eta_i in one problem, from the
+  // fired and the motoring points), else the "losses" slot (a motoring fit).
+  if (parts.size() == 3) {
+    const FormRef fr = Form(parts[1], Slot::kFriction, set, "thermal");
+    const FormRef pu = Form(parts[2], Slot::kPumping, set, "thermal");
+    m.friction_ = FromRef(fr, Take(th, fr->params.size(), &offset, set));
+    m.pumping_ = FromRef(pu, Take(th, pu->params.size(), &offset, set));
+  } else if (set.has("losses")) {
     const SlotParameters& lo = set.at("losses");
     const std::vector<std::string> lp = SplitFormId(lo.form_id, '+');
     if (lp.size() != 2) {
@@ -146,11 +153,6 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
     const FormRef pu = Form(lp[1], Slot::kPumping, set, "losses");
     m.friction_ = FromRef(fr, Take(lo, fr->params.size(), &o, set));
     m.pumping_ = FromRef(pu, Take(lo, pu->params.size(), &o, set));
-  } else if (parts.size() == 3) {
-    const FormRef fr = Form(parts[1], Slot::kFriction, set, "thermal");
-    const FormRef pu = Form(parts[2], Slot::kPumping, set, "thermal");
-    m.friction_ = FromRef(fr, Take(th, fr->params.size(), &offset, set));
-    m.pumping_ = FromRef(pu, Take(th, pu->params.size(), &offset, set));
   } else {
     throw InputError(set.source, 0, 0,
                      "the parameter set has no losses: neither a \"losses\" slot nor a thermal "

@@ -86,8 +86,8 @@ class Mvem {
   enum class Manifold { kIsothermal, kAdiabatic };
 
   Mvem() = default;
-  // The fitted model of a parameter set (slots throttle, ve, thermal, losses or the thermal
-  // fit's own losses, load); InputError when a slot the simulator needs is missing.
+  // The fitted model of a parameter set (slots throttle, ve, thermal with its own losses or a
+  // "losses" slot, load); InputError when a slot the simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
   // Only the slots the set has (throttle, ve, ...), the others left empty: for fitters of the
   // dynamics that need some sub-models (the manifold's: throttle and ve).
@@ -217,6 +217,7 @@ class Mvem {
                    : T(u.lambda);
     sig[static_cast<int>(SimSignal::kLambda)] = s.lambda;
     s.eta_i = eta_i_(c_, sig);
+    sig[static_cast<int>(SimSignal::kEngineFlow)] = s.engine_flow;
     s.friction_power = friction_(c_, sig);
     s.pumping_power = pumping_.empty() ? T(0.0) : pumping_(c_, sig);
     {

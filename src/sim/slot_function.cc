@@ -21,6 +21,7 @@ SimSignal SimSignalFromName(const std::string& name, const std::string& form_id)
       {"ambient_temperature", SimSignal::kAmbientTemperature},
       {"throttle_angle", SimSignal::kThrottleAngle},
       {"pressure_ratio", SimSignal::kPressureRatio},
+      {"air_mass_flow", SimSignal::kEngineFlow},
   };
   for (const auto& [n, s] : kNames) {
     if (name == n) return s;

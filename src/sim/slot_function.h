@@ -24,6 +24,7 @@ enum class SimSignal {
   kAmbientTemperature,
   kThrottleAngle,
   kPressureRatio,
+  kEngineFlow,  // the engine's air mass flow (a log's air_mass_flow at a steady point)
   kCount
 };
 inline constexpr int kSimSignals = static_cast<int>(SimSignal::kCount);

@@ -163,6 +163,7 @@ TEST(Compare, VeTruthRanksFirstAmongRegressionsAndMap) {
 TEST(Compare, ThermalTruthRanksFirstWithKnownLosses) {
   const EngineSpec e = synth::ReferenceEngineSpec();
   CandidateSelection selection;
+  selection.pumping_form = "pumping.hendricks";  // the data's losses
   for (const char* id : {"friction.hendricks", "pumping.hendricks"}) {
     const FormInfo& f = *FindForm(id);
     for (const Parameter& p : f.params) selection.fixed_losses[p.name] = p.value;
@@ -263,8 +264,13 @@ TEST(Compare, FrictionAndPumpingFromMotoringRecoverTheNoise) {
       points.push_back(p);
     }
   }
+  // The data's forms: each compared with the other as its companion.
+  CandidateSelection selection;
+  selection.forms = {"friction.hendricks", "pumping.hendricks"};
+  selection.pumping_form = "pumping.hendricks";
   for (const char* slot : {"friction", "pumping"}) {
-    const ComparisonResult r = Compare(SlotComparison(slot, points, e, {}), CompareOptions{});
+    const ComparisonResult r =
+        Compare(SlotComparison(slot, points, e, selection), CompareOptions{});
     ASSERT_EQ(r.ranked.size(), 1u) << slot;
     EXPECT_EQ(r.ranked.front().id, "friction.hendricks+pumping.hendricks");
     EXPECT_NEAR(r.ranked.front().cv_rmse, 50.0, 10.0) << slot;

@@ -119,6 +119,7 @@ TEST(FormFit, LossAndLoadIntervalsCoverTheTruth) {
     }
     SlotFitRequest losses;
     losses.slot = "losses";
+    losses.pumping_form = "pumping.hendricks";  // the data's form
     const FitResult l = FitSlot(motoring, e, losses);
     const double truth[] = {friction[0], friction[1], friction[2], pumping[0], pumping[1]};
     for (size_t j = 0; j < 5; ++j) {
@@ -181,6 +182,7 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
   SlotFitRequest losses;
   losses.slot = "losses";
+  losses.pumping_form = "pumping.hendricks";  // the data's form
   const FitResult l = FitSlot(OperatingPoints(Bundled("motoring.csv", engine), {}), engine, losses);
   EXPECT_TRUE(l.converged) << l.solver_summary;
   EXPECT_GT(l.stats.r2, 0.95);
@@ -200,6 +202,7 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   EXPECT_GT(v.stats.r2, 0.5);
   SlotFitRequest thermal;
   thermal.slot = "thermal";
+  thermal.pumping_form = "pumping.hendricks";
   thermal.form = "eta_i.chang";
   // Losses from the motoring fit, held fixed.
   for (const ParameterEstimate& p : l.params) thermal.fixed[p.name] = p.value;
@@ -259,6 +262,7 @@ TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
   }
   SlotFitRequest losses;
   losses.slot = "losses";
+  losses.pumping_form = "pumping.hendricks";  // the data's form
   SlotFitRequest user_losses = losses;
   user_losses.custom_friction = MakeExpressionForm(
       "friction_power = n_krpm*(f0 + n_krpm*(f1 + n_krpm*f2))", Slot::kFriction, {});
@@ -332,6 +336,7 @@ TEST(FormFit, ThermalWillansIntervalsCoverTheTruth) {
     }
     SlotFitRequest r;
     r.slot = "thermal";
+    r.pumping_form = "pumping.hendricks";  // the data's form
     r.form = "eta_i.hendricks";
     for (size_t j = 0; j < th->params.size(); ++j) {
       const std::string& name = th->params[j].name;

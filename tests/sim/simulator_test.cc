@@ -282,10 +282,13 @@ TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
   const ParameterSet registered = LoadParameterSet(path);
   ParameterSet user = registered;
   ASSERT_EQ(user.slots.at("load").form_id, "load.cubic");
-  ASSERT_EQ(user.slots.at("losses").form_id, "friction.hendricks+pumping.hendricks");
+  // The simulator takes the thermal fit's own losses (fitted with eta_i in one problem).
+  ASSERT_EQ(user.slots.at("thermal").form_id,
+            "eta_i.hendricks-friction.hendricks-pumping.gas_exchange");
   user.slots.at("load").form_id = "expr{load_power = p6*n_krpm^3}";
-  user.slots.at("losses").form_id =
-      "expr{friction_power = n_krpm*(f0 + n_krpm*(f1 - n_krpm*(-f2)))}+pumping.hendricks";
+  user.slots.at("thermal").form_id =
+      "eta_i.hendricks-expr{friction_power = n_krpm*(f0 + n_krpm*(f1 - n_krpm*(-f2)))}-"
+      "pumping.gas_exchange";
   const Mvem a = Mvem::FromParameterSet(registered);
   const Mvem b = Mvem::FromParameterSet(user);
   EXPECT_EQ(b.load().id(), "expr{load_power = p6*n_krpm^3}");

@@ -172,7 +172,7 @@ struct FitSlotOptions {
   std::string columns;
   std::string form;
   std::string friction_form = "friction.hendricks";
-  std::string pumping_form = "pumping.hendricks";
+  std::string pumping_form = "pumping.gas_exchange";
   std::string fix;
   std::vector<std::string> expr;
   std::string start;

@@ -32,6 +32,6 @@ using BuiltinForms = std::tuple<
     AdiabaticManifold, SpeedDensityEngineFlow, AquinoFuelFilm, HendricksSorensonFuelFilm,
     // engine
     OttoThermalEfficiency, HendricksThermalEfficiency, ChangThermalEfficiency, HendricksFriction,
-    HendricksPumping, CubicLoad, EnginePower, CrankshaftDynamics>;
+    HendricksPumping, GasExchangePumping, CubicLoad, EnginePower, CrankshaftDynamics>;
 
 }  // namespace mvemcal

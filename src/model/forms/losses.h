@@ -52,6 +52,38 @@ struct HendricksPumping {
   }
 };
 
+// The gas-exchange pumping loss, with the physics' sign (not in the thesis; beside 4.82): the
+// pumping work per cycle is (P_exh - Pm) V_d, one cycle per two revolutions, so
+// P_pumping = (P_exh - Pm) V_d w / (4 pi), with the exhaust back pressure rising with the
+// square of the exhaust flow, P_exh = P0 + b (m_e / 0.1 kg/s)^2 (b: the back pressure at
+// 100 g/s). c scales the pressure difference (valve and port losses; 1 for the ideal cycle).
+// Positive wherever Pm < P_exh, as it is below wide open throttle; linear in c and b.
+struct GasExchangePumping {
+  static constexpr const char* kId = "pumping.gas_exchange";
+  static constexpr bool kLinearInParams = true;
+  static constexpr Slot kSlot = Slot::kPumping;
+  static constexpr const char* kEquation = "gas exchange";
+  static constexpr const char* kTitle = "gas-exchange pumping loss with exhaust back pressure";
+  static constexpr const char* kNote =
+      "(c (P0 - Pm) + b (m_e / 100 g/s)^2) V_d w / (4 pi); b in kPa";
+  static constexpr std::array<ParamSpec, 2> kParams{
+      {{"c", "-", 1.0, 0.0, 5.0}, {"b", "kPa", 10.0, 0.0, 200.0}}};
+  static constexpr std::array<SignalSpec, 4> kInputs{
+      {kEngineSpeedInput,
+       kManifoldPressureInput,
+       {"ambient_pressure", "Pa", "Pa", 95e3, 105e3},
+       {"air_mass_flow", "kg/s", "kg/s", 1e-3, 0.12}}};
+  static constexpr std::array<SignalSpec, 1> kOutputs{{{"pumping_power", "W", "kW", 0.0, kInf}}};
+
+  template <typename T>
+  static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {
+    const T m = x[3] / 0.1;
+    const double vd = c.cylinders * c.DisplacementPerCylinder();
+    y[0] = (p[0] * (x[2] - x[1]) + 1e3 * p[1] * m * m) * vd * x[0] /
+           (4.0 * 3.14159265358979323846);
+  }
+};
+
 // 4.83: P_load = p6 n^3. The thesis gives no value for p6; the default puts 13.5 kW of dyno
 // load at 3000 rpm, the order of the seed's chapter-6 net power.
 struct CubicLoad {

@@ -16,17 +16,20 @@ struct Sample {
   std::vector<double> y;
 };
 
-std::pair<double, double> EnvelopeOf(const Signal& in, const Constants& c) {
+std::pair<double, double> EnvelopeOf(const Signal& in, const Constants& c,
+                                     const InputEnvelope& envelope) {
   if (in.name == "throttle_angle") return {c.closed_angle, c.open_angle};
   if (in.name == "pressure_ratio") return {0.0, 1.0};
+  if (const auto it = envelope.find(in.name); it != envelope.end()) return it->second;
   return {in.lower, in.upper};
 }
 
 // Grid samples for up to 4 inputs, seeded uniform samples beyond (std::mt19937, seed 1).
-std::vector<std::vector<double>> InputPoints(const FormInfo& form, const Constants& c) {
+std::vector<std::vector<double>> InputPoints(const FormInfo& form, const Constants& c,
+                                             const InputEnvelope& envelope) {
   const size_t d = form.inputs.size();
   std::vector<std::pair<double, double>> box;
-  for (const Signal& in : form.inputs) box.push_back(EnvelopeOf(in, c));
+  for (const Signal& in : form.inputs) box.push_back(EnvelopeOf(in, c, envelope));
   std::vector<std::vector<double>> points;
   if (d == 0) return {{}};
   if (d <= 4) {
@@ -110,11 +113,11 @@ std::string FormatForHumans(double si_value, const std::string& si_unit) {
 }
 
 PlausibilityReport CheckPlausibility(const FormInfo& form, const std::vector<double>& params,
-                                     const Constants& c) {
+                                     const Constants& c, const InputEnvelope& envelope) {
   PlausibilityReport report;
   report.form_id = form.id;
   std::vector<Sample> samples;
-  for (std::vector<double>& x : InputPoints(form, c)) {
+  for (std::vector<double>& x : InputPoints(form, c, envelope)) {
     Sample s;
     s.y.resize(form.outputs.size());
     form.evaluate(c, params.data(), x.data(), s.y.data());

@@ -9,10 +9,12 @@
 // - throttle_area: monotone, at most the bore area;
 // - pressure: f(1) = 0 and f non-increasing on [0, 1];
 // - thermal: eta_i below the Otto limit 1 - r^(1 - gamma).
-// The throttle angle is sampled over the engine's [closed, open]; other inputs over their
-// declared envelope.
+// The throttle angle is sampled over the engine's [closed, open]; other inputs over the
+// given envelope (the data's) or their declared one.
 
+#include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "model/forms/registry.h"
@@ -30,8 +32,14 @@ struct PlausibilityReport {
   bool plausible() const { return findings.empty(); }
 };
 
+// The range of an input to check over, by input name ("manifold_pressure": [lo, hi], SI):
+// the data's own envelope, where a fit's checks belong. Inputs it does not name keep their
+// declared envelope; the throttle angle is always [closed, open], the pressure ratio [0, 1].
+using InputEnvelope = std::map<std::string, std::pair<double, double>>;
+
 PlausibilityReport CheckPlausibility(const FormInfo& form, const std::vector<double>& params,
-                                     const Constants& constants);
+                                     const Constants& constants,
+                                     const InputEnvelope& envelope = {});
 
 // "12.5 deg", "3000 rpm", "45 kPa", "0.3 -": a value in SI shown in the unit an engineer reads.
 std::string FormatForHumans(double si_value, const std::string& si_unit);

@@ -145,7 +145,8 @@ TEST(FitCli, SlotFitsOnTheBundledEngine) {
       "fit losses --engine " + d + "/engine.json --data " + d + "/motoring.csv --out " + out,
       "fit_losses");
   EXPECT_EQ(losses.exit_code, 0) << losses.err;
-  EXPECT_NE(losses.out.find("friction.hendricks+pumping.hendricks"), std::string::npos);
+  // The default pumping form has the physics' sign (gas exchange with back pressure).
+  EXPECT_NE(losses.out.find("friction.hendricks+pumping.gas_exchange"), std::string::npos);
   std::remove(out.c_str());
   const auto bad = RunMvemcal(
       "fit ve --engine " + d + "/engine.json --data " + d + "/load_curve.csv --out " + out,
@@ -184,7 +185,7 @@ TEST(FitCli, FrictionAndPumpingFitMotoringLogsOnly) {
                             "fit_friction");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
-  EXPECT_EQ(j["form"], "friction.hendricks+pumping.hendricks");
+  EXPECT_EQ(j["form"], "friction.hendricks+pumping.gas_exchange");
   EXPECT_TRUE(j["converged"].get<bool>());
   // A fired log is refused with exit 2 and nothing written.
   const std::string bad = ::testing::TempDir() + "/fit_cli_pumping_bad.json";

@@ -4,7 +4,8 @@
 // must reproduce the truth engine at the end of every table-6.1 phase: the truth solved at
 // the same speed setpoint and dyno load (p6 n^3, +5 kW in the load-step phase), lambda 1 and
 // the truth's spark schedule (MBT: the campaign's logs run there). Within 2 % in throttle air
-// flow, manifold pressure, eta_v, eta_i, brake torque and throttle angle; for the bundled
+// flow, manifold pressure, eta_v, eta_i, brake torque and throttle angle, and its friction and
+// pumping each within 5 % of the truth's (the split, not only the sum); for the bundled
 // engine and for a second engine of other geometry and other truth coefficients, generated
 // here (seed recorded), so that nothing is tuned to one dataset.
 
@@ -93,6 +94,11 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
       near("eta_i", m.eta_i, t.eta_i);
       near("brake torque", m.torque, t.torque);
       near("throttle angle", m.angle_deg, t.angle_deg);
+      // The losses split as the engine's: friction and pumping each within 5 % (fitted from
+      // the fired and the motoring points in one problem; the pumping at the model's own Pm).
+      EXPECT_NEAR(x.signals.friction_power / truth.FrictionPower(w), 1.0, 0.05) << where;
+      EXPECT_NEAR(x.signals.pumping_power / truth.PumpingPower(w, x.state[kPm]), 1.0, 0.05)
+          << where;
       ++compared;
     }
   }

@@ -13,6 +13,7 @@ add_library(mvemcal_estimation
   slots/fit_all.cc
   select/compare.cc
   select/candidates.cc
+  select/calibrate.cc
   tables/lookup_model.cc
   dynamic/one_parameter.cc
   dynamic/manifold_fit.cc

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <memory>
 
-#include "model/common/error.h"
 #include "data/dynolog/log_uses.h"
+#include "model/common/error.h"
 #include "model/expression/expression.h"
 #include "model/expression/expression_form.h"
 #include "model/forms/plausibility.h"
@@ -415,6 +415,26 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   return problem;
 }
 
+std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs) {
+  const bool losses = slot == "friction" || slot == "pumping" || slot == "losses";
+  std::vector<OperatingPoint> points;
+  for (const DynoLog& log : logs) {
+    const bool motoring = IsMotoring(log);
+    if (losses && !motoring) continue;
+    for (OperatingPoint& p : OperatingPoints(log, {})) {
+      if (slot == "thermal" && motoring) {
+        // A fuel cut, also where only the metadata says so.
+        p.mean["fuel_mass_flow"] = 0.0;
+        p.mean.try_emplace("spark_advance", 0.0);
+        p.mean.try_emplace("lambda", 1.0);
+      }
+      points.push_back(std::move(p));
+    }
+  }
+  return points;
+}
+
 ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
                                   const EngineSpec& engine, CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base) {
@@ -425,41 +445,20 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
     return slot == "throttle" ? ThrottleComparison(points, c, selection, throttle_base)
                               : PressureComparison(points, c, selection, throttle_base);
   }
-  std::vector<OperatingPoint> fired, motoring;
-  for (const DynoLog& log : logs) {
-    const bool fuel_cut = IsMotoring(log);
-    for (OperatingPoint& p : OperatingPoints(log, {})) {
-      (fuel_cut ? motoring : fired).push_back(std::move(p));
-    }
+  const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
+  if ((slot == "friction" || slot == "pumping") && points.empty()) {
+    throw InputError(fmt::format(
+        "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
+        "motoring brake torque",
+        slot));
   }
   std::string note;
-  std::vector<OperatingPoint> points;
-  if (slot == "friction" || slot == "pumping") {
-    if (motoring.empty()) {
-      throw InputError(fmt::format(
-          "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
-          "motoring brake torque",
-          slot));
-    }
-    points = std::move(motoring);
-  } else if (slot == "thermal") {
-    // One problem: the fired points identify eta_i against the losses, the motoring points
-    // (no fuel: brake = -(friction + pumping)) the losses themselves.
-    note = fmt::format("{} fired and {} motoring points", fired.size(), motoring.size());
-    points = std::move(fired);
-    if (selection.fixed_losses.empty()) {
-      for (OperatingPoint& p : motoring) {
-        // A fuel cut, also where only the metadata says so. eta_i is multiplied by the zero
-        // fuel power there: its combustion inputs only need a value.
-        p.mean["fuel_mass_flow"] = 0.0;
-        p.mean.try_emplace("spark_advance", 0.0);
-        p.mean.try_emplace("lambda", 1.0);
-        points.push_back(std::move(p));
-      }
-    }
-  } else {
-    points = std::move(fired);
-    for (OperatingPoint& p : motoring) points.push_back(std::move(p));
+  if (slot == "thermal") {
+    const auto motoring = std::count_if(points.begin(), points.end(), [](const OperatingPoint& p) {
+      return p.mean.count("fuel_mass_flow") != 0 && p.mean.at("fuel_mass_flow") == 0.0;
+    });
+    note = fmt::format("{} fired and {} motoring points",
+                       points.size() - static_cast<size_t>(motoring), motoring);
   }
   if (points.empty())
     throw InputError(fmt::format("compare {}: no operating points in the data", slot));

@@ -48,6 +48,14 @@ ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constan
 ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
                                  const EngineSpec& engine, const CandidateSelection& selection);
 
+// The steady points a slot's fit takes from dyno logs, the same for `fit` and `compare`:
+// thermal the fired points with the motoring ones (one problem for eta_i and the losses; a
+// motoring point has no fuel, and neutral spark and lambda where its log has none: eta_i is
+// multiplied by zero there), friction, pumping and losses the motoring points, every other
+// slot all of them.
+std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs);
+
 // The problem of any slot from dyno logs: throttle and pressure from the logs' steady
 // throttle-flow points; ve, load from their operating points; friction and pumping from the
 // motoring (fuel cut) logs; thermal from the fired logs, with the losses fitted to the

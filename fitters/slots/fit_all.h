@@ -1,10 +1,7 @@
 #pragma once
-// `mvemcal fit all --dataset DIR --out PARAMS.json`: every slot the dataset can feed, each
-// with the candidate form of lowest AICc among those that converge (the throttle's: among
-// those whose g and f pass the physics checks, with full rank, when there are any; a first
-// ranking: `mvemcal compare` and `run` rank with cross-validation), then the manifold volume
-// from a throttle-step log with those sub-models, written as the parameter set the
-// simulator reads: the engine plus one fit result per slot.
+// `mvemcal fit all --dataset DIR --out PARAMS.json`: the parameter set of the one orchestrator
+// (fitters/select/calibrate.h: every slot compared with cross-validation, one selection rule,
+// the dynamics, spark map and fuel film), the same set `mvemcal run` validates.
 //
 // Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
 // "feeds": [...], "columns"}]), else from the columns each log has (LogUses).

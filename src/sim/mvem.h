@@ -169,7 +169,13 @@ class Mvem {
     } else if (hendricks_mbt_) {
       const std::vector<double>& h = eta_i_.params();
       T hp[22];
-      for (int i = 0; i < 22; ++i) hp[i] = T(h[static_cast<size_t>(i)]);
+      if (h.size() == 22) {
+        for (int i = 0; i < 22; ++i) hp[i] = T(h[static_cast<size_t>(i)]);
+      } else {
+        T p[NormalisedHendricksThermalEfficiency::kParams.size()];
+        for (size_t i = 0; i < h.size(); ++i) p[i] = T(h[i]);
+        NormalisedHendricksThermalEfficiency::Expand(p, hp);
+      }
       s.spark_advance =
           HendricksThermalEfficiency::BestSparkDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
           kDegToRad;

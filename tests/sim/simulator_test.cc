@@ -284,11 +284,11 @@ TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
   ASSERT_EQ(user.slots.at("load").form_id, "load.cubic");
   // The simulator takes the thermal fit's own losses (fitted with eta_i in one problem).
   ASSERT_EQ(user.slots.at("thermal").form_id,
-            "eta_i.hendricks-friction.hendricks-pumping.gas_exchange");
+            "eta_i.hendricks_normalised-friction.hendricks-pumping.gas_exchange");
   user.slots.at("load").form_id = "expr{load_power = p6*n_krpm^3}";
   user.slots.at("thermal").form_id =
-      "eta_i.hendricks-expr{friction_power = n_krpm*(f0 + n_krpm*(f1 - n_krpm*(-f2)))}-"
-      "pumping.gas_exchange";
+      "eta_i.hendricks_normalised-expr{friction_power = n_krpm*(f0 + n_krpm*(f1 - "
+      "n_krpm*(-f2)))}-pumping.gas_exchange";
   const Mvem a = Mvem::FromParameterSet(registered);
   const Mvem b = Mvem::FromParameterSet(user);
   EXPECT_EQ(b.load().id(), "expr{load_power = p6*n_krpm^3}");

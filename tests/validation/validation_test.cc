@@ -11,7 +11,9 @@
 #include <cmath>
 
 #include "data/dynolog/steady_state.h"
+#include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
+#include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "fitters/tables/lookup_model.h"
 
@@ -138,21 +140,30 @@ TEST(Validation, DeltaMethodMatchesMonteCarlo) {
 }
 
 TEST(Validation, PlusMinusIsNotDeterminedWhereAValueDependsOnRankDeficientParameters) {
-  // The bundled thermal fit (the 22-parameter Hendricks eta_i with the losses) is rank
-  // deficient on these data: its fit says so, and leaves parameters without a standard
-  // error. A steady value that moves with them (eta_i, and the air flow and Pm that carry
-  // the load) has no +/-: NaN and the parameters named by slot, never a number that leaves
-  // them out. Net brake power at a loaded steady state equals the dyno load, whatever eta_i:
-  // its +/- is determined (by the load fit alone).
+  // The printed 22-parameter Hendricks eta_i carries one overall scale in four places (h1,
+  // h4, the lambda branches, h13), so its fit is rank deficient on any data: the fit says so
+  // and leaves parameters without a standard error. A steady value that moves with them
+  // (eta_i, and the air flow and Pm that carry the load) has no +/-: NaN and the parameters
+  // named by slot, never a number that leaves them out. Net brake power at a loaded steady
+  // state equals the dyno load, whatever eta_i: its +/- is determined (by the load fit).
   const Bundled& b = Get();
-  ASSERT_FALSE(b.params.at("thermal").undetermined.empty());
+  std::vector<DynoLog> logs = b.dataset.LogsFor("thermal");
+  for (const DynoLog& m : b.dataset.LogsFor("friction")) logs.push_back(m);
+  SlotFitRequest request;
+  request.slot = "thermal";
+  request.form = "eta_i.hendricks";
+  nlohmann::json set = ParameterSetToJson(b.params);
+  set["slots"]["thermal"] =
+      ToJson(FitSlot(SlotPointsFromLogs("thermal", logs), b.dataset.engine, request));
+  const ParameterSet params = ParseParameterSet(set, "the full Hendricks thermal fit");
+  ASSERT_FALSE(params.at("thermal").undetermined.empty());
   auto f = [](const Mvem& m) {
     MvemInputs u;
     u.ambient_pressure = m.engine().ambient_pressure;
     u.ambient_temperature = m.engine().ambient_temperature;
     return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
   };
-  const DeltaMethodResult r = DeltaMethod(b.params, f);
+  const DeltaMethodResult r = DeltaMethod(params, f);
   const auto& q = Table61Quantities();
   ASSERT_EQ(r.std.size(), q.size());
   for (size_t i = 0; i < q.size(); ++i) {

@@ -12,20 +12,21 @@
 #include <vector>
 
 #include "app/cli/commands.h"
-#include "model/common/atomic_file.h"
-#include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
-#include "model/expression/expression.h"
-#include "model/expression/expression_form.h"
+#include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
+#include "model/expression/expression.h"
+#include "model/expression/expression_form.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
 
@@ -231,11 +232,11 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     if (slot == "load") read.required = {"engine_speed", "load_power"};
     if (motoring) read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
     if (slot == "thermal") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
-    std::vector<OperatingPoint> points;
+    std::vector<DynoLog> logs;
     FitResult result;
     std::vector<InputFile> inputs;
     for (const std::string& path : o->data) {
-      const DynoLog log = ReadDynoLog(path, read);
+      DynoLog log = ReadDynoLog(path, read);
       if (motoring && !IsMotoring(log)) {
         throw InputError(path, 0, 0,
                          fmt::format("the {} fit takes motoring (fuel cut) logs: expected a "
@@ -243,9 +244,11 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
                                      "fuel_mass_flow column of zeros",
                                      slot));
       }
-      for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
+      logs.push_back(std::move(log));
       inputs.push_back({path, Sha256OfFile(path)});
     }
+    // The points `compare` takes too (thermal: the fired and the motoring ones).
+    const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
     SlotFitRequest request;
     // friction and pumping are fitted together from motoring torque (the losses fit), the
     // named one with --form, the other with its default or --friction-form / --pumping-form.

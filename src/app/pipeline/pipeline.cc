@@ -12,9 +12,7 @@
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
-#include "fitters/dynamic/manifold_fit.h"
-#include "fitters/select/candidates.h"
-#include "fitters/slots/fit_all.h"
+#include "fitters/select/calibrate.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
@@ -33,13 +31,6 @@ namespace fs = std::filesystem;
 std::string Num(double v, int digits = 4) {
   return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : std::string();
 }
-
-struct SlotRun {
-  std::string slot;
-  ComparisonResult result;
-  const CandidateScore* pick = nullptr;
-  std::string why;  // how the pick was made
-};
 
 std::string FitCsv(const FitResult& f) {
   std::string out = "parameter,value,std_error,ci95_low,ci95_high,unit,fixed,at_bound\n";
@@ -179,150 +170,38 @@ RunSummary RunPipeline(const RunOptions& o) {
   write(out / "logs.csv", logs_csv);
   stage("read and check the logs");
 
-  // Compare every slot the logs feed.
-  CompareOptions copts;
+  // Estimation: the one orchestrator (fitters/select/calibrate.h), each of its stages timed.
+  CalibrationOptions copts;
   copts.folds = o.folds;
   copts.seed = o.seed;
-  std::vector<SlotRun> runs;
+  copts.chosen = o.chosen;
+  copts.command_line = "mvemcal run " + o.dataset;
+  std::string current = "compare";
+  copts.progress = [&](double f, const std::string& what) {
+    stage(current);
+    current = what;
+    progress.Update(0.05 + 0.6 * f, what);
+  };
+  const Calibration cal = Calibrate(d, copts);
+  stage(current);
+  for (const std::string& w : cal.warnings) summary.warnings.push_back(w);
   // Every figure of the run, rendered by one gnuplot process next to the validation.
   GnuplotBatch figures;
   figures.set_png(false);
-  const char* kSlots[] = {"throttle", "pressure", "ve", "thermal", "friction", "pumping", "load"};
-  double step = 0.0;
-  for (const char* slot : kSlots) {
-    step += 1.0;
-    std::vector<DynoLog> logs;
-    const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
-    if (d.by_slot.count(feed) == 0) continue;
-    logs = d.LogsFor(feed);
-    // Throttle and pressure: the first throttle log (a twin in other names holds the same
-    // points). Thermal: the fired logs with the motoring ones for the losses.
-    if (feed == "throttle") logs.resize(1);
-    if (feed == "thermal") {
-      for (const DynoLog& m : d.LogsFor("friction")) {
-        if (IsMotoring(m)) logs.push_back(m);
-      }
-    }
-    progress.Update(0.05 + 0.6 * (step - 1.0) / 7.0, std::string("compare ") + slot);
-    SlotRun run;
-    run.slot = slot;
-    try {
-      const ComparisonProblem problem =
-          ProblemFromLogs(slot, logs, d.engine, CandidateSelection{}, ThrottleFitOptions{});
-      run.result = Compare(problem, copts);
-    } catch (const InputError& e) {
-      summary.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
-      continue;
-    }
-    const ComparisonFiles files = WriteComparison(run.result, (out / "compare" / slot).string(), 6,
+  for (const SlotChoice& c : cal.slots) {
+    const ComparisonFiles files = WriteComparison(c.result, (out / "compare" / c.slot).string(), 6,
                                                   o.figures ? &figures : nullptr,
                                                   /*every_candidate_panel=*/false);
     summary.written.insert(summary.written.end(), files.written.begin(), files.written.end());
     for (const std::string& w : files.warnings) summary.warnings.push_back(w);
-    runs.push_back(std::move(run));
-    stage(std::string("compare ") + slot);
   }
-  // Choose.
-  for (SlotRun& r : runs) {
-    const auto chosen = o.chosen.find(r.slot);
-    if (chosen != o.chosen.end()) {
-      for (const CandidateScore& s : r.result.ranked) {
-        if (s.id == chosen->second) r.pick = &s;
-      }
-      if (r.pick == nullptr) {
-        throw InputError(fmt::format("--form {}={}: not among the converged candidates of {}",
-                                     r.slot, chosen->second, r.slot));
-      }
-      r.why = "chosen by the user";
-      continue;
-    }
-    for (const CandidateScore& s : r.result.ranked) {
-      if (s.findings.empty() && s.id.find("expr{") == std::string::npos) {
-        r.pick = &s;
-        break;
-      }
-    }
-    if (r.pick != nullptr) {
-      r.why = r.pick == &r.result.ranked.front()
-                  ? "best by " + r.result.rank_by
-                  : fmt::format(
-                        "best by {} among the physically plausible (the best, {}, fails "
-                        "a physics check)",
-                        r.result.rank_by, r.result.ranked.front().id);
-    } else if (!r.result.ranked.empty()) {
-      r.pick = &r.result.ranked.front();
-      r.why = "best by " + r.result.rank_by + "; no candidate passes every physics check";
-      summary.warnings.push_back(
-          fmt::format("{}: every candidate fails a physics check; using {}", r.slot, r.pick->id));
-    }
+  for (const auto& [slot, fit] : cal.fits) {
+    summary.forms[slot] = fit.form_id;
+    write(out / fmt::format("fit_{}.csv", slot), FitCsv(fit));
   }
-  auto run_of = [&](const std::string& slot) -> const SlotRun* {
-    for (const SlotRun& r : runs) {
-      if (r.slot == slot && r.pick != nullptr) return &r;
-    }
-    return nullptr;
-  };
-
-  // The parameter set.
-  nlohmann::json slots = nlohmann::json::object();
-  const std::pair<const char*, const char*> kSet[] = {{"throttle", "throttle"},
-                                                      {"ve", "ve"},
-                                                      {"thermal", "thermal"},
-                                                      {"friction", "losses"},
-                                                      {"load", "load"}};
-  for (const auto& [from, to] : kSet) {
-    const SlotRun* r = run_of(from);
-    if (r == nullptr) continue;
-    FitResult f = r->pick->fit;
-    f.slot = to;
-    f.version = kVersion;
-    f.command_line = "mvemcal run " + o.dataset;
-    slots[to] = ToJson(f);
-    summary.forms[to] = r->pick->id;
-    write(out / fmt::format("fit_{}.csv", to), FitCsv(f));
-  }
-  // The dynamics: the manifold volume from the throttle steps (with the throttle and ve just
-  // chosen) and the crankshaft inertia from the load steps; engine.json's values otherwise.
-  std::vector<FitResult> dynamics;
-  auto dynamic = [&](const std::string& slot, const std::function<FitResult()>& fit) {
-    try {
-      FitResult f = fit();
-      if (slot != "spark") dynamics.push_back(f);
-      f.version = kVersion;
-      f.command_line = "mvemcal run " + o.dataset;
-      slots[slot] = ToJson(f);
-      summary.forms[slot] = f.form_id;
-      write(out / fmt::format("fit_{}.csv", slot), FitCsv(f));
-    } catch (const InputError& e) {
-      summary.warnings.push_back(
-          fmt::format("{}: not fitted ({}); engine.json's value is used", slot, e.what()));
-    }
-  };
-  const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
-  if (!manifold_logs.empty() && slots.contains("throttle") && slots.contains("ve")) {
-    dynamic("manifold", [&] {
-      const ParameterSet partial = ParseParameterSet(
-          {{"engine", EngineSpecToJson(d.engine)}, {"slots", slots}}, d.directory);
-      return FitManifoldVolume(manifold_logs.front(), Mvem::FromPartialParameterSet(partial));
-    });
-  }
-  // The spark map from the fired logs: the simulator's default spark (the model's MBT only
-  // where a scenario asks for it).
-  if (d.by_slot.count("thermal") != 0) {
-    dynamic("spark", [&] { return FitSparkMap(d); });
-    if (!slots.contains("spark")) summary.warnings.back() += " (the model's MBT is run instead)";
-  }
-  const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
-  if (!rotational_logs.empty()) {
-    dynamic("rotational", [&] { return FitCrankshaftInertia(rotational_logs.front()); });
-  }
-  stage("fit the dynamics");
-
-  const nlohmann::json set_json = {
-      {"engine", EngineSpecToJson(d.engine)},
-      {"slots", slots},
-      {"provenance",
-       {{"mvemcal_version", kVersion}, {"command_line", "mvemcal run " + o.dataset}}}};
+  nlohmann::json set_json = cal.ParameterSetJson(d.engine);
+  set_json["provenance"] = {{"mvemcal_version", kVersion},
+                            {"command_line", "mvemcal run " + o.dataset}};
   write(out / "parameters.json", set_json.dump(2) + "\n");
 
   // Validation, with the comparisons' figures rendered meanwhile.
@@ -378,24 +257,25 @@ RunSummary RunPipeline(const RunOptions& o) {
   md +=
       "## Chosen forms\n\n| slot | form | CV RMSE | RMSE | metric | candidates | why |\n"
       "|---|---|---|---|---|---|---|\n";
-  for (const SlotRun& r : runs) {
-    if (r.pick == nullptr) continue;
-    const std::string n = std::to_string(r.result.ranked.size() + r.result.failed.size());
-    pick_rows.push_back(
-        {r.slot, r.pick->id, Num(r.pick->cv_rmse), Num(r.pick->rmse), r.result.metric, n, r.why});
-    md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {} |\n", r.slot, r.pick->id,
-                      Num(r.pick->cv_rmse), Num(r.pick->rmse), r.result.metric, n, r.why);
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr) continue;
+    const std::string n = std::to_string(c.result.ranked.size() + c.result.failed.size());
+    pick_rows.push_back({c.slot, p->id, Num(p->cv_rmse), Num(p->rmse), c.result.metric, n, c.why});
+    md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {} |\n", c.slot, p->id, Num(p->cv_rmse),
+                      Num(p->rmse), c.result.metric, n, c.why);
   }
   html += "<h2>Summary</h2>\n" +
           HtmlTable({"slot", "chosen form", "CV RMSE", "RMSE", "metric", "candidates", "why"},
                     pick_rows, false);
   // The dynamics, fitted by simulation (manifold) and torque balance (crankshaft).
-  if (!dynamics.empty()) {
+  if (!cal.dynamics.empty()) {
     std::vector<std::vector<std::string>> rows;
     md +=
         "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
         "|---|---|---|---|---|---|---|\n";
-    for (const FitResult& f : dynamics) {
+    for (const std::string& slot : cal.dynamics) {
+      const FitResult& f = cal.fits.at(slot);
       const ParameterEstimate& p = f.params.front();
       const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
       rows.push_back(
@@ -444,14 +324,14 @@ RunSummary RunPipeline(const RunOptions& o) {
           InlineSvg((out / "figures" / "eta_i_map.svg").string(), "eta_i over speed and Pm");
   // Per slot: fit tables, ranking, figures.
   html += "<h2>Slots</h2>\n";
-  for (const SlotRun& r : runs) {
+  for (const SlotChoice& r : cal.slots) {
     html +=
         fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), HtmlEscape(Verdict(r.result)));
     md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
-    if (r.pick != nullptr) {
-      html +=
-          fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n", HtmlEscape(r.pick->id)) +
-          CsvToHtmlTable(FitCsv(r.pick->fit));
+    if (r.picked() != nullptr) {
+      html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
+                          HtmlEscape(r.picked()->id)) +
+              CsvToHtmlTable(FitCsv(r.picked()->fit));
     }
     html += "<p>Ranking:</p>\n" + CsvToHtmlTable(RankingCsv(r.result), 40);
     const fs::path cdir = out / "compare" / r.slot;

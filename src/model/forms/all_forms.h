@@ -31,7 +31,8 @@ using BuiltinForms = std::tuple<
     HendricksInverseVolumetricEfficiency, IsothermalManifold, IsothermalEgrManifold,
     AdiabaticManifold, SpeedDensityEngineFlow, AquinoFuelFilm, HendricksSorensonFuelFilm,
     // engine
-    OttoThermalEfficiency, HendricksThermalEfficiency, ChangThermalEfficiency, HendricksFriction,
+    OttoThermalEfficiency, HendricksThermalEfficiency, NormalisedHendricksThermalEfficiency,
+    ChangThermalEfficiency, HendricksFriction,
     HendricksPumping, GasExchangePumping, CubicLoad, EnginePower, CrankshaftDynamics>;
 
 }  // namespace mvemcal

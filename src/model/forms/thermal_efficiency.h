@@ -126,6 +126,64 @@ struct HendricksThermalEfficiency {
   }
 };
 
+// 4.71-4.75 with each factor normalised: eta_Pm(0) = 1 (h4 = 1), eta_lambda(1) = 1 on both
+// branches (h7 = 1 - h8 - h9, h10 = 1 - h11 - h12), the spark factor 1 at its vertex and the
+// vertex at theta_mbt (h13 = 1, h14 = 0), and one linear MBT schedule theta_mbt = h16 n +
+// h18 Pm + h19 (no speed breakpoint h17, no second branch h20, h21, no cap h22: a fit leaves
+// a breakpoint, a branch or a cap wherever the data never reach it, a direction without
+// gradient; the full model keeps them). The printed model has one
+// overall scale in four places (h1, h4, the lambda branches, h13) and the vertex twice (h14
+// against h19/h21): directions no data determine, whatever they are. Without them the
+// product model can be of full rank; its predictions are the same family's.
+struct NormalisedHendricksThermalEfficiency {
+  static constexpr const char* kId = "eta_i.hendricks_normalised";
+  static constexpr Slot kSlot = Slot::kThermalEfficiency;
+  static constexpr const char* kEquation = "4.71-4.75";
+  static constexpr const char* kTitle = "Hendricks product model, factors normalised";
+  static constexpr const char* kNote =
+      "h4 = 1, h7 = 1 - h8 - h9, h10 = 1 - h11 - h12, h13 = 1, h14 = 0; theta_mbt = h16 n + "
+      "h18 Pm + h19, no cap";
+  static constexpr double kNoSpeedBreakKrpm = 20.0;    // h17: beyond any engine's speed
+  static constexpr double kNoSecondBranchDeg = 500.0;  // h21 (h20 = 0) and the cap h22: never
+                                                       // the minimum
+  static constexpr std::array<ParamSpec, 13> kParams{{
+      {"h1", "-", 0.519, 0.1, 1.0},
+      {"h2", "-", -0.392, -2.0, 1.0},
+      {"h3", "-", -0.360, -3.0, 0.0},
+      {"h5", "1/bar", 0.2316, -2.0, 2.0},
+      {"h6", "1/bar^2", -0.1782, -2.0, 2.0},
+      {"h8", "-", 3.599, -10.0, 10.0},
+      {"h9", "-", -1.332, -10.0, 10.0},
+      {"h11", "-", 1.741, -10.0, 10.0},
+      {"h12", "-", -0.745, -10.0, 10.0},
+      {"h15", "1/deg^2", -0.00048, -0.01, 0.0},
+      {"h16", "deg/krpm", 4.7, 0.0, 20.0},
+      // One line through the printed two branches: theta_1 at 0.3 bar, theta_2 at 0.9 bar.
+      {"h18", "deg/bar", -17.3, -200.0, 200.0},
+      {"h19", "deg", 22.0, -100.0, 100.0},
+  }};
+  static constexpr std::array<SignalSpec, 4> kInputs = HendricksThermalEfficiency::kInputs;
+  static constexpr std::array<SignalSpec, 1> kOutputs = HendricksThermalEfficiency::kOutputs;
+
+  // The 22 parameters of 4.71-4.75 these stand for.
+  template <typename T>
+  static void Expand(const T* p, T* h) {
+    h[0] = p[0], h[1] = p[1], h[2] = p[2], h[3] = T(1.0), h[4] = p[3], h[5] = p[4];
+    h[6] = 1.0 - p[5] - p[6], h[7] = p[5], h[8] = p[6];
+    h[9] = 1.0 - p[7] - p[8], h[10] = p[7], h[11] = p[8];
+    h[12] = T(1.0), h[13] = T(0.0), h[14] = p[9];
+    h[15] = p[10], h[16] = T(kNoSpeedBreakKrpm), h[17] = p[11], h[18] = p[12];
+    h[19] = T(0.0), h[20] = T(kNoSecondBranchDeg), h[21] = T(kNoSecondBranchDeg);
+  }
+
+  template <typename T>
+  static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {
+    T h[22];
+    Expand(p, h);
+    HendricksThermalEfficiency::Evaluate(c, h, x, y);
+  }
+};
+
 // 4.64: Chang's enrichment schedule, lambda = 1 up to 85 kPa, then 1/(1 + (e3 (Pm - 85))^2).
 inline double ChangLambdaSchedule(double manifold_pressure_pa, double e3 = 0.0419) {
   const double pm_kpa = manifold_pressure_pa * kPaToKpa;

@@ -165,10 +165,17 @@ TEST(FitCli, FitAllWritesTheParameterSet) {
   const auto r = RunMvemcal("fit all --dataset " + d + " --out " + out, "fit_all");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
-  for (const char* slot :
-       {"throttle", "ve", "losses", "thermal", "load", "manifold", "rotational"}) {
+  // The losses travel with the thermal fit (fitted with eta_i in one problem).
+  for (const char* slot : {"throttle", "ve", "thermal", "load", "spark", "manifold", "rotational"}) {
     ASSERT_TRUE(j["slots"].contains(slot)) << slot;
     EXPECT_TRUE(j["slots"][slot]["converged"].get<bool>()) << slot;
+  }
+  EXPECT_NE(j["slots"]["thermal"]["form"].get<std::string>().find("-pumping."), std::string::npos);
+  // fit all and run run one orchestrator: the same forms as the committed report's.
+  const nlohmann::json committed = nlohmann::json::parse(
+      ReadFile(std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json"));
+  for (const auto& [slot, fit] : committed["slots"].items()) {
+    EXPECT_EQ(j["slots"][slot]["form"], fit["form"]) << slot;
   }
   EXPECT_EQ(j["engine"]["cylinders"], 4);
   // The manifold volume from the throttle steps, near the truth (4 L, truth.json).

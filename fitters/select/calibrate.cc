@@ -1,0 +1,227 @@
+#include "fitters/select/calibrate.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "data/dynolog/log_uses.h"
+#include "fitters/dynamic/fuel_film_fit.h"
+#include "fitters/dynamic/manifold_fit.h"
+#include "fitters/select/candidates.h"
+#include "fitters/slots/fit_all.h"
+#include "model/common/error.h"
+#include "model/expression/expression_form.h"
+#include "model/params/parameter_set.h"
+#include "mvemcal/version.h"
+#include "sim/mvem.h"
+
+namespace mvemcal {
+namespace {
+
+// No unidentified direction: every free parameter has a standard error (a rank-deficient fit
+// leaves the ones an undetermined combination involves without). Not fit.rank against the
+// parameter count: a normalised g has one parameter set by g(open) = 1, outside the rank.
+bool FullRank(const FitResult& fit) {
+  return std::all_of(fit.params.begin(), fit.params.end(), [](const ParameterEstimate& p) {
+    return p.fixed || std::isfinite(p.std_error);
+  });
+}
+
+// The part of a composite candidate id ("G*F", "F+P") at `index`, or "" when it has fewer.
+std::string PartOf(const std::string& id, char separator, size_t index) {
+  const std::vector<std::string> parts = SplitFormId(id, separator);
+  return index < parts.size() ? parts[index] : std::string();
+}
+
+}  // namespace
+
+void ChooseCandidate(SlotChoice* c) {
+  const std::vector<CandidateScore>& ranked = c->result.ranked;
+  c->pick = -1;
+  c->validated = false;
+  // Classes 1-4 of the rule (calibrate.h), the best-ranked candidate of the first non-empty.
+  auto class_of = [](const CandidateScore& s) {
+    const bool plausible = s.findings.empty();
+    const bool full = FullRank(s.fit);
+    return plausible && full ? 1 : plausible ? 2 : full ? 3 : 4;
+  };
+  int best_class = 5;
+  for (size_t i = 0; i < ranked.size(); ++i) {
+    if (ranked[i].id.find("expr{") != std::string::npos) continue;
+    const int k = class_of(ranked[i]);
+    if (k < best_class) {
+      best_class = k;
+      c->pick = static_cast<int>(i);
+    }
+  }
+  if (c->pick < 0) {
+    c->why = ranked.empty() ? "no candidate converged" : "only user expressions converged";
+    return;
+  }
+  const std::string by = "best by " + c->result.rank_by;
+  const bool first = c->pick == 0;
+  const std::string best = ranked.front().id;
+  c->validated = best_class <= 2;
+  switch (best_class) {
+    case 1:
+      c->why = first ? by
+                     : fmt::format(
+                           "{} among the plausible candidates of full rank ({}, ranked "
+                           "first, fails a physics check or is rank deficient)",
+                           by, best);
+      break;
+    case 2:
+      c->why = fmt::format(
+          "{} among the plausible candidates; no plausible candidate is of full rank: use its "
+          "predictions, not its separate parameter values",
+          by);
+      break;
+    default:
+      c->why = fmt::format("{}; NOT VALIDATED: no candidate passes every physics check", by);
+  }
+}
+
+namespace {
+
+void ChooseByUser(const std::string& id, SlotChoice* c) {
+  for (size_t i = 0; i < c->result.ranked.size(); ++i) {
+    if (c->result.ranked[i].id == id) {
+      c->pick = static_cast<int>(i);
+      c->validated = true;
+      c->why = "chosen by the user";
+      return;
+    }
+  }
+  throw InputError(
+      fmt::format("--form {}={}: not among the converged candidates of {}", c->slot, id, c->slot));
+}
+
+}  // namespace
+
+nlohmann::json Calibration::ParameterSetJson(const EngineSpec& engine) const {
+  nlohmann::json slots_json = nlohmann::json::object();
+  for (const auto& [slot, fit] : fits) slots_json[slot] = ToJson(fit);
+  return {{"engine", EngineSpecToJson(engine)}, {"slots", slots_json}};
+}
+
+Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
+  Calibration cal;
+  auto progress = [&](double f, const std::string& what) {
+    if (o.progress) o.progress(f, what);
+  };
+  static const char* kSlots[] = {"throttle", "pressure", "ve",  "friction",
+                                 "pumping",  "thermal",  "load"};
+  for (const auto& [slot, id] : o.chosen) {
+    if (std::find(std::begin(kSlots), std::end(kSlots), slot) == std::end(kSlots)) {
+      throw InputError(
+          fmt::format("--form {}={}: unknown slot '{}': expected throttle, "
+                      "pressure, ve, friction, pumping, thermal or load",
+                      slot, id, slot));
+    }
+  }
+  CompareOptions copts;
+  copts.folds = o.folds;
+  copts.seed = o.seed;
+  CandidateSelection selection;
+  auto keep = [&](const std::string& slot, FitResult fit) {
+    fit.slot = slot;
+    fit.version = kVersion;
+    fit.command_line = o.command_line;
+    cal.fits[slot] = std::move(fit);
+  };
+  double step = 0.0;
+  for (const char* slot : kSlots) {
+    progress(0.9 * step++ / 7.0, std::string("compare ") + slot);
+    const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
+    if (d.by_slot.count(feed) == 0) continue;
+    std::vector<DynoLog> logs = d.LogsFor(feed);
+    // The thermal problem takes the motoring logs too (the losses: one problem).
+    if (feed == "thermal") {
+      for (const DynoLog& m : d.LogsFor("friction")) {
+        if (IsMotoring(m)) logs.push_back(m);
+      }
+    }
+    SlotChoice choice;
+    choice.slot = slot;
+    try {
+      choice.result =
+          Compare(ProblemFromLogs(slot, logs, d.engine, selection, ThrottleFitOptions{}), copts);
+    } catch (const InputError& e) {
+      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
+      continue;
+    }
+    if (const auto it = o.chosen.find(slot); it != o.chosen.end()) {
+      ChooseByUser(it->second, &choice);
+    } else {
+      ChooseCandidate(&choice);
+    }
+    if (choice.picked() != nullptr && !choice.validated) {
+      cal.warnings.push_back(
+          fmt::format("{}: not validated: every candidate fails a physics "
+                      "check; using {}",
+                      slot, choice.picked()->id));
+    }
+    // What the next comparisons take from this choice: the pressure slot is ranked with the
+    // chosen g, the thermal slot fits the chosen friction and pumping forms.
+    if (const CandidateScore* p = choice.picked()) {
+      const std::string& id = p->id;
+      if (choice.slot == "throttle" && id.rfind("cd.", 0) != 0) {
+        selection.pressure_g_form = PartOf(id, '*', 0);
+      }
+      if (choice.slot == "friction") selection.friction_form = PartOf(id, '+', 0);
+      if (choice.slot == "pumping") selection.pumping_form = PartOf(id, '+', 1);
+    }
+    cal.slots.push_back(std::move(choice));
+  }
+
+  // The parameter set's static slots from the choices. The losses travel with the thermal
+  // fit (one problem); a separate losses slot only where no thermal fit has them.
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr || c.slot == "pressure" || c.slot == "pumping") continue;
+    if (c.slot == "friction") {
+      keep("losses", p->fit);
+    } else {
+      keep(c.slot, p->fit);
+    }
+  }
+  if (cal.fits.count("thermal") != 0 &&
+      SplitFormId(cal.fits.at("thermal").form_id, '-').size() == 3) {
+    cal.fits.erase("losses");
+  }
+
+  // The spark map, the dynamics and the fuel film; engine.json's values where they fail.
+  auto dynamic = [&](const std::string& slot, bool is_dynamics,
+                     const std::function<FitResult()>& fit) {
+    progress(0.92, "fit " + slot);
+    try {
+      keep(slot, fit());
+      if (is_dynamics) cal.dynamics.push_back(slot);
+    } catch (const InputError& e) {
+      cal.warnings.push_back(fmt::format(
+          "{}: not fitted ({}); {}", slot, e.what(),
+          slot == "spark" ? "the model's MBT is run instead" : "engine.json's value is used"));
+    }
+  };
+  if (d.by_slot.count("thermal") != 0) dynamic("spark", false, [&] { return FitSparkMap(d); });
+  const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
+  if (!manifold_logs.empty() && cal.fits.count("throttle") != 0 && cal.fits.count("ve") != 0) {
+    dynamic("manifold", true, [&] {
+      const ParameterSet partial = ParseParameterSet(cal.ParameterSetJson(d.engine), d.directory);
+      return FitManifoldVolume(manifold_logs.front(), Mvem::FromPartialParameterSet(partial));
+    });
+  }
+  const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
+  if (!rotational_logs.empty()) {
+    dynamic("rotational", true, [&] { return FitCrankshaftInertia(rotational_logs.front()); });
+  }
+  const std::vector<DynoLog> film_logs = d.LogsFor("fuel_film");
+  if (!film_logs.empty()) {
+    dynamic("fuel_film", false, [&] { return FitFuelFilm(film_logs.front(), d.engine); });
+  }
+  progress(1.0, "calibrated");
+  return cal;
+}
+
+}  // namespace mvemcal

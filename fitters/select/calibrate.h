@@ -1,0 +1,66 @@
+#pragma once
+// The one orchestrator of estimation: every slot a dataset feeds is compared (candidates
+// fitted, cross-validated, checked), one rule picks a candidate per slot, and the parameter
+// set is assembled with the dynamics (manifold volume, crankshaft inertia), the spark map and
+// the fuel film. `mvemcal fit all` writes its parameter set, `mvemcal run` validates and
+// reports it; both run exactly this.
+//
+// The selection rule (ChooseCandidate), in order of the candidates' classes, each class by the
+// ranking (cross-validated RMSE unless told otherwise):
+//   1. plausible (every physics check passes on the data's envelope) and of full rank;
+//   2. plausible, with unidentified directions;
+//   3. of full rank, failing a physics check;
+//   4. any other.
+// User-expression candidates are never picked by the rule (the user names them with
+// --form). A slot picked from class 3 or 4 is "not validated", and says so.
+
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/dataset.h"
+#include "fitters/core/fit_result.h"
+#include "fitters/select/compare.h"
+
+namespace mvemcal {
+
+struct CalibrationOptions {
+  int folds = 5;
+  unsigned long seed = 1;
+  // slot -> candidate id to use instead of the rule's choice (an InputError when it is not
+  // among the slot's converged candidates, or the slot is unknown).
+  std::map<std::string, std::string> chosen;
+  std::string command_line;  // recorded in each fit's provenance
+  // Progress in [0, 1] with a stage name; the caller draws it (or not).
+  std::function<void(double, const std::string&)> progress;
+};
+
+struct SlotChoice {
+  std::string slot;  // throttle, pressure, ve, friction, pumping, thermal, load
+  ComparisonResult result;
+  int pick = -1;           // index into result.ranked; -1: nothing converged
+  std::string why;         // how the pick was made, in words
+  bool validated = false;  // picked from class 1 or 2, or by the user
+  const CandidateScore* picked() const {
+    return pick < 0 ? nullptr : &result.ranked[static_cast<size_t>(pick)];
+  }
+};
+
+struct Calibration {
+  std::vector<SlotChoice> slots;  // the compared slots, in the order they were compared
+  // The parameter set's fits by its slot name (throttle, ve, thermal, losses, load, spark,
+  // manifold, rotational, fuel_film), each with its provenance.
+  std::map<std::string, FitResult> fits;
+  std::vector<std::string> dynamics;  // which of `fits` are dynamics (manifold, rotational)
+  std::vector<std::string> warnings;
+  nlohmann::json ParameterSetJson(const EngineSpec& engine) const;
+};
+
+// The rule above over a ranked comparison; sets pick, why and validated.
+void ChooseCandidate(SlotChoice* choice);
+
+Calibration Calibrate(const Dataset& dataset, const CalibrationOptions& options);
+
+}  // namespace mvemcal

@@ -202,11 +202,13 @@ void Mvem::set_fuel_film(const FormInfo& form, std::vector<double> params) {
   for (double v : film_params_) film_params_jet_.push_back(FitJet(v));
 }
 
-SimState Mvem::InitialState(double speed, const MvemInputs& u) const {
+SimState Mvem::InitialState(double speed, const MvemInputs& u, double manifold_pressure,
+                            double throttle_angle) const {
   SimState x{};
-  x[kPm] = u.ambient_pressure;
+  x[kPm] = std::isnan(manifold_pressure) ? u.ambient_pressure : manifold_pressure;
   x[kSpeed] = speed;
-  x[kIntegral] = pid_.gains().closed_angle_deg;
+  x[kIntegral] =
+      std::isnan(throttle_angle) ? pid_.gains().closed_angle_deg : throttle_angle * kRadToDeg;
   x[kFilter] = speed * kRadPerSecToRpm;
   x[kTm] = engine_.manifold_temperature;
   if (film_ != nullptr && !eta_i_.empty() && !ve_.empty() && !friction_.empty() && !load_.empty()) {

@@ -265,8 +265,11 @@ class Mvem {
     if (out != nullptr) *out = s;
   }
 
-  // The initial state: speed, manifold at ambient pressure, throttle closed.
-  SimState InitialState(double speed, const MvemInputs& u) const;
+  // The initial state: speed, manifold at ambient pressure, throttle closed; or, given a
+  // manifold pressure and throttle angle [rad] (a steady state's), there, with the
+  // controller's integral holding that angle.
+  SimState InitialState(double speed, const MvemInputs& u, double manifold_pressure = NAN,
+                        double throttle_angle = NAN) const;
 
  private:
   template <typename T>

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "sim/rosenbrock.h"
+#include "sim/steady_state.h"
 
 namespace mvemcal {
 namespace {
@@ -184,8 +185,17 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
   trace.name = scenario.name;
   trace.stepper = scenario.stepper;
   Run run(model, scenario, options, &trace);
-  const SimState x0 =
-      model.InitialState(scenario.initial_speed, ScenarioInputs(model, scenario, 0.0, 0.0));
+  // The start: the steady state of the first phase (at the load, or at the trace's first
+  // throttle angle), unless the scenario asks for the ambient start or there is none.
+  const MvemInputs u0 = ScenarioInputs(model, scenario, 0.0, 0.0);
+  SimState x0 = model.InitialState(scenario.initial_speed, u0);
+  if (scenario.start_steady) {
+    const SteadyPoint p =
+        std::isnan(u0.throttle_override)
+            ? SteadyStateAtLoad(model, scenario.initial_speed, u0)
+            : SteadyStateAtAngle(model, scenario.initial_speed, u0.throttle_override, u0);
+    if (p.ok) x0 = model.InitialState(scenario.initial_speed, u0, p.manifold_pressure, p.angle);
+  }
   const double tol = scenario.relative_tolerance;
   if (scenario.stepper == Stepper::kRosenbrock4) {
     RosenbrockVector z;

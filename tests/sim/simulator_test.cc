@@ -53,6 +53,7 @@ TEST_P(BothSteppers, ManifoldFillingIsTheExactExponential) {
   s.stepper = GetParam();
   s.trace_time = {0.0, 10.0};
   s.trace_throttle = {0.5, 0.5};  // open loop
+  s.start_steady = false;        // the filling from ambient pressure is the exact solution
   const Trace trace = Simulate(m, s);
   const double n = s.initial_speed;
   const double rt_v = e.gas_constant * e.manifold_temperature / e.manifold_volume;

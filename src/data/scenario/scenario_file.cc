@@ -35,13 +35,20 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
       "name",           "end_time", "output_interval",    "initial_speed", "speed",
       "load_steps",     "lambda",   "spark_advance",      "controller",    "speed_trace",
       "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature",
-      "stepper"};
+      "stepper",        "initial_state"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
     }
   }
   if (j.contains("name")) s->name = j["name"].get<std::string>();
+  if (j.contains("initial_state")) {
+    const nlohmann::json& v = j["initial_state"];
+    if (!v.is_string() || (v != "steady" && v != "ambient")) {
+      throw InputError(path, 0, 0, "\"initial_state\": expected \"steady\" or \"ambient\"");
+    }
+    s->start_steady = v == "steady";
+  }
   if (j.contains("end_time"))
     s->end_time = Quantity(j["end_time"], Dimension::kTime, "end_time", path);
   if (j.contains("output_interval")) {

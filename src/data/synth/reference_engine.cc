@@ -174,6 +174,30 @@ struct Command {
   double lambda = 1.0;
   double spark_offset = 0.0;
   double extra_load_torque = 0.0;  // road-load mode
+  double extra_load_power = 0.0;   // road-load mode, W (a dyno load step)
+};
+
+// The test cell's own PI speed controller on the throttle (not the model's, sim/pid.h): the
+// throttle command [rad] from the speed setpoint and the measured speed, clamped to the
+// throttle's range, with conditional integration as anti-windup.
+class CellSpeedController {
+ public:
+  CellSpeedController(double kp_deg_per_rpm, double ki_deg_per_rpm_s, double closed,
+                      double open, double initial)
+      : kp_(kp_deg_per_rpm), ki_(ki_deg_per_rpm_s), closed_(closed), open_(open),
+        integral_(initial / kDeg) {}
+  double Step(double setpoint, double speed, double dt) {
+    const double e = (setpoint - speed) / kRpm;
+    const double u = kp_ * e + integral_;
+    const double clamped = std::min(std::max(u * kDeg, closed_), open_);
+    if (clamped == u * kDeg || (u * kDeg > open_ && e < 0) || (u * kDeg < closed_ && e > 0)) {
+      integral_ += ki_ * e * dt;
+    }
+    return clamped;
+  }
+
+ private:
+  double kp_, ki_, closed_, open_, integral_;
 };
 
 struct Sample {
@@ -184,9 +208,12 @@ struct Sample {
 // backward Euler at 2 ms, a 30 ms throttle actuator lag, a 0.25 s flow-meter lag, and either a
 // speed-controlled dyno (speed follows the command exactly) or a road-load dyno (P_load = p6 n^3
 // plus an extra torque, crankshaft 4.76). Samples at `rate` Hz with sensor noise.
+// With `controller`, the throttle command comes from the cell's speed controller on the
+// command's speed setpoint instead (road-load mode).
 std::vector<Sample> Simulate(const TruthModel& truth, double duration, double rate,
                              const std::function<Command(double)>& command, bool road_load,
-                             bool fired, const Noise& noise, Random* rng) {
+                             bool fired, const Noise& noise, Random* rng,
+                             CellSpeedController* controller = nullptr) {
   const double dt = 2e-3;
   const double R = truth.engine.gas_constant;
   const double vm = truth.engine.manifold_volume;
@@ -202,9 +229,11 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
   auto spark_of = [&](const Command& c, double w, double p) {
     return truth.MbtAdvance(w, p) + c.spark_offset;
   };
+  double commanded = throttle;
   for (long k = 0; k <= steps; ++k) {
     const double t = k * dt;
-    const Command c = command(t);
+    Command c = command(t);
+    if (controller != nullptr) c.throttle = commanded;
     if (k % every == 0) {
       Sample s;
       s.t = t;
@@ -219,9 +248,9 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
       s.torque = brake / speed + noise.torque * rng->Normal();
       s.fuel = fired ? truth.FuelFlow(speed, pm, c.lambda) * (1.0 + 0.005 * rng->Normal()) : 0.0;
-      const double load =
-          road_load ? truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed
-                    : brake;
+      const double load = road_load ? truth.p6 * 1e3 * std::pow(Krpm(speed), 3) +
+                                          c.extra_load_torque * speed + c.extra_load_power
+                                    : brake;
       s.load_power = load * (1.0 + 0.005 * rng->Normal());
       samples.push_back(s);
     }
@@ -254,8 +283,10 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
     if (road_load) {
       const double spark = spark_of(c, speed, pm);
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
-      const double load = truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed;
+      const double load = truth.p6 * 1e3 * std::pow(Krpm(speed), 3) +
+                          c.extra_load_torque * speed + c.extra_load_power;
       speed += dt * (brake - load) / (truth.inertia * speed);  // 4.76
+      if (controller != nullptr) commanded = controller->Step(c.speed, speed, dt);
     } else {
       speed = c.speed;
     }
@@ -287,6 +318,19 @@ std::string Header(const std::vector<std::string>& comments, const std::string& 
   std::string out;
   for (const std::string& c : comments) out += "# " + c + "\n";
   return out + columns + "\n";
+}
+
+// The throttle angle at which the fired engine (lambda 1, MBT) carries the road load p6 n^3 at
+// speed w (bisection between the closed and the open angle).
+double RoadLoadAngle(const TruthModel& truth, double w) {
+  double lo = truth.engine.throttle.closed_angle, hi = truth.engine.throttle.open_angle;
+  const double load = truth.p6 * 1e3 * std::pow(Krpm(w), 3);
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double p = truth.SteadyManifoldPressure(mid, w);
+    (truth.BrakePower(w, p, 1.0, truth.MbtAdvance(w, p), true) < load ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
 }
 
 // The speed at which a road-load dyno (p6 n^3) balances the fired engine at a throttle angle,
@@ -534,6 +578,44 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     write("load_steps.csv", text);
   }
 
+  // 7. Validation runs, 10 Hz: the thesis' chapter-6 scenario driven on the truth engine by
+  // the cell's own speed controller on a road-load dyno (p6 n^3): 2000 rpm, a setpoint step
+  // at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of load at 100 s, 120 s; the sensors and
+  // lags of every other log. What `validate` and `run` hold the fitted model to.
+  std::vector<std::string> validation_files;
+  for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {
+    const double w0 = 2000.0 * kRpm, w1 = rpm * kRpm;
+    auto profile = [&](double t) {
+      Command c;
+      c.speed = t < 60.0 ? w0 : w1;
+      c.throttle = RoadLoadAngle(truth, w0);
+      c.extra_load_power = t < 100.0 ? 0.0 : 5000.0;
+      return c;
+    };
+    CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
+                                   RoadLoadAngle(truth, w0));
+    const std::vector<Sample> s =
+        Simulate(truth, 120.0, 10.0, profile, true, true, Noise{}, &rng, &controller);
+    const std::string name = fmt::format("{:g} rpm", rpm);
+    std::string text =
+        Header({"scenario: " + name,
+                fmt::format("synthetic validation run (thesis chapter 6): 2000 rpm, a speed "
+                            "setpoint step to {} at 60 s, +5 kW of dyno load at 100 s; the "
+                            "cell's PI speed controller on the throttle, road-load dyno, 10 Hz",
+                            name),
+                "generator: mvemcal generate-dataset (truth in truth.json)"},
+               "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
+               "air_mass_flow[g/s],manifold_temperature[K],lambda[-],spark_advance[deg],"
+               "brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
+    for (const Sample& x : s) {
+      text += fmt::format("{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n",
+                          x.t, x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm,
+                          x.lambda, x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
+    }
+    validation_files.push_back(fmt::format("chapter6_{:g}rpm.csv", rpm));
+    write(validation_files.back(), text);
+  }
+
   // engine.json, manifest, truth.
   nlohmann::json engine = EngineSpecToJson(e);
   write("engine.json", engine.dump(2) + "\n");
@@ -556,7 +638,12 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
         {{"file", "load_curve.csv"}, {"kind", "steady points"}, {"feeds", {"load"}}},
         {{"file", "throttle_steps.csv"}, {"kind", "time series"}, {"feeds", {"manifold"}}},
         {{"file", "load_steps.csv"}, {"kind", "time series"}, {"feeds", {"rotational"}}}}}};
-  write("manifest.json", manifest.dump(2) + "\n");
+  nlohmann::json with_runs = manifest;
+  for (const std::string& f : validation_files) {
+    with_runs["logs"].push_back(
+        {{"file", f}, {"kind", "time series, validation run"}, {"feeds", {"validation"}}});
+  }
+  write("manifest.json", with_runs.dump(2) + "\n");
   const nlohmann::json truth_json = {
       {"seed", seed},
       {"throttle",
@@ -649,6 +736,7 @@ wide open at 90 deg, manifold 4 L, gasoline (43 MJ/kg, 14.67), ambient 100 kPa a
 | load_curve.csv | steady points | road-load dyno: speed settles where brake power meets p6 n^3, 10 throttle angles | load |
 | throttle_steps.csv | 100 Hz time series | throttle steps 10-25-15-40-12-70 deg every 5 s at 2500 rpm | manifold dynamics |
 | load_steps.csv | 50 Hz time series | road-load dyno at 25 deg with load-torque steps 0-20-0-35-10 N*m every 8 s | crankshaft dynamics |
+| chapter6_3000rpm.csv ... chapter6_5000rpm.csv | 10 Hz time series | the thesis' chapter-6 scenario on the truth engine: 2000 rpm, a speed setpoint step at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of dyno load at 100 s, 120 s; the cell's PI speed controller (0.03 deg/rpm, 0.03 deg/(rpm s)) on the throttle, road-load dyno p6 n^3 | validation (table 6.1, transient errors) |
 
 `manifest.json` says which log feeds which slot; `mvemcal inspect LOG --engine engine.json`
 shows the columns, ranges, steady-state windows and the slots each log can feed.

@@ -16,6 +16,7 @@
 //                    "tracking": "0.5 s"},
 //     "speed_trace": "cycle.csv" | "throttle_trace": "measured.csv",
 //     "stepper": "rosenbrock4" | "dopri5", "relative_tolerance": 1e-5,
+//     "initial_state": "steady" | "ambient",
 //     "cases": [{"name": "3000 rpm", "speed": [...]}, ...] }
 // A case overrides any key of the scenario it sits in. Trace CSVs are dyno logs (time and
 // engine_speed or throttle_angle columns, any unit). The file is read in the data layer
@@ -62,6 +63,9 @@ struct Scenario {
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
+  // Start from the steady state of the first phase ("initial_state": "steady", the
+  // default), or from ambient pressure with the throttle closed ("ambient").
+  bool start_steady = true;
   Stepper stepper = Stepper::kRosenbrock4;
   double relative_tolerance = 1e-4;  // and the absolute one, on the scaled states
   // The times the scenario's inputs change law (steps, ramp ends, load steps), sorted.

@@ -20,6 +20,33 @@ std::string U95(double v, const char* format) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string();
 }
 
+// The median of a log's column over the samples with time in [t0, t1]; NaN when none.
+double WindowMedian(const DynoLog& log, const std::string& q, double t0, double t1) {
+  if (!log.has(q)) return NAN;
+  const Column& t = log.at("time");
+  const Column& v = log.at(q);
+  std::vector<double> w;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= t0 && t[i] <= t1) w.push_back(v[i]);
+  }
+  return w.empty() ? NAN : Quantile(w, 0.5);
+}
+
+// The table-6.1 quantities of a measured run over [t0, t1], in the table's order. eta_v from
+// the measured flow by speed density (4.37); eta_i is not measured on a dyno (NaN).
+std::vector<double> MeasuredQuantities(const DynoLog& log, const EngineSpec& e, double t0,
+                                       double t1) {
+  const double flow = WindowMedian(log, "air_mass_flow", t0, t1);
+  const double w = WindowMedian(log, "engine_speed", t0, t1);
+  const double pm = WindowMedian(log, "manifold_pressure", t0, t1);
+  double tm = WindowMedian(log, "manifold_temperature", t0, t1);
+  if (std::isnan(tm)) tm = e.manifold_temperature;
+  const double torque = WindowMedian(log, "brake_torque", t0, t1);
+  const double eta_v = flow * 4.0 * kPi * e.gas_constant * tm / (e.DisplacedVolume() * w * pm);
+  return {flow, eta_v, NAN, torque * w * 1e-3, pm * 1e-3,
+          WindowMedian(log, "throttle_angle", t0, t1) * kRadToDeg, torque};
+}
+
 MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
   MvemInputs u;
   u.lambda = MeanOr(p, "lambda", 1.0);
@@ -188,6 +215,7 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
     const Scenario& s = options.scenarios[k];
     result.simulation.push_back(Simulate(fitted, s, options.simulation));
     result.experimental.push_back(Simulate(table, s, options.simulation));
+    result.measured.push_back(MeasuredRunFor(dataset, s.name));
     for (const auto& [begin, end] : s.Phases()) {
       const double ref = s.SpeedReference(end, begin);
       const double step = s.LoadStepPower(end, begin);
@@ -216,7 +244,10 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
     const TraceSample& a = result.simulation[pe.trace].At(pe.time);
     const TraceSample& b = result.experimental[pe.trace].At(pe.time);
     const std::vector<double> qs = Quantities(a.signals, a.state[kPm]);
-    const std::vector<double> qe = Quantities(b.signals, b.state[kPm]);
+    const std::vector<double> ql = Quantities(b.signals, b.state[kPm]);
+    const DynoLog* run = result.measured[pe.trace];
+    const std::vector<double> qe =
+        run != nullptr ? MeasuredQuantities(*run, dataset.engine, pe.time - 5.0, pe.time) : ql;
     for (size_t q = 0; q < nq; ++q) {
       Table61Row row;
       row.quantity = Table61Quantities()[q].first;
@@ -227,6 +258,11 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
       row.simulation = qs[q];
       row.experimental = qe[q];
       row.error_pct = ErrorPercent(qs[q], qe[q]);
+      row.experimental_source = run != nullptr ? "measured run" : "lookup-table model";
+      if (run != nullptr) {
+        row.lookup_model = ql[q];
+        row.lookup_error_pct = ErrorPercent(ql[q], qe[q]);
+      }
       if (!u_sim.std.empty()) {
         row.simulation_u95 = 1.96 * u_sim.std[e * nq + q];
         row.error_u95 = 100.0 * std::abs(qe[q]) / (qs[q] * qs[q]) * row.simulation_u95;
@@ -244,6 +280,50 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
         };
         return idx(x.quantity) < idx(y.quantity);
       });
+
+  // The fitted model against each measured run over the whole run.
+  for (size_t k = 0; k < options.scenarios.size(); ++k) {
+    if (result.measured[k] == nullptr) continue;
+    const DynoLog& run = *result.measured[k];
+    const Trace& sim = result.simulation[k];
+    struct Q {
+      const char* quantity;
+      const char* unit;
+      const char* column;
+      double scale;  // SI -> unit
+      double (*get)(const TraceSample&);
+    };
+    static const Q qs[] = {
+        {"manifold pressure", "kPa", "manifold_pressure", 1e-3,
+         [](const TraceSample& x) { return x.state[kPm]; }},
+        {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
+         [](const TraceSample& x) { return x.state[kSpeed]; }},
+        {"throttle angle", "deg", "throttle_angle", kRadToDeg,
+         [](const TraceSample& x) { return x.signals.throttle_angle; }},
+        {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
+         [](const TraceSample& x) { return x.signals.throttle_flow; }},
+        {"brake torque", "N*m", "brake_torque", 1.0,
+         [](const TraceSample& x) { return x.signals.brake_torque; }}};
+    const Column& t = run.at("time");
+    for (const Q& q : qs) {
+      if (!run.has(q.column)) continue;
+      const Column& v = run.at(q.column);
+      TransientError e{options.scenarios[k].name, q.quantity, q.unit, 0, 0.0, 0.0, 0.0};
+      double sum2 = 0.0, mean = 0.0;
+      for (size_t i = 0; i < t.size(); ++i) {
+        if (t[i] < 1.0 || t[i] > options.scenarios[k].end_time) continue;
+        const double d = (q.get(sim.At(t[i])) - v[i]) * q.scale;
+        sum2 += d * d;
+        mean += v[i] * q.scale;
+        e.max_abs = std::max(e.max_abs, std::abs(d));
+        ++e.samples;
+      }
+      if (e.samples == 0) continue;
+      e.rms = std::sqrt(sum2 / static_cast<double>(e.samples));
+      e.rms_pct = 100.0 * e.rms / std::abs(mean / static_cast<double>(e.samples));
+      result.transient.push_back(e);
+    }
+  }
 
   // Closure over the measured fired operating points.
   std::vector<OperatingPoint> points;
@@ -344,27 +424,71 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
 std::string Table61Csv(const std::vector<Table61Row>& rows) {
   std::string out =
       "quantity,unit,scenario,phase,time[s],simulation,simulation_u95,experimental,error_pct,"
-      "error_pct_u95,u95_note\n";
+      "error_pct_u95,u95_note,experimental_source,lookup_model,lookup_error_pct\n";
   for (const Table61Row& r : rows) {
-    // Not determined: empty +/- cells and the reason, never a number.
-    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{:.6g},{:.4g},{},{}\n", r.quantity, r.unit,
+    // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
+    // dyno): empty experimental and error cells.
+    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit,
                        r.scenario, r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
-                       r.experimental, r.error_pct, U95(r.error_u95, "{:.3g}"),
-                       r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"");
+                       U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"),
+                       U95(r.error_u95, "{:.3g}"),
+                       r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"",
+                       r.experimental_source, U95(r.lookup_model, "{:.6g}"),
+                       U95(r.lookup_error_pct, "{:.4g}"));
   }
   return out;
 }
 
+std::string TransientCsv(const std::vector<TransientError>& rows) {
+  std::string out = "scenario,quantity,unit,samples,rms,max_abs,rms_pct\n";
+  for (const TransientError& r : rows) {
+    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", r.scenario, r.quantity, r.unit,
+                       r.samples, r.rms, r.max_abs, r.rms_pct);
+  }
+  return out;
+}
+
+std::string TransientMarkdown(const std::vector<TransientError>& rows) {
+  std::string out =
+      "| run | quantity | RMS error | max error | RMS % of mean |\n|---|---|---|---|---|\n";
+  for (const TransientError& r : rows) {
+    out += fmt::format("| {} | {} [{}] | {:.3g} | {:.3g} | {:.2f} |\n", r.scenario, r.quantity,
+                       r.unit, r.rms, r.max_abs, r.rms_pct);
+  }
+  return out;
+}
+
+const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenario_name) {
+  const auto it = dataset.by_slot.find("validation");
+  if (it == dataset.by_slot.end()) return nullptr;
+  for (size_t i : it->second) {
+    const DynoLog& log = dataset.logs[i];
+    for (const std::string& m : log.metadata) {
+      const size_t at = m.find("scenario:");
+      if (at == std::string::npos) continue;
+      std::string name = m.substr(at + 9);
+      name.erase(0, name.find_first_not_of(' '));
+      name.erase(name.find_last_not_of(" \r") + 1);
+      if (name == scenario_name && log.has("time")) return &log;
+    }
+  }
+  return nullptr;
+}
+
 std::string Table61Markdown(const std::vector<Table61Row>& rows) {
   std::string out =
-      "| quantity | phase | simulation | +/- (95 %) | experimental | error % | +/- |\n"
-      "|---|---|---|---|---|---|---|\n";
+      "| quantity | phase | simulation | +/- (95 %) | experimental | error % | +/- | "
+      "lookup-table model | its error % |\n|---|---|---|---|---|---|---|---|---|\n";
   for (const Table61Row& r : rows) {
     const std::string nd = "not determined";
-    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {:.4g} | {:.2f} | {} |\n", r.quantity,
+    const std::string nm = "not measured";
+    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {} | {} | {} | {} | {} |\n", r.quantity,
                        r.unit, r.phase, r.simulation,
-                       r.u95_note.empty() ? U95(r.simulation_u95, "{:.2g}") : nd, r.experimental,
-                       r.error_pct, r.u95_note.empty() ? U95(r.error_u95, "{:.2f}") : nd);
+                       r.u95_note.empty() ? U95(r.simulation_u95, "{:.2g}") : nd,
+                       std::isnan(r.experimental) ? nm : fmt::format("{:.4g}", r.experimental),
+                       std::isnan(r.error_pct) ? "" : fmt::format("{:.2f}", r.error_pct),
+                       r.u95_note.empty() ? U95(r.error_u95, "{:.2f}") : nd,
+                       U95(r.lookup_model, "{:.4g}"), U95(r.lookup_error_pct, "{:.2f}"));
   }
   return out;
 }

@@ -39,6 +39,12 @@ struct Table61Row {
   std::string phase;     // "2000 rpm", "3000 rpm", "3000 rpm + load step"
   double time = 0.0;     // s, the phase end sampled
   double simulation = 0.0, experimental = 0.0, error_pct = 0.0;
+  // The reference: a measured run's steady end (the median over the last 5 s of the phase),
+  // or, where the dataset has no run of this case, the lookup-table model.
+  std::string experimental_source;  // "measured run" | "lookup-table model"
+  // The lookup-table model as a second reference, with its own error against the measured
+  // run (eq 6.5 with the model in place of the simulation); NaN without a measured run.
+  double lookup_model = NAN, lookup_error_pct = NAN;
   double simulation_u95 = 0.0;  // +/- of the simulation value (95 %, delta method)
   double error_u95 = 0.0;       // +/- of the error %
   // Empty, or why the +/- is not determined (NaN above): the rank-deficient parameters the
@@ -64,6 +70,16 @@ struct ClosureSummary {
   double median_u95_pct = 0.0;  // median +/- of the model value, % of measured
 };
 
+// The fitted model against a measured run over the whole run, one quantity: RMS and largest
+// |simulation - measured| at the run's samples (the first second left out: the logs' sensor
+// lags start there from rest).
+struct TransientError {
+  std::string scenario, quantity, unit;
+  size_t samples = 0;
+  double rms = 0.0, max_abs = 0.0;
+  double rms_pct = 0.0;  // RMS in % of the measured mean
+};
+
 struct ValidationOptions {
   std::vector<Scenario> scenarios = DefaultScenarios();
   bool uncertainty = true;
@@ -74,7 +90,10 @@ struct ValidationResult {
   std::vector<Table61Row> table61;
   std::vector<ClosurePoint> closure_points;
   std::vector<ClosureSummary> closure;
-  std::vector<Trace> simulation, experimental;  // one per scenario
+  std::vector<Trace> simulation, experimental;  // one per scenario (experimental: the
+                                                // lookup-table model)
+  std::vector<const DynoLog*> measured;         // the measured run of each scenario, or null
+  std::vector<TransientError> transient;
   std::vector<std::string> notes;
 };
 
@@ -107,6 +126,11 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
                                   int samples, unsigned long seed);
 
 std::string Table61Csv(const std::vector<Table61Row>& rows);
+std::string TransientCsv(const std::vector<TransientError>& rows);
+std::string TransientMarkdown(const std::vector<TransientError>& rows);
+// The dataset's measured run of a scenario case: a log feeding "validation" whose metadata
+// names "scenario: <name>"; null when there is none.
+const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenario_name);
 std::string Table61Markdown(const std::vector<Table61Row>& rows);
 std::string ClosureCsv(const std::vector<ClosureSummary>& rows);
 std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points);

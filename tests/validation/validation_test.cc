@@ -63,11 +63,28 @@ TEST(Validation, Table61RowsAreReadFromTheTracesAtPhaseEnds) {
   const ValidationResult v = Validate(b.params, LookupTableModel(b.dataset), b.dataset, o);
   // 7 quantities x 3 phases (2000 rpm, 3000 rpm, 3000 rpm + load).
   ASSERT_EQ(v.table61.size(), 21u);
+  // The bundled dataset has the measured run of this case: experimental is its median over
+  // the last 5 s of each phase, the lookup-table model a second reference.
+  ASSERT_NE(v.measured[0], nullptr);
+  const DynoLog& run = *v.measured[0];
   for (const Table61Row& r : v.table61) {
+    EXPECT_EQ(r.experimental_source, "measured run");
+    if (r.quantity == "thermal efficiency") {
+      EXPECT_TRUE(std::isnan(r.experimental));  // not measured on a dyno
+      continue;
+    }
     EXPECT_DOUBLE_EQ(r.error_pct, (r.simulation - r.experimental) / r.simulation * 100.0);
     if (r.quantity == "manifold pressure") {
       EXPECT_NEAR(r.simulation, v.simulation[0].At(r.time).state[kPm] * 1e-3, 1e-12);
-      EXPECT_NEAR(r.experimental, v.experimental[0].At(r.time).state[kPm] * 1e-3, 1e-12);
+      EXPECT_NEAR(r.lookup_model, v.experimental[0].At(r.time).state[kPm] * 1e-3, 1e-12);
+      std::vector<double> window;
+      for (size_t i = 0; i < run.rows(); ++i) {
+        const double t = run.at("time")[i];
+        if (t >= r.time - 5.0 && t <= r.time) window.push_back(run.at("manifold_pressure")[i]);
+      }
+      ASSERT_EQ(window.size() % 2, 1u);  // 10 Hz: 51 samples, one middle
+      std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+      EXPECT_NEAR(r.experimental, window[window.size() / 2] * 1e-3, 1e-12);
     }
     if (r.quantity == "throttle angle" && r.phase == "3000 rpm") {
       EXPECT_EQ(r.time, 100.0);

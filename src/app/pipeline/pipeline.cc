@@ -49,30 +49,47 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
     const char* name;
     const char* label;
     double (*get)(const TraceSample&);
+    const char* column;  // the measured run's, or null
+    double scale;        // SI -> the label's unit
   };
   const Q qs[] = {
       {"fig_6_1_throttle_angle", "throttle angle [deg]",
-       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; }},
+       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; },
+       "throttle_angle", kRadToDeg},
       {"fig_6_2_throttle_flow", "throttle air mass flow [kg/s]",
-       [](const TraceSample& s) { return s.signals.throttle_flow; }},
+       [](const TraceSample& s) { return s.signals.throttle_flow; }, "air_mass_flow", 1.0},
       {"fig_6_3_manifold_pressure", "manifold pressure [kPa]",
-       [](const TraceSample& s) { return s.state[kPm] * 1e-3; }},
+       [](const TraceSample& s) { return s.state[kPm] * 1e-3; }, "manifold_pressure", 1e-3},
       {"fig_6_4_eta_v", "volumetric efficiency [-]",
-       [](const TraceSample& s) { return s.signals.eta_v; }},
+       [](const TraceSample& s) { return s.signals.eta_v; }, nullptr, 1.0},
       {"fig_6_5_eta_i", "thermal efficiency [-]",
-       [](const TraceSample& s) { return s.signals.eta_i; }},
+       [](const TraceSample& s) { return s.signals.eta_i; }, nullptr, 1.0},
       {"fig_6_6_brake_power", "brake (net) power [kW]",
-       [](const TraceSample& s) { return s.signals.brake_power * 1e-3; }},
+       [](const TraceSample& s) { return s.signals.brake_power * 1e-3; }, nullptr, 1.0},
       {"speed", "engine speed [rpm]",
-       [](const TraceSample& s) { return s.state[kSpeed] * kRadPerSecToRpm; }},
+       [](const TraceSample& s) { return s.state[kSpeed] * kRadPerSecToRpm; }, "engine_speed",
+       kRadPerSecToRpm},
   };
   for (const Q& q : qs) {
-    Plot p{std::string(q.label) + ": fitted model (solid) vs lookup-table model (dashed)",
+    Plot p{std::string(q.label) +
+               ": fitted model (solid), lookup-table model (dashed), measured run (points)",
            "time [s]",
            q.label,
            {},
            false};
     for (size_t k = 0; k < v.simulation.size(); ++k) {
+      if (const DynoLog* run = v.measured[k]; run != nullptr && q.column != nullptr &&
+                                              run->has(q.column)) {
+        PlotSeries m{fmt::format("{} measured", v.simulation[k].name), {}, {}, true, false,
+                     static_cast<int>(k) + 1};
+        const Column& t = run->at("time");
+        const Column& y = run->at(q.column);
+        for (size_t i = 0; i < t.size(); i += 5) {  // 2 Hz of the 10 Hz run
+          m.x.push_back(t[i]);
+          m.y.push_back(y[i] * q.scale);
+        }
+        p.series.push_back(std::move(m));
+      }
       for (int which = 0; which < 2; ++which) {
         const Trace& t = which == 0 ? v.simulation[k] : v.experimental[k];
         PlotSeries s{fmt::format("{} {}", t.name, which == 0 ? "fitted" : "tables"),
@@ -222,6 +239,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     throw;
   }
   write(out / "table_6_1.csv", Table61Csv(v.table61));
+  if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
   write(out / "closure.csv", ClosureCsv(v.closure));
   write(out / "closure_points.csv", ClosurePointsCsv(v.closure_points));
   for (const std::string& n : v.notes) summary.warnings.push_back(n);
@@ -300,12 +318,22 @@ RunSummary RunPipeline(const RunOptions& o) {
   }
   // Validation tables.
   html +=
-      "<h2>Validation: table 6.1</h2>\n<p>The fitted model (simulation) against the same "
-      "model with every slot a lookup table built from the measured data (experimental), "
-      "at the steady end of each phase of the chapter-6 scenarios. Error % = (simulation - "
+      "<h2>Validation: table 6.1</h2>\n<p>The fitted model (simulation) against the "
+      "measured run of each chapter-6 case (experimental: the median over the last 5 s of "
+      "each phase; where the dataset has no run of a case, the lookup-table model stands in, "
+      "as experimental_source says), at the steady end of each phase. Error % = (simulation - "
       "experimental) / simulation * 100 (eq 6.5); +/- is the 95 % interval from the "
-      "parameter covariance.</p>\n" +
+      "parameter covariance. eta_i is not measured on a dyno. The lookup-table model (every "
+      "slot a table smoothed from the measured points) is a second reference, a model, with "
+      "its own error against the measured run.</p>\n" +
       CsvToHtmlTable(Table61Csv(v.table61));
+  if (!v.transient.empty()) {
+    html +=
+        "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
+        "run's scenario (speed setpoint and load), against the run at every sample.</p>\n" +
+        CsvToHtmlTable(TransientCsv(v.transient));
+    md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
+  }
   html +=
       "<h2>Closure against the measurements</h2>\n<p>The fitted model's steady state at "
       "each measured throttle angle and speed.</p>\n" +

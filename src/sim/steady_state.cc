@@ -60,16 +60,21 @@ SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,
   return p;
 }
 
-SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs& inputs) {
+namespace {
+
+// The steady state at speed whose brake power meets `demand` (the dyno load, or a measured
+// brake power): the lowest such Pm, then the throttle angle that passes its flow.
+SteadyPoint SteadyStateCarrying(const Mvem& model, double speed, const MvemInputs& inputs,
+                                const std::function<double(const MvemSignals<double>&)>& demand) {
   SteadyPoint p;
   p.speed = speed;
   const double p0 = inputs.ambient_pressure;
   const double open = model.constants().open_angle;
   const double closed = model.constants().closed_angle;
-  // Brake power minus load at Pm (the engine side does not depend on the throttle).
+  // Brake power minus the demand at Pm (the engine side does not depend on the throttle).
   auto surplus = [&](double pm) {
     const MvemSignals<double> s = SignalsAt(model, speed, open, pm, inputs);
-    return s.brake_power - s.load_power;
+    return s.brake_power - demand(s);
   };
   // The lowest manifold pressure that carries the load (brake power minus load need not be
   // monotone in Pm: a scan finds the first sign change, then TOMS 748 its root, so small
@@ -113,6 +118,19 @@ SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs&
   p.signals = SignalsAt(model, speed, angle, pm, inputs);
   p.ok = true;
   return p;
+}
+
+}  // namespace
+
+SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs& inputs) {
+  return SteadyStateCarrying(model, speed, inputs,
+                             [](const MvemSignals<double>& s) { return s.load_power; });
+}
+
+SteadyPoint SteadyStateAtBrakePower(const Mvem& model, double speed, double brake_power,
+                                    const MvemInputs& inputs) {
+  return SteadyStateCarrying(model, speed, inputs,
+                             [brake_power](const MvemSignals<double>&) { return brake_power; });
 }
 
 }  // namespace mvemcal

@@ -25,5 +25,9 @@ struct SteadyPoint {
 SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,
                                const MvemInputs& inputs);
 SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs& inputs);
+// Load-driven closure: the steady state at speed that delivers `brake_power` [W] (a measured
+// brake torque times speed) at the inputs' lambda and spark: throttle angle, Pm, air flow.
+SteadyPoint SteadyStateAtBrakePower(const Mvem& model, double speed, double brake_power,
+                                    const MvemInputs& inputs);
 
 }  // namespace mvemcal

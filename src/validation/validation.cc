@@ -43,8 +43,10 @@ std::vector<double> MeasuredQuantities(const DynoLog& log, const EngineSpec& e, 
   if (std::isnan(tm)) tm = e.manifold_temperature;
   const double torque = WindowMedian(log, "brake_torque", t0, t1);
   const double eta_v = flow * 4.0 * kPi * e.gas_constant * tm / (e.DisplacedVolume() * w * pm);
-  return {flow, eta_v, NAN, torque * w * 1e-3, pm * 1e-3,
-          WindowMedian(log, "throttle_angle", t0, t1) * kRadToDeg, torque};
+  return {flow,      eta_v,
+          NAN,       torque * w * 1e-3,
+          pm * 1e-3, WindowMedian(log, "throttle_angle", t0, t1) * kRadToDeg,
+          torque};
 }
 
 MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
@@ -293,17 +295,16 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
       double scale;  // SI -> unit
       double (*get)(const TraceSample&);
     };
-    static const Q qs[] = {
-        {"manifold pressure", "kPa", "manifold_pressure", 1e-3,
-         [](const TraceSample& x) { return x.state[kPm]; }},
-        {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
-         [](const TraceSample& x) { return x.state[kSpeed]; }},
-        {"throttle angle", "deg", "throttle_angle", kRadToDeg,
-         [](const TraceSample& x) { return x.signals.throttle_angle; }},
-        {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
-         [](const TraceSample& x) { return x.signals.throttle_flow; }},
-        {"brake torque", "N*m", "brake_torque", 1.0,
-         [](const TraceSample& x) { return x.signals.brake_torque; }}};
+    static const Q qs[] = {{"manifold pressure", "kPa", "manifold_pressure", 1e-3,
+                            [](const TraceSample& x) { return x.state[kPm]; }},
+                           {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
+                            [](const TraceSample& x) { return x.state[kSpeed]; }},
+                           {"throttle angle", "deg", "throttle_angle", kRadToDeg,
+                            [](const TraceSample& x) { return x.signals.throttle_angle; }},
+                           {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
+                            [](const TraceSample& x) { return x.signals.throttle_flow; }},
+                           {"brake torque", "N*m", "brake_torque", 1.0,
+                            [](const TraceSample& x) { return x.signals.brake_torque; }}};
     const Column& t = run.at("time");
     for (const Q& q : qs) {
       if (!run.has(q.column)) continue;
@@ -362,6 +363,15 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
     c.model_torque = model_values[3 * i + 2];
     c.ok = std::isfinite(c.model_pm);
     if (!c.ok) c.why = "no steady state at this angle and speed";
+    const double w = p.mean.at("engine_speed");
+    const SteadyPoint at_load =
+        SteadyStateAtBrakePower(fitted, w, c.measured_torque * w, InputsAt(fitted, p));
+    c.load_ok = at_load.ok;
+    if (at_load.ok) {
+      c.load_angle_deg = at_load.angle * kRadToDeg;
+      c.load_pm = at_load.manifold_pressure * 1e-3;
+      c.load_flow = at_load.signals.engine_flow;
+    }
     if (!u_closure.std.empty()) {
       c.pm_u95 = 1.96 * u_closure.std[3 * i] * 1e-3;
       c.flow_u95 = 1.96 * u_closure.std[3 * i + 1];
@@ -384,31 +394,42 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
     const char* name;
     double ClosurePoint::*measured;
     double ClosurePoint::*model;
-    double ClosurePoint::*u95;
+    double ClosurePoint::*u95;  // null: none computed
+    bool load_driven = false;
   };
   const Q qs[] = {{"manifold pressure", &ClosurePoint::measured_pm, &ClosurePoint::model_pm,
                    &ClosurePoint::pm_u95},
                   {"air mass flow", &ClosurePoint::measured_flow, &ClosurePoint::model_flow,
                    &ClosurePoint::flow_u95},
                   {"brake torque", &ClosurePoint::measured_torque, &ClosurePoint::model_torque,
-                   &ClosurePoint::torque_u95}};
+                   &ClosurePoint::torque_u95},
+                  {"load-driven: throttle angle", &ClosurePoint::angle_deg,
+                   &ClosurePoint::load_angle_deg, nullptr, true},
+                  {"load-driven: manifold pressure", &ClosurePoint::measured_pm,
+                   &ClosurePoint::load_pm, nullptr, true},
+                  {"load-driven: air mass flow", &ClosurePoint::measured_flow,
+                   &ClosurePoint::load_flow, nullptr, true}};
   for (const Q& q : qs) {
     for (const std::string& region : regions) {
       std::vector<double> abs_err, u;
       double worst = 0.0;
       for (const ClosurePoint& c : result.closure_points) {
-        if (!c.ok || (region != "all" && c.region != region)) continue;
+        if (!(q.load_driven ? c.load_ok : c.ok) || (region != "all" && c.region != region)) {
+          continue;
+        }
         const double m = c.*(q.measured);
         if (!std::isfinite(m) || m == 0.0) continue;
         const double e = (c.*(q.model) - m) / m * 100.0;
         abs_err.push_back(std::abs(e));
-        if (std::isfinite(c.*(q.u95))) u.push_back(std::abs(c.*(q.u95) / m) * 100.0);
+        if (q.u95 != nullptr && std::isfinite(c.*(q.u95))) {
+          u.push_back(std::abs(c.*(q.u95) / m) * 100.0);
+        }
         if (std::abs(e) > std::abs(worst)) worst = e;
       }
       if (abs_err.empty()) continue;
       result.closure.push_back({q.name, region, abs_err.size(), Quantile(abs_err, 0.5),
-                                Quantile(abs_err, 0.95), worst,
-                                u.empty() ? NAN : Quantile(u, 0.5)});
+                                Quantile(abs_err, 0.95), worst, u.empty() ? NAN : Quantile(u, 0.5),
+                                q.u95 != nullptr});
     }
   }
   const size_t failed =
@@ -428,13 +449,12 @@ std::string Table61Csv(const std::vector<Table61Row>& rows) {
   for (const Table61Row& r : rows) {
     // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
     // dyno): empty experimental and error cells.
-    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit,
-                       r.scenario, r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
-                       U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"),
-                       U95(r.error_u95, "{:.3g}"),
-                       r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"",
-                       r.experimental_source, U95(r.lookup_model, "{:.6g}"),
-                       U95(r.lookup_error_pct, "{:.4g}"));
+    out += fmt::format(
+        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit, r.scenario,
+        r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
+        U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"), U95(r.error_u95, "{:.3g}"),
+        r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"", r.experimental_source,
+        U95(r.lookup_model, "{:.6g}"), U95(r.lookup_error_pct, "{:.4g}"));
   }
   return out;
 }
@@ -496,11 +516,14 @@ std::string Table61Markdown(const std::vector<Table61Row>& rows) {
 std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
   std::string out =
       "quantity,region,points,median_abs_error_pct,p95_abs_error_pct,worst_error_pct,"
-      "median_u95_pct\n";
+      "median_u95_pct,u95_note\n";
   for (const ClosureSummary& r : rows) {
-    out +=
-        fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{}\n", r.quantity, r.region, r.points,
-                    r.median_abs_pct, r.p95_abs_pct, r.worst_pct, U95(r.median_u95_pct, "{:.3g}"));
+    const char* note = !r.u95_computed                   ? "not computed"
+                       : std::isfinite(r.median_u95_pct) ? ""
+                                                         : "not determined (rank deficient)";
+    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{},{}\n", r.quantity, r.region, r.points,
+                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
+                       U95(r.median_u95_pct, "{:.3g}"), note);
   }
   return out;
 }
@@ -509,14 +532,16 @@ std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points) {
   std::string out =
       "line,region,engine_speed[rpm],throttle_angle[deg],measured_pm[kPa],model_pm[kPa],"
       "model_pm_u95[kPa],measured_air_flow[kg/s],model_air_flow[kg/s],model_air_flow_u95[kg/s],"
-      "measured_torque[N*m],model_torque[N*m],model_torque_u95[N*m],status\n";
+      "measured_torque[N*m],model_torque[N*m],model_torque_u95[N*m],status,"
+      "load_driven_angle[deg],load_driven_pm[kPa],load_driven_air_flow[kg/s]\n";
   for (const ClosurePoint& c : points) {
     out += fmt::format(
         "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{},{:.5g},{:.5g},{},{:.5g},"
-        "{:.5g},{},{}\n",
+        "{:.5g},{},{},{},{},{}\n",
         c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm,
         U95(c.pm_u95, "{:.3g}"), c.measured_flow, c.model_flow, U95(c.flow_u95, "{:.3g}"),
-        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), c.ok ? "ok" : c.why);
+        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), c.ok ? "ok" : c.why,
+        U95(c.load_angle_deg, "{:.4g}"), U95(c.load_pm, "{:.5g}"), U95(c.load_flow, "{:.5g}"));
   }
   return out;
 }
@@ -528,8 +553,9 @@ std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
   for (const ClosureSummary& r : rows) {
     out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
                        r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                       std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
-                                                       : std::string("not determined"));
+                       !r.u95_computed                   ? std::string("not computed")
+                       : std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
+                                                         : std::string("not determined"));
   }
   return out;
 }

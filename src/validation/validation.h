@@ -20,8 +20,8 @@
 
 #include "data/dynolog/dataset.h"
 #include "model/params/parameter_set.h"
-#include "sim/mvem.h"
 #include "model/scenario/scenario.h"
+#include "sim/mvem.h"
 #include "sim/simulator.h"
 #include "sim/steady_state.h"
 
@@ -61,13 +61,18 @@ struct ClosurePoint {
   std::string region;
   bool ok = false;
   std::string why;
+  // Load-driven: the fitted model's steady state at the measured speed and brake torque
+  // (with the point's lambda and spark), the way the scenario uses it.
+  bool load_ok = false;
+  double load_angle_deg = NAN, load_pm = NAN, load_flow = NAN;  // deg, kPa, kg/s
 };
 
 struct ClosureSummary {
   std::string quantity, region;
   size_t points = 0;
   double median_abs_pct = 0.0, p95_abs_pct = 0.0, worst_pct = 0.0;  // worst: signed
-  double median_u95_pct = 0.0;  // median +/- of the model value, % of measured
+  double median_u95_pct = 0.0;  // median +/- of the model value, % of measured (NaN: none)
+  bool u95_computed = true;     // false: no +/- is computed for this quantity
 };
 
 // The fitted model against a measured run over the whole run, one quantity: RMS and largest
@@ -99,8 +104,8 @@ struct ValidationResult {
 
 // `reference` is the "experimental" model of table 6.1 (the lookup-table model that
 // fitters/tables/lookup_model.h estimates from the dataset); the validation fits nothing.
-ValidationResult Validate(const ParameterSet& params, const Mvem& reference,
-                          const Dataset& dataset, const ValidationOptions& options = {});
+ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
+                          const ValidationOptions& options = {});
 
 // The steady quantities of table 6.1 at (speed, inputs) for a model, in the table's order.
 std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs);

@@ -217,3 +217,32 @@ TEST(Validation, LookupTablesReproduceTheMeasurements) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Load-driven closure inverts the angle-driven steady state: at the brake power the model
+// delivers at an angle (below the flat top of the throttle, where the angle is determined),
+// the load-driven solve returns that angle, Pm and flow.
+TEST(Validation, LoadDrivenSteadyStateInvertsTheAngleDrivenOne) {
+  const Bundled& b = Get();
+  const Mvem m = Mvem::FromParameterSet(b.params);
+  MvemInputs u;
+  u.ambient_pressure = m.engine().ambient_pressure;
+  u.ambient_temperature = m.engine().ambient_temperature;
+  for (double rpm : {1500.0, 3000.0, 4500.0}) {
+    for (double deg : {12.0, 20.0, 30.0}) {
+      const double w = rpm / kRadPerSecToRpm;
+      const SteadyPoint a = SteadyStateAtAngle(m, w, deg * kDegToRad, u);
+      ASSERT_TRUE(a.ok) << a.why;
+      const SteadyPoint l = SteadyStateAtBrakePower(m, w, a.signals.brake_power, u);
+      ASSERT_TRUE(l.ok) << l.why;
+      EXPECT_NEAR(l.angle * kRadToDeg, deg, 1e-6 * deg) << rpm;
+      EXPECT_NEAR(l.manifold_pressure, a.manifold_pressure, 1e-6 * a.manifold_pressure) << rpm;
+      EXPECT_NEAR(l.signals.engine_flow, a.signals.engine_flow, 1e-6 * a.signals.engine_flow);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

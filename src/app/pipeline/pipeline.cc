@@ -54,8 +54,8 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
   };
   const Q qs[] = {
       {"fig_6_1_throttle_angle", "throttle angle [deg]",
-       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; },
-       "throttle_angle", kRadToDeg},
+       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; }, "throttle_angle",
+       kRadToDeg},
       {"fig_6_2_throttle_flow", "throttle air mass flow [kg/s]",
        [](const TraceSample& s) { return s.signals.throttle_flow; }, "air_mass_flow", 1.0},
       {"fig_6_3_manifold_pressure", "manifold pressure [kPa]",
@@ -78,9 +78,13 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
            {},
            false};
     for (size_t k = 0; k < v.simulation.size(); ++k) {
-      if (const DynoLog* run = v.measured[k]; run != nullptr && q.column != nullptr &&
-                                              run->has(q.column)) {
-        PlotSeries m{fmt::format("{} measured", v.simulation[k].name), {}, {}, true, false,
+      if (const DynoLog* run = v.measured[k];
+          run != nullptr && q.column != nullptr && run->has(q.column)) {
+        PlotSeries m{fmt::format("{} measured", v.simulation[k].name),
+                     {},
+                     {},
+                     true,
+                     false,
                      static_cast<int>(k) + 1};
         const Column& t = run->at("time");
         const Column& y = run->at(q.column);

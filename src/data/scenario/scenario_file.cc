@@ -32,9 +32,9 @@ double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
 
 void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   static const char* kKeys[] = {
-      "name",           "end_time", "output_interval",    "initial_speed", "speed",
-      "load_steps",     "lambda",   "spark_advance",      "controller",    "speed_trace",
-      "throttle_trace", "cases",    "relative_tolerance", "egr_flow",      "egr_temperature",
+      "name",           "end_time",     "output_interval",    "initial_speed", "speed",
+      "load_steps",     "lambda",       "spark_advance",      "controller",    "speed_trace",
+      "throttle_trace", "cases",        "relative_tolerance", "egr_flow",      "egr_temperature",
       "stepper",        "initial_state"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {

@@ -182,9 +182,12 @@ struct Command {
 // throttle's range, with conditional integration as anti-windup.
 class CellSpeedController {
  public:
-  CellSpeedController(double kp_deg_per_rpm, double ki_deg_per_rpm_s, double closed,
-                      double open, double initial)
-      : kp_(kp_deg_per_rpm), ki_(ki_deg_per_rpm_s), closed_(closed), open_(open),
+  CellSpeedController(double kp_deg_per_rpm, double ki_deg_per_rpm_s, double closed, double open,
+                      double initial)
+      : kp_(kp_deg_per_rpm),
+        ki_(ki_deg_per_rpm_s),
+        closed_(closed),
+        open_(open),
         integral_(initial / kDeg) {}
   double Step(double setpoint, double speed, double dt) {
     const double e = (setpoint - speed) / kRpm;
@@ -283,8 +286,8 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
     if (road_load) {
       const double spark = spark_of(c, speed, pm);
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
-      const double load = truth.p6 * 1e3 * std::pow(Krpm(speed), 3) +
-                          c.extra_load_torque * speed + c.extra_load_power;
+      const double load = truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed +
+                          c.extra_load_power;
       speed += dt * (brake - load) / (truth.inertia * speed);  // 4.76
       if (controller != nullptr) commanded = controller->Step(c.speed, speed, dt);
     } else {
@@ -608,9 +611,10 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
                "air_mass_flow[g/s],manifold_temperature[K],lambda[-],spark_advance[deg],"
                "brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
     for (const Sample& x : s) {
-      text += fmt::format("{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n",
-                          x.t, x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm,
-                          x.lambda, x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
+      text += fmt::format(
+          "{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n", x.t,
+          x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm, x.lambda,
+          x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
     }
     validation_files.push_back(fmt::format("chapter6_{:g}rpm.csv", rpm));
     write(validation_files.back(), text);

@@ -188,25 +188,14 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
   return sd;
 }
 
-ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
-                          const ValidationOptions& options) {
-  ValidationResult result;
-  const Mvem fitted = Mvem::FromParameterSet(params);
-  // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
-  // the two differ by the static sub-models only.
-  Mvem table = reference;
-  table.set_manifold_volume(fitted.manifold_volume());
-  table.set_inertia(fitted.inertia());
-  for (const auto& [name, slot] : params.slots) {
-    if (!slot.undetermined.empty()) {
-      result.notes.push_back(fmt::format(
-          "{}: {} of {} parameters have no standard error (the fit is rank deficient); every "
-          "+/- of a value that depends on them reads \"not determined\", not a number",
-          name, slot.undetermined.size(), slot.values.size()));
-    }
-  }
+namespace {
 
-  // Table 6.1.
+// Table 6.1: every scenario run on both models, the steady end of each phase against the
+// measured run (or the lookup-table model), with the delta-method +/-.
+void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& table,
+                const Dataset& dataset, const ValidationOptions& options,
+                ValidationResult* result_out) {
+  ValidationResult& result = *result_out;
   struct PhaseEnd {
     std::string scenario, phase;
     double time, segment_start;
@@ -282,8 +271,11 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
         };
         return idx(x.quantity) < idx(y.quantity);
       });
+}
 
-  // The fitted model against each measured run over the whole run.
+// The fitted model against each measured run over the whole run.
+void AddTransientErrors(const ValidationOptions& options, ValidationResult* result_out) {
+  ValidationResult& result = *result_out;
   for (size_t k = 0; k < options.scenarios.size(); ++k) {
     if (result.measured[k] == nullptr) continue;
     const DynoLog& run = *result.measured[k];
@@ -325,8 +317,13 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
       result.transient.push_back(e);
     }
   }
+}
 
-  // Closure over the measured fired operating points.
+// Closure: angle-driven and load-driven steady states at the measured fired points, by map
+// region, with the delta-method +/- of the angle-driven ones.
+void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& dataset,
+                const ValidationOptions& options, ValidationResult* result_out) {
+  ValidationResult& result = *result_out;
   std::vector<OperatingPoint> points;
   for (const char* slot : {"thermal", "ve"}) {
     for (OperatingPoint& p : SteadyPointsOf(dataset.LogsFor(slot), LogKind::kFired)) {
@@ -439,6 +436,31 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
     result.notes.push_back(fmt::format("closure: no steady state for {} of {} points", failed,
                                        result.closure_points.size()));
   }
+}
+
+}  // namespace
+
+ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
+                          const ValidationOptions& options) {
+  ValidationResult result;
+  const Mvem fitted = Mvem::FromParameterSet(params);
+  // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
+  // the two differ by the static sub-models only.
+  Mvem table = reference;
+  table.set_manifold_volume(fitted.manifold_volume());
+  table.set_inertia(fitted.inertia());
+  for (const auto& [name, slot] : params.slots) {
+    if (!slot.undetermined.empty()) {
+      result.notes.push_back(fmt::format(
+          "{}: {} of {} parameters have no standard error (the fit is rank deficient); every "
+          "+/- of a value that depends on them reads \"not determined\", not a number",
+          name, slot.undetermined.size(), slot.values.size()));
+    }
+  }
+
+  AddTable61(params, fitted, table, dataset, options, &result);
+  AddTransientErrors(options, &result);
+  AddClosure(params, fitted, dataset, options, &result);
   return result;
 }
 

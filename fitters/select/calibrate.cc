@@ -136,10 +136,16 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
     if (d.by_slot.count(feed) == 0) continue;
     std::vector<DynoLog> logs = d.LogsFor(feed);
+    // Throttle and pressure: the first throttle log. The bundled campaign's second one is the
+    // same points in foreign names; reading both would count every point twice (standard
+    // errors too small by sqrt(2), and a held-out point's twin in every training fold).
+    if (feed == "throttle") logs.resize(1);
     // The thermal problem takes the motoring logs too (the losses: one problem).
     if (feed == "thermal") {
       for (const DynoLog& m : d.LogsFor("friction")) {
-        if (IsMotoring(m)) logs.push_back(m);
+        const bool listed = std::any_of(logs.begin(), logs.end(),
+                                        [&](const DynoLog& l) { return l.path == m.path; });
+        if (IsMotoring(m) && !listed) logs.push_back(m);
       }
     }
     SlotChoice choice;

@@ -11,10 +11,13 @@
 #include <cmath>
 #include <set>
 
+#include "data/dynolog/dataset.h"
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/steady_state.h"
+#include "data/synth/reference_engine.h"
+#include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
 #include "model/forms/registry.h"
-#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {
@@ -275,6 +278,36 @@ TEST(Compare, FrictionAndPumpingFromMotoringRecoverTheNoise) {
     EXPECT_EQ(r.ranked.front().id, "friction.hendricks+pumping.hendricks");
     EXPECT_NEAR(r.ranked.front().cv_rmse, 50.0, 10.0) << slot;
   }
+}
+
+// The orchestrator on the bundled campaign: the throttle sweep's foreign-named twin holds the
+// same points and is not counted twice (a held-out point's twin would sit in every training
+// fold); the thermal problem holds the fired map and the motoring runs.
+TEST(Calibrate, EveryPointOnceAndTheLossesInTheThermalProblem) {
+  const Dataset d = LoadDataset(kDataset);
+  ASSERT_EQ(d.LogsFor("throttle").size(), 2u);
+  const Calibration cal = Calibrate(d, {});
+  const DynoLog sweep = d.LogsFor("throttle").front();
+  const size_t sweep_points =
+      ProblemFromLogs("throttle", {sweep}, d.engine, {}, ThrottleFitOptions{}).observed.size();
+  size_t motoring = 0, fired = 0;
+  for (const DynoLog& log : d.logs) {
+    const size_t n = OperatingPoints(log, {}).size();
+    if (log.path.find("motoring") != std::string::npos) motoring += n;
+    if (log.path.find("speed_load_map") != std::string::npos) fired += n;
+  }
+  for (const SlotChoice& c : cal.slots) {
+    if (c.slot == "throttle") {
+      EXPECT_EQ(c.result.n, sweep_points);
+    }
+    if (c.slot == "thermal") {
+      EXPECT_EQ(c.result.n, fired + motoring);
+    }
+    EXPECT_NE(c.picked(), nullptr) << c.slot;
+    EXPECT_TRUE(c.validated) << c.slot << ": " << c.why;
+  }
+  EXPECT_GT(motoring, 0u);
+  EXPECT_EQ(cal.fits.count("losses"), 0u);  // the losses travel with the thermal fit
 }
 
 }  // namespace

@@ -97,7 +97,9 @@ struct ValidationResult {
   std::vector<ClosureSummary> closure;
   std::vector<Trace> simulation, experimental;  // one per scenario (experimental: the
                                                 // lookup-table model)
-  std::vector<const DynoLog*> measured;         // the measured run of each scenario, or null
+  // The measured run of each scenario, or null; they point into the dataset given to
+  // Validate, which must outlive the result.
+  std::vector<const DynoLog*> measured;
   std::vector<TransientError> transient;
   std::vector<std::string> notes;
 };

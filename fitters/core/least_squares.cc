@@ -583,9 +583,21 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   std::vector<double> best_x = x;
   const int k_free = static_cast<int>(
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
-  if (options.conservative_trust_region_radius > 0 && (!result.converged || result.rank < k_free)) {
-    std::vector<double> retry;
-    for (const ParameterSpec& p : specs) retry.push_back(p.start);
+  // The damped restart is for a solve that did not converge or ran into a flat region (an
+  // exponential rate run off to infinity: full rank at the start, deficient at the end). A
+  // deficiency the Jacobian has already at the start is the form's own on these data (an
+  // over-parameterised eta_i whose terms the data cannot separate); a restart from the same
+  // start would repeat the solve for nothing.
+  std::vector<double> start;
+  for (const ParameterSpec& p : specs) start.push_back(p.start);
+  bool restart = !result.converged;
+  if (!restart && result.rank < k_free) {
+    FitResult at_start;
+    FillStatistics(model, specs, start, options, &at_start);
+    restart = at_start.rank > result.rank;
+  }
+  if (options.conservative_trust_region_radius > 0 && restart) {
+    std::vector<double> retry = start;
     const ceres::Solver::Summary second = solve(&retry, options.conservative_trust_region_radius);
     if (second.final_cost < summary.final_cost) {
       if (options.loss == "none") PolishExtended(model, specs, &retry);

@@ -44,12 +44,13 @@ struct SlotFitRequest {
   int smoothness_folds = 5;
   unsigned long smoothness_seed = 1;
 
-  // Dyno data carry ~3 significant digits: relative tolerances of 1e-12 end the solve long
-  // before the noise, where the NIST defaults (1e-15) can spend 1000 iterations creeping
-  // along the flat valleys of the 22-parameter Hendricks eta_i.
+  // Dyno data carry ~3 significant digits: relative tolerances of 1e-10 end the solve far
+  // below the noise (on the bundled engine the CV RMSEs agree with 1e-15's to 6 digits),
+  // where the NIST defaults (1e-15) spend hundreds of iterations creeping along the flat
+  // valleys of the over-parameterised eta_i forms (Chang: 480 iterations at rank 11 of 28).
   static LeastSquaresOptions SlotDefaults() {
     LeastSquaresOptions o;
-    o.function_tolerance = o.gradient_tolerance = o.parameter_tolerance = 1e-12;
+    o.function_tolerance = o.gradient_tolerance = o.parameter_tolerance = 1e-10;
     return o;
   }
 };

@@ -234,11 +234,16 @@ TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
     EXPECT_NEAR(a.stats.rss, b.stats.rss, 1e-9 * b.stats.rss);
   };
   const std::vector<OperatingPoint> ve_points = VePoints(43, 0.0);
+  // Two forms equal as functions reach the same optimum: solved to the NIST tolerances
+  // (1e-15), not to the slot fits' 1e-10, so that 1e-6 separates "the same" from not.
+  const LeastSquaresOptions tight;
   SlotFitRequest registered;
   registered.slot = "ve";
   registered.form = "ve.hendricks_linear";
+  registered.least_squares = tight;
   SlotFitRequest user;
   user.slot = "ve";
+  user.least_squares = tight;
   user.custom_form = MakeExpressionForm("eta_v = a + b*pm_bar + n_krpm*(c + d*n_krpm)",
                                         Slot::kVolumetricEfficiency, {{"a", 0.8}});
   const FitResult ve_user = FitSlot(ve_points, e, user);
@@ -263,6 +268,7 @@ TEST(FormFit, UserExpressionsReproduceTheRegisteredForms) {
   SlotFitRequest losses;
   losses.slot = "losses";
   losses.pumping_form = "pumping.hendricks";  // the data's form
+  losses.least_squares = tight;
   SlotFitRequest user_losses = losses;
   user_losses.custom_friction = MakeExpressionForm(
       "friction_power = n_krpm*(f0 + n_krpm*(f1 + n_krpm*f2))", Slot::kFriction, {});

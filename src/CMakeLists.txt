@@ -24,7 +24,7 @@ target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
 add_library(mvemcal_data
   data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
   data/dynolog/dataset.cc
-  data/scenario/scenario_file.cc
+  data/scenario/scenario_file.cc data/scenario/replay.cc
   data/synth/reference_engine.cc)
 target_include_directories(mvemcal_data PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads mvemcal_warnings)

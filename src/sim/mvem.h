@@ -66,6 +66,7 @@ struct MvemInputs {
   double spark_advance = NAN;
   bool spark_mbt = false;
   double throttle_override = NAN;  // rad; set: open loop (the PID is bypassed)
+  double load_override = NAN;      // W; set: the dyno's measured load, not the load slot's
   double ambient_pressure = 100e3;
   double ambient_temperature = 300.0;
   double egr_flow = 0.0;           // kg/s into the manifold
@@ -236,7 +237,8 @@ class Mvem {
       s.brake_power = y[3];
     }
     s.loss_power = s.friction_power + s.pumping_power;
-    s.load_power = load_(c_, sig) + u.load_step;
+    s.load_power =
+        (std::isnan(u.load_override) ? load_(c_, sig) : T(u.load_override)) + u.load_step;
     s.net_power = s.brake_power - s.load_power;
     {
       const T in[3] = {w, s.brake_power, s.load_power};

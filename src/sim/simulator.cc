@@ -32,6 +32,7 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   u.spark_advance = scenario.spark_advance;
   u.spark_mbt = scenario.spark_mbt;
   u.throttle_override = scenario.ThrottleTrace(t);
+  u.load_override = scenario.LoadTrace(t);
   u.ambient_pressure = model.engine().ambient_pressure;
   u.ambient_temperature = model.engine().ambient_temperature;
   u.egr_flow = scenario.egr_flow;
@@ -92,9 +93,10 @@ class Run {
     // The inputs' time dependence (ramps, traces); none in most segments.
     const double h = 1e-6 * (1.0 + std::abs(t));
     const MvemInputs u1 = ScenarioInputs(model_, scenario_, t + h, segment_start_);
+    auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
     const bool constant = u1.speed_reference == u.speed_reference && u1.load_step == u.load_step &&
-                          (u1.throttle_override == u.throttle_override ||
-                           (std::isnan(u1.throttle_override) && std::isnan(u.throttle_override)));
+                          same(u1.throttle_override, u.throttle_override) &&
+                          same(u1.load_override, u.load_override);
     if (constant) {
       for (int i = 0; i < kStates; ++i) dfdt[i] = 0.0;
       return;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include "data/dynolog/log_uses.h"
@@ -273,49 +274,33 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& tabl
       });
 }
 
-// The fitted model against each measured run over the whole run.
+// The fitted model against each measured run of a scenario over the whole run.
 void AddTransientErrors(const ValidationOptions& options, ValidationResult* result_out) {
   ValidationResult& result = *result_out;
   for (size_t k = 0; k < options.scenarios.size(); ++k) {
     if (result.measured[k] == nullptr) continue;
-    const DynoLog& run = *result.measured[k];
-    const Trace& sim = result.simulation[k];
-    struct Q {
-      const char* quantity;
-      const char* unit;
-      const char* column;
-      double scale;  // SI -> unit
-      double (*get)(const TraceSample&);
-    };
-    static const Q qs[] = {{"manifold pressure", "kPa", "manifold_pressure", 1e-3,
-                            [](const TraceSample& x) { return x.state[kPm]; }},
-                           {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
-                            [](const TraceSample& x) { return x.state[kSpeed]; }},
-                           {"throttle angle", "deg", "throttle_angle", kRadToDeg,
-                            [](const TraceSample& x) { return x.signals.throttle_angle; }},
-                           {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
-                            [](const TraceSample& x) { return x.signals.throttle_flow; }},
-                           {"brake torque", "N*m", "brake_torque", 1.0,
-                            [](const TraceSample& x) { return x.signals.brake_torque; }}};
-    const Column& t = run.at("time");
-    for (const Q& q : qs) {
-      if (!run.has(q.column)) continue;
-      const Column& v = run.at(q.column);
-      TransientError e{options.scenarios[k].name, q.quantity, q.unit, 0, 0.0, 0.0, 0.0};
-      double sum2 = 0.0, mean = 0.0;
-      for (size_t i = 0; i < t.size(); ++i) {
-        if (t[i] < 1.0 || t[i] > options.scenarios[k].end_time) continue;
-        const double d = (q.get(sim.At(t[i])) - v[i]) * q.scale;
-        sum2 += d * d;
-        mean += v[i] * q.scale;
-        e.max_abs = std::max(e.max_abs, std::abs(d));
-        ++e.samples;
-      }
-      if (e.samples == 0) continue;
-      e.rms = std::sqrt(sum2 / static_cast<double>(e.samples));
-      e.rms_pct = 100.0 * e.rms / std::abs(mean / static_cast<double>(e.samples));
-      result.transient.push_back(e);
+    const std::vector<TransientError> e = TransientErrors(
+        options.scenarios[k].name, *result.measured[k], result.simulation[k], 0.0);
+    result.transient.insert(result.transient.end(), e.begin(), e.end());
+  }
+}
+
+// The dataset's validation logs that name no scenario, replayed (data/scenario/replay.h).
+void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOptions& options,
+                ValidationResult* result) {
+  const auto it = dataset.by_slot.find("validation");
+  if (it == dataset.by_slot.end()) return;
+  for (size_t i : it->second) {
+    const DynoLog& log = dataset.logs[i];
+    if (!ScenarioNameOf(log).empty()) continue;
+    ReplayMode mode = ReplayMode::kSpeed;
+    for (const std::string& m : log.metadata) {
+      if (m.find("replay: throttle") != std::string::npos) mode = ReplayMode::kThrottle;
     }
+    const std::string name = std::filesystem::path(log.path).stem().string();
+    result->replays.push_back(ReplayRun(fitted, log, mode, name, options.simulation));
+    const ReplayResult& r = result->replays.back();
+    result->transient.insert(result->transient.end(), r.errors.begin(), r.errors.end());
   }
 }
 
@@ -460,8 +445,122 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
 
   AddTable61(params, fitted, table, dataset, options, &result);
   AddTransientErrors(options, &result);
+  AddReplays(fitted, dataset, options, &result);
   AddClosure(params, fitted, dataset, options, &result);
   return result;
+}
+
+std::vector<TransientError> TransientErrors(const std::string& name, const DynoLog& run,
+                                            const Trace& simulation, double time_offset) {
+  struct Q {
+    const char* quantity;
+    const char* unit;
+    const char* column;
+    double scale;  // SI -> unit
+    double (*get)(const TraceSample&);
+  };
+  static const Q qs[] = {{"manifold pressure", "kPa", "manifold_pressure", 1e-3,
+                          [](const TraceSample& x) { return x.state[kPm]; }},
+                         {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
+                          [](const TraceSample& x) { return x.state[kSpeed]; }},
+                         {"throttle angle", "deg", "throttle_angle", kRadToDeg,
+                          [](const TraceSample& x) { return x.signals.throttle_angle; }},
+                         {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
+                          [](const TraceSample& x) { return x.signals.throttle_flow; }},
+                         {"brake torque", "N*m", "brake_torque", 1.0,
+                          [](const TraceSample& x) { return x.signals.brake_torque; }}};
+  std::vector<TransientError> out;
+  if (simulation.samples.empty()) return out;
+  const Column& t = run.at("time");
+  const double end = simulation.samples.back().time;
+  for (const Q& q : qs) {
+    if (!run.has(q.column)) continue;
+    const Column& v = run.at(q.column);
+    TransientError e{name, q.quantity, q.unit, 0, 0.0, 0.0, 0.0};
+    double sum2 = 0.0, mean = 0.0;
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double ts = t[i] - time_offset;
+      if (ts < 1.0 || ts > end + 1e-9) continue;
+      const double d = (q.get(simulation.At(ts)) - v[i]) * q.scale;
+      sum2 += d * d;
+      mean += v[i] * q.scale;
+      e.max_abs = std::max(e.max_abs, std::abs(d));
+      ++e.samples;
+    }
+    if (e.samples == 0) continue;
+    e.rms = std::sqrt(sum2 / static_cast<double>(e.samples));
+    e.rms_pct = 100.0 * e.rms / std::abs(mean / static_cast<double>(e.samples));
+    out.push_back(e);
+  }
+  return out;
+}
+
+ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
+                       const std::string& name, const SimulationOptions& simulation) {
+  ReplayResult r;
+  r.name = name;
+  r.mode = mode;
+  r.run = &run;
+  Scenario s = ReplayScenario(run, mode, name);
+  // Samples at the log's own rate (its median step), at most 20000 of them.
+  const Column& t = run.at("time");
+  std::vector<double> dt;
+  for (size_t i = 1; i < t.size(); ++i) dt.push_back(t[i] - t[i - 1]);
+  s.output_interval = std::max(Quantile(dt, 0.5), s.end_time / 20000.0);
+  SimulationOptions o = simulation;
+  o.record = true;
+  r.simulation = Simulate(fitted, s, o);
+  r.errors = TransientErrors(name, run, r.simulation, t.front());
+  if (mode == ReplayMode::kThrottle) {  // an input here, not a result
+    r.errors.erase(std::remove_if(r.errors.begin(), r.errors.end(),
+                                  [](const TransientError& e) {
+                                    return e.quantity == "throttle angle";
+                                  }),
+                   r.errors.end());
+  }
+  return r;
+}
+
+std::string ReplayCsv(const ReplayResult& r) {
+  struct Q {
+    const char* column;
+    const char* header;  // unit in brackets
+    double scale;
+    double (*get)(const TraceSample&);
+  };
+  static const Q qs[] = {
+      {"engine_speed", "engine_speed[rpm]", kRadPerSecToRpm,
+       [](const TraceSample& x) { return x.state[kSpeed]; }},
+      {"throttle_angle", "throttle_angle[deg]", kRadToDeg,
+       [](const TraceSample& x) { return x.signals.throttle_angle; }},
+      {"manifold_pressure", "manifold_pressure[kPa]", 1e-3,
+       [](const TraceSample& x) { return x.state[kPm]; }},
+      {"air_mass_flow", "air_mass_flow[g/s]", 1e3,
+       [](const TraceSample& x) { return x.signals.throttle_flow; }},
+      {"brake_torque", "brake_torque[N*m]", 1.0,
+       [](const TraceSample& x) { return x.signals.brake_torque; }},
+      {"load_power", "load_power[kW]", 1e-3,
+       [](const TraceSample& x) { return x.signals.load_power; }}};
+  const DynoLog& run = *r.run;
+  std::string out = "time[s]";
+  for (const Q& q : qs) {
+    if (run.has(q.column)) out += fmt::format(",measured_{}", q.header);
+    out += fmt::format(",simulated_{}", q.header);
+  }
+  out += "\n";
+  const Column& t = run.at("time");
+  for (size_t i = 0; i < t.size(); ++i) {
+    const double ts = t[i] - t.front();
+    if (ts > r.simulation.samples.back().time + 1e-9) break;
+    const TraceSample& x = r.simulation.At(ts);
+    out += fmt::format("{:.6g}", ts);
+    for (const Q& q : qs) {
+      if (run.has(q.column)) out += fmt::format(",{:.6g}", run.at(q.column)[i] * q.scale);
+      out += fmt::format(",{:.6g}", q.get(x) * q.scale);
+    }
+    out += "\n";
+  }
+  return out;
 }
 
 std::string Table61Csv(const std::vector<Table61Row>& rows) {
@@ -500,19 +599,24 @@ std::string TransientMarkdown(const std::vector<TransientError>& rows) {
   return out;
 }
 
+std::string ScenarioNameOf(const DynoLog& log) {
+  for (const std::string& m : log.metadata) {
+    const size_t at = m.find("scenario:");
+    if (at == std::string::npos) continue;
+    std::string name = m.substr(at + 9);
+    name.erase(0, name.find_first_not_of(' '));
+    name.erase(name.find_last_not_of(" \r") + 1);
+    return name;
+  }
+  return "";
+}
+
 const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenario_name) {
   const auto it = dataset.by_slot.find("validation");
   if (it == dataset.by_slot.end()) return nullptr;
   for (size_t i : it->second) {
     const DynoLog& log = dataset.logs[i];
-    for (const std::string& m : log.metadata) {
-      const size_t at = m.find("scenario:");
-      if (at == std::string::npos) continue;
-      std::string name = m.substr(at + 9);
-      name.erase(0, name.find_first_not_of(' '));
-      name.erase(name.find_last_not_of(" \r") + 1);
-      if (name == scenario_name && log.has("time")) return &log;
-    }
+    if (ScenarioNameOf(log) == scenario_name && log.has("time")) return &log;
   }
   return nullptr;
 }

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "data/dynolog/dataset.h"
+#include "data/scenario/replay.h"
 #include "model/params/parameter_set.h"
 #include "model/scenario/scenario.h"
 #include "sim/mvem.h"
@@ -85,6 +86,16 @@ struct TransientError {
   double rms_pct = 0.0;  // RMS in % of the measured mean
 };
 
+// A measured run replayed on the fitted model (data/scenario/replay.h): the simulation on the
+// run's time axis (shifted to start at 0) and its transient errors.
+struct ReplayResult {
+  std::string name;
+  ReplayMode mode = ReplayMode::kSpeed;
+  const DynoLog* run = nullptr;  // must outlive the result
+  Trace simulation;
+  std::vector<TransientError> errors;
+};
+
 struct ValidationOptions {
   std::vector<Scenario> scenarios = DefaultScenarios();
   bool uncertainty = true;
@@ -100,6 +111,9 @@ struct ValidationResult {
   // The measured run of each scenario, or null; they point into the dataset given to
   // Validate, which must outlive the result.
   std::vector<const DynoLog*> measured;
+  // The dataset's validation runs that name no scenario (a drive cycle, a user's own run),
+  // replayed; their errors are also in `transient`.
+  std::vector<ReplayResult> replays;
   std::vector<TransientError> transient;
   std::vector<std::string> notes;
 };
@@ -132,9 +146,22 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
                                   const std::function<std::vector<double>(const Mvem&)>& f,
                                   int samples, unsigned long seed);
 
+// The errors of `simulation` against the run at the run's samples (time - time_offset on the
+// simulation's axis), for every quantity the run logged of manifold pressure, speed,
+// throttle angle, throttle air flow and brake torque.
+std::vector<TransientError> TransientErrors(const std::string& name, const DynoLog& run,
+                                            const Trace& simulation, double time_offset);
+// Replays `run` on `fitted`; InputError when the run lacks a column the mode needs.
+ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
+                       const std::string& name, const SimulationOptions& simulation = {});
+
+// A replay's measured and simulated signals at the run's samples (time from the run's start).
+std::string ReplayCsv(const ReplayResult& r);
 std::string Table61Csv(const std::vector<Table61Row>& rows);
 std::string TransientCsv(const std::vector<TransientError>& rows);
 std::string TransientMarkdown(const std::vector<TransientError>& rows);
+// The scenario a log's metadata names ("# scenario: 3000 rpm"), or empty.
+std::string ScenarioNameOf(const DynoLog& log);
 // The dataset's measured run of a scenario case: a log feeding "validation" whose metadata
 // names "scenario: <name>"; null when there is none.
 const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenario_name);

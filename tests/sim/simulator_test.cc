@@ -97,6 +97,29 @@ TEST_P(BothSteppers, EndStateEqualsTheAlgebraicSteadyState) {
   EXPECT_NEAR(closure.manifold_pressure, steady.manifold_pressure, 1e-9 * steady.manifold_pressure);
 }
 
+// A measured load trace (a replayed run) replaces the load slot's model: at 2500 rpm the
+// trace steps from 8 to 14 kW at 40 s, and each phase settles where the brake power equals
+// the trace's load, not the load model's (p6 n^3, about 6.6 kW here).
+TEST(Simulator, LoadTraceReplacesTheLoadModel) {
+  const Mvem& m = Bundled();
+  Scenario s;
+  s.end_time = 120.0;
+  s.initial_speed = 2500.0 * kRpm;
+  s.trace_time = {0.0, 40.0, 40.1, 120.0};
+  s.trace_speed.assign(4, s.initial_speed);
+  s.trace_load = {8e3, 8e3, 14e3, 14e3};
+  const Trace trace = Simulate(m, s);
+  const TraceSample& first = trace.At(39.0);
+  const TraceSample& end = trace.samples.back();
+  EXPECT_NEAR(first.signals.brake_power, 8e3, 1e-3 * 8e3);
+  EXPECT_NEAR(end.signals.brake_power, 14e3, 1e-3 * 14e3);
+  EXPECT_NEAR(end.state[kSpeed], s.initial_speed, 1e-3 * s.initial_speed);
+  // The load model alone would carry less.
+  Scenario plain = s;
+  plain.trace_load.clear();
+  EXPECT_LT(Simulate(m, plain).samples.back().signals.brake_power, 8e3);
+}
+
 INSTANTIATE_TEST_SUITE_P(Simulator, BothSteppers,
                          ::testing::Values(Stepper::kRosenbrock4, Stepper::kDormandPrince5),
                          [](const auto& p) { return std::string(StepperName(p.param)); });

@@ -8,25 +8,46 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "data/scenario/replay.h"
 #include "data/scenario/scenario_file.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
 #include "validation/validation.h"
 
 namespace mvemcal {
 
 std::string ValidationMarkdown(const ValidationResult& v) {
-  std::string out =
-      "# Validation\n\n## Table 6.1: fitted model (simulation) against the "
-      "lookup-table model (experimental)\n\n";
-  out +=
-      "Error % = (simulation - experimental) / simulation * 100 (eq 6.5); +/- is the 95 % "
-      "interval of the simulation value from the parameter covariance (delta method).\n\n";
-  out += Table61Markdown(v.table61);
-  out +=
-      "\n## Closure against the measured operating points\n\nThe fitted model's steady "
-      "state at each measured throttle angle and speed, against what was measured.\n\n";
-  out += ClosureMarkdown(v.closure);
+  std::string out = "# Validation\n\n";
+  if (!v.table61.empty()) {
+    out +=
+        "## Table 6.1: fitted model (simulation) against the measured runs (experimental)\n\n"
+        "Error % = (simulation - experimental) / simulation * 100 (eq 6.5); +/- is the 95 % "
+        "interval of the simulation value from the parameter covariance (delta method); where "
+        "the dataset has no measured run of a case, the lookup-table model is the "
+        "experimental.\n\n";
+    out += Table61Markdown(v.table61);
+  }
+  if (!v.transient.empty()) {
+    out += "\n## Measured runs, whole\n\nThe fitted model's simulation against every sample "
+           "of each measured run (the first second left out).\n\n";
+    for (const ReplayResult& r : v.replays) {
+      out += fmt::format("- {}: replayed from its measured {} (and its measured dyno load)\n",
+                         r.name,
+                         r.mode == ReplayMode::kSpeed ? "speed (the model's controller on the "
+                                                        "throttle)"
+                                                      : "throttle angle (open loop)");
+    }
+    if (!v.replays.empty()) out += "\n";
+    out += TransientMarkdown(v.transient);
+  }
+  if (!v.closure.empty()) {
+    out +=
+        "\n## Closure against the measured operating points\n\nThe fitted model's steady "
+        "state at each measured throttle angle and speed, against what was measured.\n\n";
+    out += ClosureMarkdown(v.closure);
+  }
   if (!v.notes.empty()) {
     out += "\n## Notes\n\n";
     for (const std::string& n : v.notes) out += "- " + n + "\n";
@@ -38,31 +59,77 @@ void WriteValidation(const ValidationResult& v, const std::string& dir) {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   const fs::path d(dir);
-  WriteFileAtomically((d / "table_6_1.csv").string(), Table61Csv(v.table61));
-  WriteFileAtomically((d / "closure.csv").string(), ClosureCsv(v.closure));
-  WriteFileAtomically((d / "closure_points.csv").string(), ClosurePointsCsv(v.closure_points));
+  if (!v.table61.empty()) WriteFileAtomically((d / "table_6_1.csv").string(), Table61Csv(v.table61));
+  if (!v.closure.empty()) {
+    WriteFileAtomically((d / "closure.csv").string(), ClosureCsv(v.closure));
+    WriteFileAtomically((d / "closure_points.csv").string(), ClosurePointsCsv(v.closure_points));
+  }
+  if (!v.transient.empty()) {
+    WriteFileAtomically((d / "transient.csv").string(), TransientCsv(v.transient));
+  }
+  for (const ReplayResult& r : v.replays) {
+    WriteFileAtomically((d / ("replay_" + r.name + ".csv")).string(), ReplayCsv(r));
+  }
   WriteFileAtomically((d / "validation.md").string(), ValidationMarkdown(v));
 }
 
 void RegisterValidateCommand(CLI::App& app) {
   struct Options {
-    std::string params, dataset, scenario, out;
+    std::string params, dataset, scenario, out, columns, replay = "speed";
+    std::vector<std::string> data;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "validate", "Table 6.1 (fitted vs lookup-table model) and closure against the measurements");
+      "validate",
+      "The fitted model against measured runs: table 6.1, transient errors, closure; or a "
+      "run of your own replayed (--data)");
   cmd->add_option("--params", o->params, "Parameter set JSON (mvemcal fit all)")->required();
-  cmd->add_option("--dataset", o->dataset, "Dataset directory the tables are built from")
-      ->required();
+  cmd->add_option("--dataset", o->dataset,
+                  "Dataset directory: table 6.1 against its measured runs, closure against its "
+                  "steady points");
+  cmd->add_option("--data", o->data,
+                  "Measured run(s) to replay (time, engine_speed, load_power; speed_setpoint "
+                  "if logged; throttle_angle for --replay throttle)");
+  cmd->add_option("--replay", o->replay,
+                  "speed: the model's controller follows the run's speed setpoint (default); "
+                  "throttle: the run's throttle angle, open loop")
+      ->check(CLI::IsMember({"speed", "throttle"}));
+  cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
   cmd->add_option("--scenario", o->scenario, "Scenario JSON; default: the seed's chapter 6");
   cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")->required();
   cmd->callback([o]() {
+    if (o->dataset.empty() && o->data.empty()) {
+      throw InputError("validate: give --dataset DIR, --data RUN.csv, or both");
+    }
+    // Everything is read and checked before anything is simulated or written.
     const ParameterSet params = LoadParameterSet(o->params);
-    const Dataset dataset = LoadDataset(o->dataset);
+    const ReplayMode mode = ParseReplayMode(o->replay);
+    std::vector<DynoLog> runs;
+    for (const std::string& file : o->data) {
+      ReadOptions read;
+      read.engine = &params.engine;
+      if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+      read.required = ReplayColumns(mode);
+      read.use = fmt::format("a {} replay", ReplayModeName(mode));
+      read.min_rows = 2;
+      runs.push_back(ReadDynoLog(file, read));
+    }
     ValidationOptions options;
     if (!o->scenario.empty()) options.scenarios = LoadScenarios(o->scenario);
-    options.simulation.record = false;
-    const ValidationResult v = Validate(params, LookupTableModel(dataset), dataset, options);
+    ValidationResult v;
+    Dataset dataset;  // outlives v, whose measured runs point into it
+    if (!o->dataset.empty()) {
+      dataset = LoadDataset(o->dataset);
+      v = Validate(params, LookupTableModel(dataset), dataset, options);
+    }
+    const Mvem fitted = Mvem::FromParameterSet(params);
+    for (const DynoLog& run : runs) {
+      v.replays.push_back(ReplayRun(fitted, run, mode,
+                                    std::filesystem::path(run.path).stem().string(),
+                                    options.simulation));
+      v.transient.insert(v.transient.end(), v.replays.back().errors.begin(),
+                         v.replays.back().errors.end());
+    }
     WriteValidation(v, o->out);
     std::cout << ValidationMarkdown(v);
   });

@@ -113,6 +113,58 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
   }
 }
 
+// The replayed runs (a drive cycle, data/scenario/replay.h): measured (points) against the
+// fitted model (line), one figure per quantity and run.
+std::vector<std::string> AddReplayFigures(const ValidationResult& v, const fs::path& dir,
+                                          GnuplotBatch* batch) {
+  struct Q {
+    const char* name;
+    const char* label;
+    double (*get)(const TraceSample&);
+    const char* column;
+    double scale;  // SI -> the label's unit
+  };
+  static const Q qs[] = {
+      {"speed", "engine speed [rpm]",
+       [](const TraceSample& s) { return s.state[kSpeed] * kRadPerSecToRpm; }, "engine_speed",
+       kRadPerSecToRpm},
+      {"throttle_angle", "throttle angle [deg]",
+       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; }, "throttle_angle",
+       kRadToDeg},
+      {"manifold_pressure", "manifold pressure [kPa]",
+       [](const TraceSample& s) { return s.state[kPm] * 1e-3; }, "manifold_pressure", 1e-3},
+      {"brake_torque", "brake torque [N*m]",
+       [](const TraceSample& s) { return s.signals.brake_torque; }, "brake_torque", 1.0}};
+  std::vector<std::string> names;
+  for (const ReplayResult& r : v.replays) {
+    const Column& t = r.run->at("time");
+    for (const Q& q : qs) {
+      if (!r.run->has(q.column)) continue;
+      Plot p{fmt::format("{}: {}, measured (points) and the fitted model replaying it (line)",
+                         r.name, q.label),
+             "time [s]",
+             q.label,
+             {},
+             false};
+      PlotSeries m{"measured", {}, {}, true, false, 1};
+      const Column& y = r.run->at(q.column);
+      for (size_t i = 0; i < t.size(); i += 5) {  // 2 Hz of a 10 Hz run
+        m.x.push_back(t[i] - t.front());
+        m.y.push_back(y[i] * q.scale);
+      }
+      PlotSeries s{"fitted model", {}, {}, false, false, 2};
+      for (const TraceSample& x : r.simulation.samples) {
+        s.x.push_back(x.time);
+        s.y.push_back(q.get(x));
+      }
+      p.series = {std::move(m), std::move(s)};
+      names.push_back(fmt::format("replay_{}_{}", r.name, q.name));
+      batch->Add(p, (dir / names.back()).string());
+    }
+  }
+  return names;
+}
+
 // eta_v and eta_i of the fitted model over speed at a few manifold pressures.
 void AddMaps(const Mvem& m, const fs::path& dir, GnuplotBatch* batch) {
   const Constants& c = m.constants();
@@ -244,6 +296,9 @@ RunSummary RunPipeline(const RunOptions& o) {
   }
   write(out / "table_6_1.csv", Table61Csv(v.table61));
   if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
+  for (const ReplayResult& r : v.replays) {
+    write(out / fmt::format("replay_{}.csv", r.name), ReplayCsv(r));
+  }
   write(out / "closure.csv", ClosureCsv(v.closure));
   write(out / "closure_points.csv", ClosurePointsCsv(v.closure_points));
   for (const std::string& n : v.notes) summary.warnings.push_back(n);
@@ -251,10 +306,12 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // Figures.
   progress.Update(0.85, "figures");
+  std::vector<std::string> replay_figures;
   if (o.figures) {
     GnuplotBatch batch;
     batch.set_png(false);
     AddTimeSeries(v, out / "figures", &batch);
+    replay_figures = AddReplayFigures(v, out / "figures", &batch);
     AddMaps(Mvem::FromParameterSet(params), out / "figures", &batch);
     std::string error;
     if (!batch.Run(&error, &summary.written)) summary.warnings.push_back("figures: " + error);
@@ -334,7 +391,10 @@ RunSummary RunPipeline(const RunOptions& o) {
   if (!v.transient.empty()) {
     html +=
         "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
-        "run's scenario (speed setpoint and load), against the run at every sample.</p>\n" +
+        "run, against the run at every sample (the first second left out): a chapter-6 run "
+        "by its scenario (speed setpoint steps and the load step on the fitted load model); "
+        "a run that names no scenario (a drive cycle) by its own logged speed setpoint and "
+        "measured dyno load, the model's controller finding the throttle.</p>\n" +
         CsvToHtmlTable(TransientCsv(v.transient));
     md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
   }
@@ -350,6 +410,12 @@ RunSummary RunPipeline(const RunOptions& o) {
        {"speed", "fig_6_1_throttle_angle", "fig_6_2_throttle_flow", "fig_6_3_manifold_pressure",
         "fig_6_4_eta_v", "fig_6_5_eta_i", "fig_6_6_brake_power"}) {
     html += InlineSvg((out / "figures" / (std::string(f) + ".svg")).string(), f);
+  }
+  if (!replay_figures.empty()) {
+    html += "<h2>Replayed runs: measured against the fitted model</h2>\n";
+    for (const std::string& f : replay_figures) {
+      html += InlineSvg((out / "figures" / (f + ".svg")).string(), f);
+    }
   }
   html += "<h2>Fitted maps</h2>\n" +
           InlineSvg((out / "figures" / "ve_map.svg").string(), "eta_v over speed and Pm") +

@@ -234,7 +234,7 @@ void SetLimits(Source* s, const EngineSpec* engine) {
   } else if (q == "air_mass_flow" || q == "fuel_mass_flow") {
     s->lower = 0.0;
     s->expected = "a mass flow of at least 0";
-  } else if (q == "engine_speed") {
+  } else if (q == "engine_speed" || q == "speed_setpoint") {
     s->lower = 0.0;
     s->expected = "a speed of at least 0";
   } else if (q == "manifold_temperature" || q == "ambient_temperature") {

@@ -588,15 +588,16 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
   std::vector<std::string> validation_files;
   for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {
     const double w0 = 2000.0 * kRpm, w1 = rpm * kRpm;
+    const double start_angle = RoadLoadAngle(truth, w0);  // the controller's from then on
     auto profile = [&](double t) {
       Command c;
       c.speed = t < 60.0 ? w0 : w1;
-      c.throttle = RoadLoadAngle(truth, w0);
+      c.throttle = start_angle;
       c.extra_load_power = t < 100.0 ? 0.0 : 5000.0;
       return c;
     };
     CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
-                                   RoadLoadAngle(truth, w0));
+                                   start_angle);
     const std::vector<Sample> s =
         Simulate(truth, 120.0, 10.0, profile, true, true, Noise{}, &rng, &controller);
     const std::string name = fmt::format("{:g} rpm", rpm);
@@ -617,6 +618,58 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
           x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
     }
     validation_files.push_back(fmt::format("chapter6_{:g}rpm.csv", rpm));
+    write(validation_files.back(), text);
+  }
+
+  // 8. A drive-cycle-like validation run, 10 Hz, 160 s: the speed setpoint ramps between
+  // 2000 and 4800 rpm while the dyno's extra load swings between 0 and 5 kW with it, the same
+  // cell controller and sensors. It names no scenario: `validate` replays its setpoint and
+  // measured load (data/scenario/replay.h).
+  {
+    struct Knot {
+      double t, rpm;
+    };
+    static const Knot knots[] = {{0, 2000},   {10, 2000},  {20, 3200},  {35, 3200},
+                                 {45, 4200},  {60, 4200},  {70, 2500},  {85, 2500},
+                                 {100, 4800}, {115, 4800}, {125, 3000}, {140, 3000},
+                                 {150, 2200}, {160, 2200}};
+    auto setpoint = [](double t) {
+      size_t k = 1;
+      while (k + 1 < std::size(knots) && knots[k].t < t) ++k;
+      const Knot& a = knots[k - 1];
+      const Knot& b = knots[k];
+      const double w = std::min(std::max((t - a.t) / (b.t - a.t), 0.0), 1.0);
+      return (a.rpm + w * (b.rpm - a.rpm)) * kRpm;
+    };
+    const double start_angle = RoadLoadAngle(truth, setpoint(0.0));
+    auto profile = [&](double t) {
+      Command c;
+      c.speed = setpoint(t);
+      c.throttle = start_angle;
+      c.extra_load_power = 2500.0 * (1.0 - std::cos(2.0 * kPi * t / 60.0));
+      return c;
+    };
+    CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
+                                   start_angle);
+    const std::vector<Sample> s =
+        Simulate(truth, 160.0, 10.0, profile, true, true, Noise{}, &rng, &controller);
+    std::string text =
+        Header({"synthetic validation run, drive-cycle-like: the speed setpoint ramps between "
+                "2000 and 4800 rpm while the extra dyno load swings 0-5 kW (2.5 kW (1 - cos(2 pi "
+                "t / 60 s))) on the road load p6 n^3; the cell's PI speed controller on the "
+                "throttle, 10 Hz",
+                "replay: speed",
+                "generator: mvemcal generate-dataset (truth in truth.json)"},
+               "time[s],speed_setpoint[rpm],engine_speed[rpm],throttle_angle[deg],"
+               "manifold_pressure[kPa],air_mass_flow[g/s],manifold_temperature[K],lambda[-],"
+               "spark_advance[deg],brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
+    for (const Sample& x : s) {
+      text += fmt::format(
+          "{:.1f},{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n",
+          x.t, setpoint(x.t) / kRpm, x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3,
+          x.tm, x.lambda, x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
+    }
+    validation_files.push_back("drive_cycle.csv");
     write(validation_files.back(), text);
   }
 
@@ -741,6 +794,7 @@ wide open at 90 deg, manifold 4 L, gasoline (43 MJ/kg, 14.67), ambient 100 kPa a
 | throttle_steps.csv | 100 Hz time series | throttle steps 10-25-15-40-12-70 deg every 5 s at 2500 rpm | manifold dynamics |
 | load_steps.csv | 50 Hz time series | road-load dyno at 25 deg with load-torque steps 0-20-0-35-10 N*m every 8 s | crankshaft dynamics |
 | chapter6_3000rpm.csv ... chapter6_5000rpm.csv | 10 Hz time series | the thesis' chapter-6 scenario on the truth engine: 2000 rpm, a speed setpoint step at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of dyno load at 100 s, 120 s; the cell's PI speed controller (0.03 deg/rpm, 0.03 deg/(rpm s)) on the throttle, road-load dyno p6 n^3 | validation (table 6.1, transient errors) |
+| drive_cycle.csv | 10 Hz time series | a drive-cycle-like run, 160 s: the speed setpoint (logged) ramps between 2000 and 4800 rpm while the extra dyno load swings 0-5 kW, the same cell controller and road-load dyno | validation (replayed: its setpoint and measured load drive the model) |
 
 `manifest.json` says which log feeds which slot; `mvemcal inspect LOG --engine engine.json`
 shows the columns, ranges, steady-state windows and the slots each log can feed.

@@ -71,6 +71,12 @@ double Scenario::ThrottleTrace(double t) const {
                        trace_throttle.data(), t);
 }
 
+double Scenario::LoadTrace(double t) const {
+  if (trace_load.empty()) return NAN;
+  return Interpolate1D(trace_time.data(), static_cast<int>(trace_time.size()), trace_load.data(),
+                       t);
+}
+
 std::vector<Scenario> DefaultScenarios() {
   std::vector<Scenario> out;
   for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {

@@ -63,6 +63,9 @@ struct Scenario {
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
+  // W on trace_time: the dyno's absorbed power, measured; it replaces the load slot's model
+  // (a replayed run, data/scenario/replay.h). Empty: the load model plus load_steps.
+  std::vector<double> trace_load;
   // Start from the steady state of the first phase ("initial_state": "steady", the
   // default), or from ambient pressure with the throttle closed ("ambient").
   bool start_steady = true;
@@ -77,6 +80,7 @@ struct Scenario {
   double SpeedReference(double t, double segment_start) const;
   double LoadStepPower(double t, double segment_start) const;
   double ThrottleTrace(double t) const;  // NaN when closed loop
+  double LoadTrace(double t) const;      // NaN when the load slot's model applies
 };
 
 std::vector<Scenario> DefaultScenarios();

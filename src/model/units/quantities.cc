@@ -6,6 +6,7 @@ const std::vector<QuantityInfo>& CanonicalQuantities() {
   static const std::vector<QuantityInfo> quantities = {
       {"time", Dimension::kTime, "time stamp of a time-series log"},
       {"engine_speed", Dimension::kAngularSpeed, "crankshaft speed"},
+      {"speed_setpoint", Dimension::kAngularSpeed, "the test cell's speed demand"},
       {"manifold_pressure", Dimension::kPressure, "intake manifold absolute pressure"},
       {"throttle_angle", Dimension::kAngle, "throttle plate angle (closed ~7 deg, open 90 deg)"},
       {"throttle_position", Dimension::kDimensionless,

@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -105,6 +107,75 @@ TEST(SimulateCli, ValidateWritesTheTables) {
   }
   const auto rows = Rows(ReadFile(dir + "/table_6_1.csv"));
   EXPECT_GT(rows.size(), 10u);
+}
+
+// A run of one's own, replayed: the bundled drive cycle (generated on the truth engine, its
+// setpoint and dyno load logged) drives the committed parameter set; the model's controller
+// finds the throttle, and the measured throttle and Pm are matched within 1 % and 2.5 % RMS
+// of their means (the committed fit's own: 0.34 % and 1.45 %; ignoring the logged load, the
+// fitted road load alone, would miss the run's extra 0-5 kW).
+TEST(SimulateCli, ValidateReplaysARunOfOnesOwn) {
+  const std::string dir = ::testing::TempDir() + "/validate_replay";
+  std::filesystem::remove_all(dir);
+  const auto r = RunMvemcal("validate --params " + kParams + " --data " + kRoot +
+                                "/datasets/reference-engine/drive_cycle.csv --out " + dir,
+                            "validate_replay");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(FileExists(dir + "/replay_drive_cycle.csv"));
+  EXPECT_TRUE(FileExists(dir + "/validation.md"));
+  EXPECT_FALSE(FileExists(dir + "/table_6_1.csv"));  // no dataset, no table 6.1
+  const auto rows = Rows(ReadFile(dir + "/transient.csv"));
+  ASSERT_FALSE(rows.empty());
+  const auto& h = rows[0];
+  const size_t quantity = std::find(h.begin(), h.end(), "quantity") - h.begin();
+  const size_t pct = std::find(h.begin(), h.end(), "rms_pct") - h.begin();
+  ASSERT_LT(pct, h.size());
+  std::map<std::string, double> rms;
+  for (size_t i = 1; i < rows.size(); ++i) rms[rows[i][quantity]] = std::stod(rows[i][pct]);
+  ASSERT_EQ(rms.count("throttle angle"), 1u);
+  EXPECT_LT(rms["throttle angle"], 1.0);
+  EXPECT_LT(rms["manifold pressure"], 2.5);
+  EXPECT_LT(rms["engine speed"], 0.5);
+
+  // Open loop on the measured throttle: the throttle is an input, not compared.
+  const auto t = RunMvemcal("validate --params " + kParams + " --data " + kRoot +
+                                "/datasets/reference-engine/drive_cycle.csv --replay throttle "
+                                "--out " + dir + "_throttle",
+                            "validate_replay_throttle");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const std::string csv = ReadFile(dir + "_throttle/transient.csv");
+  EXPECT_EQ(csv.find("throttle angle"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("engine speed"), std::string::npos) << csv;
+}
+
+// A run that lacks what the replay needs exits 2, names the file and the column, and writes
+// nothing.
+TEST(SimulateCli, ReplayWithoutAColumnItNeedsExitsTwoAndWritesNothing) {
+  const std::string run = WriteText("replay_no_load.csv",
+                                    "time[s],engine_speed[rpm],throttle_angle[deg]\n"
+                                    "0,2000,12\n0.1,2000,12\n0.2,2000,12\n");
+  struct Case {
+    std::string args, column;
+  };
+  const Case cases[] = {{"", "'load_power'"}, {"--replay throttle", "'load_power'"}};
+  for (const Case& c : cases) {
+    const std::string dir = ::testing::TempDir() + "/replay_should_not_exist";
+    std::filesystem::remove_all(dir);
+    const auto r = RunMvemcal(
+        "validate --params " + kParams + " --data " + run + " " + c.args + " --out " + dir,
+        "replay_bad");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("replay_no_load.csv"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(c.column), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir)) << c.args;
+  }
+  const std::string no_time = WriteText("replay_no_time.csv",
+                                        "engine_speed[rpm],load_power[kW]\n2000,5\n2000,5\n");
+  const auto r = RunMvemcal("validate --params " + kParams + " --data " + no_time + " --out " +
+                                ::testing::TempDir() + "/replay_should_not_exist",
+                            "replay_bad_time");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("'time'"), std::string::npos) << r.err;
 }
 
 TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {

@@ -7,19 +7,23 @@
 // flow, manifold pressure, eta_v, eta_i, brake torque and throttle angle, and its friction and
 // pumping each within 5 % of the truth's (the split, not only the sum); for the bundled
 // engine and for a second engine of other geometry and other truth coefficients, generated
-// here (seed recorded), so that nothing is tuned to one dataset.
+// here (seed recorded), so that nothing is tuned to one dataset. And each campaign's
+// drive-cycle run, replayed on the fitted model, is reproduced throughout.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "app/pipeline/pipeline.h"
+#include "data/dynolog/dataset.h"
 #include "data/synth/reference_engine.h"
 #include "model/params/parameter_set.h"
 #include "sim/mvem.h"
 #include "sim/simulator.h"
+#include "validation/validation.h"
 
 namespace mvemcal {
 namespace {
@@ -103,6 +107,27 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
     }
   }
   EXPECT_EQ(compared, 12);  // 3 phases x 4 cases (the common 2000 rpm phase in each)
+
+  // The campaign's drive cycle, replayed from its logged setpoint and measured dyno load:
+  // the fitted model's controller finds the throttle the truth engine needed, all the way
+  // through (RMS in % of the measured mean; the flow includes the meter's 1 % noise and
+  // outliers and its 0.25 s lag, which the model does not have).
+  const Dataset d = LoadDataset(dataset);
+  const DynoLog* cycle = nullptr;
+  for (const DynoLog& log : d.logs) {
+    if (fs::path(log.path).filename() == "drive_cycle.csv") cycle = &log;
+  }
+  ASSERT_NE(cycle, nullptr);
+  const ReplayResult r = ReplayRun(model, *cycle, ReplayMode::kSpeed, "drive cycle");
+  const std::map<std::string, double> limit_pct = {{"engine speed", 0.5},
+                                                   {"throttle angle", 1.5},
+                                                   {"manifold pressure", 2.5},
+                                                   {"throttle air mass flow", 3.0},
+                                                   {"brake torque", 2.0}};
+  ASSERT_EQ(r.errors.size(), limit_pct.size());
+  for (const TransientError& e : r.errors) {
+    EXPECT_LT(e.rms_pct, limit_pct.at(e.quantity)) << e.quantity << " in " << dataset;
+  }
 }
 
 TEST(FittedModelAgainstTruth, BundledEngineWithinTwoPercentAtEveryTable61PhaseEnd) {

@@ -1,0 +1,52 @@
+#include "data/scenario/replay.h"
+
+#include <fmt/format.h>
+
+#include "model/common/error.h"
+
+namespace mvemcal {
+
+ReplayMode ParseReplayMode(const std::string& text) {
+  if (text == "speed") return ReplayMode::kSpeed;
+  if (text == "throttle") return ReplayMode::kThrottle;
+  throw InputError(fmt::format("--replay: expected speed or throttle, got '{}'", text));
+}
+
+const char* ReplayModeName(ReplayMode mode) {
+  return mode == ReplayMode::kSpeed ? "speed" : "throttle";
+}
+
+std::vector<std::string> ReplayColumns(ReplayMode mode) {
+  if (mode == ReplayMode::kSpeed) return {"time", "engine_speed", "load_power"};
+  return {"time", "throttle_angle", "engine_speed", "load_power"};
+}
+
+Scenario ReplayScenario(const DynoLog& run, ReplayMode mode, const std::string& name) {
+  for (const std::string& q : ReplayColumns(mode)) {
+    if (!run.has(q)) {
+      throw InputError(run.path, 0, 0,
+                       fmt::format("a {} replay needs the column '{}'", ReplayModeName(mode), q));
+    }
+  }
+  const Column& t = run.at("time");
+  if (t.size() < 2) throw InputError(run.path, 0, 0, "a replay needs at least two samples");
+  Scenario s;
+  s.name = name;
+  s.trace_time.reserve(t.size());
+  for (double x : t) s.trace_time.push_back(x - t.front());
+  s.end_time = s.trace_time.back();
+  const Column& speed = run.at("engine_speed");
+  s.initial_speed = speed.front();
+  if (mode == ReplayMode::kSpeed) {
+    const Column& ref = run.has("speed_setpoint") ? run.at("speed_setpoint") : speed;
+    s.trace_speed.assign(ref.begin(), ref.end());
+  } else {
+    const Column& angle = run.at("throttle_angle");
+    s.trace_throttle.assign(angle.begin(), angle.end());
+  }
+  const Column& load = run.at("load_power");
+  s.trace_load.assign(load.begin(), load.end());
+  return s;
+}
+
+}  // namespace mvemcal

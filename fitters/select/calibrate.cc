@@ -22,11 +22,6 @@ namespace {
 // No unidentified direction: every free parameter has a standard error (a rank-deficient fit
 // leaves the ones an undetermined combination involves without). Not fit.rank against the
 // parameter count: a normalised g has one parameter set by g(open) = 1, outside the rank.
-bool FullRank(const FitResult& fit) {
-  return std::all_of(fit.params.begin(), fit.params.end(), [](const ParameterEstimate& p) {
-    return p.fixed || std::isfinite(p.std_error);
-  });
-}
 
 // The part of a composite candidate id ("G*F", "F+P") at `index`, or "" when it has fewer.
 std::string PartOf(const std::string& id, char separator, size_t index) {
@@ -35,6 +30,13 @@ std::string PartOf(const std::string& id, char separator, size_t index) {
 }
 
 }  // namespace
+
+// Every free parameter has a standard error.
+bool FullRank(const FitResult& fit) {
+  return std::all_of(fit.params.begin(), fit.params.end(), [](const ParameterEstimate& p) {
+    return p.fixed || std::isfinite(p.std_error);
+  });
+}
 
 void ChooseCandidate(SlotChoice* c) {
   const std::vector<CandidateScore>& ranked = c->result.ranked;

@@ -58,6 +58,9 @@ struct Calibration {
   nlohmann::json ParameterSetJson(const EngineSpec& engine) const;
 };
 
+// Every free parameter of the fit has a standard error (the data determine each of them).
+bool FullRank(const FitResult& fit);
+
 // The rule above over a ranked comparison; sets pick, why and validated.
 void ChooseCandidate(SlotChoice* choice);
 

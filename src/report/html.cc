@@ -64,7 +64,7 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
       "font-size:0.85em}}\nth,td{{border:1px solid #ccc;padding:0.2em 0.5em}}\nth{{background:"
       "#eef}}\ntd.n{{text-align:right;font-variant-numeric:tabular-nums}}\nfigure{{margin:1em 0}}"
       "\nfigure svg{{max-width:100%;height:auto}}\nfigcaption{{font-size:0.85em;color:#555}}\n"
-      ".note{{color:#777}}\n.warn{{color:#a40}}\n</style></head><body>\n{}\n</body></html>\n",
+      ".note{{color:#777}}\n.warn{{color:#a40}}\n.verdict{{border:1px solid #ccc;padding:0 1em;margin:1em 0}}\n</style></head><body>\n{}\n</body></html>\n",
       HtmlEscape(title), body);
 }
 

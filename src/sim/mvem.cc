@@ -133,8 +133,11 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   offset = 0;
   const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
   m.eta_i_ = FromRef(eta, Take(th, eta->params.size(), &offset, set));
-  m.hendricks_mbt_ = eta->id == HendricksThermalEfficiency::kId ||
-                     eta->id == NormalisedHendricksThermalEfficiency::kId;
+  m.spark_vertex_ = eta->id == HendricksThermalEfficiency::kId ? SparkVertex::kHendricks
+                    : eta->id == NormalisedHendricksThermalEfficiency::kId
+                        ? SparkVertex::kNormalisedHendricks
+                    : eta->id == WillansThermalEfficiency::kId ? SparkVertex::kWillans
+                                                               : SparkVertex::kNone;
   // The thermal fit's own losses when it has them (fitted with eta_i in one problem, from the
   // fired and the motoring points), else the "losses" slot (a motoring fit).
   if (parts.size() == 3) {

@@ -167,15 +167,16 @@ class Mvem {
       s.spark_advance = T(u.spark_advance);
     } else if (!u.spark_mbt && !spark_.empty()) {
       s.spark_advance = spark_(c_, sig);
-    } else if (hendricks_mbt_) {
+    } else if (spark_vertex_ != SparkVertex::kNone) {
       const std::vector<double>& h = eta_i_.params();
-      T hp[22];
-      if (h.size() == 22) {
-        for (int i = 0; i < 22; ++i) hp[i] = T(h[static_cast<size_t>(i)]);
-      } else {
-        T p[NormalisedHendricksThermalEfficiency::kParams.size()];
-        for (size_t i = 0; i < h.size(); ++i) p[i] = T(h[i]);
+      T p[22], hp[22];
+      for (size_t i = 0; i < h.size() && i < 22; ++i) p[i] = T(h[i]);
+      if (spark_vertex_ == SparkVertex::kHendricks) {
+        std::copy(p, p + 22, hp);
+      } else if (spark_vertex_ == SparkVertex::kNormalisedHendricks) {
         NormalisedHendricksThermalEfficiency::Expand(p, hp);
+      } else {
+        WillansThermalEfficiency::Expand(p, hp);
       }
       s.spark_advance =
           HendricksThermalEfficiency::BestSparkDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
@@ -311,15 +312,14 @@ class Mvem {
   std::vector<int> film_inputs_;
   ThrottleSubmodel throttle_;
   SlotFunction ve_, eta_i_, friction_, pumping_, load_, spark_;
-  bool hendricks_mbt_ = false;
+  // The eta_i forms whose parameters give the model's MBT (the spark factor's vertex): the
+  // Hendricks family, each expanded to the 22 parameters of 4.71-4.75.
+  enum class SparkVertex { kNone, kHendricks, kNormalisedHendricks, kWillans };
+  SparkVertex spark_vertex_ = SparkVertex::kNone;
   PidController pid_;
   Manifold manifold_ = Manifold::kIsothermal;
   double manifold_volume_ = 0.004;
   double inertia_ = 0.2;
-
- public:
-  // Whether eta_i is Hendricks' product model (its parameters give the MBT spark).
-  void set_hendricks_mbt(bool on) { hendricks_mbt_ = on; }
 };
 
 }  // namespace mvemcal

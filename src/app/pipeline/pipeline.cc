@@ -205,6 +205,60 @@ void AddMaps(const Mvem& m, const fs::path& dir, GnuplotBatch* batch) {
 
 }  // namespace
 
+std::vector<std::string> TrustStatement(const Calibration& cal, const ValidationResult& v) {
+  std::vector<std::string> out;
+  bool all = true;
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr) {
+      out.push_back(fmt::format("{}: NO FORM: {}.", c.slot, c.why));
+      all = false;
+    } else if (!c.validated) {
+      out.push_back(fmt::format(
+          "{}: NOT VALIDATED. No candidate passes every physics check on the data's envelope; "
+          "{} is used, and what it predicts is not to be trusted.",
+          c.slot, p->id));
+      all = false;
+    } else if (!FullRank(p->fit)) {
+      out.push_back(fmt::format(
+          "{}: {} is plausible but rank deficient: the data do not determine every parameter, "
+          "so its predictions hold and its separate parameter values do not; the +/- of what "
+          "depends on them reads \"not determined\".",
+          c.slot, p->id));
+      all = false;
+    }
+  }
+  if (all) {
+    out.push_back(
+        "Every compared slot is validated: its chosen form passes every physics check on the "
+        "data's envelope and the data determine each of its parameters.");
+  }
+  const Table61Row* worst = nullptr;
+  for (const Table61Row& r : v.table61) {
+    if (r.experimental_source != "measured run" || !std::isfinite(r.error_pct)) continue;
+    if (worst == nullptr || std::abs(r.error_pct) > std::abs(worst->error_pct)) worst = &r;
+  }
+  if (worst != nullptr) {
+    out.push_back(fmt::format(
+        "Against the measured runs (table 6.1, steady phase ends): the largest error is {:+.2f} "
+        "% ({}, {}, {}).",
+        worst->error_pct, worst->quantity, worst->scenario, worst->phase));
+  } else if (!v.table61.empty()) {
+    out.push_back(
+        "Table 6.1 is against the lookup-table model only: the dataset has no measured "
+        "chapter-6 run, so the fitted model is not checked against a measured transient.");
+  }
+  for (const ReplayResult& r : v.replays) {
+    std::string parts;
+    for (const TransientError& e : r.errors) {
+      parts += fmt::format("{}{} {:.2f} %", parts.empty() ? "" : ", ", e.quantity, e.rms_pct);
+    }
+    out.push_back(fmt::format("Replaying {} (RMS error in % of the measured mean): {}.", r.name,
+                              parts));
+  }
+  return out;
+}
+
 RunSummary RunPipeline(const RunOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   RunSummary summary;
@@ -331,6 +385,17 @@ RunSummary RunPipeline(const RunOptions& o) {
       d.logs.size(), kVersion, o.folds, o.seed);
   md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n", d.engine.name,
                     d.engine.cylinders, d.engine.DisplacedVolume() * 1e3, d.logs.size(), kVersion);
+  // What to trust, first.
+  html += "<div class=\"verdict\"><p><b>What to trust</b></p><ul>\n";
+  md += "## What to trust\n\n";
+  for (const std::string& line : TrustStatement(cal, v)) {
+    const bool bad = line.find("NOT VALIDATED") != std::string::npos ||
+                     line.find("NO FORM") != std::string::npos;
+    html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", HtmlEscape(line));
+    md += "- " + line + "\n";
+  }
+  html += "</ul></div>\n";
+  md += "\n";
   // Summary of the choices.
   std::vector<std::vector<std::string>> pick_rows;
   md +=

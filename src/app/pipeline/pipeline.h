@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fitters/select/calibrate.h"
 #include "fitters/select/compare.h"
 #include "validation/validation.h"
 
@@ -40,5 +41,12 @@ struct RunSummary {
 };
 
 RunSummary RunPipeline(const RunOptions& options);
+
+// The report's first section ("What to trust"), one sentence each: every slot not validated
+// (its pick fails a physics check: "NOT VALIDATED") or only plausible (rank deficient), or
+// that every slot is validated; the largest table-6.1 error against a measured run; each
+// replayed run's RMS errors.
+std::vector<std::string> TrustStatement(const Calibration& calibration,
+                                        const ValidationResult& validation);
 
 }  // namespace mvemcal

@@ -32,6 +32,7 @@ using BuiltinForms = std::tuple<
     AdiabaticManifold, SpeedDensityEngineFlow, AquinoFuelFilm, HendricksSorensonFuelFilm,
     // engine
     OttoThermalEfficiency, HendricksThermalEfficiency, NormalisedHendricksThermalEfficiency,
+    WillansThermalEfficiency,
     ChangThermalEfficiency, HendricksFriction,
     HendricksPumping, GasExchangePumping, CubicLoad, EnginePower, CrankshaftDynamics>;
 

@@ -184,6 +184,49 @@ struct NormalisedHendricksThermalEfficiency {
   }
 };
 
+// The Willans line (after Willans; Guzzella and Onder, Introduction to Modeling and Control of
+// Internal Combustion Engine Systems, 2010, 2.6): indicated power proportional to fuel power,
+// P_i = e_w P_fuel, the losses its intercept (fitted with it in the thermal problem), so
+// eta_i = e_w at best spark and lambda 1; with the normalised Hendricks factors for lambda
+// (one slope, 1 at lambda = 1) and spark (1 + s d^2 about theta_mbt = m_n n + m_p Pm + m_0).
+// Six parameters: a reduced candidate for data that cannot carry the product model's speed
+// and load shapes. It is NormalisedHendricks with h2 = h5 = h6 = h9 = h12 = 0 and one lambda
+// slope for both branches (Expand), so it shares that model's MBT (BestSparkDeg).
+struct WillansThermalEfficiency {
+  static constexpr const char* kId = "eta_i.willans";
+  static constexpr Slot kSlot = Slot::kThermalEfficiency;
+  static constexpr const char* kEquation = "Willans";
+  static constexpr const char* kTitle = "Willans line: constant marginal efficiency";
+  static constexpr const char* kNote =
+      "eta_i = e_w (1 + l (lambda - 1)) (1 + s d^2), d = theta - (m_n n + m_p Pm + m_0); n in "
+      "krpm, Pm in bar, spark in deg";
+  static constexpr std::array<ParamSpec, 6> kParams{{
+      {"e_w", "-", 0.36, 0.05, 0.7},
+      {"l", "-", 0.3, -5.0, 5.0},
+      {"s", "1/deg^2", -0.00048, -0.01, 0.0},
+      {"m_n", "deg/krpm", 4.7, 0.0, 20.0},
+      {"m_p", "deg/bar", -17.3, -200.0, 200.0},
+      {"m_0", "deg", 22.0, -100.0, 100.0},
+  }};
+  static constexpr std::array<SignalSpec, 4> kInputs = HendricksThermalEfficiency::kInputs;
+  static constexpr std::array<SignalSpec, 1> kOutputs = HendricksThermalEfficiency::kOutputs;
+
+  // The 22 parameters of 4.71-4.75 these stand for.
+  template <typename T>
+  static void Expand(const T* p, T* h) {
+    const T normalised[13] = {p[0],      T(0.0), T(-0.36), T(0.0), T(0.0), p[1], T(0.0),
+                              p[1],      T(0.0), p[2],     p[3],   p[4],   p[5]};
+    NormalisedHendricksThermalEfficiency::Expand(normalised, h);
+  }
+
+  template <typename T>
+  static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {
+    T h[22];
+    Expand(p, h);
+    HendricksThermalEfficiency::Evaluate(c, h, x, y);
+  }
+};
+
 // 4.64: Chang's enrichment schedule, lambda = 1 up to 85 kPa, then 1/(1 + (e3 (Pm - 85))^2).
 inline double ChangLambdaSchedule(double manifold_pressure_pa, double e3 = 0.0419) {
   const double pm_kpa = manifold_pressure_pa * kPaToKpa;

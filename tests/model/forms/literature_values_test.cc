@@ -95,6 +95,30 @@ TEST(ThermalEfficiencyForms, Hendricks) {
   EXPECT_TRUE(Near(HendricksThermalEfficiency::MbtAdvanceDeg(h.data(), 6.0, 0.53), 45.0, 1e-14));
 }
 
+TEST(ThermalEfficiencyForms, WillansLine) {
+  // Defaults e_w 0.36, l 0.3, s -0.00048, theta_mbt = 4.7 n - 17.3 Pm + 22 (deg, krpm, bar).
+  // At 3 krpm, 0.5 bar: theta_mbt = 14.1 - 8.65 + 22 = 27.45 deg; there and at lambda 1 the
+  // efficiency is e_w itself, at every speed and load (the Willans line's constant slope).
+  EXPECT_TRUE(Near(Eval<WillansThermalEfficiency>({Rpm(3000), Kpa(50), 1.0, Deg(27.45)}), 0.36,
+                   1e-12));
+  // 5 krpm, 0.9 bar: theta_mbt = 23.5 - 15.57 + 22 = 29.93 deg.
+  EXPECT_TRUE(Near(Eval<WillansThermalEfficiency>({Rpm(5000), Kpa(90), 1.0, Deg(29.93)}), 0.36,
+                   1e-12));
+  // Lean 1.1: 1 + 0.3*0.1 = 1.03; rich 0.9: 0.97 (one slope on both sides).
+  EXPECT_TRUE(Near(Eval<WillansThermalEfficiency>({Rpm(3000), Kpa(50), 1.1, Deg(27.45)}),
+                   0.36 * 1.03, 1e-12));
+  EXPECT_TRUE(Near(Eval<WillansThermalEfficiency>({Rpm(3000), Kpa(50), 0.9, Deg(27.45)}),
+                   0.36 * 0.97, 1e-12));
+  // 10 deg retarded: 1 - 0.00048*100 = 0.952.
+  EXPECT_TRUE(Near(Eval<WillansThermalEfficiency>({Rpm(3000), Kpa(50), 1.0, Deg(17.45)}),
+                   0.36 * 0.952, 1e-12));
+  // Its MBT is the Hendricks family's BestSparkDeg of its expansion: 27.45 deg.
+  double h[22];
+  const std::vector<double> p = mvemcal::testing::Defaults<WillansThermalEfficiency>();
+  WillansThermalEfficiency::Expand(p.data(), h);
+  EXPECT_TRUE(Near(HendricksThermalEfficiency::BestSparkDeg(h, 3.0, 0.5), 27.45, 1e-12));
+}
+
 TEST(ThermalEfficiencyForms, Chang) {
   // The seed's engine (r 9.8, B/L 0.85, V_d 567.45 cm^3 per cylinder), 3000 rpm, 50 kPa,
   // lambda 1, all in percent:

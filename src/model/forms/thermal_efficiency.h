@@ -127,7 +127,10 @@ struct HendricksThermalEfficiency {
 };
 
 // 4.71-4.75 with each factor normalised: eta_Pm(0) = 1 (h4 = 1), eta_lambda(1) = 1 on both
-// branches (h7 = 1 - h8 - h9, h10 = 1 - h11 - h12), the spark factor 1 at its vertex and the
+// branches, each written about lambda = 1 as 1 + l1 (lambda - 1) + l2 (lambda - 1)^2 (h7..h9
+// and h10..h12 follow: on data near lambda 1 the printed h8 and h9 are nearly collinear, and
+// a fit ran h8 to its bound without converging in 1000 iterations on one replica of the
+// bundled campaign; slope and curvature at 1 are not), the spark factor 1 at its vertex and the
 // vertex at theta_mbt (h13 = 1, h14 = 0), and one linear MBT schedule theta_mbt = h16 n +
 // h18 Pm + h19 (no speed breakpoint h17, no second branch h20, h21, no cap h22: a fit leaves
 // a breakpoint, a branch or a cap wherever the data never reach it, a direction without
@@ -141,8 +144,8 @@ struct NormalisedHendricksThermalEfficiency {
   static constexpr const char* kEquation = "4.71-4.75";
   static constexpr const char* kTitle = "Hendricks product model, factors normalised";
   static constexpr const char* kNote =
-      "h4 = 1, h7 = 1 - h8 - h9, h10 = 1 - h11 - h12, h13 = 1, h14 = 0; theta_mbt = h16 n + "
-      "h18 Pm + h19, no cap";
+      "h4 = 1, eta_lambda = 1 + l1 (lambda - 1) + l2 (lambda - 1)^2 per branch, h13 = 1, "
+      "h14 = 0; theta_mbt = h16 n + h18 Pm + h19, no cap";
   static constexpr double kNoSpeedBreakKrpm = 20.0;    // h17: beyond any engine's speed
   static constexpr double kNoSecondBranchDeg = 500.0;  // h21 (h20 = 0) and the cap h22: never
                                                        // the minimum
@@ -152,10 +155,11 @@ struct NormalisedHendricksThermalEfficiency {
       {"h3", "-", -0.360, -3.0, 0.0},
       {"h5", "1/bar", 0.2316, -2.0, 2.0},
       {"h6", "1/bar^2", -0.1782, -2.0, 2.0},
-      {"h8", "-", 3.599, -10.0, 10.0},
-      {"h9", "-", -1.332, -10.0, 10.0},
-      {"h11", "-", 1.741, -10.0, 10.0},
-      {"h12", "-", -0.745, -10.0, 10.0},
+      // The printed branches' slope h8 + 2 h9 and curvature h9 at lambda = 1.
+      {"l1_rich", "-", 0.935, -20.0, 20.0},
+      {"l2_rich", "-", -1.332, -100.0, 100.0},
+      {"l1_lean", "-", 0.251, -20.0, 20.0},
+      {"l2_lean", "-", -0.745, -100.0, 100.0},
       {"h15", "1/deg^2", -0.00048, -0.01, 0.0},
       {"h16", "deg/krpm", 4.7, 0.0, 20.0},
       // One line through the printed two branches: theta_1 at 0.3 bar, theta_2 at 0.9 bar.
@@ -169,8 +173,9 @@ struct NormalisedHendricksThermalEfficiency {
   template <typename T>
   static void Expand(const T* p, T* h) {
     h[0] = p[0], h[1] = p[1], h[2] = p[2], h[3] = T(1.0), h[4] = p[3], h[5] = p[4];
-    h[6] = 1.0 - p[5] - p[6], h[7] = p[5], h[8] = p[6];
-    h[9] = 1.0 - p[7] - p[8], h[10] = p[7], h[11] = p[8];
+    // 1 + a (l - 1) + b (l - 1)^2 = (1 - a + b) + (a - 2 b) l + b l^2.
+    h[6] = 1.0 - p[5] + p[6], h[7] = p[5] - 2.0 * p[6], h[8] = p[6];
+    h[9] = 1.0 - p[7] + p[8], h[10] = p[7] - 2.0 * p[8], h[11] = p[8];
     h[12] = T(1.0), h[13] = T(0.0), h[14] = p[9];
     h[15] = p[10], h[16] = T(kNoSpeedBreakKrpm), h[17] = p[11], h[18] = p[12];
     h[19] = T(0.0), h[20] = T(kNoSecondBranchDeg), h[21] = T(kNoSecondBranchDeg);
@@ -190,8 +195,8 @@ struct NormalisedHendricksThermalEfficiency {
 // eta_i = e_w at best spark and lambda 1; with the normalised Hendricks factors for lambda
 // (one slope, 1 at lambda = 1) and spark (1 + s d^2 about theta_mbt = m_n n + m_p Pm + m_0).
 // Six parameters: a reduced candidate for data that cannot carry the product model's speed
-// and load shapes. It is NormalisedHendricks with h2 = h5 = h6 = h9 = h12 = 0 and one lambda
-// slope for both branches (Expand), so it shares that model's MBT (BestSparkDeg).
+// and load shapes. It is NormalisedHendricks with h2 = h5 = h6 = 0, no lambda curvature and
+// one lambda slope for both branches (Expand), so it shares that model's MBT (BestSparkDeg).
 struct WillansThermalEfficiency {
   static constexpr const char* kId = "eta_i.willans";
   static constexpr Slot kSlot = Slot::kThermalEfficiency;

@@ -55,7 +55,7 @@ mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc)
 
 # validation
 set(MVEMCAL_TEST_LIBS mvemcal_validation mvemcal_estimation)
-mvemcal_test(validate_test validation/validation_test.cc)
+mvemcal_test(validate_test validation/validation_test.cc validation/coverage_test.cc)
 
 # app
 set(MVEMCAL_TEST_LIBS mvemcal_app)

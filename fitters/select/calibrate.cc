@@ -107,6 +107,16 @@ nlohmann::json Calibration::ParameterSetJson(const EngineSpec& engine) const {
   return {{"engine", EngineSpecToJson(engine)}, {"slots", slots_json}};
 }
 
+std::vector<std::string> Calibration::NotValidated() const {
+  std::vector<std::string> out;
+  for (const SlotChoice& c : slots) {
+    if (c.picked() != nullptr && !c.validated) {
+      out.push_back(fmt::format("{} ({})", c.slot, c.picked()->id));
+    }
+  }
+  return out;
+}
+
 Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   Calibration cal;
   auto progress = [&](double f, const std::string& what) {
@@ -148,6 +158,18 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
         const bool listed = std::any_of(logs.begin(), logs.end(),
                                         [&](const DynoLog& l) { return l.path == m.path; });
         if (IsMotoring(m) && !listed) logs.push_back(m);
+      }
+    }
+    if (o.only_chosen) {
+      const auto it = o.chosen.find(slot);
+      if (it == o.chosen.end()) continue;
+      // The throttle's G*F as it is; a composite of the other slots by its parts (each
+      // comparison lists the forms of its own slot: eta_i-F-P, F+P).
+      selection.forms = {it->second};
+      if (feed != "throttle") {
+        for (const std::string& part : SplitFormId(it->second, '-')) {
+          for (const std::string& p : SplitFormId(part, '+')) selection.forms.push_back(p);
+        }
       }
     }
     SlotChoice choice;
@@ -213,6 +235,10 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     }
   };
   if (d.by_slot.count("thermal") != 0) dynamic("spark", false, [&] { return FitSparkMap(d); });
+  if (!o.dynamics) {
+    progress(1.0, "calibrated");
+    return cal;
+  }
   const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
   if (!manifold_logs.empty() && cal.fits.count("throttle") != 0 && cal.fits.count("ve") != 0) {
     dynamic("manifold", true, [&] {

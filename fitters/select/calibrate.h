@@ -32,6 +32,12 @@ struct CalibrationOptions {
   // slot -> candidate id to use instead of the rule's choice (an InputError when it is not
   // among the slot's converged candidates, or the slot is unknown).
   std::map<std::string, std::string> chosen;
+  // Refit mode (replicas, a known choice): a slot in `chosen` compares that candidate alone,
+  // and a slot not in it is skipped.
+  bool only_chosen = false;
+  // The dynamics (manifold volume, crankshaft inertia) and the fuel film; false: the static
+  // slots and the spark map only.
+  bool dynamics = true;
   std::string command_line;  // recorded in each fit's provenance
   // Progress in [0, 1] with a stage name; the caller draws it (or not).
   std::function<void(double, const std::string&)> progress;
@@ -56,6 +62,8 @@ struct Calibration {
   std::vector<std::string> dynamics;  // which of `fits` are dynamics (manifold, rotational)
   std::vector<std::string> warnings;
   nlohmann::json ParameterSetJson(const EngineSpec& engine) const;
+  // "slot (form)" of every slot whose pick the rule could not validate.
+  std::vector<std::string> NotValidated() const;
 };
 
 // Every free parameter of the fit has a standard error (the data determine each of them).

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "model/forms/pressure_ratio.h"
 #include "model/forms/throttle_area.h"
@@ -115,6 +116,32 @@ double TruthModel::PumpingPower(double speed, double manifold_pressure) const {
   const double flow = EngineFlow(speed, manifold_pressure);
   const double exhaust = engine.ambient_pressure + backpressure_pa * (flow / 0.08) * (flow / 0.08);
   return (exhaust - manifold_pressure) * engine.DisplacedVolume() * (speed / (2.0 * kPi)) / 2.0;
+}
+
+TruthModel::Steady TruthModel::SteadyAtLoad(double w, double load) const {
+  auto net = [&](double angle, double* pm, double* spark) {
+    *pm = SteadyManifoldPressure(angle, w);
+    *spark = MbtAdvance(w, *pm);
+    return BrakePower(w, *pm, 1.0, *spark, true) - load;
+  };
+  double lo = engine.throttle.closed_angle, hi = engine.throttle.open_angle, pm = 0.0, spark = 0.0;
+  if (!(net(lo, &pm, &spark) < 0.0 && net(hi, &pm, &spark) > 0.0)) {
+    throw std::invalid_argument(fmt::format(
+        "the truth engine cannot carry {:g} W at {:g} rpm", load, w / kRpm));
+  }
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (net(mid, &pm, &spark) < 0.0 ? lo : hi) = mid;
+  }
+  const double angle = 0.5 * (lo + hi);
+  net(angle, &pm, &spark);
+  return {angle,
+          pm,
+          ThrottleFlow(angle, pm),
+          VolumetricEfficiency(w, pm),
+          IndicatedEfficiency(w, pm, 1.0, spark),
+          load,
+          load / w};
 }
 
 double TruthModel::FuelFlow(double speed, double manifold_pressure, double lambda) const {

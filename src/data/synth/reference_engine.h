@@ -59,6 +59,15 @@ struct TruthModel {
                     bool fired) const;
   // The manifold pressure where throttle and engine flows balance (bisection).
   double SteadyManifoldPressure(double throttle_angle, double speed) const;
+
+  // The fired engine's steady state at speed w [rad/s] carrying `load` [W] at lambda 1 and
+  // the truth's MBT spark (the campaign's logs run there): the throttle angle where the brake
+  // power meets the load (bisection; brake power rises with the angle), and what the
+  // table-6.1 quantities are there. What a fitted model is held to.
+  struct Steady {
+    double angle, manifold_pressure, flow, eta_v, eta_i, brake_power, torque;
+  };
+  Steady SteadyAtLoad(double w, double load) const;
 };
 
 // The reference engine as engine.json describes it (the seed's engine of chapter 6).

@@ -32,36 +32,6 @@ namespace fs = std::filesystem;
 
 constexpr double kKrpm = 1000.0 * 3.14159265358979323846 / 30.0;  // rad/s per krpm
 
-struct Steady {
-  double flow, pm, eta_v, eta_i, torque, angle_deg;
-};
-
-// The truth engine's steady state at speed w [rad/s] carrying `load` [W]: the throttle angle
-// where brake power meets the load (bisection; brake power rises with the angle).
-Steady TruthSteady(const synth::TruthModel& truth, double w, double load) {
-  const EngineSpec& e = truth.engine;
-  auto net = [&](double angle, double* pm, double* spark) {
-    *pm = truth.SteadyManifoldPressure(angle, w);
-    *spark = truth.MbtAdvance(w, *pm);
-    return truth.BrakePower(w, *pm, 1.0, *spark, true) - load;
-  };
-  double lo = e.throttle.closed_angle, hi = e.throttle.open_angle, pm = 0.0, spark = 0.0;
-  EXPECT_LT(net(lo, &pm, &spark), 0.0);
-  EXPECT_GT(net(hi, &pm, &spark), 0.0);
-  for (int i = 0; i < 100; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (net(mid, &pm, &spark) < 0.0 ? lo : hi) = mid;
-  }
-  const double angle = 0.5 * (lo + hi);
-  net(angle, &pm, &spark);
-  return {truth.ThrottleFlow(angle, pm),
-          pm,
-          truth.VolumetricEfficiency(w, pm),
-          truth.IndicatedEfficiency(w, pm, 1.0, spark),
-          load / w,
-          angle * 180.0 / 3.14159265358979323846};
-}
-
 // Runs the pipeline on `dataset`, then every default scenario's phase ends against the truth.
 void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::TruthModel& truth) {
   const fs::path out =
@@ -79,25 +49,19 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
     for (const auto& [begin, end] : s.Phases()) {
       const double w = s.SpeedReference(end, begin);
       const double load = truth.p6 * 1e3 * std::pow(w / kKrpm, 3) + s.LoadStepPower(end, begin);
-      const Steady t = TruthSteady(truth, w, load);
+      const synth::TruthModel::Steady t = truth.SteadyAtLoad(w, load);
       const TraceSample& x = trace.At(end);
-      const Steady m{x.signals.throttle_flow,
-                     x.state[kPm],
-                     x.signals.eta_v,
-                     x.signals.eta_i,
-                     x.signals.brake_power / x.state[kSpeed],
-                     x.signals.throttle_angle * 180.0 / 3.14159265358979323846};
       const std::string where = s.name + " at " + std::to_string(end) + " s";
       auto near = [&](const char* what, double fitted, double truth_value) {
         EXPECT_NEAR(fitted / truth_value, 1.0, 0.02)
             << what << ", " << where << ": fitted " << fitted << ", truth " << truth_value;
       };
-      near("throttle air flow", m.flow, t.flow);
-      near("manifold pressure", m.pm, t.pm);
-      near("eta_v", m.eta_v, t.eta_v);
-      near("eta_i", m.eta_i, t.eta_i);
-      near("brake torque", m.torque, t.torque);
-      near("throttle angle", m.angle_deg, t.angle_deg);
+      near("throttle air flow", x.signals.throttle_flow, t.flow);
+      near("manifold pressure", x.state[kPm], t.manifold_pressure);
+      near("eta_v", x.signals.eta_v, t.eta_v);
+      near("eta_i", x.signals.eta_i, t.eta_i);
+      near("brake torque", x.signals.brake_power / x.state[kSpeed], t.torque);
+      near("throttle angle", x.signals.throttle_angle, t.angle);
       // The losses split as the engine's: friction and pumping each within 5 % (fitted from
       // the fired and the motoring points in one problem; the pumping at the model's own Pm).
       EXPECT_NEAR(x.signals.friction_power / truth.FrictionPower(w), 1.0, 0.05) << where;

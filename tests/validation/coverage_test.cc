@@ -1,0 +1,153 @@
+// The table-6.1 +/- against replicated campaigns: the bundled truth engine's campaign
+// regenerated with other noise (synth::WriteCampaign, seeds 20261300 + r), refitted each time
+// with the forms the full run chooses (Calibrate with those forms alone: the same fitters,
+// no ranking), and at every chapter-6 phase end each steady quantity with its 95 % band from
+// that replica's own covariance (DeltaMethod). Every replica must fit, and every band must
+// be determined. A band that captures the parameters' noise covers the quantity's own centre
+// (the mean over the replicas) in at least 90 % of them. Against the truth engine the band
+// can reach 95 % only where the chosen forms' bias is small against it: that holds for the
+// brake power, the torque and the throttle angle, which the test asserts (>= 90 %); for the
+// air flow, eta_v and Pm the ve.map grid's bias (1-2 %) is larger than the band (under 1 %),
+// and eta_i's is about as large. Those coverages are printed, not asserted (measured over 200
+// replicas: 66, 49, 50 and 82 %): the +/- does not carry the form's own error. The count is
+// MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/dataset.h"
+#include "data/synth/reference_engine.h"
+#include "fitters/select/calibrate.h"
+#include "model/common/error.h"
+#include "validation/validation.h"
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct End {
+  Scenario scenario;
+  double time, segment_start;
+  std::string name;
+};
+
+// The distinct phase ends of the chapter-6 cases (the common 2000 rpm phase once).
+std::vector<End> PhaseEnds() {
+  std::vector<End> ends;
+  for (const Scenario& s : DefaultScenarios()) {
+    for (const auto& [begin, end] : s.Phases()) {
+      if (begin == 0.0 && !ends.empty()) continue;
+      ends.push_back({s, end, begin, s.name + " @ " + std::to_string(static_cast<int>(end)) + " s"});
+    }
+  }
+  return ends;
+}
+
+std::vector<double> SteadyAtEnds(const Mvem& m, const std::vector<End>& ends) {
+  std::vector<double> out;
+  for (const End& e : ends) {
+    const MvemInputs u = ScenarioInputs(m, e.scenario, e.time, e.segment_start);
+    const std::vector<double> q = SteadyQuantities(m, u.speed_reference, u);
+    out.insert(out.end(), q.begin(), q.end());
+  }
+  return out;
+}
+
+TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
+  const char* env = std::getenv("MVEMCAL_COVERAGE_REPLICAS");
+  const int replicas = env != nullptr ? std::atoi(env) : 200;
+  ASSERT_GE(replicas, 20);
+  synth::TruthModel truth;
+  truth.engine = synth::ReferenceEngineSpec();
+  const std::vector<End> ends = PhaseEnds();
+  const size_t nq = Table61Quantities().size();
+
+  // The forms: the full calibration's choice on the bundled campaign.
+  const Dataset bundled =
+      LoadDataset(std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine");
+  CalibrationOptions full;
+  full.dynamics = false;
+  CalibrationOptions refit;
+  refit.only_chosen = true;
+  refit.dynamics = false;
+  refit.folds = 2;
+  for (const SlotChoice& c : Calibrate(bundled, full).slots) {
+    if (c.picked() != nullptr) refit.chosen[c.slot] = c.picked()->id;
+  }
+
+  // The truth at each end: its steady state at the setpoint speed and its own road load.
+  std::vector<double> truth_values;
+  for (const End& e : ends) {
+    const double w = e.scenario.SpeedReference(e.time, e.segment_start);
+    const double krpm = w * 30.0 / 3.14159265358979323846 / 1000.0;
+    const double load = truth.p6 * 1e3 * krpm * krpm * krpm +
+                        e.scenario.LoadStepPower(e.time, e.segment_start);
+    const synth::TruthModel::Steady t = truth.SteadyAtLoad(w, load);
+    truth_values.insert(truth_values.end(),
+                        {t.flow, t.eta_v, t.eta_i, t.brake_power * 1e-3,
+                         t.manifold_pressure * 1e-3, t.angle * 180.0 / 3.14159265358979323846,
+                         t.torque});
+  }
+
+  std::vector<std::vector<double>> values, u95;
+  const fs::path dir = fs::path(::testing::TempDir()) / "coverage_replica";
+  for (int r = 0; r < replicas; ++r) {
+    fs::remove_all(dir);
+    synth::WriteCampaign(dir.string(), 20261300 + static_cast<uint64_t>(r), truth);
+    const Dataset d = LoadDataset(dir.string());
+    Calibration cal;
+    try {
+      cal = Calibrate(d, refit);
+    } catch (const InputError& e) {
+      ADD_FAILURE() << "replica seed " << 20261300 + r << ": " << e.what();
+      continue;
+    }
+    const ParameterSet p = ParseParameterSet(cal.ParameterSetJson(d.engine), dir.string());
+    auto f = [&](const Mvem& m) { return SteadyAtEnds(m, ends); };
+    values.push_back(f(Mvem::FromParameterSet(p)));
+    std::vector<double> u = DeltaMethodStd(p, f);
+    for (double& x : u) x *= 1.96;
+    u95.push_back(u);
+  }
+
+  for (size_t q = 0; q < nq; ++q) {
+    size_t trials = 0, around_mean = 0, around_truth = 0;
+    double worst_cell = 1.0;
+    for (size_t e = 0; e < ends.size(); ++e) {
+      const size_t i = e * nq + q;
+      double mean = 0.0;
+      for (const auto& v : values) mean += v[i] / static_cast<double>(values.size());
+      size_t cell = 0;
+      for (size_t r = 0; r < values.size(); ++r) {
+        ASSERT_TRUE(std::isfinite(u95[r][i])) << Table61Quantities()[q].first << " at "
+                                              << ends[e].name << ", replica " << r;
+        const bool in = std::abs(values[r][i] - mean) <= u95[r][i];
+        cell += in;
+        around_mean += in;
+        around_truth += std::abs(values[r][i] - truth_values[i]) <= u95[r][i];
+        ++trials;
+      }
+      worst_cell = std::min(worst_cell, static_cast<double>(cell) / values.size());
+    }
+    const double coverage = static_cast<double>(around_mean) / trials;
+    std::printf("%-24s 95 %% band covers its centre %5.1f %% (worst phase end %5.1f %%), the "
+                "truth %5.1f %%\n",
+                Table61Quantities()[q].first.c_str(), 100.0 * coverage, 100.0 * worst_cell,
+                100.0 * around_truth / trials);
+    const std::string& name = Table61Quantities()[q].first;
+    EXPECT_GE(coverage, 0.90) << name;
+    if (name == "net (brake) power" || name == "brake torque" || name == "throttle angle") {
+      EXPECT_GE(static_cast<double>(around_truth) / trials, 0.90) << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

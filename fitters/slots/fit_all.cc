@@ -45,6 +45,7 @@ FitAllReport FitAll(const Dataset& dataset) {
     }
   }
   for (const std::string& w : cal.warnings) report.text += "warning: " + w + "\n";
+  report.not_validated = cal.NotValidated();
   return report;
 }
 

@@ -17,6 +17,7 @@ namespace mvemcal {
 struct FitAllReport {
   nlohmann::json parameter_set;
   std::string text;  // a readable summary per slot
+  std::vector<std::string> not_validated;  // Calibration::NotValidated
 };
 
 // The spark map (slot "spark", form spark.map) from the fired steady points of the logs that

@@ -24,7 +24,8 @@ std::string ValidationMarkdown(const ValidationResult& v);
 void WriteValidation(const ValidationResult& v, const std::string& dir);
 
 // The whole command line: parses, runs, maps errors to exit codes (0 ok, 2 bad usage or bad
-// input, 1 internal failure), prints one line on stderr on failure.
+// input, 3 a result written but not to be trusted, 1 internal failure), prints one line on
+// stderr on failure.
 int RunMvemcal(int argc, char** argv);
 
 }  // namespace mvemcal

@@ -1,6 +1,7 @@
 // `mvemcal fit custom --data CSV --expr "y = ..." --start b1=..,b2=.. --out FIT.json`.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -32,6 +33,14 @@
 
 namespace mvemcal {
 namespace {
+
+// A fit that stopped before converging is written and shown, then exits 3 (error.h).
+void ExitUntrustedUnlessConverged(const FitResult& result) {
+  if (!result.converged) {
+    throw UntrustedResult(fmt::format("the {} fit did not converge: {}", result.slot,
+                                      result.solver_summary));
+  }
+}
 
 struct FitCustomOptions {
   std::string data;
@@ -164,6 +173,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
     result.command_line = command_line;
     WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
+    ExitUntrustedUnlessConverged(result);
   });
 }
 
@@ -294,6 +304,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     result.command_line = command_line;
     WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
+    ExitUntrustedUnlessConverged(result);
   });
 }
 
@@ -318,6 +329,10 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
                                             {"command_line", command_line}};
       WriteFileAtomically(*out, report.parameter_set.dump(2) + "\n");
       std::cout << report.text;
+      if (!report.not_validated.empty()) {
+        throw UntrustedResult(
+            fmt::format("not validated: {}", fmt::join(report.not_validated, ", ")));
+      }
     });
   }
   {
@@ -347,6 +362,8 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       result.command_line = command_line;
       WriteFileAtomically(mo->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
+      ExitUntrustedUnlessConverged(result);
+    ExitUntrustedUnlessConverged(result);
     });
   }
   {
@@ -372,6 +389,8 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       result.command_line = command_line;
       WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
+      ExitUntrustedUnlessConverged(result);
+    ExitUntrustedUnlessConverged(result);
     });
   }
   {
@@ -410,6 +429,8 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       result.command_line = command_line;
       WriteFileAtomically(fo->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
+      ExitUntrustedUnlessConverged(result);
+    ExitUntrustedUnlessConverged(result);
     });
   }
   RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
@@ -489,6 +510,7 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     result.command_line = command_line;
     WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
     std::cout << Report(result);
+    ExitUntrustedUnlessConverged(result);
   });
 }
 

@@ -38,6 +38,9 @@ int RunMvemcal(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "mvemcal: " << e.what() << '\n';
     return 2;
+  } catch (const UntrustedResult& e) {
+    std::cerr << "mvemcal: not to be trusted: " << e.what() << '\n';
+    return 3;
   } catch (const std::exception& e) {
     std::cerr << "mvemcal: internal error: " << e.what() << '\n';
     return 1;

@@ -1,6 +1,7 @@
 // `mvemcal run [DATASET_DIR] [--out DIR]`: the whole pipeline; default: the bundled engine.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <iostream>
@@ -71,6 +72,10 @@ void RegisterRunCommand(CLI::App& app) {
     for (const auto& [slot, form] : s.forms) std::cout << fmt::format("  {:<9} {}\n", slot, form);
     for (const std::string& w : s.warnings) std::cout << "  warning: " << w << "\n";
     std::cout << fmt::format("wrote {} files; open {}/index.html\n", s.written.size(), r.out);
+    if (!s.not_validated.empty()) {
+      throw UntrustedResult(fmt::format("not validated: {} (see \"What to trust\" in the report)",
+                                        fmt::join(s.not_validated, ", ")));
+    }
   });
 }
 

@@ -312,6 +312,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   const Calibration cal = Calibrate(d, copts);
   stage(current);
   for (const std::string& w : cal.warnings) summary.warnings.push_back(w);
+  summary.not_validated = cal.NotValidated();
   // Every figure of the run, rendered by one gnuplot process next to the validation.
   GnuplotBatch figures;
   figures.set_png(false);

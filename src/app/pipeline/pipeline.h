@@ -35,6 +35,7 @@ struct RunSummary {
   std::string dataset;
   std::map<std::string, std::string> forms;  // slot -> chosen candidate
   std::vector<std::string> warnings;
+  std::vector<std::string> not_validated;  // Calibration::NotValidated
   std::vector<std::string> written;
   double seconds = 0.0;
   std::vector<std::pair<std::string, double>> stages;  // name, seconds (stdout, not the files)

@@ -44,4 +44,12 @@ class InputError : public std::runtime_error {
   std::string message_;
 };
 
+// The second tier: a result that was computed and written whole but must not be trusted
+// (a fit that did not converge; a parameter set with a slot the selection rule could not
+// validate). The command line prints it and exits with code 3, after the outputs.
+class UntrustedResult : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace mvemcal

@@ -52,6 +52,22 @@ TEST(FitCli, CustomFitMatchesCertifiedValuesAndWritesTheContract) {
   EXPECT_TRUE(j["converged"].get<bool>());
 }
 
+// A fit stopped by its iteration limit (Misra1a from the NIST start needs more than 3) is
+// written and shown whole, and exits 3: a result, not to be trusted.
+TEST(FitCli, UnconvergedFitIsWrittenAndExitsThree) {
+  const std::string out = ::testing::TempDir() + "/fit_cli_unconverged.json";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("fit custom --data " + MisraCsv() +
+                                " --expr \"y = b1*(1-exp[-b2*x])\" --start b1=500,b2=1e-4 "
+                                "--max-iterations 3 --out " + out,
+                            "fit_unconverged");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("not to be trusted: the custom fit did not converge"), std::string::npos)
+      << r.err;
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
+  EXPECT_FALSE(j["converged"].get<bool>());
+}
+
 TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "/fit_cli_should_not_exist.json";
   const std::string data = MisraCsv();

@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <numeric>
 #include <random>
 #include <thread>
 
+#include "model/common/error.h"
 #include "model/common/progress.h"
 #include "model/common/quantile.h"
 
@@ -63,7 +65,7 @@ void Score(const ComparisonProblem& problem, const Candidate& c, CandidateScore*
     s->fit = c.fit(all, nullptr);
     if (!Converged(s->fit, &s->failure)) return;
     s->prediction = c.predict(s->fit);
-  } catch (const std::exception& e) {
+  } catch (const InputError& e) {  // too few rows, a bad start: the candidate's failure
     s->failure = e.what();
     return;
   }
@@ -126,7 +128,7 @@ void RunSubFit(const ComparisonProblem& problem, const Candidate& c, const Candi
     if (!out->at_limit && !Converged(r, &out->why)) return;
     out->prediction = c.predict(r);
     out->ok = true;
-  } catch (const std::exception& e) {
+  } catch (const InputError& e) {  // too few rows, a bad start: the candidate's failure
     out->why = e.what();
   }
 }
@@ -217,11 +219,21 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
   const size_t total_tasks = scores.size() * (1 + per);
   std::atomic<size_t> done{0};
   std::vector<std::vector<SubFit>> subs(scores.size(), std::vector<SubFit>(per));
+  // A candidate's expected failure (InputError) is its own; anything else is a programming
+  // error, carried out of the pool and rethrown here (the command line's internal error).
+  std::exception_ptr internal;
   auto run_pool = [&](size_t count, const std::function<void(size_t)>& task) {
     std::atomic<size_t> next{0};
     auto worker = [&] {
       for (size_t i = next++; i < count; i = next++) {
-        task(i);
+        try {
+          task(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (!internal) internal = std::current_exception();
+          next = count;
+          return;
+        }
         const size_t finished = ++done;
         std::lock_guard<std::mutex> lock(mutex);
         progress.Update(static_cast<double>(finished) / static_cast<double>(total_tasks),
@@ -233,6 +245,7 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
     for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
     worker();
     for (std::thread& t : pool) t.join();
+    if (internal) std::rethrow_exception(internal);
   };
   run_pool(scores.size(), [&](size_t i) { Score(problem, problem.candidates[i], &scores[i]); });
   run_pool(scores.size() * per, [&](size_t t) {

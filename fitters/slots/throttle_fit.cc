@@ -542,9 +542,24 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
       a_fit = FitLeastSquares(model, a_specs, polish);
       if (projected && !a_fit.converged) {
         // A kink in f (Hendricks' switch at p_c) can hold the projection where the joint
-        // problem crawls: the joint fit from the literature start, the better one kept.
-        FitResult plain = FitLeastSquares(model, default_specs, options.least_squares);
-        if (plain.converged || plain.stats.rss < a_fit.stats.rss) a_fit = std::move(plain);
+        // problem crawls: first the joint fit on from where the polish stopped, with the full
+        // budget; then, if that does not converge either, the joint fit from the literature
+        // start. The lower cost wins, a converged fit only on a tie: a fallback that
+        // "converged" somewhere worse (on the bundled sweep g.cos3 x f.hendricks from the
+        // literature start: RSS 1.0 against 0.047) is not a fit to keep.
+        auto keep_better = [&](FitResult candidate) {
+          const bool lower = candidate.stats.rss < a_fit.stats.rss * (1.0 - 1e-9);
+          const bool tie = !lower && candidate.stats.rss <= a_fit.stats.rss * (1.0 + 1e-9);
+          if (lower || (tie && candidate.converged)) a_fit = std::move(candidate);
+        };
+        std::vector<ParameterSpec> from_polish = a_specs;
+        for (size_t j = 0; j < from_polish.size(); ++j) {
+          from_polish[j].start = a_fit.params[j].value;
+        }
+        keep_better(FitLeastSquares(model, from_polish, options.least_squares));
+        if (!a_fit.converged) {
+          keep_better(FitLeastSquares(model, default_specs, options.least_squares));
+        }
       }
       for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
     }

@@ -2,7 +2,8 @@
 // with the seed given per test, synth/reference_engine.h), that form ranks first by
 // cross-validated RMSE and holds most of the Akaike weight, slot by slot; on the bundled
 // engine (truth outside every family) the top of the ranking is stable across fold seeds and
-// every candidate is listed; folds are deterministic; a failing candidate does not abort.
+// every candidate is listed; folds are deterministic; a failing candidate does not abort, a
+// programming error does.
 
 #include "fitters/select/compare.h"
 
@@ -17,6 +18,7 @@
 #include "data/synth/reference_engine.h"
 #include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
+#include "model/common/error.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {
@@ -215,15 +217,25 @@ TEST(Compare, FailingCandidateIsListedNotFatal) {
   Candidate bad = good;
   bad.id = "broken";
   bad.fit = [](const std::vector<size_t>&, const FitResult*) -> FitResult {
-    throw std::runtime_error("singular design");
+    throw InputError("too few rows for this form");
   };
   p.candidates = {bad, good};
   const ComparisonResult r = Compare(p, CompareOptions{});
   ASSERT_EQ(r.ranked.size(), 1u);
   ASSERT_EQ(r.failed.size(), 1u);
   EXPECT_EQ(r.failed[0].id, "broken");
-  EXPECT_EQ(r.failed[0].failure, "singular design");
+  EXPECT_EQ(r.failed[0].failure, "too few rows for this form");
   EXPECT_DOUBLE_EQ(r.ranked[0].akaike_weight, 1.0);
+
+  // A programming error is not a candidate's failure: it leaves Compare (from whichever of
+  // its threads met it) for the command line's internal error.
+  Candidate wrong = good;
+  wrong.id = "bug";
+  wrong.predict = [](const FitResult&) -> std::vector<double> {
+    throw std::logic_error("PredictSlot: 2 values for 3 parameters");
+  };
+  p.candidates = {good, wrong};
+  EXPECT_THROW(Compare(p, CompareOptions{}), std::logic_error);
 }
 
 TEST(Compare, BundledThrottleTopIsStableAcrossFoldSeeds) {

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -213,13 +214,26 @@ TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
       o.f_form = f;
       const FitResult fit = FitThrottle(points, engine.FormConstants(), o);
       // The truth is no g x f product (physical area, angle-dependent C_d), and the points
-      // near Pm = P0 are left out, so M_thr is an extrapolation for the polynomials: only
-      // convergence and a reasonable description of the data are asserted; ranking the
-      // candidates is the compare command's job.
-      EXPECT_TRUE(fit.converged) << g << " x " << f << ": " << fit.solver_summary;
-      EXPECT_TRUE(std::isfinite(fit.params[0].value)) << g << " x " << f;
-      EXPECT_GT(fit.stats.r2, 0.8) << g << " x " << f;
-      EXPECT_LT(fit.stats.rmse, 0.4) << g << " x " << f;  // relative residuals
+      // near Pm = P0 are left out, so M_thr is an extrapolation for the polynomials: a fit
+      // that describes the data (relative RMSE under 4 %: the sweep's noise is 0.3 %, these
+      // forms' misfit 2-3 %) with a positive M_thr is asserted, converged
+      // or said not to be. Hendricks' f has a kink at its critical ratio, where the joint
+      // problem can creep without converging; the fit then says so (and `fit` exits 3)
+      // rather than fall back to a "converged" fit 20 times worse, as it once did (RSS 1.0
+      // against 0.047 for g.cos3 x f.hendricks).
+      const std::string what = std::string(g) + " x " + f + ": " + fit.solver_summary;
+      if (std::string(f) != "f.hendricks") {
+        EXPECT_TRUE(fit.converged) << what;
+      }
+      if (!fit.converged) {
+        EXPECT_FALSE(fit.warnings.empty()) << what;
+      }
+      EXPECT_GT(fit.params[0].value, 0.0) << what;
+      // Relative residuals; 1 - cos(phi) has no shape parameter to follow the truth's area
+      // and C_d (18-27 %).
+      EXPECT_LT(fit.stats.rmse, std::string(g) == "g.one_minus_cos" ? 0.3 : 0.04) << what;
+      std::printf("%s x %s: rmse %.4f %s\n", g, f, fit.stats.rmse,
+                  fit.converged ? "converged" : "not converged");
     }
   }
 }

@@ -147,11 +147,11 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     progress(0.9 * step++ / 7.0, std::string("compare ") + slot);
     const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
     if (d.by_slot.count(feed) == 0) continue;
-    std::vector<DynoLog> logs = d.LogsFor(feed);
-    // Throttle and pressure: the first throttle log. The bundled campaign's second one is the
-    // same points in foreign names; reading both would count every point twice (standard
-    // errors too small by sqrt(2), and a held-out point's twin in every training fold).
-    if (feed == "throttle") logs.resize(1);
+    // Every log the manifest lists for the slot, each set of measurements once (the
+    // bundled campaign's second throttle log is the first one's points in foreign names).
+    std::vector<std::string> twins;
+    std::vector<DynoLog> logs = d.DistinctLogsFor(feed, slot == std::string("pressure") ? nullptr : &twins);
+    cal.warnings.insert(cal.warnings.end(), twins.begin(), twins.end());
     // The thermal problem takes the motoring logs too (the losses: one problem).
     if (feed == "thermal") {
       for (const DynoLog& m : d.LogsFor("friction")) {

@@ -1,6 +1,9 @@
 #include "data/dynolog/dataset.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -50,7 +53,44 @@ std::vector<LogEntry> Manifest(const std::string& dir, bool* from_manifest) {
   return logs;
 }
 
+bool SameMeasurements(const DynoLog& a, const DynoLog& b) {
+  if (a.rows() != b.rows()) return false;
+  size_t shared = 0;
+  for (const LogColumn& c : a.columns) {
+    const LogColumn* other = b.column(c.quantity);
+    if (c.field == 0 || other == nullptr || other->field == 0) continue;  // read columns only
+    ++shared;
+    const Column& x = a.at(c.quantity);
+    const Column& y = b.at(c.quantity);
+    for (size_t i = 0; i < x.size(); ++i) {
+      if (std::abs(x[i] - y[i]) > 1e-6 * std::max(std::abs(x[i]), std::abs(y[i])) + 1e-12) {
+        return false;
+      }
+    }
+  }
+  return shared >= 2;
+}
+
 }  // namespace
+
+std::vector<DynoLog> Dataset::DistinctLogsFor(const std::string& slot,
+                                              std::vector<std::string>* notes) const {
+  std::vector<DynoLog> out;
+  for (const DynoLog& log : LogsFor(slot)) {
+    const auto twin = std::find_if(out.begin(), out.end(),
+                                   [&](const DynoLog& o) { return SameMeasurements(o, log); });
+    if (twin == out.end()) {
+      out.push_back(log);
+    } else if (notes != nullptr) {
+      notes->push_back(fmt::format(
+          "{}: {}: its {} rows repeat {} (the same measurements under other names or units); "
+          "read once",
+          slot, fs::path(log.path).filename().string(), log.rows(),
+          fs::path(twin->path).filename().string()));
+    }
+  }
+  return out;
+}
 
 std::vector<DynoLog> Dataset::LogsFor(const std::string& slot) const {
   std::vector<DynoLog> out;

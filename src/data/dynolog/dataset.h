@@ -23,6 +23,14 @@ struct Dataset {
 
   // The logs that feed a slot (empty when none).
   std::vector<DynoLog> LogsFor(const std::string& slot) const;
+  // The same, each set of measurements once: a log that repeats an earlier one (as many
+  // rows, and every quantity both read from their files equal within 1e-6 relative: a log
+  // listed twice, or the same points under other names and units) is left out, and `notes`
+  // (if given) says which it repeats. Independent measurements never agree to 1e-6 in every
+  // column; counting a twin would count each point twice (standard errors too small by
+  // sqrt(2), a held-out point's twin in every training fold).
+  std::vector<DynoLog> DistinctLogsFor(const std::string& slot,
+                                       std::vector<std::string>* notes = nullptr) const;
 };
 
 Dataset LoadDataset(const std::string& directory);

@@ -10,8 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
+#include "data/dynolog/dataset.h"
 #include "model/common/error.h"
 #include "common/test_util.h"
 #include "data/dynolog/malformed_cases.h"
@@ -201,6 +203,55 @@ TEST(DynoLog, ThrottlePositionNeedsTheEngine) {
 
 TEST(DynoLog, MissingFileIsAnInputError) {
   EXPECT_THROW(ReadDynoLog("/nonexistent/log.csv", {}), InputError);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The bundled campaign lists its throttle sweep twice, the second time under foreign names
+// and units (N in rev/s, alpha as a position, pressures in Pa, flow in kg/s): read once, and
+// said. A copy with one flow cell changed by 1 % is a measurement of its own and is kept.
+TEST(Dataset, ALogThatRepeatsAnotherIsReadOnce) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "dataset_twins";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* f : {"engine.json", "manifest.json", "throttle_sweep.csv",
+                        "throttle_sweep_liu.csv", "throttle_sweep_liu.columns.json"}) {
+    fs::copy_file(fs::path(kDataset) / f, dir / f);
+  }
+  {
+    std::vector<std::string> notes;
+    const Dataset d = LoadDataset(kDataset);
+    const std::vector<DynoLog> logs = d.DistinctLogsFor("throttle", &notes);
+    ASSERT_EQ(logs.size(), 1u);
+    EXPECT_EQ(fs::path(logs[0].path).filename(), "throttle_sweep.csv");
+    ASSERT_EQ(notes.size(), 1u);
+    EXPECT_NE(notes[0].find("throttle_sweep_liu.csv: its 336 rows repeat throttle_sweep.csv"),
+              std::string::npos)
+        << notes[0];
+  }
+  // One cell 1 % off: m_dot_at of the first row, 0.00174161 -> 0.00175903.
+  std::ifstream in(dir / "throttle_sweep_liu.csv");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string s = text.str();
+  const size_t at = s.find("0.00174161");
+  ASSERT_NE(at, std::string::npos);
+  s.replace(at, 10, "0.00175903");
+  std::ofstream(dir / "throttle_sweep_liu.csv") << s;
+  // The manifest lists logs this copy does not have: a manifest of the two sweeps alone.
+  std::ofstream(dir / "manifest.json")
+      << R"({"engine": "engine.json", "logs": [
+           {"file": "throttle_sweep.csv", "feeds": ["throttle"]},
+           {"file": "throttle_sweep_liu.csv", "columns": "throttle_sweep_liu.columns.json",
+            "feeds": ["throttle"]}]})";
+  std::vector<std::string> notes;
+  EXPECT_EQ(LoadDataset(dir.string()).DistinctLogsFor("throttle", &notes).size(), 2u);
+  EXPECT_TRUE(notes.empty());
 }
 
 }  // namespace

@@ -318,7 +318,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   figures.set_png(false);
   for (const SlotChoice& c : cal.slots) {
     const ComparisonFiles files = WriteComparison(c.result, (out / "compare" / c.slot).string(), 6,
-                                                  o.figures ? &figures : nullptr,
+                                                  &figures,
                                                   /*every_candidate_panel=*/false);
     summary.written.insert(summary.written.end(), files.written.begin(), files.written.end());
     for (const std::string& w : files.warnings) summary.warnings.push_back(w);
@@ -337,7 +337,9 @@ RunSummary RunPipeline(const RunOptions& o) {
   std::vector<std::string> drawn;
   std::string figure_error;
   std::thread renderer([&] {
-    if (!figures.Run(&figure_error, &drawn)) drawn.clear();
+    // --no-figures: the comparisons' figures are collected and not drawn (without a batch
+    // WriteComparison would draw them itself).
+    if (o.figures && !figures.Run(&figure_error, &drawn)) drawn.clear();
   });
   const ParameterSet params = ParseParameterSet(set_json, (out / "parameters.json").string());
   ValidationOptions vopts;

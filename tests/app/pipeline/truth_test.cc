@@ -42,6 +42,11 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
   o.out = out.string();
   o.figures = false;
   RunPipeline(o);
+  // Without figures no figure is drawn, the comparisons' neither.
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    EXPECT_NE(entry.path().extension(), ".svg") << entry.path();
+    EXPECT_NE(entry.path().extension(), ".png") << entry.path();
+  }
   const Mvem model = Mvem::FromParameterSet(LoadParameterSet((out / "parameters.json").string()));
   int compared = 0;
   for (const Scenario& s : DefaultScenarios()) {

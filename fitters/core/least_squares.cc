@@ -11,7 +11,6 @@
 #include <nlopt.hpp>
 
 #include "model/common/error.h"
-#include "model/common/progress.h"
 
 namespace mvemcal {
 namespace {
@@ -510,20 +509,20 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
       free.push_back(j);
     }
     if (!free.empty()) {
-      Progress progress("global search");
       struct Context {
         const RowModel* model;
         std::vector<double> point;
         const std::vector<size_t>* free;
         std::vector<double> f;
-        Progress* progress;
+        const ProgressCallback* progress;
         int evaluations;
         int budget;
-      } ctx{&model, x, &free, std::vector<double>(n), &progress, 0, 200 * options.multistart};
+      } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0,
+          200 * options.multistart};
       auto cost = [](unsigned, const double* z, double*, void* data) -> double {
         Context* c = static_cast<Context*>(data);
-        if (++c->evaluations % 64 == 0) {
-          c->progress->Update(static_cast<double>(c->evaluations) / c->budget);
+        if (++c->evaluations % 64 == 0 && *c->progress) {
+          (*c->progress)(static_cast<double>(c->evaluations) / c->budget, "global search");
         }
         for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
         c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fitters/core/fit_result.h"
+#include "model/common/progress_callback.h"
 
 namespace mvemcal {
 
@@ -80,6 +81,7 @@ struct LeastSquaresOptions {
   // evaluations, then polishes the best point with Ceres. The same seed gives the same
   // result.
   int multistart = 0;
+  ProgressCallback progress;  // over the global search's evaluations; may be empty
   unsigned long seed = 1;
   // Profile-likelihood intervals of every free parameter (plain least squares only).
   bool profile = false;

@@ -13,7 +13,6 @@
 #include <thread>
 
 #include "model/common/error.h"
-#include "model/common/progress.h"
 #include "model/common/quantile.h"
 
 namespace mvemcal {
@@ -213,7 +212,6 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
   // Every fit is independent: a small pool of threads takes them in turn, first the fits on
   // all rows (the held-out fits need their iteration counts), then every fold and interior
   // fit of every candidate, so a slow candidate's folds spread over the threads.
-  Progress progress("compare " + problem.slot);
   std::mutex mutex;
   const size_t per = static_cast<size_t>(options.folds) + 1;
   const size_t total_tasks = scores.size() * (1 + per);
@@ -236,8 +234,10 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
         }
         const size_t finished = ++done;
         std::lock_guard<std::mutex> lock(mutex);
-        progress.Update(static_cast<double>(finished) / static_cast<double>(total_tasks),
-                        problem.candidates[i % scores.size()].id);
+        if (options.progress) {
+          options.progress(static_cast<double>(finished) / static_cast<double>(total_tasks),
+                           problem.candidates[i % scores.size()].id);
+        }
       }
     };
     const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(count)));

@@ -18,6 +18,7 @@
 
 #include "fitters/core/fit_result.h"
 #include "fitters/core/folds.h"
+#include "model/common/progress_callback.h"
 
 namespace mvemcal {
 
@@ -64,6 +65,7 @@ struct CompareOptions {
   // cv_rmse, rmse, aicc, bic, akaike_weight, extrapolation_rmse, max_abs_error, rel_p95, k
   std::string rank_by = "cv_rmse";
   int threads = 2;
+  ProgressCallback progress;  // over the comparison's fits; may be empty
   bool IsValid(std::string* error) const;
 };
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/progress.h"
 #include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
 #include "model/engine/engine_spec.h"
@@ -98,6 +99,8 @@ void RegisterCompareCommand(CLI::App& app) {
     ThrottleFitOptions throttle;
     throttle.max_pressure_ratio = o->max_pressure_ratio;
     const ComparisonProblem problem = ProblemFromLogs(o->slot, logs, engine, selection, throttle);
+    Progress bar("compare " + problem.slot);
+    options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
     const ComparisonResult result = Compare(problem, options);
     const ComparisonFiles files = WriteComparison(result, o->out);
     std::cout << RankingText(result);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/progress.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
@@ -490,6 +491,8 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     request.options.loss = o->loss;
     request.options.loss_scale = o->loss_scale;
     request.options.max_iterations = o->max_iterations;
+    Progress bar("fit custom");
+    request.options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
     request.options.nonmonotonic_steps = o->nonmonotonic;
     request.options.initial_trust_region_radius = o->initial_radius;
     request.options.function_tolerance = o->tolerance;

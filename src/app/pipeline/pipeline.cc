@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "app/cli/progress.h"
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
@@ -16,7 +17,6 @@
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
-#include "model/common/progress.h"
 #include "model/forms/maps.h"
 #include "mvemcal/version.h"
 #include "report/compare_report.h"

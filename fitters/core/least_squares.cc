@@ -566,6 +566,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
     return SolveOnce(model, specs, options, point, radius);
   };
 
+  const std::vector<double> first_start = x;  // the literature's, or the global search's
   ceres::Solver::Summary summary = solve(&x, options.initial_trust_region_radius);
   auto finish = [&](const std::vector<double>& values, const ceres::Solver::Summary& sum) {
     FitResult r;
@@ -583,17 +584,23 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   const int k_free = static_cast<int>(
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
   // The damped restart is for a solve that did not converge or ran into a flat region (an
-  // exponential rate run off to infinity: full rank at the start, deficient at the end). A
-  // deficiency the Jacobian has already at the start is the form's own on these data (an
-  // over-parameterised eta_i whose terms the data cannot separate); a restart from the same
-  // start would repeat the solve for nothing.
+  // exponential rate run off to infinity: determined at the start, undetermined at the end).
+  // Parameters the Jacobian leaves undetermined already where the solve started are the
+  // form's own deficiency on these data (an over-parameterised eta_i whose terms the data
+  // cannot separate): when the end has the start's rank and leaves no other parameter
+  // undetermined, a restart is skipped (it would solve the same flat problem again).
   std::vector<double> start;
   for (const ParameterSpec& p : specs) start.push_back(p.start);
   bool restart = !result.converged;
   if (!restart && result.rank < k_free) {
     FitResult at_start;
-    FillStatistics(model, specs, start, options, &at_start);
-    restart = at_start.rank > result.rank;
+    FillStatistics(model, specs, first_start, options, &at_start);
+    restart = result.rank < at_start.rank;
+    for (size_t j = 0; j < specs.size() && !restart; ++j) {
+      if (specs[j].fixed) continue;
+      restart = !std::isfinite(result.params[j].std_error) &&
+                std::isfinite(at_start.params[j].std_error);
+    }
   }
   if (options.conservative_trust_region_radius > 0 && restart) {
     std::vector<double> retry = start;

@@ -110,7 +110,9 @@ nlohmann::json Calibration::ParameterSetJson(const EngineSpec& engine) const {
 std::vector<std::string> Calibration::NotValidated() const {
   std::vector<std::string> out;
   for (const SlotChoice& c : slots) {
-    if (c.picked() != nullptr && !c.validated) {
+    if (c.picked() == nullptr) {
+      out.push_back(fmt::format("{} (no form: {})", c.slot, c.why));
+    } else if (!c.validated) {
       out.push_back(fmt::format("{} ({})", c.slot, c.picked()->id));
     }
   }

@@ -62,7 +62,8 @@ struct Calibration {
   std::vector<std::string> dynamics;  // which of `fits` are dynamics (manifold, rotational)
   std::vector<std::string> warnings;
   nlohmann::json ParameterSetJson(const EngineSpec& engine) const;
-  // "slot (form)" of every slot whose pick the rule could not validate.
+  // "slot (form)" of every slot whose pick the rule could not validate, and every compared
+  // slot where nothing converged.
   std::vector<std::string> NotValidated() const;
 };
 

@@ -226,17 +226,17 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
       for (size_t i = next++; i < count; i = next++) {
         try {
           task(i);
+          const size_t finished = ++done;
+          std::lock_guard<std::mutex> lock(mutex);
+          if (options.progress) {
+            options.progress(static_cast<double>(finished) / static_cast<double>(total_tasks),
+                             problem.candidates[i % scores.size()].id);
+          }
         } catch (...) {
           std::lock_guard<std::mutex> lock(mutex);
           if (!internal) internal = std::current_exception();
           next = count;
           return;
-        }
-        const size_t finished = ++done;
-        std::lock_guard<std::mutex> lock(mutex);
-        if (options.progress) {
-          options.progress(static_cast<double>(finished) / static_cast<double>(total_tasks),
-                           problem.candidates[i % scores.size()].id);
         }
       }
     };

@@ -298,7 +298,12 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
       if (m.find("replay: throttle") != std::string::npos) mode = ReplayMode::kThrottle;
     }
     const std::string name = std::filesystem::path(log.path).stem().string();
-    result->replays.push_back(ReplayRun(fitted, log, mode, name, options.simulation));
+    try {
+      result->replays.push_back(ReplayRun(fitted, log, mode, name, options.simulation));
+    } catch (const InputError& e) {  // a log the dataset lists but that cannot be replayed
+      result->notes.push_back(fmt::format("{}: not replayed: {}", name, e.what()));
+      continue;
+    }
     const ReplayResult& r = result->replays.back();
     result->transient.insert(result->transient.end(), r.errors.begin(), r.errors.end());
   }
@@ -511,11 +516,14 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
   o.record = true;
   r.simulation = Simulate(fitted, s, o);
   r.errors = TransientErrors(name, run, r.simulation, t.front());
-  if (mode == ReplayMode::kThrottle) {  // an input here, not a result
+  // An input of the replay is not a result: the throttle angle in open loop, the speed when
+  // the measured speed itself is the setpoint.
+  const char* input = mode == ReplayMode::kThrottle ? "throttle angle"
+                      : run.has("speed_setpoint")   ? nullptr
+                                                    : "engine speed";
+  if (input != nullptr) {
     r.errors.erase(std::remove_if(r.errors.begin(), r.errors.end(),
-                                  [](const TransientError& e) {
-                                    return e.quantity == "throttle angle";
-                                  }),
+                                  [&](const TransientError& e) { return e.quantity == input; }),
                    r.errors.end());
   }
   return r;

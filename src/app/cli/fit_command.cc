@@ -364,7 +364,6 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       WriteFileAtomically(mo->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
       ExitUntrustedUnlessConverged(result);
-    ExitUntrustedUnlessConverged(result);
     });
   }
   {
@@ -391,7 +390,6 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
       ExitUntrustedUnlessConverged(result);
-    ExitUntrustedUnlessConverged(result);
     });
   }
   {
@@ -431,7 +429,6 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       WriteFileAtomically(fo->out, ToJson(result).dump(2) + "\n");
       std::cout << Report(result);
       ExitUntrustedUnlessConverged(result);
-    ExitUntrustedUnlessConverged(result);
     });
   }
   RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -116,17 +117,23 @@ void RegisterValidateCommand(CLI::App& app) {
     }
     ValidationOptions options;
     if (!o->scenario.empty()) options.scenarios = LoadScenarios(o->scenario);
+    Dataset dataset;  // declared before v, whose measured runs point into it
     ValidationResult v;
-    Dataset dataset;  // outlives v, whose measured runs point into it
     if (!o->dataset.empty()) {
       dataset = LoadDataset(o->dataset);
       v = Validate(params, LookupTableModel(dataset), dataset, options);
     }
     const Mvem fitted = Mvem::FromParameterSet(params);
     for (const DynoLog& run : runs) {
-      v.replays.push_back(ReplayRun(fitted, run, mode,
-                                    std::filesystem::path(run.path).stem().string(),
-                                    options.simulation));
+      // Unique names: replay_<name>.csv per run (two files of one stem, or a run the
+      // dataset replays too, get a suffix).
+      std::string name = std::filesystem::path(run.path).stem().string();
+      for (int k = 2; std::any_of(v.replays.begin(), v.replays.end(),
+                                  [&](const ReplayResult& r) { return r.name == name; });
+           ++k) {
+        name = std::filesystem::path(run.path).stem().string() + "_" + std::to_string(k);
+      }
+      v.replays.push_back(ReplayRun(fitted, run, mode, name, options.simulation));
       v.transient.insert(v.transient.end(), v.replays.back().errors.begin(),
                          v.replays.back().errors.end());
     }

@@ -53,22 +53,40 @@ std::vector<LogEntry> Manifest(const std::string& dir, bool* from_manifest) {
   return logs;
 }
 
+// The quantities a log read from its file, the throttle as its angle (also where the file
+// gives a position), not the ones defaulted from engine.json.
+std::vector<std::string> ReadQuantities(const DynoLog& log) {
+  std::vector<std::string> out;
+  for (const LogColumn& c : log.columns) {
+    if ((c.field != 0 || c.derived) && c.quantity != "throttle_position") {
+      out.push_back(c.quantity);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// The same measurements: the same quantities read from both files, as many rows, at least
+// one measured response among them (not only the set points time, speed and angle), and
+// every value within 1e-6 relative.
 bool SameMeasurements(const DynoLog& a, const DynoLog& b) {
   if (a.rows() != b.rows()) return false;
-  size_t shared = 0;
-  for (const LogColumn& c : a.columns) {
-    const LogColumn* other = b.column(c.quantity);
-    if (c.field == 0 || other == nullptr || other->field == 0) continue;  // read columns only
-    ++shared;
-    const Column& x = a.at(c.quantity);
-    const Column& y = b.at(c.quantity);
+  const std::vector<std::string> qa = ReadQuantities(a);
+  if (qa != ReadQuantities(b)) return false;
+  const bool measured = std::any_of(qa.begin(), qa.end(), [](const std::string& q) {
+    return q != "time" && q != "engine_speed" && q != "throttle_angle" && q != "speed_setpoint";
+  });
+  if (!measured) return false;
+  for (const std::string& q : qa) {
+    const Column& x = a.at(q);
+    const Column& y = b.at(q);
     for (size_t i = 0; i < x.size(); ++i) {
       if (std::abs(x[i] - y[i]) > 1e-6 * std::max(std::abs(x[i]), std::abs(y[i])) + 1e-12) {
         return false;
       }
     }
   }
-  return shared >= 2;
+  return true;
 }
 
 }  // namespace

@@ -195,7 +195,7 @@ struct NormalisedHendricksThermalEfficiency {
 // eta_i = e_w at best spark and lambda 1; with the normalised Hendricks factors for lambda
 // (one slope, 1 at lambda = 1) and spark (1 + s d^2 about theta_mbt = m_n n + m_p Pm + m_0).
 // Six parameters: a reduced candidate for data that cannot carry the product model's speed
-// and load shapes. It is NormalisedHendricks with h2 = h5 = h6 = 0, no lambda curvature and
+// and load shapes. It is NormalisedHendricks with h2 = h3 = h5 = h6 = 0, no lambda curvature and
 // one lambda slope for both branches (Expand), so it shares that model's MBT (BestSparkDeg).
 struct WillansThermalEfficiency {
   static constexpr const char* kId = "eta_i.willans";
@@ -219,8 +219,9 @@ struct WillansThermalEfficiency {
   // The 22 parameters of 4.71-4.75 these stand for.
   template <typename T>
   static void Expand(const T* p, T* h) {
-    const T normalised[13] = {p[0],      T(0.0), T(-0.36), T(0.0), T(0.0), p[1], T(0.0),
-                              p[1],      T(0.0), p[2],     p[3],   p[4],   p[5]};
+    // h2 = 0 and h3 = 0: no speed factor, and no 0 * pow(0, h3) at standstill.
+    const T normalised[13] = {p[0], T(0.0), T(0.0), T(0.0), T(0.0), p[1], T(0.0),
+                              p[1], T(0.0), p[2],   p[3],   p[4],   p[5]};
     NormalisedHendricksThermalEfficiency::Expand(normalised, h);
   }
 

@@ -64,7 +64,8 @@ struct Scenario {
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
   // W on trace_time: the dyno's absorbed power, measured; it replaces the load slot's model
-  // (a replayed run, data/scenario/replay.h). Empty: the load model plus load_steps.
+  // (a replayed run, data/scenario/replay.h), and load_steps still add to it. Empty: the
+  // load model.
   std::vector<double> trace_load;
   // Start from the steady state of the first phase ("initial_state": "steady", the
   // default), or from ambient pressure with the throttle closed ("ambient").

@@ -130,12 +130,16 @@ TEST(SimulateCli, ValidateReplaysARunOfOnesOwn) {
   const size_t quantity = std::find(h.begin(), h.end(), "quantity") - h.begin();
   const size_t pct = std::find(h.begin(), h.end(), "rms_pct") - h.begin();
   ASSERT_LT(pct, h.size());
-  std::map<std::string, double> rms;
-  for (size_t i = 1; i < rows.size(); ++i) rms[rows[i][quantity]] = std::stod(rows[i][pct]);
-  ASSERT_EQ(rms.count("throttle angle"), 1u);
-  EXPECT_LT(rms["throttle angle"], 1.0);
-  EXPECT_LT(rms["manifold pressure"], 2.5);
-  EXPECT_LT(rms["engine speed"], 0.5);
+  auto rms_of = [&](const std::string& csv_path) {
+    const auto table = Rows(ReadFile(csv_path));
+    std::map<std::string, double> rms;
+    for (size_t i = 1; i < table.size(); ++i) rms[table[i][quantity]] = std::stod(table[i][pct]);
+    return rms;
+  };
+  const std::map<std::string, double> rms = rms_of(dir + "/transient.csv");
+  EXPECT_LT(rms.at("throttle angle"), 1.0);
+  EXPECT_LT(rms.at("manifold pressure"), 2.5);
+  EXPECT_LT(rms.at("engine speed"), 0.5);
 
   // Open loop on the measured throttle: the throttle is an input, not compared.
   const auto t = RunMvemcal("validate --params " + kParams + " --data " + kRoot +
@@ -143,9 +147,12 @@ TEST(SimulateCli, ValidateReplaysARunOfOnesOwn) {
                                 "--out " + dir + "_throttle",
                             "validate_replay_throttle");
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  const std::string csv = ReadFile(dir + "_throttle/transient.csv");
-  EXPECT_EQ(csv.find("throttle angle"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("engine speed"), std::string::npos) << csv;
+  // Open loop the speed integrates the torque balance against the measured load: it stays
+  // within 2 % RMS (measured 0.8 %), Pm within 2.5 %.
+  const std::map<std::string, double> open = rms_of(dir + "_throttle/transient.csv");
+  EXPECT_EQ(open.count("throttle angle"), 0u);
+  EXPECT_LT(open.at("engine speed"), 2.0);
+  EXPECT_LT(open.at("manifold pressure"), 2.5);
 }
 
 // A run that lacks what the replay needs exits 2, names the file and the column, and writes
@@ -155,27 +162,36 @@ TEST(SimulateCli, ReplayWithoutAColumnItNeedsExitsTwoAndWritesNothing) {
                                     "time[s],engine_speed[rpm],throttle_angle[deg]\n"
                                     "0,2000,12\n0.1,2000,12\n0.2,2000,12\n");
   struct Case {
-    std::string args, column;
+    std::string file, args, column;
   };
-  const Case cases[] = {{"", "'load_power'"}, {"--replay throttle", "'load_power'"}};
+  const std::string no_angle = WriteText("replay_no_angle.csv",
+                                         "time[s],engine_speed[rpm],load_power[kW]\n"
+                                         "0,2000,5\n0.1,2000,5\n0.2,2000,5\n");
+  const Case cases[] = {{run, "", "'load_power'"},
+                        {run, "--replay throttle", "'load_power'"},
+                        {no_angle, "--replay throttle", "'throttle_angle'"}};
   for (const Case& c : cases) {
     const std::string dir = ::testing::TempDir() + "/replay_should_not_exist";
     std::filesystem::remove_all(dir);
     const auto r = RunMvemcal(
-        "validate --params " + kParams + " --data " + run + " " + c.args + " --out " + dir,
+        "validate --params " + kParams + " --data " + c.file + " " + c.args + " --out " + dir,
         "replay_bad");
     EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_NE(r.err.find("replay_no_load.csv"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(std::filesystem::path(c.file).filename().string()), std::string::npos)
+        << r.err;
     EXPECT_NE(r.err.find(c.column), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir)) << c.args;
   }
   const std::string no_time = WriteText("replay_no_time.csv",
                                         "engine_speed[rpm],load_power[kW]\n2000,5\n2000,5\n");
-  const auto r = RunMvemcal("validate --params " + kParams + " --data " + no_time + " --out " +
-                                ::testing::TempDir() + "/replay_should_not_exist",
-                            "replay_bad_time");
+  const std::string nowhere = ::testing::TempDir() + "/replay_should_not_exist";
+  std::filesystem::remove_all(nowhere);
+  const auto r = RunMvemcal(
+      "validate --params " + kParams + " --data " + no_time + " --out " + nowhere,
+      "replay_bad_time");
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("'time'"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(nowhere));
 }
 
 TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {

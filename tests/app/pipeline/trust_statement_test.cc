@@ -72,6 +72,12 @@ TEST(TrustStatement, GivesTheLargestErrorAgainstAMeasuredRunOrSaysThereIsNone) {
   EXPECT_TRUE(Says(TrustStatement(cal, v), "largest error is -1.50 % (manifold pressure"));
   for (Table61Row& r : v.table61) r.experimental_source = "lookup-table model";
   EXPECT_TRUE(Says(TrustStatement(cal, v), "no measured chapter-6 run"));
+  ReplayResult replay;
+  replay.name = "drive_cycle";
+  replay.errors = {{"drive_cycle", "manifold pressure", "kPa", 1591, 0.68, 2.09, 1.45}};
+  v.replays = {replay};
+  EXPECT_TRUE(Says(TrustStatement(cal, v), "Replaying drive_cycle (RMS error in % of the "
+                                           "measured mean): manifold pressure 1.45 %."));
 }
 
 }  // namespace

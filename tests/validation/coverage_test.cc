@@ -13,6 +13,7 @@
 // MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20).
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -97,7 +98,10 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
   }
 
   std::vector<std::vector<double>> values, u95;
-  const fs::path dir = fs::path(::testing::TempDir()) / "coverage_replica";
+  // One directory per process: two test runs at once (a sanitizer build beside a release
+  // one) must not delete each other's replica.
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("coverage_replica_" + std::to_string(::getpid()));
   for (int r = 0; r < replicas; ++r) {
     fs::remove_all(dir);
     synth::WriteCampaign(dir.string(), 20261300 + static_cast<uint64_t>(r), truth);
@@ -116,6 +120,7 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
     for (double& x : u) x *= 1.96;
     u95.push_back(u);
   }
+  fs::remove_all(dir);
 
   for (size_t q = 0; q < nq; ++q) {
     size_t trials = 0, around_mean = 0, around_truth = 0;

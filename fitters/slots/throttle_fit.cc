@@ -556,7 +556,12 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
         for (size_t j = 0; j < from_polish.size(); ++j) {
           from_polish[j].start = a_fit.params[j].value;
         }
-        keep_better(FitLeastSquares(model, from_polish, options.least_squares));
+        // A budget of 100: a smooth optimum nearby is reached in a few dozen iterations; a
+        // kink is crept along for ever (1000 more iterations lowered g.cos3 x f.hendricks's
+        // cost by 0.3 %), and the literature start below is the other chance.
+        LeastSquaresOptions onward = options.least_squares;
+        onward.max_iterations = std::min(onward.max_iterations, 100);
+        keep_better(FitLeastSquares(model, from_polish, onward));
         if (!a_fit.converged) {
           keep_better(FitLeastSquares(model, default_specs, options.least_squares));
         }

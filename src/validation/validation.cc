@@ -299,13 +299,10 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
     }
     const std::string name = std::filesystem::path(log.path).stem().string();
     try {
-      result->replays.push_back(ReplayRun(fitted, log, mode, name, options.simulation));
+      AddReplay(fitted, log, mode, name, options.simulation, result);
     } catch (const InputError& e) {  // a log the dataset lists but that cannot be replayed
       result->notes.push_back(fmt::format("{}: not replayed: {}", name, e.what()));
-      continue;
     }
-    const ReplayResult& r = result->replays.back();
-    result->transient.insert(result->transient.end(), r.errors.begin(), r.errors.end());
   }
 }
 
@@ -527,6 +524,13 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
                    r.errors.end());
   }
   return r;
+}
+
+void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
+               const SimulationOptions& simulation, ValidationResult* result) {
+  result->replays.push_back(ReplayRun(fitted, run, mode, name, simulation));
+  const std::vector<TransientError>& e = result->replays.back().errors;
+  result->transient.insert(result->transient.end(), e.begin(), e.end());
 }
 
 std::string ReplayCsv(const ReplayResult& r) {

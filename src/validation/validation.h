@@ -152,8 +152,11 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
 std::vector<TransientError> TransientErrors(const std::string& name, const DynoLog& run,
                                             const Trace& simulation, double time_offset);
 // Replays `run` on `fitted`; InputError when the run lacks a column the mode needs.
+// AddReplay also appends it, and its errors to `transient`, to a result.
 ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
                        const std::string& name, const SimulationOptions& simulation = {});
+void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
+               const SimulationOptions& simulation, ValidationResult* result);
 
 // A replay's measured and simulated signals at the run's samples (time from the run's start).
 std::string ReplayCsv(const ReplayResult& r);

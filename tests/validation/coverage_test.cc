@@ -87,9 +87,7 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
   std::vector<double> truth_values;
   for (const End& e : ends) {
     const double w = e.scenario.SpeedReference(e.time, e.segment_start);
-    const double krpm = w * 30.0 / 3.14159265358979323846 / 1000.0;
-    const double load = truth.p6 * 1e3 * krpm * krpm * krpm +
-                        e.scenario.LoadStepPower(e.time, e.segment_start);
+    const double load = truth.RoadLoad(w) + e.scenario.LoadStepPower(e.time, e.segment_start);
     const synth::TruthModel::Steady t = truth.SteadyAtLoad(w, load);
     truth_values.insert(truth_values.end(),
                         {t.flow, t.eta_v, t.eta_i, t.brake_power * 1e-3,

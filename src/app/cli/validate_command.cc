@@ -133,9 +133,7 @@ void RegisterValidateCommand(CLI::App& app) {
            ++k) {
         name = std::filesystem::path(run.path).stem().string() + "_" + std::to_string(k);
       }
-      v.replays.push_back(ReplayRun(fitted, run, mode, name, options.simulation));
-      v.transient.insert(v.transient.end(), v.replays.back().errors.begin(),
-                         v.replays.back().errors.end());
+      AddReplay(fitted, run, mode, name, options.simulation, &v);
     }
     WriteValidation(v, o->out);
     std::cout << ValidationMarkdown(v);

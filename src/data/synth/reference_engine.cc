@@ -118,6 +118,8 @@ double TruthModel::PumpingPower(double speed, double manifold_pressure) const {
   return (exhaust - manifold_pressure) * engine.DisplacedVolume() * (speed / (2.0 * kPi)) / 2.0;
 }
 
+double TruthModel::RoadLoad(double w) const { return p6 * 1e3 * std::pow(Krpm(w), 3); }
+
 TruthModel::Steady TruthModel::SteadyAtLoad(double w, double load) const {
   auto net = [&](double angle, double* pm, double* spark) {
     *pm = SteadyManifoldPressure(angle, w);
@@ -278,7 +280,7 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
       s.torque = brake / speed + noise.torque * rng->Normal();
       s.fuel = fired ? truth.FuelFlow(speed, pm, c.lambda) * (1.0 + 0.005 * rng->Normal()) : 0.0;
-      const double load = road_load ? truth.p6 * 1e3 * std::pow(Krpm(speed), 3) +
+      const double load = road_load ? truth.RoadLoad(speed) +
                                           c.extra_load_torque * speed + c.extra_load_power
                                     : brake;
       s.load_power = load * (1.0 + 0.005 * rng->Normal());
@@ -313,7 +315,7 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
     if (road_load) {
       const double spark = spark_of(c, speed, pm);
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
-      const double load = truth.p6 * 1e3 * std::pow(Krpm(speed), 3) + c.extra_load_torque * speed +
+      const double load = truth.RoadLoad(speed) + c.extra_load_torque * speed +
                           c.extra_load_power;
       speed += dt * (brake - load) / (truth.inertia * speed);  // 4.76
       if (controller != nullptr) commanded = controller->Step(c.speed, speed, dt);
@@ -354,7 +356,7 @@ std::string Header(const std::vector<std::string>& comments, const std::string& 
 // speed w (bisection between the closed and the open angle).
 double RoadLoadAngle(const TruthModel& truth, double w) {
   double lo = truth.engine.throttle.closed_angle, hi = truth.engine.throttle.open_angle;
-  const double load = truth.p6 * 1e3 * std::pow(Krpm(w), 3);
+  const double load = truth.RoadLoad(w);
   for (int i = 0; i < 100; ++i) {
     const double mid = 0.5 * (lo + hi);
     const double p = truth.SteadyManifoldPressure(mid, w);
@@ -371,7 +373,7 @@ double RoadLoadSpeed(const TruthModel& truth, double angle) {
     const double mid = 0.5 * (lo + hi);
     const double p = truth.SteadyManifoldPressure(angle, mid);
     const double net = truth.BrakePower(mid, p, 1.0, truth.MbtAdvance(mid, p), true) -
-                       truth.p6 * 1e3 * std::pow(Krpm(mid), 3);
+                       truth.RoadLoad(mid);
     (net > 0 ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
@@ -431,6 +433,36 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
   }
   return log;
 }
+
+namespace {
+
+// A validation run on the road-load dyno under the cell's speed controller, 10 Hz, as log
+// text: the header's comments, then every sample (with the speed setpoint as its second
+// column when `log_setpoint`).
+std::string ControlledRunText(const TruthModel& truth, double duration,
+                              const std::function<Command(double)>& profile, bool log_setpoint,
+                              const std::vector<std::string>& comments, Random* rng) {
+  const EngineSpec& e = truth.engine;
+  CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
+                                 profile(0.0).throttle);
+  const std::vector<Sample> samples =
+      Simulate(truth, duration, 10.0, profile, true, true, Noise{}, rng, &controller);
+  std::string text = Header(
+      comments, std::string("time[s],") + (log_setpoint ? "speed_setpoint[rpm]," : "") +
+                    "engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
+                    "air_mass_flow[g/s],manifold_temperature[K],lambda[-],spark_advance[deg],"
+                    "brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
+  for (const Sample& x : samples) {
+    text += fmt::format("{:.1f},", x.t);
+    if (log_setpoint) text += fmt::format("{:.1f},", profile(x.t).speed / kRpm);
+    text += fmt::format("{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n",
+                        x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm,
+                        x.lambda, x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
+  }
+  return text;
+}
+
+}  // namespace
 
 void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
   TruthModel truth;
@@ -543,7 +575,7 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     const double angle = deg * kDeg;
     const double w = RoadLoadSpeed(truth, angle);
     const double p = truth.SteadyManifoldPressure(angle, w);
-    const double power = truth.p6 * 1e3 * std::pow(Krpm(w), 3);
+    const double power = truth.RoadLoad(w);
     load += fmt::format("{:.1f},{:.1f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
                         deg, (p + 100.0 * rng.Normal()) * 1e-3, power / w + 0.2 * rng.Normal(),
                         power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
@@ -615,7 +647,7 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
   std::vector<std::string> validation_files;
   for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {
     const double w0 = 2000.0 * kRpm, w1 = rpm * kRpm;
-    const double start_angle = RoadLoadAngle(truth, w0);  // the controller's from then on
+    const double start_angle = RoadLoadAngle(truth, w0);  // the controller's start
     auto profile = [&](double t) {
       Command c;
       c.speed = t < 60.0 ? w0 : w1;
@@ -623,27 +655,16 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
       c.extra_load_power = t < 100.0 ? 0.0 : 5000.0;
       return c;
     };
-    CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
-                                   start_angle);
-    const std::vector<Sample> s =
-        Simulate(truth, 120.0, 10.0, profile, true, true, Noise{}, &rng, &controller);
     const std::string name = fmt::format("{:g} rpm", rpm);
-    std::string text =
-        Header({"scenario: " + name,
-                fmt::format("synthetic validation run (thesis chapter 6): 2000 rpm, a speed "
-                            "setpoint step to {} at 60 s, +5 kW of dyno load at 100 s; the "
-                            "cell's PI speed controller on the throttle, road-load dyno, 10 Hz",
-                            name),
-                "generator: mvemcal generate-dataset (truth in truth.json)"},
-               "time[s],engine_speed[rpm],throttle_angle[deg],manifold_pressure[kPa],"
-               "air_mass_flow[g/s],manifold_temperature[K],lambda[-],spark_advance[deg],"
-               "brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
-    for (const Sample& x : s) {
-      text += fmt::format(
-          "{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n", x.t,
-          x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3, x.tm, x.lambda,
-          x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
-    }
+    const std::string text = ControlledRunText(
+        truth, 120.0, profile, false,
+        {"scenario: " + name,
+         fmt::format("synthetic validation run (thesis chapter 6): 2000 rpm, a speed "
+                     "setpoint step to {} at 60 s, +5 kW of dyno load at 100 s; the "
+                     "cell's PI speed controller on the throttle, road-load dyno, 10 Hz",
+                     name),
+         "generator: mvemcal generate-dataset (truth in truth.json)"},
+        &rng);
     validation_files.push_back(fmt::format("chapter6_{:g}rpm.csv", rpm));
     write(validation_files.back(), text);
   }
@@ -676,26 +697,14 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
       c.extra_load_power = 2500.0 * (1.0 - std::cos(2.0 * kPi * t / 60.0));
       return c;
     };
-    CellSpeedController controller(0.03, 0.03, e.throttle.closed_angle, e.throttle.open_angle,
-                                   start_angle);
-    const std::vector<Sample> s =
-        Simulate(truth, 160.0, 10.0, profile, true, true, Noise{}, &rng, &controller);
-    std::string text =
-        Header({"synthetic validation run, drive-cycle-like: the speed setpoint ramps between "
-                "2000 and 4800 rpm while the extra dyno load swings 0-5 kW (2.5 kW (1 - cos(2 pi "
-                "t / 60 s))) on the road load p6 n^3; the cell's PI speed controller on the "
-                "throttle, 10 Hz",
-                "replay: speed",
-                "generator: mvemcal generate-dataset (truth in truth.json)"},
-               "time[s],speed_setpoint[rpm],engine_speed[rpm],throttle_angle[deg],"
-               "manifold_pressure[kPa],air_mass_flow[g/s],manifold_temperature[K],lambda[-],"
-               "spark_advance[deg],brake_torque[N*m],fuel_mass_flow[g/s],load_power[kW]");
-    for (const Sample& x : s) {
-      text += fmt::format(
-          "{:.1f},{:.1f},{:.1f},{:.3f},{:.3f},{:.4f},{:.2f},{:.4f},{:.2f},{:.2f},{:.5f},{:.4f}\n",
-          x.t, setpoint(x.t) / kRpm, x.speed / kRpm, x.throttle / kDeg, x.pm * 1e-3, x.flow * 1e3,
-          x.tm, x.lambda, x.spark / kDeg, x.torque, x.fuel * 1e3, x.load_power * 1e-3);
-    }
+    const std::string text = ControlledRunText(
+        truth, 160.0, profile, true,
+        {"synthetic validation run, drive-cycle-like: the speed setpoint ramps between "
+         "2000 and 4800 rpm while the extra dyno load swings 0-5 kW (2.5 kW (1 - cos(2 pi "
+         "t / 60 s))) on the road load p6 n^3; the cell's PI speed controller on the "
+         "throttle, 10 Hz",
+         "replay: speed", "generator: mvemcal generate-dataset (truth in truth.json)"},
+        &rng);
     validation_files.push_back("drive_cycle.csv");
     write(validation_files.back(), text);
   }

@@ -64,6 +64,8 @@ struct TruthModel {
   // the truth's MBT spark (the campaign's logs run there): the throttle angle where the brake
   // power meets the load (bisection; brake power rises with the angle), and what the
   // table-6.1 quantities are there. What a fitted model is held to.
+  // The road-load dyno's absorbed power at speed w [rad/s]: p6 n^3, n in krpm [W].
+  double RoadLoad(double w) const;
   struct Steady {
     double angle, manifold_pressure, flow, eta_v, eta_i, brake_power, torque;
   };

@@ -126,6 +126,15 @@ struct HendricksThermalEfficiency {
   }
 };
 
+// A reduced member of the Hendricks family, evaluated as 4.71-4.75 with the 22 parameters its
+// Expand gives.
+template <typename Reduced, typename T>
+void EvaluateExpandedHendricks(const Constants& c, const T* p, const T* x, T* y) {
+  T h[22];
+  Reduced::Expand(p, h);
+  HendricksThermalEfficiency::Evaluate(c, h, x, y);
+}
+
 // 4.71-4.75 with each factor normalised: eta_Pm(0) = 1 (h4 = 1), eta_lambda(1) = 1 on both
 // branches, each written about lambda = 1 as 1 + l1 (lambda - 1) + l2 (lambda - 1)^2 (h7..h9
 // and h10..h12 follow: on data near lambda 1 the printed h8 and h9 are nearly collinear, and
@@ -183,9 +192,7 @@ struct NormalisedHendricksThermalEfficiency {
 
   template <typename T>
   static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {
-    T h[22];
-    Expand(p, h);
-    HendricksThermalEfficiency::Evaluate(c, h, x, y);
+    EvaluateExpandedHendricks<NormalisedHendricksThermalEfficiency>(c, p, x, y);
   }
 };
 
@@ -227,9 +234,7 @@ struct WillansThermalEfficiency {
 
   template <typename T>
   static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {
-    T h[22];
-    Expand(p, h);
-    HendricksThermalEfficiency::Evaluate(c, h, x, y);
+    EvaluateExpandedHendricks<WillansThermalEfficiency>(c, p, x, y);
   }
 };
 

@@ -30,7 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kKrpm = 1000.0 * 3.14159265358979323846 / 30.0;  // rad/s per krpm
 
 // Runs the pipeline on `dataset`, then every default scenario's phase ends against the truth.
 void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::TruthModel& truth) {
@@ -53,7 +52,7 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
     const Trace trace = Simulate(model, s);
     for (const auto& [begin, end] : s.Phases()) {
       const double w = s.SpeedReference(end, begin);
-      const double load = truth.p6 * 1e3 * std::pow(w / kKrpm, 3) + s.LoadStepPower(end, begin);
+      const double load = truth.RoadLoad(w) + s.LoadStepPower(end, begin);
       const synth::TruthModel::Steady t = truth.SteadyAtLoad(w, load);
       const TraceSample& x = trace.At(end);
       const std::string where = s.name + " at " + std::to_string(end) + " s";

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "model/common/error.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
@@ -31,6 +32,7 @@ nlohmann::json ToJson(const FitResult& r) {
   j["slot"] = r.slot;
   j["form"] = r.form_id;
   if (!r.expression.empty()) j["expression"] = r.expression;
+  if (!r.grid.empty()) j["grid"] = GridToJson(r.grid);
   j["parameters"] = nlohmann::json::array();
   for (const ParameterEstimate& p : r.params) {
     j["parameters"].push_back({{"name", p.name},

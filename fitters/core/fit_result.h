@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "model/forms/maps.h"
+
 namespace mvemcal {
 
 struct ParameterEstimate {
@@ -52,6 +54,7 @@ struct FitResult {
   std::string slot;
   std::string form_id;
   std::string expression;  // user-defined forms
+  MapGrid grid;            // map forms: the nodes their cells sit on
   std::vector<ParameterEstimate> params;
   FitStatistics stats;
   Eigen::MatrixXd correlation;  // over all parameters (fixed ones have 0 off-diagonal, 1 diag)

@@ -375,9 +375,15 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     problem.axis = "engine speed [rpm]";
   }
   auto engine_copy = std::make_shared<const EngineSpec>(engine);
-  for (const SlotFitRequest& r : requests) {
+  for (SlotFitRequest r : requests) {
     Candidate cand;
-    cand.id = BuildSlotProblem({}, engine, r).form_id;
+    const SlotProblem shape = BuildSlotProblem({}, engine, r);
+    cand.id = shape.form_id;
+    // A map's folds and the fit on all rows share one grid: the envelope of all the points.
+    if (std::any_of(shape.parts.begin(), shape.parts.end(),
+                    [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
+      r.map_grid = MapGridOf(points);
+    }
     cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows,
                                                const FitResult* warm) {
       std::vector<OperatingPoint> subset;

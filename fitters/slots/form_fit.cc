@@ -102,10 +102,9 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
 // Penalised least squares of a model affine in its free parameters, one or more of which are
 // map cells: minimise sum w (y - offset - X b)^2 + lambda |D b|^2, D the second differences
 // of each map's cells along speed and along pressure (a bilinear map is not penalised, so
-// cells outside the data are extrapolated linearly instead of left undetermined). The weight
-// is chosen by K-fold cross-validation; the statistics use the effective number of
-// parameters edf = trace((X'WX + lambda D'D)^-1 X'WX) and the sandwich covariance
-// s^2 A^-1 X'WX A^-1 with s^2 = RSS / (n - edf).
+// cells outside the data are extrapolated linearly instead of left undetermined), solved by
+// SolvePenalised: the weight by REML, the statistics with the effective number of parameters
+// and the Bayesian covariance.
 FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequest& request) {
   const RowModel& model = *problem.model;
   const std::vector<ParameterSpec>& specs = problem.specs;
@@ -143,11 +142,10 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
     const std::vector<int> cells(
         position.begin() + static_cast<std::ptrdiff_t>(part.offset),
         position.begin() + static_cast<std::ptrdiff_t>(part.offset + nx * ny));
-    AddSecondDifferences(nx, ny, cells, &DtD);
+    AddSecondDifferences(part.form->axis_x, part.form->axis_y, cells, &DtD);
   }
   const Eigen::VectorXd r0 = y - offset;
-  const PenalisedFit pf = SolvePenalised(X, r0, w, DtD, request.smoothness,
-                                         request.smoothness_folds, request.smoothness_seed);
+  const PenalisedFit pf = SolvePenalised(X, r0, w, DtD, request.smoothness);
   const Eigen::VectorXd& beta = pf.beta;
   const double lambda = pf.lambda, edf = pf.edf, rss = pf.rss;
   const std::string& how = pf.how;
@@ -225,16 +223,21 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     terms.push_back(std::move(t));
   };
   std::string form_id;
-  // A user form (kept alive by the problem) or a registered one.
-  auto Chosen = [&problem](const std::shared_ptr<const FormInfo>& custom, const std::string& id,
-                           Slot slot) -> const FormInfo& {
-    if (!custom) return RequireForm(id, slot);
-    if (custom->slot != slot) {
-      throw InputError(fmt::format("{} is a {} form, not a {} form", custom->id,
-                                   SlotName(custom->slot), SlotName(slot)));
+  // A user form or a registered one; a map on the request's grid or the points' (kept alive
+  // by the problem; the registry's grid without either).
+  auto Chosen = [&problem, &request, &points](const std::shared_ptr<const FormInfo>& custom,
+                                              const std::string& id,
+                                              Slot slot) -> const FormInfo& {
+    const FormInfo& f = custom ? *custom : RequireForm(id, slot);
+    if (f.slot != slot) {
+      throw InputError(fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot),
+                                   SlotName(slot)));
     }
-    problem.owners.push_back(custom);
-    return *custom;
+    if (custom) problem.owners.push_back(custom);
+    if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
+    problem.owners.push_back(
+        MapFormOnGrid(f, request.map_grid.empty() ? MapGridOf(points) : request.map_grid));
+    return *problem.owners.back();
   };
   if (request.slot == "ve") {
     const FormInfo& f =
@@ -322,23 +325,81 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
 FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                   const SlotFitRequest& request) {
   const SlotProblem problem = BuildSlotProblem(points, engine, request);
-  size_t free = 0;
-  for (const ParameterSpec& s : problem.specs) free += s.fixed ? 0 : 1;
-  if (points.size() <= free) {
-    throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
-                                 request.slot, problem.form_id, free, points.size()));
-  }
   const bool has_map = std::any_of(problem.parts.begin(), problem.parts.end(),
                                    [](const SlotProblem::Part& p) { return p.form->is_map(); });
   const bool affine =
       std::all_of(problem.parts.begin(), problem.parts.end(),
                   [](const SlotProblem::Part& p) { return p.form->linear_in_params; });
-  FitResult result = has_map && affine && request.least_squares.loss == "none"
-                         ? FitSmoothedMap(problem, points.size(), request)
-                         : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
+  const bool smoothed = has_map && affine && request.least_squares.loss == "none";
+  // The data must determine what the fit leaves free: every free parameter, or, for a
+  // smoothed map, what the penalty does not reach (the other parts' free parameters and the
+  // bilinear surface of each map, 4 directions), so a map may have more cells than points.
+  size_t free = 0;
+  for (const ParameterSpec& s : problem.specs) free += s.fixed ? 0 : 1;
+  size_t needed = free;
+  if (smoothed) {
+    needed = 0;
+    for (const SlotProblem::Part& part : problem.parts) {
+      if (part.form->is_map()) {
+        needed += 4;
+        continue;
+      }
+      for (size_t j = part.offset; j < part.offset + part.form->params.size(); ++j) {
+        needed += problem.specs[j].fixed ? 0 : 1;
+      }
+    }
+  }
+  if (points.size() <= needed) {
+    throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
+                                 request.slot, problem.form_id, needed, points.size()));
+  }
+  FitResult result = smoothed ? FitSmoothedMap(problem, points.size(), request)
+                              : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
   result.slot = request.slot;
   result.form_id = problem.form_id;
+  for (const SlotProblem::Part& part : problem.parts) {
+    if (part.form->is_map()) result.grid = {part.form->axis_x, part.form->axis_y};
+  }
   return result;
+}
+
+MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
+  if (points.empty()) throw InputError("a map grid needs operating points");
+  std::vector<double> speed, pressure;
+  for (const OperatingPoint& p : points) {
+    speed.push_back(Need(p, "engine_speed", "map"));
+    pressure.push_back(Need(p, "manifold_pressure", "map"));
+  }
+  std::sort(speed.begin(), speed.end());
+  const double rpm = 2.0 * 3.14159265358979323846 / 60.0;  // rad/s
+  MapGrid grid;
+  // Speed levels: runs of sorted speeds with gaps under 2 % or 30 rpm.
+  std::vector<std::pair<double, int>> levels;  // sum, count
+  double last = -1.0;
+  for (double w : speed) {
+    if (levels.empty() || w - last > std::max(0.02 * w, 30.0 * rpm)) levels.push_back({0.0, 0});
+    levels.back().first += w;
+    ++levels.back().second;
+    last = w;
+  }
+  auto round_to = [](double v, double step) { return std::round(v / step) * step; };
+  if (levels.size() >= 2 && levels.size() <= 12) {
+    for (const auto& [sum, count] : levels) {
+      grid.speed.push_back(round_to(sum / count / rpm, 10.0) * rpm);
+    }
+  } else {
+    const double lo = std::floor(speed.front() / rpm / 100.0) * 100.0;
+    const double hi = std::max(std::ceil(speed.back() / rpm / 100.0) * 100.0, lo + 100.0);
+    const int n = levels.size() < 2 ? 2 : 10;
+    for (int i = 0; i < n; ++i) grid.speed.push_back((lo + (hi - lo) * i / (n - 1)) * rpm);
+  }
+  const auto [pmin, pmax] = std::minmax_element(pressure.begin(), pressure.end());
+  const double lo = std::floor(*pmin * 1e-3), hi = std::max(std::ceil(*pmax * 1e-3), lo + 1.0);
+  const int n = std::clamp(static_cast<int>(std::ceil((hi - lo) / 12.5)) + 1, 3, 10);
+  for (int i = 0; i < n; ++i) {
+    grid.pressure.push_back(round_to(lo + (hi - lo) * i / (n - 1), 0.1) * 1e3);
+  }
+  return grid;
 }
 
 std::vector<double> PredictSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,

@@ -39,10 +39,11 @@ struct SlotFitRequest {
   LeastSquaresOptions least_squares = SlotDefaults();
   // Map forms (ve.map, eta_i.map): the cells are fitted by penalised least squares with the
   // squared second differences of the cells along both axes times this weight (relative to
-  // trace(X'WX) / trace(D'D)); negative: chosen by K-fold cross-validation over 10^-6..10^2.
+  // trace(X'WX) / trace(D'D)); negative: chosen by REML (fitters/core/penalised.h) ...
   double smoothness = -1.0;
-  int smoothness_folds = 5;
-  unsigned long smoothness_seed = 1;
+  // ... on these nodes; empty: MapGridOf the points fitted. A comparison gives every fold
+  // the grid of all its points, so the folds fit the cells the fit on all rows fits.
+  MapGrid map_grid;
 
   // Dyno data carry ~3 significant digits: relative tolerances of 1e-10 end the solve far
   // below the noise (on the bundled engine the CV RMSEs agree with 1e-15's to 6 digits),
@@ -57,6 +58,15 @@ struct SlotFitRequest {
 
 FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                   const SlotFitRequest& request);
+
+// The grid a map form is fitted on, from the points' envelope:
+// - speed: the logged speed levels (points within 2 % or 30 rpm of each other are one level),
+//   or, for more than 12 levels (a sweep), 10 nodes evenly over the range;
+// - pressure: evenly from the lowest to the highest logged Pm (to 1 kPa), about 12.5 kPa
+//   apart, 3 to 10 nodes.
+// So every logged speed has its own cells, no point is clamped onto the edge, and the chosen
+// cells carry the data where it was taken. An InputError without points.
+MapGrid MapGridOf(const std::vector<OperatingPoint>& points);
 
 // The model of a slot fit over given points, for fitting, prediction (cross-validation,
 // reports) and the physics checks of each part.

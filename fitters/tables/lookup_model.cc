@@ -29,8 +29,6 @@ Mvem LookupTableModel(const Dataset& dataset) {
   const EngineSpec& e = dataset.engine;
   Mvem m = Mvem::FromEngine(e);
   const Constants c = e.FormConstants();
-  const std::vector<double> speed_nodes = DefaultMapSpeedNodes();
-  const std::vector<double> pm_nodes = DefaultMapPressureNodes();
   auto need = [&](const std::string& slot) {
     const std::vector<DynoLog> logs = dataset.LogsFor(slot);
     if (logs.empty()) {
@@ -66,7 +64,8 @@ Mvem LookupTableModel(const Dataset& dataset) {
     std::vector<double> cells;
     for (const ParameterEstimate& p : fit.params) cells.push_back(p.value);
     m.ve() = SlotFunction::Table2D("eta_v table", SimSignal::kEngineSpeed,
-                                   SimSignal::kManifoldPressure, speed_nodes, pm_nodes, cells);
+                                   SimSignal::kManifoldPressure, fit.grid.speed,
+                                   fit.grid.pressure, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
   std::vector<OperatingPoint> motoring =
@@ -76,6 +75,14 @@ Mvem LookupTableModel(const Dataset& dataset) {
     throw InputError(dataset.directory, 0, 0,
                      "the lookup-table model needs a motoring (fuel cut) log for the losses");
   }
+  // The loss and eta_i tables cover the fired envelope (the penalty extends the motoring
+  // points' losses there linearly).
+  const std::vector<OperatingPoint> fired = SteadyPointsOf(need("thermal"), LogKind::kFired);
+  std::vector<OperatingPoint> envelope = fired;
+  envelope.insert(envelope.end(), motoring.begin(), motoring.end());
+  const MapGrid grid = MapGridOf(envelope);
+  const std::vector<double>& speed_nodes = grid.speed;
+  const std::vector<double>& pm_nodes = grid.pressure;
   {
     std::vector<double> x, y, z;
     for (const OperatingPoint& p : motoring) {
@@ -92,7 +99,7 @@ Mvem LookupTableModel(const Dataset& dataset) {
   {
     std::vector<double> x, y, z;
     double signals[kSimSignals] = {};
-    for (const OperatingPoint& p : SteadyPointsOf(need("thermal"), LogKind::kFired)) {
+    for (const OperatingPoint& p : fired) {
       const double n = p.mean.at("engine_speed"), pm = p.mean.at("manifold_pressure");
       const double lambda = MeanOr(p, "lambda", 1.0);
       const double fuel = p.mean.count("fuel_mass_flow") != 0

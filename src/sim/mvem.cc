@@ -17,7 +17,8 @@ struct FormRef {
   const FormInfo* operator->() const { return form; }
 };
 
-FormRef Form(const std::string& id, Slot slot, const ParameterSet& set, const std::string& entry) {
+FormRef Form(const std::string& id, Slot slot, const ParameterSet& set, const std::string& entry,
+             const MapGrid& grid = {}) {
   const std::string text = ExpressionOfFormId(id);
   if (!text.empty()) {
     try {
@@ -35,7 +36,15 @@ FormRef Form(const std::string& id, Slot slot, const ParameterSet& set, const st
         set.source, 0, 0,
         fmt::format("slots.{}: '{}' is not a {} form (see `mvemcal forms`)", entry, id, entry));
   }
-  return {f, nullptr};
+  if (!f->is_map() || grid.empty()) return {f, nullptr};
+  try {
+    FormRef r;
+    r.owner = MapFormOnGrid(*f, grid);
+    r.form = r.owner.get();
+    return r;
+  } catch (const InputError& e) {
+    throw InputError(set.source, 0, 0, fmt::format("slots.{}.grid: {}", entry, e.what()));
+  }
 }
 
 SlotFunction FromRef(const FormRef& r, std::vector<double> params) {
@@ -56,7 +65,27 @@ std::vector<double> Take(const SlotParameters& s, size_t count, size_t* offset,
   return v;
 }
 
+// The form's parameters from a slot entry, from `*offset` on (the whole entry without an
+// offset), remembering where they came from (Mvem::SeedParameters).
+SlotFunction FromSlot(const FormRef& r, const SlotParameters& s, const ParameterSet& set,
+                      size_t* offset = nullptr) {
+  const size_t first = offset != nullptr ? *offset : 0;
+  SlotFunction f =
+      FromRef(r, offset != nullptr ? Take(s, r->params.size(), offset, set) : s.values);
+  f.set_source(s.slot, first);
+  return f;
+}
+
 }  // namespace
+
+void Mvem::SeedParameters(const std::function<int(const std::string&, size_t)>& direction) {
+  for (SlotFunction* f : {&throttle_.g, &throttle_.f, &throttle_.cd, &throttle_.area, &ve_,
+                          &eta_i_, &friction_, &pumping_, &load_, &spark_}) {
+    f->SeedJet(direction);
+  }
+  const int k = throttle_.max_flow_from_set ? direction("throttle", 0) : -1;
+  throttle_.max_flow_jet = k >= 0 ? FitJet(throttle_.max_flow, k) : FitJet(throttle_.max_flow);
+}
 
 Mvem Mvem::FromEngine(const EngineSpec& engine) {
   Mvem m;
@@ -114,25 +143,27 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
     m.throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
     const FormRef cd = Form(tp[0], Slot::kDischarge, set, "throttle");
     const FormRef area = Form(tp[1], Slot::kThrottleArea, set, "throttle");
-    m.throttle_.cd = FromRef(cd, Take(thr, cd->params.size(), &offset, set));
+    m.throttle_.cd = FromSlot(cd, thr, set, &offset);
     m.throttle_.area = FromRef(area, {});
   } else {
     m.throttle_.kind = ThrottleSubmodel::Kind::kProduct;
     const FormRef g = Form(tp[0], Slot::kThrottleAngle, set, "throttle");
     const FormRef f = Form(tp[1], Slot::kPressure, set, "throttle");
     m.throttle_.max_flow = Take(thr, 1, &offset, set)[0];
-    m.throttle_.g = FromRef(g, Take(thr, g->params.size(), &offset, set));
-    m.throttle_.f = FromRef(f, Take(thr, f->params.size(), &offset, set));
+    m.throttle_.max_flow_jet = FitJet(m.throttle_.max_flow);
+    m.throttle_.max_flow_from_set = true;
+    m.throttle_.g = FromSlot(g, thr, set, &offset);
+    m.throttle_.f = FromSlot(f, thr, set, &offset);
   }
 
   const SlotParameters& ve = set.at("ve");
-  m.ve_ = FromRef(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve"), ve.values);
+  m.ve_ = FromSlot(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve", ve.grid), ve, set);
 
   const SlotParameters& th = set.at("thermal");
   const std::vector<std::string> parts = SplitFormId(th.form_id, '-');
   offset = 0;
-  const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal");
-  m.eta_i_ = FromRef(eta, Take(th, eta->params.size(), &offset, set));
+  const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal", th.grid);
+  m.eta_i_ = FromSlot(eta, th, set, &offset);
   m.spark_vertex_ = eta->id == HendricksThermalEfficiency::kId ? SparkVertex::kHendricks
                     : eta->id == NormalisedHendricksThermalEfficiency::kId
                         ? SparkVertex::kNormalisedHendricks
@@ -143,8 +174,8 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   if (parts.size() == 3) {
     const FormRef fr = Form(parts[1], Slot::kFriction, set, "thermal");
     const FormRef pu = Form(parts[2], Slot::kPumping, set, "thermal");
-    m.friction_ = FromRef(fr, Take(th, fr->params.size(), &offset, set));
-    m.pumping_ = FromRef(pu, Take(th, pu->params.size(), &offset, set));
+    m.friction_ = FromSlot(fr, th, set, &offset);
+    m.pumping_ = FromSlot(pu, th, set, &offset);
   } else if (set.has("losses")) {
     const SlotParameters& lo = set.at("losses");
     const std::vector<std::string> lp = SplitFormId(lo.form_id, '+');
@@ -155,18 +186,18 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
     size_t o = 0;
     const FormRef fr = Form(lp[0], Slot::kFriction, set, "losses");
     const FormRef pu = Form(lp[1], Slot::kPumping, set, "losses");
-    m.friction_ = FromRef(fr, Take(lo, fr->params.size(), &o, set));
-    m.pumping_ = FromRef(pu, Take(lo, pu->params.size(), &o, set));
+    m.friction_ = FromSlot(fr, lo, set, &o);
+    m.pumping_ = FromSlot(pu, lo, set, &o);
   } else {
     throw InputError(set.source, 0, 0,
                      "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
                      "fit with its friction and pumping forms");
   }
   const SlotParameters& load = set.at("load");
-  m.load_ = FromRef(Form(load.form_id, Slot::kLoad, set, "load"), load.values);
+  m.load_ = FromSlot(Form(load.form_id, Slot::kLoad, set, "load"), load, set);
   if (set.has("spark")) {
     const SlotParameters& sp = set.at("spark");
-    m.spark_ = FromRef(Form(sp.form_id, Slot::kSpark, set, "spark"), sp.values);
+    m.spark_ = FromSlot(Form(sp.form_id, Slot::kSpark, set, "spark", sp.grid), sp, set);
   }
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");

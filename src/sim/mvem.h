@@ -22,7 +22,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <string>
+#include <type_traits>
 
 #include "model/forms/engine_power.h"
 #include "model/forms/form.h"
@@ -46,7 +48,9 @@ using SimState = std::array<double, kStates>;
 struct ThrottleSubmodel {
   enum class Kind { kProduct, kPhysical, kTable };
   Kind kind = Kind::kProduct;
-  double max_flow = 0.1;  // M_thr [kg/s]
+  double max_flow = 0.1;  // M_thr [kg/s] (the parameter set's throttle value 0)
+  FitJet max_flow_jet = FitJet(0.1);  // the same, seeded for exact derivatives
+  bool max_flow_from_set = false;     // M_thr is the parameter set's throttle value 0
   SlotFunction g, f;      // product
   SlotFunction cd, area;  // physical
   SlotFunction table;     // flow [kg/s] over (angle, Pm/P0)
@@ -125,6 +129,12 @@ class Mvem {
   double manifold_volume() const { return manifold_volume_; }
   double inertia() const { return inertia_; }
 
+  // Exact first derivatives for the delta method: every parameter the model took from its
+  // parameter set carries the Jet direction direction(slot, index in the slot's values) when
+  // that is >= 0 (CalcTimeDerivatives under FitJet then gives d/dparameters); a direction of
+  // -1 everywhere makes them constants again.
+  void SeedParameters(const std::function<int(const std::string&, size_t)>& direction);
+
   // The throttle flow [kg/s] at an angle [rad] and manifold pressure.
   template <typename T>
   T ThrottleFlow(const T& angle, const T& pm, const MvemInputs& u) const {
@@ -170,7 +180,13 @@ class Mvem {
     } else if (spark_vertex_ != SparkVertex::kNone) {
       const std::vector<double>& h = eta_i_.params();
       T p[22], hp[22];
-      for (size_t i = 0; i < h.size() && i < 22; ++i) p[i] = T(h[i]);
+      for (size_t i = 0; i < h.size() && i < 22; ++i) {
+        if constexpr (std::is_same_v<T, double>) {
+          p[i] = h[i];
+        } else {
+          p[i] = eta_i_.params_jet()[i];
+        }
+      }
       if (spark_vertex_ == SparkVertex::kHendricks) {
         std::copy(p, p + 22, hp);
       } else if (spark_vertex_ == SparkVertex::kNormalisedHendricks) {
@@ -282,7 +298,11 @@ class Mvem {
                            std::sqrt(throttle_.reference_temperature / u.ambient_temperature);
     switch (throttle_.kind) {
       case ThrottleSubmodel::Kind::kProduct:
-        return throttle_.max_flow * throttle_.g(c_, sig) * throttle_.f(c_, sig) * ambient;
+        if constexpr (std::is_same_v<T, double>) {
+          return throttle_.max_flow * throttle_.g(c_, sig) * throttle_.f(c_, sig) * ambient;
+        } else {
+          return throttle_.max_flow_jet * throttle_.g(c_, sig) * throttle_.f(c_, sig) * ambient;
+        }
       case ThrottleSubmodel::Kind::kPhysical: {
         const T area = throttle_.area(c_, sig);
         const T cd = throttle_.cd(c_, sig);

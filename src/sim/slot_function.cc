@@ -55,6 +55,13 @@ void SlotFunction::set_params(std::vector<double> params) {
   if (kind_ == Kind::kTable1D || kind_ == Kind::kTable2D) cells_ = params_;
 }
 
+void SlotFunction::SeedJet(const std::function<int(const std::string&, size_t)>& direction) {
+  for (size_t i = 0; i < params_.size(); ++i) {
+    const int k = source_slot_.empty() ? -1 : direction(source_slot_, source_offset_ + i);
+    params_jet_[i] = k >= 0 ? FitJet(params_[i], k) : FitJet(params_[i]);
+  }
+}
+
 SlotFunction SlotFunction::Table2D(std::string id, SimSignal x, SimSignal y, std::vector<double> xs,
                                    std::vector<double> ys, std::vector<double> cells) {
   table_internal::CheckNodes(xs, "x");

@@ -5,6 +5,7 @@
 // section 5): the simulator only asks for the value at its signals, in double or under the
 // fitters' Jet (the steady-state solver's derivatives). Inputs are bound by name once.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,7 +52,18 @@ class SlotFunction {
   const std::string& id() const { return id_; }
   const FormInfo* form() const { return form_; }
   const std::vector<double>& params() const { return params_; }
+  const std::vector<FitJet>& params_jet() const { return params_jet_; }
   void set_params(std::vector<double> params);
+
+  // Where the parameters come from in the parameter set: slot and the first one's position in
+  // its values (empty slot: not from a parameter set).
+  void set_source(std::string slot, size_t offset) {
+    source_slot_ = std::move(slot);
+    source_offset_ = offset;
+  }
+  // Exact derivatives (the delta method): parameter i carries the Jet direction
+  // direction(slot, offset + i) when that is >= 0, else none.
+  void SeedJet(const std::function<int(const std::string&, size_t)>& direction);
 
  private:
   enum class Kind { kNone, kForm, kTable1D, kTable2D };
@@ -66,6 +78,8 @@ class SlotFunction {
   std::vector<int> inputs_;
   std::vector<double> xs_, ys_, cells_;
   size_t outputs_ = 1;
+  std::string source_slot_;
+  size_t source_offset_ = 0;
 };
 
 }  // namespace mvemcal

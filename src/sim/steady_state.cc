@@ -4,7 +4,9 @@
 
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <array>
 #include <functional>
+#include <stdexcept>
 
 namespace mvemcal {
 namespace {
@@ -24,13 +26,15 @@ bool Root(const std::function<double(double)>& f, double lo, double hi, double* 
 }
 
 // Signals at a state with the throttle forced to `angle` and the PID out of the way.
-MvemSignals<double> SignalsAt(const Mvem& model, double speed, double angle, double pm,
-                              MvemInputs u) {
+template <typename T = double>
+MvemSignals<T> SignalsAt(const Mvem& model, double speed, double angle, const T& pm,
+                         MvemInputs u) {
   u.throttle_override = angle;
-  SimState x = model.InitialState(speed, u);
+  const SimState x0 = model.InitialState(speed, u);
+  std::array<T, kStates> x, dx;
+  for (int i = 0; i < kStates; ++i) x[static_cast<size_t>(i)] = T(x0[static_cast<size_t>(i)]);
   x[kPm] = pm;
-  SimState dx;
-  MvemSignals<double> s;
+  MvemSignals<T> s;
   model.CalcTimeDerivatives(x.data(), u, dx.data(), &s);
   return s;
 }
@@ -121,6 +125,51 @@ SteadyPoint SteadyStateCarrying(const Mvem& model, double speed, const MvemInput
 }
 
 }  // namespace
+
+SteadyPoint SolveSteady(const Mvem& model, const SteadyQuery& q) {
+  switch (q.kind) {
+    case SteadyQuery::Kind::kAtAngle:
+      return SteadyStateAtAngle(model, q.speed, q.angle, q.inputs);
+    case SteadyQuery::Kind::kAtLoad:
+      return SteadyStateAtLoad(model, q.speed, q.inputs);
+    case SteadyQuery::Kind::kAtBrakePower:
+      return SteadyStateAtBrakePower(model, q.speed, q.brake_power, q.inputs);
+  }
+  throw std::logic_error("SolveSteady: unknown kind");
+}
+
+std::vector<FitJet> SteadySensitivity(const Mvem& seeded, const SteadyQuery& query,
+                                      const SteadyPoint& point, const SteadyQuantitiesJet& q) {
+  constexpr int kPmDirection = kSteadySeeds, kAngleDirection = kSteadySeeds + 1;
+  const FitJet pm(point.manifold_pressure, kPmDirection);
+  MvemSignals<FitJet> s = SignalsAt(seeded, point.speed, point.angle, pm, query.inputs);
+  // The solved unknowns' derivatives: d = -(dF/dz)^-1 dF/dparameters, triangular.
+  std::array<double, kSteadySeeds> d_pm{}, d_angle{};
+  if (query.kind == SteadyQuery::Kind::kAtAngle) {
+    const FitJet balance = s.throttle_flow - s.engine_flow;
+    for (int k = 0; k < kSteadySeeds; ++k) d_pm[k] = -balance.v[k] / balance.v[kPmDirection];
+  } else {
+    const FitJet angle(point.angle, kAngleDirection);
+    s.throttle_flow = seeded.ThrottleFlow(angle, pm, query.inputs);
+    s.throttle_angle = angle;
+    const FitJet surplus = s.brake_power - (query.kind == SteadyQuery::Kind::kAtLoad
+                                                ? s.load_power
+                                                : FitJet(query.brake_power));
+    const FitJet passes = s.throttle_flow - s.engine_flow;
+    for (int k = 0; k < kSteadySeeds; ++k) {
+      d_pm[k] = -surplus.v[k] / surplus.v[kPmDirection];
+      d_angle[k] = -(passes.v[k] + passes.v[kPmDirection] * d_pm[k]) / passes.v[kAngleDirection];
+    }
+  }
+  std::vector<FitJet> out = q(s, pm);
+  for (FitJet& y : out) {
+    for (int k = 0; k < kSteadySeeds; ++k) {
+      y.v[k] += y.v[kPmDirection] * d_pm[k] + y.v[kAngleDirection] * d_angle[k];
+    }
+    y.v[kPmDirection] = y.v[kAngleDirection] = 0.0;
+  }
+  return out;
+}
 
 SteadyPoint SteadyStateAtLoad(const Mvem& model, double speed, const MvemInputs& inputs) {
   return SteadyStateCarrying(model, speed, inputs,

@@ -7,7 +7,9 @@
 //   load, then the smallest throttle angle that passes that flow (the branch a PID reaches
 //   opening from closed, also for a g that is not monotone).
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "sim/mvem.h"
 
@@ -21,6 +23,30 @@ struct SteadyPoint {
   double manifold_pressure = 0.0;
   MvemSignals<double> signals{};
 };
+
+// One steady state to solve, as the three solvers below take it.
+struct SteadyQuery {
+  enum class Kind { kAtAngle, kAtLoad, kAtBrakePower };
+  Kind kind = Kind::kAtLoad;
+  double speed = 0.0;  // rad/s
+  MvemInputs inputs;
+  double angle = 0.0;        // rad, kAtAngle
+  double brake_power = 0.0;  // W, kAtBrakePower
+};
+
+SteadyPoint SolveSteady(const Mvem& model, const SteadyQuery& query);
+
+// Exact first derivatives of quantities of a solved steady point (`point`, from SolveSteady
+// with `model` unseeded) along the parameter directions 0 .. kSteadySeeds - 1 that
+// Mvem::SeedParameters gave `seeded`: q(signals, Pm) evaluated under FitJet, with the
+// implicit function theorem through the balances the solve met (brake power = demand gives
+// dPm, then throttle flow = engine flow the angle; at a given angle the flows give dPm).
+// Only `a` and directions below kSteadySeeds of the returned Jets are meaningful.
+inline constexpr int kSteadySeeds = FitJet::DIMENSION - 2;
+using SteadyQuantitiesJet =
+    std::function<std::vector<FitJet>(const MvemSignals<FitJet>&, const FitJet& manifold_pressure)>;
+std::vector<FitJet> SteadySensitivity(const Mvem& seeded, const SteadyQuery& query,
+                                      const SteadyPoint& point, const SteadyQuantitiesJet& q);
 
 SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,
                                const MvemInputs& inputs);

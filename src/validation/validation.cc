@@ -75,13 +75,19 @@ const std::vector<std::pair<std::string, std::string>>& Table61Quantities() {
 
 namespace {
 
-std::vector<double> Quantities(const MvemSignals<double>& s, double pm) {
+template <typename T>
+std::vector<T> Quantities(const MvemSignals<T>& s, const T& pm) {
   return {s.throttle_flow,      s.eta_v,   s.eta_i,
           s.brake_power * 1e-3, pm * 1e-3, s.throttle_angle * kRadToDeg,
           s.brake_torque};
 }
 
+
 }  // namespace
+
+std::vector<FitJet> Table61QuantitiesJet(const MvemSignals<FitJet>& s, const FitJet& pm) {
+  return Quantities(s, pm);
+}
 
 std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs) {
   const SteadyPoint p = SteadyStateAtLoad(model, speed, inputs);
@@ -141,6 +147,85 @@ DeltaMethodResult DeltaMethod(const ParameterSet& params,
     out.std.push_back(note.empty() ? std::sqrt(std::max(0.0, var[i])) : NAN);
     out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
   }
+  return out;
+}
+
+DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
+                                    const std::vector<SteadyQuery>& queries,
+                                    const SteadyQuantitiesJet& q, std::vector<double>* values) {
+  Mvem model = Mvem::FromParameterSet(params);
+  std::vector<SteadyPoint> points;
+  for (const SteadyQuery& query : queries) points.push_back(SolveSteady(model, query));
+  // Every parameter of the set, slot by slot, and the rows of each query's quantities.
+  std::vector<std::pair<std::string, size_t>> columns;
+  for (const auto& [name, slot] : params.slots) {
+    for (size_t j = 0; j < slot.values.size(); ++j) columns.push_back({name, j});
+  }
+  size_t width = 0;
+  std::vector<std::vector<FitJet>> base(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].ok) continue;
+    base[i] = SteadySensitivity(model, queries[i], points[i], q);
+    width = base[i].size();
+  }
+  const Eigen::Index rows = static_cast<Eigen::Index>(width * points.size());
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rows, static_cast<Eigen::Index>(columns.size()));
+  for (size_t first = 0; first < columns.size(); first += kSteadySeeds) {
+    model.SeedParameters([&](const std::string& slot, size_t j) {
+      for (size_t c = first; c < std::min(columns.size(), first + kSteadySeeds); ++c) {
+        if (columns[c].first == slot && columns[c].second == j) return static_cast<int>(c - first);
+      }
+      return -1;
+    });
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (!points[i].ok) continue;
+      const std::vector<FitJet> y = SteadySensitivity(model, queries[i], points[i], q);
+      for (size_t r = 0; r < width; ++r) {
+        for (size_t c = first; c < std::min(columns.size(), first + kSteadySeeds); ++c) {
+          J(static_cast<Eigen::Index>(i * width + r), static_cast<Eigen::Index>(c)) =
+              y[r].v[static_cast<int>(c - first)];
+        }
+      }
+    }
+  }
+  std::vector<double> value(static_cast<size_t>(rows), NAN), var(static_cast<size_t>(rows), 0.0);
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (size_t r = 0; r < width && points[i].ok; ++r) value[i * width + r] = base[i][r].a;
+  }
+  std::vector<std::map<std::string, std::vector<std::string>>> depends(value.size());
+  Eigen::Index col = 0;
+  for (const auto& [name, slot] : params.slots) {
+    const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
+    const Eigen::MatrixXd Js = J.middleCols(col, k);
+    const Eigen::VectorXd v = (Js * slot.covariance).cwiseProduct(Js).rowwise().sum();
+    for (Eigen::Index r = 0; r < rows; ++r) var[static_cast<size_t>(r)] += v(r);
+    for (const std::string& u : slot.undetermined) {
+      const size_t j = static_cast<size_t>(
+          std::find(slot.names.begin(), slot.names.end(), u) - slot.names.begin());
+      if (j >= slot.values.size()) continue;
+      // Moves the value by more than 1e-9 of it over a relative step of 1e-6.
+      const double step = 1e-6 * std::max(std::abs(slot.values[j]), 1e-3);
+      for (Eigen::Index r = 0; r < rows; ++r) {
+        const double y = value[static_cast<size_t>(r)];
+        if (std::abs(Js(r, static_cast<Eigen::Index>(j))) * 2.0 * step >
+            1e-9 * std::max(std::abs(y), 1e-300)) {
+          depends[static_cast<size_t>(r)][name].push_back(u);
+        }
+      }
+    }
+    col += k;
+  }
+  DeltaMethodResult out;
+  for (size_t r = 0; r < value.size(); ++r) {
+    std::string note;
+    for (const auto& [slot, names] : depends[r]) {
+      note += fmt::format("{}{}: {}", note.empty() ? "" : "; ", slot, fmt::join(names, " "));
+    }
+    out.std.push_back(note.empty() && std::isfinite(value[r]) ? std::sqrt(std::max(0.0, var[r]))
+                                                               : NAN);
+    out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
+  }
+  if (values != nullptr) *values = std::move(value);
   return out;
 }
 
@@ -218,18 +303,15 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& tabl
       ends.push_back({s.name, phase, end, begin, k});
     }
   }
-  auto steady_all = [&](const Mvem& m) {
-    std::vector<double> out;
-    for (const PhaseEnd& pe : ends) {
-      const Scenario& s = options.scenarios[pe.trace];
-      const MvemInputs u = ScenarioInputs(m, s, pe.time, pe.segment_start);
-      const std::vector<double> q = SteadyQuantities(m, u.speed_reference, u);
-      out.insert(out.end(), q.begin(), q.end());
-    }
-    return out;
-  };
+  std::vector<SteadyQuery> steady;
+  for (const PhaseEnd& pe : ends) {
+    SteadyQuery q;
+    q.inputs = ScenarioInputs(fitted, options.scenarios[pe.trace], pe.time, pe.segment_start);
+    q.speed = q.inputs.speed_reference;
+    steady.push_back(q);
+  }
   DeltaMethodResult u_sim;
-  if (options.uncertainty) u_sim = DeltaMethod(params, steady_all);
+  if (options.uncertainty) u_sim = SteadyDeltaMethod(params, steady, Table61QuantitiesJet);
   const size_t nq = Table61Quantities().size();
   for (size_t e = 0; e < ends.size(); ++e) {
     const PhaseEnd& pe = ends[e];
@@ -319,20 +401,30 @@ void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& d
     }
     if (!points.empty()) break;
   }
-  auto closure_all = [&](const Mvem& m) {
-    std::vector<double> out;
-    for (const OperatingPoint& p : points) {
-      const SteadyPoint s = SteadyStateAtAngle(m, p.mean.at("engine_speed"),
-                                               p.mean.at("throttle_angle"), InputsAt(m, p));
-      out.push_back(s.ok ? s.manifold_pressure : NAN);
-      out.push_back(s.ok ? s.signals.engine_flow : NAN);
-      out.push_back(s.ok ? s.signals.brake_torque : NAN);
-    }
-    return out;
+  std::vector<SteadyQuery> at_angle;
+  for (const OperatingPoint& p : points) {
+    SteadyQuery q;
+    q.kind = SteadyQuery::Kind::kAtAngle;
+    q.speed = p.mean.at("engine_speed");
+    q.angle = p.mean.at("throttle_angle");
+    q.inputs = InputsAt(fitted, p);
+    at_angle.push_back(q);
+  }
+  auto closure_quantities = [](const MvemSignals<FitJet>& s, const FitJet& pm) {
+    return std::vector<FitJet>{pm, s.engine_flow, s.brake_torque};
   };
-  const std::vector<double> model_values = closure_all(fitted);
+  std::vector<double> model_values;
   DeltaMethodResult u_closure;
-  if (options.uncertainty && !points.empty()) u_closure = DeltaMethod(params, closure_all);
+  if (options.uncertainty) {
+    u_closure = SteadyDeltaMethod(params, at_angle, closure_quantities, &model_values);
+  } else {
+    for (const SteadyQuery& q : at_angle) {
+      const SteadyPoint s = SolveSteady(fitted, q);
+      model_values.insert(model_values.end(),
+                          {s.ok ? s.manifold_pressure : NAN, s.ok ? s.signals.engine_flow : NAN,
+                           s.ok ? s.signals.brake_torque : NAN});
+    }
+  }
   for (size_t i = 0; i < points.size(); ++i) {
     const OperatingPoint& p = points[i];
     ClosurePoint c;

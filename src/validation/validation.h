@@ -125,17 +125,28 @@ ValidationResult Validate(const ParameterSet& params, const Mvem& reference, con
 
 // The steady quantities of table 6.1 at (speed, inputs) for a model, in the table's order.
 std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs);
+// The same of a solved steady point under FitJet (SteadySensitivity's q).
+std::vector<FitJet> Table61QuantitiesJet(const MvemSignals<FitJet>& s, const FitJet& pm);
 // Their names and units, in that order.
 const std::vector<std::pair<std::string, std::string>>& Table61Quantities();
 
-// Standard deviations of f(parameters) by the delta method over every slot's covariance
-// (central differences at 1e-2 standard errors). A value that moves with a parameter the fit
-// left undetermined (rank deficient, no standard error) has no standard deviation: NaN, and
-// `undetermined` names those parameters by slot.
+// Standard deviations of values by the delta method over every slot's covariance. A value
+// that moves with a parameter the fit left undetermined (rank deficient, no standard error)
+// has no standard deviation: NaN, and `undetermined` names those parameters by slot.
 struct DeltaMethodResult {
   std::vector<double> std;
   std::vector<std::string> undetermined;  // per value: empty, or "rank deficient: ..."
 };
+// Of the quantities q of steady states (query after query, q's values each), with exact
+// derivatives: Jets through the parameters and the implicit function theorem through the
+// solve (sim/steady_state.h). `values` (optional) gets the quantities themselves, NaN where a
+// query has no steady state.
+DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
+                                    const std::vector<SteadyQuery>& queries,
+                                    const SteadyQuantitiesJet& q,
+                                    std::vector<double>* values = nullptr);
+// Of any f(parameters), by central differences at 1e-2 standard errors (the reference the
+// exact derivatives are tested against, and for values that are not steady states).
 DeltaMethodResult DeltaMethod(const ParameterSet& params,
                               const std::function<std::vector<double>(const Mvem&)>& f);
 // DeltaMethod(...).std.

@@ -2,15 +2,18 @@
 // regenerated with other noise (synth::WriteCampaign, seeds 20261300 + r), refitted each time
 // with the forms the full run chooses (Calibrate with those forms alone: the same fitters,
 // no ranking), and at every chapter-6 phase end each steady quantity with its 95 % band from
-// that replica's own covariance (DeltaMethod). Every replica must fit, and every band must
-// be determined. A band that captures the parameters' noise covers the quantity's own centre
-// (the mean over the replicas) in at least 90 % of them. Against the truth engine the band
-// can reach 95 % only where the chosen forms' bias is small against it: that holds for the
-// brake power, the torque and the throttle angle, which the test asserts (>= 90 %); for the
-// air flow, eta_v and Pm the ve.map grid's bias (1-2 %) is larger than the band (under 1 %),
-// and eta_i's is about as large. Those coverages are printed, not asserted (measured over 200
-// replicas: 66, 49, 50 and 82 %): the +/- does not carry the form's own error. The count is
-// MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20).
+// that replica's own covariance (SteadyDeltaMethod, exact derivatives). Every replica must
+// fit, and every band must be determined. Each band covers both the quantity's own centre
+// (the mean over the replicas) and the truth engine in at least 90 % of the replicas.
+//
+// Measured over 200 replicas (the truth): air flow 99.1 %, eta_v 99.8, eta_i 99.2, brake
+// power 93.0, Pm 99.9, throttle angle 100, torque 93.0. The map's band (ve.map on the data's
+// grid, REML smoothing, Bayesian covariance: fitters/core/penalised.h) is conservative where
+// a phase end lies between logged Pm levels (4000 rpm at 51-57 kPa, logged at 35 and 71):
+// +/-3 % there, against a bias of 0.2 %. With the sandwich covariance instead the truth
+// coverage of eta_v and Pm was 64 and 71 %, and with the registry's fixed 20-kPa grid 49 %.
+// The count is MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20); each phase end
+// prints its mean bias and mean band.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -51,12 +54,13 @@ std::vector<End> PhaseEnds() {
   return ends;
 }
 
-std::vector<double> SteadyAtEnds(const Mvem& m, const std::vector<End>& ends) {
-  std::vector<double> out;
+std::vector<SteadyQuery> SteadyAtEnds(const Mvem& m, const std::vector<End>& ends) {
+  std::vector<SteadyQuery> out;
   for (const End& e : ends) {
-    const MvemInputs u = ScenarioInputs(m, e.scenario, e.time, e.segment_start);
-    const std::vector<double> q = SteadyQuantities(m, u.speed_reference, u);
-    out.insert(out.end(), q.begin(), q.end());
+    SteadyQuery q;
+    q.inputs = ScenarioInputs(m, e.scenario, e.time, e.segment_start);
+    q.speed = q.inputs.speed_reference;
+    out.push_back(q);
   }
   return out;
 }
@@ -112,10 +116,12 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
       continue;
     }
     const ParameterSet p = ParseParameterSet(cal.ParameterSetJson(d.engine), dir.string());
-    auto f = [&](const Mvem& m) { return SteadyAtEnds(m, ends); };
-    values.push_back(f(Mvem::FromParameterSet(p)));
-    std::vector<double> u = DeltaMethodStd(p, f);
+    std::vector<double> v;
+    std::vector<double> u = SteadyDeltaMethod(p, SteadyAtEnds(Mvem::FromParameterSet(p), ends),
+                                              Table61QuantitiesJet, &v)
+                                .std;
     for (double& x : u) x *= 1.96;
+    values.push_back(v);
     u95.push_back(u);
   }
   fs::remove_all(dir);
@@ -138,6 +144,12 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
         ++trials;
       }
       worst_cell = std::min(worst_cell, static_cast<double>(cell) / values.size());
+      double band = 0.0;
+      for (const auto& u : u95) band += u[i] / static_cast<double>(u95.size());
+      std::printf("  %-24s %-28s truth %10.4g, mean-truth %+8.3f %%, band +/-%7.3f %%\n",
+                  Table61Quantities()[q].first.c_str(), ends[e].name.c_str(), truth_values[i],
+                  100.0 * (mean - truth_values[i]) / truth_values[i],
+                  100.0 * band / std::abs(truth_values[i]));
     }
     const double coverage = static_cast<double>(around_mean) / trials;
     std::printf("%-24s 95 %% band covers its centre %5.1f %% (worst phase end %5.1f %%), the "
@@ -146,9 +158,7 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
                 100.0 * around_truth / trials);
     const std::string& name = Table61Quantities()[q].first;
     EXPECT_GE(coverage, 0.90) << name;
-    if (name == "net (brake) power" || name == "brake torque" || name == "throttle angle") {
-      EXPECT_GE(static_cast<double>(around_truth) / trials, 0.90) << name;
-    }
+    EXPECT_GE(static_cast<double>(around_truth) / trials, 0.90) << name;
   }
 }
 

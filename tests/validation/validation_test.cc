@@ -126,6 +126,72 @@ TEST(Validation, ClosureSolverAgreesWithTheIntegrator) {
   }
 }
 
+// The steady states the exact delta method is checked at: the three kinds of solve.
+std::vector<SteadyQuery> CheckQueries(const Mvem& m) {
+  MvemInputs u;
+  u.ambient_pressure = m.engine().ambient_pressure;
+  u.ambient_temperature = m.engine().ambient_temperature;
+  std::vector<SteadyQuery> out;
+  SteadyQuery q;
+  q.inputs = u;
+  q.speed = 3000.0 / kRadPerSecToRpm;
+  out.push_back(q);  // at the load, the spark map's spark
+  q.inputs.spark_advance = 25.0 * kDegToRad;
+  q.speed = 4200.0 / kRadPerSecToRpm;
+  out.push_back(q);
+  q.kind = SteadyQuery::Kind::kAtAngle;
+  q.angle = 20.0 * kDegToRad;
+  q.speed = 2500.0 / kRadPerSecToRpm;
+  out.push_back(q);
+  q.kind = SteadyQuery::Kind::kAtBrakePower;
+  q.brake_power = 15e3;
+  q.inputs.spark_advance = NAN;
+  q.inputs.spark_mbt = true;  // the MBT of the fitted eta_i: its parameters through the vertex
+  out.push_back(q);
+  return out;
+}
+
+TEST(Validation, ExactDeltaMethodMatchesCentralDifferences) {
+  // The Jets through the parameters and the implicit function theorem through the solve
+  // against central differences of whole re-solves (an independent numerical derivative).
+  const Bundled& b = Get();
+  const std::vector<SteadyQuery> queries = CheckQueries(Mvem::FromParameterSet(b.params));
+  std::vector<double> values;
+  const DeltaMethodResult exact =
+      SteadyDeltaMethod(b.params, queries, Table61QuantitiesJet, &values);
+  const DeltaMethodResult numeric = DeltaMethod(b.params, [&](const Mvem& m) {
+    std::vector<double> out;
+    for (const SteadyQuery& q : queries) {
+      const SteadyPoint p = SolveSteady(m, q);
+      const std::vector<double> v = SteadyQuantities(m, p.speed, q.inputs);
+      if (q.kind == SteadyQuery::Kind::kAtLoad) {
+        out.insert(out.end(), v.begin(), v.end());
+        continue;
+      }
+      // Other solves: the table-6.1 quantities of that point (SteadyQuantities solves at
+      // the load), from its own signals.
+      EXPECT_TRUE(p.ok) << p.why;
+      out.insert(out.end(), {p.signals.throttle_flow, p.signals.eta_v, p.signals.eta_i,
+                             p.signals.brake_power * 1e-3, p.manifold_pressure * 1e-3,
+                             p.signals.throttle_angle * kRadToDeg, p.signals.brake_torque});
+    }
+    return out;
+  });
+  ASSERT_EQ(exact.std.size(), numeric.std.size());
+  size_t compared = 0;
+  for (size_t i = 0; i < exact.std.size(); ++i) {
+    EXPECT_TRUE(std::isfinite(values[i])) << i;
+    EXPECT_EQ(exact.undetermined[i], numeric.undetermined[i]) << i;
+    if (std::isnan(numeric.std[i])) continue;
+    ++compared;
+    // (Where the value is given, the brake power carrying a demand, central differences
+    // leave a rounding noise of 1e-13 of it.)
+    EXPECT_NEAR(exact.std[i], numeric.std[i], 1e-4 * numeric.std[i] + 1e-12 * std::abs(values[i]))
+        << Table61Quantities()[i % 7].first << " of query " << i / 7;
+  }
+  EXPECT_GE(compared, 20u);
+}
+
 TEST(Validation, DeltaMethodMatchesMonteCarlo) {
   const Bundled& b = Get();
   auto f = [](const Mvem& m) {
@@ -138,7 +204,13 @@ TEST(Validation, DeltaMethodMatchesMonteCarlo) {
     u.spark_advance = 25.0 * kDegToRad;
     return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
   };
-  const std::vector<double> delta = DeltaMethodStd(b.params, f);
+  SteadyQuery query;
+  query.speed = 3000.0 / kRadPerSecToRpm;
+  query.inputs.ambient_pressure = b.params.engine.ambient_pressure;
+  query.inputs.ambient_temperature = b.params.engine.ambient_temperature;
+  query.inputs.spark_advance = 25.0 * kDegToRad;
+  const std::vector<double> delta =
+      SteadyDeltaMethod(b.params, {query}, Table61QuantitiesJet).std;
   const std::vector<double> mc = MonteCarloStd(b.params, f, 2000, 7);
   ASSERT_EQ(delta.size(), mc.size());
   size_t compared = 0;
@@ -174,13 +246,11 @@ TEST(Validation, PlusMinusIsNotDeterminedWhereAValueDependsOnRankDeficientParame
       ToJson(FitSlot(SlotPointsFromLogs("thermal", logs), b.dataset.engine, request));
   const ParameterSet params = ParseParameterSet(set, "the full Hendricks thermal fit");
   ASSERT_FALSE(params.at("thermal").undetermined.empty());
-  auto f = [](const Mvem& m) {
-    MvemInputs u;
-    u.ambient_pressure = m.engine().ambient_pressure;
-    u.ambient_temperature = m.engine().ambient_temperature;
-    return SteadyQuantities(m, 3000.0 / kRadPerSecToRpm, u);
-  };
-  const DeltaMethodResult r = DeltaMethod(params, f);
+  SteadyQuery query;
+  query.speed = 3000.0 / kRadPerSecToRpm;
+  query.inputs.ambient_pressure = params.engine.ambient_pressure;
+  query.inputs.ambient_temperature = params.engine.ambient_temperature;
+  const DeltaMethodResult r = SteadyDeltaMethod(params, {query}, Table61QuantitiesJet);
   const auto& q = Table61Quantities();
   ASSERT_EQ(r.std.size(), q.size());
   for (size_t i = 0; i < q.size(); ++i) {

@@ -21,7 +21,15 @@ void EvaluateSpeedPressureMap(const std::vector<double>& speed_nodes,
                          x[0], x[1]));
 }
 
-// The default grid of the built-in maps: 1000-6000 rpm by 1000, 20-100 kPa by 20.
+// The nodes of a speed x pressure map, ascending, SI.
+struct MapGrid {
+  std::vector<double> speed;     // rad/s
+  std::vector<double> pressure;  // Pa
+  bool empty() const { return speed.empty() || pressure.empty(); }
+};
+
+// The registry's grid of the built-in maps, for a map with no data behind it (a fit places
+// its grid on the data, fitters/slots/form_fit.h): 1000-6000 rpm by 1000, 20-100 kPa by 20.
 std::vector<double> DefaultMapSpeedNodes();     // rad/s
 std::vector<double> DefaultMapPressureNodes();  // Pa
 

@@ -118,6 +118,11 @@ std::vector<double> DefaultMapPressureNodes() {
   return out;
 }
 
+std::string MapCellName(double speed, double pressure) {
+  return fmt::format("cell_{:g}rpm_{:g}kPa", std::round(speed * kRadPerSecToRpm),
+                     std::round(pressure * kPaToKpa * 10.0) / 10.0);
+}
+
 namespace {
 
 template <size_t N>
@@ -300,20 +305,19 @@ void AppendAll(std::vector<FormInfo>* out, std::index_sequence<I...>) {
 // variables (its size is data), the way DynamicAutoDiffCostFunction strides.
 FormInfo MakeSpeedPressureMap(std::string id, Slot slot, std::string title, Signal output,
                               double lower, double upper,
-                              const std::function<double(double, double)>& default_cell) {
+                              const std::function<double(double, double)>& default_cell,
+                              const MapGrid& grid) {
   FormInfo info;
   info.id = std::move(id);
   info.slot = slot;
   info.equation = "map";
   info.title = std::move(title);
   info.note = "bilinear in (speed, Pm), clamped at the edges; cells are the parameters";
-  info.axis_x = DefaultMapSpeedNodes();
-  info.axis_y = DefaultMapPressureNodes();
+  info.axis_x = grid.speed;
+  info.axis_y = grid.pressure;
   for (double n : info.axis_x) {
     for (double pm : info.axis_y) {
-      info.params.push_back(
-          {fmt::format("cell[{:g}rpm,{:g}kPa]", std::round(n * kRadPerSecToRpm), pm * kPaToKpa),
-           output.si_unit, default_cell(n, pm), lower, upper});
+      info.params.push_back({MapCellName(n, pm), output.si_unit, default_cell(n, pm), lower, upper});
     }
   }
   info.inputs = {{"engine_speed", "rad/s", "rad/s", 83.77580409572782, 680.678408277788},
@@ -362,6 +366,7 @@ std::vector<FormInfo> BuildRegistry() {
 
   // Maps, with the literature regressions sampled at the nodes as their default cells.
   const Constants seed;
+  const MapGrid default_grid{DefaultMapSpeedNodes(), DefaultMapPressureNodes()};
   const FormInfo* hendricks_ve = nullptr;
   const FormInfo* hendricks_eta = nullptr;
   for (const FormInfo& f : forms) {
@@ -377,7 +382,7 @@ std::vector<FormInfo> BuildRegistry() {
         const double x[2] = {n, pm};
         HendricksLinearVolumetricEfficiency::Evaluate(seed, ve_p.data(), x, &y);
         return y;
-      });
+      }, default_grid);
   FormInfo eta_map = MakeSpeedPressureMap(
       "eta_i.map", Slot::kThermalEfficiency, "indicated-efficiency map over (n, Pm)",
       {"eta_i", "-", "-", 0.0, 0.5}, 0.0, 0.7, [&](double n, double pm) {
@@ -388,7 +393,7 @@ std::vector<FormInfo> BuildRegistry() {
         double y = 0.0;
         HendricksThermalEfficiency::Evaluate(seed, eta_p.data(), x, &y);
         return y;
-      });
+      }, default_grid);
 
   // The engine's spark schedule as the logs hold it (the simulator's default spark), with
   // Hendricks' 4.74 schedule at the nodes as its default cells.
@@ -398,7 +403,7 @@ std::vector<FormInfo> BuildRegistry() {
         return HendricksThermalEfficiency::MbtAdvanceDeg(eta_p.data(), n * kRadPerSecToKrpm,
                                                          pm * kPaToBar) *
                kDegToRad;
-      });
+      }, default_grid);
 
   // Registry order: slot by slot, built-in order within a slot.
   forms.push_back(std::move(ve_map));
@@ -415,6 +420,32 @@ std::vector<FormInfo> BuildRegistry() {
 const std::vector<FormInfo>& FormRegistry() {
   static const std::vector<FormInfo> registry = BuildRegistry();
   return registry;
+}
+
+std::shared_ptr<const FormInfo> MapFormOnGrid(const FormInfo& map, const MapGrid& grid) {
+  if (!map.is_map()) throw std::logic_error("MapFormOnGrid: " + map.id + " is not a map");
+  if (grid.speed.size() < 2 || grid.pressure.size() < 2 ||
+      !std::is_sorted(grid.speed.begin(), grid.speed.end()) ||
+      !std::is_sorted(grid.pressure.begin(), grid.pressure.end()) ||
+      std::adjacent_find(grid.speed.begin(), grid.speed.end()) != grid.speed.end() ||
+      std::adjacent_find(grid.pressure.begin(), grid.pressure.end()) != grid.pressure.end()) {
+    throw InputError(fmt::format("{}: a map grid needs at least 2 ascending distinct nodes per axis",
+                                 map.id));
+  }
+  const std::vector<double> defaults = map.DefaultParams();
+  const Constants c;
+  auto default_cell = [&](double n, double pm) {
+    const double x[2] = {n, pm};
+    double y = 0.0;
+    map.evaluate(c, defaults.data(), x, &y);
+    return y;
+  };
+  auto out = std::make_shared<FormInfo>(
+      MakeSpeedPressureMap(map.id, map.slot, map.title, map.outputs.at(0), map.params.at(0).lower,
+                           map.params.at(0).upper, default_cell, grid));
+  out->equation = map.equation;
+  out->note = map.note;
+  return out;
 }
 
 const FormInfo* FindForm(std::string_view id) {

@@ -4,6 +4,7 @@
 // from the form's static declaration (forms/all_forms.h) or, for maps, from its axes.
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -11,6 +12,7 @@
 
 #include "model/forms/constants.h"
 #include "model/forms/form.h"
+#include "model/forms/maps.h"
 
 namespace mvemcal {
 
@@ -75,6 +77,13 @@ struct FormInfo {
   double Evaluate1(const Constants& c, const std::vector<double>& p,
                    const std::vector<double>& x) const;
 };
+
+// The map form `map` (ve.map, eta_i.map, spark.map) on another grid: the same id, output and
+// cell bounds, its cells named by their nodes (MapCellName) with the map's own defaults
+// there. An InputError for a grid of fewer than 2 ascending distinct nodes per axis.
+std::shared_ptr<const FormInfo> MapFormOnGrid(const FormInfo& map, const MapGrid& grid);
+// "cell_3000rpm_46.9kPa": a map cell's parameter name (speed to 1 rpm, pressure to 0.1 kPa).
+std::string MapCellName(double speed, double pressure);
 
 // Every built-in form, in a fixed order (slot by slot).
 const std::vector<FormInfo>& FormRegistry();

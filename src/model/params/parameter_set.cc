@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -29,6 +30,32 @@ const SlotParameters& ParameterSet::at(const std::string& slot) const {
   return it->second;
 }
 
+nlohmann::json GridToJson(const MapGrid& grid) {
+  return {{"engine_speed", grid.speed},
+          {"manifold_pressure", grid.pressure},
+          {"units", {{"engine_speed", "rad/s"}, {"manifold_pressure", "Pa"}}}};
+}
+
+MapGrid GridFromJson(const nlohmann::json& j, const std::string& where) {
+  auto axis = [&](const char* name, const char* unit) {
+    const bool ok = j.is_object() && j.contains(name) && j[name].is_array() &&
+                    std::all_of(j[name].begin(), j[name].end(),
+                                [](const nlohmann::json& v) { return v.is_number(); });
+    if (!ok) {
+      throw InputError(fmt::format("{}: expected \"{}\", an array of nodes in {}", where, name,
+                                   unit));
+    }
+    const std::string given = j.contains("units") && j["units"].is_object()
+                                  ? j["units"].value(name, std::string(unit))
+                                  : std::string(unit);
+    if (given != unit) {
+      throw InputError(fmt::format("{}: {} in {}, expected {}", where, name, given, unit));
+    }
+    return j[name].get<std::vector<double>>();
+  };
+  return {axis("engine_speed", "rad/s"), axis("manifold_pressure", "Pa")};
+}
+
 namespace {
 
 double NumberOr(const nlohmann::json& j, double fallback) {
@@ -49,6 +76,7 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
   if (j.contains("expression") && j["expression"].is_string()) {
     s.expression = j["expression"].get<std::string>();
   }
+  if (j.contains("grid")) s.grid = GridFromJson(j["grid"], fmt::format("slots.{}.grid", name));
   if (!j.contains("parameters") || !j["parameters"].is_array()) {
     fail("expected a \"parameters\" array");
   }

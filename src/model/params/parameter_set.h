@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "model/engine/engine_spec.h"
+#include "model/forms/maps.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {
@@ -22,6 +23,7 @@ struct SlotParameters {
   std::string slot;
   std::string form_id;
   std::string expression;  // user-defined forms
+  MapGrid grid;            // map forms: their nodes (empty: the registry's grid)
   std::vector<std::string> names;
   std::vector<double> values;
   Eigen::MatrixXd covariance;             // over all parameters
@@ -40,6 +42,11 @@ struct ParameterSet {
   // The slot's entry; an InputError naming the file and the slots present otherwise.
   const SlotParameters& at(const std::string& slot) const;
 };
+
+// A map grid as the parameter set stores it, {"engine_speed": [rad/s], "manifold_pressure":
+// [Pa], "units": {...}}, and back (an InputError naming `where` for anything else).
+nlohmann::json GridToJson(const MapGrid& grid);
+MapGrid GridFromJson(const nlohmann::json& j, const std::string& where);
 
 ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& source);
 ParameterSet LoadParameterSet(const std::string& path);

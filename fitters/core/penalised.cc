@@ -2,8 +2,9 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -11,81 +12,94 @@
 
 namespace mvemcal {
 
-void AddSecondDifferences(const std::vector<double>& xs, const std::vector<double>& ys,
-                          const std::vector<int>& column, Eigen::MatrixXd* dtd) {
-  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
-  // f'' at node i from its neighbours (divided differences), in units of the axis' mean
-  // spacing, weighted by the node's share of the axis: [1, -2, 1] on an even grid.
-  auto add = [&](int a, int b, int c, const std::vector<double>& axis, int i) {
+void AddSecondDifferences(int nx, int ny, const std::vector<int>& column, Penalties* penalties) {
+  auto add = [&](int a, int b, int c, Eigen::MatrixXd* dtd) {
     const int idx[3] = {column[static_cast<size_t>(a)], column[static_cast<size_t>(b)],
                         column[static_cast<size_t>(c)]};
     if (idx[0] < 0 || idx[1] < 0 || idx[2] < 0) return;  // a fixed cell: not penalised
-    const size_t u = static_cast<size_t>(i);
-    const double mean = (axis.back() - axis.front()) / static_cast<double>(axis.size() - 1);
-    const double h1 = (axis[u] - axis[u - 1]) / mean, h2 = (axis[u + 1] - axis[u]) / mean;
-    const double weight = std::sqrt(0.5 * (h1 + h2));
-    const double coef[3] = {weight * 2.0 / (h1 * (h1 + h2)), -weight * 2.0 / (h1 * h2),
-                            weight * 2.0 / (h2 * (h1 + h2))};
+    const double coef[3] = {1.0, -2.0, 1.0};
     for (int p = 0; p < 3; ++p) {
       for (int q = 0; q < 3; ++q) (*dtd)(idx[p], idx[q]) += coef[p] * coef[q];
     }
   };
   for (int ix = 0; ix < nx; ++ix) {
     for (int iy = 1; iy + 1 < ny; ++iy) {
-      add(ix * ny + iy - 1, ix * ny + iy, ix * ny + iy + 1, ys, iy);
+      add(ix * ny + iy - 1, ix * ny + iy, ix * ny + iy + 1, &(*penalties)[1]);
     }
   }
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 1; ix + 1 < nx; ++ix) {
-      add((ix - 1) * ny + iy, ix * ny + iy, (ix + 1) * ny + iy, xs, ix);
+      add((ix - 1) * ny + iy, ix * ny + iy, (ix + 1) * ny + iy, &(*penalties)[0]);
     }
   }
 }
 
 PenalisedFit SolvePenalised(const Eigen::MatrixXd& X, const Eigen::VectorXd& r0,
-                            const Eigen::VectorXd& w, const Eigen::MatrixXd& dtd, double lambda) {
+                            const Eigen::VectorXd& w, const Penalties& penalties, double lambda) {
   const Eigen::Index N = X.rows(), K = X.cols();
   const Eigen::MatrixXd XtWX = X.transpose() * w.asDiagonal() * X;
-  const double scale = XtWX.trace() / std::max(dtd.trace(), 1e-300);
   const Eigen::VectorXd XtWr = X.transpose() * (w.asDiagonal() * r0);
+  // Each axis' penalty scaled to the data's: lambda is scale-free.
+  std::array<Eigen::MatrixXd, 2> S;
+  for (size_t k = 0; k < 2; ++k) {
+    S[k] = XtWX.trace() / std::max(penalties[k].trace(), 1e-300) * penalties[k];
+  }
+  auto penalty = [&](const std::array<double, 2>& lam) {
+    return Eigen::MatrixXd(lam[0] * S[0] + lam[1] * S[1]);
+  };
   const double ridge_factor = 1e-12;  // keeps cells no datum and no penalty reaches finite
-  auto system = [&](double lam) {
-    Eigen::MatrixXd A = XtWX + lam * scale * dtd;
+  auto system = [&](const std::array<double, 2>& lam) {
+    Eigen::MatrixXd A = XtWX + penalty(lam);
     A.diagonal().array() += ridge_factor * std::max(A.diagonal().maxCoeff(), 1e-300);
     return A;
   };
   PenalisedFit fit;
-  fit.lambda = lambda;
+  fit.lambda = {lambda, lambda};
   fit.how = "given";
   if (lambda < 0) {
-    // REML with the scale profiled out: minimise over lambda
-    //   (n - m) log(|r - X b|^2_W + lambda s b'D'Db) + log|A| - rank(D'D) log lambda,
-    // m the dimension of the penalty's null space (Wood 2011, JRSS B 73(1), section 2).
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scale * dtd,
-                                                             Eigen::EigenvaluesOnly);
+    // REML with the scale profiled out (Wood 2011, JRSS B 73(1), section 2): minimise
+    //   (n - m) log(|r - X b|^2_W + b'S b) + log|X'WX + S| - log|S|_+,  S = sum lambda_k S_k,
+    // m the dimension of the penalties' common null space. |S|_+ is |S + P0| with P0 the
+    // projector on that null space. Over a grid of every other decade, then one decade and a
+    // half decade around the best.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(S[0] + S[1]);
     const double tol = 1e-9 * std::max(eig.eigenvalues().maxCoeff(), 1e-300);
-    const double rank = static_cast<double>((eig.eigenvalues().array() > tol).count());
-    const double m = static_cast<double>(K) - rank;
-    double best = std::numeric_limits<double>::infinity();
-    for (int e = -12; e <= 8; ++e) {
-      const double candidate = std::pow(10.0, 0.5 * e);
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(system(candidate));
+    Eigen::Index m = 0;
+    while (m < K && eig.eigenvalues()(m) <= tol) ++m;
+    const Eigen::MatrixXd null = eig.eigenvectors().leftCols(m);
+    const Eigen::MatrixXd P0 = null * null.transpose();
+    auto criterion = [&](const std::array<double, 2>& lam) {
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(system(lam));
       const Eigen::VectorXd beta = ldlt.solve(XtWr);
       const Eigen::VectorXd resid = r0 - X * beta;
-      const double penalised_rss =
-          resid.dot(w.asDiagonal() * resid) + candidate * scale * beta.dot(dtd * beta);
-      const double criterion = (static_cast<double>(N) - m) * std::log(penalised_rss) +
-                               ldlt.vectorD().array().abs().log().sum() -
-                               rank * std::log(candidate);
-      if (std::isfinite(criterion) && criterion < best) {
-        best = criterion;
-        fit.lambda = candidate;
+      const Eigen::MatrixXd Sl = penalty(lam);
+      const double penalised_rss = resid.dot(w.asDiagonal() * resid) + beta.dot(Sl * beta);
+      const Eigen::LDLT<Eigen::MatrixXd> sl(Sl + P0);
+      return (static_cast<double>(N - m)) * std::log(penalised_rss) +
+             ldlt.vectorD().array().abs().log().sum() - sl.vectorD().array().abs().log().sum();
+    };
+    double best = std::numeric_limits<double>::infinity();
+    auto consider = [&](const std::array<double, 2>& lam) {
+      const double c = criterion(lam);
+      if (std::isfinite(c) && c < best) {
+        best = c;
+        fit.lambda = lam;
+      }
+    };
+    for (int a = -6; a <= 4; a += 2) {
+      for (int b = -6; b <= 4; b += 2) consider({std::pow(10.0, a), std::pow(10.0, b)});
+    }
+    for (double step : {1.0, 0.5}) {
+      const std::array<double, 2> centre = fit.lambda;
+      for (double da : {-step, 0.0, step}) {
+        for (double db : {-step, 0.0, step}) {
+          consider({centre[0] * std::pow(10.0, da), centre[1] * std::pow(10.0, db)});
+        }
       }
     }
     fit.how = "chosen by REML";
   }
-  const Eigen::MatrixXd A = system(fit.lambda);
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(system(fit.lambda));
   fit.beta = ldlt.solve(XtWr);
   const Eigen::MatrixXd AinvXtWX = ldlt.solve(XtWX);
   fit.edf = AinvXtWX.trace();
@@ -125,11 +139,11 @@ PenalisedFit SmoothTable2D(const std::vector<double>& xs, const std::vector<doub
     r(i) = z[static_cast<size_t>(i)];
     w(i) = weight.empty() ? 1.0 : weight[static_cast<size_t>(i)];
   }
-  Eigen::MatrixXd dtd = Eigen::MatrixXd::Zero(K, K);
+  Penalties penalties = {Eigen::MatrixXd::Zero(K, K), Eigen::MatrixXd::Zero(K, K)};
   std::vector<int> column(static_cast<size_t>(K));
   for (Eigen::Index c = 0; c < K; ++c) column[static_cast<size_t>(c)] = static_cast<int>(c);
-  AddSecondDifferences(xs, ys, column, &dtd);
-  return SolvePenalised(X, r, w, dtd, lambda);
+  AddSecondDifferences(nx, ny, column, &penalties);
+  return SolvePenalised(X, r, w, penalties, lambda);
 }
 
 }  // namespace mvemcal

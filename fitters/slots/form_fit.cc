@@ -100,7 +100,7 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
 }
 
 // Penalised least squares of a model affine in its free parameters, one or more of which are
-// map cells: minimise sum w (y - offset - X b)^2 + lambda |D b|^2, D the second differences
+// map cells: minimise sum w (y - offset - X b)^2 + sum_k lambda_k |D_k b|^2, D_k the second differences
 // of each map's cells along speed and along pressure (a bilinear map is not penalised, so
 // cells outside the data are extrapolated linearly instead of left undetermined), solved by
 // SolvePenalised: the weight by REML, the statistics with the effective number of parameters
@@ -134,7 +134,7 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
     w(i) = model.weight(static_cast<size_t>(i));
   }
   // Second differences along each axis of every map part.
-  Eigen::MatrixXd DtD = Eigen::MatrixXd::Zero(K, K);
+  Penalties penalties = {Eigen::MatrixXd::Zero(K, K), Eigen::MatrixXd::Zero(K, K)};
   for (const SlotProblem::Part& part : problem.parts) {
     if (!part.form->is_map()) continue;
     const int nx = static_cast<int>(part.form->axis_x.size());
@@ -142,12 +142,12 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
     const std::vector<int> cells(
         position.begin() + static_cast<std::ptrdiff_t>(part.offset),
         position.begin() + static_cast<std::ptrdiff_t>(part.offset + nx * ny));
-    AddSecondDifferences(part.form->axis_x, part.form->axis_y, cells, &DtD);
+    AddSecondDifferences(nx, ny, cells, &penalties);
   }
   const Eigen::VectorXd r0 = y - offset;
-  const PenalisedFit pf = SolvePenalised(X, r0, w, DtD, request.smoothness);
+  const PenalisedFit pf = SolvePenalised(X, r0, w, penalties, request.smoothness);
   const Eigen::VectorXd& beta = pf.beta;
-  const double lambda = pf.lambda, edf = pf.edf, rss = pf.rss;
+  const double edf = pf.edf, rss = pf.rss;
   const std::string& how = pf.how;
   const double wsum = w.sum();
   const double mean = w.dot(y) / wsum;
@@ -183,13 +183,13 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
   result.rank = static_cast<int>(K);
   result.converged = true;
   result.solver_summary = fmt::format(
-      "penalised least squares: second differences of the map cells weighted {:.3g} ({}), "
-      "{:.1f} effective parameters of {}",
-      lambda, how, edf, K);
+      "penalised least squares: second differences of the map cells weighted {:.3g} along "
+      "speed and {:.3g} along pressure ({}), {:.1f} effective parameters of {}",
+      pf.lambda[0], pf.lambda[1], how, edf, K);
   result.warnings.push_back(fmt::format(
-      "map cells smoothed (weight {:.3g}, {}): k, AICc and BIC use the {:.1f} effective "
-      "parameters; intervals are conditional on the weight",
-      lambda, how, edf));
+      "map cells smoothed (weights {:.3g} and {:.3g}, {}): k, AICc and BIC use the {:.1f} "
+      "effective parameters; intervals are conditional on the weights",
+      pf.lambda[0], pf.lambda[1], how, edf));
   for (Eigen::Index i = 0; i < N; ++i) {
     result.residuals.push_back(y(i) - offset(i) - X.row(i).dot(beta));
   }

@@ -61,28 +61,42 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
   return out;
 }
 
-FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model) {
-  const Column& pm = log.at("manifold_pressure");
+FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model) {
+  if (logs.empty()) throw std::logic_error("FitManifoldVolume: no log");
+  // Every log integrated from its own first sample, the residuals of all of them together.
   auto residuals = [&](double v) {
-    const std::vector<double> sim = SimulateManifoldPressure(log, model, v);
-    Eigen::VectorXd r(static_cast<Eigen::Index>(sim.size()));
-    for (size_t i = 0; i < sim.size(); ++i)
-      r(static_cast<Eigen::Index>(i)) = (pm[i] - sim[i]) * 1e-3;
-    return r;
+    std::vector<double> r;
+    for (const DynoLog& log : logs) {
+      const std::vector<double> sim = SimulateManifoldPressure(log, model, v);
+      const Column& pm = log.at("manifold_pressure");
+      for (size_t i = 0; i < sim.size(); ++i) r.push_back((pm[i] - sim[i]) * 1e-3);
+    }
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.data(),
+                                                              static_cast<Eigen::Index>(r.size())));
   };
-  std::vector<double> observed(pm.begin(), pm.end());
-  for (double& o : observed) o *= 1e-3;
+  std::vector<double> observed;
+  for (const DynoLog& log : logs) {
+    for (double p : log.at("manifold_pressure")) observed.push_back(p * 1e-3);
+  }
   FitResult result =
       FitOneParameter(residuals, observed, {"manifold_volume", "m^3", 0.004, 1e-4, 0.05, false});
   result.slot = "manifold";
   result.form_id = "manifold.isothermal";
   result.solver_summary = fmt::format(
-      "Brent on log V over [0.1 L, 50 L]: RSS {:.4g} kPa^2 at {:.4g} L; throttle {}, ve {}",
-      result.stats.rss, result.params[0].value * 1e3, model.throttle().id, model.ve().id());
+      "Brent on log V over [0.1 L, 50 L]: RSS {:.4g} kPa^2 at {:.4g} L over {} log{}; throttle "
+      "{}, ve {}",
+      result.stats.rss, result.params[0].value * 1e3, logs.size(), logs.size() == 1 ? "" : "s",
+      model.throttle().id, model.ve().id());
   for (double& e : result.residuals) e *= 1e3;  // Pa
-  if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
+  for (const DynoLog& log : logs) {
+    if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
+  }
   result.warnings.push_back("residuals and RMSE in kPa of manifold pressure");
   return result;
+}
+
+FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model) {
+  return FitManifoldVolume(std::vector<DynoLog>{log}, model);
 }
 
 // The crankshaft: I dw/dt = T_b - P_load / w (4.76). Integrating it open loop over a whole
@@ -92,7 +106,12 @@ FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model) {
 //   dw_k = x_k / I + c L,
 // a straight line whose slope is 1 / I and whose intercept absorbs a constant torque bias
 // (c = bias / I). Ordinary least squares, then I = 1 / slope by the delta method.
-FitResult FitCrankshaftInertia(const DynoLog& log) {
+namespace {
+
+// The windows of one log: x the integral of the net torque, y the speed change; windows
+// holding a torque step counted in *jumps.
+void CrankshaftWindows(const DynoLog& log, double window, std::vector<double>* x,
+                       std::vector<double>* y, size_t* jumps) {
   for (const char* q : {"time", "engine_speed", "brake_torque", "load_power"}) {
     if (!log.has(q)) {
       throw InputError(log.path, 0, 0, fmt::format("the crankshaft fit needs {} in the log", q));
@@ -102,8 +121,6 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
   const Column& w = log.at("engine_speed");
   const Column& tq = log.at("brake_torque");
   const Column& load = log.at("load_power");
-  constexpr double kWindow = 0.5;
-  std::vector<double> x, y;
   // Windows do not share a sample: consecutive speed changes sharing an endpoint would have
   // errors correlated at -1/2 (their sum telescopes), and OLS would overstate the error of
   // the slope (coverage 100 % instead of 95 % in the test).
@@ -118,25 +135,40 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
   for (size_t i = 1; i < t.size(); ++i) change.push_back(std::abs(net[i] - net[i - 1]));
   const double jump =
       change.empty() ? INFINITY : std::max(10.0 * Quantile(change, 0.5), 0.1 * (*hi - *lo));
-  size_t start = 0, jumps = 0;
+  size_t start = 0;
   double integral = 0.0;
   bool has_jump = false;
   for (size_t i = 1; i < t.size(); ++i) {
     if (i == start) continue;
     integral += 0.5 * (net[i - 1] + net[i]) * (t[i] - t[i - 1]);
     has_jump = has_jump || std::abs(net[i] - net[i - 1]) > jump;
-    if (t[i] - t[start] >= kWindow - 1e-9) {
+    if (t[i] - t[start] >= window - 1e-9) {
       if (has_jump) {
-        ++jumps;
+        ++*jumps;
       } else {
-        x.push_back(integral);
-        y.push_back(w[i] - w[start]);
+        x->push_back(integral);
+        y->push_back(w[i] - w[start]);
       }
       start = i + 1;
       integral = 0.0;
       has_jump = false;
     }
   }
+}
+
+}  // namespace
+
+FitResult FitCrankshaftInertia(const DynoLog& log) {
+  return FitCrankshaftInertia(std::vector<DynoLog>{log});
+}
+
+FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
+  if (logs.empty()) throw std::logic_error("FitCrankshaftInertia: no log");
+  constexpr double kWindow = 0.5;
+  std::vector<double> x, y;
+  size_t jumps = 0;
+  for (const DynoLog& log : logs) CrankshaftWindows(log, kWindow, &x, &y, &jumps);
+  const DynoLog& log = logs.front();  // for messages
   const Eigen::Index n = static_cast<Eigen::Index>(x.size());
   if (n < 4) throw InputError(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log");
   Eigen::MatrixXd X(n, 2);
@@ -183,11 +215,13 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
   result.form_id = "rotational.crankshaft";
   result.converged = true;
   result.solver_summary = fmt::format(
-      "least squares over {} windows of {:g} s: speed change against the integral of T_b - "
-      "P_load / w; {} windows with a torque step between samples left out",
-      n, kWindow, jumps);
+      "least squares over {} windows of {:g} s from {} log{}: speed change against the integral "
+      "of T_b - P_load / w; {} windows with a torque step between samples left out",
+      n, kWindow, logs.size(), logs.size() == 1 ? "" : "s", jumps);
   result.residuals.assign(r.data(), r.data() + r.size());
-  if (std::ifstream(log.path).good()) result.inputs.push_back({log.path, Sha256OfFile(log.path)});
+  for (const DynoLog& l : logs) {
+    if (std::ifstream(l.path).good()) result.inputs.push_back({l.path, Sha256OfFile(l.path)});
+  }
   result.warnings.push_back("residuals and RMSE in rad/s of speed change per window");
   return result;
 }

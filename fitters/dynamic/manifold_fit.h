@@ -8,12 +8,16 @@
 // statistics from the Jacobian by central differences. The steps carry the information;
 // steady stretches only check the static fit.
 
+#include <vector>
+
 #include "data/dynolog/dyno_log.h"
 #include "fitters/core/fit_result.h"
 #include "sim/mvem.h"
 
 namespace mvemcal {
 
+// Over every log (each integrated from its own first sample), or one.
+FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model);
 FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model);
 
 // Pm(t) at the log's times for a manifold volume (the first sample's Pm as the start).
@@ -21,6 +25,8 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
 
 // The rotational slot from a load-step log (time, speed, brake torque, load power): the
 // inertia I of 4.76, I dw/dt = T_b - P_load / w, and a constant torque bias of the sensors.
+// The windows of every log pooled (one inertia, one bias), or of one.
+FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs);
 FitResult FitCrankshaftInertia(const DynoLog& log);
 
 }  // namespace mvemcal

@@ -245,16 +245,21 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   if (!manifold_logs.empty() && cal.fits.count("throttle") != 0 && cal.fits.count("ve") != 0) {
     dynamic("manifold", true, [&] {
       const ParameterSet partial = ParseParameterSet(cal.ParameterSetJson(d.engine), d.directory);
-      return FitManifoldVolume(manifold_logs.front(), Mvem::FromPartialParameterSet(partial));
+      return FitManifoldVolume(manifold_logs, Mvem::FromPartialParameterSet(partial));
     });
   }
   const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
   if (!rotational_logs.empty()) {
-    dynamic("rotational", true, [&] { return FitCrankshaftInertia(rotational_logs.front()); });
+    dynamic("rotational", true, [&] { return FitCrankshaftInertia(rotational_logs); });
   }
   const std::vector<DynoLog> film_logs = d.LogsFor("fuel_film");
   if (!film_logs.empty()) {
     dynamic("fuel_film", false, [&] { return FitFuelFilm(film_logs.front(), d.engine); });
+    if (film_logs.size() > 1) {
+      cal.warnings.push_back(fmt::format(
+          "fuel_film: fitted from {} alone; the fuel-film fit takes one log ({} more listed)",
+          film_logs.front().path, film_logs.size() - 1));
+    }
   }
   progress(1.0, "calibrated");
   return cal;

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <vector>
+
 #include "data/dynolog/dataset.h"
 #include "fitters/slots/fit_all.h"
 #include "data/synth/reference_engine.h"
@@ -36,6 +39,18 @@ TEST(ManifoldFit, RecoversAKnownVolumeAndTheBundledTruth) {
   EXPECT_LT(v.ci_low, 0.006);
   EXPECT_GT(v.ci_high, 0.006);
   EXPECT_NEAR(fit.stats.rmse, 0.2, 0.02);  // kPa: the noise
+
+  // A second such log with its own noise: the fit over both logs (each integrated from its
+  // own start) recovers 6 L too, about sqrt(2) surer.
+  DynoLog second = log;
+  second.path = "synthetic 2";
+  Column& column2 = second.values.at("manifold_pressure");
+  for (size_t i = 0; i < pm.size(); ++i) column2[i] = pm[i] + 200.0 * rng.Normal();
+  const FitResult both = FitManifoldVolume(std::vector<DynoLog>{log, second}, model);
+  const ParameterEstimate& v2 = both.param("manifold_volume");
+  EXPECT_NEAR(v2.value, 0.006, 3.0 * v2.std_error);
+  EXPECT_NEAR(v2.std_error / v.std_error, 1.0 / std::sqrt(2.0), 0.1);
+  EXPECT_EQ(both.stats.n, 2 * fit.stats.n);
 }
 
 }  // namespace
@@ -45,6 +60,37 @@ namespace mvemcal {
 namespace {
 
 // The crankshaft inertia from the bundled load steps against its truth (0.2 kg m^2).
+// Rows [begin, end) of a log.
+DynoLog Rows(const DynoLog& log, size_t begin, size_t end, const std::string& path) {
+  DynoLog out = log;
+  out.path = path;
+  for (auto& [q, column] : out.values) {
+    column = Column(column.begin() + static_cast<std::ptrdiff_t>(begin),
+                    column.begin() + static_cast<std::ptrdiff_t>(end));
+  }
+  out.lines.assign(log.lines.begin() + static_cast<std::ptrdiff_t>(begin),
+                   log.lines.begin() + static_cast<std::ptrdiff_t>(end));
+  return out;
+}
+
+TEST(CrankshaftFit, PoolsTheWindowsOfEveryLog) {
+  // The bundled load steps cut in two logs: the fit over both takes the windows of each (one
+  // inertia, one bias), recovers the truth's 0.2 kg m^2 and is surer than either half.
+  const Dataset d = LoadDataset(kDataset);
+  const DynoLog whole = d.LogsFor("rotational").front();
+  const size_t half = whole.rows() / 2;
+  const std::vector<DynoLog> parts = {Rows(whole, 0, half, "first half"),
+                                      Rows(whole, half, whole.rows(), "second half")};
+  const FitResult a = FitCrankshaftInertia(parts[0]);
+  const FitResult b = FitCrankshaftInertia(parts[1]);
+  const FitResult both = FitCrankshaftInertia(parts);
+  EXPECT_EQ(both.stats.n, a.stats.n + b.stats.n);
+  const ParameterEstimate& i = both.param("inertia");
+  EXPECT_NEAR(i.value, 0.2, 3.0 * i.std_error);
+  EXPECT_LT(i.std_error, a.param("inertia").std_error);
+  EXPECT_LT(i.std_error, b.param("inertia").std_error);
+}
+
 TEST(CrankshaftFit, RecoversTheBundledInertia) {
   const Dataset d = LoadDataset(kDataset);
   const FitResult fit = FitCrankshaftInertia(d.LogsFor("rotational").front());

@@ -6,12 +6,13 @@
 // fit, and every band must be determined. Each band covers both the quantity's own centre
 // (the mean over the replicas) and the truth engine in at least 90 % of the replicas.
 //
-// Measured over 200 replicas (the truth): air flow 99.1 %, eta_v 99.8, eta_i 99.2, brake
-// power 93.0, Pm 99.9, throttle angle 100, torque 93.0. The map's band (ve.map on the data's
-// grid, REML smoothing, Bayesian covariance: fitters/core/penalised.h) is conservative where
-// a phase end lies between logged Pm levels (4000 rpm at 51-57 kPa, logged at 35 and 71):
-// +/-3 % there, against a bias of 0.2 %. With the sandwich covariance instead the truth
-// coverage of eta_v and Pm was 64 and 71 %, and with the registry's fixed 20-kPa grid 49 %.
+// Measured over 200 replicas (the truth): air flow 97.0 %, eta_v 98.8, eta_i 96.8, brake
+// power 93.0, Pm 99.0, throttle angle 97.5, torque 93.0; with 100 replicas or more the test
+// also holds each at or below 99 %. What it took (fitters/core/penalised.h): ve.map on the
+// data's grid, one REML smoothing weight per axis and the Bayesian covariance. With the
+// registry's fixed 20-kPa grid the truth coverage of eta_v and Pm was 49 %, with the data's
+// grid and the sandwich covariance 64 and 71 %, with one weight for both axes 99.8 and 99.9 %
+// (the band wider than the bias where a phase end lies between logged Pm levels).
 // The count is MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20); each phase end
 // prints its mean bias and mean band.
 
@@ -152,13 +153,18 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
                   100.0 * band / std::abs(truth_values[i]));
     }
     const double coverage = static_cast<double>(around_mean) / trials;
+    const double truth_coverage = static_cast<double>(around_truth) / trials;
     std::printf("%-24s 95 %% band covers its centre %5.1f %% (worst phase end %5.1f %%), the "
-                "truth %5.1f %%\n",
+                "truth %5.1f %% (%zu of %zu)\n",
                 Table61Quantities()[q].first.c_str(), 100.0 * coverage, 100.0 * worst_cell,
-                100.0 * around_truth / trials);
+                100.0 * truth_coverage, around_truth, trials);
     const std::string& name = Table61Quantities()[q].first;
     EXPECT_GE(coverage, 0.90) << name;
-    EXPECT_GE(static_cast<double>(around_truth) / trials, 0.90) << name;
+    EXPECT_GE(truth_coverage, 0.90) << name;
+    // Not wider than the bias and the noise need (with enough replicas to tell).
+    if (replicas >= 100) {
+      EXPECT_LE(truth_coverage, 0.99) << name;
+    }
   }
 }
 

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -48,6 +49,7 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
   }
   const Mvem model = Mvem::FromParameterSet(LoadParameterSet((out / "parameters.json").string()));
   int compared = 0;
+  std::map<std::string, double> worst;  // the largest |fitted / truth - 1| of each, printed
   for (const Scenario& s : DefaultScenarios()) {
     const Trace trace = Simulate(model, s);
     for (const auto& [begin, end] : s.Phases()) {
@@ -57,6 +59,7 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
       const TraceSample& x = trace.At(end);
       const std::string where = s.name + " at " + std::to_string(end) + " s";
       auto near = [&](const char* what, double fitted, double truth_value) {
+        worst[what] = std::max(worst[what], std::abs(fitted / truth_value - 1.0));
         EXPECT_NEAR(fitted / truth_value, 1.0, 0.02)
             << what << ", " << where << ": fitted " << fitted << ", truth " << truth_value;
       };
@@ -75,6 +78,9 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
     }
   }
   EXPECT_EQ(compared, 12);  // 3 phases x 4 cases (the common 2000 rpm phase in each)
+  for (const auto& [what, e] : worst) {
+    std::printf("%s: largest error against the truth %.2f %%\n", what.c_str(), 100.0 * e);
+  }
 
   // The campaign's drive cycle, replayed from its logged setpoint and measured dyno load:
   // the fitted model's controller finds the throttle the truth engine needed, all the way

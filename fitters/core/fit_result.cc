@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "model/common/error.h"
-#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
@@ -72,6 +71,36 @@ nlohmann::json ToJson(const FitResult& r) {
   j["provenance"] = {
       {"inputs", inputs}, {"mvemcal_version", r.version}, {"command_line", r.command_line}};
   return j;
+}
+
+SlotParameters ToSlotParameters(const FitResult& r) {
+  SlotParameters s;
+  s.slot = r.slot;
+  s.form_id = r.form_id;
+  s.expression = r.expression;
+  s.grid = r.grid;
+  const Eigen::Index k = static_cast<Eigen::Index>(r.params.size());
+  std::vector<double> se(r.params.size(), 0.0);
+  for (size_t i = 0; i < r.params.size(); ++i) {
+    const ParameterEstimate& p = r.params[i];
+    s.names.push_back(p.name);
+    s.values.push_back(p.value);
+    if (!p.fixed && !std::isfinite(p.std_error)) s.undetermined.push_back(p.name);
+    if (!p.fixed && std::isfinite(p.std_error)) se[i] = p.std_error;
+  }
+  s.covariance = Eigen::MatrixXd::Zero(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index b = 0; b < k; ++b) {
+      double c = a == b ? 1.0 : 0.0;
+      if (r.correlation.rows() == k && r.correlation.cols() == k &&
+          std::isfinite(r.correlation(a, b))) {
+        c = r.correlation(a, b);
+      }
+      s.covariance(a, b) = c * se[static_cast<size_t>(a)] * se[static_cast<size_t>(b)];
+    }
+  }
+  s.fit = ToJson(r);
+  return s;
 }
 
 std::string Report(const FitResult& r) {

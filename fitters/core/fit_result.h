@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "model/forms/maps.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
@@ -72,6 +73,10 @@ struct FitResult {
 };
 
 nlohmann::json ToJson(const FitResult& result);
+// The parameter set's entry of a fit: form, grid, values, covariance (from the standard
+// errors and correlations; zero for fixed or undetermined parameters, which are listed) and
+// the fit's record (ToJson) for the report.
+SlotParameters ToSlotParameters(const FitResult& result);
 // The parameter table with units, errors, intervals, the correlations, the fit statistics
 // and the warnings, for stdout.
 std::string Report(const FitResult& result);

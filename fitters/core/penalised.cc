@@ -1,7 +1,5 @@
 #include "fitters/core/penalised.h"
 
-#include <fmt/format.h>
-
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -42,7 +40,9 @@ PenalisedFit SolvePenalised(const Eigen::MatrixXd& X, const Eigen::VectorXd& r0,
   // Each axis' penalty scaled to the data's: lambda is scale-free.
   std::array<Eigen::MatrixXd, 2> S;
   for (size_t k = 0; k < 2; ++k) {
-    S[k] = XtWX.trace() / std::max(penalties[k].trace(), 1e-300) * penalties[k];
+    const double trace = penalties[k].trace();  // 0: an axis of 2 nodes, nothing to penalise
+    S[k] = trace > 0.0 ? Eigen::MatrixXd(XtWX.trace() / trace * penalties[k])
+                       : Eigen::MatrixXd::Zero(K, K);
   }
   auto penalty = [&](const std::array<double, 2>& lam) {
     return Eigen::MatrixXd(lam[0] * S[0] + lam[1] * S[1]);
@@ -73,12 +73,14 @@ PenalisedFit SolvePenalised(const Eigen::MatrixXd& X, const Eigen::VectorXd& r0,
       const Eigen::VectorXd beta = ldlt.solve(XtWr);
       const Eigen::VectorXd resid = r0 - X * beta;
       const Eigen::MatrixXd Sl = penalty(lam);
-      const double penalised_rss = resid.dot(w.asDiagonal() * resid) + beta.dot(Sl * beta);
+      const double penalised_rss =
+          std::max(resid.dot(w.asDiagonal() * resid) + beta.dot(Sl * beta), 1e-300);
       const Eigen::LDLT<Eigen::MatrixXd> sl(Sl + P0);
       return (static_cast<double>(N - m)) * std::log(penalised_rss) +
              ldlt.vectorD().array().abs().log().sum() - sl.vectorD().array().abs().log().sum();
     };
     double best = std::numeric_limits<double>::infinity();
+    fit.lambda = {1.0, 1.0};  // should no weight give a finite criterion
     auto consider = [&](const std::array<double, 2>& lam) {
       const double c = criterion(lam);
       if (std::isfinite(c) && c < best) {

@@ -3,7 +3,7 @@
 // with D_0, D_1 the second differences of grid cells along each axis (a bilinear surface is
 // not penalised), s_k = trace(X'WX) / trace(D_k'D_k) so each lambda is scale-free, and the
 // lambdas, one per axis as in mgcv's tensor-product smooths (a speed ripple need not roughen
-// the pressure direction), chosen by REML over 10^-6 .. 10^4 when not given. Serves the map
+// the pressure direction), chosen by REML (over 10^-6 .. 10^4, refined by half decades) when not given. Serves the map
 // forms (ve.map, eta_i.map, spark.map) and the lookup tables that the validation builds from
 // measured data. Statistics use the effective number of parameters edf = trace(A^-1 X'WX),
 // A = X'WX + sum lambda_k s_k D_k'D_k, and the Bayesian covariance s2 A^-1 with

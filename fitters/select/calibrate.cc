@@ -101,10 +101,16 @@ void ChooseByUser(const std::string& id, SlotChoice* c) {
 
 }  // namespace
 
-nlohmann::json Calibration::ParameterSetJson(const EngineSpec& engine) const {
-  nlohmann::json slots_json = nlohmann::json::object();
-  for (const auto& [slot, fit] : fits) slots_json[slot] = ToJson(fit);
-  return {{"engine", EngineSpecToJson(engine)}, {"slots", slots_json}};
+ParameterSet Calibration::ToParameterSet(const EngineSpec& engine,
+                                         const std::string& source) const {
+  ParameterSet set;
+  set.engine = engine;
+  set.source = source;
+  for (const auto& [slot, fit] : fits) {
+    set.slots[slot] = ToSlotParameters(fit);
+    set.slots[slot].slot = slot;
+  }
+  return set;
 }
 
 std::vector<std::string> Calibration::NotValidated() const {
@@ -244,8 +250,8 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
   if (!manifold_logs.empty() && cal.fits.count("throttle") != 0 && cal.fits.count("ve") != 0) {
     dynamic("manifold", true, [&] {
-      const ParameterSet partial = ParseParameterSet(cal.ParameterSetJson(d.engine), d.directory);
-      return FitManifoldVolume(manifold_logs, Mvem::FromPartialParameterSet(partial));
+      return FitManifoldVolume(
+          manifold_logs, Mvem::FromPartialParameterSet(cal.ToParameterSet(d.engine, d.directory)));
     });
   }
   const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");

@@ -16,13 +16,13 @@
 
 #include <functional>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "data/dynolog/dataset.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/select/compare.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
@@ -61,7 +61,8 @@ struct Calibration {
   std::map<std::string, FitResult> fits;
   std::vector<std::string> dynamics;  // which of `fits` are dynamics (manifold, rotational)
   std::vector<std::string> warnings;
-  nlohmann::json ParameterSetJson(const EngineSpec& engine) const;
+  // The parameter set of these fits (typed: ToSlotParameters); ParameterSetToJson writes it.
+  ParameterSet ToParameterSet(const EngineSpec& engine, const std::string& source) const;
   // "slot (form)" of every slot whose pick the rule could not validate, and every compared
   // slot where nothing converged.
   std::vector<std::string> NotValidated() const;

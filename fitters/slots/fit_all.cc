@@ -31,7 +31,7 @@ FitAllReport FitAll(const Dataset& dataset) {
   o.command_line = "mvemcal fit all --dataset " + dataset.directory;
   const Calibration cal = Calibrate(dataset, o);
   FitAllReport report;
-  report.parameter_set = cal.ParameterSetJson(dataset.engine);
+  report.parameter_set = cal.ToParameterSet(dataset.engine, dataset.directory);
   for (const SlotChoice& c : cal.slots) {
     const CandidateScore* p = c.picked();
     report.text += p == nullptr

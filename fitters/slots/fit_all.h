@@ -6,16 +6,16 @@
 // Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
 // "feeds": [...], "columns"}]), else from the columns each log has (LogUses).
 
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "data/dynolog/dataset.h"
 #include "fitters/core/fit_result.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
 struct FitAllReport {
-  nlohmann::json parameter_set;
+  ParameterSet parameter_set;
   std::string text;  // a readable summary per slot
   std::vector<std::string> not_validated;  // Calibration::NotValidated
 };

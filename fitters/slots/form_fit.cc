@@ -369,18 +369,25 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
   for (const OperatingPoint& p : points) {
     speed.push_back(Need(p, "engine_speed", "map"));
     pressure.push_back(Need(p, "manifold_pressure", "map"));
+    if (!std::isfinite(speed.back()) || !std::isfinite(pressure.back())) {
+      throw InputError(fmt::format("a map grid needs finite speeds and pressures (line {})",
+                                   p.first_line));
+    }
   }
   std::sort(speed.begin(), speed.end());
   const double rpm = 2.0 * 3.14159265358979323846 / 60.0;  // rad/s
   MapGrid grid;
-  // Speed levels: runs of sorted speeds with gaps under 2 % or 30 rpm.
+  // Speed levels: sorted speeds within 2 % or 30 rpm of their level's first (a sweep makes
+  // many levels, not one wide one).
   std::vector<std::pair<double, int>> levels;  // sum, count
-  double last = -1.0;
+  double first = -1.0;
   for (double w : speed) {
-    if (levels.empty() || w - last > std::max(0.02 * w, 30.0 * rpm)) levels.push_back({0.0, 0});
+    if (levels.empty() || w - first > std::max(0.02 * w, 30.0 * rpm)) {
+      levels.push_back({0.0, 0});
+      first = w;
+    }
     levels.back().first += w;
     ++levels.back().second;
-    last = w;
   }
   auto round_to = [](double v, double step) { return std::round(v / step) * step; };
   if (levels.size() >= 2 && levels.size() <= 12) {

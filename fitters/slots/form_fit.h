@@ -37,9 +37,10 @@ struct SlotFitRequest {
   // Start values of free parameters (e.g. a previous fit), instead of the literature's.
   std::map<std::string, double> start;
   LeastSquaresOptions least_squares = SlotDefaults();
-  // Map forms (ve.map, eta_i.map): the cells are fitted by penalised least squares with the
-  // squared second differences of the cells along both axes times this weight (relative to
-  // trace(X'WX) / trace(D'D)); negative: chosen by REML (fitters/core/penalised.h) ...
+  // Map forms (ve.map, eta_i.map, spark.map): the cells are fitted by penalised least squares
+  // with the squared second differences of the cells along each axis times this weight
+  // (relative to trace(X'WX) / trace(D'D)); negative: one weight per axis, chosen by REML
+  // (fitters/core/penalised.h) ...
   double smoothness = -1.0;
   // ... on these nodes; empty: MapGridOf the points fitted. A comparison gives every fold
   // the grid of all its points, so the folds fit the cells the fit on all rows fits.
@@ -64,8 +65,10 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
 //   or, for more than 12 levels (a sweep), 10 nodes evenly over the range;
 // - pressure: evenly from the lowest to the highest logged Pm (to 1 kPa), about 12.5 kPa
 //   apart, 3 to 10 nodes.
-// So every logged speed has its own cells, no point is clamped onto the edge, and the chosen
-// cells carry the data where it was taken. An InputError without points.
+// So every logged speed level has its own cells and no point is clamped onto a pressure edge
+// (a speed sweep's ends are the range's, rounded to 100 rpm). An InputError without points
+// or for a non-finite speed or pressure. Points at one speed level leave the speed direction
+// to the penalty's null space: the fit reports the cells, not that direction, as determined.
 MapGrid MapGridOf(const std::vector<OperatingPoint>& points);
 
 // The model of a slot fit over given points, for fitting, prediction (cross-validation,

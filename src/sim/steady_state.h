@@ -41,7 +41,9 @@ SteadyPoint SolveSteady(const Mvem& model, const SteadyQuery& query);
 // Mvem::SeedParameters gave `seeded`: q(signals, Pm) evaluated under FitJet, with the
 // implicit function theorem through the balances the solve met (brake power = demand gives
 // dPm, then throttle flow = engine flow the angle; at a given angle the flows give dPm).
-// Only `a` and directions below kSteadySeeds of the returned Jets are meaningful.
+// Only `a` and directions below kSteadySeeds of the returned Jets are meaningful. Like the
+// solver, it takes the engine side (brake power) as independent of the throttle, which holds
+// without EGR (with EGR the fresh-air share moves with the throttle flow).
 inline constexpr int kSteadySeeds = FitJet::DIMENSION - 2;
 using SteadyQuantitiesJet =
     std::function<std::vector<FitJet>(const MvemSignals<FitJet>&, const FitJet& manifold_pressure)>;

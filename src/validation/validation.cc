@@ -82,7 +82,6 @@ std::vector<T> Quantities(const MvemSignals<T>& s, const T& pm) {
           s.brake_torque};
 }
 
-
 }  // namespace
 
 std::vector<FitJet> Table61QuantitiesJet(const MvemSignals<FitJet>& s, const FitJet& pm) {
@@ -159,14 +158,17 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
   // Every parameter of the set, slot by slot, and the rows of each query's quantities.
   std::vector<std::pair<std::string, size_t>> columns;
   for (const auto& [name, slot] : params.slots) {
+    // The model's functions know their slot by SlotParameters::slot (Mvem::SeedParameters).
+    if (slot.slot != name) {
+      throw std::logic_error(
+          fmt::format("SteadyDeltaMethod: slot entry '{}' names itself '{}'", name, slot.slot));
+    }
     for (size_t j = 0; j < slot.values.size(); ++j) columns.push_back({name, j});
   }
-  size_t width = 0;
+  const size_t width = q(MvemSignals<FitJet>{}, FitJet(0.0)).size();
   std::vector<std::vector<FitJet>> base(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].ok) continue;
-    base[i] = SteadySensitivity(model, queries[i], points[i], q);
-    width = base[i].size();
+    if (points[i].ok) base[i] = SteadySensitivity(model, queries[i], points[i], q);
   }
   const Eigen::Index rows = static_cast<Eigen::Index>(width * points.size());
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rows, static_cast<Eigen::Index>(columns.size()));
@@ -227,11 +229,6 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
   }
   if (values != nullptr) *values = std::move(value);
   return out;
-}
-
-std::vector<double> DeltaMethodStd(const ParameterSet& params,
-                                   const std::function<std::vector<double>(const Mvem&)>& f) {
-  return DeltaMethod(params, f).std;
 }
 
 std::vector<double> MonteCarloStd(const ParameterSet& params,

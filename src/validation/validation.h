@@ -149,9 +149,6 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
 // exact derivatives are tested against, and for values that are not steady states).
 DeltaMethodResult DeltaMethod(const ParameterSet& params,
                               const std::function<std::vector<double>(const Mvem&)>& f);
-// DeltaMethod(...).std.
-std::vector<double> DeltaMethodStd(const ParameterSet& params,
-                                   const std::function<std::vector<double>(const Mvem&)>& f);
 // The same by Monte Carlo: `samples` parameter sets drawn from N(values, covariance) per slot.
 std::vector<double> MonteCarloStd(const ParameterSet& params,
                                   const std::function<std::vector<double>(const Mvem&)>& f,

@@ -154,12 +154,12 @@ TEST(Compare, VeTruthRanksFirstAmongRegressionsAndMap) {
   ASSERT_EQ(r.ranked.size() + r.failed.size(), FormsOf(Slot::kVolumetricEfficiency).size());
   EXPECT_EQ(r.ranked.front().id, "ve.hendricks_linear");
   EXPECT_GT(r.ranked.front().akaike_weight, 0.5);
-  // The map is in the ranking, smoothed (fewer effective parameters than its 30 cells).
+  // The map is in the ranking, smoothed (fewer effective parameters than its cells).
   bool map_seen = false;
   for (const CandidateScore& s : r.ranked) {
     if (s.id == "ve.map") {
       map_seen = true;
-      EXPECT_LT(s.k, 30u);
+      EXPECT_LT(s.k, s.fit.params.size() / 2);
     }
   }
   EXPECT_TRUE(map_seen);

@@ -13,6 +13,7 @@
 #include "data/dynolog/dyno_log.h"
 #include "model/expression/expression_form.h"
 #include "model/forms/registry.h"
+#include "model/params/parameter_set.h"
 #include "model/forms/thermal_efficiency.h"
 #include "data/synth/reference_engine.h"
 
@@ -48,6 +49,67 @@ std::vector<OperatingPoint> VePoints(uint64_t seed, double outlier_fraction) {
     }
   }
   return points;
+}
+
+// A map's grid from its points: the logged speed levels and the logged Pm range.
+std::vector<OperatingPoint> GridPoints(const std::vector<std::pair<double, double>>& rpm_kpa) {
+  std::vector<OperatingPoint> out;
+  for (const auto& [rpm, kpa] : rpm_kpa) {
+    OperatingPoint p;
+    p.mean["engine_speed"] = rpm * 2.0 * 3.14159265358979323846 / 60.0;
+    p.mean["manifold_pressure"] = kpa * 1e3;
+    out.push_back(p);
+  }
+  return out;
+}
+
+std::vector<double> Rpm(const std::vector<double>& rad_per_s) {
+  std::vector<double> out;
+  for (double w : rad_per_s) out.push_back(std::round(w * 60.0 / (2.0 * 3.14159265358979323846)));
+  return out;
+}
+
+TEST(MapGrid, NodesAtTheLoggedSpeedsAcrossTheLoggedPressures) {
+  // Two points 8 rpm apart are one level (its mean, to 10 rpm); 3500 rpm gets its own nodes;
+  // Pm runs from the lowest (6.2 -> 6 kPa) to the highest logged (100), 8 steps of 11.75.
+  const MapGrid g = MapGridOf(
+      GridPoints({{1000, 40}, {1008, 100}, {2000, 6.2}, {3500, 50}, {3500, 99.6}, {6000, 30}}));
+  EXPECT_EQ(Rpm(g.speed), (std::vector<double>{1000, 2000, 3500, 6000}));
+  ASSERT_EQ(g.pressure.size(), 9u);
+  EXPECT_DOUBLE_EQ(g.pressure.front(), 6e3);
+  EXPECT_DOUBLE_EQ(g.pressure.back(), 100e3);
+  EXPECT_NEAR(g.pressure[1], 17.8e3, 1e-9);  // 6 + 11.75, to 0.1 kPa
+  // Names hold no delimiter a CSV or a report splits at.
+  const std::shared_ptr<const FormInfo> map =
+      MapFormOnGrid(RequireForm("ve.map", Slot::kVolumetricEfficiency), g);
+  EXPECT_EQ(map->params.size(), 4u * 9u);
+  EXPECT_EQ(map->params[1].name, "cell_1000rpm_17.8kPa");
+  // The defaults on the new grid are the registry map's own values there.
+  const FormInfo& registry = RequireForm("ve.map", Slot::kVolumetricEfficiency);
+  const std::vector<double> x = {g.speed[2], g.pressure[4]};
+  EXPECT_NEAR(map->Evaluate1(Constants{}, map->DefaultParams(), x),
+              registry.Evaluate1(Constants{}, registry.DefaultParams(), x), 1e-12);
+}
+
+TEST(MapGrid, ASweepGetsTenEvenNodesAndBadInputAnError) {
+  std::vector<std::pair<double, double>> sweep;
+  for (int i = 0; i <= 50; ++i) sweep.push_back({1000.0 + 80.0 * i, 20.0 + i});
+  const MapGrid g = MapGridOf(GridPoints(sweep));
+  // 1000-5000 rpm by 80: 51 levels, so 10 even nodes over the range.
+  EXPECT_EQ(Rpm(g.speed), (std::vector<double>{1000, 1444, 1889, 2333, 2778, 3222, 3667, 4111,
+                                               4556, 5000}));
+  EXPECT_EQ(g.pressure.size(), 5u);  // 20-70 kPa, 12.5 apart
+  EXPECT_THROW(MapGridOf({}), InputError);
+  EXPECT_THROW(MapGridOf(GridPoints({{2000, NAN}})), InputError);
+  EXPECT_THROW(MapFormOnGrid(RequireForm("ve.map", Slot::kVolumetricEfficiency),
+                             {{100.0, 100.0}, {20e3, 40e3}}),
+               InputError);
+  // The parameter set's form of a grid, and a unit it does not take.
+  const nlohmann::json j = GridToJson(g);
+  EXPECT_EQ(GridFromJson(j, "test").pressure, g.pressure);
+  nlohmann::json kpa = j;
+  kpa["units"]["manifold_pressure"] = "kPa";
+  EXPECT_THROW(GridFromJson(kpa, "test"), InputError);
 }
 
 TEST(FormFit, VolumetricEfficiencyRecoversKnownTruth) {

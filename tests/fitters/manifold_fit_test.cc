@@ -20,10 +20,10 @@ const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/
 
 TEST(ManifoldFit, RecoversAKnownVolumeAndTheBundledTruth) {
   const Dataset d = LoadDataset(kDataset);
-  const nlohmann::json set = FitAll(d).parameter_set;
-  const Mvem model = Mvem::FromPartialParameterSet(ParseParameterSet(set, "fit all"));
+  const ParameterSet set = FitAll(d).parameter_set;
+  const Mvem model = Mvem::FromPartialParameterSet(set);
   // The bundled log's fit is in the parameter set: within 5 % of the truth.
-  const double bundled = set["slots"]["manifold"]["parameters"][0]["value"].get<double>();
+  const double bundled = set.at("manifold").value("manifold_volume");
   EXPECT_NEAR(bundled, 0.004, 0.05 * 0.004);
 
   // A synthetic log: the bundled steps' angle and speed, Pm simulated with 6 L plus noise.
@@ -116,7 +116,7 @@ namespace {
 TEST(DynamicFits, IntervalsCoverTheTruth) {
   const Dataset d = LoadDataset(kDataset);
   const Mvem model =
-      Mvem::FromPartialParameterSet(ParseParameterSet(FitAll(d).parameter_set, "fit all"));
+      Mvem::FromPartialParameterSet(FitAll(d).parameter_set);
   const DynoLog whole = d.LogsFor("manifold").front();
   DynoLog steps;
   steps.path = "synthetic";

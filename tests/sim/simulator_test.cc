@@ -14,6 +14,8 @@
 
 #include "model/common/error.h"
 #include "fitters/slots/fit_all.h"
+#include "model/forms/maps.h"
+#include "model/params/parameter_set.h"
 #include "sim/steady_state.h"
 #include "data/synth/reference_engine.h"
 
@@ -25,7 +27,7 @@ const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/
 
 const Mvem& Bundled() {
   static const Mvem model = Mvem::FromParameterSet(
-      ParseParameterSet(FitAll(kDataset).parameter_set, "fit all of the bundled engine"));
+      FitAll(kDataset).parameter_set);
   return model;
 }
 
@@ -100,6 +102,31 @@ TEST_P(BothSteppers, EndStateEqualsTheAlgebraicSteadyState) {
 // A measured load trace (a replayed run) replaces the load slot's model: at 2500 rpm the
 // trace steps from 8 to 14 kW at 40 s, and each phase settles where the brake power equals
 // the trace's load, not the load model's (p6 n^3, about 6.6 kW here).
+TEST(ParameterSet, EditedValuesAndTheMapGridRoundTrip) {
+  // A value edited in the typed set is what the file says and what the simulator runs; the
+  // map's grid (the data's, not the registry's) comes back with it.
+  ParameterSet set = FitAll(kDataset).parameter_set;
+  const Mvem before = Mvem::FromParameterSet(set);
+  ASSERT_FALSE(set.at("ve").grid.empty());
+  EXPECT_NE(set.at("ve").grid.pressure, DefaultMapPressureNodes());
+  set.slots["throttle"].values[0] *= 1.1;  // M_thr
+  const ParameterSet back = ParseParameterSet(ParameterSetToJson(set), "round trip");
+  EXPECT_EQ(back.at("throttle").values, set.at("throttle").values);
+  EXPECT_EQ(back.at("ve").grid.speed, set.at("ve").grid.speed);
+  EXPECT_EQ(back.at("ve").grid.pressure, set.at("ve").grid.pressure);
+  EXPECT_EQ(back.at("ve").names, set.at("ve").names);
+  const Mvem after = Mvem::FromParameterSet(back);
+  MvemInputs u;
+  u.ambient_pressure = 100e3;
+  u.ambient_temperature = 298.0;
+  const double angle = 20.0 * kDegToRad, pm = 50e3;
+  EXPECT_NEAR(after.ThrottleFlow(angle, pm, u) / before.ThrottleFlow(angle, pm, u), 1.1, 1e-12);
+  double signals[kSimSignals] = {};
+  signals[static_cast<int>(SimSignal::kEngineSpeed)] = 3500.0 / kRadPerSecToRpm;
+  signals[static_cast<int>(SimSignal::kManifoldPressure)] = 43e3;
+  EXPECT_EQ(after.ve()(after.constants(), signals), before.ve()(before.constants(), signals));
+}
+
 TEST(Simulator, LoadTraceReplacesTheLoadModel) {
   const Mvem& m = Bundled();
   Scenario s;

@@ -116,7 +116,7 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
       ADD_FAILURE() << "replica seed " << 20261300 + r << ": " << e.what();
       continue;
     }
-    const ParameterSet p = ParseParameterSet(cal.ParameterSetJson(d.engine), dir.string());
+    const ParameterSet p = cal.ToParameterSet(d.engine, dir.string());
     std::vector<double> v;
     std::vector<double> u = SteadyDeltaMethod(p, SteadyAtEnds(Mvem::FromParameterSet(p), ends),
                                               Table61QuantitiesJet, &v)

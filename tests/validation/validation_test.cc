@@ -28,16 +28,16 @@ const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/
 struct Bundled {
   Dataset dataset = LoadDataset(kDataset);
   ParameterSet params = [this] {
-    nlohmann::json set = FitAll(dataset).parameter_set;
+    ParameterSet set = FitAll(dataset).parameter_set;
     const EngineSpec& e = dataset.engine;
     ThrottleFitOptions o;
     o.g_form = "g.poly3";
     o.f_form = "f.hendricks";
-    set["slots"]["throttle"] =
-        ToJson(FitThrottle(ThrottlePointsFromLogs({dataset.LogsFor("throttle").front()},
-                                                  e.ambient_pressure, e.ambient_temperature, {}),
-                           e.FormConstants(), o));
-    return ParseParameterSet(set, "fit all");
+    set.slots["throttle"] = ToSlotParameters(
+        FitThrottle(ThrottlePointsFromLogs({dataset.LogsFor("throttle").front()},
+                                           e.ambient_pressure, e.ambient_temperature, {}),
+                    e.FormConstants(), o));
+    return set;
   }();
 };
 

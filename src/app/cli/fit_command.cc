@@ -326,9 +326,9 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
     all->add_option("--out", *out, "Parameter set JSON")->required();
     all->callback([dataset, out, command_line]() {
       FitAllReport report = FitAll(*dataset);
-      report.parameter_set["provenance"] = {{"mvemcal_version", kVersion},
-                                            {"command_line", command_line}};
-      WriteFileAtomically(*out, report.parameter_set.dump(2) + "\n");
+      report.parameter_set.provenance = {{"mvemcal_version", kVersion},
+                                         {"command_line", command_line}};
+      WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
       std::cout << report.text;
       if (!report.not_validated.empty()) {
         throw UntrustedResult(

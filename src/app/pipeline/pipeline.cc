@@ -327,10 +327,9 @@ RunSummary RunPipeline(const RunOptions& o) {
     summary.forms[slot] = fit.form_id;
     write(out / fmt::format("fit_{}.csv", slot), FitCsv(fit));
   }
-  nlohmann::json set_json = cal.ParameterSetJson(d.engine);
-  set_json["provenance"] = {{"mvemcal_version", kVersion},
-                            {"command_line", "mvemcal run " + o.dataset}};
-  write(out / "parameters.json", set_json.dump(2) + "\n");
+  ParameterSet params = cal.ToParameterSet(d.engine, (out / "parameters.json").string());
+  params.provenance = {{"mvemcal_version", kVersion}, {"command_line", "mvemcal run " + o.dataset}};
+  write(out / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
 
   // Validation, with the comparisons' figures rendered meanwhile.
   progress.Update(0.7, "validate");
@@ -341,7 +340,6 @@ RunSummary RunPipeline(const RunOptions& o) {
     // WriteComparison would draw them itself).
     if (o.figures && !figures.Run(&figure_error, &drawn)) drawn.clear();
   });
-  const ParameterSet params = ParseParameterSet(set_json, (out / "parameters.json").string());
   ValidationOptions vopts;
   vopts.simulation.record = true;
   ValidationResult v;

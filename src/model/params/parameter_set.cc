@@ -30,6 +30,21 @@ const SlotParameters& ParameterSet::at(const std::string& slot) const {
   return it->second;
 }
 
+Eigen::MatrixXd CovarianceOf(const std::vector<double>& std_errors,
+                             const Eigen::MatrixXd& correlation) {
+  const Eigen::Index k = static_cast<Eigen::Index>(std_errors.size());
+  const bool sized = correlation.rows() == k && correlation.cols() == k;
+  Eigen::MatrixXd out(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index b = 0; b < k; ++b) {
+      double r = a == b ? 1.0 : 0.0;
+      if (sized && std::isfinite(correlation(a, b))) r = correlation(a, b);
+      out(a, b) = r * std_errors[static_cast<size_t>(a)] * std_errors[static_cast<size_t>(b)];
+    }
+  }
+  return out;
+}
+
 nlohmann::json GridToJson(const MapGrid& grid) {
   return {{"engine_speed", grid.speed},
           {"manifold_pressure", grid.pressure},
@@ -93,19 +108,18 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
     se.push_back(fixed || !std::isfinite(e) ? 0.0 : e);
   }
   const Eigen::Index k = static_cast<Eigen::Index>(se.size());
-  s.covariance = Eigen::MatrixXd::Zero(k, k);
   const nlohmann::json corr = j.value("correlation", nlohmann::json::array());
+  Eigen::MatrixXd r = Eigen::MatrixXd::Identity(k, k);
   for (Eigen::Index a = 0; a < k; ++a) {
     for (Eigen::Index b = 0; b < k; ++b) {
-      double r = a == b ? 1.0 : 0.0;
       if (corr.is_array() && static_cast<Eigen::Index>(corr.size()) == k &&
           corr[static_cast<size_t>(a)].is_array() &&
           static_cast<Eigen::Index>(corr[static_cast<size_t>(a)].size()) == k) {
-        r = NumberOr(corr[static_cast<size_t>(a)][static_cast<size_t>(b)], r);
+        r(a, b) = NumberOr(corr[static_cast<size_t>(a)][static_cast<size_t>(b)], r(a, b));
       }
-      s.covariance(a, b) = r * se[static_cast<size_t>(a)] * se[static_cast<size_t>(b)];
     }
   }
+  s.covariance = CovarianceOf(se, r);
   return s;
 }
 
@@ -137,7 +151,22 @@ ParameterSet LoadParameterSet(const std::string& path) {
 
 nlohmann::json ParameterSetToJson(const ParameterSet& set) {
   nlohmann::json slots = nlohmann::json::object();
-  for (const auto& [name, s] : set.slots) slots[name] = s.fit;
+  for (const auto& [name, s] : set.slots) {
+    nlohmann::json entry = s.fit.is_object() ? s.fit : nlohmann::json::object();
+    entry["slot"] = name;
+    entry["form"] = s.form_id;
+    if (!s.expression.empty()) entry["expression"] = s.expression;
+    if (!s.grid.empty()) entry["grid"] = GridToJson(s.grid);
+    nlohmann::json& params = entry["parameters"];
+    if (!params.is_array() || params.size() != s.values.size()) params = nlohmann::json::array();
+    for (size_t i = 0; i < s.values.size(); ++i) {
+      if (i == params.size()) params.push_back(nlohmann::json::object());
+      nlohmann::json& p = params[i];
+      p["name"] = i < s.names.size() ? s.names[i] : fmt::format("p{}", i);
+      p["value"] = s.values[i];
+    }
+    slots[name] = entry;
+  }
   nlohmann::json j = {{"engine", EngineSpecToJson(set.engine)}, {"slots", slots}};
   if (!set.provenance.is_null()) j["provenance"] = set.provenance;
   return j;

@@ -43,6 +43,11 @@ struct ParameterSet {
   const SlotParameters& at(const std::string& slot) const;
 };
 
+// The covariance of standard errors (0: none) and their correlation (the identity where it is
+// absent, of another size or not finite).
+Eigen::MatrixXd CovarianceOf(const std::vector<double>& std_errors,
+                             const Eigen::MatrixXd& correlation);
+
 // A map grid as the parameter set stores it, {"engine_speed": [rad/s], "manifold_pressure":
 // [Pa], "units": {...}}, and back (an InputError naming `where` for anything else).
 nlohmann::json GridToJson(const MapGrid& grid);
@@ -50,6 +55,9 @@ MapGrid GridFromJson(const nlohmann::json& j, const std::string& where);
 
 ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& source);
 ParameterSet LoadParameterSet(const std::string& path);
+// Each slot's record (its fit as read or made: statistics, standard errors, provenance) with
+// the typed values written over it (form, expression, grid, every parameter's name and
+// value), so an edited value round-trips.
 nlohmann::json ParameterSetToJson(const ParameterSet& set);
 
 }  // namespace mvemcal

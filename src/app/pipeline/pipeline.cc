@@ -1,6 +1,7 @@
 #include "app/pipeline/pipeline.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <chrono>
 #include <cmath>
@@ -259,6 +260,190 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
   return out;
 }
 
+namespace {
+
+// Per log: file, rows, steady points, the slots it feeds.
+std::vector<std::vector<std::string>> LogsTable(const Dataset& d) {
+  std::vector<std::vector<std::string>> rows;
+  for (size_t i = 0; i < d.logs.size(); ++i) {
+    std::string feeds;
+    for (const auto& [slot, idx] : d.by_slot) {
+      if (std::find(idx.begin(), idx.end(), i) != idx.end())
+        feeds += (feeds.empty() ? "" : " ") + slot;
+    }
+    const size_t points = OperatingPoints(d.logs[i], {}).size();
+    rows.push_back({fs::path(d.logs[i].path).filename().string(), std::to_string(d.logs[i].rows()),
+                    std::to_string(points), feeds});
+  }
+  return rows;
+}
+
+// The report's two pages, built section by section.
+struct ReportPages {
+  std::string md, html;
+};
+
+// Title, what to trust, the chosen forms.
+void AddHeadAndChoices(const Dataset& d, const RunOptions& o, const Calibration& cal,
+                       const ValidationResult& v, ReportPages* pages) {
+  std::string& md = pages->md;
+  std::string& html = pages->html;
+  md = fmt::format("# mvemcal report: {}\n\n", d.name);
+  html = fmt::format("<h1>mvemcal report: {}</h1>\n", HtmlEscape(d.name));
+  html += fmt::format(
+      "<p>Engine <b>{}</b> ({} cylinders, {:.3g} L). {} logs. mvemcal {}; {}-fold "
+      "cross-validation, fold seed {}.</p>\n",
+      HtmlEscape(d.engine.name), d.engine.cylinders, d.engine.DisplacedVolume() * 1e3,
+      d.logs.size(), kVersion, o.folds, o.seed);
+  md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n", d.engine.name,
+                    d.engine.cylinders, d.engine.DisplacedVolume() * 1e3, d.logs.size(), kVersion);
+  // What to trust, first.
+  html += "<div class=\"verdict\"><p><b>What to trust</b></p><ul>\n";
+  md += "## What to trust\n\n";
+  for (const std::string& line : TrustStatement(cal, v)) {
+    const bool bad = line.find("NOT VALIDATED") != std::string::npos ||
+                     line.find("NO FORM") != std::string::npos;
+    html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", HtmlEscape(line));
+    md += "- " + line + "\n";
+  }
+  html += "</ul></div>\n";
+  md += "\n";
+  // Summary of the choices.
+  std::vector<std::vector<std::string>> pick_rows;
+  md +=
+      "## Chosen forms\n\n| slot | form | CV RMSE | RMSE | metric | candidates | why |\n"
+      "|---|---|---|---|---|---|---|\n";
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr) continue;
+    const std::string n = std::to_string(c.result.ranked.size() + c.result.failed.size());
+    pick_rows.push_back({c.slot, p->id, Num(p->cv_rmse), Num(p->rmse), c.result.metric, n, c.why});
+    md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {} |\n", c.slot, p->id, Num(p->cv_rmse),
+                      Num(p->rmse), c.result.metric, n, c.why);
+  }
+  html += "<h2>Summary</h2>\n" +
+          HtmlTable({"slot", "chosen form", "CV RMSE", "RMSE", "metric", "candidates", "why"},
+                    pick_rows, false);
+}
+
+// The dynamics, the logs and the warnings.
+void AddDynamicsLogsAndWarnings(const Calibration& cal,
+                                const std::vector<std::vector<std::string>>& logs_rows,
+                                const std::vector<std::string>& warnings, ReportPages* pages) {
+  std::string& md = pages->md;
+  std::string& html = pages->html;
+  // The dynamics, fitted by simulation (manifold) and torque balance (crankshaft).
+  if (!cal.dynamics.empty()) {
+    std::vector<std::vector<std::string>> rows;
+    md +=
+        "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
+        "|---|---|---|---|---|---|---|\n";
+    for (const std::string& slot : cal.dynamics) {
+      const FitResult& f = cal.fits.at(slot);
+      const ParameterEstimate& p = f.params.front();
+      const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
+      rows.push_back(
+          {f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit, f.solver_summary});
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
+                        Num(p.std_error), ci, p.unit, f.solver_summary);
+    }
+    html += "<h3>Dynamics</h3>\n" +
+            HtmlTable({"slot", "parameter", "value", "std error", "95 % interval", "unit", "how"},
+                      rows, false);
+  }
+  html +=
+      "<h3>Logs</h3>\n" + HtmlTable({"file", "rows", "steady points", "feeds"}, logs_rows, false);
+  if (!warnings.empty()) {
+    html += "<h3>Warnings</h3><ul>\n";
+    md += "\n## Warnings\n\n";
+    for (const std::string& w : warnings) {
+      html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";
+      md += "- " + w + "\n";
+    }
+    html += "</ul>\n";
+  }
+}
+
+// Table 6.1, the measured runs, closure and the figures.
+void AddValidation(const ValidationResult& v, const std::vector<std::string>& replay_figures,
+                   const fs::path& out, ReportPages* pages) {
+  std::string& md = pages->md;
+  std::string& html = pages->html;
+  // Validation tables.
+  html +=
+      "<h2>Validation: table 6.1</h2>\n<p>The fitted model (simulation) against the "
+      "measured run of each chapter-6 case (experimental: the median over the last 5 s of "
+      "each phase; where the dataset has no run of a case, the lookup-table model stands in, "
+      "as experimental_source says), at the steady end of each phase. Error % = (simulation - "
+      "experimental) / simulation * 100 (eq 6.5); +/- is the 95 % interval from the "
+      "parameter covariance. eta_i is not measured on a dyno. The lookup-table model (every "
+      "slot a table smoothed from the measured points) is a second reference, a model, with "
+      "its own error against the measured run.</p>\n" +
+      CsvToHtmlTable(Table61Csv(v.table61));
+  if (!v.transient.empty()) {
+    html +=
+        "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
+        "run, against the run at every sample (the first second left out): a chapter-6 run "
+        "by its scenario (speed setpoint steps and the load step on the fitted load model); "
+        "a run that names no scenario (a drive cycle) by its own logged speed setpoint and "
+        "measured dyno load, the model's controller finding the throttle.</p>\n" +
+        CsvToHtmlTable(TransientCsv(v.transient));
+    md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
+  }
+  html +=
+      "<h2>Closure against the measurements</h2>\n<p>The fitted model's steady state at "
+      "each measured throttle angle and speed.</p>\n" +
+      CsvToHtmlTable(ClosureCsv(v.closure));
+  md += "\n## Table 6.1\n\n" + Table61Markdown(v.table61) + "\n## Closure\n\n" +
+        ClosureMarkdown(v.closure);
+  // Figures.
+  html += "<h2>Simulation against experiment (figures 6.1-6.6)</h2>\n";
+  for (const char* f :
+       {"speed", "fig_6_1_throttle_angle", "fig_6_2_throttle_flow", "fig_6_3_manifold_pressure",
+        "fig_6_4_eta_v", "fig_6_5_eta_i", "fig_6_6_brake_power"}) {
+    html += InlineSvg((out / "figures" / (std::string(f) + ".svg")).string(), f);
+  }
+  if (!replay_figures.empty()) {
+    html += "<h2>Replayed runs: measured against the fitted model</h2>\n";
+    for (const std::string& f : replay_figures) {
+      html += InlineSvg((out / "figures" / (f + ".svg")).string(), f);
+    }
+  }
+  html += "<h2>Fitted maps</h2>\n" +
+          InlineSvg((out / "figures" / "ve_map.svg").string(), "eta_v over speed and Pm") +
+          InlineSvg((out / "figures" / "eta_i_map.svg").string(), "eta_i over speed and Pm");
+}
+
+// Per slot: the verdict, the fitted parameters, the ranking and its figures.
+void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
+              ReportPages* pages) {
+  std::string& md = pages->md;
+  std::string& html = pages->html;
+  // Per slot: fit tables, ranking, figures.
+  html += "<h2>Slots</h2>\n";
+  for (const SlotChoice& r : cal.slots) {
+    html +=
+        fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), HtmlEscape(Verdict(r.result)));
+    md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
+    if (r.picked() != nullptr) {
+      html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
+                          HtmlEscape(r.picked()->id)) +
+              CsvToHtmlTable(FitCsv(r.picked()->fit));
+    }
+    html += "<p>Ranking:</p>\n" + CsvToHtmlTable(RankingCsv(r.result), 40);
+    const fs::path cdir = out / "compare" / r.slot;
+    for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
+      if (fs::exists(cdir / (std::string(f) + ".svg"))) {
+        html += InlineSvg((cdir / (std::string(f) + ".svg")).string(), r.slot + ": " + f);
+      }
+    }
+  }
+  html += fmt::format("<p class=\"note\">Generated by mvemcal {} from the dataset {}.</p>\n",
+                      kVersion, HtmlEscape(d.name));
+}
+
+}  // namespace
+
 RunSummary RunPipeline(const RunOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   RunSummary summary;
@@ -281,18 +466,10 @@ RunSummary RunPipeline(const RunOptions& o) {
   };
 
   // The logs and what they feed.
+  const std::vector<std::vector<std::string>> logs_rows = LogsTable(d);
   std::string logs_csv = "file,rows,steady_points,feeds\n";
-  std::vector<std::vector<std::string>> logs_rows;
-  for (size_t i = 0; i < d.logs.size(); ++i) {
-    std::string feeds;
-    for (const auto& [slot, idx] : d.by_slot) {
-      if (std::find(idx.begin(), idx.end(), i) != idx.end())
-        feeds += (feeds.empty() ? "" : " ") + slot;
-    }
-    const size_t points = OperatingPoints(d.logs[i], {}).size();
-    const std::string file = fs::path(d.logs[i].path).filename().string();
-    logs_csv += fmt::format("{},{},{},{}\n", file, d.logs[i].rows(), points, feeds);
-    logs_rows.push_back({file, std::to_string(d.logs[i].rows()), std::to_string(points), feeds});
+  for (const std::vector<std::string>& r : logs_rows) {
+    logs_csv += fmt::format("{}\n", fmt::join(r, ","));
   }
   write(out / "logs.csv", logs_csv);
   stage("read and check the logs");
@@ -377,138 +554,13 @@ RunSummary RunPipeline(const RunOptions& o) {
   stage("figures");
 
   // The pages.
-  std::string md = fmt::format("# mvemcal report: {}\n\n", d.name);
-  std::string html = fmt::format("<h1>mvemcal report: {}</h1>\n", HtmlEscape(d.name));
-  html += fmt::format(
-      "<p>Engine <b>{}</b> ({} cylinders, {:.3g} L). {} logs. mvemcal {}; {}-fold "
-      "cross-validation, fold seed {}.</p>\n",
-      HtmlEscape(d.engine.name), d.engine.cylinders, d.engine.DisplacedVolume() * 1e3,
-      d.logs.size(), kVersion, o.folds, o.seed);
-  md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n", d.engine.name,
-                    d.engine.cylinders, d.engine.DisplacedVolume() * 1e3, d.logs.size(), kVersion);
-  // What to trust, first.
-  html += "<div class=\"verdict\"><p><b>What to trust</b></p><ul>\n";
-  md += "## What to trust\n\n";
-  for (const std::string& line : TrustStatement(cal, v)) {
-    const bool bad = line.find("NOT VALIDATED") != std::string::npos ||
-                     line.find("NO FORM") != std::string::npos;
-    html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", HtmlEscape(line));
-    md += "- " + line + "\n";
-  }
-  html += "</ul></div>\n";
-  md += "\n";
-  // Summary of the choices.
-  std::vector<std::vector<std::string>> pick_rows;
-  md +=
-      "## Chosen forms\n\n| slot | form | CV RMSE | RMSE | metric | candidates | why |\n"
-      "|---|---|---|---|---|---|---|\n";
-  for (const SlotChoice& c : cal.slots) {
-    const CandidateScore* p = c.picked();
-    if (p == nullptr) continue;
-    const std::string n = std::to_string(c.result.ranked.size() + c.result.failed.size());
-    pick_rows.push_back({c.slot, p->id, Num(p->cv_rmse), Num(p->rmse), c.result.metric, n, c.why});
-    md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {} |\n", c.slot, p->id, Num(p->cv_rmse),
-                      Num(p->rmse), c.result.metric, n, c.why);
-  }
-  html += "<h2>Summary</h2>\n" +
-          HtmlTable({"slot", "chosen form", "CV RMSE", "RMSE", "metric", "candidates", "why"},
-                    pick_rows, false);
-  // The dynamics, fitted by simulation (manifold) and torque balance (crankshaft).
-  if (!cal.dynamics.empty()) {
-    std::vector<std::vector<std::string>> rows;
-    md +=
-        "\n## Dynamics\n\n| slot | parameter | value | std error | 95 % interval | unit | how |\n"
-        "|---|---|---|---|---|---|---|\n";
-    for (const std::string& slot : cal.dynamics) {
-      const FitResult& f = cal.fits.at(slot);
-      const ParameterEstimate& p = f.params.front();
-      const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
-      rows.push_back(
-          {f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit, f.solver_summary});
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
-                        Num(p.std_error), ci, p.unit, f.solver_summary);
-    }
-    html += "<h3>Dynamics</h3>\n" +
-            HtmlTable({"slot", "parameter", "value", "std error", "95 % interval", "unit", "how"},
-                      rows, false);
-  }
-  html +=
-      "<h3>Logs</h3>\n" + HtmlTable({"file", "rows", "steady points", "feeds"}, logs_rows, false);
-  if (!summary.warnings.empty()) {
-    html += "<h3>Warnings</h3><ul>\n";
-    md += "\n## Warnings\n\n";
-    for (const std::string& w : summary.warnings) {
-      html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";
-      md += "- " + w + "\n";
-    }
-    html += "</ul>\n";
-  }
-  // Validation tables.
-  html +=
-      "<h2>Validation: table 6.1</h2>\n<p>The fitted model (simulation) against the "
-      "measured run of each chapter-6 case (experimental: the median over the last 5 s of "
-      "each phase; where the dataset has no run of a case, the lookup-table model stands in, "
-      "as experimental_source says), at the steady end of each phase. Error % = (simulation - "
-      "experimental) / simulation * 100 (eq 6.5); +/- is the 95 % interval from the "
-      "parameter covariance. eta_i is not measured on a dyno. The lookup-table model (every "
-      "slot a table smoothed from the measured points) is a second reference, a model, with "
-      "its own error against the measured run.</p>\n" +
-      CsvToHtmlTable(Table61Csv(v.table61));
-  if (!v.transient.empty()) {
-    html +=
-        "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
-        "run, against the run at every sample (the first second left out): a chapter-6 run "
-        "by its scenario (speed setpoint steps and the load step on the fitted load model); "
-        "a run that names no scenario (a drive cycle) by its own logged speed setpoint and "
-        "measured dyno load, the model's controller finding the throttle.</p>\n" +
-        CsvToHtmlTable(TransientCsv(v.transient));
-    md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
-  }
-  html +=
-      "<h2>Closure against the measurements</h2>\n<p>The fitted model's steady state at "
-      "each measured throttle angle and speed.</p>\n" +
-      CsvToHtmlTable(ClosureCsv(v.closure));
-  md += "\n## Table 6.1\n\n" + Table61Markdown(v.table61) + "\n## Closure\n\n" +
-        ClosureMarkdown(v.closure);
-  // Figures.
-  html += "<h2>Simulation against experiment (figures 6.1-6.6)</h2>\n";
-  for (const char* f :
-       {"speed", "fig_6_1_throttle_angle", "fig_6_2_throttle_flow", "fig_6_3_manifold_pressure",
-        "fig_6_4_eta_v", "fig_6_5_eta_i", "fig_6_6_brake_power"}) {
-    html += InlineSvg((out / "figures" / (std::string(f) + ".svg")).string(), f);
-  }
-  if (!replay_figures.empty()) {
-    html += "<h2>Replayed runs: measured against the fitted model</h2>\n";
-    for (const std::string& f : replay_figures) {
-      html += InlineSvg((out / "figures" / (f + ".svg")).string(), f);
-    }
-  }
-  html += "<h2>Fitted maps</h2>\n" +
-          InlineSvg((out / "figures" / "ve_map.svg").string(), "eta_v over speed and Pm") +
-          InlineSvg((out / "figures" / "eta_i_map.svg").string(), "eta_i over speed and Pm");
-  // Per slot: fit tables, ranking, figures.
-  html += "<h2>Slots</h2>\n";
-  for (const SlotChoice& r : cal.slots) {
-    html +=
-        fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), HtmlEscape(Verdict(r.result)));
-    md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
-    if (r.picked() != nullptr) {
-      html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
-                          HtmlEscape(r.picked()->id)) +
-              CsvToHtmlTable(FitCsv(r.picked()->fit));
-    }
-    html += "<p>Ranking:</p>\n" + CsvToHtmlTable(RankingCsv(r.result), 40);
-    const fs::path cdir = out / "compare" / r.slot;
-    for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
-      if (fs::exists(cdir / (std::string(f) + ".svg"))) {
-        html += InlineSvg((cdir / (std::string(f) + ".svg")).string(), r.slot + ": " + f);
-      }
-    }
-  }
-  html += fmt::format("<p class=\"note\">Generated by mvemcal {} from the dataset {}.</p>\n",
-                      kVersion, HtmlEscape(d.name));
-  write(out / "summary.md", md);
-  write(out / "index.html", HtmlPage("mvemcal report: " + d.name, html));
+  ReportPages pages;
+  AddHeadAndChoices(d, o, cal, v, &pages);
+  AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
+  AddValidation(v, replay_figures, out, &pages);
+  AddSlots(d, cal, out, &pages);
+  write(out / "summary.md", pages.md);
+  write(out / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));
   stage("pages");
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -35,8 +35,13 @@
 namespace mvemcal {
 namespace {
 
-// A fit that stopped before converging is written and shown, then exits 3 (error.h).
-void ExitUntrustedUnlessConverged(const FitResult& result) {
+// A fit's result stamped with the version and command line, written to `out` and shown; one
+// that stopped before converging then exits 3 (error.h).
+void WriteFit(FitResult result, const std::string& out, const std::string& command_line) {
+  result.version = kVersion;
+  result.command_line = command_line;
+  WriteFileAtomically(out, ToJson(result).dump(2) + "\n");
+  std::cout << Report(result);
   if (!result.converged) {
     throw UntrustedResult(fmt::format("the {} fit did not converge: {}", result.slot,
                                       result.solver_summary));
@@ -170,11 +175,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
     options.least_squares.loss_scale = o->loss_scale;
     FitResult result = FitThrottle(points, engine.FormConstants(), options);
     if (pressure) result.slot = "pressure";
-    result.version = kVersion;
-    result.command_line = command_line;
-    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
-    std::cout << Report(result);
-    ExitUntrustedUnlessConverged(result);
+    WriteFit(std::move(result), o->out, command_line);
   });
 }
 
@@ -301,151 +302,125 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     request.least_squares.loss_scale = o->loss_scale;
     result = FitSlot(points, engine, request);
     result.inputs = inputs;
-    result.version = kVersion;
-    result.command_line = command_line;
-    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
-    std::cout << Report(result);
-    ExitUntrustedUnlessConverged(result);
+    WriteFit(std::move(result), o->out, command_line);
   });
 }
 
-}  // namespace
+void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
+  auto dataset = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* all = fit->add_subcommand(
+      "all", "Fit every slot the dataset can feed and write the parameter set");
+  all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
+      ->required();
+  all->add_option("--out", *out, "Parameter set JSON")->required();
+  all->callback([dataset, out, command_line]() {
+    FitAllReport report = FitAll(*dataset);
+    report.parameter_set.provenance = {{"mvemcal_version", kVersion},
+                                       {"command_line", command_line}};
+    WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
+    std::cout << report.text;
+    if (!report.not_validated.empty()) {
+      throw UntrustedResult(
+          fmt::format("not validated: {}", fmt::join(report.not_validated, ", ")));
+    }
+  });
+}
 
-void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
-  CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
-  fit->require_subcommand(1);
-  RegisterFitThrottle(fit, command_line, /*pressure=*/false);
-  RegisterFitThrottle(fit, command_line, /*pressure=*/true);
-  {
-    auto dataset = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>();
-    CLI::App* all = fit->add_subcommand(
-        "all", "Fit every slot the dataset can feed and write the parameter set");
-    all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
-        ->required();
-    all->add_option("--out", *out, "Parameter set JSON")->required();
-    all->callback([dataset, out, command_line]() {
-      FitAllReport report = FitAll(*dataset);
-      report.parameter_set.provenance = {{"mvemcal_version", kVersion},
-                                         {"command_line", command_line}};
-      WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
-      std::cout << report.text;
-      if (!report.not_validated.empty()) {
-        throw UntrustedResult(
-            fmt::format("not validated: {}", fmt::join(report.not_validated, ", ")));
-      }
-    });
-  }
-  {
-    struct ManifoldOptions {
-      std::string params, data, columns, out;
-    };
-    auto mo = std::make_shared<ManifoldOptions>();
-    CLI::App* m = fit->add_subcommand(
-        "manifold",
-        "Fit the manifold volume to a throttle-step log with the parameter set's throttle and ve");
-    m->add_option("--params", mo->params, "Parameter set JSON with throttle and ve (fit all)")
-        ->required();
-    m->add_option("--data", mo->data, "Throttle-step time series (time, angle, speed, Pm)")
-        ->required();
-    m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
-    m->add_option("--out", mo->out, "Fit result JSON")->required();
-    m->callback([mo, command_line]() {
-      const ParameterSet set = LoadParameterSet(mo->params);
-      ReadOptions read;
-      read.engine = &set.engine;
-      if (!mo->columns.empty()) read.column_map = LoadColumnMap(mo->columns);
-      read.required = {"time", "throttle_angle", "engine_speed", "manifold_pressure"};
-      read.use = "the manifold fit";
-      const DynoLog log = ReadDynoLog(mo->data, read);
-      FitResult result = FitManifoldVolume(log, Mvem::FromPartialParameterSet(set));
-      result.version = kVersion;
-      result.command_line = command_line;
-      WriteFileAtomically(mo->out, ToJson(result).dump(2) + "\n");
-      std::cout << Report(result);
-      ExitUntrustedUnlessConverged(result);
-    });
-  }
-  {
-    struct RotationalOptions {
-      std::string engine, data, columns, out;
-    };
-    auto ro = std::make_shared<RotationalOptions>();
-    CLI::App* m = fit->add_subcommand(
-        "rotational", "Fit the crankshaft inertia to a load-step log (speed, torque, load power)");
-    m->add_option("--engine", ro->engine, "engine.json")->required();
-    m->add_option("--data", ro->data, "Load-step time series")->required();
-    m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
-    m->add_option("--out", ro->out, "Fit result JSON")->required();
-    m->callback([ro, command_line]() {
-      const EngineSpec engine = LoadEngineSpec(ro->engine);
-      ReadOptions read;
-      read.engine = &engine;
-      if (!ro->columns.empty()) read.column_map = LoadColumnMap(ro->columns);
-      read.required = {"time", "engine_speed", "brake_torque", "load_power"};
-      read.use = "the crankshaft fit";
-      FitResult result = FitCrankshaftInertia(ReadDynoLog(ro->data, read));
-      result.version = kVersion;
-      result.command_line = command_line;
-      WriteFileAtomically(ro->out, ToJson(result).dump(2) + "\n");
-      std::cout << Report(result);
-      ExitUntrustedUnlessConverged(result);
-    });
-  }
-  {
-    struct FilmOptions {
-      std::string engine, data, columns, form = "fuel_film.aquino", fix, out;
-    };
-    auto fo = std::make_shared<FilmOptions>();
-    CLI::App* m = fit->add_subcommand(
-        "fuel_film",
-        "Fit a wall-wetting form to tip-in transients (time, air flow, injected fuel, lambda)");
-    m->add_option("--engine", fo->engine, "engine.json")->required();
-    m->add_option("--data", fo->data,
-                  "Time series with time, air_mass_flow, fuel_mass_flow (injected), lambda and "
-                  "what the form reads (throttle_angle, manifold_temperature; or engine_speed, "
-                  "manifold_pressure)")
-        ->required();
-    m->add_option("--columns", fo->columns, "Column map JSON for foreign column names");
-    m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
-        ->capture_default_str();
-    m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
-    m->add_option("--out", fo->out, "Fit result JSON")->required();
-    m->callback([fo, command_line]() {
-      const EngineSpec engine = LoadEngineSpec(fo->engine);
-      ReadOptions read;
-      read.engine = &engine;
-      if (!fo->columns.empty()) read.column_map = LoadColumnMap(fo->columns);
-      read.required = {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
-      read.use = "the fuel-film fit";
-      FuelFilmFitRequest request;
-      request.form = fo->form;
-      for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
-        request.fixed[name] = value;
-      }
-      FitResult result = FitFuelFilm(ReadDynoLog(fo->data, read), engine, request);
-      result.version = kVersion;
-      result.command_line = command_line;
-      WriteFileAtomically(fo->out, ToJson(result).dump(2) + "\n");
-      std::cout << Report(result);
-      ExitUntrustedUnlessConverged(result);
-    });
-  }
-  RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
-                  command_line);
-  RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
-  RegisterFitSlot(fit, "losses",
-                  "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "friction",
-                  "Fit a friction form (with pumping) to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "pumping",
-                  "Fit a pumping form (with friction) to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "thermal",
-                  "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",
-                  command_line);
+void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
+  struct ManifoldOptions {
+    std::string params, columns, out;
+    std::vector<std::string> data;
+  };
+  auto mo = std::make_shared<ManifoldOptions>();
+  CLI::App* m = fit->add_subcommand(
+      "manifold",
+      "Fit the manifold volume to a throttle-step log with the parameter set's throttle and ve");
+  m->add_option("--params", mo->params, "Parameter set JSON with throttle and ve (fit all)")
+      ->required();
+  m->add_option("--data", mo->data,
+                "Throttle-step time series (time, angle, speed, Pm); several: one volume over all")
+      ->required();
+  m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
+  m->add_option("--out", mo->out, "Fit result JSON")->required();
+  m->callback([mo, command_line]() {
+    const ParameterSet set = LoadParameterSet(mo->params);
+    ReadOptions read;
+    read.engine = &set.engine;
+    if (!mo->columns.empty()) read.column_map = LoadColumnMap(mo->columns);
+    read.required = {"time", "throttle_angle", "engine_speed", "manifold_pressure"};
+    read.use = "the manifold fit";
+    std::vector<DynoLog> logs;
+    for (const std::string& path : mo->data) logs.push_back(ReadDynoLog(path, read));
+    FitResult result = FitManifoldVolume(logs, Mvem::FromPartialParameterSet(set));
+    WriteFit(std::move(result), mo->out, command_line);
+  });
+}
+
+void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
+  struct RotationalOptions {
+    std::string engine, columns, out;
+    std::vector<std::string> data;
+  };
+  auto ro = std::make_shared<RotationalOptions>();
+  CLI::App* m = fit->add_subcommand(
+      "rotational", "Fit the crankshaft inertia to a load-step log (speed, torque, load power)");
+  m->add_option("--engine", ro->engine, "engine.json")->required();
+  m->add_option("--data", ro->data, "Load-step time series; several: their windows pooled")
+      ->required();
+  m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
+  m->add_option("--out", ro->out, "Fit result JSON")->required();
+  m->callback([ro, command_line]() {
+    const EngineSpec engine = LoadEngineSpec(ro->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!ro->columns.empty()) read.column_map = LoadColumnMap(ro->columns);
+    read.required = {"time", "engine_speed", "brake_torque", "load_power"};
+    read.use = "the crankshaft fit";
+    std::vector<DynoLog> logs;
+    for (const std::string& path : ro->data) logs.push_back(ReadDynoLog(path, read));
+    FitResult result = FitCrankshaftInertia(logs);
+    WriteFit(std::move(result), ro->out, command_line);
+  });
+}
+
+void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
+  struct FilmOptions {
+    std::string engine, data, columns, form = "fuel_film.aquino", fix, out;
+  };
+  auto fo = std::make_shared<FilmOptions>();
+  CLI::App* m = fit->add_subcommand(
+      "fuel_film",
+      "Fit a wall-wetting form to tip-in transients (time, air flow, injected fuel, lambda)");
+  m->add_option("--engine", fo->engine, "engine.json")->required();
+  m->add_option("--data", fo->data,
+                "Time series with time, air_mass_flow, fuel_mass_flow (injected), lambda and "
+                "what the form reads (throttle_angle, manifold_temperature; or engine_speed, "
+                "manifold_pressure)")
+      ->required();
+  m->add_option("--columns", fo->columns, "Column map JSON for foreign column names");
+  m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
+      ->capture_default_str();
+  m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
+  m->add_option("--out", fo->out, "Fit result JSON")->required();
+  m->callback([fo, command_line]() {
+    const EngineSpec engine = LoadEngineSpec(fo->engine);
+    ReadOptions read;
+    read.engine = &engine;
+    if (!fo->columns.empty()) read.column_map = LoadColumnMap(fo->columns);
+    read.required = {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
+    read.use = "the fuel-film fit";
+    FuelFilmFitRequest request;
+    request.form = fo->form;
+    for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
+      request.fixed[name] = value;
+    }
+    FitResult result = FitFuelFilm(ReadDynoLog(fo->data, read), engine, request);
+    WriteFit(std::move(result), fo->out, command_line);
+  });
+}
+
+void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
   auto o = std::make_shared<FitCustomOptions>();
   CLI::App* custom = fit->add_subcommand(
       "custom", "Fit any expression over named CSV columns, with exact derivatives");
@@ -506,12 +481,37 @@ void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
       throw InputError(fmt::format("--method: unknown '{}': expected lm or dogleg", o->method));
     }
     FitResult result = FitCustom(request);
-    result.version = kVersion;
-    result.command_line = command_line;
-    WriteFileAtomically(o->out, ToJson(result).dump(2) + "\n");
-    std::cout << Report(result);
-    ExitUntrustedUnlessConverged(result);
+    WriteFit(std::move(result), o->out, command_line);
   });
+}
+
+}  // namespace
+
+void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
+  CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
+  fit->require_subcommand(1);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/false);
+  RegisterFitThrottle(fit, command_line, /*pressure=*/true);
+  RegisterFitAll(fit, command_line);
+  RegisterFitManifold(fit, command_line);
+  RegisterFitRotational(fit, command_line);
+  RegisterFitFuelFilm(fit, command_line);
+  RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
+                  command_line);
+  RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
+  RegisterFitSlot(fit, "losses",
+                  "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "friction",
+                  "Fit a friction form (with pumping) to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "pumping",
+                  "Fit a pumping form (with friction) to motoring (fuel cut) brake torque",
+                  command_line);
+  RegisterFitSlot(fit, "thermal",
+                  "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",
+                  command_line);
+  RegisterFitCustom(fit, command_line);
 }
 
 }  // namespace mvemcal

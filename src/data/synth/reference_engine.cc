@@ -470,16 +470,12 @@ void WriteReferenceCampaign(const std::string& directory, uint64_t seed) {
   WriteCampaign(directory, seed, truth);
 }
 
-void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
-  const EngineSpec& e = truth.engine;
-  Random rng(seed);
-  auto write = [&](const std::string& name, const std::string& text) {
-    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
-    out << text;
-  };
+namespace {
 
+using Writer = std::function<void(const std::string& name, const std::string& text)>;
+
+void WriteThrottleSweeps(const TruthModel& truth, Random& rng, const Writer& write) {
+  const EngineSpec& e = truth.engine;
   // 1. Throttle sweep, chapter 6: 7 to 90 deg by 1 deg at four speeds, a table of steady
   // points (averaged by the cell: noise 0.3 % on flow, 0.1 kPa), with two gross outliers.
   std::string sweep = Header({"synthetic throttle sweep (thesis chapter 6), steady points "
@@ -531,7 +527,10 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
                        })
                 .dump(2) +
             "\n");
+}
 
+void WriteSpeedLoadMap(const TruthModel& truth, Random& rng, const Writer& write) {
+  const EngineSpec& e = truth.engine;
   // 2. Speed x load map, raw 10 Hz: 6 speeds x 7 throttle positions at lambda 1 and MBT, then
   // lambda 0.9 / 1.1 and spark -8 / +4 deg from MBT at 9 points.
   std::vector<MapPoint> map;
@@ -555,7 +554,9 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
   const GeneratedLog map_log =
       GenerateMapTimeSeries(truth, map, 2.0, 12.0, 10.0, true, &rng, "speed_load_map.csv");
   write(map_log.file_name, map_log.text);
+}
 
+void WriteMotoring(const TruthModel& truth, Random& rng, const Writer& write) {
   // 3. Motoring (fuel cut), raw 10 Hz: 1000-6000 rpm by 500 at three throttle angles.
   std::vector<MapPoint> motoring;
   for (int rpm = 1000; rpm <= 6000; rpm += 500) {
@@ -564,7 +565,9 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
   const GeneratedLog motoring_log =
       GenerateMapTimeSeries(truth, motoring, 2.0, 8.0, 10.0, false, &rng, "motoring.csv");
   write(motoring_log.file_name, motoring_log.text);
+}
 
+void WriteLoadCurve(const TruthModel& truth, Random& rng, const Writer& write) {
   // 4. Road-load curve: the dyno absorbs p6 n^3; at each throttle angle the speed settles where
   // brake power meets it. Steady points.
   std::string load = Header({"synthetic road-load curve: dyno absorbing p6 n^3, steady points",
@@ -581,7 +584,9 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
                         power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
   }
   write("load_curve.csv", load);
+}
 
+void WriteThrottleSteps(const TruthModel& truth, Random& rng, const Writer& write) {
   // 5. Throttle steps at 2500 rpm, 100 Hz: manifold filling dynamics.
   {
     std::vector<Command> steps;
@@ -608,7 +613,9 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     }
     write("throttle_steps.csv", text);
   }
+}
 
+void WriteLoadSteps(const TruthModel& truth, Random& rng, const Writer& write) {
   // 6. Load steps on the road-load dyno at a fixed 25 deg throttle, 50 Hz: crankshaft dynamics.
   {
     auto profile = [](double t) {
@@ -639,7 +646,9 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     }
     write("load_steps.csv", text);
   }
+}
 
+std::vector<std::string> WriteValidationRuns(const TruthModel& truth, Random& rng, const Writer& write) {
   // 7. Validation runs, 10 Hz: the thesis' chapter-6 scenario driven on the truth engine by
   // the cell's own speed controller on a road-load dyno (p6 n^3): 2000 rpm, a setpoint step
   // at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of load at 100 s, 120 s; the sensors and
@@ -668,7 +677,11 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     validation_files.push_back(fmt::format("chapter6_{:g}rpm.csv", rpm));
     write(validation_files.back(), text);
   }
+  return validation_files;
+}
 
+void WriteDriveCycle(const TruthModel& truth, Random& rng, const Writer& write,
+                     std::vector<std::string>* validation_files) {
   // 8. A drive-cycle-like validation run, 10 Hz, 160 s: the speed setpoint ramps between
   // 2000 and 4800 rpm while the dyno's extra load swings between 0 and 5 kW with it, the same
   // cell controller and sensors. It names no scenario: `validate` replays its setpoint and
@@ -705,11 +718,79 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
          "throttle, 10 Hz",
          "replay: speed", "generator: mvemcal generate-dataset (truth in truth.json)"},
         &rng);
-    validation_files.push_back("drive_cycle.csv");
-    write(validation_files.back(), text);
+    validation_files->push_back("drive_cycle.csv");
+    write(validation_files->back(), text);
   }
+}
 
-  // engine.json, manifest, truth.
+// engine.json, manifest.json (with the validation runs), truth.json and README.md.
+// README.md: the campaign, its logs and the truth's equations with their coefficients.
+void WriteDatasetReadme(const TruthModel& truth, uint64_t seed, const Writer& write) {
+  write("README.md",
+        fmt::format(R"(# reference-engine: a synthetic dyno campaign
+
+**These data are synthetic.** No engine was measured. They were written by
+`mvemcal generate-dataset --out datasets/reference-engine --seed {seed}` from a known truth
+model, so every fitted number can be checked against the truth below (and `truth.json`).
+Rerunning the command reproduces every file byte for byte; a test checks that.
+
+The engine is the thesis' chapter-6 engine: 4 cylinders, bore 85 mm, stroke 100 mm
+(2.27 L), compression ratio 9.8, throttle bore 64 mm with an 8 mm pin, closed at 7 deg and
+wide open at 90 deg, manifold 4 L, gasoline (43 MJ/kg, 14.67), ambient 100 kPa and 298 K.
+
+## The truth (richer than every candidate form)
+
+- Throttle: the physical Moskwa area (4.4-4.6) plus a leakage area of {leak:g} m^2, a
+  discharge coefficient rising with the opening,
+  C_d = {cd0:g} + {cdg:g} (1 - exp(-(phi - 7 deg) / {cds:g} deg)), and isentropic compressible
+  flow (4.8, gamma 1.4) from 100 kPa, 298 K. Not a product M_thr g(phi) f(Pm/P0).
+- Volumetric efficiency over speed n [krpm] and pressure pm [bar]:
+  ({vp:g} - {vc:g} (n - {vn:g})^2)(1 - {vr:g} exp(-pm / {vrb:g})) + {vrip:g} sin(2 pi n / {vrk:g} + 0.6),
+  a tuning ripple no regression of the literature has. Manifold temperature {tm:g} K.
+- Indicated efficiency: {eta:g} (1 - 0.30 n^-0.85)(0.90 + 0.22 pm - 0.12 pm^2)
+  (1 - k (lambda - 1.05)^2)(1 - 0.0004 (spark - mbt)^2), k = 1.6 rich and 0.8 lean,
+  mbt = 12 + 5 n - 10 pm [deg].
+- Friction: FMEP = {f0:g} + {f1:g} n + {f2:g} n^2 bar, P = FMEP V_d n_rev / 2.
+- Pumping: (P_exh - Pm) V_d n_rev / 2 with P_exh = P0 + {bp:g} Pa (m_e / 0.08 kg/s)^2.
+- Dyno road load p6 n^3 with p6 = {p6:g} kW/krpm^3; crankshaft inertia {inertia:g} kg*m^2.
+- Sensors: noise of 1 % on air flow, 0.3 kPa on pressure, 5 rpm on speed, 0.4 N*m on torque,
+  0.005 on lambda, 0.2 deg on spark; 0.4 % of flow samples are gross outliers (+/- 15 %); the
+  flow meter lags by a first-order 0.25 s, the throttle actuator by 0.03 s. Tables of steady
+  points are averaged by the cell (0.3 % on flow, 0.1 kPa), with two outliers (+8 % flow) in
+  the sweep, at data rows 58 and 204.
+
+## The logs
+
+| file | kind | what it holds | feeds |
+|---|---|---|---|
+| throttle_sweep.csv | steady points | 7 to 90 deg by 1 deg at 1500, 2500, 3500, 4500 rpm (the seed's chapter-6 sweep) | throttle, pressure |
+| throttle_sweep_liu.csv | steady points | the same points with foreign names and units (N in rev/s, alpha as a fraction, pressures in Pa, flow in kg/s), a quoted comment column; map in throttle_sweep_liu.columns.json | throttle, pressure |
+| speed_load_map.csv | raw 10 Hz time series | 6 speeds (1000-6000 rpm) x 7 throttle positions at lambda 1 and MBT, then lambda 0.9 / 1.1 and spark -8 / +4 deg from MBT at 9 points; 2 s ramps, 12 s holds | ve, thermal, friction, pumping (jointly) |
+| motoring.csv | raw 10 Hz time series, fuel cut | 1000-6000 rpm by 500 at 10, 30 and 90 deg; brake torque < 0 | friction, pumping |
+| load_curve.csv | steady points | road-load dyno: speed settles where brake power meets p6 n^3, 10 throttle angles | load |
+| throttle_steps.csv | 100 Hz time series | throttle steps 10-25-15-40-12-70 deg every 5 s at 2500 rpm | manifold dynamics |
+| load_steps.csv | 50 Hz time series | road-load dyno at 25 deg with load-torque steps 0-20-0-35-10 N*m every 8 s | crankshaft dynamics |
+| chapter6_3000rpm.csv ... chapter6_5000rpm.csv | 10 Hz time series | the thesis' chapter-6 scenario on the truth engine: 2000 rpm, a speed setpoint step at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of dyno load at 100 s, 120 s; the cell's PI speed controller (0.03 deg/rpm, 0.03 deg/(rpm s)) on the throttle, road-load dyno p6 n^3 | validation (table 6.1, transient errors) |
+| drive_cycle.csv | 10 Hz time series | a drive-cycle-like run, 160 s: the speed setpoint (logged) ramps between 2000 and 4800 rpm while the extra dyno load swings 0-5 kW, the same cell controller and road-load dyno | validation (replayed: its setpoint and measured load drive the model) |
+
+`manifest.json` says which log feeds which slot; `mvemcal inspect LOG --engine engine.json`
+shows the columns, ranges, steady-state windows and the slots each log can feed.
+)",
+                    fmt::arg("seed", seed), fmt::arg("leak", truth.leak_area),
+                    fmt::arg("cd0", truth.cd_closed), fmt::arg("cdg", truth.cd_gain),
+                    fmt::arg("cds", truth.cd_scale_deg), fmt::arg("vp", truth.ve_peak),
+                    fmt::arg("vc", truth.ve_curvature), fmt::arg("vn", truth.ve_peak_krpm),
+                    fmt::arg("vr", truth.ve_residual), fmt::arg("vrb", truth.ve_residual_bar),
+                    fmt::arg("vrip", truth.ve_ripple), fmt::arg("vrk", truth.ve_ripple_krpm),
+                    fmt::arg("tm", truth.manifold_temperature), fmt::arg("eta", truth.eta_max),
+                    fmt::arg("f0", truth.fmep0_bar), fmt::arg("f1", truth.fmep1_bar),
+                    fmt::arg("f2", truth.fmep2_bar), fmt::arg("bp", truth.backpressure_pa),
+                    fmt::arg("p6", truth.p6), fmt::arg("inertia", truth.inertia)));
+}
+
+void WriteDescription(const TruthModel& truth, uint64_t seed,
+                      const std::vector<std::string>& validation_files, const Writer& write) {
+  const EngineSpec& e = truth.engine;
   nlohmann::json engine = EngineSpecToJson(e);
   write("engine.json", engine.dump(2) + "\n");
   const nlohmann::json manifest = {
@@ -785,66 +866,29 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
         {"flow_sensor_lag_s", 0.25},
         {"throttle_actuator_lag_s", 0.03}}}};
   write("truth.json", truth_json.dump(2) + "\n");
-  write("README.md",
-        fmt::format(R"(# reference-engine: a synthetic dyno campaign
+  WriteDatasetReadme(truth, seed, write);
+}
 
-**These data are synthetic.** No engine was measured. They were written by
-`mvemcal generate-dataset --out datasets/reference-engine --seed {seed}` from a known truth
-model, so every fitted number can be checked against the truth below (and `truth.json`).
-Rerunning the command reproduces every file byte for byte; a test checks that.
+}  // namespace
 
-The engine is the thesis' chapter-6 engine: 4 cylinders, bore 85 mm, stroke 100 mm
-(2.27 L), compression ratio 9.8, throttle bore 64 mm with an 8 mm pin, closed at 7 deg and
-wide open at 90 deg, manifold 4 L, gasoline (43 MJ/kg, 14.67), ambient 100 kPa and 298 K.
-
-## The truth (richer than every candidate form)
-
-- Throttle: the physical Moskwa area (4.4-4.6) plus a leakage area of {leak:g} m^2, a
-  discharge coefficient rising with the opening,
-  C_d = {cd0:g} + {cdg:g} (1 - exp(-(phi - 7 deg) / {cds:g} deg)), and isentropic compressible
-  flow (4.8, gamma 1.4) from 100 kPa, 298 K. Not a product M_thr g(phi) f(Pm/P0).
-- Volumetric efficiency over speed n [krpm] and pressure pm [bar]:
-  ({vp:g} - {vc:g} (n - {vn:g})^2)(1 - {vr:g} exp(-pm / {vrb:g})) + {vrip:g} sin(2 pi n / {vrk:g} + 0.6),
-  a tuning ripple no regression of the literature has. Manifold temperature {tm:g} K.
-- Indicated efficiency: {eta:g} (1 - 0.30 n^-0.85)(0.90 + 0.22 pm - 0.12 pm^2)
-  (1 - k (lambda - 1.05)^2)(1 - 0.0004 (spark - mbt)^2), k = 1.6 rich and 0.8 lean,
-  mbt = 12 + 5 n - 10 pm [deg].
-- Friction: FMEP = {f0:g} + {f1:g} n + {f2:g} n^2 bar, P = FMEP V_d n_rev / 2.
-- Pumping: (P_exh - Pm) V_d n_rev / 2 with P_exh = P0 + {bp:g} Pa (m_e / 0.08 kg/s)^2.
-- Dyno road load p6 n^3 with p6 = {p6:g} kW/krpm^3; crankshaft inertia {inertia:g} kg*m^2.
-- Sensors: noise of 1 % on air flow, 0.3 kPa on pressure, 5 rpm on speed, 0.4 N*m on torque,
-  0.005 on lambda, 0.2 deg on spark; 0.4 % of flow samples are gross outliers (+/- 15 %); the
-  flow meter lags by a first-order 0.25 s, the throttle actuator by 0.03 s. Tables of steady
-  points are averaged by the cell (0.3 % on flow, 0.1 kPa), with two outliers (+8 % flow) in
-  the sweep, at data rows 58 and 204.
-
-## The logs
-
-| file | kind | what it holds | feeds |
-|---|---|---|---|
-| throttle_sweep.csv | steady points | 7 to 90 deg by 1 deg at 1500, 2500, 3500, 4500 rpm (the seed's chapter-6 sweep) | throttle, pressure |
-| throttle_sweep_liu.csv | steady points | the same points with foreign names and units (N in rev/s, alpha as a fraction, pressures in Pa, flow in kg/s), a quoted comment column; map in throttle_sweep_liu.columns.json | throttle, pressure |
-| speed_load_map.csv | raw 10 Hz time series | 6 speeds (1000-6000 rpm) x 7 throttle positions at lambda 1 and MBT, then lambda 0.9 / 1.1 and spark -8 / +4 deg from MBT at 9 points; 2 s ramps, 12 s holds | ve, thermal, friction, pumping (jointly) |
-| motoring.csv | raw 10 Hz time series, fuel cut | 1000-6000 rpm by 500 at 10, 30 and 90 deg; brake torque < 0 | friction, pumping |
-| load_curve.csv | steady points | road-load dyno: speed settles where brake power meets p6 n^3, 10 throttle angles | load |
-| throttle_steps.csv | 100 Hz time series | throttle steps 10-25-15-40-12-70 deg every 5 s at 2500 rpm | manifold dynamics |
-| load_steps.csv | 50 Hz time series | road-load dyno at 25 deg with load-torque steps 0-20-0-35-10 N*m every 8 s | crankshaft dynamics |
-| chapter6_3000rpm.csv ... chapter6_5000rpm.csv | 10 Hz time series | the thesis' chapter-6 scenario on the truth engine: 2000 rpm, a speed setpoint step at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of dyno load at 100 s, 120 s; the cell's PI speed controller (0.03 deg/rpm, 0.03 deg/(rpm s)) on the throttle, road-load dyno p6 n^3 | validation (table 6.1, transient errors) |
-| drive_cycle.csv | 10 Hz time series | a drive-cycle-like run, 160 s: the speed setpoint (logged) ramps between 2000 and 4800 rpm while the extra dyno load swings 0-5 kW, the same cell controller and road-load dyno | validation (replayed: its setpoint and measured load drive the model) |
-
-`manifest.json` says which log feeds which slot; `mvemcal inspect LOG --engine engine.json`
-shows the columns, ranges, steady-state windows and the slots each log can feed.
-)",
-                    fmt::arg("seed", seed), fmt::arg("leak", truth.leak_area),
-                    fmt::arg("cd0", truth.cd_closed), fmt::arg("cdg", truth.cd_gain),
-                    fmt::arg("cds", truth.cd_scale_deg), fmt::arg("vp", truth.ve_peak),
-                    fmt::arg("vc", truth.ve_curvature), fmt::arg("vn", truth.ve_peak_krpm),
-                    fmt::arg("vr", truth.ve_residual), fmt::arg("vrb", truth.ve_residual_bar),
-                    fmt::arg("vrip", truth.ve_ripple), fmt::arg("vrk", truth.ve_ripple_krpm),
-                    fmt::arg("tm", truth.manifold_temperature), fmt::arg("eta", truth.eta_max),
-                    fmt::arg("f0", truth.fmep0_bar), fmt::arg("f1", truth.fmep1_bar),
-                    fmt::arg("f2", truth.fmep2_bar), fmt::arg("bp", truth.backpressure_pa),
-                    fmt::arg("p6", truth.p6), fmt::arg("inertia", truth.inertia)));
+void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  Random rng(seed);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
+    out << text;
+  };
+  // In this order: each log draws its noise from the one generator after the one before.
+  WriteThrottleSweeps(truth, rng, write);
+  WriteSpeedLoadMap(truth, rng, write);
+  WriteMotoring(truth, rng, write);
+  WriteLoadCurve(truth, rng, write);
+  WriteThrottleSteps(truth, rng, write);
+  WriteLoadSteps(truth, rng, write);
+  std::vector<std::string> validation_files = WriteValidationRuns(truth, rng, write);
+  WriteDriveCycle(truth, rng, write, &validation_files);
+  WriteDescription(truth, seed, validation_files, write);
 }
 
 }  // namespace mvemcal::synth

@@ -19,6 +19,11 @@
 namespace mvemcal {
 namespace {
 
+// The compared slots, in the order they are compared (pressure after throttle: it is ranked
+// with the chosen g; thermal after friction and pumping: it fits their chosen forms).
+constexpr const char* kComparedSlots[] = {"throttle", "pressure", "ve",  "friction",
+                                          "pumping",  "thermal",  "load"};
+
 // No unidentified direction: every free parameter has a standard error (a rank-deficient fit
 // leaves the ones an undetermined combination involves without). Not fit.rank against the
 // parameter count: a normalised g has one parameter set by g(open) = 1, outside the rank.
@@ -99,6 +104,64 @@ void ChooseByUser(const std::string& id, SlotChoice* c) {
       fmt::format("--form {}={}: not among the converged candidates of {}", c->slot, id, c->slot));
 }
 
+// --form SLOT=ID names a compared slot.
+void CheckChosenSlots(const std::map<std::string, std::string>& chosen) {
+  for (const auto& [slot, id] : chosen) {
+    if (std::find(std::begin(kComparedSlots), std::end(kComparedSlots), slot) ==
+        std::end(kComparedSlots)) {
+      throw InputError(
+          fmt::format("--form {}={}: unknown slot '{}': expected throttle, "
+                      "pressure, ve, friction, pumping, thermal or load",
+                      slot, id, slot));
+    }
+  }
+}
+
+// Every log the manifest lists for the slot, each set of measurements once (the bundled
+// campaign's second throttle log is the first one's points in foreign names; each twin a
+// warning when `warnings` is given); the thermal problem takes the motoring logs too (the
+// losses: one problem).
+std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
+                              std::vector<std::string>* warnings) {
+  const std::string feed = slot == "pressure" ? "throttle" : slot;
+  std::vector<std::string> twins;
+  std::vector<DynoLog> logs = d.DistinctLogsFor(feed, warnings != nullptr ? &twins : nullptr);
+  if (warnings != nullptr) warnings->insert(warnings->end(), twins.begin(), twins.end());
+  if (feed == "thermal") {
+    for (const DynoLog& m : d.LogsFor("friction")) {
+      const bool listed = std::any_of(logs.begin(), logs.end(),
+                                      [&](const DynoLog& l) { return l.path == m.path; });
+      if (IsMotoring(m) && !listed) logs.push_back(m);
+    }
+  }
+  return logs;
+}
+
+// The candidates that compare a known choice: the throttle's G*F as it is; a composite of
+// the other slots with its parts (each comparison lists the forms of its own slot: eta_i-F-P,
+// F+P).
+std::vector<std::string> FormsOfChoice(const std::string& id, const std::string& feed) {
+  std::vector<std::string> forms = {id};
+  if (feed == "throttle") return forms;
+  for (const std::string& part : SplitFormId(id, '-')) {
+    for (const std::string& p : SplitFormId(part, '+')) forms.push_back(p);
+  }
+  return forms;
+}
+
+// What the next comparisons take from a choice: the pressure slot is ranked with the chosen
+// g, the thermal slot fits the chosen friction and pumping forms.
+void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
+  const CandidateScore* p = choice.picked();
+  if (p == nullptr) return;
+  const std::string& id = p->id;
+  if (choice.slot == "throttle" && id.rfind("cd.", 0) != 0) {
+    selection->pressure_g_form = PartOf(id, '*', 0);
+  }
+  if (choice.slot == "friction") selection->friction_form = PartOf(id, '+', 0);
+  if (choice.slot == "pumping") selection->pumping_form = PartOf(id, '+', 1);
+}
+
 }  // namespace
 
 ParameterSet Calibration::ToParameterSet(const EngineSpec& engine,
@@ -130,16 +193,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   auto progress = [&](double f, const std::string& what) {
     if (o.progress) o.progress(f, what);
   };
-  static const char* kSlots[] = {"throttle", "pressure", "ve",  "friction",
-                                 "pumping",  "thermal",  "load"};
-  for (const auto& [slot, id] : o.chosen) {
-    if (std::find(std::begin(kSlots), std::end(kSlots), slot) == std::end(kSlots)) {
-      throw InputError(
-          fmt::format("--form {}={}: unknown slot '{}': expected throttle, "
-                      "pressure, ve, friction, pumping, thermal or load",
-                      slot, id, slot));
-    }
-  }
+  CheckChosenSlots(o.chosen);
   CompareOptions copts;
   copts.folds = o.folds;
   copts.seed = o.seed;
@@ -151,34 +205,16 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     cal.fits[slot] = std::move(fit);
   };
   double step = 0.0;
-  for (const char* slot : kSlots) {
+  for (const char* slot : kComparedSlots) {
     progress(0.9 * step++ / 7.0, std::string("compare ") + slot);
     const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
     if (d.by_slot.count(feed) == 0) continue;
-    // Every log the manifest lists for the slot, each set of measurements once (the
-    // bundled campaign's second throttle log is the first one's points in foreign names).
-    std::vector<std::string> twins;
-    std::vector<DynoLog> logs = d.DistinctLogsFor(feed, slot == std::string("pressure") ? nullptr : &twins);
-    cal.warnings.insert(cal.warnings.end(), twins.begin(), twins.end());
-    // The thermal problem takes the motoring logs too (the losses: one problem).
-    if (feed == "thermal") {
-      for (const DynoLog& m : d.LogsFor("friction")) {
-        const bool listed = std::any_of(logs.begin(), logs.end(),
-                                        [&](const DynoLog& l) { return l.path == m.path; });
-        if (IsMotoring(m) && !listed) logs.push_back(m);
-      }
-    }
+    const std::vector<DynoLog> logs =
+        SlotLogs(d, slot, std::string(slot) == "pressure" ? nullptr : &cal.warnings);
     if (o.only_chosen) {
       const auto it = o.chosen.find(slot);
       if (it == o.chosen.end()) continue;
-      // The throttle's G*F as it is; a composite of the other slots by its parts (each
-      // comparison lists the forms of its own slot: eta_i-F-P, F+P).
-      selection.forms = {it->second};
-      if (feed != "throttle") {
-        for (const std::string& part : SplitFormId(it->second, '-')) {
-          for (const std::string& p : SplitFormId(part, '+')) selection.forms.push_back(p);
-        }
-      }
+      selection.forms = FormsOfChoice(it->second, feed);
     }
     SlotChoice choice;
     choice.slot = slot;
@@ -200,16 +236,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
                       "check; using {}",
                       slot, choice.picked()->id));
     }
-    // What the next comparisons take from this choice: the pressure slot is ranked with the
-    // chosen g, the thermal slot fits the chosen friction and pumping forms.
-    if (const CandidateScore* p = choice.picked()) {
-      const std::string& id = p->id;
-      if (choice.slot == "throttle" && id.rfind("cd.", 0) != 0) {
-        selection.pressure_g_form = PartOf(id, '*', 0);
-      }
-      if (choice.slot == "friction") selection.friction_form = PartOf(id, '+', 0);
-      if (choice.slot == "pumping") selection.pumping_form = PartOf(id, '+', 1);
-    }
+    CarryChoice(choice, &selection);
     cal.slots.push_back(std::move(choice));
   }
 

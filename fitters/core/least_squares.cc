@@ -2,7 +2,6 @@
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
-#include <glog/logging.h>
 
 #include <algorithm>
 #include <boost/math/distributions/fisher_f.hpp>
@@ -478,90 +477,179 @@ void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, doub
   StatisticsFromR(R, scale, rss, tss, n, specs, values, options, result);
 }
 
+namespace {
+
+// --multistart: NLopt's MLSL over the bounds of the free parameters, its best point the
+// start of the local solve (x); the note for the solver summary.
+std::string GlobalSearch(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                         const LeastSquaresOptions& options, std::vector<double>* point) {
+  std::vector<double>& x = *point;
+  const size_t n = model.rows();
+  std::vector<size_t> free;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (specs[j].fixed) continue;
+    if (!std::isfinite(specs[j].lower) || !std::isfinite(specs[j].upper)) {
+      throw InputError(
+          fmt::format("--multistart searches within the bounds: give {} finite "
+                      "bounds (--bound {}=LOW:HIGH)",
+                      specs[j].name, specs[j].name));
+    }
+    free.push_back(j);
+  }
+  if (!free.empty()) {
+    struct Context {
+      const RowModel* model;
+      std::vector<double> point;
+      const std::vector<size_t>* free;
+      std::vector<double> f;
+      const ProgressCallback* progress;
+      int evaluations;
+      int budget;
+    } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0,
+        200 * options.multistart};
+    auto cost = [](unsigned, const double* z, double*, void* data) -> double {
+      Context* c = static_cast<Context*>(data);
+      if (++c->evaluations % 64 == 0 && *c->progress) {
+        (*c->progress)(static_cast<double>(c->evaluations) / c->budget, "global search");
+      }
+      for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
+      c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());
+      double sum = 0.0;
+      for (size_t i = 0; i < c->f.size(); ++i) {
+        const double r = c->model->observed(i) - c->f[i];
+        sum += c->model->weight(i) * r * r;
+      }
+      return std::isfinite(sum) ? sum : std::numeric_limits<double>::max();
+    };
+    nlopt::srand(options.seed);
+    nlopt::opt global(nlopt::GN_MLSL_LDS, static_cast<unsigned>(free.size()));
+    nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(free.size()));
+    local.set_xtol_rel(1e-8);
+    local.set_maxeval(200);
+    global.set_local_optimizer(local);
+    std::vector<double> lo, hi, z;
+    for (size_t j : free) {
+      lo.push_back(specs[j].lower);
+      hi.push_back(specs[j].upper);
+      z.push_back(std::clamp(specs[j].start, specs[j].lower, specs[j].upper));
+    }
+    global.set_lower_bounds(lo);
+    global.set_upper_bounds(hi);
+    global.set_min_objective(cost, &ctx);
+    global.set_maxeval(200 * options.multistart);
+    double best = 0.0;
+    try {
+      global.optimize(z, best);
+    } catch (const std::exception&) {
+      // NLopt signals a reached budget or a roundoff stop by throwing in some versions;
+      // the best point found so far is in z either way.
+    }
+    for (size_t k = 0; k < free.size(); ++k) x[free[k]] = z[k];
+    return fmt::format(" (global search: NLopt MLSL, {} evaluations, seed {})",
+                       200 * options.multistart, options.seed);
+  }
+  return "";
+}
+
+// The damped restart is for a solve that did not converge or ran into a flat region (an
+// exponential rate run off to infinity: determined at the start, undetermined at the end).
+// Parameters the Jacobian leaves undetermined already where the solve started are the
+// form's own deficiency on these data (an over-parameterised eta_i whose terms the data
+// cannot separate): when the end has the start's rank and leaves no other parameter
+// undetermined, a restart is skipped (it would solve the same flat problem again).
+bool NeedsRestart(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                  const LeastSquaresOptions& options, const std::vector<double>& first_start,
+                  const FitResult& result) {
+  const int k_free = static_cast<int>(
+      std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
+  if (!result.converged) return true;
+  if (result.rank >= k_free) return false;
+  FitResult at_start;
+  FillStatistics(model, specs, first_start, options, &at_start);
+  if (result.rank < at_start.rank) return true;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (specs[j].fixed) continue;
+    if (!std::isfinite(result.params[j].std_error) && std::isfinite(at_start.params[j].std_error)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// --profile: profile-likelihood 95 % intervals, each parameter held and the others refitted
+// from the best point, the edge where the RSS rises to RSS (1 + F(0.95; 1, n-k) / (n-k)).
+void ProfileIntervals(const RowModel& model, const std::vector<ParameterSpec>& specs,
+                      const LeastSquaresOptions& options, const std::vector<double>& best_x,
+                      FitResult* out) {
+  FitResult& result = *out;
+  const int k_free = static_cast<int>(
+      std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
+  if (options.loss != "none") {
+    result.warnings.push_back("profile intervals are computed for plain least squares only");
+  } else if (result.rank == k_free && result.stats.n > result.stats.k) {
+    const double dof = static_cast<double>(result.stats.n - result.stats.k);
+    const boost::math::fisher_f_distribution<double> F(1.0, dof);
+    const double threshold = result.stats.rss * (1.0 + boost::math::quantile(F, 0.95) / dof);
+    LeastSquaresOptions inner = options;
+    inner.multistart = 0;
+    for (size_t j = 0; j < specs.size(); ++j) {
+      ParameterEstimate& e = result.params[j];
+      if (e.fixed || !std::isfinite(e.std_error) || e.std_error <= 0) continue;
+      std::vector<ParameterSpec> held = specs;
+      held[j].fixed = true;
+      auto profile_rss = [&](double v) {
+        std::vector<double> point = best_x;
+        point[j] = v;
+        held[j].start = v;
+        const ceres::Solver::Summary s =
+            SolveOnce(model, held, inner, &point, options.initial_trust_region_radius);
+        return 2.0 * s.final_cost;
+      };
+      for (int side : {-1, 1}) {
+        const double bound = side < 0 ? specs[j].lower : specs[j].upper;
+        double inside = e.value;
+        double outside = std::numeric_limits<double>::quiet_NaN();
+        for (double m = 1.0; m <= 64.0; m *= 2.0) {
+          double v = e.value + side * m * e.std_error;
+          if (std::isfinite(bound) && side * (v - bound) > 0) v = bound;
+          if (profile_rss(v) > threshold) {
+            outside = v;
+            break;
+          }
+          inside = v;
+          if (std::isfinite(bound) && v == bound) break;
+        }
+        double edge = inside;
+        if (std::isfinite(outside)) {
+          for (int it = 0; it < 30; ++it) {
+            const double mid = 0.5 * (inside + outside);
+            (profile_rss(mid) > threshold ? outside : inside) = mid;
+          }
+          edge = 0.5 * (inside + outside);
+        }
+        (side < 0 ? e.profile_low : e.profile_high) = edge;
+      }
+    }
+  } else {
+    result.warnings.push_back(
+        "no profile intervals: the fit is rank deficient or has no "
+        "degrees of freedom");
+  }
+}
+
+}  // namespace
+
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& specs,
                           const LeastSquaresOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  // Ceres reports non-finite trial points through glog warnings on stderr; a trial step into
-  // overflow is routine for a trust-region method and the command line owns stderr.
-  static const bool quiet = [] {
-    FLAGS_minloglevel = google::GLOG_ERROR;
-    return true;
-  }();
-  (void)quiet;
   if (specs.size() != model.num_params()) {
     throw std::invalid_argument("FitLeastSquares: parameter count mismatch");
   }
   std::vector<double> x;
   for (const ParameterSpec& p : specs) x.push_back(p.start);
-  const size_t n = model.rows();
-  std::string global_note;
-  if (options.multistart > 0) {
-    std::vector<size_t> free;
-    for (size_t j = 0; j < specs.size(); ++j) {
-      if (specs[j].fixed) continue;
-      if (!std::isfinite(specs[j].lower) || !std::isfinite(specs[j].upper)) {
-        throw InputError(
-            fmt::format("--multistart searches within the bounds: give {} finite "
-                        "bounds (--bound {}=LOW:HIGH)",
-                        specs[j].name, specs[j].name));
-      }
-      free.push_back(j);
-    }
-    if (!free.empty()) {
-      struct Context {
-        const RowModel* model;
-        std::vector<double> point;
-        const std::vector<size_t>* free;
-        std::vector<double> f;
-        const ProgressCallback* progress;
-        int evaluations;
-        int budget;
-      } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0,
-          200 * options.multistart};
-      auto cost = [](unsigned, const double* z, double*, void* data) -> double {
-        Context* c = static_cast<Context*>(data);
-        if (++c->evaluations % 64 == 0 && *c->progress) {
-          (*c->progress)(static_cast<double>(c->evaluations) / c->budget, "global search");
-        }
-        for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
-        c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());
-        double sum = 0.0;
-        for (size_t i = 0; i < c->f.size(); ++i) {
-          const double r = c->model->observed(i) - c->f[i];
-          sum += c->model->weight(i) * r * r;
-        }
-        return std::isfinite(sum) ? sum : std::numeric_limits<double>::max();
-      };
-      nlopt::srand(options.seed);
-      nlopt::opt global(nlopt::GN_MLSL_LDS, static_cast<unsigned>(free.size()));
-      nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(free.size()));
-      local.set_xtol_rel(1e-8);
-      local.set_maxeval(200);
-      global.set_local_optimizer(local);
-      std::vector<double> lo, hi, z;
-      for (size_t j : free) {
-        lo.push_back(specs[j].lower);
-        hi.push_back(specs[j].upper);
-        z.push_back(std::clamp(specs[j].start, specs[j].lower, specs[j].upper));
-      }
-      global.set_lower_bounds(lo);
-      global.set_upper_bounds(hi);
-      global.set_min_objective(cost, &ctx);
-      global.set_maxeval(200 * options.multistart);
-      double best = 0.0;
-      try {
-        global.optimize(z, best);
-      } catch (const std::exception&) {
-        // NLopt signals a reached budget or a roundoff stop by throwing in some versions;
-        // the best point found so far is in z either way.
-      }
-      for (size_t k = 0; k < free.size(); ++k) x[free[k]] = z[k];
-      global_note = fmt::format(" (global search: NLopt MLSL, {} evaluations, seed {})",
-                                200 * options.multistart, options.seed);
-    }
-  }
-
+  const std::string global_note =
+      options.multistart > 0 ? GlobalSearch(model, specs, options, &x) : std::string();
   auto solve = [&](std::vector<double>* point, double radius) {
     return SolveOnce(model, specs, options, point, radius);
   };
@@ -581,27 +669,9 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   FitResult result = finish(x, summary);
   result.solver_summary += global_note;
   std::vector<double> best_x = x;
-  const int k_free = static_cast<int>(
-      std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
-  // The damped restart is for a solve that did not converge or ran into a flat region (an
-  // exponential rate run off to infinity: determined at the start, undetermined at the end).
-  // Parameters the Jacobian leaves undetermined already where the solve started are the
-  // form's own deficiency on these data (an over-parameterised eta_i whose terms the data
-  // cannot separate): when the end has the start's rank and leaves no other parameter
-  // undetermined, a restart is skipped (it would solve the same flat problem again).
   std::vector<double> start;
   for (const ParameterSpec& p : specs) start.push_back(p.start);
-  bool restart = !result.converged;
-  if (!restart && result.rank < k_free) {
-    FitResult at_start;
-    FillStatistics(model, specs, first_start, options, &at_start);
-    restart = result.rank < at_start.rank;
-    for (size_t j = 0; j < specs.size() && !restart; ++j) {
-      if (specs[j].fixed) continue;
-      restart = !std::isfinite(result.params[j].std_error) &&
-                std::isfinite(at_start.params[j].std_error);
-    }
-  }
+  const bool restart = NeedsRestart(model, specs, options, first_start, result);
   if (options.conservative_trust_region_radius > 0 && restart) {
     std::vector<double> retry = start;
     const ceres::Solver::Summary second = solve(&retry, options.conservative_trust_region_radius);
@@ -612,59 +682,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
       result.solver_summary += " (after a restart with a damped initial trust region)";
     }
   }
-  if (options.profile) {
-    if (options.loss != "none") {
-      result.warnings.push_back("profile intervals are computed for plain least squares only");
-    } else if (result.rank == k_free && result.stats.n > result.stats.k) {
-      const double dof = static_cast<double>(result.stats.n - result.stats.k);
-      const boost::math::fisher_f_distribution<double> F(1.0, dof);
-      const double threshold = result.stats.rss * (1.0 + boost::math::quantile(F, 0.95) / dof);
-      LeastSquaresOptions inner = options;
-      inner.multistart = 0;
-      for (size_t j = 0; j < specs.size(); ++j) {
-        ParameterEstimate& e = result.params[j];
-        if (e.fixed || !std::isfinite(e.std_error) || e.std_error <= 0) continue;
-        std::vector<ParameterSpec> held = specs;
-        held[j].fixed = true;
-        auto profile_rss = [&](double v) {
-          std::vector<double> point = best_x;
-          point[j] = v;
-          held[j].start = v;
-          const ceres::Solver::Summary s =
-              SolveOnce(model, held, inner, &point, options.initial_trust_region_radius);
-          return 2.0 * s.final_cost;
-        };
-        for (int side : {-1, 1}) {
-          const double bound = side < 0 ? specs[j].lower : specs[j].upper;
-          double inside = e.value;
-          double outside = std::numeric_limits<double>::quiet_NaN();
-          for (double m = 1.0; m <= 64.0; m *= 2.0) {
-            double v = e.value + side * m * e.std_error;
-            if (std::isfinite(bound) && side * (v - bound) > 0) v = bound;
-            if (profile_rss(v) > threshold) {
-              outside = v;
-              break;
-            }
-            inside = v;
-            if (std::isfinite(bound) && v == bound) break;
-          }
-          double edge = inside;
-          if (std::isfinite(outside)) {
-            for (int it = 0; it < 30; ++it) {
-              const double mid = 0.5 * (inside + outside);
-              (profile_rss(mid) > threshold ? outside : inside) = mid;
-            }
-            edge = 0.5 * (inside + outside);
-          }
-          (side < 0 ? e.profile_low : e.profile_high) = edge;
-        }
-      }
-    } else {
-      result.warnings.push_back(
-          "no profile intervals: the fit is rank deficient or has no "
-          "degrees of freedom");
-    }
-  }
+  if (options.profile) ProfileIntervals(model, specs, options, best_x, &result);
   return result;
 }
 

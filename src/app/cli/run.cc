@@ -1,3 +1,5 @@
+#include <glog/logging.h>
+
 #include <exception>
 #include <iostream>
 
@@ -8,6 +10,9 @@
 namespace mvemcal {
 
 int RunMvemcal(int argc, char** argv) {
+  // Ceres reports non-finite trial points through glog warnings on stderr; a trial step into
+  // overflow is routine for a trust-region method, and the command line owns stderr.
+  FLAGS_minloglevel = google::GLOG_ERROR;
   CLI::App app{
       "mvemcal: calibrate mean value engine models of spark-ignition engines from "
       "dyno logs"};

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <memory>
@@ -11,6 +12,27 @@
 #include "sim/steady_state.h"
 
 namespace mvemcal {
+
+TraceGetter TraceValueOf(std::string_view quantity) {
+  struct Entry {
+    std::string_view quantity;
+    TraceGetter get;
+  };
+  static constexpr Entry kEntries[] = {
+      {"manifold_pressure", [](const TraceSample& x) { return x.state[kPm]; }},
+      {"engine_speed", [](const TraceSample& x) { return x.state[kSpeed]; }},
+      {"throttle_angle", [](const TraceSample& x) { return x.signals.throttle_angle; }},
+      {"air_mass_flow", [](const TraceSample& x) { return x.signals.throttle_flow; }},
+      {"brake_torque", [](const TraceSample& x) { return x.signals.brake_torque; }},
+      {"load_power", [](const TraceSample& x) { return x.signals.load_power; }},
+      {"eta_v", [](const TraceSample& x) { return x.signals.eta_v; }},
+      {"eta_i", [](const TraceSample& x) { return x.signals.eta_i; }},
+      {"brake_power", [](const TraceSample& x) { return x.signals.brake_power; }}};
+  for (const Entry& e : kEntries) {
+    if (e.quantity == quantity) return e.get;
+  }
+  throw std::invalid_argument("TraceValueOf: no trace quantity '" + std::string(quantity) + "'");
+}
 namespace {
 
 namespace odeint = boost::numeric::odeint;

@@ -11,6 +11,7 @@
 // there. The states are scaled (Pm in kPa) so one tolerance fits all of them.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sim/mvem.h"
@@ -24,6 +25,12 @@ struct TraceSample {
   SimState state{};
   MvemSignals<double> signals{};
 };
+
+// A trace quantity (SI) by its dyno-log name, the one place tables, CSVs and figures read
+// one: manifold_pressure, engine_speed, throttle_angle, air_mass_flow (the throttle's),
+// brake_torque, load_power, eta_v, eta_i, brake_power. std::invalid_argument otherwise.
+using TraceGetter = double (*)(const TraceSample&);
+TraceGetter TraceValueOf(std::string_view quantity);
 
 struct Trace {
   std::string name;

@@ -546,20 +546,14 @@ std::vector<TransientError> TransientErrors(const std::string& name, const DynoL
   struct Q {
     const char* quantity;
     const char* unit;
-    const char* column;
-    double scale;  // SI -> unit
-    double (*get)(const TraceSample&);
+    const char* column;  // the log's, and the trace's (TraceValueOf)
+    double scale;        // SI -> unit
   };
-  static const Q qs[] = {{"manifold pressure", "kPa", "manifold_pressure", 1e-3,
-                          [](const TraceSample& x) { return x.state[kPm]; }},
-                         {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm,
-                          [](const TraceSample& x) { return x.state[kSpeed]; }},
-                         {"throttle angle", "deg", "throttle_angle", kRadToDeg,
-                          [](const TraceSample& x) { return x.signals.throttle_angle; }},
-                         {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0,
-                          [](const TraceSample& x) { return x.signals.throttle_flow; }},
-                         {"brake torque", "N*m", "brake_torque", 1.0,
-                          [](const TraceSample& x) { return x.signals.brake_torque; }}};
+  static const Q qs[] = {{"manifold pressure", "kPa", "manifold_pressure", 1e-3},
+                         {"engine speed", "rpm", "engine_speed", kRadPerSecToRpm},
+                         {"throttle angle", "deg", "throttle_angle", kRadToDeg},
+                         {"throttle air mass flow", "kg/s", "air_mass_flow", 1.0},
+                         {"brake torque", "N*m", "brake_torque", 1.0}};
   std::vector<TransientError> out;
   if (simulation.samples.empty()) return out;
   const Column& t = run.at("time");
@@ -567,12 +561,13 @@ std::vector<TransientError> TransientErrors(const std::string& name, const DynoL
   for (const Q& q : qs) {
     if (!run.has(q.column)) continue;
     const Column& v = run.at(q.column);
+    const TraceGetter get = TraceValueOf(q.column);
     TransientError e{name, q.quantity, q.unit, 0, 0.0, 0.0, 0.0};
     double sum2 = 0.0, mean = 0.0;
     for (size_t i = 0; i < t.size(); ++i) {
       const double ts = t[i] - time_offset;
       if (ts < 1.0 || ts > end + 1e-9) continue;
-      const double d = (q.get(simulation.At(ts)) - v[i]) * q.scale;
+      const double d = (get(simulation.At(ts)) - v[i]) * q.scale;
       sum2 += d * d;
       mean += v[i] * q.scale;
       e.max_abs = std::max(e.max_abs, std::abs(d));
@@ -624,24 +619,16 @@ void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const st
 
 std::string ReplayCsv(const ReplayResult& r) {
   struct Q {
-    const char* column;
+    const char* column;  // the log's, and the trace's (TraceValueOf)
     const char* header;  // unit in brackets
     double scale;
-    double (*get)(const TraceSample&);
   };
-  static const Q qs[] = {
-      {"engine_speed", "engine_speed[rpm]", kRadPerSecToRpm,
-       [](const TraceSample& x) { return x.state[kSpeed]; }},
-      {"throttle_angle", "throttle_angle[deg]", kRadToDeg,
-       [](const TraceSample& x) { return x.signals.throttle_angle; }},
-      {"manifold_pressure", "manifold_pressure[kPa]", 1e-3,
-       [](const TraceSample& x) { return x.state[kPm]; }},
-      {"air_mass_flow", "air_mass_flow[g/s]", 1e3,
-       [](const TraceSample& x) { return x.signals.throttle_flow; }},
-      {"brake_torque", "brake_torque[N*m]", 1.0,
-       [](const TraceSample& x) { return x.signals.brake_torque; }},
-      {"load_power", "load_power[kW]", 1e-3,
-       [](const TraceSample& x) { return x.signals.load_power; }}};
+  static const Q qs[] = {{"engine_speed", "engine_speed[rpm]", kRadPerSecToRpm},
+                         {"throttle_angle", "throttle_angle[deg]", kRadToDeg},
+                         {"manifold_pressure", "manifold_pressure[kPa]", 1e-3},
+                         {"air_mass_flow", "air_mass_flow[g/s]", 1e3},
+                         {"brake_torque", "brake_torque[N*m]", 1.0},
+                         {"load_power", "load_power[kW]", 1e-3}};
   const DynoLog& run = *r.run;
   std::string out = "time[s]";
   for (const Q& q : qs) {
@@ -657,7 +644,7 @@ std::string ReplayCsv(const ReplayResult& r) {
     out += fmt::format("{:.6g}", ts);
     for (const Q& q : qs) {
       if (run.has(q.column)) out += fmt::format(",{:.6g}", run.at(q.column)[i] * q.scale);
-      out += fmt::format(",{:.6g}", q.get(x) * q.scale);
+      out += fmt::format(",{:.6g}", TraceValueOf(q.column)(x) * q.scale);
     }
     out += "\n";
   }

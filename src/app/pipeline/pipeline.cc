@@ -49,27 +49,18 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
   struct Q {
     const char* name;
     const char* label;
-    double (*get)(const TraceSample&);
-    const char* column;  // the measured run's, or null
-    double scale;        // SI -> the label's unit
+    const char* quantity;  // the trace's (TraceValueOf), and the measured run's if `measured`
+    bool measured;
+    double scale;  // SI -> the label's unit
   };
   const Q qs[] = {
-      {"fig_6_1_throttle_angle", "throttle angle [deg]",
-       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; }, "throttle_angle",
-       kRadToDeg},
-      {"fig_6_2_throttle_flow", "throttle air mass flow [kg/s]",
-       [](const TraceSample& s) { return s.signals.throttle_flow; }, "air_mass_flow", 1.0},
-      {"fig_6_3_manifold_pressure", "manifold pressure [kPa]",
-       [](const TraceSample& s) { return s.state[kPm] * 1e-3; }, "manifold_pressure", 1e-3},
-      {"fig_6_4_eta_v", "volumetric efficiency [-]",
-       [](const TraceSample& s) { return s.signals.eta_v; }, nullptr, 1.0},
-      {"fig_6_5_eta_i", "thermal efficiency [-]",
-       [](const TraceSample& s) { return s.signals.eta_i; }, nullptr, 1.0},
-      {"fig_6_6_brake_power", "brake (net) power [kW]",
-       [](const TraceSample& s) { return s.signals.brake_power * 1e-3; }, nullptr, 1.0},
-      {"speed", "engine speed [rpm]",
-       [](const TraceSample& s) { return s.state[kSpeed] * kRadPerSecToRpm; }, "engine_speed",
-       kRadPerSecToRpm},
+      {"fig_6_1_throttle_angle", "throttle angle [deg]", "throttle_angle", true, kRadToDeg},
+      {"fig_6_2_throttle_flow", "throttle air mass flow [kg/s]", "air_mass_flow", true, 1.0},
+      {"fig_6_3_manifold_pressure", "manifold pressure [kPa]", "manifold_pressure", true, 1e-3},
+      {"fig_6_4_eta_v", "volumetric efficiency [-]", "eta_v", false, 1.0},
+      {"fig_6_5_eta_i", "thermal efficiency [-]", "eta_i", false, 1.0},
+      {"fig_6_6_brake_power", "brake (net) power [kW]", "brake_power", false, 1e-3},
+      {"speed", "engine speed [rpm]", "engine_speed", true, kRadPerSecToRpm},
   };
   for (const Q& q : qs) {
     Plot p{std::string(q.label) +
@@ -79,8 +70,7 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
            {},
            false};
     for (size_t k = 0; k < v.simulation.size(); ++k) {
-      if (const DynoLog* run = v.measured[k];
-          run != nullptr && q.column != nullptr && run->has(q.column)) {
+      if (const DynoLog* run = v.measured[k]; run != nullptr && q.measured && run->has(q.quantity)) {
         PlotSeries m{fmt::format("{} measured", v.simulation[k].name),
                      {},
                      {},
@@ -88,7 +78,7 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
                      false,
                      static_cast<int>(k) + 1};
         const Column& t = run->at("time");
-        const Column& y = run->at(q.column);
+        const Column& y = run->at(q.quantity);
         for (size_t i = 0; i < t.size(); i += 5) {  // 2 Hz of the 10 Hz run
           m.x.push_back(t[i]);
           m.y.push_back(y[i] * q.scale);
@@ -103,9 +93,10 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
                      false,
                      which == 1,
                      static_cast<int>(k) + 1};
+        const TraceGetter get = TraceValueOf(q.quantity);
         for (const TraceSample& x : t.samples) {
           s.x.push_back(x.time);
-          s.y.push_back(q.get(x));
+          s.y.push_back(get(x) * q.scale);
         }
         p.series.push_back(std::move(s));
       }
@@ -121,21 +112,14 @@ std::vector<std::string> AddReplayFigures(const ValidationResult& v, const fs::p
   struct Q {
     const char* name;
     const char* label;
-    double (*get)(const TraceSample&);
-    const char* column;
-    double scale;  // SI -> the label's unit
+    const char* column;  // the run's, and the trace's (TraceValueOf)
+    double scale;        // SI -> the label's unit
   };
   static const Q qs[] = {
-      {"speed", "engine speed [rpm]",
-       [](const TraceSample& s) { return s.state[kSpeed] * kRadPerSecToRpm; }, "engine_speed",
-       kRadPerSecToRpm},
-      {"throttle_angle", "throttle angle [deg]",
-       [](const TraceSample& s) { return s.signals.throttle_angle * kRadToDeg; }, "throttle_angle",
-       kRadToDeg},
-      {"manifold_pressure", "manifold pressure [kPa]",
-       [](const TraceSample& s) { return s.state[kPm] * 1e-3; }, "manifold_pressure", 1e-3},
-      {"brake_torque", "brake torque [N*m]",
-       [](const TraceSample& s) { return s.signals.brake_torque; }, "brake_torque", 1.0}};
+      {"speed", "engine speed [rpm]", "engine_speed", kRadPerSecToRpm},
+      {"throttle_angle", "throttle angle [deg]", "throttle_angle", kRadToDeg},
+      {"manifold_pressure", "manifold pressure [kPa]", "manifold_pressure", 1e-3},
+      {"brake_torque", "brake torque [N*m]", "brake_torque", 1.0}};
   std::vector<std::string> names;
   for (const ReplayResult& r : v.replays) {
     const Column& t = r.run->at("time");
@@ -154,9 +138,10 @@ std::vector<std::string> AddReplayFigures(const ValidationResult& v, const fs::p
         m.y.push_back(y[i] * q.scale);
       }
       PlotSeries s{"fitted model", {}, {}, false, false, 2};
+      const TraceGetter get = TraceValueOf(q.column);
       for (const TraceSample& x : r.simulation.samples) {
         s.x.push_back(x.time);
-        s.y.push_back(q.get(x));
+        s.y.push_back(get(x) * q.scale);
       }
       p.series = {std::move(m), std::move(s)};
       names.push_back(fmt::format("replay_{}_{}", r.name, q.name));

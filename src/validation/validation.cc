@@ -94,6 +94,19 @@ std::vector<double> SteadyQuantities(const Mvem& model, double speed, const Mvem
   return Quantities(p.signals, p.manifold_pressure);
 }
 
+namespace {
+
+// "slot: a b; slot2: c": the undetermined parameters a value moves with, by slot.
+std::string DependsNote(const std::map<std::string, std::vector<std::string>>& depends) {
+  std::string note;
+  for (const auto& [slot, names] : depends) {
+    note += fmt::format("{}{}: {}", note.empty() ? "" : "; ", slot, fmt::join(names, " "));
+  }
+  return note;
+}
+
+}  // namespace
+
 DeltaMethodResult DeltaMethod(const ParameterSet& params,
                               const std::function<std::vector<double>(const Mvem&)>& f) {
   const std::vector<double> base = f(Mvem::FromParameterSet(params));
@@ -139,10 +152,7 @@ DeltaMethodResult DeltaMethod(const ParameterSet& params,
   }
   DeltaMethodResult out;
   for (size_t i = 0; i < base.size(); ++i) {
-    std::string note;
-    for (const auto& [slot, names] : depends[i]) {
-      note += fmt::format("{}{}: {}", note.empty() ? "" : "; ", slot, fmt::join(names, " "));
-    }
+    const std::string note = DependsNote(depends[i]);
     out.std.push_back(note.empty() ? std::sqrt(std::max(0.0, var[i])) : NAN);
     out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
   }
@@ -219,10 +229,7 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
   }
   DeltaMethodResult out;
   for (size_t r = 0; r < value.size(); ++r) {
-    std::string note;
-    for (const auto& [slot, names] : depends[r]) {
-      note += fmt::format("{}{}: {}", note.empty() ? "" : "; ", slot, fmt::join(names, " "));
-    }
+    const std::string note = DependsNote(depends[r]);
     out.std.push_back(note.empty() && std::isfinite(value[r]) ? std::sqrt(std::max(0.0, var[r]))
                                                                : NAN);
     out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);

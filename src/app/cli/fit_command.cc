@@ -48,6 +48,24 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
   }
 }
 
+// How a fit command reads its logs: the engine's column map overridden by --columns, and
+// what the fit needs (named in messages as `use`).
+ReadOptions FitReadOptions(const EngineSpec& engine, const std::string& columns,
+                           std::vector<std::string> required, std::string use) {
+  ReadOptions read;
+  read.engine = &engine;
+  if (!columns.empty()) read.column_map = LoadColumnMap(columns);
+  read.required = std::move(required);
+  read.use = std::move(use);
+  return read;
+}
+
+std::vector<DynoLog> ReadLogs(const std::vector<std::string>& paths, const ReadOptions& read) {
+  std::vector<DynoLog> logs;
+  for (const std::string& path : paths) logs.push_back(ReadDynoLog(path, read));
+  return logs;
+}
+
 struct FitCustomOptions {
   std::string data;
   std::string expr;
@@ -133,14 +151,11 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
       o->form = *g_form + "*" + o->form;
     }
     const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read;
-    read.engine = &engine;
-    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    ReadOptions read = FitReadOptions(engine, o->columns,
+                                      {"throttle_angle", "manifold_pressure", "air_mass_flow"},
+                                      "the throttle fit");
     read.drop_invalid = o->drop_invalid;
-    read.required = {"throttle_angle", "manifold_pressure", "air_mass_flow"};
-    read.use = "the throttle fit";
-    std::vector<DynoLog> logs;
-    for (const std::string& path : o->data) logs.push_back(ReadDynoLog(path, read));
+    const std::vector<DynoLog> logs = ReadLogs(o->data, read);
     const ThrottlePoints points =
         ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
     ThrottleFitOptions options;
@@ -235,11 +250,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
   cmd->callback([o, slot, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read;
-    read.engine = &engine;
-    if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
+    ReadOptions read = FitReadOptions(engine, o->columns, {}, fmt::format("the {} fit", slot));
     read.drop_invalid = o->drop_invalid;
-    read.use = fmt::format("the {} fit", slot);
     if (slot == "ve") read.required = {"engine_speed", "manifold_pressure", "air_mass_flow"};
     if (slot == "load") read.required = {"engine_speed", "load_power"};
     if (motoring) read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
@@ -345,14 +357,11 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
   m->add_option("--out", mo->out, "Fit result JSON")->required();
   m->callback([mo, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
-    ReadOptions read;
-    read.engine = &set.engine;
-    if (!mo->columns.empty()) read.column_map = LoadColumnMap(mo->columns);
-    read.required = {"time", "throttle_angle", "engine_speed", "manifold_pressure"};
-    read.use = "the manifold fit";
-    std::vector<DynoLog> logs;
-    for (const std::string& path : mo->data) logs.push_back(ReadDynoLog(path, read));
-    FitResult result = FitManifoldVolume(logs, Mvem::FromPartialParameterSet(set));
+    const ReadOptions read = FitReadOptions(
+        set.engine, mo->columns, {"time", "throttle_angle", "engine_speed", "manifold_pressure"},
+        "the manifold fit");
+    FitResult result =
+        FitManifoldVolume(ReadLogs(mo->data, read), Mvem::FromPartialParameterSet(set));
     WriteFit(std::move(result), mo->out, command_line);
   });
 }
@@ -372,14 +381,10 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   m->add_option("--out", ro->out, "Fit result JSON")->required();
   m->callback([ro, command_line]() {
     const EngineSpec engine = LoadEngineSpec(ro->engine);
-    ReadOptions read;
-    read.engine = &engine;
-    if (!ro->columns.empty()) read.column_map = LoadColumnMap(ro->columns);
-    read.required = {"time", "engine_speed", "brake_torque", "load_power"};
-    read.use = "the crankshaft fit";
-    std::vector<DynoLog> logs;
-    for (const std::string& path : ro->data) logs.push_back(ReadDynoLog(path, read));
-    FitResult result = FitCrankshaftInertia(logs);
+    const ReadOptions read =
+        FitReadOptions(engine, ro->columns, {"time", "engine_speed", "brake_torque", "load_power"},
+                       "the crankshaft fit");
+    FitResult result = FitCrankshaftInertia(ReadLogs(ro->data, read));
     WriteFit(std::move(result), ro->out, command_line);
   });
 }
@@ -405,11 +410,9 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--out", fo->out, "Fit result JSON")->required();
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
-    ReadOptions read;
-    read.engine = &engine;
-    if (!fo->columns.empty()) read.column_map = LoadColumnMap(fo->columns);
-    read.required = {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
-    read.use = "the fuel-film fit";
+    const ReadOptions read = FitReadOptions(
+        engine, fo->columns, {"time", "air_mass_flow", "fuel_mass_flow", "lambda"},
+        "the fuel-film fit");
     FuelFilmFitRequest request;
     request.form = fo->form;
     for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {

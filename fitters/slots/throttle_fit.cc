@@ -4,10 +4,11 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cassert>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <thread>
-#include <type_traits>
+#include <functional>
 
 #include "model/common/error.h"
 #include "model/forms/pressure_ratio.h"
@@ -217,6 +218,469 @@ void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0,
   for (size_t j = 0; j < dp.size(); ++j) basis[j] = dp[j];
 }
 
+// The points a fit uses (Pm/P0 at or below the cut) and their weights, over all the points.
+class UsedPoints {
+ public:
+  UsedPoints(const ThrottlePoints& all, const ThrottleFitOptions& options)
+      : all_(all), options_(options) {
+    for (double pr : all.pressure_ratio) dropped_ += pr > options.max_pressure_ratio ? 1 : 0;
+  }
+  const ThrottlePoints& all() const { return all_; }
+  size_t dropped() const { return dropped_; }
+  size_t size() const { return all_.size() - dropped_; }
+  bool used(size_t i) const { return all_.pressure_ratio[i] <= options_.max_pressure_ratio; }
+  double weight(size_t i) const {
+    if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : all_.weight[i];
+    const double m = std::max(std::abs(all_.flow[i]), 1e-6);
+    return 1.0 / (m * m);
+  }
+  // sqrt(weight(i)) without the square root where it is known (relative errors, none).
+  double root_weight(size_t i) const {
+    if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : std::sqrt(all_.weight[i]);
+    return 1.0 / std::max(std::abs(all_.flow[i]), 1e-6);
+  }
+  // The used points with their weights, for the paths that iterate over a copy.
+  ThrottlePoints Copy() const {
+    ThrottlePoints points;
+    points.inputs = all_.inputs;
+    points.reference_pressure = all_.reference_pressure;
+    points.reference_temperature = all_.reference_temperature;
+    for (size_t i = 0; i < all_.size(); ++i) {
+      if (!used(i)) continue;
+      points.angle.push_back(all_.angle[i]);
+      points.pressure_ratio.push_back(all_.pressure_ratio[i]);
+      points.ambient_factor.push_back(all_.ambient_factor[i]);
+      points.flow.push_back(all_.flow[i]);
+      points.weight.push_back(weight(i));
+    }
+    return points;
+  }
+
+ private:
+  const ThrottlePoints& all_;
+  const ThrottleFitOptions& options_;
+  size_t dropped_ = 0;
+};
+
+// M_thr, the wide-open choked flow.
+ParameterSpec ThrottleScaleSpec() { return {"M_thr", "kg/s", 0.1, 0.0, 5.0, false}; }
+
+std::vector<ParameterSpec> SpecsOf(const FormInfo& form) {
+  std::vector<ParameterSpec> specs;
+  for (const Parameter& p : form.params) {
+    specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
+  }
+  return specs;
+}
+
+// Path 1, the physical form: C_d's parameters by least squares, A(phi) and Psi fixed.
+FitResult FitPhysicalThrottle(const UsedPoints& used, const Constants& c,
+                              const ThrottleFitOptions& options) {
+  const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
+  const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
+  const ThrottlePoints points = used.Copy();
+  if (points.size() <= cd.params.size() + 1) {
+    throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
+                                 cd.id, area.id, cd.params.size() + 1, points.size()));
+  }
+  std::vector<ParameterSpec> specs = SpecsOf(cd);
+  if (options.start.size() == specs.size()) {
+    for (size_t j = 0; j < specs.size(); ++j) specs[j].start = options.start[j];
+  }
+  PhysicalThrottleModel model(points, c, cd, area);
+  FitResult result = FitLeastSquares(model, specs, options.least_squares);
+  if (used.dropped() > 0) {
+    result.warnings.push_back(fmt::format("left out {} of {} points with Pm/P0 > {:g}",
+                                          used.dropped(), used.all().size(),
+                                          options.max_pressure_ratio));
+  }
+  result.slot = "throttle";
+  result.form_id = cd.id + "*" + area.id;
+  result.inputs = used.all().inputs;
+  return result;
+}
+
+// Weighted sums of the streamed normal equations over a range of points.
+struct NormalSums {
+  static constexpr size_t kMaxColumns = 4;
+  long double xtx[kMaxColumns][kMaxColumns] = {};
+  long double xty[kMaxColumns] = {};
+  long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
+
+  void Add(const NormalSums& o) {
+    for (size_t p = 0; p < kMaxColumns; ++p) {
+      xty[p] += o.xty[p];
+      for (size_t q = 0; q < kMaxColumns; ++q) xtx[p][q] += o.xtx[p][q];
+    }
+    yty += o.yty;
+    wsum += o.wsum;
+    wy += o.wy;
+    wyy += o.wyy;
+  }
+};
+
+// One block's sums with the column count K known at compile time (unrolled), in double,
+// carried into `out` in long double.
+template <size_t K>
+void AddBlock(size_t m, const double* basis, const double* fv, const double* amb,
+              const double* flow, const double* root_weight, NormalSums* out) {
+  double bxtx[K][K] = {}, bxty[K] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
+  for (size_t i = 0; i < m; ++i) {
+    const double sw = root_weight[i];
+    const double w = sw * sw;
+    const double scale = sw * fv[i] * amb[i];
+    double xi[K];
+    for (size_t j = 0; j < K; ++j) xi[j] = basis[i * K + j] * scale;
+    const double yi = sw * flow[i];
+    for (size_t p = 0; p < K; ++p) {
+      bxty[p] += xi[p] * yi;
+      for (size_t q = p; q < K; ++q) bxtx[p][q] += xi[p] * xi[q];
+    }
+    byty += yi * yi;
+    bw += w;
+    bwy += w * flow[i];
+    bwyy += w * flow[i] * flow[i];
+  }
+  for (size_t p = 0; p < K; ++p) {
+    out->xty[p] += bxty[p];
+    for (size_t q = p; q < K; ++q) out->xtx[p][q] += bxtx[p][q];
+  }
+  out->yty += byty;
+  out->wsum += bw;
+  out->wy += bwy;
+  out->wyy += bwyy;
+}
+
+// The sums over points [first, last), in blocks of 512 (small reused buffers, no n x k
+// matrix). A block whose points are all used is read in place; others are gathered.
+void AccumulateNormalSums(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                          const FormInfo& f, size_t first, size_t last, NormalSums* out) {
+  constexpr size_t kBlock = 512;
+  const ThrottlePoints& all = used.all();
+  const size_t kg = g.params.size();
+  std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, root_weight{};
+  std::vector<double> basis(kBlock * kg);
+  size_t next = first;
+  while (next < last) {
+    size_t m = 0;
+    const double *pa = angle.data(), *ppr = pr.data(), *pamb = amb.data(), *pflow = flow.data();
+    const size_t end = std::min(last, next + kBlock);
+    bool all_used = true;
+    for (size_t i = next; i < end; ++i) all_used = all_used && used.used(i);
+    if (all_used) {
+      m = end - next;
+      pa = &all.angle[next];
+      ppr = &all.pressure_ratio[next];
+      pamb = &all.ambient_factor[next];
+      pflow = &all.flow[next];
+      for (size_t i = 0; i < m; ++i) root_weight[i] = used.root_weight(next + i);
+      next = end;
+    } else {
+      for (; next < last && m < kBlock; ++next) {
+        if (!used.used(next)) continue;
+        angle[m] = all.angle[next];
+        pr[m] = all.pressure_ratio[next];
+        amb[m] = all.ambient_factor[next];
+        flow[m] = all.flow[next];
+        root_weight[m] = used.root_weight(next);
+        ++m;
+      }
+    }
+    g.linear_basis(c, pa, m, 1, offset.data(), basis.data());
+    f.evaluate_many(c, nullptr, ppr, m, 1, fv.data());
+    const double* b = basis.data();
+    const double* w = root_weight.data();
+    switch (kg) {
+      case 1:
+        AddBlock<1>(m, b, fv.data(), pamb, pflow, w, out);
+        break;
+      case 2:
+        AddBlock<2>(m, b, fv.data(), pamb, pflow, w, out);
+        break;
+      case 3:
+        AddBlock<3>(m, b, fv.data(), pamb, pflow, w, out);
+        break;
+      default:
+        AddBlock<4>(m, b, fv.data(), pamb, pflow, w, out);
+        break;
+    }
+  }
+}
+
+// Path 2, a linear g and an f without free parameters: streaming normal equations. Rows
+// x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are accumulated into X'X, X'y and y'y in long
+// double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits: one pass over the data, then a
+// k x k solve (column-scaled LDLT) and the statistics from the same k x k system.
+FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                      const FormInfo& f, const std::vector<ParameterSpec>& a_specs,
+                      const LeastSquaresOptions& least_squares, std::vector<double>* a) {
+  const size_t kg = g.params.size();
+  assert(kg >= 1 && kg <= NormalSums::kMaxColumns && f.params.empty());
+  const Eigen::Index K = static_cast<Eigen::Index>(kg);
+  // Large inputs are split over two threads (the machines this runs on have two cores).
+  const size_t total = used.all().size();
+  NormalSums sums;
+  if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
+    NormalSums second;
+    std::thread worker(AccumulateNormalSums, std::cref(used), std::cref(c), std::cref(g),
+                       std::cref(f), total / 2, total, &second);
+    AccumulateNormalSums(used, c, g, f, 0, total / 2, &sums);
+    worker.join();
+    sums.Add(second);
+  } else {
+    AccumulateNormalSums(used, c, g, f, 0, total, &sums);
+  }
+  Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX(K, K);
+  Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty(K);
+  for (Eigen::Index p = 0; p < K; ++p) {
+    Xty(p) = sums.xty[p];
+    for (Eigen::Index q = p; q < K; ++q) XtX(p, q) = XtX(q, p) = sums.xtx[p][q];
+  }
+  const Eigen::MatrixXd gram = XtX.cast<double>();
+  Eigen::VectorXd scale(K);
+  for (Eigen::Index j = 0; j < K; ++j) {
+    scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
+  }
+  const Eigen::MatrixXd A = scale.asDiagonal() * gram * scale.asDiagonal();
+  const Eigen::VectorXd sol =
+      scale.asDiagonal() * A.ldlt().solve(scale.asDiagonal() * Xty.cast<double>());
+  for (size_t j = 0; j < kg; ++j) (*a)[j] = sol(static_cast<Eigen::Index>(j));
+  const Eigen::Matrix<long double, Eigen::Dynamic, 1> al = sol.cast<long double>();
+  const long double rss = sums.yty - 2.0L * al.dot(Xty) + al.dot(XtX * al);
+  // Total sum of squares of the weighted observations about their weighted mean.
+  const long double mean = sums.wy / sums.wsum;
+  const long double tss = sums.wyy - sums.wsum * mean * mean;
+  FitResult fit;
+  StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss, 0.0L)),
+                                static_cast<double>(tss), used.size(), a_specs, *a,
+                                least_squares, &fit);
+  fit.converged = true;
+  fit.solver_summary = "linear in its coefficients: one direct solve";
+  return fit;
+}
+
+// Variable projection for f's parameters alone; on convergence the starts of `a_specs`
+// (the a's, then f's) become its optimum.
+bool ProjectedStart(const ThrottlePoints& points, const Constants& c, const FormInfo& g,
+                    const FormInfo& f, const LeastSquaresOptions& ls,
+                    std::vector<ParameterSpec>* a_specs) {
+  const size_t kg = g.params.size();
+  const size_t kf = f.params.size();
+  std::vector<double> theta;
+  for (size_t j = 0; j < kf; ++j) theta.push_back((*a_specs)[kg + j].start);
+  auto* cost = new ProjectedThrottleCost(points, c, g, f);
+  ceres::Problem problem;
+  problem.AddResidualBlock(cost, nullptr, theta.data());
+  for (size_t j = 0; j < kf; ++j) {
+    const ParameterSpec& sp = (*a_specs)[kg + j];
+    if (std::isfinite(sp.lower)) problem.SetParameterLowerBound(theta.data(), int(j), sp.lower);
+    if (std::isfinite(sp.upper)) problem.SetParameterUpperBound(theta.data(), int(j), sp.upper);
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  // A smooth projection converges in a few iterations; one that does not (a kink in f) is
+  // left to the joint fit rather than ground against the iteration limit.
+  so.max_num_iterations = std::min(ls.max_iterations, 50);
+  so.function_tolerance = ls.function_tolerance;
+  so.gradient_tolerance = ls.gradient_tolerance;
+  so.parameter_tolerance = ls.parameter_tolerance;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  const Eigen::VectorXd a0 = cost->Solve(theta.data(), nullptr, nullptr);
+  if (summary.termination_type != ceres::CONVERGENCE || !a0.allFinite()) return false;
+  for (size_t j = 0; j < kg; ++j) (*a_specs)[j].start = a0(Eigen::Index(j));
+  for (size_t j = 0; j < kf; ++j) (*a_specs)[kg + j].start = theta[j];
+  return true;
+}
+
+// Paths 3 and 4, a linear g with f's parameters free (or any loss, multistart or start):
+// the joint least squares of the a's and f's, started from the variable projection's
+// optimum where that applies (path 3), else from the literature (path 4).
+FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const FormInfo& g,
+                         const FormInfo& f, std::vector<ParameterSpec> a_specs,
+                         const ThrottleFitOptions& options) {
+  const size_t kf = f.params.size();
+  ThrottleModel model(points, c, g, f, /*has_scale=*/false, /*divide=*/false);
+  const std::vector<ParameterSpec> default_specs = a_specs;
+  const bool projected = options.fast_path && kf > 0 && kf <= 8 &&
+                         options.least_squares.loss == "none" &&
+                         options.least_squares.multistart == 0 && options.start.empty() &&
+                         ProjectedStart(points, c, g, f, options.least_squares, &a_specs);
+  LeastSquaresOptions polish = options.least_squares;
+  // From the projected optimum the joint problem needs a step or two; one that needs more is
+  // crawling along a kink, and the fallback below is cheaper.
+  if (projected) polish.max_iterations = std::min(polish.max_iterations, 25);
+  FitResult fit = FitLeastSquares(model, a_specs, polish);
+  if (!projected || fit.converged) return fit;
+  // A kink in f (Hendricks' switch at p_c) can hold the projection where the joint problem
+  // crawls: first the joint fit on from where the polish stopped, with the full budget; then,
+  // if that does not converge either, the joint fit from the literature start. The lower
+  // cost wins, a converged fit only on a tie: a fallback that "converged" somewhere worse (on
+  // the bundled sweep g.cos3 x f.hendricks from the literature start: RSS 1.0 against 0.047)
+  // is not a fit to keep.
+  auto keep_better = [&](FitResult candidate) {
+    const bool lower = candidate.stats.rss < fit.stats.rss * (1.0 - 1e-9);
+    const bool tie = !lower && candidate.stats.rss <= fit.stats.rss * (1.0 + 1e-9);
+    if (lower || (tie && candidate.converged)) fit = std::move(candidate);
+  };
+  std::vector<ParameterSpec> from_polish = a_specs;
+  for (size_t j = 0; j < from_polish.size(); ++j) from_polish[j].start = fit.params[j].value;
+  // A budget of 100: a smooth optimum nearby is reached in a few dozen iterations; a kink is
+  // crept along for ever (1000 more iterations lowered g.cos3 x f.hendricks's cost by 0.3 %),
+  // and the literature start below is the other chance.
+  LeastSquaresOptions onward = options.least_squares;
+  onward.max_iterations = std::min(onward.max_iterations, 100);
+  keep_better(FitLeastSquares(model, from_polish, onward));
+  if (!fit.converged) keep_better(FitLeastSquares(model, default_specs, options.least_squares));
+  return fit;
+}
+
+// The fit of a = M_thr * theta (then f's) reported as M_thr = b_open . a, theta = a / M_thr
+// (then f's), with the covariance by the delta method.
+void ReportNormalised(const FitResult& a_fit, const std::vector<double>& a,
+                      const std::vector<double>& basis_open,
+                      const std::vector<ParameterSpec>& out_specs, size_t n, FitResult* result) {
+  const size_t kg = basis_open.size();
+  const size_t k_all = a.size();
+  const auto I = [](size_t i) { return static_cast<Eigen::Index>(i); };
+  double M = 0.0;
+  for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];
+  Eigen::MatrixXd cov_a = Eigen::MatrixXd::Zero(I(k_all), I(k_all));
+  for (size_t p = 0; p < k_all; ++p) {
+    for (size_t q = 0; q < k_all; ++q) {
+      cov_a(I(p), I(q)) =
+          a_fit.correlation(I(p), I(q)) * a_fit.params[p].std_error * a_fit.params[q].std_error;
+    }
+  }
+  // G: d(M, theta, theta_f)/d(a, theta_f).
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(I(1 + k_all), I(k_all));
+  for (size_t j = 0; j < kg; ++j) G(0, I(j)) = basis_open[j];
+  for (size_t j = 0; j < kg; ++j) {
+    for (size_t l = 0; l < kg; ++l) {
+      G(I(1 + j), I(l)) = (j == l ? 1.0 / M : 0.0) - a[j] * basis_open[l] / (M * M);
+    }
+  }
+  for (size_t j = kg; j < k_all; ++j) G(I(1 + j), I(j)) = 1.0;
+  const Eigen::MatrixXd cov = G * cov_a * G.transpose();
+  *result = a_fit;
+  result->params.clear();
+  std::vector<double> values = {M};
+  for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
+  for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
+  const double dof = static_cast<double>(n) - static_cast<double>(k_all);
+  const std::vector<std::string> keep = result->warnings;
+  result->warnings.clear();
+  FillParameterTable(out_specs, values, cov, a_fit.rank == static_cast<int>(k_all), dof, result);
+  result->warnings.insert(result->warnings.begin(), keep.begin(), keep.end());
+  for (size_t p = 1; p <= k_all; ++p) {
+    ParameterEstimate& e = result->params[p];
+    if (std::isfinite(e.std_error) && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
+      // Determined by the normalisation g(open) = 1 alone (e.g. phi14 = 1 when cos(open) = 0).
+      e.fixed = true;
+      e.std_error = 0.0;
+      e.ci_low = e.ci_high = e.value;
+      e.t_statistic = std::numeric_limits<double>::quiet_NaN();
+      e.p_value = std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+}
+
+// A linear g that carries the scale of M_thr (the polynomials), fitted normalised: the a's
+// (with f's parameters) by path 2, 3 or 4, reported as M_thr and g(open) = 1.
+FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                                const FormInfo& f, const std::vector<double>& basis_open,
+                                const ThrottleFitOptions& options) {
+  const size_t kg = g.params.size();
+  const size_t kf = f.params.size();
+  const std::vector<ParameterSpec> g_specs = SpecsOf(g), f_specs = SpecsOf(f);
+  std::vector<ParameterSpec> a_specs;
+  for (size_t j = 0; j < kg; ++j) {
+    ParameterSpec s = g_specs[j];
+    s.name = "a_" + s.name;
+    s.start = 0.1 * g_specs[j].start;
+    s.lower = -std::numeric_limits<double>::infinity();
+    s.upper = std::numeric_limits<double>::infinity();
+    a_specs.push_back(s);
+  }
+  for (const ParameterSpec& s : f_specs) a_specs.push_back(s);
+  if (options.start.size() == 1 + kg + kf) {
+    for (size_t j = 0; j < kg; ++j) a_specs[j].start = options.start[0] * options.start[1 + j];
+    for (size_t j = 0; j < kf; ++j) a_specs[kg + j].start = options.start[1 + kg + j];
+  }
+  std::vector<double> a(a_specs.size());
+  FitResult a_fit;
+  if (options.fast_path && kf == 0 && kg <= NormalSums::kMaxColumns &&
+      options.least_squares.loss == "none") {
+    a_fit = FitStreamed(used, c, g, f, a_specs, options.least_squares, &a);
+  } else {
+    a_fit = FitJointScaled(used.Copy(), c, g, f, a_specs, options);
+    for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
+  }
+  std::vector<ParameterSpec> out_specs = {ThrottleScaleSpec()};
+  for (ParameterSpec s : g_specs) {
+    // Derived from the unbounded a's: the literature bounds of theta do not apply.
+    s.lower = -std::numeric_limits<double>::infinity();
+    s.upper = std::numeric_limits<double>::infinity();
+    out_specs.push_back(s);
+  }
+  for (const ParameterSpec& s : f_specs) out_specs.push_back(s);
+  FitResult result;
+  ReportNormalised(a_fit, a, basis_open, out_specs, used.size(), &result);
+  result.warnings.push_back(fmt::format(
+      "g normalised: {} is fitted as M_thr * g with g(open) = 1 (the coefficients of g sum "
+      "to 1 at {:g} deg), so M_thr is the wide-open choked flow",
+      g.id, c.open_angle * 180.0 / 3.14159265358979323846));
+  return result;
+}
+
+// Path 5, any g and f: M_thr, g's and f's by least squares, M_thr started from the largest
+// flow (wide open, choked) over g there. A g that carries its own scale leaves M_thr
+// unbounded, so the rank deficiency shows.
+FitResult FitScaledThrottle(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                            const FormInfo& f, bool scale_in_g,
+                            const ThrottleFitOptions& options) {
+  std::vector<ParameterSpec> specs = {ThrottleScaleSpec()};
+  for (const ParameterSpec& s : SpecsOf(g)) specs.push_back(s);
+  for (const ParameterSpec& s : SpecsOf(f)) specs.push_back(s);
+  const ThrottlePoints points = used.Copy();
+  double max_flow = 0.0;
+  for (double m : points.flow) max_flow = std::max(max_flow, m);
+  double g_open = 1.0;
+  const double g_lit = g.Evaluate1(c, g.DefaultParams(), {c.open_angle});
+  if (std::abs(g_lit) > 1e-12) g_open = g_lit;
+  specs[0].start = std::max(1e-6, max_flow / g_open);
+  specs[0].upper = std::max(specs[0].upper, 10.0 * specs[0].start);
+  if (scale_in_g) {
+    specs[0].lower = -std::numeric_limits<double>::infinity();
+    specs[0].upper = std::numeric_limits<double>::infinity();
+  }
+  if (options.start.size() == specs.size()) {
+    for (size_t j = 0; j < specs.size(); ++j) {
+      specs[j].start = std::min(std::max(options.start[j], specs[j].lower), specs[j].upper);
+    }
+  }
+  ThrottleModel model(points, c, g, f, /*has_scale=*/true, /*divide=*/false);
+  return FitLeastSquares(model, specs, options.least_squares);
+}
+
+// Whether a linear g has no fixed part (the polynomials), so its coefficients carry the
+// scale of M_thr; its basis at the open angle in `basis_open`.
+bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_open) {
+  const size_t kg = g.params.size();
+  basis_open->assign(kg, 0.0);
+  if (!g.linear_in_params || kg == 0) return false;
+  double g0_open = 0.0;
+  AffineBasis(g, c, c.open_angle, &g0_open, basis_open->data());
+  if (g0_open != 0.0) return false;
+  const std::vector<double> zero(kg, 0.0);
+  for (double deg : {10.0, 45.0, 80.0}) {
+    const double x = deg * 3.14159265358979323846 / 180.0;
+    if (std::abs(g.Evaluate1(c, zero, {x})) > 0) return false;  // has a fixed part
+  }
+  return true;
+}
+
 }  // namespace
 
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p_ref, double t_ref,
@@ -249,418 +713,28 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& options) {
-  // The informative points and their weights.
-  size_t dropped = 0;
-  for (double pr : all_points.pressure_ratio) dropped += pr > options.max_pressure_ratio ? 1 : 0;
-  auto used = [&](size_t i) { return all_points.pressure_ratio[i] <= options.max_pressure_ratio; };
-  auto weight_of = [&](size_t i) {
-    if (!options.relative_errors) return all_points.weight.empty() ? 1.0 : all_points.weight[i];
-    const double m = std::max(std::abs(all_points.flow[i]), 1e-6);
-    return 1.0 / (m * m);
-  };
-  // sqrt(weight_of(i)) without the square root where it is known (relative errors, none).
-  auto sqrt_weight_of = [&](size_t i) {
-    if (!options.relative_errors) {
-      return all_points.weight.empty() ? 1.0 : std::sqrt(all_points.weight[i]);
-    }
-    return 1.0 / std::max(std::abs(all_points.flow[i]), 1e-6);
-  };
-  // The general path works on a filtered copy; the fast path streams over the points.
-  ThrottlePoints points;
-  auto make_copy = [&] {
-    points.inputs = all_points.inputs;
-    points.reference_pressure = all_points.reference_pressure;
-    points.reference_temperature = all_points.reference_temperature;
-    for (size_t i = 0; i < all_points.size(); ++i) {
-      if (!used(i)) continue;
-      points.angle.push_back(all_points.angle[i]);
-      points.pressure_ratio.push_back(all_points.pressure_ratio[i]);
-      points.ambient_factor.push_back(all_points.ambient_factor[i]);
-      points.flow.push_back(all_points.flow[i]);
-      points.weight.push_back(weight_of(i));
-    }
-  };
-  if (options.physical) {
-    const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
-    const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
-    make_copy();
-    if (points.size() <= cd.params.size() + 1) {
-      throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
-                                   cd.id, area.id, cd.params.size() + 1, points.size()));
-    }
-    std::vector<ParameterSpec> specs;
-    for (const Parameter& p : cd.params) {
-      specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
-    }
-    if (options.start.size() == specs.size()) {
-      for (size_t j = 0; j < specs.size(); ++j) specs[j].start = options.start[j];
-    }
-    PhysicalThrottleModel model(points, c, cd, area);
-    FitResult result = FitLeastSquares(model, specs, options.least_squares);
-    if (dropped > 0) {
-      result.warnings.push_back(fmt::format("left out {} of {} points with Pm/P0 > {:g}", dropped,
-                                            all_points.size(), options.max_pressure_ratio));
-    }
-    result.slot = "throttle";
-    result.form_id = cd.id + "*" + area.id;
-    result.inputs = all_points.inputs;
-    return result;
-  }
+  const UsedPoints used(all_points, options);
+  if (options.physical) return FitPhysicalThrottle(used, c, options);
   const FormInfo& g =
       options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
   const FormInfo& f =
       options.f_custom ? *options.f_custom : RequireForm(options.f_form, Slot::kPressure);
-  const size_t n = all_points.size() - dropped;
-  const size_t kg = g.params.size();
-  const size_t kf = f.params.size();
-  if (n < 1 + kg + kf + 1) {
+  const size_t n = used.size();
+  const size_t k = 1 + g.params.size() + f.params.size();
+  if (n < k + 1) {
     throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
-                                 g.id, f.id, 1 + kg + kf, n));
+                                 g.id, f.id, k, n));
   }
-  // A linear g without a constant part (the polynomials) carries the scale of M_thr.
-  double g0_open = 0.0;
-  std::vector<double> basis_open(kg);
-  if (g.linear_in_params && kg > 0) AffineBasis(g, c, c.open_angle, &g0_open, basis_open.data());
-  const bool scale_in_g = g.linear_in_params && kg > 0 && g0_open == 0.0 && [&] {
-    std::vector<double> zero(kg, 0.0);
-    for (double deg : {10.0, 45.0, 80.0}) {
-      const double x = deg * 3.14159265358979323846 / 180.0;
-      if (std::abs(g.Evaluate1(c, zero, {x})) > 0) return false;  // has a fixed part
-    }
-    return true;
-  }();
-
-  std::vector<ParameterSpec> g_specs, f_specs;
-  for (const Parameter& p : g.params)
-    g_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
-  for (const Parameter& p : f.params)
-    f_specs.push_back({p.name, p.unit, p.value, p.lower, p.upper, false});
-  ParameterSpec m_spec{"M_thr", "kg/s", 0.1, 0.0, 5.0, false};
-
-  FitResult result;
-  if (scale_in_g && options.normalise) {
-    // a = M_thr * theta: fit the a's (with f's own parameters), then M_thr = g_a(open).
-    std::vector<ParameterSpec> a_specs;
-    for (size_t j = 0; j < kg; ++j) {
-      ParameterSpec s = g_specs[j];
-      s.name = "a_" + s.name;
-      s.start = 0.1 * g_specs[j].start;
-      s.lower = -std::numeric_limits<double>::infinity();
-      s.upper = std::numeric_limits<double>::infinity();
-      a_specs.push_back(s);
-    }
-    for (const ParameterSpec& s : f_specs) a_specs.push_back(s);
-    if (options.start.size() == 1 + kg + kf) {
-      for (size_t j = 0; j < kg; ++j) a_specs[j].start = options.start[0] * options.start[1 + j];
-      for (size_t j = 0; j < kf; ++j) a_specs[kg + j].start = options.start[1 + kg + j];
-    }
-    std::vector<double> a(a_specs.size());
-    FitResult a_fit;
-    if (options.fast_path && kf == 0 && kg <= 4 && options.least_squares.loss == "none") {
-      // Streaming normal equations: rows x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are built
-      // in blocks of 512 points (small reused buffers, no n x k matrix) and accumulated into
-      // X'X, X'y and y'y in long double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits.
-      // One pass over the data, then a k x k solve (column-scaled LDLT) and the statistics
-      // from the same k x k system.
-      const Eigen::Index K = static_cast<Eigen::Index>(kg);
-      // Sums over a range of points (blocks of 512 in double, carried in long double).
-      struct Sums {
-        long double xtx[4][4] = {};
-        long double xty[4] = {};
-        long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
-      };
-      auto accumulate = [&](size_t first, size_t last, Sums* out) {
-        constexpr size_t kBlock = 512;
-        std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, root_weight{};
-        std::vector<double> basis(kBlock * kg);
-        const size_t kk = std::min<size_t>(kg, 4);
-        size_t next = first;
-        while (next < last) {
-          size_t m = 0;
-          const double *pa = angle.data(), *ppr = pr.data(), *pamb = amb.data(),
-                       *pflow = flow.data();
-          // A block whose points are all used is read in place; others are gathered.
-          const size_t end = std::min(last, next + kBlock);
-          bool all_used = true;
-          for (size_t i = next; i < end; ++i) all_used = all_used && used(i);
-          if (all_used) {
-            m = end - next;
-            pa = &all_points.angle[next];
-            ppr = &all_points.pressure_ratio[next];
-            pamb = &all_points.ambient_factor[next];
-            pflow = &all_points.flow[next];
-            for (size_t i = 0; i < m; ++i) root_weight[i] = sqrt_weight_of(next + i);
-            next = end;
-          } else {
-            for (; next < last && m < kBlock; ++next) {
-              if (!used(next)) continue;
-              angle[m] = all_points.angle[next];
-              pr[m] = all_points.pressure_ratio[next];
-              amb[m] = all_points.ambient_factor[next];
-              flow[m] = all_points.flow[next];
-              root_weight[m] = sqrt_weight_of(next);
-              ++m;
-            }
-          }
-          g.linear_basis(c, pa, m, 1, offset.data(), basis.data());
-          f.evaluate_many(c, nullptr, ppr, m, 1, fv.data());
-          double bxtx[4][4] = {}, bxty[4] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
-          // The block's sums with the column count known at compile time (unrolled).
-          auto block = [&](auto columns) {
-            constexpr size_t kK = decltype(columns)::value;
-            for (size_t i = 0; i < m; ++i) {
-              const double sw = root_weight[i];
-              const double w = sw * sw;
-              const double scale = sw * fv[i] * pamb[i];
-              double xi[kK];
-              for (size_t j = 0; j < kK; ++j) xi[j] = basis[i * kK + j] * scale;
-              const double yi = sw * pflow[i];
-              for (size_t p = 0; p < kK; ++p) {
-                bxty[p] += xi[p] * yi;
-                for (size_t q = p; q < kK; ++q) bxtx[p][q] += xi[p] * xi[q];
-              }
-              byty += yi * yi;
-              bw += w;
-              bwy += w * pflow[i];
-              bwyy += w * pflow[i] * pflow[i];
-            }
-          };
-          switch (kk) {
-            case 1:
-              block(std::integral_constant<size_t, 1>());
-              break;
-            case 2:
-              block(std::integral_constant<size_t, 2>());
-              break;
-            case 3:
-              block(std::integral_constant<size_t, 3>());
-              break;
-            default:
-              block(std::integral_constant<size_t, 4>());
-              break;
-          }
-          for (size_t p = 0; p < kk; ++p) {
-            out->xty[p] += bxty[p];
-            for (size_t q = p; q < kk; ++q) out->xtx[p][q] += bxtx[p][q];
-          }
-          out->yty += byty;
-          out->wsum += bw;
-          out->wy += bwy;
-          out->wyy += bwyy;
-        }
-      };
-      // Large inputs are split over two threads (the machines this runs on have two cores).
-      const size_t total = all_points.size();
-      Sums sums;
-      if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
-        Sums second;
-        std::thread worker(accumulate, total / 2, total, &second);
-        accumulate(0, total / 2, &sums);
-        worker.join();
-        for (size_t p = 0; p < 4; ++p) {
-          sums.xty[p] += second.xty[p];
-          for (size_t q = 0; q < 4; ++q) sums.xtx[p][q] += second.xtx[p][q];
-        }
-        sums.yty += second.yty;
-        sums.wsum += second.wsum;
-        sums.wy += second.wy;
-        sums.wyy += second.wyy;
-      } else {
-        accumulate(0, total, &sums);
-      }
-      Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX(K, K);
-      Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty(K);
-      for (Eigen::Index p = 0; p < K; ++p) {
-        Xty(p) = sums.xty[p];
-        for (Eigen::Index q = p; q < K; ++q) XtX(p, q) = sums.xtx[p][q];
-      }
-      const long double yty = sums.yty, wsum = sums.wsum, wy = sums.wy, wyy = sums.wyy;
-      for (Eigen::Index p = 0; p < K; ++p) {
-        for (Eigen::Index q = 0; q < p; ++q) XtX(p, q) = XtX(q, p);
-      }
-      const Eigen::MatrixXd gram = XtX.cast<double>();
-      Eigen::VectorXd scale(K);
-      for (Eigen::Index j = 0; j < K; ++j)
-        scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
-      const Eigen::MatrixXd A = scale.asDiagonal() * gram * scale.asDiagonal();
-      const Eigen::VectorXd sol =
-          scale.asDiagonal() * A.ldlt().solve(scale.asDiagonal() * Xty.cast<double>());
-      for (size_t j = 0; j < kg; ++j) a[j] = sol(static_cast<Eigen::Index>(j));
-      const Eigen::Matrix<long double, Eigen::Dynamic, 1> al = sol.cast<long double>();
-      const long double rss_l = yty - 2.0L * al.dot(Xty) + al.dot(XtX * al);
-      // Total sum of squares of the weighted observations about their weighted mean.
-      const long double mean = wy / wsum;
-      const long double tss_l = wyy - wsum * mean * mean;
-      StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss_l, 0.0L)),
-                                    static_cast<double>(tss_l), n, a_specs, a,
-                                    options.least_squares, &a_fit);
-      a_fit.converged = true;
-      a_fit.solver_summary = "linear in its coefficients: one direct solve";
-    } else {
-      make_copy();
-      ThrottleModel model(points, c, g, f, /*has_scale=*/false, /*divide=*/false);
-      const std::vector<ParameterSpec> default_specs = a_specs;
-      bool projected = false;
-      if (options.fast_path && kf > 0 && kf <= 8 && options.least_squares.loss == "none" &&
-          options.least_squares.multistart == 0 && options.start.empty()) {
-        // Separable: f's parameters by variable projection, then the joint problem from that
-        // optimum (a step or two) for the joint statistics.
-        std::vector<double> theta;
-        for (size_t j = 0; j < kf; ++j) theta.push_back(a_specs[kg + j].start);
-        auto* cost = new ProjectedThrottleCost(points, c, g, f);
-        ceres::Problem problem;
-        problem.AddResidualBlock(cost, nullptr, theta.data());
-        for (size_t j = 0; j < kf; ++j) {
-          const ParameterSpec& sp = a_specs[kg + j];
-          if (std::isfinite(sp.lower))
-            problem.SetParameterLowerBound(theta.data(), int(j), sp.lower);
-          if (std::isfinite(sp.upper))
-            problem.SetParameterUpperBound(theta.data(), int(j), sp.upper);
-        }
-        ceres::Solver::Options so;
-        so.linear_solver_type = ceres::DENSE_QR;
-        // A smooth projection converges in a few iterations; one that does not (a kink in f)
-        // is left to the joint fit rather than ground against the iteration limit.
-        so.max_num_iterations = std::min(options.least_squares.max_iterations, 50);
-        so.function_tolerance = options.least_squares.function_tolerance;
-        so.gradient_tolerance = options.least_squares.gradient_tolerance;
-        so.parameter_tolerance = options.least_squares.parameter_tolerance;
-        so.logging_type = ceres::SILENT;
-        ceres::Solver::Summary summary;
-        ceres::Solve(so, &problem, &summary);
-        const Eigen::VectorXd a0 = cost->Solve(theta.data(), nullptr, nullptr);
-        if (summary.termination_type == ceres::CONVERGENCE && a0.allFinite()) {
-          projected = true;
-          for (size_t j = 0; j < kg; ++j) a_specs[j].start = a0(Eigen::Index(j));
-          for (size_t j = 0; j < kf; ++j) a_specs[kg + j].start = theta[j];
-        }
-      }
-      LeastSquaresOptions polish = options.least_squares;
-      // From the projected optimum the joint problem needs a step or two; one that needs
-      // more is crawling along a kink, and the fallback below is cheaper.
-      if (projected) polish.max_iterations = std::min(polish.max_iterations, 25);
-      a_fit = FitLeastSquares(model, a_specs, polish);
-      if (projected && !a_fit.converged) {
-        // A kink in f (Hendricks' switch at p_c) can hold the projection where the joint
-        // problem crawls: first the joint fit on from where the polish stopped, with the full
-        // budget; then, if that does not converge either, the joint fit from the literature
-        // start. The lower cost wins, a converged fit only on a tie: a fallback that
-        // "converged" somewhere worse (on the bundled sweep g.cos3 x f.hendricks from the
-        // literature start: RSS 1.0 against 0.047) is not a fit to keep.
-        auto keep_better = [&](FitResult candidate) {
-          const bool lower = candidate.stats.rss < a_fit.stats.rss * (1.0 - 1e-9);
-          const bool tie = !lower && candidate.stats.rss <= a_fit.stats.rss * (1.0 + 1e-9);
-          if (lower || (tie && candidate.converged)) a_fit = std::move(candidate);
-        };
-        std::vector<ParameterSpec> from_polish = a_specs;
-        for (size_t j = 0; j < from_polish.size(); ++j) {
-          from_polish[j].start = a_fit.params[j].value;
-        }
-        // A budget of 100: a smooth optimum nearby is reached in a few dozen iterations; a
-        // kink is crept along for ever (1000 more iterations lowered g.cos3 x f.hendricks's
-        // cost by 0.3 %), and the literature start below is the other chance.
-        LeastSquaresOptions onward = options.least_squares;
-        onward.max_iterations = std::min(onward.max_iterations, 100);
-        keep_better(FitLeastSquares(model, from_polish, onward));
-        if (!a_fit.converged) {
-          keep_better(FitLeastSquares(model, default_specs, options.least_squares));
-        }
-      }
-      for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
-    }
-    // Delta method: M = b_open . a, theta_j = a_j / M.
-    double M = 0.0;
-    for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];
-    const size_t k_all = a_specs.size();
-    Eigen::MatrixXd cov_a =
-        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_all), static_cast<Eigen::Index>(k_all));
-    for (size_t p = 0; p < k_all; ++p) {
-      for (size_t q = 0; q < k_all; ++q) {
-        cov_a(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) =
-            a_fit.correlation(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q)) *
-            a_fit.params[p].std_error * a_fit.params[q].std_error;
-      }
-    }
-    // G: d(M, theta, theta_f)/d(a, theta_f).
-    const size_t k_out = 1 + k_all;
-    Eigen::MatrixXd G =
-        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(k_out), static_cast<Eigen::Index>(k_all));
-    for (size_t j = 0; j < kg; ++j) G(0, static_cast<Eigen::Index>(j)) = basis_open[j];
-    for (size_t j = 0; j < kg; ++j) {
-      for (size_t l = 0; l < kg; ++l) {
-        G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(l)) =
-            (j == l ? 1.0 / M : 0.0) - a[j] * basis_open[l] / (M * M);
-      }
-    }
-    for (size_t j = kg; j < k_all; ++j)
-      G(static_cast<Eigen::Index>(1 + j), static_cast<Eigen::Index>(j)) = 1.0;
-    const Eigen::MatrixXd cov = G * cov_a * G.transpose();
-    result = a_fit;
-    result.params.clear();
-    std::vector<ParameterSpec> out_specs = {m_spec};
-    for (ParameterSpec s : g_specs) {
-      // Derived from the unbounded a's: the literature bounds of theta do not apply.
-      s.lower = -std::numeric_limits<double>::infinity();
-      s.upper = std::numeric_limits<double>::infinity();
-      out_specs.push_back(s);
-    }
-    for (const ParameterSpec& s : f_specs) out_specs.push_back(s);
-    std::vector<double> values = {M};
-    for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
-    for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
-    const double dof = static_cast<double>(n) - static_cast<double>(k_all);
-    const std::vector<std::string> keep = result.warnings;
-    result.warnings.clear();
-    FillParameterTable(out_specs, values, cov, a_fit.rank == static_cast<int>(k_all), dof, &result);
-    result.warnings.insert(result.warnings.begin(), keep.begin(), keep.end());
-    for (size_t p = 1; p < k_out; ++p) {
-      ParameterEstimate& e = result.params[p];
-      if (std::isfinite(e.std_error) && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {
-        // Determined by the normalisation g(open) = 1 alone (e.g. phi14 = 1 when cos(open) = 0).
-        e.fixed = true;
-        e.std_error = 0.0;
-        e.ci_low = e.ci_high = e.value;
-        e.t_statistic = std::numeric_limits<double>::quiet_NaN();
-        e.p_value = std::numeric_limits<double>::quiet_NaN();
-      }
-    }
-    result.warnings.push_back(fmt::format(
-        "g normalised: {} is fitted as M_thr * g with g(open) = 1 (the coefficients of g sum "
-        "to 1 at {:g} deg), so M_thr is the wide-open choked flow",
-        g.id, c.open_angle * 180.0 / 3.14159265358979323846));
-  } else {
-    std::vector<ParameterSpec> specs = {m_spec};
-    for (const ParameterSpec& s : g_specs) specs.push_back(s);
-    for (const ParameterSpec& s : f_specs) specs.push_back(s);
-    make_copy();
-    // Start M_thr from the largest flow (wide open, choked) over g there.
-    double max_flow = 0.0;
-    for (double m : points.flow) max_flow = std::max(max_flow, m);
-    double g_open = 1.0;
-    {
-      std::vector<double> p0 = g.DefaultParams();
-      const double g_lit = g.Evaluate1(c, p0, {c.open_angle});
-      if (std::abs(g_lit) > 1e-12) g_open = g_lit;
-    }
-    specs[0].start = std::max(1e-6, max_flow / g_open);
-    specs[0].upper = std::max(specs[0].upper, 10.0 * specs[0].start);
-    if (scale_in_g) {
-      specs[0].lower = -std::numeric_limits<double>::infinity();
-      specs[0].upper = std::numeric_limits<double>::infinity();
-    }
-    if (options.start.size() == specs.size()) {
-      for (size_t j = 0; j < specs.size(); ++j) {
-        specs[j].start = std::min(std::max(options.start[j], specs[j].lower), specs[j].upper);
-      }
-    }
-    ThrottleModel model(points, c, g, f, /*has_scale=*/true, /*divide=*/false);
-    result = FitLeastSquares(model, specs, options.least_squares);
-  }
-  if (dropped > 0) {
+  std::vector<double> basis_open;
+  const bool scale_in_g = ScaleInG(g, c, &basis_open);
+  FitResult result = scale_in_g && options.normalise
+                         ? FitNormalisedThrottle(used, c, g, f, basis_open, options)
+                         : FitScaledThrottle(used, c, g, f, scale_in_g, options);
+  if (used.dropped() > 0) {
     result.warnings.push_back(fmt::format(
         "left out {} of {} points with Pm/P0 > {:g}: there the flow is set by the engine and "
         "the pressure function is too steep for the throttle to be identified",
-        dropped, all_points.size(), options.max_pressure_ratio));
+        used.dropped(), all_points.size(), options.max_pressure_ratio));
   }
   if (options.relative_errors) {
     result.warnings.push_back(

@@ -10,8 +10,17 @@
 // a = M_thr * theta and reported as M_thr = g_a(open) and theta = a / M_thr, so g(open) = 1;
 // without it the fit reports the rank deficiency and names the combination.
 //
-// Fast path: when g is linear in its coefficients and f has no free parameter (the seed's
-// cos^3 x Crossley-Cook), the fit is one QR solve of the design matrix, no iterations.
+// Five paths, each a function in throttle_fit.cc, chosen by the forms and options alone:
+//   1. the physical form C_d(phi) A(phi) Psi: C_d's parameters (FitPhysicalThrottle);
+//   2. a linear g and an f without parameters: streaming normal equations, one solve, no
+//      iterations (FitStreamed; the seed's cos^3 x Crossley-Cook);
+//   3. a linear g with f's parameters free: variable projection for f, then a short joint
+//      polish (ProjectedStart, FitJointScaled);
+//   4. the same with a robust loss, multistart or given start: the joint least squares;
+//   5. any other g, or normalise off: M_thr, g's and f's jointly (FitScaledThrottle).
+// Paths 2 and 3 are not expressible as one templated residual: 2 never forms residuals
+// (memory and speed on sweeps of 10^6 points), 3 eliminates the linear coefficients inside
+// the cost. Both are checked against path 4 in throttle_fit_test.cc.
 
 #include <memory>
 #include <string>

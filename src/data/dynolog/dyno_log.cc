@@ -272,20 +272,24 @@ std::unique_ptr<io::LineReader> OpenLines(const std::string& path, const char* w
   }
 }
 
-}  // namespace
+// The header of a log: its names and the file columns that feed quantities.
+struct LogHeader {
+  int line = 0;
+  std::vector<Field> fields;
+  std::vector<std::string> names;
+  std::vector<int> columns;  // 1-based character column of each name
+  std::vector<Source> sources;
+  std::map<std::string, int> quantity_field;  // quantity -> 0-based field
+  bool has(const std::string& q) const { return quantity_field.count(q) != 0; }
+  int column_of(const std::string& q) const {
+    return columns[static_cast<size_t>(quantity_field.at(q))];
+  }
+};
 
-DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
-  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
-
-  DynoLog log;
-  log.path = path;
-  auto fail = [&](int line, int column, const std::string& message) -> void {
-    throw InputError(path, line, column, message);
-  };
-
-  // Comment lines, then the header.
+// Comment lines (kept as the log's metadata), then the header row.
+char* ReadToHeader(io::LineReader* reader, const std::string& path, DynoLog* log,
+                   int* header_line) {
   char* line = nullptr;
-  int header_line = 0;
   bool any_line = false;
   try {
     while ((line = reader->next_line()) != nullptr) {
@@ -294,183 +298,236 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
       if (view.empty()) continue;
       if (view.front() == '#') {
         view.remove_prefix(1);
-        log.metadata.emplace_back(TrimView(view));
+        log->metadata.emplace_back(TrimView(view));
         continue;
       }
-      header_line = static_cast<int>(reader->get_file_line());
-      break;
+      *header_line = static_cast<int>(reader->get_file_line());
+      return line;
     }
   } catch (const io::error::base& e) {
     throw InputError(path, static_cast<int>(reader->get_file_line()), 0, e.what());
   }
-  if (line == nullptr) {
-    fail(0, 0,
-         any_line ? "no header row: the file holds only comments or blank lines"
-                  : "empty file: expected a header row such as "
-                    "time[s],engine_speed[rpm],manifold_pressure[kPa],...");
+  throw InputError(path, 0, 0,
+                   any_line ? "no header row: the file holds only comments or blank lines"
+                            : "empty file: expected a header row such as "
+                              "time[s],engine_speed[rpm],manifold_pressure[kPa],...");
+}
+
+// The quantity and unit text of header name `name` at (line, col): by the column map, else
+// as quantity[unit]. False for a column that feeds no quantity (ignored).
+bool ResolveColumn(const std::string& name, const std::map<std::string, ColumnMapping>& map,
+                   const std::string& path, int line, int col, std::string* quantity,
+                   std::string* unit_text) {
+  for (const auto& [q, m] : map) {
+    if (m.column == name) {
+      *quantity = q;
+      *unit_text = m.unit;
+    }
   }
+  if (!quantity->empty()) return true;
+  const size_t open = name.find('[');
+  const std::string base = name.substr(0, open);
+  const QuantityInfo* q = FindQuantity(base);
+  if (q == nullptr) {
+    // Extra columns are ignored, but a near miss of a canonical name is a typo.
+    if (const char* near = NearestQuantity(base)) {
+      throw InputError(path, line, col,
+                       fmt::format("unknown column '{}': did you mean {}? (map foreign names "
+                                   "with a column map)",
+                                   name, near));
+    }
+    return false;
+  }
+  if (open == std::string::npos) {
+    if (q->dimension != Dimension::kDimensionless) {
+      throw InputError(path, line, col,
+                       fmt::format("column '{}' has no unit: expected e.g. {}[{}]", name, base,
+                                   SiSymbol(q->dimension)));
+    }
+    *unit_text = "-";
+  } else {
+    const size_t close = name.find(']', open);
+    if (close == std::string::npos || close != name.size() - 1) {
+      throw InputError(path, line, col,
+                       fmt::format("column '{}': expected name[unit], e.g. {}[{}]", name, base,
+                                   SiSymbol(q->dimension)));
+    }
+    *unit_text = name.substr(open + 1, close - open - 1);
+  }
+  *quantity = base;
+  return true;
+}
 
-  std::vector<Field> fields;
+// The header row's columns, each resolved to a quantity and unit or ignored.
+LogHeader ParseHeader(char* line, int header_line, const std::string& path,
+                      const std::map<std::string, ColumnMapping>& column_map,
+                      const EngineSpec* engine, DynoLog* log) {
+  LogHeader h;
+  h.line = header_line;
   const char* header_start = line;
-  SplitFields(line, &fields);
-  const std::vector<Field> header_fields = fields;
-  std::vector<std::string> headers;
-  for (const Field& f : header_fields) headers.emplace_back(f.text);
-
-  // The effective column map: the engine's, overridden by the options'.
-  std::map<std::string, ColumnMapping> column_map;
-  if (options.engine != nullptr) column_map = options.engine->columns;
-  for (const auto& [q, m] : options.column_map) column_map[q] = m;
-
-  std::vector<Source> sources;
-  std::map<std::string, int> quantity_field;  // quantity -> 0-based field
-  auto header_col = [&](size_t i) {
-    return static_cast<int>(header_fields[i].begin - header_start) + 1;
-  };
-  for (size_t i = 0; i < headers.size(); ++i) {
-    const std::string& name = headers[i];
+  SplitFields(line, &h.fields);
+  for (const Field& f : h.fields) {
+    h.names.emplace_back(f.text);
+    h.columns.push_back(static_cast<int>(f.begin - header_start) + 1);
+  }
+  for (size_t i = 0; i < h.names.size(); ++i) {
+    const std::string& name = h.names[i];
+    const int col = h.columns[i];
     for (size_t j = 0; j < i; ++j) {
-      if (headers[j] == name) {
-        fail(header_line, header_col(i),
-             fmt::format("duplicate column '{}' (also column {})", name, header_col(j)));
+      if (h.names[j] == name) {
+        throw InputError(path, header_line, col,
+                         fmt::format("duplicate column '{}' (also column {})", name, h.columns[j]));
       }
     }
-    if (name.empty()) {
-      fail(header_line, header_col(i), "empty column name in the header");
+    if (name.empty()) throw InputError(path, header_line, col, "empty column name in the header");
+    std::string quantity, unit_text;
+    if (!ResolveColumn(name, column_map, path, header_line, col, &quantity, &unit_text)) {
+      log->ignored_columns.push_back(name);
+      continue;
     }
-    std::string quantity;
-    std::string unit_text;
-    for (const auto& [q, m] : column_map) {
-      if (m.column == name) {
-        quantity = q;
-        unit_text = m.unit;
-      }
-    }
-    if (quantity.empty()) {
-      const size_t open = name.find('[');
-      const std::string base = name.substr(0, open);
-      const QuantityInfo* q = FindQuantity(base);
-      if (q == nullptr) {
-        // Extra columns are ignored, but a near miss of a canonical name is a typo.
-        if (const char* near = NearestQuantity(base)) {
-          fail(header_line, header_col(i),
-               fmt::format("unknown column '{}': did you mean {}? (map foreign names with a "
-                           "column map)",
-                           name, near));
-        }
-        log.ignored_columns.push_back(name);
-        continue;
-      }
-      if (open == std::string::npos) {
-        if (q->dimension != Dimension::kDimensionless) {
-          fail(header_line, header_col(i),
-               fmt::format("column '{}' has no unit: expected e.g. {}[{}]", name, base,
-                           SiSymbol(q->dimension)));
-        }
-        unit_text = "-";
-      } else {
-        const size_t close = name.find(']', open);
-        if (close == std::string::npos || close != name.size() - 1) {
-          fail(header_line, header_col(i),
-               fmt::format("column '{}': expected name[unit], e.g. {}[{}]", name, base,
-                           SiSymbol(q->dimension)));
-        }
-        unit_text = name.substr(open + 1, close - open - 1);
-      }
-      quantity = base;
-    }
-    const QuantityInfo* q = FindQuantity(quantity);
     const Unit* unit = nullptr;
     try {
-      unit = &ParseUnit(unit_text, q->dimension, fmt::format("column '{}'", name));
+      unit = &ParseUnit(unit_text, FindQuantity(quantity)->dimension,
+                        fmt::format("column '{}'", name));
     } catch (const InputError& e) {
-      fail(header_line, header_col(i), e.message());
+      throw InputError(path, header_line, col, e.message());
     }
-    if (quantity_field.count(quantity) != 0) {
-      fail(header_line, header_col(i),
-           fmt::format("duplicate column for {}: '{}' and '{}'", quantity, name,
-                       headers[static_cast<size_t>(quantity_field[quantity])]));
+    if (h.has(quantity)) {
+      throw InputError(path, header_line, col,
+                       fmt::format("duplicate column for {}: '{}' and '{}'", quantity, name,
+                                   h.names[static_cast<size_t>(h.quantity_field[quantity])]));
     }
-    quantity_field[quantity] = static_cast<int>(i);
+    h.quantity_field[quantity] = static_cast<int>(i);
     Source s;
     s.quantity = quantity;
     s.field = static_cast<int>(i);
     s.unit = unit;
-    SetLimits(&s, options.engine);
-    sources.push_back(s);
-    log.columns.push_back({quantity, name, unit_text, static_cast<int>(i) + 1, false, false});
+    SetLimits(&s, engine);
+    h.sources.push_back(s);
+    log->columns.push_back({quantity, name, unit_text, static_cast<int>(i) + 1, false, false});
   }
-  if (quantity_field.count("throttle_angle") != 0 &&
-      quantity_field.count("throttle_position") != 0) {
-    fail(header_line, header_col(static_cast<size_t>(quantity_field["throttle_position"])),
-         "duplicate throttle columns: give throttle_angle or throttle_position, not both");
+  return h;
+}
+
+// The header against what the use needs: required columns present, defaultable from the
+// engine, or derivable; mapped columns that the use needs present; no two throttle columns.
+void CheckHeader(const LogHeader& h, const std::map<std::string, ColumnMapping>& column_map,
+                 const std::string& path, const ReadOptions& options) {
+  if (h.has("throttle_angle") && h.has("throttle_position")) {
+    throw InputError(path, h.line, h.column_of("throttle_position"),
+                     "duplicate throttle columns: give throttle_angle or throttle_position, not "
+                     "both");
   }
+  auto required = [&](const std::string& q) {
+    return std::find(options.required.begin(), options.required.end(), q) !=
+           options.required.end();
+  };
   for (const auto& [q, m] : column_map) {
-    if (quantity_field.count(q) == 0 &&
-        std::find(headers.begin(), headers.end(), m.column) == headers.end()) {
-      // A map for a column the file does not have: fine unless the use needs it.
-      const bool needed =
-          std::find(options.required.begin(), options.required.end(), q) != options.required.end();
-      if (needed) {
-        fail(header_line, 0,
-             fmt::format("unknown column '{}': the column map gives it for {}, but the header "
-                         "has no such column",
-                         m.column, q));
-      }
+    // A map for a column the file does not have: fine unless the use needs it.
+    if (!h.has(q) && std::find(h.names.begin(), h.names.end(), m.column) == h.names.end() &&
+        required(q)) {
+      throw InputError(path, h.line, 0,
+                       fmt::format("unknown column '{}': the column map gives it for {}, but the "
+                                   "header has no such column",
+                                   m.column, q));
     }
   }
-  if (quantity_field.count("throttle_position") != 0 && options.engine == nullptr) {
-    fail(header_line, header_col(static_cast<size_t>(quantity_field["throttle_position"])),
-         "throttle_position needs the engine's closed and open angles: give --engine");
+  if (h.has("throttle_position") && options.engine == nullptr) {
+    throw InputError(path, h.line, h.column_of("throttle_position"),
+                     "throttle_position needs the engine's closed and open angles: give --engine");
   }
-
-  // Required columns: present, defaultable from the engine, or derivable.
   auto available = [&](const std::string& q) {
-    if (quantity_field.count(q) != 0) return true;
-    if (q == "throttle_angle") return quantity_field.count("throttle_position") != 0;
+    if (h.has(q)) return true;
+    if (q == "throttle_angle") return h.has("throttle_position");
     if (q == "ambient_pressure" || q == "ambient_temperature" || q == "manifold_temperature") {
       return options.engine != nullptr;
     }
     return false;
   };
   for (const std::string& q : options.required) {
-    if (!available(q)) {
-      std::string have;
-      for (const std::string& h : headers) have += (have.empty() ? "" : ", ") + h;
-      fail(header_line, 0,
-           fmt::format("missing required column '{}' for {}: the header has {}", q, options.use,
-                       have));
-    }
+    if (available(q)) continue;
+    std::string have;
+    for (const std::string& name : h.names) have += (have.empty() ? "" : ", ") + name;
+    throw InputError(path, h.line, 0,
+                     fmt::format("missing required column '{}' for {}: the header has {}", q,
+                                 options.use, have));
   }
+}
 
-  // Columns are reserved at the first data row, from the file size and that row's length.
+// Reserves the columns for the rows that a file of `file_bytes` holds at `line_length`
+// characters a row (from the first data row).
+void ReserveRows(uintmax_t file_bytes, size_t line_length, LogHeader* h, DynoLog* log) {
+  const size_t estimate =
+      std::min<size_t>(50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
+                                                       static_cast<double>(line_length + 1)) +
+                                       1024);
+  for (Source& s : h->sources) s.out->reserve(estimate);
+  log->lines.reserve(estimate);
+  AdviseHugePages(log->lines.data(), log->lines.capacity() * sizeof(int));
+}
+
+// One data row's cells in SI into `row`, in the order of h.sources. False when the row is
+// to be dropped (--drop-invalid); an InputError naming the cell otherwise.
+bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
+              int line_no, const std::string& path, const ReadOptions& options,
+              std::vector<double>* row) {
+  for (size_t k = 0; k < h.sources.size(); ++k) {
+    const Source& s = h.sources[k];
+    const Field& f = fields[static_cast<size_t>(s.field)];
+    const int col = static_cast<int>(f.begin - line_start) + 1;
+    const std::string& column = h.names[static_cast<size_t>(s.field)];
+    const std::string_view text = f.text;
+    double value = 0.0;
+    if (text.empty()) {
+      if (options.drop_invalid) return false;
+      throw InputError(path, line_no, col,
+                       fmt::format("empty cell in column '{}': expected a number "
+                                   "(--drop-invalid drops such rows)",
+                                   column));
+    }
+    if (!ParseNumber(text, &value)) {
+      throw InputError(path, line_no, col,
+                       fmt::format("'{}' in column '{}' is not a number", f.text, column));
+    }
+    if (!std::isfinite(value)) {
+      if (options.drop_invalid) return false;
+      throw InputError(path, line_no, col,
+                       fmt::format("'{}' in column '{}' is not a finite number (--drop-invalid "
+                                   "drops such rows)",
+                                   f.text, column));
+    }
+    const double si = s.unit->ToSi(value);
+    if (s.expected != nullptr &&
+        (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper)) {
+      throw InputError(path, line_no, col,
+                       fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
+                                   f.text, s.unit->symbol, s.expected));
+    }
+    (*row)[k] = si;
+  }
+  return true;
+}
+
+// The data rows after the header, each checked cell by cell; time strictly increasing.
+void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions& options,
+              LogHeader* h, DynoLog* log) {
   std::error_code size_error;
   const uintmax_t file_bytes = std::filesystem::file_size(path, size_error);
-  auto reserve_for = [&](size_t line_length) {
-    if (size_error) return;
-    const size_t estimate =
-        std::min<size_t>(50'000'000, static_cast<size_t>(1.1 * static_cast<double>(file_bytes) /
-                                                         static_cast<double>(line_length + 1)) +
-                                         1024);
-    for (Source& s : sources) s.out->reserve(estimate);
-    log.lines.reserve(estimate);
-    AdviseHugePages(log.lines.data(), log.lines.capacity() * sizeof(int));
-  };
-  for (Source& s : sources) s.out = &log.values[s.quantity];
+  for (Source& s : h->sources) s.out = &log->values[s.quantity];
   int max_field = 0;
-  for (const Source& s : sources) max_field = std::max(max_field, s.field);
+  for (const Source& s : h->sources) max_field = std::max(max_field, s.field);
   const int time_index = [&] {
-    for (size_t k = 0; k < sources.size(); ++k) {
-      if (sources[k].quantity == "time") return static_cast<int>(k);
+    for (size_t k = 0; k < h->sources.size(); ++k) {
+      if (h->sources[k].quantity == "time") return static_cast<int>(k);
     }
     return -1;
   }();
-
-  // Rows.
-  std::vector<double> row(sources.size());
+  std::vector<Field> fields;
+  std::vector<double> row(h->sources.size());
   double previous_time = -std::numeric_limits<double>::infinity();
   int previous_time_line = 0;
   try {
+    char* line = nullptr;
     while ((line = reader->next_line()) != nullptr) {
       const int line_no = static_cast<int>(reader->get_file_line());
       const char* line_start = line;
@@ -480,116 +537,96 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
         if (*p == '\0' || *p == '#') continue;  // blank or comment line
       }
       SplitFields(line, &fields);
-      if (log.lines.empty() && log.dropped_rows == 0) {
-        reserve_for(static_cast<size_t>(fields.back().end - line_start));
+      if (log->lines.empty() && log->dropped_rows == 0 && !size_error) {
+        ReserveRows(file_bytes, static_cast<size_t>(fields.back().end - line_start), h, log);
       }
       if (static_cast<int>(fields.size()) <= max_field) {
-        fail(line_no, static_cast<int>(std::strlen(line_start)) + 1,
-             fmt::format("row has {} fields, the header has {}", fields.size(), headers.size()));
+        throw InputError(path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
+                         fmt::format("row has {} fields, the header has {}", fields.size(),
+                                     h->names.size()));
       }
-      bool invalid = false;
-      for (size_t k = 0; k < sources.size(); ++k) {
-        const Source& s = sources[k];
-        const Field& f = fields[static_cast<size_t>(s.field)];
-        const int col = static_cast<int>(f.begin - line_start) + 1;
-        const std::string_view text = f.text;
-        double value = 0.0;
-        if (text.empty()) {
-          if (options.drop_invalid) {
-            invalid = true;
-            break;
-          }
-          fail(line_no, col,
-               fmt::format("empty cell in column '{}': expected a number (--drop-invalid drops "
-                           "such rows)",
-                           headers[static_cast<size_t>(s.field)]));
-        }
-        if (!ParseNumber(text, &value)) {
-          fail(line_no, col,
-               fmt::format("'{}' in column '{}' is not a number", f.text,
-                           headers[static_cast<size_t>(s.field)]));
-        }
-        if (!std::isfinite(value)) {
-          if (options.drop_invalid) {
-            invalid = true;
-            break;
-          }
-          fail(line_no, col,
-               fmt::format("'{}' in column '{}' is not a finite number (--drop-invalid drops such "
-                           "rows)",
-                           f.text, headers[static_cast<size_t>(s.field)]));
-        }
-        const double si = s.unit->ToSi(value);
-        if (s.expected != nullptr &&
-            (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper)) {
-          fail(line_no, col,
-               fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity, f.text,
-                           s.unit->symbol, s.expected));
-        }
-        row[k] = si;
-      }
-      if (invalid) {
-        ++log.dropped_rows;
+      if (!ParseRow(*h, fields, line_start, line_no, path, options, &row)) {
+        ++log->dropped_rows;
         continue;
       }
       if (time_index >= 0) {
         const double t = row[static_cast<size_t>(time_index)];
         if (!(t > previous_time)) {
           const Field& f =
-              fields[static_cast<size_t>(sources[static_cast<size_t>(time_index)].field)];
-          fail(line_no, static_cast<int>(f.begin - line_start) + 1,
-               fmt::format("time {} is not after the previous row's (line {}): a time series must "
-                           "be strictly increasing",
-                           f.text, previous_time_line));
+              fields[static_cast<size_t>(h->sources[static_cast<size_t>(time_index)].field)];
+          throw InputError(path, line_no, static_cast<int>(f.begin - line_start) + 1,
+                           fmt::format("time {} is not after the previous row's (line {}): a "
+                                       "time series must be strictly increasing",
+                                       f.text, previous_time_line));
         }
         previous_time = t;
         previous_time_line = line_no;
       }
-      for (size_t k = 0; k < sources.size(); ++k) sources[k].out->push_back(row[k]);
-      log.lines.push_back(line_no);
+      for (size_t k = 0; k < h->sources.size(); ++k) h->sources[k].out->push_back(row[k]);
+      log->lines.push_back(line_no);
     }
   } catch (const io::error::base& e) {
     throw InputError(path, static_cast<int>(reader->get_file_line()), 0, e.what());
   }
+}
 
-  if (log.rows() == 0) {
-    fail(header_line, 0,
-         log.dropped_rows > 0
-             ? fmt::format("no valid data rows: all {} rows had NaN, inf or empty cells",
-                           log.dropped_rows)
-             : std::string("a header but no data rows"));
-  }
-  if (log.rows() < options.min_rows) {
-    fail(0, 0,
-         fmt::format("only {} data rows: {} needs at least {}", log.rows(), options.use,
-                     options.min_rows));
-  }
-
-  // Derived and defaulted columns.
-  const size_t n = log.rows();
-  if (log.has("throttle_position")) {
-    const double closed = options.engine->throttle.closed_angle;
-    const double open = options.engine->throttle.open_angle;
+// The throttle angle from a position, and the engine's defaults for absent ambient and
+// manifold temperature columns.
+void AddDerivedColumns(const EngineSpec* engine, DynoLog* log) {
+  const size_t n = log->rows();
+  if (log->has("throttle_position")) {
+    const double closed = engine->throttle.closed_angle;
+    const double open = engine->throttle.open_angle;
     Column angle(n);
-    const Column& pos = log.values["throttle_position"];
+    const Column& pos = log->values["throttle_position"];
     for (size_t i = 0; i < n; ++i) {
       angle[i] = closed + std::clamp(pos[i], 0.0, 1.0) * (open - closed);
     }
-    log.values["throttle_angle"] = std::move(angle);
-    log.columns.push_back({"throttle_angle", "", "from throttle_position", 0, false, true});
+    log->values["throttle_angle"] = std::move(angle);
+    log->columns.push_back({"throttle_angle", "", "from throttle_position", 0, false, true});
   }
-  if (options.engine != nullptr) {
-    const std::pair<const char*, double> defaults[] = {
-        {"ambient_pressure", options.engine->ambient_pressure},
-        {"ambient_temperature", options.engine->ambient_temperature},
-        {"manifold_temperature", options.engine->manifold_temperature},
-    };
-    for (const auto& [q, v] : defaults) {
-      if (log.has(q)) continue;
-      log.values[q] = Column(n, v);
-      log.columns.push_back({q, "", "SI", 0, true, false});
-    }
+  if (engine == nullptr) return;
+  const std::pair<const char*, double> defaults[] = {
+      {"ambient_pressure", engine->ambient_pressure},
+      {"ambient_temperature", engine->ambient_temperature},
+      {"manifold_temperature", engine->manifold_temperature},
+  };
+  for (const auto& [q, v] : defaults) {
+    if (log->has(q)) continue;
+    log->values[q] = Column(n, v);
+    log->columns.push_back({q, "", "SI", 0, true, false});
   }
+}
+
+}  // namespace
+
+DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
+  DynoLog log;
+  log.path = path;
+  int header_line = 0;
+  char* line = ReadToHeader(reader.get(), path, &log, &header_line);
+  // The effective column map: the engine's, overridden by the options'.
+  std::map<std::string, ColumnMapping> column_map;
+  if (options.engine != nullptr) column_map = options.engine->columns;
+  for (const auto& [q, m] : options.column_map) column_map[q] = m;
+  LogHeader header = ParseHeader(line, header_line, path, column_map, options.engine, &log);
+  CheckHeader(header, column_map, path, options);
+  ReadRows(reader.get(), path, options, &header, &log);
+  if (log.rows() == 0) {
+    throw InputError(path, header_line, 0,
+                     log.dropped_rows > 0
+                         ? fmt::format("no valid data rows: all {} rows had NaN, inf or empty "
+                                       "cells",
+                                       log.dropped_rows)
+                         : std::string("a header but no data rows"));
+  }
+  if (log.rows() < options.min_rows) {
+    throw InputError(path, 0, 0,
+                     fmt::format("only {} data rows: {} needs at least {}", log.rows(),
+                                 options.use, options.min_rows));
+  }
+  AddDerivedColumns(options.engine, &log);
   return log;
 }
 

@@ -7,7 +7,7 @@
 # model: units, tables, forms, expression forms, engine, parameter set, scenario.
 add_library(mvemcal_model
   model/units/units.cc model/units/quantities.cc
-  model/forms/registry.cc model/forms/plausibility.cc
+  model/forms/registry.cc model/forms/plausibility.cc model/forms/form_parts.cc
   model/expression/expression.cc model/expression/expression_form.cc
   model/engine/engine_spec.cc
   model/params/parameter_set.cc
@@ -23,6 +23,7 @@ target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
 # the model under test).
 add_library(mvemcal_data
   data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
+  data/dynolog/slot_table.cc
   data/dynolog/dataset.cc
   data/scenario/scenario_file.cc data/scenario/replay.cc
   data/synth/reference_engine.cc)

@@ -35,6 +35,7 @@ mvemcal_test(forms_test
   model/forms/literature_values_test.cc
   model/forms/jacobian_test.cc
   model/forms/registry_test.cc
+  model/forms/form_parts_test.cc
   model/forms/plausibility_test.cc)
 mvemcal_test(engine_test model/engine/engine_spec_test.cc)
 

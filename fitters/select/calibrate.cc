@@ -12,6 +12,7 @@
 #include "fitters/slots/fit_all.h"
 #include "model/common/error.h"
 #include "model/expression/expression_form.h"
+#include "model/forms/form_parts.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
 #include "sim/mvem.h"
@@ -29,9 +30,9 @@ constexpr const char* kComparedSlots[] = {"throttle", "pressure", "ve",  "fricti
 // parameter count: a normalised g has one parameter set by g(open) = 1, outside the rank.
 
 // The part of a composite candidate id ("G*F", "F+P") at `index`, or "" when it has fewer.
-std::string PartOf(const std::string& id, char separator, size_t index) {
-  const std::vector<std::string> parts = SplitFormId(id, separator);
-  return index < parts.size() ? parts[index] : std::string();
+std::string PartOf(const std::string& id, size_t index) {
+  const FormParts parts = FormParts::Parse(id);
+  return index < parts.ids.size() ? parts.ids[index] : std::string();
 }
 
 }  // namespace
@@ -129,8 +130,8 @@ std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
   if (warnings != nullptr) warnings->insert(warnings->end(), twins.begin(), twins.end());
   if (feed == "thermal") {
     for (const DynoLog& m : d.LogsFor("friction")) {
-      const bool listed = std::any_of(logs.begin(), logs.end(),
-                                      [&](const DynoLog& l) { return l.path == m.path; });
+      const bool listed =
+          std::any_of(logs.begin(), logs.end(), [&](const DynoLog& l) { return l.path == m.path; });
       if (IsMotoring(m) && !listed) logs.push_back(m);
     }
   }
@@ -143,9 +144,7 @@ std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
 std::vector<std::string> FormsOfChoice(const std::string& id, const std::string& feed) {
   std::vector<std::string> forms = {id};
   if (feed == "throttle") return forms;
-  for (const std::string& part : SplitFormId(id, '-')) {
-    for (const std::string& p : SplitFormId(part, '+')) forms.push_back(p);
-  }
+  for (const std::string& part : FormParts::Parse(id).ids) forms.push_back(part);
   return forms;
 }
 
@@ -156,10 +155,10 @@ void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
   if (p == nullptr) return;
   const std::string& id = p->id;
   if (choice.slot == "throttle" && id.rfind("cd.", 0) != 0) {
-    selection->pressure_g_form = PartOf(id, '*', 0);
+    selection->pressure_g_form = PartOf(id, 0);
   }
-  if (choice.slot == "friction") selection->friction_form = PartOf(id, '+', 0);
-  if (choice.slot == "pumping") selection->pumping_form = PartOf(id, '+', 1);
+  if (choice.slot == "friction") selection->friction_form = PartOf(id, 0);
+  if (choice.slot == "pumping") selection->pumping_form = PartOf(id, 1);
 }
 
 }  // namespace
@@ -251,8 +250,8 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
       keep(c.slot, p->fit);
     }
   }
-  if (cal.fits.count("thermal") != 0 &&
-      SplitFormId(cal.fits.at("thermal").form_id, '-').size() == 3) {
+  if (cal.fits.count("thermal") != 0 && FormParts::Parse(cal.fits.at("thermal").form_id).kind ==
+                                            FormParts::Kind::kThermalWithLosses) {
     cal.fits.erase("losses");
   }
 

@@ -7,9 +7,11 @@
 #include <memory>
 
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "model/common/error.h"
 #include "model/expression/expression.h"
 #include "model/expression/expression_form.h"
+#include "model/forms/form_parts.h"
 #include "model/forms/plausibility.h"
 #include "model/forms/pressure_ratio.h"
 #include "model/forms/registry.h"
@@ -188,7 +190,7 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
   const std::vector<const FormInfo*> fs = FormsOf(Slot::kPressure);
   for (const FormInfo* g : gs) {
     for (const FormInfo* f : fs) {
-      const std::string id = g->id + "*" + f->id;
+      const std::string id = FormParts::Throttle(g->id, f->id).id();
       if (!Selected(selection, id)) continue;
       o.g_form = g->id;
       o.f_form = f->id;
@@ -197,7 +199,7 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
   }
   for (const FormInfo* cd : FormsOf(Slot::kDischarge)) {
     for (const FormInfo* area : FormsOf(Slot::kThrottleArea)) {
-      const std::string id = cd->id + "*" + area->id;
+      const std::string id = FormParts::Throttle(cd->id, area->id).id();
       if (!Selected(selection, id)) continue;
       ThrottleFitOptions p = o;
       p.physical = true;
@@ -212,14 +214,16 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
         ThrottleFitOptions e = o;
         e.g_custom = user_g;
         e.f_form = f->id;
-        problem.candidates.push_back(ThrottleCandidate(data, e, user_g->id + "*" + f->id));
+        problem.candidates.push_back(
+            ThrottleCandidate(data, e, FormParts::Throttle(user_g->id, f->id).id()));
       }
     } else if (auto user_f = ExpressionFor(text, 'f', selection)) {
       for (const FormInfo* g : gs) {
         ThrottleFitOptions e = o;
         e.f_custom = user_f;
         e.g_form = g->id;
-        problem.candidates.push_back(ThrottleCandidate(data, e, g->id + "*" + user_f->id));
+        problem.candidates.push_back(
+            ThrottleCandidate(data, e, FormParts::Throttle(g->id, user_f->id).id()));
       }
     } else {
       throw InputError(fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", text));
@@ -292,16 +296,17 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   // Physics checks over the data's own envelope (a form need not hold where nothing was
   // measured: the gas-exchange pumping is rightly negative above ambient pressure).
   const InputEnvelope envelope = DataEnvelope(points);
-  std::vector<SlotFitRequest> requests;
-  Slot form_slot;
-  if (slot == "ve") {
-    form_slot = Slot::kVolumetricEfficiency;
-    problem.response = "volumetric efficiency [-]";
-    problem.metric = "eta_v residual [-]";
-  } else if (slot == "thermal") {
-    form_slot = Slot::kThermalEfficiency;
-    problem.response = "brake power [W]";
-    problem.metric = "brake power residual [W]";
+  const SlotDescriptor* d = FindSlotDescriptor(slot);
+  if (d == nullptr || *d->response == '\0') {
+    throw InputError(fmt::format(
+        "compare: unknown slot '{}': expected throttle, pressure, ve, thermal, friction, pumping "
+        "or load",
+        slot));
+  }
+  const Slot form_slot = d->family;
+  problem.response = d->response;
+  problem.metric = d->metric;
+  if (slot == "thermal") {
     problem.notes.push_back(
         selection.fixed_losses.empty()
             ? fmt::format("eta_i fitted jointly with {} and {} on the fired and the motoring "
@@ -309,38 +314,22 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
                           selection.friction_form, selection.pumping_form)
             : "eta_i fitted with the losses held at the given values");
   } else if (slot == "friction") {
-    form_slot = Slot::kFriction;
-    problem.response = "loss power, motoring [W]";
-    problem.metric = "loss power residual [W]";
     problem.notes.push_back("each friction form fitted with " + selection.pumping_form);
   } else if (slot == "pumping") {
-    form_slot = Slot::kPumping;
-    problem.response = "loss power, motoring [W]";
-    problem.metric = "loss power residual [W]";
     problem.notes.push_back("each pumping form fitted with " + selection.friction_form);
-  } else if (slot == "load") {
-    form_slot = Slot::kLoad;
-    problem.response = "load power [W]";
-    problem.metric = "relative load power residual [-]";
-  } else {
-    throw InputError(fmt::format(
-        "compare: unknown slot '{}': expected throttle, pressure, ve, thermal, friction, pumping "
-        "or load",
-        slot));
   }
+  std::vector<SlotFitRequest> requests;
   for (const FormInfo* f : FormsOf(form_slot)) {
     if (!Selected(selection, f->id)) continue;
     SlotFitRequest r;
+    r.slot = d->fitted_as;
     r.friction_form = selection.friction_form;
     r.pumping_form = selection.pumping_form;
     if (slot == "friction") {
-      r.slot = "losses";
       r.friction_form = f->id;
     } else if (slot == "pumping") {
-      r.slot = "losses";
       r.pumping_form = f->id;
     } else {
-      r.slot = slot;
       r.form = f->id;
     }
     if (slot == "thermal") r.fixed = selection.fixed_losses;
@@ -349,7 +338,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   // User candidates: "eta_v = ...", "eta_i = ...", "friction_power = ..." (kW) ...
   for (const std::string& text : selection.expressions) {
     SlotFitRequest r;
-    r.slot = slot == "friction" || slot == "pumping" ? "losses" : slot;
+    r.slot = d->fitted_as;
     r.friction_form = selection.friction_form;
     r.pumping_form = selection.pumping_form;
     std::shared_ptr<const FormInfo> f =
@@ -423,13 +412,13 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
 
 std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
                                                const std::vector<DynoLog>& logs) {
-  const bool losses = slot == "friction" || slot == "pumping" || slot == "losses";
+  const SlotFeed kind = SlotDescriptorOf(slot == "losses" ? "friction" : slot, "slot points").feed;
   std::vector<OperatingPoint> points;
   for (const DynoLog& log : logs) {
     const bool motoring = IsMotoring(log);
-    if (losses && !motoring) continue;
+    if (kind == SlotFeed::kMotoring && !motoring) continue;
     for (OperatingPoint& p : OperatingPoints(log, {})) {
-      if (slot == "thermal" && motoring) {
+      if (kind == SlotFeed::kFiredAndMotoring && motoring) {
         // A fuel cut, also where only the metadata says so.
         p.mean["fuel_mass_flow"] = 0.0;
         p.mean.try_emplace("spark_advance", 0.0);
@@ -452,7 +441,7 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
                               : PressureComparison(points, c, selection, throttle_base);
   }
   const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
-  if ((slot == "friction" || slot == "pumping") && points.empty()) {
+  if (SlotDescriptorOf(slot, "compare").feed == SlotFeed::kMotoring && points.empty()) {
     throw InputError(fmt::format(
         "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
         "motoring brake torque",

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "fitters/select/calibrate.h"
 #include "fitters/slots/form_fit.h"
 #include "model/common/error.h"
@@ -40,7 +41,8 @@ FitAllReport FitAll(const Dataset& dataset) {
                                      p->id, p->cv_rmse, c.result.ranked.size(), c.why);
   }
   for (const auto& [slot, fit] : cal.fits) {
-    if (slot == "spark" || slot == "manifold" || slot == "rotational" || slot == "fuel_film") {
+    const SlotDescriptor* d = FindSlotDescriptor(slot);
+    if (slot == "spark" || (d != nullptr && d->feed == SlotFeed::kTimeSeries)) {
       report.text += fmt::format("{:<10} {}\n", slot, fit.form_id);
     }
   }

@@ -8,6 +8,7 @@
 
 #include "fitters/core/penalised.h"
 #include "model/common/error.h"
+#include "model/forms/form_parts.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {
@@ -100,9 +101,9 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
 }
 
 // Penalised least squares of a model affine in its free parameters, one or more of which are
-// map cells: minimise sum w (y - offset - X b)^2 + sum_k lambda_k |D_k b|^2, D_k the second differences
-// of each map's cells along speed and along pressure (a bilinear map is not penalised, so
-// cells outside the data are extrapolated linearly instead of left undetermined), solved by
+// map cells: minimise sum w (y - offset - X b)^2 + sum_k lambda_k |D_k b|^2, D_k the second
+// differences of each map's cells along speed and along pressure (a bilinear map is not penalised,
+// so cells outside the data are extrapolated linearly instead of left undetermined), solved by
 // SolvePenalised: the weight by REML, the statistics with the effective number of parameters
 // and the Bayesian covariance.
 FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequest& request) {
@@ -226,12 +227,11 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   // A user form or a registered one; a map on the request's grid or the points' (kept alive
   // by the problem; the registry's grid without either).
   auto Chosen = [&problem, &request, &points](const std::shared_ptr<const FormInfo>& custom,
-                                              const std::string& id,
-                                              Slot slot) -> const FormInfo& {
+                                              const std::string& id, Slot slot) -> const FormInfo& {
     const FormInfo& f = custom ? *custom : RequireForm(id, slot);
     if (f.slot != slot) {
-      throw InputError(fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot),
-                                   SlotName(slot)));
+      throw InputError(
+          fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot), SlotName(slot)));
     }
     if (custom) problem.owners.push_back(custom);
     if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
@@ -273,7 +273,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     for (const OperatingPoint& p : points) {
       response.push_back(-Need(p, "brake_torque", "losses") * Need(p, "engine_speed", "losses"));
     }
-    form_id = fr.id + "+" + pu.id;
+    form_id = FormParts::Losses(fr.id, pu.id).id();
   } else if (request.slot == "thermal") {
     const FormInfo& th =
         Chosen(request.custom_form, request.form.empty() ? "eta_i.hendricks" : request.form,
@@ -294,7 +294,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
       }
       fuel_power.push_back(fuel * engine.fuel.lower_heating_value);
     }
-    form_id = th.id + "-" + fr.id + "-" + pu.id;
+    form_id = FormParts::ThermalWithLosses(th.id, fr.id, pu.id).id();
   } else {
     throw InputError(
         fmt::format("unknown slot '{}' for a form fit: expected ve, spark, load, losses "
@@ -353,8 +353,9 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
                                  request.slot, problem.form_id, needed, points.size()));
   }
-  FitResult result = smoothed ? FitSmoothedMap(problem, points.size(), request)
-                              : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
+  FitResult result = smoothed
+                         ? FitSmoothedMap(problem, points.size(), request)
+                         : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
   result.slot = request.slot;
   result.form_id = problem.form_id;
   for (const SlotProblem::Part& part : problem.parts) {
@@ -370,8 +371,8 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
     speed.push_back(Need(p, "engine_speed", "map"));
     pressure.push_back(Need(p, "manifold_pressure", "map"));
     if (!std::isfinite(speed.back()) || !std::isfinite(pressure.back())) {
-      throw InputError(fmt::format("a map grid needs finite speeds and pressures (line {})",
-                                   p.first_line));
+      throw InputError(
+          fmt::format("a map grid needs finite speeds and pressures (line {})", p.first_line));
     }
   }
   std::sort(speed.begin(), speed.end());

@@ -4,13 +4,14 @@
 #include <fmt/format.h>
 
 #include <array>
-#include <cassert>
 #include <boost/math/distributions/students_t.hpp>
+#include <cassert>
 #include <cmath>
-#include <thread>
 #include <functional>
+#include <thread>
 
 #include "model/common/error.h"
+#include "model/forms/form_parts.h"
 #include "model/forms/pressure_ratio.h"
 #include "model/forms/registry.h"
 
@@ -295,7 +296,7 @@ FitResult FitPhysicalThrottle(const UsedPoints& used, const Constants& c,
                                           options.max_pressure_ratio));
   }
   result.slot = "throttle";
-  result.form_id = cd.id + "*" + area.id;
+  result.form_id = FormParts::Throttle(cd.id, area.id).id();
   result.inputs = used.all().inputs;
   return result;
 }
@@ -452,8 +453,8 @@ FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo
   const long double tss = sums.wyy - sums.wsum * mean * mean;
   FitResult fit;
   StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss, 0.0L)),
-                                static_cast<double>(tss), used.size(), a_specs, *a,
-                                least_squares, &fit);
+                                static_cast<double>(tss), used.size(), a_specs, *a, least_squares,
+                                &fit);
   fit.converged = true;
   fit.solver_summary = "linear in its coefficients: one direct solve";
   return fit;
@@ -638,8 +639,7 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
 // flow (wide open, choked) over g there. A g that carries its own scale leaves M_thr
 // unbounded, so the rank deficiency shows.
 FitResult FitScaledThrottle(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                            const FormInfo& f, bool scale_in_g,
-                            const ThrottleFitOptions& options) {
+                            const FormInfo& f, bool scale_in_g, const ThrottleFitOptions& options) {
   std::vector<ParameterSpec> specs = {ThrottleScaleSpec()};
   for (const ParameterSpec& s : SpecsOf(g)) specs.push_back(s);
   for (const ParameterSpec& s : SpecsOf(f)) specs.push_back(s);
@@ -742,7 +742,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
         "of relative residuals");
   }
   result.slot = "throttle";
-  result.form_id = g.id + "*" + f.id;
+  result.form_id = FormParts::Throttle(g.id, f.id).id();
   result.inputs = all_points.inputs;
   return result;
 }

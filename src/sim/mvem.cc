@@ -4,6 +4,7 @@
 
 #include "model/common/error.h"
 #include "model/expression/expression_form.h"
+#include "model/forms/form_parts.h"
 
 namespace mvemcal {
 namespace {
@@ -79,8 +80,8 @@ SlotFunction FromSlot(const FormRef& r, const SlotParameters& s, const Parameter
 }  // namespace
 
 void Mvem::SeedParameters(const std::function<int(const std::string&, size_t)>& direction) {
-  for (SlotFunction* f : {&throttle_.g, &throttle_.f, &throttle_.cd, &throttle_.area, &ve_,
-                          &eta_i_, &friction_, &pumping_, &load_, &spark_}) {
+  for (SlotFunction* f : {&throttle_.g, &throttle_.f, &throttle_.cd, &throttle_.area, &ve_, &eta_i_,
+                          &friction_, &pumping_, &load_, &spark_}) {
     f->SeedJet(direction);
   }
   const int k = throttle_.max_flow_from_set ? direction("throttle", 0) : -1;
@@ -110,7 +111,7 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
     SlotParameters p;
     p.slot = slot;
     p.form_id = form;
-    p.values = FindForm(form.substr(0, form.find_first_of("*-+")))->DefaultParams();
+    p.values = FindForm(FormParts::Parse(form).first())->DefaultParams();
     if (slot == "throttle") p.values.insert(p.values.begin(), 0.1);
     if (slot == "thermal") {
       for (const char* f : {"friction.hendricks", "pumping.hendricks"}) {
@@ -130,8 +131,9 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   Mvem m = FromEngine(set.engine);
 
   const SlotParameters& thr = set.at("throttle");
-  const std::vector<std::string> tp = SplitFormId(thr.form_id, '*');
-  if (tp.size() != 2) {
+  const FormParts tp = FormParts::Parse(thr.form_id);
+  if (tp.ids.size() != 2 || (tp.kind != FormParts::Kind::kThrottleProduct &&
+                             tp.kind != FormParts::Kind::kThrottlePhysical)) {
     throw InputError(set.source, 0, 0,
                      fmt::format("slots.throttle: form '{}' is not G*F or CD*AREA", thr.form_id));
   }
@@ -139,16 +141,16 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   m.throttle_.reference_pressure = set.engine.ambient_pressure;
   m.throttle_.reference_temperature = set.engine.ambient_temperature;
   size_t offset = 0;
-  if (tp[0].rfind("cd.", 0) == 0) {
+  if (tp.kind == FormParts::Kind::kThrottlePhysical) {
     m.throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
-    const FormRef cd = Form(tp[0], Slot::kDischarge, set, "throttle");
-    const FormRef area = Form(tp[1], Slot::kThrottleArea, set, "throttle");
+    const FormRef cd = Form(tp.ids[0], Slot::kDischarge, set, "throttle");
+    const FormRef area = Form(tp.ids[1], Slot::kThrottleArea, set, "throttle");
     m.throttle_.cd = FromSlot(cd, thr, set, &offset);
     m.throttle_.area = FromRef(area, {});
   } else {
     m.throttle_.kind = ThrottleSubmodel::Kind::kProduct;
-    const FormRef g = Form(tp[0], Slot::kThrottleAngle, set, "throttle");
-    const FormRef f = Form(tp[1], Slot::kPressure, set, "throttle");
+    const FormRef g = Form(tp.ids[0], Slot::kThrottleAngle, set, "throttle");
+    const FormRef f = Form(tp.ids[1], Slot::kPressure, set, "throttle");
     m.throttle_.max_flow = Take(thr, 1, &offset, set)[0];
     m.throttle_.max_flow_jet = FitJet(m.throttle_.max_flow);
     m.throttle_.max_flow_from_set = true;
@@ -160,9 +162,9 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   m.ve_ = FromSlot(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve", ve.grid), ve, set);
 
   const SlotParameters& th = set.at("thermal");
-  const std::vector<std::string> parts = SplitFormId(th.form_id, '-');
+  const FormParts parts = FormParts::Parse(th.form_id);
   offset = 0;
-  const FormRef eta = Form(parts[0], Slot::kThermalEfficiency, set, "thermal", th.grid);
+  const FormRef eta = Form(parts.first(), Slot::kThermalEfficiency, set, "thermal", th.grid);
   m.eta_i_ = FromSlot(eta, th, set, &offset);
   m.spark_vertex_ = eta->id == HendricksThermalEfficiency::kId ? SparkVertex::kHendricks
                     : eta->id == NormalisedHendricksThermalEfficiency::kId
@@ -171,21 +173,21 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
                                                                : SparkVertex::kNone;
   // The thermal fit's own losses when it has them (fitted with eta_i in one problem, from the
   // fired and the motoring points), else the "losses" slot (a motoring fit).
-  if (parts.size() == 3) {
-    const FormRef fr = Form(parts[1], Slot::kFriction, set, "thermal");
-    const FormRef pu = Form(parts[2], Slot::kPumping, set, "thermal");
+  if (parts.kind == FormParts::Kind::kThermalWithLosses && parts.ids.size() == 3) {
+    const FormRef fr = Form(parts.ids[1], Slot::kFriction, set, "thermal");
+    const FormRef pu = Form(parts.ids[2], Slot::kPumping, set, "thermal");
     m.friction_ = FromSlot(fr, th, set, &offset);
     m.pumping_ = FromSlot(pu, th, set, &offset);
   } else if (set.has("losses")) {
     const SlotParameters& lo = set.at("losses");
-    const std::vector<std::string> lp = SplitFormId(lo.form_id, '+');
-    if (lp.size() != 2) {
+    const FormParts lp = FormParts::Parse(lo.form_id);
+    if (lp.kind != FormParts::Kind::kLosses || lp.ids.size() != 2) {
       throw InputError(set.source, 0, 0,
                        fmt::format("slots.losses: form '{}' is not FRICTION+PUMPING", lo.form_id));
     }
     size_t o = 0;
-    const FormRef fr = Form(lp[0], Slot::kFriction, set, "losses");
-    const FormRef pu = Form(lp[1], Slot::kPumping, set, "losses");
+    const FormRef fr = Form(lp.ids[0], Slot::kFriction, set, "losses");
+    const FormRef pu = Form(lp.ids[1], Slot::kPumping, set, "losses");
     m.friction_ = FromSlot(fr, lo, set, &o);
     m.pumping_ = FromSlot(pu, lo, set, &o);
   } else {

@@ -16,6 +16,7 @@
 #include "app/cli/progress.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "data/dynolog/steady_state.h"
 #include "fitters/custom/custom_fit.h"
 #include "fitters/dynamic/fuel_film_fit.h"
@@ -29,6 +30,7 @@
 #include "model/engine/engine_spec.h"
 #include "model/expression/expression.h"
 #include "model/expression/expression_form.h"
+#include "model/forms/form_parts.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
 
@@ -43,8 +45,8 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
   WriteFileAtomically(out, ToJson(result).dump(2) + "\n");
   std::cout << Report(result);
   if (!result.converged) {
-    throw UntrustedResult(fmt::format("the {} fit did not converge: {}", result.slot,
-                                      result.solver_summary));
+    throw UntrustedResult(
+        fmt::format("the {} fit did not converge: {}", result.slot, result.solver_summary));
   }
 }
 
@@ -143,30 +145,31 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
   cmd->callback([o, g_form, pressure, command_line]() {
     if (pressure) {
-      if (o->form.find('*') != std::string::npos) {
+      if (FormParts::Parse(o->form).kind != FormParts::Kind::kSingle) {
         throw InputError(
             fmt::format("--form: '{}': give the pressure form alone (and --g)", o->form));
       }
       RequireForm(o->form, Slot::kPressure);
-      o->form = *g_form + "*" + o->form;
+      o->form = FormParts::Throttle(*g_form, o->form).id();
     }
     const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read = FitReadOptions(engine, o->columns,
-                                      {"throttle_angle", "manifold_pressure", "air_mass_flow"},
-                                      "the throttle fit");
+    ReadOptions read =
+        FitReadOptions(engine, o->columns, {"throttle_angle", "manifold_pressure", "air_mass_flow"},
+                       "the throttle fit");
     read.drop_invalid = o->drop_invalid;
     const std::vector<DynoLog> logs = ReadLogs(o->data, read);
     const ThrottlePoints points =
         ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
     ThrottleFitOptions options;
-    const size_t star = o->form.find('*');
-    if (star == std::string::npos) {
+    const FormParts parts = FormParts::Parse(o->form);
+    if (parts.ids.size() != 2 || (parts.kind != FormParts::Kind::kThrottleProduct &&
+                                  parts.kind != FormParts::Kind::kThrottlePhysical)) {
       throw InputError(
           fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
     }
-    options.g_form = o->form.substr(0, star);
-    options.f_form = o->form.substr(star + 1);
-    if (options.g_form.rfind("cd.", 0) == 0) {
+    options.g_form = parts.ids[0];
+    options.f_form = parts.ids[1];
+    if (parts.kind == FormParts::Kind::kThrottlePhysical) {
       options.physical = true;
       options.cd_form = options.g_form;
       options.area_form = options.f_form;
@@ -229,7 +232,9 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
-  const bool motoring = slot == "losses" || slot == "friction" || slot == "pumping";
+  // "losses" fits friction and pumping together, as their descriptors say.
+  const SlotDescriptor& d = SlotDescriptorOf(slot == "losses" ? "friction" : slot, "fit");
+  const bool motoring = d.feed == SlotFeed::kMotoring;
   if (slot != "losses") cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
   if (slot == "losses" || slot == "thermal" || slot == "pumping") {
     cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
@@ -248,14 +253,13 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
-  cmd->callback([o, slot, motoring, command_line]() {
+  cmd->callback([o, slot, d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read = FitReadOptions(engine, o->columns, {}, fmt::format("the {} fit", slot));
     read.drop_invalid = o->drop_invalid;
-    if (slot == "ve") read.required = {"engine_speed", "manifold_pressure", "air_mass_flow"};
-    if (slot == "load") read.required = {"engine_speed", "load_power"};
-    if (motoring) read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
-    if (slot == "thermal") read.required = {"engine_speed", "manifold_pressure", "brake_torque"};
+    // The thermal fit reads motoring logs too: what every log must have is the losses'.
+    read.required =
+        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("friction", "fit").reads : d.reads;
     std::vector<DynoLog> logs;
     FitResult result;
     std::vector<InputFile> inputs;
@@ -276,25 +280,22 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     SlotFitRequest request;
     // friction and pumping are fitted together from motoring torque (the losses fit), the
     // named one with --form, the other with its default or --friction-form / --pumping-form.
-    request.slot = motoring ? "losses" : slot;
+    request.slot = d.fitted_as;
     request.form = o->form;
     request.friction_form = slot == "friction" && !o->form.empty() ? o->form : o->friction_form;
     request.pumping_form = slot == "pumping" && !o->form.empty() ? o->form : o->pumping_form;
     for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
     std::map<std::string, double> start;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
-    const Slot main_slot = slot == "ve"        ? Slot::kVolumetricEfficiency
-                           : slot == "thermal" ? Slot::kThermalEfficiency
-                           : slot == "load"    ? Slot::kLoad
-                           : slot == "pumping" ? Slot::kPumping
-                                               : Slot::kFriction;
+    const Slot main_slot = d.family;
     for (const std::string& e : o->expr) {
       const Slot target = ExpressionSlot(e);
       if (target == main_slot && !o->form.empty()) {
         throw InputError(fmt::format("--expr and --form both name the {} form: give one", slot));
       }
       const bool loss_form = target == Slot::kFriction || target == Slot::kPumping;
-      const bool takes = target == main_slot || (loss_form && (motoring || slot == "thermal"));
+      const bool takes =
+          target == main_slot || (loss_form && (motoring || d.feed == SlotFeed::kFiredAndMotoring));
       if (!takes) {
         throw InputError(
             fmt::format("--expr: the {} fit takes no {} form: '{}'", slot, SlotName(target), e));
@@ -321,8 +322,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
 void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   auto dataset = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
-  CLI::App* all = fit->add_subcommand(
-      "all", "Fit every slot the dataset can feed and write the parameter set");
+  CLI::App* all =
+      fit->add_subcommand("all", "Fit every slot the dataset can feed and write the parameter set");
   all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
       ->required();
   all->add_option("--out", *out, "Parameter set JSON")->required();
@@ -410,9 +411,9 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--out", fo->out, "Fit result JSON")->required();
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
-    const ReadOptions read = FitReadOptions(
-        engine, fo->columns, {"time", "air_mass_flow", "fuel_mass_flow", "lambda"},
-        "the fuel-film fit");
+    const ReadOptions read =
+        FitReadOptions(engine, fo->columns, {"time", "air_mass_flow", "fuel_mass_flow", "lambda"},
+                       "the fuel-film fit");
     FuelFilmFitRequest request;
     request.form = fo->form;
     for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {

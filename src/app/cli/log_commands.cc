@@ -11,13 +11,13 @@
 #include <string>
 
 #include "app/cli/commands.h"
-#include "model/common/atomic_file.h"
-#include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
-#include "model/engine/engine_spec.h"
 #include "data/synth/reference_engine.h"
+#include "model/common/atomic_file.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
 #include "model/units/quantities.h"
 #include "model/units/units.h"
 
@@ -37,15 +37,6 @@ struct InspectOptions {
   std::string use_slot;    // --for SLOT: require what that slot's fit needs
   std::string points_out;  // --points-out FILE: the operating points as a CSV
 };
-
-// Rows a slot's fit needs at least (more than the parameters of its smallest forms).
-size_t MinimumRows(const std::string& slot) {
-  if (slot == "manifold" || slot == "rotational" || slot == "fuel_film") return 20;
-  if (slot == "thermal") return 10;
-  if (slot == "throttle" || slot == "pressure") return 8;
-  if (slot == "ve") return 5;
-  return 3;
-}
 
 // Writes the operating points as a canonical steady-points CSV, SI units, with each
 // quantity's standard deviation and the sample count. Temporary file, then rename.
@@ -112,15 +103,10 @@ void RunInspect(const InspectOptions& o) {
   read.drop_invalid = o.drop_invalid;
   read.use = "inspect";
   if (!o.use_slot.empty()) {
-    if (std::find(FitSlots().begin(), FitSlots().end(), o.use_slot) == FitSlots().end()) {
-      std::string list;
-      for (const std::string& s : FitSlots()) list += (list.empty() ? "" : ", ") + s;
-      throw InputError(
-          fmt::format("--for: unknown slot '{}': expected one of {}", o.use_slot, list));
-    }
-    read.required = RequiredQuantities(o.use_slot);
+    const SlotDescriptor& slot = SlotDescriptorOf(o.use_slot, "--for");
+    read.required = slot.reads;
     read.use = fmt::format("the {} fit", o.use_slot);
-    read.min_rows = MinimumRows(o.use_slot);
+    read.min_rows = slot.min_rows;
   }
   const DynoLog log = ReadDynoLog(o.log, read);
   SteadyStateOptions steady = o.steady;

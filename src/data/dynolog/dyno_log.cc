@@ -419,8 +419,7 @@ void CheckHeader(const LogHeader& h, const std::map<std::string, ColumnMapping>&
                      "both");
   }
   auto required = [&](const std::string& q) {
-    return std::find(options.required.begin(), options.required.end(), q) !=
-           options.required.end();
+    return std::find(options.required.begin(), options.required.end(), q) != options.required.end();
   };
   for (const auto& [q, m] : column_map) {
     // A map for a column the file does not have: fine unless the use needs it.
@@ -541,9 +540,9 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
         ReserveRows(file_bytes, static_cast<size_t>(fields.back().end - line_start), h, log);
       }
       if (static_cast<int>(fields.size()) <= max_field) {
-        throw InputError(path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
-                         fmt::format("row has {} fields, the header has {}", fields.size(),
-                                     h->names.size()));
+        throw InputError(
+            path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
+            fmt::format("row has {} fields, the header has {}", fields.size(), h->names.size()));
       }
       if (!ParseRow(*h, fields, line_start, line_no, path, options, &row)) {
         ++log->dropped_rows;
@@ -623,8 +622,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
   }
   if (log.rows() < options.min_rows) {
     throw InputError(path, 0, 0,
-                     fmt::format("only {} data rows: {} needs at least {}", log.rows(),
-                                 options.use, options.min_rows));
+                     fmt::format("only {} data rows: {} needs at least {}", log.rows(), options.use,
+                                 options.min_rows));
   }
   AddDerivedColumns(options.engine, &log);
   return log;

@@ -7,31 +7,6 @@
 
 namespace mvemcal {
 
-const std::vector<std::string>& FitSlots() {
-  static const std::vector<std::string> slots = {"throttle",   "pressure", "ve",   "thermal",
-                                                 "friction",   "pumping",  "load", "manifold",
-                                                 "rotational", "fuel_film"};
-  return slots;
-}
-
-std::vector<std::string> RequiredQuantities(const std::string& slot) {
-  if (slot == "throttle" || slot == "pressure") {
-    return {"throttle_angle", "manifold_pressure", "air_mass_flow", "ambient_pressure",
-            "ambient_temperature"};
-  }
-  if (slot == "ve")
-    return {"engine_speed", "manifold_pressure", "air_mass_flow", "manifold_temperature"};
-  if (slot == "thermal")
-    return {"engine_speed", "manifold_pressure", "air_mass_flow", "brake_torque"};
-  if (slot == "friction" || slot == "pumping")
-    return {"engine_speed", "manifold_pressure", "brake_torque"};
-  if (slot == "load") return {"engine_speed", "load_power"};
-  if (slot == "manifold") return {"time", "throttle_angle", "manifold_pressure", "engine_speed"};
-  if (slot == "rotational") return {"time", "engine_speed", "brake_torque"};
-  if (slot == "fuel_film") return {"time", "air_mass_flow", "fuel_mass_flow", "lambda"};
-  return {};
-}
-
 bool IsMotoring(const DynoLog& log) {
   for (std::string m : log.metadata) {
     std::transform(m.begin(), m.end(), m.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -47,22 +22,23 @@ bool IsMotoring(const DynoLog& log) {
 std::vector<LogUse> LogUses(const DynoLog& log) {
   const bool motoring = IsMotoring(log);
   std::vector<LogUse> uses;
-  for (const std::string& slot : FitSlots()) {
+  for (const SlotDescriptor& d : SlotTable()) {
+    const std::string slot = d.name;
     LogUse use;
     use.slot = slot;
     std::vector<std::string> missing;
-    for (const std::string& q : RequiredQuantities(slot)) {
+    for (const std::string& q : d.reads) {
       if (!log.has(q)) missing.push_back(q);
     }
     if (!missing.empty()) {
       std::string list;
       for (const std::string& m : missing) list += (list.empty() ? "" : ", ") + m;
       use.reason = "missing " + list;
-    } else if (slot == "thermal" && motoring) {
+    } else if (d.feed == SlotFeed::kFiredAndMotoring && motoring) {
       use.reason = "motoring log (fuel cut): no combustion";
-    } else if ((slot == "friction" || slot == "pumping") && !motoring) {
+    } else if (d.feed == SlotFeed::kMotoring && !motoring) {
       std::string thermal_missing;
-      for (const std::string& q : RequiredQuantities("thermal")) {
+      for (const std::string& q : SlotDescriptorOf("thermal", "LogUses").reads) {
         if (!log.has(q)) thermal_missing += (thermal_missing.empty() ? "" : ", ") + q;
       }
       use.feeds = thermal_missing.empty();
@@ -70,15 +46,14 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
                              : "fired data without a motoring run needs the thermal columns "
                                "too: missing " +
                                    thermal_missing;
-    } else if ((slot == "friction" || slot == "pumping") && motoring) {
+    } else if (d.feed == SlotFeed::kMotoring) {
       use.feeds = true;
       use.reason = "motoring: brake torque = -(friction + pumping)";
     } else {
       use.feeds = true;
-      use.reason =
-          log.is_time_series() && slot != "manifold" && slot != "rotational" && slot != "fuel_film"
-              ? "steady-state windows of the time series"
-              : (log.is_time_series() ? "time series" : "steady points");
+      use.reason = log.is_time_series() && d.feed != SlotFeed::kTimeSeries
+                       ? "steady-state windows of the time series"
+                       : (log.is_time_series() ? "time series" : "steady points");
     }
     uses.push_back(std::move(use));
   }

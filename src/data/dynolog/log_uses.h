@@ -1,11 +1,12 @@
 #pragma once
 // Which fit slots a log can feed, from the columns it has (DESIGN.md section 4: "inferred
-// from the columns present"), and what each slot needs.
+// from the columns present"), and what each slot needs (data/dynolog/slot_table.h).
 
 #include <string>
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/slot_table.h"
 #include "data/dynolog/steady_state.h"
 
 namespace mvemcal {
@@ -15,13 +16,6 @@ struct LogUse {
   bool feeds = false;
   std::string reason;  // what it is fed with, or what is missing
 };
-
-// The quantities a slot's fit reads from a log (before defaults from the engine).
-std::vector<std::string> RequiredQuantities(const std::string& slot);
-
-// Every fit slot, in order: throttle, pressure, ve, thermal, friction, pumping, load,
-// manifold, rotational, fuel_film.
-const std::vector<std::string>& FitSlots();
 
 // Fuel cut: fuel_mass_flow present and zero throughout, or the metadata says "motoring" or
 // "fuel cut".

@@ -48,12 +48,12 @@ using SimState = std::array<double, kStates>;
 struct ThrottleSubmodel {
   enum class Kind { kProduct, kPhysical, kTable };
   Kind kind = Kind::kProduct;
-  double max_flow = 0.1;  // M_thr [kg/s] (the parameter set's throttle value 0)
+  double max_flow = 0.1;              // M_thr [kg/s] (the parameter set's throttle value 0)
   FitJet max_flow_jet = FitJet(0.1);  // the same, seeded for exact derivatives
   bool max_flow_from_set = false;     // M_thr is the parameter set's throttle value 0
-  SlotFunction g, f;      // product
-  SlotFunction cd, area;  // physical
-  SlotFunction table;     // flow [kg/s] over (angle, Pm/P0)
+  SlotFunction g, f;                  // product
+  SlotFunction cd, area;              // physical
+  SlotFunction table;                 // flow [kg/s] over (angle, Pm/P0)
   double reference_pressure = 100e3;
   double reference_temperature = 300.0;
   std::string id;
@@ -173,33 +173,7 @@ class Mvem {
     sig[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
     sig[static_cast<int>(SimSignal::kThrottleAngle)] = s.throttle_angle;
     sig[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
-    if (!std::isnan(u.spark_advance)) {
-      s.spark_advance = T(u.spark_advance);
-    } else if (!u.spark_mbt && !spark_.empty()) {
-      s.spark_advance = spark_(c_, sig);
-    } else if (spark_vertex_ != SparkVertex::kNone) {
-      const std::vector<double>& h = eta_i_.params();
-      T p[22], hp[22];
-      for (size_t i = 0; i < h.size() && i < 22; ++i) {
-        if constexpr (std::is_same_v<T, double>) {
-          p[i] = h[i];
-        } else {
-          p[i] = eta_i_.params_jet()[i];
-        }
-      }
-      if (spark_vertex_ == SparkVertex::kHendricks) {
-        std::copy(p, p + 22, hp);
-      } else if (spark_vertex_ == SparkVertex::kNormalisedHendricks) {
-        NormalisedHendricksThermalEfficiency::Expand(p, hp);
-      } else {
-        WillansThermalEfficiency::Expand(p, hp);
-      }
-      s.spark_advance =
-          HendricksThermalEfficiency::BestSparkDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
-          kDegToRad;
-    } else {
-      s.spark_advance = T(0.0);
-    }
+    s.spark_advance = SparkAdvance(sig, u, w, pm);
     sig[static_cast<int>(SimSignal::kSparkAdvance)] = s.spark_advance;
     s.pressure_ratio = sig[static_cast<int>(SimSignal::kPressureRatio)];
 
@@ -215,24 +189,7 @@ class Mvem {
                            ? T(s.engine_flow * s.throttle_flow / inflow)
                            : s.engine_flow;
     s.injected_fuel_flow = s.fresh_air_flow / (u.lambda * c_.stoichiometric_afr);
-    T fuel = s.injected_fuel_flow;
-    dx[kFilm] = T(0.0);
-    s.wall_fraction = T(0.0);
-    s.film_time_constant = T(0.0);
-    if (film_ != nullptr) {
-      T in[4], y[4];
-      for (size_t k = 0; k < film_inputs_.size(); ++k) {
-        const int i = film_inputs_[k];
-        in[k] = i == kFilmStateInput      ? x[kFilm]
-                : i == kInjectedFuelInput ? s.injected_fuel_flow
-                                          : sig[i];
-      }
-      EvaluateFilm(in, y);
-      dx[kFilm] = y[0];
-      fuel = y[1];
-      s.wall_fraction = y[2];
-      s.film_time_constant = y[3];
-    }
+    const T fuel = FuelThroughFilm(x, sig, &s, &dx[kFilm]);
     // Without a film the cylinders get the metered fuel and lambda is the target exactly: a
     // recomputed ratio would round to either side of 1 and flip the branch of a form that is
     // piecewise in lambda (Hendricks' eta_lambda), a noise the step control then chases.
@@ -265,6 +222,72 @@ class Mvem {
       dx[kSpeed] = y[0];
       s.brake_torque = y[1];
     }
+    ManifoldDerivatives(s, u, pm, tm, dx);
+    dx[kIntegral] = std::isnan(u.throttle_override) ? d_integral : T(0.0);
+    dx[kFilter] = d_filter;
+    if (out != nullptr) *out = s;
+  }
+
+  // The initial state: speed, manifold at ambient pressure, throttle closed; or, given a
+  // manifold pressure and throttle angle [rad] (a steady state's), there, with the
+  // controller's integral holding that angle.
+  SimState InitialState(double speed, const MvemInputs& u, double manifold_pressure = NAN,
+                        double throttle_angle = NAN) const;
+
+ private:
+  // The spark advance [rad]: the input's, else the spark map's, else the eta_i form's best
+  // spark (its MBT vertex), else 0.
+  template <typename T>
+  T SparkAdvance(const T* sig, const MvemInputs& u, const T& w, const T& pm) const {
+    if (!std::isnan(u.spark_advance)) return T(u.spark_advance);
+    if (!u.spark_mbt && !spark_.empty()) return spark_(c_, sig);
+    if (spark_vertex_ == SparkVertex::kNone) return T(0.0);
+    const std::vector<double>& h = eta_i_.params();
+    T p[22], hp[22];
+    for (size_t i = 0; i < h.size() && i < 22; ++i) {
+      if constexpr (std::is_same_v<T, double>) {
+        p[i] = h[i];
+      } else {
+        p[i] = eta_i_.params_jet()[i];
+      }
+    }
+    if (spark_vertex_ == SparkVertex::kHendricks) {
+      std::copy(p, p + 22, hp);
+    } else if (spark_vertex_ == SparkVertex::kNormalisedHendricks) {
+      NormalisedHendricksThermalEfficiency::Expand(p, hp);
+    } else {
+      WillansThermalEfficiency::Expand(p, hp);
+    }
+    return HendricksThermalEfficiency::BestSparkDeg(hp, w * kRadPerSecToKrpm, pm * kPaToBar) *
+           kDegToRad;
+  }
+
+  // The fuel that reaches the cylinders: the injected fuel, through the film when there is
+  // one (its state derivative in `d_film`, its wall fraction and time constant in `s`).
+  template <typename T>
+  T FuelThroughFilm(const T* x, const T* sig, MvemSignals<T>* s, T* d_film) const {
+    *d_film = T(0.0);
+    s->wall_fraction = T(0.0);
+    s->film_time_constant = T(0.0);
+    if (film_ == nullptr) return s->injected_fuel_flow;
+    T in[4], y[4];
+    for (size_t k = 0; k < film_inputs_.size(); ++k) {
+      const int i = film_inputs_[k];
+      in[k] = i == kFilmStateInput      ? x[kFilm]
+              : i == kInjectedFuelInput ? s->injected_fuel_flow
+                                        : sig[i];
+    }
+    EvaluateFilm(in, y);
+    *d_film = y[0];
+    s->wall_fraction = y[2];
+    s->film_time_constant = y[3];
+    return y[1];
+  }
+
+  // dPm/dt and dTm/dt (0 when isothermal) from the flows in and out.
+  template <typename T>
+  void ManifoldDerivatives(const MvemSignals<T>& s, const MvemInputs& u, const T& pm, const T& tm,
+                           T* dx) const {
     if (manifold_ == Manifold::kAdiabatic) {
       const T in[7] = {s.throttle_flow,          T(u.egr_flow),       s.engine_flow, pm, tm,
                        T(u.ambient_temperature), T(u.egr_temperature)};
@@ -279,18 +302,8 @@ class Mvem {
       IsothermalEgrManifold::Evaluate(c_, p, in, &dx[kPm]);
       dx[kTm] = T(0.0);
     }
-    dx[kIntegral] = std::isnan(u.throttle_override) ? d_integral : T(0.0);
-    dx[kFilter] = d_filter;
-    if (out != nullptr) *out = s;
   }
 
-  // The initial state: speed, manifold at ambient pressure, throttle closed; or, given a
-  // manifold pressure and throttle angle [rad] (a steady state's), there, with the
-  // controller's integral holding that angle.
-  SimState InitialState(double speed, const MvemInputs& u, double manifold_pressure = NAN,
-                        double throttle_angle = NAN) const;
-
- private:
   template <typename T>
   T ThrottleFlowAt(const T* sig, const MvemInputs& u) const {
     using std::sqrt;

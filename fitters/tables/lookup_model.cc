@@ -38,14 +38,18 @@ Mvem LookupTableModel(const Dataset& dataset) {
     return logs;
   };
   {
-    const ThrottlePoints tp = ThrottlePointsFromLogs({need("throttle").front()}, e.ambient_pressure,
-                                                     e.ambient_temperature, {});
+    need("throttle");
+    // Every throttle log, each set of measurements once (a twin would count its points twice).
+    const ThrottlePoints tp = ThrottlePointsFromLogs(dataset.DistinctLogsFor("throttle", nullptr),
+                                                     e.ambient_pressure, e.ambient_temperature, {});
     std::vector<double> z, w;
     for (size_t i = 0; i < tp.size(); ++i) {
       z.push_back(tp.flow[i] / tp.ambient_factor[i]);
       const double f = std::max(std::abs(tp.flow[i]), 1e-3);
       w.push_back(1.0 / (f * f));
     }
+    // The angle axis spans the engine's throttle travel (engine.json), the pressure ratio its
+    // physical range [0, 1], denser towards 1 where the flow function is steep.
     const std::vector<double> angles = Linspace(c.closed_angle, c.open_angle, 15);
     const std::vector<double> prs = {0.0,  0.2, 0.4,  0.5,  0.6,  0.7, 0.8,
                                      0.85, 0.9, 0.94, 0.97, 0.99, 1.0};
@@ -63,9 +67,9 @@ Mvem LookupTableModel(const Dataset& dataset) {
     const FitResult fit = FitSlot(SteadyPointsOf(need("ve"), LogKind::kFired), e, r);
     std::vector<double> cells;
     for (const ParameterEstimate& p : fit.params) cells.push_back(p.value);
-    m.ve() = SlotFunction::Table2D("eta_v table", SimSignal::kEngineSpeed,
-                                   SimSignal::kManifoldPressure, fit.grid.speed,
-                                   fit.grid.pressure, cells);
+    m.ve() =
+        SlotFunction::Table2D("eta_v table", SimSignal::kEngineSpeed, SimSignal::kManifoldPressure,
+                              fit.grid.speed, fit.grid.pressure, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
   std::vector<OperatingPoint> motoring =

@@ -212,8 +212,8 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
     const Eigen::VectorXd v = (Js * slot.covariance).cwiseProduct(Js).rowwise().sum();
     for (Eigen::Index r = 0; r < rows; ++r) var[static_cast<size_t>(r)] += v(r);
     for (const std::string& u : slot.undetermined) {
-      const size_t j = static_cast<size_t>(
-          std::find(slot.names.begin(), slot.names.end(), u) - slot.names.begin());
+      const size_t j = static_cast<size_t>(std::find(slot.names.begin(), slot.names.end(), u) -
+                                           slot.names.begin());
       if (j >= slot.values.size()) continue;
       // Moves the value by more than 1e-9 of it over a relative step of 1e-6.
       const double step = 1e-6 * std::max(std::abs(slot.values[j]), 1e-3);
@@ -231,7 +231,7 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
   for (size_t r = 0; r < value.size(); ++r) {
     const std::string note = DependsNote(depends[r]);
     out.std.push_back(note.empty() && std::isfinite(value[r]) ? std::sqrt(std::max(0.0, var[r]))
-                                                               : NAN);
+                                                              : NAN);
     out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
   }
   if (values != nullptr) *values = std::move(value);
@@ -365,8 +365,8 @@ void AddTransientErrors(const ValidationOptions& options, ValidationResult* resu
   ValidationResult& result = *result_out;
   for (size_t k = 0; k < options.scenarios.size(); ++k) {
     if (result.measured[k] == nullptr) continue;
-    const std::vector<TransientError> e = TransientErrors(
-        options.scenarios[k].name, *result.measured[k], result.simulation[k], 0.0);
+    const std::vector<TransientError> e =
+        TransientErrors(options.scenarios[k].name, *result.measured[k], result.simulation[k], 0.0);
     result.transient.insert(result.transient.end(), e.begin(), e.end());
   }
 }
@@ -391,6 +391,7 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
     }
   }
 }
+
 
 // Closure: angle-driven and load-driven steady states at the measured fired points, by map
 // region, with the delta-method +/- of the angle-driven ones.
@@ -457,19 +458,12 @@ void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& d
       c.flow_u95 = 1.96 * u_closure.std[3 * i + 1];
       c.torque_u95 = 1.96 * u_closure.std[3 * i + 2];
     }
-    const std::string speed = c.speed_rpm < 2500    ? "low speed"
-                              : c.speed_rpm <= 4500 ? "mid speed"
-                                                    : "high speed";
-    c.region = speed + (c.measured_pm < 60.0 ? ", part load" : ", high load");
+    c.pressure_ratio = p.mean.at("manifold_pressure") /
+                       MeanOr(p, "ambient_pressure", params.engine.ambient_pressure);
     result.closure_points.push_back(c);
   }
   std::vector<std::string> regions = {"all"};
-  for (const ClosurePoint& c : result.closure_points) {
-    if (std::find(regions.begin(), regions.end(), c.region) == regions.end()) {
-      regions.push_back(c.region);
-    }
-  }
-  std::sort(regions.begin() + 1, regions.end());
+  for (std::string& r : AssignRegions(&result.closure_points)) regions.push_back(std::move(r));
   struct Q {
     const char* name;
     double ClosurePoint::*measured;
@@ -522,6 +516,37 @@ void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& d
 }
 
 }  // namespace
+
+std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points) {
+  if (points->empty()) return {};
+  double lo = points->front().speed_rpm, hi = lo;
+  for (const ClosurePoint& c : *points) {
+    lo = std::min(lo, c.speed_rpm);
+    hi = std::max(hi, c.speed_rpm);
+  }
+  const double edges[4] = {lo, lo + (hi - lo) / 3.0, lo + 2.0 * (hi - lo) / 3.0, hi};
+  const char* const bands[3] = {"low speed", "mid speed", "high speed"};
+  const char* const loads[3] = {"part load", "high load", "boost"};
+  auto r100 = [](double rpm) { return 100.0 * std::round(rpm / 100.0); };
+  std::vector<bool> present(9, false);
+  for (ClosurePoint& c : *points) {
+    const int band = c.speed_rpm < edges[1] ? 0 : c.speed_rpm < edges[2] ? 1 : 2;
+    const int load = c.pressure_ratio < 0.6 ? 0 : c.pressure_ratio <= 1.05 ? 1 : 2;
+    present[static_cast<size_t>(3 * band + load)] = true;
+    c.region = fmt::format("{} ({:.0f}-{:.0f} rpm), {}", bands[band], r100(edges[band]),
+                           r100(edges[band + 1]), loads[load]);
+  }
+  // Low to high speed, then part load, high load, boost.
+  std::vector<std::string> regions;
+  for (int band = 0; band < 3; ++band) {
+    for (int load = 0; load < 3; ++load) {
+      if (!present[static_cast<size_t>(3 * band + load)]) continue;
+      regions.push_back(fmt::format("{} ({:.0f}-{:.0f} rpm), {}", bands[band], r100(edges[band]),
+                                    r100(edges[band + 1]), loads[load]));
+    }
+  }
+  return regions;
+}
 
 ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
                           const ValidationOptions& options) {

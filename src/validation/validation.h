@@ -59,7 +59,8 @@ struct ClosurePoint {
   double measured_pm = 0.0, model_pm = 0.0, pm_u95 = 0.0;              // kPa
   double measured_flow = 0.0, model_flow = 0.0, flow_u95 = 0.0;        // kg/s
   double measured_torque = 0.0, model_torque = 0.0, torque_u95 = 0.0;  // N*m
-  std::string region;
+  double pressure_ratio = 0.0;                                         // measured Pm / P0
+  std::string region;  // speed band of the logged range, load by Pm/P0
   bool ok = false;
   std::string why;
   // Load-driven: the fitted model's steady state at the measured speed and brake torque
@@ -67,6 +68,12 @@ struct ClosurePoint {
   bool load_ok = false;
   double load_angle_deg = NAN, load_pm = NAN, load_flow = NAN;  // deg, kPa, kg/s
 };
+
+// The regions of the closure points, from the data: speed in three equal bands of the logged
+// range (named with their edges, to 100 rpm), load by Pm/P0: part load below 0.6, high load
+// to 1.05 (a naturally aspirated engine's wide-open points scatter just above 1), boost above;
+// the regions present, in that order.
+std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points);
 
 struct ClosureSummary {
   std::string quantity, region;

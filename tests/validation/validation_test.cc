@@ -316,3 +316,35 @@ TEST(Validation, LoadDrivenSteadyStateInvertsTheAngleDrivenOne) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+ClosurePoint PointAt(double rpm, double pressure_ratio) {
+  ClosurePoint c;
+  c.speed_rpm = rpm;
+  c.pressure_ratio = pressure_ratio;
+  return c;
+}
+
+TEST(Validation, ClosureRegionsFollowTheData) {
+  // A boosted engine logged at 1500-5400 rpm up to Pm/P0 = 2: the bands are thirds of that
+  // range (1500-2800-4100-5400), and the points above ambient are their own region.
+  std::vector<ClosurePoint> boosted = {PointAt(1500, 0.3), PointAt(2000, 1.6), PointAt(3000, 0.9),
+                                       PointAt(4000, 2.0), PointAt(5400, 0.5), PointAt(5400, 1.3)};
+  const std::vector<std::string> regions = AssignRegions(&boosted);
+  EXPECT_EQ(regions, (std::vector<std::string>{
+                         "low speed (1500-2800 rpm), part load", "low speed (1500-2800 rpm), boost",
+                         "mid speed (2800-4100 rpm), high load", "mid speed (2800-4100 rpm), boost",
+                         "high speed (4100-5400 rpm), part load",
+                         "high speed (4100-5400 rpm), boost"}));
+  EXPECT_EQ(boosted[3].region, "mid speed (2800-4100 rpm), boost");
+  // A naturally aspirated engine's wide-open point just above ambient is high load, not boost.
+  std::vector<ClosurePoint> na = {PointAt(800, 1.02), PointAt(6500, 0.2)};
+  AssignRegions(&na);
+  EXPECT_EQ(na[0].region, "low speed (800-2700 rpm), high load");
+  EXPECT_EQ(na[1].region, "high speed (4600-6500 rpm), part load");
+}
+
+}  // namespace
+}  // namespace mvemcal

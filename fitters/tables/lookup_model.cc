@@ -13,6 +13,7 @@
 #include "fitters/slots/throttle_fit.h"
 #include "model/common/error.h"
 #include "model/forms/maps.h"
+#include "model/tables/lookup_table.h"
 
 namespace mvemcal {
 namespace {
@@ -25,10 +26,26 @@ std::vector<double> Linspace(double a, double b, int n) {
 
 }  // namespace
 
-Mvem LookupTableModel(const Dataset& dataset) {
+namespace {
+
+SlotParameters TableSlot(const std::string& slot, TableAxes axes, const Eigen::VectorXd& cells) {
+  SlotParameters s;
+  s.slot = slot;
+  s.form_id = kTableFormId;
+  s.table = std::move(axes);
+  s.values.assign(cells.data(), cells.data() + cells.size());
+  for (size_t i = 0; i < s.values.size(); ++i) s.names.push_back(fmt::format("cell_{}", i));
+  return s;
+}
+
+}  // namespace
+
+ParameterSet LookupTableParameters(const Dataset& dataset) {
   const EngineSpec& e = dataset.engine;
-  Mvem m = Mvem::FromEngine(e);
   const Constants c = e.FormConstants();
+  ParameterSet set;
+  set.engine = e;
+  set.source = dataset.directory + " (lookup tables)";
   auto need = [&](const std::string& slot) {
     const std::vector<DynoLog> logs = dataset.LogsFor(slot);
     if (logs.empty()) {
@@ -50,26 +67,25 @@ Mvem LookupTableModel(const Dataset& dataset) {
     }
     // The angle axis spans the engine's throttle travel (engine.json), the pressure ratio its
     // physical range [0, 1], denser towards 1 where the flow function is steep.
-    const std::vector<double> angles = Linspace(c.closed_angle, c.open_angle, 15);
-    const std::vector<double> prs = {0.0,  0.2, 0.4,  0.5,  0.6,  0.7, 0.8,
-                                     0.85, 0.9, 0.94, 0.97, 0.99, 1.0};
-    const PenalisedFit t = SmoothTable2D(angles, prs, tp.angle, tp.pressure_ratio, z, w);
-    m.throttle().kind = ThrottleSubmodel::Kind::kTable;
-    m.throttle().id = "table(angle, Pm/P0)";
-    m.throttle().table = SlotFunction::Table2D(
-        "throttle table", SimSignal::kThrottleAngle, SimSignal::kPressureRatio, angles, prs,
-        std::vector<double>(t.beta.data(), t.beta.data() + t.beta.size()));
+    TableAxes axes{"throttle_angle",
+                   "pressure_ratio",
+                   Linspace(c.closed_angle, c.open_angle, 15),
+                   {0.0, 0.2, 0.4, 0.5, 0.6, 0.7, 0.8, 0.85, 0.9, 0.94, 0.97, 0.99, 1.0}};
+    const PenalisedFit t =
+        SmoothTable2D(axes.x_nodes, axes.y_nodes, tp.angle, tp.pressure_ratio, z, w);
+    set.slots["throttle"] = TableSlot("throttle", std::move(axes), t.beta);
   }
   {
     SlotFitRequest r;
     r.slot = "ve";
     r.form = "ve.map";
     const FitResult fit = FitSlot(SteadyPointsOf(need("ve"), LogKind::kFired), e, r);
-    std::vector<double> cells;
-    for (const ParameterEstimate& p : fit.params) cells.push_back(p.value);
-    m.ve() =
-        SlotFunction::Table2D("eta_v table", SimSignal::kEngineSpeed, SimSignal::kManifoldPressure,
-                              fit.grid.speed, fit.grid.pressure, cells);
+    Eigen::VectorXd cells(static_cast<Eigen::Index>(fit.params.size()));
+    for (size_t i = 0; i < fit.params.size(); ++i) {
+      cells(static_cast<Eigen::Index>(i)) = fit.params[i].value;
+    }
+    set.slots["ve"] = TableSlot(
+        "ve", {"engine_speed", "manifold_pressure", fit.grid.speed, fit.grid.pressure}, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
   std::vector<OperatingPoint> motoring =
@@ -85,8 +101,7 @@ Mvem LookupTableModel(const Dataset& dataset) {
   std::vector<OperatingPoint> envelope = fired;
   envelope.insert(envelope.end(), motoring.begin(), motoring.end());
   const MapGrid grid = MapGridOf(envelope);
-  const std::vector<double>& speed_nodes = grid.speed;
-  const std::vector<double>& pm_nodes = grid.pressure;
+  const TableAxes speed_pm{"engine_speed", "manifold_pressure", grid.speed, grid.pressure};
   {
     std::vector<double> x, y, z;
     for (const OperatingPoint& p : motoring) {
@@ -94,32 +109,27 @@ Mvem LookupTableModel(const Dataset& dataset) {
       y.push_back(p.mean.at("manifold_pressure"));
       z.push_back(-p.mean.at("brake_torque") * p.mean.at("engine_speed"));
     }
-    const PenalisedFit t = SmoothTable2D(speed_nodes, pm_nodes, x, y, z, {});
-    m.friction() = SlotFunction::Table2D(
-        "loss table", SimSignal::kEngineSpeed, SimSignal::kManifoldPressure, speed_nodes, pm_nodes,
-        std::vector<double>(t.beta.data(), t.beta.data() + t.beta.size()));
-    m.pumping() = SlotFunction();
+    const PenalisedFit t = SmoothTable2D(grid.speed, grid.pressure, x, y, z, {});
+    set.slots["losses"] = TableSlot("losses", speed_pm, t.beta);
   }
   {
+    const SlotParameters& losses = set.slots.at("losses");
     std::vector<double> x, y, z;
-    double signals[kSimSignals] = {};
     for (const OperatingPoint& p : fired) {
       const double n = p.mean.at("engine_speed"), pm = p.mean.at("manifold_pressure");
       const double lambda = MeanOr(p, "lambda", 1.0);
       const double fuel = p.mean.count("fuel_mass_flow") != 0
                               ? p.mean.at("fuel_mass_flow")
                               : p.mean.at("air_mass_flow") / (lambda * e.fuel.stoichiometric_afr);
-      signals[static_cast<int>(SimSignal::kEngineSpeed)] = n;
-      signals[static_cast<int>(SimSignal::kManifoldPressure)] = pm;
-      const double loss = m.friction()(c, signals);
+      const double loss = Interpolate2D(
+          grid.speed.data(), static_cast<int>(grid.speed.size()), grid.pressure.data(),
+          static_cast<int>(grid.pressure.size()), losses.values.data(), n, pm);
       x.push_back(n);
       y.push_back(pm);
       z.push_back((p.mean.at("brake_torque") * n + loss) / (fuel * e.fuel.lower_heating_value));
     }
-    const PenalisedFit t = SmoothTable2D(speed_nodes, pm_nodes, x, y, z, {});
-    m.eta_i() = SlotFunction::Table2D(
-        "eta_i table", SimSignal::kEngineSpeed, SimSignal::kManifoldPressure, speed_nodes, pm_nodes,
-        std::vector<double>(t.beta.data(), t.beta.data() + t.beta.size()));
+    const PenalisedFit t = SmoothTable2D(grid.speed, grid.pressure, x, y, z, {});
+    set.slots["thermal"] = TableSlot("thermal", speed_pm, t.beta);
   }
   {
     std::map<double, std::pair<double, int>> by_speed;
@@ -128,17 +138,19 @@ Mvem LookupTableModel(const Dataset& dataset) {
       sum += p.mean.at("load_power");
       ++count;
     }
-    std::vector<double> xs, ys;
+    TableAxes axes;
+    axes.x = "engine_speed";
+    Eigen::VectorXd values(static_cast<Eigen::Index>(by_speed.size()));
     for (const auto& [n, sc] : by_speed) {
-      xs.push_back(n);
-      ys.push_back(sc.first / sc.second);
+      values(static_cast<Eigen::Index>(axes.x_nodes.size())) = sc.first / sc.second;
+      axes.x_nodes.push_back(n);
     }
-    if (xs.size() < 2) {
+    if (axes.x_nodes.size() < 2) {
       throw InputError(dataset.directory, 0, 0, "the load table needs at least two speeds");
     }
-    m.load() = SlotFunction::Table1D("load table", SimSignal::kEngineSpeed, xs, ys);
+    set.slots["load"] = TableSlot("load", std::move(axes), values);
   }
-  return m;
+  return set;
 }
 
 }  // namespace mvemcal

@@ -127,80 +127,124 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
   return FromParameterSet(full);
 }
 
-Mvem Mvem::FromParameterSet(const ParameterSet& set) {
-  Mvem m = FromEngine(set.engine);
+namespace {
 
+// A "table" slot entry as the simulator's lookup table over its named signals.
+SlotFunction FromTable(const SlotParameters& s, const ParameterSet& set) {
+  const TableAxes& t = s.table;
+  if (t.empty() || t.cells() != s.values.size()) {
+    throw InputError(
+        set.source, 0, 0,
+        fmt::format("slots.{}: a table needs its axes and one value per cell", s.slot));
+  }
+  const std::string id =
+      t.y.empty() ? fmt::format("table({})", t.x) : fmt::format("table({}, {})", t.x, t.y);
+  const SimSignal x = SimSignalFromName(t.x, id);
+  SlotFunction f = t.y.empty() ? SlotFunction::Table1D(id, x, t.x_nodes, s.values)
+                               : SlotFunction::Table2D(id, x, SimSignalFromName(t.y, id), t.x_nodes,
+                                                       t.y_nodes, s.values);
+  f.set_source(s.slot, 0);
+  return f;
+}
+
+// A slot entry holding one form (or a table) of `slot`'s family.
+SlotFunction SingleFromSlot(const SlotParameters& s, Slot slot, const ParameterSet& set) {
+  if (s.form_id == kTableFormId) return FromTable(s, set);
+  return FromSlot(Form(s.form_id, slot, set, s.slot, s.grid), s, set);
+}
+
+}  // namespace
+
+void Mvem::ThrottleFromSet(const ParameterSet& set) {
   const SlotParameters& thr = set.at("throttle");
+  throttle_.id = thr.form_id;
+  throttle_.reference_pressure = set.engine.ambient_pressure;
+  throttle_.reference_temperature = set.engine.ambient_temperature;
+  if (thr.form_id == kTableFormId) {
+    throttle_.kind = ThrottleSubmodel::Kind::kTable;
+    throttle_.table = FromTable(thr, set);
+    throttle_.id = throttle_.table.id();
+    return;
+  }
   const FormParts tp = FormParts::Parse(thr.form_id);
   if (tp.ids.size() != 2 || (tp.kind != FormParts::Kind::kThrottleProduct &&
                              tp.kind != FormParts::Kind::kThrottlePhysical)) {
-    throw InputError(set.source, 0, 0,
-                     fmt::format("slots.throttle: form '{}' is not G*F or CD*AREA", thr.form_id));
+    throw InputError(
+        set.source, 0, 0,
+        fmt::format("slots.throttle: form '{}' is not G*F, CD*AREA or table", thr.form_id));
   }
-  m.throttle_.id = thr.form_id;
-  m.throttle_.reference_pressure = set.engine.ambient_pressure;
-  m.throttle_.reference_temperature = set.engine.ambient_temperature;
   size_t offset = 0;
   if (tp.kind == FormParts::Kind::kThrottlePhysical) {
-    m.throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
+    throttle_.kind = ThrottleSubmodel::Kind::kPhysical;
     const FormRef cd = Form(tp.ids[0], Slot::kDischarge, set, "throttle");
     const FormRef area = Form(tp.ids[1], Slot::kThrottleArea, set, "throttle");
-    m.throttle_.cd = FromSlot(cd, thr, set, &offset);
-    m.throttle_.area = FromRef(area, {});
-  } else {
-    m.throttle_.kind = ThrottleSubmodel::Kind::kProduct;
-    const FormRef g = Form(tp.ids[0], Slot::kThrottleAngle, set, "throttle");
-    const FormRef f = Form(tp.ids[1], Slot::kPressure, set, "throttle");
-    m.throttle_.max_flow = Take(thr, 1, &offset, set)[0];
-    m.throttle_.max_flow_jet = FitJet(m.throttle_.max_flow);
-    m.throttle_.max_flow_from_set = true;
-    m.throttle_.g = FromSlot(g, thr, set, &offset);
-    m.throttle_.f = FromSlot(f, thr, set, &offset);
+    throttle_.cd = FromSlot(cd, thr, set, &offset);
+    throttle_.area = FromRef(area, {});
+    return;
   }
+  throttle_.kind = ThrottleSubmodel::Kind::kProduct;
+  const FormRef g = Form(tp.ids[0], Slot::kThrottleAngle, set, "throttle");
+  const FormRef f = Form(tp.ids[1], Slot::kPressure, set, "throttle");
+  throttle_.max_flow = Take(thr, 1, &offset, set)[0];
+  throttle_.max_flow_jet = FitJet(throttle_.max_flow);
+  throttle_.max_flow_from_set = true;
+  throttle_.g = FromSlot(g, thr, set, &offset);
+  throttle_.f = FromSlot(f, thr, set, &offset);
+}
 
-  const SlotParameters& ve = set.at("ve");
-  m.ve_ = FromSlot(Form(ve.form_id, Slot::kVolumetricEfficiency, set, "ve", ve.grid), ve, set);
-
+void Mvem::ThermalFromSet(const ParameterSet& set) {
   const SlotParameters& th = set.at("thermal");
-  const FormParts parts = FormParts::Parse(th.form_id);
-  offset = 0;
-  const FormRef eta = Form(parts.first(), Slot::kThermalEfficiency, set, "thermal", th.grid);
-  m.eta_i_ = FromSlot(eta, th, set, &offset);
-  m.spark_vertex_ = eta->id == HendricksThermalEfficiency::kId ? SparkVertex::kHendricks
+  spark_vertex_ = SparkVertex::kNone;
+  if (th.form_id == kTableFormId) {
+    eta_i_ = FromTable(th, set);
+  } else {
+    const FormParts parts = FormParts::Parse(th.form_id);
+    size_t offset = 0;
+    const FormRef eta = Form(parts.first(), Slot::kThermalEfficiency, set, "thermal", th.grid);
+    eta_i_ = FromSlot(eta, th, set, &offset);
+    spark_vertex_ = eta->id == HendricksThermalEfficiency::kId ? SparkVertex::kHendricks
                     : eta->id == NormalisedHendricksThermalEfficiency::kId
                         ? SparkVertex::kNormalisedHendricks
                     : eta->id == WillansThermalEfficiency::kId ? SparkVertex::kWillans
                                                                : SparkVertex::kNone;
-  // The thermal fit's own losses when it has them (fitted with eta_i in one problem, from the
-  // fired and the motoring points), else the "losses" slot (a motoring fit).
-  if (parts.kind == FormParts::Kind::kThermalWithLosses && parts.ids.size() == 3) {
-    const FormRef fr = Form(parts.ids[1], Slot::kFriction, set, "thermal");
-    const FormRef pu = Form(parts.ids[2], Slot::kPumping, set, "thermal");
-    m.friction_ = FromSlot(fr, th, set, &offset);
-    m.pumping_ = FromSlot(pu, th, set, &offset);
-  } else if (set.has("losses")) {
-    const SlotParameters& lo = set.at("losses");
-    const FormParts lp = FormParts::Parse(lo.form_id);
-    if (lp.kind != FormParts::Kind::kLosses || lp.ids.size() != 2) {
-      throw InputError(set.source, 0, 0,
-                       fmt::format("slots.losses: form '{}' is not FRICTION+PUMPING", lo.form_id));
+    // The thermal fit's own losses when it has them (fitted with eta_i in one problem, from
+    // the fired and the motoring points), else the "losses" slot (a motoring fit).
+    if (parts.kind == FormParts::Kind::kThermalWithLosses && parts.ids.size() == 3) {
+      friction_ = FromSlot(Form(parts.ids[1], Slot::kFriction, set, "thermal"), th, set, &offset);
+      pumping_ = FromSlot(Form(parts.ids[2], Slot::kPumping, set, "thermal"), th, set, &offset);
+      return;
     }
-    size_t o = 0;
-    const FormRef fr = Form(lp.ids[0], Slot::kFriction, set, "losses");
-    const FormRef pu = Form(lp.ids[1], Slot::kPumping, set, "losses");
-    m.friction_ = FromSlot(fr, lo, set, &o);
-    m.pumping_ = FromSlot(pu, lo, set, &o);
-  } else {
+  }
+  if (!set.has("losses")) {
     throw InputError(set.source, 0, 0,
                      "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
                      "fit with its friction and pumping forms");
   }
-  const SlotParameters& load = set.at("load");
-  m.load_ = FromSlot(Form(load.form_id, Slot::kLoad, set, "load"), load, set);
-  if (set.has("spark")) {
-    const SlotParameters& sp = set.at("spark");
-    m.spark_ = FromSlot(Form(sp.form_id, Slot::kSpark, set, "spark", sp.grid), sp, set);
+  const SlotParameters& lo = set.at("losses");
+  if (lo.form_id == kTableFormId) {
+    // One table of the whole loss power.
+    friction_ = FromTable(lo, set);
+    pumping_ = SlotFunction();
+    return;
   }
+  const FormParts lp = FormParts::Parse(lo.form_id);
+  if (lp.kind != FormParts::Kind::kLosses || lp.ids.size() != 2) {
+    throw InputError(
+        set.source, 0, 0,
+        fmt::format("slots.losses: form '{}' is not FRICTION+PUMPING or table", lo.form_id));
+  }
+  size_t o = 0;
+  friction_ = FromSlot(Form(lp.ids[0], Slot::kFriction, set, "losses"), lo, set, &o);
+  pumping_ = FromSlot(Form(lp.ids[1], Slot::kPumping, set, "losses"), lo, set, &o);
+}
+
+Mvem Mvem::FromParameterSet(const ParameterSet& set) {
+  Mvem m = FromEngine(set.engine);
+  m.ThrottleFromSet(set);
+  m.ve_ = SingleFromSlot(set.at("ve"), Slot::kVolumetricEfficiency, set);
+  m.ThermalFromSet(set);
+  m.load_ = SingleFromSlot(set.at("load"), Slot::kLoad, set);
+  if (set.has("spark")) m.spark_ = SingleFromSlot(set.at("spark"), Slot::kSpark, set);
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");
   if (set.has("fuel_film")) {

@@ -92,7 +92,8 @@ class Mvem {
 
   Mvem() = default;
   // The fitted model of a parameter set (slots throttle, ve, thermal with its own losses or a
-  // "losses" slot, load); InputError when a slot the simulator needs is missing.
+  // "losses" slot, load; any of them a form or a "table"); InputError when a slot the
+  // simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
   // Only the slots the set has (throttle, ve, ...), the others left empty: for fitters of the
   // dynamics that need some sub-models (the manifold's: throttle and ve).
@@ -235,6 +236,9 @@ class Mvem {
                         double throttle_angle = NAN) const;
 
  private:
+  void ThrottleFromSet(const ParameterSet& set);
+  // eta_i and the losses (the thermal fit's own, or the "losses" slot).
+  void ThermalFromSet(const ParameterSet& set);
   // The spark advance [rad]: the input's, else the spark map's, else the eta_i form's best
   // spark (its MBT vertex), else 0.
   template <typename T>

@@ -392,7 +392,6 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
   }
 }
 
-
 // Closure: angle-driven and load-driven steady states at the measured fired points, by map
 // region, with the delta-method +/- of the angle-driven ones.
 void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& dataset,
@@ -548,13 +547,13 @@ std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points) {
   return regions;
 }
 
-ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
-                          const ValidationOptions& options) {
+ValidationResult Validate(const ParameterSet& params, const ParameterSet& reference,
+                          const Dataset& dataset, const ValidationOptions& options) {
   ValidationResult result;
   const Mvem fitted = Mvem::FromParameterSet(params);
   // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
   // the two differ by the static sub-models only.
-  Mvem table = reference;
+  Mvem table = Mvem::FromParameterSet(reference);
   table.set_manifold_volume(fitted.manifold_volume());
   table.set_inertia(fitted.inertia());
   for (const auto& [name, slot] : params.slots) {

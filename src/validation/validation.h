@@ -125,10 +125,11 @@ struct ValidationResult {
   std::vector<std::string> notes;
 };
 
-// `reference` is the "experimental" model of table 6.1 (the lookup-table model that
-// fitters/tables/lookup_model.h estimates from the dataset); the validation fits nothing.
-ValidationResult Validate(const ParameterSet& params, const Mvem& reference, const Dataset& dataset,
-                          const ValidationOptions& options = {});
+// `reference` is the "experimental" model of table 6.1 (the lookup-table parameter set that
+// fitters/tables/lookup_model.h estimates from the dataset); the validation compares the two
+// parameter sets' models with each other and with the measured runs, and fits nothing.
+ValidationResult Validate(const ParameterSet& params, const ParameterSet& reference,
+                          const Dataset& dataset, const ValidationOptions& options = {});
 
 // The steady quantities of table 6.1 at (speed, inputs) for a model, in the table's order.
 std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs);

@@ -16,6 +16,8 @@
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "fitters/tables/lookup_model.h"
+#include "model/common/error.h"
+#include "sim/steady_state.h"
 
 namespace mvemcal {
 namespace {
@@ -60,7 +62,7 @@ TEST(Validation, Table61RowsAreReadFromTheTracesAtPhaseEnds) {
   ValidationOptions o;
   o.scenarios = {DefaultScenarios()[0]};
   o.uncertainty = false;
-  const ValidationResult v = Validate(b.params, LookupTableModel(b.dataset), b.dataset, o);
+  const ValidationResult v = Validate(b.params, LookupTableParameters(b.dataset), b.dataset, o);
   // 7 quantities x 3 phases (2000 rpm, 3000 rpm, 3000 rpm + load).
   ASSERT_EQ(v.table61.size(), 21u);
   // The bundled dataset has the measured run of this case: experimental is its median over
@@ -268,7 +270,7 @@ TEST(Validation, PlusMinusIsNotDeterminedWhereAValueDependsOnRankDeficientParame
 
 TEST(Validation, LookupTablesReproduceTheMeasurements) {
   const Bundled& b = Get();
-  const Mvem table = LookupTableModel(b.dataset);
+  const Mvem table = Mvem::FromParameterSet(LookupTableParameters(b.dataset));
   const EngineSpec& e = b.dataset.engine;
   const ThrottlePoints tp = ThrottlePointsFromLogs({b.dataset.LogsFor("throttle").front()},
                                                    e.ambient_pressure, e.ambient_temperature, {});
@@ -283,6 +285,43 @@ TEST(Validation, LookupTablesReproduceTheMeasurements) {
   }
   std::sort(err.begin(), err.end());
   EXPECT_LT(err[err.size() / 2], 0.03);  // median within 3 %
+}
+
+// The lookup-table model is a parameter set like a fitted one: written to JSON and read back
+// it gives the same model (the steady state at the chapter-6 operating point to 1e-12), and a
+// table whose axes do not match its cells is refused with the slot named.
+TEST(Validation, LookupTableParameterSetRoundTripsThroughJson) {
+  const Bundled& b = Get();
+  const ParameterSet set = LookupTableParameters(b.dataset);
+  for (const char* slot : {"throttle", "ve", "thermal", "losses", "load"}) {
+    EXPECT_EQ(set.at(slot).form_id, "table") << slot;
+  }
+  const ParameterSet back = ParseParameterSet(ParameterSetToJson(set), "tables.json");
+  SteadyQuery q;
+  q.kind = SteadyQuery::Kind::kAtAngle;
+  q.speed = 3000.0 / kRadPerSecToRpm;
+  q.angle = 20.0 * kDegToRad;
+  q.inputs.ambient_pressure = b.dataset.engine.ambient_pressure;
+  q.inputs.ambient_temperature = b.dataset.engine.ambient_temperature;
+  const SteadyPoint a = SolveSteady(Mvem::FromParameterSet(set), q);
+  const SteadyPoint c = SolveSteady(Mvem::FromParameterSet(back), q);
+  ASSERT_TRUE(a.ok && c.ok);
+  EXPECT_NEAR(c.manifold_pressure, a.manifold_pressure, 1e-12 * a.manifold_pressure);
+  EXPECT_NEAR(c.signals.brake_torque, a.signals.brake_torque,
+              1e-12 * std::abs(a.signals.brake_torque));
+
+  nlohmann::json j = ParameterSetToJson(set);
+  j["slots"]["ve"]["table"]["y_nodes"].erase(0);
+  try {
+    ParseParameterSet(j, "tables.json");
+    ADD_FAILURE() << "a table with a missing node was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("slots.ve: the table has"), std::string::npos)
+        << e.what();
+  }
+  j = ParameterSetToJson(set);
+  std::swap(j["slots"]["load"]["table"]["x_nodes"][0], j["slots"]["load"]["table"]["x_nodes"][1]);
+  EXPECT_THROW(ParseParameterSet(j, "tables.json"), InputError);
 }
 
 }  // namespace

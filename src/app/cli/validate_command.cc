@@ -121,7 +121,7 @@ void RegisterValidateCommand(CLI::App& app) {
     ValidationResult v;
     if (!o->dataset.empty()) {
       dataset = LoadDataset(o->dataset);
-      v = Validate(params, LookupTableModel(dataset), dataset, options);
+      v = Validate(params, LookupTableParameters(dataset), dataset, options);
     }
     const Mvem fitted = Mvem::FromParameterSet(params);
     for (const DynoLog& run : runs) {

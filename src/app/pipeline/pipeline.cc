@@ -506,7 +506,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   vopts.simulation.record = true;
   ValidationResult v;
   try {
-    v = Validate(params, LookupTableModel(d), d, vopts);
+    v = Validate(params, LookupTableParameters(d), d, vopts);
   } catch (...) {
     renderer.join();
     throw;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "model/common/error.h"
@@ -57,8 +58,8 @@ MapGrid GridFromJson(const nlohmann::json& j, const std::string& where) {
                     std::all_of(j[name].begin(), j[name].end(),
                                 [](const nlohmann::json& v) { return v.is_number(); });
     if (!ok) {
-      throw InputError(fmt::format("{}: expected \"{}\", an array of nodes in {}", where, name,
-                                   unit));
+      throw InputError(
+          fmt::format("{}: expected \"{}\", an array of nodes in {}", where, name, unit));
     }
     const std::string given = j.contains("units") && j["units"].is_object()
                                   ? j["units"].value(name, std::string(unit))
@@ -69,6 +70,43 @@ MapGrid GridFromJson(const nlohmann::json& j, const std::string& where) {
     return j[name].get<std::vector<double>>();
   };
   return {axis("engine_speed", "rad/s"), axis("manifold_pressure", "Pa")};
+}
+
+nlohmann::json TableAxesToJson(const TableAxes& axes) {
+  nlohmann::json j = {{"x", axes.x}, {"x_nodes", axes.x_nodes}};
+  if (!axes.y.empty()) {
+    j["y"] = axes.y;
+    j["y_nodes"] = axes.y_nodes;
+  }
+  return j;
+}
+
+TableAxes TableAxesFromJson(const nlohmann::json& j, const std::string& where) {
+  auto nodes = [&](const char* key) {
+    const bool ok = j.contains(key) && j[key].is_array() && j[key].size() >= 2 &&
+                    std::all_of(j[key].begin(), j[key].end(),
+                                [](const nlohmann::json& v) { return v.is_number(); });
+    if (!ok) throw InputError(fmt::format("{}: expected \"{}\", 2 or more nodes", where, key));
+    const std::vector<double> v = j[key].get<std::vector<double>>();
+    if (std::adjacent_find(v.begin(), v.end(), std::greater_equal<double>()) != v.end()) {
+      throw InputError(fmt::format("{}: the nodes of \"{}\" must ascend", where, key));
+    }
+    return v;
+  };
+  if (!j.is_object() || !j.contains("x") || !j["x"].is_string()) {
+    throw InputError(
+        fmt::format("{}: expected {{\"x\": a signal name, \"x_nodes\": [...]}}", where));
+  }
+  TableAxes axes;
+  axes.x = j["x"].get<std::string>();
+  axes.x_nodes = nodes("x_nodes");
+  if (j.contains("y")) {
+    if (!j["y"].is_string())
+      throw InputError(fmt::format("{}: \"y\" must be a signal name", where));
+    axes.y = j["y"].get<std::string>();
+    axes.y_nodes = nodes("y_nodes");
+  }
+  return axes;
 }
 
 namespace {
@@ -92,6 +130,10 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
     s.expression = j["expression"].get<std::string>();
   }
   if (j.contains("grid")) s.grid = GridFromJson(j["grid"], fmt::format("slots.{}.grid", name));
+  if (s.form_id == kTableFormId) {
+    if (!j.contains("table")) fail("a \"table\" form needs its \"table\" axes");
+    s.table = TableAxesFromJson(j["table"], fmt::format("slots.{}.table", name));
+  }
   if (!j.contains("parameters") || !j["parameters"].is_array()) {
     fail("expected a \"parameters\" array");
   }
@@ -120,6 +162,9 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
     }
   }
   s.covariance = CovarianceOf(se, r);
+  if (!s.table.empty() && s.table.cells() != s.values.size()) {
+    fail(fmt::format("the table has {} cells and {} values", s.table.cells(), s.values.size()));
+  }
   return s;
 }
 
@@ -157,6 +202,7 @@ nlohmann::json ParameterSetToJson(const ParameterSet& set) {
     entry["form"] = s.form_id;
     if (!s.expression.empty()) entry["expression"] = s.expression;
     if (!s.grid.empty()) entry["grid"] = GridToJson(s.grid);
+    if (!s.table.empty()) entry["table"] = TableAxesToJson(s.table);
     nlohmann::json& params = entry["parameters"];
     if (!params.is_array() || params.size() != s.values.size()) params = nlohmann::json::array();
     for (size_t i = 0; i < s.values.size(); ++i) {

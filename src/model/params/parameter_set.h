@@ -19,11 +19,25 @@
 
 namespace mvemcal {
 
+// A slot given as a lookup table instead of a form (form id "table", as the lookup-table
+// estimator writes it): its values over the nodes of `x` (and `y`, row-major with x outer),
+// bilinear (or linear) between them and clamped beyond. The axes are signals the simulator
+// knows by name (engine_speed [rad/s], manifold_pressure [Pa], throttle_angle [rad],
+// pressure_ratio [-], ...), in SI.
+struct TableAxes {
+  std::string x, y;  // y empty: a curve over x
+  std::vector<double> x_nodes, y_nodes;
+  bool empty() const { return x.empty(); }
+  size_t cells() const { return x_nodes.size() * (y.empty() ? 1 : y_nodes.size()); }
+};
+inline constexpr const char* kTableFormId = "table";
+
 struct SlotParameters {
   std::string slot;
   std::string form_id;
   std::string expression;  // user-defined forms
   MapGrid grid;            // map forms: their nodes (empty: the registry's grid)
+  TableAxes table;         // form "table": its axes
   std::vector<std::string> names;
   std::vector<double> values;
   Eigen::MatrixXd covariance;             // over all parameters
@@ -52,6 +66,12 @@ Eigen::MatrixXd CovarianceOf(const std::vector<double>& std_errors,
 // [Pa], "units": {...}}, and back (an InputError naming `where` for anything else).
 nlohmann::json GridToJson(const MapGrid& grid);
 MapGrid GridFromJson(const nlohmann::json& j, const std::string& where);
+
+// Table axes as the parameter set stores them, {"x": name, "x_nodes": [...], "y": ...,
+// "y_nodes": [...]}, and back (an InputError naming `where` for anything else: nodes that do
+// not ascend, fewer than 2 on an axis).
+nlohmann::json TableAxesToJson(const TableAxes& axes);
+TableAxes TableAxesFromJson(const nlohmann::json& j, const std::string& where);
 
 ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& source);
 ParameterSet LoadParameterSet(const std::string& path);

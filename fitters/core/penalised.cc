@@ -1,5 +1,6 @@
 #include "fitters/core/penalised.h"
 
+#include <cassert>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
@@ -35,6 +36,7 @@ void AddSecondDifferences(int nx, int ny, const std::vector<int>& column, Penalt
 PenalisedFit SolvePenalised(const Eigen::MatrixXd& X, const Eigen::VectorXd& r0,
                             const Eigen::VectorXd& w, const Penalties& penalties, double lambda) {
   const Eigen::Index N = X.rows(), K = X.cols();
+  assert(r0.size() == N && w.size() == N);
   const Eigen::MatrixXd XtWX = X.transpose() * w.asDiagonal() * X;
   const Eigen::VectorXd XtWr = X.transpose() * (w.asDiagonal() * r0);
   // Each axis' penalty scaled to the data's: lambda is scale-free.

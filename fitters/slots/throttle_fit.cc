@@ -544,6 +544,7 @@ void ReportNormalised(const FitResult& a_fit, const std::vector<double>& a,
                       const std::vector<ParameterSpec>& out_specs, size_t n, FitResult* result) {
   const size_t kg = basis_open.size();
   const size_t k_all = a.size();
+  assert(out_specs.size() == 1 + k_all && a_fit.params.size() == k_all && kg <= k_all);
   const auto I = [](size_t i) { return static_cast<Eigen::Index>(i); };
   double M = 0.0;
   for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];

@@ -1,5 +1,6 @@
 #include "sim/slot_function.h"
 
+#include <cassert>
 #include <fmt/format.h>
 
 #include <array>
@@ -96,6 +97,8 @@ SlotFunction SlotFunction::Table1D(std::string id, SimSignal x, std::vector<doub
 
 template <typename T>
 T SlotFunction::Eval(const Constants& c, const T* signals) const {
+  assert(kind_ != Kind::kNone && "SlotFunction: evaluated before it was set");
+  assert(inputs_.size() <= 8 && (kind_ != Kind::kForm || outputs_ <= 8));
   switch (kind_) {
     case Kind::kForm: {
       T x[8], y[8];

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
+#include "model/common/error.h"
 #include "model/expression/expression.h"
 
 namespace mvemcal {
@@ -144,6 +144,35 @@ std::map<std::string, std::pair<double, double>> ParseBounds(const std::string& 
   return out;
 }
 
+namespace {
+
+// The parameters of a custom fit in --start's order, with --fix and --bound applied.
+std::vector<ParameterSpec> CustomSpecs(const CustomFitRequest& request) {
+  std::vector<ParameterSpec> specs;
+  for (const auto& [name, value] : request.start) {
+    ParameterSpec s;
+    s.name = name;
+    s.unit = "-";
+    s.start = value;
+    if (auto it = request.fixed.find(name); it != request.fixed.end()) {
+      s.fixed = true;
+      s.start = it->second;
+    }
+    if (auto it = request.bounds.find(name); it != request.bounds.end()) {
+      s.lower = it->second.first;
+      s.upper = it->second.second;
+      if (s.start < s.lower || s.start > s.upper) {
+        throw InputError(fmt::format("--start {} = {:g} is outside its bounds [{:g}, {:g}]", name,
+                                     s.start, s.lower, s.upper));
+      }
+    }
+    specs.push_back(s);
+  }
+  return specs;
+}
+
+}  // namespace
+
 FitResult FitCustom(const CustomFitRequest& request) {
   Expression model = Expression::Parse(request.expression, "--expr");
   if (model.target().empty()) {
@@ -239,26 +268,7 @@ FitResult FitCustom(const CustomFitRequest& request) {
       }
     }
   }
-  std::vector<ParameterSpec> specs;
-  for (const auto& [name, value] : request.start) {
-    ParameterSpec s;
-    s.name = name;
-    s.unit = "-";
-    s.start = value;
-    if (auto it = request.fixed.find(name); it != request.fixed.end()) {
-      s.fixed = true;
-      s.start = it->second;
-    }
-    if (auto it = request.bounds.find(name); it != request.bounds.end()) {
-      s.lower = it->second.first;
-      s.upper = it->second.second;
-      if (s.start < s.lower || s.start > s.upper) {
-        throw InputError(fmt::format("--start {} = {:g} is outside its bounds [{:g}, {:g}]", name,
-                                     s.start, s.lower, s.upper));
-      }
-    }
-    specs.push_back(s);
-  }
+  const std::vector<ParameterSpec> specs = CustomSpecs(request);
   ExpressionModel row_model(std::move(model), parameters.size(), std::move(data),
                             std::move(data_extended), width, std::move(observed),
                             std::move(observed_extended), std::move(weights));

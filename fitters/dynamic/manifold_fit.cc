@@ -7,10 +7,10 @@
 #include <cmath>
 #include <fstream>
 
-#include "model/common/error.h"
-#include "model/common/quantile.h"
 #include "fitters/core/least_squares.h"
 #include "fitters/dynamic/one_parameter.h"
+#include "model/common/error.h"
+#include "model/common/quantile.h"
 #include "model/tables/lookup_table.h"
 
 namespace mvemcal {
@@ -31,6 +31,16 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
   MvemInputs u;
   u.ambient_pressure = model.engine().ambient_pressure;
   u.ambient_temperature = model.engine().ambient_temperature;
+  std::vector<std::pair<std::string, double MvemInputs::*>> logged;
+  for (const auto& [quantity, field] :
+       std::initializer_list<std::pair<const char*, double MvemInputs::*>>{
+           {"ambient_pressure", &MvemInputs::ambient_pressure},
+           {"ambient_temperature", &MvemInputs::ambient_temperature},
+           {"throttle_inlet_pressure", &MvemInputs::throttle_inlet_pressure},
+           {"throttle_inlet_temperature", &MvemInputs::throttle_inlet_temperature},
+           {"exhaust_pressure", &MvemInputs::exhaust_pressure}}) {
+    if (log.has(quantity)) logged.emplace_back(quantity, field);
+  }
   const double r = model.engine().gas_constant;
   const Constants& c = model.constants();
   auto at = [&](const Column& col, double time) {
@@ -41,14 +51,23 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
     const double p = x[0] * 1e3;
     const double angle = at(phi, time), speed = at(n, time);
     const double tm = has_tm ? at(log.at("manifold_temperature"), time) : tm0;
+    // The upstream and exhaust states as logged, time-varying (a boosted engine's inlet
+    // pressure follows the turbocharger), else the engine's ambient.
+    MvemInputs ut = u;
+    for (const auto& [quantity, field] : logged) ut.*field = at(log.at(quantity), time);
     double sig[kSimSignals] = {};
     sig[static_cast<int>(SimSignal::kEngineSpeed)] = speed;
     sig[static_cast<int>(SimSignal::kManifoldPressure)] = p;
     sig[static_cast<int>(SimSignal::kManifoldTemperature)] = tm;
+    sig[static_cast<int>(SimSignal::kAmbientPressure)] = ut.ambient_pressure;
+    sig[static_cast<int>(SimSignal::kAmbientTemperature)] = ut.ambient_temperature;
+    sig[static_cast<int>(SimSignal::kThrottleInletPressure)] = ut.inlet_pressure();
+    sig[static_cast<int>(SimSignal::kThrottleInletTemperature)] = ut.inlet_temperature();
+    sig[static_cast<int>(SimSignal::kExhaustPressure)] = ut.back_pressure();
     const double eta_v = model.ve()(c, sig);
     const double me = eta_v * c.cylinders * c.DisplacementPerCylinder() * speed * kRadPerSecToRpm *
                       p / (120.0 * r * tm);
-    dx[0] = 1e-3 * r * tm / volume * (model.ThrottleFlow(angle, p, u) - me);
+    dx[0] = 1e-3 * r * tm / volume * (model.ThrottleFlow(angle, p, ut) - me);
   };
   namespace odeint = boost::numeric::odeint;
   State x = {pm[0] * 1e-3};
@@ -71,8 +90,8 @@ FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model)
       const Column& pm = log.at("manifold_pressure");
       for (size_t i = 0; i < sim.size(); ++i) r.push_back((pm[i] - sim[i]) * 1e-3);
     }
-    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.data(),
-                                                              static_cast<Eigen::Index>(r.size())));
+    return Eigen::VectorXd(
+        Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size())));
   };
   std::vector<double> observed;
   for (const DynoLog& log : logs) {

@@ -127,7 +127,14 @@ std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
   const std::string feed = slot == "pressure" ? "throttle" : slot;
   std::vector<std::string> twins;
   std::vector<DynoLog> logs = d.DistinctLogsFor(feed, warnings != nullptr ? &twins : nullptr);
-  if (warnings != nullptr) warnings->insert(warnings->end(), twins.begin(), twins.end());
+  if (warnings != nullptr) {
+    warnings->insert(warnings->end(), twins.begin(), twins.end());
+    for (const DynoLog& log : logs) {
+      if (const std::string boost = BoostWarning(log); feed == "throttle" && !boost.empty()) {
+        warnings->push_back(boost);
+      }
+    }
+  }
   if (feed == "thermal") {
     for (const DynoLog& m : d.LogsFor("friction")) {
       const bool listed =

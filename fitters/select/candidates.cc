@@ -51,7 +51,9 @@ std::vector<std::string> Check(const FormInfo& form, const std::vector<double>& 
   return out;
 }
 
-// The data's own envelope: every quantity's [min, max] over the operating points.
+// The data's own envelope: every quantity's [min, max] over the operating points; the
+// throttle inlet and the exhaust at the ambient's where they are not logged (as the fits take
+// them, InputsOf).
 InputEnvelope DataEnvelope(const std::vector<OperatingPoint>& points) {
   InputEnvelope out;
   for (const OperatingPoint& p : points) {
@@ -62,6 +64,12 @@ InputEnvelope DataEnvelope(const std::vector<OperatingPoint>& points) {
         it->second.second = std::max(it->second.second, value);
       }
     }
+  }
+  for (const auto& [quantity, fallback] :
+       {std::pair<const char*, const char*>{"throttle_inlet_pressure", "ambient_pressure"},
+        {"throttle_inlet_temperature", "ambient_temperature"},
+        {"exhaust_pressure", "ambient_pressure"}}) {
+    if (out.count(quantity) == 0 && out.count(fallback) != 0) out[quantity] = out[fallback];
   }
   return out;
 }

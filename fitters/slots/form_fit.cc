@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 
+#include "data/dynolog/log_uses.h"
 #include "fitters/core/penalised.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
@@ -80,7 +81,8 @@ double Need(const OperatingPoint& p, const std::string& q, const std::string& sl
   return it->second;
 }
 
-// A form's inputs at a point; lambda 1 and the engine's ambient where the log has none.
+// A form's inputs at a point; lambda 1 and the engine's ambient where the log has none; the
+// throttle inlet and the exhaust at the ambient where they are not logged.
 std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const EngineSpec& engine,
                              const std::string& slot) {
   std::vector<double> x;
@@ -89,10 +91,11 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
       x.push_back(p.mean.at(s.name));
     } else if (s.name == "lambda") {
       x.push_back(1.0);
-    } else if (s.name == "ambient_pressure") {
-      x.push_back(engine.ambient_pressure);
-    } else if (s.name == "ambient_temperature") {
-      x.push_back(engine.ambient_temperature);
+    } else if (s.name == "ambient_pressure" || s.name == "throttle_inlet_pressure" ||
+               s.name == "exhaust_pressure") {
+      x.push_back(MeanOr(p, "ambient_pressure", engine.ambient_pressure));
+    } else if (s.name == "ambient_temperature" || s.name == "throttle_inlet_temperature") {
+      x.push_back(MeanOr(p, "ambient_temperature", engine.ambient_temperature));
     } else {
       x.push_back(Need(p, s.name, slot));
     }

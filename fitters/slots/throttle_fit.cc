@@ -697,9 +697,15 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
                                      q));
       }
     }
+    // The throttle's upstream state: the logged inlet (a boosted engine's, after the
+    // intercooler), else the ambient.
+    const char* upstream_p =
+        log.has("throttle_inlet_pressure") ? "throttle_inlet_pressure" : "ambient_pressure";
+    const char* upstream_t = log.has("throttle_inlet_temperature") ? "throttle_inlet_temperature"
+                                                                   : "ambient_temperature";
     for (const OperatingPoint& p : OperatingPoints(log, steady)) {
-      const double p0 = p.mean.at("ambient_pressure");
-      const double t0 = p.mean.at("ambient_temperature");
+      const double p0 = p.mean.at(upstream_p);
+      const double t0 = p.mean.at(upstream_t);
       points.angle.push_back(p.mean.at("throttle_angle"));
       points.pressure_ratio.push_back(p.mean.at("manifold_pressure") / p0);
       points.ambient_factor.push_back(p0 / p_ref * std::sqrt(t_ref / t0));

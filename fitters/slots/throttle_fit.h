@@ -47,7 +47,9 @@ struct ThrottlePoints {
   size_t size() const { return flow.size(); }
 };
 
-// The steady points of throttle logs (windows of time series, rows of tables).
+// The steady points of throttle logs (windows of time series, rows of tables). Pm/P0 and the
+// ambient factor take the throttle's upstream state: throttle_inlet_pressure and
+// throttle_inlet_temperature where a log has them (a boosted engine), else the ambient.
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double reference_pressure,
                                       double reference_temperature,
                                       const SteadyStateOptions& steady);

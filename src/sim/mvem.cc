@@ -285,7 +285,7 @@ void Mvem::set_fuel_film(const FormInfo& form, std::vector<double> params) {
 SimState Mvem::InitialState(double speed, const MvemInputs& u, double manifold_pressure,
                             double throttle_angle) const {
   SimState x{};
-  x[kPm] = std::isnan(manifold_pressure) ? u.ambient_pressure : manifold_pressure;
+  x[kPm] = std::isnan(manifold_pressure) ? u.inlet_pressure() : manifold_pressure;
   x[kSpeed] = speed;
   x[kIntegral] =
       std::isnan(throttle_angle) ? pid_.gains().closed_angle_deg : throttle_angle * kRadToDeg;

@@ -73,8 +73,24 @@ struct MvemInputs {
   double load_override = NAN;      // W; set: the dyno's measured load, not the load slot's
   double ambient_pressure = 100e3;
   double ambient_temperature = 300.0;
-  double egr_flow = 0.0;           // kg/s into the manifold
-  double egr_temperature = 400.0;  // K (adiabatic manifold)
+  // Upstream of the throttle (a boosted engine's, after the intercooler) and the exhaust back
+  // pressure; NaN: the ambient.
+  double throttle_inlet_pressure = NAN;     // Pa
+  double throttle_inlet_temperature = NAN;  // K
+  double exhaust_pressure = NAN;            // Pa
+  double egr_flow = 0.0;                    // kg/s into the manifold
+  double egr_temperature = 400.0;           // K (adiabatic manifold)
+
+  double inlet_pressure() const {
+    return std::isnan(throttle_inlet_pressure) ? ambient_pressure : throttle_inlet_pressure;
+  }
+  double inlet_temperature() const {
+    return std::isnan(throttle_inlet_temperature) ? ambient_temperature
+                                                  : throttle_inlet_temperature;
+  }
+  double back_pressure() const {
+    return std::isnan(exhaust_pressure) ? ambient_pressure : exhaust_pressure;
+  }
 };
 
 // Every algebraic signal at a state (SI).
@@ -142,9 +158,12 @@ class Mvem {
     T s[kSimSignals];
     for (T& v : s) v = T(0.0);
     s[static_cast<int>(SimSignal::kThrottleAngle)] = angle;
-    s[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
+    s[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.inlet_pressure();
     s[static_cast<int>(SimSignal::kAmbientPressure)] = T(u.ambient_pressure);
     s[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
+    s[static_cast<int>(SimSignal::kThrottleInletPressure)] = T(u.inlet_pressure());
+    s[static_cast<int>(SimSignal::kThrottleInletTemperature)] = T(u.inlet_temperature());
+    s[static_cast<int>(SimSignal::kExhaustPressure)] = T(u.back_pressure());
     s[static_cast<int>(SimSignal::kManifoldPressure)] = pm;
     return ThrottleFlowAt(s, u);
   }
@@ -172,8 +191,11 @@ class Mvem {
     sig[static_cast<int>(SimSignal::kLambda)] = T(u.lambda);
     sig[static_cast<int>(SimSignal::kAmbientPressure)] = T(u.ambient_pressure);
     sig[static_cast<int>(SimSignal::kAmbientTemperature)] = T(u.ambient_temperature);
+    sig[static_cast<int>(SimSignal::kThrottleInletPressure)] = T(u.inlet_pressure());
+    sig[static_cast<int>(SimSignal::kThrottleInletTemperature)] = T(u.inlet_temperature());
+    sig[static_cast<int>(SimSignal::kExhaustPressure)] = T(u.back_pressure());
     sig[static_cast<int>(SimSignal::kThrottleAngle)] = s.throttle_angle;
-    sig[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.ambient_pressure;
+    sig[static_cast<int>(SimSignal::kPressureRatio)] = pm / u.inlet_pressure();
     s.spark_advance = SparkAdvance(sig, u, w, pm);
     sig[static_cast<int>(SimSignal::kSparkAdvance)] = s.spark_advance;
     s.pressure_ratio = sig[static_cast<int>(SimSignal::kPressureRatio)];
@@ -294,7 +316,7 @@ class Mvem {
                            T* dx) const {
     if (manifold_ == Manifold::kAdiabatic) {
       const T in[7] = {s.throttle_flow,          T(u.egr_flow),       s.engine_flow, pm, tm,
-                       T(u.ambient_temperature), T(u.egr_temperature)};
+                       T(u.inlet_temperature()), T(u.egr_temperature)};
       const T p[1] = {T(manifold_volume_)};
       T y[2];
       AdiabaticManifold::Evaluate(c_, p, in, y);
@@ -311,8 +333,8 @@ class Mvem {
   template <typename T>
   T ThrottleFlowAt(const T* sig, const MvemInputs& u) const {
     using std::sqrt;
-    const double ambient = u.ambient_pressure / throttle_.reference_pressure *
-                           std::sqrt(throttle_.reference_temperature / u.ambient_temperature);
+    const double ambient = u.inlet_pressure() / throttle_.reference_pressure *
+                           std::sqrt(throttle_.reference_temperature / u.inlet_temperature());
     switch (throttle_.kind) {
       case ThrottleSubmodel::Kind::kProduct:
         if constexpr (std::is_same_v<T, double>) {
@@ -323,7 +345,7 @@ class Mvem {
       case ThrottleSubmodel::Kind::kPhysical: {
         const T area = throttle_.area(c_, sig);
         const T cd = throttle_.cd(c_, sig);
-        return OrificeMassFlow(T(cd * area), T(u.ambient_pressure), T(u.ambient_temperature),
+        return OrificeMassFlow(T(cd * area), T(u.inlet_pressure()), T(u.inlet_temperature()),
                                sig[static_cast<int>(SimSignal::kManifoldPressure)], c_.gamma,
                                c_.gas_constant);
       }

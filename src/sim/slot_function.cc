@@ -1,9 +1,9 @@
 #include "sim/slot_function.h"
 
-#include <cassert>
 #include <fmt/format.h>
 
 #include <array>
+#include <cassert>
 #include <type_traits>
 
 #include "model/common/error.h"
@@ -23,6 +23,9 @@ SimSignal SimSignalFromName(const std::string& name, const std::string& form_id)
       {"throttle_angle", SimSignal::kThrottleAngle},
       {"pressure_ratio", SimSignal::kPressureRatio},
       {"air_mass_flow", SimSignal::kEngineFlow},
+      {"throttle_inlet_pressure", SimSignal::kThrottleInletPressure},
+      {"throttle_inlet_temperature", SimSignal::kThrottleInletTemperature},
+      {"exhaust_pressure", SimSignal::kExhaustPressure},
   };
   for (const auto& [n, s] : kNames) {
     if (name == n) return s;

@@ -25,7 +25,10 @@ enum class SimSignal {
   kAmbientTemperature,
   kThrottleAngle,
   kPressureRatio,
-  kEngineFlow,  // the engine's air mass flow (a log's air_mass_flow at a steady point)
+  kEngineFlow,             // the engine's air mass flow (a log's air_mass_flow at a steady point)
+  kThrottleInletPressure,  // the ambient's where none is given
+  kThrottleInletTemperature,  // ditto
+  kExhaustPressure,           // ditto
   kCount
 };
 inline constexpr int kSimSignals = static_cast<int>(SimSignal::kCount);

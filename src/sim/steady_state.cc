@@ -2,9 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
-#include <array>
 #include <functional>
 #include <stdexcept>
 
@@ -27,8 +27,7 @@ bool Root(const std::function<double(double)>& f, double lo, double hi, double* 
 
 // Signals at a state with the throttle forced to `angle` and the PID out of the way.
 template <typename T = double>
-MvemSignals<T> SignalsAt(const Mvem& model, double speed, double angle, const T& pm,
-                         MvemInputs u) {
+MvemSignals<T> SignalsAt(const Mvem& model, double speed, double angle, const T& pm, MvemInputs u) {
   u.throttle_override = angle;
   const SimState x0 = model.InitialState(speed, u);
   std::array<T, kStates> x, dx;
@@ -46,7 +45,7 @@ SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,
   SteadyPoint p;
   p.speed = speed;
   p.angle = angle;
-  const double p0 = inputs.ambient_pressure;
+  const double p0 = inputs.inlet_pressure();
   auto balance = [&](double pm) {
     const MvemSignals<double> s = SignalsAt(model, speed, angle, pm, inputs);
     return s.throttle_flow - s.engine_flow;
@@ -72,7 +71,7 @@ SteadyPoint SteadyStateCarrying(const Mvem& model, double speed, const MvemInput
                                 const std::function<double(const MvemSignals<double>&)>& demand) {
   SteadyPoint p;
   p.speed = speed;
-  const double p0 = inputs.ambient_pressure;
+  const double p0 = inputs.inlet_pressure();
   const double open = model.constants().open_angle;
   const double closed = model.constants().closed_angle;
   // Brake power minus the demand at Pm (the engine side does not depend on the throttle).
@@ -152,9 +151,9 @@ std::vector<FitJet> SteadySensitivity(const Mvem& seeded, const SteadyQuery& que
     const FitJet angle(point.angle, kAngleDirection);
     s.throttle_flow = seeded.ThrottleFlow(angle, pm, query.inputs);
     s.throttle_angle = angle;
-    const FitJet surplus = s.brake_power - (query.kind == SteadyQuery::Kind::kAtLoad
-                                                ? s.load_power
-                                                : FitJet(query.brake_power));
+    const FitJet surplus =
+        s.brake_power -
+        (query.kind == SteadyQuery::Kind::kAtLoad ? s.load_power : FitJet(query.brake_power));
     const FitJet passes = s.throttle_flow - s.engine_flow;
     for (int k = 0; k < kSteadySeeds; ++k) {
       d_pm[k] = -surplus.v[k] / surplus.v[kPmDirection];

@@ -13,8 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "model/common/error.h"
 #include "common/test_util.h"
+#include "data/dynolog/log_uses.h"
+#include "model/common/error.h"
 #include "model/engine/engine_spec.h"
 #include "model/expression/expression_form.h"
 #include "model/forms/pressure_ratio.h"
@@ -284,6 +285,67 @@ TEST(ThrottleFit, UserExpressionFormEqualsTheBuiltInForm) {
   }
   EXPECT_THROW(MakeExpressionForm("h = phi", Slot::kThrottleAngle, {}), InputError);
   EXPECT_THROW(MakeExpressionForm("g = a*phi", Slot::kThrottleAngle, {{"zz", 1.0}}), InputError);
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// A boosted engine's throttle sweep (synthetic, no noise): the throttle inlet at 100-200 kPa
+// (after the compressor), Pm up to 1.9 x the 100 kPa ambient, the flow from the truth
+// M_thr g(phi) f(Pm/P_in) with the inlet state as upstream. With throttle_inlet_pressure and
+// throttle_inlet_temperature logged the fit recovers the truth; without them the log warns.
+TEST(ThrottleFit, BoostedEngineTakesTheThrottleInletAsUpstream) {
+  const Constants c;
+  const FormInfo* g = FindForm("g.cos3");
+  const FormInfo* f = FindForm("f.crossley_cook");
+  const std::string path = ::testing::TempDir() + "boosted_throttle.csv";
+  {
+    std::FILE* out = std::fopen(path.c_str(), "w");
+    ASSERT_NE(out, nullptr);
+    std::fprintf(out,
+                 "throttle_angle[deg],manifold_pressure[kPa],air_mass_flow[kg/s],"
+                 "ambient_pressure[kPa],ambient_temperature[K],throttle_inlet_pressure[kPa],"
+                 "throttle_inlet_temperature[K]\n");
+    for (int k = 0; k < 60; ++k) {
+      const double angle_deg = 8.0 + 80.0 * k / 59.0;
+      const double p_in = 100.0 + 100.0 * (k % 6) / 5.0;  // kPa
+      const double t_in = 300.0 + 30.0 * (k % 6) / 5.0;   // K, after the intercooler
+      const double pr = 0.2 + 0.75 * ((k * 7) % 11) / 10.0;
+      const double factor = p_in / 100.0 * std::sqrt(300.0 / t_in);
+      const double m = kTruthM * g->Evaluate1(c, kTruthG, {angle_deg * kDeg}) *
+                       f->Evaluate1(c, {}, {pr}) * factor;
+      std::fprintf(out, "%.10g,%.10g,%.10g,100,300,%.10g,%.10g\n", angle_deg, pr * p_in, m, p_in,
+                   t_in);
+    }
+    std::fclose(out);
+  }
+  const DynoLog log = ReadDynoLog(path, {});
+  EXPECT_GT(log.at("manifold_pressure").back(), 0.0);
+  EXPECT_EQ(BoostWarning(log), "");  // the inlet pressure is logged
+  const ThrottlePoints points = ThrottlePointsFromLogs({log}, 100e3, 300.0, {});
+  ASSERT_EQ(points.size(), 60u);
+  double highest_pm_over_ambient = 0.0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_LE(points.pressure_ratio[i], 0.95 + 1e-9);  // Pm / P_in, not Pm / P_ambient
+    highest_pm_over_ambient =
+        std::max(highest_pm_over_ambient, log.at("manifold_pressure")[i] / 100e3);
+  }
+  EXPECT_GT(highest_pm_over_ambient, 1.8);
+  const FitResult fit = FitThrottle(points, c, {});
+  ASSERT_TRUE(fit.converged);
+  EXPECT_TRUE(Near(fit.params[0].value, kTruthM, 1e-6)) << fit.params[0].value;
+
+  // The same log without the inlet columns: the manifold pressure above ambient is named.
+  DynoLog ambient_only = log;
+  ambient_only.values.erase("throttle_inlet_pressure");
+  ambient_only.values.erase("throttle_inlet_temperature");
+  const std::string warning = BoostWarning(ambient_only);
+  EXPECT_NE(warning.find("above 1.05 x ambient"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("throttle_inlet_pressure"), std::string::npos) << warning;
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -12,12 +12,12 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "model/common/error.h"
+#include "data/synth/reference_engine.h"
 #include "fitters/slots/fit_all.h"
+#include "model/common/error.h"
 #include "model/forms/maps.h"
 #include "model/params/parameter_set.h"
 #include "sim/steady_state.h"
-#include "data/synth/reference_engine.h"
 
 namespace mvemcal {
 namespace {
@@ -26,8 +26,7 @@ constexpr double kRpm = 3.14159265358979323846 / 30.0;
 const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
 
 const Mvem& Bundled() {
-  static const Mvem model = Mvem::FromParameterSet(
-      FitAll(kDataset).parameter_set);
+  static const Mvem model = Mvem::FromParameterSet(FitAll(kDataset).parameter_set);
   return model;
 }
 
@@ -55,7 +54,7 @@ TEST_P(BothSteppers, ManifoldFillingIsTheExactExponential) {
   s.stepper = GetParam();
   s.trace_time = {0.0, 10.0};
   s.trace_throttle = {0.5, 0.5};  // open loop
-  s.start_steady = false;        // the filling from ambient pressure is the exact solution
+  s.start_steady = false;         // the filling from ambient pressure is the exact solution
   const Trace trace = Simulate(m, s);
   const double n = s.initial_speed;
   const double rt_v = e.gas_constant * e.manifold_temperature / e.manifold_volume;
@@ -365,6 +364,38 @@ TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
     EXPECT_NE(std::string(e.what()).find("slots.load"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Boost: the throttle sees its inlet, not the ambient. The flow at inlet pressure 2 P0 and
+// manifold pressure Pm is twice the flow at P0 and Pm / 2 (the same pressure ratio, twice the
+// upstream density at the same temperature: the ambient factor of the form), and the steady
+// state at wide-open throttle lies above the ambient pressure, below the inlet's.
+TEST(Simulator, ThrottleInletPressureIsTheThrottlesUpstream) {
+  const Mvem& m = Bundled();
+  MvemInputs ambient;
+  ambient.ambient_pressure = m.engine().ambient_pressure;
+  ambient.ambient_temperature = m.engine().ambient_temperature;
+  MvemInputs boosted = ambient;
+  boosted.throttle_inlet_pressure = 2.0 * ambient.ambient_pressure;
+  for (double angle_deg : {15.0, 30.0, 60.0}) {
+    for (double pm : {60e3, 120e3, 180e3}) {
+      const double a = angle_deg * 3.14159265358979323846 / 180.0;
+      EXPECT_NEAR(m.ThrottleFlow(a, pm, boosted), 2.0 * m.ThrottleFlow(a, pm / 2.0, ambient), 1e-12)
+          << angle_deg << " deg, " << pm;
+    }
+  }
+  const SteadyPoint open = SteadyStateAtAngle(m, 3000.0 * kRpm, m.constants().open_angle, boosted);
+  ASSERT_TRUE(open.ok) << open.why;
+  EXPECT_GT(open.manifold_pressure, 1.2 * ambient.ambient_pressure);
+  EXPECT_LT(open.manifold_pressure, boosted.throttle_inlet_pressure);
+  EXPECT_NEAR(open.signals.throttle_flow, open.signals.engine_flow,
+              1e-6 * open.signals.engine_flow);
 }
 
 }  // namespace

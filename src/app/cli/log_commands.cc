@@ -120,6 +120,9 @@ void RunInspect(const InspectOptions& o) {
   std::cout << fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
                            log.is_time_series() ? "time series" : "table of steady points");
   for (const std::string& m : log.metadata) std::cout << "  # " << m << '\n';
+  if (const std::string boost = BoostWarning(log); !boost.empty()) {
+    std::cout << "  warning: " << boost << '\n';
+  }
   if (log.dropped_rows > 0) {
     std::cout << fmt::format("  dropped {} rows with NaN, inf or empty cells (--drop-invalid)\n",
                              log.dropped_rows);

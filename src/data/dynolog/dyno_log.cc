@@ -227,7 +227,8 @@ const char* NearestQuantity(std::string_view name) {
 
 void SetLimits(Source* s, const EngineSpec* engine) {
   const std::string& q = s->quantity;
-  if (q == "manifold_pressure" || q == "ambient_pressure") {
+  if (q == "manifold_pressure" || q == "ambient_pressure" || q == "throttle_inlet_pressure" ||
+      q == "exhaust_pressure") {
     s->lower = 0.0;
     s->strict_lower = true;
     s->expected = "an absolute pressure above 0";
@@ -237,7 +238,9 @@ void SetLimits(Source* s, const EngineSpec* engine) {
   } else if (q == "engine_speed" || q == "speed_setpoint") {
     s->lower = 0.0;
     s->expected = "a speed of at least 0";
-  } else if (q == "manifold_temperature" || q == "ambient_temperature") {
+  } else if (q == "manifold_temperature" || q == "ambient_temperature" ||
+             q == "throttle_inlet_temperature" || q == "intake_air_temperature" ||
+             q == "exhaust_temperature") {
     s->lower = 0.0;
     s->strict_lower = true;
     s->expected = "an absolute temperature above 0 K";

@@ -72,6 +72,27 @@ std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, Log
   return out;
 }
 
+std::string BoostWarning(const DynoLog& log) {
+  if (!log.has("manifold_pressure") || log.has("throttle_inlet_pressure")) return "";
+  const Column& pm = log.at("manifold_pressure");
+  // Without an ambient column (and no engine to default it), the standard atmosphere.
+  const Column* p0 = log.has("ambient_pressure") ? &log.at("ambient_pressure") : nullptr;
+  size_t above = 0;
+  double highest = 0.0;
+  for (size_t i = 0; i < pm.size(); ++i) {
+    const double ratio = pm[i] / (p0 != nullptr ? (*p0)[i] : 101325.0);
+    above += ratio > 1.05 ? 1 : 0;
+    highest = std::max(highest, ratio);
+  }
+  if (above == 0) return "";
+  return fmt::format(
+      "{}: {} of {} rows have a manifold pressure above 1.05 x ambient (up to {:.2f} x): a "
+      "boosted engine? Map the pressure upstream of the throttle as throttle_inlet_pressure "
+      "(and its temperature as throttle_inlet_temperature); without it the throttle's upstream "
+      "pressure is taken to be the ambient",
+      log.path, above, pm.size(), highest);
+}
+
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback) {
   const auto it = p.mean.find(quantity);
   return it == p.mean.end() ? fallback : it->second;

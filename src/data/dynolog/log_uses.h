@@ -28,6 +28,11 @@ std::vector<LogUse> LogUses(const DynoLog& log);
 enum class LogKind { kAll, kFired, kMotoring };
 std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, LogKind kind);
 
+// A warning when the log's manifold pressure rises above 1.05 x ambient (a boosted engine)
+// but no throttle_inlet_pressure is logged: the throttle's upstream pressure is then taken to
+// be the ambient, and Pm/P0 > 1 has no throttle flow. Empty otherwise.
+std::string BoostWarning(const DynoLog& log);
+
 // A point's mean of a quantity, or `fallback` when its log lacks it.
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback);
 

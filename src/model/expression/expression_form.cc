@@ -26,13 +26,22 @@ constexpr Variable kEngineVariables[] = {{"n", "engine_speed", kRadPerSecToRpm},
                                          {"pm_bar", "manifold_pressure", kPaToBar},
                                          {"tm", "manifold_temperature", 1.0},
                                          {"lambda", "lambda", 1.0},
-                                         {"spark", "spark_advance", kRadToDeg}};
+                                         {"spark", "spark_advance", kRadToDeg},
+                                         {"p_amb", "ambient_pressure", kPaToKpa},
+                                         {"p_in", "throttle_inlet_pressure", kPaToKpa},
+                                         {"t_in", "throttle_inlet_temperature", 1.0},
+                                         {"p_exh", "exhaust_pressure", kPaToKpa}};
 
 Signal SignalNamed(const std::string& name) {
   if (name == "engine_speed") return {name, "rad/s", "rpm", 83.77580409572782, 680.678408277788};
   if (name == "manifold_pressure") return {name, "Pa", "kPa", 20e3, 105e3};
   if (name == "manifold_temperature") return {name, "K", "K", 280.0, 340.0};
   if (name == "lambda") return {name, "-", "-", 0.8, 1.2};
+  if (name == "ambient_pressure" || name == "exhaust_pressure") {
+    return {name, "Pa", "kPa", 95e3, 105e3};
+  }
+  if (name == "throttle_inlet_pressure") return {name, "Pa", "kPa", 95e3, 250e3};
+  if (name == "throttle_inlet_temperature") return {name, "K", "K", 280.0, 340.0};
   return {name, "rad", "deg", 0.0, 0.87};  // spark_advance
 }
 
@@ -95,8 +104,9 @@ void CheckStartValues(const std::vector<std::string>& texts,
 std::string ExpressionVariablesHelp() {
   return "g = ... over phi [rad] or phi_deg; f = ... over pr (Pm/P0); eta_v, eta_i, "
          "friction_power [kW], pumping_power [kW] or load_power [kW] = ... over n [rpm], n_krpm, "
-         "w [rad/s], pm [kPa], pm_bar, tm [K], lambda, spark [deg]; every other name is a "
-         "parameter";
+         "w [rad/s], pm [kPa], pm_bar, tm [K], lambda, spark [deg], p_amb [kPa], p_in [kPa] "
+         "and t_in [K] (throttle inlet; the ambient where not logged), p_exh [kPa] (exhaust; "
+         "the ambient where not logged); every other name is a parameter";
 }
 
 std::shared_ptr<FormInfo> MakeExpressionForm(const std::string& text, Slot slot,

@@ -31,11 +31,12 @@ struct TaylorVolumetricEfficiency {
   static constexpr const char* kEquation = "4.39";
   static constexpr const char* kTitle = "Taylor ideal-cycle volumetric efficiency";
   static constexpr const char* kNote =
-      "sign and pressure ratio corrected: (g-1)/g + (r - P0/Pm)/(g(r-1)); one correction factor";
+      "sign and pressure ratio corrected: (g-1)/g + (r - P_exh/Pm)/(g(r-1)); one correction "
+      "factor; P_exh the logged exhaust pressure, else the ambient";
   static constexpr std::array<ParamSpec, 1> kParams{{{"correction", "-", 1.0, 0.3, 1.5}}};
   static constexpr std::array<SignalSpec, 2> kInputs{
       {{"manifold_pressure", "Pa", "Pa", 20e3, 105e3},
-       {"ambient_pressure", "Pa", "Pa", 95e3, 105e3}}};
+       {"exhaust_pressure", "Pa", "Pa", 95e3, 105e3}}};
   static constexpr std::array<SignalSpec, 1> kOutputs{{kVolumetricEfficiencyOutput}};
 
   template <typename T>

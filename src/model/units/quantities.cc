@@ -13,8 +13,20 @@ const std::vector<QuantityInfo>& CanonicalQuantities() {
        "throttle position, 0 = closed, 1 (100 %) = wide open"},
       {"air_mass_flow", Dimension::kMassFlow, "air mass flow (throttle / engine)"},
       {"manifold_temperature", Dimension::kTemperature, "intake manifold temperature"},
-      {"ambient_pressure", Dimension::kPressure, "throttle upstream pressure"},
-      {"ambient_temperature", Dimension::kTemperature, "throttle upstream temperature"},
+      {"ambient_pressure", Dimension::kPressure,
+       "test-cell ambient pressure (the throttle's upstream one unless throttle_inlet_pressure "
+       "is logged)"},
+      {"ambient_temperature", Dimension::kTemperature,
+       "test-cell ambient temperature (upstream of the throttle unless "
+       "throttle_inlet_temperature is logged)"},
+      {"throttle_inlet_pressure", Dimension::kPressure,
+       "pressure upstream of the throttle (after the compressor and intercooler on a boosted "
+       "engine)"},
+      {"throttle_inlet_temperature", Dimension::kTemperature,
+       "temperature upstream of the throttle (after the intercooler)"},
+      {"intake_air_temperature", Dimension::kTemperature, "air temperature at the air filter"},
+      {"exhaust_pressure", Dimension::kPressure, "exhaust back pressure (absolute)"},
+      {"exhaust_temperature", Dimension::kTemperature, "exhaust gas temperature"},
       {"lambda", Dimension::kDimensionless, "normalised air-fuel ratio"},
       {"spark_advance", Dimension::kAngle, "ignition advance before TDC"},
       {"brake_torque", Dimension::kTorque, "brake torque at the dyno"},

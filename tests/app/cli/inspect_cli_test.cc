@@ -17,7 +17,8 @@ using mvemcal::testing::FileExists;
 using mvemcal::testing::RunMvemcal;
 
 const std::string kData = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data";
-const std::string kEngine = std::string(MVEMCAL_TEST_DATA_DIR) + "/model/engine/data/design_example.json";
+const std::string kEngine =
+    std::string(MVEMCAL_TEST_DATA_DIR) + "/model/engine/data/design_example.json";
 const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
 
 std::string Place(const std::string& file, int line, int column) {
@@ -98,6 +99,33 @@ TEST(InspectCli, MotoringLogFeedsFrictionAndPumpingNotThermal) {
   EXPECT_NE(r.out.find("steady-state windows: 33"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("friction    yes  motoring"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("thermal     no   motoring"), std::string::npos) << r.out;
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// A boosted engine's map logged with the ambient only: inspect warns, naming the column to map.
+TEST(InspectCli, ManifoldPressureAboveAmbientWithoutAnInletColumnWarns) {
+  const std::string log = ::testing::TempDir() + "/boosted_without_inlet.csv";
+  {
+    std::FILE* f = std::fopen(log.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("engine_speed[rpm],manifold_pressure[kPa],ambient_pressure[kPa]\n", f);
+    for (int i = 0; i < 6; ++i) std::fprintf(f, "%d,%d,100\n", 2000 + 500 * i, 60 + 30 * i);
+    std::fclose(f);
+  }
+  const auto r = RunMvemcal("inspect " + log, "inspect_boost");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("warning: " + log +
+                       ": 4 of 6 rows have a manifold pressure above 1.05 x "
+                       "ambient (up to 2.10 x)"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("throttle_inlet_pressure"), std::string::npos) << r.out;
+  std::remove(log.c_str());
 }
 
 }  // namespace

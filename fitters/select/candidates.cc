@@ -99,10 +99,10 @@ Candidate ThrottleCandidate(const std::shared_ptr<const ThrottleData>& data,
                             const ThrottleFitOptions& options, const std::string& id) {
   Candidate c;
   c.id = id;
-  c.fit = [data, options](const std::vector<size_t>& rows, const FitResult* warm) {
-    ThrottleFitOptions o = options;
-    if (warm != nullptr) o.least_squares.max_iterations = std::max(50, 2 * warm->iterations);
-    return FitThrottle(SubsetOf(data->points, rows), data->constants, o);
+  // Every fold runs the fit `mvemcal fit throttle` runs, with the same limits, so the CV is
+  // the CV of that fit.
+  c.fit = [data, options](const std::vector<size_t>& rows, const FitResult*) {
+    return FitThrottle(SubsetOf(data->points, rows), data->constants, options);
   };
   c.predict = [data, options](const FitResult& fit) {
     return PredictThrottle(data->points, data->constants, options, Values(fit));
@@ -381,19 +381,14 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
                     [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
       r.map_grid = MapGridOf(points);
     }
-    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows,
-                                               const FitResult* warm) {
+    // Fold and interior fits are the fit on all rows, on their rows: the same start (one at
+    // the full fit's optimum would leak the held-out rows into the fit through the flat
+    // directions of an over-parameterised form) and the same limits as `mvemcal fit`.
+    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows, const FitResult*) {
       std::vector<OperatingPoint> subset;
       subset.reserve(rows.size());
       for (size_t i : rows) subset.push_back((*shared_points)[i]);
-      SlotFitRequest request = r;
-      if (warm != nullptr) {
-        // Fold and interior fits start where the fit on all rows started (a start at its
-        // optimum would leak the held-out rows into the fit through the flat directions of
-        // an over-parameterised form), with the iteration budget the full fit needed.
-        request.least_squares.max_iterations = std::max(50, 2 * warm->iterations);
-      }
-      return FitSlot(subset, *engine_copy, request);
+      return FitSlot(subset, *engine_copy, r);
     };
     cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
       return PredictSlot(*shared_points, *engine_copy, r, Values(fit));

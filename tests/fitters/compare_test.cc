@@ -16,6 +16,7 @@
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/steady_state.h"
 #include "data/synth/reference_engine.h"
+#include "fitters/core/folds.h"
 #include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
 #include "model/common/error.h"
@@ -320,6 +321,62 @@ TEST(Calibrate, EveryPointOnceAndTheLossesInTheThermalProblem) {
   }
   EXPECT_GT(motoring, 0u);
   EXPECT_EQ(cal.fits.count("losses"), 0u);  // the losses travel with the thermal fit
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// compare's folds run the fit `mvemcal fit throttle` runs, with its limits, whatever the fit
+// on all rows needed (a fold of the bundled sweep's g.cos3 x f.hendricks needs more than the
+// 50 iterations compare once capped the folds at): the fold fit of every candidate is the
+// direct fit on the fold's rows, to the last digit.
+TEST(Compare, FoldFitsAreTheFitOfFitThrottle) {
+  const Dataset d = LoadDataset(kDataset);
+  const Constants c = d.engine.FormConstants();
+  const ThrottlePoints points = ThrottlePointsFromLogs(
+      {d.LogsFor("throttle").front()}, d.engine.ambient_pressure, d.engine.ambient_temperature, {});
+  CandidateSelection selection;
+  selection.forms = {"g.cos3*f.hendricks", "g.poly3*f.hendricks", "g.cos3*f.crossley_cook"};
+  const ComparisonProblem problem = ThrottleComparison(points, c, selection, {});
+  ASSERT_EQ(problem.candidates.size(), 3u);
+  // The comparison's rows: the points `fit throttle` keeps (Pm/P0 <= 0.98).
+  std::vector<size_t> kept;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points.pressure_ratio[i] <= ThrottleFitOptions{}.max_pressure_ratio) kept.push_back(i);
+  }
+  const ThrottlePoints used = SubsetOf(points, kept);
+  ASSERT_EQ(problem.observed.size(), used.size());
+  const std::vector<int> fold = FoldAssignment(used.size(), 5, 1);
+  int most_iterations = 0;
+  for (const Candidate& cand : problem.candidates) {
+    const FitResult all = cand.fit(
+        [&] {
+          std::vector<size_t> rows(used.size());
+          for (size_t i = 0; i < rows.size(); ++i) rows[i] = i;
+          return rows;
+        }(),
+        nullptr);
+    FitResult quick = all;
+    quick.iterations = 1;  // a warm start that needed one iteration
+    for (int k = 0; k < 5; ++k) {
+      std::vector<size_t> rows;
+      for (size_t i = 0; i < used.size(); ++i) {
+        if (fold[i] != k) rows.push_back(i);
+      }
+      const FitResult in_compare = cand.fit(rows, &quick);
+      ThrottleFitOptions o;
+      o.g_form = cand.id.substr(0, cand.id.find('*'));
+      o.f_form = cand.id.substr(cand.id.find('*') + 1);
+      const FitResult direct = FitThrottle(SubsetOf(used, rows), c, o);
+      EXPECT_EQ(in_compare.stats.rss, direct.stats.rss) << cand.id << " fold " << k;
+      EXPECT_EQ(in_compare.iterations, direct.iterations) << cand.id << " fold " << k;
+      most_iterations = std::max(most_iterations, direct.iterations);
+    }
+  }
+  EXPECT_GT(most_iterations, 50);  // the case the old cap cut short
 }
 
 }  // namespace

@@ -135,12 +135,12 @@ void RunInspect(const InspectOptions& o) {
     double sum = 0.0;
     for (double x : v) sum += x;
     const std::string source = c.defaulted ? "(engine.json default)"
-                               : c.derived ? "(from throttle_position)"
+                               : c.derived ? "(" + c.unit + ")"
                                            : fmt::format("{} (col {})", c.header, c.field);
     std::cout << fmt::format("  {:<22} {:<26} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}  {}\n",
-                             c.quantity, source, c.defaulted ? "" : c.unit, Show(c.quantity, *lo),
-                             Show(c.quantity, sum / v.size()), Show(c.quantity, *hi),
-                             DisplayUnit(c.quantity));
+                             c.quantity, source, c.defaulted || c.derived ? "" : c.unit,
+                             Show(c.quantity, *lo), Show(c.quantity, sum / v.size()),
+                             Show(c.quantity, *hi), DisplayUnit(c.quantity));
   }
   if (!log.ignored_columns.empty()) {
     std::string list;

@@ -248,6 +248,10 @@ void SetLimits(Source* s, const EngineSpec* engine) {
     s->lower = 0.0;
     s->strict_lower = true;
     s->expected = "a lambda above 0";
+  } else if (q == "injection_time") {
+    s->lower = 0.0;
+    s->upper = 0.1;
+    s->expected = "an injection time from 0 to 100 ms";
   } else if (q == "throttle_position") {
     s->lower = -0.005;
     s->upper = 1.005;
@@ -441,6 +445,10 @@ void CheckHeader(const LogHeader& h, const std::map<std::string, ColumnMapping>&
   auto available = [&](const std::string& q) {
     if (h.has(q)) return true;
     if (q == "throttle_angle") return h.has("throttle_position");
+    if (q == "fuel_mass_flow") {
+      return h.has("injection_time") && h.has("engine_speed") && options.engine != nullptr &&
+             options.engine->injector.given();
+    }
     if (q == "ambient_pressure" || q == "ambient_temperature" || q == "manifold_temperature") {
       return options.engine != nullptr;
     }
@@ -572,10 +580,25 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
   }
 }
 
-// The throttle angle from a position, and the engine's defaults for absent ambient and
-// manifold temperature columns.
+// The throttle angle from a position, the fuel flow from the injection time (with the
+// engine's injectors), and the engine's defaults for absent ambient and manifold temperature
+// columns.
 void AddDerivedColumns(const EngineSpec* engine, DynoLog* log) {
   const size_t n = log->rows();
+  if (engine != nullptr && engine->injector.given() && !log->has("fuel_mass_flow") &&
+      log->has("injection_time") && log->has("engine_speed")) {
+    const InjectorSpec& inj = engine->injector;
+    const Column& t_inj = log->values["injection_time"];
+    const Column& w = log->values["engine_speed"];
+    Column fuel(n);
+    for (size_t i = 0; i < n; ++i) {
+      const double cycles_per_second = w[i] / (4.0 * 3.14159265358979323846);
+      fuel[i] = engine->cylinders * inj.pulses_per_cycle * std::max(t_inj[i] - inj.dead_time, 0.0) *
+                inj.static_flow * cycles_per_second;
+    }
+    log->values["fuel_mass_flow"] = std::move(fuel);
+    log->columns.push_back({"fuel_mass_flow", "", "from injection_time", 0, false, true});
+  }
   if (log->has("throttle_position")) {
     const double closed = engine->throttle.closed_angle;
     const double open = engine->throttle.open_angle;

@@ -28,7 +28,8 @@ struct LogColumn {
   std::string unit;        // the file's unit ("rev/s"), or "SI" when defaulted
   int field = 0;           // 1-based field index in the file, 0 when not from the file
   bool defaulted = false;  // filled with the engine.json value
-  bool derived = false;    // throttle_angle computed from throttle_position
+  bool derived = false;    // computed from another column (named in `unit`): throttle_angle
+                           // from throttle_position, fuel_mass_flow from injection_time
 };
 
 struct DynoLog {

@@ -70,6 +70,13 @@ const std::vector<KeySpec>& ScalarKeys() {
        [](EngineSpec& e) -> double& { return e.fuel.lower_heating_value; }},
       {"fuel.stoichiometric_afr", Dimension::kDimensionless, false, 14.67, 2.0, 40.0, "-",
        [](EngineSpec& e) -> double& { return e.fuel.stoichiometric_afr; }},
+      // Optional as a whole: static_flow 0 (absent) means no injector data.
+      {"injector.static_flow", Dimension::kMassFlow, false, 0.0, 1e-4, 0.1, "g/s",
+       [](EngineSpec& e) -> double& { return e.injector.static_flow; }},
+      {"injector.dead_time", Dimension::kTime, false, 0.0, 0.0, 5e-3, "ms",
+       [](EngineSpec& e) -> double& { return e.injector.dead_time; }},
+      {"injector.pulses_per_cycle", Dimension::kDimensionless, false, 1.0, 1.0, 4.0, "-",
+       [](EngineSpec& e) -> double& { return e.injector.pulses_per_cycle; }},
   };
   return keys;
 }
@@ -286,9 +293,9 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
       root,
       {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio", "manifold_volume",
        "manifold_temperature", "ambient_pressure", "ambient_temperature", "gas_constant", "gamma",
-       "inertia", "throttle", "fuel", "columns"},
+       "inertia", "throttle", "fuel", "injector", "columns"},
       "", v);
-  for (const char* section : {"throttle", "fuel", "columns"}) {
+  for (const char* section : {"throttle", "fuel", "injector", "columns"}) {
     const auto it = root.find(section);
     if (it != root.end() && !it->is_object()) {
       v.Fail(section, fmt::format("key '{}' must be an object", section));
@@ -304,6 +311,15 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   }
   if (root.contains("fuel")) {
     CheckKnownKeys(root["fuel"], {"lower_heating_value", "stoichiometric_afr"}, "fuel.", v);
+  }
+  if (root.contains("injector")) {
+    CheckKnownKeys(root["injector"], {"static_flow", "dead_time", "pulses_per_cycle"}, "injector.",
+                   v);
+    if (!root["injector"].contains("static_flow")) {
+      v.Fail("injector",
+             "key 'injector' needs 'static_flow' (one injector's flow held open, "
+             "e.g. \"3 g/s\")");
+    }
   }
 
   EngineSpec e;
@@ -338,7 +354,9 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
                            v.Show(0.5 * (key.lower + key.upper), key.display_unit, key.dimension)));
       }
       field = key.default_value;
-      e.defaulted.push_back(key.path);
+      // No injector section is no injector data, not a defaulted key.
+      const bool optional_section = std::string(key.path).rfind("injector.", 0) == 0;
+      if (!optional_section || root.contains("injector")) e.defaulted.push_back(key.path);
       continue;
     }
     field = v.Quantity(*value, key);
@@ -398,6 +416,7 @@ json EngineSpecToJson(const EngineSpec& e) {
   for (const KeySpec& key : ScalarKeys()) {
     const double value = key.field(copy);
     const std::string path = key.path;
+    if (path.rfind("injector.", 0) == 0 && !e.injector.given()) continue;
     const size_t dot = path.find('.');
     if (dot == std::string::npos) {
       j[path] = value;

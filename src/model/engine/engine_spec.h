@@ -31,6 +31,16 @@ struct FuelSpec {
   double stoichiometric_afr = 14.67;  // -
 };
 
+// The injectors ("injector" in engine.json, optional): a log's injection_time becomes fuel
+// flow, m_f = cylinders * pulses_per_cycle * max(t_inj - dead_time, 0) * static_flow * n / 2
+// (n in rev/s: one cycle per two revolutions).
+struct InjectorSpec {
+  double static_flow = 0.0;       // kg/s of one injector held open; 0: no injector data
+  double dead_time = 0.0;         // s of each pulse that passes no fuel
+  double pulses_per_cycle = 1.0;  // injections per cylinder and cycle
+  bool given() const { return static_flow > 0.0; }
+};
+
 struct EngineSpec {
   std::string name;
   std::string provenance;
@@ -47,6 +57,7 @@ struct EngineSpec {
   double inertia = 0.0;               // kg*m^2
   ThrottleSpec throttle;
   FuelSpec fuel;
+  InjectorSpec injector;
   std::map<std::string, ColumnMapping> columns;  // canonical quantity -> column
   // Keys that were absent and took their documented default ("gamma", "fuel.lower_heating_value").
   std::vector<std::string> defaulted;

@@ -33,6 +33,8 @@ const std::vector<QuantityInfo>& CanonicalQuantities() {
       {"brake_power", Dimension::kPower, "brake power at the dyno"},
       {"load_power", Dimension::kPower, "power absorbed by the dyno"},
       {"fuel_mass_flow", Dimension::kMassFlow, "fuel mass flow"},
+      {"injection_time", Dimension::kTime,
+       "injector pulse width (fuel flow through engine.json's injector constants)"},
   };
   return quantities;
 }

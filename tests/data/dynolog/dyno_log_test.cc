@@ -4,6 +4,7 @@
 
 #include "data/dynolog/dyno_log.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,10 +14,11 @@
 #include <sstream>
 #include <string>
 
-#include "data/dynolog/dataset.h"
-#include "model/common/error.h"
 #include "common/test_util.h"
+#include "data/dynolog/dataset.h"
 #include "data/dynolog/malformed_cases.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
 
 namespace mvemcal {
 namespace {
@@ -27,7 +29,8 @@ const std::string kData = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/da
 const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
 
 EngineSpec Engine() {
-  return LoadEngineSpec(std::string(MVEMCAL_TEST_DATA_DIR) + "/model/engine/data/design_example.json");
+  return LoadEngineSpec(std::string(MVEMCAL_TEST_DATA_DIR) +
+                        "/model/engine/data/design_example.json");
 }
 
 std::string Write(const std::string& name, const std::string& text) {
@@ -244,14 +247,70 @@ TEST(Dataset, ALogThatRepeatsAnotherIsReadOnce) {
   s.replace(at, 10, "0.00175903");
   std::ofstream(dir / "throttle_sweep_liu.csv") << s;
   // The manifest lists logs this copy does not have: a manifest of the two sweeps alone.
-  std::ofstream(dir / "manifest.json")
-      << R"({"engine": "engine.json", "logs": [
+  std::ofstream(dir / "manifest.json") << R"({"engine": "engine.json", "logs": [
            {"file": "throttle_sweep.csv", "feeds": ["throttle"]},
            {"file": "throttle_sweep_liu.csv", "columns": "throttle_sweep_liu.columns.json",
             "feeds": ["throttle"]}]})";
   std::vector<std::string> notes;
   EXPECT_EQ(LoadDataset(dir.string()).DistinctLogsFor("throttle", &notes).size(), 2u);
   EXPECT_TRUE(notes.empty());
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Injectors: the pulse widths that pass known fuel flows (from the injector law, with a
+// 0.6 ms dead time, 3.5 g/s static flow, one pulse per cylinder and cycle on the 4-cylinder
+// design example) read back as those flows; without injector constants the log needs its
+// fuel flow, and an engine.json's injector section round-trips.
+TEST(DynoLog, InjectionTimeBecomesFuelFlowThroughTheInjectors) {
+  nlohmann::json j = EngineSpecToJson(Engine());
+  j["injector"] = {{"static_flow", "3.5 g/s"}, {"dead_time", "0.6 ms"}, {"pulses_per_cycle", 1}};
+  const EngineSpec engine = ParseEngineSpec(j.dump(), "engine.json");
+  ASSERT_TRUE(engine.injector.given());
+  EXPECT_TRUE(Near(engine.injector.static_flow, 3.5e-3, 1e-15));
+  EXPECT_TRUE(Near(engine.injector.dead_time, 0.6e-3, 1e-15));
+  const EngineSpec back = ParseEngineSpec(EngineSpecToJson(engine).dump(), "back.json");
+  EXPECT_EQ(back.injector.static_flow, engine.injector.static_flow);
+  EXPECT_EQ(back.injector.dead_time, engine.injector.dead_time);
+  EXPECT_FALSE(EngineSpecToJson(Engine()).contains("injector"));
+
+  const double speeds_rpm[] = {1000, 2500, 4000, 6000};
+  const double fuel_gs[] = {0.3, 0.9, 1.8, 3.2};
+  std::string csv = "engine_speed[rpm],injection_time[ms]\n";
+  for (int i = 0; i < 4; ++i) {
+    const double cycles_per_second = speeds_rpm[i] / 60.0 / 2.0;
+    const double open_s = fuel_gs[i] * 1e-3 / (engine.cylinders * 3.5e-3 * cycles_per_second);
+    csv += fmt::format("{:.0f},{:.12g}\n", speeds_rpm[i], (open_s + 0.6e-3) * 1e3);
+  }
+  const std::string path = Write("injection_time.csv", csv);
+  ReadOptions o;
+  o.engine = &engine;
+  o.required = {"engine_speed", "fuel_mass_flow"};
+  const DynoLog log = ReadDynoLog(path, o);
+  ASSERT_TRUE(log.has("fuel_mass_flow"));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(Near(log.at("fuel_mass_flow")[static_cast<size_t>(i)], fuel_gs[i] * 1e-3, 1e-10))
+        << i;
+  }
+  // Without injector constants the fuel flow is missing, named as such.
+  ReadOptions plain = o;
+  const EngineSpec no_injector = Engine();
+  plain.engine = &no_injector;
+  try {
+    ReadDynoLog(path, plain);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing required column 'fuel_mass_flow'"),
+              std::string::npos)
+        << e.what();
+  }
+  // An injector section without its static flow names the key.
+  j["injector"].erase("static_flow");
+  EXPECT_THROW(ParseEngineSpec(j.dump(), "engine.json"), InputError);
 }
 
 }  // namespace

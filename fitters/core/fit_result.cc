@@ -66,6 +66,23 @@ nlohmann::json ToJson(const FitResult& r) {
   j["converged"] = r.converged;
   j["solver_summary"] = r.solver_summary;
   j["warnings"] = r.warnings;
+  if (!r.points.empty()) {
+    // The flagged rows (0-based, of the fitted observations) with their diagnostics.
+    nlohmann::json flagged = nlohmann::json::array();
+    for (size_t i : r.points.flagged) {
+      flagged.push_back({{"row", i},
+                         {"studentized_residual", Number(r.points.studentized[i])},
+                         {"leverage", Number(r.points.leverage[i])},
+                         {"cooks_distance", Number(r.points.cooks_distance[i])}});
+    }
+    j["outliers"] = {{"rule", "|studentized residual| > threshold"},
+                     {"threshold", PointDiagnostics::kThreshold},
+                     {"flagged", flagged}};
+  } else {
+    j["outliers"] = {{"rule",
+                      "not computed for this fit (the iterative least-squares fits give them; "
+                      "direct solves, penalised maps and one-parameter dynamics do not yet)"}};
+  }
   nlohmann::json inputs = nlohmann::json::array();
   for (const InputFile& f : r.inputs) inputs.push_back({{"file", f.path}, {"sha256", f.sha256}});
   j["provenance"] = {

@@ -46,6 +46,20 @@ struct FitStatistics {
   double cv_rmse = std::numeric_limits<double>::quiet_NaN();
 };
 
+// Per observation of a fit (its rows, in order): the leverage h_i (the diagonal of the hat
+// matrix of the weighted Jacobian at the optimum, over its identifiable directions), the
+// internally studentized residual sqrt(w_i) e_i / (s sqrt(1 - h_i)) and Cook's distance
+// t_i^2 h_i / (k (1 - h_i)). Empty where not computed (the streaming fast path, no degrees of
+// freedom).
+struct PointDiagnostics {
+  // |studentized| above this flags a point: 4 (a 1-in-15,000 event for normal errors, so
+  // a map of a few hundred points flags none by chance).
+  static constexpr double kThreshold = 4.0;
+  std::vector<double> leverage, studentized, cooks_distance;
+  std::vector<size_t> flagged;  // rows beyond the threshold, in order
+  bool empty() const { return studentized.empty(); }
+};
+
 struct InputFile {
   std::string path;
   std::string sha256;
@@ -68,6 +82,7 @@ struct FitResult {
   std::string version;
   std::string command_line;
   std::vector<double> residuals;  // y - f, unweighted, per observation
+  PointDiagnostics points;
 
   const ParameterEstimate& param(const std::string& name) const;
 };

@@ -429,9 +429,9 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
   // Relative sensitivities: columns scaled by |p_j|, so units do not matter but a parameter
   // the residuals do not respond to (a zero column) stays visible.
   Eigen::VectorXd scale(static_cast<Eigen::Index>(k));
-  Eigen::MatrixXd R;
+  Eigen::MatrixXd R, Jf;
   if (k > 0) {
-    Eigen::MatrixXd Jf(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(k));
+    Jf.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(k));
     for (size_t c = 0; c < k; ++c) {
       const double magnitude = std::abs(values[free[c]]);
       scale(static_cast<Eigen::Index>(c)) = magnitude > 0 ? magnitude : 1.0;
@@ -445,6 +445,30 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
             .triangularView<Eigen::Upper>();
   }
   StatisticsFromR(R, scale, r.squaredNorm(), tss, n, specs, values, options, result);
+  const double s = std::sqrt(result->stats.s2);
+  if (k == 0 || !(s > 0.0)) return;
+  // The hat matrix over the identifiable directions: R = U S V', h_i = |S^-1 V' jf_i|^2.
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(R, Eigen::ComputeThinV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  Eigen::MatrixXd m = svd.matrixV();
+  Eigen::Index used = 0;
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {
+    if (sv(i) > options.rank_tolerance * sv(0)) m.col(used++) = svd.matrixV().col(i) / sv(i);
+  }
+  // Row by row (no n x r temporary): h_i = |jf_i M|^2, M = V_r S_r^-1.
+  const Eigen::MatrixXd mt = m.leftCols(used).transpose();  // r x k
+  PointDiagnostics& d = result->points;
+  d.leverage.resize(n);
+  d.studentized.resize(n);
+  d.cooks_distance.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    d.leverage[i] = (mt * Jf.row(static_cast<Eigen::Index>(i)).transpose()).squaredNorm();
+    const double hi = std::min(d.leverage[i], 1.0 - 1e-12);
+    const double t = r(static_cast<Eigen::Index>(i)) / (s * std::sqrt(1.0 - hi));
+    d.studentized[i] = t;
+    d.cooks_distance[i] = t * t * hi / (static_cast<double>(used) * (1.0 - hi));
+    if (std::abs(t) > PointDiagnostics::kThreshold) d.flagged.push_back(i);
+  }
 }
 
 void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, double tss, size_t n,
@@ -505,8 +529,7 @@ std::string GlobalSearch(const RowModel& model, const std::vector<ParameterSpec>
       const ProgressCallback* progress;
       int evaluations;
       int budget;
-    } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0,
-        200 * options.multistart};
+    } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0, 200 * options.multistart};
     auto cost = [](unsigned, const double* z, double*, void* data) -> double {
       Context* c = static_cast<Context*>(data);
       if (++c->evaluations % 64 == 0 && *c->progress) {

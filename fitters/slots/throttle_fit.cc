@@ -253,6 +253,10 @@ class UsedPoints {
       points.ambient_factor.push_back(all_.ambient_factor[i]);
       points.flow.push_back(all_.flow[i]);
       points.weight.push_back(weight(i));
+      if (!all_.line.empty()) {
+        points.log.push_back(all_.log[i]);
+        points.line.push_back(all_.line[i]);
+      }
     }
     return points;
   }
@@ -665,6 +669,29 @@ FitResult FitScaledThrottle(const UsedPoints& used, const Constants& c, const Fo
   return FitLeastSquares(model, specs, options.least_squares);
 }
 
+// The points beyond the studentized-residual threshold, named by file and line where known.
+std::string FlaggedPoints(const UsedPoints& used, const PointDiagnostics& d) {
+  if (d.flagged.empty()) return "";
+  const ThrottlePoints& all = used.all();
+  std::vector<size_t> index;  // fitted row -> point
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (used.used(i)) index.push_back(i);
+  }
+  std::string list;
+  for (size_t k = 0; k < d.flagged.size() && k < 10; ++k) {
+    const size_t row = d.flagged[k];
+    const size_t i = index.at(row);
+    const std::string where =
+        all.line.empty() ? fmt::format("point {}", i + 1)
+                         : fmt::format("{}:{}", all.inputs.at(static_cast<size_t>(all.log[i])).path,
+                                       all.line[i]);
+    list += fmt::format("{}{} ({:+.1f})", list.empty() ? "" : ", ", where, d.studentized[row]);
+  }
+  if (d.flagged.size() > 10) list += fmt::format(" and {} more", d.flagged.size() - 10);
+  return fmt::format("{} of {} points have a studentized residual beyond +/-{:g} (outliers?): {}",
+                     d.flagged.size(), d.studentized.size(), PointDiagnostics::kThreshold, list);
+}
+
 // Whether a linear g has no fixed part (the polynomials), so its coefficients carry the
 // scale of M_thr; its basis at the open angle in `basis_open`.
 bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_open) {
@@ -710,6 +737,8 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
       points.pressure_ratio.push_back(p.mean.at("manifold_pressure") / p0);
       points.ambient_factor.push_back(p0 / p_ref * std::sqrt(t_ref / t0));
       points.flow.push_back(p.mean.at("air_mass_flow"));
+      points.log.push_back(static_cast<int>(points.inputs.size()));
+      points.line.push_back(p.first_line);
     }
     points.inputs.push_back({log.path, Sha256OfFile(log.path)});
   }
@@ -747,6 +776,9 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     result.warnings.push_back(
         "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
         "of relative residuals");
+  }
+  if (const std::string flagged = FlaggedPoints(used, result.points); !flagged.empty()) {
+    result.warnings.push_back(flagged);
   }
   result.slot = "throttle";
   result.form_id = FormParts::Throttle(g.id, f.id).id();
@@ -791,6 +823,10 @@ ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>&
     out.ambient_factor.push_back(points.ambient_factor[i]);
     out.flow.push_back(points.flow[i]);
     if (!points.weight.empty()) out.weight.push_back(points.weight[i]);
+    if (!points.line.empty()) {
+      out.log.push_back(points.log[i]);
+      out.line.push_back(points.line[i]);
+    }
   }
   return out;
 }

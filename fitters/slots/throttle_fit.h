@@ -41,6 +41,9 @@ struct ThrottlePoints {
   std::vector<double> ambient_factor;  // (P0/P0_ref) sqrt(T0_ref/T0)
   std::vector<double> flow;            // kg/s
   std::vector<double> weight;          // empty: unweighted
+  // Where each point comes from: its log (an index into `inputs`) and the file line of its
+  // row or window (empty for points made in code).
+  std::vector<int> log, line;
   std::vector<InputFile> inputs;
   double reference_pressure = 100e3;     // P0_ref of the ambient factor [Pa]
   double reference_temperature = 300.0;  // T0_ref [K]

@@ -350,3 +350,49 @@ TEST(ThrottleFit, BoostedEngineTakesTheThrottleInletAsUpstream) {
 
 }  // namespace
 }  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Outlier diagnostics of the iterative fits. The leverages are the diagonal of a projection:
+// each in [0, 1], summing to the number of parameters. On clean synthetic points (1 % noise,
+// seed 31) nothing is flagged; on the bundled sweep the +8 % outlier planted in data row 204
+// (file line 207) is flagged, and at most one other point. (The other planted outlier, data
+// row 58, lies at Pm/P0 = 0.999, outside the throttle fit's points.)
+TEST(ThrottleFit, OutlierDiagnosticsFlagThePlantedPointAndLittleElse) {
+  ThrottleFitOptions o;
+  o.f_form = "f.hendricks";  // f with free parameters: the joint, iterative path
+  const FitResult clean = FitThrottle(Synthetic(31, 0.01), Constants{}, o);
+  ASSERT_FALSE(clean.points.empty());
+  double trace = 0.0;
+  for (double h : clean.points.leverage) {
+    EXPECT_GE(h, -1e-12);
+    EXPECT_LE(h, 1.0 + 1e-12);
+    trace += h;
+  }
+  EXPECT_NEAR(trace, static_cast<double>(clean.stats.k), 1e-8);
+  EXPECT_TRUE(clean.points.flagged.empty());
+
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const EngineSpec engine = LoadEngineSpec(dataset + "/engine.json");
+  ReadOptions read;
+  read.engine = &engine;
+  const ThrottlePoints sweep =
+      ThrottlePointsFromLogs({ReadDynoLog(dataset + "/throttle_sweep.csv", read)},
+                             engine.ambient_pressure, engine.ambient_temperature, {});
+  ThrottleFitOptions chosen;
+  chosen.g_form = "g.poly3";  // the run's choice
+  chosen.f_form = "f.hendricks";
+  const FitResult fit = FitThrottle(sweep, engine.FormConstants(), chosen);
+  ASSERT_FALSE(fit.points.empty());
+  std::string warning;
+  for (const std::string& w : fit.warnings) {
+    if (w.find("studentized") != std::string::npos) warning = w;
+  }
+  EXPECT_NE(warning.find("throttle_sweep.csv:207 (+"), std::string::npos) << warning;
+  EXPECT_GE(fit.points.flagged.size(), 1u);
+  EXPECT_LE(fit.points.flagged.size(), 2u) << warning;
+}
+
+}  // namespace
+}  // namespace mvemcal

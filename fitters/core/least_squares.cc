@@ -456,6 +456,7 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
     if (sv(i) > options.rank_tolerance * sv(0)) m.col(used++) = svd.matrixV().col(i) / sv(i);
   }
   // Row by row (no n x r temporary): h_i = |jf_i M|^2, M = V_r S_r^-1.
+  if (used == 0) return;
   const Eigen::MatrixXd mt = m.leftCols(used).transpose();  // r x k
   PointDiagnostics& d = result->points;
   d.leverage.resize(n);

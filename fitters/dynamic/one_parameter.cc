@@ -24,6 +24,8 @@ FitResult FitOneParameter(const std::function<Eigen::VectorXd(double)>& residual
   StatisticsFromJacobian(J, r, observed, std::vector<double>(observed.size(), 1.0), {s}, {p},
                          LeastSquaresOptions{}, &result);
   result.converged = true;
+  // Samples of a time series are correlated: the per-point outlier rule does not apply.
+  result.points = PointDiagnostics();
   result.residuals.assign(r.data(), r.data() + r.size());
   result.warnings.push_back(
       "fitted by simulation to a time series: its residuals are correlated, so the interval "

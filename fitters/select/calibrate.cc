@@ -257,8 +257,9 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
       keep(c.slot, p->fit);
     }
   }
-  if (cal.fits.count("thermal") != 0 && FormParts::Parse(cal.fits.at("thermal").form_id).kind ==
-                                            FormParts::Kind::kThermalWithLosses) {
+  // The thermal fit's own losses (ETA-F-P, three parts, as the simulator takes them).
+  if (cal.fits.count("thermal") != 0 &&
+      FormParts::Parse(cal.fits.at("thermal").form_id).ids.size() == 3) {
     cal.fits.erase("losses");
   }
 

@@ -34,6 +34,8 @@ SlotParameters TableSlot(const std::string& slot, TableAxes axes, const Eigen::V
   s.form_id = kTableFormId;
   s.table = std::move(axes);
   s.values.assign(cells.data(), cells.data() + cells.size());
+  // A reference, not an estimate to propagate: no covariance (zero), nothing undetermined.
+  s.covariance = Eigen::MatrixXd::Zero(cells.size(), cells.size());
   for (size_t i = 0; i < s.values.size(); ++i) s.names.push_back(fmt::format("cell_{}", i));
   return s;
 }

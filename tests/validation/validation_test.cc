@@ -211,8 +211,7 @@ TEST(Validation, DeltaMethodMatchesMonteCarlo) {
   query.inputs.ambient_pressure = b.params.engine.ambient_pressure;
   query.inputs.ambient_temperature = b.params.engine.ambient_temperature;
   query.inputs.spark_advance = 25.0 * kDegToRad;
-  const std::vector<double> delta =
-      SteadyDeltaMethod(b.params, {query}, Table61QuantitiesJet).std;
+  const std::vector<double> delta = SteadyDeltaMethod(b.params, {query}, Table61QuantitiesJet).std;
   const std::vector<double> mc = MonteCarloStd(b.params, f, 2000, 7);
   ASSERT_EQ(delta.size(), mc.size());
   size_t compared = 0;
@@ -297,6 +296,12 @@ TEST(Validation, LookupTableParameterSetRoundTripsThroughJson) {
     EXPECT_EQ(set.at(slot).form_id, "table") << slot;
   }
   const ParameterSet back = ParseParameterSet(ParameterSetToJson(set), "tables.json");
+  // A reference, not an estimate: nothing undetermined, no covariance, before and after.
+  for (const ParameterSet* s : {&set, &back}) {
+    EXPECT_TRUE(s->at("ve").undetermined.empty());
+    EXPECT_EQ(s->at("ve").covariance.rows(), static_cast<Eigen::Index>(s->at("ve").values.size()));
+    EXPECT_EQ(s->at("ve").covariance.norm(), 0.0);
+  }
   SteadyQuery q;
   q.kind = SteadyQuery::Kind::kAtAngle;
   q.speed = 3000.0 / kRadPerSecToRpm;
@@ -316,8 +321,7 @@ TEST(Validation, LookupTableParameterSetRoundTripsThroughJson) {
     ParseParameterSet(j, "tables.json");
     ADD_FAILURE() << "a table with a missing node was accepted";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("slots.ve: the table has"), std::string::npos)
-        << e.what();
+    EXPECT_NE(std::string(e.what()).find("slots.ve: the table has"), std::string::npos) << e.what();
   }
   j = ParameterSetToJson(set);
   std::swap(j["slots"]["load"]["table"]["x_nodes"][0], j["slots"]["load"]["table"]["x_nodes"][1]);
@@ -372,11 +376,11 @@ TEST(Validation, ClosureRegionsFollowTheData) {
   std::vector<ClosurePoint> boosted = {PointAt(1500, 0.3), PointAt(2000, 1.6), PointAt(3000, 0.9),
                                        PointAt(4000, 2.0), PointAt(5400, 0.5), PointAt(5400, 1.3)};
   const std::vector<std::string> regions = AssignRegions(&boosted);
-  EXPECT_EQ(regions, (std::vector<std::string>{
-                         "low speed (1500-2800 rpm), part load", "low speed (1500-2800 rpm), boost",
-                         "mid speed (2800-4100 rpm), high load", "mid speed (2800-4100 rpm), boost",
-                         "high speed (4100-5400 rpm), part load",
-                         "high speed (4100-5400 rpm), boost"}));
+  EXPECT_EQ(regions,
+            (std::vector<std::string>{
+                "low speed (1500-2800 rpm), part load", "low speed (1500-2800 rpm), boost",
+                "mid speed (2800-4100 rpm), high load", "mid speed (2800-4100 rpm), boost",
+                "high speed (4100-5400 rpm), part load", "high speed (4100-5400 rpm), boost"}));
   EXPECT_EQ(boosted[3].region, "mid speed (2800-4100 rpm), boost");
   // A naturally aspirated engine's wide-open point just above ambient is high load, not boost.
   std::vector<ClosurePoint> na = {PointAt(800, 1.02), PointAt(6500, 0.2)};

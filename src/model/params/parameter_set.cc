@@ -165,6 +165,11 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
   if (!s.table.empty() && s.table.cells() != s.values.size()) {
     fail(fmt::format("the table has {} cells and {} values", s.table.cells(), s.values.size()));
   }
+  if (!s.table.empty()) {
+    // A table is a reference (the lookup-table model), not an estimate: no +/- to propagate.
+    s.undetermined.clear();
+    s.covariance.setZero();
+  }
   return s;
 }
 

@@ -411,9 +411,8 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--out", fo->out, "Fit result JSON")->required();
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
-    const ReadOptions read =
-        FitReadOptions(engine, fo->columns, {"time", "air_mass_flow", "fuel_mass_flow", "lambda"},
-                       "the fuel-film fit");
+    const ReadOptions read = FitReadOptions(
+        engine, fo->columns, SlotDescriptorOf("fuel_film", "fit").reads, "the fuel-film fit");
     FuelFilmFitRequest request;
     request.form = fo->form;
     for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {

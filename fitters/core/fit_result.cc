@@ -26,6 +26,18 @@ nlohmann::json Number(double v) {
 
 }  // namespace
 
+void WarnIfWorseThanConstant(FitResult* result) {
+  const double r2 = result->stats.r2;
+  if (!(r2 < -1e-9)) return;  // not the rounding of an exact 0
+  const std::string warning = fmt::format(
+      "R^2 = {:.3g}: the fit explains its {} points worse than a constant (their mean) would",
+      r2, result->stats.n);
+  for (const std::string& w : result->warnings) {
+    if (w.rfind("R^2 = ", 0) == 0) return;
+  }
+  result->warnings.push_back(warning);
+}
+
 nlohmann::json ToJson(const FitResult& r) {
   nlohmann::json j;
   j["slot"] = r.slot;

@@ -96,6 +96,11 @@ SlotParameters ToSlotParameters(const FitResult& result);
 // and the warnings, for stdout.
 std::string Report(const FitResult& result);
 
+// Adds the warning that a fit explains its data worse than their weighted mean would
+// (R^2 < 0), once. Every fitter calls it after its statistics: such a fit is never shown
+// "converged" without it.
+void WarnIfWorseThanConstant(FitResult* result);
+
 // Hex SHA-256 of a file's bytes (provenance).
 std::string Sha256OfFile(const std::string& path);
 

@@ -401,6 +401,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   std::vector<bool> estimable(k_all, false);
   for (size_t c = 0; c < k; ++c) estimable[free[c]] = null_weight[c] < 1e-8;
   FillParameterTable(specs, values, cov, estimable, dof, result);
+  WarnIfWorseThanConstant(result);
   if (dof <= 0) {
     result->warnings.push_back(fmt::format(
         "{} observations for {} free parameters: no degrees of freedom for errors", n, k));

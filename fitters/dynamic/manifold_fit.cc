@@ -233,6 +233,7 @@ FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   result.slot = "rotational";
   result.form_id = "rotational.crankshaft";
   result.converged = true;
+  WarnIfWorseThanConstant(&result);
   result.solver_summary = fmt::format(
       "least squares over {} windows of {:g} s from {} log{}: speed change against the integral "
       "of T_b - P_load / w; {} windows with a torque step between samples left out",

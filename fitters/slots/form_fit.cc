@@ -186,6 +186,7 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
   st.bic = loglik + edf * std::log(nn);
   result.rank = static_cast<int>(K);
   result.converged = true;
+  WarnIfWorseThanConstant(&result);
   result.solver_summary = fmt::format(
       "penalised least squares: second differences of the map cells weighted {:.3g} along "
       "speed and {:.3g} along pressure ({}), {:.1f} effective parameters of {}",

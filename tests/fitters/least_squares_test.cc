@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -177,6 +178,40 @@ TEST(LeastSquares, FixedParametersAndBounds) {
   const FitResult b = FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), bounded, {});
   EXPECT_TRUE(Near(b.params[0].value, 4.5, 1e-9));
   EXPECT_TRUE(b.params[0].at_bound);
+}
+
+TEST(LeastSquares, AFitWorseThanAConstantSaysSo) {
+  // A line through the origin fitted to y = 5 + 0.3 x +/- 0.1 on x in [-1, 1]: the slope's best value
+  // is Sxy/Sxx, and R^2 = 1 - RSS/TSS falls far below 0 (the mean would leave TSS).
+  std::vector<double> x, y;
+  for (int i = -10; i <= 10; ++i) {
+    x.push_back(0.1 * i);
+    y.push_back(5.0 + 0.3 * x.back() + (i % 2 == 0 ? 0.1 : -0.1));
+  }
+  double sxy = 0, sxx = 0, ybar = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    sxy += x[i] * y[i];
+    sxx += x[i] * x[i];
+    ybar += y[i] / static_cast<double>(x.size());
+  }
+  double rss = 0, tss = 0;
+  for (size_t i = 0; i < x.size(); ++i) {
+    rss += std::pow(y[i] - sxy / sxx * x[i], 2);
+    tss += std::pow(y[i] - ybar, 2);
+  }
+  auto through_origin = Specs({0.0, 1.0});
+  through_origin[0].fixed = true;
+  const FitResult bad =
+      FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), through_origin, {});
+  EXPECT_TRUE(Near(bad.stats.r2, 1.0 - rss / tss, 1e-9));
+  ASSERT_LT(bad.stats.r2, -100.0);
+  ASSERT_EQ(std::count_if(bad.warnings.begin(), bad.warnings.end(),
+                          [](const std::string& w) { return w.rfind("R^2 = ", 0) == 0; }),
+            1);
+  // With its intercept free the same data give R^2 > 0 and no such warning.
+  const FitResult good = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), {});
+  EXPECT_GT(good.stats.r2, 0.5);
+  for (const std::string& w : good.warnings) EXPECT_EQ(w.rfind("R^2 = ", 0), std::string::npos);
 }
 
 TEST(LeastSquares, HuberResistsGrossOutliers) {

@@ -26,6 +26,21 @@ nlohmann::json Number(double v) {
 
 }  // namespace
 
+std::string FlaggedPointsWarning(const PointDiagnostics& d) {
+  if (d.flagged.empty()) return "";
+  std::string list;
+  for (size_t k = 0; k < d.flagged.size() && k < 10; ++k) {
+    const size_t row = d.flagged[k];
+    const std::string where = row < d.where.size() && !d.where[row].empty()
+                                  ? d.where[row]
+                                  : fmt::format("point {}", row + 1);
+    list += fmt::format("{}{} ({:+.1f})", list.empty() ? "" : ", ", where, d.studentized[row]);
+  }
+  if (d.flagged.size() > 10) list += fmt::format(" and {} more", d.flagged.size() - 10);
+  return fmt::format("{} of {} points have a studentized residual beyond +/-{:g} (outliers?): {}",
+                     d.flagged.size(), d.studentized.size(), PointDiagnostics::kThreshold, list);
+}
+
 void WarnIfWorseThanConstant(FitResult* result) {
   const double r2 = result->stats.r2;
   if (!(r2 < -1e-9)) return;  // not the rounding of an exact 0
@@ -82,18 +97,29 @@ nlohmann::json ToJson(const FitResult& r) {
     // The flagged rows (0-based, of the fitted observations) with their diagnostics.
     nlohmann::json flagged = nlohmann::json::array();
     for (size_t i : r.points.flagged) {
-      flagged.push_back({{"row", i},
-                         {"studentized_residual", Number(r.points.studentized[i])},
-                         {"leverage", Number(r.points.leverage[i])},
-                         {"cooks_distance", Number(r.points.cooks_distance[i])}});
+      nlohmann::json point = {{"row", i},
+                              {"studentized_residual", Number(r.points.studentized[i])},
+                              {"leverage", Number(r.points.leverage[i])},
+                              {"cooks_distance", Number(r.points.cooks_distance[i])}};
+      if (i < r.points.where.size() && !r.points.where[i].empty()) {
+        point["where"] = r.points.where[i];
+      }
+      flagged.push_back(std::move(point));
     }
     j["outliers"] = {{"rule", "|studentized residual| > threshold"},
                      {"threshold", PointDiagnostics::kThreshold},
                      {"flagged", flagged}};
   } else {
     j["outliers"] = {{"rule",
-                      "not computed for this fit (the iterative least-squares fits give them; "
-                      "direct solves, penalised maps and one-parameter dynamics do not yet)"}};
+                      "not computed for this fit (no degrees of freedom, or a one-parameter "
+                      "dynamics fit, whose samples are correlated)"}};
+  }
+  if (!r.excluded.empty()) {
+    nlohmann::json excluded = nlohmann::json::array();
+    for (const ExcludedPoint& e : r.excluded) {
+      excluded.push_back({{"where", e.where}, {"reason", e.reason}});
+    }
+    j["excluded"] = excluded;
   }
   nlohmann::json inputs = nlohmann::json::array();
   for (const InputFile& f : r.inputs) inputs.push_back({{"file", f.path}, {"sha256", f.sha256}});

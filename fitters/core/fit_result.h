@@ -57,7 +57,19 @@ struct PointDiagnostics {
   static constexpr double kThreshold = 4.0;
   std::vector<double> leverage, studentized, cooks_distance;
   std::vector<size_t> flagged;  // rows beyond the threshold, in order
+  // Per fitted row, where it comes from ("FILE:LINE", OperatingPoint::where), where the
+  // fitter knows it; empty otherwise.
+  std::vector<std::string> where;
   bool empty() const { return studentized.empty(); }
+};
+
+// The warning naming the flagged points (by file and line where known), empty when none.
+std::string FlaggedPointsWarning(const PointDiagnostics& points);
+
+// A point the user left out of a fit (--exclude) or had refitted without (--exclude-flagged).
+struct ExcludedPoint {
+  std::string where;   // "FILE:LINE"
+  std::string reason;  // "--exclude", or "flagged: studentized residual +5.2"
 };
 
 struct InputFile {
@@ -83,6 +95,7 @@ struct FitResult {
   std::string command_line;
   std::vector<double> residuals;  // y - f, unweighted, per observation
   PointDiagnostics points;
+  std::vector<ExcludedPoint> excluded;
 
   const ParameterEstimate& param(const std::string& name) const;
 };

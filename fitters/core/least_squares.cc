@@ -459,17 +459,26 @@ void StatisticsFromJacobian(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
   // Row by row (no n x r temporary): h_i = |jf_i M|^2, M = V_r S_r^-1.
   if (used == 0) return;
   const Eigen::MatrixXd mt = m.leftCols(used).transpose();  // r x k
-  PointDiagnostics& d = result->points;
-  d.leverage.resize(n);
-  d.studentized.resize(n);
-  d.cooks_distance.resize(n);
+  std::vector<double> leverage(n);
   for (size_t i = 0; i < n; ++i) {
-    d.leverage[i] = (mt * Jf.row(static_cast<Eigen::Index>(i)).transpose()).squaredNorm();
-    const double hi = std::min(d.leverage[i], 1.0 - 1e-12);
+    leverage[i] = (mt * Jf.row(static_cast<Eigen::Index>(i)).transpose()).squaredNorm();
+  }
+  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(used), &result->points);
+}
+
+void FillPointDiagnostics(const Eigen::VectorXd& r, std::vector<double> leverage, double s,
+                          double k, PointDiagnostics* d) {
+  const size_t n = leverage.size();
+  d->leverage = std::move(leverage);
+  d->studentized.resize(n);
+  d->cooks_distance.resize(n);
+  d->flagged.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const double hi = std::min(d->leverage[i], 1.0 - 1e-12);
     const double t = r(static_cast<Eigen::Index>(i)) / (s * std::sqrt(1.0 - hi));
-    d.studentized[i] = t;
-    d.cooks_distance[i] = t * t * hi / (static_cast<double>(used) * (1.0 - hi));
-    if (std::abs(t) > PointDiagnostics::kThreshold) d.flagged.push_back(i);
+    d->studentized[i] = t;
+    d->cooks_distance[i] = t * t * hi / (k * (1.0 - hi));
+    if (std::abs(t) > PointDiagnostics::kThreshold) d->flagged.push_back(i);
   }
 }
 

@@ -96,6 +96,12 @@ struct LeastSquaresOptions {
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& params,
                           const LeastSquaresOptions& options);
 
+// The per-point diagnostics from the weighted residuals r, the leverages h (the hat
+// matrix's diagonal), s^2 and the number of parameters k the hat matrix spans (Cook's
+// distance), flagging |t| beyond the threshold.
+void FillPointDiagnostics(const Eigen::VectorXd& r, std::vector<double> leverage, double s,
+                          double k, PointDiagnostics* d);
+
 // The statistics of a fit at `values` from the Jacobian J (n x k_all) of the weighted
 // model (d sqrt(w) f / dp) and the weighted residuals r there. The linear fast paths call
 // it with their design matrix.

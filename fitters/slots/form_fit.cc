@@ -195,8 +195,19 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
       "map cells smoothed (weights {:.3g} and {:.3g}, {}): k, AICc and BIC use the {:.1f} "
       "effective parameters; intervals are conditional on the weights",
       pf.lambda[0], pf.lambda[1], how, edf));
+  Eigen::VectorXd weighted(N);
   for (Eigen::Index i = 0; i < N; ++i) {
     result.residuals.push_back(y(i) - offset(i) - X.row(i).dot(beta));
+    weighted(i) = std::sqrt(w(i)) * result.residuals.back();
+  }
+  if (s2 > 0) {
+    // The penalised hat matrix H = X (X'WX + S)^-1 X'W; the Bayesian covariance is
+    // s^2 (X'WX + S)^-1, so h_i = w_i x_i' cov x_i / s^2, and its trace is the edf.
+    std::vector<double> leverage(n);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      leverage[static_cast<size_t>(i)] = w(i) * X.row(i).dot(cov_free * X.row(i).transpose()) / s2;
+    }
+    FillPointDiagnostics(weighted, std::move(leverage), std::sqrt(s2), edf, &result.points);
   }
   return result;
 }
@@ -364,6 +375,12 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
   result.form_id = problem.form_id;
   for (const SlotProblem::Part& part : problem.parts) {
     if (part.form->is_map()) result.grid = {part.form->axis_x, part.form->axis_y};
+  }
+  if (!result.points.empty()) {
+    for (const OperatingPoint& p : points) result.points.where.push_back(p.where());
+    if (const std::string flagged = FlaggedPointsWarning(result.points); !flagged.empty()) {
+      result.warnings.push_back(flagged);
+    }
   }
   return result;
 }

@@ -412,6 +412,46 @@ void AccumulateNormalSums(const UsedPoints& used, const Constants& c, const Form
   }
 }
 
+// The per-point diagnostics of the streamed solve: a second pass over the used points
+// (their rows x_i are never stored), h_i = x_i' (X'X)^-1 x_i and the residual y_i - x_i'a.
+void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                         const FormInfo& f, const std::vector<double>& a,
+                         const Eigen::MatrixXd& gram_inverse, double s, PointDiagnostics* d) {
+  constexpr size_t kBlock = 512;
+  const ThrottlePoints& all = used.all();
+  const size_t kg = g.params.size();
+  std::array<double, kBlock> offset{}, fv{}, angle{}, pr{};
+  std::array<size_t, kBlock> index{};
+  std::vector<double> basis(kBlock * kg);
+  Eigen::VectorXd r(static_cast<Eigen::Index>(used.size()));
+  std::vector<double> leverage(used.size());
+  Eigen::VectorXd x(static_cast<Eigen::Index>(kg));
+  size_t row = 0, next = 0;
+  while (next < all.size()) {
+    size_t m = 0;
+    for (; next < all.size() && m < kBlock; ++next) {
+      if (!used.used(next)) continue;
+      angle[m] = all.angle[next];
+      pr[m] = all.pressure_ratio[next];
+      index[m++] = next;
+    }
+    g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
+    f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
+    for (size_t i = 0; i < m; ++i, ++row) {
+      const size_t p = index[i];
+      const double scale = used.root_weight(p) * fv[i] * all.ambient_factor[p];
+      double fit = 0.0;
+      for (size_t j = 0; j < kg; ++j) {
+        x(static_cast<Eigen::Index>(j)) = basis[i * kg + j] * scale;
+        fit += x(static_cast<Eigen::Index>(j)) * a[j];
+      }
+      r(static_cast<Eigen::Index>(row)) = used.root_weight(p) * all.flow[p] - fit;
+      leverage[row] = x.dot(gram_inverse * x);
+    }
+  }
+  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(kg), d);
+}
+
 // Path 2, a linear g and an f without free parameters: streaming normal equations. Rows
 // x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are accumulated into X'X, X'y and y'y in long
 // double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits: one pass over the data, then a
@@ -461,6 +501,12 @@ FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo
                                 &fit);
   fit.converged = true;
   fit.solver_summary = "linear in its coefficients: one direct solve";
+  if (fit.stats.s2 > 0 && fit.rank == static_cast<int>(kg)) {
+    const Eigen::MatrixXd gram_inverse =
+        scale.asDiagonal() * A.ldlt().solve(Eigen::MatrixXd::Identity(K, K)) *
+        scale.asDiagonal();
+    StreamedDiagnostics(used, c, g, f, *a, gram_inverse, std::sqrt(fit.stats.s2), &fit.points);
+  }
   return fit;
 }
 
@@ -669,27 +715,15 @@ FitResult FitScaledThrottle(const UsedPoints& used, const Constants& c, const Fo
   return FitLeastSquares(model, specs, options.least_squares);
 }
 
-// The points beyond the studentized-residual threshold, named by file and line where known.
-std::string FlaggedPoints(const UsedPoints& used, const PointDiagnostics& d) {
-  if (d.flagged.empty()) return "";
+// Where each fitted row comes from: "FILE:LINE" of its row or window, empty where unknown.
+std::vector<std::string> WhereOfUsed(const UsedPoints& used) {
   const ThrottlePoints& all = used.all();
-  std::vector<size_t> index;  // fitted row -> point
+  std::vector<std::string> where;
   for (size_t i = 0; i < all.size(); ++i) {
-    if (used.used(i)) index.push_back(i);
+    if (!used.used(i)) continue;
+    where.push_back(all.line.empty() ? std::string() : ThrottlePointWhere(all, i));
   }
-  std::string list;
-  for (size_t k = 0; k < d.flagged.size() && k < 10; ++k) {
-    const size_t row = d.flagged[k];
-    const size_t i = index.at(row);
-    const std::string where =
-        all.line.empty() ? fmt::format("point {}", i + 1)
-                         : fmt::format("{}:{}", all.inputs.at(static_cast<size_t>(all.log[i])).path,
-                                       all.line[i]);
-    list += fmt::format("{}{} ({:+.1f})", list.empty() ? "" : ", ", where, d.studentized[row]);
-  }
-  if (d.flagged.size() > 10) list += fmt::format(" and {} more", d.flagged.size() - 10);
-  return fmt::format("{} of {} points have a studentized residual beyond +/-{:g} (outliers?): {}",
-                     d.flagged.size(), d.studentized.size(), PointDiagnostics::kThreshold, list);
+  return where;
 }
 
 // Whether a linear g has no fixed part (the polynomials), so its coefficients carry the
@@ -777,7 +811,8 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
         "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
         "of relative residuals");
   }
-  if (const std::string flagged = FlaggedPoints(used, result.points); !flagged.empty()) {
+  if (!result.points.empty()) result.points.where = WhereOfUsed(used);
+  if (const std::string flagged = FlaggedPointsWarning(result.points); !flagged.empty()) {
     result.warnings.push_back(flagged);
   }
   result.slot = "throttle";
@@ -810,6 +845,12 @@ std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constant
   }
   model.Predict(values.data(), 0, points.size(), out.data());
   return out;
+}
+
+std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i) {
+  if (points.line.empty()) return "";
+  return fmt::format("{}:{}", points.inputs.at(static_cast<size_t>(points.log[i])).path,
+                     points.line[i]);
 }
 
 ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows) {

@@ -92,6 +92,9 @@ std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constant
                                     const ThrottleFitOptions& options,
                                     const std::vector<double>& values);
 
+// "FILE:LINE" of point i (OperatingPoint::where), empty for points made in code.
+std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i);
+
 // The points at `rows`, in that order (inputs and references kept).
 ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows);
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -238,6 +239,37 @@ TEST(FormFit, BundledLoadCurveRecoversTheRoadLoad) {
   ASSERT_TRUE(fit.converged);
   // Truth: p6 = 0.42 kW/krpm^3 (truth.json); noise 0.3 % on power.
   EXPECT_NEAR(fit.params[0].value, 0.42, 3 * fit.params[0].std_error + 1e-3);
+}
+
+// The penalised map's diagnostics: its hat matrix is X (X'WX + S)^-1 X'W, so the leverages
+// lie in [0, 1] and sum to the effective number of parameters. The bundled sweep's two +8 %
+// flow outliers (data rows 58 and 204, file lines 61 and 207; truth.json) are flagged by the
+// ve.map fit, and at most one other point.
+TEST(FormFit, PenalisedMapFlagsThePlantedOutliers) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  SlotFitRequest ve;
+  ve.slot = "ve";
+  ve.form = "ve.map";
+  const FitResult v = FitSlot(OperatingPoints(Bundled("throttle_sweep.csv", engine), {}), engine, ve);
+  ASSERT_FALSE(v.points.empty());
+  ASSERT_EQ(v.points.where.size(), v.points.leverage.size());
+  double trace = 0.0;
+  for (double h : v.points.leverage) {
+    EXPECT_GE(h, 0.0);
+    EXPECT_LE(h, 1.0);
+    trace += h;
+  }
+  EXPECT_NEAR(trace, static_cast<double>(v.stats.k), 0.5);  // k is the edf, rounded
+  std::vector<std::string> flagged;
+  for (size_t row : v.points.flagged) flagged.push_back(v.points.where[row]);
+  const auto has = [&](const std::string& line) {
+    return std::any_of(flagged.begin(), flagged.end(), [&](const std::string& w) {
+      return w.size() > line.size() && w.compare(w.size() - line.size(), line.size(), line) == 0;
+    });
+  };
+  EXPECT_TRUE(has("throttle_sweep.csv:61")) << FlaggedPointsWarning(v.points);
+  EXPECT_TRUE(has("throttle_sweep.csv:207")) << FlaggedPointsWarning(v.points);
+  EXPECT_LE(flagged.size(), 3u) << FlaggedPointsWarning(v.points);
 }
 
 TEST(FormFit, BundledMotoringAndMapFitsConverge) {

@@ -394,5 +394,25 @@ TEST(ThrottleFit, OutlierDiagnosticsFlagThePlantedPointAndLittleElse) {
   EXPECT_LE(fit.points.flagged.size(), 2u) << warning;
 }
 
+// The streamed direct solve (path 2) never stores its rows, so its diagnostics come from a
+// second pass: they equal those of the iterative joint fit of the same model (path 4).
+TEST(ThrottleFit, StreamedDiagnosticsEqualTheIterativeFits) {
+  const ThrottlePoints points = Synthetic(32, 0.01);
+  ThrottleFitOptions direct;  // g.cos3 x f.crossley_cook: the streamed solve
+  ThrottleFitOptions joint = direct;
+  joint.fast_path = false;
+  const FitResult a = FitThrottle(points, Constants{}, direct);
+  const FitResult b = FitThrottle(points, Constants{}, joint);
+  ASSERT_EQ(a.iterations, 0);
+  ASSERT_GT(b.iterations, 0);
+  ASSERT_EQ(a.points.leverage.size(), points.size());
+  ASSERT_EQ(b.points.leverage.size(), points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    EXPECT_NEAR(a.points.leverage[i], b.points.leverage[i], 1e-7) << i;
+    EXPECT_NEAR(a.points.studentized[i], b.points.studentized[i], 1e-5) << i;
+  }
+  EXPECT_EQ(a.points.flagged, b.points.flagged);
+}
+
 }  // namespace
 }  // namespace mvemcal

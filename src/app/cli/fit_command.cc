@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
@@ -100,6 +101,7 @@ struct FitThrottleOptions {
   double max_pressure_ratio = 0.98;
   std::string loss = "none";
   double loss_scale = 0.02;
+  ExcludeOptions exclude;
   std::string out;
 };
 
@@ -142,6 +144,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
       ->capture_default_str();
+  AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
   cmd->callback([o, g_form, pressure, command_line]() {
     if (pressure) {
@@ -191,7 +194,12 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
     options.max_pressure_ratio = o->max_pressure_ratio;
     options.least_squares.loss = o->loss;
     options.least_squares.loss_scale = o->loss_scale;
-    FitResult result = FitThrottle(points, engine.FormConstants(), options);
+    std::vector<std::string> where(points.size());
+    for (size_t i = 0; i < points.size(); ++i) where[i] = ThrottlePointWhere(points, i);
+    FitResult result =
+        FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
+          return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
+        });
     if (pressure) result.slot = "pressure";
     WriteFit(std::move(result), o->out, command_line);
   });
@@ -210,6 +218,7 @@ struct FitSlotOptions {
   bool drop_invalid = false;
   std::string loss = "none";
   double loss_scale = 1.0;
+  ExcludeOptions exclude;
   std::string out;
 };
 
@@ -252,6 +261,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
       ->capture_default_str();
+  AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
   cmd->callback([o, slot, d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
@@ -313,7 +323,13 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     CheckStartValues(o->expr, start);
     request.least_squares.loss = o->loss;
     request.least_squares.loss_scale = o->loss_scale;
-    result = FitSlot(points, engine, request);
+    std::vector<std::string> where;
+    for (const OperatingPoint& p : points) where.push_back(p.where());
+    result = FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
+      std::vector<OperatingPoint> subset;
+      for (size_t i : kept) subset.push_back(points[i]);
+      return FitSlot(subset, engine, request);
+    });
     result.inputs = inputs;
     WriteFit(std::move(result), o->out, command_line);
   });

@@ -242,6 +242,7 @@ std::vector<OperatingPoint> AverageWindows(const DynoLog& log,
     p.t_end = w.t_end;
     p.first_line = log.lines[w.begin];
     p.last_line = log.lines[w.end - 1];
+    p.file = log.path;
     for (const auto& [q, v] : log.values) {
       double sum = 0.0;
       for (size_t i = w.begin; i < w.end; ++i) sum += v[i];
@@ -256,6 +257,10 @@ std::vector<OperatingPoint> AverageWindows(const DynoLog& log,
   return points;
 }
 
+std::string OperatingPoint::where() const {
+  return file.empty() ? std::string() : file + ":" + std::to_string(first_line);
+}
+
 std::vector<OperatingPoint> OperatingPoints(const DynoLog& log, const SteadyStateOptions& options) {
   if (log.is_time_series()) return AverageWindows(log, FindSteadyWindows(log, options));
   std::vector<OperatingPoint> points(log.rows());
@@ -263,6 +268,7 @@ std::vector<OperatingPoint> OperatingPoints(const DynoLog& log, const SteadyStat
     OperatingPoint& p = points[i];
     p.count = 1;
     p.first_line = p.last_line = log.lines[i];
+    p.file = log.path;
     for (const auto& [q, v] : log.values) {
       p.mean[q] = v[i];
       p.stddev[q] = 0.0;

@@ -50,6 +50,10 @@ struct OperatingPoint {
   double t_end = 0.0;
   int first_line = 0;  // file lines of the window, for messages
   int last_line = 0;
+  std::string file;  // the log's path (empty for points made in code)
+  // "FILE:LINE" of the row or the window's first line: how messages, FIT.json and
+  // --exclude name the point.
+  std::string where() const;
 };
 
 // The steady windows of a time-series log (the log must have time).

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -144,6 +145,59 @@ TEST(FitCli, ThrottleOnTheBundledSweep) {
             std::string::npos)
       << missing.err;
   EXPECT_FALSE(FileExists(out));
+}
+
+// --exclude leaves a point out exactly as deleting its row from the log does; a second
+// --exclude-flagged fit refits once without what the first fit flagged, and FIT.json lists
+// both the user's and the flagged exclusions. An item that names no point exits 2.
+TEST(FitCli, ExcludeEqualsDeletingTheRowsAndIsRecorded) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string sweep = dataset + "/throttle_sweep.csv";
+  const std::string trimmed = ::testing::TempDir() + "/fit_cli_trimmed_sweep.csv";
+  {
+    std::ifstream in(sweep);
+    std::ofstream out(trimmed);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      if (n != 207) out << line << '\n';  // data row 204, a planted +8 % outlier
+    }
+  }
+  const std::string base = "fit throttle --form g.poly3*f.hendricks --engine " + dataset +
+                           "/engine.json --data ";
+  const std::string a = ::testing::TempDir() + "/fit_cli_excluded.json";
+  const std::string b = ::testing::TempDir() + "/fit_cli_trimmed.json";
+  ASSERT_EQ(RunMvemcal(base + sweep + " --exclude throttle_sweep.csv:207 --out " + a, "ex_a")
+                .exit_code,
+            0);
+  ASSERT_EQ(RunMvemcal(base + trimmed + " --out " + b, "ex_b").exit_code, 0);
+  const nlohmann::json ja = nlohmann::json::parse(ReadFile(a));
+  const nlohmann::json jb = nlohmann::json::parse(ReadFile(b));
+  for (size_t p = 0; p < ja["parameters"].size(); ++p) {
+    const double va = ja["parameters"][p]["value"].get<double>();
+    EXPECT_NEAR(va, jb["parameters"][p]["value"].get<double>(), 1e-7 * std::max(1.0, std::abs(va)));
+  }
+  EXPECT_EQ(ja["statistics"]["n"], jb["statistics"]["n"]);
+  ASSERT_EQ(ja["excluded"].size(), 1u);
+  EXPECT_EQ(ja["excluded"][0]["where"], sweep + ":207");
+  EXPECT_EQ(ja["excluded"][0]["reason"], "--exclude");
+
+  const std::string c = ::testing::TempDir() + "/fit_cli_flagged.json";
+  const auto flagged = RunMvemcal(base + sweep + " --exclude-flagged --out " + c, "ex_c");
+  ASSERT_EQ(flagged.exit_code, 0) << flagged.err;
+  const nlohmann::json jc = nlohmann::json::parse(ReadFile(c));
+  ASSERT_GE(jc["excluded"].size(), 1u);
+  EXPECT_EQ(jc["excluded"][0]["where"], sweep + ":207");
+  EXPECT_EQ(jc["excluded"][0]["reason"].get<std::string>().rfind("flagged: studentized", 0), 0u);
+  EXPECT_EQ(jc["statistics"]["n"].get<int>() + static_cast<int>(jc["excluded"].size()),
+            nlohmann::json::parse(ReadFile(b))["statistics"]["n"].get<int>() + 1);
+
+  std::remove(a.c_str());
+  for (const char* item : {"999", "throttle_sweep.csv:12-10", "x7"}) {
+    const auto bad = RunMvemcal(base + sweep + " --exclude " + item + " --out " + a, "ex_bad");
+    EXPECT_EQ(bad.exit_code, 2) << item;
+    EXPECT_NE(bad.err.find("--exclude: '" + std::string(item) + "'"), std::string::npos) << bad.err;
+    EXPECT_FALSE(FileExists(a));
+  }
 }
 
 TEST(FitCli, SlotFitsOnTheBundledEngine) {

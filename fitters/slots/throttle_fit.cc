@@ -683,6 +683,20 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
       "g normalised: {} is fitted as M_thr * g with g(open) = 1 (the coefficients of g sum "
       "to 1 at {:g} deg), so M_thr is the wide-open choked flow",
       g.id, c.open_angle * 180.0 / 3.14159265358979323846));
+  double widest = -std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < used.all().size(); ++i) {
+    if (used.used(i)) widest = std::max(widest, used.all().angle[i]);
+  }
+  const double travel = c.open_angle - c.closed_angle;
+  if (widest < c.open_angle - 0.1 * travel) {
+    // The normalisation point is not identified by the data: M_thr and every coefficient
+    // of g carry g's extrapolation from the widest point to the open angle.
+    result.warnings.push_back(fmt::format(
+        "g is normalised at {:g} deg, beyond the data (the widest fitted point is at {:.3g} "
+        "deg): M_thr is g's extrapolation to there and correlates with all of g; give the "
+        "throttle's real full opening in engine.json, or read M_thr * g only over the data",
+        c.open_angle * 180.0 / 3.14159265358979323846, widest * 180.0 / 3.14159265358979323846));
+  }
   return result;
 }
 

@@ -518,7 +518,67 @@ void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& d
   }
 }
 
+// The value of a table axis' signal at a closure point (SI), NaN for a signal it lacks.
+double ClosureSignal(const ClosurePoint& c, const std::string& signal) {
+  if (signal == "engine_speed") return c.speed_rpm / kRadPerSecToRpm;
+  if (signal == "manifold_pressure") return c.measured_pm * 1e3;
+  if (signal == "throttle_angle") return c.angle_deg / kRadToDeg;
+  if (signal == "pressure_ratio") return c.pressure_ratio;
+  return NAN;
+}
+
 }  // namespace
+
+std::vector<std::string> OutsideGridNotes(const ParameterSet& params,
+                                          const std::vector<ClosurePoint>& points,
+                                          const std::string& model) {
+  std::vector<std::string> notes;
+  struct Axis {
+    std::string signal;
+    const std::vector<double>* nodes;
+  };
+  for (const auto& [name, slot] : params.slots) {
+    std::vector<Axis> axes;
+    if (!slot.grid.empty()) {
+      axes = {{"engine_speed", &slot.grid.speed}, {"manifold_pressure", &slot.grid.pressure}};
+    } else if (!slot.table.empty()) {
+      axes.push_back({slot.table.x, &slot.table.x_nodes});
+      if (!slot.table.y.empty()) axes.push_back({slot.table.y, &slot.table.y_nodes});
+    }
+    if (axes.empty()) continue;
+    size_t outside = 0;
+    for (const ClosurePoint& c : points) {
+      bool out = false;
+      for (const Axis& a : axes) {
+        const double v = ClosureSignal(c, a.signal);
+        const double lo = a.nodes->front(), hi = a.nodes->back();
+        const double tol = 1e-3 * std::max(std::abs(lo), std::abs(hi));
+        out = out || v < lo - tol || v > hi + tol;
+      }
+      outside += out ? 1 : 0;
+    }
+    if (outside == 0) continue;
+    std::string range;
+    for (const Axis& a : axes) {
+      // Shown in the units of the logs' canonical headers.
+      const double to = a.signal == "engine_speed"        ? kRadPerSecToRpm
+                        : a.signal == "manifold_pressure" ? 1e-3
+                        : a.signal == "throttle_angle"    ? kRadToDeg
+                                                          : 1.0;
+      const char* unit = a.signal == "engine_speed"        ? " rpm"
+                         : a.signal == "manifold_pressure" ? " kPa"
+                         : a.signal == "throttle_angle"    ? " deg"
+                                                           : "";
+      range += fmt::format("{}{} {:.4g}-{:.4g}{}", range.empty() ? "" : " x ", a.signal,
+                           a.nodes->front() * to, a.nodes->back() * to, unit);
+    }
+    notes.push_back(fmt::format(
+        "{}: {} of {} closure points lie outside the {} slot's grid ({}), where it holds its "
+        "edge value",
+        model, outside, points.size(), name, range));
+  }
+  return notes;
+}
 
 std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points) {
   if (points->empty()) return {};
@@ -573,6 +633,12 @@ ValidationResult Validate(const ParameterSet& params, const ParameterSet& refere
   AddTransientErrors(options, &result);
   AddReplays(fitted, dataset, options, &result);
   AddClosure(params, fitted, dataset, options, &result);
+  for (const ParameterSet* set : {&params, &reference}) {
+    for (std::string& note : OutsideGridNotes(*set, result.closure_points,
+                                              set == &params ? "fitted model" : "lookup-table model")) {
+      result.notes.push_back(std::move(note));
+    }
+  }
   return result;
 }
 

@@ -75,6 +75,13 @@ struct ClosurePoint {
 // the regions present, in that order.
 std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points);
 
+struct ParameterSet;
+// Nothing is clamped silently: for every map or table slot of `params`, how many of the
+// points lie outside its nodes (where it holds the nearest edge's value), with its range.
+std::vector<std::string> OutsideGridNotes(const ParameterSet& params,
+                                          const std::vector<ClosurePoint>& points,
+                                          const std::string& model);
+
 struct ClosureSummary {
   std::string quantity, region;
   size_t points = 0;

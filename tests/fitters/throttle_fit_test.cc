@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -412,6 +413,26 @@ TEST(ThrottleFit, StreamedDiagnosticsEqualTheIterativeFits) {
     EXPECT_NEAR(a.points.studentized[i], b.points.studentized[i], 1e-5) << i;
   }
   EXPECT_EQ(a.points.flagged, b.points.flagged);
+}
+
+// g is normalised at the open angle; data that stop at 47 deg (the turbocharged map of
+// issue 13) leave it unidentified, and the fit says so. The full sweep does not.
+TEST(ThrottleFit, ANormalisationBeyondTheDataIsWarnedAbout) {
+  const ThrottlePoints all = Synthetic(33, 0.01);
+  std::vector<size_t> below;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (all.angle[i] <= 47.0 * 3.14159265358979323846 / 180.0) below.push_back(i);
+  }
+  ASSERT_GT(below.size(), 20u);
+  auto warned = [](const FitResult& r) {
+    return std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+      return w.find("beyond the data (the widest fitted point is at") != std::string::npos;
+    });
+  };
+  ThrottleFitOptions o;
+  o.g_form = "g.poly3";
+  EXPECT_TRUE(warned(FitThrottle(SubsetOf(all, below), Constants{}, o)));
+  EXPECT_FALSE(warned(FitThrottle(all, Constants{}, o)));
 }
 
 }  // namespace

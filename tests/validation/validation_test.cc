@@ -389,5 +389,28 @@ TEST(Validation, ClosureRegionsFollowTheData) {
   EXPECT_EQ(na[1].region, "high speed (4600-6500 rpm), part load");
 }
 
+// A ve map on 1000-3000 rpm x 20-100 kPa: of four points two lie outside it (800 rpm, and
+// 110 kPa), two inside or on its edge; the note gives the count and the range in rpm and kPa.
+TEST(Validation, PointsOutsideAMapGridAreCounted) {
+  ParameterSet set;
+  SlotParameters ve;
+  ve.slot = "ve";
+  ve.form_id = "ve.map";
+  ve.grid.speed = {1000 / kRadPerSecToRpm, 2000 / kRadPerSecToRpm, 3000 / kRadPerSecToRpm};
+  ve.grid.pressure = {20e3, 60e3, 100e3};
+  set.slots["ve"] = ve;
+  std::vector<ClosurePoint> points = {PointAt(800, 0.5), PointAt(2000, 1.1), PointAt(2000, 0.5),
+                                      PointAt(3000, 1.0)};
+  for (ClosurePoint& c : points) c.measured_pm = c.pressure_ratio * 100.0;  // kPa
+  const std::vector<std::string> notes = OutsideGridNotes(set, points, "fitted model");
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("2 of 4 closure points lie outside the ve slot's grid "
+                          "(engine_speed 1000-3000 rpm x manifold_pressure 20-100 kPa)"),
+            std::string::npos)
+      << notes[0];
+  points.erase(points.begin(), points.begin() + 2);
+  EXPECT_TRUE(OutsideGridNotes(set, points, "fitted model").empty());
+}
+
 }  // namespace
 }  // namespace mvemcal

@@ -42,6 +42,25 @@ SlotParameters TableSlot(const std::string& slot, TableAxes axes, const Eigen::V
 
 }  // namespace
 
+namespace {
+
+std::vector<OperatingPoint> MotoringPoints(const Dataset& dataset) {
+  std::vector<OperatingPoint> motoring =
+      SteadyPointsOf(dataset.LogsFor("friction"), LogKind::kMotoring);
+  if (motoring.empty()) motoring = SteadyPointsOf(dataset.LogsFor("pumping"), LogKind::kMotoring);
+  return motoring;
+}
+
+}  // namespace
+
+std::string LookupTableModelLacks(const Dataset& dataset) {
+  for (const char* slot : {"throttle", "ve", "thermal"}) {
+    if (dataset.LogsFor(slot).empty()) return fmt::format("a log feeding {}", slot);
+  }
+  if (MotoringPoints(dataset).empty()) return "a motoring (fuel cut) log for the losses";
+  return "";
+}
+
 ParameterSet LookupTableParameters(const Dataset& dataset) {
   const EngineSpec& e = dataset.engine;
   const Constants c = e.FormConstants();
@@ -90,9 +109,7 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
         "ve", {"engine_speed", "manifold_pressure", fit.grid.speed, fit.grid.pressure}, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
-  std::vector<OperatingPoint> motoring =
-      SteadyPointsOf(dataset.LogsFor("friction"), LogKind::kMotoring);
-  if (motoring.empty()) motoring = SteadyPointsOf(dataset.LogsFor("pumping"), LogKind::kMotoring);
+  const std::vector<OperatingPoint> motoring = MotoringPoints(dataset);
   if (motoring.empty()) {
     throw InputError(dataset.directory, 0, 0,
                      "the lookup-table model needs a motoring (fuel cut) log for the losses");

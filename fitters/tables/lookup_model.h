@@ -15,4 +15,8 @@ namespace mvemcal {
 // InputError naming the dataset when a slot's logs are missing.
 ParameterSet LookupTableParameters(const Dataset& dataset);
 
+// Empty when the dataset has what LookupTableParameters needs (throttle, ve and thermal logs
+// and a motoring log), else what it lacks.
+std::string LookupTableModelLacks(const Dataset& dataset);
+
 }  // namespace mvemcal

@@ -243,7 +243,9 @@ Mvem Mvem::FromParameterSet(const ParameterSet& set) {
   m.ThrottleFromSet(set);
   m.ve_ = SingleFromSlot(set.at("ve"), Slot::kVolumetricEfficiency, set);
   m.ThermalFromSet(set);
-  m.load_ = SingleFromSlot(set.at("load"), Slot::kLoad, set);
+  // Without a load slot (a campaign without a load log) the model gives steady states and
+  // replays against a measured load; its dyno load power is NaN, so no scenario runs on it.
+  if (set.has("load")) m.load_ = SingleFromSlot(set.at("load"), Slot::kLoad, set);
   if (set.has("spark")) m.spark_ = SingleFromSlot(set.at("spark"), Slot::kSpark, set);
   if (set.has("manifold")) m.manifold_volume_ = set.at("manifold").value("manifold_volume");
   if (set.has("rotational")) m.inertia_ = set.at("rotational").value("inertia");

@@ -23,6 +23,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <string>
 #include <type_traits>
 
@@ -235,7 +236,10 @@ class Mvem {
     }
     s.loss_power = s.friction_power + s.pumping_power;
     s.load_power =
-        (std::isnan(u.load_override) ? load_(c_, sig) : T(u.load_override)) + u.load_step;
+        (!std::isnan(u.load_override) ? T(u.load_override)
+         : load_.empty()              ? T(std::numeric_limits<double>::quiet_NaN())
+                                      : load_(c_, sig)) +
+        u.load_step;
     s.net_power = s.brake_power - s.load_power;
     {
       const T in[3] = {w, s.brake_power, s.load_power};

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <filesystem>
 #include <map>
 
@@ -286,7 +287,7 @@ namespace {
 
 // Table 6.1: every scenario run on both models, the steady end of each phase against the
 // measured run (or the lookup-table model), with the delta-method +/-.
-void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& table,
+void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem* table,
                 const Dataset& dataset, const ValidationOptions& options,
                 ValidationResult* result_out) {
   ValidationResult& result = *result_out;
@@ -299,8 +300,11 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& tabl
   for (size_t k = 0; k < options.scenarios.size(); ++k) {
     const Scenario& s = options.scenarios[k];
     result.simulation.push_back(Simulate(fitted, s, options.simulation));
-    result.experimental.push_back(Simulate(table, s, options.simulation));
+    result.experimental.push_back(table != nullptr ? Simulate(*table, s, options.simulation)
+                                                   : Trace{s.name, {}});
     result.measured.push_back(MeasuredRunFor(dataset, s.name));
+    // Without the lookup-table model only a measured run is a reference.
+    if (table == nullptr && result.measured.back() == nullptr) continue;
     for (const auto& [begin, end] : s.Phases()) {
       const double ref = s.SpeedReference(end, begin);
       const double step = s.LoadStepPower(end, begin);
@@ -324,9 +328,12 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem& tabl
   for (size_t e = 0; e < ends.size(); ++e) {
     const PhaseEnd& pe = ends[e];
     const TraceSample& a = result.simulation[pe.trace].At(pe.time);
-    const TraceSample& b = result.experimental[pe.trace].At(pe.time);
     const std::vector<double> qs = Quantities(a.signals, a.state[kPm]);
-    const std::vector<double> ql = Quantities(b.signals, b.state[kPm]);
+    std::vector<double> ql(qs.size(), NAN);
+    if (table != nullptr) {
+      const TraceSample& b = result.experimental[pe.trace].At(pe.time);
+      ql = Quantities(b.signals, b.state[kPm]);
+    }
     const DynoLog* run = result.measured[pe.trace];
     const std::vector<double> qe =
         run != nullptr ? MeasuredQuantities(*run, dataset.engine, pe.time - 5.0, pe.time) : ql;
@@ -617,9 +624,12 @@ ValidationResult Validate(const ParameterSet& params, const ParameterSet& refere
   const Mvem fitted = Mvem::FromParameterSet(params);
   // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
   // the two differ by the static sub-models only.
-  Mvem table = Mvem::FromParameterSet(reference);
-  table.set_manifold_volume(fitted.manifold_volume());
-  table.set_inertia(fitted.inertia());
+  std::optional<Mvem> table;
+  if (!reference.slots.empty()) {
+    table = Mvem::FromParameterSet(reference);
+    table->set_manifold_volume(fitted.manifold_volume());
+    table->set_inertia(fitted.inertia());
+  }
   for (const auto& [name, slot] : params.slots) {
     if (!slot.undetermined.empty()) {
       result.notes.push_back(fmt::format(
@@ -629,8 +639,15 @@ ValidationResult Validate(const ParameterSet& params, const ParameterSet& refere
     }
   }
 
-  AddTable61(params, fitted, table, dataset, options, &result);
-  AddTransientErrors(options, &result);
+  if (params.has("load")) {
+    AddTable61(params, fitted, table ? &*table : nullptr, dataset, options, &result);
+    AddTransientErrors(options, &result);
+  } else {
+    result.notes.push_back(
+        "table 6.1 and figures 6.1-6.6 not computed: no log feeds the load slot, so the "
+        "chapter-6 scenarios (a PI speed controller against the dyno's road load) cannot be "
+        "driven");
+  }
   AddReplays(fitted, dataset, options, &result);
   AddClosure(params, fitted, dataset, options, &result);
   for (const ParameterSet* set : {&params, &reference}) {

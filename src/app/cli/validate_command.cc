@@ -121,7 +121,17 @@ void RegisterValidateCommand(CLI::App& app) {
     ValidationResult v;
     if (!o->dataset.empty()) {
       dataset = LoadDataset(o->dataset);
-      v = Validate(params, LookupTableParameters(dataset), dataset, options);
+      // Without what the lookup-table model needs (a motoring log, say) the measured runs
+      // are the only reference, and the notes say so.
+      const std::string lacks = LookupTableModelLacks(dataset);
+      v = Validate(params, lacks.empty() ? LookupTableParameters(dataset) : ParameterSet{},
+                   dataset, options);
+      if (!lacks.empty()) {
+        v.notes.insert(v.notes.begin(),
+                       fmt::format("no lookup-table model (it needs {}): table 6.1 compares "
+                                   "with the measured runs only",
+                                   lacks));
+      }
     }
     const Mvem fitted = Mvem::FromParameterSet(params);
     for (const DynoLog& run : runs) {

@@ -10,6 +10,8 @@
 #include <set>
 #include <thread>
 
+#include <unistd.h>
+
 #include "app/cli/progress.h"
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
@@ -98,10 +100,10 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
           s.x.push_back(x.time);
           s.y.push_back(get(x) * q.scale);
         }
-        p.series.push_back(std::move(s));
+        if (!s.x.empty()) p.series.push_back(std::move(s));
       }
     }
-    batch->Add(p, (dir / q.name).string());
+    if (!p.series.empty()) batch->Add(p, (dir / q.name).string());
   }
 }
 
@@ -269,8 +271,52 @@ struct ReportPages {
 };
 
 // Title, what to trust, the chosen forms.
+// What a campaign supports, decided from its manifest before anything is fitted or written:
+// a fitted model needs throttle, ve and thermal (map) logs (an InputError names what is
+// missing); the rest is skipped, and said, where its logs are missing.
+std::vector<std::string> CampaignSkips(const Dataset& d) {
+  std::vector<std::string> missing;
+  for (const char* slot : {"throttle", "ve", "thermal"}) {
+    if (d.LogsFor(slot).empty()) missing.push_back(slot);
+  }
+  if (!missing.empty()) {
+    throw InputError(d.directory, 0, 0,
+                     fmt::format("run needs logs feeding {} (the manifest's \"feeds\"): a "
+                                 "model is a throttle, a ve and a thermal fit at least",
+                                 fmt::join(missing, ", ")));
+  }
+  std::vector<std::string> skipped;
+  if (d.LogsFor("load").empty()) {
+    skipped.push_back(
+        "skipped: table 6.1, figures 6.1-6.6 and the chapter-6 transient errors (no log feeds "
+        "load, so the scenarios cannot be driven against a dyno load)");
+  }
+  if (const std::string lacks = LookupTableModelLacks(d); !lacks.empty()) {
+    skipped.push_back(fmt::format(
+        "skipped: the lookup-table model, the second reference of table 6.1 (it needs {}); "
+        "friction and pumping are fitted with eta_i from the fired points alone",
+        lacks));
+  }
+  if (d.LogsFor("manifold").empty()) {
+    skipped.push_back(fmt::format(
+        "skipped: the manifold volume fit (no throttle-step log): engine.json's {:.3g} L is used",
+        d.engine.manifold_volume * 1e3));
+  }
+  if (d.LogsFor("rotational").empty()) {
+    skipped.push_back(fmt::format(
+        "skipped: the inertia fit (no load-step log): engine.json's {:.3g} kg*m^2 is used",
+        d.engine.inertia));
+  }
+  if (d.LogsFor("validation").empty()) {
+    skipped.push_back("skipped: measured runs (no validation log): table 6.1 compares with the "
+                      "lookup-table model only");
+  }
+  return skipped;
+}
+
 void AddHeadAndChoices(const Dataset& d, const RunOptions& o, const Calibration& cal,
-                       const ValidationResult& v, ReportPages* pages) {
+                       const ValidationResult& v, const std::vector<std::string>& skipped,
+                       ReportPages* pages) {
   std::string& md = pages->md;
   std::string& html = pages->html;
   md = fmt::format("# mvemcal report: {}\n\n", d.name);
@@ -289,6 +335,10 @@ void AddHeadAndChoices(const Dataset& d, const RunOptions& o, const Calibration&
     const bool bad = line.find("NOT VALIDATED") != std::string::npos ||
                      line.find("NO FORM") != std::string::npos;
     html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", HtmlEscape(line));
+    md += "- " + line + "\n";
+  }
+  for (const std::string& line : skipped) {
+    html += fmt::format("<li class=\"warn\">{}</li>\n", HtmlEscape(line));
     md += "- " + line + "\n";
   }
   html += "</ul></div>\n";
@@ -429,6 +479,38 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
 
 }  // namespace
 
+StagedDirectory::StagedDirectory(const std::string& target) : target_(target) {
+  if (target_.empty()) throw InputError("--out: give a directory");
+  std::error_code ec;
+  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec)) {
+    throw InputError(fmt::format("--out: '{}' is a file, not a directory", target));
+  }
+  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
+  fs::create_directories(parent);
+  path_ = parent / fmt::format(".{}.partial-{}", target_.filename().string(), ::getpid());
+  fs::remove_all(path_);
+  fs::create_directories(path_);
+}
+
+StagedDirectory::~StagedDirectory() {
+  std::error_code ec;
+  if (!committed_) fs::remove_all(path_, ec);
+}
+
+void StagedDirectory::Commit(std::vector<std::string>* written) {
+  const fs::path old = path_.string() + ".old";
+  std::error_code ec;
+  fs::remove_all(old, ec);
+  if (fs::exists(target_)) fs::rename(target_, old);
+  fs::rename(path_, target_);
+  committed_ = true;
+  fs::remove_all(old, ec);
+  const std::string from = path_.string(), to = target_.string();
+  for (std::string& w : *written) {
+    if (w.rfind(from, 0) == 0) w = to + w.substr(from.size());
+  }
+}
+
 RunSummary RunPipeline(const RunOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   RunSummary summary;
@@ -442,7 +524,12 @@ RunSummary RunPipeline(const RunOptions& o) {
   progress.Update(0.0, "reading the logs");
   const Dataset d = LoadDataset(o.dataset);
   summary.dataset = d.name;
-  const fs::path out(o.out);
+  const std::vector<std::string> skipped = CampaignSkips(d);
+  // Everything is written into a staging directory beside --out and moved into place at the
+  // end: a run that fails or is interrupted leaves the previous report (or nothing), never a
+  // mix of the two.
+  StagedDirectory staged(o.out);
+  const fs::path& out = staged.path();
   fs::create_directories(out / "compare");
   fs::create_directories(out / "figures");
   auto write = [&](const fs::path& path, const std::string& text) {
@@ -473,6 +560,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   };
   const Calibration cal = Calibrate(d, copts);
   stage(current);
+  summary.warnings = skipped;
   for (const std::string& w : cal.warnings) summary.warnings.push_back(w);
   summary.not_validated = cal.NotValidated();
   // Every figure of the run, rendered by one gnuplot process next to the validation.
@@ -506,7 +594,9 @@ RunSummary RunPipeline(const RunOptions& o) {
   vopts.simulation.record = true;
   ValidationResult v;
   try {
-    v = Validate(params, LookupTableParameters(d), d, vopts);
+    v = Validate(params,
+                 LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{}, d,
+                 vopts);
   } catch (...) {
     renderer.join();
     throw;
@@ -540,12 +630,13 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // The pages.
   ReportPages pages;
-  AddHeadAndChoices(d, o, cal, v, &pages);
+  AddHeadAndChoices(d, o, cal, v, skipped, &pages);
   AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
   AddValidation(v, replay_figures, out, &pages);
   AddSlots(d, cal, out, &pages);
   write(out / "summary.md", pages.md);
   write(out / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));
+  staged.Commit(&summary.written);
   stage("pages");
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -11,6 +11,7 @@
 //   logs.csv, compare/<slot>/ (compare.csv, compare.md, figures), figures/*.svg|png
 // Every file is written whole (temporary name, then rename).
 
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,6 +43,26 @@ struct RunSummary {
 };
 
 RunSummary RunPipeline(const RunOptions& options);
+
+// A report directory written whole or not at all: files go into a hidden sibling of
+// `target` (".NAME.partial-PID"), which Commit moves into place (the previous report is
+// moved aside first and removed after); without Commit the destructor removes it. A target
+// that is a file is an InputError.
+class StagedDirectory {
+ public:
+  explicit StagedDirectory(const std::string& target);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  // Moves the staged files into place and rewrites `written` (staged paths) to their final
+  // paths.
+  void Commit(std::vector<std::string>* written);
+
+ private:
+  std::filesystem::path target_, path_;
+  bool committed_ = false;
+};
 
 // The report's first section ("What to trust"), one sentence each: every slot not validated
 // (its pick fails a physics check: "NOT VALIDATED") or only plausible (rank deficient), or

@@ -24,6 +24,9 @@ find_package(Boost 1.70 REQUIRED)  # headers only: Odeint
 # fast-cpp-csv-parser (libfccp-dev) ships a header and no CMake config.
 find_path(FCCP_INCLUDE_DIR libfccp/csv.h REQUIRED)
 find_package(Threads REQUIRED)
+# MATLAB .mat logs (libmatio-dev) through its pkg-config file.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 add_library(mvemcal_warnings INTERFACE)
 target_compile_options(mvemcal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

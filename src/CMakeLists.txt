@@ -23,12 +23,13 @@ target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
 # the model under test).
 add_library(mvemcal_data
   data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
-  data/dynolog/slot_table.cc
+  data/dynolog/slot_table.cc data/dynolog/mat_log.cc
   data/dynolog/dataset.cc
   data/scenario/scenario_file.cc data/scenario/replay.cc
   data/synth/reference_engine.cc)
 target_include_directories(mvemcal_data PRIVATE ${FCCP_INCLUDE_DIR})
-target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads mvemcal_warnings)
+target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads PkgConfig::MATIO
+                      mvemcal_warnings)
 
 # sim: the embedded MVEM, its steppers and the steady-state solver.
 add_library(mvemcal_sim sim/slot_function.cc sim/mvem.cc sim/simulator.cc sim/steady_state.cc)

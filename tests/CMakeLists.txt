@@ -41,7 +41,9 @@ mvemcal_test(engine_test model/engine/engine_spec_test.cc)
 
 # data
 set(MVEMCAL_TEST_LIBS mvemcal_data)
-mvemcal_test(dynolog_test data/dynolog/dyno_log_test.cc data/dynolog/steady_state_test.cc)
+mvemcal_test(dynolog_test data/dynolog/dyno_log_test.cc data/dynolog/steady_state_test.cc
+  data/dynolog/mat_log_test.cc)
+target_link_libraries(dynolog_test PRIVATE PkgConfig::MATIO)  # writes the .mat test files
 mvemcal_test(synth_test data/synth/reference_campaign_test.cc)
 
 # estimation

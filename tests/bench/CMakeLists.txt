@@ -2,5 +2,6 @@
 add_executable(bench forms_bench.cc dynolog_bench.cc fit_bench.cc sim_bench.cc)
 target_include_directories(bench PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(bench PRIVATE mvemcal_estimation
-                                    benchmark::benchmark Threads::Threads mvemcal_warnings)
+                                    benchmark::benchmark Threads::Threads PkgConfig::MATIO
+                                    mvemcal_warnings)
 target_compile_definitions(bench PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

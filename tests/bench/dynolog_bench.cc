@@ -22,9 +22,13 @@
 #include <libfccp/csv.h>
 #pragma GCC diagnostic pop
 
+#include <matio.h>
+
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/steady_state.h"
 #include "data/synth/reference_engine.h"
+#include "model/units/quantities.h"
+#include "model/units/units.h"
 
 namespace mvemcal {
 namespace {
@@ -113,6 +117,68 @@ void BM_LoadVsBareReader(benchmark::State& state) {
   state.counters["MB"] = std::filesystem::file_size(path) / 1e6;
 }
 BENCHMARK(BM_LoadVsBareReader)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+// The same log as a level-5 .mat (one double vector per column, in the CSV's units, written
+// once with libmatio from the CSV as read) and the column map that gives those units.
+const std::string& BenchMat() {
+  static const std::string path = [] {
+    const std::string p =
+        (std::filesystem::temp_directory_path() / "mvemcal_bench_1M_rows_v1.mat").string();
+    if (std::filesystem::exists(p) && std::filesystem::file_size(p) > 60'000'000) return p;
+    size_t rows = 0;
+    MvemcalSeconds(BenchLog(), &rows);  // warm
+    static const EngineSpec engine = synth::ReferenceEngineSpec();
+    ReadOptions options;
+    options.engine = &engine;
+    const DynoLog log = ReadDynoLog(BenchLog(), options);
+    mat_t* mat = Mat_CreateVer(p.c_str(), nullptr, MAT_FT_MAT5);
+    for (const LogColumn& c : log.columns) {
+      if (c.defaulted || c.derived) continue;
+      const Column& si = log.at(c.quantity);
+      const Unit& unit = ParseUnit(c.unit, FindQuantity(c.quantity)->dimension, "bench");
+      std::vector<double> v(si.size());
+      for (size_t i = 0; i < si.size(); ++i) v[i] = unit.FromSi(si[i]);
+      size_t dims[2] = {v.size(), 1};
+      matvar_t* m =
+          Mat_VarCreate(c.quantity.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, v.data(), 0);
+      Mat_VarWrite(mat, m, MAT_COMPRESSION_NONE);
+      Mat_VarFree(m);
+    }
+    Mat_Close(mat);
+    return p;
+  }();
+  return path;
+}
+
+void BM_MatLoadVsBareReader(benchmark::State& state) {
+  const std::string& mat_path = BenchMat();
+  static const EngineSpec engine = synth::ReferenceEngineSpec();
+  ReadOptions options;
+  options.engine = &engine;
+  options.column_map = {{"time", {"time", "s"}},
+                        {"engine_speed", {"engine_speed", "rpm"}},
+                        {"manifold_pressure", {"manifold_pressure", "kPa"}},
+                        {"throttle_angle", {"throttle_angle", "deg"}},
+                        {"air_mass_flow", {"air_mass_flow", "g/s"}},
+                        {"manifold_temperature", {"manifold_temperature", "K"}},
+                        {"lambda", {"lambda", "-"}},
+                        {"brake_torque", {"brake_torque", "N*m"}}};
+  double bare = 0.0, ours = 0.0;
+  size_t rows = 0;
+  for (auto _ : state) {
+    bare += BareReaderSeconds(BenchLog());
+    const auto start = std::chrono::steady_clock::now();
+    const DynoLog log = ReadDynoLog(mat_path, options);
+    rows = log.rows();
+    ours += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["bare_fccp_csv_s"] = bare / n;
+  state.counters["mvemcal_mat_s"] = ours / n;
+  state.counters["ratio"] = ours / bare;
+  state.counters["rows"] = static_cast<double>(rows);
+}
+BENCHMARK(BM_MatLoadVsBareReader)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 void BM_LoadOnly(benchmark::State& state) {
   size_t rows = 0;

@@ -23,6 +23,7 @@
 #include <libfccp/csv.h>
 #pragma GCC diagnostic pop
 
+#include "data/dynolog/mat_log.h"
 #include "model/common/error.h"
 #include "model/units/quantities.h"
 #include "model/units/units.h"
@@ -478,6 +479,12 @@ void ReserveRows(uintmax_t file_bytes, size_t line_length, LogHeader* h, DynoLog
 
 // One data row's cells in SI into `row`, in the order of h.sources. False when the row is
 // to be dropped (--drop-invalid); an InputError naming the cell otherwise.
+// Whether an SI value lies outside its quantity's plausible range.
+bool Impossible(const Source& s, double si) {
+  return s.expected != nullptr &&
+         (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper);
+}
+
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
               int line_no, const std::string& path, const ReadOptions& options,
               std::vector<double>* row) {
@@ -507,8 +514,7 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
                                    f.text, column));
     }
     const double si = s.unit->ToSi(value);
-    if (s.expected != nullptr &&
-        (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper)) {
+    if (Impossible(s, si)) {
       throw InputError(path, line_no, col,
                        fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
                                    f.text, s.unit->symbol, s.expected));
@@ -623,21 +629,18 @@ void AddDerivedColumns(const EngineSpec* engine, DynoLog* log) {
   }
 }
 
-}  // namespace
-
-DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
-  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
-  DynoLog log;
-  log.path = path;
-  int header_line = 0;
-  char* line = ReadToHeader(reader.get(), path, &log, &header_line);
-  // The effective column map: the engine's, overridden by the options'.
+// The effective column map: the engine's, overridden by the options'.
+std::map<std::string, ColumnMapping> EffectiveColumnMap(const ReadOptions& options) {
   std::map<std::string, ColumnMapping> column_map;
   if (options.engine != nullptr) column_map = options.engine->columns;
   for (const auto& [q, m] : options.column_map) column_map[q] = m;
-  LogHeader header = ParseHeader(line, header_line, path, column_map, options.engine, &log);
-  CheckHeader(header, column_map, path, options);
-  ReadRows(reader.get(), path, options, &header, &log);
+  return column_map;
+}
+
+// What every log must have once read: rows, at least min_rows, then its derived columns.
+void FinishLog(const std::string& path, int header_line, const ReadOptions& options,
+               DynoLog* log_out) {
+  DynoLog& log = *log_out;
   if (log.rows() == 0) {
     throw InputError(path, header_line, 0,
                      log.dropped_rows > 0
@@ -652,6 +655,114 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
                                  options.min_rows));
   }
   AddDerivedColumns(options.engine, &log);
+}
+
+}  // namespace
+
+DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
+  if (IsMatFile(path)) return ReadMatLog(path, options);
+  const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
+  DynoLog log;
+  log.path = path;
+  int header_line = 0;
+  char* line = ReadToHeader(reader.get(), path, &log, &header_line);
+  const std::map<std::string, ColumnMapping> column_map = EffectiveColumnMap(options);
+  LogHeader header = ParseHeader(line, header_line, path, column_map, options.engine, &log);
+  CheckHeader(header, column_map, path, options);
+  ReadRows(reader.get(), path, options, &header, &log);
+  FinishLog(path, header_line, options, &log);
+  return log;
+}
+
+DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& data,
+                       const ReadOptions& options) {
+  DynoLog log;
+  log.path = path;
+  std::string joined;
+  for (const NamedColumn& c : data) {
+    if (c.name.find_first_of(",;\t") != std::string::npos) {
+      throw InputError(path, 0, 0, fmt::format("variable '{}': a name without separators", c.name));
+    }
+    joined += (joined.empty() ? "" : ",") + c.name;
+  }
+  if (data.empty()) {
+    throw InputError(path, 0, 0, "no numeric vector variables: expected one per quantity");
+  }
+  std::vector<char> line(joined.begin(), joined.end());
+  line.push_back('\0');
+  const std::map<std::string, ColumnMapping> column_map = EffectiveColumnMap(options);
+  LogHeader h;
+  try {
+    h = ParseHeader(line.data(), 0, path, column_map, options.engine, &log);
+    CheckHeader(h, column_map, path, options);
+  } catch (const InputError& e) {
+    // The header's character columns mean nothing here; a .mat variable carries no unit.
+    std::string message = e.message();
+    if (message.find("has no unit") != std::string::npos) {
+      message += " (a .mat variable carries no unit: map it in the column map with one, e.g. "
+                 "\"engine_speed\": {\"column\": \"N\", \"unit\": \"rpm\"})";
+    }
+    throw InputError(path, 0, 0, message);
+  }
+  size_t n = 0;
+  const NamedColumn* first = nullptr;
+  for (const Source& s : h.sources) {
+    const NamedColumn& c = data[static_cast<size_t>(s.field)];
+    if (first == nullptr) {
+      first = &c;
+      n = c.values.size();
+    } else if (c.values.size() != n) {
+      throw InputError(path, 0, 0,
+                       fmt::format("variable '{}' has {} rows, '{}' has {}: every column of a "
+                                   "log has one value per row",
+                                   c.name, c.values.size(), first->name, n));
+    }
+  }
+  for (const Source& s : h.sources) log.values[s.quantity].reserve(n);
+  std::vector<double> row(h.sources.size());
+  double previous_time = -std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < n; ++i) {
+    bool valid = true;
+    for (size_t k = 0; k < h.sources.size() && valid; ++k) {
+      const Source& s = h.sources[k];
+      const NamedColumn& c = data[static_cast<size_t>(s.field)];
+      const double v = c.values[i];
+      if (!std::isfinite(v)) {
+        if (options.drop_invalid) {
+          valid = false;
+          break;
+        }
+        throw InputError(path, 0, 0,
+                         fmt::format("variable '{}', row {}: {} is not a finite number "
+                                     "(--drop-invalid drops such rows)",
+                                     c.name, i + 1, v));
+      }
+      row[k] = s.unit->ToSi(v);
+      if (Impossible(s, row[k])) {
+        throw InputError(path, 0, 0,
+                         fmt::format("variable '{}', row {}: {} = {:g} {} is physically "
+                                     "impossible: expected {}",
+                                     c.name, i + 1, s.quantity, v, s.unit->symbol, s.expected));
+      }
+      if (s.quantity == "time") {
+        if (!(row[k] > previous_time)) {
+          throw InputError(path, 0, 0,
+                           fmt::format("variable '{}', row {}: time {:g} is not after the "
+                                       "previous row's: a time series must be strictly "
+                                       "increasing",
+                                       c.name, i + 1, v));
+        }
+        previous_time = row[k];
+      }
+    }
+    if (!valid) {
+      ++log.dropped_rows;
+      continue;
+    }
+    for (size_t k = 0; k < h.sources.size(); ++k) log.values[h.sources[k].quantity].push_back(row[k]);
+    log.lines.push_back(static_cast<int>(i + 1));
+  }
+  FinishLog(path, 0, options, &log);
   return log;
 }
 

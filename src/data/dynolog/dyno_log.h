@@ -73,6 +73,19 @@ struct ReadOptions {
 // time not strictly increasing.
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
 
+// MATLAB .mat logs (data/dynolog/mat_log.h) are read by ReadDynoLog too, by their
+// extension. Both readers end here: a log from named columns of numbers, as read (a .mat
+// file's vector variables, "s.field" for a struct's fields). The names resolve as a CSV
+// header's do (column map, units, unknown and duplicate names), the values get the same
+// checks, time order and derived columns; messages name the file, the variable and its row
+// (the log's "lines" are the rows, from 1).
+struct NamedColumn {
+  std::string name;
+  std::vector<double> values;
+};
+DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& columns,
+                       const ReadOptions& options);
+
 // A plain numeric table for user-defined fits: columns by their header names (a header
 // "x[m]" may be referred to as "x[m]" or "x"), no units, no physics checks; the same CSV
 // conventions and the same errors (file, line, column) for malformed files, non-numeric

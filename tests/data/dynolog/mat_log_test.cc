@@ -1,0 +1,193 @@
+// MATLAB .mat logs against the CSV reader as the independent reference: the bundled throttle
+// sweep written as a .mat (with libmatio: top-level vectors, one in a struct, integer and
+// single-precision classes) reads to the same SI values as its CSV, through a column map
+// that gives units and names a struct field path; bad files and variables exit 2 naming the
+// file and the variable.
+
+#include "data/dynolog/mat_log.h"
+
+#include <gtest/gtest.h>
+#include <matio.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "data/dynolog/dyno_log.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
+
+namespace mvemcal {
+namespace {
+
+const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+
+struct Var {
+  std::string name;
+  std::vector<double> values;
+  matio_classes cls = MAT_C_DOUBLE;
+  size_t rows = 0, cols = 0;  // 0: a column vector of values.size()
+};
+
+matvar_t* MakeVar(const Var& v) {
+  size_t dims[2] = {v.rows > 0 ? v.rows : v.values.size(), v.cols > 0 ? v.cols : 1};
+  if (v.cls == MAT_C_SINGLE) {
+    std::vector<float> f(v.values.begin(), v.values.end());
+    return Mat_VarCreate(v.name.c_str(), MAT_C_SINGLE, MAT_T_SINGLE, 2, dims, f.data(), 0);
+  }
+  if (v.cls == MAT_C_INT32) {
+    std::vector<int32_t> d;
+    for (double x : v.values) d.push_back(static_cast<int32_t>(x));
+    return Mat_VarCreate(v.name.c_str(), MAT_C_INT32, MAT_T_INT32, 2, dims, d.data(), 0);
+  }
+  return Mat_VarCreate(v.name.c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims,
+                       const_cast<double*>(v.values.data()), 0);
+}
+
+// Writes `vars` as top-level variables and `fields` inside a 1x1 struct `Data`.
+void WriteMat(const std::string& path, const std::vector<Var>& vars, const std::vector<Var>& fields,
+              const std::string& note = "") {
+  std::remove(path.c_str());
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+  ASSERT_NE(mat, nullptr);
+  for (const Var& v : vars) {
+    matvar_t* m = MakeVar(v);
+    Mat_VarWrite(mat, m, MAT_COMPRESSION_NONE);
+    Mat_VarFree(m);
+  }
+  if (!fields.empty()) {
+    std::vector<const char*> names;
+    for (const Var& f : fields) names.push_back(f.name.c_str());
+    size_t dims[2] = {1, 1};
+    matvar_t* s =
+        Mat_VarCreateStruct("Data", 2, dims, names.data(), static_cast<unsigned>(names.size()));
+    for (size_t k = 0; k < fields.size(); ++k) {
+      Mat_VarSetStructFieldByIndex(s, k, 0, MakeVar(fields[k]));
+    }
+    Mat_VarWrite(mat, s, MAT_COMPRESSION_NONE);
+    Mat_VarFree(s);
+  }
+  if (!note.empty()) {
+    size_t dims[2] = {1, note.size()};
+    matvar_t* c = Mat_VarCreate("comment", MAT_C_CHAR, MAT_T_UINT8, 2, dims,
+                                const_cast<char*>(note.data()), 0);
+    Mat_VarWrite(mat, c, MAT_COMPRESSION_NONE);
+    Mat_VarFree(c);
+  }
+  Mat_Close(mat);
+}
+
+// The sweep's columns in its CSV units (rpm, deg, kPa, g/s, kPa, K, K).
+std::vector<std::vector<double>> SweepColumns() {
+  std::ifstream in(kDataset + "/throttle_sweep.csv");
+  std::vector<std::vector<double>> cols(7);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'e') continue;
+    size_t start = 0;
+    for (int k = 0; k < 7; ++k) {
+      const size_t comma = line.find(',', start);
+      cols[static_cast<size_t>(k)].push_back(std::stod(line.substr(start, comma - start)));
+      start = comma + 1;
+    }
+  }
+  return cols;
+}
+
+ReadOptions MatOptions(const EngineSpec& engine) {
+  ReadOptions o;
+  o.engine = &engine;
+  o.column_map = {
+      {"engine_speed", {"EngSpd", "rpm"}},        {"throttle_angle", {"Data.Thr", "deg"}},
+      {"manifold_pressure", {"Data.MAP", "kPa"}}, {"air_mass_flow", {"MAF", "g/s"}},
+      {"ambient_pressure", {"Baro", "kPa"}},      {"ambient_temperature", {"Tamb", "K"}},
+      {"manifold_temperature", {"Tman", "K"}}};
+  return o;
+}
+
+TEST(MatLog, ReadsTheSameValuesAsTheCsv) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  const auto c = SweepColumns();
+  const std::string path = ::testing::TempDir() + "/mat_log_sweep.mat";
+  WriteMat(path,
+           {{"EngSpd", c[0]},
+            {"MAF", c[3]},
+            {"Baro", c[4]},
+            {"Tamb", c[5], MAT_C_SINGLE},
+            {"Tman", c[6]}},
+           {{"Thr", c[1], MAT_C_INT32}, {"MAP", c[2]}}, "test cell 4, sweep");
+  ASSERT_TRUE(IsMatFile(path));
+  const DynoLog mat = ReadDynoLog(path, MatOptions(engine));
+  ReadOptions csv_options;
+  csv_options.engine = &engine;
+  const DynoLog csv = ReadDynoLog(kDataset + "/throttle_sweep.csv", csv_options);
+  ASSERT_EQ(mat.rows(), csv.rows());
+  EXPECT_EQ(mat.lines.front(), 1);  // rows, from 1
+  for (const char* q : {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow",
+                        "ambient_pressure", "manifold_temperature"}) {
+    for (size_t i = 0; i < csv.rows(); ++i) {
+      ASSERT_NEAR(mat.at(q)[i], csv.at(q)[i], 1e-12 * std::abs(csv.at(q)[i])) << q << " " << i;
+    }
+  }
+  // Single precision: equal to float rounding.
+  for (size_t i = 0; i < csv.rows(); ++i) {
+    EXPECT_NEAR(mat.at("ambient_temperature")[i], csv.at("ambient_temperature")[i], 1e-4);
+  }
+  ASSERT_EQ(mat.metadata.size(), 1u);
+  EXPECT_EQ(mat.metadata[0], "comment: test cell 4, sweep");
+}
+
+void ExpectError(const std::string& path, const ReadOptions& o, const std::string& part) {
+  try {
+    ReadDynoLog(path, o);
+    ADD_FAILURE() << "expected an InputError containing: " << part;
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find(part), std::string::npos) << what;
+  }
+}
+
+TEST(MatLog, BadFilesAndVariablesNameTheFileAndTheVariable) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  const ReadOptions o = MatOptions(engine);
+  const std::string dir = ::testing::TempDir();
+  const std::string not_mat = dir + "/mat_log_text.mat";
+  std::ofstream(not_mat) << "engine_speed[rpm]\n1000\n";
+  ExpectError(not_mat, o, "not a MATLAB .mat file");
+  const std::vector<double> ok = {1000, 2000, 3000};
+  const std::vector<Var> base = {{"MAF", {10, 20, 30}},
+                                 {"Baro", {100, 100, 100}},
+                                 {"Tamb", {298, 298, 298}},
+                                 {"Tman", {305, 305, 305}}};
+  auto with = [&](std::vector<Var> extra) {
+    std::vector<Var> v = base;
+    v.insert(v.end(), extra.begin(), extra.end());
+    return v;
+  };
+  const std::vector<Var> fields = {{"Thr", {10, 20, 30}}, {"MAP", {40, 60, 80}}};
+  const std::string path = dir + "/mat_log_bad.mat";
+  WriteMat(path, with({{"EngSpd", {1000, 2000, 3000, 4000, 5000, 6000}, MAT_C_DOUBLE, 2, 3}}),
+           fields);
+  ExpectError(path, o, "variable 'EngSpd' (mapped to engine_speed) is a 2x3 matrix");
+  WriteMat(path, with({{"EngSpd", {1000, 2000}}}), fields);
+  ExpectError(path, o, "has 2 rows");
+  WriteMat(path, with({{"EngSpd", {1000, NAN, 3000}}}), fields);
+  ExpectError(path, o, "variable 'EngSpd', row 2: nan is not a finite number");
+  WriteMat(path, with({{"EngSpd", {1000, -5, 3000}}}), fields);
+  ExpectError(path, o, "variable 'EngSpd', row 2: engine_speed = -5 rpm is physically impossible");
+  // A canonical name without a column map entry has no unit.
+  WriteMat(path, with({{"engine_speed", ok}}), fields);
+  ReadOptions unmapped = o;
+  unmapped.column_map.erase("engine_speed");
+  ExpectError(path, unmapped, "a .mat variable carries no unit");
+  // A map naming a variable the file lacks, for a quantity the use needs.
+  ReadOptions required = o;
+  required.required = {"engine_speed"};
+  WriteMat(path, base, fields);
+  ExpectError(path, required, "'EngSpd'");
+}
+
+}  // namespace
+}  // namespace mvemcal

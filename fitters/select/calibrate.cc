@@ -134,6 +134,10 @@ std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
         warnings->push_back(boost);
       }
     }
+    if (const std::string travel = NoThrottleGeometryWarning(d.engine);
+        slot == "throttle" && !travel.empty()) {
+      warnings->push_back(travel);
+    }
   }
   if (feed == "thermal") {
     for (const DynoLog& m : d.LogsFor("friction")) {

@@ -205,7 +205,13 @@ ComparisonProblem ThrottleComparison(const ThrottlePoints& points, const Constan
       problem.candidates.push_back(ThrottleCandidate(data, o, id));
     }
   }
-  for (const FormInfo* cd : FormsOf(Slot::kDischarge)) {
+  const bool geometry = c.throttle_bore > 0.0;
+  if (!geometry) {
+    problem.notes.push_back(
+        "the physical C_d x area candidates are left out: engine.json gives no throttle "
+        "geometry (bore, pin diameter)");
+  }
+  for (const FormInfo* cd : geometry ? FormsOf(Slot::kDischarge) : std::vector<const FormInfo*>{}) {
     for (const FormInfo* area : FormsOf(Slot::kThrottleArea)) {
       const std::string id = FormParts::Throttle(cd->id, area->id).id();
       if (!Selected(selection, id)) continue;

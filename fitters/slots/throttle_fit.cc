@@ -798,7 +798,15 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& options) {
   const UsedPoints used(all_points, options);
-  if (options.physical) return FitPhysicalThrottle(used, c, options);
+  if (options.physical) {
+    if (!(c.throttle_bore > 0.0)) {
+      throw InputError(fmt::format(
+          "the physical throttle form {}*{} needs the throttle's bore and pin diameter: give "
+          "engine.json's throttle section, or fit a G*F form over the position",
+          options.cd_form, options.area_form));
+    }
+    return FitPhysicalThrottle(used, c, options);
+  }
   const FormInfo& g =
       options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
   const FormInfo& f =

@@ -5,11 +5,14 @@
 
 #include "fitters/slots/throttle_fit.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -433,6 +436,64 @@ TEST(ThrottleFit, ANormalisationBeyondTheDataIsWarnedAbout) {
   o.g_form = "g.poly3";
   EXPECT_TRUE(warned(FitThrottle(SubsetOf(all, below), Constants{}, o)));
   EXPECT_FALSE(warned(FitThrottle(all, Constants{}, o)));
+}
+
+// A position sensor without the throttle's geometry: the bundled sweep's angle rewritten as
+// the position in % of its 7-90 deg travel, read with an engine.json without a throttle
+// section, is fitted over the equivalent angle (0-90 deg). A cubic in the angle is a cubic
+// in any affine function of it, so g.poly3 x f.hendricks fits the same flows as with the
+// geometry: the same RSS and M_thr (g(open) = 1 at the same, wide-open point). The physical
+// form, which needs the bore, is refused, and the warning says what the travel is.
+TEST(ThrottleFit, PositionWithoutGeometryFitsTheSameFlowsAsTheAngle) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const EngineSpec with = LoadEngineSpec(dataset + "/engine.json");
+  std::string engine_text = testing::ReadFile(dataset + "/engine.json");
+  nlohmann::json j = nlohmann::json::parse(engine_text);
+  j.erase("throttle");
+  const EngineSpec without = ParseEngineSpec(j.dump(), "no_throttle_engine.json");
+  EXPECT_FALSE(without.throttle.geometry_given);
+  EXPECT_NE(NoThrottleGeometryWarning(without).find("0-90 deg"), std::string::npos);
+  EXPECT_TRUE(NoThrottleGeometryWarning(with).empty());
+
+  const std::string position = ::testing::TempDir() + "/throttle_position_sweep.csv";
+  {
+    std::ifstream in(dataset + "/throttle_sweep.csv");
+    std::ofstream out(position);
+    std::string line;
+    const double closed = with.throttle.closed_angle * 180.0 / 3.14159265358979323846;
+    const double open = with.throttle.open_angle * 180.0 / 3.14159265358979323846;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      const size_t a = line.find(','), b = line.find(',', a + 1);
+      if (line.rfind("engine_speed", 0) == 0) {
+        out << line.substr(0, a) << ",throttle_position[%]" << line.substr(b) << '\n';
+        continue;
+      }
+      const double phi = std::stod(line.substr(a + 1, b - a - 1));
+      out << line.substr(0, a) << ',' << fmt::format("{:.12g}", (phi - closed) / (open - closed) * 100)
+          << line.substr(b) << '\n';
+    }
+  }
+  ReadOptions r_with, r_without;
+  r_with.engine = &with;
+  r_without.engine = &without;
+  const ThrottlePoints angle_points =
+      ThrottlePointsFromLogs({ReadDynoLog(dataset + "/throttle_sweep.csv", r_with)},
+                             with.ambient_pressure, with.ambient_temperature, {});
+  const ThrottlePoints position_points = ThrottlePointsFromLogs(
+      {ReadDynoLog(position, r_without)}, without.ambient_pressure, without.ambient_temperature, {});
+  ThrottleFitOptions o;
+  o.g_form = "g.poly3";
+  o.f_form = "f.hendricks";
+  const FitResult a = FitThrottle(angle_points, with.FormConstants(), o);
+  const FitResult p = FitThrottle(position_points, without.FormConstants(), o);
+  EXPECT_NEAR(p.stats.rss, a.stats.rss, 1e-6 * a.stats.rss);
+  EXPECT_NEAR(p.params[0].value, a.params[0].value, 1e-5 * a.params[0].value);
+  ThrottleFitOptions physical;
+  physical.physical = true;
+  physical.cd_form = "cd.constant";
+  physical.area_form = "area.moskwa";
+  EXPECT_THROW(FitThrottle(position_points, without.FormConstants(), physical), InputError);
 }
 
 }  // namespace

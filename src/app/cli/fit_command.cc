@@ -201,6 +201,9 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
           return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
         });
     if (pressure) result.slot = "pressure";
+    if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
+      result.warnings.insert(result.warnings.begin(), travel);
+    }
     WriteFit(std::move(result), o->out, command_line);
   });
 }

@@ -263,7 +263,9 @@ void SetLimits(Source* s, const EngineSpec* engine) {
     const double open = engine != nullptr ? engine->throttle.open_angle : 90.0 * kDeg;
     s->lower = closed - 1.0 * kDeg;
     s->upper = open + 1.0 * kDeg;
-    s->expected = "a throttle angle within the engine's closed and open angles";
+    s->expected =
+        "a throttle angle within the engine's closed and open angles (a position sensor's "
+        "signal, in % or as a fraction of travel, maps as throttle_position[%] or [-])";
   }
 }
 

@@ -93,6 +93,14 @@ std::string BoostWarning(const DynoLog& log) {
       log.path, above, pm.size(), highest);
 }
 
+std::string NoThrottleGeometryWarning(const EngineSpec& engine) {
+  if (engine.throttle.geometry_given) return "";
+  return "engine.json has no throttle section (the geometry is unknown): the travel is taken "
+         "as 0-90 deg, a logged throttle_position of 0-100 % is that equivalent angle, g is "
+         "fitted over it (its parameters are not those of a physical angle), and the physical "
+         "C_d x area forms are left out";
+}
+
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback) {
   const auto it = p.mean.find(quantity);
   return it == p.mean.end() ? fallback : it->second;

@@ -33,6 +33,9 @@ std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, Log
 // be the ambient, and Pm/P0 > 1 has no throttle flow. Empty otherwise.
 std::string BoostWarning(const DynoLog& log);
 
+// A warning when engine.json gives no throttle geometry (ThrottleSpec), empty otherwise.
+std::string NoThrottleGeometryWarning(const EngineSpec& engine);
+
 // A point's mean of a quantity, or `fallback` when its log lacks it.
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback);
 

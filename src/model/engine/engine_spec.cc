@@ -304,10 +304,6 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   if (root.contains("throttle")) {
     CheckKnownKeys(root["throttle"], {"bore", "pin_diameter", "closed_angle", "open_angle"},
                    "throttle.", v);
-  } else {
-    v.Fail("throttle",
-           "missing required key 'throttle' (bore, pin_diameter, closed_angle, "
-           "open_angle)");
   }
   if (root.contains("fuel")) {
     CheckKnownKeys(root["fuel"], {"lower_heating_value", "stoichiometric_afr"}, "fuel.", v);
@@ -323,6 +319,7 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   }
 
   EngineSpec e;
+  e.throttle.geometry_given = root.contains("throttle");
   for (const char* key : {"name", "provenance"}) {
     if (!root.contains(key)) continue;
     if (!root[key].is_string()) v.Fail(key, fmt::format("key '{}' must be a string", key));
@@ -346,6 +343,12 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   for (const KeySpec& key : ScalarKeys()) {
     const json* value = v.Child(root, key.path);
     double& field = key.field(e);
+    const bool throttle_key = std::string(key.path).rfind("throttle.", 0) == 0;
+    if (throttle_key && !e.throttle.geometry_given) {
+      // No geometry: the nominal travel, 0 to 90 deg (the bore stays 0: unknown).
+      field = std::string(key.path) == "throttle.open_angle" ? 3.14159265358979323846 / 2.0 : 0.0;
+      continue;
+    }
     if (value == nullptr) {
       if (key.required) {
         v.Fail(key.path,
@@ -379,7 +382,7 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   }
 
   // Relations between keys.
-  if (e.throttle.pin_diameter >= e.throttle.bore) {
+  if (e.throttle.geometry_given && e.throttle.pin_diameter >= e.throttle.bore) {
     v.Fail("throttle.pin_diameter",
            fmt::format("key 'throttle.pin_diameter' = {:g} mm must be "
                        "smaller than throttle.bore = {:g} mm",
@@ -417,6 +420,7 @@ json EngineSpecToJson(const EngineSpec& e) {
     const double value = key.field(copy);
     const std::string path = key.path;
     if (path.rfind("injector.", 0) == 0 && !e.injector.given()) continue;
+    if (path.rfind("throttle.", 0) == 0 && !e.throttle.geometry_given) continue;
     const size_t dot = path.find('.');
     if (dot == std::string::npos) {
       j[path] = value;

@@ -19,11 +19,15 @@ struct ColumnMapping {
   std::string unit;
 };
 
+// engine.json's optional "throttle" section. Without it (a position sensor, geometry
+// unknown) the throttle's travel is nominal: a position of 0-100 % is an equivalent angle of
+// 0-90 deg, g is fitted over it, and the physical forms (which need the bore) are refused.
 struct ThrottleSpec {
   double bore = 0.0;          // m
   double pin_diameter = 0.0;  // m
   double closed_angle = 0.0;  // rad
   double open_angle = 0.0;    // rad
+  bool geometry_given = true;
 };
 
 struct FuelSpec {

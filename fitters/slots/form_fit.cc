@@ -76,7 +76,7 @@ double Need(const OperatingPoint& p, const std::string& q, const std::string& sl
   const auto it = p.mean.find(q);
   if (it == p.mean.end()) {
     throw InputError(
-        fmt::format("the {} fit needs {} in the logs (line {})", slot, q, p.first_line));
+        p.file, 0, 0, fmt::format("the {} fit needs {}, which this log lacks", slot, q));
   }
   return it->second;
 }
@@ -96,8 +96,20 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
       x.push_back(MeanOr(p, "ambient_pressure", engine.ambient_pressure));
     } else if (s.name == "ambient_temperature" || s.name == "throttle_inlet_temperature") {
       x.push_back(MeanOr(p, "ambient_temperature", engine.ambient_temperature));
-    } else {
-      x.push_back(Need(p, s.name, slot));
+    } else if (p.mean.count(s.name) == 0) {
+      // Which forms of the family would do without it.
+      std::string without;
+      for (const FormInfo* other : FormsOf(f.slot)) {
+        const bool takes = std::any_of(other->inputs.begin(), other->inputs.end(),
+                                       [&](const Signal& o) { return o.name == s.name; });
+        if (!takes) without += (without.empty() ? "" : ", ") + other->id;
+      }
+      throw InputError(p.file, 0, 0,
+                       fmt::format("the {} fit of {} needs {}, which this log lacks{}", slot,
+                                   f.id, s.name,
+                                   without.empty() ? std::string()
+                                                   : "; forms that take no " + s.name + ": " +
+                                                         without));
     }
   }
   return x;

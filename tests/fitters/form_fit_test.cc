@@ -272,6 +272,29 @@ TEST(FormFit, PenalisedMapFlagsThePlantedOutliers) {
   EXPECT_LE(flagged.size(), 3u) << FlaggedPointsWarning(v.points);
 }
 
+// A map without spark_advance: a form that needs it names the file and the forms that do
+// not (no meaningless line number).
+TEST(FormFit, AMissingInputNamesTheFormsThatDoWithoutIt) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  std::vector<OperatingPoint> map = OperatingPoints(Bundled("speed_load_map.csv", engine), {});
+  for (OperatingPoint& p : map) p.mean.erase("spark_advance");
+  SlotFitRequest thermal;
+  thermal.slot = "thermal";
+  thermal.form = "eta_i.hendricks_normalised";
+  try {
+    FitSlot(map, engine, thermal);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("speed_load_map.csv"), std::string::npos) << what;
+    EXPECT_NE(what.find("needs spark_advance"), std::string::npos) << what;
+    EXPECT_NE(what.find("eta_i.chang"), std::string::npos) << what;
+    EXPECT_EQ(what.find("line"), std::string::npos) << what;
+  }
+  thermal.form = "eta_i.chang";  // takes no spark
+  EXPECT_NO_THROW(FitSlot(map, engine, thermal));
+}
+
 TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
   SlotFitRequest losses;

@@ -59,6 +59,9 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   u.ambient_temperature = model.engine().ambient_temperature;
   u.egr_flow = scenario.egr_flow;
   u.egr_temperature = scenario.egr_temperature;
+  u.throttle_inlet_pressure = scenario.InletPressure(t);
+  u.throttle_inlet_temperature = scenario.InletTemperature(t);
+  u.exhaust_pressure = scenario.ExhaustPressure(t);
   return u;
 }
 

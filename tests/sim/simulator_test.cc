@@ -11,7 +11,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <fstream>
 
+#include "data/scenario/scenario_file.h"
 #include "data/synth/reference_engine.h"
 #include "fitters/slots/fit_all.h"
 #include "model/common/error.h"
@@ -96,6 +98,39 @@ TEST_P(BothSteppers, EndStateEqualsTheAlgebraicSteadyState) {
   const SteadyPoint closure = SteadyStateAtAngle(m, u.speed_reference, steady.angle, u);
   ASSERT_TRUE(closure.ok) << closure.why;
   EXPECT_NEAR(closure.manifold_pressure, steady.manifold_pressure, 1e-9 * steady.manifold_pressure);
+}
+
+// The boost input: a scenario's held throttle inlet pressure of 130 kPa (the JSON key) drives
+// the model to the algebraic steady state with that upstream pressure, at a smaller throttle
+// angle than the ambient's for the same load; a traced one is interpolated.
+TEST(Simulator, ABoostInputDrivesTheUpstreamPressure) {
+  const Mvem& m = Bundled();
+  const std::string path = ::testing::TempDir() + "/boost_scenario.json";
+  std::ofstream(path) << R"({"name": "boost", "end_time": "200 s", "output_interval": "10 s",
+      "initial_speed": "2500 rpm", "throttle_inlet_pressure": "130 kPa",
+      "throttle_inlet_temperature": "315 K", "exhaust_pressure": "120 kPa"})";
+  const std::vector<Scenario> scenarios = LoadScenarios(path);
+  ASSERT_EQ(scenarios.size(), 1u);
+  const Scenario& s = scenarios[0];
+  EXPECT_DOUBLE_EQ(s.InletPressure(50.0), 130e3);
+  const Trace trace = Simulate(m, s);
+  const MvemInputs u = ScenarioInputs(m, s, s.end_time, 0.0);
+  EXPECT_DOUBLE_EQ(u.inlet_pressure(), 130e3);
+  EXPECT_DOUBLE_EQ(u.inlet_temperature(), 315.0);
+  EXPECT_DOUBLE_EQ(u.back_pressure(), 120e3);
+  const SteadyPoint steady = SteadyStateAtLoad(m, u.speed_reference, u);
+  ASSERT_TRUE(steady.ok) << steady.why;
+  const TraceSample& end = trace.samples.back();
+  EXPECT_NEAR(end.state[kPm], steady.manifold_pressure, 1e-6 * steady.manifold_pressure);
+  EXPECT_NEAR(end.signals.throttle_angle, steady.angle, 1e-6 * steady.angle);
+  Scenario ambient = s;
+  ambient.inlet_pressure = ambient.inlet_temperature = ambient.exhaust_pressure = NAN;
+  const Trace na = Simulate(m, ambient);
+  EXPECT_LT(end.signals.throttle_angle, na.samples.back().signals.throttle_angle);
+  Scenario traced = s;
+  traced.trace_time = {0.0, 100.0};
+  traced.trace_inlet_pressure = {100e3, 140e3};
+  EXPECT_DOUBLE_EQ(traced.InletPressure(50.0), 120e3);
 }
 
 // A measured load trace (a replayed run) replaces the load slot's model: at 2500 rpm the

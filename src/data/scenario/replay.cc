@@ -46,6 +46,14 @@ Scenario ReplayScenario(const DynoLog& run, ReplayMode mode, const std::string& 
   }
   const Column& load = run.at("load_power");
   s.trace_load.assign(load.begin(), load.end());
+  // A boosted run's logged upstream state and back pressure drive the model as logged.
+  const std::pair<const char*, std::vector<double>*> boost[] = {
+      {"throttle_inlet_pressure", &s.trace_inlet_pressure},
+      {"throttle_inlet_temperature", &s.trace_inlet_temperature},
+      {"exhaust_pressure", &s.trace_exhaust_pressure}};
+  for (const auto& [q, trace] : boost) {
+    if (run.has(q)) trace->assign(run.at(q).begin(), run.at(q).end());
+  }
   return s;
 }
 

@@ -35,7 +35,8 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
       "name",           "end_time",     "output_interval",    "initial_speed", "speed",
       "load_steps",     "lambda",       "spark_advance",      "controller",    "speed_trace",
       "throttle_trace", "cases",        "relative_tolerance", "egr_flow",      "egr_temperature",
-      "stepper",        "initial_state"};
+      "stepper",        "initial_state", "throttle_inlet_pressure", "throttle_inlet_temperature",
+      "exhaust_pressure"};
   for (const auto& [key, value] : j.items()) {
     if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
       throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
@@ -94,6 +95,18 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("egr_temperature")) {
     s->egr_temperature =
         Quantity(j["egr_temperature"], Dimension::kTemperature, "egr_temperature", path);
+  }
+  if (j.contains("throttle_inlet_pressure")) {
+    s->inlet_pressure = Quantity(j["throttle_inlet_pressure"], Dimension::kPressure,
+                                 "throttle_inlet_pressure", path);
+  }
+  if (j.contains("throttle_inlet_temperature")) {
+    s->inlet_temperature = Quantity(j["throttle_inlet_temperature"], Dimension::kTemperature,
+                                    "throttle_inlet_temperature", path);
+  }
+  if (j.contains("exhaust_pressure")) {
+    s->exhaust_pressure =
+        Quantity(j["exhaust_pressure"], Dimension::kPressure, "exhaust_pressure", path);
   }
   if (j.contains("relative_tolerance")) {
     if (!j["relative_tolerance"].is_number()) {

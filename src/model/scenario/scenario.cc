@@ -77,6 +77,26 @@ double Scenario::LoadTrace(double t) const {
                        t);
 }
 
+namespace {
+
+double HeldOrTraced(const std::vector<double>& time, const std::vector<double>& trace, double held,
+                    double t) {
+  if (trace.empty()) return held;
+  return Interpolate1D(time.data(), static_cast<int>(time.size()), trace.data(), t);
+}
+
+}  // namespace
+
+double Scenario::InletPressure(double t) const {
+  return HeldOrTraced(trace_time, trace_inlet_pressure, inlet_pressure, t);
+}
+double Scenario::InletTemperature(double t) const {
+  return HeldOrTraced(trace_time, trace_inlet_temperature, inlet_temperature, t);
+}
+double Scenario::ExhaustPressure(double t) const {
+  return HeldOrTraced(trace_time, trace_exhaust_pressure, exhaust_pressure, t);
+}
+
 std::vector<Scenario> DefaultScenarios() {
   std::vector<Scenario> out;
   for (double rpm : {3000.0, 3500.0, 4000.0, 5000.0}) {

@@ -12,6 +12,8 @@
 //     "load_steps": [{"at": "100 s", "power": "5 kW"}],
 //     "lambda": 1.0, "spark_advance": "mbt" | "25 deg" (absent: the logged spark map),
 //     "egr_flow": "2 g/s", "egr_temperature": "400 K",
+//     "throttle_inlet_pressure": "180 kPa", "throttle_inlet_temperature": "320 K",
+//     "exhaust_pressure": "150 kPa"  (a boosted engine; absent: the ambient),
 //     "controller": {"kp": 0.01, "ki": 0.02, "kd": 0.0005, "derivative_filter": "0.05 s",
 //                    "tracking": "0.5 s"},
 //     "speed_trace": "cycle.csv" | "throttle_trace": "measured.csv",
@@ -60,6 +62,11 @@ struct Scenario {
   bool spark_mbt = false;
   double egr_flow = 0.0;           // kg/s
   double egr_temperature = 400.0;  // K
+  // The boost input: the throttle's upstream state and the exhaust back pressure, held
+  // (Pa, K; NaN: the ambient), or on trace_time where the trace_ vectors are given (a
+  // replayed boosted run's logged columns).
+  double inlet_pressure = NAN, inlet_temperature = NAN, exhaust_pressure = NAN;
+  std::vector<double> trace_inlet_pressure, trace_inlet_temperature, trace_exhaust_pressure;
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
@@ -82,6 +89,10 @@ struct Scenario {
   double LoadStepPower(double t, double segment_start) const;
   double ThrottleTrace(double t) const;  // NaN when closed loop
   double LoadTrace(double t) const;      // NaN when the load slot's model applies
+  // The boost input at t (NaN: the ambient).
+  double InletPressure(double t) const;
+  double InletTemperature(double t) const;
+  double ExhaustPressure(double t) const;
 };
 
 std::vector<Scenario> DefaultScenarios();

@@ -41,6 +41,9 @@ namespace mvemcal {
 
 inline constexpr int kPm = 0, kSpeed = 1, kIntegral = 2, kFilter = 3, kTm = 4, kFilm = 5;
 inline constexpr int kStates = 6;
+// s: how fast a speed-controlled dyno pulls the crankshaft to its setpoint (MvemInputs::
+// speed_override); fast against the manifold, so the speed is the held one.
+inline constexpr double kDynoSpeedLag = 0.01;
 using SimState = std::array<double, kStates>;
 
 // The throttle slot: M_thr g(phi) f(Pm/P0), the physical C_d A_thr(phi) isentropic flow, or
@@ -71,6 +74,9 @@ struct MvemInputs {
   double spark_advance = NAN;
   bool spark_mbt = false;
   double throttle_override = NAN;  // rad; set: open loop (the PID is bypassed)
+  // rad/s; set: the dyno holds the speed there (a speed-controlled dyno run), the crankshaft
+  // follows it with the dyno's time constant kDynoSpeedLag instead of the torque balance.
+  double speed_override = NAN;
   double load_override = NAN;      // W; set: the dyno's measured load, not the load slot's
   double ambient_pressure = 100e3;
   double ambient_temperature = 300.0;
@@ -246,7 +252,7 @@ class Mvem {
       const T p[1] = {T(inertia_)};
       T y[2];
       CrankshaftDynamics::Evaluate(c_, p, in, y);
-      dx[kSpeed] = y[0];
+      dx[kSpeed] = std::isnan(u.speed_override) ? y[0] : (T(u.speed_override) - w) / kDynoSpeedLag;
       s.brake_torque = y[1];
     }
     ManifoldDerivatives(s, u, pm, tm, dx);

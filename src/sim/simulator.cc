@@ -54,6 +54,7 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   u.spark_advance = scenario.spark_advance;
   u.spark_mbt = scenario.spark_mbt;
   u.throttle_override = scenario.ThrottleTrace(t);
+  if (scenario.speed_held) u.speed_override = u.speed_reference;
   u.load_override = scenario.LoadTrace(t);
   u.ambient_pressure = model.engine().ambient_pressure;
   u.ambient_temperature = model.engine().ambient_temperature;
@@ -121,7 +122,11 @@ class Run {
     auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
     const bool constant = u1.speed_reference == u.speed_reference && u1.load_step == u.load_step &&
                           same(u1.throttle_override, u.throttle_override) &&
-                          same(u1.load_override, u.load_override);
+                          same(u1.load_override, u.load_override) &&
+                          same(u1.speed_override, u.speed_override) &&
+                          same(u1.throttle_inlet_pressure, u.throttle_inlet_pressure) &&
+                          same(u1.throttle_inlet_temperature, u.throttle_inlet_temperature) &&
+                          same(u1.exhaust_pressure, u.exhaust_pressure);
     if (constant) {
       for (int i = 0; i < kStates; ++i) dfdt[i] = 0.0;
       return;

@@ -393,6 +393,7 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
     ReplayMode mode = ReplayMode::kSpeed;
     for (const std::string& m : log.metadata) {
       if (m.find("replay: throttle") != std::string::npos) mode = ReplayMode::kThrottle;
+      if (m.find("replay: dyno") != std::string::npos) mode = ReplayMode::kDyno;
     }
     const std::string name = std::filesystem::path(log.path).stem().string();
     try {
@@ -468,8 +469,10 @@ void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& d
       c.flow_u95 = 1.96 * u_closure.std[3 * i + 1];
       c.torque_u95 = 1.96 * u_closure.std[3 * i + 2];
     }
-    c.pressure_ratio = p.mean.at("manifold_pressure") /
-                       MeanOr(p, "ambient_pressure", params.engine.ambient_pressure);
+    const double p0 = MeanOr(p, "ambient_pressure", params.engine.ambient_pressure);
+    c.pressure_ratio = p.mean.at("manifold_pressure") / p0;
+    c.throttle_pressure_ratio =
+        p.mean.at("manifold_pressure") / MeanOr(p, "throttle_inlet_pressure", p0);
     result.closure_points.push_back(c);
   }
   std::vector<std::string> regions = {"all"};
@@ -530,7 +533,7 @@ double ClosureSignal(const ClosurePoint& c, const std::string& signal) {
   if (signal == "engine_speed") return c.speed_rpm / kRadPerSecToRpm;
   if (signal == "manifold_pressure") return c.measured_pm * 1e3;
   if (signal == "throttle_angle") return c.angle_deg / kRadToDeg;
-  if (signal == "pressure_ratio") return c.pressure_ratio;
+  if (signal == "pressure_ratio") return c.throttle_pressure_ratio;
   return NAN;
 }
 
@@ -717,14 +720,17 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
   r.errors = TransientErrors(name, run, r.simulation, t.front());
   // An input of the replay is not a result: the throttle angle in open loop, the speed when
   // the measured speed itself is the setpoint.
-  const char* input = mode == ReplayMode::kThrottle ? "throttle angle"
-                      : run.has("speed_setpoint")   ? nullptr
-                                                    : "engine speed";
-  if (input != nullptr) {
-    r.errors.erase(std::remove_if(r.errors.begin(), r.errors.end(),
-                                  [&](const TransientError& e) { return e.quantity == input; }),
-                   r.errors.end());
+  std::vector<std::string> inputs;
+  if (mode != ReplayMode::kSpeed) inputs.push_back("throttle angle");
+  if (mode == ReplayMode::kDyno || (mode == ReplayMode::kSpeed && !run.has("speed_setpoint"))) {
+    inputs.push_back("engine speed");
   }
+  r.errors.erase(std::remove_if(r.errors.begin(), r.errors.end(),
+                                [&](const TransientError& e) {
+                                  return std::find(inputs.begin(), inputs.end(), e.quantity) !=
+                                         inputs.end();
+                                }),
+                 r.errors.end());
   return r;
 }
 

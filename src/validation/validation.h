@@ -60,6 +60,7 @@ struct ClosurePoint {
   double measured_flow = 0.0, model_flow = 0.0, flow_u95 = 0.0;        // kg/s
   double measured_torque = 0.0, model_torque = 0.0, torque_u95 = 0.0;  // N*m
   double pressure_ratio = 0.0;                                         // measured Pm / P0
+  double throttle_pressure_ratio = 0.0;  // Pm over the throttle's upstream (inlet where logged)
   std::string region;  // speed band of the logged range, load by Pm/P0
   bool ok = false;
   std::string why;

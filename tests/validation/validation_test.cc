@@ -366,7 +366,7 @@ namespace {
 ClosurePoint PointAt(double rpm, double pressure_ratio) {
   ClosurePoint c;
   c.speed_rpm = rpm;
-  c.pressure_ratio = pressure_ratio;
+  c.pressure_ratio = c.throttle_pressure_ratio = pressure_ratio;
   return c;
 }
 

@@ -229,15 +229,25 @@ void RegisterInspectCommand(CLI::App& app) {
 void RegisterGenerateCommand(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto seed = std::make_shared<uint64_t>(20261214);
+  auto engine = std::make_shared<std::string>("reference");
   CLI::App* cmd = app.add_subcommand(
       "generate-dataset",
-      "Write the synthetic reference-engine campaign (truth model documented in its README)");
+      "Write a synthetic campaign (truth model documented in its README): the reference "
+      "engine, or the turbocharged one");
   cmd->add_option("--out", *out, "Output directory")->required();
+  cmd->add_option("--engine", *engine, "reference (chapter 6) or boosted (turbocharged)")
+      ->check(CLI::IsMember({"reference", "boosted"}))
+      ->capture_default_str();
   cmd->add_option("--seed", *seed, "Random seed; the same seed reproduces the files byte for byte")
       ->capture_default_str();
-  cmd->callback([out, seed]() {
-    synth::WriteReferenceCampaign(*out, *seed);
-    std::cout << fmt::format("wrote the reference-engine campaign to {} (seed {})\n", *out, *seed);
+  cmd->callback([out, seed, engine]() {
+    if (*engine == "boosted") {
+      synth::WriteBoostedCampaign(*out, *seed);
+    } else {
+      synth::WriteReferenceCampaign(*out, *seed);
+    }
+    std::cout << fmt::format("wrote the {}-engine campaign to {} (seed {})\n", *engine, *out,
+                             *seed);
   });
 }
 

@@ -34,11 +34,13 @@ std::string ValidationMarkdown(const ValidationResult& v) {
     out += "\n## Measured runs, whole\n\nThe fitted model's simulation against every sample "
            "of each measured run (the first second left out).\n\n";
     for (const ReplayResult& r : v.replays) {
-      out += fmt::format("- {}: replayed from its measured {} (and its measured dyno load)\n",
-                         r.name,
-                         r.mode == ReplayMode::kSpeed ? "speed (the model's controller on the "
-                                                        "throttle)"
-                                                      : "throttle angle (open loop)");
+      out += fmt::format(
+          "- {}: replayed from its measured {}\n", r.name,
+          r.mode == ReplayMode::kSpeed
+              ? "speed (the model's controller on the throttle) and dyno load"
+          : r.mode == ReplayMode::kThrottle
+              ? "throttle angle (open loop) and dyno load"
+              : "speed, held by the dyno, and throttle angle (Pm, air flow and torque come out)");
     }
     if (!v.replays.empty()) out += "\n";
     out += TransientMarkdown(v.transient);
@@ -93,8 +95,9 @@ void RegisterValidateCommand(CLI::App& app) {
                   "if logged; throttle_angle for --replay throttle)");
   cmd->add_option("--replay", o->replay,
                   "speed: the model's controller follows the run's speed setpoint (default); "
-                  "throttle: the run's throttle angle, open loop")
-      ->check(CLI::IsMember({"speed", "throttle"}));
+                  "throttle: the run's throttle angle, open loop; dyno: the run's speed held "
+                  "by the dyno and its throttle angle (speed-controlled runs, boosted engines)")
+      ->check(CLI::IsMember({"speed", "throttle", "dyno"}));
   cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
   cmd->add_option("--scenario", o->scenario, "Scenario JSON; default: the seed's chapter 6");
   cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")->required();

@@ -9,15 +9,17 @@ namespace mvemcal {
 ReplayMode ParseReplayMode(const std::string& text) {
   if (text == "speed") return ReplayMode::kSpeed;
   if (text == "throttle") return ReplayMode::kThrottle;
-  throw InputError(fmt::format("--replay: expected speed or throttle, got '{}'", text));
+  if (text == "dyno") return ReplayMode::kDyno;
+  throw InputError(fmt::format("--replay: expected speed, throttle or dyno, got '{}'", text));
 }
 
 const char* ReplayModeName(ReplayMode mode) {
-  return mode == ReplayMode::kSpeed ? "speed" : "throttle";
+  return mode == ReplayMode::kSpeed ? "speed" : mode == ReplayMode::kThrottle ? "throttle" : "dyno";
 }
 
 std::vector<std::string> ReplayColumns(ReplayMode mode) {
   if (mode == ReplayMode::kSpeed) return {"time", "engine_speed", "load_power"};
+  if (mode == ReplayMode::kDyno) return {"time", "throttle_angle", "engine_speed"};
   return {"time", "throttle_angle", "engine_speed", "load_power"};
 }
 
@@ -44,8 +46,14 @@ Scenario ReplayScenario(const DynoLog& run, ReplayMode mode, const std::string& 
     const Column& angle = run.at("throttle_angle");
     s.trace_throttle.assign(angle.begin(), angle.end());
   }
-  const Column& load = run.at("load_power");
-  s.trace_load.assign(load.begin(), load.end());
+  if (mode == ReplayMode::kDyno) {
+    s.trace_speed.assign(speed.begin(), speed.end());
+    s.speed_held = true;
+  }
+  if (run.has("load_power")) {
+    const Column& load = run.at("load_power");
+    s.trace_load.assign(load.begin(), load.end());
+  }
   // A boosted run's logged upstream state and back pressure drive the model as logged.
   const std::pair<const char*, std::vector<double>*> boost[] = {
       {"throttle_inlet_pressure", &s.trace_inlet_pressure},

@@ -6,7 +6,12 @@
 //   `speed_setpoint` column, else the measured engine speed) against the dyno load the run
 //   measured (`load_power`); throttle angle, Pm, air flow and torque come out;
 // - throttle (open loop): the measured throttle angle against the measured load; speed, Pm,
-//   air flow and torque come out.
+//   air flow and torque come out;
+// - dyno (a speed-controlled dyno run): the measured speed held by the dyno and the measured
+//   throttle angle; Pm, air flow and torque come out. The replay for boosted runs: their
+//   logged boost answers the throttle the engine had, which a model driven to another angle
+//   (by its own controller, against a power load) would not get.
+// A boosted run's logged throttle inlet and exhaust pressures are time-varying inputs.
 // Time starts at the run's first sample; lambda and spark are the scenario defaults (the
 // target lambda 1 and the engine's logged spark map).
 
@@ -18,9 +23,9 @@
 
 namespace mvemcal {
 
-enum class ReplayMode { kSpeed, kThrottle };
+enum class ReplayMode { kSpeed, kThrottle, kDyno };
 
-// "speed" | "throttle"; InputError otherwise.
+// "speed" | "throttle" | "dyno"; InputError otherwise.
 ReplayMode ParseReplayMode(const std::string& text);
 const char* ReplayModeName(ReplayMode mode);
 

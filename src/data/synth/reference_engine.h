@@ -43,9 +43,25 @@ struct TruthModel {
   double manifold_temperature = 305.0;  // K
   double inertia = 0.2;                 // kg*m^2
   double p6 = 0.42;                     // kW/krpm^3, dyno road-load coefficient
+  // Boost (a turbocharged engine; 0: naturally aspirated, the throttle sees the ambient):
+  // the pressure upstream of the throttle rises above ambient by boost_pa x (opening past
+  // boost_onset, as a fraction of the rest of the travel) x (1 - exp(-(n - 1 krpm) /
+  // spool_krpm)): the wastegate closes as the driver asks for more, the turbine spools up
+  // with speed; the intercooler leaves intercooler_k_per_bar of heating per bar of boost.
+  double boost_pa = 0.0;
+  double boost_onset = 0.45;
+  double spool_krpm = 1.0;
+  double intercooler_k_per_bar = 12.0;
 
   double DischargeCoefficient(double throttle_angle) const;
+  // The throttle's upstream state at an operating point (the ambient without boost).
+  double InletPressure(double throttle_angle, double speed) const;     // Pa
+  double InletTemperature(double throttle_angle, double speed) const;  // K
+  double ExhaustPressure(double speed, double manifold_pressure) const;  // Pa
+  // From the ambient, and from a given upstream state.
   double ThrottleFlow(double throttle_angle, double manifold_pressure) const;  // kg/s
+  double ThrottleFlowFrom(double throttle_angle, double manifold_pressure, double inlet_pressure,
+                          double inlet_temperature) const;
   double VolumetricEfficiency(double speed, double manifold_pressure) const;
   double EngineFlow(double speed, double manifold_pressure) const;  // kg/s
   double MbtAdvance(double speed, double manifold_pressure) const;  // rad
@@ -120,5 +136,15 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
 void WriteReferenceCampaign(const std::string& directory, uint64_t seed);
 // The same campaign for another truth engine (other geometry and coefficients).
 void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth);
+
+// The turbocharged engine of the second bundled campaign (datasets/boosted-engine/): 2.0 L,
+// a 2 L manifold, boost to about 250 kPa, injectors.
+TruthModel BoostedTruth();
+// Its campaign, as a turbocharged engine's test cell delivers it: a steady map to 240 kPa
+// with the throttle inlet, exhaust and injection time logged and the throttle as a position
+// in % (engine.json gives no throttle geometry, but injector data), motoring points, a road-
+// load curve and boosted throttle transients on a speed-controlled dyno; no load-step log
+// (the inertia is engine.json's).
+void WriteBoostedCampaign(const std::string& directory, uint64_t seed);
 
 }  // namespace mvemcal::synth

@@ -57,7 +57,10 @@ struct HendricksPumping {
 // P_pumping = (P_exh - Pm) V_d w / (4 pi), with the exhaust back pressure rising with the
 // square of the exhaust flow, P_exh = P0 + b (m_e / 0.1 kg/s)^2 (b: the back pressure at
 // 100 g/s). c scales the pressure difference (valve and port losses; 1 for the ideal cycle).
-// Positive wherever Pm < P_exh, as it is below wide open throttle; linear in c and b.
+// Positive wherever Pm < P_exh, as it is below wide open throttle, and negative where a
+// boosted engine's Pm exceeds its exhaust pressure (the charge does work on the piston), so
+// its plausible range has no lower bound: c >= 0 and b >= 0 carry its physics. Linear in c
+// and b.
 struct GasExchangePumping {
   static constexpr const char* kId = "pumping.gas_exchange";
   static constexpr bool kLinearInParams = true;
@@ -73,7 +76,7 @@ struct GasExchangePumping {
        kManifoldPressureInput,
        {"ambient_pressure", "Pa", "Pa", 95e3, 105e3},
        {"air_mass_flow", "kg/s", "kg/s", 1e-3, 0.12}}};
-  static constexpr std::array<SignalSpec, 1> kOutputs{{{"pumping_power", "W", "kW", 0.0, kInf}}};
+  static constexpr std::array<SignalSpec, 1> kOutputs{{{"pumping_power", "W", "kW", -kInf, kInf}}};
 
   template <typename T>
   static void Evaluate(const Constants& c, const T* p, const T* x, T* y) {

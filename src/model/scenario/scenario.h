@@ -70,6 +70,9 @@ struct Scenario {
   bool has_controller = false;
   PidGains controller;
   std::vector<double> trace_time, trace_speed, trace_throttle;  // SI
+  // The dyno holds the speed at the speed reference (a speed-controlled dyno run): the
+  // torque balance does not move it, and the load does not matter.
+  bool speed_held = false;
   // W on trace_time: the dyno's absorbed power, measured; it replaces the load slot's model
   // (a replayed run, data/scenario/replay.h), and load_steps still add to it. Empty: the
   // load model.

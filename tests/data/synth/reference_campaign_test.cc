@@ -36,6 +36,40 @@ TEST(ReferenceCampaign, RegeneratesByteForByte) {
   fs::remove_all(out);
 }
 
+TEST(BoostedCampaign, RegeneratesByteForByteAndItsTruthIsBoosted) {
+  const std::string committed = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/boosted-engine";
+  const std::string out = ::testing::TempDir() + "/regenerated-boosted-engine";
+  fs::remove_all(out);
+  synth::WriteBoostedCampaign(out, 20261217);
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(out)) {
+    const std::string name = entry.path().filename().string();
+    ++files;
+    ASSERT_TRUE(fs::exists(committed + "/" + name)) << name << " is generated but not committed";
+    EXPECT_TRUE(mvemcal::testing::ReadFile(entry.path().string()) ==
+                mvemcal::testing::ReadFile(committed + "/" + name))
+        << name << " differs: rerun mvemcal generate-dataset --engine boosted";
+  }
+  EXPECT_EQ(static_cast<size_t>(std::distance(fs::directory_iterator(committed),
+                                              fs::directory_iterator())),
+            files);
+  fs::remove_all(out);
+  // The truth: ambient upstream below the boost onset, up to P0 + 150 kPa wide open once
+  // spooled, and the steady map reaching 240 kPa with the throttle passing what the engine
+  // takes from the boosted inlet.
+  const synth::TruthModel t = synth::BoostedTruth();
+  const EngineSpec& e = t.engine;
+  const double rpm = 3.14159265358979323846 / 30.0;
+  EXPECT_DOUBLE_EQ(t.InletPressure(e.throttle.closed_angle, 3000 * rpm), e.ambient_pressure);
+  EXPECT_NEAR(t.InletPressure(e.throttle.open_angle, 6000 * rpm), e.ambient_pressure + 150e3, 2e3);
+  const double pm = t.SteadyManifoldPressure(e.throttle.open_angle, 5000 * rpm);
+  EXPECT_GT(pm, 235e3);
+  const double p_in = t.InletPressure(e.throttle.open_angle, 5000 * rpm);
+  EXPECT_NEAR(t.ThrottleFlowFrom(e.throttle.open_angle, pm, p_in,
+                                 t.InletTemperature(e.throttle.open_angle, 5000 * rpm)),
+              t.EngineFlow(5000 * rpm, pm), 1e-6);
+}
+
 TEST(ReferenceCampaign, DatasetStaysSmall) {
   uintmax_t bytes = 0;
   for (const auto& entry : fs::directory_iterator(kDataset)) bytes += fs::file_size(entry.path());

@@ -253,7 +253,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   std::string form_id;
   // A user form or a registered one; a map on the request's grid or the points' (kept alive
   // by the problem; the registry's grid without either).
-  auto Chosen = [&problem, &request, &points](const std::shared_ptr<const FormInfo>& custom,
+  auto Chosen = [&problem, &request, &points, &engine](const std::shared_ptr<const FormInfo>& custom,
                                               const std::string& id, Slot slot) -> const FormInfo& {
     const FormInfo& f = custom ? *custom : RequireForm(id, slot);
     if (f.slot != slot) {
@@ -263,7 +263,8 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     if (custom) problem.owners.push_back(custom);
     if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
     problem.owners.push_back(
-        MapFormOnGrid(f, request.map_grid.empty() ? MapGridOf(points) : request.map_grid));
+        MapFormOnGrid(f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid)
+                                                  : request.map_grid));
     return *problem.owners.back();
   };
   if (request.slot == "ve") {
@@ -397,7 +398,7 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
   return result;
 }
 
-MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
+MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& spacing) {
   if (points.empty()) throw InputError("a map grid needs operating points");
   std::vector<double> speed, pressure;
   for (const OperatingPoint& p : points) {
@@ -424,7 +425,18 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
     ++levels.back().second;
   }
   auto round_to = [](double v, double step) { return std::round(v / step) * step; };
-  if (levels.size() >= 2 && levels.size() <= 12) {
+  // Evenly at `step` from the step at or below the lowest value to the one at or above the
+  // highest (two nodes at least).
+  auto stepped = [](double lo_value, double hi_value, double step) {
+    const double lo = std::floor(lo_value / step + 1e-9) * step;
+    const double hi = std::max(std::ceil(hi_value / step - 1e-9) * step, lo + step);
+    std::vector<double> nodes;
+    for (double x = lo; x <= hi + 1e-9 * step; x += step) nodes.push_back(x);
+    return nodes;
+  };
+  if (spacing.speed_step > 0.0) {
+    grid.speed = stepped(speed.front(), speed.back(), spacing.speed_step);
+  } else if (levels.size() >= 2 && levels.size() <= 12) {
     for (const auto& [sum, count] : levels) {
       grid.speed.push_back(round_to(sum / count / rpm, 10.0) * rpm);
     }
@@ -435,6 +447,10 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points) {
     for (int i = 0; i < n; ++i) grid.speed.push_back((lo + (hi - lo) * i / (n - 1)) * rpm);
   }
   const auto [pmin, pmax] = std::minmax_element(pressure.begin(), pressure.end());
+  if (spacing.pressure_step > 0.0) {
+    grid.pressure = stepped(*pmin, *pmax, spacing.pressure_step);
+    return grid;
+  }
   const double lo = std::floor(*pmin * 1e-3), hi = std::max(std::ceil(*pmax * 1e-3), lo + 1.0);
   const int n = std::clamp(static_cast<int>(std::ceil((hi - lo) / 12.5)) + 1, 3, 10);
   for (int i = 0; i < n; ++i) {

@@ -69,7 +69,9 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
 // (a speed sweep's ends are the range's, rounded to 100 rpm). An InputError without points
 // or for a non-finite speed or pressure. Points at one speed level leave the speed direction
 // to the penalty's null space: the fit reports the cells, not that direction, as determined.
-MapGrid MapGridOf(const std::vector<OperatingPoint>& points);
+// With a spacing (engine.json's "map_grid"), evenly at those steps over the envelope, from
+// the step below the lowest to the step above the highest logged value.
+MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& spacing = {});
 
 // The model of a slot fit over given points, for fitting, prediction (cross-validation,
 // reports) and the physics checks of each part.

@@ -119,7 +119,7 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
   const std::vector<OperatingPoint> fired = SteadyPointsOf(need("thermal"), LogKind::kFired);
   std::vector<OperatingPoint> envelope = fired;
   envelope.insert(envelope.end(), motoring.begin(), motoring.end());
-  const MapGrid grid = MapGridOf(envelope);
+  const MapGrid grid = MapGridOf(envelope, e.map_grid);
   const TableAxes speed_pm{"engine_speed", "manifold_pressure", grid.speed, grid.pressure};
   {
     std::vector<double> x, y, z;

@@ -92,6 +92,24 @@ TEST(MapGrid, NodesAtTheLoggedSpeedsAcrossTheLoggedPressures) {
               registry.Evaluate1(Constants{}, registry.DefaultParams(), x), 1e-12);
 }
 
+// engine.json's map_grid steps: nodes at 500 rpm and 10 kPa from the step at or below the
+// lowest point to the one at or above the highest, and a ve.map fit on them.
+TEST(MapGrid, StepsFromTheEngineSpanTheEnvelope) {
+  MapSpacing spacing;
+  spacing.speed_step = 500.0 * 3.14159265358979323846 / 30.0;
+  spacing.pressure_step = 10e3;
+  const std::vector<OperatingPoint> points =
+      GridPoints({{1480, 13.9}, {2000, 60}, {3500, 120}, {5520, 243}});
+  const MapGrid g = MapGridOf(points, spacing);
+  EXPECT_EQ(Rpm(g.speed), (std::vector<double>{1000, 1500, 2000, 2500, 3000, 3500, 4000, 4500,
+                                               5000, 5500, 6000}));
+  ASSERT_EQ(g.pressure.size(), 25u);  // 10 to 250 kPa
+  EXPECT_DOUBLE_EQ(g.pressure.front(), 10e3);
+  EXPECT_NEAR(g.pressure.back(), 250e3, 1e-6);
+  // A value on a node is the node itself (no extra node beyond it).
+  EXPECT_EQ(MapGridOf(GridPoints({{1000, 20}, {2000, 40}}), spacing).pressure.size(), 3u);
+}
+
 TEST(MapGrid, ASweepGetsTenEvenNodesAndBadInputAnError) {
   std::vector<std::pair<double, double>> sweep;
   for (int i = 0; i <= 50; ++i) sweep.push_back({1000.0 + 80.0 * i, 20.0 + i});

@@ -77,6 +77,12 @@ const std::vector<KeySpec>& ScalarKeys() {
        [](EngineSpec& e) -> double& { return e.injector.dead_time; }},
       {"injector.pulses_per_cycle", Dimension::kDimensionless, false, 1.0, 1.0, 4.0, "-",
        [](EngineSpec& e) -> double& { return e.injector.pulses_per_cycle; }},
+      // Optional as a whole: 0 (absent) means the data's own spacing.
+      {"map_grid.speed_step", Dimension::kAngularSpeed, false, 0.0, 50.0 * 3.14159265358979323846 / 30.0,
+       3000.0 * 3.14159265358979323846 / 30.0, "rpm",
+       [](EngineSpec& e) -> double& { return e.map_grid.speed_step; }},
+      {"map_grid.pressure_step", Dimension::kPressure, false, 0.0, 1e3, 100e3, "kPa",
+       [](EngineSpec& e) -> double& { return e.map_grid.pressure_step; }},
   };
   return keys;
 }
@@ -293,9 +299,9 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
       root,
       {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio", "manifold_volume",
        "manifold_temperature", "ambient_pressure", "ambient_temperature", "gas_constant", "gamma",
-       "inertia", "throttle", "fuel", "injector", "columns"},
+       "inertia", "throttle", "fuel", "injector", "map_grid", "columns"},
       "", v);
-  for (const char* section : {"throttle", "fuel", "injector", "columns"}) {
+  for (const char* section : {"throttle", "fuel", "injector", "map_grid", "columns"}) {
     const auto it = root.find(section);
     if (it != root.end() && !it->is_object()) {
       v.Fail(section, fmt::format("key '{}' must be an object", section));
@@ -307,6 +313,9 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
   }
   if (root.contains("fuel")) {
     CheckKnownKeys(root["fuel"], {"lower_heating_value", "stoichiometric_afr"}, "fuel.", v);
+  }
+  if (root.contains("map_grid")) {
+    CheckKnownKeys(root["map_grid"], {"speed_step", "pressure_step"}, "map_grid.", v);
   }
   if (root.contains("injector")) {
     CheckKnownKeys(root["injector"], {"static_flow", "dead_time", "pulses_per_cycle"}, "injector.",
@@ -357,9 +366,12 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
                            v.Show(0.5 * (key.lower + key.upper), key.display_unit, key.dimension)));
       }
       field = key.default_value;
-      // No injector section is no injector data, not a defaulted key.
-      const bool optional_section = std::string(key.path).rfind("injector.", 0) == 0;
-      if (!optional_section || root.contains("injector")) e.defaulted.push_back(key.path);
+      // No injector (map_grid) section is no injector data (the data's spacing), not a
+      // defaulted key.
+      const std::string path = key.path;
+      const std::string section = path.substr(0, path.find('.'));
+      const bool optional_section = section == "injector" || section == "map_grid";
+      if (!optional_section || root.contains(section)) e.defaulted.push_back(key.path);
       continue;
     }
     field = v.Quantity(*value, key);
@@ -421,6 +433,7 @@ json EngineSpecToJson(const EngineSpec& e) {
     const std::string path = key.path;
     if (path.rfind("injector.", 0) == 0 && !e.injector.given()) continue;
     if (path.rfind("throttle.", 0) == 0 && !e.throttle.geometry_given) continue;
+    if (path.rfind("map_grid.", 0) == 0 && value == 0.0) continue;
     const size_t dot = path.find('.');
     if (dot == std::string::npos) {
       j[path] = value;

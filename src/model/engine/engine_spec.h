@@ -45,6 +45,14 @@ struct InjectorSpec {
   bool given() const { return static_flow > 0.0; }
 };
 
+// engine.json's optional "map_grid": node spacings for every map fitted over (speed, Pm)
+// (ve.map, eta_i.map, spark.map, the lookup-table model's); 0: the data's own levels (speed)
+// and about 12.5 kPa (pressure). The nodes always span the data's envelope.
+struct MapSpacing {
+  double speed_step = 0.0;     // rad/s
+  double pressure_step = 0.0;  // Pa
+};
+
 struct EngineSpec {
   std::string name;
   std::string provenance;
@@ -62,6 +70,7 @@ struct EngineSpec {
   ThrottleSpec throttle;
   FuelSpec fuel;
   InjectorSpec injector;
+  MapSpacing map_grid;
   std::map<std::string, ColumnMapping> columns;  // canonical quantity -> column
   // Keys that were absent and took their documented default ("gamma", "fuel.lower_heating_value").
   std::vector<std::string> defaulted;

@@ -56,7 +56,9 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<size_t>(std::floor(q * static_cast<double>(v.size() - 1)))];
 }
 
-TEST(BoostedEngine, SteadyStatesMatchTheTruthIntoBoost) {
+// One process fits the campaign once (about 15 s): the truth, the replay and the outliers
+// here, the cross-validation below.
+TEST(BoostedEngine, TheFittedModelReproducesItsTruthEngine) {
   const synth::TruthModel truth = synth::BoostedTruth();
   const EngineSpec& e = truth.engine;
   const Mvem model = Mvem::FromParameterSet(Fitted());
@@ -97,9 +99,8 @@ TEST(BoostedEngine, SteadyStatesMatchTheTruthIntoBoost) {
               100 * worst_pm, 100 * worst_flow, 100 * worst_torque);
   // The manifold volume from the boosted throttle transients: the truth's 2 L.
   EXPECT_NEAR(Fitted().at("manifold").value("manifold_volume"), 2e-3, 0.1e-3);
-}
 
-TEST(BoostedEngine, TransientsReplayWithTheDynoSpeedAndTheLoggedBoost) {
+  // The transients replayed with the dyno's speed and the logged throttle and boost.
   const Dataset d = LoadDataset(kDataset);
   const DynoLog* run = nullptr;
   for (const DynoLog& log : d.logs) {
@@ -111,9 +112,24 @@ TEST(BoostedEngine, TransientsReplayWithTheDynoSpeedAndTheLoggedBoost) {
   // Inputs (speed, throttle) are not results; the flow carries the meter's 0.25 s lag on
   // every throttle step, which the model does not have.
   ASSERT_EQ(r.errors.size(), 3u);
-  for (const TransientError& e : r.errors) {
-    const double limit = e.quantity == "throttle air mass flow" ? 15.0 : 1.0;
-    EXPECT_LT(e.rms_pct, limit) << e.quantity;
+  for (const TransientError& err : r.errors) {
+    const double limit = err.quantity == "throttle air mass flow" ? 15.0 : 1.0;
+    EXPECT_LT(err.rms_pct, limit) << err.quantity;
+  }
+
+  // The planted outliers: data rows 40 and 101 are file lines 43 and 104. Row 40 lies at
+  // Pm/P_in above the throttle fit's cut (near wide open under boost), so the VE fit alone
+  // sees it.
+  std::vector<std::string> flagged;
+  for (const char* slot : {"throttle", "ve"}) {
+    const nlohmann::json& f = Fitted().at(slot).fit["outliers"]["flagged"];
+    EXPECT_LE(f.size(), 3u) << slot;
+    for (const nlohmann::json& p : f) flagged.push_back(p["where"].get<std::string>());
+  }
+  for (const char* line : {"throttle_map.csv:43", "throttle_map.csv:104"}) {
+    EXPECT_TRUE(std::any_of(flagged.begin(), flagged.end(), [&](const std::string& w) {
+      return w.find(line) != std::string::npos;
+    })) << line;
   }
 }
 
@@ -178,22 +194,6 @@ TEST(BoostedEngine, CrossValidatedAirFlowMeetsTheAccuracyGoal) {
   std::printf("CV relative flow error: throttle median %.2f / p95 %.2f %%, VE %.2f / %.2f %%\n",
               Quantile(throttle_errors, 0.5), Quantile(throttle_errors, 0.95),
               Quantile(ve_errors, 0.5), Quantile(ve_errors, 0.95));
-}
-
-TEST(BoostedEngine, ThePlantedOutliersAreFlagged) {
-  // Data rows 40 and 101 are file lines 43 and 104. Row 40 lies at Pm/P_in above the throttle
-  // fit's cut (near wide open under boost), so the VE fit alone sees it.
-  std::vector<std::string> flagged;
-  for (const char* slot : {"throttle", "ve"}) {
-    const nlohmann::json& f = Fitted().at(slot).fit["outliers"]["flagged"];
-    EXPECT_LE(f.size(), 3u) << slot;
-    for (const nlohmann::json& p : f) flagged.push_back(p["where"].get<std::string>());
-  }
-  for (const char* line : {"throttle_map.csv:43", "throttle_map.csv:104"}) {
-    EXPECT_TRUE(std::any_of(flagged.begin(), flagged.end(), [&](const std::string& w) {
-      return w.find(line) != std::string::npos;
-    })) << line;
-  }
 }
 
 }  // namespace

@@ -86,6 +86,28 @@ void ExpectError(const std::string& text, const std::string& needle, int line = 
   }
 }
 
+// The optional map_grid section: steps with units, round-tripped; absent, the data's
+// spacing (0, not a defaulted key); unknown keys and implausible steps name the key.
+TEST(EngineSpec, MapGridSpacingIsOptionalAndChecked) {
+  EXPECT_EQ(ParseEngineSpec(kMinimal, "minimal.json").map_grid.speed_step, 0.0);
+  const std::string with = Edit("\"manifold_volume\": \"4 L\",",
+                                "\"manifold_volume\": \"4 L\", \"map_grid\": {\"speed_step\": "
+                                "\"500 rpm\", \"pressure_step\": \"10 kPa\"},");
+  const EngineSpec e = ParseEngineSpec(with, "engine.json");
+  EXPECT_NEAR(e.map_grid.speed_step, 500.0 * 3.14159265358979323846 / 30.0, 1e-9);
+  EXPECT_DOUBLE_EQ(e.map_grid.pressure_step, 10e3);
+  const EngineSpec back = ParseEngineSpec(EngineSpecToJson(e).dump(), "again.json");
+  EXPECT_DOUBLE_EQ(back.map_grid.pressure_step, 10e3);
+  EXPECT_EQ(std::find(e.defaulted.begin(), e.defaulted.end(), "map_grid.speed_step"),
+            e.defaulted.end());
+  ExpectError(Edit("\"manifold_volume\": \"4 L\",",
+                   "\"manifold_volume\": \"4 L\", \"map_grid\": {\"speed_steps\": 10},"),
+              "map_grid.speed_steps");
+  ExpectError(Edit("\"manifold_volume\": \"4 L\",",
+                   "\"manifold_volume\": \"4 L\", \"map_grid\": {\"pressure_step\": \"0.1 kPa\"},"),
+              "map_grid.pressure_step");
+}
+
 TEST(EngineSpec, MissingRequiredKeyNamesIt) {
   ExpectError(Edit("\"stroke\": \"100 mm\",", ""), "missing required key 'stroke'");
   ExpectError(Edit("\"cylinders\": 4,", ""), "missing required key 'cylinders'");

@@ -412,24 +412,28 @@ void AccumulateNormalSums(const UsedPoints& used, const Constants& c, const Form
   }
 }
 
-// The per-point diagnostics of the streamed solve: a second pass over the used points
-// (their rows x_i are never stored), h_i = x_i' (X'X)^-1 x_i and the residual y_i - x_i'a.
-void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                         const FormInfo& f, const std::vector<double>& a,
-                         const Eigen::MatrixXd& gram_inverse, double s, PointDiagnostics* d) {
+// Rows [row, ...) of the points [first, last): weighted residuals into r, leverages into h.
+void StreamedDiagnosticsRange(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                              const FormInfo& f, const std::vector<double>& a,
+                              const Eigen::MatrixXd& gram_inverse, size_t first, size_t last,
+                              size_t row, double* r, double* h_out) {
   constexpr size_t kBlock = 512;
   const ThrottlePoints& all = used.all();
   const size_t kg = g.params.size();
   std::array<double, kBlock> offset{}, fv{}, angle{}, pr{};
   std::array<size_t, kBlock> index{};
   std::vector<double> basis(kBlock * kg);
-  Eigen::VectorXd r(static_cast<Eigen::Index>(used.size()));
-  std::vector<double> leverage(used.size());
-  Eigen::VectorXd x(static_cast<Eigen::Index>(kg));
-  size_t row = 0, next = 0;
-  while (next < all.size()) {
+  double gi[NormalSums::kMaxColumns][NormalSums::kMaxColumns] = {};
+  for (size_t p = 0; p < kg; ++p) {
+    for (size_t q = 0; q < kg; ++q) {
+      gi[p][q] = gram_inverse(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q));
+    }
+  }
+  double x[NormalSums::kMaxColumns];
+  size_t next = first;
+  while (next < last) {
     size_t m = 0;
-    for (; next < all.size() && m < kBlock; ++next) {
+    for (; next < last && m < kBlock; ++next) {
       if (!used.used(next)) continue;
       angle[m] = all.angle[next];
       pr[m] = all.pressure_ratio[next];
@@ -442,14 +446,45 @@ void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormI
       const double scale = used.root_weight(p) * fv[i] * all.ambient_factor[p];
       double fit = 0.0;
       for (size_t j = 0; j < kg; ++j) {
-        x(static_cast<Eigen::Index>(j)) = basis[i * kg + j] * scale;
-        fit += x(static_cast<Eigen::Index>(j)) * a[j];
+        x[j] = basis[i * kg + j] * scale;
+        fit += x[j] * a[j];
       }
-      r(static_cast<Eigen::Index>(row)) = used.root_weight(p) * all.flow[p] - fit;
-      leverage[row] = x.dot(gram_inverse * x);
+      r[row] = used.root_weight(p) * all.flow[p] - fit;
+      double h = 0.0;
+      for (size_t j = 0; j < kg; ++j) {
+        double gx = 0.0;
+        for (size_t l = 0; l < kg; ++l) gx += gi[j][l] * x[l];
+        h += x[j] * gx;
+      }
+      h_out[row] = h;
     }
   }
-  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(kg), d);
+}
+
+// The per-point diagnostics of the streamed solve: a second pass over the used points
+// (their rows x_i are never stored), h_i = x_i' (X'X)^-1 x_i and the residual y_i - x_i'a,
+// split over two threads from 50000 points as the first pass is.
+void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                         const FormInfo& f, const std::vector<double>& a,
+                         const Eigen::MatrixXd& gram_inverse, double s, PointDiagnostics* d) {
+  const size_t total = used.all().size();
+  Eigen::VectorXd r(static_cast<Eigen::Index>(used.size()));
+  std::vector<double> leverage(used.size());
+  if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
+    const size_t half = total / 2;
+    size_t rows_before = 0;
+    for (size_t i = 0; i < half; ++i) rows_before += used.used(i) ? 1 : 0;
+    std::thread worker(StreamedDiagnosticsRange, std::cref(used), std::cref(c), std::cref(g),
+                       std::cref(f), std::cref(a), std::cref(gram_inverse), half, total,
+                       rows_before, r.data(), leverage.data());
+    StreamedDiagnosticsRange(used, c, g, f, a, gram_inverse, 0, half, 0, r.data(),
+                             leverage.data());
+    worker.join();
+  } else {
+    StreamedDiagnosticsRange(used, c, g, f, a, gram_inverse, 0, total, 0, r.data(),
+                             leverage.data());
+  }
+  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(g.params.size()), d);
 }
 
 // Path 2, a linear g and an f without free parameters: streaming normal equations. Rows
@@ -458,7 +493,8 @@ void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormI
 // k x k solve (column-scaled LDLT) and the statistics from the same k x k system.
 FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo& g,
                       const FormInfo& f, const std::vector<ParameterSpec>& a_specs,
-                      const LeastSquaresOptions& least_squares, std::vector<double>* a) {
+                      const LeastSquaresOptions& least_squares, bool diagnostics,
+                      std::vector<double>* a) {
   const size_t kg = g.params.size();
   assert(kg >= 1 && kg <= NormalSums::kMaxColumns && f.params.empty());
   const Eigen::Index K = static_cast<Eigen::Index>(kg);
@@ -501,7 +537,7 @@ FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo
                                 &fit);
   fit.converged = true;
   fit.solver_summary = "linear in its coefficients: one direct solve";
-  if (fit.stats.s2 > 0 && fit.rank == static_cast<int>(kg)) {
+  if (diagnostics && fit.stats.s2 > 0 && fit.rank == static_cast<int>(kg)) {
     const Eigen::MatrixXd gram_inverse =
         scale.asDiagonal() * A.ldlt().solve(Eigen::MatrixXd::Identity(K, K)) *
         scale.asDiagonal();
@@ -589,7 +625,7 @@ FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const
 
 // The fit of a = M_thr * theta (then f's) reported as M_thr = b_open . a, theta = a / M_thr
 // (then f's), with the covariance by the delta method.
-void ReportNormalised(const FitResult& a_fit, const std::vector<double>& a,
+void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
                       const std::vector<double>& basis_open,
                       const std::vector<ParameterSpec>& out_specs, size_t n, FitResult* result) {
   const size_t kg = basis_open.size();
@@ -615,7 +651,8 @@ void ReportNormalised(const FitResult& a_fit, const std::vector<double>& a,
   }
   for (size_t j = kg; j < k_all; ++j) G(I(1 + j), I(j)) = 1.0;
   const Eigen::MatrixXd cov = G * cov_a * G.transpose();
-  *result = a_fit;
+  const bool full_rank = a_fit.rank == static_cast<int>(k_all);
+  *result = std::move(a_fit);  // its residuals and point diagnostics (n of each) moved, not copied
   result->params.clear();
   std::vector<double> values = {M};
   for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
@@ -623,7 +660,7 @@ void ReportNormalised(const FitResult& a_fit, const std::vector<double>& a,
   const double dof = static_cast<double>(n) - static_cast<double>(k_all);
   const std::vector<std::string> keep = result->warnings;
   result->warnings.clear();
-  FillParameterTable(out_specs, values, cov, a_fit.rank == static_cast<int>(k_all), dof, result);
+  FillParameterTable(out_specs, values, cov, full_rank, dof, result);
   result->warnings.insert(result->warnings.begin(), keep.begin(), keep.end());
   for (size_t p = 1; p <= k_all; ++p) {
     ParameterEstimate& e = result->params[p];
@@ -664,7 +701,8 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
   FitResult a_fit;
   if (options.fast_path && kf == 0 && kg <= NormalSums::kMaxColumns &&
       options.least_squares.loss == "none") {
-    a_fit = FitStreamed(used, c, g, f, a_specs, options.least_squares, &a);
+    a_fit = FitStreamed(used, c, g, f, a_specs, options.least_squares, options.point_diagnostics,
+                        &a);
   } else {
     a_fit = FitJointScaled(used.Copy(), c, g, f, a_specs, options);
     for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
@@ -678,7 +716,7 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
   }
   for (const ParameterSpec& s : f_specs) out_specs.push_back(s);
   FitResult result;
-  ReportNormalised(a_fit, a, basis_open, out_specs, used.size(), &result);
+  ReportNormalised(std::move(a_fit), a, basis_open, out_specs, used.size(), &result);
   result.warnings.push_back(fmt::format(
       "g normalised: {} is fitted as M_thr * g with g(open) = 1 (the coefficients of g sum "
       "to 1 at {:g} deg), so M_thr is the wide-open choked flow",
@@ -733,6 +771,7 @@ FitResult FitScaledThrottle(const UsedPoints& used, const Constants& c, const Fo
 std::vector<std::string> WhereOfUsed(const UsedPoints& used) {
   const ThrottlePoints& all = used.all();
   std::vector<std::string> where;
+  if (all.line.empty()) return where;  // points made in code
   for (size_t i = 0; i < all.size(); ++i) {
     if (!used.used(i)) continue;
     where.push_back(all.line.empty() ? std::string() : ThrottlePointWhere(all, i));

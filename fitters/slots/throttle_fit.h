@@ -71,6 +71,9 @@ struct ThrottleFitOptions {
   std::string cd_form = "cd.constant";
   std::string area_form = "area.moskwa";
   bool fast_path = true;  // use the direct QR solve when it applies
+  // Per-point diagnostics of the streamed direct solve (a second pass over the points); off
+  // only to time that pass (the bench).
+  bool point_diagnostics = true;
   // Start values in the result's order (M_thr, g's, f's; or C_d's), e.g. a previous fit.
   std::vector<double> start;
   // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is

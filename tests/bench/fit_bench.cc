@@ -50,6 +50,24 @@ void BM_ThrottleFitFast(benchmark::State& state) {
 }
 BENCHMARK(BM_ThrottleFitFast)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
+// The streamed solve's per-point diagnostics (a second pass over the points): arg 2 = 1 with
+// them (the default), 0 without, the baseline in the same process.
+void BM_ThrottleFitFastDiagnostics(benchmark::State& state) {
+  const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
+  ThrottleFitOptions o;
+  o.point_diagnostics = state.range(1) == 1;
+  double m = 0.0;
+  for (auto _ : state) {
+    m = FitThrottle(points, Constants{}, o).params[0].value;
+    benchmark::DoNotOptimize(m);
+  }
+  state.counters["M_thr"] = m;
+}
+BENCHMARK(BM_ThrottleFitFastDiagnostics)
+    ->Args({100000, 1})
+    ->Args({100000, 0})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_ThrottleFitIterative(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;

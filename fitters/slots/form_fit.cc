@@ -430,6 +430,12 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& s
   auto stepped = [](double lo_value, double hi_value, double step) {
     const double lo = std::floor(lo_value / step + 1e-9) * step;
     const double hi = std::max(std::ceil(hi_value / step - 1e-9) * step, lo + step);
+    if ((hi - lo) / step > 60.0) {
+      throw InputError(fmt::format(
+          "engine.json's map_grid: a step of {:g} gives {:.0f} nodes over the data's range: at "
+          "most 61 per axis (the penalised solve is dense in the cells)",
+          step, (hi - lo) / step + 1));
+    }
     std::vector<double> nodes;
     for (double x = lo; x <= hi + 1e-9 * step; x += step) nodes.push_back(x);
     return nodes;

@@ -779,6 +779,14 @@ std::vector<std::string> WhereOfUsed(const UsedPoints& used) {
   return where;
 }
 
+// The fitted rows' locations and the warning naming the flagged ones.
+void NamePoints(const UsedPoints& used, FitResult* result) {
+  if (!result->points.empty()) result->points.where = WhereOfUsed(used);
+  if (const std::string flagged = FlaggedPointsWarning(result->points); !flagged.empty()) {
+    result->warnings.push_back(flagged);
+  }
+}
+
 // Whether a linear g has no fixed part (the polynomials), so its coefficients carry the
 // scale of M_thr; its basis at the open angle in `basis_open`.
 bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_open) {
@@ -844,7 +852,9 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
           "engine.json's throttle section, or fit a G*F form over the position",
           options.cd_form, options.area_form));
     }
-    return FitPhysicalThrottle(used, c, options);
+    FitResult result = FitPhysicalThrottle(used, c, options);
+    NamePoints(used, &result);
+    return result;
   }
   const FormInfo& g =
       options.g_custom ? *options.g_custom : RequireForm(options.g_form, Slot::kThrottleAngle);
@@ -872,10 +882,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
         "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
         "of relative residuals");
   }
-  if (!result.points.empty()) result.points.where = WhereOfUsed(used);
-  if (const std::string flagged = FlaggedPointsWarning(result.points); !flagged.empty()) {
-    result.warnings.push_back(flagged);
-  }
+  NamePoints(used, &result);
   result.slot = "throttle";
   result.form_id = FormParts::Throttle(g.id, f.id).id();
   result.inputs = all_points.inputs;

@@ -1,5 +1,7 @@
 #include "sim/simulator.h"
 
+#include "model/common/error.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -203,6 +205,13 @@ class Run {
 }  // namespace
 
 Trace Simulate(const Mvem& base_model, const Scenario& scenario, const SimulationOptions& options) {
+  if (base_model.load().empty() && scenario.trace_load.empty() && !scenario.speed_held) {
+    throw InputError(fmt::format(
+        "scenario '{}': the parameter set has no load slot (no log fed it), so the speed has "
+        "nothing to balance against: fit a load curve, or replay a run with its measured load "
+        "or on a speed-controlled dyno",
+        scenario.name));
+  }
   // A scenario with its own gains runs on a copy of the model.
   std::unique_ptr<Mvem> tuned;
   if (scenario.has_controller) {

@@ -416,6 +416,19 @@ TEST(ThrottleFit, StreamedDiagnosticsEqualTheIterativeFits) {
     EXPECT_NEAR(a.points.studentized[i], b.points.studentized[i], 1e-5) << i;
   }
   EXPECT_EQ(a.points.flagged, b.points.flagged);
+  // Large enough for two threads, with points left out (above the cut) in the first half
+  // only, so the second thread's rows start past them.
+  ThrottlePoints big = Synthetic(35, 0.01, 15000);
+  ASSERT_GE(big.size(), 50000u);
+  for (size_t i = 0; i < big.size() / 2; i += 7) big.pressure_ratio[i] = 0.995;
+  const FitResult c = FitThrottle(big, Constants{}, direct);
+  const FitResult d = FitThrottle(big, Constants{}, joint);
+  ASSERT_EQ(c.points.leverage.size(), d.points.leverage.size());
+  ASSERT_LT(c.points.leverage.size(), big.size());
+  for (size_t i = 0; i < c.points.leverage.size(); i += 97) {
+    ASSERT_NEAR(c.points.leverage[i], d.points.leverage[i], 1e-8) << i;
+    ASSERT_NEAR(c.points.studentized[i], d.points.studentized[i], 1e-5) << i;
+  }
 }
 
 // g is normalised at the open angle; data that stop at 47 deg (the turbocharged map of

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <set>
 #include <thread>
@@ -479,17 +480,55 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
 
 }  // namespace
 
-StagedDirectory::StagedDirectory(const std::string& target) : target_(target) {
-  if (target_.empty()) throw InputError("--out: give a directory");
+namespace {
+
+// Every report carries this file, so a later run knows the directory it replaces is one.
+constexpr const char* kReportMarker = ".mvemcal-report";
+
+bool IsReport(const fs::path& dir) {
   std::error_code ec;
-  if (fs::exists(target_, ec) && !fs::is_directory(target_, ec)) {
+  if (fs::exists(dir / kReportMarker, ec)) return true;
+  // Reports written before the marker.
+  return fs::exists(dir / "index.html", ec) && fs::exists(dir / "parameters.json", ec) &&
+         fs::exists(dir / "summary.md", ec);
+}
+
+}  // namespace
+
+StagedDirectory::StagedDirectory(const std::string& target) {
+  if (target.empty()) throw InputError("--out: give a directory");
+  std::error_code ec;
+  fs::path t = fs::absolute(target, ec).lexically_normal();
+  if (ec) throw InputError(fmt::format("--out: '{}': {}", target, ec.message()));
+  if (t.filename().empty()) t = t.parent_path();  // a trailing slash
+  shown_ = target;
+  while (shown_.size() > 1 && shown_.back() == '/') shown_.pop_back();
+  if (fs::is_symlink(t, ec)) {
+    throw InputError(fmt::format(
+        "--out: '{}' is a symbolic link: give the directory it points to", target));
+  }
+  if (fs::exists(t, ec) && !fs::is_directory(t, ec)) {
     throw InputError(fmt::format("--out: '{}' is a file, not a directory", target));
   }
-  const fs::path parent = target_.has_parent_path() ? target_.parent_path() : fs::path(".");
-  fs::create_directories(parent);
-  path_ = parent / fmt::format(".{}.partial-{}", target_.filename().string(), ::getpid());
+  // Replacing the working directory or one it lies in would remove it.
+  const fs::path cwd = fs::current_path(ec).lexically_normal();
+  const fs::path inside = cwd.lexically_relative(t);
+  if (!t.has_relative_path() || (!inside.empty() && *inside.begin() != "..")) {
+    throw InputError(fmt::format(
+        "--out: '{}' holds the working directory: give a report directory of its own", target));
+  }
+  if (fs::exists(t, ec) && !fs::is_empty(t, ec) && !IsReport(t)) {
+    throw InputError(fmt::format(
+        "--out: '{}' exists and is not an mvemcal report (it has no {}): give a new or empty "
+        "directory; a report directory is replaced whole",
+        target, kReportMarker));
+  }
+  target_ = t;
+  fs::create_directories(t.parent_path());
+  path_ = t.parent_path() / fmt::format(".{}.partial-{}", t.filename().string(), ::getpid());
   fs::remove_all(path_);
   fs::create_directories(path_);
+  std::ofstream(path_ / kReportMarker) << "written by mvemcal run; replaced whole by the next\n";
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -501,13 +540,19 @@ void StagedDirectory::Commit(std::vector<std::string>* written) {
   const fs::path old = path_.string() + ".old";
   std::error_code ec;
   fs::remove_all(old, ec);
-  if (fs::exists(target_)) fs::rename(target_, old);
-  fs::rename(path_, target_);
+  const bool had = fs::exists(target_);
+  if (had) fs::rename(target_, old);
+  try {
+    fs::rename(path_, target_);
+  } catch (...) {
+    if (had) fs::rename(old, target_, ec);  // the previous report back in place
+    throw;
+  }
   committed_ = true;
   fs::remove_all(old, ec);
-  const std::string from = path_.string(), to = target_.string();
+  const std::string from = path_.string();
   for (std::string& w : *written) {
-    if (w.rfind(from, 0) == 0) w = to + w.substr(from.size());
+    if (w.rfind(from, 0) == 0) w = shown_ + w.substr(from.size());
   }
 }
 
@@ -590,17 +635,18 @@ RunSummary RunPipeline(const RunOptions& o) {
     // WriteComparison would draw them itself).
     if (o.figures && !figures.Run(&figure_error, &drawn)) drawn.clear();
   });
+  // Joined on every path out, a throw included (a joinable thread's destructor terminates).
+  struct Joiner {
+    std::thread& thread;
+    ~Joiner() {
+      if (thread.joinable()) thread.join();
+    }
+  } join_renderer{renderer};
   ValidationOptions vopts;
   vopts.simulation.record = true;
-  ValidationResult v;
-  try {
-    v = Validate(params,
-                 LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{}, d,
-                 vopts);
-  } catch (...) {
-    renderer.join();
-    throw;
-  }
+  const ValidationResult v = Validate(
+      params, LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{}, d,
+      vopts);
   write(out / "table_6_1.csv", Table61Csv(v.table61));
   if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
   for (const ReplayResult& r : v.replays) {

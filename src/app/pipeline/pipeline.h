@@ -46,8 +46,11 @@ RunSummary RunPipeline(const RunOptions& options);
 
 // A report directory written whole or not at all: files go into a hidden sibling of
 // `target` (".NAME.partial-PID"), which Commit moves into place (the previous report is
-// moved aside first and removed after); without Commit the destructor removes it. A target
-// that is a file is an InputError.
+// moved aside first and removed after, or put back if the move fails); without Commit the
+// destructor removes it. An InputError, before anything is written, for a target that is a
+// file, a symbolic link, the working directory or one it lies in, or a non-empty directory
+// that is not a report (reports carry a ".mvemcal-report" file): nothing but a report is
+// ever replaced.
 class StagedDirectory {
  public:
   explicit StagedDirectory(const std::string& target);
@@ -61,6 +64,7 @@ class StagedDirectory {
 
  private:
   std::filesystem::path target_, path_;
+  std::string shown_;  // the target as given, for the paths reported
   bool committed_ = false;
 };
 

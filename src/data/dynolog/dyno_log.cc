@@ -723,6 +723,7 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
   for (const Source& s : h.sources) log.values[s.quantity].reserve(n);
   std::vector<double> row(h.sources.size());
   double previous_time = -std::numeric_limits<double>::infinity();
+  size_t previous_row = 0;
   for (size_t i = 0; i < n; ++i) {
     bool valid = true;
     for (size_t k = 0; k < h.sources.size() && valid; ++k) {
@@ -746,20 +747,24 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
                                      "impossible: expected {}",
                                      c.name, i + 1, s.quantity, v, s.unit->symbol, s.expected));
       }
-      if (s.quantity == "time") {
-        if (!(row[k] > previous_time)) {
-          throw InputError(path, 0, 0,
-                           fmt::format("variable '{}', row {}: time {:g} is not after the "
-                                       "previous row's: a time series must be strictly "
-                                       "increasing",
-                                       c.name, i + 1, v));
-        }
-        previous_time = row[k];
-      }
     }
     if (!valid) {
       ++log.dropped_rows;
       continue;
+    }
+    // Time on the rows kept, as the CSV reader checks it.
+    for (size_t k = 0; k < h.sources.size(); ++k) {
+      if (h.sources[k].quantity != "time") continue;
+      if (!(row[k] > previous_time)) {
+        throw InputError(path, 0, 0,
+                         fmt::format("variable '{}', row {}: time {:g} s is not after the "
+                                     "previous row's ({}): a time series must be strictly "
+                                     "increasing",
+                                     data[static_cast<size_t>(h.sources[k].field)].name, i + 1,
+                                     row[k], previous_row));
+      }
+      previous_time = row[k];
+      previous_row = i + 1;
     }
     for (size_t k = 0; k < h.sources.size(); ++k) log.values[h.sources[k].quantity].push_back(row[k]);
     log.lines.push_back(static_cast<int>(i + 1));

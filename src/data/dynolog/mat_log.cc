@@ -126,13 +126,17 @@ void Collect(const matvar_t* v, const std::string& name, int depth, Collected* o
       }
     }
   } else if (v->class_type == MAT_C_CHAR && v->data != nullptr && v->rank == 2 &&
-             (v->dims[0] == 1 || v->dims[1] == 1) &&
-             (v->data_type == MAT_T_UINT8 || v->data_type == MAT_T_UTF8)) {
+             (v->dims[0] == 1 || v->dims[1] == 1)) {
+    // One- or two-byte characters (MATLAB stores UTF-16; matio converts some files to
+    // bytes); printable ASCII is kept, anything else becomes a space.
     const size_t n = v->dims[0] * v->dims[1];
-    const char* text = static_cast<const char*>(v->data);
+    const bool wide = v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16;
+    if (!wide && v->data_type != MAT_T_UINT8 && v->data_type != MAT_T_UTF8) return;
     std::string line;
     for (size_t i = 0; i < n && i < 4096; ++i) {
-      line += std::isprint(static_cast<unsigned char>(text[i])) ? text[i] : ' ';
+      const unsigned code = wide ? static_cast<const uint16_t*>(v->data)[i]
+                                 : static_cast<const unsigned char*>(v->data)[i];
+      line += code < 128 && std::isprint(static_cast<int>(code)) ? static_cast<char>(code) : ' ';
     }
     out->metadata.push_back(name + ": " + line);
   }
@@ -158,12 +162,24 @@ DynoLog ReadMatLog(const std::string& path, const ReadOptions& options) {
                      "not a MATLAB .mat file (level 5 or 7.3) that can be read: expected one "
                      "numeric vector variable per quantity");
   }
+  // By name from the directory: a variable that cannot be read is named (reading on after a
+  // failed one would end the file there).
   Collected collected;
-  while (true) {
-    const std::unique_ptr<matvar_t, VarFree> v(Mat_VarReadNext(mat.get()));
-    if (v == nullptr) break;
-    if (v->name == nullptr) continue;
-    Collect(v.get(), v->name, 0, &collected);
+  size_t count = 0;
+  char* const* names = Mat_GetDir(mat.get(), &count);
+  if (names == nullptr && count > 0) {
+    throw InputError(path, 0, 0, "the .mat file's variable directory cannot be read");
+  }
+  std::vector<std::string> variables;
+  for (size_t i = 0; i < count; ++i) {
+    if (names[i] != nullptr) variables.emplace_back(names[i]);
+  }
+  for (const std::string& name : variables) {
+    const std::unique_ptr<matvar_t, VarFree> v(Mat_VarRead(mat.get(), name.c_str()));
+    if (v == nullptr) {
+      throw InputError(path, 0, 0, fmt::format("variable '{}' cannot be read", name));
+    }
+    Collect(v.get(), name, 0, &collected);
   }
   // A variable that a quantity is mapped to must be usable; others are ignored, as a CSV's
   // extra columns are.

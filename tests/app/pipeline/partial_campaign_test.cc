@@ -14,6 +14,9 @@
 #include "app/pipeline/pipeline.h"
 #include "common/test_util.h"
 #include "model/common/error.h"
+#include "model/params/parameter_set.h"
+#include "sim/mvem.h"
+#include "sim/simulator.h"
 
 namespace mvemcal {
 namespace {
@@ -78,6 +81,48 @@ TEST(PartialCampaign, AMapWithoutLoadMotoringOrStepsIsFittedAndClosedAndSaysWhat
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1) << table;
   EXPECT_EQ(s.forms.count("load"), 0u);
   ExpectNoStagingLeft(o.out);
+  // Its model has no load: a scenario that would need one is refused, not run into NaN.
+  const Mvem model = Mvem::FromParameterSet(LoadParameterSet(o.out + "/parameters.json"));
+  EXPECT_THROW(Simulate(model, DefaultScenarios().front()), InputError);
+}
+
+// Nothing but a report is ever replaced: a directory of other files, the working directory
+// (or one it lies in) and a symbolic link are refused before anything is written; an old
+// report (marked, or of the files every report has) and an empty directory are replaced, and
+// a trailing slash names the same directory.
+TEST(PartialCampaign, OnlyAReportDirectoryIsReplaced) {
+  const fs::path base = fs::path(::testing::TempDir()) / "staged_targets";
+  fs::remove_all(base);
+  fs::create_directories(base / "project");
+  std::ofstream(base / "project" / "notes.txt") << "mine";
+  EXPECT_THROW(StagedDirectory((base / "project").string()), InputError);
+  EXPECT_EQ(ReadFile((base / "project" / "notes.txt").string()), "mine");
+  EXPECT_THROW(StagedDirectory(fs::current_path().string()), InputError);
+  EXPECT_THROW(StagedDirectory(fs::current_path().parent_path().string()), InputError);
+  EXPECT_THROW(StagedDirectory("."), InputError);
+  fs::create_directory_symlink(base / "project", base / "link");
+  EXPECT_THROW(StagedDirectory((base / "link").string()), InputError);
+  // An old report without the marker, through a trailing slash.
+  fs::create_directories(base / "old");
+  for (const char* f : {"index.html", "parameters.json", "summary.md", "stale.csv"}) {
+    std::ofstream(base / "old" / f) << "old";
+  }
+  {
+    StagedDirectory staged((base / "old").string() + "/");
+    std::ofstream(staged.path() / "index.html") << "new";
+    std::vector<std::string> written = {(staged.path() / "index.html").string()};
+    staged.Commit(&written);
+    EXPECT_EQ(written[0], (base / "old").string() + "/index.html");
+  }
+  EXPECT_EQ(ReadFile((base / "old" / "index.html").string()), "new");
+  EXPECT_FALSE(fs::exists(base / "old" / "stale.csv"));  // replaced whole
+  EXPECT_TRUE(fs::exists(base / "old" / ".mvemcal-report"));
+  {
+    StagedDirectory again((base / "old").string());  // now marked
+    std::vector<std::string> none;
+    again.Commit(&none);
+  }
+  ExpectNoStagingLeft(base / "old");
 }
 
 TEST(PartialCampaign, WithoutAThermalLogItFailsBeforeWritingAndKeepsAnOldReport) {

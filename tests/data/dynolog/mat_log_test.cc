@@ -47,13 +47,13 @@ matvar_t* MakeVar(const Var& v) {
 
 // Writes `vars` as top-level variables and `fields` inside a 1x1 struct `Data`.
 void WriteMat(const std::string& path, const std::vector<Var>& vars, const std::vector<Var>& fields,
-              const std::string& note = "") {
+              const std::string& note = "", matio_compression compression = MAT_COMPRESSION_NONE) {
   std::remove(path.c_str());
   mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
   ASSERT_NE(mat, nullptr);
   for (const Var& v : vars) {
     matvar_t* m = MakeVar(v);
-    Mat_VarWrite(mat, m, MAT_COMPRESSION_NONE);
+    Mat_VarWrite(mat, m, compression);
     Mat_VarFree(m);
   }
   if (!fields.empty()) {
@@ -65,14 +65,14 @@ void WriteMat(const std::string& path, const std::vector<Var>& vars, const std::
     for (size_t k = 0; k < fields.size(); ++k) {
       Mat_VarSetStructFieldByIndex(s, k, 0, MakeVar(fields[k]));
     }
-    Mat_VarWrite(mat, s, MAT_COMPRESSION_NONE);
+    Mat_VarWrite(mat, s, compression);
     Mat_VarFree(s);
   }
   if (!note.empty()) {
     size_t dims[2] = {1, note.size()};
     matvar_t* c = Mat_VarCreate("comment", MAT_C_CHAR, MAT_T_UINT8, 2, dims,
                                 const_cast<char*>(note.data()), 0);
-    Mat_VarWrite(mat, c, MAT_COMPRESSION_NONE);
+    Mat_VarWrite(mat, c, compression);
     Mat_VarFree(c);
   }
   Mat_Close(mat);
@@ -106,6 +106,8 @@ ReadOptions MatOptions(const EngineSpec& engine) {
   return o;
 }
 
+void ExpectError(const std::string& path, const ReadOptions& o, const std::string& part);
+
 TEST(MatLog, ReadsTheSameValuesAsTheCsv) {
   const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
   const auto c = SweepColumns();
@@ -136,6 +138,34 @@ TEST(MatLog, ReadsTheSameValuesAsTheCsv) {
   }
   ASSERT_EQ(mat.metadata.size(), 1u);
   EXPECT_EQ(mat.metadata[0], "comment: test cell 4, sweep");
+  // Compressed, as MATLAB writes by default: the same values and text.
+  const std::string zipped = ::testing::TempDir() + "/mat_log_sweep_z.mat";
+  WriteMat(zipped,
+           {{"EngSpd", c[0]}, {"MAF", c[3]}, {"Baro", c[4]}, {"Tamb", c[5], MAT_C_SINGLE},
+            {"Tman", c[6]}},
+           {{"Thr", c[1], MAT_C_INT32}, {"MAP", c[2]}}, "test cell 4, sweep",
+           MAT_COMPRESSION_ZLIB);
+  const DynoLog z = ReadDynoLog(zipped, MatOptions(engine));
+  ASSERT_EQ(z.rows(), csv.rows());
+  EXPECT_EQ(z.at("manifold_pressure")[17], mat.at("manifold_pressure")[17]);
+  ASSERT_EQ(z.metadata.size(), 1u);
+  EXPECT_EQ(z.metadata[0], "comment: test cell 4, sweep");
+}
+
+// Time is checked on the rows kept: a repeated time on a row dropped for its NaN is no error,
+// and the rows stay numbered as in the file.
+TEST(MatLog, TimeIsCheckedOnTheRowsKept) {
+  const std::string path = ::testing::TempDir() + "/mat_log_time.mat";
+  WriteMat(path, {{"t", {0.0, 1.0, 1.0, 2.0}}, {"N", {1000, 1000, NAN, 1000}}}, {});
+  ReadOptions o;
+  o.column_map = {{"time", {"t", "s"}}, {"engine_speed", {"N", "rpm"}}};
+  o.drop_invalid = true;
+  const DynoLog log = ReadDynoLog(path, o);
+  EXPECT_EQ(log.rows(), 3u);
+  EXPECT_EQ(log.dropped_rows, 1u);
+  EXPECT_EQ(log.lines, (std::vector<int>{1, 2, 4}));
+  WriteMat(path, {{"t", {0.0, 1.0, 1.0}}, {"N", {1000, 1000, 1000}}}, {});
+  ExpectError(path, o, "variable 't', row 3: time 1 s is not after the previous row's (2)");
 }
 
 void ExpectError(const std::string& path, const ReadOptions& o, const std::string& part) {

@@ -91,9 +91,9 @@ double TruthModel::InletPressure(double throttle_angle, double speed) const {
 
 double TruthModel::InletTemperature(double throttle_angle, double speed) const {
   if (boost_pa <= 0.0) return engine.ambient_temperature;
-  return engine.ambient_temperature + intercooler_k_per_bar *
-                                          (InletPressure(throttle_angle, speed) -
-                                           engine.ambient_pressure) * 1e-5;
+  return engine.ambient_temperature +
+         intercooler_k_per_bar * (InletPressure(throttle_angle, speed) - engine.ambient_pressure) *
+             1e-5;
 }
 
 double TruthModel::ExhaustPressure(double speed, double manifold_pressure) const {
@@ -153,8 +153,8 @@ TruthModel::Steady TruthModel::SteadyAtLoad(double w, double load) const {
   };
   double lo = engine.throttle.closed_angle, hi = engine.throttle.open_angle, pm = 0.0, spark = 0.0;
   if (!(net(lo, &pm, &spark) < 0.0 && net(hi, &pm, &spark) > 0.0)) {
-    throw std::invalid_argument(fmt::format(
-        "the truth engine cannot carry {:g} W at {:g} rpm", load, w / kRpm));
+    throw std::invalid_argument(
+        fmt::format("the truth engine cannot carry {:g} W at {:g} rpm", load, w / kRpm));
   }
   for (int i = 0; i < 100; ++i) {
     const double mid = 0.5 * (lo + hi);
@@ -313,9 +313,9 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
       s.torque = brake / speed + noise.torque * rng->Normal();
       s.fuel = fired ? truth.FuelFlow(speed, pm, c.lambda) * (1.0 + 0.005 * rng->Normal()) : 0.0;
-      const double load = road_load ? truth.RoadLoad(speed) +
-                                          c.extra_load_torque * speed + c.extra_load_power
-                                    : brake;
+      const double load =
+          road_load ? truth.RoadLoad(speed) + c.extra_load_torque * speed + c.extra_load_power
+                    : brake;
       s.load_power = load * (1.0 + 0.005 * rng->Normal());
       s.inlet_pressure = truth.InletPressure(throttle, speed);
       s.inlet_temperature = truth.InletTemperature(throttle, speed);
@@ -356,8 +356,7 @@ std::vector<Sample> Simulate(const TruthModel& truth, double duration, double ra
     if (road_load) {
       const double spark = spark_of(c, speed, pm);
       const double brake = truth.BrakePower(speed, pm, c.lambda, spark, fired);
-      const double load = truth.RoadLoad(speed) + c.extra_load_torque * speed +
-                          c.extra_load_power;
+      const double load = truth.RoadLoad(speed) + c.extra_load_torque * speed + c.extra_load_power;
       speed += dt * (brake - load) / (truth.inertia * speed);  // 4.76
       if (controller != nullptr) commanded = controller->Step(c.speed, speed, dt);
     } else {
@@ -413,8 +412,8 @@ double RoadLoadSpeed(const TruthModel& truth, double angle) {
   for (int i = 0; i < 100; ++i) {
     const double mid = 0.5 * (lo + hi);
     const double p = truth.SteadyManifoldPressure(angle, mid);
-    const double net = truth.BrakePower(mid, p, 1.0, truth.MbtAdvance(mid, p), true) -
-                       truth.RoadLoad(mid);
+    const double net =
+        truth.BrakePower(mid, p, 1.0, truth.MbtAdvance(mid, p), true) - truth.RoadLoad(mid);
     (net > 0 ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
@@ -423,6 +422,15 @@ double RoadLoadSpeed(const TruthModel& truth, double angle) {
 double Position(const EngineSpec& e, double angle) {
   return (angle - e.throttle.closed_angle) / (e.throttle.open_angle - e.throttle.closed_angle);
 }
+
+// The throttle angle at a position (a fraction of the travel): Position's inverse.
+double AngleAt(const EngineSpec& e, double position) {
+  return e.throttle.closed_angle + position * (e.throttle.open_angle - e.throttle.closed_angle);
+}
+
+// The generator line of the turbocharged campaign's logs.
+constexpr const char* kBoostedGenerator =
+    "generator: mvemcal generate-dataset --engine boosted (truth in truth.json)";
 
 }  // namespace
 
@@ -689,7 +697,8 @@ void WriteLoadSteps(const TruthModel& truth, Random& rng, const Writer& write) {
   }
 }
 
-std::vector<std::string> WriteValidationRuns(const TruthModel& truth, Random& rng, const Writer& write) {
+std::vector<std::string> WriteValidationRuns(const TruthModel& truth, Random& rng,
+                                             const Writer& write) {
   // 7. Validation runs, 10 Hz: the thesis' chapter-6 scenario driven on the truth engine by
   // the cell's own speed controller on a road-load dyno (p6 n^3): 2000 rpm, a setpoint step
   // at 60 s to 3000 / 3500 / 4000 / 5000 rpm, +5 kW of load at 100 s, 120 s; the sensors and
@@ -731,10 +740,9 @@ void WriteDriveCycle(const TruthModel& truth, Random& rng, const Writer& write,
     struct Knot {
       double t, rpm;
     };
-    static const Knot knots[] = {{0, 2000},   {10, 2000},  {20, 3200},  {35, 3200},
-                                 {45, 4200},  {60, 4200},  {70, 2500},  {85, 2500},
-                                 {100, 4800}, {115, 4800}, {125, 3000}, {140, 3000},
-                                 {150, 2200}, {160, 2200}};
+    static const Knot knots[] = {{0, 2000},   {10, 2000},  {20, 3200},  {35, 3200},  {45, 4200},
+                                 {60, 4200},  {70, 2500},  {85, 2500},  {100, 4800}, {115, 4800},
+                                 {125, 3000}, {140, 3000}, {150, 2200}, {160, 2200}};
     auto setpoint = [](double t) {
       size_t k = 1;
       while (k + 1 < std::size(knots) && knots[k].t < t) ++k;
@@ -952,14 +960,14 @@ double InjectionTime(const EngineSpec& e, double fuel, double w) {
 // (data rows 40 and 101).
 std::string BoostedMap(const TruthModel& truth, Random& rng) {
   const EngineSpec& e = truth.engine;
-  std::string text = Header(
-      {"synthetic steady map of a turbocharged engine, points averaged by the test cell",
-       "generator: mvemcal generate-dataset --engine boosted (truth in truth.json)"},
-      "engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],air_mass_flow[kg/h],"
-      "ambient_pressure[kPa],ambient_temperature[degC],intake_air_temperature[degC],"
-      "throttle_inlet_pressure[kPa],throttle_inlet_temperature[degC],exhaust_pressure[kPa],"
-      "exhaust_temperature[degC],manifold_temperature[degC],lambda[-],spark_advance[deg],"
-      "brake_torque[N*m],injection_time[ms]");
+  std::string text =
+      Header({"synthetic steady map of a turbocharged engine, points averaged by the test cell",
+              kBoostedGenerator},
+             "engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],air_mass_flow[kg/h],"
+             "ambient_pressure[kPa],ambient_temperature[degC],intake_air_temperature[degC],"
+             "throttle_inlet_pressure[kPa],throttle_inlet_temperature[degC],exhaust_pressure[kPa],"
+             "exhaust_temperature[degC],manifold_temperature[degC],lambda[-],spark_advance[deg],"
+             "brake_torque[N*m],injection_time[ms]");
   struct Point {
     double rpm, position, lambda, spark_offset;
   };
@@ -981,8 +989,7 @@ std::string BoostedMap(const TruthModel& truth, Random& rng) {
   for (size_t row = 0; row < points.size(); ++row) {
     const Point& p = points[row];
     const double w = p.rpm * kRpm + 2.0 * kRpm * rng.Normal();
-    const double angle =
-        e.throttle.closed_angle + p.position * (e.throttle.open_angle - e.throttle.closed_angle);
+    const double angle = AngleAt(e, p.position);
     const double pm = truth.SteadyManifoldPressure(angle, w);
     const double p_in = truth.InletPressure(angle, w);
     const double t_in = truth.InletTemperature(angle, w);
@@ -998,13 +1005,12 @@ std::string BoostedMap(const TruthModel& truth, Random& rng) {
         w / kRpm, 100.0 * p.position + 0.05 * rng.Normal(), (pm + 100.0 * rng.Normal()) * 1e-3,
         flow * 3600.0, (e.ambient_pressure + 50.0 * rng.Normal()) * 1e-3,
         e.ambient_temperature + 0.1 * rng.Normal() - 273.15,
-        e.ambient_temperature + 0.2 * rng.Normal() - 273.15,
-        (p_in + 100.0 * rng.Normal()) * 1e-3, t_in + 0.2 * rng.Normal() - 273.15,
+        e.ambient_temperature + 0.2 * rng.Normal() - 273.15, (p_in + 100.0 * rng.Normal()) * 1e-3,
+        t_in + 0.2 * rng.Normal() - 273.15,
         (truth.ExhaustPressure(w, pm) + 300.0 * rng.Normal()) * 1e-3,
         exhaust_t + 2.0 * rng.Normal() - 273.15,
-        truth.manifold_temperature + 0.2 * rng.Normal() - 273.15,
-        p.lambda + 0.002 * rng.Normal(), spark / kDeg + 0.1 * rng.Normal(),
-        torque + 0.2 * rng.Normal(),
+        truth.manifold_temperature + 0.2 * rng.Normal() - 273.15, p.lambda + 0.002 * rng.Normal(),
+        spark / kDeg + 0.1 * rng.Normal(), torque + 0.2 * rng.Normal(),
         InjectionTime(e, fuel * (1.0 + 0.002 * rng.Normal()), w) * 1e3);
   }
   return text;
@@ -1014,19 +1020,17 @@ std::string BoostedMap(const TruthModel& truth, Random& rng) {
 std::string BoostedMotoring(const TruthModel& truth, Random& rng) {
   const EngineSpec& e = truth.engine;
   std::string text = Header(
-      {"mode: motoring (fuel cut); steady points averaged by the test cell",
-       "generator: mvemcal generate-dataset --engine boosted (truth in truth.json)"},
+      {"mode: motoring (fuel cut); steady points averaged by the test cell", kBoostedGenerator},
       "engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],air_mass_flow[kg/h],"
       "exhaust_pressure[kPa],brake_torque[N*m],injection_time[ms]");
   for (int rpm = 1000; rpm <= 6000; rpm += 500) {
     for (double u : {0.05, 0.20, 0.45}) {
       const double w = rpm * kRpm + 2.0 * kRpm * rng.Normal();
-      const double angle =
-          e.throttle.closed_angle + u * (e.throttle.open_angle - e.throttle.closed_angle);
+      const double angle = AngleAt(e, u);
       const double pm = truth.SteadyManifoldPressure(angle, w);
       const double torque = truth.BrakePower(w, pm, 1.0, 0.0, false) / w;
-      text += fmt::format("{:.1f},{:.2f},{:.3f},{:.3f},{:.2f},{:.2f},0\n", w / kRpm,
-                          100.0 * u, (pm + 100.0 * rng.Normal()) * 1e-3,
+      text += fmt::format("{:.1f},{:.2f},{:.3f},{:.3f},{:.2f},{:.2f},0\n", w / kRpm, 100.0 * u,
+                          (pm + 100.0 * rng.Normal()) * 1e-3,
                           truth.ThrottleFlow(angle, pm) * (1.0 + 0.003 * rng.Normal()) * 3600.0,
                           (truth.ExhaustPressure(w, pm) + 300.0 * rng.Normal()) * 1e-3,
                           torque + 0.2 * rng.Normal());
@@ -1038,21 +1042,19 @@ std::string BoostedMotoring(const TruthModel& truth, Random& rng) {
 // 3. The road-load curve: where the speed settles against p6 n^3 at 10 positions.
 std::string BoostedLoadCurve(const TruthModel& truth, Random& rng) {
   const EngineSpec& e = truth.engine;
-  std::string text = Header(
-      {"synthetic road-load curve: dyno absorbing p6 n^3, steady points",
-       "generator: mvemcal generate-dataset --engine boosted (truth in truth.json)"},
-      "engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],brake_torque[N*m],"
-      "load_power[kW]");
+  std::string text =
+      Header({"synthetic road-load curve: dyno absorbing p6 n^3, steady points", kBoostedGenerator},
+             "engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],brake_torque[N*m],"
+             "load_power[kW]");
   for (double u : {0.06, 0.09, 0.12, 0.16, 0.21, 0.27, 0.35, 0.45, 0.60, 0.80}) {
-    const double angle =
-        e.throttle.closed_angle + u * (e.throttle.open_angle - e.throttle.closed_angle);
+    const double angle = AngleAt(e, u);
     const double w = RoadLoadSpeed(truth, angle);
     const double p = truth.SteadyManifoldPressure(angle, w);
     const double power = truth.RoadLoad(w);
-    text += fmt::format("{:.1f},{:.2f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
-                        100.0 * u, (p + 100.0 * rng.Normal()) * 1e-3,
-                        power / w + 0.2 * rng.Normal(),
-                        power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
+    text +=
+        fmt::format("{:.1f},{:.2f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
+                    100.0 * u, (p + 100.0 * rng.Normal()) * 1e-3, power / w + 0.2 * rng.Normal(),
+                    power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
   }
   return text;
 }
@@ -1073,7 +1075,7 @@ std::string BoostedTransients(const TruthModel& truth, Random& rng) {
   auto profile = [&](double t) {
     Command c;
     c.speed = (2000.0 + 1000.0 * std::min(2.0, std::floor(t / 30.0))) * kRpm;
-    c.throttle = e.throttle.closed_angle + position(t) * (e.throttle.open_angle - e.throttle.closed_angle);
+    c.throttle = AngleAt(e, position(t));
     return c;
   };
   const std::vector<Sample> samples =
@@ -1082,7 +1084,7 @@ std::string BoostedTransients(const TruthModel& truth, Random& rng) {
       {"synthetic throttle transients of the turbocharged engine on a speed-controlled dyno: "
        "2000, 3000 and 4000 rpm held 30 s each, the throttle stepping 15-35-70-100-25-55 % "
        "every 5 s, into boost and out; 100 Hz",
-       "replay: dyno", "generator: mvemcal generate-dataset --engine boosted (truth in truth.json)"},
+       "replay: dyno", kBoostedGenerator},
       "time[s],engine_speed[rpm],throttle_position[%],manifold_pressure[kPa],air_mass_flow[g/s],"
       "throttle_inlet_pressure[kPa],throttle_inlet_temperature[K],exhaust_pressure[kPa],"
       "manifold_temperature[K],lambda[-],spark_advance[deg],brake_torque[N*m],"

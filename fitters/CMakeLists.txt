@@ -9,6 +9,7 @@ add_library(mvemcal_estimation
   core/penalised.cc
   custom/custom_fit.cc
   slots/throttle_fit.cc
+  slots/pressure_cut.cc
   slots/form_fit.cc
   slots/fit_all.cc
   select/compare.cc

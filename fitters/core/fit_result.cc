@@ -93,6 +93,7 @@ nlohmann::json ToJson(const FitResult& r) {
   j["converged"] = r.converged;
   j["solver_summary"] = r.solver_summary;
   j["warnings"] = r.warnings;
+  if (!r.notes.empty()) j["notes"] = r.notes;
   if (!r.points.empty()) {
     // The flagged rows (0-based, of the fitted observations) with their diagnostics.
     nlohmann::json flagged = nlohmann::json::array();
@@ -200,6 +201,7 @@ std::string Report(const FitResult& r) {
   }
   out += fmt::format("  {}: {}\n", r.converged ? "converged" : "NOT converged", r.solver_summary);
   for (const std::string& w : r.warnings) out += "  warning: " + w + "\n";
+  for (const std::string& n : r.notes) out += "  note: " + n + "\n";
   return out;
 }
 

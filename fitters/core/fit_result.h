@@ -90,6 +90,8 @@ struct FitResult {
   int iterations = 0;  // solver iterations of the kept solve (0: a direct solve)
   std::string solver_summary;
   std::vector<std::string> warnings;
+  // What was chosen from the data and how (the throttle's pressure-ratio cut), not a problem.
+  std::vector<std::string> notes;
   std::vector<InputFile> inputs;
   std::string version;
   std::string command_line;

@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "data/dynolog/log_uses.h"
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
+#include "fitters/slots/pressure_cut.h"
 #include "model/common/error.h"
 #include "model/expression/expression_form.h"
 #include "model/forms/form_parts.h"
@@ -172,6 +174,33 @@ void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
   if (choice.slot == "pumping") selection->pumping_form = PartOf(id, 1);
 }
 
+// The picked throttle candidate refitted as `mvemcal fit throttle --form ID` fits it: at the
+// pressure-ratio cut chosen for it (pressure_cut.h; the comparison ranks every candidate at
+// one cut). Returns the cut (the comparison's when the pick is a user expression).
+double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec& engine,
+                             SlotChoice* choice) {
+  CandidateScore& picked = choice->result.ranked[static_cast<size_t>(choice->pick)];
+  ThrottleFitOptions o;
+  const double compared = o.max_pressure_ratio.value_or(CutChoiceOptions{}.fallback);
+  if (picked.id.find("expr{") != std::string::npos) return compared;
+  const FormParts parts = FormParts::Parse(picked.id);
+  o.physical = parts.ids.at(0).rfind("cd.", 0) == 0;
+  (o.physical ? o.cd_form : o.g_form) = parts.ids.at(0);
+  (o.physical ? o.area_form : o.f_form) = parts.ids.at(1);
+  const ThrottlePoints points =
+      ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+  const Constants c = engine.FormConstants();
+  const PressureRatioCut cut = ChoosePressureRatioCut(points, c, o);
+  o.max_pressure_ratio = cut.chosen;
+  FitResult refit = FitThrottle(points, c, o);
+  if (!refit.converged) return compared;  // the comparison's fit stands
+  refit.notes.insert(refit.notes.begin(), cut.Describe());
+  choice->why += fmt::format("; fitted at Pm/P0 <= {:g}, the cut chosen for it ({} at {:g})",
+                             cut.chosen, picked.id, compared);
+  picked.fit = std::move(refit);
+  return cut.chosen;
+}
+
 }  // namespace
 
 ParameterSet Calibration::ToParameterSet(const EngineSpec& engine,
@@ -215,6 +244,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     cal.fits[slot] = std::move(fit);
   };
   double step = 0.0;
+  std::optional<double> throttle_cut;
   for (const char* slot : kComparedSlots) {
     progress(0.9 * step++ / 7.0, std::string("compare ") + slot);
     const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
@@ -228,9 +258,10 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     }
     SlotChoice choice;
     choice.slot = slot;
+    ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
+    if (std::string(slot) == "pressure") throttle.max_pressure_ratio = throttle_cut;
     try {
-      choice.result =
-          Compare(ProblemFromLogs(slot, logs, d.engine, selection, ThrottleFitOptions{}), copts);
+      choice.result = Compare(ProblemFromLogs(slot, logs, d.engine, selection, throttle), copts);
     } catch (const InputError& e) {
       cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
       continue;
@@ -239,6 +270,9 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
       ChooseByUser(it->second, &choice);
     } else {
       ChooseCandidate(&choice);
+    }
+    if (std::string(slot) == "throttle" && choice.picked() != nullptr) {
+      throttle_cut = RefitThrottleAtItsCut(logs, d.engine, &choice);
     }
     if (choice.picked() != nullptr && !choice.validated) {
       cal.warnings.push_back(

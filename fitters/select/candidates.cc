@@ -8,6 +8,7 @@
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
+#include "fitters/slots/pressure_cut.h"
 #include "model/common/error.h"
 #include "model/expression/expression.h"
 #include "model/expression/expression_form.h"
@@ -143,16 +144,18 @@ Candidate ThrottleCandidate(const std::shared_ptr<const ThrottleData>& data,
 std::shared_ptr<const ThrottleData> UsablePoints(const ThrottlePoints& points, const Constants& c,
                                                  const ThrottleFitOptions& base,
                                                  ComparisonProblem* problem) {
+  // One cut for every candidate (the same points); `mvemcal fit` chooses each form's own.
+  const double cut = base.max_pressure_ratio.value_or(CutChoiceOptions{}.fallback);
   std::vector<size_t> rows;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (points.pressure_ratio[i] <= base.max_pressure_ratio) rows.push_back(i);
+    if (points.pressure_ratio[i] <= cut) rows.push_back(i);
   }
   auto data = std::make_shared<ThrottleData>(ThrottleData{SubsetOf(points, rows), c});
   if (rows.size() < points.size()) {
     problem->notes.push_back(fmt::format(
         "{} of {} points with Pm/P0 > {:g} left out of every candidate: there the flow is set "
         "by the engine, not the throttle",
-        points.size() - rows.size(), points.size(), base.max_pressure_ratio));
+        points.size() - rows.size(), points.size(), cut));
   }
   problem->response = "air mass flow [kg/s]";
   problem->axis = "throttle angle [deg]";

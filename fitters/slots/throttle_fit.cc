@@ -10,6 +10,7 @@
 #include <functional>
 #include <thread>
 
+#include "fitters/slots/pressure_cut.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
 #include "model/forms/pressure_ratio.h"
@@ -222,14 +223,16 @@ void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0,
 // The points a fit uses (Pm/P0 at or below the cut) and their weights, over all the points.
 class UsedPoints {
  public:
+  // The options' cut is resolved (FitThrottle).
   UsedPoints(const ThrottlePoints& all, const ThrottleFitOptions& options)
-      : all_(all), options_(options) {
-    for (double pr : all.pressure_ratio) dropped_ += pr > options.max_pressure_ratio ? 1 : 0;
+      : all_(all), options_(options), cut_(options.max_pressure_ratio.value()) {
+    for (double pr : all.pressure_ratio) dropped_ += pr > cut_ ? 1 : 0;
   }
   const ThrottlePoints& all() const { return all_; }
   size_t dropped() const { return dropped_; }
   size_t size() const { return all_.size() - dropped_; }
-  bool used(size_t i) const { return all_.pressure_ratio[i] <= options_.max_pressure_ratio; }
+  bool used(size_t i) const { return all_.pressure_ratio[i] <= cut_; }
+  double cut() const { return cut_; }
   double weight(size_t i) const {
     if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : all_.weight[i];
     const double m = std::max(std::abs(all_.flow[i]), 1e-6);
@@ -264,6 +267,7 @@ class UsedPoints {
  private:
   const ThrottlePoints& all_;
   const ThrottleFitOptions& options_;
+  double cut_;
   size_t dropped_ = 0;
 };
 
@@ -296,8 +300,7 @@ FitResult FitPhysicalThrottle(const UsedPoints& used, const Constants& c,
   FitResult result = FitLeastSquares(model, specs, options.least_squares);
   if (used.dropped() > 0) {
     result.warnings.push_back(fmt::format("left out {} of {} points with Pm/P0 > {:g}",
-                                          used.dropped(), used.all().size(),
-                                          options.max_pressure_ratio));
+                                          used.dropped(), used.all().size(), used.cut()));
   }
   result.slot = "throttle";
   result.form_id = FormParts::Throttle(cd.id, area.id).id();
@@ -842,8 +845,10 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
   return points;
 }
 
-FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
-                      const ThrottleFitOptions& options) {
+namespace {
+
+FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
+                           const ThrottleFitOptions& options) {
   const UsedPoints used(all_points, options);
   if (options.physical) {
     if (!(c.throttle_bore > 0.0)) {
@@ -875,7 +880,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     result.warnings.push_back(fmt::format(
         "left out {} of {} points with Pm/P0 > {:g}: there the flow is set by the engine and "
         "the pressure function is too steep for the throttle to be identified",
-        used.dropped(), all_points.size(), options.max_pressure_ratio));
+        used.dropped(), all_points.size(), used.cut()));
   }
   if (options.relative_errors) {
     result.warnings.push_back(
@@ -886,6 +891,22 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   result.slot = "throttle";
   result.form_id = FormParts::Throttle(g.id, f.id).id();
   result.inputs = all_points.inputs;
+  return result;
+}
+
+}  // namespace
+
+FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
+                      const ThrottleFitOptions& given) {
+  ThrottleFitOptions options = given;
+  std::string cut_note;
+  if (!options.max_pressure_ratio) {
+    const PressureRatioCut cut = ChoosePressureRatioCut(all_points, c, options);
+    options.max_pressure_ratio = cut.chosen;
+    cut_note = cut.Describe();
+  }
+  FitResult result = FitThrottleAtCut(all_points, c, options);
+  if (!cut_note.empty()) result.notes.insert(result.notes.begin(), cut_note);
   return result;
 }
 

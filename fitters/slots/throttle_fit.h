@@ -23,6 +23,7 @@
 // the cost. Both are checked against path 4 in throttle_fit_test.cc.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -78,8 +79,10 @@ struct ThrottleFitOptions {
   std::vector<double> start;
   // Points nearer Pm = P0 than this carry almost no information on the throttle: the flow is
   // set by the engine and f is so steep there that 0.1 kPa of pressure noise moves the
-  // prediction by tens of percent. They are left out (and counted in a warning).
-  double max_pressure_ratio = 0.98;
+  // prediction by tens of percent. They are left out (and counted in a warning). Empty: the
+  // cut is chosen from the points by cross-validation (fitters/slots/pressure_cut.h) and the
+  // choice is a note of the fit.
+  std::optional<double> max_pressure_ratio;
   // Sensor errors on flow are relative (about 1 %): weight each point by 1 / flow^2.
   bool relative_errors = true;
   LeastSquaresOptions least_squares;

@@ -55,6 +55,7 @@ BENCHMARK(BM_ThrottleFitFast)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmar
 void BM_ThrottleFitFastDiagnostics(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;
+  o.max_pressure_ratio = 0.98;  // fixed: the fit alone, not the cut's choice
   o.point_diagnostics = state.range(1) == 1;
   double m = 0.0;
   for (auto _ : state) {
@@ -71,6 +72,7 @@ BENCHMARK(BM_ThrottleFitFastDiagnostics)
 void BM_ThrottleFitIterative(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;
+  o.max_pressure_ratio = 0.98;  // fixed: the fit alone, not the cut's choice
   o.fast_path = false;
   double m = 0.0;
   for (auto _ : state) {
@@ -91,6 +93,7 @@ BENCHMARK(BM_ThrottleFitIterative)
 void BM_ThrottleFitSeparable(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;
+  o.max_pressure_ratio = 0.98;  // fixed: the fit alone, not the cut's choice
   o.f_form = "f.cho_hedrick";
   o.fast_path = state.range(1) == 1;
   double m = 0.0;

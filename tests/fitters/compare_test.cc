@@ -342,10 +342,11 @@ TEST(Compare, FoldFitsAreTheFitOfFitThrottle) {
   selection.forms = {"g.cos3*f.hendricks", "g.poly3*f.hendricks", "g.cos3*f.crossley_cook"};
   const ComparisonProblem problem = ThrottleComparison(points, c, selection, {});
   ASSERT_EQ(problem.candidates.size(), 3u);
-  // The comparison's rows: the points `fit throttle` keeps (Pm/P0 <= 0.98).
+  // The comparison's rows: Pm/P0 <= 0.98 (a comparison's default cut).
+  const double cut = 0.98;
   std::vector<size_t> kept;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (points.pressure_ratio[i] <= ThrottleFitOptions{}.max_pressure_ratio) kept.push_back(i);
+    if (points.pressure_ratio[i] <= cut) kept.push_back(i);
   }
   const ThrottlePoints used = SubsetOf(points, kept);
   ASSERT_EQ(problem.observed.size(), used.size());
@@ -368,6 +369,7 @@ TEST(Compare, FoldFitsAreTheFitOfFitThrottle) {
       }
       const FitResult in_compare = cand.fit(rows, &quick);
       ThrottleFitOptions o;
+      o.max_pressure_ratio = 1.0;  // the rows are cut already
       o.g_form = cand.id.substr(0, cand.id.find('*'));
       o.f_form = cand.id.substr(cand.id.find('*') + 1);
       const FitResult direct = FitThrottle(SubsetOf(used, rows), c, o);

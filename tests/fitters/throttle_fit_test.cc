@@ -107,9 +107,11 @@ TEST(ThrottleFit, FastPathLeavesOutTheWideOpenPointsInEveryBlock) {
     kept.flow.push_back(all.flow[i]);
   }
   ASSERT_EQ(all.size(), 60000u);
-  const FitResult a = FitThrottle(all, Constants{}, {});
-  const FitResult b = FitThrottle(kept, Constants{}, {});
-  ThrottleFitOptions slow;
+  ThrottleFitOptions at98;  // the cut is given: its choice is pressure_cut_test's
+  at98.max_pressure_ratio = 0.98;
+  const FitResult a = FitThrottle(all, Constants{}, at98);
+  const FitResult b = FitThrottle(kept, Constants{}, at98);
+  ThrottleFitOptions slow = at98;
   slow.fast_path = false;
   const FitResult c = FitThrottle(all, Constants{}, slow);
   EXPECT_EQ(a.stats.n, kept.size());
@@ -130,6 +132,7 @@ TEST(ThrottleFit, VariableProjectionEqualsTheJointFit) {
     const ThrottlePoints points = Synthetic(35, 0.01, 84, form, params);
     ThrottleFitOptions o;
     o.f_form = form;
+    o.max_pressure_ratio = 0.98;  // one cut for both paths: its choice is pressure_cut_test's
     ThrottleFitOptions joint = o;
     joint.fast_path = false;
     const FitResult a = FitThrottle(points, Constants{}, o);
@@ -387,6 +390,7 @@ TEST(ThrottleFit, OutlierDiagnosticsFlagThePlantedPointAndLittleElse) {
   ThrottleFitOptions chosen;
   chosen.g_form = "g.poly3";  // the run's choice
   chosen.f_form = "f.hendricks";
+  chosen.max_pressure_ratio = 0.98;  // the planted points are fitted (the chosen cut may not)
   const FitResult fit = FitThrottle(sweep, engine.FormConstants(), chosen);
   ASSERT_FALSE(fit.points.empty());
   std::string warning;
@@ -498,6 +502,7 @@ TEST(ThrottleFit, PositionWithoutGeometryFitsTheSameFlowsAsTheAngle) {
   ThrottleFitOptions o;
   o.g_form = "g.poly3";
   o.f_form = "f.hendricks";
+  o.max_pressure_ratio = 0.98;  // one cut for both
   const FitResult a = FitThrottle(angle_points, with.FormConstants(), o);
   const FitResult p = FitThrottle(position_points, without.FormConstants(), o);
   EXPECT_NEAR(p.stats.rss, a.stats.rss, 1e-6 * a.stats.rss);

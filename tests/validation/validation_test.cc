@@ -35,6 +35,11 @@ struct Bundled {
     ThrottleFitOptions o;
     o.g_form = "g.poly3";
     o.f_form = "f.hendricks";
+    // At 0.98, not the cut chosen for this form (0.95): there the widest fitted angle is 45
+    // deg, M_thr is g's extrapolation to its 90 deg normalisation, and M_thr * g is so
+    // nonlinear in the coefficients that the delta method's throttle angle deviation is 40 %
+    // below the Monte Carlo's. These tests are of the propagation, on a near-linear fit.
+    o.max_pressure_ratio = 0.98;
     set.slots["throttle"] = ToSlotParameters(
         FitThrottle(ThrottlePointsFromLogs({dataset.LogsFor("throttle").front()},
                                            e.ambient_pressure, e.ambient_temperature, {}),

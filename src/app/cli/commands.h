@@ -3,6 +3,7 @@
 // sets a callback; errors are thrown (InputError -> exit 2) and mapped in RunMvemcal.
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 
 namespace mvemcal {
@@ -17,6 +18,9 @@ void RegisterCompareCommand(CLI::App& app);
 void RegisterSimulateCommand(CLI::App& app);
 void RegisterValidateCommand(CLI::App& app);
 void RegisterRunCommand(CLI::App& app);
+
+// --max-pressure-ratio: "auto" (empty: chosen from the data) or a number in (0, 1].
+std::optional<double> PressureRatioCutOption(const std::string& text);
 
 struct ValidationResult;
 // The validation tables as one Markdown page, and all of them written into a directory.

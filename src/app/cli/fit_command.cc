@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -98,7 +99,7 @@ struct FitThrottleOptions {
   std::string form = "g.cos3*f.crossley_cook";
   bool no_normalise = false;
   bool drop_invalid = false;
-  double max_pressure_ratio = 0.98;
+  std::string max_pressure_ratio = "auto";
   std::string loss = "none";
   double loss_scale = 0.02;
   ExcludeOptions exclude;
@@ -138,7 +139,8 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
                 "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
   cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
-                  "Leave out points with Pm/P0 above this")
+                  "Leave out points with Pm/P0 above this; auto: the cut chosen by "
+                  "cross-validation")
       ->capture_default_str();
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
@@ -191,7 +193,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
             fmt::format("--expr: write \"g = ...\" or \"f = ...\", got '{}'", parsed.target()));
       }
     }
-    options.max_pressure_ratio = o->max_pressure_ratio;
+    options.max_pressure_ratio = PressureRatioCutOption(o->max_pressure_ratio);
     options.least_squares.loss = o->loss;
     options.least_squares.loss_scale = o->loss_scale;
     std::vector<std::string> where(points.size());
@@ -508,6 +510,17 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
 }
 
 }  // namespace
+
+std::optional<double> PressureRatioCutOption(const std::string& text) {
+  if (text == "auto") return std::nullopt;
+  char* end = nullptr;
+  const double cut = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !(cut > 0.0 && cut <= 1.0)) {
+    throw InputError(fmt::format(
+        "--max-pressure-ratio: expected auto or a number in (0, 1], got '{}'", text));
+  }
+  return cut;
+}
 
 void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");

@@ -162,7 +162,8 @@ TEST(FitCli, ExcludeEqualsDeletingTheRowsAndIsRecorded) {
       if (n != 207) out << line << '\n';  // data row 204, a planted +8 % outlier
     }
   }
-  const std::string base = "fit throttle --form g.poly3*f.hendricks --engine " + dataset +
+  // One given cut: the exclusions are the subject (the choice of the cut is pressure_cut_test's).
+  const std::string base = "fit throttle --form g.poly3*f.hendricks --max-pressure-ratio 0.98 --engine " + dataset +
                            "/engine.json --data ";
   const std::string a = ::testing::TempDir() + "/fit_cli_excluded.json";
   const std::string b = ::testing::TempDir() + "/fit_cli_trimmed.json";

@@ -23,6 +23,7 @@
 #include "fitters/core/folds.h"
 #include "fitters/select/candidates.h"
 #include "fitters/slots/form_fit.h"
+#include "fitters/slots/pressure_cut.h"
 #include "fitters/slots/throttle_fit.h"
 #include "model/forms/form_parts.h"
 #include "model/params/parameter_set.h"
@@ -143,16 +144,26 @@ TEST(BoostedEngine, CrossValidatedAirFlowMeetsTheAccuracyGoal) {
   const FormParts parts = FormParts::Parse(Fitted().at("throttle").form_id);
   o.g_form = parts.ids[0];
   o.f_form = parts.ids[1];
+  // Fitted at the cut the fit chooses, scored at every held-out point up to Pm/P_in 0.98
+  // whatever the cut (a lower cut is not let off the points it leaves out).
+  const double cut = ChoosePressureRatioCut(all, e.FormConstants(), o).chosen;
+  o.max_pressure_ratio = 1.0;
   std::vector<size_t> rows;
   for (size_t i = 0; i < all.size(); ++i) {
-    if (all.pressure_ratio[i] <= o.max_pressure_ratio) rows.push_back(i);
+    if (all.pressure_ratio[i] <= 0.98) rows.push_back(i);
   }
   const ThrottlePoints points = SubsetOf(all, rows);
   const std::vector<int> fold = FoldAssignment(points.size(), 5, 1);
   std::vector<double> throttle_errors;
   for (int k = 0; k < 5; ++k) {
     std::vector<size_t> train, test;
-    for (size_t i = 0; i < points.size(); ++i) (fold[i] == k ? test : train).push_back(i);
+    for (size_t i = 0; i < points.size(); ++i) {
+      if (fold[i] == k) {
+        test.push_back(i);
+      } else if (points.pressure_ratio[i] <= cut) {
+        train.push_back(i);
+      }
+    }
     const FitResult f = FitThrottle(SubsetOf(points, train), e.FormConstants(), o);
     std::vector<double> values;
     for (const ParameterEstimate& p : f.params) values.push_back(p.value);
@@ -191,6 +202,7 @@ TEST(BoostedEngine, CrossValidatedAirFlowMeetsTheAccuracyGoal) {
   }
   EXPECT_LE(Quantile(ve_errors, 0.5), 2.0);
   EXPECT_LE(Quantile(ve_errors, 0.95), 5.0);
+  std::printf("Pm/P_in cut %.2f\n", cut);
   std::printf("CV relative flow error: throttle median %.2f / p95 %.2f %%, VE %.2f / %.2f %%\n",
               Quantile(throttle_errors, 0.5), Quantile(throttle_errors, 0.95),
               Quantile(ve_errors, 0.5), Quantile(ve_errors, 0.95));

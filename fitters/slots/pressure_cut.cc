@@ -1,0 +1,165 @@
+#include "fitters/slots/pressure_cut.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fitters/core/folds.h"
+#include "model/common/error.h"
+#include "model/forms/form_parts.h"
+
+namespace mvemcal {
+namespace {
+
+// The steady Pm/P0 at each point's angle where the fitted throttle's flow meets an engine
+// that draws the measured flow at the measured pressure and scales with Pm (speed density):
+// the root of M_thr g f(p) = flow p / (Pm/P0) in (0, 1), by bisection (the left side falls
+// from the choked flow to 0 at p = 1, the right rises from 0; a model flow <= 0 gives 0).
+std::vector<double> SteadyPressureRatio(ThrottlePoints at, const Constants& c,
+                                        const ThrottleFitOptions& options,
+                                        const std::vector<double>& values) {
+  const std::vector<double> measured = at.pressure_ratio;
+  std::vector<double> lo(at.size(), 0.0), hi(at.size(), 1.0);
+  for (int iteration = 0; iteration < 40; ++iteration) {  // 2^-40: far below any sensor
+    for (size_t j = 0; j < at.size(); ++j) at.pressure_ratio[j] = 0.5 * (lo[j] + hi[j]);
+    const std::vector<double> model = PredictThrottle(at, c, options, values);
+    for (size_t j = 0; j < at.size(); ++j) {
+      const double p = at.pressure_ratio[j];
+      if (model[j] > at.flow[j] * p / measured[j]) {
+        lo[j] = p;
+      } else {
+        hi[j] = p;
+      }
+    }
+  }
+  for (size_t j = 0; j < at.size(); ++j) at.pressure_ratio[j] = 0.5 * (lo[j] + hi[j]);
+  return at.pressure_ratio;
+}
+
+}  // namespace
+
+std::string PressureRatioCut::Describe() const {
+  if (scores.empty()) {
+    return fmt::format(
+        "Pm/P0 cut {:g}: too few points to choose one by cross-validation (fewer than 10 "
+        "points at or below {:g})",
+        chosen, scored_below);
+  }
+  std::string table;
+  for (const CutScore& s : scores) {
+    table += fmt::format("{}{:g}: {:.2f} %", table.empty() ? "" : ", ", s.cut, 100.0 * s.cv_rms);
+  }
+  return fmt::format(
+      "Pm/P0 cut {:g}, chosen by {}-fold cross-validation of {}: the largest cut whose "
+      "held-out squared errors of the steady Pm/P0 (against an engine drawing the measured "
+      "flow, scaling with Pm) exceed the best cut's by less than one standard error of their "
+      "paired difference or {:g} % of the best's mean, on the {} held-out points at or below "
+      "{:g} (RMS in % of P0: {})",
+      chosen, folds, form, 100.0 * tolerance, scored, scored_below, table);
+}
+
+PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Constants& c,
+                                        const ThrottleFitOptions& fit,
+                                        const CutChoiceOptions& options) {
+  PressureRatioCut out;
+  out.form = fit.physical   ? FormParts::Throttle(fit.cd_form, fit.area_form).id()
+             : fit.g_custom ? fit.g_custom->id
+                            : fit.g_form;
+  if (!fit.physical) {
+    out.form = FormParts::Throttle(out.form, fit.f_custom ? fit.f_custom->id : fit.f_form).id();
+  }
+  out.chosen = options.fallback;
+  out.folds = options.folds;
+  out.tolerance = options.tolerance;
+  std::vector<double> cuts = options.cuts;
+  std::sort(cuts.begin(), cuts.end());
+  if (cuts.empty()) return out;
+  out.scored_below = cuts.back();
+
+  // The points any cut fits, subsampled (fold 0 of a seeded assignment) when there are many.
+  std::vector<size_t> rows;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points.pressure_ratio[i] <= cuts.back()) rows.push_back(i);
+  }
+  if (rows.size() > options.max_points) {
+    const int parts = static_cast<int>((rows.size() + options.max_points - 1) / options.max_points);
+    const std::vector<int> part = FoldAssignment(rows.size(), parts, options.seed);
+    std::vector<size_t> kept;
+    for (size_t r = 0; r < rows.size(); ++r) {
+      if (part[r] == 0) kept.push_back(rows[r]);
+    }
+    rows = std::move(kept);
+  }
+  const std::vector<int> fold = FoldAssignment(rows.size(), options.folds, options.seed);
+  const size_t scored = rows.size();
+  if (scored < options.min_scored) return out;
+  out.scored = scored;
+
+  ThrottleFitOptions reference = fit;
+  reference.max_pressure_ratio = 1.0;  // the training points are cut already
+  reference.point_diagnostics = false;
+  // Every cut's squared relative errors at the scored points, in one order (fold by fold).
+  std::vector<std::vector<double>> squared;
+  for (double cut : cuts) {
+    CutScore score;
+    score.cut = cut;
+    score.fitted = static_cast<size_t>(std::count_if(
+        rows.begin(), rows.end(), [&](size_t i) { return points.pressure_ratio[i] <= cut; }));
+    std::vector<double> e2;
+    try {
+      for (int k = 0; k < options.folds; ++k) {
+        std::vector<size_t> train, test;
+        for (size_t r = 0; r < rows.size(); ++r) {
+          const double pr = points.pressure_ratio[rows[r]];
+          if (fold[r] != k && pr <= cut) train.push_back(rows[r]);
+          if (fold[r] == k) test.push_back(rows[r]);
+        }
+        const FitResult fold_fit = FitThrottle(SubsetOf(points, train), c, reference);
+        if (!fold_fit.converged) break;
+        std::vector<double> values;
+        for (const ParameterEstimate& p : fold_fit.params) values.push_back(p.value);
+        const std::vector<double> predicted =
+            SteadyPressureRatio(SubsetOf(points, test), c, reference, values);
+        for (size_t j = 0; j < test.size(); ++j) {
+          const double e = predicted[j] - points.pressure_ratio[test[j]];
+          e2.push_back(e * e);
+        }
+      }
+    } catch (const InputError&) {
+      continue;  // too few points at this cut in some fold
+    }
+    if (e2.size() != scored) continue;  // a fold fit did not converge
+    double sum = 0.0;
+    for (double v : e2) sum += v;
+    score.cv_rms = std::sqrt(sum / static_cast<double>(scored));
+    out.scores.push_back(score);
+    squared.push_back(std::move(e2));
+  }
+  if (out.scores.empty()) return out;
+  size_t best = 0;
+  for (size_t s = 1; s < out.scores.size(); ++s) {
+    if (out.scores[s].cv_rms < out.scores[best].cv_rms) best = s;
+  }
+  // The paired difference of each cut's squared errors from the best's, point by point: its
+  // mean and that mean's standard error.
+  const double n = static_cast<double>(scored);
+  for (size_t s = 0; s < out.scores.size(); ++s) {
+    double mean = 0.0, var = 0.0;
+    for (size_t j = 0; j < scored; ++j) mean += (squared[s][j] - squared[best][j]) / n;
+    for (size_t j = 0; j < scored; ++j) {
+      const double d = squared[s][j] - squared[best][j] - mean;
+      var += d * d / (n - 1.0);
+    }
+    out.scores[s].excess = mean;
+    out.scores[s].std_error = std::sqrt(var / n);
+    const double best_mse = out.scores[best].cv_rms * out.scores[best].cv_rms;
+    if (mean <= std::max(out.scores[s].std_error, options.tolerance * best_mse)) {
+      out.chosen = out.scores[s].cut;  // sorted: the largest
+    }
+  }
+  return out;
+}
+
+}  // namespace mvemcal

@@ -10,6 +10,7 @@ add_library(mvemcal_estimation
   custom/custom_fit.cc
   slots/throttle_fit.cc
   slots/pressure_cut.cc
+  slots/map_spacing.cc
   slots/form_fit.cc
   slots/fit_all.cc
   select/compare.cc

@@ -8,6 +8,7 @@
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
+#include "fitters/slots/map_spacing.h"
 #include "fitters/slots/pressure_cut.h"
 #include "model/common/error.h"
 #include "model/expression/expression.h"
@@ -388,7 +389,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
     // A map's folds and the fit on all rows share one grid: the envelope of all the points.
     if (std::any_of(shape.parts.begin(), shape.parts.end(),
                     [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
-      r.map_grid = MapGridOf(points, engine.map_grid);
+      r.map_grid = ChooseMapGrid(points, engine, r).grid;
     }
     // Fold and interior fits are the fit on all rows, on their rows: the same start (one at
     // the full fit's optimum would leak the held-out rows into the fit through the flat

@@ -8,6 +8,7 @@
 
 #include "data/dynolog/log_uses.h"
 #include "fitters/core/penalised.h"
+#include "fitters/slots/map_spacing.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
 #include "model/forms/registry.h"
@@ -75,8 +76,8 @@ class SumOfForms : public RowModel {
 double Need(const OperatingPoint& p, const std::string& q, const std::string& slot) {
   const auto it = p.mean.find(q);
   if (it == p.mean.end()) {
-    throw InputError(
-        p.file, 0, 0, fmt::format("the {} fit needs {}, which this log lacks", slot, q));
+    throw InputError(p.file, 0, 0,
+                     fmt::format("the {} fit needs {}, which this log lacks", slot, q));
   }
   return it->second;
 }
@@ -104,12 +105,11 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
                                        [&](const Signal& o) { return o.name == s.name; });
         if (!takes) without += (without.empty() ? "" : ", ") + other->id;
       }
-      throw InputError(p.file, 0, 0,
-                       fmt::format("the {} fit of {} needs {}, which this log lacks{}", slot,
-                                   f.id, s.name,
-                                   without.empty() ? std::string()
-                                                   : "; forms that take no " + s.name + ": " +
-                                                         without));
+      throw InputError(
+          p.file, 0, 0,
+          fmt::format(
+              "the {} fit of {} needs {}, which this log lacks{}", slot, f.id, s.name,
+              without.empty() ? std::string() : "; forms that take no " + s.name + ": " + without));
     }
   }
   return x;
@@ -253,8 +253,9 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   std::string form_id;
   // A user form or a registered one; a map on the request's grid or the points' (kept alive
   // by the problem; the registry's grid without either).
-  auto Chosen = [&problem, &request, &points, &engine](const std::shared_ptr<const FormInfo>& custom,
-                                              const std::string& id, Slot slot) -> const FormInfo& {
+  auto Chosen = [&problem, &request, &points, &engine](
+                    const std::shared_ptr<const FormInfo>& custom, const std::string& id,
+                    Slot slot) -> const FormInfo& {
     const FormInfo& f = custom ? *custom : RequireForm(id, slot);
     if (f.slot != slot) {
       throw InputError(
@@ -262,9 +263,8 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     }
     if (custom) problem.owners.push_back(custom);
     if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
-    problem.owners.push_back(
-        MapFormOnGrid(f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid)
-                                                  : request.map_grid));
+    problem.owners.push_back(MapFormOnGrid(
+        f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid) : request.map_grid));
     return *problem.owners.back();
   };
   if (request.slot == "ve") {
@@ -350,8 +350,10 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   return problem;
 }
 
-FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
-                  const SlotFitRequest& request) {
+namespace {
+
+FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                        const SlotFitRequest& request) {
   const SlotProblem problem = BuildSlotProblem(points, engine, request);
   const bool has_map = std::any_of(problem.parts.begin(), problem.parts.end(),
                                    [](const SlotProblem::Part& p) { return p.form->is_map(); });
@@ -396,6 +398,24 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
     }
   }
   return result;
+}
+
+}  // namespace
+
+FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                  const SlotFitRequest& request) {
+  if (!request.map_grid.empty() || points.empty()) return FitSlotOnGrid(points, engine, request);
+  const SlotProblem shape = BuildSlotProblem({}, engine, request);
+  if (std::none_of(shape.parts.begin(), shape.parts.end(),
+                   [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
+    return FitSlotOnGrid(points, engine, request);
+  }
+  const MapSpacingChoice choice = ChooseMapGrid(points, engine, request);
+  SlotFitRequest on_grid = request;
+  on_grid.map_grid = choice.grid;
+  FitResult fit = FitSlotOnGrid(points, engine, on_grid);
+  if (!choice.scores.empty()) fit.notes.insert(fit.notes.begin(), choice.Describe());
+  return fit;
 }
 
 MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& spacing) {

@@ -42,7 +42,9 @@ struct SlotFitRequest {
   // (relative to trace(X'WX) / trace(D'D)); negative: one weight per axis, chosen by REML
   // (fitters/core/penalised.h) ...
   double smoothness = -1.0;
-  // ... on these nodes; empty: MapGridOf the points fitted. A comparison gives every fold
+  // ... on these nodes; empty: the grid ChooseMapGrid chooses over the points fitted
+  // (fitters/slots/map_spacing.h: engine.json's step, else by cross-validation, and a note of
+  // it in the fit's notes). A comparison gives every fold
   // the grid of all its points, so the folds fit the cells the fit on all rows fits.
   MapGrid map_grid;
 

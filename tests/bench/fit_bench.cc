@@ -8,11 +8,11 @@
 #include <random>
 
 #include "data/dynolog/dyno_log.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "model/engine/engine_spec.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {
@@ -50,12 +50,15 @@ void BM_ThrottleFitFast(benchmark::State& state) {
 }
 BENCHMARK(BM_ThrottleFitFast)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
 
-// The streamed solve's per-point diagnostics (a second pass over the points): arg 2 = 1 with
-// them (the default), 0 without, the baseline in the same process.
+// The per-point diagnostics (leverage, studentized residuals, Cook's distance; a second
+// pass over the points in the streamed solve): arg 2 = 1 with them (the default), 0 without,
+// the baseline in the same process. Arg 3 = 1: the default fit, the cut chosen by
+// cross-validation (whose fold fits carry no diagnostics); 0: at a given cut, the streamed
+// solve alone.
 void BM_ThrottleFitFastDiagnostics(benchmark::State& state) {
   const ThrottlePoints points = Points(static_cast<size_t>(state.range(0)));
   ThrottleFitOptions o;
-  o.max_pressure_ratio = 0.98;  // fixed: the fit alone, not the cut's choice
+  if (state.range(2) == 0) o.max_pressure_ratio = 0.98;
   o.point_diagnostics = state.range(1) == 1;
   double m = 0.0;
   for (auto _ : state) {
@@ -65,8 +68,10 @@ void BM_ThrottleFitFastDiagnostics(benchmark::State& state) {
   state.counters["M_thr"] = m;
 }
 BENCHMARK(BM_ThrottleFitFastDiagnostics)
-    ->Args({100000, 1})
-    ->Args({100000, 0})
+    ->Args({100000, 1, 1})
+    ->Args({100000, 0, 1})
+    ->Args({100000, 1, 0})
+    ->Args({100000, 0, 0})
     ->Unit(benchmark::kMillisecond);
 
 void BM_ThrottleFitIterative(benchmark::State& state) {

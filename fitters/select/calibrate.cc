@@ -190,13 +190,25 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec&
   const ThrottlePoints points =
       ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
   const Constants c = engine.FormConstants();
-  const PressureRatioCut cut = ChoosePressureRatioCut(points, c, o);
-  o.max_pressure_ratio = cut.chosen;
-  FitResult refit = FitThrottle(points, c, o);
-  if (!refit.converged) return compared;  // the comparison's fit stands
+  PressureRatioCut cut;
+  FitResult refit;
+  try {
+    cut = ChoosePressureRatioCut(points, c, o);
+    o.max_pressure_ratio = cut.chosen;
+    refit = FitThrottle(points, c, o);
+  } catch (const InputError&) {
+    return compared;  // the comparison's fit stands
+  }
+  // The comparison's fit stands unless the refit converged with a positive scale (its
+  // ranking scores, checks and predictions are of the comparison's cut).
+  if (!refit.converged || refit.params.empty() || !(refit.params[0].value > 0.0)) {
+    return compared;
+  }
   refit.notes.insert(refit.notes.begin(), cut.Describe());
-  choice->why += fmt::format("; fitted at Pm/P0 <= {:g}, the cut chosen for it ({} at {:g})",
-                             cut.chosen, picked.id, compared);
+  choice->why += fmt::format(
+      "; fitted at Pm/P0 <= {:g}, the cut chosen for it (ranked, with the other candidates, at "
+      "{:g})",
+      cut.chosen, compared);
   picked.fit = std::move(refit);
   return cut.chosen;
 }

@@ -39,6 +39,12 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
   const double default_step = out.grid.pressure[1] - out.grid.pressure[0];
   const SlotProblem all = BuildSlotProblem(points, engine, request);
   out.form = all.form_id;
+  // A smoothed map (FitSlot's penalised path: every part linear, no robust loss) is a linear
+  // smoother; any other fit is cross-validated by folds.
+  const bool smoothed =
+      request.least_squares.loss == "none" &&
+      std::all_of(all.parts.begin(), all.parts.end(),
+                  [](const SlotProblem::Part& p) { return p.form->linear_in_params; });
   const std::vector<int> fold = FoldAssignment(points.size(), options.folds, options.seed);
   std::vector<std::vector<double>> squared;
   std::vector<MapGrid> grids;
@@ -65,7 +71,7 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
       // are e_i / (1 - h_i) from the one fit, with the penalised hat matrix's h_i (the PRESS
       // residuals of the fit's own diagnostics).
       const FitResult whole = FitSlot(points, engine, r);
-      if (whole.points.leverage.size() == points.size() &&
+      if (smoothed && whole.points.leverage.size() == points.size() &&
           whole.residuals.size() == points.size()) {
         for (size_t i = 0; i < points.size(); ++i) {
           const double e =
@@ -87,6 +93,10 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
             }
           }
           const FitResult fit = FitSlot(train, engine, r);
+          if (!fit.converged) {
+            ok = false;
+            break;
+          }
           std::vector<double> values;
           for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
           const std::vector<double> predicted = PredictSlot(test, engine, r, values);

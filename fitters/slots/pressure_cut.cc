@@ -42,10 +42,15 @@ std::vector<double> SteadyPressureRatio(ThrottlePoints at, const Constants& c,
 
 std::string PressureRatioCut::Describe() const {
   if (scores.empty()) {
-    return fmt::format(
-        "Pm/P0 cut {:g}: too few points to choose one by cross-validation (fewer than 10 "
-        "points at or below {:g})",
-        chosen, scored_below);
+    return scored == 0
+               ? fmt::format(
+                     "Pm/P0 cut {:g}: too few points at or below {:g} to choose one by "
+                     "cross-validation",
+                     chosen, scored_below)
+               : fmt::format(
+                     "Pm/P0 cut {:g}: no candidate cut could be cross-validated (a fold fit "
+                     "failed or did not converge at every cut)",
+                     chosen);
   }
   std::string table;
   for (const CutScore& s : scores) {

@@ -37,7 +37,7 @@ struct CutChoiceOptions {
   int folds = 5;
   unsigned long seed = 1;
   size_t max_points = 5000;
-  // Below this many scored points (or points to fit) no cut is chosen: the fallback is kept.
+  // Below this many points at or below the largest cut no cut is chosen: the fallback is kept.
   size_t min_scored = 10;
   double fallback = 0.98;
   // An excess below this fraction of the best cut's mean squared error is negligible (2.5 %

@@ -42,7 +42,8 @@ add_library(mvemcal_validation validation/validation.cc)
 target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE mvemcal_warnings)
 
 # report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.
-add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc)
+add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc
+  report/report_text.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
                                      PRIVATE mvemcal_warnings)
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -57,6 +58,25 @@ std::string InlineSvg(const std::string& path, const std::string& caption) {
 }
 
 std::string HtmlPage(const std::string& title, const std::string& body) {
+  // The contents: every <h2>, given an id.
+  std::string sections, contents;
+  size_t from = 0, n = 0;
+  for (size_t at; (at = body.find("<h2>", from)) != std::string::npos;) {
+    const size_t end = body.find("</h2>", at);
+    if (end == std::string::npos) break;
+    const std::string id = fmt::format("s{}", ++n);
+    sections += body.substr(from, at - from) + "<h2 id=\"" + id + "\">";
+    contents +=
+        fmt::format("<li><a href=\"#{}\">{}</a></li>", id, body.substr(at + 4, end - at - 4));
+    from = at + 4;
+  }
+  sections += body.substr(from);
+  if (!contents.empty()) {
+    // After the title, where there is one.
+    const size_t title_end = sections.find("</h1>");
+    const size_t at = title_end == std::string::npos ? 0 : title_end + 5;
+    sections.insert(at, "\n<nav class=\"toc\"><b>Contents</b><ol>" + contents + "</ol></nav>\n");
+  }
   return fmt::format(
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{}</title>\n"
       "<style>\nbody{{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;"
@@ -64,45 +84,87 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
       "font-size:0.85em}}\nth,td{{border:1px solid #ccc;padding:0.2em 0.5em}}\nth{{background:"
       "#eef}}\ntd.n{{text-align:right;font-variant-numeric:tabular-nums}}\nfigure{{margin:1em 0}}"
       "\nfigure svg{{max-width:100%;height:auto}}\nfigcaption{{font-size:0.85em;color:#555}}\n"
-      ".note{{color:#777}}\n.warn{{color:#a40}}\n.verdict{{border:1px solid #ccc;padding:0 1em;margin:1em 0}}\n</style></head><body>\n{}\n</body></html>\n",
-      HtmlEscape(title), body);
+      ".toc ol{{columns:2;margin:0.3em "
+      "0}}\n.note{{color:#777}}\n.warn{{color:#a40}}\n.verdict{{border:1px solid #ccc;padding:0 "
+      "1em;margin:1em 0}}\n</style></head><body>\n{}\n</body></html>\n",
+      HtmlEscape(title), sections);
 }
+
+namespace {
+
+std::vector<std::string> SplitCsvLine(const std::string& l) {
+  std::vector<std::string> f;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < l.size(); ++i) {
+    const char c = l[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < l.size() && l[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      f.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  f.push_back(cur);
+  return f;
+}
+
+}  // namespace
 
 std::string CsvToHtmlTable(const std::string& csv, size_t max_rows) {
   std::istringstream in(csv);
   std::string line;
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::string cur;
-    bool quoted = false;
-    for (size_t i = 0; i < l.size(); ++i) {
-      const char c = l[i];
-      if (quoted) {
-        if (c == '"' && i + 1 < l.size() && l[i + 1] == '"') {
-          cur += '"';
-          ++i;
-        } else if (c == '"') {
-          quoted = false;
-        } else {
-          cur += c;
-        }
-      } else if (c == '"') {
-        quoted = true;
-      } else if (c == ',') {
-        f.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
+  if (std::getline(in, line)) header = SplitCsvLine(line);
+  while (std::getline(in, line) && rows.size() < max_rows) rows.push_back(SplitCsvLine(line));
+  return HtmlTable(header, rows, false);
+}
+
+std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std::string>& columns,
+                                  size_t max_rows, int significant) {
+  std::istringstream in(csv);
+  std::string line;
+  if (!std::getline(in, line)) return "";
+  const std::vector<std::string> header = SplitCsvLine(line);
+  std::vector<size_t> index;
+  std::vector<std::string> shown;
+  for (const std::string& c : columns) {
+    for (size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == c) {
+        index.push_back(i);
+        shown.push_back(c);
       }
     }
-    f.push_back(cur);
-    return f;
-  };
-  if (std::getline(in, line)) header = split(line);
-  while (std::getline(in, line) && rows.size() < max_rows) rows.push_back(split(line));
-  return HtmlTable(header, rows, false);
+  }
+  std::string out = "<table><thead><tr>";
+  for (const std::string& h : shown) out += "<th>" + HtmlEscape(h) + "</th>";
+  out += "</tr></thead><tbody>\n";
+  for (size_t r = 0; r < max_rows && std::getline(in, line); ++r) {
+    const std::vector<std::string> fields = SplitCsvLine(line);
+    out += "<tr>";
+    for (size_t i : index) {
+      const std::string cell = i < fields.size() ? fields[i] : "";
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      const bool number = !cell.empty() && end != nullptr && *end == '\0';
+      out += number ? "<td class=\"n\">" + fmt::format("{:.{}g}", v, significant) + "</td>"
+                    : "<td>" + HtmlEscape(cell) + "</td>";
+    }
+    out += "</tr>\n";
+  }
+  return out + "</tbody></table>\n";
 }
 
 }  // namespace mvemcal

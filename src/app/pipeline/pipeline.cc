@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -26,6 +28,7 @@
 #include "report/compare_report.h"
 #include "report/gnuplot.h"
 #include "report/html.h"
+#include "report/report_text.h"
 
 namespace mvemcal {
 namespace {
@@ -44,6 +47,54 @@ std::string FitCsv(const FitResult& f) {
                        p.at_bound ? "yes" : "no");
   }
   return out;
+}
+
+// The fitted parameters as the page shows them: each value to its standard error's precision
+// (two significant digits of the error), the interval at the same place; fit_<slot>.csv keeps
+// every digit.
+std::string FitHtmlTable(const FitResult& f) {
+  std::vector<std::vector<std::string>> rows;
+  for (const ParameterEstimate& p : f.params) {
+    const Rounded r = RoundToError(p.value, p.std_error);
+    const std::string ci =
+        std::isfinite(p.ci_low) && std::isfinite(p.ci_high)
+            ? fmt::format("[{}, {}]", RoundLike(p.ci_low, p.std_error),
+                          RoundLike(p.ci_high, p.std_error))
+            : "";
+    std::string note = p.fixed ? "fixed" : "";
+    if (p.at_bound) note += note.empty() ? "at a bound" : ", at a bound";
+    rows.push_back({p.name, r.value, r.error, ci, p.unit, note});
+  }
+  return HtmlTable({"parameter", "value", "std error", "95 % interval", "unit", ""}, rows);
+}
+
+// What each figure shows, for its caption.
+std::string CaptionOf(const std::string& figure) {
+  static const std::map<std::string, std::string> kCaptions = {
+      {"speed", "Engine speed"},
+      {"fig_6_1_throttle_angle", "Figure 6.1: throttle angle"},
+      {"fig_6_2_throttle_flow", "Figure 6.2: throttle air mass flow"},
+      {"fig_6_3_manifold_pressure", "Figure 6.3: manifold pressure"},
+      {"fig_6_4_eta_v", "Figure 6.4: volumetric efficiency"},
+      {"fig_6_5_eta_i", "Figure 6.5: thermal efficiency"},
+      {"fig_6_6_brake_power", "Figure 6.6: brake (net) power"}};
+  const auto it = kCaptions.find(figure);
+  if (it == kCaptions.end()) return figure;
+  return it->second +
+         " over time in the chapter-6 scenarios: the fitted model (solid) against the "
+         "lookup-table model (dashed) and the measured runs (points), one colour per case.";
+}
+
+std::string CompareCaption(const std::string& slot, const std::string& figure) {
+  if (figure == "fit") {
+    return slot + ": the measured points and the best-ranked candidates' fits through them.";
+  }
+  if (figure == "residuals") {
+    return slot + ": the best-ranked candidates' residuals at the measured points.";
+  }
+  if (figure == "g_forms") return slot + ": the candidate throttle angle functions g(phi).";
+  if (figure == "f_forms") return slot + ": the candidate pressure-ratio functions f(Pm/P0).";
+  return slot + ": " + figure;
 }
 
 // The time-series figures of the seed's 6.1-6.6: fitted model (solid) against the
@@ -335,7 +386,7 @@ void AddHeadAndChoices(const Dataset& d, const RunOptions& o, const Calibration&
   for (const std::string& line : TrustStatement(cal, v)) {
     const bool bad = line.find("NOT VALIDATED") != std::string::npos ||
                      line.find("NO FORM") != std::string::npos;
-    html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", HtmlEscape(line));
+    html += fmt::format("<li{}>{}</li>\n", bad ? " class=\"warn\"" : "", MarkdownInline(line));
     md += "- " + line + "\n";
   }
   for (const std::string& line : skipped) {
@@ -378,8 +429,11 @@ void AddDynamicsLogsAndWarnings(const Calibration& cal,
       const FitResult& f = cal.fits.at(slot);
       const ParameterEstimate& p = f.params.front();
       const std::string ci = fmt::format("[{}, {}]", Num(p.ci_low), Num(p.ci_high));
-      rows.push_back(
-          {f.slot, p.name, Num(p.value), Num(p.std_error), ci, p.unit, f.solver_summary});
+      const Rounded shown = RoundToError(p.value, p.std_error);
+      rows.push_back({f.slot, p.name, shown.value, shown.error,
+                      fmt::format("[{}, {}]", RoundLike(p.ci_low, p.std_error),
+                                  RoundLike(p.ci_high, p.std_error)),
+                      p.unit, f.solver_summary});
       md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
                         Num(p.std_error), ci, p.unit, f.solver_summary);
     }
@@ -414,8 +468,12 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
       "experimental) / simulation * 100 (eq 6.5); +/- is the 95 % interval from the "
       "parameter covariance. eta_i is not measured on a dyno. The lookup-table model (every "
       "slot a table smoothed from the measured points) is a second reference, a model, with "
-      "its own error against the measured run.</p>\n" +
-      CsvToHtmlTable(Table61Csv(v.table61));
+      "its own error against the measured run. Every column (time, the experimental source, "
+      "the lookup-table model's value) is in <a href=\"table_6_1.csv\">table_6_1.csv</a>.</p>\n" +
+      CsvColumnsToHtmlTable(Table61Csv(v.table61),
+                            {"quantity", "unit", "scenario", "phase", "simulation",
+                             "simulation_u95", "experimental", "error_pct", "error_pct_u95",
+                             "u95_note", "lookup_error_pct"});
   if (!v.transient.empty()) {
     html +=
         "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
@@ -423,13 +481,16 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
         "by its scenario (speed setpoint steps and the load step on the fitted load model); "
         "a run that names no scenario (a drive cycle) by its own logged speed setpoint and "
         "measured dyno load, the model's controller finding the throttle.</p>\n" +
-        CsvToHtmlTable(TransientCsv(v.transient));
+        CsvColumnsToHtmlTable(TransientCsv(v.transient), {"scenario", "quantity", "unit",
+                                                          "samples", "rms", "max_abs", "rms_pct"});
     md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
   }
   html +=
       "<h2>Closure against the measurements</h2>\n<p>The fitted model's steady state at "
       "each measured throttle angle and speed.</p>\n" +
-      CsvToHtmlTable(ClosureCsv(v.closure));
+      CsvColumnsToHtmlTable(ClosureCsv(v.closure),
+                            {"quantity", "region", "points", "median_abs_error_pct",
+                             "p95_abs_error_pct", "worst_error_pct", "median_u95_pct", "u95_note"});
   md += "\n## Table 6.1\n\n" + Table61Markdown(v.table61) + "\n## Closure\n\n" +
         ClosureMarkdown(v.closure);
   // Figures.
@@ -437,12 +498,13 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
   for (const char* f :
        {"speed", "fig_6_1_throttle_angle", "fig_6_2_throttle_flow", "fig_6_3_manifold_pressure",
         "fig_6_4_eta_v", "fig_6_5_eta_i", "fig_6_6_brake_power"}) {
-    html += InlineSvg((out / "figures" / (std::string(f) + ".svg")).string(), f);
+    html += InlineSvg((out / "figures" / (std::string(f) + ".svg")).string(), CaptionOf(f));
   }
   if (!replay_figures.empty()) {
     html += "<h2>Replayed runs: measured against the fitted model</h2>\n";
     for (const std::string& f : replay_figures) {
-      html += InlineSvg((out / "figures" / (f + ".svg")).string(), f);
+      html += InlineSvg((out / "figures" / (f + ".svg")).string(),
+                        f + ": the measured run (points) against the fitted model replaying it.");
     }
   }
   html += "<h2>Fitted maps</h2>\n" +
@@ -459,18 +521,25 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
   html += "<h2>Slots</h2>\n";
   for (const SlotChoice& r : cal.slots) {
     html +=
-        fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), HtmlEscape(Verdict(r.result)));
+        fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), MarkdownInline(Verdict(r.result)));
     md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
     if (r.picked() != nullptr) {
       html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
                           HtmlEscape(r.picked()->id)) +
-              CsvToHtmlTable(FitCsv(r.picked()->fit));
+              FitHtmlTable(r.picked()->fit);
     }
-    html += "<p>Ranking:</p>\n" + CsvToHtmlTable(RankingCsv(r.result), 40);
+    html += fmt::format(
+                "<p>Ranking (the key columns; every column is in <a "
+                "href=\"compare/{0}/compare.csv\">compare/{0}/compare.csv</a>):</p>\n",
+                HtmlEscape(r.slot)) +
+            CsvColumnsToHtmlTable(RankingCsv(r.result),
+                                  {"rank", "candidate", "status", "k", "cv_rmse", "rmse",
+                                   "rel_median_pct", "rel_p95_pct", "delta_aicc", "plausibility"},
+                                  40);
     const fs::path cdir = out / "compare" / r.slot;
     for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
       if (fs::exists(cdir / (std::string(f) + ".svg"))) {
-        html += InlineSvg((cdir / (std::string(f) + ".svg")).string(), r.slot + ": " + f);
+        html += InlineSvg((cdir / (std::string(f) + ".svg")).string(), CompareCaption(r.slot, f));
       }
     }
   }
@@ -481,6 +550,27 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
 }  // namespace
 
 namespace {
+
+// Links to the report's tables, the parameter set and the Markdown summary (the figures are
+// inline), by their paths in the report.
+std::string FilesSection(const fs::path& out, const std::vector<std::string>& written) {
+  std::vector<std::string> files;
+  for (const std::string& w : written) {
+    const fs::path rel = fs::path(w).lexically_relative(out);
+    const std::string ext = rel.extension().string();
+    if (rel.empty() || *rel.begin() == "..") continue;
+    if (ext == ".csv" || ext == ".json" || ext == ".md") files.push_back(rel.generic_string());
+  }
+  std::sort(files.begin(), files.end());
+  std::string html =
+      "<h2>Files</h2>\n<p>The parameter set (<a href=\"parameters.json\">parameters.json</a>, "
+      "for <code>mvemcal simulate --params</code>) and every table of this report, whole:</p><ul "
+      "class=\"files\">\n";
+  for (const std::string& f : files) {
+    html += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", HtmlEscape(f));
+  }
+  return html + "</ul>\n";
+}
 
 // Every report carries this file, so a later run knows the directory it replaces is one.
 constexpr const char* kReportMarker = ".mvemcal-report";
@@ -681,6 +771,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   AddValidation(v, replay_figures, out, &pages);
   AddSlots(d, cal, out, &pages);
   write(out / "summary.md", pages.md);
+  pages.html += FilesSection(out, summary.written);
   write(out / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));
   staged.Commit(&summary.written);
   stage("pages");

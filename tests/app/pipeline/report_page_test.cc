@@ -1,0 +1,128 @@
+// The report page's structure, without a browser (scripts/screenshot renders it in headless
+// Chromium): index.html of the bundled engine, figures drawn, is one self-contained document
+// (no external URL, every figure an inline SVG), its tables within the page's column budget,
+// its Markdown rendered, its contents and file links resolving, and at most 5 MB.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "app/pipeline/pipeline.h"
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// The 1200 px body holds 11 columns of 4-significant-digit numbers (about 100 px each).
+constexpr size_t kColumnBudget = 11;
+
+TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
+  const fs::path out = fs::path(::testing::TempDir()) / "report_page";
+  fs::remove_all(out);
+  RunOptions o;
+  o.dataset = (fs::path(MVEMCAL_TEST_DATA_DIR) / ".." / "datasets" / "reference-engine").string();
+  o.out = out.string();
+  RunPipeline(o);
+  std::ifstream in(out / "index.html");
+  std::stringstream all;
+  all << in.rdbuf();
+  const std::string page = all.str();
+  ASSERT_FALSE(page.empty());
+  EXPECT_LE(page.size(), 5u << 20);
+
+  // One document.
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_EQ(Count(page, "<html"), 1u);
+  EXPECT_EQ(Count(page, "</html>"), 1u);
+  EXPECT_EQ(page.substr(page.size() - 8), "</html>\n");
+
+  // Nothing fetched: the only URLs are the SVG namespaces; no src= or <link.
+  for (size_t at = page.find("http"); at != std::string::npos; at = page.find("http", at + 1)) {
+    if (page.compare(at, 7, "http://") != 0 && page.compare(at, 8, "https://") != 0) continue;
+    EXPECT_EQ(page.compare(at, 18, "http://www.w3.org/"), 0) << page.substr(at, 60);
+  }
+  EXPECT_EQ(Count(page, " src="), 0u);
+  EXPECT_EQ(Count(page, "<link"), 0u);
+  EXPECT_EQ(Count(page, "<script"), 0u);
+
+  // Every figure an inline SVG, with a caption that says more than a file name.
+  const size_t figures = Count(page, "<figure>");
+  EXPECT_GE(figures, 15u);
+  EXPECT_EQ(Count(page, "figure not drawn"), 0u);
+  for (size_t at = page.find("<figure>"); at != std::string::npos;
+       at = page.find("<figure>", at + 1)) {
+    const size_t end = page.find("</figure>", at);
+    ASSERT_NE(end, std::string::npos);
+    const std::string figure = page.substr(at, end - at);
+    EXPECT_NE(figure.find("<svg"), std::string::npos);
+    const size_t caption = figure.find("<figcaption>");
+    ASSERT_NE(caption, std::string::npos);
+    EXPECT_GE(figure.size() - caption - 12, 25u) << figure.substr(caption);
+  }
+
+  // The page outside its figures: tables, Markdown, links.
+  std::string text;  // (std::regex recurses per character: not on a page of megabytes)
+  for (size_t from = 0;;) {
+    const size_t at = page.find("<svg", from);
+    text += page.substr(from, at == std::string::npos ? std::string::npos : at - from);
+    if (at == std::string::npos) break;
+    const size_t end = page.find("</svg>", at);
+    ASSERT_NE(end, std::string::npos);
+    from = end + 6;
+  }
+  size_t tables = 0;
+  for (size_t at = text.find("<table>"); at != std::string::npos;
+       at = text.find("<table>", at + 1)) {
+    ++tables;
+    const size_t head_end = text.find("</tr>", at);
+    EXPECT_LE(Count(text.substr(at, head_end - at), "<th>"), kColumnBudget)
+        << text.substr(at, std::min<size_t>(300, head_end - at));
+  }
+  EXPECT_GE(tables, 10u);
+  EXPECT_EQ(Count(text, "**"), 0u);
+  EXPECT_EQ(Count(text, "`"), 0u);
+
+  // Contents: every section linked, every link to an id that is there; every file link to a
+  // file of the report.
+  auto values_of = [&text](const std::string& attribute) {
+    std::vector<std::string> values;
+    const std::string key = " " + attribute + "=\"";
+    for (size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+      const size_t begin = at + key.size();
+      values.push_back(text.substr(begin, text.find('"', begin) - begin));
+    }
+    return values;
+  };
+  std::set<std::string> ids;
+  for (const std::string& id : values_of("id")) ids.insert(id);
+  EXPECT_EQ(Count(text, "<h2 id="), Count(text, "<h2"));
+  size_t internal = 0, files = 0;
+  for (const std::string& target : values_of("href")) {
+    ASSERT_FALSE(target.empty());
+    if (target[0] == '#') {
+      ++internal;
+      EXPECT_TRUE(ids.count(target.substr(1))) << target;
+    } else {
+      ++files;
+      EXPECT_TRUE(fs::exists(out / target)) << target;
+    }
+  }
+  EXPECT_GE(internal, 8u);
+  EXPECT_GE(files, 15u);  // every CSV and JSON, parameters.json
+  EXPECT_NE(text.find("href=\"parameters.json\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace mvemcal

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "app/cli/commands.h"
@@ -47,8 +49,9 @@ void WritePoints(const std::string& path, const DynoLog& log,
   for (const LogColumn& c : log.columns) {
     if (c.quantity != "time" && c.quantity != "throttle_position") quantities.push_back(c.quantity);
   }
-  std::string text = fmt::format("# operating points of {} (mvemcal inspect)\n", log.path);
-  for (const std::string& m : log.metadata) text += "# " + m + "\n";
+  // A plain CSV (pandas.read_csv reads it as it is); the log's '#' lines go beside it, into
+  // PATH's stem + ".meta.json", with the log they came from.
+  std::string text;
   std::string header;
   for (const std::string& q : quantities) {
     const char* unit = SiSymbol(FindQuantity(q)->dimension);
@@ -57,7 +60,7 @@ void WritePoints(const std::string& path, const DynoLog& log,
   for (const std::string& q : quantities) {
     header += fmt::format("{}_std[{}],", q, SiSymbol(FindQuantity(q)->dimension));
   }
-  text += header + "samples,window_start_s,window_end_s,first_line,last_line\n";
+  text += header + "samples[-],window_start[s],window_end[s],first_line[-],last_line[-]\n";
   for (const OperatingPoint& p : points) {
     std::string row;
     for (const std::string& q : quantities) row += fmt::format("{:.10g},", p.mean.at(q));
@@ -65,6 +68,12 @@ void WritePoints(const std::string& path, const DynoLog& log,
     text += row + fmt::format("{},{:.10g},{:.10g},{},{}\n", p.count, p.t_begin, p.t_end,
                               p.first_line, p.last_line);
   }
+  nlohmann::json meta = {{"operating_points_of", log.path},
+                         {"written_by", "mvemcal inspect --points-out"},
+                         {"metadata", log.metadata}};
+  const std::filesystem::path p(path);
+  WriteFileAtomically((p.parent_path() / (p.stem().string() + ".meta.json")).string(),
+                      meta.dump(2) + "\n");
   WriteFileAtomically(path, text);
 }
 

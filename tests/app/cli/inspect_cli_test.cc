@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "common/test_util.h"
@@ -83,6 +85,34 @@ TEST(InspectCli, BundledMapShowsWindowsAndSlotsAndWritesPoints) {
   EXPECT_NE(r.out.find("thermal     yes"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("load        no   missing load_power"), std::string::npos) << r.out;
   EXPECT_TRUE(FileExists(out));
+  {
+    // A plain CSV: its first line is the header, every header name[unit], every row as many
+    // fields; the log's '#' lines are in the sidecar.
+    std::ifstream in(out);
+    std::string header, line;
+    std::getline(in, header);
+    EXPECT_EQ(header.rfind("engine_speed[rad/s],", 0), 0u) << header;
+    const auto fields = std::count(header.begin(), header.end(), ',') + 1;
+    size_t bracketed = 0;
+    for (size_t at = header.find(']'); at != std::string::npos; at = header.find(']', at + 1)) {
+      ++bracketed;
+    }
+    EXPECT_EQ(bracketed, static_cast<size_t>(fields)) << header;
+    size_t rows = 0;
+    while (std::getline(in, line)) {
+      ++rows;
+      EXPECT_NE(line[0], '#');
+      EXPECT_EQ(std::count(line.begin(), line.end(), ',') + 1, fields);
+    }
+    EXPECT_EQ(rows, 78u);
+    const std::string meta = ::testing::TempDir() + "/inspect_map_points.meta.json";
+    ASSERT_TRUE(FileExists(meta));
+    std::ifstream m(meta);
+    std::stringstream text;
+    text << m.rdbuf();
+    EXPECT_NE(text.str().find("synthetic speed x load map"), std::string::npos) << text.str();
+    std::remove(meta.c_str());
+  }
   // The points file reads back as a table of 78 steady points.
   const auto back =
       RunMvemcal("inspect " + out + " --engine " + kDataset + "/engine.json", "inspect_points");

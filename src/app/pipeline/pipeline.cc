@@ -714,6 +714,16 @@ RunSummary RunPipeline(const RunOptions& o) {
   }
   ParameterSet params = cal.ToParameterSet(d.engine, (out / "parameters.json").string());
   params.provenance = {{"mvemcal_version", kVersion}, {"command_line", "mvemcal run " + o.dataset}};
+  // Every comparison's choice, the pressure slot's too (its f travels in the throttle slot).
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr) continue;
+    params.provenance["choices"][c.slot] = {{"form", p->id},
+                                            {"why", c.why},
+                                            {"validated", c.validated},
+                                            {"cv_rmse", p->cv_rmse},
+                                            {"metric", c.result.metric}};
+  }
   write(out / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
 
   // Validation, with the comparisons' figures rendered meanwhile.

@@ -4,6 +4,7 @@
 // its Markdown rendered, its contents and file links resolving, and at most 5 MB.
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -122,6 +123,17 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
   EXPECT_GE(internal, 8u);
   EXPECT_GE(files, 15u);  // every CSV and JSON, parameters.json
   EXPECT_NE(text.find("href=\"parameters.json\""), std::string::npos);
+
+  // The parameter set records every comparison's choice, the pressure slot's (whose f the
+  // throttle slot carries) among them.
+  std::ifstream params_in(out / "parameters.json");
+  const nlohmann::json params = nlohmann::json::parse(params_in);
+  const nlohmann::json& choices = params.at("provenance").at("choices");
+  for (const char* slot : {"throttle", "pressure", "ve", "thermal", "load"}) {
+    ASSERT_TRUE(choices.contains(slot)) << slot;
+    EXPECT_FALSE(choices[slot].at("why").get<std::string>().empty()) << slot;
+  }
+  EXPECT_EQ(choices["pressure"].at("form").get<std::string>().rfind("f.", 0), 0u);
 }
 
 }  // namespace

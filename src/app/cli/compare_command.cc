@@ -36,6 +36,7 @@ struct CompareCommandOptions {
   std::string rank_by = "cv_rmse";
   double max_pressure_ratio = 0.98;
   bool drop_invalid = false;
+  bool quiet = false;
   std::string out;
 };
 
@@ -71,6 +72,8 @@ void RegisterCompareCommand(CLI::App& app) {
                   "Throttle and pressure: leave out points with Pm/P0 above this")
       ->capture_default_str();
   cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
   cmd->add_option("--out", o->out, "Directory for compare.csv, compare.md and the plots")
       ->required();
   cmd->callback([o]() {
@@ -99,7 +102,7 @@ void RegisterCompareCommand(CLI::App& app) {
     ThrottleFitOptions throttle;
     throttle.max_pressure_ratio = o->max_pressure_ratio;
     const ComparisonProblem problem = ProblemFromLogs(o->slot, logs, engine, selection, throttle);
-    Progress bar("compare " + problem.slot);
+    Progress bar("compare " + problem.slot, o->quiet);
     options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
     const ComparisonResult result = Compare(problem, options);
     const ComparisonFiles files = WriteComparison(result, o->out);

@@ -1,7 +1,7 @@
 #pragma once
-// A progress bar on stderr for runs that take more than a second: nothing is drawn before
-// one second has passed, nothing at all when stderr is not a terminal (logs and tests stay
-// clean), and the bar is erased when done.
+// A progress bar on stderr for runs that take more than a second: the stage and its fraction.
+// Nothing is drawn before one second has passed, nothing at all when stderr is not a terminal
+// (logs and tests stay clean) or under --quiet, and the bar is erased when done.
 
 #include <unistd.h>
 
@@ -13,10 +13,11 @@ namespace mvemcal {
 
 class Progress {
  public:
-  explicit Progress(std::string label)
+  // quiet (--quiet): nothing is drawn.
+  explicit Progress(std::string label, bool quiet = false)
       : label_(std::move(label)),
         start_(std::chrono::steady_clock::now()),
-        enabled_(isatty(fileno(stderr)) != 0) {}
+        enabled_(!quiet && isatty(fileno(stderr)) != 0) {}
   ~Progress() { Done(); }
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;

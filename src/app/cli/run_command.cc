@@ -22,6 +22,7 @@ void RegisterRunCommand(CLI::App& app) {
     int folds = 5;
     unsigned long seed = 1;
     bool no_figures = false;
+    bool quiet = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -36,6 +37,8 @@ void RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
   cmd->add_flag("--no-figures", o->no_figures, "Skip the gnuplot figures");
+  cmd->add_flag("--quiet", o->quiet,
+                "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
   cmd->callback([o]() {
     namespace fs = std::filesystem;
     RunOptions r;
@@ -50,6 +53,7 @@ void RegisterRunCommand(CLI::App& app) {
       throw InputError(r.dataset, 0, 0, "no such dataset directory");
     }
     r.out = o->out;
+    r.quiet = o->quiet;
     if (r.out.empty()) {
       r.out = (fs::path("reports") / fs::path(r.dataset).lexically_normal().filename()).string();
     }

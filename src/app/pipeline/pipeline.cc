@@ -655,7 +655,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     summary.stages.push_back({name, std::chrono::duration<double>(now - last).count()});
     last = now;
   };
-  Progress progress("run");
+  Progress progress("run", o.quiet);
   progress.Update(0.0, "reading the logs");
   const Dataset d = LoadDataset(o.dataset);
   summary.dataset = d.name;

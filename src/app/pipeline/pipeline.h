@@ -30,6 +30,7 @@ struct RunOptions {
   int folds = 5;
   unsigned long seed = 1;
   bool figures = true;
+  bool quiet = false;  // no progress bar on stderr
 };
 
 struct RunSummary {

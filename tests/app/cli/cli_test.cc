@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -101,6 +102,42 @@ TEST(Cli, EngineValidatesAndSaves) {
   EXPECT_NE(r.out.find("displacement 2.27 L"), std::string::npos) << r.out;
   EXPECT_TRUE(FileExists(out));
   std::remove(out.c_str());
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// The progress bar of `run` on a terminal (a pseudo-terminal from util-linux's script): the
+// stage and its fraction on stderr, none under --quiet, and none when stderr is a file (every
+// other test here).
+TEST(Cli, RunDrawsProgressOnATerminalUnlessQuiet) {
+  if (std::system("command -v script >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "util-linux's script is not installed: no pseudo-terminal to draw on";
+  }
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  auto on_terminal = [&](const std::string& flags, const std::string& tag) {
+    const std::string out = ::testing::TempDir() + "/progress_" + tag;
+    const std::string log = ::testing::TempDir() + "/progress_" + tag + ".log";
+    const std::string command = "script -qec \"" + std::string(MVEMCAL_BINARY) + " run " +
+                                dataset + " --no-figures --out " + out + flags + "\" /dev/null >" +
+                                log + " 2>&1";
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    return mvemcal::testing::ReadFile(log);
+  };
+  const std::string drawn = on_terminal("", "drawn");
+  EXPECT_NE(drawn.find("run ["), std::string::npos) << drawn;
+  EXPECT_NE(drawn.find("%"), std::string::npos) << drawn;
+  const std::string quiet = on_terminal(" --quiet", "quiet");
+  EXPECT_EQ(quiet.find("run ["), std::string::npos) << quiet;
+  EXPECT_NE(quiet.find("wrote"), std::string::npos) << quiet;  // the summary still is
+  EXPECT_EQ(mvemcal::testing::RunMvemcal("run " + dataset + " --no-figures --out " + ::testing::TempDir() +
+                           "/progress_file",
+                       "progress_file")
+                .err.find("run ["),
+            std::string::npos);
 }
 
 }  // namespace

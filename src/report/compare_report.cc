@@ -235,12 +235,16 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
            r.response,
            {},
            false};
-  fit.series.push_back({"measured", r.axis_value, r.observed, true});
+  // One candidate, one colour, in every figure: its rank's linetype (1-7); measured black (8).
+  constexpr int kMeasured = 8;
+  auto colour_of = [](size_t rank) { return static_cast<int>(rank % 7) + 1; };
+  fit.series.push_back({"measured", r.axis_value, r.observed, true, false, kMeasured});
   Plot residuals{
       fmt::format("{}: residuals (measured - fitted)", r.slot), r.axis, r.response, {}, true};
   for (size_t c = 0; c < shown; ++c) {
     const CandidateScore& s = r.ranked[c];
-    PlotSeries p{s.id, {}, {}, true}, e{s.id, {}, {}, true};
+    PlotSeries p{s.id, {}, {}, true, false, colour_of(c)},
+        e{s.id, {}, {}, true, false, colour_of(c)};
     for (size_t i : order) {
       p.x.push_back(r.axis_value[i]);
       p.y.push_back(s.prediction[i]);
@@ -262,7 +266,7 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
   }
   // Curves of the fitted forms, one figure each (g over the angle, f over Pm/P0).
   std::map<std::string, Plot> curves;
-  auto add_curve = [&](const Curve& c) {
+  auto add_curve = [&](const Curve& c, int colour) {
     Plot& p = curves[c.figure];
     if (p.title.empty()) {
       if (c.figure == "g") {
@@ -281,14 +285,14 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
         p = {c.figure, "", "", {}, false};
       }
     }
-    p.series.push_back({c.label, c.x, c.y, false});
+    p.series.push_back({c.label, c.x, c.y, false, colour == kMeasured, colour});
   };
-  for (const Curve& c : r.reference_curves) add_curve(c);
+  for (const Curve& c : r.reference_curves) add_curve(c, kMeasured);  // dashed black
   std::set<std::string> seen;  // one f curve per f form in the throttle's figure
   for (size_t c = 0; c < shown; ++c) {
     for (const Curve& curve : r.ranked[c].curves) {
       if (!seen.insert(curve.figure + "|" + curve.label).second) continue;
-      add_curve(curve);
+      add_curve(curve, colour_of(c));
     }
   }
   for (auto& [name, p] : curves) plots.push_back({name == "g" ? "g_forms" : name + "_forms", p});

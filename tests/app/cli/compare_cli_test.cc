@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -75,6 +77,38 @@ TEST(CompareCli, ThrottleFiguresIncludeGAndFForms) {
   EXPECT_NE(r.out.find("4-fold CV, seed 3"), std::string::npos) << r.out;
   EXPECT_TRUE(FileExists(dir + "/g_forms.svg"));
   EXPECT_TRUE(FileExists(dir + "/f_forms.png"));
+
+  // One candidate, one colour: each plotted series' label and the first colour it is drawn
+  // in, read from gnuplot's SVG, agree between the fit and residual figures; the candidates'
+  // colours differ; measured points are black.
+  auto colours = [](const std::string& svg) {
+    std::map<std::string, std::string> out;
+    const std::string group = "<g id=\"gnuplot_plot_";
+    for (size_t at = svg.find(group); at != std::string::npos; at = svg.find(group, at + 1)) {
+      const size_t next = svg.find(group, at + 1);
+      const std::string body = svg.substr(at, next == std::string::npos ? next : next - at);
+      const size_t text = body.find("<text>");
+      const size_t colour = body.find("color='rgb(");
+      if (text == std::string::npos || colour == std::string::npos) continue;
+      const std::string label = body.substr(text + 6, body.find("</text>", text) - text - 6);
+      out[label] = body.substr(colour + 7, body.find(')', colour) - colour - 6);
+    }
+    return out;
+  };
+  const auto fit = colours(ReadFile(dir + "/fit.svg"));
+  const auto residuals = colours(ReadFile(dir + "/residuals.svg"));
+  ASSERT_GE(fit.size(), 4u);
+  EXPECT_EQ(fit.at("measured"), "rgb(  0,   0,   0)");
+  std::set<std::string> distinct;
+  size_t shared = 0;
+  for (const auto& [label, colour] : residuals) {
+    ASSERT_TRUE(fit.count(label)) << label;
+    EXPECT_EQ(fit.at(label), colour) << label;
+    distinct.insert(colour);
+    ++shared;
+  }
+  EXPECT_GE(shared, 3u);
+  EXPECT_EQ(distinct.size(), shared);
 }
 
 TEST(CompareCli, BadUsageExitsTwoAndWritesNothing) {

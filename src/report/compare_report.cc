@@ -82,13 +82,38 @@ std::string RankingText(const ComparisonResult& r) {
   return out;
 }
 
+namespace {
+
+// R^2 adjusted for the k free parameters: 1 - (1 - R^2) (n - 1) / (n - k); NaN for n <= k.
+double AdjustedR2(const FitResult& f) {
+  const double n = static_cast<double>(f.stats.n), k = static_cast<double>(f.stats.k);
+  if (n <= k) return std::numeric_limits<double>::quiet_NaN();
+  return 1.0 - (1.0 - f.stats.r2) * (n - 1.0) / (n - k);
+}
+
+}  // namespace
+
+double PressRmse(const FitResult& f) {
+  const PointDiagnostics& d = f.points;
+  if (d.studentized.empty() || d.studentized.size() != d.leverage.size() || !(f.stats.s2 > 0)) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  // t_i = r_i / (s sqrt(1 - h_i)), so the deleted residual r_i / (1 - h_i) = t_i s / sqrt(1 - h_i).
+  double sum = 0.0;
+  for (size_t i = 0; i < d.studentized.size(); ++i) {
+    const double e = d.studentized[i] * std::sqrt(f.stats.s2) / std::sqrt(1.0 - d.leverage[i]);
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(d.studentized.size()));
+}
+
 std::string RankingCsv(const ComparisonResult& r) {
   const std::vector<std::string> extras = ExtraNames(r);
   std::string out =
       "rank,candidate,status,k,cv_rmse,rmse,max_abs_error,rel_median_pct,rel_p95_pct,aicc,bic,"
       "delta_aicc,akaike_weight,extrapolation_rmse,cv_failed_folds";
   for (const std::string& e : extras) out += "," + e;
-  out += ",not_significant,plausibility,reason\n";
+  out += ",not_significant,plausibility,reason,n,r2,adj_r2,press_rmse\n";
   int rank = 0;
   for (const CandidateScore& s : r.ranked) {
     out += fmt::format("{},{},ok,{},{},{},{},{},{},{},{},{},{},{},{}", ++rank, Field(s.id), s.k,
@@ -105,15 +130,43 @@ std::string RankingCsv(const ComparisonResult& r) {
       reason += fmt::format("{}{} fold fit(s) stopped at the iteration limit",
                             reason.empty() ? "" : "; ", s.cv_at_iteration_limit);
     }
-    out += fmt::format(",{},{},{}\n", Field(Join(s.not_significant, " ")), Field(Plausibility(s)),
-                       Field(reason));
+    out += fmt::format(",{},{},{},{},{},{},{}\n", Field(Join(s.not_significant, " ")),
+                       Field(Plausibility(s)), Field(reason), s.fit.stats.n, Num(s.fit.stats.r2, 9),
+                       Num(AdjustedR2(s.fit), 9), Num(PressRmse(s.fit), 9));
   }
   for (const CandidateScore& s : r.failed) {
     out += fmt::format(",{},failed,,,,,,,,,,,,", Field(s.id));
     for (size_t e = 0; e < extras.size(); ++e) out += ",";
-    out += fmt::format(",,,{}\n", Field(s.failure));
+    out += fmt::format(",,,{},,,,\n", Field(s.failure));
   }
   return out;
+}
+
+nlohmann::json RankingJson(const ComparisonResult& r) {
+  nlohmann::json j = {
+      {"slot", r.slot},   {"response", r.response}, {"metric", r.metric}, {"rank_by", r.rank_by},
+      {"folds", r.folds}, {"seed", r.seed},         {"n", r.n},           {"notes", r.notes}};
+  j["ranked"] = nlohmann::json::array();
+  for (const CandidateScore& s : r.ranked) {
+    nlohmann::json c = {{"id", s.id},
+                        {"k", s.k},
+                        {"cv_rmse", s.cv_rmse},
+                        {"press_rmse", PressRmse(s.fit)},
+                        {"rmse", s.rmse},
+                        {"r2", s.fit.stats.r2},
+                        {"adj_r2", AdjustedR2(s.fit)},
+                        {"aicc", s.aicc},
+                        {"bic", s.bic},
+                        {"akaike_weight", s.akaike_weight},
+                        {"findings", s.findings},
+                        {"not_significant", s.not_significant},
+                        {"fit", ToJson(s.fit)}};
+    j["ranked"].push_back(std::move(c));
+  }
+  j["failed"] = nlohmann::json::array();
+  for (const CandidateScore& s : r.failed)
+    j["failed"].push_back({{"id", s.id}, {"failure", s.failure}});
+  return j;
 }
 
 std::string Verdict(const ComparisonResult& r) {
@@ -223,7 +276,9 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
   const fs::path base(dir);
   WriteFileAtomically((base / "compare.csv").string(), RankingCsv(r));
   WriteFileAtomically((base / "compare.md").string(), RankingMarkdown(r));
-  files.written = {(base / "compare.csv").string(), (base / "compare.md").string()};
+  WriteFileAtomically((base / "compare.json").string(), RankingJson(r).dump(1) + "\n");
+  files.written = {(base / "compare.csv").string(), (base / "compare.md").string(),
+                   (base / "compare.json").string()};
   const size_t shown = std::min(plotted, r.ranked.size());
 
   std::vector<size_t> order(r.axis_value.size());

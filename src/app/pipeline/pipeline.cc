@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -12,8 +13,6 @@
 #include <map>
 #include <set>
 #include <thread>
-
-#include <unistd.h>
 
 #include "app/cli/progress.h"
 #include "data/dynolog/dataset.h"
@@ -56,11 +55,10 @@ std::string FitHtmlTable(const FitResult& f) {
   std::vector<std::vector<std::string>> rows;
   for (const ParameterEstimate& p : f.params) {
     const Rounded r = RoundToError(p.value, p.std_error);
-    const std::string ci =
-        std::isfinite(p.ci_low) && std::isfinite(p.ci_high)
-            ? fmt::format("[{}, {}]", RoundLike(p.ci_low, p.std_error),
-                          RoundLike(p.ci_high, p.std_error))
-            : "";
+    const std::string ci = std::isfinite(p.ci_low) && std::isfinite(p.ci_high)
+                               ? fmt::format("[{}, {}]", RoundLike(p.ci_low, p.std_error),
+                                             RoundLike(p.ci_high, p.std_error))
+                               : "";
     std::string note = p.fixed ? "fixed" : "";
     if (p.at_bound) note += note.empty() ? "at a bound" : ", at a bound";
     rows.push_back({p.name, r.value, r.error, ci, p.unit, note});
@@ -124,7 +122,8 @@ void AddTimeSeries(const ValidationResult& v, const fs::path& dir, GnuplotBatch*
            {},
            false};
     for (size_t k = 0; k < v.simulation.size(); ++k) {
-      if (const DynoLog* run = v.measured[k]; run != nullptr && q.measured && run->has(q.quantity)) {
+      if (const DynoLog* run = v.measured[k];
+          run != nullptr && q.measured && run->has(q.quantity)) {
         PlotSeries m{fmt::format("{} measured", v.simulation[k].name),
                      {},
                      {},
@@ -293,8 +292,8 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
     for (const TransientError& e : r.errors) {
       parts += fmt::format("{}{} {:.2f} %", parts.empty() ? "" : ", ", e.quantity, e.rms_pct);
     }
-    out.push_back(fmt::format("Replaying {} (RMS error in % of the measured mean): {}.", r.name,
-                              parts));
+    out.push_back(
+        fmt::format("Replaying {} (RMS error in % of the measured mean): {}.", r.name, parts));
   }
   return out;
 }
@@ -360,8 +359,9 @@ std::vector<std::string> CampaignSkips(const Dataset& d) {
         d.engine.inertia));
   }
   if (d.LogsFor("validation").empty()) {
-    skipped.push_back("skipped: measured runs (no validation log): table 6.1 compares with the "
-                      "lookup-table model only");
+    skipped.push_back(
+        "skipped: measured runs (no validation log): table 6.1 compares with the "
+        "lookup-table model only");
   }
   return skipped;
 }
@@ -470,10 +470,10 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
       "slot a table smoothed from the measured points) is a second reference, a model, with "
       "its own error against the measured run. Every column (time, the experimental source, "
       "the lookup-table model's value) is in <a href=\"table_6_1.csv\">table_6_1.csv</a>.</p>\n" +
-      CsvColumnsToHtmlTable(Table61Csv(v.table61),
-                            {"quantity", "unit", "scenario", "phase", "simulation",
-                             "simulation_u95", "experimental", "error_pct", "error_pct_u95",
-                             "u95_note", "lookup_error_pct"});
+      CsvColumnsToHtmlTable(
+          Table61Csv(v.table61),
+          {"quantity", "unit", "scenario", "phase", "simulation", "simulation_u95", "experimental",
+           "error_pct", "error_pct_u95", "u95_note", "lookup_error_pct"});
   if (!v.transient.empty()) {
     html +=
         "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "
@@ -481,8 +481,8 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
         "by its scenario (speed setpoint steps and the load step on the fitted load model); "
         "a run that names no scenario (a drive cycle) by its own logged speed setpoint and "
         "measured dyno load, the model's controller finding the throttle.</p>\n" +
-        CsvColumnsToHtmlTable(TransientCsv(v.transient), {"scenario", "quantity", "unit",
-                                                          "samples", "rms", "max_abs", "rms_pct"});
+        CsvColumnsToHtmlTable(TransientCsv(v.transient), {"scenario", "quantity", "unit", "samples",
+                                                          "rms", "max_abs", "rms_pct"});
     md += "\n## Measured runs, whole\n\n" + TransientMarkdown(v.transient);
   }
   html +=
@@ -513,15 +513,14 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
 }
 
 // Per slot: the verdict, the fitted parameters, the ranking and its figures.
-void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
-              ReportPages* pages) {
+void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out, ReportPages* pages) {
   std::string& md = pages->md;
   std::string& html = pages->html;
   // Per slot: fit tables, ranking, figures.
   html += "<h2>Slots</h2>\n";
   for (const SlotChoice& r : cal.slots) {
-    html +=
-        fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot), MarkdownInline(Verdict(r.result)));
+    html += fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot),
+                        MarkdownInline(Verdict(r.result)));
     md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
     if (r.picked() != nullptr) {
       html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
@@ -529,12 +528,15 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
               FitHtmlTable(r.picked()->fit);
     }
     html += fmt::format(
-                "<p>Ranking (the key columns; every column is in <a "
-                "href=\"compare/{0}/compare.csv\">compare/{0}/compare.csv</a>):</p>\n",
-                HtmlEscape(r.slot)) +
+                "<p>Ranking (the key columns: cv_rmse is the {1}-fold cross-validated RMSE, "
+                "press_rmse the leave-one-out (PRESS) RMSE from the fit's own leverages; every "
+                "column is in <a href=\"compare/{0}/compare.csv\">compare/{0}/compare.csv</a>, "
+                "every candidate's parameters with their standard errors and correlations in "
+                "<a href=\"compare/{0}/compare.json\">compare/{0}/compare.json</a>):</p>\n",
+                HtmlEscape(r.slot), r.result.folds) +
             CsvColumnsToHtmlTable(RankingCsv(r.result),
-                                  {"rank", "candidate", "status", "k", "cv_rmse", "rmse",
-                                   "rel_median_pct", "rel_p95_pct", "delta_aicc", "plausibility"},
+                                  {"rank", "candidate", "status", "k", "n", "cv_rmse", "press_rmse",
+                                   "r2", "adj_r2", "rel_p95_pct", "plausibility"},
                                   40);
     const fs::path cdir = out / "compare" / r.slot;
     for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
@@ -594,8 +596,8 @@ StagedDirectory::StagedDirectory(const std::string& target) {
   shown_ = target;
   while (shown_.size() > 1 && shown_.back() == '/') shown_.pop_back();
   if (fs::is_symlink(t, ec)) {
-    throw InputError(fmt::format(
-        "--out: '{}' is a symbolic link: give the directory it points to", target));
+    throw InputError(
+        fmt::format("--out: '{}' is a symbolic link: give the directory it points to", target));
   }
   if (fs::exists(t, ec) && !fs::is_directory(t, ec)) {
     throw InputError(fmt::format("--out: '{}' is a file, not a directory", target));
@@ -702,9 +704,9 @@ RunSummary RunPipeline(const RunOptions& o) {
   GnuplotBatch figures;
   figures.set_png(false);
   for (const SlotChoice& c : cal.slots) {
-    const ComparisonFiles files = WriteComparison(c.result, (out / "compare" / c.slot).string(), 6,
-                                                  &figures,
-                                                  /*every_candidate_panel=*/false);
+    const ComparisonFiles files =
+        WriteComparison(c.result, (out / "compare" / c.slot).string(), 6, &figures,
+                        /*every_candidate_panel=*/false);
     summary.written.insert(summary.written.end(), files.written.begin(), files.written.end());
     for (const std::string& w : files.warnings) summary.warnings.push_back(w);
   }
@@ -744,9 +746,9 @@ RunSummary RunPipeline(const RunOptions& o) {
   } join_renderer{renderer};
   ValidationOptions vopts;
   vopts.simulation.record = true;
-  const ValidationResult v = Validate(
-      params, LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{}, d,
-      vopts);
+  const ValidationResult v =
+      Validate(params, LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{},
+               d, vopts);
   write(out / "table_6_1.csv", Table61Csv(v.table61));
   if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
   for (const ReplayResult& r : v.replays) {

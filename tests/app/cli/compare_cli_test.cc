@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -56,6 +57,21 @@ TEST(CompareCli, VeWritesRankedCsvMarkdownAndFigures) {
     last = cv;
   }
   EXPECT_NE(ReadFile(dir + "/compare.md").find("ranks first by cv_rmse"), std::string::npos);
+  // compare.json: every ranked candidate's scores and its whole fit, parameters with standard
+  // errors and their correlations, in the CSV's order.
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/compare.json"));
+  ASSERT_EQ(j.at("ranked").size(), 4u);
+  for (size_t i = 0; i < 4; ++i) {
+    const nlohmann::json& c = j["ranked"][i];
+    EXPECT_EQ(csv[i + 1].find("," + c.at("id").get<std::string>() + ","), csv[i + 1].find(',', 0))
+        << c["id"];
+    const nlohmann::json& params = c.at("fit").at("parameters");
+    ASSERT_EQ(params.size(), c.at("fit").at("correlation").size()) << c["id"];
+    EXPECT_TRUE(params[0].contains("std_error"));
+    // Adjusted R^2 never above R^2 (equal for one free parameter).
+    EXPECT_LE(c.at("adj_r2").get<double>(), c.at("r2").get<double>() + 1e-12) << c["id"];
+  }
+  EXPECT_GT(j["ranked"][0].at("r2").get<double>(), 0.99);  // the map, R^2 0.999
   for (const char* fig : {"fit", "residuals"}) {
     EXPECT_TRUE(FileExists(dir + "/" + fig + ".svg")) << fig;
     EXPECT_TRUE(FileExists(dir + "/" + fig + ".png")) << fig;

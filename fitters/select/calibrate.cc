@@ -205,6 +205,16 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec&
     return compared;
   }
   refit.notes.insert(refit.notes.begin(), cut.Describe());
+  // Its prediction at the comparison's points (those at or below the compared cut, in order),
+  // so that the report's diagnostics of the kept fit are of its own parameters.
+  std::vector<size_t> rows;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (points.pressure_ratio[i] <= compared) rows.push_back(i);
+  }
+  std::vector<double> values;
+  for (const ParameterEstimate& p : refit.params) values.push_back(p.value);
+  std::vector<double> predicted = PredictThrottle(SubsetOf(points, rows), c, o, values);
+  if (predicted.size() == picked.prediction.size()) picked.prediction = std::move(predicted);
   choice->why += fmt::format(
       "; fitted at Pm/P0 <= {:g}, the cut chosen for it (ranked, with the other candidates, at "
       "{:g})",

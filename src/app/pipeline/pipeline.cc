@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <boost/math/distributions/normal.hpp>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -202,6 +203,79 @@ std::vector<std::string> AddReplayFigures(const ValidationResult& v, const fs::p
     }
   }
   return names;
+}
+
+// Every chosen form's diagnostics, as MBC's model browser and lmfit show them: measured against
+// predicted with the 1:1 line, residuals against predicted, and a normal QQ plot of the
+// studentized residuals (without a batch, --no-figures: none); and its per-point table
+// (points_<slot>.csv, always). Returns the slots whose figures were added.
+std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& out,
+                                        GnuplotBatch* batch, std::vector<std::string>* written) {
+  std::vector<std::string> slots;
+  for (const SlotChoice& c : cal.slots) {
+    const CandidateScore* p = c.picked();
+    if (p == nullptr || p->prediction.size() != c.result.observed.size() ||
+        c.result.observed.empty()) {
+      continue;
+    }
+    const std::vector<double>& y = c.result.observed;
+    const std::vector<double>& f = p->prediction;
+    const std::string unit = c.result.response;
+    Plot measured{fmt::format("{}: measured against predicted ({})", c.slot, p->id),
+                  "predicted " + unit,
+                  "measured " + unit,
+                  {},
+                  false};
+    measured.series.push_back({"points", f, y, true, false, 1});
+    const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+    measured.series.push_back({"1:1", {*lo, *hi}, {*lo, *hi}, false, true, 8});
+    Plot residuals{fmt::format("{}: residuals (measured - predicted) against predicted", c.slot),
+                   "predicted " + unit,
+                   "residual " + unit,
+                   {},
+                   true};
+    PlotSeries r{"points", f, {}, true, false, 1};
+    for (size_t i = 0; i < y.size(); ++i) r.y.push_back(y[i] - f[i]);
+    residuals.series.push_back(r);
+    if (batch != nullptr) {
+      batch->Add(measured, (out / "figures" / ("diag_" + c.slot + "_measured")).string());
+      batch->Add(residuals, (out / "figures" / ("diag_" + c.slot + "_residuals")).string());
+    }
+    const PointDiagnostics& d = p->fit.points;
+    if (d.studentized.size() >= 3) {
+      std::vector<double> t = d.studentized;
+      std::sort(t.begin(), t.end());
+      Plot qq{fmt::format("{}: normal QQ plot of the studentized residuals", c.slot),
+              "standard normal quantile [-]",
+              "studentized residual [-]",
+              {},
+              false};
+      PlotSeries q{"points", {}, t, true, false, 1};
+      const boost::math::normal normal;
+      for (size_t i = 0; i < t.size(); ++i) {
+        q.x.push_back(boost::math::quantile(
+            normal, (static_cast<double>(i) + 0.5) / static_cast<double>(t.size())));
+      }
+      qq.series.push_back(q);
+      qq.series.push_back(
+          {"1:1", {q.x.front(), q.x.back()}, {q.x.front(), q.x.back()}, false, true, 8});
+      if (batch != nullptr) batch->Add(qq, (out / "figures" / ("diag_" + c.slot + "_qq")).string());
+      std::string csv = "row,where,studentized[-],leverage[-],cooks_distance[-],flagged\n";
+      const std::set<size_t> flagged(d.flagged.begin(), d.flagged.end());
+      for (size_t i = 0; i < d.studentized.size(); ++i) {
+        csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1,
+                           i < d.where.size() ? d.where[i] : "", d.studentized[i],
+                           i < d.leverage.size() ? d.leverage[i] : NAN,
+                           i < d.cooks_distance.size() ? d.cooks_distance[i] : NAN,
+                           flagged.count(i) != 0 ? "yes" : "no");
+      }
+      const fs::path path = out / fmt::format("points_{}.csv", c.slot);
+      WriteFileAtomically(path.string(), csv);
+      written->push_back(path.string());
+    }
+    if (batch != nullptr) slots.push_back(c.slot);
+  }
+  return slots;
 }
 
 // eta_v and eta_i of the fitted model over speed at a few manifold pressures.
@@ -513,7 +587,8 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
 }
 
 // Per slot: the verdict, the fitted parameters, the ranking and its figures.
-void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out, ReportPages* pages) {
+void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
+              const std::vector<std::string>& diagnosed, ReportPages* pages) {
   std::string& md = pages->md;
   std::string& html = pages->html;
   // Per slot: fit tables, ranking, figures.
@@ -542,6 +617,29 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out, Rep
     for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
       if (fs::exists(cdir / (std::string(f) + ".svg"))) {
         html += InlineSvg((cdir / (std::string(f) + ".svg")).string(), CompareCaption(r.slot, f));
+      }
+    }
+    if (std::find(diagnosed.begin(), diagnosed.end(), r.slot) != diagnosed.end()) {
+      const CandidateScore& p = *r.picked();
+      html += fmt::format(
+          "<p>Diagnostics of <code>{}</code> (its per-point studentized residuals, leverages "
+          "and Cook's distances, flagged beyond +/-{:g}, are in <a "
+          "href=\"points_{}.csv\">points_{}.csv</a>):</p>\n",
+          HtmlEscape(p.id), PointDiagnostics::kThreshold, HtmlEscape(r.slot), HtmlEscape(r.slot));
+      const fs::path fig = out / "figures";
+      html += InlineSvg((fig / ("diag_" + r.slot + "_measured.svg")).string(),
+                        r.slot +
+                            ": measured against predicted at the compared points; on the "
+                            "dashed 1:1 line a prediction is exact.");
+      html += InlineSvg((fig / ("diag_" + r.slot + "_residuals.svg")).string(),
+                        r.slot +
+                            ": residuals against predicted; a trend or a funnel is "
+                            "structure the form misses.");
+      if (fs::exists(fig / ("diag_" + r.slot + "_qq.svg"))) {
+        html += InlineSvg((fig / ("diag_" + r.slot + "_qq.svg")).string(),
+                          r.slot +
+                              ": the studentized residuals' quantiles against the normal's; "
+                              "off the line in the tails: heavier tails or outliers.");
       }
     }
   }
@@ -761,15 +859,18 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // Figures.
   progress.Update(0.85, "figures");
-  std::vector<std::string> replay_figures;
+  std::vector<std::string> replay_figures, diagnosed;
   if (o.figures) {
     GnuplotBatch batch;
     batch.set_png(false);
     AddTimeSeries(v, out / "figures", &batch);
     replay_figures = AddReplayFigures(v, out / "figures", &batch);
     AddMaps(Mvem::FromParameterSet(params), out / "figures", &batch);
+    diagnosed = AddDiagnostics(cal, out, &batch, &summary.written);
     std::string error;
     if (!batch.Run(&error, &summary.written)) summary.warnings.push_back("figures: " + error);
+  } else {
+    AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
   }
   renderer.join();
   if (!figure_error.empty()) summary.warnings.push_back("figures: " + figure_error);
@@ -781,7 +882,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   AddHeadAndChoices(d, o, cal, v, skipped, &pages);
   AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
   AddValidation(v, replay_figures, out, &pages);
-  AddSlots(d, cal, out, &pages);
+  AddSlots(d, cal, out, diagnosed, &pages);
   write(out / "summary.md", pages.md);
   pages.html += FilesSection(out, summary.written);
   write(out / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));

@@ -4,10 +4,10 @@
 // its Markdown rendered, its contents and file links resolving, and at most 5 MB.
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -134,6 +134,40 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
     EXPECT_FALSE(choices[slot].at("why").get<std::string>().empty()) << slot;
   }
   EXPECT_EQ(choices["pressure"].at("form").get<std::string>().rfind("f.", 0), 0u);
+
+  // Every chosen form's diagnostics: measured against predicted, residuals, a QQ plot, and its
+  // per-point table, a row per fitted point, whose leverages sum to the fit's free parameters
+  // (the hat matrix's trace; the throttle is not smoothed).
+  for (const auto& [slot, choice] : choices.items()) {
+    for (const char* what : {"measured against predicted", "residuals against predicted",
+                             "the studentized residuals' quantiles"}) {
+      EXPECT_NE(page.find(slot + ": " + std::string(what)), std::string::npos) << slot << what;
+    }
+    EXPECT_TRUE(fs::exists(out / ("points_" + slot + ".csv"))) << slot;
+  }
+  auto rows_of = [](const fs::path& csv) {
+    std::ifstream f(csv);
+    std::vector<std::vector<std::string>> rows;
+    for (std::string line; std::getline(f, line);) {
+      std::vector<std::string> fields;
+      std::stringstream fields_in(line);
+      for (std::string x; std::getline(fields_in, x, ',');) fields.push_back(x);
+      rows.push_back(fields);
+    }
+    return rows;
+  };
+  const nlohmann::json& throttle = params.at("slots").at("throttle").at("statistics");
+  const double free = throttle.at("k").get<double>();
+  double trace = 0.0;
+  const auto points = rows_of(out / "points_throttle.csv");
+  ASSERT_EQ(points.size(), 1 + throttle.at("n").get<size_t>());
+  for (size_t r = 1; r < points.size(); ++r) {
+    const double h = std::stod(points[r].at(3));
+    EXPECT_GE(h, 0.0);
+    EXPECT_LE(h, 1.0);
+    trace += h;
+  }
+  EXPECT_NEAR(trace, free, 1e-3);
 }
 
 }  // namespace

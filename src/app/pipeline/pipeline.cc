@@ -262,9 +262,16 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
       if (batch != nullptr) batch->Add(qq, (out / "figures" / ("diag_" + c.slot + "_qq")).string());
       std::string csv = "row,where,studentized[-],leverage[-],cooks_distance[-],flagged\n";
       const std::set<size_t> flagged(d.flagged.begin(), d.flagged.end());
+      // Where a point comes from, by the log's name in the dataset (not the path it was run
+      // from) and its line.
+      auto where = [&d](size_t i) -> std::string {
+        if (i >= d.where.size()) return "";
+        const size_t colon = d.where[i].rfind(':');
+        if (colon == std::string::npos) return d.where[i];
+        return fs::path(d.where[i].substr(0, colon)).filename().string() + d.where[i].substr(colon);
+      };
       for (size_t i = 0; i < d.studentized.size(); ++i) {
-        csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1,
-                           i < d.where.size() ? d.where[i] : "", d.studentized[i],
+        csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1, where(i), d.studentized[i],
                            i < d.leverage.size() ? d.leverage[i] : NAN,
                            i < d.cooks_distance.size() ? d.cooks_distance[i] : NAN,
                            flagged.count(i) != 0 ? "yes" : "no");

@@ -179,7 +179,7 @@ void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
 // one cut). Returns the cut (the comparison's when the pick is a user expression).
 double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec& engine,
                              SlotChoice* choice) {
-  CandidateScore& picked = choice->result.ranked[static_cast<size_t>(choice->pick)];
+  const CandidateScore& picked = choice->result.ranked[static_cast<size_t>(choice->pick)];
   ThrottleFitOptions o;
   const double compared = o.max_pressure_ratio.value_or(CutChoiceOptions{}.fallback);
   if (picked.id.find("expr{") != std::string::npos) return compared;
@@ -205,21 +205,22 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec&
     return compared;
   }
   refit.notes.insert(refit.notes.begin(), cut.Describe());
-  // Its prediction at the comparison's points (those at or below the compared cut, in order),
-  // so that the report's diagnostics of the kept fit are of its own parameters.
+  // Its own points (those at or below its cut) and its predictions there, for the report's
+  // diagnostics of the kept fit.
   std::vector<size_t> rows;
   for (size_t i = 0; i < points.size(); ++i) {
-    if (points.pressure_ratio[i] <= compared) rows.push_back(i);
+    if (points.pressure_ratio[i] <= cut.chosen) rows.push_back(i);
   }
+  const ThrottlePoints own = SubsetOf(points, rows);
   std::vector<double> values;
   for (const ParameterEstimate& p : refit.params) values.push_back(p.value);
-  std::vector<double> predicted = PredictThrottle(SubsetOf(points, rows), c, o, values);
-  if (predicted.size() == picked.prediction.size()) picked.prediction = std::move(predicted);
+  choice->refit_predicted = PredictThrottle(own, c, o, values);
+  choice->refit_observed = own.flow;
   choice->why += fmt::format(
       "; fitted at Pm/P0 <= {:g}, the cut chosen for it (ranked, with the other candidates, at "
       "{:g})",
       cut.chosen, compared);
-  picked.fit = std::move(refit);
+  choice->refit = std::move(refit);
   return cut.chosen;
 }
 
@@ -312,9 +313,9 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     const CandidateScore* p = c.picked();
     if (p == nullptr || c.slot == "pressure" || c.slot == "pumping") continue;
     if (c.slot == "friction") {
-      keep("losses", p->fit);
+      keep("losses", *c.kept());
     } else {
-      keep(c.slot, p->fit);
+      keep(c.slot, *c.kept());
     }
   }
   // The thermal fit's own losses (ETA-F-P, three parts, as the simulator takes them).

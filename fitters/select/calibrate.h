@@ -16,6 +16,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,16 @@ struct SlotChoice {
   bool validated = false;  // picked from class 1 or 2, or by the user
   const CandidateScore* picked() const {
     return pick < 0 ? nullptr : &result.ranked[static_cast<size_t>(pick)];
+  }
+  // The fit the parameter set takes when it is not the ranked candidate's (the throttle's
+  // refit at the cut chosen for its form; the ranking and its figures stay the comparison's,
+  // every candidate on the same points), with its own observations and predictions.
+  std::optional<FitResult> refit;
+  std::vector<double> refit_observed, refit_predicted;
+  // The picked candidate's fit as the parameter set has it: the refit, else the ranked one.
+  const FitResult* kept() const {
+    if (refit) return &*refit;
+    return pick < 0 ? nullptr : &picked()->fit;
   }
 };
 

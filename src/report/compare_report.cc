@@ -101,7 +101,8 @@ double PressRmse(const FitResult& f) {
   // t_i = r_i / (s sqrt(1 - h_i)), so the deleted residual r_i / (1 - h_i) = t_i s / sqrt(1 - h_i).
   double sum = 0.0;
   for (size_t i = 0; i < d.studentized.size(); ++i) {
-    const double e = d.studentized[i] * std::sqrt(f.stats.s2) / std::sqrt(1.0 - d.leverage[i]);
+    const double h = std::min(d.leverage[i], 1.0 - 1e-12);  // as FillPointDiagnostics has it
+    const double e = d.studentized[i] * std::sqrt(f.stats.s2) / std::sqrt(1.0 - h);
     sum += e * e;
   }
   return std::sqrt(sum / static_cast<double>(d.studentized.size()));
@@ -172,7 +173,7 @@ nlohmann::json RankingJson(const ComparisonResult& r) {
 std::string Verdict(const ComparisonResult& r) {
   if (r.ranked.empty()) return "No candidate converged; see the failures below.";
   const CandidateScore& best = r.ranked.front();
-  std::string v = fmt::format("**{}** ranks first by {} ({} = {}", best.id, r.rank_by, r.rank_by,
+  std::string v = fmt::format("**`{}`** ranks first by {} ({} = {}", best.id, r.rank_by, r.rank_by,
                               Num(ScoreColumn(best, r.rank_by)));
   if (r.ranked.size() > 1) {
     const CandidateScore& second = r.ranked[1];
@@ -276,7 +277,10 @@ ComparisonFiles WriteComparison(const ComparisonResult& r, const std::string& di
   const fs::path base(dir);
   WriteFileAtomically((base / "compare.csv").string(), RankingCsv(r));
   WriteFileAtomically((base / "compare.md").string(), RankingMarkdown(r));
-  WriteFileAtomically((base / "compare.json").string(), RankingJson(r).dump(1) + "\n");
+  // (Text that is not UTF-8, from a log, is replaced, not a throw.)
+  WriteFileAtomically(
+      (base / "compare.json").string(),
+      RankingJson(r).dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   files.written = {(base / "compare.csv").string(), (base / "compare.md").string(),
                    (base / "compare.json").string()};
   const size_t shown = std::min(plotted, r.ranked.size());

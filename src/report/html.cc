@@ -159,7 +159,10 @@ std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std:
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       const bool number = !cell.empty() && end != nullptr && *end == '\0';
-      out += number ? "<td class=\"n\">" + fmt::format("{:.{}g}", v, significant) + "</td>"
+      // Counts as they are (10000 samples, not 1e+04).
+      const bool integer = number && cell.find_first_not_of("-0123456789") == std::string::npos;
+      out += number ? "<td class=\"n\">" +
+                          (integer ? cell : fmt::format("{:.{}g}", v, significant)) + "</td>"
                     : "<td>" + HtmlEscape(cell) + "</td>";
     }
     out += "</tr>\n";

@@ -79,7 +79,17 @@ std::string MarkdownInline(const std::string& text) {
   size_t i = 0;
   while (i < text.size()) {
     if (text.compare(i, 2, "**") == 0) {
-      const size_t end = text.find("**", i + 2);
+      // The closing marker, past any code span (an expression's ** is a power).
+      size_t end = i + 2;
+      while (end < text.size() && text.compare(end, 2, "**") != 0) {
+        if (text[end] == '`') {
+          const size_t close = text.find('`', end + 1);
+          end = close == std::string::npos ? end + 1 : close + 1;
+        } else {
+          ++end;
+        }
+      }
+      if (end >= text.size()) end = std::string::npos;
       if (end != std::string::npos && end > i + 2) {
         out += "<strong>" + MarkdownInline(text.substr(i + 2, end - i - 2)) + "</strong>";
         i = end + 2;

@@ -36,6 +36,9 @@ TEST(RoundToError, ScientificBeyondSixDecimals) {
   ExpectRounded(0.00196, 1.08e-5, "0.001960", "0.000011");
   ExpectRounded(1.962e-9, 1.1e-11, "1.962e-09", "0.011e-09");
   ExpectRounded(6.02214e23, 3.1e19, "6.02214e+23", "0.00031e+23");
+  // A decade carry in scientific notation: 9.96e-8 -> 1.0e-7; a value 0 at the error's place.
+  ExpectRounded(1.0e-6, 9.96e-8, "1.00e-06", "0.10e-06");
+  ExpectRounded(0.0, 2.2e-9, "0.0e-09", "2.2e-09");
 }
 
 TEST(RoundToError, WithoutAFiniteError) {
@@ -54,6 +57,9 @@ TEST(MarkdownInline, BoldAndCodeAsHtmlEverythingElseEscaped) {
   EXPECT_EQ(MarkdownInline("an unpaired ** stays, as does `this"),
             "an unpaired ** stays, as does `this");
   EXPECT_EQ(MarkdownInline("**<b>**"), "<strong>&lt;b&gt;</strong>");
+  // A user expression's power inside a code span inside bold (the verdict's id).
+  EXPECT_EQ(MarkdownInline("**`expr{g = a*phi**2}`** ranks first"),
+            "<strong><code>expr{g = a*phi**2}</code></strong> ranks first");
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ void WritePoints(const std::string& path, const DynoLog& log,
                          {"metadata", log.metadata}};
   const std::filesystem::path p(path);
   WriteFileAtomically((p.parent_path() / (p.stem().string() + ".meta.json")).string(),
-                      meta.dump(2) + "\n");
+                      meta.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   WriteFileAtomically(path, text);
 }
 

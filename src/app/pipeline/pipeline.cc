@@ -69,19 +69,22 @@ std::string FitHtmlTable(const FitResult& f) {
 
 // What each figure shows, for its caption.
 std::string CaptionOf(const std::string& figure) {
-  static const std::map<std::string, std::string> kCaptions = {
-      {"speed", "Engine speed"},
-      {"fig_6_1_throttle_angle", "Figure 6.1: throttle angle"},
-      {"fig_6_2_throttle_flow", "Figure 6.2: throttle air mass flow"},
-      {"fig_6_3_manifold_pressure", "Figure 6.3: manifold pressure"},
-      {"fig_6_4_eta_v", "Figure 6.4: volumetric efficiency"},
-      {"fig_6_5_eta_i", "Figure 6.5: thermal efficiency"},
-      {"fig_6_6_brake_power", "Figure 6.6: brake (net) power"}};
+  // Name, and whether the figure draws the measured runs (eta_v, eta_i and the brake power
+  // are the models' alone: eta_i is not measured on a dyno).
+  static const std::map<std::string, std::pair<std::string, bool>> kCaptions = {
+      {"speed", {"Engine speed", true}},
+      {"fig_6_1_throttle_angle", {"Figure 6.1: throttle angle", true}},
+      {"fig_6_2_throttle_flow", {"Figure 6.2: throttle air mass flow", true}},
+      {"fig_6_3_manifold_pressure", {"Figure 6.3: manifold pressure", true}},
+      {"fig_6_4_eta_v", {"Figure 6.4: volumetric efficiency", false}},
+      {"fig_6_5_eta_i", {"Figure 6.5: thermal efficiency", false}},
+      {"fig_6_6_brake_power", {"Figure 6.6: brake (net) power", false}}};
   const auto it = kCaptions.find(figure);
   if (it == kCaptions.end()) return figure;
-  return it->second +
+  return it->second.first +
          " over time in the chapter-6 scenarios: the fitted model (solid) against the "
-         "lookup-table model (dashed) and the measured runs (points), one colour per case.";
+         "lookup-table model (dashed, where the dataset supports one)" +
+         (it->second.second ? " and the measured runs (points)" : "") + ", one colour per case.";
 }
 
 std::string CompareCaption(const std::string& slot, const std::string& figure) {
@@ -91,8 +94,14 @@ std::string CompareCaption(const std::string& slot, const std::string& figure) {
   if (figure == "residuals") {
     return slot + ": the best-ranked candidates' residuals at the measured points.";
   }
-  if (figure == "g_forms") return slot + ": the candidate throttle angle functions g(phi).";
-  if (figure == "f_forms") return slot + ": the candidate pressure-ratio functions f(Pm/P0).";
+  if (figure == "g_forms") {
+    return slot + ": the best-ranked candidates' throttle angle functions g(phi) as fitted.";
+  }
+  if (figure == "f_forms") {
+    return slot +
+           ": the best-ranked candidates' pressure-ratio functions f(Pm/P0) as fitted, "
+           "against the isentropic standard (dashed).";
+  }
   return slot + ": " + figure;
 }
 
@@ -214,12 +223,11 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
   std::vector<std::string> slots;
   for (const SlotChoice& c : cal.slots) {
     const CandidateScore* p = c.picked();
-    if (p == nullptr || p->prediction.size() != c.result.observed.size() ||
-        c.result.observed.empty()) {
-      continue;
-    }
-    const std::vector<double>& y = c.result.observed;
-    const std::vector<double>& f = p->prediction;
+    if (p == nullptr) continue;
+    // The kept fit's: the refit's own points, else the comparison's.
+    const std::vector<double>& y = c.refit ? c.refit_observed : c.result.observed;
+    const std::vector<double>& f = c.refit ? c.refit_predicted : p->prediction;
+    if (y.empty() || f.size() != y.size()) continue;
     const std::string unit = c.result.response;
     Plot measured{fmt::format("{}: measured against predicted ({})", c.slot, p->id),
                   "predicted " + unit,
@@ -241,7 +249,7 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
       batch->Add(measured, (out / "figures" / ("diag_" + c.slot + "_measured")).string());
       batch->Add(residuals, (out / "figures" / ("diag_" + c.slot + "_residuals")).string());
     }
-    const PointDiagnostics& d = p->fit.points;
+    const PointDiagnostics& d = c.kept()->points;
     if (d.studentized.size() >= 3) {
       std::vector<double> t = d.studentized;
       std::sort(t.begin(), t.end());
@@ -268,7 +276,12 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
         if (i >= d.where.size()) return "";
         const size_t colon = d.where[i].rfind(':');
         if (colon == std::string::npos) return d.where[i];
-        return fs::path(d.where[i].substr(0, colon)).filename().string() + d.where[i].substr(colon);
+        std::string w =
+            fs::path(d.where[i].substr(0, colon)).filename().string() + d.where[i].substr(colon);
+        if (w.find_first_of(",\"\n") == std::string::npos) return w;
+        std::string quoted = "\"";  // RFC 4180
+        for (char ch : w) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+        return quoted + "\"";
       };
       for (size_t i = 0; i < d.studentized.size(); ++i) {
         csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1, where(i), d.studentized[i],
@@ -339,7 +352,7 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
           "{} is used, and what it predicts is not to be trusted.",
           c.slot, p->id));
       all = false;
-    } else if (!FullRank(p->fit)) {
+    } else if (!FullRank(*c.kept())) {
       out.push_back(fmt::format(
           "{}: {} is plausible but rank deficient: the data do not determine every parameter, "
           "so its predictions hold and its separate parameter values do not; the +/- of what "
@@ -589,8 +602,12 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
     }
   }
   html += "<h2>Fitted maps</h2>\n" +
-          InlineSvg((out / "figures" / "ve_map.svg").string(), "eta_v over speed and Pm") +
-          InlineSvg((out / "figures" / "eta_i_map.svg").string(), "eta_i over speed and Pm");
+          InlineSvg((out / "figures" / "ve_map.svg").string(),
+                    "The fitted model's volumetric efficiency over speed at Pm 30, 50, 70 and 90 "
+                    "kPa.") +
+          InlineSvg((out / "figures" / "eta_i_map.svg").string(),
+                    "The fitted model's indicated efficiency over speed at Pm 30, 50, 70 and 90 "
+                    "kPa (lambda 1, MBT spark).");
 }
 
 // Per slot: the verdict, the fitted parameters, the ranking and its figures.
@@ -607,7 +624,7 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
     if (r.picked() != nullptr) {
       html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
                           HtmlEscape(r.picked()->id)) +
-              FitHtmlTable(r.picked()->fit);
+              FitHtmlTable(*r.kept());
     }
     html += fmt::format(
                 "<p>Ranking (the key columns: cv_rmse is the {1}-fold cross-validated RMSE, "
@@ -620,6 +637,14 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
                                   {"rank", "candidate", "status", "k", "n", "cv_rmse", "press_rmse",
                                    "r2", "adj_r2", "rel_p95_pct", "plausibility"},
                                   40);
+    if (!r.result.failed.empty()) {
+      html += "<p>Failed candidates:</p><ul>\n";
+      for (const CandidateScore& f : r.result.failed) {
+        html +=
+            fmt::format("<li><code>{}</code>: {}</li>\n", HtmlEscape(f.id), HtmlEscape(f.failure));
+      }
+      html += "</ul>\n";
+    }
     const fs::path cdir = out / "compare" / r.slot;
     for (const char* f : {"fit", "residuals", "g_forms", "f_forms"}) {
       if (fs::exists(cdir / (std::string(f) + ".svg"))) {
@@ -628,11 +653,14 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
     }
     if (std::find(diagnosed.begin(), diagnosed.end(), r.slot) != diagnosed.end()) {
       const CandidateScore& p = *r.picked();
+      const std::string table = "points_" + r.slot + ".csv";
       html += fmt::format(
-          "<p>Diagnostics of <code>{}</code> (its per-point studentized residuals, leverages "
-          "and Cook's distances, flagged beyond +/-{:g}, are in <a "
-          "href=\"points_{}.csv\">points_{}.csv</a>):</p>\n",
-          HtmlEscape(p.id), PointDiagnostics::kThreshold, HtmlEscape(r.slot), HtmlEscape(r.slot));
+          "<p>Diagnostics of <code>{}</code>{}:</p>\n", HtmlEscape(p.id),
+          fs::exists(out / table)
+              ? fmt::format(" (its per-point studentized residuals, leverages and Cook's "
+                            "distances, flagged beyond +/-{:g}, are in <a href=\"{}\">{}</a>)",
+                            PointDiagnostics::kThreshold, HtmlEscape(table), HtmlEscape(table))
+              : std::string(" (no per-point statistics: the fit has none)"));
       const fs::path fig = out / "figures";
       html += InlineSvg((fig / ("diag_" + r.slot + "_measured.svg")).string(),
                         r.slot +

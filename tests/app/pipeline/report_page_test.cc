@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -70,7 +71,10 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
     EXPECT_NE(figure.find("<svg"), std::string::npos);
     const size_t caption = figure.find("<figcaption>");
     ASSERT_NE(caption, std::string::npos);
-    EXPECT_GE(figure.size() - caption - 12, 25u) << figure.substr(caption);
+    // A sentence, not a file name ("fig_6_1_throttle_angle", "throttle: fit").
+    const std::string text_of = figure.substr(caption + 12);
+    EXPECT_EQ(text_of.find("fig_"), std::string::npos) << text_of;
+    EXPECT_GE(std::count(text_of.begin(), text_of.end(), ' '), 6) << text_of;
   }
 
   // The page outside its figures: tables, Markdown, links.

@@ -48,7 +48,8 @@ std::string HtmlTable(const std::vector<std::string>& header,
 
 std::string InlineSvg(const std::string& path, const std::string& caption) {
   std::ifstream in(path);
-  if (!in) return "<p class=\"note\">(figure not drawn: " + HtmlEscape(path) + ")</p>\n";
+  // (Not the path: a report is written in a staging directory and moved into place.)
+  if (!in) return "<p class=\"note\">(figure not drawn: " + HtmlEscape(caption) + ")</p>\n";
   std::stringstream text;
   text << in.rdbuf();
   std::string svg = text.str();

@@ -366,6 +366,26 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
         "Every compared slot is validated: its chosen form passes every physics check on the "
         "data's envelope and the data determine each of its parameters.");
   }
+  // Points to look at: the outliers each kept fit flags.
+  for (const SlotChoice& c : cal.slots) {
+    const FitResult* f = c.kept();
+    if (f == nullptr || f->points.flagged.empty()) continue;
+    std::string where;
+    for (size_t k = 0; k < f->points.flagged.size() && k < 5; ++k) {
+      const size_t i = f->points.flagged[k];
+      where += fmt::format(
+          "{}{} ({:+.1f})", where.empty() ? "" : ", ",
+          i < f->points.where.size() ? f->points.where[i] : fmt::format("row {}", i + 1),
+          f->points.studentized[i]);
+    }
+    if (f->points.flagged.size() > 5) where += ", ...";
+    out.push_back(fmt::format(
+        "{}: {} of {} fitted points flagged as outliers (studentized residual beyond +/-{:g}): "
+        "{}; every point's statistics are in points_{}.csv, and `mvemcal fit {} "
+        "--exclude-flagged` refits without them.",
+        c.slot, f->points.flagged.size(), f->points.studentized.size(),
+        PointDiagnostics::kThreshold, where, c.slot, c.slot == "pressure" ? "throttle" : c.slot));
+  }
   const Table61Row* worst = nullptr;
   for (const Table61Row& r : v.table61) {
     if (r.experimental_source != "measured run" || !std::isfinite(r.error_pct)) continue;

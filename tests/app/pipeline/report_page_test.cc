@@ -172,6 +172,25 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
     trace += h;
   }
   EXPECT_NEAR(trace, free, 1e-3);
+
+  // --no-figures: fewer files, no figure on the page, and no staging path in its notes.
+  const fs::path bare = fs::path(::testing::TempDir()) / "report_page_no_figures";
+  fs::remove_all(bare);
+  o.out = bare.string();
+  o.figures = false;
+  RunPipeline(o);
+  auto count = [](const fs::path& dir) {
+    size_t n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;
+    return n;
+  };
+  EXPECT_LT(count(bare), count(out));
+  std::ifstream bare_in(bare / "index.html");
+  std::stringstream bare_page;
+  bare_page << bare_in.rdbuf();
+  EXPECT_EQ(Count(bare_page.str(), "<svg"), 0u);
+  EXPECT_EQ(Count(bare_page.str(), ".partial"), 0u);
+  EXPECT_NE(bare_page.str().find("figure not drawn"), std::string::npos);
 }
 
 }  // namespace

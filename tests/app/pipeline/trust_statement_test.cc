@@ -76,8 +76,28 @@ TEST(TrustStatement, GivesTheLargestErrorAgainstAMeasuredRunOrSaysThereIsNone) {
   replay.name = "drive_cycle";
   replay.errors = {{"drive_cycle", "manifold pressure", "kPa", 1591, 0.68, 2.09, 1.45}};
   v.replays = {replay};
-  EXPECT_TRUE(Says(TrustStatement(cal, v), "Replaying drive_cycle (RMS error in % of the "
-                                           "measured mean): manifold pressure 1.45 %."));
+  EXPECT_TRUE(Says(TrustStatement(cal, v),
+                   "Replaying drive_cycle (RMS error in % of the "
+                   "measured mean): manifold pressure 1.45 %."));
+}
+
+// The points a kept fit flags are named where the report starts, with where they come from
+// and the way to refit without them.
+TEST(TrustStatement, NamesTheFlaggedPoints) {
+  Calibration cal;
+  cal.slots.push_back(Choose("ve", {Candidate("ve.z", true, true)}));
+  FitResult& fit = cal.slots.front().result.ranked.front().fit;
+  fit.points.studentized = {0.3, -4.6, 1.1};
+  fit.points.leverage = {0.1, 0.2, 0.1};
+  fit.points.where = {"map.csv:4", "map.csv:5", "map.csv:6"};
+  fit.points.flagged = {1};
+  const std::vector<std::string> lines = TrustStatement(cal, ValidationResult{});
+  EXPECT_TRUE(Says(lines, "ve: 1 of 3 fitted points flagged as outliers"))
+      << ::testing::PrintToString(lines);
+  EXPECT_TRUE(Says(lines, "map.csv:5 (-4.6)"));
+  EXPECT_TRUE(Says(lines, "mvemcal fit ve --exclude-flagged"));
+  fit.points.flagged.clear();
+  EXPECT_FALSE(Says(TrustStatement(cal, ValidationResult{}), "flagged"));
 }
 
 }  // namespace

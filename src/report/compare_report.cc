@@ -13,6 +13,13 @@
 #include "report/gnuplot.h"
 
 namespace mvemcal {
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
 namespace {
 
 namespace fs = std::filesystem;
@@ -29,13 +36,6 @@ std::string Join(const std::vector<std::string>& v, const std::string& sep) {
 }
 
 // CSV field: quoted when it holds a comma, quote or newline.
-std::string Field(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
 // Markdown table cell: pipes escaped.
 std::string Cell(const std::string& s) {
   std::string out;
@@ -117,7 +117,7 @@ std::string RankingCsv(const ComparisonResult& r) {
   out += ",not_significant,plausibility,reason,n,r2,adj_r2,press_rmse\n";
   int rank = 0;
   for (const CandidateScore& s : r.ranked) {
-    out += fmt::format("{},{},ok,{},{},{},{},{},{},{},{},{},{},{},{}", ++rank, Field(s.id), s.k,
+    out += fmt::format("{},{},ok,{},{},{},{},{},{},{},{},{},{},{},{}", ++rank, CsvField(s.id), s.k,
                        Num(s.cv_rmse, 9), Num(s.rmse, 9), Num(s.max_abs_error, 9),
                        Num(s.rel_median, 6), Num(s.rel_p95, 6), Num(s.aicc, 9), Num(s.bic, 9),
                        Num(s.delta_aicc, 6), Num(s.akaike_weight, 6), Num(s.extrapolation_rmse, 9),
@@ -131,14 +131,14 @@ std::string RankingCsv(const ComparisonResult& r) {
       reason += fmt::format("{}{} fold fit(s) stopped at the iteration limit",
                             reason.empty() ? "" : "; ", s.cv_at_iteration_limit);
     }
-    out += fmt::format(",{},{},{},{},{},{},{}\n", Field(Join(s.not_significant, " ")),
-                       Field(Plausibility(s)), Field(reason), s.fit.stats.n, Num(s.fit.stats.r2, 9),
-                       Num(AdjustedR2(s.fit), 9), Num(PressRmse(s.fit), 9));
+    out += fmt::format(",{},{},{},{},{},{},{}\n", CsvField(Join(s.not_significant, " ")),
+                       CsvField(Plausibility(s)), CsvField(reason), s.fit.stats.n,
+                       Num(s.fit.stats.r2, 9), Num(AdjustedR2(s.fit), 9), Num(PressRmse(s.fit), 9));
   }
   for (const CandidateScore& s : r.failed) {
-    out += fmt::format(",{},failed,,,,,,,,,,,,", Field(s.id));
+    out += fmt::format(",{},failed,,,,,,,,,,,,", CsvField(s.id));
     for (size_t e = 0; e < extras.size(); ++e) out += ",";
-    out += fmt::format(",,,{},,,,\n", Field(s.failure));
+    out += fmt::format(",,,{},,,,\n", CsvField(s.failure));
   }
   return out;
 }

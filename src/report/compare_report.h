@@ -15,6 +15,9 @@
 
 namespace mvemcal {
 
+// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a newline.
+std::string CsvField(const std::string& s);
+
 std::string RankingText(const ComparisonResult& result);
 std::string RankingCsv(const ComparisonResult& result);
 std::string RankingMarkdown(const ComparisonResult& result);

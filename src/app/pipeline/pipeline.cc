@@ -276,12 +276,8 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
         if (i >= d.where.size()) return "";
         const size_t colon = d.where[i].rfind(':');
         if (colon == std::string::npos) return d.where[i];
-        std::string w =
-            fs::path(d.where[i].substr(0, colon)).filename().string() + d.where[i].substr(colon);
-        if (w.find_first_of(",\"\n") == std::string::npos) return w;
-        std::string quoted = "\"";  // RFC 4180
-        for (char ch : w) quoted += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-        return quoted + "\"";
+        return CsvField(fs::path(d.where[i].substr(0, colon)).filename().string() +
+                        d.where[i].substr(colon));
       };
       for (size_t i = 0; i < d.studentized.size(); ++i) {
         csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1, where(i), d.studentized[i],

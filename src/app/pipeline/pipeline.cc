@@ -19,6 +19,7 @@
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
+#include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/calibrate.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
@@ -292,6 +293,46 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
     if (batch != nullptr) slots.push_back(c.slot);
   }
   return slots;
+}
+
+// The manifold fit over its throttle-step logs: the measured Pm against Pm integrated with
+// the fitted volume (and the fitted throttle and VE), as the fit compared them. Returns the
+// figures' names.
+std::vector<std::string> AddManifoldFigures(const Dataset& d, const Calibration& cal,
+                                            const ParameterSet& params, const fs::path& dir,
+                                            GnuplotBatch* batch) {
+  std::vector<std::string> names;
+  const auto fit = cal.fits.find("manifold");
+  if (fit == cal.fits.end() || fit->second.params.empty()) return names;
+  const double volume = fit->second.params.front().value;
+  const Mvem model = Mvem::FromParameterSet(params);
+  const std::vector<DynoLog> logs = d.LogsFor("manifold");
+  for (size_t k = 0; k < logs.size() && k < 3; ++k) {
+    const DynoLog& log = logs[k];
+    if (!log.has("time") || !log.has("manifold_pressure")) continue;
+    const std::vector<double> simulated = SimulateManifoldPressure(log, model, volume);
+    const auto& t = log.at("time");
+    const auto& pm = log.at("manifold_pressure");
+    PlotSeries measured{"measured", {}, {}, true, false, 8},
+        model_pm{"fitted model", {}, {}, false, false, 1};
+    for (size_t i = 0; i < t.size() && i < simulated.size(); ++i) {
+      measured.x.push_back(t[i]);
+      measured.y.push_back(pm[i] * 1e-3);
+      model_pm.x.push_back(t[i]);
+      model_pm.y.push_back(simulated[i] * 1e-3);
+    }
+    Plot p{
+        fmt::format("manifold pressure over {}: measured against the fitted model (V_m {:.3g} L)",
+                    fs::path(log.path).filename().string(), volume * 1e3),
+        "time [s]",
+        "manifold pressure [kPa]",
+        {measured, model_pm},
+        false};
+    const std::string name = fmt::format("dynamics_manifold_{}", k + 1);
+    batch->Add(p, (dir / name).string());
+    names.push_back(name);
+  }
+  return names;
 }
 
 // eta_v and eta_i of the fitted model over speed at a few manifold pressures.
@@ -910,7 +951,7 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // Figures.
   progress.Update(0.85, "figures");
-  std::vector<std::string> replay_figures, diagnosed;
+  std::vector<std::string> replay_figures, diagnosed, dynamics_figures;
   if (o.figures) {
     GnuplotBatch batch;
     batch.set_png(false);
@@ -918,6 +959,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     replay_figures = AddReplayFigures(v, out / "figures", &batch);
     AddMaps(Mvem::FromParameterSet(params), out / "figures", &batch);
     diagnosed = AddDiagnostics(cal, out, &batch, &summary.written);
+    dynamics_figures = AddManifoldFigures(d, cal, params, out / "figures", &batch);
     std::string error;
     if (!batch.Run(&error, &summary.written)) summary.warnings.push_back("figures: " + error);
   } else {
@@ -932,6 +974,12 @@ RunSummary RunPipeline(const RunOptions& o) {
   ReportPages pages;
   AddHeadAndChoices(d, o, cal, v, skipped, &pages);
   AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
+  for (const std::string& f : dynamics_figures) {
+    pages.html += InlineSvg((out / "figures" / (f + ".svg")).string(),
+                            "The manifold fit: the measured manifold pressure over the throttle "
+                            "steps (points) against the fitted model's, integrated with the "
+                            "fitted volume, throttle and volumetric efficiency (line).");
+  }
   AddValidation(v, replay_figures, out, &pages);
   AddSlots(d, cal, out, diagnosed, &pages);
   write(out / "summary.md", pages.md);

@@ -173,6 +173,11 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
   }
   EXPECT_NEAR(trace, free, 1e-3);
 
+  // The manifold fit's figure: measured Pm over the throttle steps against the fitted model.
+  EXPECT_NE(page.find("The manifold fit: the measured manifold pressure over the throttle"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "figures" / "dynamics_manifold_1.svg"));
+
   // --no-figures: fewer files, no figure on the page, and no staging path in its notes.
   const fs::path bare = fs::path(::testing::TempDir()) / "report_page_no_figures";
   fs::remove_all(bare);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "fitters/core/folds.h"
+#include "fitters/core/one_se_rule.h"
 #include "model/common/error.h"
 
 namespace mvemcal {
@@ -123,24 +124,13 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
     grids.push_back(r.map_grid);
   }
   if (out.scores.empty()) return out;
-  size_t best = 0;
-  for (size_t s = 1; s < out.scores.size(); ++s) {
-    if (out.scores[s].cv_rms < out.scores[best].cv_rms) best = s;
-  }
-  const double n = static_cast<double>(points.size());
-  const double best_mse = out.scores[best].cv_rms * out.scores[best].cv_rms;
+  const std::vector<PairedExcess> rule = PairedOneStandardErrorRule(squared, options.tolerance);
   // From the finest to the coarsest: the coarsest within the rule is kept.
-  size_t chosen = best;
+  size_t chosen = 0;
   for (size_t s = out.scores.size(); s-- > 0;) {
-    double mean = 0.0, var = 0.0;
-    for (size_t i = 0; i < points.size(); ++i) mean += (squared[s][i] - squared[best][i]) / n;
-    for (size_t i = 0; i < points.size(); ++i) {
-      const double d = squared[s][i] - squared[best][i] - mean;
-      var += d * d / (n - 1.0);
-    }
-    out.scores[s].excess = mean;
-    out.scores[s].std_error = std::sqrt(var / n);
-    if (mean <= std::max(out.scores[s].std_error, options.tolerance * best_mse)) chosen = s;
+    out.scores[s].excess = rule[s].mean;
+    out.scores[s].std_error = rule[s].std_error;
+    if (rule[s].as_good) chosen = s;
   }
   out.grid = grids[chosen];
   out.chosen_step = out.scores[chosen].pressure_step;

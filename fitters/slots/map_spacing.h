@@ -14,7 +14,7 @@
 //   - the coarsest step that predicts as well as the best is kept: its squared errors exceed
 //     the best's, point by point, by less than one standard error of the paired difference,
 //     or by 5 % of the best's mean (the one-standard-error rule, as for the throttle's
-//     pressure-ratio cut, fitters/slots/pressure_cut.h). The smoothness penalty (REML) keeps a
+//     pressure-ratio cut: fitters/core/one_se_rule.h). The smoothness penalty (REML) keeps a
 //     fine grid from overfitting; the rule keeps the grid no finer than the data need.
 
 #include <string>

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "fitters/core/folds.h"
+#include "fitters/core/one_se_rule.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
 
@@ -143,26 +144,11 @@ PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Cons
     squared.push_back(std::move(e2));
   }
   if (out.scores.empty()) return out;
-  size_t best = 0;
-  for (size_t s = 1; s < out.scores.size(); ++s) {
-    if (out.scores[s].cv_rms < out.scores[best].cv_rms) best = s;
-  }
-  // The paired difference of each cut's squared errors from the best's, point by point: its
-  // mean and that mean's standard error.
-  const double n = static_cast<double>(scored);
+  const std::vector<PairedExcess> rule = PairedOneStandardErrorRule(squared, options.tolerance);
   for (size_t s = 0; s < out.scores.size(); ++s) {
-    double mean = 0.0, var = 0.0;
-    for (size_t j = 0; j < scored; ++j) mean += (squared[s][j] - squared[best][j]) / n;
-    for (size_t j = 0; j < scored; ++j) {
-      const double d = squared[s][j] - squared[best][j] - mean;
-      var += d * d / (n - 1.0);
-    }
-    out.scores[s].excess = mean;
-    out.scores[s].std_error = std::sqrt(var / n);
-    const double best_mse = out.scores[best].cv_rms * out.scores[best].cv_rms;
-    if (mean <= std::max(out.scores[s].std_error, options.tolerance * best_mse)) {
-      out.chosen = out.scores[s].cut;  // sorted: the largest
-    }
+    out.scores[s].excess = rule[s].mean;
+    out.scores[s].std_error = rule[s].std_error;
+    if (rule[s].as_good) out.chosen = out.scores[s].cut;  // sorted: the largest
   }
   return out;
 }

@@ -58,7 +58,8 @@ mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc)
 
 # validation
 set(MVEMCAL_TEST_LIBS mvemcal_validation mvemcal_estimation)
-mvemcal_test(validate_test validation/validation_test.cc validation/coverage_test.cc)
+mvemcal_test(validate_test validation/validation_test.cc validation/coverage_test.cc
+             validation/bands_test.cc)
 
 # report
 set(MVEMCAL_TEST_LIBS mvemcal_report)

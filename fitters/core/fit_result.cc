@@ -81,7 +81,8 @@ nlohmann::json ToJson(const FitResult& r) {
                      {"r2", Number(r.stats.r2)},
                      {"aicc", Number(r.stats.aicc)},
                      {"bic", Number(r.stats.bic)},
-                     {"cv_rmse", Number(r.stats.cv_rmse)}};
+                     {"cv_rmse", Number(r.stats.cv_rmse)},
+                     {"relative_residuals", r.stats.relative}};
   nlohmann::json corr = nlohmann::json::array();
   for (int a = 0; a < r.correlation.rows(); ++a) {
     nlohmann::json row = nlohmann::json::array();
@@ -142,6 +143,7 @@ SlotParameters ToSlotParameters(const FitResult& r) {
     s.names.push_back(p.name);
     s.values.push_back(p.value);
     if (!p.fixed && !std::isfinite(p.std_error)) s.undetermined.push_back(p.name);
+    if (!p.fixed && p.at_bound) s.at_bound.push_back(p.name);
     if (!p.fixed && std::isfinite(p.std_error)) se[i] = p.std_error;
   }
   s.covariance = Eigen::MatrixXd::Zero(k, k);

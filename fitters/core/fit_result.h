@@ -44,6 +44,9 @@ struct FitStatistics {
   double aicc = 0.0;
   double bic = 0.0;
   double cv_rmse = std::numeric_limits<double>::quiet_NaN();
+  // Weighted by 1 / y^2 (the throttle's flow, the dyno load's power): rss, s2 and rmse are of
+  // relative residuals, and s2 is the variance of a measurement's relative error.
+  bool relative = false;
 };
 
 // Per observation of a fit (its rows, in order): the leverage h_i (the diagonal of the hat

@@ -216,6 +216,7 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec&
   for (const ParameterEstimate& p : refit.params) values.push_back(p.value);
   choice->refit_predicted = PredictThrottle(own, c, o, values);
   choice->refit_observed = own.flow;
+  choice->refit_inputs = ThrottleInputs(own);
   choice->why += fmt::format(
       "; fitted at Pm/P0 <= {:g}, the cut chosen for it (ranked, with the other candidates, at "
       "{:g})",

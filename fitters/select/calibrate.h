@@ -58,6 +58,7 @@ struct SlotChoice {
   // every candidate on the same points), with its own observations and predictions.
   std::optional<FitResult> refit;
   std::vector<double> refit_observed, refit_predicted;
+  std::vector<std::pair<std::string, std::vector<double>>> refit_inputs;
   // The picked candidate's fit as the parameter set has it: the refit, else the ranked one.
   const FitResult* kept() const {
     if (refit) return &*refit;

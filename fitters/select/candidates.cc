@@ -160,6 +160,7 @@ std::shared_ptr<const ThrottleData> UsablePoints(const ThrottlePoints& points, c
   }
   problem->response = "air mass flow [kg/s]";
   problem->axis = "throttle angle [deg]";
+  problem->inputs = ThrottleInputs(data->points);
   for (size_t i = 0; i < data->points.size(); ++i) {
     problem->observed.push_back(data->points.flow[i]);
     problem->axis_value.push_back(data->points.angle[i] * 180.0 / kPi);
@@ -378,6 +379,10 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
       problem.observed.push_back(base.model->observed(i));
       problem.weight.push_back(base.model->weight(i));
       problem.axis_value.push_back(points[i].mean.at("engine_speed") * 30.0 / kPi);
+    }
+    problem.inputs = {{"engine speed [rpm]", problem.axis_value}, {"manifold pressure [kPa]", {}}};
+    for (const OperatingPoint& p : points) {
+      problem.inputs[1].second.push_back(MeanOr(p, "manifold_pressure", NAN) * 1e-3);
     }
     problem.axis = "engine speed [rpm]";
   }

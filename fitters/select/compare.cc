@@ -271,6 +271,7 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
   result.notes = problem.notes;
   result.observed = problem.observed;
   result.axis_value = problem.axis_value;
+  result.inputs = problem.inputs;
   for (CandidateScore& s : scores) (s.ok ? result.ranked : result.failed).push_back(std::move(s));
 
   // Akaike weights over the candidates with a finite AICc.

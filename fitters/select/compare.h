@@ -52,6 +52,9 @@ struct ComparisonProblem {
   std::vector<double> observed;
   std::vector<double> weight;      // of the fits; empty: 1
   std::vector<double> axis_value;  // per row
+  // The inputs per row, each by name with its unit ("engine speed [rpm]"): the axes of the
+  // report's residual plots.
+  std::vector<std::pair<std::string, std::vector<double>>> inputs;
   std::vector<Candidate> candidates;
   std::vector<Curve> reference_curves;
   std::vector<std::string> notes;
@@ -103,6 +106,7 @@ struct ComparisonResult {
   std::vector<Curve> reference_curves;
   std::vector<std::string> notes;
   std::vector<double> observed, axis_value;
+  std::vector<std::pair<std::string, std::vector<double>>> inputs;  // the problem's
 };
 
 // The value of a ranking column of a score (NaN when not computed).

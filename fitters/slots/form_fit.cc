@@ -388,6 +388,7 @@ FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineS
                          : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
   result.slot = request.slot;
   result.form_id = problem.form_id;
+  result.stats.relative = request.slot == "load";  // BuildSlotProblem's weights
   for (const SlotProblem::Part& part : problem.parts) {
     if (part.form->is_map()) result.grid = {part.form->axis_x, part.form->axis_y};
   }

@@ -883,6 +883,7 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
         used.dropped(), all_points.size(), used.cut()));
   }
   if (options.relative_errors) {
+    result.stats.relative = true;
     result.warnings.push_back(
         "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
         "of relative residuals");
@@ -940,6 +941,13 @@ std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i) {
   if (points.line.empty()) return "";
   return fmt::format("{}:{}", points.inputs.at(static_cast<size_t>(points.log[i])).path,
                      points.line[i]);
+}
+
+std::vector<std::pair<std::string, std::vector<double>>> ThrottleInputs(
+    const ThrottlePoints& points) {
+  std::vector<double> deg;
+  for (double a : points.angle) deg.push_back(a * kRadToDeg);
+  return {{"throttle angle [deg]", std::move(deg)}, {"Pm/P0 [-]", points.pressure_ratio}};
 }
 
 ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows) {

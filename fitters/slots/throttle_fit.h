@@ -104,4 +104,9 @@ std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i);
 // The points at `rows`, in that order (inputs and references kept).
 ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows);
 
+// The points' inputs by name with unit, throttle angle [deg] and Pm/P0 [-] (the report's
+// residual plots).
+std::vector<std::pair<std::string, std::vector<double>>> ThrottleInputs(
+    const ThrottlePoints& points);
+
 }  // namespace mvemcal

@@ -52,7 +52,24 @@ std::vector<size_t> Kept(const PlotSeries& series) {
   for (size_t i = 0; i < series.x.size() && i < series.y.size(); ++i) {
     if (std::isfinite(series.x[i]) && std::isfinite(series.y[i])) finite.push_back(i);
   }
-  if (series.points || finite.size() < 400) return finite;
+  if (series.points || !series.low.empty()) {
+    if (finite.size() <= kMaxPlottedPoints) return finite;
+    // An even stride, and the extremes of y (the points a reader looks for first).
+    const auto [lo, hi] = std::minmax_element(finite.begin(), finite.end(), [&](size_t a, size_t b) {
+      return series.y[a] < series.y[b];
+    });
+    std::vector<size_t> kept;
+    const double stride = static_cast<double>(finite.size()) / kMaxPlottedPoints;
+    for (size_t k = 0; k < kMaxPlottedPoints; ++k) {
+      kept.push_back(finite[static_cast<size_t>(static_cast<double>(k) * stride)]);
+    }
+    kept.push_back(*lo);
+    kept.push_back(*hi);
+    std::sort(kept.begin(), kept.end());
+    kept.erase(std::unique(kept.begin(), kept.end()), kept.end());
+    return kept;
+  }
+  if (finite.size() < 400) return finite;
   double lo = INFINITY, hi = -INFINITY;
   for (size_t i : finite) {
     lo = std::min(lo, series.y[i]);
@@ -76,21 +93,58 @@ std::string PlotScript(const Plot& plot, size_t first, std::string* command) {
   for (size_t s = 0; s < plot.series.size(); ++s) {
     data += fmt::format("$D{} << EOD\n", first + s);
     const PlotSeries& series = plot.series[s];
-    for (size_t i : Kept(series)) data += fmt::format("{:.7g} {:.7g}\n", series.x[i], series.y[i]);
+    const bool band = series.low.size() == series.y.size() && series.high.size() == series.y.size();
+    for (size_t i : Kept(series)) {
+      if (band) {
+        if (!std::isfinite(series.low[i]) || !std::isfinite(series.high[i])) continue;
+        data += fmt::format("{:.7g} {:.7g} {:.7g}\n", series.x[i], series.y[i] - series.low[i],
+                            series.y[i] + series.high[i]);
+      } else {
+        data += fmt::format("{:.7g} {:.7g}\n", series.x[i], series.y[i]);
+      }
+    }
     data += "EOD\n";
   }
-  *command = fmt::format("set title {}\nset xlabel {}\nset ylabel {}\nplot ", Quoted(plot.title),
+  std::string cells;
+  if (!plot.cells.empty()) {
+    const PlotCells& c = plot.cells;
+    data += fmt::format("$C{} << EOD\n", first);
+    auto half = [](const std::vector<double>& a, size_t i) {
+      if (a.size() < 2) return 0.5;
+      return 0.5 * (i + 1 < a.size() ? a[i + 1] - a[i] : a[i] - a[i - 1]);
+    };
+    for (size_t i = 0; i < c.x.size(); ++i) {
+      for (size_t j = 0; j < c.y.size(); ++j) {
+        const double v = c.value[i * c.y.size() + j];
+        if (!std::isfinite(v)) continue;
+        data += fmt::format("{:.7g} {:.7g} {:.7g} {:.7g} {:.7g}\n", c.x[i], c.y[j], half(c.x, i),
+                            half(c.y, j), v);
+      }
+    }
+    data += "EOD\n";
+    cells = fmt::format(
+        "$C{} using 1:2:3:4:5 with boxxyerror fs solid 1.0 noborder lc palette notitle", first);
+  }
+  *command = fmt::format("set title {}\nset xlabel {}\nset ylabel {}\n", Quoted(plot.title),
                          Quoted(plot.xlabel), Quoted(plot.ylabel));
+  if (!plot.cells.empty()) {
+    *command += fmt::format("set cblabel {}\nset palette rgb 33,13,10\n", Quoted(plot.cells.label));
+  }
+  *command += "plot " + cells;
   for (size_t s = 0; s < plot.series.size(); ++s) {
     const PlotSeries& series = plot.series[s];
-    std::string style = series.points ? "points pt 7 ps 0.5" : "lines lw 1.5";
+    const bool band = !series.low.empty();
+    std::string style = band ? fmt::format("filledcurves fs transparent solid {:.2g} noborder",
+                                           series.opacity)
+                             : series.points ? "points pt 7 ps 0.5" : "lines lw 1.5";
     if (series.dashed) style += " dt 2";
     if (series.color > 0) style += fmt::format(" lt {}", series.color);
-    *command += fmt::format("{}$D{} using 1:2 with {} title {}", s == 0 ? "" : ", ", first + s,
+    *command += fmt::format("{}$D{} using 1:2{} with {} title {}",
+                            s == 0 && cells.empty() ? "" : ", ", first + s, band ? ":3" : "",
                             style, Quoted(series.label));
   }
   if (plot.zero_line) *command += ", 0 with lines dt 2 lc rgb 'black' notitle";
-  if (plot.series.empty()) *command += "0 notitle";
+  if (plot.series.empty() && cells.empty()) *command += "0 notitle";
   *command += "\n";
   return data;
 }
@@ -117,7 +171,7 @@ void GnuplotBatch::AddPanels(const std::string& title, const std::vector<Plot>& 
   body = fmt::format("set multiplot layout {},{} title {}\n", rows, columns, Quoted(title)) + body +
          "unset multiplot\n";
   figures_.push_back(
-      {std::move(data), "set key off\n", body, base, 300 * columns, 40 + 230 * rows});
+      {std::move(data), "set key off\n", body, base, std::max(300 * columns, 900), 40 + 230 * rows});
 }
 
 bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {

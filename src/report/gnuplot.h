@@ -14,13 +14,29 @@ struct PlotSeries {
   bool points = false;  // markers (data) instead of a line
   bool dashed = false;
   int color = 0;  // 0: gnuplot's sequence; else linetype number (same number, same colour)
+  // A band: filled between y - low and y + high (translucent), instead of a line or markers.
+  std::vector<double> low = {}, high = {};
+  double opacity = 0.2;  // of a band's fill
+};
+
+// Cells coloured by a value over (x, y), centred on the nodes of a rectangular grid (x
+// outer), with a colour box; drawn under the series.
+struct PlotCells {
+  std::vector<double> x, y, value;  // value: x.size() * y.size(), NaN: left blank
+  std::string label;                // of the colour box
+  bool empty() const { return value.empty(); }
 };
 
 struct Plot {
   std::string title, xlabel, ylabel;
   std::vector<PlotSeries> series;
   bool zero_line = false;  // a dashed y = 0 (residual plots)
+  PlotCells cells = {};
 };
+
+// Markers of a series beyond this many are thinned to an even stride (with the extremes of y
+// kept), so a log of hundreds of thousands of points renders in a figure of bounded size.
+inline constexpr size_t kMaxPlottedPoints = 4000;
 
 // Many figures rendered by one gnuplot process (a process costs ~60 ms to start here).
 class GnuplotBatch {

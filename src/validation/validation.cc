@@ -164,72 +164,65 @@ DeltaMethodResult DeltaMethod(const ParameterSet& params,
   return out;
 }
 
-DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
-                                    const std::vector<SteadyQuery>& queries,
-                                    const SteadyQuantitiesJet& q, std::vector<double>* values) {
+DeltaMethodResult JetDeltaMethod(const ParameterSet& params, const ValuesJet& f,
+                                 std::vector<double>* values) {
   Mvem model = Mvem::FromParameterSet(params);
-  std::vector<SteadyPoint> points;
-  for (const SteadyQuery& query : queries) points.push_back(SolveSteady(model, query));
-  // Every parameter of the set, slot by slot, and the rows of each query's quantities.
+  // Every parameter of the set, slot by slot: the columns of the Jacobian.
   std::vector<std::pair<std::string, size_t>> columns;
   for (const auto& [name, slot] : params.slots) {
     // The model's functions know their slot by SlotParameters::slot (Mvem::SeedParameters).
     if (slot.slot != name) {
       throw std::logic_error(
-          fmt::format("SteadyDeltaMethod: slot entry '{}' names itself '{}'", name, slot.slot));
+          fmt::format("JetDeltaMethod: slot entry '{}' names itself '{}'", name, slot.slot));
     }
     for (size_t j = 0; j < slot.values.size(); ++j) columns.push_back({name, j});
   }
-  const size_t width = q(MvemSignals<FitJet>{}, FitJet(0.0)).size();
-  std::vector<std::vector<FitJet>> base(points.size());
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (points[i].ok) base[i] = SteadySensitivity(model, queries[i], points[i], q);
-  }
-  const Eigen::Index rows = static_cast<Eigen::Index>(width * points.size());
+  std::vector<double> value;
+  for (const FitJet& y : f(model)) value.push_back(y.a);
+  const Eigen::Index rows = static_cast<Eigen::Index>(value.size());
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(rows, static_cast<Eigen::Index>(columns.size()));
   for (size_t first = 0; first < columns.size(); first += kSteadySeeds) {
+    const size_t last = std::min(columns.size(), first + kSteadySeeds);
     model.SeedParameters([&](const std::string& slot, size_t j) {
-      for (size_t c = first; c < std::min(columns.size(), first + kSteadySeeds); ++c) {
+      for (size_t c = first; c < last; ++c) {
         if (columns[c].first == slot && columns[c].second == j) return static_cast<int>(c - first);
       }
       return -1;
     });
-    for (size_t i = 0; i < points.size(); ++i) {
-      if (!points[i].ok) continue;
-      const std::vector<FitJet> y = SteadySensitivity(model, queries[i], points[i], q);
-      for (size_t r = 0; r < width; ++r) {
-        for (size_t c = first; c < std::min(columns.size(), first + kSteadySeeds); ++c) {
-          J(static_cast<Eigen::Index>(i * width + r), static_cast<Eigen::Index>(c)) =
-              y[r].v[static_cast<int>(c - first)];
-        }
+    const std::vector<FitJet> y = f(model);
+    for (Eigen::Index r = 0; r < rows && static_cast<size_t>(r) < y.size(); ++r) {
+      for (size_t c = first; c < last; ++c) {
+        J(r, static_cast<Eigen::Index>(c)) = y[static_cast<size_t>(r)].v[static_cast<int>(c - first)];
       }
     }
   }
-  std::vector<double> value(static_cast<size_t>(rows), NAN), var(static_cast<size_t>(rows), 0.0);
-  for (size_t i = 0; i < points.size(); ++i) {
-    for (size_t r = 0; r < width && points[i].ok; ++r) value[i * width + r] = base[i][r].a;
-  }
-  std::vector<std::map<std::string, std::vector<std::string>>> depends(value.size());
+  std::vector<double> var(value.size(), 0.0);
+  std::vector<std::map<std::string, std::vector<std::string>>> depends(value.size()),
+      bounded(value.size());
   Eigen::Index col = 0;
   for (const auto& [name, slot] : params.slots) {
     const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
     const Eigen::MatrixXd Js = J.middleCols(col, k);
     const Eigen::VectorXd v = (Js * slot.covariance).cwiseProduct(Js).rowwise().sum();
     for (Eigen::Index r = 0; r < rows; ++r) var[static_cast<size_t>(r)] += v(r);
-    for (const std::string& u : slot.undetermined) {
-      const size_t j = static_cast<size_t>(std::find(slot.names.begin(), slot.names.end(), u) -
-                                           slot.names.begin());
-      if (j >= slot.values.size()) continue;
-      // Moves the value by more than 1e-9 of it over a relative step of 1e-6.
-      const double step = 1e-6 * std::max(std::abs(slot.values[j]), 1e-3);
-      for (Eigen::Index r = 0; r < rows; ++r) {
-        const double y = value[static_cast<size_t>(r)];
-        if (std::abs(Js(r, static_cast<Eigen::Index>(j))) * 2.0 * step >
-            1e-9 * std::max(std::abs(y), 1e-300)) {
-          depends[static_cast<size_t>(r)][name].push_back(u);
+    // The values each of `names` moves by more than 1e-9 of them over a relative step of 1e-6.
+    auto moving = [&](const std::vector<std::string>& names, auto* by_value) {
+      for (const std::string& u : names) {
+        const size_t j = static_cast<size_t>(std::find(slot.names.begin(), slot.names.end(), u) -
+                                             slot.names.begin());
+        if (j >= slot.values.size()) continue;
+        const double step = 1e-6 * std::max(std::abs(slot.values[j]), 1e-3);
+        for (Eigen::Index r = 0; r < rows; ++r) {
+          const double y = value[static_cast<size_t>(r)];
+          if (std::abs(Js(r, static_cast<Eigen::Index>(j))) * 2.0 * step >
+              1e-9 * std::max(std::abs(y), 1e-300)) {
+            (*by_value)[static_cast<size_t>(r)][name].push_back(u);
+          }
         }
       }
-    }
+    };
+    moving(slot.undetermined, &depends);
+    moving(slot.at_bound, &bounded);
     col += k;
   }
   DeltaMethodResult out;
@@ -238,9 +231,32 @@ DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
     out.std.push_back(note.empty() && std::isfinite(value[r]) ? std::sqrt(std::max(0.0, var[r]))
                                                               : NAN);
     out.undetermined.push_back(note.empty() ? note : "rank deficient: " + note);
+    out.at_bound.push_back(DependsNote(bounded[r]));
   }
   if (values != nullptr) *values = std::move(value);
   return out;
+}
+
+DeltaMethodResult SteadyDeltaMethod(const ParameterSet& params,
+                                    const std::vector<SteadyQuery>& queries,
+                                    const SteadyQuantitiesJet& q, std::vector<double>* values) {
+  // The steady states are solved once, unseeded; the seeded passes differentiate them.
+  const Mvem unseeded = Mvem::FromParameterSet(params);
+  std::vector<SteadyPoint> points;
+  for (const SteadyQuery& query : queries) points.push_back(SolveSteady(unseeded, query));
+  const size_t width = q(MvemSignals<FitJet>{}, FitJet(0.0)).size();
+  return JetDeltaMethod(
+      params,
+      [&](const Mvem& seeded) {
+        std::vector<FitJet> y(width * points.size(), FitJet(NAN));
+        for (size_t i = 0; i < points.size(); ++i) {
+          if (!points[i].ok) continue;
+          const std::vector<FitJet> yi = SteadySensitivity(seeded, queries[i], points[i], q);
+          std::copy(yi.begin(), yi.end(), y.begin() + static_cast<std::ptrdiff_t>(i * width));
+        }
+        return y;
+      },
+      values);
 }
 
 std::vector<double> MonteCarloStd(const ParameterSet& params,

@@ -152,7 +152,18 @@ const std::vector<std::pair<std::string, std::string>>& Table61Quantities();
 struct DeltaMethodResult {
   std::vector<double> std;
   std::vector<std::string> undetermined;  // per value: empty, or "rank deficient: ..."
+  // Per value (JetDeltaMethod only): empty, or the parameters at a bound it moves with,
+  // "throttle: p1".
+  std::vector<std::string> at_bound;
 };
+// Of any values of the model computed under FitJet, with exact derivatives: f is called once
+// unseeded (the values), then with the parameters seeded kSteadySeeds at a time
+// (Mvem::SeedParameters); only directions below kSteadySeeds of its Jets are read. `values`
+// (optional) gets the values. The curves of the report's bands (validation/bands.h) and the
+// steady states below are both such values.
+using ValuesJet = std::function<std::vector<FitJet>(const Mvem& seeded)>;
+DeltaMethodResult JetDeltaMethod(const ParameterSet& params, const ValuesJet& f,
+                                 std::vector<double>* values = nullptr);
 // Of the quantities q of steady states (query after query, q's values each), with exact
 // derivatives: Jets through the parameters and the implicit function theorem through the
 // solve (sim/steady_state.h). `values` (optional) gets the quantities themselves, NaN where a

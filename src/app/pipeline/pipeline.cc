@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <boost/math/distributions/normal.hpp>
 #include <chrono>
 #include <cmath>
@@ -21,6 +22,7 @@
 #include "data/dynolog/steady_state.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/calibrate.h"
+#include "fitters/select/candidates.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
@@ -30,6 +32,7 @@
 #include "report/gnuplot.h"
 #include "report/html.h"
 #include "report/report_text.h"
+#include "validation/bands.h"
 
 namespace mvemcal {
 namespace {
@@ -246,9 +249,23 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
     PlotSeries r{"points", f, {}, true, false, 1};
     for (size_t i = 0; i < y.size(); ++i) r.y.push_back(y[i] - f[i]);
     residuals.series.push_back(r);
+    // Against each input: a trend is what the form misses along that input.
+    std::vector<Plot> by_input;
+    for (const auto& [name, x] : c.refit ? c.refit_inputs : c.result.inputs) {
+      if (x.size() != y.size()) continue;
+      Plot panel{"", name, "residual " + unit, {}, true};
+      panel.series.push_back({"points", x, r.y, true, false, 1});
+      by_input.push_back(std::move(panel));
+    }
     if (batch != nullptr) {
       batch->Add(measured, (out / "figures" / ("diag_" + c.slot + "_measured")).string());
       batch->Add(residuals, (out / "figures" / ("diag_" + c.slot + "_residuals")).string());
+      if (!by_input.empty()) {
+        batch->AddPanels(fmt::format("{}: residuals (measured - predicted) against each input",
+                                     c.slot),
+                         by_input, static_cast<int>(by_input.size()),
+                         (out / "figures" / ("diag_" + c.slot + "_inputs")).string());
+      }
     }
     const PointDiagnostics& d = c.kept()->points;
     if (d.studentized.size() >= 3) {
@@ -335,42 +352,97 @@ std::vector<std::string> AddManifoldFigures(const Dataset& d, const Calibration&
   return names;
 }
 
-// eta_v and eta_i of the fitted model over speed at a few manifold pressures.
-void AddMaps(const Mvem& m, const fs::path& dir, GnuplotBatch* batch) {
-  const Constants& c = m.constants();
-  Plot ve{"volumetric efficiency of the fitted model over speed",
-          "engine speed [rpm]",
-          "eta_v [-]",
-          {},
-          false};
-  Plot eta{"indicated efficiency of the fitted model over speed (lambda 1, MBT spark)",
+// A figure of the report: its file stem under figures/ and its caption.
+struct Figure {
+  std::string name, caption;
+};
+
+// The fitted sub-models' curves with their 95 % bands (validation/bands.h), over the speed and
+// manifold pressure range of the steady points, and for eta_v and eta_i the standard deviation
+// of the fitted mean over (speed, Pm), the data points on it.
+std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const ParameterSet& params,
+                             const fs::path& dir, GnuplotBatch* batch) {
+  std::vector<Figure> figures;
+  std::vector<double> speed, pm;
+  for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"))) {
+    speed.push_back(MeanOr(p, "engine_speed", NAN));
+    pm.push_back(MeanOr(p, "manifold_pressure", NAN));
+  }
+  const auto finite = [](const std::vector<double>& v) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (double x : v) {
+      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    return std::make_pair(lo, hi);
+  };
+  const auto [w_lo, w_hi] = finite(speed);
+  const auto [p_lo, p_hi] = finite(pm);
+  if (!(w_hi > w_lo) || !(p_hi > p_lo)) return figures;
+  BandRequest request;
+  request.speed_low = w_lo;
+  request.speed_high = w_hi;
+  // Four pressures over the logged range, to 5 kPa.
+  for (int k = 0; k < 4; ++k) {
+    const double p = std::round((p_lo + (p_hi - p_lo) * (0.1 + 0.8 * k / 3.0)) / 5e3) * 5e3;
+    if (request.pressures.empty() || p > request.pressures.back()) request.pressures.push_back(p);
+  }
+  for (const auto& [slot, fit] : cal.fits) {
+    request.noise[slot] = {fit.stats.s2,
+                           static_cast<double>(fit.stats.n) - static_cast<double>(fit.stats.k),
+                           fit.stats.relative};
+  }
+  for (const BandFigure& f : SubModelBands(params, request)) {
+    Plot p{f.title, f.xlabel, f.ylabel, {}, false};
+    for (size_t k = 0; k < f.curves.size(); ++k) {
+      const BandCurve& c = f.curves[k];
+      const int color = static_cast<int>(k) + 1;
+      if (!c.prediction.empty()) {
+        PlotSeries band{k == 0 ? "95 % prediction" : "", c.x, c.y, false, false, color};
+        band.low = band.high = c.prediction;
+        band.opacity = 0.12;
+        p.series.push_back(std::move(band));
+      }
+      PlotSeries band{k == 0 ? "95 % confidence" : "", c.x, c.y, false, false, color};
+      band.low = band.high = c.confidence;
+      band.opacity = 0.35;
+      p.series.push_back(std::move(band));
+      p.series.push_back({c.label, c.x, c.y, false, false, color});
+    }
+    batch->Add(p, (dir / f.name).string());
+    std::string caption = f.title + ".";
+    for (const std::string& n : f.notes) caption += " " + n + ".";
+    caption[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(caption[0])));
+    figures.push_back({f.name, caption});
+  }
+  for (const StdMap& m : SubModelStdMaps(params, w_lo, w_hi, p_lo, p_hi, 20)) {
+    Plot p{fmt::format("{}: standard deviation of the fitted {} over speed and manifold pressure, "
+                       "with the steady points",
+                       m.slot, m.quantity),
            "engine speed [rpm]",
-           "eta_i [-]",
+           "manifold pressure [kPa]",
            {},
            false};
-  for (double kpa : {30.0, 50.0, 70.0, 90.0}) {
-    PlotSeries a{fmt::format("Pm {:g} kPa", kpa), {}, {}, false}, b = a;
-    for (double rpm = 1000; rpm <= 6000; rpm += 50) {
-      MvemInputs u;
-      u.ambient_pressure = m.engine().ambient_pressure;
-      u.ambient_temperature = m.engine().ambient_temperature;
-      u.throttle_override = c.open_angle;
-      u.spark_mbt = true;
-      SimState x = m.InitialState(rpm / kRadPerSecToRpm, u);
-      x[kPm] = kpa * 1e3;
-      SimState dx;
-      MvemSignals<double> s;
-      m.CalcTimeDerivatives(x.data(), u, dx.data(), &s);
-      a.x.push_back(rpm);
-      a.y.push_back(s.eta_v);
-      b.x.push_back(rpm);
-      b.y.push_back(s.eta_i);
+    for (double w : m.speed) p.cells.x.push_back(w * kRadPerSecToRpm);
+    for (double x : m.pressure) p.cells.y.push_back(x * 1e-3);
+    p.cells.value = m.std;
+    p.cells.label = "std of " + m.quantity;
+    PlotSeries points{"steady points", {}, {}, true, false, 8};
+    for (size_t i = 0; i < speed.size(); ++i) {
+      points.x.push_back(speed[i] * kRadPerSecToRpm);
+      points.y.push_back(pm[i] * 1e-3);
     }
-    ve.series.push_back(a);
-    eta.series.push_back(b);
+    p.series.push_back(std::move(points));
+    batch->Add(p, (dir / m.name).string());
+    figures.push_back(
+        {m.name,
+         fmt::format("The standard deviation of the fitted {} ({}) over the (speed, Pm) plane: the "
+                     "square root of the prediction error variance of the fitted mean, from the "
+                     "{} fit's covariance; the steady points are marked. It grows away from the "
+                     "data.{}",
+                     m.quantity, m.slot, m.slot,
+                     m.note.empty() ? "" : " Blank where not determined (" + m.note + ").")});
   }
-  batch->Add(ve, (dir / "ve_map").string());
-  batch->Add(eta, (dir / "eta_i_map").string());
+  return figures;
 }
 
 }  // namespace
@@ -658,13 +730,6 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
                         f + ": the measured run (points) against the fitted model replaying it.");
     }
   }
-  html += "<h2>Fitted maps</h2>\n" +
-          InlineSvg((out / "figures" / "ve_map.svg").string(),
-                    "The fitted model's volumetric efficiency over speed at Pm 30, 50, 70 and 90 "
-                    "kPa.") +
-          InlineSvg((out / "figures" / "eta_i_map.svg").string(),
-                    "The fitted model's indicated efficiency over speed at Pm 30, 50, 70 and 90 "
-                    "kPa (lambda 1, MBT spark).");
 }
 
 // Per slot: the verdict, the fitted parameters, the ranking and its figures.
@@ -727,6 +792,12 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
                         r.slot +
                             ": residuals against predicted; a trend or a funnel is "
                             "structure the form misses.");
+      if (fs::exists(fig / ("diag_" + r.slot + "_inputs.svg"))) {
+        html += InlineSvg((fig / ("diag_" + r.slot + "_inputs.svg")).string(),
+                          r.slot +
+                              ": residuals against each input of the fit; a trend along one is "
+                              "what the form misses in that direction.");
+      }
       if (fs::exists(fig / ("diag_" + r.slot + "_qq.svg"))) {
         html += InlineSvg((fig / ("diag_" + r.slot + "_qq.svg")).string(),
                           r.slot +
@@ -918,7 +989,19 @@ RunSummary RunPipeline(const RunOptions& o) {
   }
   write(out / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
 
-  // Validation, with the comparisons' figures rendered meanwhile.
+  // The fits' own figures (diagnostics, bands, the manifold fit) join the comparisons'.
+  std::vector<std::string> diagnosed, dynamics_figures;
+  std::vector<Figure> band_figures;
+  if (o.figures) {
+    diagnosed = AddDiagnostics(cal, out, &figures, &summary.written);
+    band_figures = AddBands(d, cal, params, out / "figures", &figures);
+    dynamics_figures = AddManifoldFigures(d, cal, params, out / "figures", &figures);
+  } else {
+    AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
+  }
+  stage("curves and bands");
+
+  // Validation, with those figures rendered meanwhile.
   progress.Update(0.7, "validate");
   std::vector<std::string> drawn;
   std::string figure_error;
@@ -951,19 +1034,14 @@ RunSummary RunPipeline(const RunOptions& o) {
 
   // Figures.
   progress.Update(0.85, "figures");
-  std::vector<std::string> replay_figures, diagnosed, dynamics_figures;
+  std::vector<std::string> replay_figures;
   if (o.figures) {
     GnuplotBatch batch;
     batch.set_png(false);
     AddTimeSeries(v, out / "figures", &batch);
     replay_figures = AddReplayFigures(v, out / "figures", &batch);
-    AddMaps(Mvem::FromParameterSet(params), out / "figures", &batch);
-    diagnosed = AddDiagnostics(cal, out, &batch, &summary.written);
-    dynamics_figures = AddManifoldFigures(d, cal, params, out / "figures", &batch);
     std::string error;
     if (!batch.Run(&error, &summary.written)) summary.warnings.push_back("figures: " + error);
-  } else {
-    AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
   }
   renderer.join();
   if (!figure_error.empty()) summary.warnings.push_back("figures: " + figure_error);
@@ -981,6 +1059,16 @@ RunSummary RunPipeline(const RunOptions& o) {
                             "fitted volume, throttle and volumetric efficiency (line).");
   }
   AddValidation(v, replay_figures, out, &pages);
+  if (!band_figures.empty()) {
+    pages.html +=
+        "<h2>Fitted curves, with 95 % bands</h2>\n<p>Each fitted sub-model over its inputs: the "
+        "confidence band is where the fitted curve lies, the prediction band where a new "
+        "measurement would (the confidence variance plus the fit's residual variance), both "
+        "from the slot's parameter covariance by the delta method.</p>\n";
+    for (const Figure& f : band_figures) {
+      pages.html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
+    }
+  }
   AddSlots(d, cal, out, diagnosed, &pages);
   write(out / "summary.md", pages.md);
   pages.html += FilesSection(out, summary.written);

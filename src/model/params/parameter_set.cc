@@ -147,6 +147,7 @@ SlotParameters ParseSlot(const std::string& name, const nlohmann::json& j,
     const bool fixed = p.value("fixed", false);
     const double e = p.contains("std_error") ? NumberOr(p["std_error"], NAN) : NAN;
     if (!fixed && !std::isfinite(e)) s.undetermined.push_back(s.names.back());
+    if (!fixed && p.value("at_bound", false)) s.at_bound.push_back(s.names.back());
     se.push_back(fixed || !std::isfinite(e) ? 0.0 : e);
   }
   const Eigen::Index k = static_cast<Eigen::Index>(se.size());

@@ -42,6 +42,9 @@ struct SlotParameters {
   std::vector<double> values;
   Eigen::MatrixXd covariance;             // over all parameters
   std::vector<std::string> undetermined;  // free parameters without a standard error
+  // Free parameters the fit left at a bound: their standard errors treat them as free, so
+  // what moves with them has a +/- that a linearisation cannot vouch for.
+  std::vector<std::string> at_bound;
   nlohmann::json fit;                     // the fit result as read
   double value(const std::string& name) const;
 };

@@ -56,6 +56,9 @@ add_library(mvemcal_app
 target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_validation mvemcal_estimation
                                          CLI11::CLI11
                                   PRIVATE Threads::Threads mvemcal_warnings)
+# `run` without a dataset takes the bundled engine from the current directory, else from the
+# source tree it was built from.
+target_compile_definitions(mvemcal_app PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(mvemcal app/cli/main.cc)
 target_link_libraries(mvemcal PRIVATE mvemcal_app mvemcal_warnings)

@@ -1,4 +1,5 @@
-// `mvemcal run [DATASET_DIR] [--out DIR]`: the whole pipeline; default: the bundled engine.
+// `mvemcal run [DATASET_DIR] [--out DIR]`: the whole pipeline; default: the bundled engine,
+// into mvemcal-reports/<dataset name> (the committed reports/ is written only when named).
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -30,7 +31,9 @@ void RegisterRunCommand(CLI::App& app) {
   cmd->add_option("dataset", o->dataset,
                   "Dataset directory (engine.json, logs, manifest.json); default: the bundled "
                   "datasets/reference-engine");
-  cmd->add_option("--out", o->out, "Report directory; default: reports/<dataset name>");
+  cmd->add_option("--out", o->out,
+                  "Report directory; default: mvemcal-reports/<dataset name> in the current "
+                  "directory (never the repository's committed reports/)");
   cmd->add_option("--form", o->forms,
                   "Use this candidate for a slot instead of the ranking's choice, e.g. "
                   "throttle=g.poly3*f.isentropic");
@@ -55,7 +58,8 @@ void RegisterRunCommand(CLI::App& app) {
     r.out = o->out;
     r.quiet = o->quiet;
     if (r.out.empty()) {
-      r.out = (fs::path("reports") / fs::path(r.dataset).lexically_normal().filename()).string();
+      r.out = (fs::path("mvemcal-reports") / fs::path(r.dataset).lexically_normal().filename())
+                  .string();
     }
     for (const std::string& f : o->forms) {
       const size_t eq = f.find('=');

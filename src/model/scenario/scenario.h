@@ -6,7 +6,7 @@
 // end at 120 s (four cases).
 //
 // Scenario JSON (a bare number is SI; strings with units everywhere, as in engine.json):
-//   { "name": "...", "end_time": "120 s", "output_interval": "0.1 s",
+//   { "name": "...", "end_time": "120 s", "output_interval": "0.05 s",
 //     "initial_speed": "2000 rpm",
 //     "speed": [{"at": "60 s", "ramp": "2 s", "to": "3000 rpm"}, ...],
 //     "load_steps": [{"at": "100 s", "power": "5 kW"}],
@@ -51,7 +51,7 @@ const char* StepperName(Stepper s);
 struct Scenario {
   std::string name = "scenario";
   double end_time = 120.0;
-  double output_interval = 0.1;
+  double output_interval = 0.05;  // s: the dense output grid of the traces
   double initial_speed = 2000.0 * 3.14159265358979323846 / 30.0;  // rad/s
   std::vector<SpeedChange> speed;
   std::vector<LoadStep> load_steps;

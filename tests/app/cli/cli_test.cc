@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -137,6 +138,22 @@ TEST(Cli, RunDrawsProgressOnATerminalUnlessQuiet) {
                            "/progress_file",
                        "progress_file")
                 .err.find("run ["),
+            std::string::npos);
+}
+
+TEST(Cli, RunWithoutOutWritesIntoTheCurrentDirectoryNotTheCommittedReports) {
+  // From a fresh directory, `run` with no arguments (the bundled engine) writes
+  // mvemcal-reports/reference-engine there, and never reports/.
+  const std::string dir = ::testing::TempDir() + "/run_default_out";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string command = "cd " + dir + " && " + std::string(MVEMCAL_BINARY) +
+                              " run --no-figures --quiet > run.log 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << mvemcal::testing::ReadFile(dir + "/run.log");
+  EXPECT_TRUE(FileExists(dir + "/mvemcal-reports/reference-engine/index.html"));
+  EXPECT_TRUE(FileExists(dir + "/mvemcal-reports/reference-engine/parameters.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir + "/reports"));
+  EXPECT_NE(mvemcal::testing::ReadFile(dir + "/run.log").find("mvemcal-reports/reference-engine"),
             std::string::npos);
 }
 

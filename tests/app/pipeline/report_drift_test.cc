@@ -1,8 +1,8 @@
-// The committed report of the bundled engine (reports/reference-engine/, written by the
-// README's main command `mvemcal run`) against what the code produces now: every table
-// (CSV) must have the same rows, columns and text, and numbers equal to 1e-6 relative.
-// When the code changes a result on purpose, regenerate the report with the main command
-// and commit it.
+// The committed report of the bundled engine (reports/reference-engine/, the README's main
+// command's run, written there by `mvemcal run --out reports/reference-engine`) against what
+// the code produces now: every table (CSV) must have the same rows, columns and text, and
+// numbers equal to 1e-6 relative. When the code changes a result on purpose, regenerate the
+// report with that command and commit it.
 
 #include <gtest/gtest.h>
 
@@ -80,7 +80,7 @@ bool Number(const std::string& s, double* v) {
 TEST(ReportDrift, CommittedTablesMatchTheCode) {
   const fs::path committed = kRoot / "reports" / "reference-engine";
   ASSERT_TRUE(fs::exists(committed / "table_6_1.csv"))
-      << "no committed report: run the README's main command and commit reports/reference-engine";
+      << "no committed report: run `mvemcal run --out reports/reference-engine` and commit it";
   const fs::path fresh = fs::path(::testing::TempDir()) / "report_drift";
   fs::remove_all(fresh);
   RunOptions o;

@@ -127,33 +127,47 @@ FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model) {
 // (c = bias / I). Ordinary least squares, then I = 1 / slope by the delta method.
 namespace {
 
-// The windows of one log: x the integral of the net torque, y the speed change; windows
-// holding a torque step counted in *jumps.
-void CrankshaftWindows(const DynoLog& log, double window, std::vector<double>* x,
-                       std::vector<double>* y, size_t* jumps) {
+// T_b - P_load / w + bias at every sample of a load-step log.
+std::vector<double> NetTorque(const DynoLog& log, double bias) {
   for (const char* q : {"time", "engine_speed", "brake_torque", "load_power"}) {
     if (!log.has(q)) {
       throw InputError(log.path, 0, 0, fmt::format("the crankshaft fit needs {} in the log", q));
     }
   }
-  const Column& t = log.at("time");
   const Column& w = log.at("engine_speed");
   const Column& tq = log.at("brake_torque");
   const Column& load = log.at("load_power");
+  std::vector<double> net(w.size());
+  for (size_t i = 0; i < w.size(); ++i) net[i] = tq[i] - load[i] / std::max(w[i], 1.0) + bias;
+  return net;
+}
+
+// A step of the net torque between two samples (a load step of the dyno, a torque step)
+// leaves the integral over that interval undetermined by the data (the trapezoid puts the
+// jump halfway): a change larger than ten times the median sample-to-sample change and 10 %
+// of the net torque's range is one.
+double NetTorqueJump(const std::vector<double>& net) {
+  if (net.size() < 2) return INFINITY;
+  std::vector<double> change(net.size() - 1);
+  for (size_t i = 1; i < net.size(); ++i) change[i - 1] = std::abs(net[i] - net[i - 1]);
+  const auto [lo, hi] = std::minmax_element(net.begin(), net.end());
+  const double range = *hi - *lo;
+  return std::max(10.0 * Quantile(std::move(change), 0.5), 0.1 * range);
+}
+
+// The windows of one log: x the integral of the net torque, y the speed change; windows
+// holding a torque step counted in *jumps.
+void CrankshaftWindows(const DynoLog& log, double window, std::vector<double>* x,
+                       std::vector<double>* y, size_t* jumps) {
+  const std::vector<double> net = NetTorque(log, 0.0);  // checks the columns
+  const Column& t = log.at("time");
+  const Column& w = log.at("engine_speed");
   // Windows do not share a sample: consecutive speed changes sharing an endpoint would have
   // errors correlated at -1/2 (their sum telescopes), and OLS would overstate the error of
-  // the slope (coverage 100 % instead of 95 % in the test).
-  // A step of the net torque T_b - P_load / w between two samples (a load step of the dyno,
-  // a torque step) leaves the integral over that interval undetermined by the data (the
-  // trapezoid puts the jump halfway): windows holding a jump larger than ten times the median
-  // sample-to-sample change and 10 % of the net torque's range are left out (a bias of 1 %
-  // in I on the test's synthetic steps otherwise).
-  std::vector<double> net(t.size()), change;
-  for (size_t i = 0; i < t.size(); ++i) net[i] = tq[i] - load[i] / std::max(w[i], 1.0);
-  const auto [lo, hi] = std::minmax_element(net.begin(), net.end());
-  for (size_t i = 1; i < t.size(); ++i) change.push_back(std::abs(net[i] - net[i - 1]));
-  const double jump =
-      change.empty() ? INFINITY : std::max(10.0 * Quantile(change, 0.5), 0.1 * (*hi - *lo));
+  // the slope (coverage 100 % instead of 95 % in the test). Windows holding a step of the net
+  // torque (NetTorqueJump) are left out (a bias of 1 % in I on the test's synthetic steps
+  // otherwise).
+  const double jump = NetTorqueJump(net);
   size_t start = 0;
   double integral = 0.0;
   bool has_jump = false;
@@ -176,6 +190,24 @@ void CrankshaftWindows(const DynoLog& log, double window, std::vector<double>* x
 }
 
 }  // namespace
+
+std::vector<double> IntegrateCrankshaftSpeed(const DynoLog& log, double inertia, double bias) {
+  const std::vector<double> net = NetTorque(log, bias);
+  const double jump = NetTorqueJump(net);
+  const Column& t = log.at("time");
+  const Column& w = log.at("engine_speed");
+  std::vector<double> out;
+  if (t.size() == 0) return out;
+  out.push_back(w[0]);
+  for (size_t i = 1; i < t.size(); ++i) {
+    // Across a step of the net torque the data do not give the integral: the fit leaves such
+    // windows out, and the integration restarts from the measured speed after it.
+    out.push_back(std::abs(net[i] - net[i - 1]) > jump
+                      ? w[i]
+                      : out.back() + 0.5 * (net[i - 1] + net[i]) * (t[i] - t[i - 1]) / inertia);
+  }
+  return out;
+}
 
 FitResult FitCrankshaftInertia(const DynoLog& log) {
   return FitCrankshaftInertia(std::vector<DynoLog>{log});

@@ -29,4 +29,11 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
 FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs);
 FitResult FitCrankshaftInertia(const DynoLog& log);
 
+// The speed at the log's times from 4.76 with an inertia and a torque bias, integrated from
+// the first sample's speed over the measured brake torque and load power (trapezoids, the
+// load taken at the measured speed, as the fit takes it), restarting from the measured speed
+// after each step of the net torque between two samples (which the fit leaves out): open loop
+// in between, so a torque error shows as a drift.
+std::vector<double> IntegrateCrankshaftSpeed(const DynoLog& log, double inertia, double bias);
+
 }  // namespace mvemcal

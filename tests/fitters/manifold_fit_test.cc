@@ -91,6 +91,26 @@ TEST(CrankshaftFit, PoolsTheWindowsOfEveryLog) {
   EXPECT_LT(i.std_error, b.param("inertia").std_error);
 }
 
+TEST(CrankshaftFit, IntegratedSpeedFollowsTheBundledLoadStepsAtTheTruthsInertia) {
+  // The bundled load steps come from the truth engine (I = 0.2 kg m^2): integrated open loop
+  // from the measured torque and load at the truth's inertia, the speed follows the measured
+  // one; at half or twice the inertia each load step moves it visibly away.
+  const Dataset d = LoadDataset(kDataset);
+  const DynoLog log = d.LogsFor("rotational").front();
+  const Column& w = log.at("engine_speed");
+  auto rms = [&](double inertia) {
+    const std::vector<double> sim = IntegrateCrankshaftSpeed(log, inertia, 0.0);
+    double sum = 0.0;
+    for (size_t i = 0; i < sim.size(); ++i) sum += (sim[i] - w[i]) * (sim[i] - w[i]);
+    return std::sqrt(sum / static_cast<double>(sim.size()));
+  };
+  const double truth = rms(0.2), half = rms(0.1), twice = rms(0.4);
+  std::printf("rms speed error [rad/s]: I 0.2: %.3g, 0.1: %.3g, 0.4: %.3g\n", truth, half, twice);
+  EXPECT_LT(truth, 2.0);
+  EXPECT_GT(half, 3.0 * truth);
+  EXPECT_GT(twice, 3.0 * truth);
+}
+
 TEST(CrankshaftFit, RecoversTheBundledInertia) {
   const Dataset d = LoadDataset(kDataset);
   const FitResult fit = FitCrankshaftInertia(d.LogsFor("rotational").front());

@@ -312,50 +312,75 @@ std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& 
   return slots;
 }
 
-// The manifold fit over its throttle-step logs: the measured Pm against Pm integrated with
-// the fitted volume (and the fitted throttle and VE), as the fit compared them. Returns the
-// figures' names.
-std::vector<std::string> AddManifoldFigures(const Dataset& d, const Calibration& cal,
-                                            const ParameterSet& params, const fs::path& dir,
-                                            GnuplotBatch* batch) {
-  std::vector<std::string> names;
-  const auto fit = cal.fits.find("manifold");
-  if (fit == cal.fits.end() || fit->second.params.empty()) return names;
-  const double volume = fit->second.params.front().value;
-  const Mvem model = Mvem::FromParameterSet(params);
-  const std::vector<DynoLog> logs = d.LogsFor("manifold");
-  for (size_t k = 0; k < logs.size() && k < 3; ++k) {
-    const DynoLog& log = logs[k];
-    if (!log.has("time") || !log.has("manifold_pressure")) continue;
-    const std::vector<double> simulated = SimulateManifoldPressure(log, model, volume);
-    const auto& t = log.at("time");
-    const auto& pm = log.at("manifold_pressure");
-    PlotSeries measured{"measured", {}, {}, true, false, 8},
-        model_pm{"fitted model", {}, {}, false, false, 1};
-    for (size_t i = 0; i < t.size() && i < simulated.size(); ++i) {
-      measured.x.push_back(t[i]);
-      measured.y.push_back(pm[i] * 1e-3);
-      model_pm.x.push_back(t[i]);
-      model_pm.y.push_back(simulated[i] * 1e-3);
-    }
-    Plot p{
-        fmt::format("manifold pressure over {}: measured against the fitted model (V_m {:.3g} L)",
-                    fs::path(log.path).filename().string(), volume * 1e3),
-        "time [s]",
-        "manifold pressure [kPa]",
-        {measured, model_pm},
-        false};
-    const std::string name = fmt::format("dynamics_manifold_{}", k + 1);
-    batch->Add(p, (dir / name).string());
-    names.push_back(name);
-  }
-  return names;
-}
-
 // A figure of the report: its file stem under figures/ and its caption.
 struct Figure {
   std::string name, caption;
 };
+
+// The dynamic fits over their logs, as each fit compared them: the manifold's measured Pm
+// over the throttle steps against Pm integrated with the fitted volume (and the fitted
+// throttle and VE); the crankshaft's measured speed over the load steps against the speed
+// integrated with the fitted inertia and torque bias. At most three logs each.
+std::vector<Figure> AddDynamicsFigures(const Dataset& d, const Calibration& cal,
+                                       const ParameterSet& params, const fs::path& dir,
+                                       GnuplotBatch* batch) {
+  std::vector<Figure> figures;
+  auto add = [&](const std::string& name, const std::string& title, const std::string& ylabel,
+                 const Column& t, const Column& measured, const std::vector<double>& model,
+                 double scale, const std::string& caption) {
+    PlotSeries m{"measured", {}, {}, true, false, 8}, f{"fitted model", {}, {}, false, false, 1};
+    for (size_t i = 0; i < t.size() && i < model.size(); ++i) {
+      m.x.push_back(t[i]);
+      m.y.push_back(measured[i] * scale);
+      f.x.push_back(t[i]);
+      f.y.push_back(model[i] * scale);
+    }
+    batch->Add(Plot{title, "time [s]", ylabel, {m, f}, false}, (dir / name).string());
+    figures.push_back({name, caption});
+  };
+  const auto manifold = cal.fits.find("manifold");
+  if (manifold != cal.fits.end() && !manifold->second.params.empty()) {
+    const double volume = manifold->second.params.front().value;
+    const Mvem model = Mvem::FromParameterSet(params);
+    const std::vector<DynoLog> logs = d.LogsFor("manifold");
+    for (size_t k = 0; k < logs.size() && k < 3; ++k) {
+      const DynoLog& log = logs[k];
+      if (!log.has("time") || !log.has("manifold_pressure")) continue;
+      add(fmt::format("dynamics_manifold_{}", k + 1),
+          fmt::format("manifold pressure over {}: measured against the fitted model (V_m {:.3g} L)",
+                      fs::path(log.path).filename().string(), volume * 1e3),
+          "manifold pressure [kPa]", log.at("time"), log.at("manifold_pressure"),
+          SimulateManifoldPressure(log, model, volume), 1e-3,
+          "The manifold fit: the measured manifold pressure over the throttle steps (points) "
+          "against the fitted model's, integrated with the fitted volume, throttle and "
+          "volumetric efficiency (line).");
+    }
+  }
+  const auto rotational = cal.fits.find("rotational");
+  if (rotational != cal.fits.end() && rotational->second.params.size() >= 2) {
+    const double inertia = rotational->second.param("inertia").value;
+    const double bias = rotational->second.param("torque_bias").value;
+    const std::vector<DynoLog> logs = d.LogsFor("rotational");
+    for (size_t k = 0; k < logs.size() && k < 3; ++k) {
+      const DynoLog& log = logs[k];
+      std::vector<double> speed;
+      try {
+        speed = IntegrateCrankshaftSpeed(log, inertia, bias);
+      } catch (const InputError&) {
+        continue;  // a log without torque or load: the fit said so
+      }
+      add(fmt::format("dynamics_rotational_{}", k + 1),
+          fmt::format("engine speed over {}: measured against the fitted crankshaft (I {:.3g} "
+                      "kg*m^2)",
+                      fs::path(log.path).filename().string(), inertia),
+          "engine speed [rpm]", log.at("time"), log.at("engine_speed"), speed, kRadPerSecToRpm,
+          "The crankshaft fit: the measured speed over the load steps (points) against the "
+          "speed integrated open loop from the measured brake torque and dyno load with the "
+          "fitted inertia and torque bias (line); a torque error shows as a drift.");
+    }
+  }
+  return figures;
+}
 
 // The fitted sub-models' curves with their 95 % bands (validation/bands.h), over the speed and
 // manifold pressure range of the steady points, and for eta_v and eta_i the standard deviation
@@ -990,12 +1015,13 @@ RunSummary RunPipeline(const RunOptions& o) {
   write(out / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
 
   // The fits' own figures (diagnostics, bands, the manifold fit) join the comparisons'.
-  std::vector<std::string> diagnosed, dynamics_figures;
+  std::vector<std::string> diagnosed;
+  std::vector<Figure> dynamics_figures;
   std::vector<Figure> band_figures;
   if (o.figures) {
     diagnosed = AddDiagnostics(cal, out, &figures, &summary.written);
     band_figures = AddBands(d, cal, params, out / "figures", &figures);
-    dynamics_figures = AddManifoldFigures(d, cal, params, out / "figures", &figures);
+    dynamics_figures = AddDynamicsFigures(d, cal, params, out / "figures", &figures);
   } else {
     AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
   }
@@ -1052,11 +1078,8 @@ RunSummary RunPipeline(const RunOptions& o) {
   ReportPages pages;
   AddHeadAndChoices(d, o, cal, v, skipped, &pages);
   AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
-  for (const std::string& f : dynamics_figures) {
-    pages.html += InlineSvg((out / "figures" / (f + ".svg")).string(),
-                            "The manifold fit: the measured manifold pressure over the throttle "
-                            "steps (points) against the fitted model's, integrated with the "
-                            "fitted volume, throttle and volumetric efficiency (line).");
+  for (const Figure& f : dynamics_figures) {
+    pages.html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
   }
   AddValidation(v, replay_figures, out, &pages);
   if (!band_figures.empty()) {

@@ -166,7 +166,8 @@ DeltaMethodResult DeltaMethod(const ParameterSet& params,
 
 DeltaMethodResult JetDeltaMethod(const ParameterSet& params, const ValuesJet& f,
                                  std::vector<double>* values) {
-  Mvem model = Mvem::FromParameterSet(params);
+  // The slots the set has (a single fit's bands too); f reads only those.
+  Mvem model = Mvem::FromPartialParameterSet(params);
   // Every parameter of the set, slot by slot: the columns of the Jacobian.
   std::vector<std::pair<std::string, size_t>> columns;
   for (const auto& [name, slot] : params.slots) {

@@ -16,6 +16,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
+#include "app/pipeline/pipeline.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
@@ -41,6 +42,20 @@ namespace {
 
 // A fit's result stamped with the version and command line, written to `out` and shown; one
 // that stopped before converging then exits 3 (error.h).
+constexpr const char* kReportHelp =
+    "Also write a report directory: the parameters, the diagnostics (measured against "
+    "predicted, residuals against predicted and each input, QQ, per-point table) and the "
+    "fitted curves with 95 % bands, in index.html";
+
+// The fit's report directory (WriteFitReport), with the version and command line --out gets.
+void Report(FitResult result, const DiagnosedFit& diagnosed, const EngineSpec& engine,
+            const std::string& dir, const std::string& command_line) {
+  result.version = kVersion;
+  result.command_line = command_line;
+  const std::vector<std::string> written = WriteFitReport(result, diagnosed, engine, dir);
+  std::cerr << fmt::format("wrote {} files; open {}/index.html\n", written.size(), dir);
+}
+
 void WriteFit(FitResult result, const std::string& out, const std::string& command_line) {
   result.version = kVersion;
   result.command_line = command_line;
@@ -104,6 +119,7 @@ struct FitThrottleOptions {
   double loss_scale = 0.02;
   ExcludeOptions exclude;
   std::string out;
+  std::string report;
 };
 
 // `fit throttle`, and `fit pressure` (the same fit, named by its f: --form F with --g G,
@@ -148,6 +164,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->add_option("--report", o->report, kReportHelp);
   cmd->callback([o, g_form, pressure, command_line]() {
     if (pressure) {
       if (FormParts::Parse(o->form).kind != FormParts::Kind::kSingle) {
@@ -206,6 +223,27 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
     if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
       result.warnings.insert(result.warnings.begin(), travel);
     }
+    if (!o->report.empty()) {
+      // The fit's rows by their place: row i is the point at result.points.where[i].
+      std::map<std::string, size_t> at;
+      for (size_t i = 0; i < points.size(); ++i) at[where[i]] = i;
+      DiagnosedFit diagnosed{result.slot, result.form_id, "air mass flow [kg/s]", {}, {}, {},
+                             result.points};
+      std::vector<size_t> rows;
+      for (const std::string& w : result.points.where) {
+        const auto i = at.find(w);
+        if (i != at.end()) rows.push_back(i->second);
+      }
+      if (rows.size() == result.residuals.size() && !rows.empty()) {
+        const ThrottlePoints used = SubsetOf(points, rows);
+        diagnosed.observed = used.flow;
+        for (size_t k = 0; k < rows.size(); ++k) {
+          diagnosed.predicted.push_back(used.flow[k] - result.residuals[k]);
+        }
+        diagnosed.inputs = ThrottleInputs(used);
+      }
+      Report(result, diagnosed, engine, o->report, command_line);
+    }
     WriteFit(std::move(result), o->out, command_line);
   });
 }
@@ -225,6 +263,7 @@ struct FitSlotOptions {
   double loss_scale = 1.0;
   ExcludeOptions exclude;
   std::string out;
+  std::string report;
 };
 
 // The slot a user expression's target names: eta_v -> ve, friction_power -> friction ...
@@ -268,6 +307,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required();
+  cmd->add_option("--report", o->report, kReportHelp);
   cmd->callback([o, slot, d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read = FitReadOptions(engine, o->columns, {}, fmt::format("the {} fit", slot));
@@ -336,6 +376,32 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       return FitSlot(subset, engine, request);
     });
     result.inputs = inputs;
+    if (!o->report.empty()) {
+      std::map<std::string, size_t> at;
+      for (size_t i = 0; i < points.size(); ++i) at[where[i]] = i;
+      const SlotDescriptor* desc = FindSlotDescriptor(slot);
+      DiagnosedFit diagnosed{result.slot, result.form_id,
+                             desc != nullptr && *desc->response != '\0' ? desc->response
+                                                                       : "response",
+                             {}, {}, {}, result.points};
+      std::vector<OperatingPoint> used;
+      for (const std::string& w : result.points.where) {
+        const auto i = at.find(w);
+        if (i != at.end()) used.push_back(points[i->second]);
+      }
+      if (used.size() == result.residuals.size() && !used.empty()) {
+        const SlotProblem problem = BuildSlotProblem(used, engine, request);
+        std::vector<double> rpm, kpa;
+        for (size_t k = 0; k < used.size(); ++k) {
+          diagnosed.observed.push_back(problem.model->observed(k));
+          diagnosed.predicted.push_back(diagnosed.observed.back() - result.residuals[k]);
+          rpm.push_back(MeanOr(used[k], "engine_speed", NAN) * kRadPerSecToRpm);
+          kpa.push_back(MeanOr(used[k], "manifold_pressure", NAN) * 1e-3);
+        }
+        diagnosed.inputs = {{"engine speed [rpm]", rpm}, {"manifold pressure [kPa]", kpa}};
+      }
+      Report(result, diagnosed, engine, o->report, command_line);
+    }
     WriteFit(std::move(result), o->out, command_line);
   });
 }

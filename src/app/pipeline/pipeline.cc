@@ -218,96 +218,133 @@ std::vector<std::string> AddReplayFigures(const ValidationResult& v, const fs::p
   return names;
 }
 
-// Every chosen form's diagnostics, as MBC's model browser and lmfit show them: measured against
-// predicted with the 1:1 line, residuals against predicted, and a normal QQ plot of the
-// studentized residuals (without a batch, --no-figures: none); and its per-point table
-// (points_<slot>.csv, always). Returns the slots whose figures were added.
+// Adds a fit's diagnostics, as MBC's model browser and lmfit show them, to `batch` (none
+// without one, --no-figures): measured against predicted with the 1:1 line, residuals against
+// predicted and against each input, and a normal QQ plot of the studentized residuals; and
+// writes its per-point table (out/points_<slot>.csv, always). False when the fit has no
+// observations to show.
+bool AddFitDiagnostics(const DiagnosedFit& fit, const fs::path& out, GnuplotBatch* batch,
+                       std::vector<std::string>* written) {
+  const std::vector<double>& y = fit.observed;
+  const std::vector<double>& f = fit.predicted;
+  if (y.empty() || f.size() != y.size()) return false;
+  const std::string& unit = fit.response;
+  const fs::path figures = out / "figures";
+  Plot measured{fmt::format("{}: measured against predicted ({})", fit.slot, fit.form_id),
+                "predicted " + unit,
+                "measured " + unit,
+                {},
+                false};
+  measured.series.push_back({"points", f, y, true, false, 1});
+  const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
+  measured.series.push_back({"1:1", {*lo, *hi}, {*lo, *hi}, false, true, 8});
+  Plot residuals{fmt::format("{}: residuals (measured - predicted) against predicted", fit.slot),
+                 "predicted " + unit,
+                 "residual " + unit,
+                 {},
+                 true};
+  PlotSeries r{"points", f, {}, true, false, 1};
+  for (size_t i = 0; i < y.size(); ++i) r.y.push_back(y[i] - f[i]);
+  residuals.series.push_back(r);
+  // Against each input: a trend is what the form misses along that input.
+  std::vector<Plot> by_input;
+  for (const auto& [name, x] : fit.inputs) {
+    if (x.size() != y.size()) continue;
+    Plot panel{"", name, "residual " + unit, {}, true};
+    panel.series.push_back({"points", x, r.y, true, false, 1});
+    by_input.push_back(std::move(panel));
+  }
+  if (batch != nullptr) {
+    batch->Add(measured, (figures / ("diag_" + fit.slot + "_measured")).string());
+    batch->Add(residuals, (figures / ("diag_" + fit.slot + "_residuals")).string());
+    if (!by_input.empty()) {
+      batch->AddPanels(
+          fmt::format("{}: residuals (measured - predicted) against each input", fit.slot),
+          by_input, static_cast<int>(by_input.size()),
+          (figures / ("diag_" + fit.slot + "_inputs")).string());
+    }
+  }
+  const PointDiagnostics& d = fit.points;
+  if (d.studentized.size() < 3) return true;
+  std::vector<double> t = d.studentized;
+  std::sort(t.begin(), t.end());
+  Plot qq{fmt::format("{}: normal QQ plot of the studentized residuals", fit.slot),
+          "standard normal quantile [-]",
+          "studentized residual [-]",
+          {},
+          false};
+  PlotSeries q{"points", {}, t, true, false, 1};
+  const boost::math::normal normal;
+  for (size_t i = 0; i < t.size(); ++i) {
+    q.x.push_back(boost::math::quantile(
+        normal, (static_cast<double>(i) + 0.5) / static_cast<double>(t.size())));
+  }
+  qq.series.push_back(q);
+  qq.series.push_back(
+      {"1:1", {q.x.front(), q.x.back()}, {q.x.front(), q.x.back()}, false, true, 8});
+  if (batch != nullptr) batch->Add(qq, (figures / ("diag_" + fit.slot + "_qq")).string());
+  std::string csv = "row,where,studentized[-],leverage[-],cooks_distance[-],flagged\n";
+  const std::set<size_t> flagged(d.flagged.begin(), d.flagged.end());
+  // Where a point comes from, by the log's name (not the path it was run from) and its line.
+  auto where = [&d](size_t i) -> std::string {
+    if (i >= d.where.size()) return "";
+    const size_t colon = d.where[i].rfind(':');
+    if (colon == std::string::npos) return CsvField(d.where[i]);
+    return CsvField(fs::path(d.where[i].substr(0, colon)).filename().string() +
+                    d.where[i].substr(colon));
+  };
+  for (size_t i = 0; i < d.studentized.size(); ++i) {
+    csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1, where(i), d.studentized[i],
+                       i < d.leverage.size() ? d.leverage[i] : NAN,
+                       i < d.cooks_distance.size() ? d.cooks_distance[i] : NAN,
+                       flagged.count(i) != 0 ? "yes" : "no");
+  }
+  const fs::path path = out / fmt::format("points_{}.csv", fit.slot);
+  WriteFileAtomically(path.string(), csv);
+  written->push_back(path.string());
+  return true;
+}
+
+// The HTML of a fit's diagnostic figures (those AddFitDiagnostics drew) with their captions.
+std::string DiagnosticsHtml(const std::string& slot, const fs::path& out) {
+  const fs::path fig = out / "figures";
+  struct D {
+    const char* suffix;
+    const char* caption;
+  };
+  static const D ds[] = {
+      {"_measured", ": measured against predicted at the fitted points; on the dashed 1:1 line a "
+                    "prediction is exact."},
+      {"_residuals", ": residuals against predicted; a trend or a funnel is structure the form "
+                     "misses."},
+      {"_inputs", ": residuals against each input of the fit; a trend along one is what the "
+                  "form misses in that direction."},
+      {"_qq", ": the studentized residuals' quantiles against the normal's; off the line in the "
+              "tails: heavier tails or outliers."}};
+  std::string html;
+  for (const D& d : ds) {
+    const fs::path svg = fig / ("diag_" + slot + d.suffix + ".svg");
+    if (fs::exists(svg)) html += InlineSvg(svg.string(), slot + d.caption);
+  }
+  return html;
+}
+
+// Every chosen form's diagnostics (AddFitDiagnostics) at the kept fit's points: the refit's
+// own, else the comparison's. Returns the slots whose figures were added.
 std::vector<std::string> AddDiagnostics(const Calibration& cal, const fs::path& out,
                                         GnuplotBatch* batch, std::vector<std::string>* written) {
   std::vector<std::string> slots;
   for (const SlotChoice& c : cal.slots) {
     const CandidateScore* p = c.picked();
     if (p == nullptr) continue;
-    // The kept fit's: the refit's own points, else the comparison's.
-    const std::vector<double>& y = c.refit ? c.refit_observed : c.result.observed;
-    const std::vector<double>& f = c.refit ? c.refit_predicted : p->prediction;
-    if (y.empty() || f.size() != y.size()) continue;
-    const std::string unit = c.result.response;
-    Plot measured{fmt::format("{}: measured against predicted ({})", c.slot, p->id),
-                  "predicted " + unit,
-                  "measured " + unit,
-                  {},
-                  false};
-    measured.series.push_back({"points", f, y, true, false, 1});
-    const auto [lo, hi] = std::minmax_element(y.begin(), y.end());
-    measured.series.push_back({"1:1", {*lo, *hi}, {*lo, *hi}, false, true, 8});
-    Plot residuals{fmt::format("{}: residuals (measured - predicted) against predicted", c.slot),
-                   "predicted " + unit,
-                   "residual " + unit,
-                   {},
-                   true};
-    PlotSeries r{"points", f, {}, true, false, 1};
-    for (size_t i = 0; i < y.size(); ++i) r.y.push_back(y[i] - f[i]);
-    residuals.series.push_back(r);
-    // Against each input: a trend is what the form misses along that input.
-    std::vector<Plot> by_input;
-    for (const auto& [name, x] : c.refit ? c.refit_inputs : c.result.inputs) {
-      if (x.size() != y.size()) continue;
-      Plot panel{"", name, "residual " + unit, {}, true};
-      panel.series.push_back({"points", x, r.y, true, false, 1});
-      by_input.push_back(std::move(panel));
-    }
-    if (batch != nullptr) {
-      batch->Add(measured, (out / "figures" / ("diag_" + c.slot + "_measured")).string());
-      batch->Add(residuals, (out / "figures" / ("diag_" + c.slot + "_residuals")).string());
-      if (!by_input.empty()) {
-        batch->AddPanels(fmt::format("{}: residuals (measured - predicted) against each input",
-                                     c.slot),
-                         by_input, static_cast<int>(by_input.size()),
-                         (out / "figures" / ("diag_" + c.slot + "_inputs")).string());
-      }
-    }
-    const PointDiagnostics& d = c.kept()->points;
-    if (d.studentized.size() >= 3) {
-      std::vector<double> t = d.studentized;
-      std::sort(t.begin(), t.end());
-      Plot qq{fmt::format("{}: normal QQ plot of the studentized residuals", c.slot),
-              "standard normal quantile [-]",
-              "studentized residual [-]",
-              {},
-              false};
-      PlotSeries q{"points", {}, t, true, false, 1};
-      const boost::math::normal normal;
-      for (size_t i = 0; i < t.size(); ++i) {
-        q.x.push_back(boost::math::quantile(
-            normal, (static_cast<double>(i) + 0.5) / static_cast<double>(t.size())));
-      }
-      qq.series.push_back(q);
-      qq.series.push_back(
-          {"1:1", {q.x.front(), q.x.back()}, {q.x.front(), q.x.back()}, false, true, 8});
-      if (batch != nullptr) batch->Add(qq, (out / "figures" / ("diag_" + c.slot + "_qq")).string());
-      std::string csv = "row,where,studentized[-],leverage[-],cooks_distance[-],flagged\n";
-      const std::set<size_t> flagged(d.flagged.begin(), d.flagged.end());
-      // Where a point comes from, by the log's name in the dataset (not the path it was run
-      // from) and its line.
-      auto where = [&d](size_t i) -> std::string {
-        if (i >= d.where.size()) return "";
-        const size_t colon = d.where[i].rfind(':');
-        if (colon == std::string::npos) return d.where[i];
-        return CsvField(fs::path(d.where[i].substr(0, colon)).filename().string() +
-                        d.where[i].substr(colon));
-      };
-      for (size_t i = 0; i < d.studentized.size(); ++i) {
-        csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{}\n", i + 1, where(i), d.studentized[i],
-                           i < d.leverage.size() ? d.leverage[i] : NAN,
-                           i < d.cooks_distance.size() ? d.cooks_distance[i] : NAN,
-                           flagged.count(i) != 0 ? "yes" : "no");
-      }
-      const fs::path path = out / fmt::format("points_{}.csv", c.slot);
-      WriteFileAtomically(path.string(), csv);
-      written->push_back(path.string());
-    }
-    if (batch != nullptr) slots.push_back(c.slot);
+    DiagnosedFit fit{c.slot,
+                     p->id,
+                     c.result.response,
+                     c.refit ? c.refit_observed : c.result.observed,
+                     c.refit ? c.refit_predicted : p->prediction,
+                     c.refit ? c.refit_inputs : c.result.inputs,
+                     c.kept()->points};
+    if (AddFitDiagnostics(fit, out, batch, written) && batch != nullptr) slots.push_back(c.slot);
   }
   return slots;
 }
@@ -385,14 +422,11 @@ std::vector<Figure> AddDynamicsFigures(const Dataset& d, const Calibration& cal,
 // The fitted sub-models' curves with their 95 % bands (validation/bands.h), over the speed and
 // manifold pressure range of the steady points, and for eta_v and eta_i the standard deviation
 // of the fitted mean over (speed, Pm), the data points on it.
-std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const ParameterSet& params,
-                             const fs::path& dir, GnuplotBatch* batch) {
+std::vector<Figure> AddBands(const std::vector<double>& speed, const std::vector<double>& pm,
+                             const std::map<std::string, FitResult>& fits,
+                             const ParameterSet& params, const fs::path& dir,
+                             GnuplotBatch* batch) {
   std::vector<Figure> figures;
-  std::vector<double> speed, pm;
-  for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"))) {
-    speed.push_back(MeanOr(p, "engine_speed", NAN));
-    pm.push_back(MeanOr(p, "manifold_pressure", NAN));
-  }
   const auto finite = [](const std::vector<double>& v) {
     double lo = INFINITY, hi = -INFINITY;
     for (double x : v) {
@@ -400,9 +434,15 @@ std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const Par
     }
     return std::make_pair(lo, hi);
   };
-  const auto [w_lo, w_hi] = finite(speed);
-  const auto [p_lo, p_hi] = finite(pm);
-  if (!(w_hi > w_lo) || !(p_hi > p_lo)) return figures;
+  auto [w_lo, w_hi] = finite(speed);
+  auto [p_lo, p_hi] = finite(pm);
+  // Without steady points over speed and Pm (a throttle fit alone): 1000-6000 rpm, 20-95 kPa,
+  // and no standard-deviation maps.
+  const bool plane = w_hi > w_lo && p_hi > p_lo;
+  if (!plane) {
+    w_lo = 1000.0 / kRadPerSecToRpm, w_hi = 6000.0 / kRadPerSecToRpm;
+    p_lo = 20e3, p_hi = 95e3;
+  }
   BandRequest request;
   request.speed_low = w_lo;
   request.speed_high = w_hi;
@@ -411,7 +451,7 @@ std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const Par
     const double p = std::round((p_lo + (p_hi - p_lo) * (0.1 + 0.8 * k / 3.0)) / 5e3) * 5e3;
     if (request.pressures.empty() || p > request.pressures.back()) request.pressures.push_back(p);
   }
-  for (const auto& [slot, fit] : cal.fits) {
+  for (const auto& [slot, fit] : fits) {
     request.noise[slot] = {fit.stats.s2,
                            static_cast<double>(fit.stats.n) - static_cast<double>(fit.stats.k),
                            fit.stats.relative};
@@ -439,7 +479,8 @@ std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const Par
     caption[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(caption[0])));
     figures.push_back({f.name, caption});
   }
-  for (const StdMap& m : SubModelStdMaps(params, w_lo, w_hi, p_lo, p_hi, 20)) {
+  for (const StdMap& m : plane ? SubModelStdMaps(params, w_lo, w_hi, p_lo, p_hi, 20)
+                               : std::vector<StdMap>{}) {
     Plot p{fmt::format("{}: standard deviation of the fitted {} over speed and manifold pressure, "
                        "with the steady points",
                        m.slot, m.quantity),
@@ -468,6 +509,20 @@ std::vector<Figure> AddBands(const Dataset& d, const Calibration& cal, const Par
                      m.note.empty() ? "" : " Blank where not determined (" + m.note + ").")});
   }
   return figures;
+}
+
+// The section of the bands' figures (AddBands).
+std::string BandsHtml(const std::vector<Figure>& figures, const fs::path& out) {
+  if (figures.empty()) return "";
+  std::string html =
+      "<h2>Fitted curves, with 95 % bands</h2>\n<p>Each fitted sub-model over its inputs: the "
+      "confidence band is where the fitted curve lies, the prediction band where a new "
+      "measurement would (the confidence variance plus the fit's residual variance), both "
+      "from the slot's parameter covariance by the delta method.</p>\n";
+  for (const Figure& f : figures) {
+    html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
+  }
+  return html;
 }
 
 }  // namespace
@@ -808,27 +863,7 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
                             "distances, flagged beyond +/-{:g}, are in <a href=\"{}\">{}</a>)",
                             PointDiagnostics::kThreshold, HtmlEscape(table), HtmlEscape(table))
               : std::string(" (no per-point statistics: the fit has none)"));
-      const fs::path fig = out / "figures";
-      html += InlineSvg((fig / ("diag_" + r.slot + "_measured.svg")).string(),
-                        r.slot +
-                            ": measured against predicted at the compared points; on the "
-                            "dashed 1:1 line a prediction is exact.");
-      html += InlineSvg((fig / ("diag_" + r.slot + "_residuals.svg")).string(),
-                        r.slot +
-                            ": residuals against predicted; a trend or a funnel is "
-                            "structure the form misses.");
-      if (fs::exists(fig / ("diag_" + r.slot + "_inputs.svg"))) {
-        html += InlineSvg((fig / ("diag_" + r.slot + "_inputs.svg")).string(),
-                          r.slot +
-                              ": residuals against each input of the fit; a trend along one is "
-                              "what the form misses in that direction.");
-      }
-      if (fs::exists(fig / ("diag_" + r.slot + "_qq.svg"))) {
-        html += InlineSvg((fig / ("diag_" + r.slot + "_qq.svg")).string(),
-                          r.slot +
-                              ": the studentized residuals' quantiles against the normal's; "
-                              "off the line in the tails: heavier tails or outliers.");
-      }
+      html += DiagnosticsHtml(r.slot, out);
     }
   }
   html += fmt::format("<p class=\"note\">Generated by mvemcal {} from the dataset {}.</p>\n",
@@ -841,7 +876,11 @@ namespace {
 
 // Links to the report's tables, the parameter set and the Markdown summary (the figures are
 // inline), by their paths in the report.
-std::string FilesSection(const fs::path& out, const std::vector<std::string>& written) {
+std::string FilesSection(const fs::path& out, const std::vector<std::string>& written,
+                         const std::string& lead =
+                             "The parameter set (<a href=\"parameters.json\">parameters.json</a>, "
+                             "for <code>mvemcal simulate --params</code>) and every table of "
+                             "this report, whole:") {
   std::vector<std::string> files;
   for (const std::string& w : written) {
     const fs::path rel = fs::path(w).lexically_relative(out);
@@ -850,10 +889,7 @@ std::string FilesSection(const fs::path& out, const std::vector<std::string>& wr
     if (ext == ".csv" || ext == ".json" || ext == ".md") files.push_back(rel.generic_string());
   }
   std::sort(files.begin(), files.end());
-  std::string html =
-      "<h2>Files</h2>\n<p>The parameter set (<a href=\"parameters.json\">parameters.json</a>, "
-      "for <code>mvemcal simulate --params</code>) and every table of this report, whole:</p><ul "
-      "class=\"files\">\n";
+  std::string html = "<h2>Files</h2>\n<p>" + lead + "</p><ul class=\"files\">\n";
   for (const std::string& f : files) {
     html += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", HtmlEscape(f));
   }
@@ -1020,7 +1056,12 @@ RunSummary RunPipeline(const RunOptions& o) {
   std::vector<Figure> band_figures;
   if (o.figures) {
     diagnosed = AddDiagnostics(cal, out, &figures, &summary.written);
-    band_figures = AddBands(d, cal, params, out / "figures", &figures);
+    std::vector<double> speed, pm;
+    for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"))) {
+      speed.push_back(MeanOr(p, "engine_speed", NAN));
+      pm.push_back(MeanOr(p, "manifold_pressure", NAN));
+    }
+    band_figures = AddBands(speed, pm, cal.fits, params, out / "figures", &figures);
     dynamics_figures = AddDynamicsFigures(d, cal, params, out / "figures", &figures);
   } else {
     AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
@@ -1082,16 +1123,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     pages.html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
   }
   AddValidation(v, replay_figures, out, &pages);
-  if (!band_figures.empty()) {
-    pages.html +=
-        "<h2>Fitted curves, with 95 % bands</h2>\n<p>Each fitted sub-model over its inputs: the "
-        "confidence band is where the fitted curve lies, the prediction band where a new "
-        "measurement would (the confidence variance plus the fit's residual variance), both "
-        "from the slot's parameter covariance by the delta method.</p>\n";
-    for (const Figure& f : band_figures) {
-      pages.html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
-    }
-  }
+  pages.html += BandsHtml(band_figures, out);
   AddSlots(d, cal, out, diagnosed, &pages);
   write(out / "summary.md", pages.md);
   pages.html += FilesSection(out, summary.written);
@@ -1100,6 +1132,79 @@ RunSummary RunPipeline(const RunOptions& o) {
   stage("pages");
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
+}
+
+std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit& diagnosed,
+                                        const EngineSpec& engine, const std::string& dir) {
+  StagedDirectory staged(dir);
+  const fs::path& out = staged.path();
+  fs::create_directories(out / "figures");
+  std::vector<std::string> written;
+  auto write = [&](const fs::path& path, const std::string& text) {
+    WriteFileAtomically(path.string(), text);
+    written.push_back(path.string());
+  };
+  write(out / "FIT.json", ToJson(fit).dump(2) + "\n");
+  write(out / fmt::format("fit_{}.csv", fit.slot), FitCsv(fit));
+  GnuplotBatch batch;
+  batch.set_png(false);
+  const bool diagnosed_any = AddFitDiagnostics(diagnosed, out, &batch, &written);
+  // The bands of the fit's curves, from a parameter set of this one fit (by the set's slot
+  // name: friction and pumping fits are its "losses").
+  ParameterSet set;
+  set.engine = engine;
+  set.source = "the fit";
+  SlotParameters slot = ToSlotParameters(fit);
+  std::vector<Figure> bands;
+  const std::string name = slot.slot;
+  if (name == "throttle" || name == "ve" || name == "thermal" || name == "losses" ||
+      name == "load") {
+    set.slots[name] = std::move(slot);
+    std::vector<double> speed, pm;
+    for (const auto& [input, x] : diagnosed.inputs) {
+      if (input == "engine speed [rpm]") {
+        for (double v : x) speed.push_back(v / kRadPerSecToRpm);
+      } else if (input == "manifold pressure [kPa]") {
+        for (double v : x) pm.push_back(v * 1e3);
+      }
+    }
+    bands = AddBands(speed, pm, {{name, fit}}, set, out / "figures", &batch);
+  }
+  std::string error;
+  std::vector<std::string> drawn;
+  if (!batch.empty() && !batch.Run(&error, &drawn)) drawn.clear();
+  written.insert(written.end(), drawn.begin(), drawn.end());
+  std::string html = fmt::format("<h1>mvemcal fit: {} ({})</h1>\n", HtmlEscape(fit.slot),
+                                 HtmlEscape(fit.form_id));
+  html += fmt::format("<p>{} observations, {} free parameters, R^2 {}, RMSE {} ({}).{}</p>\n",
+                      fit.stats.n, fit.stats.k, Num(fit.stats.r2), Num(fit.stats.rmse),
+                      fit.stats.relative ? "of relative residuals" : HtmlEscape(diagnosed.response),
+                      fit.converged ? "" : " The fit did NOT converge.");
+  if (!fit.warnings.empty() || !error.empty()) {
+    html += "<ul>\n";
+    for (const std::string& w : fit.warnings) html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";
+    if (!error.empty()) html += "<li class=\"warn\">figures: " + HtmlEscape(error) + "</li>\n";
+    html += "</ul>\n";
+  }
+  html += "<h2>Parameters</h2>\n" + FitHtmlTable(fit);
+  if (diagnosed_any) {
+    const std::string table = "points_" + fit.slot + ".csv";
+    html += "<h2>Diagnostics</h2>\n";
+    if (fs::exists(out / table)) {
+      html += fmt::format(
+          "<p>Per-point studentized residuals, leverages and Cook's distances, flagged beyond "
+          "+/-{:g}: <a href=\"{}\">{}</a>.</p>\n",
+          PointDiagnostics::kThreshold, HtmlEscape(table), HtmlEscape(table));
+    }
+    html += DiagnosticsHtml(fit.slot, out);
+  }
+  html += BandsHtml(bands, out);
+  html += FilesSection(out, written,
+                       "The fit result (<a href=\"FIT.json\">FIT.json</a>, as <code>--out</code> "
+                       "writes it) and every table of this report, whole:");
+  write(out / "index.html", HtmlPage(fmt::format("mvemcal fit: {}", fit.slot), html));
+  staged.Commit(&written);
+  return written;
 }
 
 }  // namespace mvemcal

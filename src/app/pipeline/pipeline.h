@@ -45,6 +45,21 @@ struct RunSummary {
 
 RunSummary RunPipeline(const RunOptions& options);
 
+// A fit as its diagnostics show it: the observations it fitted, its predictions there, its
+// inputs per observation by name with unit, and its per-point statistics.
+struct DiagnosedFit {
+  std::string slot, form_id, response;  // response: "air mass flow [kg/s]"
+  std::vector<double> observed, predicted;
+  std::vector<std::pair<std::string, std::vector<double>>> inputs;
+  PointDiagnostics points;
+};
+
+// `mvemcal fit ... --report DIR`: one fit's report directory, written whole (StagedDirectory):
+// index.html with its parameter table, its diagnostics (AddFitDiagnostics) and the bands of
+// its curves (validation/bands.h), FIT.json, points_<slot>.csv. Returns the files written.
+std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit& diagnosed,
+                                        const EngineSpec& engine, const std::string& dir);
+
 // A report directory written whole or not at all: files go into a hidden sibling of
 // `target` (".NAME.partial-PID"), which Commit moves into place (the previous report is
 // moved aside first and removed after, or put back if the move fails); without Commit the

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -429,6 +430,61 @@ TEST(FitCli, FuelFilmFromATipInLog) {
   EXPECT_NE(rb.err.find("fit_cli_tipin_no_lambda.csv"), std::string::npos) << rb.err;
   EXPECT_NE(rb.err.find("lambda"), std::string::npos) << rb.err;
   EXPECT_FALSE(FileExists(bad_out));
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// Occurrences of `what` in `text`.
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST(FitCli, ReportWritesTheFitsDiagnosticsAndBands) {
+  // `fit ... --report DIR`: one page with the parameter table, the diagnostics of every fitted
+  // point (the throttle's at its chosen cut, not all 336 sweep points) and the bands; the
+  // report's FIT.json is the --out one. Pointed at a directory that is not a report, it exits
+  // 2 and writes nothing, --out included.
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string base = "--engine " + dataset + "/engine.json --data " + dataset;
+  struct Case {
+    std::string args, slot, tag;
+    size_t figures;  // diagnostics 4 + bands
+  };
+  for (const Case& c : {Case{"fit throttle " + base + "/throttle_sweep.csv --form g.poly3*f.hendricks",
+                             "throttle", "report_throttle", 6},
+                        Case{"fit ve " + base + "/speed_load_map.csv --form ve.map", "ve",
+                             "report_ve", 6}}) {
+    const std::string dir = ::testing::TempDir() + "/fit_cli_" + c.tag;
+    const std::string out = dir + ".json";
+    std::filesystem::remove_all(dir);
+    const auto r = RunMvemcal(c.args + " --out " + out + " --report " + dir, c.tag);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json fit = nlohmann::json::parse(ReadFile(out));
+    EXPECT_EQ(nlohmann::json::parse(ReadFile(dir + "/FIT.json"))["parameters"], fit["parameters"]);
+    const std::string html = ReadFile(dir + "/index.html");
+    EXPECT_EQ(Count(html, "<svg"), c.figures) << c.slot;
+    EXPECT_NE(html.find("95 % confidence"), std::string::npos);
+    EXPECT_NE(html.find(fit["parameters"][0]["name"].get<std::string>()), std::string::npos);
+    const std::string points = ReadFile(dir + "/points_" + c.slot + ".csv");
+    EXPECT_EQ(Count(points, "\n"), fit["statistics"]["n"].get<size_t>() + 1) << c.slot;
+  }
+  const std::string occupied = ::testing::TempDir() + "/fit_cli_report_occupied";
+  std::filesystem::create_directories(occupied);
+  { std::ofstream(occupied + "/notes.txt") << "mine\n"; }
+  const std::string out = ::testing::TempDir() + "/fit_cli_report_occupied.json";
+  std::remove(out.c_str());
+  const auto bad = RunMvemcal("fit ve " + base + "/speed_load_map.csv --form ve.hendricks_linear --out " +
+                                  out + " --report " + occupied,
+                              "report_occupied");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_FALSE(FileExists(out));
+  EXPECT_EQ(ReadFile(occupied + "/notes.txt"), "mine\n");
 }
 
 }  // namespace

@@ -177,6 +177,20 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
   EXPECT_NE(page.find("The manifold fit: the measured manifold pressure over the throttle"),
             std::string::npos);
   EXPECT_TRUE(fs::exists(out / "figures" / "dynamics_manifold_1.svg"));
+  // ... and the crankshaft fit's: measured speed over the load steps.
+  EXPECT_NE(page.find("The crankshaft fit: the measured speed over the load steps"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "figures" / "dynamics_rotational_1.svg"));
+
+  // Bands on every fitted curve the set has, the standard deviation over (speed, Pm) of eta_v
+  // and eta_i, and every diagnosed slot's residuals against each input.
+  for (const char* f : {"band_throttle_g", "band_throttle_f", "band_ve", "band_thermal",
+                        "band_losses", "band_load", "pev_ve", "pev_thermal",
+                        "diag_throttle_inputs", "diag_ve_inputs", "diag_thermal_inputs"}) {
+    EXPECT_TRUE(fs::exists(out / "figures" / (std::string(f) + ".svg"))) << f;
+  }
+  EXPECT_NE(page.find("Fitted curves, with 95 % bands"), std::string::npos);
+  EXPECT_NE(page.find("no prediction band: eta_i is not measured"), std::string::npos);
 
   // --no-figures: fewer files, no figure on the page, and no staging path in its notes.
   const fs::path bare = fs::path(::testing::TempDir()) / "report_page_no_figures";

@@ -373,6 +373,7 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem* tabl
         row.simulation_u95 = 1.96 * u_sim.std[e * nq + q];
         row.error_u95 = 100.0 * std::abs(qe[q]) / (qs[q] * qs[q]) * row.simulation_u95;
         row.u95_note = u_sim.undetermined[e * nq + q];
+        row.u95_caveat = u_sim.at_bound[e * nq + q];
       }
       result.table61.push_back(row);
     }
@@ -795,16 +796,17 @@ std::string ReplayCsv(const ReplayResult& r) {
 std::string Table61Csv(const std::vector<Table61Row>& rows) {
   std::string out =
       "quantity,unit,scenario,phase,time[s],simulation,simulation_u95,experimental,error_pct,"
-      "error_pct_u95,u95_note,experimental_source,lookup_model,lookup_error_pct\n";
+      "error_pct_u95,u95_note,experimental_source,lookup_model,lookup_error_pct,u95_caveat\n";
   for (const Table61Row& r : rows) {
     // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
     // dyno): empty experimental and error cells.
     out += fmt::format(
-        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit, r.scenario,
+        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit, r.scenario,
         r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
         U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"), U95(r.error_u95, "{:.3g}"),
         r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"", r.experimental_source,
-        U95(r.lookup_model, "{:.6g}"), U95(r.lookup_error_pct, "{:.4g}"));
+        U95(r.lookup_model, "{:.6g}"), U95(r.lookup_error_pct, "{:.4g}"),
+        r.u95_caveat.empty() ? "" : "\"at a bound (" + r.u95_caveat + ")\"");
   }
   return out;
 }

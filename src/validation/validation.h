@@ -51,6 +51,9 @@ struct Table61Row {
   // Empty, or why the +/- is not determined (NaN above): the rank-deficient parameters the
   // value depends on, "rank deficient: thermal: h1 h2 ...".
   std::string u95_note;
+  // Empty, or the parameters at a bound the value moves with ("throttle: p1"): the +/- treats
+  // them as free, as their intervals do, and a linearisation there cannot vouch for it.
+  std::string u95_caveat;
 };
 
 struct ClosurePoint {

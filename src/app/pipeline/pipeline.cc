@@ -777,6 +777,18 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
           Table61Csv(v.table61),
           {"quantity", "unit", "scenario", "phase", "simulation", "simulation_u95", "experimental",
            "error_pct", "error_pct_u95", "u95_note", "lookup_error_pct"});
+  // Where a +/- leans on a parameter the fit left at a bound, the page says so beside it.
+  std::map<std::string, std::set<std::string>> caveats;
+  for (const Table61Row& r : v.table61) {
+    if (!r.u95_caveat.empty()) caveats[r.u95_caveat].insert(r.quantity);
+  }
+  for (const auto& [bound, quantities] : caveats) {
+    html += fmt::format(
+        "<p class=\"warn\">The +/- of {} moves with {} at its bound: it treats the parameter as "
+        "free, as its interval does, and a linearisation there can understate it (the column "
+        "u95_caveat of table_6_1.csv).</p>\n",
+        HtmlEscape(fmt::format("{}", fmt::join(quantities, ", "))), HtmlEscape(bound));
+  }
   if (!v.transient.empty()) {
     html +=
         "<h2>Validation: the measured runs, whole</h2>\n<p>The fitted model replaying each "

@@ -6,8 +6,9 @@
 // stepper is bound to ublas vectors and matrices on the heap: on the simulator's six states
 // the containers cost a third of the run (lu_substitute alone 15 %). One change: a rejected
 // step keeps the Jacobian and derivative it was taken from (same state and time) and only
-// refactors for the smaller step, where odeint evaluates both again. The unit test checks the
-// trajectory against odeint's own stepper to rounding.
+// refactors for the smaller step, where odeint evaluates both again. And d4 has the sign the
+// method needs (below). The unit test checks the trajectory against odeint's own stepper to
+// rounding on autonomous systems, and the order on a non-autonomous one.
 //
 // The system is a pair, as for odeint: first(x, dxdt, t), second(x, J, t, dfdt).
 
@@ -93,9 +94,13 @@ class Rosenbrock4Dense {
   const Vector& current_state() const { return x_; }
 
  private:
-  // Shampine's coefficients, as Boost.Odeint's default_rosenbrock_coefficients.
+  // Shampine's coefficients, as Boost.Odeint's default_rosenbrock_coefficients, except d4:
+  // the d_i multiply df/dt and must be the row sums gamma_i of the method's Gamma (Hairer and
+  // Wanner IV.7), which from gamma and the c_ij below are 0.25, -0.1043, 0.1035 and -0.0362
+  // (as Numerical Recipes' StepperRoss has it); odeint's +0.0362 makes the method first order
+  // on non-autonomous systems (rosenbrock_test's Prothero-Robinson problem).
   static constexpr double kGamma = 0.25;
-  static constexpr double kD1 = 0.25, kD2 = -0.1043, kD3 = 0.1035, kD4 = 0.3620000000000023e-01;
+  static constexpr double kD1 = 0.25, kD2 = -0.1043, kD3 = 0.1035, kD4 = -0.3620000000000023e-01;
   static constexpr double kC2 = 0.386, kC3 = 0.21, kC4 = 0.63;
   static constexpr double kC21 = -0.5668800000000000e+01, kA21 = 0.1544000000000000e+01;
   static constexpr double kC31 = -0.2430093356833875e+01, kC32 = -0.2063599157091915e+00;

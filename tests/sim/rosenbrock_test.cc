@@ -1,7 +1,10 @@
 // The fixed-size Rosenbrock 4(3) (sim/rosenbrock.h) against Boost.Odeint's rosenbrock4 with
 // its controller and dense output, whose method it restates: on a stiff linear system with a
 // known solution and on the Van der Pol oscillator (mu = 10) the accepted steps fall at the
-// same times and the dense output agrees to rounding; both meet the exact solution.
+// same times and the dense output agrees to rounding; both meet the exact solution. Those
+// systems are autonomous (df/dt = 0), where the coefficients d_i of df/dt do not enter: the
+// Prothero-Robinson problem below is not, and checks them against its exact solution (odeint
+// tabulates d4 with the wrong sign, +0.0362; the method's row sum of Gamma is -0.0362).
 
 #include "sim/rosenbrock.h"
 
@@ -9,6 +12,7 @@
 
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 namespace mvemcal {
@@ -154,6 +158,67 @@ TEST(Rosenbrock4Dense, StepsGrowWhereTheStiffSystemSitsStill) {
   }
   EXPECT_LT(steps, 200);
   EXPECT_GT(s.current_time() - 20.0, -1e-12);
+}
+
+// Prothero-Robinson: x' = -lambda (x - sin t) + cos t, x(0) = x0: x = sin t + x0 e^{-lambda t}.
+struct ProtheroRobinson {
+  double lambda;
+  using E = Rosenbrock4Dense<1>;
+  void first(const E::Vector& x, E::Vector& dx, double t) const {
+    dx[0] = -lambda * (x[0] - std::sin(t)) + std::cos(t);
+  }
+  void second(const E::Vector&, E::Matrix& j, double t, E::Vector& dfdt) const {
+    j(0, 0) = -lambda;
+    dfdt[0] = lambda * std::cos(t) - std::sin(t);
+  }
+  double exact(double x0, double t) const { return std::sin(t) + x0 * std::exp(-lambda * t); }
+};
+
+// The error at t = 2 after fixed steps h (each step restarted at h, the tolerances too loose
+// to reject it).
+double FixedStepError(const ProtheroRobinson& p, double h) {
+  using E = ProtheroRobinson::E;
+  E s(1e30, 1e30);
+  E::Vector x(1.0);
+  double t = 0.0;
+  while (t < 2.0 - 1e-12) {
+    s.initialize(x, t, h);
+    s.do_step(p);
+    x = s.current_state();
+    t = s.current_time();
+  }
+  return std::abs(x[0] - p.exact(1.0, t));
+}
+
+TEST(Rosenbrock4Dense, FourthOrderOnANonAutonomousProblem) {
+  // Non-stiff (lambda = 1): halving h divides the error by 2^4. Measured: observed orders 4.03
+  // and 4.01 (with odeint's d4 = +0.0362: 0.87 and 0.94).
+  const ProtheroRobinson p{1.0};
+  const double e1 = FixedStepError(p, 0.2), e2 = FixedStepError(p, 0.1), e3 = FixedStepError(p, 0.05);
+  std::printf("errors %.3g %.3g %.3g, observed order %.2f %.2f\n", e1, e2, e3,
+              std::log2(e1 / e2), std::log2(e2 / e3));
+  EXPECT_GT(std::log2(e1 / e2), 3.7);
+  EXPECT_GT(std::log2(e2 / e3), 3.7);
+}
+
+TEST(Rosenbrock4Dense, StiffNonAutonomousProblemMeetsItsToleranceInFewSteps) {
+  // lambda = 1e4 from x0 = 0 (the solution sin t itself) over 10 s at rtol = atol = 1e-6: the
+  // error stays within 10 tolerances and the steps are few. Measured: 69 steps, max error
+  // 2.3e-6 (with d4 = +0.0362: 26992 steps, 1.2e-5).
+  using E = ProtheroRobinson::E;
+  const ProtheroRobinson p{1e4};
+  E s(1e-6, 1e-6);
+  s.initialize(E::Vector(0.0), 0.0, 1e-4);
+  int steps = 0;
+  double worst = 0.0;
+  while (s.current_time() < 10.0) {
+    s.do_step(p);
+    ++steps;
+    worst = std::max(worst, std::abs(s.current_state()[0] - p.exact(0.0, s.current_time())));
+  }
+  std::printf("%d steps, max error %.3g\n", steps, worst);
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(steps, 200);
 }
 
 }  // namespace

@@ -63,7 +63,8 @@ mvemcal_test(validate_test validation/validation_test.cc validation/coverage_tes
 
 # report
 set(MVEMCAL_TEST_LIBS mvemcal_report)
-mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.cc)
+mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.cc
+             report/gnuplot_test.cc)
 
 # app
 set(MVEMCAL_TEST_LIBS mvemcal_app)

@@ -14,12 +14,6 @@
 
 namespace mvemcal {
 
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 namespace {
 
 namespace fs = std::filesystem;

@@ -6,6 +6,7 @@
 // and pressure slots the g forms over the angle (the seed's figure 4.6) and the pressure
 // functions against the isentropic standard (figure 4.5).
 
+#include "model/common/csv_field.h"
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -15,8 +16,6 @@
 
 namespace mvemcal {
 
-// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a newline.
-std::string CsvField(const std::string& s);
 
 std::string RankingText(const ComparisonResult& result);
 std::string RankingCsv(const ComparisonResult& result);

@@ -15,14 +15,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// gnuplot's single-quoted strings: a quote is doubled.
+// gnuplot's single-quoted strings: a quote is doubled, and a control character (a newline
+// would end the command, and the next line would run as one) becomes a space. Only titles
+// and labels go through it: no path reaches the script (GnuplotBatch::Run).
 std::string Quoted(const std::string& s) {
   std::string out = "'";
   for (char c : s) {
-    if (c == '\'')
+    if (c == '\'') {
       out += "''";
-    else
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += ' ';
+    } else {
       out += c;
+    }
   }
   return out + "'";
 }
@@ -176,47 +181,70 @@ void GnuplotBatch::AddPanels(const std::string& title, const std::vector<Plot>& 
 
 bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
   if (figures_.empty()) return true;
-  const std::string tag = fmt::format(".tmp{}", static_cast<long>(getpid()));
-  const std::string script_path = figures_.front().base + tag + ".gp";
+  // gnuplot renders in a private directory beside the first figure (mkdtemp), to names of
+  // its own (f0.svg, ...), and the files are moved to their places after: no path of the
+  // user's, whatever it holds, is ever written into the script.
+  fs::path parent = fs::path(figures_.front().base).parent_path();
+  if (parent.empty()) parent = ".";
+  std::string pattern = (parent / ".gnuplot-XXXXXX").string();
+  if (mkdtemp(pattern.data()) == nullptr) {
+    *error = "cannot create a temporary directory in " + parent.string();
+    return false;
+  }
+  const fs::path tmp = pattern;
+  std::error_code ec;
+  struct Cleanup {
+    const fs::path& dir;
+    ~Cleanup() {
+      std::error_code e;
+      fs::remove_all(dir, e);
+    }
+  } cleanup{tmp};
+  auto name = [&](size_t k, const char* ext) { return fmt::format("f{}{}", k, ext); };
   {
-    std::ofstream gp(script_path);
+    std::ofstream gp(tmp / "figures.gp");
     for (const Figure& f : figures_) gp << f.data;
     gp << "set encoding utf8\n";
-    for (const Figure& f : figures_) {
+    for (size_t k = 0; k < figures_.size(); ++k) {
+      const Figure& f = figures_[k];
       gp << "reset\nset grid\n" << f.setup;
       gp << fmt::format(
           "set terminal svg size {},{} dynamic font 'Sans,11' background rgb 'white' "
           "noenhanced\n",
           f.width, f.height);
-      gp << "set output " << Quoted(f.base + tag + ".svg") << "\n" << f.body << "unset output\n";
+      gp << "set output " << Quoted(name(k, ".svg")) << "\n" << f.body << "unset output\n";
       if (!png_) continue;
       gp << fmt::format("set terminal pngcairo size {},{} font 'Sans,10' noenhanced\n", f.width,
                         f.height);
-      gp << "set output " << Quoted(f.base + tag + ".png") << "\n" << f.body << "unset output\n";
+      gp << "set output " << Quoted(name(k, ".png")) << "\n" << f.body << "unset output\n";
     }
   }
-  const int status =
-      std::system(fmt::format("gnuplot {} > /dev/null 2>&1", ShellQuoted(script_path)).c_str());
-  std::error_code ec;
-  fs::remove(script_path, ec);
+  const int status = std::system(
+      fmt::format("cd {} && gnuplot figures.gp > /dev/null 2>&1", ShellQuoted(tmp.string()))
+          .c_str());
   bool ok = status == 0;
-  for (const Figure& f : figures_) {
-    ok = ok && fs::exists(f.base + tag + ".svg") && (!png_ || fs::exists(f.base + tag + ".png"));
+  for (size_t k = 0; k < figures_.size(); ++k) {
+    ok = ok && fs::exists(tmp / name(k, ".svg")) && (!png_ || fs::exists(tmp / name(k, ".png")));
   }
   if (!ok) {
-    for (const Figure& f : figures_) {
-      fs::remove(f.base + tag + ".svg", ec);
-      fs::remove(f.base + tag + ".png", ec);
-    }
     *error =
         HaveGnuplot() ? "gnuplot failed on " + figures_.front().base : "gnuplot is not installed";
     return false;
   }
-  for (const Figure& f : figures_) {
+  for (size_t k = 0; k < figures_.size(); ++k) {
     for (const char* ext : {".svg", ".png"}) {
       if (!png_ && std::string(ext) == ".png") continue;
-      fs::rename(f.base + tag + ext, f.base + ext);
-      if (written != nullptr) written->push_back(f.base + ext);
+      const std::string to = figures_[k].base + ext;
+      fs::rename(tmp / name(k, ext), to, ec);
+      if (ec) {  // another file system: copy, then the temporary goes with the directory
+        ec.clear();
+        fs::copy_file(tmp / name(k, ext), to, fs::copy_options::overwrite_existing, ec);
+      }
+      if (ec) {
+        *error = "cannot write " + to + ": " + ec.message();
+        return false;
+      }
+      if (written != nullptr) written->push_back(to);
     }
   }
   figures_.clear();

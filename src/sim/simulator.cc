@@ -1,5 +1,6 @@
 #include "sim/simulator.h"
 
+#include "model/common/csv_field.h"
 #include "model/common/error.h"
 
 #include <fmt/format.h>
@@ -277,7 +278,7 @@ std::string TraceCsv(const std::vector<Trace>& traces) {
           "{},{:.6g},{:.6g},{:.7g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
           "{:.5g},{:.4g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:."
           "6g},{:.6g},{:.6g},{:.4g},{:.6g}\n",
-          tr.name, s.time, s.inputs.speed_reference * kRadPerSecToRpm,
+          CsvField(tr.name), s.time, s.inputs.speed_reference * kRadPerSecToRpm,
           s.state[kSpeed] * kRadPerSecToRpm, s.state[kPm] * 1e-3, s.state[kTm],
           g.throttle_angle * kRadToDeg, g.controller_output, s.state[kIntegral], g.throttle_flow,
           g.engine_flow, g.eta_v, g.eta_i, g.spark_advance * kRadToDeg, s.inputs.lambda,

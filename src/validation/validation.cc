@@ -11,6 +11,7 @@
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
+#include "model/common/csv_field.h"
 #include "model/common/error.h"
 #include "model/common/quantile.h"
 
@@ -801,8 +802,8 @@ std::string Table61Csv(const std::vector<Table61Row>& rows) {
     // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
     // dyno): empty experimental and error cells.
     out += fmt::format(
-        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit, r.scenario,
-        r.phase, r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
+        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit,
+        CsvField(r.scenario), CsvField(r.phase), r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
         U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"), U95(r.error_u95, "{:.3g}"),
         r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"", r.experimental_source,
         U95(r.lookup_model, "{:.6g}"), U95(r.lookup_error_pct, "{:.4g}"),
@@ -814,7 +815,7 @@ std::string Table61Csv(const std::vector<Table61Row>& rows) {
 std::string TransientCsv(const std::vector<TransientError>& rows) {
   std::string out = "scenario,quantity,unit,samples,rms,max_abs,rms_pct\n";
   for (const TransientError& r : rows) {
-    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", r.scenario, r.quantity, r.unit,
+    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", CsvField(r.scenario), r.quantity, r.unit,
                        r.samples, r.rms, r.max_abs, r.rms_pct);
   }
   return out;

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "common/test_util.h"
 #include "data/scenario/scenario_file.h"
 #include "data/synth/reference_engine.h"
 #include "fitters/slots/fit_all.h"
@@ -103,6 +104,22 @@ TEST_P(BothSteppers, EndStateEqualsTheAlgebraicSteadyState) {
 // The boost input: a scenario's held throttle inlet pressure of 130 kPa (the JSON key) drives
 // the model to the algebraic steady state with that upstream pressure, at a smaller throttle
 // angle than the ambient's for the same load; a traced one is interpolated.
+// A case name holding a comma, quotes and a line break stays one field of the trace CSV
+// (RFC 4180, read back by the RFC's grammar): every record has the header's columns.
+TEST(Simulator, TraceCsvQuotesTheCaseName) {
+  Scenario s;
+  s.name = "case, \"one\"\nline two";
+  s.end_time = 1.0;
+  s.output_interval = 0.5;
+  const std::vector<std::vector<std::string>> rows =
+      mvemcal::testing::ParseCsvRfc4180(TraceCsv({Simulate(Bundled(), s)}));
+  ASSERT_GE(rows.size(), 3u);
+  for (size_t r = 1; r < rows.size(); ++r) {
+    ASSERT_EQ(rows[r].size(), rows[0].size()) << r;
+    EXPECT_EQ(rows[r][0], s.name);
+  }
+}
+
 TEST(Simulator, ABoostInputDrivesTheUpstreamPressure) {
   const Mvem& m = Bundled();
   const std::string path = ::testing::TempDir() + "/boost_scenario.json";

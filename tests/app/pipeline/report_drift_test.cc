@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/pipeline/pipeline.h"
+#include "common/test_util.h"
 
 namespace mvemcal {
 namespace {
@@ -48,26 +49,7 @@ std::string ReadText(const fs::path& path) {
 }
 
 std::vector<std::vector<std::string>> ParseCsv(const std::string& text) {
-  std::istringstream in(text);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> fields;
-    std::string cur;
-    bool quoted = false;
-    for (char c : line) {
-      if (c == '"') {
-        quoted = !quoted;
-      } else if (c == ',' && !quoted) {
-        fields.push_back(cur);
-        cur.clear();
-      } else {
-        cur += c;
-      }
-    }
-    fields.push_back(cur);
-    rows.push_back(fields);
-  }
-  return rows;
+  return mvemcal::testing::ParseCsvRfc4180(text);
 }
 
 bool Number(const std::string& s, double* v) {

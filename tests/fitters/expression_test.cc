@@ -90,5 +90,29 @@ TEST(Expression, ErrorsPointAtTheColumn) {
   EXPECT_THROW(e.Bind({"a"}, {"x"}), InputError);  // c is neither
 }
 
+TEST(Expression, NestingAndLengthHaveLimitsNotStackOverflows) {
+  // 4,000 nested parentheses, 5,000 unary minuses (each overflowed the stack before) and a
+  // text of 10^6 characters: an error naming the limit. 150 parentheses parse and evaluate.
+  auto message = [](const std::string& text) {
+    try {
+      Expression::Parse(text, "--expr");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("y = " + std::string(4000, '(') + "x" + std::string(4000, ')'))
+                .find("nested deeper than 400 levels"),
+            std::string::npos);
+  EXPECT_NE(message("y = " + std::string(1000000, '-') + "x").find("longer than 10000"),
+            std::string::npos);
+  EXPECT_NE(message("y = " + std::string(5000, '-') + "x").find("nested deeper than 400"),
+            std::string::npos);
+  Expression ok = Expression::Parse("y = " + std::string(150, '(') + "a*x" + std::string(150, ')'));
+  ok.Bind({"a"}, {"x"});
+  const double a = 2.0, x = 3.0;
+  EXPECT_DOUBLE_EQ(ok.Evaluate(&a, &x), 6.0);
+}
+
 }  // namespace
 }  // namespace mvemcal

@@ -3,12 +3,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <optional>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
@@ -237,15 +241,84 @@ std::map<std::string, ColumnMapping> ParseColumns(const json& object, const std:
 
 }  // namespace
 
+namespace {
+
+// The byte where the n-th occurrence (from 1) of "key" followed by a colon begins, or where
+// the nesting first exceeds `depth` (key empty): outside strings, by a scan of the text.
+size_t ByteOf(const std::string& text, const std::string& key, int occurrence, int depth) {
+  int level = 0, seen = 0;
+  bool in_string = false;
+  size_t start = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+        if (!key.empty() && text.compare(start + 1, i - start - 1, key) == 0 &&
+            i - start - 1 == key.size()) {
+          size_t j = i + 1;
+          while (j < text.size() && std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+          if (j < text.size() && text[j] == ':' && ++seen == occurrence) return start;
+        }
+      }
+    } else if (c == '"') {
+      in_string = true;
+      start = i;
+    } else if (c == '{' || c == '[') {
+      if (key.empty() && ++level > depth) return i;
+    } else if (c == '}' || c == ']') {
+      --level;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
 json ParseJsonText(const std::string& text, const std::string& source) {
+  // Strict: a key twice in one object is an error (nlohmann would keep the last silently),
+  // and so is nesting deeper than kMaxJsonDepth, checked as the parser reads (no deep value
+  // is ever built, and none is destroyed recursively).
+  std::vector<std::set<std::string>> keys;  // of the open objects
+  std::map<std::string, int> occurrences;   // of each key, in document order
+  auto fail = [&](size_t byte, const std::string& what) {
+    const auto [line, column] = LineColumnOfByte(text, byte);
+    throw InputError(source, line, column, what);
+  };
+  const json::parser_callback_t strict = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (depth > kMaxJsonDepth) {
+      fail(ByteOf(text, "", 0, kMaxJsonDepth),
+           fmt::format("JSON nested deeper than {} levels (the limit)", kMaxJsonDepth));
+    }
+    if (event == json::parse_event_t::object_start) {
+      keys.emplace_back();
+    } else if (event == json::parse_event_t::object_end) {
+      if (!keys.empty()) keys.pop_back();
+    } else if (event == json::parse_event_t::key && !keys.empty()) {
+      const std::string key = parsed.get<std::string>();
+      const int n = ++occurrences[key];
+      if (!keys.back().insert(key).second) {
+        fail(ByteOf(text, key, n, 0),
+             fmt::format("duplicate key \"{}\" in one object (which one is meant?)", key));
+      }
+    }
+    return true;
+  };
   try {
-    return json::parse(text);
+    return json::parse(text, strict);
   } catch (const json::parse_error& e) {
     const auto [line, column] = LineColumnOfByte(text, e.byte == 0 ? 0 : e.byte - 1);
     std::string what = e.what();
     const size_t colon = what.rfind(": ");
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw InputError(source, line, column, "invalid JSON: " + what);
+  } catch (const json::exception& e) {  // a number out of range (1e400), ...
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw InputError(source, 0, 0, "invalid JSON: " + what);
   }
 }
 

@@ -91,7 +91,10 @@ std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
                                                     const std::string& source);
 std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path);
 
-// JSON text to a value; a syntax error is an InputError with line and column.
+// JSON text to a value, strictly: a syntax error, a key twice in one object, nesting deeper
+// than kMaxJsonDepth or a number out of range is an InputError with line and column (where
+// there is one).
+inline constexpr int kMaxJsonDepth = 64;
 nlohmann::json ParseJsonText(const std::string& text, const std::string& source);
 
 // SI numbers throughout (a bare number is SI), so ParseEngineSpec(ToJson(e)) == e.

@@ -13,6 +13,11 @@ namespace mvemcal {
 namespace {
 
 constexpr size_t kMaxDepth = 64;
+// The parser's own recursion: sums (each parenthesis and argument opens one) and unary
+// terms (each sign and exponent) nested deeper than this, about 200 parentheses, or a text
+// longer than kMaxLength, are refused, never a stack overflow.
+constexpr int kMaxNesting = 400;
+constexpr size_t kMaxLength = 10000;
 
 struct FunctionName {
   const char* name;
@@ -46,6 +51,9 @@ class Parser {
     names_ = names;
     Skip();
     if (pos_ == text_.size()) Fail("empty expression: expected e.g. b1*(1-exp(-b2*x))");
+    if (text_.size() > kMaxLength) {
+      Fail(fmt::format("expression longer than {} characters (the limit)", kMaxLength));
+    }
     ParseSum();
     Skip();
     if (pos_ != text_.size()) Fail(fmt::format("unexpected '{}'", text_[pos_]));
@@ -82,7 +90,19 @@ class Parser {
     name_of_->back() = index;
   }
 
+  // Counts the parser's recursion (a guard per ParseSum and ParseUnary level).
+  struct Nested {
+    explicit Nested(Parser* p) : parser(p) {
+      if (++parser->nesting_ > kMaxNesting) {
+        parser->Fail(fmt::format("expression nested deeper than {} levels (the limit: about 200 parentheses)",
+                                 kMaxNesting));
+      }
+    }
+    ~Nested() { --parser->nesting_; }
+    Parser* parser;
+  };
   void ParseSum() {
+    const Nested nested(this);
     ParseProduct();
     while (true) {
       if (Accept('+')) {
@@ -113,6 +133,7 @@ class Parser {
     }
   }
   void ParseUnary() {
+    const Nested nested(this);
     if (Accept('-')) {
       ParseUnary();
       Emit({Expression::Op::kNeg}, 0);
@@ -232,6 +253,7 @@ class Parser {
   const std::string& source_;
   size_t offset_;
   size_t pos_ = 0;
+  int nesting_ = 0;
   size_t depth_ = 0;
   size_t max_depth_ = 0;
   std::vector<Expression::Instruction>* program_ = nullptr;

@@ -128,6 +128,24 @@ TEST(EngineSpec, NegativeAndImplausibleValuesNameTheKeyAndLine) {
               "throttle.pin_diameter");
 }
 
+TEST(EngineSpec, StrictJsonDuplicateKeysDeepNestingAndHugeNumbers) {
+  // A key twice in one object names the second's line; the same key in two objects is fine.
+  ExpectError(Edit("\"bore\": 0.085,", "\"bore\": 0.085,\n  \"bore\": 0.09,"),
+              "duplicate key \"bore\"", 4);
+  // Nesting beyond the limit, 10^5 deep: an error, not a stack overflow.
+  const std::string deep = std::string(100000, '[') + std::string(100000, ']');
+  try {
+    ParseJsonText("{\"a\": " + deep + "}", "deep.json");
+    ADD_FAILURE() << "deep JSON accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("deeper than 64 levels"), std::string::npos) << e.what();
+    EXPECT_EQ(e.line(), 1);
+  }
+  EXPECT_NO_THROW(ParseJsonText("{\"a\": {\"x\": 1}, \"b\": {\"x\": 2}}", "two.json"));
+  ExpectError(Edit("\"compression_ratio\": 9.8", "\"compression_ratio\": 1e400"),
+              "invalid JSON");
+}
+
 TEST(EngineSpec, UnitErrorsNameTheKey) {
   ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 kPa\""), "key 'stroke'", 4);
   ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"100 kPa\""), "pressure");

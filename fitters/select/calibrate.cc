@@ -260,6 +260,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   CompareOptions copts;
   copts.folds = o.folds;
   copts.seed = o.seed;
+  if (std::string error; !copts.IsValid(&error)) throw InputError(error);
   CandidateSelection selection;
   auto keep = [&](const std::string& slot, FitResult fit) {
     fit.slot = slot;
@@ -284,8 +285,20 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     choice.slot = slot;
     ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
     if (std::string(slot) == "pressure") throttle.max_pressure_ratio = throttle_cut;
+    ComparisonProblem problem;
     try {
-      choice.result = Compare(ProblemFromLogs(slot, logs, d.engine, selection, throttle), copts);
+      problem = ProblemFromLogs(slot, logs, d.engine, selection, throttle);
+    } catch (const InputError& e) {
+      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
+      continue;
+    }
+    // More folds than points is the user's option, not the data's: the run stops.
+    if (static_cast<size_t>(copts.folds) > problem.observed.size()) {
+      throw InputError(fmt::format("--cv {}: more folds than the {} points of the {} comparison",
+                                   copts.folds, problem.observed.size(), slot));
+    }
+    try {
+      choice.result = Compare(problem, copts);
     } catch (const InputError& e) {
       cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
       continue;

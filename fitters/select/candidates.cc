@@ -1,6 +1,7 @@
 #include "fitters/select/candidates.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -448,7 +449,9 @@ std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
   return points;
 }
 
-ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+namespace {
+
+ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoLog>& logs,
                                   const EngineSpec& engine, CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base) {
   const Constants c = engine.FormConstants();
@@ -477,6 +480,31 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
     throw InputError(fmt::format("compare {}: no operating points in the data", slot));
   ComparisonProblem problem = SlotComparison(slot, points, engine, selection);
   if (!note.empty()) problem.notes.push_back(note);
+  return problem;
+}
+
+}  // namespace
+
+ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+                                  const EngineSpec& engine, CandidateSelection selection,
+                                  const ThrottleFitOptions& throttle_base) {
+  ComparisonProblem problem = ProblemOfSlot(slot, logs, engine, selection, throttle_base);
+  // Every form asked for names a candidate (or a part of one: G or F of G*F), never dropped.
+  std::vector<std::string> unknown;
+  for (const std::string& f : selection.forms) {
+    if (f == "all") continue;
+    CandidateSelection one;
+    one.forms = {f};
+    if (std::none_of(problem.candidates.begin(), problem.candidates.end(),
+                     [&](const Candidate& c) { return Selected(one, c.id); })) {
+      unknown.push_back(f);
+    }
+  }
+  if (!unknown.empty()) {
+    throw InputError(fmt::format("--forms: {} {} no {} candidate (see `mvemcal forms`)",
+                                 fmt::join(unknown, ", "), unknown.size() == 1 ? "names" : "name",
+                                 slot));
+  }
   return problem;
 }
 

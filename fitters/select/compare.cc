@@ -204,8 +204,12 @@ double ScoreColumn(const CandidateScore& s, const std::string& column) {
 
 ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions& options) {
   std::string error;
-  if (!options.IsValid(&error)) throw std::invalid_argument(error);
+  if (!options.IsValid(&error)) throw InputError(error);
   const size_t n = problem.observed.size();
+  if (static_cast<size_t>(options.folds) > n) {
+    throw InputError(fmt::format("--cv {}: more folds than the {} points of the {} comparison",
+                                 options.folds, n, problem.slot));
+  }
   const std::vector<int> fold = FoldAssignment(n, options.folds, options.seed);
   std::vector<CandidateScore> scores(problem.candidates.size());
 

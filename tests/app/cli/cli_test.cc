@@ -157,5 +157,20 @@ TEST(Cli, RunWithoutOutWritesIntoTheCurrentDirectoryNotTheCommittedReports) {
             std::string::npos);
 }
 
+TEST(Cli, RunRefusesBadFoldCountsUpFrontAndWritesNothing) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string out = ::testing::TempDir() + "/run_bad_cv";
+  std::filesystem::remove_all(out);
+  for (const auto& [cv, message] :
+       {std::pair<std::string, std::string>{"1", "--cv: need at least 2 folds, got 1"},
+        {"1000", "--cv 1000: more folds than the 163 points of the throttle comparison"}}) {
+    const auto r = RunMvemcal("run " + dataset + " --cv " + cv + " --no-figures --out " + out,
+                              "run_bad_cv");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
 }  // namespace
 }  // namespace mvemcal

@@ -140,6 +140,9 @@ TEST(CompareCli, BadUsageExitsTwoAndWritesNothing) {
       {"compare ve --cv 1" + data, "at least 2 folds"},
       {"compare ve --rank-by beauty" + data, "unknown column 'beauty'"},
       {"compare ve --forms ve.nope" + data, "no ve form matches"},
+      // One unknown id beside a known one is named, not dropped.
+      {"compare ve --forms ve.mapp,ve.hendricks_linear" + data, "ve.mapp names no ve candidate"},
+      {"compare ve --cv 1000" + data, "--cv 1000: more folds than the 78 points"},
       {"compare ve --expr \"g = a*phi\"" + data, "a ve form is written \"eta_v = ...\""},
       {"compare ve --expr \"eta_v = a*n\" --start b=1" + data, "--start: b is not a parameter"},
       {"compare friction" + data, "no motoring (fuel cut) log"},

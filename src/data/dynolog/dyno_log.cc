@@ -1,6 +1,7 @@
 #include "data/dynolog/dyno_log.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <charconv>
@@ -108,6 +109,13 @@ struct Source {
   double upper = std::numeric_limits<double>::infinity();
   bool strict_lower = false;
   const char* expected = nullptr;
+  // What an engine test cell logs (after conversion): beyond it, most likely a unit slip,
+  // named with the units of the same dimension that would make the value plausible.
+  double plausible_lower = -std::numeric_limits<double>::infinity();
+  double plausible_upper = std::numeric_limits<double>::infinity();
+  double typical = 1.0;  // SI: of the plausible units, the one nearest to this is named
+  const char* plausible = nullptr;
+  std::vector<const char*> alternatives;  // unit symbols to suggest
 };
 
 // Large logs: filling fresh column buffers costs one page fault per 4 KiB, which dominates
@@ -233,18 +241,32 @@ void SetLimits(Source* s, const EngineSpec* engine) {
     s->lower = 0.0;
     s->strict_lower = true;
     s->expected = "an absolute pressure above 0";
+    s->plausible_lower = 1e3;
+    s->plausible_upper = 1e6;
+    s->plausible = "1 kPa to 1 MPa";
+    s->typical = 100e3;
+    s->alternatives = {"Pa", "kPa", "bar", "mbar", "MPa", "psi"};
   } else if (q == "air_mass_flow" || q == "fuel_mass_flow") {
     s->lower = 0.0;
     s->expected = "a mass flow of at least 0";
   } else if (q == "engine_speed" || q == "speed_setpoint") {
     s->lower = 0.0;
     s->expected = "a speed of at least 0";
+    s->plausible_upper = 25000.0 * 2.0 * 3.14159265358979323846 / 60.0;
+    s->plausible = "0 to 25000 rpm";
+    s->typical = 300.0;
+    s->alternatives = {"rpm", "rad/s", "rev/s"};
   } else if (q == "manifold_temperature" || q == "ambient_temperature" ||
              q == "throttle_inlet_temperature" || q == "intake_air_temperature" ||
              q == "exhaust_temperature") {
     s->lower = 0.0;
     s->strict_lower = true;
     s->expected = "an absolute temperature above 0 K";
+    s->plausible_lower = 180.0;
+    s->plausible_upper = 1600.0;
+    s->plausible = "180 to 1600 K";
+    s->typical = 300.0;
+    s->alternatives = {"K", "degC", "degF"};
   } else if (q == "lambda") {
     s->lower = 0.0;
     s->strict_lower = true;
@@ -481,10 +503,60 @@ void ReserveRows(uintmax_t file_bytes, size_t line_length, LogHeader* h, DynoLog
 
 // One data row's cells in SI into `row`, in the order of h.sources. False when the row is
 // to be dropped (--drop-invalid); an InputError naming the cell otherwise.
+// A row with more fields than the header: refused (the values would shift into the wrong
+// columns), unless every extra field is empty (a trailing separator). A decimal comma
+// ("50,0") is named as the likely cause.
+void ExtraFields(const std::vector<Field>& fields, const char* line_start, int line_no,
+                 const std::string& path, const LogHeader& h) {
+  const size_t n = h.names.size();
+  bool extra = false;
+  for (size_t i = n; i < fields.size(); ++i) {
+    extra = extra || fields[i].text.find_first_not_of(" \t\r") != std::string_view::npos;
+  }
+  if (!extra) return;
+  auto digits = [](std::string_view t) {
+    return !t.empty() && t.find_first_not_of("0123456789+-") == std::string_view::npos;
+  };
+  bool split_number = false;  // two integer fields side by side: "50,0"?
+  for (size_t i = 0; i + 1 < fields.size(); ++i) {
+    split_number = split_number || (digits(fields[i].text) && digits(fields[i + 1].text));
+  }
+  throw InputError(path, line_no, static_cast<int>(fields[n].begin - line_start) + 1,
+                   fmt::format("row has {} fields, the header has {}: the values would shift "
+                               "into the wrong columns{}",
+                               fields.size(), n,
+                               split_number ? " (a decimal comma, as in '50,0'? the decimal "
+                                              "separator must be '.')"
+                                            : ""));
+}
+
 // Whether an SI value lies outside its quantity's plausible range.
 bool Impossible(const Source& s, double si) {
   return s.expected != nullptr &&
          (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper);
+}
+
+// The error of a value beyond what a test cell logs, naming the units that would make it
+// plausible ("did you mean kPa?").
+[[noreturn]] void Implausible(const Source& s, const Field& f, double si, const std::string& path,
+                              int line_no, int col) {
+  const double given = s.unit->FromSi(si);
+  const char* best = nullptr;
+  double best_distance = INFINITY;
+  for (const char* symbol : s.alternatives) {
+    const Unit* u = FindUnit(symbol);
+    if (u == nullptr || u->dimension != s.unit->dimension || u->symbol == s.unit->symbol) continue;
+    const double other = u->ToSi(given);
+    if (!(other >= s.plausible_lower && other <= s.plausible_upper) || !(other > 0.0)) continue;
+    const double distance = std::abs(std::log(other / s.typical));
+    if (distance < best_distance) best = symbol, best_distance = distance;
+  }
+  throw InputError(
+      path, line_no, col,
+      fmt::format("{} = {} {} is implausible for an engine (expected {}){}", s.quantity, f.text,
+                  s.unit->symbol, s.plausible,
+                  best == nullptr ? std::string(": check the column's unit")
+                                  : fmt::format(": did you mean {}?", best)));
 }
 
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
@@ -521,6 +593,7 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
                        fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
                                    f.text, s.unit->symbol, s.expected));
     }
+    if (!(si >= s.plausible_lower && si <= s.plausible_upper)) Implausible(s, f, si, path, line_no, col);
     (*row)[k] = si;
   }
   return true;
@@ -563,6 +636,7 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
             path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
             fmt::format("row has {} fields, the header has {}", fields.size(), h->names.size()));
       }
+      if (fields.size() > h->names.size()) ExtraFields(fields, line_start, line_no, path, *h);
       if (!ParseRow(*h, fields, line_start, line_no, path, options, &row)) {
         ++log->dropped_rows;
         continue;

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <set>
 #include <string>
 
 #include "common/test_util.h"
@@ -48,8 +49,9 @@ TEST(DynoLog, MalformedCorpusIsRejectedWithPlaceAndReason) {
     (void)entry;
     ++files;
   }
-  EXPECT_EQ(files, std::size(mvemcal::testing::kMalformedCases))
-      << "every corpus file needs its expected error";
+  std::set<std::string> named;
+  for (const auto& c : mvemcal::testing::kMalformedCases) named.insert(c.file);
+  EXPECT_EQ(files, named.size()) << "every corpus file needs its expected error";
   for (const auto& c : mvemcal::testing::kMalformedCases) {
     SCOPED_TRACE(c.file);
     const std::string path = kData + "/malformed/" + c.file;
@@ -95,6 +97,24 @@ TEST(DynoLog, FormatVariantsLoadToTheSameValues) {
   ASSERT_EQ(log.rows(), reference.rows());
   for (const auto& [q, v] : reference.values) EXPECT_EQ(log.at(q), v) << q;
   EXPECT_EQ(log.ignored_columns, (std::vector<std::string>{"operator_note"}));
+}
+
+TEST(DynoLog, TrailingSeparatorsAreNotExtraFields) {
+  // A spreadsheet's trailing comma on every row adds empty fields: read as the header says.
+  // A non-empty extra field is refused (the malformed corpus' long_row.csv).
+  const DynoLog reference = ReadDynoLog(kData + "/valid.csv", {});
+  std::string text = mvemcal::testing::ReadFile(kData + "/valid.csv");
+  std::string trailing;
+  std::istringstream lines(text);
+  bool header = true;
+  for (std::string line; std::getline(lines, line);) {
+    const bool data = !line.empty() && line[0] != '#' && !header;
+    if (!line.empty() && line[0] != '#') header = false;
+    trailing += line + (data ? ",," : "") + "\n";
+  }
+  const DynoLog log = ReadDynoLog(Write("trailing.csv", trailing), {});
+  ASSERT_EQ(log.rows(), reference.rows());
+  for (const auto& [q, v] : reference.values) EXPECT_EQ(log.at(q), v) << q;
 }
 
 TEST(DynoLog, UnitsOfHeadersConvert) {

@@ -13,6 +13,11 @@ struct MalformedCase {
 
 inline constexpr MalformedCase kMalformedCases[] = {
     {"bad_header_syntax.csv", 2, 27, "expected name[unit]"},
+    {"celsius_under_kelvin.csv", 3, 25,
+     "manifold_temperature = 27 K is implausible for an engine (expected 180 to 1600 K): did you "
+     "mean degC?"},
+    {"decimal_comma.csv", 4, 20, "row has 6 fields, the header has 5: the values would shift"},
+    {"decimal_comma.csv", 4, 20, "a decimal comma"},
     {"comments_only.csv", 0, 0, "no header row"},
     {"duplicate_column.csv", 2, 89, "duplicate column 'time[s]'"},
     {"duplicate_quantity.csv", 2, 89, "duplicate column for engine_speed"},
@@ -20,6 +25,10 @@ inline constexpr MalformedCase kMalformedCases[] = {
     {"empty_cell.csv", 4, 10, "empty cell in column 'manifold_pressure[kPa]'"},
     {"header_only.csv", 2, 0, "a header but no data rows"},
     {"inf_cell.csv", 4, 20, "not a finite number"},
+    {"kpa_under_pa.csv", 3, 10,
+     "manifold_pressure = 45.0 Pa is implausible for an engine (expected 1 kPa to 1 MPa): did "
+     "you mean kPa?"},
+    {"long_row.csv", 3, 25, "row has 6 fields, the header has 5"},
     {"missing_unit.csv", 2, 9, "column 'engine_speed' has no unit"},
     {"nan_cell.csv", 4, 20, "not a finite number"},
     {"negative_flow.csv", 3, 20, "air_mass_flow = -20.5 g/s is physically impossible"},

@@ -858,6 +858,7 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
           options.cd_form, options.area_form));
     }
     FitResult result = FitPhysicalThrottle(used, c, options);
+    result.stats.relative = options.relative_errors;  // its weights are UsedPoints'
     NamePoints(used, &result);
     return result;
   }

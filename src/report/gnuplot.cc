@@ -191,7 +191,7 @@ bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
     *error = "cannot create a temporary directory in " + parent.string();
     return false;
   }
-  const fs::path tmp = pattern;
+  const fs::path tmp = fs::absolute(pattern);  // never read as an option by cd
   std::error_code ec;
   struct Cleanup {
     const fs::path& dir;

@@ -113,7 +113,7 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
     p.form_id = form;
     p.values = FindForm(FormParts::Parse(form).first())->DefaultParams();
     if (slot == "throttle") p.values.insert(p.values.begin(), 0.1);
-    if (slot == "thermal") {
+    if (slot == "thermal" && FormParts::Parse(form).ids.size() > 1) {
       for (const char* f : {"friction.hendricks", "pumping.hendricks"}) {
         for (double v : FindForm(f)->DefaultParams()) p.values.push_back(v);
       }
@@ -122,7 +122,10 @@ Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
   };
   placeholder("throttle", "g.poly2*f.isentropic");
   placeholder("ve", "ve.hendricks_linear");
-  placeholder("thermal", "eta_i.hendricks-friction.hendricks-pumping.hendricks");
+  // eta_i alone where the set has a losses slot: the simulator takes the losses from there
+  // (a thermal form with its own losses would shadow them).
+  placeholder("thermal", full.has("losses") ? "eta_i.hendricks"
+                                            : "eta_i.hendricks-friction.hendricks-pumping.hendricks");
   placeholder("load", "load.cubic");
   return FromParameterSet(full);
 }

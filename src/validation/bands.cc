@@ -221,6 +221,11 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
                       "confidence band",
              "loss power [kW]", 1e-3, losses,
              [](const MvemSignals<FitJet>& s) { return s.friction_power + s.pumping_power; });
+  if (losses && !params.has("ve") && !out.empty() && out.back().name == "band_losses") {
+    out.back().notes.push_back(
+        "a pumping form that reads the air flow takes the engine's, here from a default "
+        "volumetric efficiency (the set has no ve slot)");
+  }
   if (!losses && !out.empty() && out.back().name == "band_losses") {
     out.back().notes.push_back(
         "no prediction band: the losses are fitted jointly with eta_i to brake power");

@@ -192,7 +192,10 @@ DeltaMethodResult JetDeltaMethod(const ParameterSet& params, const ValuesJet& f,
       return -1;
     });
     const std::vector<FitJet> y = f(model);
-    for (Eigen::Index r = 0; r < rows && static_cast<size_t>(r) < y.size(); ++r) {
+    if (y.size() != value.size()) {
+      throw std::logic_error("JetDeltaMethod: f returned another number of values when seeded");
+    }
+    for (Eigen::Index r = 0; r < rows; ++r) {
       for (size_t c = first; c < last; ++c) {
         J(r, static_cast<Eigen::Index>(c)) = y[static_cast<size_t>(r)].v[static_cast<int>(c - first)];
       }

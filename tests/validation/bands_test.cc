@@ -16,6 +16,8 @@
 
 #include "data/dynolog/dataset.h"
 #include "data/synth/reference_engine.h"
+#include "data/dynolog/dyno_log.h"
+#include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "validation/validation.h"
@@ -214,6 +216,47 @@ TEST(Bands, StdMapIsSmallestWhereTheDataAre) {
   ASSERT_EQ(ve.slot, "ve");
   ASSERT_EQ(ve.std.size(), 25u);
   for (size_t s = 0; s < 5; ++s) EXPECT_GT(ve.std[s * 5], ve.std[s * 5 + 4]) << s;
+}
+
+TEST(Bands, ALossesFitAloneBandsItsOwnCurve) {
+  // The bundled motoring points fitted as a losses slot, alone in a parameter set (as `fit
+  // friction --report` has it): the band's curve at each point's speed and Pm is the fit's own
+  // prediction there (to 1 %: the curve's air flow is the fitted VE's, the point's the
+  // measured one), and its confidence band has a width (the slot's
+  // covariance reaches it; a thermal placeholder with its own losses once shadowed the slot,
+  // drawing the default losses with a band of zero width).
+  const EngineSpec engine = LoadDataset(kDataset).engine;
+  ReadOptions read;
+  read.engine = &engine;
+  const std::vector<OperatingPoint> points =
+      SlotPointsFromLogs("friction", {ReadDynoLog(kDataset + "/motoring.csv", read)});
+  ASSERT_GT(points.size(), 5u);
+  SlotFitRequest request;
+  request.slot = "losses";
+  const FitResult fit = FitSlot(points, engine, request);
+  ASSERT_TRUE(fit.converged);
+  ParameterSet set;
+  set.engine = engine;
+  set.slots["losses"] = ToSlotParameters(fit);
+  // The gas-exchange pumping reads the engine's air flow: from the bundled VE fit.
+  set.slots["ve"] = BundledFit().slots.at("ve");
+  const SlotProblem problem = BuildSlotProblem(points, engine, request);
+  for (size_t i = 0; i < points.size(); i += 4) {
+    BandRequest r;
+    r.speed_low = r.speed_high = points[i].mean.at("engine_speed");
+    r.pressures = {points[i].mean.at("manifold_pressure")};
+    r.samples = 2;
+    r.noise["losses"] = NoiseOf(fit);
+    const std::vector<BandFigure> figures = SubModelBands(set, r);
+    const auto losses = std::find_if(figures.begin(), figures.end(),
+                                     [](const BandFigure& f) { return f.name == "band_losses"; });
+    ASSERT_NE(losses, figures.end());
+    const BandCurve& c = losses->curves.at(0);
+    const double predicted = problem.model->observed(i) - fit.residuals[i];
+    EXPECT_NEAR(c.y[0] * 1e3, predicted, 1e-2 * std::abs(predicted)) << i;
+    EXPECT_GT(c.confidence[0], 0.0) << i;
+    EXPECT_GT(c.prediction[0], c.confidence[0]) << i;
+  }
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
@@ -46,6 +47,24 @@ constexpr const char* kReportHelp =
     "Also write a report directory: the parameters, the diagnostics (measured against "
     "predicted, residuals against predicted and each input, QQ, per-point table) and the "
     "fitted curves with 95 % bands, in index.html";
+
+// The rows of the points a fit used, in its order: row k is the point whose place is
+// fit.points.where[k] (each place taken once, in order, so a file given twice maps row by
+// row). Empty, and the report shows no diagnostics, when a place is missing or unknown, or the
+// fit kept no residuals.
+std::vector<size_t> RowsOfFit(const std::vector<std::string>& where, const FitResult& fit) {
+  std::map<std::string, std::deque<size_t>> at;
+  for (size_t i = 0; i < where.size(); ++i) at[where[i]].push_back(i);
+  std::vector<size_t> rows;
+  for (const std::string& w : fit.points.where) {
+    auto it = at.find(w);
+    if (w.empty() || it == at.end() || it->second.empty()) return {};
+    rows.push_back(it->second.front());
+    it->second.pop_front();
+  }
+  if (rows.size() != fit.residuals.size()) return {};
+  return rows;
+}
 
 // The fit's report directory (WriteFitReport), with the version and command line --out gets.
 void Report(FitResult result, const DiagnosedFit& diagnosed, const EngineSpec& engine,
@@ -224,17 +243,10 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
       result.warnings.insert(result.warnings.begin(), travel);
     }
     if (!o->report.empty()) {
-      // The fit's rows by their place: row i is the point at result.points.where[i].
-      std::map<std::string, size_t> at;
-      for (size_t i = 0; i < points.size(); ++i) at[where[i]] = i;
       DiagnosedFit diagnosed{result.slot, result.form_id, "air mass flow [kg/s]", {}, {}, {},
                              result.points};
-      std::vector<size_t> rows;
-      for (const std::string& w : result.points.where) {
-        const auto i = at.find(w);
-        if (i != at.end()) rows.push_back(i->second);
-      }
-      if (rows.size() == result.residuals.size() && !rows.empty()) {
+      const std::vector<size_t> rows = RowsOfFit(where, result);
+      if (!rows.empty()) {
         const ThrottlePoints used = SubsetOf(points, rows);
         diagnosed.observed = used.flow;
         for (size_t k = 0; k < rows.size(); ++k) {
@@ -377,19 +389,14 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     });
     result.inputs = inputs;
     if (!o->report.empty()) {
-      std::map<std::string, size_t> at;
-      for (size_t i = 0; i < points.size(); ++i) at[where[i]] = i;
       const SlotDescriptor* desc = FindSlotDescriptor(slot);
       DiagnosedFit diagnosed{result.slot, result.form_id,
                              desc != nullptr && *desc->response != '\0' ? desc->response
                                                                        : "response",
                              {}, {}, {}, result.points};
       std::vector<OperatingPoint> used;
-      for (const std::string& w : result.points.where) {
-        const auto i = at.find(w);
-        if (i != at.end()) used.push_back(points[i->second]);
-      }
-      if (used.size() == result.residuals.size() && !used.empty()) {
+      for (size_t i : RowsOfFit(where, result)) used.push_back(points[i]);
+      if (!used.empty()) {
         const SlotProblem problem = BuildSlotProblem(used, engine, request);
         std::vector<double> rpm, kpa;
         for (size_t k = 0; k < used.size(); ++k) {

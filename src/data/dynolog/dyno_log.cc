@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <string_view>
+#include <unordered_map>
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
@@ -304,6 +305,9 @@ std::unique_ptr<io::LineReader> OpenLines(const std::string& path, const char* w
   }
 }
 
+// Columns per header: beyond it a file is not a dyno log (and the checks stay linear).
+constexpr size_t kMaxColumns = 10000;
+
 // The header of a log: its names and the file columns that feed quantities.
 struct LogHeader {
   int line = 0;
@@ -397,19 +401,32 @@ LogHeader ParseHeader(char* line, int header_line, const std::string& path,
   LogHeader h;
   h.line = header_line;
   const char* header_start = line;
+  // Not text: a control character or a NUL (a PNG, a zip, a spreadsheet's binary file).
+  for (const char* p = line; *p != '\0'; ++p) {
+    const unsigned char c = static_cast<unsigned char>(*p);
+    if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7f) {
+      throw InputError(path, header_line, static_cast<int>(p - line) + 1,
+                       fmt::format("byte 0x{:02x} in the header: this is not a text CSV file", c));
+    }
+  }
   SplitFields(line, &h.fields);
+  if (h.fields.size() > kMaxColumns) {
+    throw InputError(path, header_line, 0,
+                     fmt::format("{} columns in the header: more than {} (the limit)",
+                                 h.fields.size(), kMaxColumns));
+  }
   for (const Field& f : h.fields) {
     h.names.emplace_back(f.text);
     h.columns.push_back(static_cast<int>(f.begin - header_start) + 1);
   }
+  std::unordered_map<std::string_view, size_t> seen;  // name -> first index
   for (size_t i = 0; i < h.names.size(); ++i) {
     const std::string& name = h.names[i];
     const int col = h.columns[i];
-    for (size_t j = 0; j < i; ++j) {
-      if (h.names[j] == name) {
-        throw InputError(path, header_line, col,
-                         fmt::format("duplicate column '{}' (also column {})", name, h.columns[j]));
-      }
+    if (const auto [it, fresh] = seen.emplace(name, i); !fresh) {
+      throw InputError(path, header_line, col,
+                       fmt::format("duplicate column '{}' (also column {})", name,
+                                   h.columns[it->second]));
     }
     if (name.empty()) throw InputError(path, header_line, col, "empty column name in the header");
     std::string quantity, unit_text;
@@ -437,6 +454,12 @@ LogHeader ParseHeader(char* line, int header_line, const std::string& path,
     SetLimits(&s, engine);
     h.sources.push_back(s);
     log->columns.push_back({quantity, name, unit_text, static_cast<int>(i) + 1, false, false});
+  }
+  if (h.sources.empty()) {
+    throw InputError(path, header_line, 1,
+                     "no column of a known quantity in the header: expected name[unit] columns "
+                     "such as time[s],engine_speed[rpm],manifold_pressure[kPa]: is this a dyno "
+                     "log?");
   }
   return h;
 }
@@ -556,7 +579,8 @@ bool Impossible(const Source& s, double si) {
       fmt::format("{} = {} {} is implausible for an engine (expected {}){}", s.quantity, f.text,
                   s.unit->symbol, s.plausible,
                   best == nullptr ? std::string(": check the column's unit")
-                                  : fmt::format(": did you mean {}?", best)));
+                                  : fmt::format(": did you mean {}?", best)) +
+          " (a glitch of one sensor: --drop-invalid drops such rows)");
 }
 
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
@@ -593,7 +617,10 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
                        fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
                                    f.text, s.unit->symbol, s.expected));
     }
-    if (!(si >= s.plausible_lower && si <= s.plausible_upper)) Implausible(s, f, si, path, line_no, col);
+    if (!(si >= s.plausible_lower && si <= s.plausible_upper)) {
+      if (options.drop_invalid) return false;  // a sensor glitch, dropped on request
+      Implausible(s, f, si, path, line_no, col);
+    }
     (*row)[k] = si;
   }
   return true;

@@ -436,7 +436,7 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
 
 void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
   struct ManifoldOptions {
-    std::string params, columns, out;
+    std::string params, columns, out, report;
     std::vector<std::string> data;
   };
   auto mo = std::make_shared<ManifoldOptions>();
@@ -450,20 +450,38 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
       ->required();
   m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
   m->add_option("--out", mo->out, "Fit result JSON")->required();
+  m->add_option("--report", mo->report, kReportHelp);
   m->callback([mo, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
     const ReadOptions read = FitReadOptions(
         set.engine, mo->columns, {"time", "throttle_angle", "engine_speed", "manifold_pressure"},
         "the manifold fit");
-    FitResult result =
-        FitManifoldVolume(ReadLogs(mo->data, read), Mvem::FromPartialParameterSet(set));
+    const std::vector<DynoLog> logs = ReadLogs(mo->data, read);
+    const Mvem model = Mvem::FromPartialParameterSet(set);
+    FitResult result = FitManifoldVolume(logs, model);
+    if (!mo->report.empty() && !result.params.empty()) {
+      // Pm over every log's samples, measured against integrated with the fitted volume.
+      DiagnosedFit d{"manifold", result.form_id, "manifold pressure [kPa]", {}, {}, {}, {}};
+      std::vector<double> time;
+      for (const DynoLog& log : logs) {
+        const std::vector<double> sim =
+            SimulateManifoldPressure(log, model, result.params.front().value);
+        for (size_t i = 0; i < sim.size(); ++i) {
+          d.observed.push_back(log.at("manifold_pressure")[i] * 1e-3);
+          d.predicted.push_back(sim[i] * 1e-3);
+          time.push_back(log.at("time")[i]);
+        }
+      }
+      d.inputs = {{"time [s]", time}};
+      Report(result, d, set.engine, mo->report, command_line);
+    }
     WriteFit(std::move(result), mo->out, command_line);
   });
 }
 
 void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   struct RotationalOptions {
-    std::string engine, columns, out;
+    std::string engine, columns, out, report;
     std::vector<std::string> data;
   };
   auto ro = std::make_shared<RotationalOptions>();
@@ -474,12 +492,31 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
       ->required();
   m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
   m->add_option("--out", ro->out, "Fit result JSON")->required();
+  m->add_option("--report", ro->report, kReportHelp);
   m->callback([ro, command_line]() {
     const EngineSpec engine = LoadEngineSpec(ro->engine);
     const ReadOptions read =
         FitReadOptions(engine, ro->columns, {"time", "engine_speed", "brake_torque", "load_power"},
                        "the crankshaft fit");
-    FitResult result = FitCrankshaftInertia(ReadLogs(ro->data, read));
+    const std::vector<DynoLog> logs = ReadLogs(ro->data, read);
+    FitResult result = FitCrankshaftInertia(logs);
+    if (!ro->report.empty()) {
+      // The speed over every log's samples, measured against integrated with the fitted
+      // inertia and bias (IntegrateCrankshaftSpeed).
+      DiagnosedFit d{"rotational", result.form_id, "engine speed [rpm]", {}, {}, {}, {}};
+      std::vector<double> time;
+      for (const DynoLog& log : logs) {
+        const std::vector<double> sim = IntegrateCrankshaftSpeed(
+            log, result.param("inertia").value, result.param("torque_bias").value);
+        for (size_t i = 0; i < sim.size(); ++i) {
+          d.observed.push_back(log.at("engine_speed")[i] * kRadPerSecToRpm);
+          d.predicted.push_back(sim[i] * kRadPerSecToRpm);
+          time.push_back(log.at("time")[i]);
+        }
+      }
+      d.inputs = {{"time [s]", time}};
+      Report(result, d, engine, ro->report, command_line);
+    }
     WriteFit(std::move(result), ro->out, command_line);
   });
 }

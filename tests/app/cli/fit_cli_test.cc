@@ -474,6 +474,22 @@ TEST(FitCli, ReportWritesTheFitsDiagnosticsAndBands) {
     const std::string points = ReadFile(dir + "/points_" + c.slot + ".csv");
     EXPECT_EQ(Count(points, "\n"), fit["statistics"]["n"].get<size_t>() + 1) << c.slot;
   }
+  // The dynamic fits: measured against the model integrated over the logs, at every sample.
+  const std::string params =
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json";
+  for (const auto& [args, slot] :
+       {std::pair<std::string, std::string>{"fit rotational " + base + "/load_steps.csv",
+                                            "rotational"},
+        {"fit manifold --params " + params + " --data " + dataset + "/throttle_steps.csv",
+         "manifold"}}) {
+    const std::string dir = ::testing::TempDir() + "/fit_cli_report_" + slot;
+    std::filesystem::remove_all(dir);
+    const auto r = RunMvemcal(args + " --out " + dir + ".json --report " + dir, "report_" + slot);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const std::string html = ReadFile(dir + "/index.html");
+    EXPECT_EQ(Count(html, "<svg"), 3u) << slot;  // measured, residuals, against time
+    EXPECT_NE(html.find(slot + ": measured against predicted"), std::string::npos) << slot;
+  }
   const std::string occupied = ::testing::TempDir() + "/fit_cli_report_occupied";
   std::filesystem::create_directories(occupied);
   { std::ofstream(occupied + "/notes.txt") << "mine\n"; }

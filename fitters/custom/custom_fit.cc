@@ -173,7 +173,7 @@ std::vector<ParameterSpec> CustomSpecs(const CustomFitRequest& request) {
 
 }  // namespace
 
-FitResult FitCustom(const CustomFitRequest& request) {
+FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
   Expression model = Expression::Parse(request.expression, "--expr");
   if (model.target().empty()) {
     throw InputError("--expr: expected 'response = model', e.g. \"y = b1*(1-exp(-b2*x))\"");
@@ -266,6 +266,13 @@ FitResult FitCustom(const CustomFitRequest& request) {
         throw InputError(table.path, table.lines[i], 0,
                          fmt::format("weight {} must not be negative", weights[i]));
       }
+    }
+  }
+  if (rows != nullptr) {
+    rows->observed = observed;
+    for (const std::string& v : variables) {
+      const Column& c = table.columns.at(v);
+      rows->variables.push_back({v, std::vector<double>(c.begin(), c.end())});
     }
   }
   const std::vector<ParameterSpec> specs = CustomSpecs(request);

@@ -24,7 +24,13 @@ struct CustomFitRequest {
   LeastSquaresOptions options;
 };
 
-FitResult FitCustom(const CustomFitRequest& request);
+// The rows a custom fit took, for its diagnostics: the response and each variable.
+struct CustomFitRows {
+  std::vector<double> observed;
+  std::vector<std::pair<std::string, std::vector<double>>> variables;
+};
+
+FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows = nullptr);
 
 // "b1=500,b2=1e-4" -> {{"b1", 500}, {"b2", 1e-4}}; `what` names the option in errors.
 std::vector<std::pair<std::string, double>> ParseAssignments(const std::string& text,

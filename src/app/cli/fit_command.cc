@@ -122,6 +122,7 @@ struct FitCustomOptions {
   unsigned long seed = 1;
   bool profile = false;
   std::string out;
+  std::string report;
 };
 
 struct FitThrottleOptions {
@@ -586,6 +587,7 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
   custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
   custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
   custom->add_option("--out", o->out, "Fit result JSON")->required();
+  custom->add_option("--report", o->report, kReportHelp);
   custom->callback([o, command_line]() {
     CustomFitRequest request;
     request.data = o->data;
@@ -614,7 +616,18 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
     } else {
       throw InputError(fmt::format("--method: unknown '{}': expected lm or dogleg", o->method));
     }
-    FitResult result = FitCustom(request);
+    CustomFitRows rows;
+    FitResult result = FitCustom(request, &rows);
+    if (!o->report.empty()) {
+      DiagnosedFit d{"custom", result.expression, Expression::Parse(o->expr, "--expr").target(),
+                     rows.observed, {}, rows.variables, result.points};
+      if (result.residuals.size() == rows.observed.size()) {
+        for (size_t i = 0; i < rows.observed.size(); ++i) {
+          d.predicted.push_back(rows.observed[i] - result.residuals[i]);
+        }
+      }
+      Report(result, d, EngineSpec{}, o->report, command_line);
+    }
     WriteFit(std::move(result), o->out, command_line);
   });
 }

@@ -490,6 +490,18 @@ TEST(FitCli, ReportWritesTheFitsDiagnosticsAndBands) {
     EXPECT_EQ(Count(html, "<svg"), 3u) << slot;  // measured, residuals, against time
     EXPECT_NE(html.find(slot + ": measured against predicted"), std::string::npos) << slot;
   }
+  // fit custom: NIST Misra1a's 14 rows, each in the points table.
+  {
+    const std::string dir = ::testing::TempDir() + "/fit_cli_report_custom";
+    std::filesystem::remove_all(dir);
+    const auto r = RunMvemcal("fit custom --data " + MisraCsv() +
+                                  " --expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --out " +
+                                  dir + ".json --report " + dir,
+                              "report_custom");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(Count(ReadFile(dir + "/index.html"), "<svg"), 4u);
+    EXPECT_EQ(Count(ReadFile(dir + "/points_custom.csv"), "\n"), 15u);
+  }
   const std::string occupied = ::testing::TempDir() + "/fit_cli_report_occupied";
   std::filesystem::create_directories(occupied);
   { std::ofstream(occupied + "/notes.txt") << "mine\n"; }

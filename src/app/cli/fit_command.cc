@@ -524,7 +524,7 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
 
 void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   struct FilmOptions {
-    std::string engine, data, columns, form = "fuel_film.aquino", fix, out;
+    std::string engine, data, columns, form = "fuel_film.aquino", fix, out, report;
   };
   auto fo = std::make_shared<FilmOptions>();
   CLI::App* m = fit->add_subcommand(
@@ -541,6 +541,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
       ->capture_default_str();
   m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
   m->add_option("--out", fo->out, "Fit result JSON")->required();
+  m->add_option("--report", fo->report, kReportHelp);
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
     const ReadOptions read = FitReadOptions(
@@ -550,7 +551,20 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
     for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
       request.fixed[name] = value;
     }
-    FitResult result = FitFuelFilm(ReadDynoLog(fo->data, read), engine, request);
+    const DynoLog log = ReadDynoLog(fo->data, read);
+    FitResult result = FitFuelFilm(log, engine, request);
+    if (!fo->report.empty()) {
+      // Lambda over the log, measured against the film model's with the fitted parameters.
+      std::vector<double> p;
+      for (const ParameterEstimate& e : result.params) p.push_back(e.value);
+      DiagnosedFit d{"fuel_film", result.form_id, "lambda [-]", {}, {}, {}, {}};
+      d.predicted = PredictFuelFilmLambda(log, engine, result.form_id, p);
+      const Column& lambda = log.at("lambda");
+      d.observed.assign(lambda.begin(), lambda.end());
+      const Column& t = log.at("time");
+      d.inputs = {{"time [s]", std::vector<double>(t.begin(), t.end())}};
+      Report(result, d, engine, fo->report, command_line);
+    }
     WriteFit(std::move(result), fo->out, command_line);
   });
 }

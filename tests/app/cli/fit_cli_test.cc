@@ -404,10 +404,15 @@ TEST(FitCli, FuelFilmFromATipInLog) {
   std::ofstream(data) << csv;
   const std::string out = ::testing::TempDir() + "/fit_cli_film.json";
   std::remove(out.c_str());
-  const auto r = RunMvemcal(
-      "fit fuel_film --engine " + kBundled + "/engine.json --data " + data + " --out " + out,
-      "fit_film");
+  const std::string report = ::testing::TempDir() + "/fit_cli_film_report";
+  std::filesystem::remove_all(report);
+  const auto r = RunMvemcal("fit fuel_film --engine " + kBundled + "/engine.json --data " + data +
+                                " --out " + out + " --report " + report,
+                            "fit_film");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // --report: lambda measured against the film model's over the log.
+  EXPECT_NE(ReadFile(report + "/index.html").find("fuel_film: measured against predicted"),
+            std::string::npos);
   EXPECT_NE(r.out.find("f2 held"), std::string::npos) << r.out;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(out));
   EXPECT_EQ(j["slot"].get<std::string>(), "fuel_film");

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -11,11 +12,17 @@
 #include "data/dynolog/dyno_log.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
+#include "model/forms/form.h"
 #include "model/units/units.h"
 
 namespace mvemcal {
 
 namespace {
+
+// A scenario's duration and its output samples (end_time / output_interval): beyond these it
+// is a typo (1e9 s, 1e-300 s), not a test-cell run, and would allocate without bound.
+constexpr double kMaxScenarioDuration = 1e5;
+constexpr double kMaxScenarioSamples = 1e7;
 
 double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
                 const std::string& path) {
@@ -161,6 +168,30 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (!(s->end_time > 0)) throw InputError(path, 0, 0, "\"end_time\" must be positive");
   if (!(s->output_interval > 0))
     throw InputError(path, 0, 0, "\"output_interval\" must be positive");
+  // Physical ranges, and a bound on the work and memory a scenario asks for.
+  auto check = [&](bool ok, const char* key, const std::string& expected) {
+    if (!ok) throw InputError(path, 0, 0, fmt::format("\"{}\": expected {}", key, expected));
+  };
+  check(s->end_time <= kMaxScenarioDuration, "end_time",
+        fmt::format("at most {:g} s (the limit)", kMaxScenarioDuration));
+  check(s->end_time / s->output_interval <= kMaxScenarioSamples, "output_interval",
+        fmt::format("at most {:g} samples over end_time (the limit): a longer interval",
+                    kMaxScenarioSamples));
+  check(s->lambda >= 0.5 && s->lambda <= 2.0, "lambda", "0.5 to 2 (a spark-ignition engine)");
+  check(std::isnan(s->spark_advance) ||
+            (s->spark_advance >= -30.0 * kPi / 180.0 && s->spark_advance <= 70.0 * kPi / 180.0),
+        "spark_advance", "\"mbt\" or -30 to 70 deg");
+  check(s->egr_flow >= 0.0, "egr_flow", "a flow of at least 0");
+  check(std::isnan(s->egr_temperature) || s->egr_temperature > 0.0, "egr_temperature",
+        "an absolute temperature above 0 K");
+  for (const auto& [key, value] : {std::pair<const char*, double>{"throttle_inlet_pressure",
+                                                                  s->inlet_pressure},
+                                   {"exhaust_pressure", s->exhaust_pressure}}) {
+    check(std::isnan(value) || (value >= 1e3 && value <= 1e6), key, "1 kPa to 1 MPa");
+  }
+  check(std::isnan(s->inlet_temperature) ||
+            (s->inlet_temperature >= 180.0 && s->inlet_temperature <= 1600.0),
+        "throttle_inlet_temperature", "180 to 1600 K");
 }
 
 }  // namespace

@@ -186,7 +186,14 @@ ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& sourc
   set.source = source;
   set.engine = ParseEngineSpec(j["engine"].dump(), source + " (engine)");
   for (const auto& [name, entry] : j["slots"].items()) {
-    set.slots[name] = ParseSlot(name, entry, source);
+    try {
+      set.slots[name] = ParseSlot(name, entry, source);
+    } catch (const nlohmann::json::exception& e) {  // a value of the wrong JSON type
+      std::string what = e.what();
+      const size_t bracket = what.find("] ");
+      if (bracket != std::string::npos) what = what.substr(bracket + 2);
+      throw InputError(source, 0, 0, fmt::format("slots.{}: a value of the wrong type: {}", name, what));
+    }
   }
   if (j.contains("provenance")) set.provenance = j["provenance"];
   return set;

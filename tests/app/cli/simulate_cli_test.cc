@@ -203,13 +203,33 @@ TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
   const std::string bad_stepper = WriteText("sim_cli_bad_stepper.json", R"({"stepper": "euler"})");
   const std::string bad_key = WriteText("sim_cli_bad_key.json", R"({"end_tiem": "3 s"})");
   const std::string bad_unit = WriteText("sim_cli_bad_unit.json", R"({"end_time": "3 kg"})");
+  // Out of their physical range, or asking for unbounded work (each ran or allocated before).
+  const std::string lean = WriteText("sim_cli_lambda.json", R"({"lambda": -1})");
+  const std::string egr = WriteText("sim_cli_egr.json", R"({"egr_flow": "-2 g/s"})");
+  const std::string long_run = WriteText("sim_cli_long.json", R"({"end_time": "1e9 s"})");
+  const std::string dense = WriteText("sim_cli_dense.json", R"({"output_interval": 1e-300})");
+  // A parameter set with a value of the wrong JSON type (exit 1 "internal error" before).
+  std::string params = ReadFile(kParams);
+  params.replace(params.find("\"name\": \"M_thr\""), std::string("\"name\": \"M_thr\"").size(),
+                 "\"name\": 5");
+  const std::string typed = WriteText("sim_cli_typed_params.json", params);
   const Case cases[] = {
+      {"--scenario " + lean, "\"lambda\": expected 0.5 to 2"},
+      {"--scenario " + egr, "\"egr_flow\": expected a flow of at least 0"},
+      {"--scenario " + long_run, "\"end_time\": expected at most 100000 s (the limit)"},
+      {"--scenario " + dense, "\"output_interval\": expected at most 1e+07 samples"},
       {"--scenario " + bad_stepper, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\""},
       {"--scenario " + bad_key, "unknown key \"end_tiem\""},
       {"--scenario " + bad_unit, "end_time"},
       {"--stepper euler", "--stepper: expected rosenbrock4 or dopri5"},
       {"--tolerance 2", "--tolerance"},
   };
+  {
+    const auto r = RunMvemcal("simulate --params " + typed + " --out " + out, "sim_bad_typed");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("slots.throttle: a value of the wrong type"), std::string::npos) << r.err;
+    EXPECT_FALSE(FileExists(out));
+  }
   for (const Case& c : cases) {
     const auto r =
         RunMvemcal("simulate --params " + kParams + " " + c.args + " --out " + out, "sim_bad");

@@ -25,19 +25,6 @@ bool Root(const std::function<double(double)>& f, double lo, double hi, double* 
   return true;
 }
 
-// Signals at a state with the throttle forced to `angle` and the PID out of the way.
-template <typename T = double>
-MvemSignals<T> SignalsAt(const Mvem& model, double speed, double angle, const T& pm, MvemInputs u) {
-  u.throttle_override = angle;
-  const SimState x0 = model.InitialState(speed, u);
-  std::array<T, kStates> x, dx;
-  for (int i = 0; i < kStates; ++i) x[static_cast<size_t>(i)] = T(x0[static_cast<size_t>(i)]);
-  x[kPm] = pm;
-  MvemSignals<T> s;
-  model.CalcTimeDerivatives(x.data(), u, dx.data(), &s);
-  return s;
-}
-
 }  // namespace
 
 SteadyPoint SteadyStateAtAngle(const Mvem& model, double speed, double angle,

@@ -7,6 +7,7 @@
 //   load, then the smallest throttle angle that passes that flow (the branch a PID reaches
 //   opening from closed, also for a g that is not monotone).
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,6 +15,21 @@
 #include "sim/mvem.h"
 
 namespace mvemcal {
+
+// The signals at a state with the throttle forced to `angle` and the PID out of the way:
+// the speed and Pm given, the other states the inputs' initial ones. In double or under
+// FitJet (pm carrying derivatives, or the model's seeded parameters).
+template <typename T = double>
+MvemSignals<T> SignalsAt(const Mvem& model, double speed, double angle, const T& pm, MvemInputs u) {
+  u.throttle_override = angle;
+  const SimState x0 = model.InitialState(speed, u);
+  std::array<T, kStates> x, dx;
+  for (int i = 0; i < kStates; ++i) x[static_cast<size_t>(i)] = T(x0[static_cast<size_t>(i)]);
+  x[kPm] = pm;
+  MvemSignals<T> s;
+  model.CalcTimeDerivatives(x.data(), u, dx.data(), &s);
+  return s;
+}
 
 struct SteadyPoint {
   bool ok = false;

@@ -14,27 +14,14 @@
 namespace mvemcal {
 namespace {
 
-// The inputs of the curves: the engine's ambient, lambda 1, MBT spark, the throttle held open
-// (the manifold pressure is set, not solved).
-MvemInputs CurveInputs(const Mvem& m) {
+// The model's signals at a speed and manifold pressure, under FitJet: the engine's ambient,
+// lambda 1, MBT spark, the throttle held open (the manifold pressure is set, not solved).
+MvemSignals<FitJet> SignalsAt(const Mvem& m, double speed, double pm) {
   MvemInputs u;
   u.ambient_pressure = m.engine().ambient_pressure;
   u.ambient_temperature = m.engine().ambient_temperature;
-  u.throttle_override = m.constants().open_angle;
   u.spark_mbt = true;
-  return u;
-}
-
-// The model's signals at a speed and manifold pressure, under FitJet.
-MvemSignals<FitJet> SignalsAt(const Mvem& m, double speed, double pm) {
-  const MvemInputs u = CurveInputs(m);
-  const SimState x0 = m.InitialState(speed, u);
-  FitJet x[kStates], dx[kStates];
-  for (int i = 0; i < kStates; ++i) x[i] = FitJet(x0[static_cast<size_t>(i)]);
-  x[kPm] = FitJet(pm);
-  MvemSignals<FitJet> s;
-  m.CalcTimeDerivatives(x, u, dx, &s);
-  return s;
+  return mvemcal::SignalsAt(m, speed, m.constants().open_angle, FitJet(pm), u);
 }
 
 // The throttle's signals at an angle and Pm/P0 at the reference inlet.

@@ -8,6 +8,7 @@
 #include <deque>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -47,6 +48,24 @@ constexpr const char* kReportHelp =
     "Also write a report directory: the parameters, the diagnostics (measured against "
     "predicted, residuals against predicted and each input, QQ, per-point table) and the "
     "fitted curves with 95 % bands, in index.html";
+
+// A dynamic fit as its report shows it: the logged `quantity` (times `scale`, the response's
+// unit) at every sample of every log, against `model` of the log, over time.
+DiagnosedFit TraceDiagnosis(const FitResult& fit, const std::string& response,
+                            const std::vector<DynoLog>& logs, const std::string& quantity,
+                            double scale,
+                            const std::function<std::vector<double>(const DynoLog&)>& model) {
+  DiagnosedFit d{fit.slot, fit.form_id, response, {}, {}, {{"time [s]", {}}}, {}};
+  for (const DynoLog& log : logs) {
+    const std::vector<double> predicted = model(log);
+    for (size_t i = 0; i < predicted.size() && i < log.rows(); ++i) {
+      d.observed.push_back(log.at(quantity)[i] * scale);
+      d.predicted.push_back(predicted[i] * scale);
+      d.inputs[0].second.push_back(log.at("time")[i]);
+    }
+  }
+  return d;
+}
 
 // The rows of the points a fit used, in its order: row k is the point whose place is
 // fit.points.where[k] (each place taken once, in order, so a file given twice maps row by
@@ -461,20 +480,14 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
     const Mvem model = Mvem::FromPartialParameterSet(set);
     FitResult result = FitManifoldVolume(logs, model);
     if (!mo->report.empty() && !result.params.empty()) {
-      // Pm over every log's samples, measured against integrated with the fitted volume.
-      DiagnosedFit d{"manifold", result.form_id, "manifold pressure [kPa]", {}, {}, {}, {}};
-      std::vector<double> time;
-      for (const DynoLog& log : logs) {
-        const std::vector<double> sim =
-            SimulateManifoldPressure(log, model, result.params.front().value);
-        for (size_t i = 0; i < sim.size(); ++i) {
-          d.observed.push_back(log.at("manifold_pressure")[i] * 1e-3);
-          d.predicted.push_back(sim[i] * 1e-3);
-          time.push_back(log.at("time")[i]);
-        }
-      }
-      d.inputs = {{"time [s]", time}};
-      Report(result, d, set.engine, mo->report, command_line);
+      // Pm measured against integrated with the fitted volume.
+      const double volume = result.params.front().value;
+      Report(result,
+             TraceDiagnosis(result, "manifold pressure [kPa]", logs, "manifold_pressure", 1e-3,
+                            [&](const DynoLog& log) {
+                              return SimulateManifoldPressure(log, model, volume);
+                            }),
+             set.engine, mo->report, command_line);
     }
     WriteFit(std::move(result), mo->out, command_line);
   });
@@ -502,21 +515,15 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
     const std::vector<DynoLog> logs = ReadLogs(ro->data, read);
     FitResult result = FitCrankshaftInertia(logs);
     if (!ro->report.empty()) {
-      // The speed over every log's samples, measured against integrated with the fitted
-      // inertia and bias (IntegrateCrankshaftSpeed).
-      DiagnosedFit d{"rotational", result.form_id, "engine speed [rpm]", {}, {}, {}, {}};
-      std::vector<double> time;
-      for (const DynoLog& log : logs) {
-        const std::vector<double> sim = IntegrateCrankshaftSpeed(
-            log, result.param("inertia").value, result.param("torque_bias").value);
-        for (size_t i = 0; i < sim.size(); ++i) {
-          d.observed.push_back(log.at("engine_speed")[i] * kRadPerSecToRpm);
-          d.predicted.push_back(sim[i] * kRadPerSecToRpm);
-          time.push_back(log.at("time")[i]);
-        }
-      }
-      d.inputs = {{"time [s]", time}};
-      Report(result, d, engine, ro->report, command_line);
+      // The speed measured against integrated with the fitted inertia and bias.
+      const double inertia = result.param("inertia").value;
+      const double bias = result.param("torque_bias").value;
+      Report(result,
+             TraceDiagnosis(result, "engine speed [rpm]", logs, "engine_speed", kRadPerSecToRpm,
+                            [&](const DynoLog& log) {
+                              return IntegrateCrankshaftSpeed(log, inertia, bias);
+                            }),
+             engine, ro->report, command_line);
     }
     WriteFit(std::move(result), ro->out, command_line);
   });
@@ -554,16 +561,15 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
     const DynoLog log = ReadDynoLog(fo->data, read);
     FitResult result = FitFuelFilm(log, engine, request);
     if (!fo->report.empty()) {
-      // Lambda over the log, measured against the film model's with the fitted parameters.
+      // Lambda measured against the film model's with the fitted parameters.
       std::vector<double> p;
       for (const ParameterEstimate& e : result.params) p.push_back(e.value);
-      DiagnosedFit d{"fuel_film", result.form_id, "lambda [-]", {}, {}, {}, {}};
-      d.predicted = PredictFuelFilmLambda(log, engine, result.form_id, p);
-      const Column& lambda = log.at("lambda");
-      d.observed.assign(lambda.begin(), lambda.end());
-      const Column& t = log.at("time");
-      d.inputs = {{"time [s]", std::vector<double>(t.begin(), t.end())}};
-      Report(result, d, engine, fo->report, command_line);
+      Report(result,
+             TraceDiagnosis(result, "lambda [-]", {log}, "lambda", 1.0,
+                            [&](const DynoLog& l) {
+                              return PredictFuelFilmLambda(l, engine, result.form_id, p);
+                            }),
+             engine, fo->report, command_line);
     }
     WriteFit(std::move(result), fo->out, command_line);
   });

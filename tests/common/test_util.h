@@ -38,6 +38,18 @@ inline std::string ReadFile(const std::string& path) {
 
 inline bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
 
+// The message of the E that f throws; a test failure (and "") if it throws nothing.
+template <class E, class F>
+std::string ErrorOf(F&& f) {
+  try {
+    f();
+  } catch (const E& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception thrown";
+  return "";
+}
+
 // The records of a CSV text by RFC 4180's grammar (fields in double quotes may hold commas,
 // line breaks and doubled quotes), written from the RFC, not from the project's writers.
 inline std::vector<std::vector<std::string>> ParseCsvRfc4180(const std::string& text) {

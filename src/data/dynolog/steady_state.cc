@@ -162,7 +162,19 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log, const SteadyStat
   for (size_t i = 0; i + 1 < n; i += every) dt.push_back(t[i + 1] - t[i]);
   std::nth_element(dt.begin(), dt.begin() + dt.size() / 2, dt.end());
   const double step = dt[dt.size() / 2];
-  const size_t half = static_cast<size_t>(std::floor(options.smoothing / step / 2.0 + 0.5));
+  // Widths are checked against the log's own span, which also bounds the smoother's ring by
+  // the number of rows whatever the sampling interval (a log in ns under [s] would otherwise
+  // ask for a ring of 1e9 samples per second of smoothing).
+  const double span = t[n - 1] - t[0];
+  if (options.smoothing > span) {
+    throw InputError(fmt::format(
+        "{}: a smoothing width of {:g} s is longer than the log, which spans {:g} s in {} rows "
+        "(median interval {:g} s): give --smoothing below the log's span, or check the time "
+        "column's unit",
+        log.path, options.smoothing, span, n, step));
+  }
+  const size_t half = std::min<size_t>(
+      n, static_cast<size_t>(std::floor(options.smoothing / step / 2.0 + 0.5)));
 
   struct Signal {
     const char* quantity;

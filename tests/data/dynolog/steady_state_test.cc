@@ -12,9 +12,12 @@
 
 #include "common/test_util.h"
 #include "data/synth/reference_engine.h"
+#include "model/common/error.h"
 
 namespace mvemcal {
 namespace {
+
+using testing::ErrorOf;
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRpm = 2.0 * kPi / 60.0;
@@ -91,6 +94,33 @@ TEST(SteadyState, TablesOfSteadyPointsAreTakenAsTheyAre) {
   ASSERT_EQ(points.size(), log.rows());
   EXPECT_EQ(points[5].mean.at("manifold_pressure"), log.at("manifold_pressure")[5]);
   EXPECT_EQ(points[5].count, 1u);
+}
+
+// A log sampled at 1 ns (time written in ns under [s], or a logger's clock gone wrong) and a
+// smoothing width of 1e9 s both asked the smoother for a ring without bound; the width is
+// now checked against the log's span, and the error names the file and both numbers.
+TEST(SteadyState, SmoothingWiderThanTheLogIsRefused) {
+  const Built b = BuildLog(4242);
+  SteadyStateOptions wide;
+  wide.smoothing = 1e9;
+  const std::string message = ErrorOf<InputError>([&] { FindSteadyWindows(b.log, wide); });
+  EXPECT_NE(message.find("steady_map.csv"), std::string::npos) << message;
+  EXPECT_NE(message.find("1e+09 s is longer than the log"), std::string::npos) << message;
+
+  std::vector<double> time(2000), speed(2000, 3000 * kRpm);
+  for (size_t i = 0; i < time.size(); ++i) time[i] = 1e-9 * static_cast<double>(i);
+  const DynoLog fast =
+      LogFromColumns("ns.csv", {{"time[s]", time}, {"engine_speed[rad/s]", speed}}, ReadOptions{});
+  const std::string fast_message =
+      ErrorOf<InputError>([&] { FindSteadyWindows(fast, SteadyStateOptions{}); });
+  EXPECT_NE(fast_message.find("median interval 1e-09 s"), std::string::npos) << fast_message;
+  EXPECT_NE(fast_message.find("unit"), std::string::npos) << fast_message;
+
+  // A width the log can hold still works on the same data.
+  SteadyStateOptions narrow;
+  narrow.smoothing = 1e-7;
+  narrow.min_duration = 1e-6;
+  EXPECT_EQ(FindSteadyWindows(fast, narrow).size(), 1u);
 }
 
 TEST(SteadyState, OptionsAreValidated) {

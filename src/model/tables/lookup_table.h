@@ -29,8 +29,10 @@ struct Bracket {
   bool above;
 };
 
+// A NaN x (a scenario's speed going to 0 upstream, a parameter of 1e308) takes the first
+// segment, so the result is NaN and no index leaves the table.
 inline Bracket Locate(const double* nodes, int n, double x) {
-  if (x <= nodes[0]) return {0, x < nodes[0], false};
+  if (!(x > nodes[0])) return {0, x < nodes[0], false};
   if (x >= nodes[n - 1]) return {n - 2, false, x > nodes[n - 1]};
   const int i = static_cast<int>(std::upper_bound(nodes, nodes + n, x) - nodes) - 1;
   return {i, false, false};

@@ -6,6 +6,8 @@
 #include <ceres/jet.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <vector>
 
 #include "common/test_util.h"
@@ -86,6 +88,25 @@ Table2D MakeBilinearTable() {
     for (double y : ys) values.push_back(Bilinear(x, y));
   }
   return Table2D(xs, ys, values);
+}
+
+// NaN compares false with every node, so a binary search for it ran off the table's end (an
+// out-of-bounds read that a scenario whose speed reached 0 triggered). It now stays in the
+// first segment and the value is NaN, under either extrapolation, in 1-D and 2-D, for
+// doubles and Jets.
+TEST(Table1D, NaNStaysInsideTheTableAndGivesNaN) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const table_internal::Bracket b = table_internal::Locate(kNodes.data(), 4, nan);
+  EXPECT_GE(b.index, 0);
+  EXPECT_LE(b.index, 2);
+  for (Extrapolation e : {Extrapolation::kClamp, Extrapolation::kLinear}) {
+    EXPECT_TRUE(std::isnan(Table1D(kNodes, kValues, e)(nan)));
+    const Table2D t2({0.0, 1.0, 2.0}, {0.0, 1.0}, {0, 1, 2, 3, 4, 5}, e);
+    EXPECT_TRUE(std::isnan(t2(nan, 0.5)));
+    EXPECT_TRUE(std::isnan(t2(0.5, nan)));
+    const ceres::Jet<double, 1> jet = Table1D(kNodes, kValues, e)(ceres::Jet<double, 1>(nan, 0));
+    EXPECT_TRUE(std::isnan(jet.a));
+  }
 }
 
 TEST(Table2D, ExactAtNodesAndForBilinearFunctions) {

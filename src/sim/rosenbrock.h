@@ -21,6 +21,16 @@
 
 namespace mvemcal {
 
+// Thrown when no step down to 1e-14 (1 + |t|), or none in 500 tries, meets the tolerance:
+// the model is not smooth there, or not finite.
+class StepSizeCollapsed : public std::runtime_error {
+ public:
+  explicit StepSizeCollapsed(double t)
+      : std::runtime_error("the Rosenbrock step size collapsed at t = " + std::to_string(t) + " s"),
+        time(t) {}
+  double time;
+};
+
 template <int N>
 class Rosenbrock4Dense {
  public:
@@ -48,8 +58,7 @@ class Rosenbrock4Dense {
     system.second(x_, jac_, t_, dfdt_);
     for (int tries = 0;; ++tries) {
       if (tries >= 500 || !(std::abs(dt_) > 1e-14 * (1.0 + std::abs(t_)))) {
-        throw std::runtime_error("the Rosenbrock step size collapsed at t = " + std::to_string(t_) +
-                                 " s (the model is not smooth there)");
+        throw StepSizeCollapsed(t_);
       }
       Step(system);
       const double err = Error();
@@ -92,6 +101,8 @@ class Rosenbrock4Dense {
   double current_time() const { return t_; }
   double current_time_step() const { return dt_; }
   const Vector& current_state() const { return x_; }
+  double previous_time() const { return t_old_; }
+  const Vector& previous_state() const { return x_old_; }
 
  private:
   // Shampine's coefficients, as Boost.Odeint's default_rosenbrock_coefficients, except d4:

@@ -156,6 +156,21 @@ class Run {
     }
   }
 
+  // A stepper that cannot go on is the parameter set's or the scenario's doing (a model that
+  // is not smooth or not finite where they take it), so it is bad input, with the place.
+  template <typename State>
+  InputError Stalled(double t, const State& z) const {
+    SimState x;
+    for (int i = 0; i < kStates; ++i) x[i] = z[i] * kScale[i];
+    return InputError(fmt::format(
+        "scenario '{}': the simulation stopped at t = {:g} s, where no step of the {} stepper "
+        "meets the tolerance (engine speed {:g} rpm, manifold pressure {:g} kPa, manifold "
+        "temperature {:g} K): the parameter set or the scenario take the model where it is not "
+        "smooth or not finite",
+        scenario_.name, t, StepperName(scenario_.stepper), x[kSpeed] * kRadPerSecToRpm,
+        x[kPm] * 1e-3, x[kTm]));
+  }
+
   // Segment by segment from z (scaled) at 0 to the end; z holds the end state.
   template <typename DenseStepper, typename System, typename State>
   void Integrate(DenseStepper& stepper, System& system, State& z) {
@@ -180,7 +195,19 @@ class Run {
           ++next_output;
         }
         if (stepper.current_time() >= b - 1e-12) break;
-        stepper.do_step(system);
+        try {
+          stepper.do_step(system);
+        } catch (const StepSizeCollapsed&) {
+          throw Stalled(stepper.current_time(), stepper.current_state());
+        } catch (const odeint::step_adjustment_error&) {
+          throw Stalled(stepper.current_time(), stepper.current_state());
+        }
+        // dopri5 accepts a step whose error estimate is NaN (NaN > 1 is false), so a state
+        // that is no longer finite is caught here, and the last finite one is reported.
+        const auto& x = stepper.current_state();
+        if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); })) {
+          throw Stalled(stepper.previous_time(), stepper.previous_state());
+        }
         ++trace_->steps;
       }
       stepper.calc_state(b, zi);

@@ -418,6 +418,30 @@ TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
   }
 }
 
+// A load that is NaN above 3100 rpm (sqrt of a negative) stops every stepper there; that is
+// the parameter set's doing, so it is an InputError (exit 2) naming the scenario, the time,
+// and the state it stopped at, not an internal error.
+TEST(Simulator, AModelThatIsNotFiniteStopsWithTheScenarioAndTheState) {
+  const std::string path =
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json";
+  ParameterSet p = LoadParameterSet(path);
+  p.slots.at("load").form_id = "expr{load_power = p6*n_krpm^3 + sqrt(3.1 - n_krpm)}";
+  const Mvem m = Mvem::FromParameterSet(p);
+  Scenario s = DefaultScenarios()[1];
+  for (Stepper stepper : {Stepper::kRosenbrock4, Stepper::kDormandPrince5}) {
+    s.stepper = stepper;
+    const std::string message = testing::ErrorOf<InputError>([&] { Simulate(m, s); });
+    EXPECT_NE(message.find("scenario '" + s.name + "'"), std::string::npos) << message;
+    EXPECT_NE(message.find(StepperName(stepper)), std::string::npos) << message;
+    // The last finite state: just below 3100 rpm, where the load stops being finite.
+    const size_t at = message.find("engine speed ");
+    ASSERT_NE(at, std::string::npos) << message;
+    const double rpm = std::stod(message.substr(at + 13));
+    EXPECT_GT(rpm, 3000.0) << message;
+    EXPECT_LE(rpm, 3100.0) << message;
+  }
+}
+
 }  // namespace
 }  // namespace mvemcal
 

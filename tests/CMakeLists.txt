@@ -37,7 +37,7 @@ mvemcal_test(forms_test
   model/forms/registry_test.cc
   model/forms/form_parts_test.cc
   model/forms/plausibility_test.cc)
-mvemcal_test(engine_test model/engine/engine_spec_test.cc)
+mvemcal_test(engine_test model/engine/engine_spec_test.cc model/engine/json_location_test.cc)
 
 # data
 set(MVEMCAL_TEST_LIBS mvemcal_data)

@@ -11,6 +11,8 @@
 
 #include "model/common/error.h"
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
+#include "model/common/json_location.h"
 
 namespace mvemcal {
 namespace {
@@ -23,34 +25,115 @@ struct LogEntry {
   std::vector<std::string> feeds;
 };
 
-std::vector<LogEntry> Manifest(const std::string& dir, bool* from_manifest) {
+struct Manifest {
+  std::string engine = "engine.json";
   std::vector<LogEntry> logs;
-  const fs::path manifest = fs::path(dir) / "manifest.json";
-  *from_manifest = fs::exists(manifest);
-  if (*from_manifest) {
-    std::ifstream in(manifest);
-    std::stringstream text;
-    text << in.rdbuf();
-    const nlohmann::json j = ParseJsonText(text.str(), manifest.string());
-    if (!j.contains("logs") || !j["logs"].is_array()) {
-      throw InputError(manifest.string(), 0, 0, "expected a \"logs\" array");
+  bool from_file = false;
+};
+
+// The names a manifest may list under "feeds": every fit slot, the spark map, and the
+// measured runs that validation replays.
+std::vector<std::string> FeedNames() {
+  std::vector<std::string> names;
+  for (const SlotDescriptor& d : SlotTable()) names.push_back(d.name);
+  names.push_back("spark");
+  names.push_back("validation");
+  return names;
+}
+
+std::string List(const std::vector<std::string>& names) {
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return list;
+}
+
+// DIR/manifest.json, strictly: every key known and of its type, each error at its line and
+// column; or, without one, every CSV of the directory in name order.
+Manifest ReadManifest(const std::string& dir) {
+  Manifest m;
+  const fs::path path = fs::path(dir) / "manifest.json";
+  m.from_file = fs::exists(path);
+  if (!m.from_file) {
+    for (const auto& f : fs::directory_iterator(dir)) {
+      if (f.path().extension() == ".csv") m.logs.push_back({f.path().filename().string(), "", {}});
     }
-    for (const auto& entry : j["logs"]) {
-      LogEntry e;
-      e.file = entry.value("file", "");
-      e.columns = entry.value("columns", "");
-      if (entry.contains("feeds")) e.feeds = entry["feeds"].get<std::vector<std::string>>();
-      if (e.file.empty()) throw InputError(manifest.string(), 0, 0, "a log entry without \"file\"");
-      logs.push_back(e);
+    std::sort(m.logs.begin(), m.logs.end(),
+              [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
+    return m;
+  }
+  const std::string source = path.string();
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const nlohmann::json root = ParseJsonText(text, source);
+  auto fail = [&](const std::string& pointer, const std::string& what) {
+    const auto [line, column] = JsonLocation(text, pointer);
+    throw InputError(source, line, column, what);
+  };
+  auto known = [&](const nlohmann::json& object, const std::string& pointer,
+                   const std::vector<std::string>& keys, const char* what) {
+    for (auto it = object.begin(); it != object.end(); ++it) {
+      if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
+        fail(JsonPointerChild(pointer, it.key()),
+             fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what, List(keys)));
+      }
     }
-    return logs;
+  };
+  auto string = [&](const nlohmann::json& object, const std::string& pointer, const char* key,
+                    const char* example) {
+    const nlohmann::json& v = object.at(key);
+    if (!v.is_string() || v.get<std::string>().empty()) {
+      fail(JsonPointerChild(pointer, key),
+           fmt::format("\"{}\" must be a non-empty string, e.g. \"{}\"; got {}", key, example,
+                       v.dump()));
+    }
+    return v.get<std::string>();
+  };
+  if (!root.is_object() || !root.contains("logs") || !root["logs"].is_array()) {
+    fail(root.is_object() && root.contains("logs") ? "/logs" : "",
+         "expected an object with a \"logs\" array: {\"engine\": \"engine.json\", \"logs\": "
+         "[{\"file\": \"sweep.csv\", \"feeds\": [\"throttle\"]}]}");
   }
-  for (const auto& f : fs::directory_iterator(dir)) {
-    if (f.path().extension() == ".csv") logs.push_back({f.path().filename().string(), "", {}});
+  known(root, "", {"engine", "logs", "description"}, "the manifest");
+  if (root.contains("engine")) m.engine = string(root, "", "engine", "engine.json");
+  if (root.contains("description")) string(root, "", "description", "a dyno campaign");
+  const std::vector<std::string> feed_names = FeedNames();
+  const nlohmann::json& logs = root["logs"];
+  for (size_t k = 0; k < logs.size(); ++k) {
+    const std::string at = JsonPointerChild("/logs", k);
+    const nlohmann::json& entry = logs[k];
+    if (!entry.is_object() || !entry.contains("file")) {
+      fail(at, fmt::format("log entry {} must be an object with a \"file\", e.g. {{\"file\": "
+                           "\"sweep.csv\", \"feeds\": [\"throttle\"]}}; got {}",
+                           k + 1, entry.dump().substr(0, 80)));
+    }
+    known(entry, at, {"file", "columns", "feeds", "kind", "description"}, "a log entry");
+    LogEntry e;
+    e.file = string(entry, at, "file", "sweep.csv");
+    if (entry.contains("columns")) e.columns = string(entry, at, "columns", "sweep.columns.json");
+    if (entry.contains("kind")) string(entry, at, "kind", "steady points");
+    if (entry.contains("description")) string(entry, at, "description", "a throttle sweep");
+    if (entry.contains("feeds")) {
+      const nlohmann::json& feeds = entry["feeds"];
+      if (!feeds.is_array()) {
+        fail(JsonPointerChild(at, "feeds"),
+             fmt::format("\"feeds\" must be an array of slot names, e.g. [\"throttle\"]; got {}",
+                         feeds.dump().substr(0, 80)));
+      }
+      for (size_t f = 0; f < feeds.size(); ++f) {
+        const std::string name = feeds[f].is_string() ? feeds[f].get<std::string>() : "";
+        if (std::find(feed_names.begin(), feed_names.end(), name) == feed_names.end()) {
+          fail(JsonPointerChild(JsonPointerChild(at, "feeds"), f),
+               fmt::format("unknown slot {} under \"feeds\": expected one of {}",
+                           feeds[f].dump().substr(0, 80), List(feed_names)));
+        }
+        e.feeds.push_back(name);
+      }
+    }
+    m.logs.push_back(std::move(e));
   }
-  std::sort(logs.begin(), logs.end(),
-            [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
-  return logs;
+  return m;
 }
 
 // The quantities a log read from its file, the throttle as its angle (also where the file
@@ -125,8 +208,10 @@ Dataset LoadDataset(const std::string& dir) {
   d.name = fs::path(dir).lexically_normal().filename().string();
   if (d.name.empty() || d.name == ".")
     d.name = fs::path(dir).lexically_normal().parent_path().filename().string();
-  d.engine = LoadEngineSpec((fs::path(dir) / "engine.json").string());
-  for (const LogEntry& e : Manifest(dir, &d.from_manifest)) {
+  const Manifest manifest = ReadManifest(dir);
+  d.from_manifest = manifest.from_file;
+  d.engine = LoadEngineSpec((fs::path(dir) / manifest.engine).string());
+  for (const LogEntry& e : manifest.logs) {
     ReadOptions read;
     read.engine = &d.engine;
     if (!e.columns.empty()) read.column_map = LoadColumnMap((fs::path(dir) / e.columns).string());

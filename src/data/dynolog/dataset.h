@@ -1,6 +1,7 @@
 #pragma once
 // A dataset directory: engine.json, its dyno logs and which slot each log feeds, from
-// DIR/manifest.json when present ({"logs": [{"file", "feeds": [...], "columns"}]}) or else
+// DIR/manifest.json when present ({"engine", "logs": [{"file", "feeds": [...], "columns"}]},
+// strictly: unknown keys, wrong types and unknown slots are errors at their line) or else
 // from the columns each log has (LogUses). The one place that reads a campaign for `fit
 // all`, `validate` and `run`.
 

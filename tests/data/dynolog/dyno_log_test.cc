@@ -276,6 +276,53 @@ TEST(Dataset, ALogThatRepeatsAnotherIsReadOnce) {
   EXPECT_TRUE(notes.empty());
 }
 
+// A manifest is read strictly: each wrong type, unknown key or unknown slot is exit 2 at its
+// line and column (they were internal errors, or silently ignored: "engine": 7 ran). The
+// manifest's "engine" names the engine file.
+TEST(Dataset, AManifestIsCheckedKeyByKeyAtItsLine) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "dataset_manifest";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const char* f : {"engine.json", "throttle_sweep.csv"}) {
+    fs::copy_file(fs::path(kDataset) / f, dir / f);
+  }
+  struct Case {
+    const char* manifest;
+    const char* where;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"[1]", ":1:1:", "expected an object with a \"logs\" array"},
+      {"{\"logs\": {}}", ":1:2:", "expected an object with a \"logs\" array"},
+      {"{\"engine\": 7,\n \"logs\": []}", ":1:2:", "\"engine\" must be a non-empty string"},
+      {"{\"logs\": [\n  \"x\"]}", ":2:3:", "log entry 1 must be an object with a \"file\""},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\"},\n {\"file\": 7}]}", ":2:3:",
+       "\"file\" must be a non-empty string"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n  \"feeds\": \"throttle\"}]}", ":2:3:",
+       "\"feeds\" must be an array of slot names"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"feeds\": [\"throttle\",\n \"bogus\"]}]}",
+       ":2:2:", "unknown slot \"bogus\" under \"feeds\""},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n \"fil\\u00e9\": 1}]}", ":2:2:",
+       "unknown key 'fil\u00e9' in a log entry"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"columns\": 5}]}", ":1:42:",
+       "\"columns\" must be a non-empty string"},
+      {"{\"engine\": \"other.json\", \"logs\": []}", "other.json", "cannot open the engine file"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.manifest);
+    std::ofstream(dir / "manifest.json", std::ios::trunc) << c.manifest;
+    const std::string message =
+        testing::ErrorOf<InputError>([&] { LoadDataset(dir.string()); });
+    EXPECT_NE(message.find(c.where), std::string::npos) << message;
+    EXPECT_NE(message.find(c.what), std::string::npos) << message;
+  }
+  std::ofstream(dir / "manifest.json", std::ios::trunc)
+      << R"({"engine": "engine.json", "description": "two sweeps", "logs": [
+           {"file": "throttle_sweep.csv", "kind": "steady points", "feeds": ["throttle"]}]})";
+  EXPECT_EQ(LoadDataset(dir.string()).LogsFor("throttle").size(), 1u);
+}
+
 }  // namespace
 }  // namespace mvemcal
 

@@ -89,6 +89,7 @@ struct FitResult {
   FitStatistics stats;
   Eigen::MatrixXd correlation;  // over all parameters (fixed ones have 0 off-diagonal, 1 diag)
   int rank = 0;                 // numerical rank of the Jacobian of the free parameters
+  bool rank_deficient = false;  // rank below the free parameters: some direction undetermined
   bool converged = false;
   int iterations = 0;  // solver iterations of the kept solve (0: a direct solve)
   std::string solver_summary;

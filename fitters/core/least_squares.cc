@@ -378,6 +378,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
             combination, sv(i), smax));
       }
     }
+    result->rank_deficient = result->rank < static_cast<int>(k);
     const Eigen::MatrixXd V = svd.matrixV();
     const Eigen::MatrixXd cov_scaled = V * inv2.asDiagonal() * V.transpose();
     for (size_t a = 0; a < k; ++a) {
@@ -673,6 +674,16 @@ void ProfileIntervals(const RowModel& model, const std::vector<ParameterSpec>& s
 
 }  // namespace
 
+size_t FirstNonFiniteRow(const RowModel& model, const std::vector<double>& params) {
+  const size_t n = model.rows();
+  std::vector<double> f(n);
+  model.Predict(params.data(), 0, n, f.data());
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(f[i])) return i;
+  }
+  return n;
+}
+
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& specs,
                           const LeastSquaresOptions& options) {
   std::string why;
@@ -680,8 +691,23 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   if (specs.size() != model.num_params()) {
     throw std::invalid_argument("FitLeastSquares: parameter count mismatch");
   }
+  const size_t free = static_cast<size_t>(
+      std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
+  if (model.rows() <= free) {
+    throw InputError(fmt::format(
+        "{} observations for {} free parameters: a fit needs more observations than free "
+        "parameters (for its residual variance, and so its intervals); add data, or fix "
+        "parameters",
+        model.rows(), free));
+  }
   std::vector<double> x;
   for (const ParameterSpec& p : specs) x.push_back(p.start);
+  if (const size_t bad = FirstNonFiniteRow(model, x); bad < model.rows()) {
+    throw InputError(fmt::format(
+        "the model is not finite at its start values on observation {} of {}: check the "
+        "expression, the start values and the range of the data",
+        bad + 1, model.rows()));
+  }
   const std::string global_note =
       options.multistart > 0 ? GlobalSearch(model, specs, options, &x) : std::string();
   auto solve = [&](std::vector<double>* point, double radius) {

@@ -92,7 +92,13 @@ struct LeastSquaresOptions {
   bool IsValid(std::string* error) const;
 };
 
+// The first row at which the model's prediction at params is not finite; rows() if none.
+size_t FirstNonFiniteRow(const RowModel& model, const std::vector<double>& params);
+
 // Fits and fills every field of FitResult but slot, form_id, expression and provenance.
+// Bad input, an InputError before any work: no more observations than free parameters (no
+// residual variance, so no intervals), or a model that is not finite at its start (y = b1/0,
+// the log of a negative): the solver has nothing to work from.
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& params,
                           const LeastSquaresOptions& options);
 

@@ -279,6 +279,14 @@ FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
   ExpressionModel row_model(std::move(model), parameters.size(), std::move(data),
                             std::move(data_extended), width, std::move(observed),
                             std::move(observed_extended), std::move(weights));
+  std::vector<double> start;
+  for (const ParameterSpec& p : specs) start.push_back(p.start);
+  if (const size_t bad = FirstNonFiniteRow(row_model, start); bad < n) {
+    throw InputError(table.path, table.lines[bad], 0,
+                     fmt::format("'{}' is not finite on this row at the start values: check "
+                                 "the expression and --start",
+                                 request.expression));
+  }
   FitResult result = FitLeastSquares(row_model, specs, request.options);
   result.slot = "custom";
   result.form_id = "custom";

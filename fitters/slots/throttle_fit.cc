@@ -664,7 +664,12 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
   const std::vector<std::string> keep = result->warnings;
   result->warnings.clear();
   FillParameterTable(out_specs, values, cov, full_rank, dof, result);
-  result->warnings.insert(result->warnings.begin(), keep.begin(), keep.end());
+  // The table repeats the fit's own warnings (a parameter at its bound): said once.
+  std::vector<std::string> table_warnings = std::move(result->warnings);
+  result->warnings = keep;
+  for (std::string& w : table_warnings) {
+    if (std::find(keep.begin(), keep.end(), w) == keep.end()) result->warnings.push_back(std::move(w));
+  }
   for (size_t p = 1; p <= k_all; ++p) {
     ParameterEstimate& e = result->params[p];
     if (std::isfinite(e.std_error) && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {

@@ -103,6 +103,12 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
     throw UntrustedResult(
         fmt::format("the {} fit did not converge: {}", result.slot, result.solver_summary));
   }
+  if (result.rank_deficient) {
+    throw UntrustedResult(fmt::format(
+        "the {} fit is not identified: the data do not determine every free parameter (rank "
+        "{}; see the warnings)",
+        result.slot, result.rank));
+  }
 }
 
 // How a fit command reads its logs: the engine's column map overridden by --columns, and

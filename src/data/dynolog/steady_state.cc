@@ -166,6 +166,7 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log, const SteadyStat
   // the number of rows whatever the sampling interval (a log in ns under [s] would otherwise
   // ask for a ring of 1e9 samples per second of smoothing).
   const double span = t[n - 1] - t[0];
+  if (span < options.min_duration) return {};  // no point can be held long enough
   if (options.smoothing > span) {
     throw InputError(fmt::format(
         "{}: a smoothing width of {:g} s is longer than the log, which spans {:g} s in {} rows "

@@ -87,6 +87,10 @@ TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
       {"--expr \"y = b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4 --loss bogus",
        "unknown loss 'bogus'"},
       {"--expr \"b1*(1-exp(-b2*x))\" --start b1=500,b2=1e-4", "expected 'response = model'"},
+      // Not finite at the start (these wrote FIT.json with a NaN objective): the first row
+      // where it is not, by its line (x = 114.9 on line 3 is the first above 100).
+      {"--expr \"y = b1/0\" --start b1=1", "misra1a.csv:2: 'y = b1/0' is not finite on this row"},
+      {"--expr \"y = log(b1 - x)\" --start b1=100", "misra1a.csv:3: 'y = log(b1 - x)' is not finite"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.args);
@@ -102,6 +106,29 @@ TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
                  "fit_missing");
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_FALSE(FileExists(out));
+}
+
+// Repeated rows determine fewer combinations than there are parameters. Two rows for two
+// parameters leave no residual variance (bad input: exit 2, nothing written); three copies
+// of one row give a rank-1 fit, written with its warnings but exit 3 (not to be trusted).
+TEST(FitCli, RepeatedRowsAreNoFitToTrust) {
+  const std::string out = ::testing::TempDir() + "/fit_cli_repeated.json";
+  const std::string two = ::testing::TempDir() + "/fit_cli_two_rows.csv";
+  const std::string three = ::testing::TempDir() + "/fit_cli_three_rows.csv";
+  std::ofstream(two) << "x,y\n1,2\n1,2\n";
+  std::ofstream(three) << "x,y\n1,2\n1,2\n1,2\n";
+  const std::string model = " --expr \"y = a + b*x\" --start a=1,b=1 --out " + out;
+  std::remove(out.c_str());
+  const auto r2 = RunMvemcal("fit custom --data " + two + model, "fit_two_rows");
+  EXPECT_EQ(r2.exit_code, 2) << r2.err;
+  EXPECT_NE(r2.err.find("2 observations for 2 free parameters"), std::string::npos) << r2.err;
+  EXPECT_FALSE(FileExists(out));
+  const auto r3 = RunMvemcal("fit custom --data " + three + model, "fit_three_rows");
+  EXPECT_EQ(r3.exit_code, 3) << r3.err;
+  EXPECT_NE(r3.err.find("not identified: the data do not determine every free parameter (rank 1"),
+            std::string::npos)
+      << r3.err;
+  EXPECT_TRUE(FileExists(out));
 }
 
 TEST(FitCli, ThrottleOnTheBundledSweep) {

@@ -111,8 +111,12 @@ TEST(SteadyState, SmoothingWiderThanTheLogIsRefused) {
   for (size_t i = 0; i < time.size(); ++i) time[i] = 1e-9 * static_cast<double>(i);
   const DynoLog fast =
       LogFromColumns("ns.csv", {{"time[s]", time}, {"engine_speed[rad/s]", speed}}, ReadOptions{});
+  // Shorter than a held point: no windows, and nothing allocated for the 1 s width.
+  EXPECT_TRUE(FindSteadyWindows(fast, SteadyStateOptions{}).empty());
+  SteadyStateOptions short_hold;
+  short_hold.min_duration = 1e-6;
   const std::string fast_message =
-      ErrorOf<InputError>([&] { FindSteadyWindows(fast, SteadyStateOptions{}); });
+      ErrorOf<InputError>([&] { FindSteadyWindows(fast, short_hold); });
   EXPECT_NE(fast_message.find("median interval 1e-09 s"), std::string::npos) << fast_message;
   EXPECT_NE(fast_message.find("unit"), std::string::npos) << fast_message;
 

@@ -37,7 +37,9 @@ mvemcal_test(forms_test
   model/forms/registry_test.cc
   model/forms/form_parts_test.cc
   model/forms/plausibility_test.cc)
-mvemcal_test(engine_test model/engine/engine_spec_test.cc model/engine/json_location_test.cc)
+mvemcal_test(engine_test model/engine/engine_spec_test.cc model/engine/json_location_test.cc
+  model/common/atomic_file_test.cc)
+target_link_libraries(engine_test PRIVATE Threads::Threads)
 
 # data
 set(MVEMCAL_TEST_LIBS mvemcal_data)

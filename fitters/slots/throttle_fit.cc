@@ -905,6 +905,20 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& given) {
+  // Below its upstream pressure a manifold draws air through the throttle, so a flow of zero
+  // or less there is a sensor dropout or a sign slip, not a measurement; under relative
+  // weighting one such point outweighs all the others (M_thr went from 0.085 to -7.3 kg/s).
+  for (size_t i = 0; i < all_points.size(); ++i) {
+    if (all_points.pressure_ratio[i] < 0.99 && !(all_points.flow[i] > 0.0)) {
+      const std::string where = ThrottlePointWhere(all_points, i);
+      throw InputError(fmt::format(
+          "{}{}air_mass_flow is {:g} g/s at Pm/P0 = {:.3f}: below its upstream pressure the "
+          "manifold draws air through the throttle, so this is a sensor dropout or a sign slip; "
+          "leave the point out{}",
+          where, where.empty() ? "" : ": ", all_points.flow[i] * 1e3, all_points.pressure_ratio[i],
+          where.empty() ? "" : " with --exclude " + where));
+    }
+  }
   ThrottleFitOptions options = given;
   std::string cut_note;
   if (!options.max_pressure_ratio) {

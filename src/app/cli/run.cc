@@ -38,16 +38,16 @@ int RunMvemcal(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "mvemcal: " << e.what() << " (see mvemcal --help)\n";
+    std::cerr << "mvemcal: " << Printable(e.what()) << " (see mvemcal --help)\n";
     return 2;
   } catch (const InputError& e) {
-    std::cerr << "mvemcal: " << e.what() << '\n';
+    std::cerr << "mvemcal: " << Printable(e.what()) << '\n';
     return 2;
   } catch (const UntrustedResult& e) {
-    std::cerr << "mvemcal: not to be trusted: " << e.what() << '\n';
+    std::cerr << "mvemcal: not to be trusted: " << Printable(e.what()) << '\n';
     return 3;
   } catch (const std::exception& e) {
-    std::cerr << "mvemcal: internal error: " << e.what() << '\n';
+    std::cerr << "mvemcal: internal error: " << Printable(e.what()) << '\n';
     return 1;
   }
   return 0;

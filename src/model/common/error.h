@@ -52,4 +52,21 @@ class UntrustedResult : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A message as it may reach a terminal: control characters from the input (an escape
+// sequence in a cell, a carriage return in a header) are shown as \xNN, so they can neither
+// restyle the terminal nor overwrite the line they are on. Tabs and newlines are kept.
+inline std::string Printable(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if ((u < 0x20 && c != '\n' && c != '\t') || u == 0x7f) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
 }  // namespace mvemcal

@@ -175,6 +175,49 @@ TEST(FitCli, ThrottleOnTheBundledSweep) {
   EXPECT_FALSE(FileExists(out));
 }
 
+// One air-flow cell of 0 (a sensor dropout) at Pm/P0 = 0.85 in the bundled sweep: under
+// relative weights it drove M_thr from +0.085 to -7.3 kg/s with exit 0. It is exit 2 naming
+// the line, nothing is written, and --exclude of that line gives the fit without the point,
+// whose M_thr is within 2 % of the whole sweep's.
+TEST(FitCli, AFlowDropoutIsNamedNotFitted) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string dropout = ::testing::TempDir() + "/fit_cli_dropout.csv";
+  {
+    std::ifstream in(dataset + "/throttle_sweep.csv");
+    std::ofstream out(dropout);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) {
+      // Line 283: 4501.88 rpm, 34 deg, 84.733 kPa, 73.75035 g/s.
+      if (n == 283) {
+        const size_t at = line.find(",73.75035,");
+        ASSERT_NE(at, std::string::npos) << line;
+        line.replace(at, 10, ",0,");
+      }
+      out << line << '\n';
+    }
+  }
+  const std::string base = "fit throttle --engine " + dataset + "/engine.json --data ";
+  const std::string out = ::testing::TempDir() + "/fit_cli_dropout.json";
+  std::remove(out.c_str());
+  const auto bad = RunMvemcal(base + dropout + " --out " + out, "dropout");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("fit_cli_dropout.csv:283: air_mass_flow is 0 g/s at Pm/P0 = 0.848"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_NE(bad.err.find("--exclude " + dropout + ":283"), std::string::npos) << bad.err;
+  EXPECT_FALSE(FileExists(out));
+
+  const std::string whole = ::testing::TempDir() + "/fit_cli_whole.json";
+  ASSERT_EQ(RunMvemcal(base + dataset + "/throttle_sweep.csv --out " + whole, "whole").exit_code, 0);
+  const auto excluded = RunMvemcal(base + dropout + " --exclude " + dropout + ":283 --out " + out,
+                                   "dropout_excluded");
+  ASSERT_EQ(excluded.exit_code, 0) << excluded.err;
+  const double m_whole = nlohmann::json::parse(ReadFile(whole))["parameters"][0]["value"];
+  const double m_excluded = nlohmann::json::parse(ReadFile(out))["parameters"][0]["value"];
+  EXPECT_GT(m_excluded, 0.0);
+  EXPECT_NEAR(m_excluded, m_whole, 0.02 * m_whole);
+}
+
 // --exclude leaves a point out exactly as deleting its row from the log does; a second
 // --exclude-flagged fit refits once without what the first fit flagged, and FIT.json lists
 // both the user's and the flagged exclusions. An item that names no point exits 2.

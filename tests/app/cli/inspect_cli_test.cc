@@ -17,6 +17,7 @@ namespace {
 
 using mvemcal::testing::FileExists;
 using mvemcal::testing::RunMvemcal;
+using mvemcal::testing::TemporaryLeftBeside;
 
 const std::string kData = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data";
 const std::string kEngine =
@@ -44,7 +45,7 @@ TEST(InspectCli, EveryMalformedLogExitsTwoWithPlaceAndWritesNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
     EXPECT_FALSE(FileExists(out));
-    EXPECT_FALSE(FileExists(out + ".tmp"));
+    EXPECT_FALSE(TemporaryLeftBeside(out));
   }
 }
 
@@ -63,6 +64,22 @@ TEST(InspectCli, MissingColumnOrRowsForASlotExitTwo) {
   EXPECT_EQ(RunMvemcal("inspect " + kData + "/valid.csv --for bogus", "inspect_bogus").exit_code,
             2);
   EXPECT_EQ(RunMvemcal("inspect /nonexistent.csv", "inspect_missing").exit_code, 2);
+}
+
+// A cell holding a terminal escape sequence and a carriage return: the error quotes it with
+// the control characters shown as \xNN, so the input cannot restyle the terminal or
+// overwrite the message.
+TEST(InspectCli, ControlCharactersInTheInputAreNotEchoed) {
+  const std::string log = ::testing::TempDir() + "/inspect_escape.csv";
+  std::ofstream(log, std::ios::binary)
+      << "time[s],engine_speed[rpm]\n0,3000\n0.1,\x1b[31m3000\r\x7f\n";
+  const auto r = RunMvemcal("inspect " + log + " --engine " + kEngine, "inspect_escape");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("\\x1b[31m3000\\x0d\\x7f"), std::string::npos) << r.err;
+  for (const char c : r.err) {
+    const auto u = static_cast<unsigned char>(c);
+    EXPECT_TRUE((u >= 0x20 && u != 0x7f) || c == '\n') << "byte " << static_cast<int>(u);
+  }
 }
 
 TEST(InspectCli, DropInvalidReportsHowMany) {

@@ -193,7 +193,7 @@ TEST(EngineSpec, SaveAndLoadRoundTrip) {
   const EngineSpec b = LoadEngineSpec(path);
   EXPECT_EQ(EngineSpecToJson(a), EngineSpecToJson(b));
   EXPECT_EQ(b.columns.at("engine_speed").unit, "rev/s");
-  EXPECT_FALSE(mvemcal::testing::FileExists(path + ".tmp"));
+  EXPECT_FALSE(mvemcal::testing::TemporaryLeftBeside(path));
   std::remove(path.c_str());
 }
 

@@ -19,6 +19,12 @@ void RegisterSimulateCommand(CLI::App& app);
 void RegisterValidateCommand(CLI::App& app);
 void RegisterRunCommand(CLI::App& app);
 
+// Checks of output paths as the command line is parsed, so a path that cannot be written
+// is exit 2 before any work: a file's path must not be a directory and its directory must
+// exist; a directory's path must not be a file, nor lie below one.
+CLI::Validator OutputFile();
+CLI::Validator OutputDirectory();
+
 // --max-pressure-ratio: "auto" (empty: chosen from the data) or a number in (0, 1].
 std::optional<double> PressureRatioCutOption(const std::string& text);
 

@@ -10,6 +10,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/progress.h"
+#include "app/pipeline/pipeline.h"
 #include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
 #include "model/engine/engine_spec.h"
@@ -75,6 +76,7 @@ void RegisterCompareCommand(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet,
                 "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
   cmd->add_option("--out", o->out, "Directory for compare.csv, compare.md and the plots")
+      ->check(OutputDirectory())
       ->required();
   cmd->callback([o]() {
     CompareOptions options;
@@ -83,6 +85,9 @@ void RegisterCompareCommand(CLI::App& app) {
     options.rank_by = o->rank_by;
     std::string error;
     if (!options.IsValid(&error)) throw InputError(error);
+    // The output is checked before any work and written whole: into a staged sibling that
+    // replaces --out at the end.
+    StagedDirectory staged(o->out);
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read;
     read.engine = &engine;
@@ -105,7 +110,8 @@ void RegisterCompareCommand(CLI::App& app) {
     Progress bar("compare " + problem.slot, o->quiet);
     options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
     const ComparisonResult result = Compare(problem, options);
-    const ComparisonFiles files = WriteComparison(result, o->out);
+    ComparisonFiles files = WriteComparison(result, staged.path().string());
+    staged.Commit(&files.written);
     std::cout << RankingText(result);
     for (const std::string& w : files.warnings) std::cerr << "mvemcal: warning: " << w << '\n';
     std::cout << fmt::format("wrote {} files to {}\n", files.written.size(), o->out);

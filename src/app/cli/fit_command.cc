@@ -208,8 +208,8 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
-  cmd->add_option("--out", o->out, "Fit result JSON")->required();
-  cmd->add_option("--report", o->report, kReportHelp);
+  cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
+  cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
   cmd->callback([o, g_form, pressure, command_line]() {
     if (pressure) {
       if (FormParts::Parse(o->form).kind != FormParts::Kind::kSingle) {
@@ -344,8 +344,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
-  cmd->add_option("--out", o->out, "Fit result JSON")->required();
-  cmd->add_option("--report", o->report, kReportHelp);
+  cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
+  cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
   cmd->callback([o, slot, d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read = FitReadOptions(engine, o->columns, {}, fmt::format("the {} fit", slot));
@@ -446,7 +446,7 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
       fit->add_subcommand("all", "Fit every slot the dataset can feed and write the parameter set");
   all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
       ->required();
-  all->add_option("--out", *out, "Parameter set JSON")->required();
+  all->add_option("--out", *out, "Parameter set JSON")->required()->check(OutputFile());
   all->callback([dataset, out, command_line]() {
     FitAllReport report = FitAll(*dataset);
     report.parameter_set.provenance = {{"mvemcal_version", kVersion},
@@ -475,8 +475,8 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
                 "Throttle-step time series (time, angle, speed, Pm); several: one volume over all")
       ->required();
   m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
-  m->add_option("--out", mo->out, "Fit result JSON")->required();
-  m->add_option("--report", mo->report, kReportHelp);
+  m->add_option("--out", mo->out, "Fit result JSON")->required()->check(OutputFile());
+  m->add_option("--report", mo->report, kReportHelp)->check(OutputDirectory());
   m->callback([mo, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
     const ReadOptions read = FitReadOptions(
@@ -511,8 +511,8 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   m->add_option("--data", ro->data, "Load-step time series; several: their windows pooled")
       ->required();
   m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
-  m->add_option("--out", ro->out, "Fit result JSON")->required();
-  m->add_option("--report", ro->report, kReportHelp);
+  m->add_option("--out", ro->out, "Fit result JSON")->required()->check(OutputFile());
+  m->add_option("--report", ro->report, kReportHelp)->check(OutputDirectory());
   m->callback([ro, command_line]() {
     const EngineSpec engine = LoadEngineSpec(ro->engine);
     const ReadOptions read =
@@ -553,8 +553,8 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
       ->capture_default_str();
   m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
-  m->add_option("--out", fo->out, "Fit result JSON")->required();
-  m->add_option("--report", fo->report, kReportHelp);
+  m->add_option("--out", fo->out, "Fit result JSON")->required()->check(OutputFile());
+  m->add_option("--report", fo->report, kReportHelp)->check(OutputDirectory());
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
     const ReadOptions read = FitReadOptions(
@@ -612,8 +612,8 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
                      "a Ceres polish; needs --bound for every free parameter");
   custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
   custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
-  custom->add_option("--out", o->out, "Fit result JSON")->required();
-  custom->add_option("--report", o->report, kReportHelp);
+  custom->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
+  custom->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
   custom->callback([o, command_line]() {
     CustomFitRequest request;
     request.data = o->data;

@@ -185,7 +185,8 @@ void RegisterEngineCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "engine", "Validate an engine.json and print it in SI (optionally save it normalised)");
   cmd->add_option("ENGINE", *path, "engine.json")->required();
-  cmd->add_option("--save", *save, "Write the validated engine, all values in SI, to this file");
+  cmd->add_option("--save", *save, "Write the validated engine, all values in SI, to this file")
+      ->check(OutputFile());
   cmd->callback([path, save]() {
     const EngineSpec engine = LoadEngineSpec(*path);
     std::cout << EngineSpecToJson(engine).dump(2) << '\n';

@@ -217,7 +217,8 @@ void RegisterInspectCommand(CLI::App& app) {
   cmd->add_option("--for", o->use_slot,
                   "Check the log has what this slot's fit needs (columns, rows); exit 2 if not");
   cmd->add_option("--points-out", o->points_out,
-                  "Write the operating points (steady windows, or the rows of a table) as CSV");
+                  "Write the operating points (steady windows, or the rows of a table) as CSV")
+      ->check(OutputFile());
   cmd->add_option("--min-duration", o->steady.min_duration, "Steady window minimum duration [s]")
       ->capture_default_str();
   cmd->add_option("--smoothing", o->steady.smoothing, "Moving-average width before the checks [s]")
@@ -243,7 +244,7 @@ void RegisterGenerateCommand(CLI::App& app) {
       "generate-dataset",
       "Write a synthetic campaign (truth model documented in its README): the reference "
       "engine, or the turbocharged one");
-  cmd->add_option("--out", *out, "Output directory")->required();
+  cmd->add_option("--out", *out, "Output directory")->required()->check(OutputDirectory());
   cmd->add_option("--engine", *engine, "reference (chapter 6) or boosted (turbocharged)")
       ->check(CLI::IsMember({"reference", "boosted"}))
       ->capture_default_str();

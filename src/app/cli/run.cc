@@ -1,7 +1,10 @@
 #include <glog/logging.h>
 
 #include <exception>
+#include <filesystem>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "app/cli/commands.h"
 #include "model/common/error.h"
@@ -9,10 +12,54 @@
 
 namespace mvemcal {
 
+namespace {
+
+// The first existing ancestor of p (p itself if it exists), for the checks below.
+std::filesystem::path ExistingAncestor(std::filesystem::path p) {
+  std::error_code ec;
+  p = std::filesystem::absolute(p, ec).lexically_normal();
+  while (!p.empty() && !std::filesystem::exists(p, ec) && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+
+}  // namespace
+
+CLI::Validator OutputFile() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (path.empty()) return "give a file name";
+        if (fs::is_directory(path, ec)) return "'" + path + "' is a directory, not a file";
+        const fs::path parent = fs::absolute(path, ec).parent_path();
+        if (!fs::is_directory(parent, ec)) {
+          return "the directory '" + parent.string() + "' of '" + path + "' does not exist";
+        }
+        return "";
+      },
+      "FILE", "OutputFile");
+}
+
+CLI::Validator OutputDirectory() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        if (path.empty()) return "give a directory";
+        const fs::path existing = ExistingAncestor(path);
+        if (!fs::is_directory(existing, ec)) {
+          return "'" + existing.string() + "' is a file, so '" + path +
+                 "' cannot be a directory";
+        }
+        return "";
+      },
+      "DIR", "OutputDirectory");
+}
+
 int RunMvemcal(int argc, char** argv) {
-  // Ceres reports non-finite trial points through glog warnings on stderr; a trial step into
-  // overflow is routine for a trust-region method, and the command line owns stderr.
-  FLAGS_minloglevel = google::GLOG_ERROR;
+  // Ceres reports non-finite trial points and failed evaluations through glog on stderr; the
+  // fit's own report says what came of them, and the command line owns stderr.
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{
       "mvemcal: calibrate mean value engine models of spark-ignition engines from "
       "dyno logs"};
@@ -37,6 +84,23 @@ int RunMvemcal(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::RequiredError& e) {
+    // CLI11 checks the required options before it looks for unknown ones; a misspelled option
+    // is the likelier mistake, so it is named first.
+    std::vector<std::string> extras;
+    for (const CLI::App* sub = &app; sub != nullptr;) {
+      for (const std::string& x : sub->remaining()) extras.push_back(x);
+      const std::vector<const CLI::App*> parsed = sub->get_subcommands(
+          [](const CLI::App* a) { return a->parsed(); });
+      sub = parsed.empty() ? nullptr : parsed.front();
+    }
+    if (!extras.empty() && extras.front().rfind("-", 0) == 0) {
+      std::cerr << "mvemcal: unknown option " << Printable(extras.front())
+                << " (see mvemcal --help)\n";
+    } else {
+      std::cerr << "mvemcal: " << Printable(e.what()) << " (see mvemcal --help)\n";
+    }
+    return 2;
   } catch (const CLI::ParseError& e) {
     std::cerr << "mvemcal: " << Printable(e.what()) << " (see mvemcal --help)\n";
     return 2;

@@ -33,7 +33,8 @@ void RegisterRunCommand(CLI::App& app) {
                   "datasets/reference-engine");
   cmd->add_option("--out", o->out,
                   "Report directory; default: mvemcal-reports/<dataset name> in the current "
-                  "directory (never the repository's committed reports/)");
+                  "directory (never the repository's committed reports/)")
+      ->check(OutputDirectory());
   cmd->add_option("--form", o->forms,
                   "Use this candidate for a slot instead of the ranking's choice, e.g. "
                   "throttle=g.poly3*f.isentropic");

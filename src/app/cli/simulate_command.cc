@@ -38,7 +38,9 @@ void RegisterSimulateCommand(CLI::App& app) {
   cmd->add_option("--tolerance", o->tolerance,
                   "Relative (and scaled absolute) tolerance; overrides the scenario's (default "
                   "1e-4)");
-  cmd->add_option("--out", o->out, "Trace CSV: every state and signal over time")->required();
+  cmd->add_option("--out", o->out, "Trace CSV: every state and signal over time")
+      ->required()
+      ->check(OutputFile());
   cmd->callback([o]() {
     const ParameterSet set = LoadParameterSet(o->params);
     Mvem model = Mvem::FromParameterSet(set);

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/pipeline/pipeline.h"
 #include "data/scenario/replay.h"
 #include "data/scenario/scenario_file.h"
 #include "fitters/tables/lookup_model.h"
@@ -100,12 +101,16 @@ void RegisterValidateCommand(CLI::App& app) {
       ->check(CLI::IsMember({"speed", "throttle", "dyno"}));
   cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
   cmd->add_option("--scenario", o->scenario, "Scenario JSON; default: the seed's chapter 6");
-  cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")->required();
+  cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")
+      ->required()
+      ->check(OutputDirectory());
   cmd->callback([o]() {
     if (o->dataset.empty() && o->data.empty()) {
       throw InputError("validate: give --dataset DIR, --data RUN.csv, or both");
     }
-    // Everything is read and checked before anything is simulated or written.
+    // Everything is read and checked before anything is simulated or written, and the
+    // tables are written whole: into a staged sibling that replaces --out at the end.
+    StagedDirectory staged(o->out);
     const ParameterSet params = LoadParameterSet(o->params);
     const ReplayMode mode = ParseReplayMode(o->replay);
     std::vector<DynoLog> runs;
@@ -148,7 +153,9 @@ void RegisterValidateCommand(CLI::App& app) {
       }
       AddReplay(fitted, run, mode, name, options.simulation, &v);
     }
-    WriteValidation(v, o->out);
+    WriteValidation(v, staged.path().string());
+    std::vector<std::string> written;
+    staged.Commit(&written);
     std::cout << ValidationMarkdown(v);
   });
 }

@@ -950,11 +950,15 @@ StagedDirectory::StagedDirectory(const std::string& target) {
         target, kReportMarker));
   }
   target_ = t;
-  fs::create_directories(t.parent_path());
   path_ = t.parent_path() / fmt::format(".{}.partial-{}", t.filename().string(), ::getpid());
-  fs::remove_all(path_);
-  fs::create_directories(path_);
-  std::ofstream(path_ / kReportMarker) << "written by mvemcal run; replaced whole by the next\n";
+  try {
+    fs::create_directories(t.parent_path());
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  } catch (const fs::filesystem_error& e) {
+    throw InputError(fmt::format("--out: cannot create '{}': {}", target, e.code().message()));
+  }
+  std::ofstream(path_ / kReportMarker) << "written by mvemcal; replaced whole by the next run\n";
 }
 
 StagedDirectory::~StagedDirectory() {

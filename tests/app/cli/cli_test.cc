@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "common/test_util.h"
@@ -72,6 +73,64 @@ TEST(Cli, BadUsageExitsTwo) {
   EXPECT_NE(r.err.find("unknown slot 'bogus'"), std::string::npos) << r.err;
   EXPECT_EQ(RunMvemcal("frobnicate", "bad_sub").exit_code, 2);
   EXPECT_EQ(RunMvemcal("", "no_sub").exit_code, 2);
+}
+
+// The subcommands `mvemcal [fit] --help` lists, as the user sees them.
+std::vector<std::string> Subcommands(const std::string& help) {
+  std::vector<std::string> names;
+  const size_t at = help.find("Subcommands:");
+  std::istringstream lines(at == std::string::npos ? "" : help.substr(at));
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    std::istringstream words(line);
+    std::string name;
+    if (words >> name) names.push_back(name);
+  }
+  return names;
+}
+
+// Every subcommand, as --help lists them (so a new one is covered when it is added), given
+// an option it does not have, a value an option refuses, and an output path it cannot
+// write: exit 2 with one line naming the option, nothing on stdout, before any work.
+TEST(Cli, EverySubcommandRefusesBadOptionsWithExitTwo) {
+  std::vector<std::string> commands;
+  for (const std::string& name : Subcommands(RunMvemcal("--help", "help_top").out)) {
+    if (name == "fit") {
+      for (const std::string& f : Subcommands(RunMvemcal("fit --help", "help_fit").out)) {
+        commands.push_back("fit " + f);
+      }
+    } else {
+      commands.push_back(name);
+    }
+  }
+  ASSERT_GE(commands.size(), 20u);
+  const std::string file = ::testing::TempDir() + "/cli_bad_option_file";
+  std::ofstream(file) << "x\n";
+  for (const std::string& c : commands) {
+    SCOPED_TRACE(c);
+    const auto r = RunMvemcal(c + " --no-such-option 1", "bad_option");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find("--no-such-option"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+  // Values refused at parse time, and outputs that cannot be written, before any work.
+  for (const std::string& c :
+       {std::string("run --cv abc"), std::string("simulate --params x.json --tolerance x --out o.csv"),
+        std::string("compare throttle --engine e.json --data d.csv --out ") + file,
+        std::string("simulate --params x.json --out ") + ::testing::TempDir(),
+        std::string("fit custom --data d.csv --expr \"y=a*x\" --start a=1 --out ") + file +
+            "/fit.json",
+        std::string("run --out ") + file + "/report",
+        std::string("generate-dataset --out ") + file,
+        std::string("inspect d.csv --points-out ") + file + "/points.csv"}) {
+    SCOPED_TRACE(c);
+    const auto r = RunMvemcal(c, "bad_value");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
 }
 
 TEST(Cli, BadEngineFileExitsTwoWithPlaceAndWritesNothing) {

@@ -142,6 +142,7 @@ TEST(SimulateCli, ValidateReplaysARunOfOnesOwn) {
   EXPECT_LT(rms.at("engine speed"), 0.5);
 
   // Open loop on the measured throttle: the throttle is an input, not compared.
+  std::filesystem::remove_all(dir + "_throttle");
   const auto t = RunMvemcal("validate --params " + kParams + " --data " + kRoot +
                                 "/datasets/reference-engine/drive_cycle.csv --replay throttle "
                                 "--out " + dir + "_throttle",

@@ -12,6 +12,7 @@ endif()
 option(MVEMCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(MVEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MVEMCAL_BUILD_BENCH "Build the Google Benchmark target 'bench'" ON)
+option(MVEMCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 
 # Every dependency comes from Debian's packages (scripts/install-deps installs them).
 find_package(Ceres 2.0 REQUIRED)
@@ -47,6 +48,10 @@ if(MVEMCAL_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+if(MVEMCAL_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 if(MVEMCAL_BUILD_BENCH)

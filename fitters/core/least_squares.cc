@@ -178,6 +178,62 @@ void SetInformationCriteria(double kk, FitStatistics* s) {
   s->bic = loglik_term + kk * std::log(nn);
 }
 
+// A robust loss weighs large residuals down, so the plain s^2 (J'J)^-1, which counts every
+// residual in full, is too wide under outliers (2.5-3.6x, and 100 % coverage). The
+// M-estimator's sandwich instead (Huber 1967; with White's n / (n - k)): with Ceres'
+// rho(s), s = r^2, psi(r) = rho'(r^2) r and psi'(r) = rho'(r^2) + 2 r^2 rho''(r^2),
+//   A = sum psi'(r_i) J_i J_i',  B = sum psi(r_i)^2 J_i J_i',  Cov = n/(n-k) A^-1 B A^-1.
+// A redescending loss's psi' < 0 far out counts as 0. Returns false (and leaves the plain
+// covariance) where A is singular.
+bool RobustCovariance(const Eigen::MatrixXd& J, const Eigen::VectorXd& r,
+                      const std::vector<ParameterSpec>& specs, const std::vector<double>& values,
+                      const LeastSquaresOptions& options, FitResult* result) {
+  std::vector<size_t> free;
+  for (size_t j = 0; j < specs.size(); ++j) {
+    if (!specs[j].fixed) free.push_back(j);
+  }
+  const auto k = static_cast<Eigen::Index>(free.size());
+  const auto n = static_cast<Eigen::Index>(r.size());
+  if (k == 0 || n <= k) return false;
+  const std::unique_ptr<ceres::LossFunction> loss(MakeLoss(options));
+  // Columns scaled by |p| (as for the plain covariance) for the conditioning of A.
+  Eigen::VectorXd scale(k);
+  for (Eigen::Index c = 0; c < k; ++c) {
+    const double magnitude = std::abs(values[free[static_cast<size_t>(c)]]);
+    scale(c) = magnitude > 0 ? magnitude : 1.0;
+  }
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(k, k), B = Eigen::MatrixXd::Zero(k, k);
+  Eigen::VectorXd g(k);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double rho[3];
+    loss->Evaluate(r(i) * r(i), rho);
+    const double psi = rho[1] * r(i);
+    const double dpsi = std::max(0.0, rho[1] + 2.0 * r(i) * r(i) * rho[2]);
+    for (Eigen::Index c = 0; c < k; ++c) g(c) = J(i, static_cast<Eigen::Index>(free[static_cast<size_t>(c)])) * scale(c);
+    A.noalias() += dpsi * g * g.transpose();
+    B.noalias() += psi * psi * g * g.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A);
+  if (lu.rank() < k) return false;
+  const Eigen::MatrixXd a_inv = lu.inverse();
+  const Eigen::MatrixXd scaled =
+      static_cast<double>(n) / static_cast<double>(n - k) * a_inv * B * a_inv;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(specs.size()),
+                                              static_cast<Eigen::Index>(specs.size()));
+  for (Eigen::Index a = 0; a < k; ++a) {
+    for (Eigen::Index b = 0; b < k; ++b) {
+      cov(static_cast<Eigen::Index>(free[static_cast<size_t>(a)]),
+          static_cast<Eigen::Index>(free[static_cast<size_t>(b)])) = scale(a) * scaled(a, b) * scale(b);
+    }
+  }
+  FillParameterTable(specs, values, cov, true, static_cast<double>(n - k), result);
+  result->notes.push_back(fmt::format(
+      "standard errors and intervals from the robust (sandwich) covariance of the {} loss "
+      "(scale {:g}), not s^2 (J'J)^-1",
+      options.loss, options.loss_scale));
+  return true;
+}
+
 }  // namespace
 
 bool LeastSquaresOptions::IsValid(std::string* error) const {
@@ -235,6 +291,9 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
     weights[i] = model.weight(i);
   }
   StatisticsFromJacobian(-J, r, observed, weights, specs, values, options, result);
+  if (options.loss != "none" && !result->rank_deficient) {
+    RobustCovariance(J, r, specs, values, options, result);
+  }
   {
     std::vector<long double> fx(std::min<size_t>(n, block));
     long double rss = 0.0L;
@@ -299,9 +358,14 @@ void FillParameterTable(const std::vector<ParameterSpec>& specs, const std::vect
               : 0.0;
     }
     if (e.at_bound) {
-      result->warnings.push_back(fmt::format(
+      std::string warning = fmt::format(
           "parameter {} = {:.6g} is at its bound [{:g}, {:g}]: its interval assumes it is free",
-          e.name, e.value, e.lower, e.upper));
+          e.name, e.value, e.lower, e.upper);
+      // Once, also when a fitter fills the table again (a reparametrisation, a robust loss).
+      if (std::find(result->warnings.begin(), result->warnings.end(), warning) ==
+          result->warnings.end()) {
+        result->warnings.push_back(std::move(warning));
+      }
     }
     result->params.push_back(e);
   }

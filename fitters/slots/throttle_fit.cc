@@ -661,15 +661,7 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
   for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
   for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
   const double dof = static_cast<double>(n) - static_cast<double>(k_all);
-  const std::vector<std::string> keep = result->warnings;
-  result->warnings.clear();
-  FillParameterTable(out_specs, values, cov, full_rank, dof, result);
-  // The table repeats the fit's own warnings (a parameter at its bound): said once.
-  std::vector<std::string> table_warnings = std::move(result->warnings);
-  result->warnings = keep;
-  for (std::string& w : table_warnings) {
-    if (std::find(keep.begin(), keep.end(), w) == keep.end()) result->warnings.push_back(std::move(w));
-  }
+  FillParameterTable(out_specs, values, cov, full_rank, dof, result);  // keeps the warnings
   for (size_t p = 1; p <= k_all; ++p) {
     ParameterEstimate& e = result->params[p];
     if (std::isfinite(e.std_error) && e.std_error <= 1e-9 * std::max(1.0, std::abs(e.value))) {

@@ -1,7 +1,13 @@
 #include "report/gnuplot.h"
 
 #include <fmt/format.h>
+#include <fcntl.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
 
 #include <algorithm>
 #include <cmath>
@@ -32,15 +38,31 @@ std::string Quoted(const std::string& s) {
   return out + "'";
 }
 
-std::string ShellQuoted(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
+// Runs `gnuplot figures.gp` in dir, its output discarded, without a shell (no path is ever
+// parsed as a command), and returns its exit status (-1 if it could not be started). The
+// child is killed with its parent (PR_SET_PDEATHSIG): a killed run leaves no gnuplot
+// behind. Between fork and exec only async-signal-safe calls.
+int RunGnuplot(const std::string& dir) {
+  const pid_t parent = ::getpid();
+  const pid_t child = ::fork();
+  if (child < 0) return -1;
+  if (child == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(126);  // the parent died before the prctl
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (null >= 0) {
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+    }
+    if (::chdir(dir.c_str()) != 0) ::_exit(126);
+    ::execlp("gnuplot", "gnuplot", "figures.gp", static_cast<char*>(nullptr));
+    ::_exit(127);
   }
-  return out + "'";
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace
@@ -219,10 +241,7 @@ bool GnuplotBatch::Run(std::string* error, std::vector<std::string>* written) {
       gp << "set output " << Quoted(name(k, ".png")) << "\n" << f.body << "unset output\n";
     }
   }
-  const int status = std::system(
-      fmt::format("cd {} && gnuplot figures.gp > /dev/null 2>&1", ShellQuoted(tmp.string()))
-          .c_str());
-  bool ok = status == 0;
+  bool ok = RunGnuplot(tmp.string()) == 0;
   for (size_t k = 0; k < figures_.size(); ++k) {
     ok = ok && fs::exists(tmp / name(k, ".svg")) && (!png_ || fs::exists(tmp / name(k, ".png")));
   }

@@ -239,5 +239,54 @@ TEST(LeastSquares, HuberResistsGrossOutliers) {
                std::exception);
 }
 
+// The robust loss's intervals from its sandwich covariance: over 400 campaigns of
+// y = 5 exp(-0.3 x) + N(0, 0.05) at 100 points with 2 % gross outliers (+1, twenty sigma;
+// std::mt19937 seed 20261220), Huber at 1.345 sigma, each 95 % interval covers the truth in
+// 90-99 % of them (measured: 92.7 % and 94.3 %), and the mean standard error is within 25 %
+// of the estimates' spread (0.97 and 1.02). The plain s^2 (J'J)^-1, which counts the
+// outliers in full, covers 100 % at 2.8-2.9x the spread.
+TEST(LeastSquares, RobustLossIntervalsCoverUnderOutliers) {
+  std::mt19937 rng(20261220);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::uniform_int_distribution<int> where(0, 99);
+  const double truth[2] = {5.0, 0.3};
+  LeastSquaresOptions robust;
+  robust.loss = "huber";
+  robust.loss_scale = 1.345 * 0.05;
+  constexpr int kCampaigns = 400;
+  int covered[2] = {0, 0};
+  double sum[2] = {0, 0}, sum2[2] = {0, 0}, se[2] = {0, 0};
+  bool sandwich_noted = false;
+  for (int c = 0; c < kCampaigns; ++c) {
+    std::vector<double> x, y;
+    for (int i = 0; i < 100; ++i) {
+      x.push_back(0.1 * i);
+      y.push_back(truth[0] * std::exp(-truth[1] * x.back()) + noise(rng));
+    }
+    for (int o = 0; o < 2; ++o) y[static_cast<size_t>(where(rng))] += 1.0;
+    const FitResult f =
+        FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), Specs({4, 0.2}), robust);
+    ASSERT_TRUE(f.converged);
+    for (int j = 0; j < 2; ++j) {
+      const ParameterEstimate& e = f.params[static_cast<size_t>(j)];
+      covered[j] += e.ci_low <= truth[j] && truth[j] <= e.ci_high;
+      sum[j] += e.value;
+      sum2[j] += e.value * e.value;
+      se[j] += e.std_error;
+    }
+    for (const std::string& n : f.notes) sandwich_noted |= n.find("sandwich") != std::string::npos;
+  }
+  EXPECT_TRUE(sandwich_noted);
+  for (int j = 0; j < 2; ++j) {
+    SCOPED_TRACE(j);
+    const double coverage = static_cast<double>(covered[j]) / kCampaigns;
+    EXPECT_GE(coverage, 0.90);
+    EXPECT_LE(coverage, 0.99);
+    const double mean = sum[j] / kCampaigns;
+    const double spread = std::sqrt((sum2[j] / kCampaigns - mean * mean) * kCampaigns / (kCampaigns - 1));
+    EXPECT_NEAR(se[j] / kCampaigns / spread, 1.0, 0.25);
+  }
+}
+
 }  // namespace
 }  // namespace mvemcal

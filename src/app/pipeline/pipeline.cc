@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
 
 #include <algorithm>
 #include <cctype>
@@ -919,6 +924,24 @@ bool IsReport(const fs::path& dir) {
          fs::exists(dir / "summary.md", ec);
 }
 
+// What runs killed before their commit left beside target: their staging directories
+// (.NAME.partial-PID, and .old), whose process is gone. A live run's are left alone.
+void RemoveAbandonedStaging(const fs::path& target) {
+  const std::string prefix = "." + target.filename().string() + ".partial-";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const size_t digits = rest.find_first_not_of("0123456789");
+    const std::string pid = rest.substr(0, digits);
+    if (pid.empty() || (digits != std::string::npos && rest.substr(digits) != ".old")) continue;
+    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
+      fs::remove_all(e.path(), ec);
+    }
+  }
+}
+
 }  // namespace
 
 StagedDirectory::StagedDirectory(const std::string& target) {
@@ -953,6 +976,7 @@ StagedDirectory::StagedDirectory(const std::string& target) {
   path_ = t.parent_path() / fmt::format(".{}.partial-{}", t.filename().string(), ::getpid());
   try {
     fs::create_directories(t.parent_path());
+    RemoveAbandonedStaging(t);
     fs::remove_all(path_);
     fs::create_directories(path_);
   } catch (const fs::filesystem_error& e) {
@@ -967,19 +991,28 @@ StagedDirectory::~StagedDirectory() {
 }
 
 void StagedDirectory::Commit(std::vector<std::string>* written) {
-  const fs::path old = path_.string() + ".old";
   std::error_code ec;
-  fs::remove_all(old, ec);
-  const bool had = fs::exists(target_);
-  if (had) fs::rename(target_, old);
-  try {
+  if (fs::exists(target_)) {
+    // One atomic exchange of the new report and the old (renameat2, Linux 3.15): at no
+    // instant is there no report, or half of one. The old one, now at the staged path, goes.
+    if (::renameat2(AT_FDCWD, path_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
+      fs::remove_all(path_, ec);
+    } else {  // a file system without the exchange: two renames, the old kept until the end
+      const fs::path old = path_.string() + ".old";
+      fs::remove_all(old, ec);
+      fs::rename(target_, old);
+      try {
+        fs::rename(path_, target_);
+      } catch (...) {
+        fs::rename(old, target_, ec);  // the previous report back in place
+        throw;
+      }
+      fs::remove_all(old, ec);
+    }
+  } else {
     fs::rename(path_, target_);
-  } catch (...) {
-    if (had) fs::rename(old, target_, ec);  // the previous report back in place
-    throw;
   }
   committed_ = true;
-  fs::remove_all(old, ec);
   const std::string from = path_.string();
   for (std::string& w : *written) {
     if (w.rfind(from, 0) == 0) w = shown_ + w.substr(from.size());

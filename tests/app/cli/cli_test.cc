@@ -2,17 +2,25 @@
 // its equation number, and bad usage or bad input exits 2 with one line naming the place,
 // leaving no output file.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "common/test_util.h"
 #include "model/forms/registry.h"
@@ -228,6 +236,92 @@ TEST(Cli, RunRefusesBadFoldCountsUpFrontAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_FALSE(std::filesystem::exists(out));
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Every file of a report directory: relative path -> size.
+std::map<std::string, uintmax_t> FilesOf(const fs::path& dir) {
+  std::map<std::string, uintmax_t> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = e.file_size();
+  }
+  return files;
+}
+
+// gnuplot processes rendering under `under` (cwd inside it), from /proc.
+int GnuplotsUnder(const fs::path& under) {
+  int count = 0;
+  std::error_code ec;
+  for (const auto& p : fs::directory_iterator("/proc", ec)) {
+    const std::string cmd = testing::ReadFile((p.path() / "cmdline").string());
+    if (cmd.rfind(std::string("gnuplot\0figures.gp", 18), 0) != 0) continue;
+    const fs::path cwd = fs::read_symlink(p.path() / "cwd", ec);
+    if (!ec && cwd.string().rfind(under.string(), 0) == 0) ++count;
+  }
+  return count;
+}
+
+// A run killed at a random point (SIGINT or SIGKILL, 10 trials over the length of a run,
+// std::mt19937 seed 20261220) over a complete report leaves a complete report: the same
+// files, none empty, the page whole; no gnuplot of it still running; and the next run
+// clears what killed runs left staged.
+TEST(Cli, AKilledRunLeavesACompleteReport) {
+  const fs::path base = fs::path(::testing::TempDir()) / "cli_kill";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path dir = base / "report";
+  const std::string run = "run --quiet --out " + dir.string();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto first = RunMvemcal(run, "kill_first");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 3) << first.err;
+  const std::map<std::string, uintmax_t> reference = FilesOf(dir);
+  ASSERT_GT(reference.size(), 20u);
+  std::mt19937 rng(20261220);
+  std::uniform_real_distribution<double> when(0.05, 1.1 * seconds);
+  for (int trial = 0; trial < 10; ++trial) {
+    const int sig = trial % 2 == 0 ? SIGKILL : SIGINT;
+    const double delay = when(rng);
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << ", signal " << sig << " after "
+                                      << delay << " s");
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int null = ::open("/dev/null", O_WRONLY);
+      ::dup2(null, STDOUT_FILENO);
+      ::dup2(null, STDERR_FILENO);
+      ::execl(MVEMCAL_BINARY, MVEMCAL_BINARY, "run", "--quiet", "--out", dir.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // for gnuplot to go
+    const std::map<std::string, uintmax_t> now = FilesOf(dir);
+    ASSERT_EQ(now.size(), reference.size());
+    for (const auto& [name, size] : reference) {
+      ASSERT_EQ(now.count(name), 1u) << name;
+      EXPECT_GT(now.at(name), 0u) << name;
+    }
+    const std::string page = testing::ReadFile((dir / "index.html").string());
+    EXPECT_NE(page.find("</html>"), std::string::npos);
+    EXPECT_EQ(GnuplotsUnder(base), 0);
+  }
+  const auto last = RunMvemcal(run, "kill_last");
+  ASSERT_TRUE(last.exit_code == 0 || last.exit_code == 3) << last.err;
+  for (const auto& e : fs::directory_iterator(base)) {
+    EXPECT_EQ(e.path().filename(), "report") << "left behind: " << e.path();
   }
 }
 

@@ -72,7 +72,8 @@ mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.c
 set(MVEMCAL_TEST_LIBS mvemcal_app)
 mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc app/pipeline/truth_test.cc
   app/pipeline/partial_campaign_test.cc app/pipeline/boosted_engine_test.cc
-  app/pipeline/trust_statement_test.cc app/pipeline/report_page_test.cc)
+  app/pipeline/trust_statement_test.cc app/pipeline/report_page_test.cc
+  app/pipeline/staged_directory_test.cc)
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
   app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc)
 add_dependencies(cli_test mvemcal)

@@ -93,14 +93,19 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
 
 namespace {
 
-std::vector<std::string> SplitCsvLine(const std::string& l) {
-  std::vector<std::string> f;
+// The next record of an RFC 4180 text from *pos (a quoted field may hold commas, doubled
+// quotes and line breaks, as a scenario's name can), and *pos past it. False at the end.
+bool NextCsvRecord(const std::string& text, size_t* pos, std::vector<std::string>* fields) {
+  fields->clear();
+  if (*pos >= text.size()) return false;
   std::string cur;
   bool quoted = false;
-  for (size_t i = 0; i < l.size(); ++i) {
-    const char c = l[i];
+  size_t i = *pos;
+  for (; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') continue;  // CRLF is LF
     if (quoted) {
-      if (c == '"' && i + 1 < l.size() && l[i + 1] == '"') {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
         cur += '"';
         ++i;
       } else if (c == '"') {
@@ -111,34 +116,35 @@ std::vector<std::string> SplitCsvLine(const std::string& l) {
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
-      f.push_back(cur);
+      fields->push_back(std::move(cur));
       cur.clear();
+    } else if (c == '\n') {
+      break;
     } else {
       cur += c;
     }
   }
-  f.push_back(cur);
-  return f;
+  fields->push_back(std::move(cur));
+  *pos = i + 1;
+  return true;
 }
 
 }  // namespace
 
 std::string CsvToHtmlTable(const std::string& csv, size_t max_rows) {
-  std::istringstream in(csv);
-  std::string line;
-  std::vector<std::string> header;
+  size_t pos = 0;
+  std::vector<std::string> header, fields;
   std::vector<std::vector<std::string>> rows;
-  if (std::getline(in, line)) header = SplitCsvLine(line);
-  while (std::getline(in, line) && rows.size() < max_rows) rows.push_back(SplitCsvLine(line));
+  NextCsvRecord(csv, &pos, &header);
+  while (rows.size() < max_rows && NextCsvRecord(csv, &pos, &fields)) rows.push_back(fields);
   return HtmlTable(header, rows, false);
 }
 
 std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std::string>& columns,
                                   size_t max_rows, int significant) {
-  std::istringstream in(csv);
-  std::string line;
-  if (!std::getline(in, line)) return "";
-  const std::vector<std::string> header = SplitCsvLine(line);
+  size_t pos = 0;
+  std::vector<std::string> header, fields;
+  if (!NextCsvRecord(csv, &pos, &header)) return "";
   std::vector<size_t> index;
   std::vector<std::string> shown;
   for (const std::string& c : columns) {
@@ -152,8 +158,7 @@ std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std:
   std::string out = "<table><thead><tr>";
   for (const std::string& h : shown) out += "<th>" + HtmlEscape(h) + "</th>";
   out += "</tr></thead><tbody>\n";
-  for (size_t r = 0; r < max_rows && std::getline(in, line); ++r) {
-    const std::vector<std::string> fields = SplitCsvLine(line);
+  for (size_t r = 0; r < max_rows && NextCsvRecord(csv, &pos, &fields); ++r) {
     out += "<tr>";
     for (size_t i : index) {
       const std::string cell = i < fields.size() ? fields[i] : "";

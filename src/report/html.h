@@ -16,7 +16,8 @@ std::string InlineSvg(const std::string& path, const std::string& caption);
 // The page around a body: title, a little CSS, no external resources, and a table of contents
 // of the body's <h2> sections (each given an id, linked from the contents at the top).
 std::string HtmlPage(const std::string& title, const std::string& body);
-// A CSV text (one header row, commas, simple quoting) as an HTML table.
+// A CSV text (one header row; RFC 4180 fields, quoted ones holding commas, quotes or line
+// breaks) as an HTML table.
 std::string CsvToHtmlTable(const std::string& csv, size_t max_rows = 1000);
 // Only the named columns of a CSV text (in that order; names it lacks are skipped), numbers
 // to `significant` digits and right-aligned: the key columns of a wide table whose whole is

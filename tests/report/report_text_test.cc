@@ -3,6 +3,7 @@
 // and its inline Markdown. Expected strings written by hand.
 
 #include "report/report_text.h"
+#include "report/html.h"
 
 #include <gtest/gtest.h>
 
@@ -60,6 +61,28 @@ TEST(MarkdownInline, BoldAndCodeAsHtmlEverythingElseEscaped) {
   // A user expression's power inside a code span inside bold (the verdict's id).
   EXPECT_EQ(MarkdownInline("**`expr{g = a*phi**2}`** ranks first"),
             "<strong><code>expr{g = a*phi**2}</code></strong> ranks first");
+}
+
+}  // namespace
+}  // namespace mvemcal
+
+namespace mvemcal {
+namespace {
+
+// A CSV's quoted fields may hold commas, doubled quotes and line breaks (a scenario named
+// "a,\nb" in table 6.1): each record stays one row of the HTML table, escaped, and the
+// columns after it stay in place. The expected HTML is written by hand.
+TEST(Html, CsvRecordsWithLineBreaksStayOneRow) {
+  const std::string csv =
+      "scenario,quantity,error_pct\r\n\"step,\r\n<b>\"\"x\"\"</b>\",Pm,1.5\r\nplain,n,2\n";
+  const std::string table = CsvToHtmlTable(csv);
+  EXPECT_NE(table.find("<td>step,\n&lt;b&gt;&quot;x&quot;&lt;/b&gt;</td><td>Pm</td><td>1.5</td>"),
+            std::string::npos)
+      << table;
+  EXPECT_NE(table.find("<td>plain</td><td>n</td><td>2</td>"), std::string::npos) << table;
+  EXPECT_EQ(table.find("\r"), std::string::npos);
+  const std::string key = CsvColumnsToHtmlTable(csv, {"error_pct", "scenario"});
+  EXPECT_NE(key.find("1.5</td><td>step,\n&lt;b&gt;"), std::string::npos) << key;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <boost/math/distributions/normal.hpp>
 #include <chrono>
 #include <cmath>
@@ -925,19 +926,27 @@ bool IsReport(const fs::path& dir) {
 }
 
 // What runs killed before their commit left beside target: their staging directories
-// (.NAME.partial-PID, and .old), whose process is gone. A live run's are left alone.
+// (.NAME.partial-PID, and .old), whose process is gone. A live run's are left alone. A .old
+// with no report in place is the previous report of a run killed between the two renames of
+// the fallback commit: it is put back, not removed.
 void RemoveAbandonedStaging(const fs::path& target) {
   const std::string prefix = "." + target.filename().string() + ".partial-";
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
-    const std::string name = e.path().filename().string();
+  std::vector<fs::path> found;
+  for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) found.push_back(e.path());
+  for (const fs::path& p : found) {
+    const std::string name = p.filename().string();
     if (name.rfind(prefix, 0) != 0) continue;
     const std::string rest = name.substr(prefix.size());
-    const size_t digits = rest.find_first_not_of("0123456789");
-    const std::string pid = rest.substr(0, digits);
-    if (pid.empty() || (digits != std::string::npos && rest.substr(digits) != ".old")) continue;
-    if (::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
-      fs::remove_all(e.path(), ec);
+    long pid = 0;
+    const auto [end, err] = std::from_chars(rest.data(), rest.data() + rest.size(), pid);
+    const std::string suffix(end, rest.data() + rest.size());
+    if (err != std::errc() || pid <= 0 || (!suffix.empty() && suffix != ".old")) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive
+    if (suffix == ".old" && !fs::exists(target, ec)) {
+      fs::rename(p, target, ec);
+    } else {
+      fs::remove_all(p, ec);
     }
   }
 }

@@ -174,8 +174,9 @@ std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log, const SteadyStat
         "column's unit",
         log.path, options.smoothing, span, n, step));
   }
-  const size_t half = std::min<size_t>(
-      n, static_cast<size_t>(std::floor(options.smoothing / step / 2.0 + 0.5)));
+  // (Capped in double: a width over a median interval of 1e-300 s is not a size_t.)
+  const auto half = static_cast<size_t>(
+      std::min(static_cast<double>(n), std::floor(options.smoothing / step / 2.0 + 0.5)));
 
   struct Signal {
     const char* quantity;

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,15 +29,34 @@ inline void SyncDirectory(const std::string& dir) {
   ::close(fd);
 }
 
+// The mode a new file gets from open(..., 0666): the process's umask applied, read from
+// /proc/self/status (umask(2) cannot read it without changing it, which is not thread-safe);
+// 022 where that is unavailable.
+inline mode_t NewFileMode() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Umask:", 0) == 0) {
+      return static_cast<mode_t>(0666 & ~std::stoul(line.substr(6), nullptr, 8));
+    }
+  }
+  return 0644;
+}
+
 inline void WriteFileAtomically(const std::string& path, const std::string& text) {
   const std::filesystem::path target(path);
-  if (std::filesystem::is_directory(target)) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(target, ec)) {
     throw InputError(path, 0, 0, "is a directory: cannot write the output file over it");
   }
+  // A replaced file keeps its mode; a new one gets the umask's.
+  struct stat existing {};
+  const mode_t mode = ::stat(path.c_str(), &existing) == 0 ? (existing.st_mode & 07777)
+                                                           : NewFileMode();
   std::string pattern = path + ".tmp.XXXXXX";
   std::vector<char> name(pattern.begin(), pattern.end());
   name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
+  const int fd = ::mkostemp(name.data(), O_CLOEXEC);  // not inherited by gnuplot
   if (fd < 0) {
     throw InputError(path, 0, 0,
                      std::string("cannot write the output file: ") + std::strerror(errno));
@@ -48,7 +68,7 @@ inline void WriteFileAtomically(const std::string& path, const std::string& text
     std::remove(temporary.c_str());
     throw InputError(path, 0, 0, std::string(what) + ": " + reason);
   };
-  ::fchmod(fd, 0644);  // mkstemp's 0600 would hide the output from the user's group
+  ::fchmod(fd, mode);  // mkstemp's 0600 would hide the output from the user's group
   for (size_t done = 0; done < text.size();) {
     const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
     if (n < 0) {

@@ -32,6 +32,7 @@ class Scanner {
   Scanner(const std::string& text, const std::string& target) : s_(text), target_(target) {}
 
   size_t Find() {
+    if (s_.compare(0, 3, "\xEF\xBB\xBF") == 0) i_ = 3;  // a UTF-8 byte order mark
     Value("");
     return found_;
   }
@@ -187,7 +188,7 @@ std::pair<int, int> JsonLocation(const std::string& text, const std::string& poi
   const size_t at = Scanner(text, pointer).Find();
   if (at == std::string::npos) return {0, 0};
   int line = 1, column = 1;
-  for (size_t i = 0; i < at; ++i) {
+  for (size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0; i < at; ++i) {
     if (text[i] == '\n') {
       ++line;
       column = 1;

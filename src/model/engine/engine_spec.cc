@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -275,6 +276,30 @@ size_t ByteOf(const std::string& text, const std::string& key, int occurrence, i
   return 0;
 }
 
+// The byte where the first number outside strings begins whose value overflows a double
+// (nlohmann reports 1e400 without a position), npos when there is none.
+size_t ByteOfOverflowingNumber(const std::string& text) {
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '-' || (c >= '0' && c <= '9')) {
+      size_t end = i;
+      while (end < text.size() && std::strchr("+-.eE0123456789", text[end]) != nullptr) ++end;
+      if (!std::isfinite(std::strtod(text.substr(i, end - i).c_str(), nullptr))) return i;
+      i = end - 1;
+    }
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 json ParseJsonText(const std::string& text, const std::string& source) {
@@ -318,7 +343,10 @@ json ParseJsonText(const std::string& text, const std::string& source) {
     std::string what = e.what();
     const size_t bracket = what.find("] ");
     if (bracket != std::string::npos) what = what.substr(bracket + 2);
-    throw InputError(source, 0, 0, "invalid JSON: " + what);
+    const size_t byte = ByteOfOverflowingNumber(text);
+    const auto [line, column] =
+        byte == std::string::npos ? std::pair<int, int>{0, 0} : LineColumnOfByte(text, byte);
+    throw InputError(source, line, column, "invalid JSON: " + what);
   }
 }
 

@@ -296,6 +296,7 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
+      ::signal(SIGINT, SIG_DFL);  // a background ctest may have it ignored
       const int null = ::open("/dev/null", O_WRONLY);
       ::dup2(null, STDOUT_FILENO);
       ::dup2(null, STDERR_FILENO);
@@ -307,6 +308,10 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
     ::kill(pid, sig);
     int status = 0;
     ::waitpid(pid, &status, 0);
+    // Killed by the signal, unless the run had finished (possible only near its end).
+    if (delay < 0.5 * seconds) {
+      EXPECT_TRUE(WIFSIGNALED(status)) << status;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // for gnuplot to go
     const std::map<std::string, uintmax_t> now = FilesOf(dir);
     ASSERT_EQ(now.size(), reference.size());

@@ -51,7 +51,14 @@ TEST(AtomicFile, ConcurrentWritersLeaveOneWholeText) {
   EXPECT_FALSE(TemporaryLeftBeside(path));
   struct stat st {};
   ASSERT_EQ(::stat(path.c_str(), &st), 0);
-  EXPECT_EQ(st.st_mode & 0777, 0644u);
+  const mode_t mask = ::umask(0);  // the threads are done
+  ::umask(mask);
+  EXPECT_EQ(st.st_mode & 0777, 0666u & ~mask);
+  // A replaced file keeps its mode.
+  ASSERT_EQ(::chmod(path.c_str(), 0600), 0);
+  WriteFileAtomically(path, "again");
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
 }
 
 TEST(AtomicFile, FailuresLeaveTheOldFileAndNoTemporary) {

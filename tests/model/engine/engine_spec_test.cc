@@ -142,8 +142,12 @@ TEST(EngineSpec, StrictJsonDuplicateKeysDeepNestingAndHugeNumbers) {
     EXPECT_EQ(e.line(), 1);
   }
   EXPECT_NO_THROW(ParseJsonText("{\"a\": {\"x\": 1}, \"b\": {\"x\": 2}}", "two.json"));
+  // Out of range: at the number's line (5) and column (24), which the JSON library leaves out;
+  // a 1e400 inside a string is not a number.
   ExpectError(Edit("\"compression_ratio\": 9.8", "\"compression_ratio\": 1e400"),
-              "invalid JSON");
+              "engine.json:5:24: invalid JSON", 5);
+  ExpectError(Edit("\"stroke\": \"100 mm\"", "\"stroke\": \"1e400 mm\", \"extra\": -2e999"),
+              "engine.json:4:34: invalid JSON", 4);
 }
 
 TEST(EngineSpec, UnitErrorsNameTheKey) {

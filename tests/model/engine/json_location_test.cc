@@ -30,6 +30,8 @@ TEST(JsonLocation, FindsMembersAndElementsByPointer) {
   EXPECT_EQ(JsonLocation(text, "/a~1b~0c/caf\xc3\xa9/3"), P(5, 67));
   EXPECT_EQ(JsonLocation(text, "/logs/2"), P(0, 0));
   EXPECT_EQ(JsonLocation(text, "/nothing"), P(0, 0));
+  // A UTF-8 byte order mark (a file saved by Notepad) is skipped, as the parser skips it.
+  EXPECT_EQ(JsonLocation("\xEF\xBB\xBF{\"a\": [1, 2]}", "/a/1"), P(1, 11));
 }
 
 }  // namespace

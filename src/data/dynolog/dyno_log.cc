@@ -561,10 +561,9 @@ bool Impossible(const Source& s, double si) {
          (si < s.lower || (s.strict_lower && si <= s.lower) || si > s.upper);
 }
 
-// The error of a value beyond what a test cell logs, naming the units that would make it
-// plausible ("did you mean kPa?").
-[[noreturn]] void Implausible(const Source& s, const Field& f, double si, const std::string& path,
-                              int line_no, int col) {
+// What to say of a value beyond what a test cell logs (`text` as given), naming the units
+// that would make it plausible ("did you mean kPa?").
+std::string ImplausibleMessage(const Source& s, std::string_view text, double si) {
   const double given = s.unit->FromSi(si);
   const char* best = nullptr;
   double best_distance = INFINITY;
@@ -576,13 +575,15 @@ bool Impossible(const Source& s, double si) {
     const double distance = std::abs(std::log(other / s.typical));
     if (distance < best_distance) best = symbol, best_distance = distance;
   }
-  throw InputError(
-      path, line_no, col,
-      fmt::format("{} = {} {} is implausible for an engine (expected {}){}", s.quantity, f.text,
-                  s.unit->symbol, s.plausible,
-                  best == nullptr ? std::string(": check the column's unit")
-                                  : fmt::format(": did you mean {}?", best)) +
-          " (a glitch of one sensor: --drop-invalid drops such rows)");
+  return fmt::format("{} = {} {} is implausible for an engine (expected {}){}", s.quantity, text,
+                     s.unit->symbol, s.plausible,
+                     best == nullptr ? std::string(": check the column's unit")
+                                     : fmt::format(": did you mean {}?", best)) +
+         " (a glitch of one sensor: --drop-invalid drops such rows)";
+}
+
+bool Implausible(const Source& s, double si) {
+  return !(si >= s.plausible_lower && si <= s.plausible_upper);
 }
 
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
@@ -619,9 +620,9 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
                        fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
                                    f.text, s.unit->symbol, s.expected));
     }
-    if (!(si >= s.plausible_lower && si <= s.plausible_upper)) {
+    if (Implausible(s, si)) {
       if (options.drop_invalid) return false;  // a sensor glitch, dropped on request
-      Implausible(s, f, si, path, line_no, col);
+      throw InputError(path, line_no, col, ImplausibleMessage(s, f.text, si));
     }
     (*row)[k] = si;
   }
@@ -849,6 +850,15 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
                          fmt::format("variable '{}', row {}: {} = {:g} {} is physically "
                                      "impossible: expected {}",
                                      c.name, i + 1, s.quantity, v, s.unit->symbol, s.expected));
+      }
+      if (Implausible(s, row[k])) {  // as the CSV reader checks it
+        if (options.drop_invalid) {
+          valid = false;
+          break;
+        }
+        throw InputError(path, 0, 0,
+                         fmt::format("variable '{}', row {}: {}", c.name, i + 1,
+                                     ImplausibleMessage(s, fmt::format("{:g}", v), row[k])));
       }
     }
     if (!valid) {

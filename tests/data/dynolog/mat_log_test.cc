@@ -207,6 +207,17 @@ TEST(MatLog, BadFilesAndVariablesNameTheFileAndTheVariable) {
   ExpectError(path, o, "variable 'EngSpd', row 2: nan is not a finite number");
   WriteMat(path, with({{"EngSpd", {1000, -5, 3000}}}), fields);
   ExpectError(path, o, "variable 'EngSpd', row 2: engine_speed = -5 rpm is physically impossible");
+  // Beyond what a test cell logs, as in a CSV: Pa logged under kPa, the slip named; dropped
+  // as a sensor glitch with --drop-invalid.
+  WriteMat(path, with({{"EngSpd", ok}}), {{"Thr", {10, 20, 30}}, {"MAP", {40, 60000, 80}}});
+  ExpectError(path, o,
+              "variable 'Data.MAP', row 2: manifold_pressure = 60000 kPa is implausible for an "
+              "engine (expected 1 kPa to 1 MPa): did you mean Pa?");
+  ReadOptions dropping = o;
+  dropping.drop_invalid = true;
+  const DynoLog kept = ReadDynoLog(path, dropping);
+  EXPECT_EQ(kept.rows(), 2u);
+  EXPECT_EQ(kept.dropped_rows, 1u);
   // A canonical name without a column map entry has no unit.
   WriteMat(path, with({{"engine_speed", ok}}), fields);
   ReadOptions unmapped = o;

@@ -106,6 +106,10 @@ PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Cons
   ThrottleFitOptions reference = fit;
   reference.max_pressure_ratio = 1.0;  // the training points are cut already
   reference.point_diagnostics = false;
+  // The cut is chosen on one-pass fits weighted by the measured flow: the fit's own weights
+  // (the final fit's) flatten the held-out errors over the cuts, so the noisiest points
+  // near Pm = P0 would no longer be seen to hurt.
+  reference.model_weights = false;
   // Every cut's squared relative errors at the scored points, in one order (fold by fold).
   std::vector<std::vector<double>> squared;
   for (double cut : cuts) {

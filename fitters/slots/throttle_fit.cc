@@ -224,8 +224,13 @@ void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0,
 class UsedPoints {
  public:
   // The options' cut is resolved (FitThrottle).
-  UsedPoints(const ThrottlePoints& all, const ThrottleFitOptions& options)
-      : all_(all), options_(options), cut_(options.max_pressure_ratio.value()) {
+  // weight_flow: the flows relative errors are of (the model's), or null for the measured.
+  UsedPoints(const ThrottlePoints& all, const ThrottleFitOptions& options,
+             const std::vector<double>* weight_flow = nullptr)
+      : all_(all),
+        options_(options),
+        cut_(options.max_pressure_ratio.value()),
+        weight_flow_(weight_flow != nullptr ? *weight_flow : all.flow) {
     for (double pr : all.pressure_ratio) dropped_ += pr > cut_ ? 1 : 0;
   }
   const ThrottlePoints& all() const { return all_; }
@@ -235,13 +240,13 @@ class UsedPoints {
   double cut() const { return cut_; }
   double weight(size_t i) const {
     if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : all_.weight[i];
-    const double m = std::max(std::abs(all_.flow[i]), 1e-6);
+    const double m = std::max(std::abs(weight_flow_[i]), 1e-6);
     return 1.0 / (m * m);
   }
   // sqrt(weight(i)) without the square root where it is known (relative errors, none).
   double root_weight(size_t i) const {
     if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : std::sqrt(all_.weight[i]);
-    return 1.0 / std::max(std::abs(all_.flow[i]), 1e-6);
+    return 1.0 / std::max(std::abs(weight_flow_[i]), 1e-6);
   }
   // The used points with their weights, for the paths that iterate over a copy.
   ThrottlePoints Copy() const {
@@ -268,6 +273,7 @@ class UsedPoints {
   const ThrottlePoints& all_;
   const ThrottleFitOptions& options_;
   double cut_;
+  const std::vector<double>& weight_flow_;
   size_t dropped_ = 0;
 };
 
@@ -845,8 +851,9 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
 namespace {
 
 FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
-                           const ThrottleFitOptions& options) {
-  const UsedPoints used(all_points, options);
+                           const ThrottleFitOptions& options,
+                           const std::vector<double>* weight_flow = nullptr) {
+  const UsedPoints used(all_points, options, weight_flow);
   if (options.physical) {
     if (!(c.throttle_bore > 0.0)) {
       throw InputError(fmt::format(
@@ -883,8 +890,11 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
   if (options.relative_errors) {
     result.stats.relative = true;
     result.warnings.push_back(
-        "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are "
-        "of relative residuals");
+        weight_flow != nullptr
+            ? "weighted by 1/flow^2 of the fit's own flow (relative flow errors; a refit "
+              "weighted by the first fit's); RSS and RMSE are of relative residuals"
+            : "weighted by 1/flow^2 (relative flow errors); RSS and RMSE are of relative "
+              "residuals");
   }
   NamePoints(used, &result);
   result.slot = "throttle";
@@ -919,6 +929,19 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     cut_note = cut.Describe();
   }
   FitResult result = FitThrottleAtCut(all_points, c, options);
+  if (options.relative_errors && options.model_weights && result.converged) {
+    // Reweighted once: the refit weighs by 1 / (the first fit's flow)^2, held fixed, and
+    // starts from the first fit. That replaces the measurement's noise in the weights by the
+    // fit's far smaller error, which removes the bias (0.4 % -> 0.004 % in the test); further
+    // passes, towards the quasi-likelihood solution, change the flow by less than 1e-4.
+    std::vector<double> values;
+    for (const ParameterEstimate& p : result.params) values.push_back(p.value);
+    const std::vector<double> predicted = PredictThrottle(all_points, c, options, values);
+    ThrottleFitOptions warm = options;
+    warm.start = values;
+    FitResult refit = FitThrottleAtCut(all_points, c, warm, &predicted);
+    if (refit.converged) result = std::move(refit);
+  }
   if (!cut_note.empty()) result.notes.insert(result.notes.begin(), cut_note);
   return result;
 }

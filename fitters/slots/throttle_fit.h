@@ -85,6 +85,10 @@ struct ThrottleFitOptions {
   std::optional<double> max_pressure_ratio;
   // Sensor errors on flow are relative (about 1 %): weight each point by 1 / flow^2.
   bool relative_errors = true;
+  // ... by the fit's own predicted flow (a refit weighted by the first fit's flow; the cut
+  // is chosen on one-pass fits), not by the noisy measured one, which favours points
+  // measured low and biases the fit (0.4 % under 2 % outliers). Off: the measured flow.
+  bool model_weights = true;
   LeastSquaresOptions least_squares;
 };
 

@@ -148,6 +148,44 @@ TEST(ThrottleFit, VariableProjectionEqualsTheJointFit) {
   }
 }
 
+// Relative flow errors weighed by the measured flow favour the points measured low, which
+// biases the fit; weighed by the fit's own flow (one refit) they do not. Over
+// 150 replicas (seeds 3000..3149) of 3 % noise with 2 % of the points read 25 % low or high
+// (as many of each), the mean error of the fitted flow at 30 deg and Pm/P0 = 0.5 against
+// the truth is within 0.1 % and a third or less of the measured weights' (measured: +0.004 %
+// against +0.43 %).
+TEST(ThrottleFit, ModelWeightsRemoveTheMeasuredWeightsBias) {
+  const Constants c;
+  ThrottleFitOptions measured;
+  measured.max_pressure_ratio = 0.95;
+  measured.model_weights = false;
+  ThrottleFitOptions model = measured;
+  model.model_weights = true;
+  ThrottlePoints at;
+  at.angle = {30 * kDeg};
+  at.pressure_ratio = {0.5};
+  at.ambient_factor = {1.0};
+  at.flow = {0.0};
+  const double truth = kTruthM * FindForm("g.cos3")->Evaluate1(c, kTruthG, {30 * kDeg}) *
+                       FindForm("f.crossley_cook")->Evaluate1(c, {}, {0.5});
+  double bias_measured = 0.0, bias_model = 0.0;
+  constexpr int kReplicas = 150;
+  for (int r = 0; r < kReplicas; ++r) {
+    ThrottlePoints points = Synthetic(3000 + r, 0.03, 50);
+    for (size_t i = 0; i < points.size(); i += 50) points.flow[i] *= i % 100 == 0 ? 0.75 : 1.25;
+    auto error = [&](const ThrottleFitOptions& o) {
+      const FitResult fit = FitThrottle(points, c, o);
+      std::vector<double> values;
+      for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
+      return PredictThrottle(at, c, o, values)[0] / truth - 1.0;
+    };
+    bias_measured += error(measured) / kReplicas;
+    bias_model += error(model) / kReplicas;
+  }
+  EXPECT_LT(std::abs(bias_model), 1e-3) << bias_model;
+  EXPECT_LT(std::abs(bias_model), std::abs(bias_measured) / 3) << bias_model << " vs " << bias_measured;
+}
+
 TEST(ThrottleFit, IntervalsCoverTheTruth) {
   // 200 seeded replicas (seeds 1000..1199): the 95 % intervals of M_thr and of g's free
   // coefficients phi15-phi17 (phi14 = 1 is fixed by g(open) = 1, cos(90 deg) = 0) contain

@@ -204,13 +204,22 @@ std::vector<Scenario> LoadScenarios(const std::string& path) {
   const nlohmann::json j = ParseJsonText(text.str(), path);
   if (!j.is_object()) throw InputError(path, 1, 1, "expected a scenario object");
   Scenario base;
-  Apply(j, path, &base);
-  if (!j.contains("cases")) return {base};
   std::vector<Scenario> out;
-  for (const auto& c : j["cases"]) {
-    Scenario s = base;
-    Apply(c, path, &s);
-    out.push_back(s);
+  try {
+    Apply(j, path, &base);
+    if (!j.contains("cases")) return {base};
+    if (!j["cases"].is_array()) throw InputError(path, 0, 0, "\"cases\": expected an array");
+    for (const auto& c : j["cases"]) {
+      if (!c.is_object()) throw InputError(path, 0, 0, "\"cases\": every case is an object");
+      Scenario s = base;
+      Apply(c, path, &s);
+      out.push_back(s);
+    }
+  } catch (const nlohmann::json::exception& e) {  // a value of the wrong JSON type
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    throw InputError(path, 0, 0, "a value of the wrong JSON type: " + what);
   }
   if (out.empty()) throw InputError(path, 0, 0, "\"cases\" is empty");
   return out;

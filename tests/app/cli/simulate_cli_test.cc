@@ -209,6 +209,10 @@ TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
   const std::string egr = WriteText("sim_cli_egr.json", R"({"egr_flow": "-2 g/s"})");
   const std::string long_run = WriteText("sim_cli_long.json", R"({"end_time": "1e9 s"})");
   const std::string dense = WriteText("sim_cli_dense.json", R"({"output_interval": 1e-300})");
+  // Values of the wrong JSON type (the fuzzer's finding: a name given as an array).
+  const std::string array_name = WriteText("sim_cli_array_name.json", R"({"name": [{"at": 1}]})");
+  const std::string number_cases = WriteText("sim_cli_number_cases.json", R"({"cases": [1]})");
+  const std::string speed_number = WriteText("sim_cli_speed_number.json", R"({"speed": [1]})");
   // A parameter set with a value of the wrong JSON type (exit 1 "internal error" before).
   std::string params = ReadFile(kParams);
   params.replace(params.find("\"name\": \"M_thr\""), std::string("\"name\": \"M_thr\"").size(),
@@ -220,6 +224,9 @@ TEST(SimulateCli, BadScenarioOrOptionExitsTwoAndWritesNothing) {
       {"--scenario " + long_run, "\"end_time\": expected at most 100000 s (the limit)"},
       {"--scenario " + dense, "\"output_interval\": expected at most 1e+07 samples"},
       {"--scenario " + bad_stepper, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\""},
+      {"--scenario " + array_name, "a value of the wrong JSON type"},
+      {"--scenario " + number_cases, "\"cases\": every case is an object"},
+      {"--scenario " + speed_number, "a value of the wrong JSON type"},
       {"--scenario " + bad_key, "unknown key \"end_tiem\""},
       {"--scenario " + bad_unit, "end_time"},
       {"--stepper euler", "--stepper: expected rosenbrock4 or dopri5"},

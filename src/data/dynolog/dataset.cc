@@ -1,6 +1,7 @@
 #include "data/dynolog/dataset.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -41,12 +42,6 @@ std::vector<std::string> FeedNames() {
   return names;
 }
 
-std::string List(const std::vector<std::string>& names) {
-  std::string list;
-  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-  return list;
-}
-
 // DIR/manifest.json, strictly: every key known and of its type, each error at its line and
 // column; or, without one, every CSV of the directory in name order.
 Manifest ReadManifest(const std::string& dir) {
@@ -76,7 +71,7 @@ Manifest ReadManifest(const std::string& dir) {
     for (auto it = object.begin(); it != object.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
         fail(JsonPointerChild(pointer, it.key()),
-             fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what, List(keys)));
+             fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what, fmt::join(keys, ", ")));
       }
     }
   };
@@ -126,7 +121,7 @@ Manifest ReadManifest(const std::string& dir) {
         if (std::find(feed_names.begin(), feed_names.end(), name) == feed_names.end()) {
           fail(JsonPointerChild(JsonPointerChild(at, "feeds"), f),
                fmt::format("unknown slot {} under \"feeds\": expected one of {}",
-                           feeds[f].dump().substr(0, 80), List(feed_names)));
+                           feeds[f].dump().substr(0, 80), fmt::join(feed_names, ", ")));
         }
         e.feeds.push_back(name);
       }

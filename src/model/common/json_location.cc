@@ -184,11 +184,10 @@ std::string JsonPointerChild(const std::string& parent, size_t index) {
   return parent + "/" + std::to_string(index);
 }
 
-std::pair<int, int> JsonLocation(const std::string& text, const std::string& pointer) {
-  const size_t at = Scanner(text, pointer).Find();
-  if (at == std::string::npos) return {0, 0};
+std::pair<int, int> LineColumnOfByte(const std::string& text, size_t byte) {
   int line = 1, column = 1;
-  for (size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0; i < at; ++i) {
+  for (size_t i = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0; i < byte && i < text.size();
+       ++i) {
     if (text[i] == '\n') {
       ++line;
       column = 1;
@@ -197,6 +196,12 @@ std::pair<int, int> JsonLocation(const std::string& text, const std::string& poi
     }
   }
   return {line, column};
+}
+
+std::pair<int, int> JsonLocation(const std::string& text, const std::string& pointer) {
+  const size_t at = Scanner(text, pointer).Find();
+  if (at == std::string::npos) return {0, 0};
+  return LineColumnOfByte(text, at);
 }
 
 }  // namespace mvemcal

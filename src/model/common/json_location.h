@@ -12,6 +12,9 @@ namespace mvemcal {
 std::string JsonPointerChild(const std::string& parent, const std::string& key);
 std::string JsonPointerChild(const std::string& parent, size_t index);
 
+// (line, column) from 1 of a byte of a text (a UTF-8 byte order mark is not counted).
+std::pair<int, int> LineColumnOfByte(const std::string& text, size_t byte);
+
 // (line, column) from 1 of the member's key (for an object member) or of the value (for an
 // array element or the root); (0, 0) if the text has no such value.
 std::pair<int, int> JsonLocation(const std::string& text, const std::string& pointer);

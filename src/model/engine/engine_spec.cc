@@ -1,5 +1,7 @@
 #include "model/engine/engine_spec.h"
 
+#include "model/common/json_location.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -108,32 +110,9 @@ std::pair<int, int> LocateKey(const std::string& text, const std::string& path) 
     if (dot == std::string::npos) break;
     start = dot + 1;
   }
-  int line = 1;
-  int column = 1;
-  for (size_t i = 0; i < pos; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {line, column};
+  return LineColumnOfByte(text, pos);
 }
 
-std::pair<int, int> LineColumnOfByte(const std::string& text, size_t byte) {
-  int line = 1;
-  int column = 1;
-  for (size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return {line, column};
-}
 
 class Validator {
  public:

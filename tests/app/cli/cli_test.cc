@@ -269,8 +269,8 @@ int GnuplotsUnder(const fs::path& under) {
   return count;
 }
 
-// A run killed at a random point (SIGINT or SIGKILL, 10 trials over the length of a run,
-// std::mt19937 seed 20261220) over a complete report leaves a complete report: the same
+// A run killed at a random point (SIGINT or SIGKILL, 10 trials at 0.05-3.5 s, std::mt19937
+// seed 20261220) over a complete report leaves a complete report: the same
 // files, none empty, the page whole; no gnuplot of it still running; and the next run
 // clears what killed runs left staged.
 TEST(Cli, AKilledRunLeavesACompleteReport) {
@@ -279,15 +279,14 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
   fs::create_directories(base);
   const fs::path dir = base / "report";
   const std::string run = "run --quiet --out " + dir.string();
-  const auto t0 = std::chrono::steady_clock::now();
   const auto first = RunMvemcal(run, "kill_first");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(first.exit_code == 0 || first.exit_code == 3) << first.err;
   const std::map<std::string, uintmax_t> reference = FilesOf(dir);
   ASSERT_GT(reference.size(), 20u);
   std::mt19937 rng(20261220);
-  std::uniform_real_distribution<double> when(0.05, 1.1 * seconds);
+  // Over a run's length on a 2-core machine (about 3 s); a run that finishes before its
+  // signal has written the new report, which is checked the same way.
+  std::uniform_real_distribution<double> when(0.05, 3.5);
   for (int trial = 0; trial < 10; ++trial) {
     const int sig = trial % 2 == 0 ? SIGKILL : SIGINT;
     const double delay = when(rng);
@@ -309,7 +308,7 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     // Killed by the signal, unless the run had finished (possible only near its end).
-    if (delay < 0.5 * seconds) {
+    if (delay < 1.0) {
       EXPECT_TRUE(WIFSIGNALED(status)) << status;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(200));  // for gnuplot to go

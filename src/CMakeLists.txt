@@ -52,7 +52,7 @@ add_library(mvemcal_app
   app/pipeline/pipeline.cc
   app/cli/forms_command.cc app/cli/log_commands.cc app/cli/fit_command.cc
   app/cli/compare_command.cc app/cli/simulate_command.cc app/cli/validate_command.cc
-  app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc)
+  app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc app/cli/relax_options.cc)
 target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_validation mvemcal_estimation
                                          CLI11::CLI11
                                   PRIVATE Threads::Threads mvemcal_warnings)

@@ -257,6 +257,10 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     if (o.progress) o.progress(f, what);
   };
   CheckChosenSlots(o.chosen);
+  // What the relaxed row checks let through, log by log, before anything fitted from it.
+  for (const DynoLog& log : d.logs) {
+    for (std::string& w : RelaxedWarnings(log)) cal.warnings.push_back(std::move(w));
+  }
   CompareOptions copts;
   copts.folds = o.folds;
   copts.seed = o.seed;

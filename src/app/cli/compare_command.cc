@@ -10,14 +10,15 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/progress.h"
+#include "app/cli/relax_options.h"
 #include "app/pipeline/pipeline.h"
-#include "model/common/error.h"
 #include "data/dynolog/dyno_log.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/custom/custom_fit.h"
-#include "model/expression/expression_form.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
+#include "model/common/error.h"
+#include "model/engine/engine_spec.h"
+#include "model/expression/expression_form.h"
 #include "report/compare_report.h"
 
 namespace mvemcal {
@@ -36,7 +37,7 @@ struct CompareCommandOptions {
   unsigned long seed = 1;
   std::string rank_by = "cv_rmse";
   double max_pressure_ratio = 0.98;
-  bool drop_invalid = false;
+  RelaxOptions relax;
   bool quiet = false;
   std::string out;
 };
@@ -72,7 +73,7 @@ void RegisterCompareCommand(CLI::App& app) {
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Throttle and pressure: leave out points with Pm/P0 above this")
       ->capture_default_str();
-  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_flag("--quiet", o->quiet,
                 "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
   cmd->add_option("--out", o->out, "Directory for compare.csv, compare.md and the plots")
@@ -92,7 +93,7 @@ void RegisterCompareCommand(CLI::App& app) {
     ReadOptions read;
     read.engine = &engine;
     if (!o->columns.empty()) read.column_map = LoadColumnMap(o->columns);
-    read.drop_invalid = o->drop_invalid;
+    read.relax = o->relax.Get();
     read.use = fmt::format("the {} comparison", o->slot);
     std::vector<DynoLog> logs;
     for (const std::string& path : o->data) logs.push_back(ReadDynoLog(path, read));
@@ -109,7 +110,8 @@ void RegisterCompareCommand(CLI::App& app) {
     const ComparisonProblem problem = ProblemFromLogs(o->slot, logs, engine, selection, throttle);
     Progress bar("compare " + problem.slot, o->quiet);
     options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
-    const ComparisonResult result = Compare(problem, options);
+    ComparisonResult result = Compare(problem, options);
+    AddRelaxedWarnings(logs, &result.notes);
     ComparisonFiles files = WriteComparison(result, staged.path().string());
     staged.Commit(&files.written);
     std::cout << RankingText(result);

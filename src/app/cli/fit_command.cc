@@ -5,8 +5,8 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <deque>
 #include <cstdlib>
+#include <deque>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -18,6 +18,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
+#include "app/cli/relax_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
@@ -111,12 +112,14 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
   }
 }
 
-// How a fit command reads its logs: the engine's column map overridden by --columns, and
-// what the fit needs (named in messages as `use`).
+// How a fit command reads its logs: the engine's column map overridden by --columns, the
+// checks --relax relaxes, and what the fit needs (named in messages as `use`).
 ReadOptions FitReadOptions(const EngineSpec& engine, const std::string& columns,
-                           std::vector<std::string> required, std::string use) {
+                           const RelaxOptions& relax, std::vector<std::string> required,
+                           std::string use) {
   ReadOptions read;
   read.engine = &engine;
+  read.relax = relax.Get();
   if (!columns.empty()) read.column_map = LoadColumnMap(columns);
   read.required = std::move(required);
   read.use = std::move(use);
@@ -158,7 +161,7 @@ struct FitThrottleOptions {
   std::string columns;
   std::string form = "g.cos3*f.crossley_cook";
   bool no_normalise = false;
-  bool drop_invalid = false;
+  RelaxOptions relax;
   std::string max_pressure_ratio = "auto";
   std::string loss = "none";
   double loss_scale = 0.02;
@@ -198,7 +201,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
   cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. a0=1,a1=-1");
   cmd->add_flag("--no-normalise", o->no_normalise,
                 "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
-  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Leave out points with Pm/P0 above this; auto: the cut chosen by "
                   "cross-validation")
@@ -220,10 +223,9 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
       o->form = FormParts::Throttle(*g_form, o->form).id();
     }
     const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read =
-        FitReadOptions(engine, o->columns, {"throttle_angle", "manifold_pressure", "air_mass_flow"},
-                       "the throttle fit");
-    read.drop_invalid = o->drop_invalid;
+    const ReadOptions read = FitReadOptions(
+        engine, o->columns, o->relax, {"throttle_angle", "manifold_pressure", "air_mass_flow"},
+        "the throttle fit");
     const std::vector<DynoLog> logs = ReadLogs(o->data, read);
     const ThrottlePoints points =
         ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
@@ -265,6 +267,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
           return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
         });
     if (pressure) result.slot = "pressure";
+    AddRelaxedWarnings(logs, &result.warnings);
     if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
       result.warnings.insert(result.warnings.begin(), travel);
     }
@@ -296,7 +299,7 @@ struct FitSlotOptions {
   std::string fix;
   std::vector<std::string> expr;
   std::string start;
-  bool drop_invalid = false;
+  RelaxOptions relax;
   std::string loss = "none";
   double loss_scale = 1.0;
   ExcludeOptions exclude;
@@ -338,7 +341,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
                   "A user-defined form instead of --form (exact derivatives): " +
                       ExpressionVariablesHelp() + "; e.g. \"eta_v = e0 + e1*n + e2*pm\"");
   cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. e0=0.8");
-  cmd->add_flag("--drop-invalid", o->drop_invalid, "Drop rows with NaN, inf or empty cells");
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
@@ -348,8 +351,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
   cmd->callback([o, slot, d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read = FitReadOptions(engine, o->columns, {}, fmt::format("the {} fit", slot));
-    read.drop_invalid = o->drop_invalid;
+    ReadOptions read =
+        FitReadOptions(engine, o->columns, o->relax, {}, fmt::format("the {} fit", slot));
     // The thermal fit reads motoring logs too: what every log must have is the losses'.
     read.required =
         d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("friction", "fit").reads : d.reads;
@@ -414,6 +417,7 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       return FitSlot(subset, engine, request);
     });
     result.inputs = inputs;
+    AddRelaxedWarnings(logs, &result.warnings);
     if (!o->report.empty()) {
       const SlotDescriptor* desc = FindSlotDescriptor(slot);
       DiagnosedFit diagnosed{result.slot, result.form_id,
@@ -442,13 +446,15 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
 void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   auto dataset = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
+  auto relax = std::make_shared<RelaxOptions>();
   CLI::App* all =
       fit->add_subcommand("all", "Fit every slot the dataset can feed and write the parameter set");
   all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
       ->required();
   all->add_option("--out", *out, "Parameter set JSON")->required()->check(OutputFile());
-  all->callback([dataset, out, command_line]() {
-    FitAllReport report = FitAll(*dataset);
+  AddRelaxOptions(all, relax.get());
+  all->callback([dataset, out, relax, command_line]() {
+    FitAllReport report = FitAll(LoadDataset(*dataset, relax->Get()));
     report.parameter_set.provenance = {{"mvemcal_version", kVersion},
                                        {"command_line", command_line}};
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
@@ -464,6 +470,7 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
   struct ManifoldOptions {
     std::string params, columns, out, report;
     std::vector<std::string> data;
+    RelaxOptions relax;
   };
   auto mo = std::make_shared<ManifoldOptions>();
   CLI::App* m = fit->add_subcommand(
@@ -475,16 +482,18 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
                 "Throttle-step time series (time, angle, speed, Pm); several: one volume over all")
       ->required();
   m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
+  AddRelaxOptions(m, &mo->relax);
   m->add_option("--out", mo->out, "Fit result JSON")->required()->check(OutputFile());
   m->add_option("--report", mo->report, kReportHelp)->check(OutputDirectory());
   m->callback([mo, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
     const ReadOptions read = FitReadOptions(
-        set.engine, mo->columns, {"time", "throttle_angle", "engine_speed", "manifold_pressure"},
-        "the manifold fit");
+        set.engine, mo->columns, mo->relax,
+        {"time", "throttle_angle", "engine_speed", "manifold_pressure"}, "the manifold fit");
     const std::vector<DynoLog> logs = ReadLogs(mo->data, read);
     const Mvem model = Mvem::FromPartialParameterSet(set);
     FitResult result = FitManifoldVolume(logs, model);
+    AddRelaxedWarnings(logs, &result.warnings);
     if (!mo->report.empty() && !result.params.empty()) {
       // Pm measured against integrated with the fitted volume.
       const double volume = result.params.front().value;
@@ -503,6 +512,7 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   struct RotationalOptions {
     std::string engine, columns, out, report;
     std::vector<std::string> data;
+    RelaxOptions relax;
   };
   auto ro = std::make_shared<RotationalOptions>();
   CLI::App* m = fit->add_subcommand(
@@ -511,15 +521,17 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   m->add_option("--data", ro->data, "Load-step time series; several: their windows pooled")
       ->required();
   m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
+  AddRelaxOptions(m, &ro->relax);
   m->add_option("--out", ro->out, "Fit result JSON")->required()->check(OutputFile());
   m->add_option("--report", ro->report, kReportHelp)->check(OutputDirectory());
   m->callback([ro, command_line]() {
     const EngineSpec engine = LoadEngineSpec(ro->engine);
-    const ReadOptions read =
-        FitReadOptions(engine, ro->columns, {"time", "engine_speed", "brake_torque", "load_power"},
-                       "the crankshaft fit");
+    const ReadOptions read = FitReadOptions(engine, ro->columns, ro->relax,
+                                            {"time", "engine_speed", "brake_torque", "load_power"},
+                                            "the crankshaft fit");
     const std::vector<DynoLog> logs = ReadLogs(ro->data, read);
     FitResult result = FitCrankshaftInertia(logs);
+    AddRelaxedWarnings(logs, &result.warnings);
     if (!ro->report.empty()) {
       // The speed measured against integrated with the fitted inertia and bias.
       const double inertia = result.param("inertia").value;
@@ -538,6 +550,7 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
 void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   struct FilmOptions {
     std::string engine, data, columns, form = "fuel_film.aquino", fix, out, report;
+    RelaxOptions relax;
   };
   auto fo = std::make_shared<FilmOptions>();
   CLI::App* m = fit->add_subcommand(
@@ -550,6 +563,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
                 "manifold_pressure)")
       ->required();
   m->add_option("--columns", fo->columns, "Column map JSON for foreign column names");
+  AddRelaxOptions(m, &fo->relax);
   m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
       ->capture_default_str();
   m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
@@ -557,8 +571,9 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--report", fo->report, kReportHelp)->check(OutputDirectory());
   m->callback([fo, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
-    const ReadOptions read = FitReadOptions(
-        engine, fo->columns, SlotDescriptorOf("fuel_film", "fit").reads, "the fuel-film fit");
+    const ReadOptions read =
+        FitReadOptions(engine, fo->columns, fo->relax, SlotDescriptorOf("fuel_film", "fit").reads,
+                       "the fuel-film fit");
     FuelFilmFitRequest request;
     request.form = fo->form;
     for (const auto& [name, value] : ParseAssignments(fo->fix, "--fix")) {
@@ -566,6 +581,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
     }
     const DynoLog log = ReadDynoLog(fo->data, read);
     FitResult result = FitFuelFilm(log, engine, request);
+    AddRelaxedWarnings({log}, &result.warnings);
     if (!fo->report.empty()) {
       // Lambda measured against the film model's with the fitted parameters.
       std::vector<double> p;

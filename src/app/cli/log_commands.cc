@@ -13,6 +13,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/relax_options.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
@@ -30,7 +31,7 @@ struct InspectOptions {
   std::string log;
   std::string engine;
   std::string columns;
-  bool drop_invalid = false;
+  RelaxOptions relax;
   SteadyStateOptions steady;
   double speed_tolerance_rpm = 50.0;
   double pressure_tolerance_kpa = 2.0;
@@ -109,7 +110,7 @@ void RunInspect(const InspectOptions& o) {
   ReadOptions read;
   read.engine = engine.get();
   if (!o.columns.empty()) read.column_map = LoadColumnMap(o.columns);
-  read.drop_invalid = o.drop_invalid;
+  read.relax = o.relax.Get();
   read.use = "inspect";
   if (!o.use_slot.empty()) {
     const SlotDescriptor& slot = SlotDescriptorOf(o.use_slot, "--for");
@@ -132,10 +133,7 @@ void RunInspect(const InspectOptions& o) {
   if (const std::string boost = BoostWarning(log); !boost.empty()) {
     std::cout << "  warning: " << boost << '\n';
   }
-  if (log.dropped_rows > 0) {
-    std::cout << fmt::format("  dropped {} rows with NaN, inf or empty cells (--drop-invalid)\n",
-                             log.dropped_rows);
-  }
+  for (const std::string& w : RelaxedWarnings(log)) std::cout << "  warning: " << w << '\n';
   std::cout << fmt::format("\n  {:<22} {:<26} {:<10} {:>12} {:>12} {:>12}  {}\n", "quantity",
                            "column", "file unit", "min", "mean", "max", "shown in");
   for (const LogColumn& c : log.columns) {
@@ -212,8 +210,7 @@ void RegisterInspectCommand(CLI::App& app) {
   cmd->add_option("LOG", o->log, "Dyno log CSV")->required();
   cmd->add_option("--engine", o->engine, "engine.json (throttle range, defaults, column map)");
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
-  cmd->add_flag("--drop-invalid", o->drop_invalid,
-                "Drop rows with NaN, inf or empty cells instead of failing, and report how many");
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_option("--for", o->use_slot,
                   "Check the log has what this slot's fit needs (columns, rows); exit 2 if not");
   cmd->add_option("--points-out", o->points_out,

@@ -10,9 +10,10 @@
 #include <string>
 
 #include "app/cli/commands.h"
-#include "model/common/error.h"
-#include "fitters/custom/custom_fit.h"
+#include "app/cli/relax_options.h"
 #include "app/pipeline/pipeline.h"
+#include "fitters/custom/custom_fit.h"
+#include "model/common/error.h"
 
 namespace mvemcal {
 
@@ -24,6 +25,7 @@ void RegisterRunCommand(CLI::App& app) {
     unsigned long seed = 1;
     bool no_figures = false;
     bool quiet = false;
+    RelaxOptions relax;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -40,6 +42,7 @@ void RegisterRunCommand(CLI::App& app) {
                   "throttle=g.poly3*f.isentropic");
   cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_flag("--no-figures", o->no_figures, "Skip the gnuplot figures");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
@@ -58,6 +61,7 @@ void RegisterRunCommand(CLI::App& app) {
     }
     r.out = o->out;
     r.quiet = o->quiet;
+    r.relax = o->relax.Get();
     if (r.out.empty()) {
       r.out = (fs::path("mvemcal-reports") / fs::path(r.dataset).lexically_normal().filename())
                   .string();

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/relax_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/scenario/replay.h"
 #include "data/scenario/scenario_file.h"
@@ -81,6 +82,7 @@ void RegisterValidateCommand(CLI::App& app) {
   struct Options {
     std::string params, dataset, scenario, out, columns, replay = "speed";
     std::vector<std::string> data;
+    RelaxOptions relax;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -100,6 +102,7 @@ void RegisterValidateCommand(CLI::App& app) {
                   "by the dyno and its throttle angle (speed-controlled runs, boosted engines)")
       ->check(CLI::IsMember({"speed", "throttle", "dyno"}));
   cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
+  AddRelaxOptions(cmd, &o->relax);
   cmd->add_option("--scenario", o->scenario, "Scenario JSON; default: the seed's chapter 6");
   cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")
       ->required()
@@ -121,6 +124,7 @@ void RegisterValidateCommand(CLI::App& app) {
       read.required = ReplayColumns(mode);
       read.use = fmt::format("a {} replay", ReplayModeName(mode));
       read.min_rows = 2;
+      read.relax = o->relax.Get();
       runs.push_back(ReadDynoLog(file, read));
     }
     ValidationOptions options;
@@ -128,7 +132,7 @@ void RegisterValidateCommand(CLI::App& app) {
     Dataset dataset;  // declared before v, whose measured runs point into it
     ValidationResult v;
     if (!o->dataset.empty()) {
-      dataset = LoadDataset(o->dataset);
+      dataset = LoadDataset(o->dataset, o->relax.Get());
       // Without what the lookup-table model needs (a motoring log, say) the measured runs
       // are the only reference, and the notes say so.
       const std::string lacks = LookupTableModelLacks(dataset);
@@ -153,6 +157,8 @@ void RegisterValidateCommand(CLI::App& app) {
       }
       AddReplay(fitted, run, mode, name, options.simulation, &v);
     }
+    AddRelaxedWarnings(dataset.logs, &v.notes);
+    AddRelaxedWarnings(runs, &v.notes);
     WriteValidation(v, staged.path().string());
     std::vector<std::string> written;
     staged.Commit(&written);

@@ -1039,7 +1039,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   };
   Progress progress("run", o.quiet);
   progress.Update(0.0, "reading the logs");
-  const Dataset d = LoadDataset(o.dataset);
+  const Dataset d = LoadDataset(o.dataset, o.relax);
   summary.dataset = d.name;
   const std::vector<std::string> skipped = CampaignSkips(d);
   // Everything is written into a staging directory beside --out and moved into place at the

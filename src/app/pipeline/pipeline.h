@@ -31,6 +31,7 @@ struct RunOptions {
   unsigned long seed = 1;
   bool figures = true;
   bool quiet = false;  // no progress bar on stderr
+  Relaxations relax;   // row checks relaxed for every log (beside the manifest's "relax")
 };
 
 struct RunSummary {

@@ -24,6 +24,7 @@ struct LogEntry {
   std::string file;
   std::string columns;
   std::vector<std::string> feeds;
+  Relaxations relax;
 };
 
 struct Manifest {
@@ -50,7 +51,9 @@ Manifest ReadManifest(const std::string& dir) {
   m.from_file = fs::exists(path);
   if (!m.from_file) {
     for (const auto& f : fs::directory_iterator(dir)) {
-      if (f.path().extension() == ".csv") m.logs.push_back({f.path().filename().string(), "", {}});
+      if (f.path().extension() == ".csv") {
+        m.logs.push_back({f.path().filename().string(), "", {}, {}});
+      }
     }
     std::sort(m.logs.begin(), m.logs.end(),
               [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
@@ -103,12 +106,31 @@ Manifest ReadManifest(const std::string& dir) {
                            "\"sweep.csv\", \"feeds\": [\"throttle\"]}}; got {}",
                            k + 1, entry.dump().substr(0, 80)));
     }
-    known(entry, at, {"file", "columns", "feeds", "kind", "description"}, "a log entry");
+    known(entry, at, {"file", "columns", "feeds", "relax", "kind", "description"}, "a log entry");
     LogEntry e;
     e.file = string(entry, at, "file", "sweep.csv");
     if (entry.contains("columns")) e.columns = string(entry, at, "columns", "sweep.columns.json");
     if (entry.contains("kind")) string(entry, at, "kind", "steady points");
     if (entry.contains("description")) string(entry, at, "description", "a throttle sweep");
+    if (entry.contains("relax")) {
+      const nlohmann::json& relax = entry["relax"];
+      const std::string relax_at = JsonPointerChild(at, "relax");
+      if (!relax.is_array()) {
+        fail(relax_at, fmt::format("\"relax\" must be an array of check names, e.g. "
+                                   "[\"duplicate-time\"]; got {}",
+                                   relax.dump().substr(0, 80)));
+      }
+      for (size_t r = 0; r < relax.size(); ++r) {
+        try {
+          if (!relax[r].is_string()) throw InputError("expected a check name");
+          ParseRelaxations(relax[r].get<std::string>(), &e.relax);
+        } catch (const InputError& error) {
+          fail(JsonPointerChild(relax_at, r),
+               fmt::format("\"relax\" entry {}: {}", relax[r].dump().substr(0, 80),
+                           error.message()));
+        }
+      }
+    }
     if (entry.contains("feeds")) {
       const nlohmann::json& feeds = entry["feeds"];
       if (!feeds.is_array()) {
@@ -196,7 +218,7 @@ std::vector<DynoLog> Dataset::LogsFor(const std::string& slot) const {
   return out;
 }
 
-Dataset LoadDataset(const std::string& dir) {
+Dataset LoadDataset(const std::string& dir, const Relaxations& relax) {
   if (!fs::is_directory(dir)) throw InputError(dir, 0, 0, "not a dataset directory");
   Dataset d;
   d.directory = dir;
@@ -209,6 +231,7 @@ Dataset LoadDataset(const std::string& dir) {
   for (const LogEntry& e : manifest.logs) {
     ReadOptions read;
     read.engine = &d.engine;
+    read.relax = relax | e.relax;
     if (!e.columns.empty()) read.column_map = LoadColumnMap((fs::path(dir) / e.columns).string());
     DynoLog log = ReadDynoLog((fs::path(dir) / e.file).string(), read);
     std::vector<std::string> feeds = e.feeds;

@@ -1,6 +1,7 @@
 #pragma once
 // A dataset directory: engine.json, its dyno logs and which slot each log feeds, from
-// DIR/manifest.json when present ({"engine", "logs": [{"file", "feeds": [...], "columns"}]},
+// DIR/manifest.json when present ({"engine", "logs": [{"file", "feeds": [...], "columns",
+// "relax": ["duplicate-time", ...]}]},
 // strictly: unknown keys, wrong types and unknown slots are errors at their line) or else
 // from the columns each log has (LogUses). The one place that reads a campaign for `fit
 // all`, `validate` and `run`.
@@ -34,6 +35,8 @@ struct Dataset {
                                        std::vector<std::string>* notes = nullptr) const;
 };
 
-Dataset LoadDataset(const std::string& directory);
+// Every log is read with `relax` and its manifest entry's "relax" (the row checks relaxed
+// for that file; what they let through is in each log's DynoLog::relaxed).
+Dataset LoadDataset(const std::string& directory, const Relaxations& relax = {});
 
 }  // namespace mvemcal

@@ -51,6 +51,36 @@ const LogColumn* DynoLog::column(const std::string& quantity) const {
 
 namespace {
 
+// The relaxable checks (Relaxations), by name, with what a relaxed finding does.
+struct RelaxationInfo {
+  const char* name;
+  bool Relaxations::*flag;
+  const char* action;
+};
+constexpr RelaxationInfo kDropInvalid{"drop-invalid", &Relaxations::drop_invalid, "dropped"};
+constexpr RelaxationInfo kExtraFields{"extra-fields", &Relaxations::extra_fields,
+                                      "extra fields ignored"};
+constexpr RelaxationInfo kDuplicateTime{"duplicate-time", &Relaxations::duplicate_time, "dropped"};
+constexpr RelaxationInfo kRange{"range", &Relaxations::range, "kept"};
+constexpr const RelaxationInfo* kRelaxations[] = {&kDropInvalid, &kExtraFields, &kDuplicateTime,
+                                                  &kRange};
+
+// A finding of check `which`: thrown as `strict()` unless `relax` relaxes it, else counted in
+// the log (`strict()` is made for the first one only, so relaxing a million rows costs no
+// million messages).
+template <typename MakeError>
+void Relaxed(const RelaxationInfo& which, const Relaxations& relax, DynoLog* log,
+             MakeError&& strict) {
+  if (!(relax.*which.flag)) throw strict();
+  for (RelaxedFinding& f : log->relaxed) {
+    if (f.check == which.name) {
+      ++f.rows;
+      return;
+    }
+  }
+  log->relaxed.push_back({which.name, which.action, 1, strict().what()});
+}
+
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 struct Field {
@@ -529,10 +559,11 @@ void ReserveRows(uintmax_t file_bytes, size_t line_length, LogHeader* h, DynoLog
 // One data row's cells in SI into `row`, in the order of h.sources. False when the row is
 // to be dropped (--drop-invalid); an InputError naming the cell otherwise.
 // A row with more fields than the header: refused (the values would shift into the wrong
-// columns), unless every extra field is empty (a trailing separator). A decimal comma
-// ("50,0") is named as the likely cause.
+// columns) unless relaxed or every extra field is empty (a trailing separator). A decimal
+// comma ("50,0") is named as the likely cause.
 void ExtraFields(const std::vector<Field>& fields, const char* line_start, int line_no,
-                 const std::string& path, const LogHeader& h) {
+                 const std::string& path, const LogHeader& h, const Relaxations& relax,
+                 DynoLog* log) {
   const size_t n = h.names.size();
   bool extra = false;
   for (size_t i = n; i < fields.size(); ++i) {
@@ -546,13 +577,17 @@ void ExtraFields(const std::vector<Field>& fields, const char* line_start, int l
   for (size_t i = 0; i + 1 < fields.size(); ++i) {
     split_number = split_number || (digits(fields[i].text) && digits(fields[i + 1].text));
   }
-  throw InputError(path, line_no, static_cast<int>(fields[n].begin - line_start) + 1,
-                   fmt::format("row has {} fields, the header has {}: the values would shift "
-                               "into the wrong columns{}",
-                               fields.size(), n,
-                               split_number ? " (a decimal comma, as in '50,0'? the decimal "
-                                              "separator must be '.')"
-                                            : ""));
+  Relaxed(kExtraFields, relax, log, [&] {
+    return InputError(path, line_no, static_cast<int>(fields[n].begin - line_start) + 1,
+                      fmt::format("row has {} fields, the header has {}: the values would shift "
+                                  "into the wrong columns{}",
+                                  fields.size(), n,
+                                  split_number ? " (a decimal comma, as in '50,0'? the decimal "
+                                                 "separator must be '.'; if not, --relax "
+                                                 "extra-fields ignores the extra fields)"
+                                               : " (--relax extra-fields ignores the extra "
+                                                 "fields)"));
+  });
 }
 
 // Whether an SI value lies outside its quantity's plausible range.
@@ -579,7 +614,8 @@ std::string ImplausibleMessage(const Source& s, std::string_view text, double si
                      s.unit->symbol, s.plausible,
                      best == nullptr ? std::string(": check the column's unit")
                                      : fmt::format(": did you mean {}?", best)) +
-         " (a glitch of one sensor: --drop-invalid drops such rows)";
+         " (a glitch of one sensor: --drop-invalid drops such rows; a value the engine really "
+         "reached: --relax range keeps it)";
 }
 
 bool Implausible(const Source& s, double si) {
@@ -587,7 +623,7 @@ bool Implausible(const Source& s, double si) {
 }
 
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
-              int line_no, const std::string& path, const ReadOptions& options,
+              int line_no, const std::string& path, const ReadOptions& options, DynoLog* log,
               std::vector<double>* row) {
   for (size_t k = 0; k < h.sources.size(); ++k) {
     const Source& s = h.sources[k];
@@ -597,22 +633,26 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
     const std::string_view text = f.text;
     double value = 0.0;
     if (text.empty()) {
-      if (options.drop_invalid) return false;
-      throw InputError(path, line_no, col,
-                       fmt::format("empty cell in column '{}': expected a number "
-                                   "(--drop-invalid drops such rows)",
-                                   column));
+      Relaxed(kDropInvalid, options.relax, log, [&] {
+        return InputError(path, line_no, col,
+                          fmt::format("empty cell in column '{}': expected a number "
+                                      "(--drop-invalid drops such rows)",
+                                      column));
+      });
+      return false;
     }
     if (!ParseNumber(text, &value)) {
       throw InputError(path, line_no, col,
                        fmt::format("'{}' in column '{}' is not a number", f.text, column));
     }
     if (!std::isfinite(value)) {
-      if (options.drop_invalid) return false;
-      throw InputError(path, line_no, col,
-                       fmt::format("'{}' in column '{}' is not a finite number (--drop-invalid "
-                                   "drops such rows)",
-                                   f.text, column));
+      Relaxed(kDropInvalid, options.relax, log, [&] {
+        return InputError(path, line_no, col,
+                          fmt::format("'{}' in column '{}' is not a finite number "
+                                      "(--drop-invalid drops such rows)",
+                                      f.text, column));
+      });
+      return false;
     }
     const double si = s.unit->ToSi(value);
     if (Impossible(s, si)) {
@@ -621,8 +661,15 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
                                    f.text, s.unit->symbol, s.expected));
     }
     if (Implausible(s, si)) {
-      if (options.drop_invalid) return false;  // a sensor glitch, dropped on request
-      throw InputError(path, line_no, col, ImplausibleMessage(s, f.text, si));
+      auto strict = [&] {
+        return InputError(path, line_no, col, ImplausibleMessage(s, f.text, si));
+      };
+      if (options.relax.range) {  // a value the engine reached, kept
+        Relaxed(kRange, options.relax, log, strict);
+      } else {  // a sensor glitch, dropped on request
+        Relaxed(kDropInvalid, options.relax, log, strict);
+        return false;
+      }
     }
     (*row)[k] = si;
   }
@@ -666,8 +713,10 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
             path, line_no, static_cast<int>(std::strlen(line_start)) + 1,
             fmt::format("row has {} fields, the header has {}", fields.size(), h->names.size()));
       }
-      if (fields.size() > h->names.size()) ExtraFields(fields, line_start, line_no, path, *h);
-      if (!ParseRow(*h, fields, line_start, line_no, path, options, &row)) {
+      if (fields.size() > h->names.size()) {
+        ExtraFields(fields, line_start, line_no, path, *h, options.relax, log);
+      }
+      if (!ParseRow(*h, fields, line_start, line_no, path, options, log, &row)) {
         ++log->dropped_rows;
         continue;
       }
@@ -676,10 +725,20 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
         if (!(t > previous_time)) {
           const Field& f =
               fields[static_cast<size_t>(h->sources[static_cast<size_t>(time_index)].field)];
-          throw InputError(path, line_no, static_cast<int>(f.begin - line_start) + 1,
-                           fmt::format("time {} is not after the previous row's (line {}): a "
-                                       "time series must be strictly increasing",
-                                       f.text, previous_time_line));
+          auto strict = [&] {
+            return InputError(
+                path, line_no, static_cast<int>(f.begin - line_start) + 1,
+                fmt::format("time {} is not after the previous row's (line {}): a "
+                            "time series must be strictly increasing{}",
+                            f.text, previous_time_line,
+                            t == previous_time ? " (--relax duplicate-time drops a row that "
+                                                 "repeats its predecessor's time)"
+                                               : ""));
+          };
+          if (t != previous_time) throw strict();
+          Relaxed(kDuplicateTime, options.relax, log, strict);
+          ++log->dropped_rows;
+          continue;
         }
         previous_time = t;
         previous_time_line = line_no;
@@ -765,6 +824,43 @@ void FinishLog(const std::string& path, int header_line, const ReadOptions& opti
 
 }  // namespace
 
+void ParseRelaxations(const std::string& names, Relaxations* relax) {
+  size_t begin = 0;
+  while (begin <= names.size()) {
+    size_t end = names.find(',', begin);
+    if (end == std::string::npos) end = names.size();
+    const std::string name(TrimView(std::string_view(names).substr(begin, end - begin)));
+    bool known = name == "all";
+    for (const RelaxationInfo* r : kRelaxations) {
+      if (name == r->name || name == "all") {
+        relax->*(r->flag) = true;
+        known = true;
+      }
+    }
+    if (!known) {
+      throw InputError(fmt::format("'{}' is not a relaxable check: expected {} or all",
+                                   Printable(name), fmt::join(RelaxationNames(), ", ")));
+    }
+    begin = end + 1;
+  }
+}
+
+std::vector<std::string> RelaxationNames() {
+  std::vector<std::string> names;
+  for (const RelaxationInfo* r : kRelaxations) names.push_back(r->name);
+  return names;
+}
+
+std::vector<std::string> RelaxedWarnings(const DynoLog& log) {
+  std::vector<std::string> out;
+  for (const RelaxedFinding& f : log.relaxed) {
+    out.push_back(fmt::format("{}: {} {} relaxed by {} ({}); the first: {}",
+                              std::filesystem::path(log.path).filename().string(), f.rows,
+                              f.rows == 1 ? "row" : "rows", f.check, f.action, f.first));
+  }
+  return out;
+}
+
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
   if (IsMatFile(path)) return ReadMatLog(path, options);
   const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");
@@ -835,14 +931,14 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
       const NamedColumn& c = data[static_cast<size_t>(s.field)];
       const double v = c.values[i];
       if (!std::isfinite(v)) {
-        if (options.drop_invalid) {
-          valid = false;
-          break;
-        }
-        throw InputError(path, 0, 0,
-                         fmt::format("variable '{}', row {}: {} is not a finite number "
-                                     "(--drop-invalid drops such rows)",
-                                     c.name, i + 1, v));
+        Relaxed(kDropInvalid, options.relax, &log, [&] {
+          return InputError(path, 0, 0,
+                            fmt::format("variable '{}', row {}: {} is not a finite number "
+                                        "(--drop-invalid drops such rows)",
+                                        c.name, i + 1, v));
+        });
+        valid = false;
+        break;
       }
       row[k] = s.unit->ToSi(v);
       if (Impossible(s, row[k])) {
@@ -852,13 +948,18 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
                                      c.name, i + 1, s.quantity, v, s.unit->symbol, s.expected));
       }
       if (Implausible(s, row[k])) {  // as the CSV reader checks it
-        if (options.drop_invalid) {
+        auto strict = [&] {
+          return InputError(path, 0, 0,
+                            fmt::format("variable '{}', row {}: {}", c.name, i + 1,
+                                        ImplausibleMessage(s, fmt::format("{:g}", v), row[k])));
+        };
+        if (options.relax.range) {
+          Relaxed(kRange, options.relax, &log, strict);
+        } else {
+          Relaxed(kDropInvalid, options.relax, &log, strict);
           valid = false;
           break;
         }
-        throw InputError(path, 0, 0,
-                         fmt::format("variable '{}', row {}: {}", c.name, i + 1,
-                                     ImplausibleMessage(s, fmt::format("{:g}", v), row[k])));
       }
     }
     if (!valid) {
@@ -866,18 +967,32 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
       continue;
     }
     // Time on the rows kept, as the CSV reader checks it.
+    bool repeated_time = false;
     for (size_t k = 0; k < h.sources.size(); ++k) {
       if (h.sources[k].quantity != "time") continue;
       if (!(row[k] > previous_time)) {
-        throw InputError(path, 0, 0,
-                         fmt::format("variable '{}', row {}: time {:g} s is not after the "
-                                     "previous row's ({}): a time series must be strictly "
-                                     "increasing",
-                                     data[static_cast<size_t>(h.sources[k].field)].name, i + 1,
-                                     row[k], previous_row));
+        auto strict = [&] {
+          return InputError(
+              path, 0, 0,
+              fmt::format("variable '{}', row {}: time {:g} s is not after the previous row's "
+                          "({}): a time series must be strictly increasing{}",
+                          data[static_cast<size_t>(h.sources[k].field)].name, i + 1, row[k],
+                          previous_row,
+                          row[k] == previous_time ? " (--relax duplicate-time drops a row that "
+                                                    "repeats its predecessor's time)"
+                                                  : ""));
+        };
+        if (row[k] != previous_time) throw strict();
+        Relaxed(kDuplicateTime, options.relax, &log, strict);
+        repeated_time = true;
+        break;
       }
       previous_time = row[k];
       previous_row = i + 1;
+    }
+    if (repeated_time) {
+      ++log.dropped_rows;
+      continue;
     }
     for (size_t k = 0; k < h.sources.size(); ++k) log.values[h.sources[k].quantity].push_back(row[k]);
     log.lines.push_back(static_cast<int>(i + 1));

@@ -22,6 +22,36 @@
 
 namespace mvemcal {
 
+// Checks of a log's rows that a user may relax where the data need it (`--relax NAME,...`, or
+// a manifest entry's "relax"). The rest is never relaxed: impossible values (an absolute
+// pressure <= 0), time running backwards, unknown or duplicate columns and units. A relaxed
+// finding is not silent: DynoLog::relaxed counts it and keeps the strict read's message for
+// the first, and every command reports it (RelaxedWarnings).
+struct Relaxations {
+  bool drop_invalid = false;    // "drop-invalid": a row with a NaN, inf, empty or implausible
+                                // cell is dropped
+  bool extra_fields = false;    // "extra-fields": fields beyond the header are ignored
+  bool duplicate_time = false;  // "duplicate-time": a row at its predecessor's time is dropped
+  bool range = false;  // "range": an implausible value (outside what a test cell logs, though
+                       // physically possible) is kept
+  Relaxations operator|(const Relaxations& o) const {
+    return {drop_invalid || o.drop_invalid, extra_fields || o.extra_fields,
+            duplicate_time || o.duplicate_time, range || o.range};
+  }
+};
+// "extra-fields,range" (comma-separated names as above, "all" for every one) into `relax`;
+// InputError naming the unknown name and the known ones.
+void ParseRelaxations(const std::string& names, Relaxations* relax);
+std::vector<std::string> RelaxationNames();
+
+// What a relaxation let pass in one log.
+struct RelaxedFinding {
+  std::string check;   // "extra-fields"
+  std::string action;  // "extra fields ignored"
+  size_t rows = 0;     // rows it concerned
+  std::string first;   // the strict read's error for the first: "file:line:col: ..."
+};
+
 struct LogColumn {
   std::string quantity;    // canonical name ("engine_speed")
   std::string header;      // as written in the file ("N"), empty when defaulted
@@ -39,7 +69,8 @@ struct DynoLog {
   std::vector<std::string> ignored_columns;  // headers neither canonical nor mapped
   std::map<std::string, Column> values;      // quantity -> SI values, one per row
   std::vector<int> lines;                    // file line of each row (for later messages)
-  size_t dropped_rows = 0;                   // rows dropped by drop_invalid
+  size_t dropped_rows = 0;                   // rows dropped by a relaxation
+  std::vector<RelaxedFinding> relaxed;       // what the relaxations let pass, by check
 
   size_t rows() const { return lines.size(); }
   bool has(const std::string& quantity) const { return values.count(quantity) != 0; }
@@ -55,9 +86,8 @@ struct ReadOptions {
   const EngineSpec* engine = nullptr;
   // Extra column map (e.g. --columns FILE); entries override the engine's.
   std::map<std::string, ColumnMapping> column_map;
-  // Drop rows with NaN, inf or empty cells in used columns (and count them) instead of
-  // failing.
-  bool drop_invalid = false;
+  // The row checks relaxed (none by default).
+  Relaxations relax;
   // Quantities the requested use needs, and how to name that use in messages.
   std::vector<std::string> required;
   std::string use = "this use";
@@ -68,10 +98,15 @@ struct ReadOptions {
 // that cannot be read, an empty file, a header with no rows, fewer than min_rows rows, an
 // unknown or duplicate column, a column map naming a column the header lacks, a missing
 // required column, an unknown unit or one of the wrong dimension, a non-numeric cell, NaN or
-// inf (unless drop_invalid), physically impossible values (absolute pressure <= 0, negative
-// flow, negative speed, temperature <= 0 K, lambda <= 0, throttle outside its range), and
-// time not strictly increasing.
+// inf, an empty cell, a value outside its quantity's plausible range, a row longer than the
+// header, time not strictly increasing (each of these unless relaxed), physically impossible
+// values (absolute pressure <= 0, negative flow, negative speed, temperature <= 0 K,
+// lambda <= 0, throttle outside its range), and time running backwards.
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
+
+// One line per relaxed check of the log, for warnings: "sweep.csv: 3 rows relaxed by
+// extra-fields (extra fields ignored); the first: sweep.csv:12:40: row has 9 fields, ...".
+std::vector<std::string> RelaxedWarnings(const DynoLog& log);
 
 // MATLAB .mat logs (data/dynolog/mat_log.h) are read by ReadDynoLog too, by their
 // extension. Both readers end here: a log from named columns of numbers, as read (a .mat

@@ -218,6 +218,46 @@ TEST(FitCli, AFlowDropoutIsNamedNotFitted) {
   EXPECT_NEAR(m_excluded, m_whole, 0.02 * m_whole);
 }
 
+// A remark typed into an extra field of one row: strict, the fit stops there and
+// names the --relax that reads past it; relaxed, the fit equals the clean log's, and FIT.json
+// says which row was relaxed.
+TEST(FitCli, ARelaxedCheckFitsAsTheCleanLogAndIsRecorded) {
+  const std::string dataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string remark = ::testing::TempDir() + "/fit_cli_remark.csv";
+  {
+    std::ifstream in(dataset + "/throttle_sweep.csv");
+    std::ofstream out(remark);
+    std::string line;
+    for (int n = 1; std::getline(in, line); ++n) out << line << (n == 283 ? ",valve ok" : "") << '\n';
+  }
+  const std::string base = "fit throttle --engine " + dataset + "/engine.json --data ";
+  const std::string out = ::testing::TempDir() + "/fit_cli_remark.json";
+  std::remove(out.c_str());
+  const auto strict = RunMvemcal(base + remark + " --out " + out, "remark");
+  EXPECT_EQ(strict.exit_code, 2) << strict.err;
+  EXPECT_NE(strict.err.find("fit_cli_remark.csv:283:"), std::string::npos) << strict.err;
+  EXPECT_NE(strict.err.find("--relax extra-fields"), std::string::npos) << strict.err;
+  EXPECT_FALSE(FileExists(out));
+  EXPECT_EQ(RunMvemcal(base + remark + " --relax extra-feilds --out " + out, "remark_bogus")
+                .exit_code,
+            2);
+  EXPECT_FALSE(FileExists(out));
+
+  const std::string clean = ::testing::TempDir() + "/fit_cli_clean.json";
+  ASSERT_EQ(RunMvemcal(base + dataset + "/throttle_sweep.csv --out " + clean, "clean").exit_code, 0);
+  const auto relaxed = RunMvemcal(base + remark + " --relax extra-fields --out " + out, "relaxed");
+  ASSERT_EQ(relaxed.exit_code, 0) << relaxed.err;
+  const nlohmann::json fit = nlohmann::json::parse(ReadFile(out));
+  EXPECT_EQ(fit["parameters"], nlohmann::json::parse(ReadFile(clean))["parameters"]);
+  bool recorded = false;
+  for (const auto& w : fit["warnings"]) {
+    const std::string text = w.get<std::string>();
+    recorded = recorded || (text.find("fit_cli_remark.csv: 1 row relaxed by extra-fields") == 0 &&
+                            text.find("fit_cli_remark.csv:283:") != std::string::npos);
+  }
+  EXPECT_TRUE(recorded) << fit["warnings"].dump(1);
+}
+
 // --exclude leaves a point out exactly as deleting its row from the log does; a second
 // --exclude-flagged fit refits once without what the first fit flagged, and FIT.json lists
 // both the user's and the flagged exclusions. An item that names no point exits 2.

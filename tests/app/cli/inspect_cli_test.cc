@@ -87,7 +87,10 @@ TEST(InspectCli, DropInvalidReportsHowMany) {
       "inspect " + kData + "/malformed/nan_cell.csv --engine " + kEngine + " --drop-invalid",
       "inspect_drop");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("dropped 1 rows with NaN, inf or empty cells"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("warning: nan_cell.csv: 1 row relaxed by drop-invalid (dropped); the "
+                       "first: "),
+            std::string::npos)
+      << r.out;
 }
 
 TEST(InspectCli, BundledMapShowsWindowsAndSlotsAndWritesPoints) {

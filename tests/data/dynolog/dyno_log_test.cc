@@ -11,8 +11,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <map>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "common/test_util.h"
@@ -164,13 +165,101 @@ TEST(DynoLog, ColumnMappedForeignLogEqualsItsCanonicalTwin) {
 
 TEST(DynoLog, DropInvalidDropsAndCounts) {
   ReadOptions options;
-  options.drop_invalid = true;
+  options.relax.drop_invalid = true;
   const DynoLog log = ReadDynoLog(kData + "/malformed/nan_cell.csv", options);
   EXPECT_EQ(log.rows(), 3u);
   EXPECT_EQ(log.dropped_rows, 1u);
   EXPECT_EQ(log.lines, (std::vector<int>{3, 5, 6}));
   // Non-numeric text is never dropped silently.
   EXPECT_THROW(ReadDynoLog(kData + "/malformed/non_numeric.csv", options), InputError);
+}
+
+// One finding of each relaxable kind, at known lines and columns: strict, the read stops at
+// the first and names the --relax that would let it through; with a check relaxed, only the
+// rows it concerns change, and the log says what it let through.
+TEST(DynoLog, EachRelaxedCheckLetsOnlyItsRowsThroughAndSaysSo) {
+  const std::string path = Write("relaxable.csv",
+                                 "time[s],engine_speed[rpm],manifold_pressure[kPa]\n"  // line 1
+                                 "0.0,3000,50\n"
+                                 "0.1,3000,51\n"
+                                 "0.1,3000,52\n"    // 4: repeats 0.1 s
+                                 "0.2,3000,53,x\n"  // 5: a fourth field
+                                 "0.3,3000,1200\n"  // 6: 1.2 MPa, beyond a test cell's
+                                 "0.4,3000,nan\n"   // 7: NaN
+                                 "0.5,3000,55\n"
+                                 "0.6,3000,56,y\n");  // 9: a fourth field again
+  struct Case {
+    const char* check;
+    const char* where;
+    const char* hint;
+  };
+  const Case cases[] = {
+      {"duplicate-time", "relaxable.csv:4:1:", "--relax duplicate-time"},
+      {"extra-fields", "relaxable.csv:5:13:", "--relax extra-fields"},
+      {"range", "relaxable.csv:6:10:", "--relax range"},
+      {"drop-invalid", "relaxable.csv:7:10:", "--drop-invalid"},
+  };
+  // Strict by default: the first finding stops the read.
+  {
+    const std::string message = testing::ErrorOf<InputError>([&] { ReadDynoLog(path, {}); });
+    EXPECT_NE(message.find(cases[0].where), std::string::npos) << message;
+  }
+  // Every check but one relaxed: the read stops at that one's line, naming its --relax.
+  // (Holding range holds drop-invalid too, which would drop the implausible row.)
+  for (const Case& held : cases) {
+    SCOPED_TRACE(held.check);
+    ReadOptions options;
+    for (const Case& c : cases) {
+      const bool drops_it = std::string(held.check) == "range" && &c == &cases[3];
+      if (&c != &held && !drops_it) ParseRelaxations(c.check, &options.relax);
+    }
+    const std::string message = testing::ErrorOf<InputError>([&] { ReadDynoLog(path, options); });
+    EXPECT_NE(message.find(held.where), std::string::npos) << message;
+    EXPECT_NE(message.find(held.hint), std::string::npos) << message;
+  }
+  // drop-invalid drops an implausible row unless range keeps it.
+  ReadOptions dropping;
+  ParseRelaxations("drop-invalid,extra-fields,duplicate-time", &dropping.relax);
+  EXPECT_EQ(ReadDynoLog(path, dropping).lines, (std::vector<int>{2, 3, 5, 8, 9}));
+  // All relaxed: the repeated time and the NaN rows dropped, the extra fields ignored, the
+  // 1.2 MPa kept; each check's count and first place recorded.
+  ReadOptions all;
+  ParseRelaxations("all", &all.relax);
+  const DynoLog log = ReadDynoLog(path, all);
+  EXPECT_EQ(log.lines, (std::vector<int>{2, 3, 5, 6, 8, 9}));
+  EXPECT_EQ(log.at("manifold_pressure"), (Column{50e3, 51e3, 53e3, 1200e3, 55e3, 56e3}));
+  EXPECT_EQ(log.dropped_rows, 2u);
+  ASSERT_EQ(log.relaxed.size(), 4u);
+  std::map<std::string, std::pair<size_t, std::string>> found;
+  for (const RelaxedFinding& f : log.relaxed) found[f.check] = {f.rows, f.first};
+  const std::map<std::string, size_t> rows = {
+      {"duplicate-time", 1}, {"extra-fields", 2}, {"range", 1}, {"drop-invalid", 1}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.check);
+    EXPECT_EQ(found[c.check].first, rows.at(c.check));
+    EXPECT_NE(found[c.check].second.find(c.where), std::string::npos) << found[c.check].second;
+  }
+  const std::vector<std::string> warnings = RelaxedWarnings(log);
+  ASSERT_EQ(warnings.size(), 4u);
+  EXPECT_NE(warnings[1].find("relaxable.csv: 2 rows relaxed by extra-fields (extra fields "
+                             "ignored); the first: "),
+            std::string::npos)
+      << warnings[1];
+  // Time running backwards, an impossible value and a non-number are never relaxed.
+  for (const char* row : {"0.05,3000,57", "0.7,3000,-5", "0.7,3000,abc"}) {
+    SCOPED_TRACE(row);
+    const std::string bad = Write("unrelaxable.csv",
+                                  "time[s],engine_speed[rpm],manifold_pressure[kPa]\n0.1,3000,"
+                                  "50\n" +
+                                      std::string(row) + "\n");
+    EXPECT_THROW(ReadDynoLog(bad, all), InputError);
+  }
+  // Names are checked.
+  Relaxations r;
+  EXPECT_NE(testing::ErrorOf<InputError>([&] { ParseRelaxations("range,bogus", &r); })
+                .find("'bogus' is not a relaxable check: expected drop-invalid, extra-fields, "
+                      "duplicate-time, range or all"),
+            std::string::npos);
 }
 
 TEST(DynoLog, RequiredColumnsAndRowsForAUse) {
@@ -297,17 +386,21 @@ TEST(Dataset, AManifestIsCheckedKeyByKeyAtItsLine) {
       {"{\"logs\": {}}", ":1:2:", "expected an object with a \"logs\" array"},
       {"{\"engine\": 7,\n \"logs\": []}", ":1:2:", "\"engine\" must be a non-empty string"},
       {"{\"logs\": [\n  \"x\"]}", ":2:3:", "log entry 1 must be an object with a \"file\""},
-      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\"},\n {\"file\": 7}]}", ":2:3:",
-       "\"file\" must be a non-empty string"},
-      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n  \"feeds\": \"throttle\"}]}", ":2:3:",
-       "\"feeds\" must be an array of slot names"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\"},\n {\"file\": 7}]}",
+       ":2:3:", "\"file\" must be a non-empty string"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n  \"feeds\": \"throttle\"}]}",
+       ":2:3:", "\"feeds\" must be an array of slot names"},
       {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"feeds\": [\"throttle\",\n \"bogus\"]}]}",
        ":2:2:", "unknown slot \"bogus\" under \"feeds\""},
-      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n \"fil\\u00e9\": 1}]}", ":2:2:",
-       "unknown key 'fil\u00e9' in a log entry"},
-      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"columns\": 5}]}", ":1:42:",
-       "\"columns\" must be a non-empty string"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n \"fil\\u00e9\": 1}]}",
+       ":2:2:", "unknown key 'fil\u00e9' in a log entry"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"columns\": 5}]}",
+       ":1:42:", "\"columns\" must be a non-empty string"},
       {"{\"engine\": \"other.json\", \"logs\": []}", "other.json", "cannot open the engine file"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\",\n \"relax\": \"range\"}]}",
+       ":2:2:", "\"relax\" must be an array of check names"},
+      {"{\"logs\": [{\"file\": \"throttle_sweep.csv\", \"relax\": [\"range\",\n \"rnage\"]}]}",
+       ":2:2:", "\"relax\" entry \"rnage\": 'rnage' is not a relaxable check"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.manifest);
@@ -321,6 +414,21 @@ TEST(Dataset, AManifestIsCheckedKeyByKeyAtItsLine) {
       << R"({"engine": "engine.json", "description": "two sweeps", "logs": [
            {"file": "throttle_sweep.csv", "kind": "steady points", "feeds": ["throttle"]}]})";
   EXPECT_EQ(LoadDataset(dir.string()).LogsFor("throttle").size(), 1u);
+  const size_t rows = LoadDataset(dir.string()).logs[0].rows();
+  // "relax" relaxes that log's checks; LoadDataset's own `relax` every log's.
+  std::string sweep = testing::ReadFile((dir / "throttle_sweep.csv").string());
+  sweep.insert(sweep.size() - 1, ",1.5");  // an extra field on the last row
+  std::ofstream(dir / "throttle_sweep.csv", std::ios::trunc) << sweep;
+  EXPECT_THROW(LoadDataset(dir.string()), InputError);
+  Relaxations extra;
+  extra.extra_fields = true;
+  EXPECT_EQ(LoadDataset(dir.string(), extra).logs[0].relaxed.size(), 1u);
+  std::ofstream(dir / "manifest.json", std::ios::trunc)
+      << R"({"logs": [{"file": "throttle_sweep.csv", "relax": ["extra-fields"]}]})";
+  const Dataset relaxed = LoadDataset(dir.string());
+  ASSERT_EQ(relaxed.logs[0].relaxed.size(), 1u);
+  EXPECT_EQ(relaxed.logs[0].relaxed[0].check, "extra-fields");
+  EXPECT_EQ(relaxed.logs[0].rows(), rows);  // the row kept, its extra field ignored
 }
 
 }  // namespace

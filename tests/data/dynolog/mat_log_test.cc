@@ -159,7 +159,7 @@ TEST(MatLog, TimeIsCheckedOnTheRowsKept) {
   WriteMat(path, {{"t", {0.0, 1.0, 1.0, 2.0}}, {"N", {1000, 1000, NAN, 1000}}}, {});
   ReadOptions o;
   o.column_map = {{"time", {"t", "s"}}, {"engine_speed", {"N", "rpm"}}};
-  o.drop_invalid = true;
+  o.relax.drop_invalid = true;
   const DynoLog log = ReadDynoLog(path, o);
   EXPECT_EQ(log.rows(), 3u);
   EXPECT_EQ(log.dropped_rows, 1u);
@@ -214,7 +214,7 @@ TEST(MatLog, BadFilesAndVariablesNameTheFileAndTheVariable) {
               "variable 'Data.MAP', row 2: manifold_pressure = 60000 kPa is implausible for an "
               "engine (expected 1 kPa to 1 MPa): did you mean Pa?");
   ReadOptions dropping = o;
-  dropping.drop_invalid = true;
+  dropping.relax.drop_invalid = true;
   const DynoLog kept = ReadDynoLog(path, dropping);
   EXPECT_EQ(kept.rows(), 2u);
   EXPECT_EQ(kept.dropped_rows, 1u);

@@ -1,0 +1,29 @@
+#include "app/cli/relax_options.h"
+
+namespace mvemcal {
+
+Relaxations RelaxOptions::Get() const {
+  Relaxations relax;
+  for (const std::string& c : checks) ParseRelaxations(c, &relax);
+  relax.drop_invalid = relax.drop_invalid || drop_invalid;
+  return relax;
+}
+
+void AddRelaxOptions(CLI::App* cmd, RelaxOptions* options) {
+  std::vector<std::string> names = RelaxationNames();
+  names.push_back("all");
+  cmd->add_flag("--drop-invalid", options->drop_invalid,
+                "Drop rows with NaN, inf, empty or implausible cells (= --relax drop-invalid)");
+  cmd->add_option("--relax", options->checks,
+                  "Row checks to relax (strict by default), each relaxed row reported")
+      ->delimiter(',')
+      ->check(CLI::IsMember(names));
+}
+
+void AddRelaxedWarnings(const std::vector<DynoLog>& logs, std::vector<std::string>* warnings) {
+  for (const DynoLog& log : logs) {
+    for (std::string& w : RelaxedWarnings(log)) warnings->push_back(std::move(w));
+  }
+}
+
+}  // namespace mvemcal

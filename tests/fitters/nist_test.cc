@@ -108,7 +108,10 @@ double Lre(double estimate, double certified) {
 }
 
 std::string WriteCsv(const NistProblem& p) {
-  const std::string path = ::testing::TempDir() + "/nist_" + p.name + ".csv";
+  // Named by the test too: ctest runs the tests that write these files side by side.
+  const std::string path = ::testing::TempDir() + "/nist_" +
+                           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "_" +
+                           p.name + ".csv";
   std::ofstream out(path);
   out << (p.rows[0].size() == 3 ? "y,x1,x2\n" : "y,x\n");
   for (const auto& row : p.rows) {

@@ -809,8 +809,8 @@ void FinishLog(const std::string& path, int header_line, const ReadOptions& opti
   if (log.rows() == 0) {
     throw InputError(path, header_line, 0,
                      log.dropped_rows > 0
-                         ? fmt::format("no valid data rows: all {} rows had NaN, inf or empty "
-                                       "cells",
+                         ? fmt::format("no valid data rows: all {} rows had NaN, inf, empty "
+                                       "or implausible cells",
                                        log.dropped_rows)
                          : std::string("a header but no data rows"));
   }

@@ -25,6 +25,15 @@ void AppendUtf8(uint32_t cp, std::string* out) {
   }
 }
 
+uint32_t Hex4(const std::string& s, size_t* i) {
+  uint32_t v = 0;
+  for (int k = 0; k < 4 && *i < s.size(); ++k, ++*i) {
+    const char c = s[*i];
+    v = v * 16 + static_cast<uint32_t>(c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10);
+  }
+  return v;
+}
+
 // A scan of the text that follows pointers down to the target, without building values.
 // Recursion is bounded by the nesting, which ParseJsonText has limited.
 class Scanner {
@@ -43,46 +52,8 @@ class Scanner {
     while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\n' || s_[i_] == '\r'))
       ++i_;
   }
-  uint32_t Hex4() {
-    uint32_t v = 0;
-    for (int k = 0; k < 4 && i_ < s_.size(); ++k, ++i_) {
-      const char c = s_[i_];
-      v = v * 16 + static_cast<uint32_t>(c <= '9' ? c - '0' : (c | 0x20) - 'a' + 10);
-    }
-    return v;
-  }
   // At the opening quote; returns the decoded string and stands after the closing one.
-  std::string String() {
-    std::string out;
-    ++i_;
-    while (i_ < s_.size() && s_[i_] != '"') {
-      if (s_[i_] != '\\') {
-        out.push_back(s_[i_++]);
-        continue;
-      }
-      if (++i_ >= s_.size()) break;
-      const char e = s_[i_++];
-      switch (e) {
-        case 'b': out.push_back('\b'); break;
-        case 'f': out.push_back('\f'); break;
-        case 'n': out.push_back('\n'); break;
-        case 'r': out.push_back('\r'); break;
-        case 't': out.push_back('\t'); break;
-        case 'u': {
-          uint32_t cp = Hex4();
-          if (cp >= 0xD800 && cp < 0xDC00 && i_ + 1 < s_.size() && s_[i_] == '\\') {
-            i_ += 2;
-            cp = 0x10000 + ((cp - 0xD800) << 10) + (Hex4() - 0xDC00);
-          }
-          AppendUtf8(cp, &out);
-          break;
-        }
-        default: out.push_back(e);  // " \ /
-      }
-    }
-    ++i_;
-    return out;
-  }
+  std::string String() { return DecodeJsonString(s_, &i_); }
   void Value(const std::string& path) {
     Space();
     if (Done()) return;
@@ -165,6 +136,39 @@ class Scanner {
 };
 
 }  // namespace
+
+std::string DecodeJsonString(const std::string& s, size_t* at) {
+  size_t& i = *at;
+  std::string out;
+  ++i;
+  while (i < s.size() && s[i] != '"') {
+    if (s[i] != '\\') {
+      out.push_back(s[i++]);
+      continue;
+    }
+    if (++i >= s.size()) break;
+    const char e = s[i++];
+    switch (e) {
+      case 'b': out.push_back('\b'); break;
+      case 'f': out.push_back('\f'); break;
+      case 'n': out.push_back('\n'); break;
+      case 'r': out.push_back('\r'); break;
+      case 't': out.push_back('\t'); break;
+      case 'u': {
+        uint32_t cp = Hex4(s, &i);
+        if (cp >= 0xD800 && cp < 0xDC00 && i + 1 < s.size() && s[i] == '\\') {
+          i += 2;
+          cp = 0x10000 + ((cp - 0xD800) << 10) + (Hex4(s, &i) - 0xDC00);
+        }
+        AppendUtf8(cp, &out);
+        break;
+      }
+      default: out.push_back(e);  // " \ /
+    }
+  }
+  ++i;
+  return out;
+}
 
 std::string JsonPointerChild(const std::string& parent, const std::string& key) {
   std::string out = parent + "/";

@@ -12,6 +12,11 @@ namespace mvemcal {
 std::string JsonPointerChild(const std::string& parent, const std::string& key);
 std::string JsonPointerChild(const std::string& parent, size_t index);
 
+// The decoded text (UTF-8) of the JSON string whose opening quote is text[*at]; *at moves
+// past its closing quote. Escapes as RFC 8259: \" \\ \/ \b \f \n \r \t, \uXXXX and surrogate
+// pairs.
+std::string DecodeJsonString(const std::string& text, size_t* at);
+
 // (line, column) from 1 of a byte of a text (a UTF-8 byte order mark is not counted).
 std::pair<int, int> LineColumnOfByte(const std::string& text, size_t byte);
 

@@ -223,29 +223,22 @@ std::map<std::string, ColumnMapping> ParseColumns(const json& object, const std:
 
 namespace {
 
-// The byte where the n-th occurrence (from 1) of "key" followed by a colon begins, or where
-// the nesting first exceeds `depth` (key empty): outside strings, by a scan of the text.
+// The byte where the n-th occurrence (from 1) of the key `key` (decoded: "fil\u00e9" is
+// "filé") followed by a colon begins, or where the nesting first exceeds `depth` (key
+// empty): outside strings, by a scan of the text.
 size_t ByteOf(const std::string& text, const std::string& key, int occurrence, int depth) {
   int level = 0, seen = 0;
-  bool in_string = false;
-  size_t start = 0;
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-        if (!key.empty() && text.compare(start + 1, i - start - 1, key) == 0 &&
-            i - start - 1 == key.size()) {
-          size_t j = i + 1;
-          while (j < text.size() && std::isspace(static_cast<unsigned char>(text[j]))) ++j;
-          if (j < text.size() && text[j] == ':' && ++seen == occurrence) return start;
-        }
+    if (c == '"') {
+      const size_t start = i;
+      const std::string decoded = DecodeJsonString(text, &i);  // i: past the closing quote
+      if (!key.empty() && decoded == key) {
+        size_t j = i;
+        while (j < text.size() && std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+        if (j < text.size() && text[j] == ':' && ++seen == occurrence) return start;
       }
-    } else if (c == '"') {
-      in_string = true;
-      start = i;
+      --i;  // the loop's ++i
     } else if (c == '{' || c == '[') {
       if (key.empty() && ++level > depth) return i;
     } else if (c == '}' || c == ']') {

@@ -132,6 +132,16 @@ TEST(EngineSpec, StrictJsonDuplicateKeysDeepNestingAndHugeNumbers) {
   // A key twice in one object names the second's line; the same key in two objects is fine.
   ExpectError(Edit("\"bore\": 0.085,", "\"bore\": 0.085,\n  \"bore\": 0.09,"),
               "duplicate key \"bore\"", 4);
+  // Keys compare decoded, and the place is the decoded twin's: "b\u006fre" is "bore", and a
+  // "bore" inside a string value is no key.
+  try {
+    ParseJsonText("{\"note\": \"\\\"bore\\\": 1\",\n \"bore\": 1,\n  \"b\\u006fre\": 2}", "esc.json");
+    ADD_FAILURE() << "duplicate escaped key accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.line(), 3) << e.what();
+    EXPECT_EQ(e.column(), 3) << e.what();
+    EXPECT_NE(std::string(e.what()).find("duplicate key \"bore\""), std::string::npos) << e.what();
+  }
   // Nesting beyond the limit, 10^5 deep: an error, not a stack overflow.
   const std::string deep = std::string(100000, '[') + std::string(100000, ']');
   try {

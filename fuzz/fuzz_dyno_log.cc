@@ -15,7 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   options.engine = &engine;
   // One read per input (the CSV library's 48 MB line buffer is slow to poison under ASan):
   // strict, or with --drop-invalid, by the input's length.
-  options.relax.drop_invalid = size % 2 == 1;
+  // Strict, rows dropped, or every check relaxed (kept implausible values included).
+  if (size % 3 == 1) options.relax.drop_invalid = true;
+  if (size % 3 == 2) ParseRelaxations("all", &options.relax);
   try {
     const mvemcal::DynoLog log = mvemcal::ReadDynoLog(path, options);
     mvemcal::OperatingPoints(log, mvemcal::SteadyStateOptions{});

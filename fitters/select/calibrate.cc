@@ -232,6 +232,7 @@ ParameterSet Calibration::ToParameterSet(const EngineSpec& engine,
   ParameterSet set;
   set.engine = engine;
   set.source = source;
+  if (!relaxed.empty()) set.provenance["relaxed"] = relaxed;
   for (const auto& [slot, fit] : fits) {
     set.slots[slot] = ToSlotParameters(fit);
     set.slots[slot].slot = slot;
@@ -259,8 +260,9 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   CheckChosenSlots(o.chosen);
   // What the relaxed row checks let through, log by log, before anything fitted from it.
   for (const DynoLog& log : d.logs) {
-    for (std::string& w : RelaxedWarnings(log)) cal.warnings.push_back(std::move(w));
+    for (std::string& w : RelaxedWarnings(log)) cal.relaxed.push_back(std::move(w));
   }
+  cal.warnings = cal.relaxed;
   CompareOptions copts;
   copts.folds = o.folds;
   copts.seed = o.seed;

@@ -73,6 +73,9 @@ struct Calibration {
   std::map<std::string, FitResult> fits;
   std::vector<std::string> dynamics;  // which of `fits` are dynamics (manifold, rotational)
   std::vector<std::string> warnings;
+  // What the relaxed row checks let through in the logs (RelaxedWarnings; in `warnings` too,
+  // and in the parameter set's provenance as "relaxed").
+  std::vector<std::string> relaxed;
   // The parameter set of these fits (typed: ToSlotParameters); ParameterSetToJson writes it.
   ParameterSet ToParameterSet(const EngineSpec& engine, const std::string& source) const;
   // "slot (form)" of every slot whose pick the rule could not validate, and every compared

@@ -455,8 +455,8 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   AddRelaxOptions(all, relax.get());
   all->callback([dataset, out, relax, command_line]() {
     FitAllReport report = FitAll(LoadDataset(*dataset, relax->Get()));
-    report.parameter_set.provenance = {{"mvemcal_version", kVersion},
-                                       {"command_line", command_line}};
+    report.parameter_set.provenance["mvemcal_version"] = kVersion;
+    report.parameter_set.provenance["command_line"] = command_line;
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
     std::cout << report.text;
     if (!report.not_validated.empty()) {
@@ -581,7 +581,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
     }
     const DynoLog log = ReadDynoLog(fo->data, read);
     FitResult result = FitFuelFilm(log, engine, request);
-    AddRelaxedWarnings({log}, &result.warnings);
+    for (std::string& w : RelaxedWarnings(log)) result.warnings.push_back(std::move(w));
     if (!fo->report.empty()) {
       // Lambda measured against the film model's with the fitted parameters.
       std::vector<double> p;

@@ -17,6 +17,7 @@ void AddRelaxOptions(CLI::App* cmd, RelaxOptions* options) {
   cmd->add_option("--relax", options->checks,
                   "Row checks to relax (strict by default), each relaxed row reported")
       ->delimiter(',')
+      ->allow_extra_args(false)  // `run --relax all DATASET`: DATASET is no check
       ->check(CLI::IsMember(names));
 }
 

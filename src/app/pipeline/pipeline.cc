@@ -1068,7 +1068,8 @@ RunSummary RunPipeline(const RunOptions& o) {
   copts.folds = o.folds;
   copts.seed = o.seed;
   copts.chosen = o.chosen;
-  copts.command_line = "mvemcal run " + o.dataset;
+  const std::string command_line = "mvemcal run " + o.dataset;
+  copts.command_line = command_line;
   std::string current = "compare";
   copts.progress = [&](double f, const std::string& what) {
     stage(current);
@@ -1095,7 +1096,8 @@ RunSummary RunPipeline(const RunOptions& o) {
     write(out / fmt::format("fit_{}.csv", slot), FitCsv(fit));
   }
   ParameterSet params = cal.ToParameterSet(d.engine, (out / "parameters.json").string());
-  params.provenance = {{"mvemcal_version", kVersion}, {"command_line", "mvemcal run " + o.dataset}};
+  params.provenance["mvemcal_version"] = kVersion;
+  params.provenance["command_line"] = command_line;
   // Every comparison's choice, the pressure slot's too (its f travels in the throttle slot).
   for (const SlotChoice& c : cal.slots) {
     const CandidateScore* p = c.picked();

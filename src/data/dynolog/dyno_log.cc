@@ -78,7 +78,10 @@ void Relaxed(const RelaxationInfo& which, const Relaxations& relax, DynoLog* log
       return;
     }
   }
-  log->relaxed.push_back({which.name, which.action, 1, strict().what()});
+  const InputError e = strict();  // its place under the file's name, as the warning's prefix
+  log->relaxed.push_back({which.name, which.action, 1,
+                          InputError::Format(std::filesystem::path(e.file()).filename().string(),
+                                             e.line(), e.column(), e.message())});
 }
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
@@ -622,9 +625,16 @@ bool Implausible(const Source& s, double si) {
   return !(si >= s.plausible_lower && si <= s.plausible_upper);
 }
 
+// Whether a value converted to SI is no number a sensor logs: beyond a double (1e306 kPa),
+// or subnormal (4e-320 rpm).
+bool Unrepresentable(double si) { return !std::isfinite(si) || (si != 0.0 && !std::isnormal(si)); }
+
+// `implausible_kept`: the first source whose implausible value --relax range kept, -1 when
+// none (counted by the caller once the row is kept).
 bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* line_start,
               int line_no, const std::string& path, const ReadOptions& options, DynoLog* log,
-              std::vector<double>* row) {
+              std::vector<double>* row, int* implausible_kept) {
+  *implausible_kept = -1;
   for (size_t k = 0; k < h.sources.size(); ++k) {
     const Source& s = h.sources[k];
     const Field& f = fields[static_cast<size_t>(s.field)];
@@ -655,19 +665,26 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
       return false;
     }
     const double si = s.unit->ToSi(value);
+    if (Unrepresentable(si)) {
+      Relaxed(kDropInvalid, options.relax, log, [&] {
+        return InputError(path, line_no, col,
+                          fmt::format("'{}' in column '{}' is {:g} in SI: no value a sensor "
+                                      "logs (--drop-invalid drops such rows)",
+                                      f.text, column, si));
+      });
+      return false;
+    }
     if (Impossible(s, si)) {
       throw InputError(path, line_no, col,
                        fmt::format("{} = {} {} is physically impossible: expected {}", s.quantity,
                                    f.text, s.unit->symbol, s.expected));
     }
     if (Implausible(s, si)) {
-      auto strict = [&] {
-        return InputError(path, line_no, col, ImplausibleMessage(s, f.text, si));
-      };
       if (options.relax.range) {  // a value the engine reached, kept
-        Relaxed(kRange, options.relax, log, strict);
+        if (*implausible_kept < 0) *implausible_kept = static_cast<int>(k);
       } else {  // a sensor glitch, dropped on request
-        Relaxed(kDropInvalid, options.relax, log, strict);
+        Relaxed(kDropInvalid, options.relax, log,
+                [&] { return InputError(path, line_no, col, ImplausibleMessage(s, f.text, si)); });
         return false;
       }
     }
@@ -716,7 +733,8 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
       if (fields.size() > h->names.size()) {
         ExtraFields(fields, line_start, line_no, path, *h, options.relax, log);
       }
-      if (!ParseRow(*h, fields, line_start, line_no, path, options, log, &row)) {
+      int implausible_kept = -1;
+      if (!ParseRow(*h, fields, line_start, line_no, path, options, log, &row, &implausible_kept)) {
         ++log->dropped_rows;
         continue;
       }
@@ -742,6 +760,15 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
         }
         previous_time = t;
         previous_time_line = line_no;
+      }
+      if (implausible_kept >= 0) {  // the row is kept: its implausible value counted once
+        const Source& s = h->sources[static_cast<size_t>(implausible_kept)];
+        const Field& f = fields[static_cast<size_t>(s.field)];
+        Relaxed(kRange, options.relax, log, [&] {
+          return InputError(
+              path, line_no, static_cast<int>(f.begin - line_start) + 1,
+              ImplausibleMessage(s, f.text, row[static_cast<size_t>(implausible_kept)]));
+        });
       }
       for (size_t k = 0; k < h->sources.size(); ++k) h->sources[k].out->push_back(row[k]);
       log->lines.push_back(line_no);
@@ -926,6 +953,7 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
   size_t previous_row = 0;
   for (size_t i = 0; i < n; ++i) {
     bool valid = true;
+    int implausible_kept = -1;  // as ParseRow's
     for (size_t k = 0; k < h.sources.size() && valid; ++k) {
       const Source& s = h.sources[k];
       const NamedColumn& c = data[static_cast<size_t>(s.field)];
@@ -941,6 +969,16 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
         break;
       }
       row[k] = s.unit->ToSi(v);
+      if (Unrepresentable(row[k])) {
+        Relaxed(kDropInvalid, options.relax, &log, [&] {
+          return InputError(path, 0, 0,
+                            fmt::format("variable '{}', row {}: {:g} is {:g} in SI: no value a "
+                                        "sensor logs (--drop-invalid drops such rows)",
+                                        c.name, i + 1, v, row[k]));
+        });
+        valid = false;
+        break;
+      }
       if (Impossible(s, row[k])) {
         throw InputError(path, 0, 0,
                          fmt::format("variable '{}', row {}: {} = {:g} {} is physically "
@@ -948,15 +986,14 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
                                      c.name, i + 1, s.quantity, v, s.unit->symbol, s.expected));
       }
       if (Implausible(s, row[k])) {  // as the CSV reader checks it
-        auto strict = [&] {
-          return InputError(path, 0, 0,
-                            fmt::format("variable '{}', row {}: {}", c.name, i + 1,
-                                        ImplausibleMessage(s, fmt::format("{:g}", v), row[k])));
-        };
         if (options.relax.range) {
-          Relaxed(kRange, options.relax, &log, strict);
+          if (implausible_kept < 0) implausible_kept = static_cast<int>(k);
         } else {
-          Relaxed(kDropInvalid, options.relax, &log, strict);
+          Relaxed(kDropInvalid, options.relax, &log, [&] {
+            return InputError(path, 0, 0,
+                              fmt::format("variable '{}', row {}: {}", c.name, i + 1,
+                                          ImplausibleMessage(s, fmt::format("{:g}", v), row[k])));
+          });
           valid = false;
           break;
         }
@@ -993,6 +1030,16 @@ DynoLog LogFromColumns(const std::string& path, const std::vector<NamedColumn>& 
     if (repeated_time) {
       ++log.dropped_rows;
       continue;
+    }
+    if (implausible_kept >= 0) {  // the row is kept: its implausible value counted once
+      const Source& s = h.sources[static_cast<size_t>(implausible_kept)];
+      const NamedColumn& c = data[static_cast<size_t>(s.field)];
+      const double si = row[static_cast<size_t>(implausible_kept)];
+      Relaxed(kRange, options.relax, &log, [&] {
+        return InputError(path, 0, 0,
+                          fmt::format("variable '{}', row {}: {}", c.name, i + 1,
+                                      ImplausibleMessage(s, fmt::format("{:g}", c.values[i]), si)));
+      });
     }
     for (size_t k = 0; k < h.sources.size(); ++k) log.values[h.sources[k].quantity].push_back(row[k]);
     log.lines.push_back(static_cast<int>(i + 1));

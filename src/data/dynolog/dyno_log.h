@@ -49,7 +49,7 @@ struct RelaxedFinding {
   std::string check;   // "extra-fields"
   std::string action;  // "extra fields ignored"
   size_t rows = 0;     // rows it concerned
-  std::string first;   // the strict read's error for the first: "file:line:col: ..."
+  std::string first;   // the strict read's error for the first: "name.csv:line:col: ..."
 };
 
 struct LogColumn {

@@ -245,6 +245,21 @@ TEST(DynoLog, EachRelaxedCheckLetsOnlyItsRowsThroughAndSaysSo) {
                              "ignored); the first: "),
             std::string::npos)
       << warnings[1];
+  // One row with two implausible values counts once, and a row dropped later (here for its
+  // NaN) not at all; a value beyond a double in SI (1e306 kPa) is invalid, never kept.
+  const DynoLog twice = ReadDynoLog(
+      Write("implausible_twice.csv",
+            "time[s],engine_speed[rpm],manifold_pressure[kPa],ambient_temperature[K]\n"
+            "0.0,3000,1200,90\n0.1,3000,1300,nan\n0.2,3000,1e306,300\n0.3,3000,50,300\n"),
+      all);
+  EXPECT_EQ(twice.lines, (std::vector<int>{2, 5}));
+  ASSERT_EQ(twice.relaxed.size(), 2u);
+  EXPECT_EQ(twice.relaxed[0].check, "range");
+  EXPECT_EQ(twice.relaxed[0].rows, 1u);
+  EXPECT_EQ(twice.relaxed[1].check, "drop-invalid");
+  EXPECT_EQ(twice.relaxed[1].rows, 2u);
+  EXPECT_NE(twice.relaxed[1].first.find("implausible_twice.csv:3:"), std::string::npos)
+      << twice.relaxed[1].first;
   // Time running backwards, an impossible value and a non-number are never relaxed.
   for (const char* row : {"0.05,3000,57", "0.7,3000,-5", "0.7,3000,abc"}) {
     SCOPED_TRACE(row);

@@ -4,7 +4,7 @@
 // the dynamics, spark map and fuel film), the same set `mvemcal run` validates.
 //
 // Which log feeds which slot comes from DIR/manifest.json when present ("logs": [{"file",
-// "feeds": [...], "columns"}]), else from the columns each log has (LogUses).
+// "feeds": [...], "columns", "relax"}]), else from the columns each log has (LogUses).
 
 #include <string>
 

@@ -98,8 +98,9 @@ struct ReadOptions {
 // that cannot be read, an empty file, a header with no rows, fewer than min_rows rows, an
 // unknown or duplicate column, a column map naming a column the header lacks, a missing
 // required column, an unknown unit or one of the wrong dimension, a non-numeric cell, NaN or
-// inf, an empty cell, a value outside its quantity's plausible range, a row longer than the
-// header, time not strictly increasing (each of these unless relaxed), physically impossible
+// inf, an empty cell, a value outside its quantity's plausible range or beyond a double in
+// SI, a row longer than the header, a time equal to its predecessor's (each of these unless
+// relaxed), physically impossible
 // values (absolute pressure <= 0, negative flow, negative speed, temperature <= 0 K,
 // lambda <= 0, throttle outside its range), and time running backwards.
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);

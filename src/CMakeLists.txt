@@ -47,13 +47,19 @@ add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/htm
 target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
                                      PRIVATE mvemcal_warnings)
 
+# export (the report layer's other half): the fitted model for other tools (DCM).
+add_library(mvemcal_export export/dcm.cc)
+target_link_libraries(mvemcal_export PUBLIC mvemcal_sim PRIVATE mvemcal_warnings)
+
 # app: the pipeline (`mvemcal run`) and the command line.
 add_library(mvemcal_app
   app/pipeline/pipeline.cc
   app/cli/forms_command.cc app/cli/log_commands.cc app/cli/fit_command.cc
   app/cli/compare_command.cc app/cli/simulate_command.cc app/cli/validate_command.cc
-  app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc app/cli/relax_options.cc)
-target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_validation mvemcal_estimation
+  app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc app/cli/relax_options.cc
+  app/cli/export_command.cc)
+target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_export mvemcal_validation
+                                         mvemcal_estimation
                                          CLI11::CLI11
                                   PRIVATE Threads::Threads mvemcal_warnings)
 # `run` without a dataset takes the bundled engine from the current directory, else from the

@@ -68,6 +68,10 @@ set(MVEMCAL_TEST_LIBS mvemcal_report)
 mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.cc
              report/gnuplot_test.cc)
 
+# export (the truth engine of data/synth for what the exported maps predict)
+set(MVEMCAL_TEST_LIBS mvemcal_export mvemcal_data)
+mvemcal_test(export_test export/dcm_test.cc)
+
 # app
 set(MVEMCAL_TEST_LIBS mvemcal_app)
 mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc app/pipeline/truth_test.cc
@@ -75,5 +79,5 @@ mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc app/pipeline/truth_
   app/pipeline/trust_statement_test.cc app/pipeline/report_page_test.cc
   app/pipeline/staged_directory_test.cc)
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
-  app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc)
+  app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc)
 add_dependencies(cli_test mvemcal)

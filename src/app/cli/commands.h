@@ -18,6 +18,7 @@ void RegisterCompareCommand(CLI::App& app);
 void RegisterSimulateCommand(CLI::App& app);
 void RegisterValidateCommand(CLI::App& app);
 void RegisterRunCommand(CLI::App& app);
+void RegisterExportCommand(CLI::App& app);
 
 // Checks of output paths as the command line is parsed, so a path that cannot be written
 // is exit 2 before any work: a file's path must not be a directory and its directory must

@@ -76,6 +76,7 @@ int RunMvemcal(int argc, char** argv) {
   RegisterSimulateCommand(app);
   RegisterValidateCommand(app);
   RegisterRunCommand(app);
+  RegisterExportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,167 @@
+// DCM export of the bundled engine's fitted parameter set (reports/reference-engine, the
+// output of `mvemcal run`): the file reads back exactly; the maps' nodes are the fitted
+// maps' own cells; the exported maps and curves predict the truth engine that generated
+// the campaign (data/synth, seed 20261214) where the campaign measured it; a malformed DCM
+// is refused at its line.
+
+#include "export/dcm.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <string>
+#include <tuple>
+
+#include "common/test_util.h"
+#include "data/synth/reference_engine.h"
+#include "model/common/error.h"
+#include "model/forms/form.h"
+#include "model/params/parameter_set.h"
+
+namespace mvemcal {
+namespace {
+
+const std::string kParams =
+    std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json";
+
+std::map<std::string, DcmEntry> ByName(const std::vector<DcmEntry>& entries) {
+  std::map<std::string, DcmEntry> out;
+  for (const DcmEntry& e : entries) out[e.name] = e;
+  return out;
+}
+
+TEST(Dcm, ReadsBackExactly) {
+  const std::vector<DcmEntry> written =
+      DcmOfParameterSet(LoadParameterSet(kParams), DcmGrid::kData);
+  const std::vector<DcmEntry> read =
+      ReadDcm(WriteDcm(written, {"a header", "of two lines"}), "engine.dcm");
+  ASSERT_EQ(read.size(), written.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    SCOPED_TRACE(written[i].name);
+    EXPECT_EQ(read[i].kind, written[i].kind);
+    EXPECT_EQ(read[i].name, written[i].name);
+    EXPECT_EQ(read[i].description, written[i].description);
+    EXPECT_EQ(read[i].unit_x, written[i].unit_x);
+    EXPECT_EQ(read[i].unit_y, written[i].unit_y);
+    EXPECT_EQ(read[i].unit_value, written[i].unit_value);
+    EXPECT_EQ(read[i].x, written[i].x);
+    EXPECT_EQ(read[i].y, written[i].y);
+    ASSERT_EQ(read[i].values.size(), written[i].values.size());
+    for (size_t k = 0; k < read[i].values.size(); ++k) {
+      EXPECT_NEAR(read[i].values[k], written[i].values[k], 1e-9 * std::abs(written[i].values[k]));
+    }
+  }
+}
+
+// The bundled set's ve and spark slots are maps (ve.map, spark.map): at their nodes the
+// exported KENNFELD is each cell's fitted value, as parameters.json lists it
+// ("cell_<rpm>rpm_<kPa>kPa").
+TEST(Dcm, MapNodesAreTheFittedCells) {
+  const ParameterSet set = LoadParameterSet(kParams);
+  ASSERT_EQ(set.at("ve").form_id, "ve.map");
+  ASSERT_EQ(set.at("spark").form_id, "spark.map");
+  const auto dcm = ByName(DcmOfParameterSet(set, DcmGrid::kData));
+  for (const auto& [slot, name, scale] :
+       {std::tuple<const char*, const char*, double>{"ve", "MVEM_eta_v", 1.0},
+        {"spark", "MVEM_spark_advance", 180.0 / kPi}}) {
+    SCOPED_TRACE(name);
+    const DcmEntry& map = dcm.at(name);
+    ASSERT_EQ(map.kind, DcmEntry::Kind::kMap);
+    const SlotParameters& p = set.at(slot);
+    size_t checked = 0;
+    for (size_t ix = 0; ix < map.x.size(); ++ix) {
+      for (size_t iy = 0; iy < map.y.size(); ++iy) {
+        const std::string cell = fmt::format("cell_{:g}rpm_{:g}kPa", map.x[ix], map.y[iy]);
+        EXPECT_NEAR(map.at(ix, iy), p.value(cell) * scale, 1e-12) << cell;
+        ++checked;
+      }
+    }
+    EXPECT_EQ(checked, 63u);
+  }
+}
+
+// What a calibration engineer takes from the file is the engine: inside the measured
+// envelope the maps and throttle curves are within a few percent of the truth.
+TEST(Dcm, PredictsTheTruthEngineWhereItWasMeasured) {
+  synth::TruthModel truth;
+  truth.engine = synth::ReferenceEngineSpec();
+  const ParameterSet set = LoadParameterSet(kParams);
+  const auto dcm = ByName(DcmOfParameterSet(set, DcmGrid::kData));
+  const DcmEntry& ve = dcm.at("MVEM_eta_v");
+  double worst_ve = 0.0;
+  for (size_t ix = 0; ix < ve.x.size(); ++ix) {
+    for (size_t iy = 0; iy < ve.y.size(); ++iy) {
+      if (ve.x[ix] < 2000 || ve.x[ix] > 5000 || ve.y[iy] < 30 || ve.y[iy] > 90) continue;
+      const double w = ve.x[ix] / kRadPerSecToRpm, pm = ve.y[iy] * 1e3;
+      worst_ve =
+          std::max(worst_ve, std::abs(ve.at(ix, iy) / truth.VolumetricEfficiency(w, pm) - 1));
+    }
+  }
+  EXPECT_LT(worst_ve, 0.02);
+  std::cout << fmt::format("eta_v: largest error against the truth {:.2f} %\n", 100 * worst_ve);
+  for (const char* name : {"MVEM_throttle_flow_PR030", "MVEM_throttle_flow_PR050",
+                           "MVEM_throttle_flow_PR070", "MVEM_throttle_flow_PR090"}) {
+    SCOPED_TRACE(name);
+    const DcmEntry& c = dcm.at(name);
+    ASSERT_EQ(c.kind, DcmEntry::Kind::kCurve);
+    EXPECT_EQ(c.unit_x, "deg");
+    EXPECT_EQ(c.unit_value, "g/s");
+    const double pr = std::stod(std::string(name).substr(std::string(name).size() - 3)) / 100.0;
+    double worst = 0.0;
+    for (size_t i = 0; i < c.x.size(); ++i) {
+      if (c.x[i] < 15.0 || c.x[i] > 60.0) continue;  // the sweep's well-measured angles
+      const double t =
+          1e3 * truth.ThrottleFlow(c.x[i] * kDegToRad, pr * truth.engine.ambient_pressure);
+      worst = std::max(worst, std::abs(c.values[i] / t - 1.0));
+    }
+    EXPECT_LT(worst, 0.05);
+    std::cout << fmt::format("{}: largest error against the truth {:.2f} %\n", name, 100 * worst);
+  }
+  EXPECT_DOUBLE_EQ(dcm.at("MVEM_throttle_M_thr").values.at(0), set.at("throttle").value("M_thr"));
+  EXPECT_EQ(dcm.at("MVEM_throttle_M_thr").unit_value, "kg/s");
+}
+
+TEST(Dcm, EngineGridTakesEngineJsonSpacings) {
+  ParameterSet set = LoadParameterSet(kParams);
+  set.engine.map_grid.speed_step = 500.0 / kRadPerSecToRpm;
+  set.engine.map_grid.pressure_step = 10e3;
+  const DcmEntry map = ByName(DcmOfParameterSet(set, DcmGrid::kEngine)).at("MVEM_eta_v");
+  ASSERT_EQ(map.x.size(), 11u);  // 1000, 1500, ..., 6000 rpm
+  ASSERT_EQ(map.y.size(), 9u);   // 20, 30, ..., 100 kPa
+  EXPECT_NEAR(map.x[1], 1500.0, 1e-9);
+  EXPECT_NEAR(map.y.back(), 100.0, 1e-9);
+}
+
+TEST(Dcm, MalformedFilesAreRefusedAtTheirLine) {
+  struct Case {
+    const char* text;
+    const char* where;
+    const char* what;
+  };
+  const Case cases[] = {
+      {"FESTWERT a\nWERT 1\nEND\n", "x.dcm:1:1:", "expected KONSERVIERUNG_FORMAT 2.0 first"},
+      {"KONSERVIERUNG_FORMAT 1.0\n", "x.dcm:1:22:", "expected format 2.0"},
+      {"KONSERVIERUNG_FORMAT 2.0\nFESTWERT a\n   WERT 1,5\nEND\n",
+       "x.dcm:3:9:", "'1,5' is not a finite number"},
+      {"KONSERVIERUNG_FORMAT 2.0\nKENNLINIE c 3\n ST/X 1 2 3\n WERT 1 2\nEND\n",
+       "x.dcm:5:1:", "c ends with 2 values"},
+      {"KONSERVIERUNG_FORMAT 2.0\nFESTWERT a\n WERT 1\n", "x.dcm:3:", "a has no END"},
+      {"KONSERVIERUNG_FORMAT 2.0\nFESTWERT a\n LANGNAME \"open\nEND\n", "x.dcm:3:11:", "closing"},
+      {"KONSERVIERUNG_FORMAT 2.0\nSTUETZSTELLENVERTEILUNG s 3\n",
+       "x.dcm:2:1:", "expected FESTWERT, KENNLINIE or KENNFELD"},
+      {"KONSERVIERUNG_FORMAT 2.0\nKENNFELD m 2 0\n", "x.dcm:2:14:", "a count of nodes"},
+      {"", "x.dcm", "no KONSERVIERUNG_FORMAT 2.0"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.text);
+    const std::string message = testing::ErrorOf<InputError>([&] { ReadDcm(c.text, "x.dcm"); });
+    EXPECT_NE(message.find(c.where), std::string::npos) << message;
+    EXPECT_NE(message.find(c.what), std::string::npos) << message;
+  }
+}
+
+}  // namespace
+}  // namespace mvemcal

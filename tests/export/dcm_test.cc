@@ -112,7 +112,9 @@ TEST(Dcm, PredictsTheTruthEngineWhereItWasMeasured) {
     const double pr = std::stod(std::string(name).substr(std::string(name).size() - 3)) / 100.0;
     double worst = 0.0;
     for (size_t i = 0; i < c.x.size(); ++i) {
-      if (c.x[i] < 15.0 || c.x[i] > 60.0) continue;  // the sweep's well-measured angles
+      // The sweep's angles; it crosses these pressure ratios only in part (measured here:
+      // 2.2-2.9 % at worst, the fitted form's error off its data).
+      if (c.x[i] < 15.0 || c.x[i] > 60.0) continue;
       const double t =
           1e3 * truth.ThrottleFlow(c.x[i] * kDegToRad, pr * truth.engine.ambient_pressure);
       worst = std::max(worst, std::abs(c.values[i] / t - 1.0));

@@ -1,7 +1,7 @@
 # `bench`: Google Benchmark. Speed is measured here, never in a unit test.
-add_executable(bench forms_bench.cc dynolog_bench.cc fit_bench.cc sim_bench.cc)
+add_executable(bench forms_bench.cc dynolog_bench.cc fit_bench.cc sim_bench.cc export_bench.cc)
 target_include_directories(bench PRIVATE ${FCCP_INCLUDE_DIR})
-target_link_libraries(bench PRIVATE mvemcal_estimation
+target_link_libraries(bench PRIVATE mvemcal_estimation mvemcal_export
                                     benchmark::benchmark Threads::Threads PkgConfig::MATIO
                                     mvemcal_warnings)
 target_compile_definitions(bench PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -287,6 +287,7 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
   // Over a run's length on a 2-core machine (about 3 s); a run that finishes before its
   // signal has written the new report, which is checked the same way.
   std::uniform_real_distribution<double> when(0.05, 3.5);
+  int killed = 0;
   for (int trial = 0; trial < 10; ++trial) {
     const int sig = trial % 2 == 0 ? SIGKILL : SIGINT;
     const double delay = when(rng);
@@ -307,11 +308,17 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
     ::kill(pid, sig);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    // Killed by the signal, unless the run had finished (possible only near its end).
-    if (delay < 1.0) {
-      EXPECT_TRUE(WIFSIGNALED(status)) << status;
+    // Killed by the signal, or the run had finished first (then its report is the new one,
+    // checked the same way); nothing else, whatever the machine's speed.
+    EXPECT_TRUE(WIFSIGNALED(status) ||
+                (WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 3)))
+        << status;
+    killed += WIFSIGNALED(status) ? 1 : 0;
+    // gnuplot dies with its run (PR_SET_PDEATHSIG), asynchronously: wait for it to go, up to
+    // 10 s, before the check below.
+    for (int i = 0; i < 100 && GnuplotsUnder(base) != 0; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // for gnuplot to go
     const std::map<std::string, uintmax_t> now = FilesOf(dir);
     ASSERT_EQ(now.size(), reference.size());
     for (const auto& [name, size] : reference) {
@@ -322,6 +329,7 @@ TEST(Cli, AKilledRunLeavesACompleteReport) {
     EXPECT_NE(page.find("</html>"), std::string::npos);
     EXPECT_EQ(GnuplotsUnder(base), 0);
   }
+  EXPECT_GT(killed, 0) << "no run was killed before it ended: the test tried nothing";
   const auto last = RunMvemcal(run, "kill_last");
   ASSERT_TRUE(last.exit_code == 0 || last.exit_code == 3) << last.err;
   for (const auto& e : fs::directory_iterator(base)) {

@@ -259,9 +259,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   };
   CheckChosenSlots(o.chosen);
   // What the relaxed row checks let through, log by log, before anything fitted from it.
-  for (const DynoLog& log : d.logs) {
-    for (std::string& w : RelaxedWarnings(log)) cal.relaxed.push_back(std::move(w));
-  }
+  AddRelaxedWarnings(d.logs, &cal.relaxed);
   cal.warnings = cal.relaxed;
   CompareOptions copts;
   copts.folds = o.folds;

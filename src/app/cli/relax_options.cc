@@ -21,10 +21,4 @@ void AddRelaxOptions(CLI::App* cmd, RelaxOptions* options) {
       ->check(CLI::IsMember(names));
 }
 
-void AddRelaxedWarnings(const std::vector<DynoLog>& logs, std::vector<std::string>* warnings) {
-  for (const DynoLog& log : logs) {
-    for (std::string& w : RelaxedWarnings(log)) warnings->push_back(std::move(w));
-  }
-}
-
 }  // namespace mvemcal

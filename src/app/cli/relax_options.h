@@ -1,8 +1,8 @@
 #pragma once
 // --relax CHECK,... and --drop-invalid (its older name for `--relax drop-invalid`) for every
 // command that reads dyno logs: the row checks the user relaxes (Relaxations in
-// data/dynolog/dyno_log.h). What they let through is reported as warnings, in FIT.json's
-// "warnings" for the fits.
+// data/dynolog/dyno_log.h). What they let through is reported as warnings
+// (AddRelaxedWarnings), in FIT.json's "warnings" for the fits.
 
 #include <CLI/CLI.hpp>
 #include <string>
@@ -19,8 +19,5 @@ struct RelaxOptions {
 };
 
 void AddRelaxOptions(CLI::App* cmd, RelaxOptions* options);
-
-// Appends the relaxed findings of `logs` (RelaxedWarnings) to `warnings`.
-void AddRelaxedWarnings(const std::vector<DynoLog>& logs, std::vector<std::string>* warnings);
 
 }  // namespace mvemcal

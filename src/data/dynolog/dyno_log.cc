@@ -888,6 +888,12 @@ std::vector<std::string> RelaxedWarnings(const DynoLog& log) {
   return out;
 }
 
+void AddRelaxedWarnings(const std::vector<DynoLog>& logs, std::vector<std::string>* warnings) {
+  for (const DynoLog& log : logs) {
+    for (std::string& w : RelaxedWarnings(log)) warnings->push_back(std::move(w));
+  }
+}
+
 DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options) {
   if (IsMatFile(path)) return ReadMatLog(path, options);
   const std::unique_ptr<io::LineReader> reader = OpenLines(path, "log file");

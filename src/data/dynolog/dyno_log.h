@@ -108,6 +108,8 @@ DynoLog ReadDynoLog(const std::string& path, const ReadOptions& options);
 // One line per relaxed check of the log, for warnings: "sweep.csv: 3 rows relaxed by
 // extra-fields (extra fields ignored); the first: sweep.csv:12:40: row has 9 fields, ...".
 std::vector<std::string> RelaxedWarnings(const DynoLog& log);
+// The same of every log, appended to `warnings`.
+void AddRelaxedWarnings(const std::vector<DynoLog>& logs, std::vector<std::string>* warnings);
 
 // MATLAB .mat logs (data/dynolog/mat_log.h) are read by ReadDynoLog too, by their
 // extension. Both readers end here: a log from named columns of numbers, as read (a .mat

@@ -28,6 +28,10 @@ find_package(Threads REQUIRED)
 # MATLAB .mat logs (libmatio-dev) through its pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# FMU archives (libzip-dev).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# The FMU's shared library links the model's static libraries.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_library(mvemcal_warnings INTERFACE)
 target_compile_options(mvemcal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow

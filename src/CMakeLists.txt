@@ -47,9 +47,24 @@ add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/htm
 target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
                                      PRIVATE mvemcal_warnings)
 
-# export (the report layer's other half): the fitted model for other tools (DCM).
-add_library(mvemcal_export export/dcm.cc)
-target_link_libraries(mvemcal_export PUBLIC mvemcal_sim PRIVATE mvemcal_warnings)
+# export (the report layer's other half): the fitted model for other tools (DCM, FMU).
+# mvemcal_fmu_model is the simulator's model behind the FMU's variables; mvemcal_fmi2 the
+# FMI 2.0 shared library over it that every FMU carries (only the fmi2* functions exported),
+# built beside the mvemcal executable, which packs it.
+add_library(mvemcal_fmu_model export/fmu/fmu_model.cc)
+target_link_libraries(mvemcal_fmu_model PUBLIC mvemcal_sim PRIVATE mvemcal_warnings)
+add_library(mvemcal_fmi2 MODULE export/fmu/fmi2_api.cc)
+target_link_libraries(mvemcal_fmi2 PRIVATE mvemcal_fmu_model mvemcal_warnings)
+set_target_properties(mvemcal_fmi2 PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY
+                      ${CMAKE_CURRENT_BINARY_DIR} CXX_VISIBILITY_PRESET hidden
+                      LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/export/fmu/fmi2.map)
+target_link_options(mvemcal_fmi2 PRIVATE
+  -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/export/fmu/fmi2.map -Wl,--as-needed)
+
+add_library(mvemcal_export export/dcm.cc export/fmu/fmu_archive.cc)
+target_link_libraries(mvemcal_export PUBLIC mvemcal_sim
+                                     PRIVATE mvemcal_fmu_model mvemcal_estimation PkgConfig::LIBZIP
+                                             mvemcal_warnings)
 
 # app: the pipeline (`mvemcal run`) and the command line.
 add_library(mvemcal_app
@@ -68,3 +83,4 @@ target_compile_definitions(mvemcal_app PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOU
 
 add_executable(mvemcal app/cli/main.cc)
 target_link_libraries(mvemcal PRIVATE mvemcal_app mvemcal_warnings)
+add_dependencies(mvemcal mvemcal_fmi2)  # `export fmu` packs it from beside the executable

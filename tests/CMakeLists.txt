@@ -71,6 +71,12 @@ mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.c
 # export (the truth engine of data/synth for what the exported maps predict)
 set(MVEMCAL_TEST_LIBS mvemcal_export mvemcal_data)
 mvemcal_test(export_test export/dcm_test.cc)
+# the FMU, dlopen'ed as an importer does (libxml2 parses its modelDescription.xml)
+find_package(LibXml2 REQUIRED)
+set(MVEMCAL_TEST_LIBS mvemcal_export mvemcal_sim LibXml2::LibXml2 ${CMAKE_DL_LIBS})
+mvemcal_test(fmu_test export/fmu_test.cc)
+target_compile_definitions(fmu_test PRIVATE MVEMCAL_FMU_BINARY="$<TARGET_FILE:mvemcal_fmi2>")
+add_dependencies(fmu_test mvemcal_fmi2 mvemcal)
 
 # app
 set(MVEMCAL_TEST_LIBS mvemcal_app)

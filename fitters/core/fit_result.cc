@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 
 #include "model/common/error.h"
@@ -207,16 +208,12 @@ std::string Report(const FitResult& r) {
   return out;
 }
 
-std::string Sha256OfFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "cannot open the file to hash it");
+namespace {
+
+std::string Sha256Of(const std::function<void(EVP_MD_CTX*)>& feed) {
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();
   EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
-  char buffer[1 << 16];
-  while (in) {
-    in.read(buffer, sizeof(buffer));
-    EVP_DigestUpdate(ctx, buffer, static_cast<size_t>(in.gcount()));
-  }
+  feed(ctx);
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int length = 0;
   EVP_DigestFinal_ex(ctx, digest, &length);
@@ -224,6 +221,24 @@ std::string Sha256OfFile(const std::string& path) {
   std::string hex;
   for (unsigned int i = 0; i < length; ++i) hex += fmt::format("{:02x}", digest[i]);
   return hex;
+}
+
+}  // namespace
+
+std::string Sha256OfFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "cannot open the file to hash it");
+  return Sha256Of([&](EVP_MD_CTX* ctx) {
+    char buffer[1 << 16];
+    while (in) {
+      in.read(buffer, sizeof(buffer));
+      EVP_DigestUpdate(ctx, buffer, static_cast<size_t>(in.gcount()));
+    }
+  });
+}
+
+std::string Sha256OfBytes(const std::string& bytes) {
+  return Sha256Of([&](EVP_MD_CTX* ctx) { EVP_DigestUpdate(ctx, bytes.data(), bytes.size()); });
 }
 
 }  // namespace mvemcal

@@ -122,5 +122,6 @@ void WarnIfWorseThanConstant(FitResult* result);
 
 // Hex SHA-256 of a file's bytes (provenance).
 std::string Sha256OfFile(const std::string& path);
+std::string Sha256OfBytes(const std::string& bytes);
 
 }  // namespace mvemcal

@@ -69,9 +69,45 @@ MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
   return u;
 }
 
+void ScaledDerivatives(const Mvem& model, const MvemInputs& u, const MvemStepper::Vector& z,
+                       MvemStepper::Vector& dz) {
+  SimState x, dx;
+  for (size_t i = 0; i < kStates; ++i) x[i] = z[static_cast<int>(i)] * kStateScale[i];
+  model.CalcTimeDerivatives(x.data(), u, dx.data(), static_cast<MvemSignals<double>*>(nullptr));
+  for (size_t i = 0; i < kStates; ++i) dz[static_cast<int>(i)] = dx[i] / kStateScale[i];
+}
+
+int ScaledJacobian(const Mvem& model, const MvemInputs& u, const MvemStepper::Vector& z,
+                   MvemStepper::Matrix& jac) {
+  FitJet x[kStates], dx[kStates];
+  for (int i = 0; i < kStates; ++i) {
+    x[i] = FitJet(z[i] * kStateScale[static_cast<size_t>(i)]);
+    x[i].v[i] = kStateScale[static_cast<size_t>(i)];
+  }
+  model.CalcTimeDerivatives(x, u, dx, static_cast<MvemSignals<FitJet>*>(nullptr));
+  for (int i = 0; i < kStates; ++i) {
+    for (int j = 0; j < kStates; ++j) jac(i, j) = dx[i].v[j] / kStateScale[static_cast<size_t>(i)];
+  }
+  int evaluations = 0;
+  for (int j = 0; j < kStates; ++j) {
+    bool finite = true;
+    for (int i = 0; i < kStates; ++i) finite = finite && std::isfinite(jac(i, j));
+    if (finite) continue;
+    const double h = 1e-7 * (1.0 + std::abs(z[j]));
+    MvemStepper::Vector zp = z, zm = z, fp, fm;
+    zp[j] += h;
+    zm[j] -= h;
+    ScaledDerivatives(model, u, zp, fp);
+    ScaledDerivatives(model, u, zm, fm);
+    evaluations += 2;
+    for (int i = 0; i < kStates; ++i) jac(i, j) = (fp[i] - fm[i]) / (2.0 * h);
+  }
+  return evaluations;
+}
+
 namespace {
 
-using RosenbrockStepper = Rosenbrock4Dense<kStates>;
+using RosenbrockStepper = MvemStepper;
 using RosenbrockVector = RosenbrockStepper::Vector;
 using RosenbrockMatrix = RosenbrockStepper::Matrix;
 
@@ -81,44 +117,23 @@ class Run {
   Run(const Mvem& model, const Scenario& scenario, const SimulationOptions& options, Trace* trace)
       : model_(model), scenario_(scenario), options_(options), trace_(trace) {}
 
-  template <typename State>
-  void Rhs(const State& z, State& dz, double t) {
+  void Rhs(const RosenbrockVector& z, RosenbrockVector& dz, double t) {
     ++trace_->rhs_evaluations;
-    SimState x, dx;
-    for (int i = 0; i < kStates; ++i) x[i] = z[i] * kScale[i];
-    const MvemInputs u = ScenarioInputs(model_, scenario_, t, segment_start_);
-    model_.CalcTimeDerivatives(x.data(), u, dx.data(), static_cast<MvemSignals<double>*>(nullptr));
-    for (int i = 0; i < kStates; ++i) dz[i] = dx[i] / kScale[i];
+    ScaledDerivatives(model_, ScenarioInputs(model_, scenario_, t, segment_start_), z, dz);
+  }
+  // dopri5's state is a SimState.
+  void Rhs(const SimState& z, SimState& dz, double t) {
+    RosenbrockVector zz = Eigen::Map<const RosenbrockVector>(z.data()), dd;
+    Rhs(zz, dd, t);
+    Eigen::Map<RosenbrockVector>(dz.data()) = dd;
   }
 
-  // d(dz/dt)/dz from one evaluation of the model under the Jet (exact), and d(dz/dt)/dt. A
-  // column that is not finite (the isentropic f has an infinite slope at Pm = P0, where the
-  // default scenario starts) is replaced by a central difference.
+  // d(dz/dt)/dz (ScaledJacobian) and d(dz/dt)/dt.
   void Jacobian(const RosenbrockVector& z, RosenbrockMatrix& jac, double t,
                 RosenbrockVector& dfdt) {
     ++trace_->jacobian_evaluations;
     const MvemInputs u = ScenarioInputs(model_, scenario_, t, segment_start_);
-    FitJet x[kStates], dx[kStates];
-    for (int i = 0; i < kStates; ++i) {
-      x[i] = FitJet(z[i] * kScale[i]);
-      x[i].v[i] = kScale[i];
-    }
-    model_.CalcTimeDerivatives(x, u, dx, static_cast<MvemSignals<FitJet>*>(nullptr));
-    for (int i = 0; i < kStates; ++i) {
-      for (int j = 0; j < kStates; ++j) jac(i, j) = dx[i].v[j] / kScale[i];
-    }
-    for (int j = 0; j < kStates; ++j) {
-      bool finite = true;
-      for (int i = 0; i < kStates; ++i) finite = finite && std::isfinite(jac(i, j));
-      if (finite) continue;
-      const double h = 1e-7 * (1.0 + std::abs(z[j]));
-      RosenbrockVector zp = z, zm = z, fp, fm;
-      zp[j] += h;
-      zm[j] -= h;
-      Rhs(zp, fp, t);
-      Rhs(zm, fm, t);
-      for (int i = 0; i < kStates; ++i) jac(i, j) = (fp[i] - fm[i]) / (2.0 * h);
-    }
+    trace_->rhs_evaluations += static_cast<size_t>(ScaledJacobian(model_, u, z, jac));
     // The inputs' time dependence (ramps, traces); none in most segments.
     const double h = 1e-6 * (1.0 + std::abs(t));
     const MvemInputs u1 = ScenarioInputs(model_, scenario_, t + h, segment_start_);
@@ -144,7 +159,7 @@ class Run {
   void Record(const State& z, double t) {
     TraceSample s;
     s.time = t;
-    for (int i = 0; i < kStates; ++i) s.state[i] = z[i] * kScale[i];
+    for (int i = 0; i < kStates; ++i) s.state[i] = z[i] * kStateScale[static_cast<size_t>(i)];
     s.inputs = ScenarioInputs(model_, scenario_, t, segment_start_);
     SimState dx;
     model_.CalcTimeDerivatives(s.state.data(), s.inputs, dx.data(), &s.signals);
@@ -161,7 +176,7 @@ class Run {
   template <typename State>
   InputError Stalled(double t, const State& z) const {
     SimState x;
-    for (int i = 0; i < kStates; ++i) x[i] = z[i] * kScale[i];
+    for (int i = 0; i < kStates; ++i) x[i] = z[i] * kStateScale[static_cast<size_t>(i)];
     return InputError(fmt::format(
         "scenario '{}': the simulation stopped at t = {:g} s, where no step of the {} stepper "
         "meets the tolerance (engine speed {:g} rpm, manifold pressure {:g} kPa, manifold "
@@ -217,17 +232,11 @@ class Run {
   }
 
  private:
-  // Integration variables: the state divided by these (Pm in kPa; the film in mg or mg/s).
-  static constexpr SimState kScale = {1e3, 1.0, 1.0, 1.0, 1.0, 1e-6};
-
   const Mvem& model_;
   const Scenario& scenario_;
   const SimulationOptions& options_;
   Trace* trace_;
   double segment_start_ = 0.0;
-
- public:
-  static double Scale(int i) { return kScale[static_cast<size_t>(i)]; }
 };
 
 }  // namespace
@@ -268,7 +277,7 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
   const double tol = scenario.relative_tolerance;
   if (scenario.stepper == Stepper::kRosenbrock4) {
     RosenbrockVector z;
-    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / Run::Scale(i);
+    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / kStateScale[static_cast<size_t>(i)];
     RosenbrockStepper stepper(tol, tol);
     auto rhs = [&run](const RosenbrockVector& zz, RosenbrockVector& dz, double t) {
       run.Rhs(zz, dz, t);
@@ -277,14 +286,16 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
                            RosenbrockVector& dfdt) { run.Jacobian(zz, j, t, dfdt); };
     auto system = std::make_pair(rhs, jacobian);
     run.Integrate(stepper, system, z);
-    for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * Run::Scale(i);
+    for (int i = 0; i < kStates; ++i)
+      trace.final_state[i] = z[i] * kStateScale[static_cast<size_t>(i)];
   } else {
     SimState z;
-    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / Run::Scale(i);
+    for (int i = 0; i < kStates; ++i) z[i] = x0[i] / kStateScale[static_cast<size_t>(i)];
     auto stepper = odeint::make_dense_output(tol, tol, odeint::runge_kutta_dopri5<SimState>());
     auto rhs = [&run](const SimState& zz, SimState& dz, double t) { run.Rhs(zz, dz, t); };
     run.Integrate(stepper, rhs, z);  // odeint takes the system by value
-    for (int i = 0; i < kStates; ++i) trace.final_state[i] = z[i] * Run::Scale(i);
+    for (int i = 0; i < kStates; ++i)
+      trace.final_state[i] = z[i] * kStateScale[static_cast<size_t>(i)];
   }
   return trace;
 }

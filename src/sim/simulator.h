@@ -14,8 +14,9 @@
 #include <string_view>
 #include <vector>
 
-#include "sim/mvem.h"
 #include "model/scenario/scenario.h"
+#include "sim/mvem.h"
+#include "sim/rosenbrock.h"
 
 namespace mvemcal {
 
@@ -54,6 +55,21 @@ Trace Simulate(const Mvem& model, const Scenario& scenario, const SimulationOpti
 // The inputs of the scenario at t in the segment starting at segment_start.
 MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,
                           double segment_start);
+
+// The model as the Rosenbrock stepper integrates it (Simulate, and the FMU's co-simulation
+// step): the state divided by kStateScale (Pm in kPa, the film in mg or mg/s), so that one
+// tolerance fits all of them.
+inline constexpr SimState kStateScale = {1e3, 1.0, 1.0, 1.0, 1.0, 1e-6};
+using MvemStepper = Rosenbrock4Dense<kStates>;
+// dz/dt of the scaled state z at inputs u.
+void ScaledDerivatives(const Mvem& model, const MvemInputs& u, const MvemStepper::Vector& z,
+                       MvemStepper::Vector& dz);
+// d(dz/dt)/dz at inputs u, from one evaluation of the model under the Jet (exact). A column
+// that is not finite (the isentropic f has an infinite slope at Pm = P0, where the default
+// scenario starts) is replaced by a central difference; returns the number of evaluations of
+// ScaledDerivatives that took.
+int ScaledJacobian(const Mvem& model, const MvemInputs& u, const MvemStepper::Vector& z,
+                   MvemStepper::Matrix& jac);
 
 // Every state and signal over time, one row per sample, `case` naming the scenario case.
 std::string TraceCsv(const std::vector<Trace>& traces);

@@ -4,4 +4,7 @@ target_include_directories(bench PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(bench PRIVATE mvemcal_estimation mvemcal_export
                                     benchmark::benchmark Threads::Threads PkgConfig::MATIO
                                     mvemcal_warnings)
-target_compile_definitions(bench PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(bench PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                  MVEMCAL_FMU_BINARY="$<TARGET_FILE:mvemcal_fmi2>")
+target_link_libraries(bench PRIVATE ${CMAKE_DL_LIBS})
+add_dependencies(bench mvemcal_fmi2)

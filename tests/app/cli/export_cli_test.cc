@@ -1,15 +1,20 @@
-// `mvemcal export dcm` end to end on the committed parameter set of the bundled engine: the
-// file it writes is a DCM that reads back (export/dcm.h) with the maps, curves and values a
-// calibration tool takes; bad options and inputs exit 2 and write nothing.
+// `mvemcal export dcm` and `export fmu` end to end on the committed parameter set of the
+// bundled engine: the DCM reads back (export/dcm.h) with the maps, curves and values a
+// calibration tool takes; the FMU is a zip with the description, binary and resources an
+// importer opens (export/fmu_test drives it); bad options and inputs exit 2 and write
+// nothing.
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
 #include "common/test_util.h"
 #include "export/dcm.h"
+#include "export/fmu/fmu_archive.h"
 
 namespace mvemcal {
 namespace {
@@ -42,11 +47,47 @@ TEST(ExportCli, BadUsageExitsTwoAndWritesNothing) {
   std::remove(out.c_str());
   for (const std::string& args : {std::string("export"), "export dcm --out " + out,
                                   "export dcm --params " + kParams + " --grid bogus --out " + out,
-                                  "export dcm --params /nonexistent.json --out " + out,
-                                  "export fmu --params " + kParams + " --out " + out}) {
+                                  "export dcm --params /nonexistent.json --out " + out}) {
     SCOPED_TRACE(args);
     const auto r = RunMvemcal(args, "export_bad");
     EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_FALSE(FileExists(out));
+  }
+}
+
+TEST(ExportCli, FmuOfTheBundledEngine) {
+  const std::string out = ::testing::TempDir() + "/export_cli.fmu";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("export fmu --params " + kParams + " --out " + out, "export_fmu");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("wrote " + out + " (reference_engine: "), std::string::npos) << r.out;
+  const auto entries = ReadZipEntries(out);
+  for (const char* name : {"modelDescription.xml", "binaries/linux64/reference_engine.so",
+                           "resources/parameters.json", "resources/mvemcal-fmu.json"}) {
+    EXPECT_EQ(entries.count(name), 1u) << name;
+  }
+  EXPECT_NE(entries.at("modelDescription.xml").find("modelIdentifier=\"reference_engine\""),
+            std::string::npos);
+}
+
+TEST(ExportCli, FmuRefusesWhatItCannotBuild) {
+  const std::string out = ::testing::TempDir() + "/export_cli_bad.fmu";
+  std::remove(out.c_str());
+  // A set without a load slot: the FMU's speed would balance against nothing.
+  nlohmann::json set = nlohmann::json::parse(ReadFile(kParams));
+  set["slots"].erase("load");
+  const std::string no_load = ::testing::TempDir() + "/export_cli_no_load.json";
+  std::ofstream(no_load) << set.dump();
+  const std::pair<std::string, std::string> cases[] = {
+      {"--params " + kParams + " --name 2stroke", "is not a model identifier"},
+      {"--params " + kParams + " --binary /nonexistent.so", "cannot read the FMU binary"},
+      {"--params " + no_load, "no load slot"},
+      {"--params /nonexistent.json", "/nonexistent.json"}};
+  for (const auto& [args, message] : cases) {
+    SCOPED_TRACE(args);
+    const auto r = RunMvemcal("export fmu " + args + " --out " + out, "export_fmu_bad");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
     EXPECT_FALSE(FileExists(out));
   }
 }

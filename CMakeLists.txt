@@ -13,6 +13,7 @@ option(MVEMCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(MVEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MVEMCAL_BUILD_BENCH "Build the Google Benchmark target 'bench'" ON)
 option(MVEMCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
+option(MVEMCAL_BUILD_PYTHON "Build the Python module (pybind11) where python3 is present" ON)
 
 # Every dependency comes from Debian's packages (scripts/install-deps installs them).
 find_package(Ceres 2.0 REQUIRED)
@@ -30,7 +31,24 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 # FMU archives (libzip-dev).
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-# The FMU's shared library links the model's static libraries.
+# The Python module (pybind11-dev) for the python3 that has Debian's numpy and pytest: where
+# python3 is present, pybind11 is required (scripts/install-deps installs it); where it is
+# absent, the module is not built and the Python tests say they are skipped.
+if(MVEMCAL_BUILD_PYTHON)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module OPTIONAL_COMPONENTS Development.Embed)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG)
+    if(NOT pybind11_FOUND)
+      message(FATAL_ERROR "python3 is here but pybind11 is not: run ./scripts/install-deps (or "
+                          "configure with -DMVEMCAL_BUILD_PYTHON=OFF)")
+    endif()
+  endif()
+endif()
+# The FMU's shared library and the Python module link the model's static libraries.
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 add_library(mvemcal_warnings INTERFACE)

@@ -84,3 +84,13 @@ target_compile_definitions(mvemcal_app PRIVATE MVEMCAL_SOURCE_DIR="${PROJECT_SOU
 add_executable(mvemcal app/cli/main.cc)
 target_link_libraries(mvemcal PRIVATE mvemcal_app mvemcal_warnings)
 add_dependencies(mvemcal mvemcal_fmi2)  # `export fmu` packs it from beside the executable
+
+# The Python module `mvemcal` (app/python/module.cc) in <build>/python: PYTHONPATH=that.
+# The static libraries' symbols stay inside it.
+if(pybind11_FOUND)
+  pybind11_add_module(mvemcal_python MODULE NO_EXTRAS app/python/module.cc)
+  target_link_libraries(mvemcal_python PRIVATE mvemcal_app mvemcal_warnings)
+  target_link_options(mvemcal_python PRIVATE -Wl,--exclude-libs,ALL)
+  set_target_properties(mvemcal_python PROPERTIES OUTPUT_NAME mvemcal
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
+endif()

@@ -87,3 +87,16 @@ mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc app/pipeline/truth_
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
   app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc)
 add_dependencies(cli_test mvemcal)
+
+# The Python module's tests (pytest), where python3 is present; where it is not, a test that
+# says it is skipped.
+if(TARGET mvemcal_python)
+  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                               ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MVEMCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};MVEMCAL_BINARY=$<TARGET_FILE:mvemcal>")
+else()
+  add_test(NAME python COMMAND ${CMAKE_COMMAND} -E echo
+           "python: SKIPPED: no python3 on this machine, so the Python module was not built")
+  set_tests_properties(python PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
+endif()

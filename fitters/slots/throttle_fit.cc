@@ -7,6 +7,7 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cassert>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <thread>
 
@@ -841,7 +842,9 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
       points.log.push_back(static_cast<int>(points.inputs.size()));
       points.line.push_back(p.first_line);
     }
-    points.inputs.push_back({log.path, Sha256OfFile(log.path)});
+    // A log made in memory (the Python module's columns) has no file to hash.
+    const bool file = std::ifstream(log.path).good();
+    points.inputs.push_back({log.path, file ? Sha256OfFile(log.path) : ""});
   }
   points.reference_pressure = p_ref;
   points.reference_temperature = t_ref;
@@ -904,6 +907,23 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
 }
 
 }  // namespace
+
+ThrottleFitOptions ThrottleFitOptionsOf(const std::string& form, const std::string& what) {
+  ThrottleFitOptions options;
+  const FormParts parts = FormParts::Parse(form);
+  if (parts.ids.size() != 2 || (parts.kind != FormParts::Kind::kThrottleProduct &&
+                                parts.kind != FormParts::Kind::kThrottlePhysical)) {
+    throw InputError(fmt::format("{}: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", what, form));
+  }
+  options.g_form = parts.ids[0];
+  options.f_form = parts.ids[1];
+  if (parts.kind == FormParts::Kind::kThrottlePhysical) {
+    options.physical = true;
+    options.cd_form = options.g_form;
+    options.area_form = options.f_form;
+  }
+  return options;
+}
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& given) {

@@ -92,6 +92,10 @@ struct ThrottleFitOptions {
   LeastSquaresOptions least_squares;
 };
 
+// The options of a throttle form id, G*F (g.cos3*f.crossley_cook) or the physical
+// cd.X*area.Y; an InputError naming `what` (the option it came from) for anything else.
+ThrottleFitOptions ThrottleFitOptionsOf(const std::string& form, const std::string& what);
+
 FitResult FitThrottle(const ThrottlePoints& points, const Constants& constants,
                       const ThrottleFitOptions& options);
 

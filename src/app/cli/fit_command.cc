@@ -229,20 +229,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
     const std::vector<DynoLog> logs = ReadLogs(o->data, read);
     const ThrottlePoints points =
         ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
-    ThrottleFitOptions options;
-    const FormParts parts = FormParts::Parse(o->form);
-    if (parts.ids.size() != 2 || (parts.kind != FormParts::Kind::kThrottleProduct &&
-                                  parts.kind != FormParts::Kind::kThrottlePhysical)) {
-      throw InputError(
-          fmt::format("--form: '{}' must be G*F, e.g. g.cos3*f.crossley_cook", o->form));
-    }
-    options.g_form = parts.ids[0];
-    options.f_form = parts.ids[1];
-    if (parts.kind == FormParts::Kind::kThrottlePhysical) {
-      options.physical = true;
-      options.cd_form = options.g_form;
-      options.area_form = options.f_form;
-    }
+    ThrottleFitOptions options = ThrottleFitOptionsOf(o->form, "--form");
     options.normalise = !o->no_normalise;
     std::map<std::string, double> start;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;

@@ -96,7 +96,12 @@ if(TARGET mvemcal_python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MVEMCAL_SOURCE_DIR=${PROJECT_SOURCE_DIR};MVEMCAL_BINARY=$<TARGET_FILE:mvemcal>")
 else()
+  if(NOT MVEMCAL_BUILD_PYTHON)
+    set(_why "MVEMCAL_BUILD_PYTHON is OFF")
+  else()
+    set(_why "no python3 on this machine")
+  endif()
   add_test(NAME python COMMAND ${CMAKE_COMMAND} -E echo
-           "python: SKIPPED: no python3 on this machine, so the Python module was not built")
+           "python: SKIPPED: ${_why}, so the Python module was not built")
   set_tests_properties(python PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED")
 endif()

@@ -185,3 +185,18 @@ def test_dicts_without_pandas(monkeypatch):
     assert isinstance(log, dict)
     assert all(isinstance(v, np.ndarray) for v in log.values())
     assert isinstance(mvemcal.simulate(PARAMS)["3000 rpm"], dict)
+
+
+def test_the_example_script_runs(tmp_path):
+    import sys
+    script = os.path.join(ROOT, "examples", "fit_throttle.py")
+    plot = tmp_path / "fit.png"
+    run = subprocess.run([sys.executable, script, "--plot", str(plot)], capture_output=True,
+                         text=True, check=True)
+    assert "converged" in run.stdout
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        assert "matplotlib is not installed" in run.stdout
+    else:
+        assert plot.stat().st_size > 10000

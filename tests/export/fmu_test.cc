@@ -95,6 +95,18 @@ struct Api {
 #undef FMI2_FN
 };
 
+// Unpacks an FMU into dir as an importer does; returns the path of its binary.
+std::string Unpack(const std::map<std::string, std::string>& entries, const std::string& dir,
+                   const std::string& identifier) {
+  for (const auto& [name, bytes] : entries) {
+    if (name.back() == '/') continue;
+    const std::filesystem::path p = std::filesystem::path(dir) / name;
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << bytes;
+  }
+  return dir + "/binaries/linux64/" + identifier + ".so";
+}
+
 // The FMU, written once for the suite and unpacked as an importer does.
 class Fmu : public ::testing::Test {
  protected:
@@ -104,13 +116,7 @@ class Fmu : public ::testing::Test {
     const std::string fmu = *dir_ + "/engine.fmu";
     guid_ = new std::string(WriteFmu(kParams, kIdentifier, MVEMCAL_FMU_BINARY, fmu).guid);
     entries_ = new std::map<std::string, std::string>(ReadZipEntries(fmu));
-    for (const auto& [name, bytes] : *entries_) {
-      if (name.back() == '/') continue;
-      const std::filesystem::path p = std::filesystem::path(*dir_) / "unpacked" / name;
-      std::filesystem::create_directories(p.parent_path());
-      std::ofstream(p, std::ios::binary) << bytes;
-    }
-    const std::string so = *dir_ + "/unpacked/binaries/linux64/" + kIdentifier + ".so";
+    const std::string so = Unpack(*entries_, *dir_ + "/unpacked", kIdentifier);
     api_ = new Api;
     api_->handle = dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
     ASSERT_NE(api_->handle, nullptr) << dlerror();
@@ -646,6 +652,73 @@ TEST_F(Fmu, BadCallsReturnErrorsWithALoggerMessage) {
   EXPECT_EQ(api_->fmi2DoStep(nullptr, 0.0, 1e-3, fmi2True), fmi2Error);
   api_->fmi2FreeInstance(c);
   api_->fmi2FreeInstance(nullptr);
+}
+
+TEST(FmuExport, FuelFilmGivesLambdaActualAndAFilmState) {
+  // The bundled set with Aquino's fuel film (its literature values) added: the FMU gets the
+  // film's state and lambda_actual, which runs lean on a throttle tip-in (the film takes up
+  // fuel as the manifold pressure rises) and returns to the injectors' lambda 1.
+  const std::string dir = ::testing::TempDir() + "/fmu_film_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  nlohmann::json set = nlohmann::json::parse(ReadFile(kParams));
+  nlohmann::json film = {{"form", "fuel_film.aquino"}, {"parameters", nlohmann::json::array()}};
+  for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
+           {"f1", 5e6}, {"f2", 0.0473}, {"f3", 46.0}, {"f4", -0.106}}) {
+    film["parameters"].push_back({{"name", name}, {"value", value}});
+  }
+  set["slots"]["fuel_film"] = film;
+  const std::string params = dir + "/film.json";
+  std::ofstream(params) << set.dump();
+  const FmuSummary summary = WriteFmu(params, "film_engine", MVEMCAL_FMU_BINARY, dir + "/f.fmu");
+  EXPECT_EQ(summary.states, 5u);
+  const auto entries = ReadZipEntries(dir + "/f.fmu");
+  const auto vr = References(entries.at("modelDescription.xml"));
+  ASSERT_TRUE(vr.count("lambda_actual"));
+  ASSERT_TRUE(vr.count("der(fuel_film)"));
+  void* so = dlopen(Unpack(entries, dir + "/unpacked", "film_engine").c_str(), RTLD_NOW);
+  ASSERT_NE(so, nullptr) << dlerror();
+  auto instantiate = reinterpret_cast<decltype(&fmi2Instantiate)>(dlsym(so, "fmi2Instantiate"));
+  auto enter = reinterpret_cast<decltype(&fmi2EnterInitializationMode)>(
+      dlsym(so, "fmi2EnterInitializationMode"));
+  auto exit = reinterpret_cast<decltype(&fmi2ExitInitializationMode)>(
+      dlsym(so, "fmi2ExitInitializationMode"));
+  auto set_real = reinterpret_cast<decltype(&fmi2SetReal)>(dlsym(so, "fmi2SetReal"));
+  auto get_real = reinterpret_cast<decltype(&fmi2GetReal)>(dlsym(so, "fmi2GetReal"));
+  auto set_boolean = reinterpret_cast<decltype(&fmi2SetBoolean)>(dlsym(so, "fmi2SetBoolean"));
+  auto do_step = reinterpret_cast<decltype(&fmi2DoStep)>(dlsym(so, "fmi2DoStep"));
+  auto free_instance = reinterpret_cast<decltype(&fmi2FreeInstance)>(dlsym(so, "fmi2FreeInstance"));
+  const nlohmann::json meta = nlohmann::json::parse(entries.at("resources/mvemcal-fmu.json"));
+  fmi2Component c = instantiate(
+      "film", fmi2CoSimulation, meta.at("guid").get<std::string>().c_str(),
+      ("file://" + dir + "/unpacked/resources").c_str(), &kCallbacks, fmi2False, fmi2False);
+  ASSERT_NE(c, nullptr) << (g_messages.empty() ? "" : g_messages.back());
+  auto real = [&](const char* name) {
+    double v = NAN;
+    const fmi2ValueReference r = vr.at(name);
+    EXPECT_EQ(get_real(c, &r, 1, &v), fmi2OK);
+    return v;
+  };
+  auto set_input = [&](const char* name, double v) {
+    const fmi2ValueReference r = vr.at(name);
+    ASSERT_EQ(set_real(c, &r, 1, &v), fmi2OK);
+  };
+  ASSERT_EQ(enter(c), fmi2OK);
+  const fmi2ValueReference control = 0;
+  const fmi2Boolean off = fmi2False;
+  ASSERT_EQ(set_boolean(c, &control, 1, &off), fmi2OK);
+  set_input("throttle_angle", 12.0 * kDegToRad);
+  ASSERT_EQ(exit(c), fmi2OK);
+  EXPECT_NEAR(real("lambda_actual"), 1.0, 1e-3);  // the steady start
+  set_input("throttle_angle", 30.0 * kDegToRad);  // the tip-in
+  double leanest = 0.0;
+  for (int k = 0; k < 30000; ++k) {
+    ASSERT_EQ(do_step(c, 1e-3 * k, 1e-3, fmi2True), fmi2OK);
+    leanest = std::max(leanest, real("lambda_actual"));
+  }
+  EXPECT_GT(leanest, 1.02);
+  EXPECT_NEAR(real("lambda_actual"), 1.0, 0.01) << "after 30 s";
+  free_instance(c);
+  dlclose(so);
 }
 
 TEST(FmuExport, RefusesWhatItCannotWrite) {

@@ -7,7 +7,6 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <cassert>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <thread>
 
@@ -842,9 +841,7 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
       points.log.push_back(static_cast<int>(points.inputs.size()));
       points.line.push_back(p.first_line);
     }
-    // A log made in memory (the Python module's columns) has no file to hash.
-    const bool file = std::ifstream(log.path).good();
-    points.inputs.push_back({log.path, file ? Sha256OfFile(log.path) : ""});
+    points.inputs.push_back({log.path, log.in_memory ? "" : Sha256OfFile(log.path)});
   }
   points.reference_pressure = p_ref;
   points.reference_temperature = t_ref;

@@ -328,8 +328,11 @@ TEST_F(Fmu, ModelDescriptionFollowsTheStandardsRules) {
     const std::set<std::string> allowed = AllowedInitial(v.causality, v.variability);
     ASSERT_FALSE(allowed.empty()) << v.causality << " x " << v.variability;
     EXPECT_TRUE(allowed.count(v.initial)) << "initial '" << v.initial << "'";
-    const std::string initial =
-        !v.initial.empty() ? v.initial : (v.causality == "input" ? "" : *allowed.begin());
+    // The default initial where the attribute is absent (the standard's table).
+    std::string initial = v.initial;
+    if (initial.empty() && v.causality != "input" && v.causality != "independent") {
+      initial = v.causality == "parameter" || v.variability == "constant" ? "exact" : "calculated";
+    }
     const bool start_required = v.causality == "input" || initial == "exact" || initial == "approx";
     EXPECT_EQ(v.has_start, start_required);
     if (v.variability == "continuous") {
@@ -553,6 +556,39 @@ TEST_F(Fmu, ModelExchangeDerivativesIntegrateToTheSimulatorsRun) {
   api_->fmi2FreeInstance(c);
 }
 
+TEST_F(Fmu, InitializationModeShowsTheStartItWillRunFrom) {
+  // Values read in initialization mode follow the inputs set there, and are those the run
+  // starts from: the steady state at 3000 rpm, not the 2000 rpm of the start values.
+  const auto vr = References(entries_->at("modelDescription.xml"));
+  fmi2Component c = Instantiate(fmi2CoSimulation, *guid_);
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(api_->fmi2EnterInitializationMode(c), fmi2OK);
+  const double pm_2000 = Real(c, vr.at("manifold_pressure"));
+  ASSERT_EQ(SetReal(c, vr.at("speed_setpoint"), 3000.0 / kRadPerSecToRpm), fmi2OK);
+  const double pm_3000 = Real(c, vr.at("manifold_pressure"));
+  const double torque = Real(c, vr.at("brake_torque"));
+  EXPECT_GT(pm_3000, pm_2000 + 1e3);  // the load curve takes more at 3000 rpm
+  ASSERT_EQ(api_->fmi2ExitInitializationMode(c), fmi2OK);
+  EXPECT_EQ(Real(c, vr.at("manifold_pressure")), pm_3000);
+  EXPECT_EQ(Real(c, vr.at("brake_torque")), torque);
+  EXPECT_NEAR(Real(c, vr.at("engine_speed")) * kRadPerSecToRpm, 3000.0, 1e-9);
+  api_->fmi2FreeInstance(c);
+}
+
+TEST_F(Fmu, ModelExchangeTakesOnlyInputsInContinuousTimeMode) {
+  const auto vr = References(entries_->at("modelDescription.xml"));
+  fmi2Component c = Instantiate(fmi2ModelExchange, *guid_);
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(api_->fmi2EnterInitializationMode(c), fmi2OK);
+  ASSERT_EQ(api_->fmi2ExitInitializationMode(c), fmi2OK);
+  ASSERT_EQ(api_->fmi2EnterContinuousTimeMode(c), fmi2OK);
+  EXPECT_EQ(SetReal(c, vr.at("load_step"), 1000.0), fmi2OK);
+  EXPECT_EQ(SetReal(c, vr.at("throttle.M_thr"), 1.0), fmi2Error);
+  EXPECT_TRUE(Logged("in continuous-time mode only inputs can be set"));
+  EXPECT_EQ(api_->fmi2DoStep(c, 0.0, 1e-3, fmi2True), fmi2Error);  // a CS call
+  api_->fmi2FreeInstance(c);
+}
+
 TEST_F(Fmu, TunableParameterChangesTheModel) {
   // A larger M_thr passes the same air at a smaller angle: the PID holds 3000 rpm with the
   // throttle less open.
@@ -578,6 +614,7 @@ TEST_F(Fmu, TunableParameterChangesTheModel) {
   EXPECT_NEAR(Real(c, vr.at("engine_speed")) * kRadPerSecToRpm, 3000.0, 5.0);
   // Reset: the start values again.
   ASSERT_EQ(api_->fmi2Reset(c), fmi2OK);
+  ASSERT_EQ(api_->fmi2EnterInitializationMode(c), fmi2OK);
   EXPECT_EQ(Real(c, vr.at("throttle.M_thr")), m_thr);
   api_->fmi2FreeInstance(c);
 }
@@ -634,18 +671,26 @@ TEST_F(Fmu, BadCallsReturnErrorsWithALoggerMessage) {
   EXPECT_TRUE(Logged("only inputs and parameters can be set"));
   EXPECT_EQ(SetReal(c, 100000, 1.0), fmi2Error);
   double v = 0.0;
-  const fmi2ValueReference missing = 100000;
-  EXPECT_EQ(api_->fmi2GetReal(c, &missing, 1, &v), fmi2Error);
-  EXPECT_TRUE(Logged("no Real variable has value reference 100000"));
+  const fmi2ValueReference missing = 100000, pm = vr.at("manifold_pressure");
+  EXPECT_EQ(api_->fmi2GetReal(c, &pm, 1, &v), fmi2Error);  // nothing to read before init
+  EXPECT_TRUE(Logged("fmi2GetReal: not allowed in instantiated"));
   fmi2FMUstate state = nullptr;
   EXPECT_EQ(api_->fmi2GetFMUstate(c, &state), fmi2Error);
   // The refused calls left the instance usable.
   ASSERT_EQ(api_->fmi2EnterInitializationMode(c), fmi2OK);
+  EXPECT_EQ(api_->fmi2GetReal(c, &missing, 1, &v), fmi2Error);
+  EXPECT_TRUE(Logged("no Real variable has value reference 100000"));
+  EXPECT_EQ(api_->fmi2Terminate(c), fmi2Error);  // not in initialization mode
   ASSERT_EQ(api_->fmi2ExitInitializationMode(c), fmi2OK);
+  // A step too short for the stepper holds the state.
+  const double before = Real(c, pm);
+  EXPECT_EQ(api_->fmi2DoStep(c, 0.0, 1e-13, fmi2True), fmi2OK);
+  EXPECT_EQ(Real(c, pm), before);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-13, 1e-3 - 1e-13, fmi2True), fmi2OK);
   EXPECT_EQ(api_->fmi2DoStep(c, 5.0, 1e-3, fmi2True), fmi2Error);  // not where the FMU is
   EXPECT_TRUE(Logged("the step starts at t = 5"));
-  EXPECT_EQ(api_->fmi2DoStep(c, 0.0, -1.0, fmi2True), fmi2Error);
-  EXPECT_EQ(api_->fmi2DoStep(c, 0.0, 1e-3, fmi2True), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, -1.0, fmi2True), fmi2Error);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, 1e-3, fmi2True), fmi2OK);
   EXPECT_EQ(api_->fmi2EnterInitializationMode(c), fmi2Error);  // out of turn
   // Model Exchange calls on a Co-Simulation instance.
   EXPECT_EQ(api_->fmi2SetTime(c, 1.0), fmi2Error);

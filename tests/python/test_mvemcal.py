@@ -95,17 +95,16 @@ def test_fit_matches_the_command_lines_fit_json(tmp_path):
         if theirs["std_error"] is not None:
             assert ours["std_error"] == pytest.approx(theirs["std_error"], rel=1e-9)
     assert fit.statistics["rmse"] == pytest.approx(cli["statistics"]["rmse"], rel=1e-12)
+    # The covariance against the CLI's standard errors and correlation.
+    se = np.array([p["std_error"] or 0.0 for p in cli["parameters"]])
+    expected = np.array(cli["correlation"]) * np.outer(se, se)
+    np.testing.assert_allclose(fit.covariance, expected, rtol=1e-9, atol=1e-30)
 
 
-def test_fit_covariance_and_predict():
+def test_fit_predict():
     fit = mvemcal.fit("throttle", SWEEP, ENGINE, form="g.poly3*f.hendricks")
-    cov = fit.covariance
     n = len(fit.parameters)
-    assert cov.shape == (n, n)
-    np.testing.assert_allclose(cov, cov.T, rtol=1e-12, atol=0)
-    for i, p in enumerate(fit.parameters):
-        se = p["std_error"] or 0.0
-        assert cov[i, i] == pytest.approx(se * se, rel=1e-12, abs=0.0)
+    assert fit.covariance.shape == (n, n)
     # The prediction against the measured flow (0.3 % noise in the averaged table; rows 58
     # and 204 are +8 % outliers) below Pm/P0 = 0.9, where the throttle sets the flow.
     log = columns(mvemcal.read_log(SWEEP, engine=ENGINE))
@@ -135,6 +134,24 @@ def test_fit_of_a_slot():
     eta_v = fit.predict(log)
     assert eta_v.shape == log["engine_speed"].shape
     assert np.all((eta_v > 0.5) & (eta_v < 1.1))
+
+
+def test_predict_of_a_map_uses_the_fits_grid():
+    # A map's cells sit on the grid the fit chose; predicting at a few rows (whose own
+    # envelope would give another grid) must use that one: the cells' own values at nodes.
+    path = os.path.join(DATA, "speed_load_map.csv")
+    fit = mvemcal.fit("ve", path, ENGINE, form="ve.map")
+    grid = fit.grid
+    speeds, pressures = grid["engine_speed"], grid["manifold_pressure"]
+    cells = [p["value"] for p in fit.parameters]
+    assert len(cells) == len(speeds) * len(pressures)
+    rows = {"engine_speed": np.array([speeds[1], speeds[-2]]),
+            "manifold_pressure": np.array([pressures[1], pressures[-2]]),
+            "manifold_temperature": np.array([300.0, 300.0])}
+    eta_v = fit.predict(rows)
+    np.testing.assert_allclose(eta_v, [cells[1 * len(pressures) + 1],
+                                       cells[(len(speeds) - 2) * len(pressures) + len(pressures) - 2]],
+                               rtol=1e-12)
 
 
 def test_bad_form_is_an_input_error():
@@ -193,7 +210,7 @@ def test_the_example_script_runs(tmp_path):
     plot = tmp_path / "fit.png"
     run = subprocess.run([sys.executable, script, "--plot", str(plot)], capture_output=True,
                          text=True, check=True)
-    assert "converged" in run.stdout
+    assert "points, converged)" in run.stdout
     try:
         import matplotlib  # noqa: F401
     except ImportError:

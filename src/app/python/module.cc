@@ -2,8 +2,8 @@
 // simulator for notebooks, the same code the command line runs.
 //
 //   read_log(path, columns=None, engine=None, relax=None)   -> SI columns
-//   fit(slot, data, engine, form=None, columns=None, relax=None) -> Fit (FIT.json's fields,
-//       covariance, predict(x))
+//   fit(slot, data, engine, form=None, columns=None, relax=None, g="g.poly3") -> Fit
+//       (FIT.json's fields, covariance, predict(x))
 //   compare(slot, data, engine, forms=None, folds=5, seed=1, rank_by="cv_rmse", ...) -> dict
 //   simulate(params, scenario=None)                          -> {case: trace columns}
 //   forms(slot=None)                                         -> [form descriptions]
@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
 #include "data/dynolog/steady_state.h"
 #include "data/scenario/scenario_file.h"
@@ -37,6 +38,7 @@
 #include "fitters/slots/throttle_fit.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
+#include "model/forms/form_parts.h"
 #include "model/forms/registry.h"
 #include "model/params/parameter_set.h"
 #include "model/units/quantities.h"
@@ -79,7 +81,8 @@ py::object ToPython(const nlohmann::json& j) {
   }
 }
 
-nlohmann::json FromPython(py::handle o) {
+nlohmann::json FromPython(py::handle o, int depth = 0) {
+  if (depth > 64) throw InputError("expected JSON-like values, nested at most 64 deep");
   if (o.is_none()) return nullptr;
   if (py::isinstance<py::bool_>(o)) return o.cast<bool>();
   if (py::isinstance<py::int_>(o)) return o.cast<int64_t>();
@@ -87,13 +90,18 @@ nlohmann::json FromPython(py::handle o) {
   if (py::isinstance<py::str>(o)) return o.cast<std::string>();
   if (py::isinstance<py::dict>(o)) {
     nlohmann::json out = nlohmann::json::object();
-    for (auto [k, v] : o.cast<py::dict>()) out[py::str(k).cast<std::string>()] = FromPython(v);
+    for (auto [k, v] : o.cast<py::dict>()) {
+      out[py::str(k).cast<std::string>()] = FromPython(v, depth + 1);
+    }
     return out;
   }
   if (py::isinstance<py::list>(o) || py::isinstance<py::tuple>(o)) {
     nlohmann::json out = nlohmann::json::array();
-    for (py::handle e : o) out.push_back(FromPython(e));
+    for (py::handle e : o) out.push_back(FromPython(e, depth + 1));
     return out;
+  }
+  if (py::hasattr(o, "item") && py::hasattr(o, "dtype")) {  // a numpy scalar
+    return FromPython(o.attr("item")(), depth + 1);
   }
   throw InputError(
       fmt::format("expected JSON-like values, got {}", py::str(o.get_type()).cast<std::string>()));
@@ -163,6 +171,7 @@ std::vector<DynoLog> LogsOf(py::handle data, const ReadOptions& read) {
       columns.push_back({name, std::vector<double>(a.data(), a.data() + a.size())});
     }
     logs.push_back(LogFromColumns("<data>", columns, read));
+    logs.back().in_memory = true;
     return logs;
   }
   for (py::handle e : data) {
@@ -226,23 +235,26 @@ struct Fit {
                                        [](const LogColumn& c) { return c.quantity == "time"; }),
                         log.columns.end());
     }
+    // The response the fit observed is not used by the prediction: rows without it get a
+    // placeholder, so the points are built the way the fit built its own.
+    static const std::map<std::string, const char*> kObserved = {
+        {"throttle", "air_mass_flow"}, {"pressure", "air_mass_flow"}, {"ve", "air_mass_flow"},
+        {"thermal", "brake_torque"},   {"losses", "brake_torque"},    {"friction", "brake_torque"},
+        {"pumping", "brake_torque"},   {"load", "load_power"}};
+    if (const auto it = kObserved.find(slot); it != kObserved.end()) {
+      for (DynoLog& log : logs) {
+        if (!log.has(it->second)) log.values[it->second] = Column(log.rows(), 1.0);
+      }
+    }
     std::vector<double> y;
     if (throttle) {
-      // The observed flow is not used by the prediction; a log without one gets a
-      // placeholder so the points are built the way the fit built its own.
-      for (DynoLog& log : logs) {
-        if (!log.has("air_mass_flow")) log.values["air_mass_flow"] = Column(log.rows(), 1.0);
-      }
       ThrottleFitOptions options = throttle_options;
       const ThrottlePoints points =
           ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
       y = PredictThrottle(points, engine.FormConstants(), options, values());
     } else {
-      std::vector<OperatingPoint> points;
-      for (const DynoLog& log : logs) {
-        for (OperatingPoint& p : OperatingPoints(log, {})) points.push_back(std::move(p));
-      }
-      y = PredictSlot(points, engine, request, values());
+      // The points as the fit took them (motoring rows: no fuel, neutral spark and lambda).
+      y = PredictSlot(SlotPointsFromLogs(slot, logs), engine, request, values());
     }
     return Array(y.data(), y.size());
   }
@@ -263,7 +275,7 @@ struct Fit {
 };
 
 Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::handle form,
-            py::handle columns, py::handle relax) {
+            py::handle columns, py::handle relax, const std::string& g) {
   Fit fit;
   fit.slot = slot;
   fit.engine = LoadEngineSpec(PathOf(engine));
@@ -275,16 +287,27 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
   const std::string form_id = form.is_none() ? "" : form.cast<std::string>();
   std::vector<DynoLog> logs;
   if (slot == "throttle" || slot == "pressure") {
+    // As `fit throttle --form G*F` and `fit pressure --form F --g G` take them.
+    std::string id = form_id.empty() ? "g.cos3*f.crossley_cook" : form_id;
+    if (slot == "pressure") {
+      const std::string f = form_id.empty() ? "f.crossley_cook" : form_id;
+      RequireForm(f, Slot::kPressure);
+      id = FormParts::Throttle(RequireForm(g, Slot::kThrottleAngle).id, f).id();
+    }
     fit.throttle = true;
-    fit.throttle_options =
-        ThrottleFitOptionsOf(form_id.empty() ? "g.cos3*f.crossley_cook" : form_id, "form");
+    fit.throttle_options = ThrottleFitOptionsOf(id, "form");
     read.required = {"throttle_angle", "manifold_pressure", "air_mass_flow"};
     logs = LogsOf(data, read);
     const ThrottlePoints points = ThrottlePointsFromLogs(logs, fit.engine.ambient_pressure,
                                                          fit.engine.ambient_temperature, {});
-    fit.result = FitThrottle(points, fit.engine.FormConstants(), fit.throttle_options);
-    // The cut the fit chose is part of its options for predict (all points are predicted).
+    {
+      py::gil_scoped_release release;
+      fit.result = FitThrottle(points, fit.engine.FormConstants(), fit.throttle_options);
+    }
     if (slot == "pressure") fit.result.slot = "pressure";
+    if (const std::string travel = NoThrottleGeometryWarning(fit.engine); !travel.empty()) {
+      fit.result.warnings.insert(fit.result.warnings.begin(), travel);
+    }
   } else {
     const SlotDescriptor& d = SlotDescriptorOf(slot, "fit");
     read.required =
@@ -294,7 +317,13 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
     fit.request.form = form_id;
     if (slot == "friction" && !form_id.empty()) fit.request.friction_form = form_id;
     if (slot == "pumping" && !form_id.empty()) fit.request.pumping_form = form_id;
-    fit.result = FitSlot(SlotPointsFromLogs(slot, logs), fit.engine, fit.request);
+    const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
+    {
+      py::gil_scoped_release release;
+      fit.result = FitSlot(points, fit.engine, fit.request);
+    }
+    // A map's cells sit on the grid the fit chose: predict uses that one.
+    fit.request.map_grid = fit.result.grid;
   }
   AddRelaxedWarnings(logs, &fit.result.warnings);
   fit.result.version = kVersion;
@@ -495,8 +524,9 @@ PYBIND11_MODULE(mvemcal, m) {
         "A dyno log (CSV or .mat) as SI columns by quantity name");
   m.def("fit", &FitLogs, py::arg("slot"), py::arg("data"), py::arg("engine"),
         py::arg("form") = py::none(), py::arg("columns") = py::none(),
-        py::arg("relax") = py::none(),
-        "Fit a slot's form (throttle: G*F, default g.cos3*f.crossley_cook) to dyno data");
+        py::arg("relax") = py::none(), py::arg("g") = "g.poly3",
+        "Fit a slot's form to dyno data (throttle: G*F, default g.cos3*f.crossley_cook; "
+        "pressure: F, default f.crossley_cook, with the angle form g)");
   m.def("compare", &CompareLogs, py::arg("slot"), py::arg("data"), py::arg("engine"),
         py::arg("forms") = py::none(), py::arg("folds") = 5, py::arg("seed") = 1,
         py::arg("rank_by") = "cv_rmse", py::arg("columns") = py::none(),

@@ -71,6 +71,7 @@ struct DynoLog {
   std::vector<int> lines;                    // file line of each row (for later messages)
   size_t dropped_rows = 0;                   // rows dropped by a relaxation
   std::vector<RelaxedFinding> relaxed;       // what the relaxations let pass, by check
+  bool in_memory = false;  // made from columns in memory (the Python module): no file to hash
 
   size_t rows() const { return lines.size(); }
   bool has(const std::string& quantity) const { return values.count(quantity) != 0; }

@@ -48,20 +48,27 @@ struct Instance {
   double start_time = 0.0;
   double last_successful_time = 0.0;
 
-  void Log(fmi2Status status, const char* category, const std::string& message) const {
+  void Log(fmi2Status status, const char* category, const std::string& message) const noexcept {
     if (logger == nullptr) return;
     if (status == fmi2OK && !logging) return;
     logger(environment, name.c_str(), status, category, "%s", message.c_str());
   }
-  fmi2Status Fail(const std::string& message) {
-    Log(fmi2Error, "logStatusError", message);
+  fmi2Status Fail(const char* function, const char* what) noexcept {
+    try {
+      Log(fmi2Error, "logStatusError", fmt::format("{}: {}", function, what));
+    } catch (...) {
+    }
     phase = Phase::kError;
     return fmi2Error;
   }
-  // A call the importer made out of turn: refused, the instance goes on.
-  fmi2Status Refuse(const char* function, const std::string& why) {
-    Log(fmi2Error, "logStatusError", fmt::format("{}: {}", function, why));
-    return fmi2Error;
+  // A call the importer made out of turn or with bad arguments: refused, the instance goes on.
+  fmi2Status Refuse(const char* function, const char* why, fmi2Status status = fmi2Error) noexcept {
+    try {
+      Log(status, status == fmi2Error ? "logStatusError" : "logStatusDiscard",
+          fmt::format("{}: {}", function, why));
+    } catch (...) {
+    }
+    return status;
   }
 };
 
@@ -80,13 +87,15 @@ const char* PhaseName(Phase p) {
     case Phase::kTerminated:
       return "terminated";
     case Phase::kError:
-      return "error (only fmi2Reset and fmi2FreeInstance are possible)";
+      return "error (fmi2Reset, fmi2FreeInstance and the fmi2Get functions remain)";
   }
   return "?";
 }
 
-// Runs `body` for instance `c` when it is in one of `allowed`, turning exceptions into
-// fmi2Error with a logger message.
+// Runs `body` for instance `c` when it is in one of `allowed`, turning exceptions into a
+// status with a logger message: a refused call (FmuError) is fmi2Error and the instance goes
+// on; a step the stepper could not finish is fmi2Discard; anything else puts the instance in
+// the error state.
 template <typename Body>
 fmi2Status Guarded(fmi2Component c, const char* function, std::initializer_list<Phase> allowed,
                    Body&& body) {
@@ -94,23 +103,30 @@ fmi2Status Guarded(fmi2Component c, const char* function, std::initializer_list<
   Instance& in = *static_cast<Instance*>(c);
   bool ok = false;
   for (Phase p : allowed) ok = ok || in.phase == p;
-  if (!ok) return in.Refuse(function, fmt::format("not allowed in {}", PhaseName(in.phase)));
   try {
+    if (!ok) throw FmuError(fmt::format("not allowed in {}", PhaseName(in.phase)));
     return body(in);
+  } catch (const mvemcal::FmuStepFailed& e) {
+    return in.Refuse(function, e.what(), fmi2Discard);  // the state stays at the step's start
   } catch (const FmuError& e) {
     return in.Refuse(function, e.what());
   } catch (const std::exception& e) {
-    return in.Fail(fmt::format("{}: {}", function, e.what()));
+    return in.Fail(function, e.what());
   } catch (...) {
-    return in.Fail(fmt::format("{}: an unknown error", function));
+    return in.Fail(function, "an unknown error");
   }
 }
 
+// The phases the standard's state tables allow a call in: every live one; those where values
+// can be read (not Instantiated; Error too, for debugging); those after initialisation.
 constexpr std::initializer_list<Phase> kAnyLive = {Phase::kInstantiated, Phase::kInitialising,
                                                    Phase::kEvent,        Phase::kContinuous,
                                                    Phase::kStepComplete, Phase::kTerminated};
-constexpr std::initializer_list<Phase> kRunning = {Phase::kInitialising, Phase::kEvent,
-                                                   Phase::kContinuous, Phase::kStepComplete};
+constexpr std::initializer_list<Phase> kReadable = {Phase::kInitialising, Phase::kEvent,
+                                                    Phase::kContinuous,   Phase::kStepComplete,
+                                                    Phase::kTerminated,   Phase::kError};
+constexpr std::initializer_list<Phase> kRunning = {Phase::kEvent, Phase::kContinuous,
+                                                   Phase::kStepComplete};
 
 // file:///a/b, file://localhost/a/b or file:/a/b, percent-decoded; "" for anything else.
 std::string PathOfUri(const std::string& uri) {
@@ -119,6 +135,8 @@ std::string PathOfUri(const std::string& uri) {
     rest = uri.substr(16);
   } else if (uri.rfind("file:///", 0) == 0) {
     rest = uri.substr(7);
+  } else if (uri.rfind("file://", 0) == 0) {
+    return "";  // another host's file
   } else if (uri.rfind("file:/", 0) == 0) {
     rest = uri.substr(5);
   } else {
@@ -159,15 +177,16 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation,
                               const fmi2CallbackFunctions* functions, fmi2Boolean,
                               fmi2Boolean loggingOn) {
-  auto in = std::make_unique<Instance>();
-  in->name = instanceName != nullptr ? instanceName : "";
-  in->type = fmuType;
-  if (functions != nullptr) {
-    in->logger = functions->logger;
-    in->environment = functions->componentEnvironment;
-  }
-  in->logging = loggingOn != fmi2False;
+  std::unique_ptr<Instance> in;
   try {
+    in = std::make_unique<Instance>();
+    in->name = instanceName != nullptr ? instanceName : "";
+    in->type = fmuType;
+    if (functions != nullptr) {
+      in->logger = functions->logger;
+      in->environment = functions->componentEnvironment;
+    }
+    in->logging = loggingOn != fmi2False;
     if (instanceName == nullptr || *instanceName == '\0') {
       throw FmuError("the instance name is empty");
     }
@@ -195,7 +214,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     in->set = mvemcal::LoadParameterSet(dir + "/parameters.json");
     in->model = std::make_unique<FmuModel>(in->set);
   } catch (const std::exception& e) {
-    in->Log(fmi2Error, "logStatusError", fmt::format("fmi2Instantiate: {}", e.what()));
+    if (in) in->Refuse("fmi2Instantiate", e.what());
+    return nullptr;
+  } catch (...) {
     return nullptr;
   }
   in->Log(fmi2OK, "logAll", "instantiated");
@@ -222,6 +243,7 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
   return Guarded(c, "fmi2EnterInitializationMode", {Phase::kInstantiated}, [](Instance& in) {
+    in.model->BeginInitialisation();
     in.phase = Phase::kInitialising;
     return fmi2OK;
   });
@@ -229,7 +251,7 @@ fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
   return Guarded(c, "fmi2ExitInitializationMode", {Phase::kInitialising}, [](Instance& in) {
-    const std::string warning = in.model->Initialise();
+    const std::string warning = in.model->EndInitialisation();
     in.phase = in.type == fmi2ModelExchange ? Phase::kEvent : Phase::kStepComplete;
     if (!warning.empty()) {
       in.Log(fmi2Warning, "logStatusWarning", warning);
@@ -254,13 +276,15 @@ fmi2Status fmi2Reset(fmi2Component c) {
     in.phase = Phase::kInstantiated;
     return fmi2OK;
   } catch (const std::exception& e) {
-    return in.Fail(fmt::format("fmi2Reset: {}", e.what()));
+    return in.Fail("fmi2Reset", e.what());
+  } catch (...) {
+    return in.Fail("fmi2Reset", "an unknown error");
   }
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                        fmi2Real value[]) {
-  return Guarded(c, "fmi2GetReal", kAnyLive, [&](Instance& in) {
+  return Guarded(c, "fmi2GetReal", kReadable, [&](Instance& in) {
     if (nvr > 0 && (vr == nullptr || value == nullptr)) throw FmuError("null array");
     for (size_t i = 0; i < nvr; ++i) value[i] = in.model->GetReal(vr[i]);
     return fmi2OK;
@@ -268,7 +292,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference[], size_t nvr, fmi2Integer[]) {
-  return Guarded(c, "fmi2GetInteger", kAnyLive, [&](Instance&) {
+  return Guarded(c, "fmi2GetInteger", kReadable, [&](Instance&) {
     if (nvr > 0) throw FmuError("the FMU has no Integer variables");
     return fmi2OK;
   });
@@ -276,7 +300,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference[], size_t nv
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                           fmi2Boolean value[]) {
-  return Guarded(c, "fmi2GetBoolean", kAnyLive, [&](Instance& in) {
+  return Guarded(c, "fmi2GetBoolean", kReadable, [&](Instance& in) {
     if (nvr > 0 && (vr == nullptr || value == nullptr)) throw FmuError("null array");
     for (size_t i = 0; i < nvr; ++i) value[i] = in.model->GetBoolean(vr[i]) ? fmi2True : fmi2False;
     return fmi2OK;
@@ -284,7 +308,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference[], size_t nvr, fmi2String[]) {
-  return Guarded(c, "fmi2GetString", kAnyLive, [&](Instance&) {
+  return Guarded(c, "fmi2GetString", kReadable, [&](Instance&) {
     if (nvr > 0) throw FmuError("the FMU has no String variables");
     return fmi2OK;
   });
@@ -301,7 +325,10 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
                    }
                    const bool init =
                        in.phase == Phase::kInstantiated || in.phase == Phase::kInitialising;
-                   for (size_t i = 0; i < nvr; ++i) in.model->SetReal(vr[i], value[i], init);
+                   const bool parameters = in.phase != Phase::kContinuous;
+                   for (size_t i = 0; i < nvr; ++i) {
+                     in.model->SetReal(vr[i], value[i], init, parameters);
+                   }
                    return fmi2OK;
                  });
 }
@@ -428,24 +455,31 @@ fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t n
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
-  return Guarded(c, "fmi2GetDerivatives", kRunning, [&](Instance& in) {
-    if (nx != in.model->state_count() || derivatives == nullptr) {
-      throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
-    }
-    in.model->GetDerivatives(derivatives);
-    return fmi2OK;
-  });
+  return Guarded(
+      c, "fmi2GetDerivatives",
+      {Phase::kInitialising, Phase::kEvent, Phase::kContinuous, Phase::kTerminated, Phase::kError},
+      [&](Instance& in) {
+        if (in.type != fmi2ModelExchange)
+          throw FmuError("a Co-Simulation instance has no derivatives");
+        if (nx != in.model->state_count() || derivatives == nullptr) {
+          throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
+        }
+        in.model->GetDerivatives(derivatives);
+        return fmi2OK;
+      });
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real[], size_t ni) {
-  return Guarded(c, "fmi2GetEventIndicators", kAnyLive, [&](Instance&) {
+  return Guarded(c, "fmi2GetEventIndicators", kReadable, [&](Instance&) {
     if (ni != 0) throw FmuError(fmt::format("the FMU has no event indicators, asked for {}", ni));
     return fmi2OK;
   });
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
-  return Guarded(c, "fmi2GetContinuousStates", kAnyLive, [&](Instance& in) {
+  return Guarded(c, "fmi2GetContinuousStates", kReadable, [&](Instance& in) {
+    if (in.type != fmi2ModelExchange)
+      throw FmuError("a Co-Simulation instance has no states to get");
     if (nx != in.model->state_count() || x == nullptr) {
       throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
     }
@@ -455,7 +489,7 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-  return Guarded(c, "fmi2GetNominalsOfContinuousStates", kAnyLive, [&](Instance& in) {
+  return Guarded(c, "fmi2GetNominalsOfContinuousStates", kReadable, [&](Instance& in) {
     if (nx != in.model->state_count() || x_nominal == nullptr) {
       throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
     }
@@ -496,7 +530,7 @@ fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind, fmi2Status*) {
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
-  return Guarded(c, "fmi2GetRealStatus", kAnyLive, [&](Instance& in) {
+  return Guarded(c, "fmi2GetRealStatus", kReadable, [&](Instance& in) {
     if (s != fmi2LastSuccessfulTime || value == nullptr) {
       throw FmuError("only fmi2LastSuccessfulTime is a Real status");
     }
@@ -510,7 +544,7 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind, fmi2Integ
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
-  return Guarded(c, "fmi2GetBooleanStatus", kAnyLive, [&](Instance&) {
+  return Guarded(c, "fmi2GetBooleanStatus", kReadable, [&](Instance&) {
     if (s != fmi2Terminated || value == nullptr) {
       throw FmuError("only fmi2Terminated is a Boolean status");
     }

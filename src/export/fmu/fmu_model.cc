@@ -164,8 +164,8 @@ FmuLayout FmuLayoutOf(const ParameterSet& set) {
   r.push_back(Input("ambient_pressure", "Pa", e.ambient_pressure, "Ambient pressure"));
   r.push_back(Input("ambient_temperature", "K", e.ambient_temperature, "Ambient temperature"));
   r.push_back(Input("inlet_pressure", "Pa", e.ambient_pressure,
-                    "Pressure upstream of the throttle (boost); the ambient's for a naturally "
-                    "aspirated engine"));
+                    "Pressure upstream of the throttle (boost); follows ambient_pressure until "
+                    "it is set (a naturally aspirated engine)"));
   r.push_back(Input("lambda", "", 1.0, "Air-fuel equivalence ratio the injectors meter for"));
   auto state = [&](FmuVariable v, int model_state) {
     v.state = static_cast<int>(l.states.size());
@@ -361,24 +361,13 @@ MvemInputs FmuModel::Inputs() const {
   u.throttle_override = speed_control_ ? NAN : reals_[fmu_vr::kThrottleAngle];
   u.ambient_pressure = reals_[fmu_vr::kAmbientPressure];
   u.ambient_temperature = reals_[fmu_vr::kAmbientTemperature];
-  u.throttle_inlet_pressure = reals_[fmu_vr::kInletPressure];
+  u.throttle_inlet_pressure =
+      inlet_set_ ? reals_[fmu_vr::kInletPressure] : reals_[fmu_vr::kAmbientPressure];
   return u;
 }
 
-void FmuModel::Rebuild() {
-  for (size_t vr = 0; vr < layout_.reals.size(); ++vr) {
-    const FmuVariable& v = layout_.reals[vr];
-    if (!v.slot.empty()) set_.slots.at(v.slot).values[v.index] = reals_[vr];
-  }
-  Mvem rebuilt = Mvem::FromParameterSet(set_);  // InputError: a value the form refuses
-  model_ = std::move(rebuilt);
-  model_stale_ = false;
-  stepper_valid_ = false;
-  signals_valid_ = false;
-}
-
 const MvemSignals<double>& FmuModel::Signals() {
-  if (model_stale_) Rebuild();
+  Settle();
   if (!signals_valid_) {
     model_.CalcTimeDerivatives(x_.data(), Inputs(), dx_.data(), &signals_);
     signals_valid_ = true;
@@ -397,11 +386,12 @@ double FmuModel::GetReal(unsigned vr) {
     throw FmuError(fmt::format("no Real variable has value reference {}", vr));
   }
   const FmuVariable& v = layout_.reals[vr];
+  if (vr == fmu_vr::kInletPressure) return Inputs().throttle_inlet_pressure;
   if (v.causality == Causality::kInput || v.causality == Causality::kParameter) {
     return reals_[vr];
   }
-  if (v.state >= 0) return x_[static_cast<size_t>(layout_.states[static_cast<size_t>(v.state)])];
   const MvemSignals<double>& s = Signals();
+  if (v.state >= 0) return x_[static_cast<size_t>(layout_.states[static_cast<size_t>(v.state)])];
   if (v.derivative_of >= 0) {
     const int state = layout_.reals[static_cast<size_t>(v.derivative_of)].state;
     return dx_[static_cast<size_t>(layout_.states[static_cast<size_t>(state)])];
@@ -422,7 +412,7 @@ double FmuModel::GetReal(unsigned vr) {
   throw FmuError(fmt::format("variable {} has no value", v.name));  // unreachable by layout
 }
 
-void FmuModel::SetReal(unsigned vr, double value, bool initialising) {
+void FmuModel::SetReal(unsigned vr, double value, bool initialising, bool parameters) {
   if (vr >= layout_.reals.size()) {
     throw FmuError(fmt::format("no Real variable has value reference {}", vr));
   }
@@ -430,6 +420,15 @@ void FmuModel::SetReal(unsigned vr, double value, bool initialising) {
   if (v.causality != Causality::kInput && v.causality != Causality::kParameter) {
     throw FmuError(fmt::format("{} is {}: only inputs and parameters can be set", v.name,
                                CausalityName(v.causality)));
+  }
+  if (v.causality == Causality::kParameter && !parameters) {
+    throw FmuError(fmt::format(
+        "{} is a parameter: in continuous-time mode only inputs can be set (enter event mode)",
+        v.name));
+  }
+  if (v.variability == Variability::kFixed && !initialising) {
+    throw FmuError(fmt::format(
+        "{} is a fixed parameter: it can be set only before initialisation ends", v.name));
   }
   if (!std::isfinite(value)) {
     throw FmuError(fmt::format("{}: expected a finite number, got {}", v.name, value));
@@ -442,11 +441,25 @@ void FmuModel::SetReal(unsigned vr, double value, bool initialising) {
   if (vr == fmu_vr::kSpeedSetpoint && value < 0.0) {
     throw FmuError(fmt::format("speed_setpoint: expected a speed >= 0, got {}", value));
   }
-  (void)initialising;  // inputs and tunable parameters may change at any time
+  if (vr == fmu_vr::kInletPressure) inlet_set_ = true;
   if (reals_[vr] == value) return;
+  if (!v.slot.empty()) {
+    // The model of the new value, or the old one kept and the value refused.
+    double& slot_value = set_.slots.at(v.slot).values[v.index];
+    const double old = slot_value;
+    slot_value = value;
+    try {
+      Mvem rebuilt = Mvem::FromParameterSet(set_);
+      model_ = std::move(rebuilt);
+    } catch (const InputError& e) {
+      slot_value = old;
+      throw FmuError(fmt::format("{} = {:g}: {}", v.name, value, e.what()));
+    }
+    stepper_valid_ = false;
+  }
   reals_[vr] = value;
-  if (v.causality == Causality::kParameter) model_stale_ = true;
   signals_valid_ = false;
+  if (initialising_) start_stale_ = true;
 }
 
 bool FmuModel::GetBoolean(unsigned vr) const {
@@ -466,10 +479,23 @@ void FmuModel::SetBoolean(unsigned vr, bool value, bool initialising) {
   }
   speed_control_ = value;
   signals_valid_ = false;
+  if (initialising_) start_stale_ = true;
 }
 
-std::string FmuModel::Initialise() {
-  if (model_stale_) Rebuild();
+void FmuModel::BeginInitialisation() {
+  initialising_ = true;
+  start_stale_ = true;
+}
+
+std::string FmuModel::EndInitialisation() {
+  Settle();
+  initialising_ = false;
+  return start_warning_;
+}
+
+void FmuModel::Settle() {
+  if (!initialising_ || !start_stale_) return;
+  start_stale_ = false;
   const MvemInputs u = Inputs();
   const double speed = reals_[fmu_vr::kSpeedSetpoint];
   x_ = model_.InitialState(speed, u);
@@ -477,12 +503,14 @@ std::string FmuModel::Initialise() {
                                        : SteadyStateAtAngle(model_, speed, u.throttle_override, u);
   stepper_valid_ = false;
   signals_valid_ = false;
+  start_warning_.clear();
   if (!p.ok) {
-    return fmt::format("no steady state at {:g} rpm ({}): starting from the ambient pressure",
-                       speed * kRadPerSecToRpm, p.why);
+    start_warning_ =
+        fmt::format("no steady state at {:g} rpm ({}): starting from the ambient pressure",
+                    speed * kRadPerSecToRpm, p.why);
+    return;
   }
   x_ = model_.InitialState(speed, u, p.manifold_pressure, p.angle);
-  return "";
 }
 
 void FmuModel::DoStep(double t, double h) {
@@ -493,7 +521,6 @@ void FmuModel::DoStep(double t, double h) {
     throw FmuError(
         fmt::format("the step starts at t = {:.17g} s, but the FMU is at t = {:.17g} s", t, time_));
   }
-  if (model_stale_) Rebuild();
   const MvemInputs u = Inputs();
   auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
   const bool inputs_held = same(u.speed_reference, stepper_inputs_.speed_reference) &&
@@ -525,12 +552,16 @@ void FmuModel::DoStep(double t, double h) {
   };
   auto system = std::make_pair(rhs, jacobian);
   const double end = t + h;
+  if (stepper_.current_time() == time_ && end - 1e-12 <= time_) {
+    time_ = end;  // a step too short to take: the state holds
+    return;
+  }
   while (stepper_.current_time() < end - 1e-12) {
     try {
       stepper_.do_step(system);
     } catch (const StepSizeCollapsed&) {
       stepper_valid_ = false;
-      throw FmuError(fmt::format(
+      throw FmuStepFailed(fmt::format(
           "no step of the Rosenbrock stepper meets the tolerance at t = {:g} s: the inputs or "
           "parameters take the model where it is not smooth or not finite",
           stepper_.current_time()));
@@ -543,13 +574,19 @@ void FmuModel::DoStep(double t, double h) {
     }
   }
   stepper_.calc_state(end, z);
-  for (int i = 0; i < kStates; ++i)
+  if (!std::all_of(z.data(), z.data() + kStates, [](double v) { return std::isfinite(v); })) {
+    stepper_valid_ = false;
+    throw FmuStepFailed(fmt::format("the state is not finite at t = {:g} s", end));
+  }
+  for (int i = 0; i < kStates; ++i) {
     x_[static_cast<size_t>(i)] = z[i] * kStateScale[static_cast<size_t>(i)];
+  }
   time_ = end;
   signals_valid_ = false;
 }
 
-void FmuModel::GetStates(double* x) const {
+void FmuModel::GetStates(double* x) {
+  Settle();
   for (size_t i = 0; i < layout_.states.size(); ++i) {
     x[i] = x_[static_cast<size_t>(layout_.states[i])];
   }

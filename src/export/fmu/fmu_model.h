@@ -7,7 +7,7 @@
 // - inputs: throttle_angle [rad] (open loop), speed_setpoint [rad/s] (the PID's reference
 //   in closed loop), load_step [W] (added to the load slot's dyno load), ambient_pressure
 //   [Pa], ambient_temperature [K], inlet_pressure [Pa] (upstream of the throttle: boost;
-//   the ambient's for a naturally aspirated engine), lambda [-] (the injectors' target);
+//   it follows ambient_pressure until it is set), lambda [-] (the injectors' target);
 // - outputs: manifold_pressure [Pa] and engine_speed [rad/s] (both states), air_mass_flow
 //   [kg/s] (the throttle's), brake_torque [N.m], brake_power [W], throttle_position [rad]
 //   (the PID's or the input's), and lambda_actual where the set has a fuel film;
@@ -67,6 +67,11 @@ class FmuError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+// A co-simulation step the stepper could not finish (the state stays at the step's start).
+class FmuStepFailed : public FmuError {
+ public:
+  using FmuError::FmuError;
+};
 
 // One instance's model: the variables' values, the state, and the stepper.
 class FmuModel {
@@ -81,13 +86,19 @@ class FmuModel {
   double time() const { return time_; }
 
   double GetReal(unsigned vr);
-  void SetReal(unsigned vr, double value, bool initialising);
+  // An input or parameter; a tunable parameter's new value rebuilds the model, and one the
+  // form refuses is an FmuError with the old value kept. `parameters` false: inputs only
+  // (Model Exchange's continuous-time mode); fixed ones only while `initialising`.
+  void SetReal(unsigned vr, double value, bool initialising, bool parameters = true);
   bool GetBoolean(unsigned vr) const;
   void SetBoolean(unsigned vr, bool value, bool initialising);
 
-  // The start: the steady state at the inputs. Returns "" or why the model started from the
-  // ambient instead (no steady state there): a warning.
-  std::string Initialise();
+  // Initialisation mode: the state is the steady state at the inputs and parameters as they
+  // are set, recomputed when they change, so what is read there is what the run starts
+  // from. EndInitialisation returns "" or why the model started from the ambient instead
+  // (no steady state at those inputs): a warning.
+  void BeginInitialisation();
+  std::string EndInitialisation();
 
   // Co-Simulation: from t to t + h with the inputs held, by the simulator's Rosenbrock 4(3)
   // with dense output; the step history is kept while the inputs and parameters do not
@@ -95,22 +106,25 @@ class FmuModel {
   void DoStep(double t, double h);
 
   // Model Exchange.
-  void GetStates(double* x) const;
+  void GetStates(double* x);
   void SetStates(const double* x);
   void GetDerivatives(double* dx);
   void GetNominals(double* nominal) const;
 
  private:
   MvemInputs Inputs() const;
-  void Rebuild();
   const MvemSignals<double>& Signals();
+  // In initialisation mode: the steady start at the current inputs, when they changed.
+  void Settle();
 
   ParameterSet set_;
   FmuLayout layout_;
   Mvem model_;
-  bool model_stale_ = false;
   std::vector<double> reals_;  // inputs and parameters by value reference
+  bool inlet_set_ = false;     // inlet_pressure follows ambient_pressure until it is set
   bool speed_control_ = true;
+  bool initialising_ = false, start_stale_ = false;
+  std::string start_warning_;
   SimState x_{};
   double time_ = 0.0;
   double tolerance_ = 1e-4;

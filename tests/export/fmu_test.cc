@@ -575,6 +575,24 @@ TEST_F(Fmu, InitializationModeShowsTheStartItWillRunFrom) {
   api_->fmi2FreeInstance(c);
 }
 
+TEST_F(Fmu, InletPressureFollowsTheAmbientUntilSet) {
+  const auto vr = References(entries_->at("modelDescription.xml"));
+  fmi2Component c = Instantiate(fmi2CoSimulation, *guid_);
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(api_->fmi2EnterInitializationMode(c), fmi2OK);
+  const double angle_100 = Real(c, vr.at("throttle_position"));
+  ASSERT_EQ(SetReal(c, vr.at("ambient_pressure"), 90e3), fmi2OK);  // at altitude
+  EXPECT_EQ(Real(c, vr.at("inlet_pressure")), 90e3);
+  // The same load from a lower upstream pressure: the throttle opens further.
+  const double angle_90 = Real(c, vr.at("throttle_position"));
+  EXPECT_GT(angle_90, angle_100 + 0.1 * kDegToRad);
+  ASSERT_EQ(SetReal(c, vr.at("inlet_pressure"), 150e3), fmi2OK);  // boost
+  ASSERT_EQ(SetReal(c, vr.at("ambient_pressure"), 95e3), fmi2OK);
+  EXPECT_EQ(Real(c, vr.at("inlet_pressure")), 150e3);
+  EXPECT_LT(Real(c, vr.at("throttle_position")), angle_100);
+  api_->fmi2FreeInstance(c);
+}
+
 TEST_F(Fmu, ModelExchangeTakesOnlyInputsInContinuousTimeMode) {
   const auto vr = References(entries_->at("modelDescription.xml"));
   fmi2Component c = Instantiate(fmi2ModelExchange, *guid_);

@@ -20,17 +20,11 @@ namespace mvemcal {
 
 namespace {
 
-// The FMI shared library the build puts beside the executable (or an install's lib/mvemcal).
+// The FMI shared library the build puts beside the executable.
 std::string DefaultFmuBinary() {
   std::error_code ec;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (ec) return "mvemcal_fmi2.so";
-  for (const std::filesystem::path& p :
-       {exe.parent_path() / "mvemcal_fmi2.so",
-        exe.parent_path().parent_path() / "lib" / "mvemcal" / "mvemcal_fmi2.so"}) {
-    if (std::filesystem::exists(p, ec)) return p.string();
-  }
-  return (exe.parent_path() / "mvemcal_fmi2.so").string();
+  return ec ? "mvemcal_fmi2.so" : (exe.parent_path() / "mvemcal_fmi2.so").string();
 }
 
 void RegisterExportFmu(CLI::App& cmd) {

@@ -586,6 +586,13 @@ TEST_F(Fmu, InletPressureFollowsTheAmbientUntilSet) {
   // The same load from a lower upstream pressure: the throttle opens further.
   const double angle_90 = Real(c, vr.at("throttle_position"));
   EXPECT_GT(angle_90, angle_100 + 0.1 * kDegToRad);
+  // Setting the inlet to its start value (the engine's ambient) takes it off the 90 kPa.
+  // The exhaust stays at the 90 kPa ambient: less pumping work than at 100 kPa, so the
+  // throttle closes even below its 100 kPa angle.
+  const double start = LoadParameterSet(kParams).engine.ambient_pressure;
+  ASSERT_EQ(SetReal(c, vr.at("inlet_pressure"), start), fmi2OK);
+  EXPECT_EQ(Real(c, vr.at("inlet_pressure")), start);
+  EXPECT_LT(Real(c, vr.at("throttle_position")), angle_100);
   ASSERT_EQ(SetReal(c, vr.at("inlet_pressure"), 150e3), fmi2OK);  // boost
   ASSERT_EQ(SetReal(c, vr.at("ambient_pressure"), 95e3), fmi2OK);
   EXPECT_EQ(Real(c, vr.at("inlet_pressure")), 150e3);
@@ -704,11 +711,24 @@ TEST_F(Fmu, BadCallsReturnErrorsWithALoggerMessage) {
   const double before = Real(c, pm);
   EXPECT_EQ(api_->fmi2DoStep(c, 0.0, 1e-13, fmi2True), fmi2OK);
   EXPECT_EQ(Real(c, pm), before);
-  EXPECT_EQ(api_->fmi2DoStep(c, 1e-13, 1e-3 - 1e-13, fmi2True), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-13, 1e-13, fmi2True), fmi2OK);
+  EXPECT_EQ(Real(c, pm), before);
+  EXPECT_EQ(api_->fmi2DoStep(c, 2e-13, 1e-3 - 2e-13, fmi2True), fmi2OK);
+  EXPECT_TRUE(std::isfinite(Real(c, pm)));
+  // A step the model cannot take (an absurd tunable M_thr drives the state to inf) is
+  // fmi2Discard, with the state left at the step's start; the run goes on after a fix.
+  const double m_thr = Real(c, vr.at("throttle.M_thr"));
+  const double at_start = Real(c, pm);
+  ASSERT_EQ(SetReal(c, vr.at("throttle.M_thr"), 1e300), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, 1e-3, fmi2True), fmi2Discard);
+  EXPECT_EQ(Real(c, pm), at_start);
+  ASSERT_EQ(SetReal(c, vr.at("throttle.M_thr"), m_thr), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, 1e-3, fmi2True), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, 1e-3, fmi2True), fmi2Error);  // the FMU is at 2 ms now
   EXPECT_EQ(api_->fmi2DoStep(c, 5.0, 1e-3, fmi2True), fmi2Error);  // not where the FMU is
   EXPECT_TRUE(Logged("the step starts at t = 5"));
-  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, -1.0, fmi2True), fmi2Error);
-  EXPECT_EQ(api_->fmi2DoStep(c, 1e-3, 1e-3, fmi2True), fmi2OK);
+  EXPECT_EQ(api_->fmi2DoStep(c, 2e-3, -1.0, fmi2True), fmi2Error);
+  EXPECT_EQ(api_->fmi2DoStep(c, 2e-3, 1e-3, fmi2True), fmi2OK);
   EXPECT_EQ(api_->fmi2EnterInitializationMode(c), fmi2Error);  // out of turn
   // Model Exchange calls on a Co-Simulation instance.
   EXPECT_EQ(api_->fmi2SetTime(c, 1.0), fmi2Error);

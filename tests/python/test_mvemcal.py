@@ -136,6 +136,17 @@ def test_fit_of_a_slot():
     assert np.all((eta_v > 0.5) & (eta_v < 1.1))
 
 
+def test_predict_of_a_motoring_slot_gives_every_row():
+    path = os.path.join(DATA, "motoring.csv")
+    fit = mvemcal.fit("friction", path, ENGINE)
+    assert fit.converged
+    log = columns(mvemcal.read_log(path, engine=ENGINE))
+    loss = fit.predict(log)  # columns carry no '# motoring' line: still motoring rows
+    assert loss.shape == log["engine_speed"].shape
+    assert np.all(np.isfinite(loss))
+    np.testing.assert_array_equal(fit.predict(path), loss)
+
+
 def test_predict_of_a_map_uses_the_fits_grid():
     # A map's cells sit on the grid the fit chose; predicting at a few rows (whose own
     # envelope would give another grid) must use that one: the cells' own values at nodes.

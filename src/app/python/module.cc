@@ -246,6 +246,10 @@ struct Fit {
         if (!log.has(it->second)) log.values[it->second] = Column(log.rows(), 1.0);
       }
     }
+    // A motoring slot's rows are all motoring points (the fit took only those).
+    if (slot == "friction" || slot == "pumping" || slot == "losses") {
+      for (DynoLog& log : logs) log.metadata.push_back("motoring");
+    }
     std::vector<double> y;
     if (throttle) {
       ThrottleFitOptions options = throttle_options;
@@ -255,6 +259,12 @@ struct Fit {
     } else {
       // The points as the fit took them (motoring rows: no fuel, neutral spark and lambda).
       y = PredictSlot(SlotPointsFromLogs(slot, logs), engine, request, values());
+    }
+    size_t rows = 0;
+    for (const DynoLog& log : logs) rows += log.rows();
+    if (y.size() != rows) {
+      throw InputError(fmt::format("predict: {} of the {} rows are points the {} fit takes",
+                                   y.size(), rows, slot));
     }
     return Array(y.data(), y.size());
   }
@@ -367,8 +377,12 @@ py::dict CompareLogs(const std::string& slot, py::handle data, py::handle engine
   selection.pressure_g_form = g;
   ThrottleFitOptions throttle;
   throttle.max_pressure_ratio = max_pressure_ratio;
-  ComparisonResult result =
-      Compare(ProblemFromLogs(slot, logs, spec, selection, throttle), options);
+  const ComparisonProblem problem = ProblemFromLogs(slot, logs, spec, selection, throttle);
+  ComparisonResult result;
+  {
+    py::gil_scoped_release release;
+    result = Compare(problem, options);
+  }
   AddRelaxedWarnings(logs, &result.notes);
   py::list ranked, failed;
   for (const CandidateScore& s : result.ranked) {

@@ -273,6 +273,8 @@ fmi2Status fmi2Reset(fmi2Component c) {
   Instance& in = *static_cast<Instance*>(c);
   try {
     in.model = std::make_unique<FmuModel>(in.set);
+    in.start_time = 0.0;
+    in.last_successful_time = 0.0;
     in.phase = Phase::kInstantiated;
     return fmi2OK;
   } catch (const std::exception& e) {
@@ -489,13 +491,17 @@ fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
-  return Guarded(c, "fmi2GetNominalsOfContinuousStates", kReadable, [&](Instance& in) {
-    if (nx != in.model->state_count() || x_nominal == nullptr) {
-      throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
-    }
-    in.model->GetNominals(x_nominal);
-    return fmi2OK;
-  });
+  return Guarded(
+      c, "fmi2GetNominalsOfContinuousStates",
+      {Phase::kInstantiated, Phase::kInitialising, Phase::kEvent, Phase::kContinuous,
+       Phase::kTerminated, Phase::kError},
+      [&](Instance& in) {
+        if (nx != in.model->state_count() || x_nominal == nullptr) {
+          throw FmuError(fmt::format("expected {} states, got {}", in.model->state_count(), nx));
+        }
+        in.model->GetNominals(x_nominal);
+        return fmi2OK;
+      });
 }
 
 // Co-Simulation.

@@ -441,7 +441,12 @@ void FmuModel::SetReal(unsigned vr, double value, bool initialising, bool parame
   if (vr == fmu_vr::kSpeedSetpoint && value < 0.0) {
     throw FmuError(fmt::format("speed_setpoint: expected a speed >= 0, got {}", value));
   }
-  if (vr == fmu_vr::kInletPressure) inlet_set_ = true;
+  if (vr == fmu_vr::kInletPressure && !inlet_set_) {
+    inlet_set_ = true;  // the effective inlet is now this value, not the ambient
+    signals_valid_ = false;
+    stepper_valid_ = false;
+    if (initialising_) start_stale_ = true;
+  }
   if (reals_[vr] == value) return;
   if (!v.slot.empty()) {
     // The model of the new value, or the old one kept and the value refused.
@@ -553,7 +558,8 @@ void FmuModel::DoStep(double t, double h) {
   auto system = std::make_pair(rhs, jacobian);
   const double end = t + h;
   if (stepper_.current_time() == time_ && end - 1e-12 <= time_) {
-    time_ = end;  // a step too short to take: the state holds
+    time_ = end;  // a step too short to take: the state holds, the stepper restarts there
+    stepper_valid_ = false;
     return;
   }
   while (stepper_.current_time() < end - 1e-12) {
@@ -569,7 +575,7 @@ void FmuModel::DoStep(double t, double h) {
     const auto& s = stepper_.current_state();
     if (!std::all_of(s.data(), s.data() + kStates, [](double v) { return std::isfinite(v); })) {
       stepper_valid_ = false;
-      throw FmuError(
+      throw FmuStepFailed(
           fmt::format("the state is no longer finite after t = {:g} s", stepper_.previous_time()));
     }
   }

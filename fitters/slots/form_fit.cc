@@ -329,7 +329,8 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
                     "or thermal",
                     request.slot));
   }
-  for (const auto& [name, value] : request.fixed) {
+  for (const auto& fixed : request.fixed) {
+    const std::string& name = fixed.first;
     if (std::none_of(specs.begin(), specs.end(),
                      [&](const ParameterSpec& s) { return s.name == name; })) {
       throw InputError(fmt::format("--fix: {} is not a parameter of {}", name, form_id));

@@ -205,7 +205,10 @@ DeltaMethodResult JetDeltaMethod(const ParameterSet& params, const ValuesJet& f,
   std::vector<std::map<std::string, std::vector<std::string>>> depends(value.size()),
       bounded(value.size());
   Eigen::Index col = 0;
-  for (const auto& [name, slot] : params.slots) {
+  for (const auto& entry : params.slots) {
+    // Named, not bound: the lambda below captures them (C++17 cannot capture a binding).
+    const std::string& name = entry.first;
+    const auto& slot = entry.second;
     const Eigen::Index k = static_cast<Eigen::Index>(slot.values.size());
     const Eigen::MatrixXd Js = J.middleCols(col, k);
     const Eigen::VectorXd v = (Js * slot.covariance).cwiseProduct(Js).rowwise().sum();

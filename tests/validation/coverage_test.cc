@@ -13,17 +13,20 @@
 // registry's fixed 20-kPa grid the truth coverage of eta_v and Pm was 49 %, with the data's
 // grid and the sandwich covariance 64 and 71 %, with one weight for both axes 99.8 and 99.9 %
 // (the band wider than the bias where a phase end lies between logged Pm levels).
-// The count is MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20); each phase end
-// prints its mean bias and mean band.
+// The count is MVEMCAL_COVERAGE_REPLICAS (200; the sanitizer preset runs 20), fitted two at a
+// time; each phase end prints its mean bias and mean band.
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "data/dynolog/dataset.h"
@@ -100,32 +103,50 @@ TEST(Coverage, Table61BandsOverReplicatedCampaigns) {
                          t.torque});
   }
 
-  std::vector<std::vector<double>> values, u95;
-  // One directory per process: two test runs at once (a sanitizer build beside a release
-  // one) must not delete each other's replica.
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("coverage_replica_" + std::to_string(::getpid()));
-  for (int r = 0; r < replicas; ++r) {
-    fs::remove_all(dir);
-    synth::WriteCampaign(dir.string(), 20261300 + static_cast<uint64_t>(r), truth);
-    const Dataset d = LoadDataset(dir.string());
-    Calibration cal;
-    try {
-      cal = Calibrate(d, refit);
-    } catch (const InputError& e) {
-      ADD_FAILURE() << "replica seed " << 20261300 + r << ": " << e.what();
-      continue;
+  // The replicas, two at a time (each independent of the others; kept in seed order, so the
+  // means below sum in the same order however they ran). One directory per replica and
+  // process: two test runs at once (a sanitizer build beside a release one) must not delete
+  // each other's replica. Only the steady logs are generated: the fit takes no others.
+  std::vector<std::vector<double>> values(static_cast<size_t>(replicas)), u95(values.size());
+  std::vector<char> fitted(values.size(), 0);
+  std::atomic<int> next{0};
+  auto work = [&] {
+    for (int r = next++; r < replicas; r = next++) {
+      const uint64_t seed = 20261300 + static_cast<uint64_t>(r);
+      const fs::path dir = fs::path(::testing::TempDir()) /
+                           ("coverage_replica_" + std::to_string(::getpid()) + "_" +
+                            std::to_string(r));
+      fs::remove_all(dir);
+      synth::WriteCampaign(dir.string(), seed, truth, synth::CampaignParts::kSteadyOnly);
+      const Dataset d = LoadDataset(dir.string());
+      Calibration cal;
+      try {
+        cal = Calibrate(d, refit);
+      } catch (const InputError& e) {
+        ADD_FAILURE() << "replica seed " << seed << ": " << e.what();
+        fs::remove_all(dir);
+        continue;
+      }
+      const ParameterSet p = cal.ToParameterSet(d.engine, dir.string());
+      fs::remove_all(dir);
+      std::vector<double>& v = values[static_cast<size_t>(r)];
+      std::vector<double> u =
+          SteadyDeltaMethod(p, SteadyAtEnds(Mvem::FromParameterSet(p), ends),
+                            Table61QuantitiesJet, &v)
+              .std;
+      for (double& x : u) x *= 1.96;
+      u95[static_cast<size_t>(r)] = std::move(u);
+      fitted[static_cast<size_t>(r)] = 1;
     }
-    const ParameterSet p = cal.ToParameterSet(d.engine, dir.string());
-    std::vector<double> v;
-    std::vector<double> u = SteadyDeltaMethod(p, SteadyAtEnds(Mvem::FromParameterSet(p), ends),
-                                              Table61QuantitiesJet, &v)
-                                .std;
-    for (double& x : u) x *= 1.96;
-    values.push_back(v);
-    u95.push_back(u);
+  };
+  std::thread helper(work);
+  work();
+  helper.join();
+  for (size_t r = values.size(); r-- > 0;) {  // a replica that failed (reported) is left out
+    if (fitted[r]) continue;
+    values.erase(values.begin() + static_cast<std::ptrdiff_t>(r));
+    u95.erase(u95.begin() + static_cast<std::ptrdiff_t>(r));
   }
-  fs::remove_all(dir);
 
   for (size_t q = 0; q < nq; ++q) {
     size_t trials = 0, around_mean = 0, around_truth = 0;

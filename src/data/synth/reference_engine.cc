@@ -837,12 +837,12 @@ shows the columns, ranges, steady-state windows and the slots each log can feed.
                     fmt::arg("p6", truth.p6), fmt::arg("inertia", truth.inertia)));
 }
 
-void WriteDescription(const TruthModel& truth, uint64_t seed,
+void WriteDescription(const TruthModel& truth, uint64_t seed, CampaignParts parts,
                       const std::vector<std::string>& validation_files, const Writer& write) {
   const EngineSpec& e = truth.engine;
   nlohmann::json engine = EngineSpecToJson(e);
   write("engine.json", engine.dump(2) + "\n");
-  const nlohmann::json manifest = {
+  nlohmann::json manifest = {
       {"engine", "engine.json"},
       {"logs",
        {{{"file", "throttle_sweep.csv"},
@@ -858,15 +858,18 @@ void WriteDescription(const TruthModel& truth, uint64_t seed,
         {{"file", "motoring.csv"},
          {"kind", "time series, fuel cut"},
          {"feeds", {"friction", "pumping"}}},
-        {{"file", "load_curve.csv"}, {"kind", "steady points"}, {"feeds", {"load"}}},
-        {{"file", "throttle_steps.csv"}, {"kind", "time series"}, {"feeds", {"manifold"}}},
-        {{"file", "load_steps.csv"}, {"kind", "time series"}, {"feeds", {"rotational"}}}}}};
-  nlohmann::json with_runs = manifest;
+        {{"file", "load_curve.csv"}, {"kind", "steady points"}, {"feeds", {"load"}}}}}};
+  if (parts == CampaignParts::kAll) {
+    manifest["logs"].push_back(
+        {{"file", "throttle_steps.csv"}, {"kind", "time series"}, {"feeds", {"manifold"}}});
+    manifest["logs"].push_back(
+        {{"file", "load_steps.csv"}, {"kind", "time series"}, {"feeds", {"rotational"}}});
+  }
   for (const std::string& f : validation_files) {
-    with_runs["logs"].push_back(
+    manifest["logs"].push_back(
         {{"file", f}, {"kind", "time series, validation run"}, {"feeds", {"validation"}}});
   }
-  write("manifest.json", with_runs.dump(2) + "\n");
+  write("manifest.json", manifest.dump(2) + "\n");
   const nlohmann::json truth_json = {
       {"seed", seed},
       {"throttle",
@@ -915,12 +918,13 @@ void WriteDescription(const TruthModel& truth, uint64_t seed,
         {"flow_sensor_lag_s", 0.25},
         {"throttle_actuator_lag_s", 0.03}}}};
   write("truth.json", truth_json.dump(2) + "\n");
-  WriteDatasetReadme(truth, seed, write);
+  if (parts == CampaignParts::kAll) WriteDatasetReadme(truth, seed, write);  // of all the logs
 }
 
 }  // namespace
 
-void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth) {
+void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth,
+                   CampaignParts parts) {
   namespace fs = std::filesystem;
   fs::create_directories(directory);
   Random rng(seed);
@@ -933,11 +937,14 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
   WriteSpeedLoadMap(truth, rng, write);
   WriteMotoring(truth, rng, write);
   WriteLoadCurve(truth, rng, write);
-  WriteThrottleSteps(truth, rng, write);
-  WriteLoadSteps(truth, rng, write);
-  std::vector<std::string> validation_files = WriteValidationRuns(truth, rng, write);
-  WriteDriveCycle(truth, rng, write, &validation_files);
-  WriteDescription(truth, seed, validation_files, write);
+  std::vector<std::string> validation_files;
+  if (parts == CampaignParts::kAll) {
+    WriteThrottleSteps(truth, rng, write);
+    WriteLoadSteps(truth, rng, write);
+    validation_files = WriteValidationRuns(truth, rng, write);
+    WriteDriveCycle(truth, rng, write, &validation_files);
+  }
+  WriteDescription(truth, seed, parts, validation_files, write);
 }
 
 }  // namespace mvemcal::synth

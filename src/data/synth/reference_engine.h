@@ -134,8 +134,14 @@ GeneratedLog GenerateMapTimeSeries(const TruthModel& truth, const std::vector<Ma
 // Writes the whole bundled campaign into `directory` (created if missing): engine.json,
 // manifest.json, truth.json, README.md and the CSV logs.
 void WriteReferenceCampaign(const std::string& directory, uint64_t seed);
+// What of a campaign to write: all of it, or its steady logs alone (the throttle sweeps,
+// the speed-load map, motoring and the load curve, byte for byte those of the whole campaign:
+// they draw their noise first; engine.json, manifest.json and truth.json, no README.md), for a
+// study that refits the steady slots many times.
+enum class CampaignParts { kAll, kSteadyOnly };
 // The same campaign for another truth engine (other geometry and coefficients).
-void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth);
+void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth,
+                   CampaignParts parts = CampaignParts::kAll);
 
 // The turbocharged engine of the second bundled campaign (datasets/boosted-engine/): 2.0 L,
 // a 2 L manifold, boost to about 250 kPa, injectors.

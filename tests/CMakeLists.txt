@@ -4,7 +4,7 @@ include(GoogleTest)
 # layers of src/ and fitters/.
 set(MVEMCAL_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-function(mvemcal_test name)
+function(mvemcal_test_executable name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main mvemcal_warnings
                                         ${MVEMCAL_TEST_LIBS})
@@ -12,7 +12,32 @@ function(mvemcal_test name)
   target_compile_definitions(${name} PRIVATE
       MVEMCAL_TEST_DATA_DIR="${MVEMCAL_TEST_DATA_DIR}"
       MVEMCAL_BINARY="$<TARGET_FILE:mvemcal>")
+endfunction()
+
+# A test binary whose ctest tests are its gtest tests, a process each.
+function(mvemcal_test name)
+  mvemcal_test_executable(${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+# A test binary whose tests share a fitted fixture (tests/common/bundled_fit.h,
+# bundled_report.h): ctest runs it as one process, the fixture computed once, instead of a
+# process per test that would each compute it again. SEPARATE: gtest tests that run as ctest tests of their own (the long ones,
+# started first, so that both cores stay busy).
+function(mvemcal_test_whole name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;SEPARATE" ${ARGN})
+  mvemcal_test_executable(${name} ${ARG_SOURCES})
+  set(filter "*")
+  foreach(t IN LISTS ARG_SEPARATE)
+    add_test(NAME ${t} COMMAND ${name} --gtest_filter=${t})
+    set_tests_properties(${t} PROPERTIES COST 1000)
+  endforeach()
+  if(ARG_SEPARATE)
+    list(JOIN ARG_SEPARATE ":" separate)
+    set(filter "-${separate}")
+  endif()
+  add_test(NAME ${name} COMMAND ${name} --gtest_filter=${filter} --gtest_brief=1)
+  set_tests_properties(${name} PROPERTIES COST 100)
 endfunction()
 
 # The layering check on the tree, and on a fixture tree that breaks it (the check must fail
@@ -56,12 +81,13 @@ mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc
 
 # sim (its tests take fitted parameter sets and the synthetic campaign)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_estimation mvemcal_data)
-mvemcal_test(sim_test sim/simulator_test.cc sim/rosenbrock_test.cc)
+mvemcal_test_whole(sim_test SOURCES sim/simulator_test.cc sim/rosenbrock_test.cc)
 
 # validation
 set(MVEMCAL_TEST_LIBS mvemcal_validation mvemcal_estimation)
-mvemcal_test(validate_test validation/validation_test.cc validation/coverage_test.cc
-             validation/bands_test.cc)
+mvemcal_test_whole(validate_test SOURCES validation/validation_test.cc
+                   validation/coverage_test.cc validation/bands_test.cc
+                   SEPARATE Coverage.Table61BandsOverReplicatedCampaigns)
 
 # report
 set(MVEMCAL_TEST_LIBS mvemcal_report)
@@ -80,10 +106,10 @@ add_dependencies(fmu_test mvemcal_fmi2 mvemcal)
 
 # app
 set(MVEMCAL_TEST_LIBS mvemcal_app)
-mvemcal_test(pipeline_test app/pipeline/report_drift_test.cc app/pipeline/truth_test.cc
-  app/pipeline/partial_campaign_test.cc app/pipeline/boosted_engine_test.cc
-  app/pipeline/trust_statement_test.cc app/pipeline/report_page_test.cc
-  app/pipeline/staged_directory_test.cc)
+mvemcal_test_whole(pipeline_test SOURCES app/pipeline/report_drift_test.cc
+  app/pipeline/truth_test.cc app/pipeline/partial_campaign_test.cc
+  app/pipeline/boosted_engine_test.cc app/pipeline/trust_statement_test.cc
+  app/pipeline/report_page_test.cc app/pipeline/staged_directory_test.cc)
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
   app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc)
 add_dependencies(cli_test mvemcal)

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "data/dynolog/dataset.h"
-#include "fitters/slots/fit_all.h"
+#include "common/bundled_fit.h"
 #include "data/synth/reference_engine.h"
 
 namespace mvemcal {
@@ -20,7 +20,7 @@ const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/
 
 TEST(ManifoldFit, RecoversAKnownVolumeAndTheBundledTruth) {
   const Dataset d = LoadDataset(kDataset);
-  const ParameterSet set = FitAll(d).parameter_set;
+  const ParameterSet& set = testing::BundledFitAll();
   const Mvem model = Mvem::FromPartialParameterSet(set);
   // The bundled log's fit is in the parameter set: within 5 % of the truth.
   const double bundled = set.at("manifold").value("manifold_volume");
@@ -136,7 +136,7 @@ namespace {
 TEST(DynamicFits, IntervalsCoverTheTruth) {
   const Dataset d = LoadDataset(kDataset);
   const Mvem model =
-      Mvem::FromPartialParameterSet(FitAll(d).parameter_set);
+      Mvem::FromPartialParameterSet(testing::BundledFitAll());
   const DynoLog whole = d.LogsFor("manifold").front();
   DynoLog steps;
   steps.path = "synthetic";

@@ -13,10 +13,10 @@
 #include <cmath>
 #include <fstream>
 
+#include "common/bundled_fit.h"
 #include "common/test_util.h"
 #include "data/scenario/scenario_file.h"
 #include "data/synth/reference_engine.h"
-#include "fitters/slots/fit_all.h"
 #include "model/common/error.h"
 #include "model/forms/maps.h"
 #include "model/params/parameter_set.h"
@@ -26,10 +26,9 @@ namespace mvemcal {
 namespace {
 
 constexpr double kRpm = 3.14159265358979323846 / 30.0;
-const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
 
 const Mvem& Bundled() {
-  static const Mvem model = Mvem::FromParameterSet(FitAll(kDataset).parameter_set);
+  static const Mvem model = Mvem::FromParameterSet(testing::BundledFitAll());
   return model;
 }
 
@@ -156,7 +155,7 @@ TEST(Simulator, ABoostInputDrivesTheUpstreamPressure) {
 TEST(ParameterSet, EditedValuesAndTheMapGridRoundTrip) {
   // A value edited in the typed set is what the file says and what the simulator runs; the
   // map's grid (the data's, not the registry's) comes back with it.
-  ParameterSet set = FitAll(kDataset).parameter_set;
+  ParameterSet set = testing::BundledFitAll();
   const Mvem before = Mvem::FromParameterSet(set);
   ASSERT_FALSE(set.at("ve").grid.empty());
   EXPECT_NE(set.at("ve").grid.pressure, DefaultMapPressureNodes());

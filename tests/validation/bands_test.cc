@@ -18,7 +18,7 @@
 #include "data/synth/reference_engine.h"
 #include "data/dynolog/dyno_log.h"
 #include "fitters/select/candidates.h"
-#include "fitters/slots/fit_all.h"
+#include "common/bundled_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "validation/validation.h"
 
@@ -58,8 +58,7 @@ std::vector<OperatingPoint> VePoints(std::mt19937_64* rng) {
 }
 
 const ParameterSet& BundledFit() {
-  static const ParameterSet set = FitAll(LoadDataset(kDataset)).parameter_set;
-  return set;
+  return testing::BundledFitAll();
 }
 
 BandNoise NoiseOf(const FitResult& fit) {

@@ -12,7 +12,7 @@
 
 #include "data/dynolog/steady_state.h"
 #include "fitters/select/candidates.h"
-#include "fitters/slots/fit_all.h"
+#include "common/bundled_fit.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "fitters/tables/lookup_model.h"
@@ -22,15 +22,13 @@
 namespace mvemcal {
 namespace {
 
-const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
-
 // `fit all` of the bundled engine, with the throttle of the run's choice (g.poly3 *
 // f.hendricks, first by CV and physically plausible; fit all's lowest-AICc g.cos3 is not
 // monotone, and a g that is not monotone has two steady throttle angles for one flow).
 struct Bundled {
-  Dataset dataset = LoadDataset(kDataset);
+  Dataset dataset = testing::BundledDataset();
   ParameterSet params = [this] {
-    ParameterSet set = FitAll(dataset).parameter_set;
+    ParameterSet set = testing::BundledFitAll();
     const EngineSpec& e = dataset.engine;
     ThrottleFitOptions o;
     o.g_form = "g.poly3";

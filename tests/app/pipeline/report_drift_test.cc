@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "app/pipeline/pipeline.h"
+#include "common/bundled_report.h"
 #include "common/test_util.h"
 
 namespace mvemcal {
@@ -63,13 +64,7 @@ TEST(ReportDrift, CommittedTablesMatchTheCode) {
   const fs::path committed = kRoot / "reports" / "reference-engine";
   ASSERT_TRUE(fs::exists(committed / "table_6_1.csv"))
       << "no committed report: run `mvemcal run --out reports/reference-engine` and commit it";
-  const fs::path fresh = fs::path(::testing::TempDir()) / "report_drift";
-  fs::remove_all(fresh);
-  RunOptions o;
-  o.dataset = (kRoot / "datasets" / "reference-engine").string();
-  o.out = fresh.string();
-  o.figures = false;
-  RunPipeline(o);
+  const fs::path& fresh = testing::BundledReportWithoutFigures();
   size_t tables = 0;
   for (const auto& entry : fs::recursive_directory_iterator(committed)) {
     if (entry.path().extension() != ".csv") continue;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "app/pipeline/pipeline.h"
+#include "common/bundled_report.h"
 
 namespace mvemcal {
 namespace {
@@ -193,11 +194,7 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
   EXPECT_NE(page.find("no prediction band: eta_i is not measured"), std::string::npos);
 
   // --no-figures: fewer files, no figure on the page, and no staging path in its notes.
-  const fs::path bare = fs::path(::testing::TempDir()) / "report_page_no_figures";
-  fs::remove_all(bare);
-  o.out = bare.string();
-  o.figures = false;
-  RunPipeline(o);
+  const fs::path& bare = testing::BundledReportWithoutFigures();
   auto count = [](const fs::path& dir) {
     size_t n = 0;
     for (const auto& e : fs::recursive_directory_iterator(dir)) n += e.is_regular_file() ? 1 : 0;

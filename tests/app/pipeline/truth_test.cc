@@ -20,6 +20,7 @@
 #include <string>
 
 #include "app/pipeline/pipeline.h"
+#include "common/bundled_report.h"
 #include "data/dynolog/dataset.h"
 #include "data/synth/reference_engine.h"
 #include "model/params/parameter_set.h"
@@ -33,8 +34,8 @@ namespace {
 namespace fs = std::filesystem;
 
 
-// Runs the pipeline on `dataset`, then every default scenario's phase ends against the truth.
-void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::TruthModel& truth) {
+// Runs the pipeline on `dataset`, without figures, into a directory of its own.
+fs::path RunWithoutFigures(const std::string& dataset) {
   const fs::path out =
       fs::path(::testing::TempDir()) / ("truth_" + fs::path(dataset).filename().string());
   fs::remove_all(out);
@@ -43,6 +44,13 @@ void ExpectFittedModelReproducesTruth(const std::string& dataset, const synth::T
   o.out = out.string();
   o.figures = false;
   RunPipeline(o);
+  return out;
+}
+
+// The report `out` of `run --no-figures` on `dataset`: every default scenario's phase ends
+// against the truth.
+void ExpectFittedModelReproducesTruth(const std::string& dataset, const fs::path& out,
+                                      const synth::TruthModel& truth) {
   // Without figures no figure is drawn, the comparisons' neither.
   for (const auto& entry : fs::recursive_directory_iterator(out)) {
     EXPECT_NE(entry.path().extension(), ".svg") << entry.path();
@@ -109,7 +117,8 @@ TEST(FittedModelAgainstTruth, BundledEngineWithinTwoPercentAtEveryTable61PhaseEn
   synth::TruthModel truth;
   truth.engine = synth::ReferenceEngineSpec();
   ExpectFittedModelReproducesTruth(
-      std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine", truth);
+      std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine",
+      testing::BundledReportWithoutFigures(), truth);
 }
 
 TEST(FittedModelAgainstTruth, SecondEngineOfOtherGeometryAndCoefficients) {
@@ -139,7 +148,7 @@ TEST(FittedModelAgainstTruth, SecondEngineOfOtherGeometryAndCoefficients) {
   const fs::path dir = fs::path(::testing::TempDir()) / "second-engine";
   fs::remove_all(dir);
   synth::WriteCampaign(dir.string(), 20261216, truth);
-  ExpectFittedModelReproducesTruth(dir.string(), truth);
+  ExpectFittedModelReproducesTruth(dir.string(), RunWithoutFigures(dir.string()), truth);
 }
 
 }  // namespace

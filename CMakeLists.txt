@@ -12,7 +12,7 @@ endif()
 option(MVEMCAL_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(MVEMCAL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MVEMCAL_BUILD_BENCH "Build the Google Benchmark target 'bench'" ON)
-option(MVEMCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the asan-ubsan preset)" OFF)
+option(MVEMCAL_BUILD_FUZZERS "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 option(MVEMCAL_BUILD_PYTHON "Build the Python module (pybind11) where python3 is present" ON)
 
 # Every dependency comes from Debian's packages (scripts/install-deps installs them).

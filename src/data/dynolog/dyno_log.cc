@@ -21,7 +21,7 @@
 // fast-cpp-csv-parser's error classes copy file names with strncpy, which GCC's
 // -Wstringop-truncation flags when inlined; the header is third-party.
 #pragma GCC diagnostic push
-#if !defined(__clang__)  // clang has no such warning (the asan-ubsan preset builds with it)
+#if !defined(__clang__)  // clang has no such warning (the asan-ubsan and fuzz presets build with it)
 #pragma GCC diagnostic ignored "-Wstringop-truncation"
 #endif
 #include <libfccp/csv.h>

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -37,6 +38,21 @@ double Random::Normal() {
   has_spare_ = true;
   return r * std::cos(2.0 * kPi * u2);
 }
+
+namespace {
+
+// K standard normal draws for the K noisy fields of one row, the last field's first: the order
+// the bundled campaigns were generated in. A row's fields once drew their noise as the
+// arguments of one call, whose order C++ leaves unspecified (GCC took them right to left,
+// clang left to right, so the campaign depended on the compiler).
+template <size_t K>
+std::array<double, K> RowNoise(Random& rng) {
+  std::array<double, K> z{};
+  for (size_t i = K; i-- > 0;) z[i] = rng.Normal();
+  return z;
+}
+
+}  // namespace
 
 EngineSpec ReferenceEngineSpec() {
   EngineSpec e;
@@ -628,9 +644,10 @@ void WriteLoadCurve(const TruthModel& truth, Random& rng, const Writer& write) {
     const double w = RoadLoadSpeed(truth, angle);
     const double p = truth.SteadyManifoldPressure(angle, w);
     const double power = truth.RoadLoad(w);
-    load += fmt::format("{:.1f},{:.1f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
-                        deg, (p + 100.0 * rng.Normal()) * 1e-3, power / w + 0.2 * rng.Normal(),
-                        power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
+    const auto z = RowNoise<4>(rng);
+    load += fmt::format("{:.1f},{:.1f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * z[0]) / kRpm, deg,
+                        (p + 100.0 * z[1]) * 1e-3, power / w + 0.2 * z[2],
+                        power * (1.0 + 0.003 * z[3]) * 1e-3);
   }
   write("load_curve.csv", load);
 }
@@ -1006,19 +1023,17 @@ std::string BoostedMap(const TruthModel& truth, Random& rng) {
     const double torque = truth.BrakePower(w, pm, p.lambda, spark, true) / w;
     const double fuel = truth.FuelFlow(w, pm, p.lambda);
     const double exhaust_t = 900.0 + 120.0 * (pm - 50e3) / 200e3;  // K, logged only
+    const auto z = RowNoise<14>(rng);
     text += fmt::format(
         "{:.1f},{:.2f},{:.3f},{:.3f},{:.3f},{:.2f},{:.2f},{:.3f},{:.2f},{:.2f},{:.1f},{:.2f},"
         "{:.4f},{:.2f},{:.2f},{:.4f}\n",
-        w / kRpm, 100.0 * p.position + 0.05 * rng.Normal(), (pm + 100.0 * rng.Normal()) * 1e-3,
-        flow * 3600.0, (e.ambient_pressure + 50.0 * rng.Normal()) * 1e-3,
-        e.ambient_temperature + 0.1 * rng.Normal() - 273.15,
-        e.ambient_temperature + 0.2 * rng.Normal() - 273.15, (p_in + 100.0 * rng.Normal()) * 1e-3,
-        t_in + 0.2 * rng.Normal() - 273.15,
-        (truth.ExhaustPressure(w, pm) + 300.0 * rng.Normal()) * 1e-3,
-        exhaust_t + 2.0 * rng.Normal() - 273.15,
-        truth.manifold_temperature + 0.2 * rng.Normal() - 273.15, p.lambda + 0.002 * rng.Normal(),
-        spark / kDeg + 0.1 * rng.Normal(), torque + 0.2 * rng.Normal(),
-        InjectionTime(e, fuel * (1.0 + 0.002 * rng.Normal()), w) * 1e3);
+        w / kRpm, 100.0 * p.position + 0.05 * z[0], (pm + 100.0 * z[1]) * 1e-3, flow * 3600.0,
+        (e.ambient_pressure + 50.0 * z[2]) * 1e-3, e.ambient_temperature + 0.1 * z[3] - 273.15,
+        e.ambient_temperature + 0.2 * z[4] - 273.15, (p_in + 100.0 * z[5]) * 1e-3,
+        t_in + 0.2 * z[6] - 273.15, (truth.ExhaustPressure(w, pm) + 300.0 * z[7]) * 1e-3,
+        exhaust_t + 2.0 * z[8] - 273.15, truth.manifold_temperature + 0.2 * z[9] - 273.15,
+        p.lambda + 0.002 * z[10], spark / kDeg + 0.1 * z[11], torque + 0.2 * z[12],
+        InjectionTime(e, fuel * (1.0 + 0.002 * z[13]), w) * 1e3);
   }
   return text;
 }
@@ -1036,11 +1051,11 @@ std::string BoostedMotoring(const TruthModel& truth, Random& rng) {
       const double angle = AngleAt(e, u);
       const double pm = truth.SteadyManifoldPressure(angle, w);
       const double torque = truth.BrakePower(w, pm, 1.0, 0.0, false) / w;
+      const auto z = RowNoise<4>(rng);
       text += fmt::format("{:.1f},{:.2f},{:.3f},{:.3f},{:.2f},{:.2f},0\n", w / kRpm, 100.0 * u,
-                          (pm + 100.0 * rng.Normal()) * 1e-3,
-                          truth.ThrottleFlow(angle, pm) * (1.0 + 0.003 * rng.Normal()) * 3600.0,
-                          (truth.ExhaustPressure(w, pm) + 300.0 * rng.Normal()) * 1e-3,
-                          torque + 0.2 * rng.Normal());
+                          (pm + 100.0 * z[0]) * 1e-3,
+                          truth.ThrottleFlow(angle, pm) * (1.0 + 0.003 * z[1]) * 3600.0,
+                          (truth.ExhaustPressure(w, pm) + 300.0 * z[2]) * 1e-3, torque + 0.2 * z[3]);
     }
   }
   return text;
@@ -1058,10 +1073,10 @@ std::string BoostedLoadCurve(const TruthModel& truth, Random& rng) {
     const double w = RoadLoadSpeed(truth, angle);
     const double p = truth.SteadyManifoldPressure(angle, w);
     const double power = truth.RoadLoad(w);
-    text +=
-        fmt::format("{:.1f},{:.2f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * rng.Normal()) / kRpm,
-                    100.0 * u, (p + 100.0 * rng.Normal()) * 1e-3, power / w + 0.2 * rng.Normal(),
-                    power * (1.0 + 0.003 * rng.Normal()) * 1e-3);
+    const auto z = RowNoise<4>(rng);
+    text += fmt::format("{:.1f},{:.2f},{:.3f},{:.2f},{:.4f}\n", (w + kRpm * z[0]) / kRpm,
+                        100.0 * u, (p + 100.0 * z[1]) * 1e-3, power / w + 0.2 * z[2],
+                        power * (1.0 + 0.003 * z[3]) * 1e-3);
   }
   return text;
 }

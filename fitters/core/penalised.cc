@@ -1,12 +1,12 @@
 #include "fitters/core/penalised.h"
 
-#include <cassert>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
+#include "model/common/demand.h"
 #include "model/tables/lookup_table.h"
 
 namespace mvemcal {
@@ -36,7 +36,7 @@ void AddSecondDifferences(int nx, int ny, const std::vector<int>& column, Penalt
 PenalisedFit SolvePenalised(const Eigen::MatrixXd& X, const Eigen::VectorXd& r0,
                             const Eigen::VectorXd& w, const Penalties& penalties, double lambda) {
   const Eigen::Index N = X.rows(), K = X.cols();
-  assert(r0.size() == N && w.size() == N);
+  MVEMCAL_DEMAND(r0.size() == N && w.size() == N);
   const Eigen::MatrixXd XtWX = X.transpose() * w.asDiagonal() * X;
   const Eigen::VectorXd XtWr = X.transpose() * (w.asDiagonal() * r0);
   // Each axis' penalty scaled to the data's: lambda is scale-free.

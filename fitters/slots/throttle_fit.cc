@@ -5,12 +5,12 @@
 
 #include <array>
 #include <boost/math/distributions/students_t.hpp>
-#include <cassert>
 #include <cmath>
 #include <functional>
 #include <thread>
 
 #include "fitters/slots/pressure_cut.h"
+#include "model/common/demand.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
 #include "model/forms/pressure_ratio.h"
@@ -505,7 +505,7 @@ FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo
                       const LeastSquaresOptions& least_squares, bool diagnostics,
                       std::vector<double>* a) {
   const size_t kg = g.params.size();
-  assert(kg >= 1 && kg <= NormalSums::kMaxColumns && f.params.empty());
+  MVEMCAL_DEMAND(kg >= 1 && kg <= NormalSums::kMaxColumns && f.params.empty());
   const Eigen::Index K = static_cast<Eigen::Index>(kg);
   // Large inputs are split over two threads (the machines this runs on have two cores).
   const size_t total = used.all().size();
@@ -639,7 +639,7 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
                       const std::vector<ParameterSpec>& out_specs, size_t n, FitResult* result) {
   const size_t kg = basis_open.size();
   const size_t k_all = a.size();
-  assert(out_specs.size() == 1 + k_all && a_fit.params.size() == k_all && kg <= k_all);
+  MVEMCAL_DEMAND(out_specs.size() == 1 + k_all && a_fit.params.size() == k_all && kg <= k_all);
   const auto I = [](size_t i) { return static_cast<Eigen::Index>(i); };
   double M = 0.0;
   for (size_t j = 0; j < kg; ++j) M += basis_open[j] * a[j];

@@ -3,9 +3,9 @@
 #include <fmt/format.h>
 
 #include <array>
-#include <cassert>
 #include <type_traits>
 
+#include "model/common/demand.h"
 #include "model/common/error.h"
 #include "model/tables/lookup_table.h"
 
@@ -100,8 +100,8 @@ SlotFunction SlotFunction::Table1D(std::string id, SimSignal x, std::vector<doub
 
 template <typename T>
 T SlotFunction::Eval(const Constants& c, const T* signals) const {
-  assert(kind_ != Kind::kNone && "SlotFunction: evaluated before it was set");
-  assert(inputs_.size() <= 8 && (kind_ != Kind::kForm || outputs_ <= 8));
+  MVEMCAL_DEMAND(kind_ != Kind::kNone && "SlotFunction: evaluated before it was set");
+  MVEMCAL_DEMAND(inputs_.size() <= 8 && (kind_ != Kind::kForm || outputs_ <= 8));
   switch (kind_) {
     case Kind::kForm: {
       T x[8], y[8];

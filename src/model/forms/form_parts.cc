@@ -1,7 +1,6 @@
 #include "model/forms/form_parts.h"
 
-#include <cassert>
-
+#include "model/common/demand.h"
 #include "model/expression/expression_form.h"
 
 namespace mvemcal {
@@ -53,7 +52,7 @@ FormParts FormParts::Losses(const std::string& friction, const std::string& pump
 }
 
 std::string FormParts::id() const {
-  assert(!ids.empty() && (kind == Kind::kSingle) == (ids.size() == 1));
+  MVEMCAL_DEMAND(!ids.empty() && (kind == Kind::kSingle) == (ids.size() == 1));
   std::string out = ids.front();
   for (size_t i = 1; i < ids.size(); ++i) out += Separator(kind) + ids[i];
   return out;

@@ -7,13 +7,13 @@
 // derivative in the input (a calibration table should not invent a trend beyond its data).
 // Extrapolation::kLinear continues the edge segment instead.
 
-#include <cassert>
 #include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "model/common/demand.h"
 #include "model/forms/form.h"
 
 namespace mvemcal {
@@ -77,7 +77,7 @@ auto Interpolate2D(const double* xs, int nx, const double* ys, int ny, const V* 
                    const Y& y, Extrapolation extrapolation = Extrapolation::kClamp)
     -> decltype(values[0] * x * y) {
   using R = decltype(values[0] * x * y);
-  assert(nx >= 1 && ny >= 1 && "Interpolate2D: a table without nodes");
+  MVEMCAL_DEMAND(nx >= 1 && ny >= 1 && "Interpolate2D: a table without nodes");
   // Clamping is applied to the coordinates, which makes the table constant (zero slope)
   // beyond every edge and keeps the corners consistent.
   auto clamp = [&](const auto& v, const double* nodes, int n) {

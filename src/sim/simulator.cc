@@ -171,22 +171,24 @@ class Run {
     }
   }
 
-  // A stepper that cannot go on is the parameter set's or the scenario's doing (a model that
-  // is not smooth or not finite where they take it), so it is bad input, with the place.
+  // A stepper that cannot go on: the trace's status, with the place (z scaled).
   template <typename State>
-  InputError Stalled(double t, const State& z) const {
+  void Stall(double t, const State& z) {
     SimState x;
     for (int i = 0; i < kStates; ++i) x[i] = z[i] * kStateScale[static_cast<size_t>(i)];
-    return InputError(fmt::format(
+    trace_->status.stalled = true;
+    trace_->status.time = t;
+    trace_->status.message = fmt::format(
         "scenario '{}': the simulation stopped at t = {:g} s, where no step of the {} stepper "
         "meets the tolerance (engine speed {:g} rpm, manifold pressure {:g} kPa, manifold "
         "temperature {:g} K): the parameter set or the scenario take the model where it is not "
         "smooth or not finite",
         scenario_.name, t, StepperName(scenario_.stepper), x[kSpeed] * kRadPerSecToRpm,
-        x[kPm] * 1e-3, x[kTm]));
+        x[kPm] * 1e-3, x[kTm]);
   }
 
-  // Segment by segment from z (scaled) at 0 to the end; z holds the end state.
+  // Segment by segment from z (scaled) at 0 to the end; z holds the end state, or the last
+  // one reached where the stepper stalled (the trace's status).
   template <typename DenseStepper, typename System, typename State>
   void Integrate(DenseStepper& stepper, System& system, State& z) {
     std::vector<double> bounds = {0.0};
@@ -210,18 +212,28 @@ class Run {
           ++next_output;
         }
         if (stepper.current_time() >= b - 1e-12) break;
+        // The steppers signal a step size that cannot meet the tolerance by exceptions of
+        // their own, caught here, at the call that throws them.
+        bool collapsed = false;
         try {
           stepper.do_step(system);
         } catch (const StepSizeCollapsed&) {
-          throw Stalled(stepper.current_time(), stepper.current_state());
+          collapsed = true;
         } catch (const odeint::step_adjustment_error&) {
-          throw Stalled(stepper.current_time(), stepper.current_state());
+          collapsed = true;
+        }
+        if (collapsed) {
+          z = stepper.current_state();
+          Stall(stepper.current_time(), z);
+          return;
         }
         // dopri5 accepts a step whose error estimate is NaN (NaN > 1 is false), so a state
         // that is no longer finite is caught here, and the last finite one is reported.
         const auto& x = stepper.current_state();
         if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); })) {
-          throw Stalled(stepper.previous_time(), stepper.previous_state());
+          z = stepper.previous_state();
+          Stall(stepper.previous_time(), z);
+          return;
         }
         ++trace_->steps;
       }
@@ -298,6 +310,10 @@ Trace Simulate(const Mvem& base_model, const Scenario& scenario, const Simulatio
       trace.final_state[i] = z[i] * kStateScale[static_cast<size_t>(i)];
   }
   return trace;
+}
+
+void ThrowIfStalled(const Trace& trace) {
+  if (trace.status.stalled) throw InputError(trace.status.message);
 }
 
 std::string TraceCsv(const std::vector<Trace>& traces) {

@@ -33,6 +33,18 @@ struct TraceSample {
 using TraceGetter = double (*)(const TraceSample&);
 TraceGetter TraceValueOf(std::string_view quantity);
 
+// How a run ended. A stepper that cannot go on (no step meets the tolerance, or the state is
+// no longer finite) is the parameter set's or the scenario's doing: an expected outcome, not
+// an exception. The trace then ends at the last state reached and the status says where and
+// why; where the run had to reach its end, the caller at the user's boundary turns the
+// message into an InputError (the command line's exit 2).
+struct SimStatus {
+  bool stalled = false;
+  double time = 0.0;    // where the stepper stopped [s]
+  std::string message;  // the scenario, the time, the stepper and the state there
+  bool ok() const { return !stalled; }
+};
+
 struct Trace {
   std::string name;
   std::vector<TraceSample> samples;  // at the output times (and every segment end)
@@ -41,6 +53,7 @@ struct Trace {
   size_t steps = 0;
   size_t rhs_evaluations = 0;
   size_t jacobian_evaluations = 0;  // Rosenbrock only
+  SimStatus status{};               // reached the end, or where the stepper stalled
   // The sample nearest to t (the last one at or before it).
   const TraceSample& At(double t) const;
 };
@@ -50,7 +63,11 @@ struct SimulationOptions {
   double initial_step = 1e-3;
 };
 
+// The scenario on the model, to its end or to where the stepper stalled (Trace::status). A
+// scenario the set cannot run (no load model to balance the speed) is an InputError.
 Trace Simulate(const Mvem& model, const Scenario& scenario, const SimulationOptions& options = {});
+// The status' message as an InputError where the run stalled.
+void ThrowIfStalled(const Trace& trace);
 
 // The inputs of the scenario at t in the segment starting at segment_start.
 MvemInputs ScenarioInputs(const Mvem& model, const Scenario& scenario, double t,

@@ -324,8 +324,10 @@ void AddTable61(const ParameterSet& params, const Mvem& fitted, const Mvem* tabl
   for (size_t k = 0; k < options.scenarios.size(); ++k) {
     const Scenario& s = options.scenarios[k];
     result.simulation.push_back(Simulate(fitted, s, options.simulation));
+    ThrowIfStalled(result.simulation.back());  // table 6.1 needs every phase end
     result.experimental.push_back(table != nullptr ? Simulate(*table, s, options.simulation)
                                                    : Trace{s.name, {}});
+    ThrowIfStalled(result.experimental.back());
     result.measured.push_back(MeasuredRunFor(dataset, s.name));
     // Without the lookup-table model only a measured run is a reference.
     if (table == nullptr && result.measured.back() == nullptr) continue;
@@ -742,6 +744,7 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
   SimulationOptions o = simulation;
   o.record = true;
   r.simulation = Simulate(fitted, s, o);
+  ThrowIfStalled(r.simulation);  // a replay that stops short is no replay
   r.errors = TransientErrors(name, run, r.simulation, t.front());
   // An input of the replay is not a result: the throttle angle in open loop, the speed when
   // the measured speed itself is the setpoint.

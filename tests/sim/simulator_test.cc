@@ -418,8 +418,9 @@ TEST(Simulator, UserExpressionFormsSimulateAsTheRegisteredOnes) {
 }
 
 // A load that is NaN above 3100 rpm (sqrt of a negative) stops every stepper there; that is
-// the parameter set's doing, so it is an InputError (exit 2) naming the scenario, the time,
-// and the state it stopped at, not an internal error.
+// the parameter set's doing, an expected outcome: the trace's status says so, naming the
+// scenario, the time and the state it stopped at, and the trace ends there (at the command
+// line, ThrowIfStalled makes it an InputError, exit 2).
 TEST(Simulator, AModelThatIsNotFiniteStopsWithTheScenarioAndTheState) {
   const std::string path =
       std::string(MVEMCAL_TEST_DATA_DIR) + "/../reports/reference-engine/parameters.json";
@@ -429,9 +430,16 @@ TEST(Simulator, AModelThatIsNotFiniteStopsWithTheScenarioAndTheState) {
   Scenario s = DefaultScenarios()[1];
   for (Stepper stepper : {Stepper::kRosenbrock4, Stepper::kDormandPrince5}) {
     s.stepper = stepper;
-    const std::string message = testing::ErrorOf<InputError>([&] { Simulate(m, s); });
+    const Trace trace = Simulate(m, s);
+    ASSERT_TRUE(trace.status.stalled) << StepperName(stepper);
+    EXPECT_FALSE(trace.status.ok());
+    const std::string& message = trace.status.message;
     EXPECT_NE(message.find("scenario '" + s.name + "'"), std::string::npos) << message;
     EXPECT_NE(message.find(StepperName(stepper)), std::string::npos) << message;
+    // Stopped short of the end, and no sample after the stall.
+    EXPECT_LT(trace.status.time, s.end_time);
+    ASSERT_FALSE(trace.samples.empty());
+    EXPECT_LE(trace.samples.back().time, trace.status.time + 1e-9);
     // The last finite state lies below 3100 rpm, where the load stops being finite (dopri5
     // may stop earlier, at 2000 rpm: a large step's trial stage overshoots into the NaN).
     const size_t at = message.find("engine speed ");
@@ -439,7 +447,13 @@ TEST(Simulator, AModelThatIsNotFiniteStopsWithTheScenarioAndTheState) {
     const double rpm = std::stod(message.substr(at + 13));
     EXPECT_GT(rpm, 1900.0) << message;
     EXPECT_LE(rpm, 3100.0) << message;
+    EXPECT_NEAR(trace.final_state[kSpeed] * 30.0 / 3.14159265358979323846, rpm, 1e-3 * rpm);
+    EXPECT_EQ(testing::ErrorOf<InputError>([&] { ThrowIfStalled(trace); }), message);
   }
+  // A run that reaches its end says so.
+  const Trace whole = Simulate(Mvem::FromParameterSet(LoadParameterSet(path)), s);
+  EXPECT_TRUE(whole.status.ok()) << whole.status.message;
+  EXPECT_NO_THROW(ThrowIfStalled(whole));
 }
 
 }  // namespace

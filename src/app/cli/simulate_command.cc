@@ -73,7 +73,10 @@ void RegisterSimulateCommand(CLI::App& app) {
       if (o->tolerance != 0.0) s.relative_tolerance = o->tolerance;
     }
     std::vector<Trace> traces;
-    for (const Scenario& s : scenarios) traces.push_back(Simulate(model, s));
+    for (const Scenario& s : scenarios) {
+      traces.push_back(Simulate(model, s));
+      ThrowIfStalled(traces.back());  // exit 2, nothing written
+    }
     WriteFileAtomically(o->out, TraceCsv(traces));
     for (const Trace& t : traces) {
       const TraceSample& end = t.samples.back();

@@ -162,6 +162,16 @@ SlotParameters ToSlotParameters(const FitResult& r) {
   return s;
 }
 
+std::string FitResult::BriefReport() const {
+  std::string ended = !converged         ? std::string("NOT converged")
+                      : iterations > 0 ? fmt::format("converged in {} iterations", iterations)
+                                       : std::string("solved directly");
+  if (rank_deficient) ended += fmt::format(", rank {} of {} free parameters", rank, stats.k);
+  return fmt::format("fit {} {}: n = {}, k = {}, RMSE = {:.6g}{}, R^2 = {:.6f}, {}", slot,
+                     form_id, stats.n, stats.k, stats.rmse, stats.relative ? " (relative)" : "",
+                     stats.r2, ended);
+}
+
 std::string Report(const FitResult& r) {
   std::string out;
   out += fmt::format("fit {} {}{}\n", r.slot, r.form_id,

@@ -104,6 +104,10 @@ struct FitResult {
   std::vector<ExcludedPoint> excluded;
 
   const ParameterEstimate& param(const std::string& name) const;
+  // One line, as Ceres' Summary::BriefReport: slot and form, n and k, RMSE and R^2, and how
+  // the solve ended ("converged in 12 iterations", "solved directly", "NOT converged"), with
+  // the rank where the data do not determine every free parameter.
+  std::string BriefReport() const;
 };
 
 nlohmann::json ToJson(const FitResult& result);

@@ -4,6 +4,7 @@
 
 #include "fitters/core/least_squares.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -105,6 +106,14 @@ TEST(LeastSquares, StraightLineMatchesClosedFormOls) {
   // AICc and BIC from their definitions.
   EXPECT_TRUE(Near(fit.stats.bic, n * std::log(rss / n) + 2 * std::log(n), 1e-10));
   EXPECT_TRUE(Near(fit.stats.aicc, n * std::log(rss / n) + 4 + 12 / (n - 3), 1e-10));
+  // The one-line summary: the closed form's RMSE sqrt(RSS / n), n and k, and a solve that
+  // converged (no rank to name).
+  const std::string brief = fit.BriefReport();
+  EXPECT_NE(brief.find(fmt::format("n = 40, k = 2, RMSE = {:.6g}, ", std::sqrt(rss / n))),
+            std::string::npos)
+      << brief;
+  EXPECT_NE(brief.find("converged in "), std::string::npos) << brief;
+  EXPECT_EQ(brief.find("rank"), std::string::npos) << brief;
 }
 
 TEST(LeastSquares, ProfileIntervalsEqualWaldIntervalsForALinearModel) {
@@ -157,6 +166,8 @@ TEST(LeastSquares, RankDeficiencyIsDetectedAndNamed) {
   EXPECT_TRUE(named);
   EXPECT_TRUE(std::isnan(fit.params[0].std_error));  // no arbitrary numbers
   EXPECT_TRUE(Near(fit.params[0].value * fit.params[1].value, 3.0, 1e-3));
+  EXPECT_NE(fit.BriefReport().find("rank 2 of 3 free parameters"), std::string::npos)
+      << fit.BriefReport();
 }
 
 TEST(LeastSquares, FixedParametersAndBounds) {

@@ -99,6 +99,9 @@ def test_fit_matches_the_command_lines_fit_json(tmp_path):
     se = np.array([p["std_error"] or 0.0 for p in cli["parameters"]])
     expected = np.array(cli["correlation"]) * np.outer(se, se)
     np.testing.assert_allclose(fit.covariance, expected, rtol=1e-9, atol=1e-30)
+    # Its repr is the one-line summary: slot, form, n and k, and how the solve ended.
+    assert repr(fit).startswith(f"<mvemcal.Fit fit throttle {form}: n = {cli['statistics']['n']}, ")
+    assert "converged" in repr(fit)
 
 
 def test_fit_predict():
@@ -221,7 +224,7 @@ def test_the_example_script_runs(tmp_path):
     plot = tmp_path / "fit.png"
     run = subprocess.run([sys.executable, script, "--plot", str(plot)], capture_output=True,
                          text=True, check=True)
-    assert "points, converged)" in run.stdout
+    assert "<mvemcal.Fit fit throttle " in run.stdout and ", converged in " in run.stdout
     try:
         import matplotlib  # noqa: F401
     except ImportError:

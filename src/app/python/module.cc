@@ -426,6 +426,7 @@ py::dict SimulateSet(py::handle params, py::handle scenario) {
       py::gil_scoped_release release;
       trace = Simulate(model, s);
     }
+    ThrowIfStalled(trace);
     py::dict columns;
     std::vector<double> v(trace.samples.size());
     auto column = [&](const char* name, auto get) {
@@ -528,10 +529,8 @@ PYBIND11_MODULE(mvemcal, m) {
            "The fitted response at the rows of x (SI columns by quantity name, or a log path)")
       .def(
           "to_json", [](const Fit& f) { return ToPython(f.json); }, "FIT.json as a dict")
-      .def("__repr__", [](const Fit& f) {
-        return fmt::format("<mvemcal.Fit {} {} ({} points, {})>", f.result.slot, f.result.form_id,
-                           f.result.stats.n, f.result.converged ? "converged" : "not converged");
-      });
+      .def("__repr__",
+           [](const Fit& f) { return fmt::format("<mvemcal.Fit {}>", f.result.BriefReport()); });
 
   m.def("read_log", &ReadLog, py::arg("path"), py::arg("columns") = py::none(),
         py::arg("engine") = py::none(), py::arg("relax") = py::none(),

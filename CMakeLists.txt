@@ -73,6 +73,7 @@ add_subdirectory(src)
 add_subdirectory(fitters)
 
 if(MVEMCAL_BUILD_TESTS)
+  add_subdirectory(examples)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)

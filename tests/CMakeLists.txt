@@ -63,7 +63,7 @@ mvemcal_test(forms_test
   model/forms/form_parts_test.cc
   model/forms/plausibility_test.cc)
 mvemcal_test(engine_test model/engine/engine_spec_test.cc model/engine/json_location_test.cc
-  model/common/atomic_file_test.cc)
+  model/common/atomic_file_test.cc model/common/demand_test.cc)
 target_link_libraries(engine_test PRIVATE Threads::Threads)
 
 # data
@@ -113,6 +113,13 @@ mvemcal_test_whole(pipeline_test SOURCES app/pipeline/report_drift_test.cc
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
   app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc)
 add_dependencies(cli_test mvemcal)
+
+# examples: the C++ example, run on the bundled sweep, against the truth engine
+set(MVEMCAL_TEST_LIBS mvemcal_data)
+mvemcal_test(example_test examples/example_test.cc)
+target_compile_definitions(example_test PRIVATE
+    MVEMCAL_EXAMPLE_BINARY="$<TARGET_FILE:fit_throttle_example>")
+add_dependencies(example_test fit_throttle_example)
 
 # The Python module's tests (pytest), where python3 is present; where it is not, a test that
 # says it is skipped.

@@ -32,6 +32,49 @@ namespace {
 using mvemcal::testing::FileExists;
 using mvemcal::testing::RunMvemcal;
 
+// The command reference (docs/cli, written by scripts/docs): a page for every command of
+// the --help tree, each holding that command's --help as the binary prints it now, and no
+// page for a command that is gone.
+TEST(Cli, CommandReferenceMatchesHelp) {
+  namespace fs = std::filesystem;
+  const fs::path docs = fs::path(MVEMCAL_TEST_DATA_DIR) / ".." / "docs" / "cli";
+  std::set<std::string> pages;
+  std::vector<std::string> todo = {""};  // the commands' words after `mvemcal`
+  while (!todo.empty()) {
+    const std::string words = todo.back();
+    todo.pop_back();
+    std::string help = RunMvemcal(words + " --help", "reference").out;
+    for (size_t at = help.find(MVEMCAL_BINARY); at != std::string::npos;
+         at = help.find(MVEMCAL_BINARY, at)) {
+      help.replace(at, std::string(MVEMCAL_BINARY).size(), "mvemcal");
+    }
+    while (!help.empty() && help.back() == '\n') help.pop_back();  // as the shell's $(...)
+    help += '\n';
+    std::string name = "mvemcal" + words;
+    std::replace(name.begin(), name.end(), ' ', '-');
+    pages.insert(name + ".md");
+    const std::string page = testing::ReadFile((docs / (name + ".md")).string());
+    EXPECT_EQ(page, "# mvemcal" + words + "\n\n```text\n" + help + "```\n")
+        << name << ".md differs from `mvemcal" << words << " --help`: run scripts/docs";
+    // Its subcommands: the names under "Subcommands:".
+    std::istringstream lines(help);
+    bool listed = false;
+    for (std::string line; std::getline(lines, line);) {
+      if (line == "Subcommands:") {
+        listed = true;
+      } else if (listed && line.size() > 2 && line.rfind("  ", 0) == 0 && line[2] != ' ') {
+        todo.push_back(words + " " + line.substr(2, line.find(' ', 2) - 2));
+      }
+    }
+  }
+  EXPECT_GE(pages.size(), 20u);
+  for (const auto& e : fs::directory_iterator(docs)) {
+    const std::string file = e.path().filename().string();
+    EXPECT_TRUE(file == "README.md" || pages.count(file) == 1)
+        << file << " is the page of no command: run scripts/docs";
+  }
+}
+
 TEST(Cli, VersionAndHelp) {
   const auto v = RunMvemcal("--version", "version");
   EXPECT_EQ(v.exit_code, 0);

@@ -22,8 +22,8 @@ endfunction()
 
 # A test binary whose tests share a fitted fixture (tests/common/bundled_fit.h,
 # bundled_report.h): ctest runs it as one process, the fixture computed once, instead of a
-# process per test that would each compute it again. SEPARATE: gtest tests that run as ctest tests of their own (the long ones,
-# started first, so that both cores stay busy).
+# process per test that would each compute it again. SEPARATE: gtest tests that run as ctest
+# tests of their own (the long ones, started first, so that both cores stay busy).
 function(mvemcal_test_whole name)
   cmake_parse_arguments(ARG "" "" "SOURCES;SEPARATE" ${ARGN})
   mvemcal_test_executable(${name} ${ARG_SOURCES})

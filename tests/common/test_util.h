@@ -106,18 +106,26 @@ inline std::vector<std::vector<std::string>> ParseCsvRfc4180(const std::string& 
   return rows;
 }
 
-// Runs `mvemcal ARGS` through the shell, stdout and stderr captured to temporary files.
-inline CommandResult RunMvemcal(const std::string& args, const std::string& tag) {
+// Runs `PROGRAM ARGS` through the shell, stdout and stderr captured to temporary files named
+// by the program and `tag`.
+inline CommandResult RunProgram(const std::string& program, const std::string& args,
+                                const std::string& tag) {
   const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/mvemcal_" + tag + ".out";
-  const std::string err = dir + "/mvemcal_" + tag + ".err";
-  const std::string command = std::string(MVEMCAL_BINARY) + " " + args + " >" + out + " 2>" + err;
+  const std::string name = std::filesystem::path(program).filename().string();
+  const std::string out = dir + "/" + name + "_" + tag + ".out";
+  const std::string err = dir + "/" + name + "_" + tag + ".err";
+  const std::string command = program + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(command.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = ReadFile(out);
   r.err = ReadFile(err);
   return r;
+}
+
+// Runs `mvemcal ARGS` (the build's binary).
+inline CommandResult RunMvemcal(const std::string& args, const std::string& tag) {
+  return RunProgram(MVEMCAL_BINARY, args, tag);
 }
 
 }  // namespace mvemcal::testing

@@ -5,9 +5,8 @@
 
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "common/test_util.h"
@@ -19,17 +18,7 @@ namespace {
 const std::string kDataset = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
 
 testing::CommandResult RunExample(const std::string& args, const std::string& tag) {
-  const std::string dir = ::testing::TempDir();
-  const std::string out = dir + "/example_" + tag + ".out";
-  const std::string err = dir + "/example_" + tag + ".err";
-  const std::string command =
-      std::string(MVEMCAL_EXAMPLE_BINARY) + " " + args + " >" + out + " 2>" + err;
-  const int status = std::system(command.c_str());
-  testing::CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = testing::ReadFile(out);
-  r.err = testing::ReadFile(err);
-  return r;
+  return testing::RunProgram(MVEMCAL_EXAMPLE_BINARY, args, tag);
 }
 
 TEST(Example, FitsTheBundledSweepAndPredictsTheTruthsFlow) {

@@ -77,7 +77,8 @@ mvemcal_test(synth_test data/synth/reference_campaign_test.cc)
 set(MVEMCAL_TEST_LIBS mvemcal_estimation)
 mvemcal_test(fitters_test fitters/nist_test.cc fitters/expression_test.cc
   fitters/least_squares_test.cc fitters/throttle_fit_test.cc fitters/pressure_cut_test.cc fitters/map_spacing_test.cc fitters/form_fit_test.cc
-  fitters/compare_test.cc fitters/manifold_fit_test.cc fitters/fuel_film_fit_test.cc)
+  fitters/compare_test.cc fitters/manifold_fit_test.cc fitters/fuel_film_fit_test.cc
+  fitters/slot_table_test.cc)
 
 # sim (its tests take fitted parameter sets and the synthetic campaign)
 set(MVEMCAL_TEST_LIBS mvemcal_sim mvemcal_estimation mvemcal_data)

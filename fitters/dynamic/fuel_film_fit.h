@@ -20,13 +20,14 @@
 #include <string>
 
 #include "data/dynolog/dyno_log.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/core/fit_result.h"
+#include "model/engine/engine_spec.h"
+#include "model/forms/registry.h"
 
 namespace mvemcal {
 
 struct FuelFilmFitRequest {
-  std::string form = "fuel_film.aquino";
+  std::string form = DefaultFormId(Slot::kFuelFilm);
   std::map<std::string, double> fixed;  // parameters held at a value
 };
 

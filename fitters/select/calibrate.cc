@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
@@ -21,11 +22,6 @@
 
 namespace mvemcal {
 namespace {
-
-// The compared slots, in the order they are compared (pressure after throttle: it is ranked
-// with the chosen g; thermal after friction and pumping: it fits their chosen forms).
-constexpr const char* kComparedSlots[] = {"throttle", "pressure", "ve",  "friction",
-                                          "pumping",  "thermal",  "load"};
 
 // No unidentified direction: every free parameter has a standard error (a rank-deficient fit
 // leaves the ones an undetermined combination involves without). Not fit.rank against the
@@ -110,39 +106,39 @@ void ChooseByUser(const std::string& id, SlotChoice* c) {
 // --form SLOT=ID names a compared slot.
 void CheckChosenSlots(const std::map<std::string, std::string>& chosen) {
   for (const auto& [slot, id] : chosen) {
-    if (std::find(std::begin(kComparedSlots), std::end(kComparedSlots), slot) ==
-        std::end(kComparedSlots)) {
-      throw InputError(
-          fmt::format("--form {}={}: unknown slot '{}': expected throttle, "
-                      "pressure, ve, friction, pumping, thermal or load",
-                      slot, id, slot));
+    const SlotDescriptor* d = FindSlotDescriptor(slot);
+    if (d == nullptr || !d->compared) {
+      throw InputError(fmt::format("--form {}={}: unknown slot '{}': expected {}", slot, id, slot,
+                                   ComparedSlotNames()));
     }
   }
 }
 
 // Every log the manifest lists for the slot, each set of measurements once (the bundled
 // campaign's second throttle log is the first one's points in foreign names; each twin a
-// warning when `warnings` is given); the thermal problem takes the motoring logs too (the
-// losses: one problem).
-std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
+// warning, for the slot that has them as its own); the thermal problem takes the motoring
+// logs too (the losses: one problem).
+std::vector<DynoLog> SlotLogs(const Dataset& d, const SlotDescriptor& slot,
                               std::vector<std::string>* warnings) {
-  const std::string feed = slot == "pressure" ? "throttle" : slot;
+  if (std::string(slot.logs_of) != slot.name) warnings = nullptr;
   std::vector<std::string> twins;
-  std::vector<DynoLog> logs = d.DistinctLogsFor(feed, warnings != nullptr ? &twins : nullptr);
+  std::vector<DynoLog> logs =
+      d.DistinctLogsFor(slot.logs_of, warnings != nullptr ? &twins : nullptr);
   if (warnings != nullptr) {
     warnings->insert(warnings->end(), twins.begin(), twins.end());
     for (const DynoLog& log : logs) {
-      if (const std::string boost = BoostWarning(log); feed == "throttle" && !boost.empty()) {
+      if (const std::string boost = BoostWarning(log);
+          slot.fitter == SlotFitter::kThrottle && !boost.empty()) {
         warnings->push_back(boost);
       }
     }
     if (const std::string travel = NoThrottleGeometryWarning(d.engine);
-        slot == "throttle" && !travel.empty()) {
+        slot.fitter == SlotFitter::kThrottle && !travel.empty()) {
       warnings->push_back(travel);
     }
   }
-  if (feed == "thermal") {
-    for (const DynoLog& m : d.LogsFor("friction")) {
+  if (slot.feed == SlotFeed::kFiredAndMotoring) {
+    for (const DynoLog& m : d.LogsFor(SlotDescriptorOf("losses", "calibrate").logs_of)) {
       const bool listed =
           std::any_of(logs.begin(), logs.end(), [&](const DynoLog& l) { return l.path == m.path; });
       if (IsMotoring(m) && !listed) logs.push_back(m);
@@ -154,9 +150,9 @@ std::vector<DynoLog> SlotLogs(const Dataset& d, const std::string& slot,
 // The candidates that compare a known choice: the throttle's G*F as it is; a composite of
 // the other slots with its parts (each comparison lists the forms of its own slot: eta_i-F-P,
 // F+P).
-std::vector<std::string> FormsOfChoice(const std::string& id, const std::string& feed) {
+std::vector<std::string> FormsOfChoice(const std::string& id, const SlotDescriptor& slot) {
   std::vector<std::string> forms = {id};
-  if (feed == "throttle") return forms;
+  if (slot.fitter == SlotFitter::kThrottle) return forms;
   for (const std::string& part : FormParts::Parse(id).ids) forms.push_back(part);
   return forms;
 }
@@ -167,11 +163,19 @@ void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
   const CandidateScore* p = choice.picked();
   if (p == nullptr) return;
   const std::string& id = p->id;
-  if (choice.slot == "throttle" && id.rfind("cd.", 0) != 0) {
-    selection->pressure_g_form = PartOf(id, 0);
+  switch (SlotDescriptorOf(choice.slot, "calibrate").family) {
+    case Slot::kThrottleAngle:
+      if (id.rfind("cd.", 0) != 0) selection->pressure_g_form = PartOf(id, 0);
+      break;
+    case Slot::kFriction:
+      selection->friction_form = PartOf(id, 0);
+      break;
+    case Slot::kPumping:
+      selection->pumping_form = PartOf(id, 1);
+      break;
+    default:
+      break;
   }
-  if (choice.slot == "friction") selection->friction_form = PartOf(id, 0);
-  if (choice.slot == "pumping") selection->pumping_form = PartOf(id, 1);
 }
 
 // The picked throttle candidate refitted as `mvemcal fit throttle --form ID` fits it: at the
@@ -272,23 +276,28 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     fit.command_line = o.command_line;
     cal.fits[slot] = std::move(fit);
   };
+  // The compared slots in the table's order (pressure after throttle: it is ranked with the
+  // chosen g; thermal after friction and pumping: it fits their chosen forms).
+  std::vector<const SlotDescriptor*> compared;
+  for (const SlotDescriptor& s : SlotTable()) {
+    if (s.compared) compared.push_back(&s);
+  }
   double step = 0.0;
   std::optional<double> throttle_cut;
-  for (const char* slot : kComparedSlots) {
-    progress(0.9 * step++ / 7.0, std::string("compare ") + slot);
-    const std::string feed = std::string(slot) == "pressure" ? "throttle" : slot;
-    if (d.by_slot.count(feed) == 0) continue;
-    const std::vector<DynoLog> logs =
-        SlotLogs(d, slot, std::string(slot) == "pressure" ? nullptr : &cal.warnings);
+  for (const SlotDescriptor* s : compared) {
+    const std::string slot = s->name;
+    progress(0.9 * step++ / static_cast<double>(compared.size()), "compare " + slot);
+    if (d.by_slot.count(s->logs_of) == 0) continue;
+    const std::vector<DynoLog> logs = SlotLogs(d, *s, &cal.warnings);
     if (o.only_chosen) {
       const auto it = o.chosen.find(slot);
       if (it == o.chosen.end()) continue;
-      selection.forms = FormsOfChoice(it->second, feed);
+      selection.forms = FormsOfChoice(it->second, *s);
     }
     SlotChoice choice;
     choice.slot = slot;
     ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
-    if (std::string(slot) == "pressure") throttle.max_pressure_ratio = throttle_cut;
+    if (s->family == Slot::kPressure) throttle.max_pressure_ratio = throttle_cut;
     ComparisonProblem problem;
     try {
       problem = ProblemFromLogs(slot, logs, d.engine, selection, throttle);
@@ -312,7 +321,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     } else {
       ChooseCandidate(&choice);
     }
-    if (std::string(slot) == "throttle" && choice.picked() != nullptr) {
+    if (s->family == Slot::kThrottleAngle && choice.picked() != nullptr) {
       throttle_cut = RefitThrottleAtItsCut(logs, d.engine, &choice);
     }
     if (choice.picked() != nullptr && !choice.validated) {
@@ -328,13 +337,8 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
   // The parameter set's static slots from the choices. The losses travel with the thermal
   // fit (one problem); a separate losses slot only where no thermal fit has them.
   for (const SlotChoice& c : cal.slots) {
-    const CandidateScore* p = c.picked();
-    if (p == nullptr || c.slot == "pressure" || c.slot == "pumping") continue;
-    if (c.slot == "friction") {
-      keep("losses", *c.kept());
-    } else {
-      keep(c.slot, *c.kept());
-    }
+    const std::string parameters = SlotDescriptorOf(c.slot, "calibrate").parameters;
+    if (c.picked() != nullptr && !parameters.empty()) keep(parameters, *c.kept());
   }
   // The thermal fit's own losses (ETA-F-P, three parts, as the simulator takes them).
   if (cal.fits.count("thermal") != 0 &&
@@ -350,12 +354,12 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
       keep(slot, fit());
       if (is_dynamics) cal.dynamics.push_back(slot);
     } catch (const InputError& e) {
-      cal.warnings.push_back(fmt::format(
-          "{}: not fitted ({}); {}", slot, e.what(),
-          slot == "spark" ? "the model's MBT is run instead" : "engine.json's value is used"));
+      cal.warnings.push_back(fmt::format("{}: not fitted ({}); {}", slot, e.what(),
+                                         SlotDescriptorOf(slot, "calibrate").when_absent));
     }
   };
-  if (d.by_slot.count("thermal") != 0) dynamic("spark", false, [&] { return FitSparkMap(d); });
+  if (d.by_slot.count(SlotDescriptorOf("spark", "calibrate").logs_of) != 0)
+    dynamic("spark", false, [&] { return FitSparkMap(d); });
   if (!o.dynamics) {
     progress(1.0, "calibrated");
     return cal;

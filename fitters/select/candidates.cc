@@ -317,61 +317,50 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   // measured: the gas-exchange pumping is rightly negative above ambient pressure).
   const InputEnvelope envelope = DataEnvelope(points);
   const SlotDescriptor* d = FindSlotDescriptor(slot);
-  if (d == nullptr || *d->response == '\0') {
-    throw InputError(fmt::format(
-        "compare: unknown slot '{}': expected throttle, pressure, ve, thermal, friction, pumping "
-        "or load",
-        slot));
+  if (d == nullptr || !d->compared || d->fitter != SlotFitter::kForms) {
+    throw InputError(
+        fmt::format("compare: unknown slot '{}': expected {}", slot, ComparedSlotNames()));
   }
   const Slot form_slot = d->family;
   problem.response = d->response;
   problem.metric = d->metric;
-  if (slot == "thermal") {
+  // Each candidate with its companions: eta_i with the loss forms (or the losses held), a
+  // loss form with the other one.
+  const bool with_losses = d->TakesCompanion(Slot::kFriction) && d->TakesCompanion(Slot::kPumping);
+  if (with_losses) {
     problem.notes.push_back(
         selection.fixed_losses.empty()
             ? fmt::format("eta_i fitted jointly with {} and {} on the fired and the motoring "
                           "points in one problem (motoring: brake = -(friction + pumping))",
                           selection.friction_form, selection.pumping_form)
             : "eta_i fitted with the losses held at the given values");
-  } else if (slot == "friction") {
+  } else if (d->TakesCompanion(Slot::kPumping)) {
     problem.notes.push_back("each friction form fitted with " + selection.pumping_form);
-  } else if (slot == "pumping") {
+  } else if (d->TakesCompanion(Slot::kFriction)) {
     problem.notes.push_back("each pumping form fitted with " + selection.friction_form);
   }
-  std::vector<SlotFitRequest> requests;
-  for (const FormInfo* f : FormsOf(form_slot)) {
-    if (!Selected(selection, f->id)) continue;
+  // A candidate's request: its form (a registered id or a user form) in the slot's own place.
+  auto request = [&](const std::string& id, std::shared_ptr<const FormInfo> custom) {
     SlotFitRequest r;
     r.slot = d->fitted_as;
     r.friction_form = selection.friction_form;
     r.pumping_form = selection.pumping_form;
-    if (slot == "friction") {
-      r.friction_form = f->id;
-    } else if (slot == "pumping") {
-      r.pumping_form = f->id;
+    if (custom) {
+      r.CustomOf(form_slot) = std::move(custom);
     } else {
-      r.form = f->id;
+      r.FormOf(form_slot) = id;
     }
-    if (slot == "thermal") r.fixed = selection.fixed_losses;
-    requests.push_back(r);
+    if (with_losses) r.fixed = selection.fixed_losses;
+    return r;
+  };
+  std::vector<SlotFitRequest> requests;
+  for (const FormInfo* f : FormsOf(form_slot)) {
+    if (Selected(selection, f->id)) requests.push_back(request(f->id, nullptr));
   }
   // User candidates: "eta_v = ...", "eta_i = ...", "friction_power = ..." (kW) ...
   for (const std::string& text : selection.expressions) {
-    SlotFitRequest r;
-    r.slot = d->fitted_as;
-    r.friction_form = selection.friction_form;
-    r.pumping_form = selection.pumping_form;
-    std::shared_ptr<const FormInfo> f =
-        MakeExpressionForm(text, form_slot, StartValuesFor(text, selection.start));
-    if (slot == "friction") {
-      r.custom_friction = f;
-    } else if (slot == "pumping") {
-      r.custom_pumping = f;
-    } else {
-      r.custom_form = f;
-    }
-    if (slot == "thermal") r.fixed = selection.fixed_losses;
-    requests.push_back(r);
+    requests.push_back(
+        request("", MakeExpressionForm(text, form_slot, StartValuesFor(text, selection.start))));
   }
   if (requests.empty()) throw InputError(fmt::format("--forms: no {} form matches", slot));
   {
@@ -431,7 +420,7 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
 
 std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
                                                const std::vector<DynoLog>& logs) {
-  const SlotFeed kind = SlotDescriptorOf(slot == "losses" ? "friction" : slot, "slot points").feed;
+  const SlotFeed kind = SlotDescriptorOf(slot, "slot points").feed;
   std::vector<OperatingPoint> points;
   for (const DynoLog& log : logs) {
     const bool motoring = IsMotoring(log);
@@ -452,24 +441,29 @@ std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
 namespace {
 
 ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoLog>& logs,
-                                  const EngineSpec& engine, CandidateSelection selection,
-                                  const ThrottleFitOptions& throttle_base) {
+                                const EngineSpec& engine, CandidateSelection selection,
+                                const ThrottleFitOptions& throttle_base) {
   const Constants c = engine.FormConstants();
-  if (slot == "throttle" || slot == "pressure") {
+  const SlotDescriptor* d = FindSlotDescriptor(slot);
+  if (d == nullptr || !d->compared) {
+    throw InputError(
+        fmt::format("compare: unknown slot '{}': expected {}", slot, ComparedSlotNames()));
+  }
+  if (d->fitter == SlotFitter::kThrottle) {
     const ThrottlePoints points =
         ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
-    return slot == "throttle" ? ThrottleComparison(points, c, selection, throttle_base)
-                              : PressureComparison(points, c, selection, throttle_base);
+    return d->family == Slot::kPressure ? PressureComparison(points, c, selection, throttle_base)
+                                        : ThrottleComparison(points, c, selection, throttle_base);
   }
   const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
-  if (SlotDescriptorOf(slot, "compare").feed == SlotFeed::kMotoring && points.empty()) {
+  if (d->feed == SlotFeed::kMotoring && points.empty()) {
     throw InputError(fmt::format(
         "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
         "motoring brake torque",
         slot));
   }
   std::string note;
-  if (slot == "thermal") {
+  if (d->feed == SlotFeed::kFiredAndMotoring) {
     const auto motoring = std::count_if(points.begin(), points.end(), [](const OperatingPoint& p) {
       return p.mean.count("fuel_mass_flow") != 0 && p.mean.at("fuel_mass_flow") == 0.0;
     });

@@ -13,10 +13,10 @@
 #include <vector>
 
 #include "data/dynolog/steady_state.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
+#include "model/engine/engine_spec.h"
 
 namespace mvemcal {
 
@@ -24,14 +24,14 @@ struct CandidateSelection {
   // Form ids to keep; empty or "all": every form. A throttle candidate G*F is kept when
   // G*F, G or F is listed.
   std::vector<std::string> forms;
-  std::vector<std::string> expressions;    // "g = ...", "f = ..."
-  std::map<std::string, double> start;     // start values of the expressions' parameters
-  std::string pressure_g_form = "g.cos3";  // the g of the pressure comparison
+  std::vector<std::string> expressions;  // "g = ...", "f = ..."
+  std::map<std::string, double> start;   // start values of the expressions' parameters
+  std::string pressure_g_form = DefaultFormId(Slot::kThrottleAngle);  // the pressure's g
   // The loss forms: fitted jointly with every eta_i candidate in the thermal comparison
   // (fired and motoring points in one problem), and each the companion of the other's
   // comparison (friction forms with `pumping_form`, pumping forms with `friction_form`).
-  std::string friction_form = "friction.hendricks";
-  std::string pumping_form = "pumping.gas_exchange";
+  std::string friction_form = DefaultFormId(Slot::kFriction);
+  std::string pumping_form = DefaultFormId(Slot::kPumping);
   // Loss parameters to hold fixed in the thermal comparison instead (none by default).
   std::map<std::string, double> fixed_losses;
 };

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
 #include "fitters/select/calibrate.h"
@@ -21,7 +23,6 @@ FitResult FitSparkMap(const Dataset& dataset) {
   }
   SlotFitRequest r;
   r.slot = "spark";
-  r.form = "spark.map";
   return FitSlot(points, dataset.engine, r);
 }
 
@@ -40,9 +41,13 @@ FitAllReport FitAll(const Dataset& dataset) {
                        : fmt::format("{:<10} {:<50} CV RMSE {:.4g}  ({} candidates): {}\n", c.slot,
                                      p->id, p->cv_rmse, c.result.ranked.size(), c.why);
   }
+  // The fits made without a comparison: the spark map, the dynamics and the fuel film.
+  std::set<std::string> of_choices;
+  for (const SlotChoice& c : cal.slots) {
+    of_choices.insert(SlotDescriptorOf(c.slot, "fit all").parameters);
+  }
   for (const auto& [slot, fit] : cal.fits) {
-    const SlotDescriptor* d = FindSlotDescriptor(slot);
-    if (slot == "spark" || (d != nullptr && d->feed == SlotFeed::kTimeSeries)) {
+    if (of_choices.count(slot) == 0) {
       report.text += fmt::format("{:<10} {}\n", slot, fit.form_id);
     }
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "fitters/core/penalised.h"
 #include "fitters/slots/map_spacing.h"
 #include "model/common/error.h"
@@ -72,15 +73,6 @@ class SumOfForms : public RowModel {
   size_t num_params_;
   std::vector<double> weights_;
 };
-
-double Need(const OperatingPoint& p, const std::string& q, const std::string& slot) {
-  const auto it = p.mean.find(q);
-  if (it == p.mean.end()) {
-    throw InputError(p.file, 0, 0,
-                     fmt::format("the {} fit needs {}, which this log lacks", slot, q));
-  }
-  return it->second;
-}
 
 // A form's inputs at a point; lambda 1 and the engine's ambient where the log has none; the
 // throttle inlet and the exhaust at the ambient where they are not logged.
@@ -251,6 +243,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
     terms.push_back(std::move(t));
   };
   std::string form_id;
+  std::vector<const FormInfo*> terms_of;
   // A user form or a registered one; a map on the request's grid or the points' (kept alive
   // by the problem; the registry's grid without either).
   auto Chosen = [&problem, &request, &points, &engine](
@@ -267,67 +260,48 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
         f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid) : request.map_grid));
     return *problem.owners.back();
   };
-  if (request.slot == "ve") {
-    const FormInfo& f =
-        Chosen(request.custom_form, request.form.empty() ? "ve.hendricks_linear" : request.form,
-               Slot::kVolumetricEfficiency);
-    add_term(f, 1.0, false);
-    for (const OperatingPoint& p : points) {
-      const double n_rpm = Need(p, "engine_speed", "ve") * 60.0 / (2.0 * 3.14159265358979323846);
-      const double pm = Need(p, "manifold_pressure", "ve");
-      const double tm = Need(p, "manifold_temperature", "ve");
-      response.push_back(Need(p, "air_mass_flow", "ve") * 120.0 * engine.gas_constant * tm /
-                         (engine.DisplacedVolume() * n_rpm * pm));
+  // The slot's terms, each a form of its family: the named one (or the user's) for the
+  // slot's own family, the companions' for the losses, each family's default otherwise.
+  const SlotDescriptor* d = FindSlotDescriptor(request.slot);
+  if (d == nullptr || d->terms.empty()) {
+    std::vector<std::string> names;
+    for (const SlotDescriptor& s : SlotTable()) {
+      if (!s.terms.empty()) names.push_back(s.name);
     }
-    form_id = f.id;
-  } else if (request.slot == "spark") {
-    // The engine's spark schedule as logged (the simulator's default spark).
-    const FormInfo& f = Chosen(request.custom_form,
-                               request.form.empty() ? "spark.map" : request.form, Slot::kSpark);
-    add_term(f, 1.0, false);
-    for (const OperatingPoint& p : points) response.push_back(Need(p, "spark_advance", "spark"));
-    form_id = f.id;
-  } else if (request.slot == "load") {
-    const FormInfo& f = Chosen(request.custom_form,
-                               request.form.empty() ? "load.cubic" : request.form, Slot::kLoad);
-    add_term(f, 1.0, false);
-    for (const OperatingPoint& p : points) response.push_back(Need(p, "load_power", "load"));
-    form_id = f.id;
-  } else if (request.slot == "losses") {
-    const FormInfo& fr = Chosen(request.custom_friction, request.friction_form, Slot::kFriction);
-    const FormInfo& pu = Chosen(request.custom_pumping, request.pumping_form, Slot::kPumping);
-    add_term(fr, 1.0, false);
-    add_term(pu, 1.0, false);
-    for (const OperatingPoint& p : points) {
-      response.push_back(-Need(p, "brake_torque", "losses") * Need(p, "engine_speed", "losses"));
+    throw InputError(fmt::format("unknown slot '{}' for a form fit: expected {}", request.slot,
+                                 fmt::join(names, ", ")));
+  }
+  std::vector<std::string> ids;
+  for (const SlotTerm& term : d->terms) {
+    const std::string& id = request.FormOf(term.family);
+    const FormInfo* f = &Chosen(request.CustomOf(term.family),
+                                id.empty() ? DefaultFormId(term.family) : id, term.family);
+    ids.push_back(f->id);
+    terms_of.push_back(f);
+  }
+  for (size_t k = 0; k < d->terms.size(); ++k) {
+    add_term(*terms_of[k], d->terms[k].sign, d->terms[k].times_fuel_power);
+  }
+  const bool fuelled = std::any_of(d->terms.begin(), d->terms.end(),
+                                   [](const SlotTerm& t) { return t.times_fuel_power; });
+  for (const OperatingPoint& p : points) {
+    response.push_back(d->response_at(p, engine));
+    if (!fuelled) continue;
+    double fuel = 0.0;
+    if (p.mean.count("fuel_mass_flow") != 0) {
+      fuel = p.mean.at("fuel_mass_flow");
+    } else {
+      const double lambda = p.mean.count("lambda") != 0 ? p.mean.at("lambda") : 1.0;
+      fuel = NeedMean(p, "air_mass_flow", d->name) / (lambda * engine.fuel.stoichiometric_afr);
     }
-    form_id = FormParts::Losses(fr.id, pu.id).id();
-  } else if (request.slot == "thermal") {
-    const FormInfo& th =
-        Chosen(request.custom_form, request.form.empty() ? "eta_i.hendricks" : request.form,
-               Slot::kThermalEfficiency);
-    const FormInfo& fr = Chosen(request.custom_friction, request.friction_form, Slot::kFriction);
-    const FormInfo& pu = Chosen(request.custom_pumping, request.pumping_form, Slot::kPumping);
-    add_term(th, 1.0, true);
-    add_term(fr, -1.0, false);
-    add_term(pu, -1.0, false);
-    for (const OperatingPoint& p : points) {
-      response.push_back(Need(p, "brake_torque", "thermal") * Need(p, "engine_speed", "thermal"));
-      double fuel = 0.0;
-      if (p.mean.count("fuel_mass_flow") != 0) {
-        fuel = p.mean.at("fuel_mass_flow");
-      } else {
-        const double lambda = p.mean.count("lambda") != 0 ? p.mean.at("lambda") : 1.0;
-        fuel = Need(p, "air_mass_flow", "thermal") / (lambda * engine.fuel.stoichiometric_afr);
-      }
-      fuel_power.push_back(fuel * engine.fuel.lower_heating_value);
-    }
-    form_id = FormParts::ThermalWithLosses(th.id, fr.id, pu.id).id();
+    fuel_power.push_back(fuel * engine.fuel.lower_heating_value);
+  }
+  if (ids.size() == 3) {
+    form_id = FormParts::ThermalWithLosses(ids[0], ids[1], ids[2]).id();
+  } else if (ids.size() == 2) {
+    form_id = FormParts::Losses(ids[0], ids[1]).id();
   } else {
-    throw InputError(
-        fmt::format("unknown slot '{}' for a form fit: expected ve, spark, load, losses "
-                    "or thermal",
-                    request.slot));
+    form_id = ids[0];
   }
   for (const auto& fixed : request.fixed) {
     const std::string& name = fixed.first;
@@ -339,7 +313,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   fuel_power.resize(response.size(), 0.0);
   // The dyno's absorbed power is measured with a relative error: weight by 1 / P^2.
   std::vector<double> weights;
-  if (request.slot == "load") {
+  if (d->relative) {
     for (double p : response) weights.push_back(1.0 / std::max(p * p, 1e-12));
   }
   auto model = std::make_unique<SumOfForms>(c, std::move(terms), std::move(response),
@@ -389,7 +363,7 @@ FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineS
                          : FitLeastSquares(*problem.model, problem.specs, request.least_squares);
   result.slot = request.slot;
   result.form_id = problem.form_id;
-  result.stats.relative = request.slot == "load";  // BuildSlotProblem's weights
+  result.stats.relative = SlotDescriptorOf(request.slot, "fit").relative;  // the weights
   for (const SlotProblem::Part& part : problem.parts) {
     if (part.form->is_map()) result.grid = {part.form->axis_x, part.form->axis_y};
   }
@@ -424,8 +398,8 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& s
   if (points.empty()) throw InputError("a map grid needs operating points");
   std::vector<double> speed, pressure;
   for (const OperatingPoint& p : points) {
-    speed.push_back(Need(p, "engine_speed", "map"));
-    pressure.push_back(Need(p, "manifold_pressure", "map"));
+    speed.push_back(NeedMean(p, "engine_speed", "map"));
+    pressure.push_back(NeedMean(p, "manifold_pressure", "map"));
     if (!std::isfinite(speed.back()) || !std::isfinite(pressure.back())) {
       throw InputError(
           fmt::format("a map grid needs finite speeds and pressures (line {})", p.first_line));

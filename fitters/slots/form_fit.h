@@ -16,22 +16,37 @@
 #include <vector>
 
 #include "data/dynolog/steady_state.h"
-#include "model/engine/engine_spec.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
+#include "model/engine/engine_spec.h"
 #include "model/forms/registry.h"
 
 namespace mvemcal {
 
 struct SlotFitRequest {
-  std::string slot;  // ve, load, losses, thermal
-  std::string form;  // ve / load / thermal form id
-  std::string friction_form = "friction.hendricks";
-  // The physics' sign by default (4.82's regression goes negative below 4.7 krpm).
-  std::string pumping_form = "pumping.gas_exchange";
+  std::string slot;  // a form-fitted slot of the slot table: ve, spark, load, losses, thermal
+  std::string form;  // ve / spark / load / thermal form id; empty: the family's default
+  std::string friction_form = DefaultFormId(Slot::kFriction);
+  std::string pumping_form = DefaultFormId(Slot::kPumping);
   // User-defined forms (fitters/expression/expression_form.h) instead of `form`,
   // `friction_form` or `pumping_form`.
   std::shared_ptr<const FormInfo> custom_form, custom_friction, custom_pumping;
+  // The request's place for a form of `family`: friction_form / custom_friction for friction,
+  // pumping_form / custom_pumping for pumping, form / custom_form for any other.
+  std::string& FormOf(Slot family) {
+    return family == Slot::kFriction ? friction_form
+                                     : (family == Slot::kPumping ? pumping_form : form);
+  }
+  std::shared_ptr<const FormInfo>& CustomOf(Slot family) {
+    return family == Slot::kFriction ? custom_friction
+                                     : (family == Slot::kPumping ? custom_pumping : custom_form);
+  }
+  const std::string& FormOf(Slot family) const {
+    return const_cast<SlotFitRequest*>(this)->FormOf(family);
+  }
+  const std::shared_ptr<const FormInfo>& CustomOf(Slot family) const {
+    return const_cast<SlotFitRequest*>(this)->CustomOf(family);
+  }
   // Loss parameters held fixed (e.g. from a motoring fit) when fitting thermal.
   std::map<std::string, double> fixed;
   // Start values of free parameters (e.g. a previous fit), instead of the literature's.

@@ -58,9 +58,12 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double r
                                       double reference_temperature,
                                       const SteadyStateOptions& steady);
 
+// The g that `fit pressure` fits an f with when none is named.
+inline const char* const kPressureFitG = "g.poly3";
+
 struct ThrottleFitOptions {
-  std::string g_form = "g.cos3";
-  std::string f_form = "f.crossley_cook";
+  std::string g_form = DefaultFormId(Slot::kThrottleAngle);
+  std::string f_form = DefaultFormId(Slot::kPressure);
   // User-defined forms (MakeExpressionForm) replace g_form / f_form when set.
   std::shared_ptr<FormInfo> g_custom;
   std::shared_ptr<FormInfo> f_custom;
@@ -69,8 +72,8 @@ struct ThrottleFitOptions {
   // cd_form and area_form from the registry and the isentropic flow function (gamma of the
   // engine). Set by a --form of the shape cd.X*area.Y.
   bool physical = false;
-  std::string cd_form = "cd.constant";
-  std::string area_form = "area.moskwa";
+  std::string cd_form = DefaultFormId(Slot::kDischarge);
+  std::string area_form = DefaultFormId(Slot::kThrottleArea);
   bool fast_path = true;  // use the direct QR solve when it applies
   // Per-point diagnostics of the streamed direct solve (a second pass over the points); off
   // only to time that pass (the bench).

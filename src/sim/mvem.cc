@@ -106,27 +106,29 @@ Mvem Mvem::FromEngine(const EngineSpec& engine) {
 Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
   ParameterSet full = set;
   // Placeholders for the missing slots, never evaluated by the caller.
-  auto placeholder = [&](const std::string& slot, const std::string& form) {
+  // Each the default forms of its families at their literature values (M_thr 0.1 kg/s).
+  auto placeholder = [&](const std::string& slot, const FormParts& parts) {
     if (full.has(slot)) return;
     SlotParameters p;
     p.slot = slot;
-    p.form_id = form;
-    p.values = FindForm(FormParts::Parse(form).first())->DefaultParams();
-    if (slot == "throttle") p.values.insert(p.values.begin(), 0.1);
-    if (slot == "thermal" && FormParts::Parse(form).ids.size() > 1) {
-      for (const char* f : {"friction.hendricks", "pumping.hendricks"}) {
-        for (double v : FindForm(f)->DefaultParams()) p.values.push_back(v);
-      }
+    p.form_id = parts.id();
+    if (parts.kind == FormParts::Kind::kThrottleProduct) p.values.push_back(0.1);
+    for (const std::string& id : parts.ids) {
+      for (double v : FindForm(id)->DefaultParams()) p.values.push_back(v);
     }
     full.slots[slot] = p;
   };
-  placeholder("throttle", "g.poly2*f.isentropic");
-  placeholder("ve", "ve.hendricks_linear");
+  placeholder("throttle", FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle),
+                                              DefaultFormId(Slot::kPressure)));
+  placeholder("ve", FormParts::Parse(DefaultFormId(Slot::kVolumetricEfficiency)));
   // eta_i alone where the set has a losses slot: the simulator takes the losses from there
   // (a thermal form with its own losses would shadow them).
-  placeholder("thermal", full.has("losses") ? "eta_i.hendricks"
-                                            : "eta_i.hendricks-friction.hendricks-pumping.hendricks");
-  placeholder("load", "load.cubic");
+  const std::string eta = DefaultFormId(Slot::kThermalEfficiency);
+  placeholder("thermal", full.has("losses")
+                             ? FormParts::Parse(eta)
+                             : FormParts::ThermalWithLosses(eta, DefaultFormId(Slot::kFriction),
+                                                            DefaultFormId(Slot::kPumping)));
+  placeholder("load", FormParts::Parse(DefaultFormId(Slot::kLoad)));
   return FromParameterSet(full);
 }
 

@@ -178,7 +178,7 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
   auto over_speed = [&](const char* slot, const char* name, std::string title, const char* ylabel,
                         double scale, bool measured,
                         std::function<FitJet(const MvemSignals<FitJet>&)> q) {
-    if (!params.has(slot)) return;
+    if (!params.has(slot)) return false;
     FigureSpec s{{name, slot, std::move(title), "engine speed [rpm]", ylabel, {}, {}},
                  labels, rpm, speeds, scale,
                  [&request, q](const Mvem& m, size_t k, double w) {
@@ -186,16 +186,18 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
                  },
                  measured};
     out.push_back(Evaluate(params, request, std::move(s)));
+    return true;
   };
   over_speed("ve", "band_ve",
              "ve: volumetric efficiency over speed at several manifold pressures, with 95 % "
              "confidence and prediction bands",
              "eta_v [-]", 1.0, true, [](const MvemSignals<FitJet>& s) { return s.eta_v; });
-  over_speed("thermal", "band_thermal",
-             "thermal: indicated efficiency over speed (lambda 1, MBT spark), with its 95 % "
-             "confidence band",
-             "eta_i [-]", 1.0, false, [](const MvemSignals<FitJet>& s) { return s.eta_i; });
-  if (!out.empty() && out.back().slot == "thermal") {
+  const bool thermal =
+      over_speed("thermal", "band_thermal",
+                 "thermal: indicated efficiency over speed (lambda 1, MBT spark), with its 95 % "
+                 "confidence band",
+                 "eta_i [-]", 1.0, false, [](const MvemSignals<FitJet>& s) { return s.eta_i; });
+  if (thermal) {
     out.back().notes.push_back(
         "no prediction band: eta_i is not measured, the thermal fit's response is brake power");
   }

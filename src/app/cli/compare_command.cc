@@ -13,6 +13,7 @@
 #include "app/cli/relax_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/slot_table.h"
 #include "fitters/custom/custom_fit.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
@@ -32,7 +33,7 @@ struct CompareCommandOptions {
   std::vector<std::string> forms;
   std::vector<std::string> expr;
   std::string start;
-  std::string g_form = "g.cos3";
+  std::string g_form = DefaultFormId(Slot::kThrottleAngle);
   int folds = 5;
   unsigned long seed = 1;
   std::string rank_by = "cv_rmse";
@@ -48,8 +49,7 @@ void RegisterCompareCommand(CLI::App& app) {
   auto o = std::make_shared<CompareCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "compare", "Rank every candidate form of a slot on the same data (CV RMSE, AICc, BIC, ...)");
-  cmd->add_option("slot", o->slot, "throttle, pressure, ve, thermal, friction, pumping or load")
-      ->required();
+  cmd->add_option("slot", o->slot, ComparedSlotNames())->required();
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");

@@ -159,7 +159,8 @@ struct FitThrottleOptions {
   std::string engine;
   std::vector<std::string> data;
   std::string columns;
-  std::string form = "g.cos3*f.crossley_cook";
+  std::string form =
+      FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle), DefaultFormId(Slot::kPressure)).id();
   bool no_normalise = false;
   RelaxOptions relax;
   std::string max_pressure_ratio = "auto";
@@ -172,17 +173,13 @@ struct FitThrottleOptions {
 
 // `fit throttle`, and `fit pressure` (the same fit, named by its f: --form F with --g G,
 // reported as the pressure slot).
-void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pressure) {
+void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
+                         const std::string& command_line) {
+  const bool pressure = slot.family == Slot::kPressure;
   auto o = std::make_shared<FitThrottleOptions>();
-  auto g_form = std::make_shared<std::string>("g.poly3");
-  if (pressure) o->form = "f.crossley_cook";
-  CLI::App* cmd =
-      pressure
-          ? fit->add_subcommand("pressure",
-                                "Fit a pressure-ratio function f(Pm/P0) (with M_thr and a "
-                                "throttle angle function --g) to throttle-flow points")
-          : fit->add_subcommand(
-                "throttle", "Fit M_thr * g(phi) * f(Pm/P0) to throttle-flow points of dyno logs");
+  auto g_form = std::make_shared<std::string>(kPressureFitG);
+  if (pressure) o->form = DefaultFormId(Slot::kPressure);
+  CLI::App* cmd = fit->add_subcommand(slot.name, slot.summary);
   if (pressure) {
     cmd->add_option("--g", *g_form, "The throttle angle form fitted with it")
         ->capture_default_str();
@@ -213,7 +210,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
   AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
   cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
-  cmd->callback([o, g_form, pressure, command_line]() {
+  cmd->callback([o, g_form, pressure, &slot, command_line]() {
     if (pressure) {
       if (FormParts::Parse(o->form).kind != FormParts::Kind::kSingle) {
         throw InputError(
@@ -253,7 +250,7 @@ void RegisterFitThrottle(CLI::App* fit, const std::string& command_line, bool pr
         FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
           return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
         });
-    if (pressure) result.slot = "pressure";
+    result.slot = slot.name;
     AddRelaxedWarnings(logs, &result.warnings);
     if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
       result.warnings.insert(result.warnings.begin(), travel);
@@ -281,8 +278,8 @@ struct FitSlotOptions {
   std::vector<std::string> data;
   std::string columns;
   std::string form;
-  std::string friction_form = "friction.hendricks";
-  std::string pumping_form = "pumping.gas_exchange";
+  std::string friction_form = DefaultFormId(Slot::kFriction);
+  std::string pumping_form = DefaultFormId(Slot::kPumping);
   std::string fix;
   std::vector<std::string> expr;
   std::string start;
@@ -306,21 +303,19 @@ Slot ExpressionSlot(const std::string& text) {
       "--expr: '{}' must assign eta_v, eta_i, friction_power, pumping_power or load_power", text));
 }
 
-void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& help,
-                     const std::string& command_line) {
+void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& command_line) {
+  const std::string slot = d.name;
   auto o = std::make_shared<FitSlotOptions>();
-  CLI::App* cmd = fit->add_subcommand(slot, help);
+  CLI::App* cmd = fit->add_subcommand(slot, d.summary);
   cmd->add_option("--engine", o->engine, "engine.json")->required();
   cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
   cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
-  // "losses" fits friction and pumping together, as their descriptors say.
-  const SlotDescriptor& d = SlotDescriptorOf(slot == "losses" ? "friction" : slot, "fit");
   const bool motoring = d.feed == SlotFeed::kMotoring;
-  if (slot != "losses") cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
-  if (slot == "losses" || slot == "thermal" || slot == "pumping") {
+  if (d.NamesOneForm()) cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
+  if (d.TakesCompanion(Slot::kFriction)) {
     cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
   }
-  if (slot == "losses" || slot == "thermal" || slot == "friction") {
+  if (d.TakesCompanion(Slot::kPumping)) {
     cmd->add_option("--pumping-form", o->pumping_form, "Pumping form")->capture_default_str();
   }
   cmd->add_option("--fix", o->fix, "Hold parameters at a value, e.g. p1=1.673,p2=0.272");
@@ -336,13 +331,13 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
   AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
   cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
-  cmd->callback([o, slot, d, motoring, command_line]() {
+  cmd->callback([o, slot, &d, motoring, command_line]() {
     const EngineSpec engine = LoadEngineSpec(o->engine);
     ReadOptions read =
         FitReadOptions(engine, o->columns, o->relax, {}, fmt::format("the {} fit", slot));
     // The thermal fit reads motoring logs too: what every log must have is the losses'.
     read.required =
-        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("friction", "fit").reads : d.reads;
+        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("losses", "fit").reads : d.reads;
     std::vector<DynoLog> logs;
     FitResult result;
     std::vector<InputFile> inputs;
@@ -364,9 +359,9 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     // friction and pumping are fitted together from motoring torque (the losses fit), the
     // named one with --form, the other with its default or --friction-form / --pumping-form.
     request.slot = d.fitted_as;
-    request.form = o->form;
-    request.friction_form = slot == "friction" && !o->form.empty() ? o->form : o->friction_form;
-    request.pumping_form = slot == "pumping" && !o->form.empty() ? o->form : o->pumping_form;
+    request.friction_form = o->friction_form;
+    request.pumping_form = o->pumping_form;
+    if (!o->form.empty()) request.FormOf(d.family) = o->form;
     for (const auto& [name, value] : ParseAssignments(o->fix, "--fix")) request.fixed[name] = value;
     std::map<std::string, double> start;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
@@ -376,22 +371,13 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
       if (target == main_slot && !o->form.empty()) {
         throw InputError(fmt::format("--expr and --form both name the {} form: give one", slot));
       }
-      const bool loss_form = target == Slot::kFriction || target == Slot::kPumping;
-      const bool takes =
-          target == main_slot || (loss_form && (motoring || d.feed == SlotFeed::kFiredAndMotoring));
-      if (!takes) {
+      const std::vector<SlotTerm>& terms = FittedAs(d).terms;
+      if (std::none_of(terms.begin(), terms.end(),
+                       [&](const SlotTerm& t) { return t.family == target; })) {
         throw InputError(
             fmt::format("--expr: the {} fit takes no {} form: '{}'", slot, SlotName(target), e));
       }
-      std::shared_ptr<const FormInfo> form =
-          MakeExpressionForm(e, target, StartValuesFor(e, start));
-      if (target == Slot::kFriction) {
-        request.custom_friction = form;
-      } else if (target == Slot::kPumping) {
-        request.custom_pumping = form;
-      } else {
-        request.custom_form = form;
-      }
+      request.CustomOf(target) = MakeExpressionForm(e, target, StartValuesFor(e, start));
     }
     CheckStartValues(o->expr, start);
     request.least_squares.loss = o->loss;
@@ -406,10 +392,8 @@ void RegisterFitSlot(CLI::App* fit, const std::string& slot, const std::string& 
     result.inputs = inputs;
     AddRelaxedWarnings(logs, &result.warnings);
     if (!o->report.empty()) {
-      const SlotDescriptor* desc = FindSlotDescriptor(slot);
       DiagnosedFit diagnosed{result.slot, result.form_id,
-                             desc != nullptr && *desc->response != '\0' ? desc->response
-                                                                       : "response",
+                             *d.response != '\0' ? d.response : "response",
                              {}, {}, {}, result.points};
       std::vector<OperatingPoint> used;
       for (size_t i : RowsOfFit(where, result)) used.push_back(points[i]);
@@ -453,16 +437,15 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   });
 }
 
-void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
+void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
+                         const std::string& command_line) {
   struct ManifoldOptions {
     std::string params, columns, out, report;
     std::vector<std::string> data;
     RelaxOptions relax;
   };
   auto mo = std::make_shared<ManifoldOptions>();
-  CLI::App* m = fit->add_subcommand(
-      "manifold",
-      "Fit the manifold volume to a throttle-step log with the parameter set's throttle and ve");
+  CLI::App* m = fit->add_subcommand(slot.name, slot.summary);
   m->add_option("--params", mo->params, "Parameter set JSON with throttle and ve (fit all)")
       ->required();
   m->add_option("--data", mo->data,
@@ -472,11 +455,11 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
   AddRelaxOptions(m, &mo->relax);
   m->add_option("--out", mo->out, "Fit result JSON")->required()->check(OutputFile());
   m->add_option("--report", mo->report, kReportHelp)->check(OutputDirectory());
-  m->callback([mo, command_line]() {
+  m->callback([mo, &slot, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
     const ReadOptions read = FitReadOptions(
         set.engine, mo->columns, mo->relax,
-        {"time", "throttle_angle", "engine_speed", "manifold_pressure"}, "the manifold fit");
+        slot.reads, "the manifold fit");
     const std::vector<DynoLog> logs = ReadLogs(mo->data, read);
     const Mvem model = Mvem::FromPartialParameterSet(set);
     FitResult result = FitManifoldVolume(logs, model);
@@ -495,15 +478,15 @@ void RegisterFitManifold(CLI::App* fit, const std::string& command_line) {
   });
 }
 
-void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
+void RegisterFitRotational(CLI::App* fit, const SlotDescriptor& slot,
+                           const std::string& command_line) {
   struct RotationalOptions {
     std::string engine, columns, out, report;
     std::vector<std::string> data;
     RelaxOptions relax;
   };
   auto ro = std::make_shared<RotationalOptions>();
-  CLI::App* m = fit->add_subcommand(
-      "rotational", "Fit the crankshaft inertia to a load-step log (speed, torque, load power)");
+  CLI::App* m = fit->add_subcommand(slot.name, slot.summary);
   m->add_option("--engine", ro->engine, "engine.json")->required();
   m->add_option("--data", ro->data, "Load-step time series; several: their windows pooled")
       ->required();
@@ -534,15 +517,14 @@ void RegisterFitRotational(CLI::App* fit, const std::string& command_line) {
   });
 }
 
-void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
+void RegisterFitFuelFilm(CLI::App* fit, const SlotDescriptor& slot,
+                         const std::string& command_line) {
   struct FilmOptions {
-    std::string engine, data, columns, form = "fuel_film.aquino", fix, out, report;
+    std::string engine, data, columns, form = DefaultFormId(Slot::kFuelFilm), fix, out, report;
     RelaxOptions relax;
   };
   auto fo = std::make_shared<FilmOptions>();
-  CLI::App* m = fit->add_subcommand(
-      "fuel_film",
-      "Fit a wall-wetting form to tip-in transients (time, air flow, injected fuel, lambda)");
+  CLI::App* m = fit->add_subcommand(slot.name, slot.summary);
   m->add_option("--engine", fo->engine, "engine.json")->required();
   m->add_option("--data", fo->data,
                 "Time series with time, air_mass_flow, fuel_mass_flow (injected), lambda and "
@@ -556,10 +538,10 @@ void RegisterFitFuelFilm(CLI::App* fit, const std::string& command_line) {
   m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
   m->add_option("--out", fo->out, "Fit result JSON")->required()->check(OutputFile());
   m->add_option("--report", fo->report, kReportHelp)->check(OutputDirectory());
-  m->callback([fo, command_line]() {
+  m->callback([fo, &slot, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
     const ReadOptions read =
-        FitReadOptions(engine, fo->columns, fo->relax, SlotDescriptorOf("fuel_film", "fit").reads,
+        FitReadOptions(engine, fo->columns, fo->relax, slot.reads,
                        "the fuel-film fit");
     FuelFilmFitRequest request;
     request.form = fo->form;
@@ -677,27 +659,28 @@ std::optional<double> PressureRatioCutOption(const std::string& text) {
 void RegisterFitCommand(CLI::App& app, const std::string& command_line) {
   CLI::App* fit = app.add_subcommand("fit", "Fit a slot's form (or any expression) to data");
   fit->require_subcommand(1);
-  RegisterFitThrottle(fit, command_line, /*pressure=*/false);
-  RegisterFitThrottle(fit, command_line, /*pressure=*/true);
+  // `fit <slot>` for every slot of the table that has a command, by its fitter.
+  for (const SlotDescriptor& d : SlotTable()) {
+    if (*d.summary == '\0') continue;
+    switch (d.fitter) {
+      case SlotFitter::kThrottle:
+        RegisterFitThrottle(fit, d, command_line);
+        break;
+      case SlotFitter::kForms:
+        RegisterFitSlot(fit, d, command_line);
+        break;
+      case SlotFitter::kManifold:
+        RegisterFitManifold(fit, d, command_line);
+        break;
+      case SlotFitter::kRotational:
+        RegisterFitRotational(fit, d, command_line);
+        break;
+      case SlotFitter::kFuelFilm:
+        RegisterFitFuelFilm(fit, d, command_line);
+        break;
+    }
+  }
   RegisterFitAll(fit, command_line);
-  RegisterFitManifold(fit, command_line);
-  RegisterFitRotational(fit, command_line);
-  RegisterFitFuelFilm(fit, command_line);
-  RegisterFitSlot(fit, "ve", "Fit a volumetric-efficiency form to the air flow of steady points",
-                  command_line);
-  RegisterFitSlot(fit, "load", "Fit a load form to the dyno's absorbed power", command_line);
-  RegisterFitSlot(fit, "losses",
-                  "Fit friction and pumping jointly to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "friction",
-                  "Fit a friction form (with pumping) to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "pumping",
-                  "Fit a pumping form (with friction) to motoring (fuel cut) brake torque",
-                  command_line);
-  RegisterFitSlot(fit, "thermal",
-                  "Fit eta_i with friction and pumping to fired brake torque (Willans structure)",
-                  command_line);
   RegisterFitCustom(fit, command_line);
 }
 

@@ -25,6 +25,7 @@
 #include "app/cli/progress.h"
 #include "data/dynolog/dataset.h"
 #include "data/dynolog/log_uses.h"
+#include "data/dynolog/slot_table.h"
 #include "data/dynolog/steady_state.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/calibrate.h"
@@ -579,7 +580,7 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
         "{}; every point's statistics are in points_{}.csv, and `mvemcal fit {} "
         "--exclude-flagged` refits without them.",
         c.slot, f->points.flagged.size(), f->points.studentized.size(),
-        PointDiagnostics::kThreshold, where, c.slot, c.slot == "pressure" ? "throttle" : c.slot));
+        PointDiagnostics::kThreshold, where, c.slot, SlotDescriptorOf(c.slot, "report").logs_of));
   }
   const Table61Row* worst = nullptr;
   for (const Table61Row& r : v.table61) {
@@ -1216,9 +1217,12 @@ std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit
   set.source = "the fit";
   SlotParameters slot = ToSlotParameters(fit);
   std::vector<Figure> bands;
+  // The slots whose curves have bands: the throttle's and those of a compared response.
   const std::string name = slot.slot;
-  if (name == "throttle" || name == "ve" || name == "thermal" || name == "losses" ||
-      name == "load") {
+  const SlotDescriptor* d = FindSlotDescriptor(name);
+  if (d != nullptr && std::string(d->parameters) == name &&
+      (d->fitter == SlotFitter::kThrottle ||
+       (d->fitter == SlotFitter::kForms && *d->response != '\0'))) {
     set.slots[name] = std::move(slot);
     std::vector<double> speed, pm;
     for (const auto& [input, x] : diagnosed.inputs) {

@@ -237,17 +237,14 @@ struct Fit {
     }
     // The response the fit observed is not used by the prediction: rows without it get a
     // placeholder, so the points are built the way the fit built its own.
-    static const std::map<std::string, const char*> kObserved = {
-        {"throttle", "air_mass_flow"}, {"pressure", "air_mass_flow"}, {"ve", "air_mass_flow"},
-        {"thermal", "brake_torque"},   {"losses", "brake_torque"},    {"friction", "brake_torque"},
-        {"pumping", "brake_torque"},   {"load", "load_power"}};
-    if (const auto it = kObserved.find(slot); it != kObserved.end()) {
+    const SlotDescriptor& d = SlotDescriptorOf(slot, "predict");
+    if (const std::string observed = d.observed; !observed.empty()) {
       for (DynoLog& log : logs) {
-        if (!log.has(it->second)) log.values[it->second] = Column(log.rows(), 1.0);
+        if (!log.has(observed)) log.values[observed] = Column(log.rows(), 1.0);
       }
     }
     // A motoring slot's rows are all motoring points (the fit took only those).
-    if (slot == "friction" || slot == "pumping" || slot == "losses") {
+    if (d.feed == SlotFeed::kMotoring) {
       for (DynoLog& log : logs) log.metadata.push_back("motoring");
     }
     std::vector<double> y;
@@ -296,11 +293,14 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
   read.use = fmt::format("the {} fit", slot);
   const std::string form_id = form.is_none() ? "" : form.cast<std::string>();
   std::vector<DynoLog> logs;
-  if (slot == "throttle" || slot == "pressure") {
+  const SlotDescriptor& d = SlotDescriptorOf(slot, "fit");
+  if (d.fitter == SlotFitter::kThrottle) {
     // As `fit throttle --form G*F` and `fit pressure --form F --g G` take them.
-    std::string id = form_id.empty() ? "g.cos3*f.crossley_cook" : form_id;
-    if (slot == "pressure") {
-      const std::string f = form_id.empty() ? "f.crossley_cook" : form_id;
+    const ThrottleFitOptions defaults;
+    std::string id =
+        form_id.empty() ? FormParts::Throttle(defaults.g_form, defaults.f_form).id() : form_id;
+    if (d.family == Slot::kPressure) {
+      const std::string f = form_id.empty() ? defaults.f_form : form_id;
       RequireForm(f, Slot::kPressure);
       id = FormParts::Throttle(RequireForm(g, Slot::kThrottleAngle).id, f).id();
     }
@@ -314,19 +314,16 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
       py::gil_scoped_release release;
       fit.result = FitThrottle(points, fit.engine.FormConstants(), fit.throttle_options);
     }
-    if (slot == "pressure") fit.result.slot = "pressure";
+    fit.result.slot = d.name;
     if (const std::string travel = NoThrottleGeometryWarning(fit.engine); !travel.empty()) {
       fit.result.warnings.insert(fit.result.warnings.begin(), travel);
     }
-  } else {
-    const SlotDescriptor& d = SlotDescriptorOf(slot, "fit");
+  } else if (d.fitter == SlotFitter::kForms) {
     read.required =
-        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("friction", "fit").reads : d.reads;
+        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("losses", "fit").reads : d.reads;
     logs = LogsOf(data, read);
     fit.request.slot = d.fitted_as;
-    fit.request.form = form_id;
-    if (slot == "friction" && !form_id.empty()) fit.request.friction_form = form_id;
-    if (slot == "pumping" && !form_id.empty()) fit.request.pumping_form = form_id;
+    if (!form_id.empty()) fit.request.FormOf(d.family) = form_id;
     const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
     {
       py::gil_scoped_release release;
@@ -334,6 +331,10 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
     }
     // A map's cells sit on the grid the fit chose: predict uses that one.
     fit.request.map_grid = fit.result.grid;
+  } else {
+    throw InputError(fmt::format(
+        "fit: the {} slot is fitted from time series with a parameter set: use `mvemcal fit {}`",
+        slot, slot));
   }
   AddRelaxedWarnings(logs, &fit.result.warnings);
   fit.result.version = kVersion;
@@ -537,13 +538,13 @@ PYBIND11_MODULE(mvemcal, m) {
         "A dyno log (CSV or .mat) as SI columns by quantity name");
   m.def("fit", &FitLogs, py::arg("slot"), py::arg("data"), py::arg("engine"),
         py::arg("form") = py::none(), py::arg("columns") = py::none(),
-        py::arg("relax") = py::none(), py::arg("g") = "g.poly3",
+        py::arg("relax") = py::none(), py::arg("g") = kPressureFitG,
         "Fit a slot's form to dyno data (throttle: G*F, default g.cos3*f.crossley_cook; "
         "pressure: F, default f.crossley_cook, with the angle form g)");
   m.def("compare", &CompareLogs, py::arg("slot"), py::arg("data"), py::arg("engine"),
         py::arg("forms") = py::none(), py::arg("folds") = 5, py::arg("seed") = 1,
         py::arg("rank_by") = "cv_rmse", py::arg("columns") = py::none(),
-        py::arg("relax") = py::none(), py::arg("g") = "g.cos3",
+        py::arg("relax") = py::none(), py::arg("g") = DefaultFormId(Slot::kThrottleAngle),
         py::arg("max_pressure_ratio") = 0.98,
         "Rank candidate forms of a slot on the same data (cross-validation, AICc, BIC)");
   m.def("simulate", &SimulateSet, py::arg("params"), py::arg("scenario") = py::none(),

@@ -10,9 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "model/common/error.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
+#include "model/common/error.h"
 #include "model/common/json_location.h"
 
 namespace mvemcal {
@@ -37,7 +37,9 @@ struct Manifest {
 // measured runs that validation replays.
 std::vector<std::string> FeedNames() {
   std::vector<std::string> names;
-  for (const SlotDescriptor& d : SlotTable()) names.push_back(d.name);
+  for (const SlotDescriptor& d : SlotTable()) {
+    if (d.manifest) names.push_back(d.name);
+  }
   names.push_back("spark");
   names.push_back("validation");
   return names;
@@ -74,7 +76,8 @@ Manifest ReadManifest(const std::string& dir) {
     for (auto it = object.begin(); it != object.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
         fail(JsonPointerChild(pointer, it.key()),
-             fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what, fmt::join(keys, ", ")));
+             fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what,
+                         fmt::join(keys, ", ")));
       }
     }
   };

@@ -23,6 +23,7 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
   const bool motoring = IsMotoring(log);
   std::vector<LogUse> uses;
   for (const SlotDescriptor& d : SlotTable()) {
+    if (!d.manifest) continue;
     const std::string slot = d.name;
     LogUse use;
     use.slot = slot;

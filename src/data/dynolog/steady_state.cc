@@ -271,6 +271,15 @@ std::vector<OperatingPoint> AverageWindows(const DynoLog& log,
   return points;
 }
 
+double NeedMean(const OperatingPoint& p, const std::string& quantity, const std::string& fit) {
+  const auto it = p.mean.find(quantity);
+  if (it == p.mean.end()) {
+    throw InputError(p.file, 0, 0,
+                     fmt::format("the {} fit needs {}, which this log lacks", fit, quantity));
+  }
+  return it->second;
+}
+
 std::string OperatingPoint::where() const {
   return file.empty() ? std::string() : file + ":" + std::to_string(first_line);
 }

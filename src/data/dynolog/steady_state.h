@@ -56,6 +56,10 @@ struct OperatingPoint {
   std::string where() const;
 };
 
+// A point's mean of a quantity; an InputError at the point's log saying that `fit` (the fit
+// of a slot) needs it when its log lacks it.
+double NeedMean(const OperatingPoint& p, const std::string& quantity, const std::string& fit);
+
 // The steady windows of a time-series log (the log must have time).
 std::vector<SteadyWindow> FindSteadyWindows(const DynoLog& log, const SteadyStateOptions& options);
 

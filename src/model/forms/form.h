@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "model/forms/constants.h"
@@ -38,24 +39,16 @@ enum class Slot {
   kManifold,
   kEngineFlow,
   kRotational,
-  kSpark,
+  kSpark,  // the last (kNumSlots)
 };
 
-inline constexpr std::array<Slot, 15> kAllSlots = {Slot::kThrottleArea,
-                                                   Slot::kDischarge,
-                                                   Slot::kThrottleAngle,
-                                                   Slot::kPressure,
-                                                   Slot::kVolumetricEfficiency,
-                                                   Slot::kThermalEfficiency,
-                                                   Slot::kFriction,
-                                                   Slot::kPumping,
-                                                   Slot::kLoad,
-                                                   Slot::kPower,
-                                                   Slot::kFuelFilm,
-                                                   Slot::kManifold,
-                                                   Slot::kEngineFlow,
-                                                   Slot::kRotational,
-                                                   Slot::kSpark};
+// Every family, in the enum's order (kSpark is the last).
+inline constexpr size_t kNumSlots = static_cast<size_t>(Slot::kSpark) + 1;
+inline constexpr std::array<Slot, kNumSlots> kAllSlots = [] {
+  std::array<Slot, kNumSlots> all{};
+  for (size_t i = 0; i < kNumSlots; ++i) all[i] = static_cast<Slot>(i);
+  return all;
+}();
 
 // The name used on the command line and in JSON ("throttle_angle", "ve", "thermal", ...).
 const char* SlotName(Slot slot);

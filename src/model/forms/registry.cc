@@ -84,6 +84,36 @@ std::optional<Slot> SlotFromName(std::string_view name) {
   return std::nullopt;
 }
 
+std::string DefaultFormId(Slot family) {
+  switch (family) {
+    case Slot::kThrottleArea:
+      return "area.moskwa";
+    case Slot::kDischarge:
+      return "cd.constant";
+    case Slot::kThrottleAngle:
+      return "g.cos3";
+    case Slot::kPressure:
+      return "f.crossley_cook";
+    case Slot::kVolumetricEfficiency:
+      return "ve.hendricks_linear";
+    case Slot::kThermalEfficiency:
+      return "eta_i.hendricks";
+    case Slot::kFriction:
+      return "friction.hendricks";
+    // The physics' sign (4.82's regression goes negative below 4.7 krpm).
+    case Slot::kPumping:
+      return "pumping.gas_exchange";
+    case Slot::kLoad:
+      return "load.cubic";
+    case Slot::kSpark:
+      return "spark.map";
+    case Slot::kFuelFilm:
+      return "fuel_film.aquino";
+    default:
+      return FormsOf(family).front()->id;
+  }
+}
+
 std::vector<Slot> SlotsOfGroup(std::string_view group) {
   std::vector<Slot> out;
   for (Slot slot : kAllSlots) {

@@ -93,6 +93,11 @@ const FormInfo* FindForm(std::string_view id);
 const FormInfo& RequireForm(std::string_view id, Slot slot);
 // The forms of one slot, in registry order.
 std::vector<const FormInfo*> FormsOf(Slot slot);
+// The form a fit of this family takes when none is named: every default form id is written
+// here and nowhere else (area.moskwa, cd.constant, g.cos3, f.crossley_cook, ve.hendricks_linear,
+// eta_i.hendricks, friction.hendricks, pumping.gas_exchange, load.cubic, spark.map,
+// fuel_film.aquino; the registry's first form of the other families).
+std::string DefaultFormId(Slot family);
 // "ve" -> Slot::kVolumetricEfficiency; also accepts a group name via SlotsOfGroup.
 std::optional<Slot> SlotFromName(std::string_view name);
 // "throttle" -> {throttle_area, discharge, throttle_angle, pressure}; empty if unknown.

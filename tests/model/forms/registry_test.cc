@@ -76,6 +76,17 @@ TEST(Registry, EverySlotOfTheIssueIsFilled) {
   for (Slot s : kAllSlots) EXPECT_FALSE(FormsOf(s).empty()) << SlotName(s);
 }
 
+// Every family has one default, a registered form of that family.
+TEST(Registry, EveryFamilyHasADefaultFormOfItsOwn) {
+  for (Slot s : kAllSlots) {
+    const FormInfo* f = FindForm(DefaultFormId(s));
+    ASSERT_NE(f, nullptr) << SlotName(s);
+    EXPECT_EQ(f->slot, s) << SlotName(s);
+  }
+  EXPECT_EQ(kAllSlots.size(), kNumSlots);
+  EXPECT_EQ(kAllSlots.back(), Slot::kSpark);
+}
+
 TEST(Registry, SlotNamesRoundTripAndGroupsCoverTheThrottle) {
   for (Slot s : kAllSlots) EXPECT_EQ(SlotFromName(SlotName(s)), s);
   EXPECT_FALSE(SlotFromName("bogus").has_value());

@@ -23,6 +23,7 @@ target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
 # the model under test).
 add_library(mvemcal_data
   data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
+  data/dynolog/campaign.cc
   data/dynolog/slot_table.cc data/dynolog/mat_log.cc
   data/dynolog/dataset.cc
   data/scenario/scenario_file.cc data/scenario/replay.cc
@@ -72,6 +73,7 @@ add_library(mvemcal_app
   app/cli/forms_command.cc app/cli/log_commands.cc app/cli/fit_command.cc
   app/cli/compare_command.cc app/cli/simulate_command.cc app/cli/validate_command.cc
   app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc app/cli/relax_options.cc
+  app/cli/steady_options.cc
   app/cli/export_command.cc)
 target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_export mvemcal_validation
                                          mvemcal_estimation

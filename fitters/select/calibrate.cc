@@ -181,8 +181,9 @@ void CarryChoice(const SlotChoice& choice, CandidateSelection* selection) {
 // The picked throttle candidate refitted as `mvemcal fit throttle --form ID` fits it: at the
 // pressure-ratio cut chosen for it (pressure_cut.h; the comparison ranks every candidate at
 // one cut). Returns the cut (the comparison's when the pick is a user expression).
-double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec& engine,
+double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const Campaign& campaign,
                              SlotChoice* choice) {
+  const EngineSpec& engine = campaign.engine();
   const CandidateScore& picked = choice->result.ranked[static_cast<size_t>(choice->pick)];
   ThrottleFitOptions o;
   const double compared = o.max_pressure_ratio.value_or(CutChoiceOptions{}.fallback);
@@ -192,7 +193,7 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const EngineSpec&
   (o.physical ? o.cd_form : o.g_form) = parts.ids.at(0);
   (o.physical ? o.area_form : o.f_form) = parts.ids.at(1);
   const ThrottlePoints points =
-      ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+      ThrottlePointsFromLogs(logs, campaign, engine.ambient_pressure, engine.ambient_temperature);
   const Constants c = engine.FormConstants();
   PressureRatioCut cut;
   FitResult refit;
@@ -256,7 +257,12 @@ std::vector<std::string> Calibration::NotValidated() const {
   return out;
 }
 
-Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
+Calibration Calibrate(const Dataset& dataset, const CalibrationOptions& o) {
+  return Calibrate(BuildCampaign(dataset), o);
+}
+
+Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
+  const Dataset& d = campaign.dataset();
   Calibration cal;
   auto progress = [&](double f, const std::string& what) {
     if (o.progress) o.progress(f, what);
@@ -300,7 +306,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     if (s->family == Slot::kPressure) throttle.max_pressure_ratio = throttle_cut;
     ComparisonProblem problem;
     try {
-      problem = ProblemFromLogs(slot, logs, d.engine, selection, throttle);
+      problem = ProblemFromLogs(slot, logs, campaign, d.engine, selection, throttle);
     } catch (const InputError& e) {
       cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
       continue;
@@ -322,7 +328,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
       ChooseCandidate(&choice);
     }
     if (s->family == Slot::kThrottleAngle && choice.picked() != nullptr) {
-      throttle_cut = RefitThrottleAtItsCut(logs, d.engine, &choice);
+      throttle_cut = RefitThrottleAtItsCut(logs, campaign, &choice);
     }
     if (choice.picked() != nullptr && !choice.validated) {
       cal.warnings.push_back(
@@ -359,7 +365,7 @@ Calibration Calibrate(const Dataset& d, const CalibrationOptions& o) {
     }
   };
   if (d.by_slot.count(SlotDescriptorOf("spark", "calibrate").logs_of) != 0)
-    dynamic("spark", false, [&] { return FitSparkMap(d); });
+    dynamic("spark", false, [&] { return FitSparkMap(campaign); });
   if (!o.dynamics) {
     progress(1.0, "calibrated");
     return cal;

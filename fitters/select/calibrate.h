@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dataset.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/select/compare.h"
@@ -89,6 +90,9 @@ bool FullRank(const FitResult& fit);
 // The rule above over a ranked comparison; sets pick, why and validated.
 void ChooseCandidate(SlotChoice* choice);
 
+// On the campaign's steady points (its steady-state options).
+Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& options);
+// On a dataset's, with the default steady-state options.
 Calibration Calibrate(const Dataset& dataset, const CalibrationOptions& options);
 
 }  // namespace mvemcal

@@ -420,12 +420,18 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
 
 std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
                                                const std::vector<DynoLog>& logs) {
+  return SlotPointsFromLogs(slot, logs, CampaignOfLogs(logs));
+}
+
+std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs,
+                                               const Campaign& campaign) {
   const SlotFeed kind = SlotDescriptorOf(slot, "slot points").feed;
   std::vector<OperatingPoint> points;
   for (const DynoLog& log : logs) {
     const bool motoring = IsMotoring(log);
     if (kind == SlotFeed::kMotoring && !motoring) continue;
-    for (OperatingPoint& p : OperatingPoints(log, {})) {
+    for (OperatingPoint p : campaign.PointsOf(log)) {
       if (kind == SlotFeed::kFiredAndMotoring && motoring) {
         // A fuel cut, also where only the metadata says so.
         p.mean["fuel_mass_flow"] = 0.0;
@@ -441,7 +447,8 @@ std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
 namespace {
 
 ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoLog>& logs,
-                                const EngineSpec& engine, CandidateSelection selection,
+                                const Campaign& campaign, const EngineSpec& engine,
+                                CandidateSelection selection,
                                 const ThrottleFitOptions& throttle_base) {
   const Constants c = engine.FormConstants();
   const SlotDescriptor* d = FindSlotDescriptor(slot);
@@ -451,11 +458,11 @@ ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoL
   }
   if (d->fitter == SlotFitter::kThrottle) {
     const ThrottlePoints points =
-        ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+        ThrottlePointsFromLogs(logs, campaign, engine.ambient_pressure, engine.ambient_temperature);
     return d->family == Slot::kPressure ? PressureComparison(points, c, selection, throttle_base)
                                         : ThrottleComparison(points, c, selection, throttle_base);
   }
-  const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
+  const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs, campaign);
   if (d->feed == SlotFeed::kMotoring && points.empty()) {
     throw InputError(fmt::format(
         "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
@@ -482,7 +489,16 @@ ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoL
 ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
                                   const EngineSpec& engine, CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base) {
-  ComparisonProblem problem = ProblemOfSlot(slot, logs, engine, selection, throttle_base);
+  return ProblemFromLogs(slot, logs, CampaignOfLogs(logs, engine), engine, std::move(selection),
+                         throttle_base);
+}
+
+ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+                                  const Campaign& campaign, const EngineSpec& engine,
+                                  CandidateSelection selection,
+                                  const ThrottleFitOptions& throttle_base) {
+  ComparisonProblem problem =
+      ProblemOfSlot(slot, logs, campaign, engine, selection, throttle_base);
   // Every form asked for names a candidate (or a part of one: G or F of G*F), never dropped.
   std::vector<std::string> unknown;
   for (const std::string& f : selection.forms) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/steady_state.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
@@ -54,12 +55,22 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
 // multiplied by zero there), friction, pumping and losses the motoring points, every other
 // slot all of them.
 std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs,
+                                               const Campaign& campaign);
+// The same of logs on their own (default steady-state options).
+std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
                                                const std::vector<DynoLog>& logs);
 
 // The problem of any slot from dyno logs: throttle and pressure from the logs' steady
 // throttle-flow points; ve, load from their operating points; friction and pumping from the
 // motoring (fuel cut) logs; thermal from the fired logs, with the losses fitted to the
 // motoring logs first and held fixed when there are any.
+// The logs' points are the campaign's.
+ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
+                                  const Campaign& campaign, const EngineSpec& engine,
+                                  CandidateSelection selection,
+                                  const ThrottleFitOptions& throttle_base);
+// The same of logs on their own (default steady-state options).
 ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
                                   const EngineSpec& engine, CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base);

@@ -12,9 +12,11 @@
 
 namespace mvemcal {
 
-FitResult FitSparkMap(const Dataset& dataset) {
+FitResult FitSparkMap(const Campaign& campaign) {
+  const Dataset& dataset = campaign.dataset();
   std::vector<OperatingPoint> points;
-  for (OperatingPoint& p : SteadyPointsOf(dataset.LogsFor("thermal"), LogKind::kFired)) {
+  for (OperatingPoint& p : campaign.PointsOf(dataset.LogsFor(SlotDescriptorOf("spark", "spark map").logs_of),
+                                                  LogKind::kFired)) {
     if (p.mean.count("spark_advance") != 0) points.push_back(std::move(p));
   }
   if (points.empty()) {
@@ -28,10 +30,13 @@ FitResult FitSparkMap(const Dataset& dataset) {
 
 FitAllReport FitAll(const std::string& dir) { return FitAll(LoadDataset(dir)); }
 
-FitAllReport FitAll(const Dataset& dataset) {
+FitAllReport FitAll(const Dataset& dataset) { return FitAll(BuildCampaign(dataset)); }
+
+FitAllReport FitAll(const Campaign& campaign) {
+  const Dataset& dataset = campaign.dataset();
   CalibrationOptions o;
   o.command_line = "mvemcal fit all --dataset " + dataset.directory;
-  const Calibration cal = Calibrate(dataset, o);
+  const Calibration cal = Calibrate(campaign, o);
   FitAllReport report;
   report.parameter_set = cal.ToParameterSet(dataset.engine, dataset.directory);
   for (const SlotChoice& c : cal.slots) {

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dataset.h"
 #include "fitters/core/fit_result.h"
 #include "model/params/parameter_set.h"
@@ -23,9 +24,10 @@ struct FitAllReport {
 // The spark map (slot "spark", form spark.map) from the fired steady points of the logs that
 // feed the thermal slot and log spark_advance: the engine's spark schedule, which the
 // simulator runs by default. InputError when no fired point logs spark.
-FitResult FitSparkMap(const Dataset& dataset);
+FitResult FitSparkMap(const Campaign& campaign);
 
 FitAllReport FitAll(const std::string& dataset_directory);
-FitAllReport FitAll(const Dataset& dataset);
+FitAllReport FitAll(const Dataset& dataset);  // with the default steady-state options
+FitAllReport FitAll(const Campaign& campaign);
 
 }  // namespace mvemcal

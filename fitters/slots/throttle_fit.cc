@@ -814,6 +814,11 @@ bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_
 
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p_ref, double t_ref,
                                       const SteadyStateOptions& steady) {
+  return ThrottlePointsFromLogs(logs, CampaignOfLogs(logs, {}, steady), p_ref, t_ref);
+}
+
+ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Campaign& campaign,
+                                      double p_ref, double t_ref) {
   ThrottlePoints points;
   for (const DynoLog& log : logs) {
     for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow",
@@ -831,7 +836,7 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
         log.has("throttle_inlet_pressure") ? "throttle_inlet_pressure" : "ambient_pressure";
     const char* upstream_t = log.has("throttle_inlet_temperature") ? "throttle_inlet_temperature"
                                                                    : "ambient_temperature";
-    for (const OperatingPoint& p : OperatingPoints(log, steady)) {
+    for (const OperatingPoint& p : campaign.PointsOf(log)) {
       const double p0 = p.mean.at(upstream_p);
       const double t0 = p.mean.at(upstream_t);
       points.angle.push_back(p.mean.at("throttle_angle"));

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/steady_state.h"
 #include "fitters/core/fit_result.h"
@@ -54,6 +55,10 @@ struct ThrottlePoints {
 // The steady points of throttle logs (windows of time series, rows of tables). Pm/P0 and the
 // ambient factor take the throttle's upstream state: throttle_inlet_pressure and
 // throttle_inlet_temperature where a log has them (a boosted engine), else the ambient.
+// The logs' points are the campaign's (each log one of its own).
+ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Campaign& campaign,
+                                      double reference_pressure, double reference_temperature);
+// The same of logs on their own, with these steady-state options.
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double reference_pressure,
                                       double reference_temperature,
                                       const SteadyStateOptions& steady);

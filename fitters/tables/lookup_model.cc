@@ -44,24 +44,28 @@ SlotParameters TableSlot(const std::string& slot, TableAxes axes, const Eigen::V
 
 namespace {
 
-std::vector<OperatingPoint> MotoringPoints(const Dataset& dataset) {
+std::vector<OperatingPoint> MotoringPoints(const Campaign& campaign) {
+  const Dataset& dataset = campaign.dataset();
   std::vector<OperatingPoint> motoring =
-      SteadyPointsOf(dataset.LogsFor("friction"), LogKind::kMotoring);
-  if (motoring.empty()) motoring = SteadyPointsOf(dataset.LogsFor("pumping"), LogKind::kMotoring);
+      campaign.PointsOf(dataset.LogsFor("friction"), LogKind::kMotoring);
+  if (motoring.empty()) {
+    motoring = campaign.PointsOf(dataset.LogsFor("pumping"), LogKind::kMotoring);
+  }
   return motoring;
 }
 
 }  // namespace
 
-std::string LookupTableModelLacks(const Dataset& dataset) {
+std::string LookupTableModelLacks(const Campaign& campaign) {
   for (const char* slot : {"throttle", "ve", "thermal"}) {
-    if (dataset.LogsFor(slot).empty()) return fmt::format("a log feeding {}", slot);
+    if (campaign.dataset().LogsFor(slot).empty()) return fmt::format("a log feeding {}", slot);
   }
-  if (MotoringPoints(dataset).empty()) return "a motoring (fuel cut) log for the losses";
+  if (MotoringPoints(campaign).empty()) return "a motoring (fuel cut) log for the losses";
   return "";
 }
 
-ParameterSet LookupTableParameters(const Dataset& dataset) {
+ParameterSet LookupTableParameters(const Campaign& campaign) {
+  const Dataset& dataset = campaign.dataset();
   const EngineSpec& e = dataset.engine;
   const Constants c = e.FormConstants();
   ParameterSet set;
@@ -78,8 +82,9 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
   {
     need("throttle");
     // Every throttle log, each set of measurements once (a twin would count its points twice).
-    const ThrottlePoints tp = ThrottlePointsFromLogs(dataset.DistinctLogsFor("throttle", nullptr),
-                                                     e.ambient_pressure, e.ambient_temperature, {});
+    const ThrottlePoints tp =
+        ThrottlePointsFromLogs(dataset.DistinctLogsFor("throttle", nullptr), campaign,
+                               e.ambient_pressure, e.ambient_temperature);
     std::vector<double> z, w;
     for (size_t i = 0; i < tp.size(); ++i) {
       z.push_back(tp.flow[i] / tp.ambient_factor[i]);
@@ -100,7 +105,7 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
     SlotFitRequest r;
     r.slot = "ve";
     r.form = "ve.map";
-    const FitResult fit = FitSlot(SteadyPointsOf(need("ve"), LogKind::kFired), e, r);
+    const FitResult fit = FitSlot(campaign.PointsOf(need("ve"), LogKind::kFired), e, r);
     Eigen::VectorXd cells(static_cast<Eigen::Index>(fit.params.size()));
     for (size_t i = 0; i < fit.params.size(); ++i) {
       cells(static_cast<Eigen::Index>(i)) = fit.params[i].value;
@@ -109,14 +114,14 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
         "ve", {"engine_speed", "manifold_pressure", fit.grid.speed, fit.grid.pressure}, cells);
   }
   // Losses from motoring: the loss power over (speed, Pm).
-  const std::vector<OperatingPoint> motoring = MotoringPoints(dataset);
+  const std::vector<OperatingPoint> motoring = MotoringPoints(campaign);
   if (motoring.empty()) {
     throw InputError(dataset.directory, 0, 0,
                      "the lookup-table model needs a motoring (fuel cut) log for the losses");
   }
   // The loss and eta_i tables cover the fired envelope (the penalty extends the motoring
   // points' losses there linearly).
-  const std::vector<OperatingPoint> fired = SteadyPointsOf(need("thermal"), LogKind::kFired);
+  const std::vector<OperatingPoint> fired = campaign.PointsOf(need("thermal"), LogKind::kFired);
   std::vector<OperatingPoint> envelope = fired;
   envelope.insert(envelope.end(), motoring.begin(), motoring.end());
   const MapGrid grid = MapGridOf(envelope, e.map_grid);
@@ -152,7 +157,7 @@ ParameterSet LookupTableParameters(const Dataset& dataset) {
   }
   {
     std::map<double, std::pair<double, int>> by_speed;
-    for (const OperatingPoint& p : SteadyPointsOf(need("load"), LogKind::kAll)) {
+    for (const OperatingPoint& p : campaign.PointsOf(need("load"), LogKind::kAll)) {
       auto& [sum, count] = by_speed[p.mean.at("engine_speed")];
       sum += p.mean.at("load_power");
       ++count;

@@ -7,16 +7,16 @@
 // It is an estimator like the slot fitters; the validation layer builds and compares the two
 // parameter sets' models.
 
-#include "data/dynolog/dataset.h"
+#include "data/dynolog/campaign.h"
 #include "model/params/parameter_set.h"
 
 namespace mvemcal {
 
 // InputError naming the dataset when a slot's logs are missing.
-ParameterSet LookupTableParameters(const Dataset& dataset);
+ParameterSet LookupTableParameters(const Campaign& campaign);
 
 // Empty when the dataset has what LookupTableParameters needs (throttle, ve and thermal logs
 // and a motoring log), else what it lacks.
-std::string LookupTableModelLacks(const Dataset& dataset);
+std::string LookupTableModelLacks(const Campaign& campaign);
 
 }  // namespace mvemcal

@@ -433,12 +433,13 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
 
 // Closure: angle-driven and load-driven steady states at the measured fired points, by map
 // region, with the delta-method +/- of the angle-driven ones.
-void AddClosure(const ParameterSet& params, const Mvem& fitted, const Dataset& dataset,
+void AddClosure(const ParameterSet& params, const Mvem& fitted, const Campaign& campaign,
                 const ValidationOptions& options, ValidationResult* result_out) {
+  const Dataset& dataset = campaign.dataset();
   ValidationResult& result = *result_out;
   std::vector<OperatingPoint> points;
   for (const char* slot : {"thermal", "ve"}) {
-    for (OperatingPoint& p : SteadyPointsOf(dataset.LogsFor(slot), LogKind::kFired)) {
+    for (OperatingPoint& p : campaign.PointsOf(dataset.LogsFor(slot), LogKind::kFired)) {
       if (p.mean.count("throttle_angle") == 0 || p.mean.count("brake_torque") == 0) continue;
       points.push_back(std::move(p));
     }
@@ -649,7 +650,8 @@ std::vector<std::string> AssignRegions(std::vector<ClosurePoint>* points) {
 }
 
 ValidationResult Validate(const ParameterSet& params, const ParameterSet& reference,
-                          const Dataset& dataset, const ValidationOptions& options) {
+                          const Campaign& campaign, const ValidationOptions& options) {
+  const Dataset& dataset = campaign.dataset();
   ValidationResult result;
   const Mvem fitted = Mvem::FromParameterSet(params);
   // The reference model takes the parameter set's dynamics (manifold volume, inertia), so
@@ -679,7 +681,7 @@ ValidationResult Validate(const ParameterSet& params, const ParameterSet& refere
         "driven");
   }
   AddReplays(fitted, dataset, options, &result);
-  AddClosure(params, fitted, dataset, options, &result);
+  AddClosure(params, fitted, campaign, options, &result);
   for (const ParameterSet* set : {&params, &reference}) {
     for (std::string& note : OutsideGridNotes(*set, result.closure_points,
                                               set == &params ? "fitted model" : "lookup-table model")) {

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dataset.h"
 #include "data/scenario/replay.h"
 #include "model/params/parameter_set.h"
@@ -126,7 +127,7 @@ struct ValidationResult {
   std::vector<ClosureSummary> closure;
   std::vector<Trace> simulation, experimental;  // one per scenario (experimental: the
                                                 // lookup-table model)
-  // The measured run of each scenario, or null; they point into the dataset given to
+  // The measured run of each scenario, or null; they point into the campaign given to
   // Validate, which must outlive the result.
   std::vector<const DynoLog*> measured;
   // The dataset's validation runs that name no scenario (a drive cycle, a user's own run),
@@ -139,8 +140,9 @@ struct ValidationResult {
 // `reference` is the "experimental" model of table 6.1 (the lookup-table parameter set that
 // fitters/tables/lookup_model.h estimates from the dataset); the validation compares the two
 // parameter sets' models with each other and with the measured runs, and fits nothing.
+// The closure's steady points are the campaign's.
 ValidationResult Validate(const ParameterSet& params, const ParameterSet& reference,
-                          const Dataset& dataset, const ValidationOptions& options = {});
+                          const Campaign& campaign, const ValidationOptions& options = {});
 
 // The steady quantities of table 6.1 at (speed, inputs) for a model, in the table's order.
 std::vector<double> SteadyQuantities(const Mvem& model, double speed, const MvemInputs& inputs);

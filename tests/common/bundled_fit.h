@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dataset.h"
 #include "fitters/slots/fit_all.h"
 #include "model/params/parameter_set.h"
@@ -23,9 +24,15 @@ inline const Dataset& BundledDataset() {
   return d;
 }
 
+// Its logs' steady points (default steady-state options).
+inline const Campaign& BundledCampaign() {
+  static const Campaign c = BuildCampaign(BundledDataset());
+  return c;
+}
+
 // `mvemcal fit all` of the bundled campaign.
 inline const ParameterSet& BundledFitAll() {
-  static const ParameterSet set = FitAll(BundledDataset()).parameter_set;
+  static const ParameterSet set = FitAll(BundledCampaign()).parameter_set;
   return set;
 }
 

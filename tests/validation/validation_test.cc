@@ -65,7 +65,8 @@ TEST(Validation, Table61RowsAreReadFromTheTracesAtPhaseEnds) {
   ValidationOptions o;
   o.scenarios = {DefaultScenarios()[0]};
   o.uncertainty = false;
-  const ValidationResult v = Validate(b.params, LookupTableParameters(b.dataset), b.dataset, o);
+  const ValidationResult v = Validate(b.params, LookupTableParameters(testing::BundledCampaign()),
+                                      testing::BundledCampaign(), o);
   // 7 quantities x 3 phases (2000 rpm, 3000 rpm, 3000 rpm + load).
   ASSERT_EQ(v.table61.size(), 21u);
   // The bundled dataset has the measured run of this case: experimental is its median over
@@ -272,7 +273,7 @@ TEST(Validation, PlusMinusIsNotDeterminedWhereAValueDependsOnRankDeficientParame
 
 TEST(Validation, LookupTablesReproduceTheMeasurements) {
   const Bundled& b = Get();
-  const Mvem table = Mvem::FromParameterSet(LookupTableParameters(b.dataset));
+  const Mvem table = Mvem::FromParameterSet(LookupTableParameters(testing::BundledCampaign()));
   const EngineSpec& e = b.dataset.engine;
   const ThrottlePoints tp = ThrottlePointsFromLogs({b.dataset.LogsFor("throttle").front()},
                                                    e.ambient_pressure, e.ambient_temperature, {});
@@ -294,7 +295,7 @@ TEST(Validation, LookupTablesReproduceTheMeasurements) {
 // table whose axes do not match its cells is refused with the slot named.
 TEST(Validation, LookupTableParameterSetRoundTripsThroughJson) {
   const Bundled& b = Get();
-  const ParameterSet set = LookupTableParameters(b.dataset);
+  const ParameterSet set = LookupTableParameters(testing::BundledCampaign());
   for (const char* slot : {"throttle", "ve", "thermal", "losses", "load"}) {
     EXPECT_EQ(set.at(slot).form_id, "table") << slot;
   }

@@ -11,6 +11,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/progress.h"
 #include "app/cli/relax_options.h"
+#include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/slot_table.h"
@@ -39,6 +40,7 @@ struct CompareCommandOptions {
   std::string rank_by = "cv_rmse";
   double max_pressure_ratio = 0.98;
   RelaxOptions relax;
+  SteadyFlags steady;
   bool quiet = false;
   std::string out;
 };
@@ -74,6 +76,7 @@ void RegisterCompareCommand(CLI::App& app) {
                   "Throttle and pressure: leave out points with Pm/P0 above this")
       ->capture_default_str();
   AddRelaxOptions(cmd, &o->relax);
+  AddSteadyOptions(cmd, &o->steady);
   cmd->add_flag("--quiet", o->quiet,
                 "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
   cmd->add_option("--out", o->out, "Directory for compare.csv, compare.md and the plots")
@@ -107,7 +110,9 @@ void RegisterCompareCommand(CLI::App& app) {
     selection.pressure_g_form = o->g_form;
     ThrottleFitOptions throttle;
     throttle.max_pressure_ratio = o->max_pressure_ratio;
-    const ComparisonProblem problem = ProblemFromLogs(o->slot, logs, engine, selection, throttle);
+    const ComparisonProblem problem =
+        ProblemFromLogs(o->slot, logs, CampaignOfLogs(logs, engine, o->steady.Get()), engine,
+                        selection, throttle);
     Progress bar("compare " + problem.slot, o->quiet);
     options.progress = [&bar](double f, const std::string& what) { bar.Update(f, what); };
     ComparisonResult result = Compare(problem, options);

@@ -19,6 +19,7 @@
 #include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
 #include "app/cli/relax_options.h"
+#include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
@@ -163,6 +164,7 @@ struct FitThrottleOptions {
       FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle), DefaultFormId(Slot::kPressure)).id();
   bool no_normalise = false;
   RelaxOptions relax;
+  SteadyFlags steady;
   std::string max_pressure_ratio = "auto";
   std::string loss = "none";
   double loss_scale = 0.02;
@@ -199,6 +201,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
   cmd->add_flag("--no-normalise", o->no_normalise,
                 "Fit M_thr and a polynomial g's scale separately (reports the rank deficiency)");
   AddRelaxOptions(cmd, &o->relax);
+  AddSteadyOptions(cmd, &o->steady);
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Leave out points with Pm/P0 above this; auto: the cut chosen by "
                   "cross-validation")
@@ -224,8 +227,8 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
         engine, o->columns, o->relax, {"throttle_angle", "manifold_pressure", "air_mass_flow"},
         "the throttle fit");
     const std::vector<DynoLog> logs = ReadLogs(o->data, read);
-    const ThrottlePoints points =
-        ThrottlePointsFromLogs(logs, engine.ambient_pressure, engine.ambient_temperature, {});
+    const ThrottlePoints points = ThrottlePointsFromLogs(
+        logs, engine.ambient_pressure, engine.ambient_temperature, o->steady.Get());
     ThrottleFitOptions options = ThrottleFitOptionsOf(o->form, "--form");
     options.normalise = !o->no_normalise;
     std::map<std::string, double> start;
@@ -284,6 +287,7 @@ struct FitSlotOptions {
   std::vector<std::string> expr;
   std::string start;
   RelaxOptions relax;
+  SteadyFlags steady;
   std::string loss = "none";
   double loss_scale = 1.0;
   ExcludeOptions exclude;
@@ -324,6 +328,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
                       ExpressionVariablesHelp() + "; e.g. \"eta_v = e0 + e1*n + e2*pm\"");
   cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. e0=0.8");
   AddRelaxOptions(cmd, &o->relax);
+  AddSteadyOptions(cmd, &o->steady);
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
@@ -354,7 +359,8 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
       inputs.push_back({path, Sha256OfFile(path)});
     }
     // The points `compare` takes too (thermal: the fired and the motoring ones).
-    const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
+    const std::vector<OperatingPoint> points =
+        SlotPointsFromLogs(slot, logs, CampaignOfLogs(logs, engine, o->steady.Get()));
     SlotFitRequest request;
     // friction and pumping are fitted together from motoring torque (the losses fit), the
     // named one with --form, the other with its default or --friction-form / --pumping-form.
@@ -418,14 +424,16 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   auto dataset = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto relax = std::make_shared<RelaxOptions>();
+  auto steady = std::make_shared<SteadyFlags>();
   CLI::App* all =
       fit->add_subcommand("all", "Fit every slot the dataset can feed and write the parameter set");
   all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
       ->required();
   all->add_option("--out", *out, "Parameter set JSON")->required()->check(OutputFile());
   AddRelaxOptions(all, relax.get());
-  all->callback([dataset, out, relax, command_line]() {
-    FitAllReport report = FitAll(LoadDataset(*dataset, relax->Get()));
+  AddSteadyOptions(all, steady.get());
+  all->callback([dataset, out, relax, steady, command_line]() {
+    FitAllReport report = FitAll(BuildCampaign(LoadDataset(*dataset, relax->Get()), steady->Get()));
     report.parameter_set.provenance["mvemcal_version"] = kVersion;
     report.parameter_set.provenance["command_line"] = command_line;
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");

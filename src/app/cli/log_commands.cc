@@ -14,6 +14,8 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/relax_options.h"
+#include "app/cli/steady_options.h"
+#include "data/dynolog/campaign.h"
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
@@ -32,11 +34,7 @@ struct InspectOptions {
   std::string engine;
   std::string columns;
   RelaxOptions relax;
-  SteadyStateOptions steady;
-  double speed_tolerance_rpm = 50.0;
-  double pressure_tolerance_kpa = 2.0;
-  double throttle_tolerance_deg = 0.5;
-  double flow_tolerance_percent = 3.0;
+  SteadyFlags steady;
   std::string use_slot;    // --for SLOT: require what that slot's fit needs
   std::string points_out;  // --points-out FILE: the operating points as a CSV
 };
@@ -118,14 +116,10 @@ void RunInspect(const InspectOptions& o) {
     read.use = fmt::format("the {} fit", o.use_slot);
     read.min_rows = slot.min_rows;
   }
+  const SteadyStateOptions steady = o.steady.Get();
   const DynoLog log = ReadDynoLog(o.log, read);
-  SteadyStateOptions steady = o.steady;
-  steady.speed_tolerance = o.speed_tolerance_rpm * 2.0 * 3.14159265358979323846 / 60.0;
-  steady.pressure_tolerance = o.pressure_tolerance_kpa * 1e3;
-  steady.throttle_tolerance = o.throttle_tolerance_deg * 3.14159265358979323846 / 180.0;
-  steady.flow_tolerance = o.flow_tolerance_percent / 100.0;
-  std::string why;
-  if (!steady.IsValid(&why)) throw InputError("steady-state options: " + why);
+  // The windows and points the fits take with these options.
+  const Campaign campaign = CampaignOfLogs({log}, {}, steady);
 
   std::cout << fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
                            log.is_time_series() ? "time series" : "table of steady points");
@@ -156,15 +150,16 @@ void RunInspect(const InspectOptions& o) {
   }
 
   if (log.is_time_series()) {
-    const std::vector<SteadyWindow> windows = FindSteadyWindows(log, steady);
-    const std::vector<OperatingPoint> points = AverageWindows(log, windows);
+    const std::vector<SteadyWindow>& windows = campaign.WindowsOf(log);
+    const std::vector<OperatingPoint>& points = campaign.PointsOf(log);
     size_t kept = 0;
     for (const SteadyWindow& w : windows) kept += w.end - w.begin;
     std::cout << fmt::format(
         "\n  steady-state windows: {} (min {:g} s; tolerances {:g} rpm, {:g} kPa, {:g} deg, "
         "{:g} % flow; {} of {} rows kept, transitions dropped)\n",
-        windows.size(), steady.min_duration, o.speed_tolerance_rpm, o.pressure_tolerance_kpa,
-        o.throttle_tolerance_deg, o.flow_tolerance_percent, kept, log.rows());
+        windows.size(), steady.min_duration, o.steady.speed_tolerance_rpm,
+        o.steady.pressure_tolerance_kpa, o.steady.throttle_tolerance_deg,
+        o.steady.flow_tolerance_percent, kept, log.rows());
     std::vector<std::string> shown;
     for (const char* q :
          {"engine_speed", "throttle_angle", "manifold_pressure", "air_mass_flow", "brake_torque"}) {
@@ -187,7 +182,7 @@ void RunInspect(const InspectOptions& o) {
   }
 
   if (!o.points_out.empty()) {
-    const std::vector<OperatingPoint> points = OperatingPoints(log, steady);
+    const std::vector<OperatingPoint>& points = campaign.PointsOf(log);
     WritePoints(o.points_out, log, points);
     std::cout << fmt::format("\n  wrote {} operating points to {}\n", points.size(), o.points_out);
   }
@@ -216,20 +211,7 @@ void RegisterInspectCommand(CLI::App& app) {
   cmd->add_option("--points-out", o->points_out,
                   "Write the operating points (steady windows, or the rows of a table) as CSV")
       ->check(OutputFile());
-  cmd->add_option("--min-duration", o->steady.min_duration, "Steady window minimum duration [s]")
-      ->capture_default_str();
-  cmd->add_option("--smoothing", o->steady.smoothing, "Moving-average width before the checks [s]")
-      ->capture_default_str();
-  cmd->add_option("--speed-tol", o->speed_tolerance_rpm, "Steady: max - min of speed [rpm]")
-      ->capture_default_str();
-  cmd->add_option("--pressure-tol", o->pressure_tolerance_kpa, "Steady: max - min of Pm [kPa]")
-      ->capture_default_str();
-  cmd->add_option("--throttle-tol", o->throttle_tolerance_deg,
-                  "Steady: max - min of throttle [deg]")
-      ->capture_default_str();
-  cmd->add_option("--flow-tol", o->flow_tolerance_percent,
-                  "Steady: (max - min)/min of air flow [%]")
-      ->capture_default_str();
+  AddSteadyOptions(cmd, &o->steady);
   cmd->callback([o]() { RunInspect(*o); });
 }
 

@@ -11,6 +11,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/relax_options.h"
+#include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
 #include "fitters/custom/custom_fit.h"
 #include "model/common/error.h"
@@ -26,6 +27,7 @@ void RegisterRunCommand(CLI::App& app) {
     bool no_figures = false;
     bool quiet = false;
     RelaxOptions relax;
+    SteadyFlags steady;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -43,6 +45,7 @@ void RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
   AddRelaxOptions(cmd, &o->relax);
+  AddSteadyOptions(cmd, &o->steady);
   cmd->add_flag("--no-figures", o->no_figures, "Skip the gnuplot figures");
   cmd->add_flag("--quiet", o->quiet,
                 "No progress bar on stderr (it is drawn only on a terminal, after 1 s)");
@@ -62,6 +65,7 @@ void RegisterRunCommand(CLI::App& app) {
     r.out = o->out;
     r.quiet = o->quiet;
     r.relax = o->relax.Get();
+    r.steady = o->steady.Get();
     if (r.out.empty()) {
       r.out = (fs::path("mvemcal-reports") / fs::path(r.dataset).lexically_normal().filename())
                   .string();

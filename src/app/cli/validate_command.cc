@@ -10,6 +10,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/relax_options.h"
+#include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
 #include "data/scenario/replay.h"
 #include "data/scenario/scenario_file.h"
@@ -83,6 +84,7 @@ void RegisterValidateCommand(CLI::App& app) {
     std::string params, dataset, scenario, out, columns, replay = "speed";
     std::vector<std::string> data;
     RelaxOptions relax;
+    SteadyFlags steady;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -103,6 +105,7 @@ void RegisterValidateCommand(CLI::App& app) {
       ->check(CLI::IsMember({"speed", "throttle", "dyno"}));
   cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
   AddRelaxOptions(cmd, &o->relax);
+  AddSteadyOptions(cmd, &o->steady);
   cmd->add_option("--scenario", o->scenario, "Scenario JSON; default: the seed's chapter 6");
   cmd->add_option("--out", o->out, "Directory for the tables (CSV and Markdown)")
       ->required()
@@ -129,15 +132,15 @@ void RegisterValidateCommand(CLI::App& app) {
     }
     ValidationOptions options;
     if (!o->scenario.empty()) options.scenarios = LoadScenarios(o->scenario);
-    Dataset dataset;  // declared before v, whose measured runs point into it
+    Campaign campaign;  // declared before v, whose measured runs point into it
     ValidationResult v;
     if (!o->dataset.empty()) {
-      dataset = LoadDataset(o->dataset, o->relax.Get());
+      campaign = BuildCampaign(LoadDataset(o->dataset, o->relax.Get()), o->steady.Get());
       // Without what the lookup-table model needs (a motoring log, say) the measured runs
       // are the only reference, and the notes say so.
-      const std::string lacks = LookupTableModelLacks(dataset);
-      v = Validate(params, lacks.empty() ? LookupTableParameters(dataset) : ParameterSet{},
-                   dataset, options);
+      const std::string lacks = LookupTableModelLacks(campaign);
+      v = Validate(params, lacks.empty() ? LookupTableParameters(campaign) : ParameterSet{},
+                   campaign, options);
       if (!lacks.empty()) {
         v.notes.insert(v.notes.begin(),
                        fmt::format("no lookup-table model (it needs {}): table 6.1 compares "
@@ -157,7 +160,7 @@ void RegisterValidateCommand(CLI::App& app) {
       }
       AddReplay(fitted, run, mode, name, options.simulation, &v);
     }
-    AddRelaxedWarnings(dataset.logs, &v.notes);
+    AddRelaxedWarnings(campaign.dataset().logs, &v.notes);
     AddRelaxedWarnings(runs, &v.notes);
     WriteValidation(v, staged.path().string());
     std::vector<std::string> written;

@@ -611,7 +611,8 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
 namespace {
 
 // Per log: file, rows, steady points, the slots it feeds.
-std::vector<std::vector<std::string>> LogsTable(const Dataset& d) {
+std::vector<std::vector<std::string>> LogsTable(const Campaign& campaign) {
+  const Dataset& d = campaign.dataset();
   std::vector<std::vector<std::string>> rows;
   for (size_t i = 0; i < d.logs.size(); ++i) {
     std::string feeds;
@@ -619,7 +620,7 @@ std::vector<std::vector<std::string>> LogsTable(const Dataset& d) {
       if (std::find(idx.begin(), idx.end(), i) != idx.end())
         feeds += (feeds.empty() ? "" : " ") + slot;
     }
-    const size_t points = OperatingPoints(d.logs[i], {}).size();
+    const size_t points = campaign.PointsOf(d.logs[i]).size();
     rows.push_back({fs::path(d.logs[i].path).filename().string(), std::to_string(d.logs[i].rows()),
                     std::to_string(points), feeds});
   }
@@ -635,7 +636,8 @@ struct ReportPages {
 // What a campaign supports, decided from its manifest before anything is fitted or written:
 // a fitted model needs throttle, ve and thermal (map) logs (an InputError names what is
 // missing); the rest is skipped, and said, where its logs are missing.
-std::vector<std::string> CampaignSkips(const Dataset& d) {
+std::vector<std::string> CampaignSkips(const Campaign& campaign) {
+  const Dataset& d = campaign.dataset();
   std::vector<std::string> missing;
   for (const char* slot : {"throttle", "ve", "thermal"}) {
     if (d.LogsFor(slot).empty()) missing.push_back(slot);
@@ -652,7 +654,7 @@ std::vector<std::string> CampaignSkips(const Dataset& d) {
         "skipped: table 6.1, figures 6.1-6.6 and the chapter-6 transient errors (no log feeds "
         "load, so the scenarios cannot be driven against a dyno load)");
   }
-  if (const std::string lacks = LookupTableModelLacks(d); !lacks.empty()) {
+  if (const std::string lacks = LookupTableModelLacks(campaign); !lacks.empty()) {
     skipped.push_back(fmt::format(
         "skipped: the lookup-table model, the second reference of table 6.1 (it needs {}); "
         "friction and pumping are fitted with eta_i from the fired points alone",
@@ -1040,9 +1042,11 @@ RunSummary RunPipeline(const RunOptions& o) {
   };
   Progress progress("run", o.quiet);
   progress.Update(0.0, "reading the logs");
-  const Dataset d = LoadDataset(o.dataset, o.relax);
+  // The steady points of every log, found once: every stage below takes them from here.
+  const Campaign campaign = BuildCampaign(LoadDataset(o.dataset, o.relax), o.steady);
+  const Dataset& d = campaign.dataset();
   summary.dataset = d.name;
-  const std::vector<std::string> skipped = CampaignSkips(d);
+  const std::vector<std::string> skipped = CampaignSkips(campaign);
   // Everything is written into a staging directory beside --out and moved into place at the
   // end: a run that fails or is interrupted leaves the previous report (or nothing), never a
   // mix of the two.
@@ -1056,7 +1060,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   };
 
   // The logs and what they feed.
-  const std::vector<std::vector<std::string>> logs_rows = LogsTable(d);
+  const std::vector<std::vector<std::string>> logs_rows = LogsTable(campaign);
   std::string logs_csv = "file,rows,steady_points,feeds\n";
   for (const std::vector<std::string>& r : logs_rows) {
     logs_csv += fmt::format("{}\n", fmt::join(r, ","));
@@ -1077,7 +1081,7 @@ RunSummary RunPipeline(const RunOptions& o) {
     current = what;
     progress.Update(0.05 + 0.6 * f, what);
   };
-  const Calibration cal = Calibrate(d, copts);
+  const Calibration cal = Calibrate(campaign, copts);
   stage(current);
   summary.warnings = skipped;
   for (const std::string& w : cal.warnings) summary.warnings.push_back(w);
@@ -1118,7 +1122,7 @@ RunSummary RunPipeline(const RunOptions& o) {
   if (o.figures) {
     diagnosed = AddDiagnostics(cal, out, &figures, &summary.written);
     std::vector<double> speed, pm;
-    for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"))) {
+    for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"), campaign)) {
       speed.push_back(MeanOr(p, "engine_speed", NAN));
       pm.push_back(MeanOr(p, "manifold_pressure", NAN));
     }
@@ -1148,8 +1152,10 @@ RunSummary RunPipeline(const RunOptions& o) {
   ValidationOptions vopts;
   vopts.simulation.record = true;
   const ValidationResult v =
-      Validate(params, LookupTableModelLacks(d).empty() ? LookupTableParameters(d) : ParameterSet{},
-               d, vopts);
+      Validate(params,
+               LookupTableModelLacks(campaign).empty() ? LookupTableParameters(campaign)
+                                                       : ParameterSet{},
+               campaign, vopts);
   write(out / "table_6_1.csv", Table61Csv(v.table61));
   if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
   for (const ReplayResult& r : v.replays) {

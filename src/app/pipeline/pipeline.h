@@ -32,6 +32,7 @@ struct RunOptions {
   bool figures = true;
   bool quiet = false;  // no progress bar on stderr
   Relaxations relax;   // row checks relaxed for every log (beside the manifest's "relax")
+  SteadyStateOptions steady;  // the steady windows of every time series (as `inspect` takes them)
 };
 
 struct RunSummary {

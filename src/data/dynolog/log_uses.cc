@@ -61,18 +61,6 @@ std::vector<LogUse> LogUses(const DynoLog& log) {
   return uses;
 }
 
-std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, LogKind kind) {
-  std::vector<OperatingPoint> out;
-  for (const DynoLog& log : logs) {
-    const bool motoring = IsMotoring(log);
-    if ((kind == LogKind::kMotoring && !motoring) || (kind == LogKind::kFired && motoring)) {
-      continue;
-    }
-    for (OperatingPoint& p : OperatingPoints(log, {})) out.push_back(std::move(p));
-  }
-  return out;
-}
-
 std::string BoostWarning(const DynoLog& log) {
   if (!log.has("manifold_pressure") || log.has("throttle_inlet_pressure")) return "";
   const Column& pm = log.at("manifold_pressure");

@@ -23,10 +23,9 @@ bool IsMotoring(const DynoLog& log);
 
 std::vector<LogUse> LogUses(const DynoLog& log);
 
-// The steady operating points (default windows) of the logs of a kind: the fired ones (not
-// motoring), the motoring ones, or all.
+// The logs of a kind: the fired ones (not motoring), the motoring ones, or all
+// (Campaign::PointsOf).
 enum class LogKind { kAll, kFired, kMotoring };
-std::vector<OperatingPoint> SteadyPointsOf(const std::vector<DynoLog>& logs, LogKind kind);
 
 // A warning when the log's manifold pressure rises above 1.05 x ambient (a boosted engine)
 // but no throttle_inlet_pressure is logged: the throttle's upstream pressure is then taken to

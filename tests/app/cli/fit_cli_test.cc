@@ -312,6 +312,42 @@ TEST(FitCli, ExcludeEqualsDeletingTheRowsAndIsRecorded) {
   }
 }
 
+// The steady-state options that `inspect` shows windows with are the ones a fit takes its
+// points with: the bundled map holds each point 12 s, and windows of 11.5 s or more are found
+// in only some of the holds (after the ramp and the smoothing), so the points `inspect`
+// writes and those the ve fit counts fall together, below the default's.
+TEST(FitCli, FitsTakeTheSteadyWindowsInspectShows) {
+  const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
+  const std::string log = d + "/speed_load_map.csv", engine = d + "/engine.json";
+  const std::string points = ::testing::TempDir() + "/fit_cli_steady_points.csv";
+  const std::string out = ::testing::TempDir() + "/fit_cli_steady_ve.json";
+  auto fitted_points = [&](const std::string& flags) {
+    const auto fit = RunMvemcal(
+        "fit ve --engine " + engine + " --data " + log + " --out " + out + " " + flags, "fit_ve");
+    EXPECT_EQ(fit.exit_code, 0) << fit.err;
+    return nlohmann::json::parse(ReadFile(out))["statistics"]["n"].get<int>();
+  };
+  auto inspected_points = [&](const std::string& flags) {
+    const auto inspect = RunMvemcal(
+        "inspect " + log + " --engine " + engine + " --points-out " + points + " " + flags,
+        "inspect_steady");
+    EXPECT_EQ(inspect.exit_code, 0) << inspect.err;
+    const std::string text = ReadFile(points);
+    return static_cast<int>(std::count(text.begin(), text.end(), '\n')) - 1;  // the header
+  };
+  const int all = fitted_points("");
+  const int long_holds = fitted_points("--min-duration 11.5");
+  EXPECT_EQ(inspected_points(""), all);
+  EXPECT_EQ(inspected_points("--min-duration 11.5"), long_holds);
+  EXPECT_GT(long_holds, 0);
+  EXPECT_LT(long_holds, all);
+  const auto bad = RunMvemcal("fit ve --engine " + engine + " --data " + log + " --out " + out +
+                                  " --smoothing -1",
+                              "fit_ve_bad_steady");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("steady-state options"), std::string::npos) << bad.err;
+}
+
 TEST(FitCli, SlotFitsOnTheBundledEngine) {
   const std::string d = std::string(MVEMCAL_TEST_DATA_DIR) + "/../datasets/reference-engine";
   const std::string out = ::testing::TempDir() + "/fit_cli_slot.json";

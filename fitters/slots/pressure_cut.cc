@@ -16,27 +16,64 @@ namespace {
 
 // The steady Pm/P0 at each point's angle where the fitted throttle's flow meets an engine
 // that draws the measured flow at the measured pressure and scales with Pm (speed density):
-// the root of M_thr g f(p) = flow p / (Pm/P0) in (0, 1), by bisection (the left side falls
-// from the choked flow to 0 at p = 1, the right rises from 0; a model flow <= 0 gives 0).
-std::vector<double> SteadyPressureRatio(ThrottlePoints at, const Constants& c,
+// the root of h(p) = M_thr g f(p) - flow p / (Pm/P0) in [0, 1] (the model's flow falls from
+// the choked flow to 0 at p = 1, the engine's rises from 0: h(0) >= 0 > h(1); a model flow
+// <= 0 gives 0). By false position with the Illinois step (Dowell & Jarratt 1971: the end
+// that stays is halved in h, so the bracket closes superlinearly), from a bracket of +/-0.02
+// around the measured ratio where it holds one, to a step below 1e-13 (far below any
+// sensor): a few evaluations of f where bisection takes 40; the angle's factor once.
+std::vector<double> SteadyPressureRatio(const ThrottlePoints& at, const Constants& c,
                                         const ThrottleFitOptions& options,
                                         const std::vector<double>& values) {
-  const std::vector<double> measured = at.pressure_ratio;
-  std::vector<double> lo(at.size(), 0.0), hi(at.size(), 1.0);
-  for (int iteration = 0; iteration < 40; ++iteration) {  // 2^-40: far below any sensor
-    for (size_t j = 0; j < at.size(); ++j) at.pressure_ratio[j] = 0.5 * (lo[j] + hi[j]);
-    const std::vector<double> model = PredictThrottle(at, c, options, values);
-    for (size_t j = 0; j < at.size(); ++j) {
-      const double p = at.pressure_ratio[j];
-      if (model[j] > at.flow[j] * p / measured[j]) {
-        lo[j] = p;
-      } else {
-        hi[j] = p;
+  const size_t n = at.size();
+  const ThrottleFactors model = ThrottleFactorsAt(at, c, options, values);
+  auto h = [&](size_t j, double p) {
+    return model.angle[j] * model.pressure(p) - at.flow[j] * p / at.pressure_ratio[j];
+  };
+  std::vector<double> out(n, 0.0);
+  for (size_t j = 0; j < n; ++j) {
+    // A fitted throttle balances near the measured ratio: bracket it there first, else the
+    // whole [0, 1].
+    const double m = at.pressure_ratio[j];
+    double lo = std::max(0.0, m - 0.02), hi = std::min(1.0, m + 0.02);
+    double h_lo = h(j, lo), h_hi = h(j, hi);
+    if (!(h_lo > 0.0 && h_hi < 0.0)) {
+      lo = 0.0;
+      hi = 1.0;
+      h_lo = h(j, lo);
+      h_hi = h(j, hi);
+      if (!(h_lo > 0.0)) continue;  // no flow above the engine's at p = 0: 0
+      if (!(h_hi < 0.0)) {          // the model still flows at p = 1: 1
+        out[j] = 1.0;
+        continue;
       }
     }
+    double p = lo;
+    int side = 0;  // the end moved last: -1 lo, +1 hi
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      double x = hi - h_hi * (hi - lo) / (h_hi - h_lo);
+      if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+      const double step = std::abs(x - p);
+      p = x;
+      const double hp = h(j, p);
+      if (hp > 0.0) {
+        lo = p;
+        h_lo = hp;
+        if (side == -1) h_hi *= 0.5;  // lo moved twice in a row: halve the end that stays
+        side = -1;
+      } else if (hp < 0.0) {
+        hi = p;
+        h_hi = hp;
+        if (side == +1) h_lo *= 0.5;
+        side = +1;
+      } else {
+        break;
+      }
+      if (step < 1e-13 || hi - lo < 1e-13) break;
+    }
+    out[j] = p;
   }
-  for (size_t j = 0; j < at.size(); ++j) at.pressure_ratio[j] = 0.5 * (lo[j] + hi[j]);
-  return at.pressure_ratio;
+  return out;
 }
 
 }  // namespace
@@ -102,6 +139,7 @@ PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Cons
   const size_t scored = rows.size();
   if (scored < options.min_scored) return out;
   out.scored = scored;
+  const ThrottlePoints sample = SubsetOf(points, rows);  // row r of the choice is sample[r]
 
   ThrottleFitOptions reference = fit;
   reference.max_pressure_ratio = 1.0;  // the training points are cut already
@@ -110,30 +148,29 @@ PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Cons
   // (the final fit's) flatten the held-out errors over the cuts, so the noisiest points
   // near Pm = P0 would no longer be seen to hurt.
   reference.model_weights = false;
+  const ThrottleSubsetFits fits(sample, c, reference);
   // Every cut's squared relative errors at the scored points, in one order (fold by fold).
   std::vector<std::vector<double>> squared;
   for (double cut : cuts) {
     CutScore score;
     score.cut = cut;
     score.fitted = static_cast<size_t>(std::count_if(
-        rows.begin(), rows.end(), [&](size_t i) { return points.pressure_ratio[i] <= cut; }));
+        sample.pressure_ratio.begin(), sample.pressure_ratio.end(),
+        [&](double pr) { return pr <= cut; }));
     std::vector<double> e2;
     try {
       for (int k = 0; k < options.folds; ++k) {
         std::vector<size_t> train, test;
-        for (size_t r = 0; r < rows.size(); ++r) {
-          const double pr = points.pressure_ratio[rows[r]];
-          if (fold[r] != k && pr <= cut) train.push_back(rows[r]);
-          if (fold[r] == k) test.push_back(rows[r]);
+        for (size_t r = 0; r < scored; ++r) {
+          if (fold[r] != k && sample.pressure_ratio[r] <= cut) train.push_back(r);
+          if (fold[r] == k) test.push_back(r);
         }
-        const FitResult fold_fit = FitThrottle(SubsetOf(points, train), c, reference);
-        if (!fold_fit.converged) break;
-        std::vector<double> values;
-        for (const ParameterEstimate& p : fold_fit.params) values.push_back(p.value);
+        const std::optional<std::vector<double>> values = fits.Fit(train);
+        if (!values) break;
         const std::vector<double> predicted =
-            SteadyPressureRatio(SubsetOf(points, test), c, reference, values);
+            SteadyPressureRatio(SubsetOf(sample, test), c, reference, *values);
         for (size_t j = 0; j < test.size(); ++j) {
-          const double e = predicted[j] - points.pressure_ratio[test[j]];
+          const double e = predicted[j] - sample.pressure_ratio[test[j]];
           e2.push_back(e * e);
         }
       }

@@ -365,73 +365,112 @@ void AddBlock(size_t m, const double* basis, const double* fv, const double* amb
   out->wyy += bwyy;
 }
 
-// The sums over points [first, last), in blocks of 512 (small reused buffers, no n x k
-// matrix). A block whose points are all used is read in place; others are gathered.
-void AccumulateNormalSums(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                          const FormInfo& f, size_t first, size_t last, NormalSums* out) {
+// The rows of the streamed solve without their weights, computed once per fit and shared by
+// its passes (the fit, the reweighted refit, their predictions and the diagnostics): per used
+// point, g's basis b(phi) (a g without a fixed part) and f(Pm/P0).
+struct StreamedRows {
+  size_t kg = 0;
+  std::vector<size_t> index;  // the used points, into all the points
+  std::vector<double> basis;  // index.size() x kg
+  std::vector<double> fv;     // f(Pm/P0)
+  bool empty() const { return index.empty(); }
+};
+
+// Rows [first, last) of `rows`' used points, in blocks of 512 (the forms' batched loops).
+void FillStreamedRows(const ThrottlePoints& all, const Constants& c, const FormInfo& g,
+                      const FormInfo& f, size_t first, size_t last, StreamedRows* rows) {
+  constexpr size_t kBlock = 512;
+  const size_t kg = rows->kg;
+  std::array<double, kBlock> offset{}, angle{}, pr{};
+  for (size_t begin = first; begin < last; begin += kBlock) {
+    const size_t m = std::min(kBlock, last - begin);
+    for (size_t i = 0; i < m; ++i) {
+      angle[i] = all.angle[rows->index[begin + i]];
+      pr[i] = all.pressure_ratio[rows->index[begin + i]];
+    }
+    g.linear_basis(c, angle.data(), m, 1, offset.data(), &rows->basis[begin * kg]);
+    f.evaluate_many(c, nullptr, pr.data(), m, 1, &rows->fv[begin]);
+  }
+}
+
+// Split over two threads from 50000 points (the machines this runs on have two cores).
+bool TwoThreads(size_t points) {
+  return points >= 50000 && std::thread::hardware_concurrency() >= 2;
+}
+
+StreamedRows BuildStreamedRows(const UsedPoints& used, const Constants& c, const FormInfo& g,
+                               const FormInfo& f) {
+  StreamedRows rows;
+  rows.kg = g.params.size();
+  const ThrottlePoints& all = used.all();
+  rows.index.reserve(used.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (used.used(i)) rows.index.push_back(i);
+  }
+  const size_t n = rows.index.size();
+  rows.basis.resize(n * rows.kg);
+  rows.fv.resize(n);
+  if (TwoThreads(all.size())) {
+    // The halves start on a block boundary, so both threads fill whole blocks.
+    const size_t half = (n / 2) / 512 * 512;
+    std::thread worker(FillStreamedRows, std::cref(all), std::cref(c), std::cref(g),
+                       std::cref(f), half, n, &rows);
+    FillStreamedRows(all, c, g, f, 0, half, &rows);
+    worker.join();
+  } else {
+    FillStreamedRows(all, c, g, f, 0, n, &rows);
+  }
+  return rows;
+}
+
+// The sums over rows [first, last) of `rows`, or over the rows subset[first, last) when a
+// subset is given, in blocks of 512.
+void AccumulateNormalSums(const UsedPoints& used, const StreamedRows& rows,
+                          const std::vector<size_t>* subset, size_t first, size_t last,
+                          NormalSums* out) {
   constexpr size_t kBlock = 512;
   const ThrottlePoints& all = used.all();
-  const size_t kg = g.params.size();
-  std::array<double, kBlock> offset{}, fv{}, angle{}, pr{}, amb{}, flow{}, root_weight{};
-  std::vector<double> basis(kBlock * kg);
-  size_t next = first;
-  while (next < last) {
-    size_t m = 0;
-    const double *pa = angle.data(), *ppr = pr.data(), *pamb = amb.data(), *pflow = flow.data();
-    const size_t end = std::min(last, next + kBlock);
-    bool all_used = true;
-    for (size_t i = next; i < end; ++i) all_used = all_used && used.used(i);
-    if (all_used) {
-      m = end - next;
-      pa = &all.angle[next];
-      ppr = &all.pressure_ratio[next];
-      pamb = &all.ambient_factor[next];
-      pflow = &all.flow[next];
-      for (size_t i = 0; i < m; ++i) root_weight[i] = used.root_weight(next + i);
-      next = end;
-    } else {
-      for (; next < last && m < kBlock; ++next) {
-        if (!used.used(next)) continue;
-        angle[m] = all.angle[next];
-        pr[m] = all.pressure_ratio[next];
-        amb[m] = all.ambient_factor[next];
-        flow[m] = all.flow[next];
-        root_weight[m] = used.root_weight(next);
-        ++m;
+  const size_t kg = rows.kg;
+  std::array<double, kBlock> amb{}, flow{}, root_weight{}, fv_block{};
+  std::vector<double> basis_block(subset != nullptr ? kBlock * kg : 0);
+  for (size_t begin = first; begin < last; begin += kBlock) {
+    const size_t m = std::min(kBlock, last - begin);
+    for (size_t i = 0; i < m; ++i) {
+      const size_t r = subset != nullptr ? (*subset)[begin + i] : begin + i;
+      const size_t p = rows.index[r];
+      amb[i] = all.ambient_factor[p];
+      flow[i] = all.flow[p];
+      root_weight[i] = used.root_weight(p);
+      if (subset != nullptr) {
+        fv_block[i] = rows.fv[r];
+        for (size_t j = 0; j < kg; ++j) basis_block[i * kg + j] = rows.basis[r * kg + j];
       }
     }
-    g.linear_basis(c, pa, m, 1, offset.data(), basis.data());
-    f.evaluate_many(c, nullptr, ppr, m, 1, fv.data());
-    const double* b = basis.data();
-    const double* w = root_weight.data();
+    const double* b = subset != nullptr ? basis_block.data() : &rows.basis[begin * kg];
+    const double* fv = subset != nullptr ? fv_block.data() : &rows.fv[begin];
     switch (kg) {
       case 1:
-        AddBlock<1>(m, b, fv.data(), pamb, pflow, w, out);
+        AddBlock<1>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
         break;
       case 2:
-        AddBlock<2>(m, b, fv.data(), pamb, pflow, w, out);
+        AddBlock<2>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
         break;
       case 3:
-        AddBlock<3>(m, b, fv.data(), pamb, pflow, w, out);
+        AddBlock<3>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
         break;
       default:
-        AddBlock<4>(m, b, fv.data(), pamb, pflow, w, out);
+        AddBlock<4>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
         break;
     }
   }
 }
 
-// Rows [row, ...) of the points [first, last): weighted residuals into r, leverages into h.
-void StreamedDiagnosticsRange(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                              const FormInfo& f, const std::vector<double>& a,
-                              const Eigen::MatrixXd& gram_inverse, size_t first, size_t last,
-                              size_t row, double* r, double* h_out) {
-  constexpr size_t kBlock = 512;
+// Rows [first, last): weighted residuals into r, leverages into h.
+void StreamedDiagnosticsRange(const UsedPoints& used, const StreamedRows& rows,
+                              const std::vector<double>& a, const Eigen::MatrixXd& gram_inverse,
+                              size_t first, size_t last, double* r, double* h_out) {
   const ThrottlePoints& all = used.all();
-  const size_t kg = g.params.size();
-  std::array<double, kBlock> offset{}, fv{}, angle{}, pr{};
-  std::array<size_t, kBlock> index{};
-  std::vector<double> basis(kBlock * kg);
+  const size_t kg = rows.kg;
   double gi[NormalSums::kMaxColumns][NormalSums::kMaxColumns] = {};
   for (size_t p = 0; p < kg; ++p) {
     for (size_t q = 0; q < kg; ++q) {
@@ -439,101 +478,103 @@ void StreamedDiagnosticsRange(const UsedPoints& used, const Constants& c, const 
     }
   }
   double x[NormalSums::kMaxColumns];
-  size_t next = first;
-  while (next < last) {
-    size_t m = 0;
-    for (; next < last && m < kBlock; ++next) {
-      if (!used.used(next)) continue;
-      angle[m] = all.angle[next];
-      pr[m] = all.pressure_ratio[next];
-      index[m++] = next;
+  for (size_t row = first; row < last; ++row) {
+    const size_t p = rows.index[row];
+    const double scale = used.root_weight(p) * rows.fv[row] * all.ambient_factor[p];
+    double fit = 0.0;
+    for (size_t j = 0; j < kg; ++j) {
+      x[j] = rows.basis[row * kg + j] * scale;
+      fit += x[j] * a[j];
     }
-    g.linear_basis(c, angle.data(), m, 1, offset.data(), basis.data());
-    f.evaluate_many(c, nullptr, pr.data(), m, 1, fv.data());
-    for (size_t i = 0; i < m; ++i, ++row) {
-      const size_t p = index[i];
-      const double scale = used.root_weight(p) * fv[i] * all.ambient_factor[p];
-      double fit = 0.0;
-      for (size_t j = 0; j < kg; ++j) {
-        x[j] = basis[i * kg + j] * scale;
-        fit += x[j] * a[j];
-      }
-      r[row] = used.root_weight(p) * all.flow[p] - fit;
-      double h = 0.0;
-      for (size_t j = 0; j < kg; ++j) {
-        double gx = 0.0;
-        for (size_t l = 0; l < kg; ++l) gx += gi[j][l] * x[l];
-        h += x[j] * gx;
-      }
-      h_out[row] = h;
+    r[row] = used.root_weight(p) * all.flow[p] - fit;
+    double h = 0.0;
+    for (size_t j = 0; j < kg; ++j) {
+      double gx = 0.0;
+      for (size_t l = 0; l < kg; ++l) gx += gi[j][l] * x[l];
+      h += x[j] * gx;
     }
+    h_out[row] = h;
   }
 }
 
-// The per-point diagnostics of the streamed solve: a second pass over the used points
-// (their rows x_i are never stored), h_i = x_i' (X'X)^-1 x_i and the residual y_i - x_i'a,
-// split over two threads from 50000 points as the first pass is.
-void StreamedDiagnostics(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                         const FormInfo& f, const std::vector<double>& a,
-                         const Eigen::MatrixXd& gram_inverse, double s, PointDiagnostics* d) {
-  const size_t total = used.all().size();
-  Eigen::VectorXd r(static_cast<Eigen::Index>(used.size()));
-  std::vector<double> leverage(used.size());
-  if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
-    const size_t half = total / 2;
-    size_t rows_before = 0;
-    for (size_t i = 0; i < half; ++i) rows_before += used.used(i) ? 1 : 0;
-    std::thread worker(StreamedDiagnosticsRange, std::cref(used), std::cref(c), std::cref(g),
-                       std::cref(f), std::cref(a), std::cref(gram_inverse), half, total,
-                       rows_before, r.data(), leverage.data());
-    StreamedDiagnosticsRange(used, c, g, f, a, gram_inverse, 0, half, 0, r.data(),
-                             leverage.data());
+// The per-point diagnostics of the streamed solve: h_i = x_i' (X'X)^-1 x_i and the residual
+// y_i - x_i'a over the rows (never stored with their weights), split over two threads from
+// 50000 points as the sums are.
+void StreamedDiagnostics(const UsedPoints& used, const StreamedRows& rows,
+                         const std::vector<double>& a, const Eigen::MatrixXd& gram_inverse,
+                         double s, PointDiagnostics* d) {
+  const size_t n = rows.index.size();
+  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
+  std::vector<double> leverage(n);
+  if (TwoThreads(used.all().size())) {
+    std::thread worker(StreamedDiagnosticsRange, std::cref(used), std::cref(rows), std::cref(a),
+                       std::cref(gram_inverse), n / 2, n, r.data(), leverage.data());
+    StreamedDiagnosticsRange(used, rows, a, gram_inverse, 0, n / 2, r.data(), leverage.data());
     worker.join();
   } else {
-    StreamedDiagnosticsRange(used, c, g, f, a, gram_inverse, 0, total, 0, r.data(),
-                             leverage.data());
+    StreamedDiagnosticsRange(used, rows, a, gram_inverse, 0, n, r.data(), leverage.data());
   }
-  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(g.params.size()), d);
+  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(rows.kg), d);
 }
 
 // Path 2, a linear g and an f without free parameters: streaming normal equations. Rows
 // x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are accumulated into X'X, X'y and y'y in long
 // double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits: one pass over the data, then a
 // k x k solve (column-scaled LDLT) and the statistics from the same k x k system.
-FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                      const FormInfo& f, const std::vector<ParameterSpec>& a_specs,
+// The k x k system of the sums, column-scaled, and its solution.
+struct NormalSolve {
+  Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX;
+  Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty;
+  Eigen::MatrixXd gram, A;
+  Eigen::VectorXd scale, sol;
+};
+
+NormalSolve SolveNormalSums(const NormalSums& sums, size_t kg) {
+  const Eigen::Index K = static_cast<Eigen::Index>(kg);
+  NormalSolve s;
+  s.XtX.resize(K, K);
+  s.Xty.resize(K);
+  for (Eigen::Index p = 0; p < K; ++p) {
+    s.Xty(p) = sums.xty[p];
+    for (Eigen::Index q = p; q < K; ++q) s.XtX(p, q) = s.XtX(q, p) = sums.xtx[p][q];
+  }
+  s.gram = s.XtX.cast<double>();
+  s.scale.resize(K);
+  for (Eigen::Index j = 0; j < K; ++j) {
+    s.scale(j) = s.gram(j, j) > 0 ? 1.0 / std::sqrt(s.gram(j, j)) : 1.0;
+  }
+  s.A = s.scale.asDiagonal() * s.gram * s.scale.asDiagonal();
+  s.sol = s.scale.asDiagonal() * s.A.ldlt().solve(s.scale.asDiagonal() * s.Xty.cast<double>());
+  return s;
+}
+
+FitResult FitStreamed(const UsedPoints& used, const StreamedRows& rows,
+                      const std::vector<ParameterSpec>& a_specs,
                       const LeastSquaresOptions& least_squares, bool diagnostics,
                       std::vector<double>* a) {
-  const size_t kg = g.params.size();
-  MVEMCAL_DEMAND(kg >= 1 && kg <= NormalSums::kMaxColumns && f.params.empty());
+  const size_t kg = rows.kg;
+  MVEMCAL_DEMAND(kg >= 1 && kg <= NormalSums::kMaxColumns);
   const Eigen::Index K = static_cast<Eigen::Index>(kg);
-  // Large inputs are split over two threads (the machines this runs on have two cores).
-  const size_t total = used.all().size();
+  const size_t n = rows.index.size();
   NormalSums sums;
-  if (total >= 50000 && std::thread::hardware_concurrency() >= 2) {
+  if (TwoThreads(used.all().size())) {
     NormalSums second;
-    std::thread worker(AccumulateNormalSums, std::cref(used), std::cref(c), std::cref(g),
-                       std::cref(f), total / 2, total, &second);
-    AccumulateNormalSums(used, c, g, f, 0, total / 2, &sums);
+    const size_t half = (n / 2) / 512 * 512;
+    std::thread worker(AccumulateNormalSums, std::cref(used), std::cref(rows), nullptr, half, n,
+                       &second);
+    AccumulateNormalSums(used, rows, nullptr, 0, half, &sums);
     worker.join();
     sums.Add(second);
   } else {
-    AccumulateNormalSums(used, c, g, f, 0, total, &sums);
+    AccumulateNormalSums(used, rows, nullptr, 0, n, &sums);
   }
-  Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX(K, K);
-  Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty(K);
-  for (Eigen::Index p = 0; p < K; ++p) {
-    Xty(p) = sums.xty[p];
-    for (Eigen::Index q = p; q < K; ++q) XtX(p, q) = XtX(q, p) = sums.xtx[p][q];
-  }
-  const Eigen::MatrixXd gram = XtX.cast<double>();
-  Eigen::VectorXd scale(K);
-  for (Eigen::Index j = 0; j < K; ++j) {
-    scale(j) = gram(j, j) > 0 ? 1.0 / std::sqrt(gram(j, j)) : 1.0;
-  }
-  const Eigen::MatrixXd A = scale.asDiagonal() * gram * scale.asDiagonal();
-  const Eigen::VectorXd sol =
-      scale.asDiagonal() * A.ldlt().solve(scale.asDiagonal() * Xty.cast<double>());
+  const NormalSolve solve = SolveNormalSums(sums, kg);
+  const auto& XtX = solve.XtX;
+  const auto& Xty = solve.Xty;
+  const Eigen::MatrixXd& gram = solve.gram;
+  const Eigen::MatrixXd& A = solve.A;
+  const Eigen::VectorXd& scale = solve.scale;
+  const Eigen::VectorXd& sol = solve.sol;
   for (size_t j = 0; j < kg; ++j) (*a)[j] = sol(static_cast<Eigen::Index>(j));
   const Eigen::Matrix<long double, Eigen::Dynamic, 1> al = sol.cast<long double>();
   const long double rss = sums.yty - 2.0L * al.dot(Xty) + al.dot(XtX * al);
@@ -550,7 +591,7 @@ FitResult FitStreamed(const UsedPoints& used, const Constants& c, const FormInfo
     const Eigen::MatrixXd gram_inverse =
         scale.asDiagonal() * A.ldlt().solve(Eigen::MatrixXd::Identity(K, K)) *
         scale.asDiagonal();
-    StreamedDiagnostics(used, c, g, f, *a, gram_inverse, std::sqrt(fit.stats.s2), &fit.points);
+    StreamedDiagnostics(used, rows, *a, gram_inverse, std::sqrt(fit.stats.s2), &fit.points);
   }
   return fit;
 }
@@ -681,11 +722,33 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
   }
 }
 
+// Whether the normalised fit takes the streamed path (path 2): a linear g of at most 4
+// coefficients, an f without parameters, no robust loss.
+bool Streamed(const FormInfo& g, const FormInfo& f, const ThrottleFitOptions& options) {
+  return options.fast_path && f.params.empty() && g.params.size() <= NormalSums::kMaxColumns &&
+         options.least_squares.loss == "none";
+}
+
+// M_thr g(phi) f(Pm/P0) ambient at the streamed rows' points with the fit's values (M_thr,
+// then g's coefficients), the measured flow at the points the rows leave out.
+std::vector<double> PredictStreamed(const ThrottlePoints& all, const StreamedRows& rows,
+                                    const std::vector<double>& values) {
+  std::vector<double> out = all.flow;
+  for (size_t r = 0; r < rows.index.size(); ++r) {
+    double g = 0.0;
+    for (size_t j = 0; j < rows.kg; ++j) g += values[1 + j] * rows.basis[r * rows.kg + j];
+    const size_t p = rows.index[r];
+    out[p] = values[0] * g * rows.fv[r] * all.ambient_factor[p];
+  }
+  return out;
+}
+
 // A linear g that carries the scale of M_thr (the polynomials), fitted normalised: the a's
 // (with f's parameters) by path 2, 3 or 4, reported as M_thr and g(open) = 1.
+// `rows`: the streamed path's rows, built here when empty and kept for the next pass.
 FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, const FormInfo& g,
                                 const FormInfo& f, const std::vector<double>& basis_open,
-                                const ThrottleFitOptions& options) {
+                                const ThrottleFitOptions& options, StreamedRows* rows) {
   const size_t kg = g.params.size();
   const size_t kf = f.params.size();
   const std::vector<ParameterSpec> g_specs = SpecsOf(g), f_specs = SpecsOf(f);
@@ -705,9 +768,9 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
   }
   std::vector<double> a(a_specs.size());
   FitResult a_fit;
-  if (options.fast_path && kf == 0 && kg <= NormalSums::kMaxColumns &&
-      options.least_squares.loss == "none") {
-    a_fit = FitStreamed(used, c, g, f, a_specs, options.least_squares, options.point_diagnostics,
+  if (Streamed(g, f, options)) {
+    if (rows->empty()) *rows = BuildStreamedRows(used, c, g, f);
+    a_fit = FitStreamed(used, *rows, a_specs, options.least_squares, options.point_diagnostics,
                         &a);
   } else {
     a_fit = FitJointScaled(used.Copy(), c, g, f, a_specs, options);
@@ -855,8 +918,9 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Ca
 
 namespace {
 
+// `rows`: shared by the passes at one cut (FitNormalisedThrottle).
 FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
-                           const ThrottleFitOptions& options,
+                           const ThrottleFitOptions& options, StreamedRows* rows,
                            const std::vector<double>* weight_flow = nullptr) {
   const UsedPoints used(all_points, options, weight_flow);
   if (options.physical) {
@@ -884,7 +948,7 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
   std::vector<double> basis_open;
   const bool scale_in_g = ScaleInG(g, c, &basis_open);
   FitResult result = scale_in_g && options.normalise
-                         ? FitNormalisedThrottle(used, c, g, f, basis_open, options)
+                         ? FitNormalisedThrottle(used, c, g, f, basis_open, options, rows)
                          : FitScaledThrottle(used, c, g, f, scale_in_g, options);
   if (used.dropped() > 0) {
     result.warnings.push_back(fmt::format(
@@ -950,19 +1014,30 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     options.max_pressure_ratio = cut.chosen;
     cut_note = cut.Describe();
   }
-  FitResult result = FitThrottleAtCut(all_points, c, options);
-  if (options.relative_errors && options.model_weights && result.converged) {
+  StreamedRows rows;  // the streamed path's, shared by the fit and the refit
+  const bool reweighted = options.relative_errors && options.model_weights;
+  // The per-point diagnostics are the refit's: the first pass goes without them.
+  ThrottleFitOptions first = options;
+  first.point_diagnostics = options.point_diagnostics && !reweighted;
+  FitResult result = FitThrottleAtCut(all_points, c, first, &rows);
+  if (reweighted && result.converged) {
     // Reweighted once: the refit weighs by 1 / (the first fit's flow)^2, held fixed, and
     // starts from the first fit. That replaces the measurement's noise in the weights by the
     // fit's far smaller error, which removes the bias (0.4 % -> 0.004 % in the test); further
     // passes, towards the quasi-likelihood solution, change the flow by less than 1e-4.
     std::vector<double> values;
     for (const ParameterEstimate& p : result.params) values.push_back(p.value);
-    const std::vector<double> predicted = PredictThrottle(all_points, c, options, values);
+    const std::vector<double> predicted = rows.empty()
+                                              ? PredictThrottle(all_points, c, options, values)
+                                              : PredictStreamed(all_points, rows, values);
     ThrottleFitOptions warm = options;
     warm.start = values;
-    FitResult refit = FitThrottleAtCut(all_points, c, warm, &predicted);
-    if (refit.converged) result = std::move(refit);
+    FitResult refit = FitThrottleAtCut(all_points, c, warm, &rows, &predicted);
+    if (refit.converged) {
+      result = std::move(refit);
+    } else if (options.point_diagnostics != first.point_diagnostics) {
+      result = FitThrottleAtCut(all_points, c, options, &rows);  // with its diagnostics
+    }
   }
   if (!cut_note.empty()) result.notes.insert(result.notes.begin(), cut_note);
   return result;
@@ -991,6 +1066,112 @@ std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constant
     throw std::logic_error("PredictThrottle: wrong number of values for " + g.id + "*" + f.id);
   }
   model.Predict(values.data(), 0, points.size(), out.data());
+  return out;
+}
+
+struct ThrottleSubsetFits::Rows {
+  UsedPoints used;  // every point (the subsets are cut already), its weights
+  StreamedRows rows;
+  std::vector<double> basis_open;
+  size_t k = 0;  // the parameters of a fit
+  std::string form;
+};
+
+ThrottleSubsetFits::ThrottleSubsetFits(const ThrottlePoints& points, const Constants& c,
+                                       const ThrottleFitOptions& options)
+    : points_(points), constants_(c), options_(options) {
+  if (options_.physical || (options_.relative_errors && options_.model_weights) ||
+      options_.max_pressure_ratio != std::optional<double>(1.0) || !options_.normalise) {
+    return;
+  }
+  const FormInfo& g =
+      options_.g_custom ? *options_.g_custom : RequireForm(options_.g_form, Slot::kThrottleAngle);
+  const FormInfo& f =
+      options_.f_custom ? *options_.f_custom : RequireForm(options_.f_form, Slot::kPressure);
+  if (!Streamed(g, f, options_) || !g.linear_basis || !f.evaluate_many) return;
+  std::vector<double> basis_open;
+  if (!ScaleInG(g, c, &basis_open)) return;
+  streamed_ = std::unique_ptr<Rows>(
+      new Rows{UsedPoints(points_, options_), {}, basis_open, 1 + g.params.size(),
+                   FormParts::Throttle(g.id, f.id).id()});
+  streamed_->rows = BuildStreamedRows(streamed_->used, c, g, f);
+  if (streamed_->rows.index.size() != points_.size()) streamed_.reset();  // a point above 1
+}
+
+ThrottleSubsetFits::~ThrottleSubsetFits() = default;
+
+std::optional<std::vector<double>> ThrottleSubsetFits::Fit(const std::vector<size_t>& rows) const {
+  if (!streamed_) {
+    const FitResult fit = FitThrottle(SubsetOf(points_, rows), constants_, options_);
+    if (!fit.converged) return std::nullopt;
+    std::vector<double> values;
+    for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
+    return values;
+  }
+  const Rows& s = *streamed_;
+  if (rows.size() < s.k + 1) {
+    throw InputError(fmt::format("the throttle fit of {} needs more than {} points, got {}",
+                                 s.form, s.k, rows.size()));
+  }
+  for (size_t i : rows) {
+    if (points_.pressure_ratio[i] < 0.99 && !(points_.flow[i] > 0.0)) {
+      throw InputError(fmt::format("a throttle flow of {:g} kg/s below Pm/P0 0.99",
+                                   points_.flow[i]));  // as FitThrottle refuses it
+    }
+  }
+  // Every point is a row (the cut is 1): a point's row is its index.
+  NormalSums sums;
+  AccumulateNormalSums(s.used, s.rows, &rows, 0, rows.size(), &sums);
+  const Eigen::VectorXd a = SolveNormalSums(sums, s.rows.kg).sol;
+  // As ReportNormalised reports them: M_thr = g's sum at the open angle, then a / M_thr.
+  double m = 0.0;
+  for (size_t j = 0; j < s.rows.kg; ++j) m += s.basis_open[j] * a(static_cast<Eigen::Index>(j));
+  std::vector<double> values = {m};
+  for (size_t j = 0; j < s.rows.kg; ++j) values.push_back(a(static_cast<Eigen::Index>(j)) / m);
+  return values;
+}
+
+ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants& c,
+                                  const ThrottleFitOptions& options,
+                                  const std::vector<double>& values) {
+  ThrottleFactors out;
+  out.angle.resize(points.size());
+  if (options.physical) {
+    const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
+    const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
+    MVEMCAL_DEMAND(values.size() == cd.params.size());
+    const double g = c.gamma;
+    const double psi_choked =
+        std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * (g - 1.0)));
+    const double k = points.reference_pressure /
+                     std::sqrt(c.gas_constant * points.reference_temperature) * psi_choked;
+    for (size_t i = 0; i < points.size(); ++i) {
+      double cd_value = 0.0, a = 0.0;
+      cd.evaluate(c, values.data(), &points.angle[i], &cd_value);
+      area.evaluate(c, nullptr, &points.angle[i], &a);
+      out.angle[i] = cd_value * a * k * points.ambient_factor[i];
+    }
+    const double gamma = c.gamma;
+    out.pressure = [gamma](double pr) { return IsentropicPressureFunction(pr, gamma); };
+    return out;
+  }
+  const FormInfo* g =
+      options.g_custom ? options.g_custom.get() : &RequireForm(options.g_form, Slot::kThrottleAngle);
+  const FormInfo* f =
+      options.f_custom ? options.f_custom.get() : &RequireForm(options.f_form, Slot::kPressure);
+  MVEMCAL_DEMAND(values.size() == 1 + g->params.size() + f->params.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    double gv = 0.0;
+    g->evaluate(c, values.data() + 1, &points.angle[i], &gv);
+    out.angle[i] = values[0] * gv * points.ambient_factor[i];
+  }
+  const std::vector<double> theta_f(values.begin() + 1 + static_cast<std::ptrdiff_t>(g->params.size()),
+                                    values.end());
+  out.pressure = [f, c, theta_f](double pr) {
+    double y = 0.0;
+    f->evaluate(c, theta_f.data(), &pr, &y);
+    return y;
+  };
   return out;
 }
 

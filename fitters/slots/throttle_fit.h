@@ -22,6 +22,7 @@
 // (memory and speed on sweeps of 10^6 points), 3 eliminates the linear coefficients inside
 // the cost. Both are checked against path 4 in throttle_fit_test.cc.
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -116,6 +117,41 @@ std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constant
 
 // "FILE:LINE" of point i (OperatingPoint::where), empty for points made in code.
 std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i);
+
+// Fits of one form on many subsets of one set of points (the fold fits of the cut's choice),
+// each the values FitThrottle gives on that subset (M_thr, then g's and f's parameters). A
+// form on the streamed path (a normalised linear g, an f without parameters, one pass: no
+// model weights) has its rows computed once, so each subset costs a k x k solve; any other
+// form is fitted by FitThrottle on the subset.
+class ThrottleSubsetFits {
+ public:
+  // `points` must outlive this.
+  ThrottleSubsetFits(const ThrottlePoints& points, const Constants& constants,
+                     const ThrottleFitOptions& options);
+  ~ThrottleSubsetFits();
+  // The fit on points[rows]; nullopt when it does not converge; an InputError when the
+  // subset has too few points, as FitThrottle.
+  std::optional<std::vector<double>> Fit(const std::vector<size_t>& rows) const;
+
+ private:
+  struct Rows;
+  const ThrottlePoints& points_;
+  Constants constants_;
+  ThrottleFitOptions options_;
+  std::unique_ptr<Rows> streamed_;
+};
+
+// The model of PredictThrottle as a product at each point: a factor of the angle (M_thr
+// g(phi), or the physical C_d A K P0 / sqrt(R T0), with the ambient factor) times f(Pm/P0)
+// (f's parameters bound). For what asks for the flow at many pressure ratios and one angle
+// (the steady Pm/P0 of the cut's choice): the angle's forms are evaluated once.
+struct ThrottleFactors {
+  std::vector<double> angle;
+  std::function<double(double)> pressure;
+};
+ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants& constants,
+                                  const ThrottleFitOptions& options,
+                                  const std::vector<double>& values);
 
 // The points at `rows`, in that order (inputs and references kept).
 ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows);

@@ -11,6 +11,7 @@
 #include <tuple>
 #include <vector>
 
+#include "model/common/allocator.h"
 #include "model/forms/all_forms.h"
 #include "model/forms/registry.h"
 
@@ -116,6 +117,7 @@ void RegisterAll(std::index_sequence<I...>) {
 
 int main(int argc, char** argv) {
   using namespace mvemcal;
+  KeepFreedMemoryForReuse();  // as the command line runs (model/common/allocator.h)
   RegisterAll<BuiltinForms>(std::make_index_sequence<std::tuple_size_v<BuiltinForms>>());
   for (const FormInfo& f : FormRegistry()) {
     if (!f.is_map()) continue;

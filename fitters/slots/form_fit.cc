@@ -50,11 +50,32 @@ class SumOfForms : public RowModel {
       out[i - b] = sum;
     }
   }
+  // A term none of whose parameters carries a derivative in `p` (the solver differentiates
+  // 8 parameters at a time: in a joint fit of eta_i with the losses, the chunk of eta_i's
+  // leaves the loss forms constant, and the other way round) is evaluated in double.
   void Predict(const Jet8* p, size_t b, size_t e, Jet8* out) const override {
+    std::vector<char> active(terms_.size(), 0);
+    std::vector<std::vector<double>> values(terms_.size());
+    for (size_t k = 0; k < terms_.size(); ++k) {
+      const Term& t = terms_[k];
+      for (size_t j = 0; j < t.form->params.size(); ++j) {
+        values[k].push_back(p[t.offset + j].a);
+        if (!p[t.offset + j].v.isZero()) active[k] = 1;
+      }
+    }
     std::vector<Jet8> x, y;
+    std::vector<double> yd;
     for (size_t i = b; i < e; ++i) {
       Jet8 sum(0.0);
-      for (const Term& t : terms_) {
+      for (size_t k = 0; k < terms_.size(); ++k) {
+        const Term& t = terms_[k];
+        const double factor = t.sign * (t.times_fuel_power ? fuel_power_[i] : 1.0);
+        if (!active[k]) {
+          yd.assign(t.form->outputs.size(), 0.0);
+          t.form->evaluate(c_, values[k].data(), t.inputs[i].data(), yd.data());
+          sum += Jet8(yd[0] * factor);
+          continue;
+        }
         x.clear();
         for (double v : t.inputs[i]) x.push_back(Jet8(v));
         y.assign(t.form->outputs.size(), Jet8(0.0));

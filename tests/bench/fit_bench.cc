@@ -8,6 +8,7 @@
 #include <random>
 
 #include "data/dynolog/dyno_log.h"
+#include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
 #include "fitters/slots/form_fit.h"
@@ -162,6 +163,22 @@ void BM_CompareThrottleBundled(benchmark::State& state) {
   state.counters["ranked"] = static_cast<double>(ranked);
 }
 BENCHMARK(BM_CompareThrottleBundled)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The estimation of `mvemcal run` (and `fit all`) on the bundled campaign: every slot
+// compared with 5-fold cross-validation, the picks refitted, the spark map and the dynamics
+// (the run's budget is 2 s with its validation and report; this is most of it). Its steady
+// points found once, outside the loop, as the run finds them before calibrating.
+void BM_CalibrateBundled(benchmark::State& state) {
+  static const Campaign campaign =
+      BuildCampaign(LoadDataset(std::string(MVEMCAL_SOURCE_DIR) + "/datasets/reference-engine"));
+  size_t fits = 0;
+  for (auto _ : state) {
+    fits = Calibrate(campaign, CalibrationOptions{}).fits.size();
+    benchmark::DoNotOptimize(fits);
+  }
+  state.counters["fits"] = static_cast<double>(fits);
+}
+BENCHMARK(BM_CalibrateBundled)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace
 }  // namespace mvemcal

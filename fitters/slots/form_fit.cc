@@ -95,22 +95,18 @@ class SumOfForms : public RowModel {
   std::vector<double> weights_;
 };
 
-// A form's inputs at a point; lambda 1 and the engine's ambient where the log has none; the
-// throttle inlet and the exhaust at the ambient where they are not logged.
+// A form's inputs at a point; where the log has none, what stands in for them
+// (MeanOrStandIn: lambda 1, the throttle inlet and the exhaust at the ambient, the ambient at
+// engine.json's).
 std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const EngineSpec& engine,
                              const std::string& slot) {
   std::vector<double> x;
   for (const Signal& s : f.inputs) {
-    if (p.mean.count(s.name) != 0) {
-      x.push_back(p.mean.at(s.name));
-    } else if (s.name == "lambda") {
-      x.push_back(1.0);
-    } else if (s.name == "ambient_pressure" || s.name == "throttle_inlet_pressure" ||
-               s.name == "exhaust_pressure") {
-      x.push_back(MeanOr(p, "ambient_pressure", engine.ambient_pressure));
-    } else if (s.name == "ambient_temperature" || s.name == "throttle_inlet_temperature") {
-      x.push_back(MeanOr(p, "ambient_temperature", engine.ambient_temperature));
-    } else if (p.mean.count(s.name) == 0) {
+    if (const auto it = p.mean.find(s.name); it != p.mean.end()) {
+      x.push_back(it->second);
+    } else if (const double v = MeanOrStandIn(p, s.name, engine); !std::isnan(v)) {
+      x.push_back(v);
+    } else {
       // Which forms of the family would do without it.
       std::string without;
       for (const FormInfo* other : FormsOf(f.slot)) {

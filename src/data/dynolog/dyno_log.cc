@@ -272,50 +272,19 @@ const char* NearestQuantity(std::string_view name) {
 
 void SetLimits(Source* s, const EngineSpec* engine) {
   const std::string& q = s->quantity;
-  if (q == "manifold_pressure" || q == "ambient_pressure" || q == "throttle_inlet_pressure" ||
-      q == "exhaust_pressure") {
-    s->lower = 0.0;
-    s->strict_lower = true;
-    s->expected = "an absolute pressure above 0";
-    s->plausible_lower = 1e3;
-    s->plausible_upper = 1e6;
-    s->plausible = "1 kPa to 1 MPa";
-    s->typical = 100e3;
-    s->alternatives = {"Pa", "kPa", "bar", "mbar", "MPa", "psi"};
-  } else if (q == "air_mass_flow" || q == "fuel_mass_flow") {
-    s->lower = 0.0;
-    s->expected = "a mass flow of at least 0";
-  } else if (q == "engine_speed" || q == "speed_setpoint") {
-    s->lower = 0.0;
-    s->expected = "a speed of at least 0";
-    s->plausible_upper = 25000.0 * 2.0 * 3.14159265358979323846 / 60.0;
-    s->plausible = "0 to 25000 rpm";
-    s->typical = 300.0;
-    s->alternatives = {"rpm", "rad/s", "rev/s"};
-  } else if (q == "manifold_temperature" || q == "ambient_temperature" ||
-             q == "throttle_inlet_temperature" || q == "intake_air_temperature" ||
-             q == "exhaust_temperature") {
-    s->lower = 0.0;
-    s->strict_lower = true;
-    s->expected = "an absolute temperature above 0 K";
-    s->plausible_lower = 180.0;
-    s->plausible_upper = 1600.0;
-    s->plausible = "180 to 1600 K";
-    s->typical = 300.0;
-    s->alternatives = {"K", "degC", "degF"};
-  } else if (q == "lambda") {
-    s->lower = 0.0;
-    s->strict_lower = true;
-    s->expected = "a lambda above 0";
-  } else if (q == "injection_time") {
-    s->lower = 0.0;
-    s->upper = 0.1;
-    s->expected = "an injection time from 0 to 100 ms";
-  } else if (q == "throttle_position") {
-    s->lower = -0.005;
-    s->upper = 1.005;
-    s->expected = "a throttle position between 0 and 100 %";
-  } else if (q == "throttle_angle") {
+  if (const QuantityInfo* info = FindQuantity(q)) {
+    const QuantityLimits& l = info->limits;
+    s->lower = l.lower;
+    s->upper = l.upper;
+    s->strict_lower = l.strict_lower;
+    s->expected = l.expected;
+    s->plausible_lower = l.plausible_lower;
+    s->plausible_upper = l.plausible_upper;
+    s->plausible = l.plausible;
+    s->typical = l.typical;
+    s->alternatives = l.alternatives;
+  }
+  if (q == "throttle_angle") {
     // Sensor tolerance of 1 deg around the engine's mechanical range.
     const double closed = engine != nullptr ? engine->throttle.closed_angle : 0.0;
     const double open = engine != nullptr ? engine->throttle.open_angle : 90.0 * kDeg;

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+
+#include "model/units/quantities.h"
 
 namespace mvemcal {
 
@@ -88,6 +91,18 @@ std::string NoThrottleGeometryWarning(const EngineSpec& engine) {
          "as 0-90 deg, a logged throttle_position of 0-100 % is that equivalent angle, g is "
          "fitted over it (its parameters are not those of a physical angle), and the physical "
          "C_d x area forms are left out";
+}
+
+double MeanOrStandIn(const OperatingPoint& p, const std::string& quantity,
+                     const EngineSpec& engine) {
+  if (const auto it = p.mean.find(quantity); it != p.mean.end()) return it->second;
+  const QuantityInfo* q = FindQuantity(quantity);
+  if (q == nullptr) return NAN;
+  if (!std::isnan(q->neutral)) return q->neutral;
+  const std::string base = q->stands_in != nullptr ? q->stands_in : quantity;
+  if (base == "ambient_pressure") return MeanOr(p, base, engine.ambient_pressure);
+  if (base == "ambient_temperature") return MeanOr(p, base, engine.ambient_temperature);
+  return NAN;
 }
 
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback) {

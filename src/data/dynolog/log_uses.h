@@ -38,4 +38,10 @@ std::string NoThrottleGeometryWarning(const EngineSpec& engine);
 // A point's mean of a quantity, or `fallback` when its log lacks it.
 double MeanOr(const OperatingPoint& p, const std::string& quantity, double fallback);
 
+// A point's mean of a quantity, or what stands in for it where its log lacks it
+// (QuantityInfo: the ambient for the throttle's inlet and the exhaust, lambda 1), the
+// ambient itself engine.json's where not logged; NaN when nothing stands in.
+double MeanOrStandIn(const OperatingPoint& p, const std::string& quantity,
+                     const EngineSpec& engine);
+
 }  // namespace mvemcal

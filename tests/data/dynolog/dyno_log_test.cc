@@ -18,9 +18,11 @@
 
 #include "common/test_util.h"
 #include "data/dynolog/dataset.h"
+#include "data/dynolog/log_uses.h"
 #include "data/dynolog/malformed_cases.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
+#include "model/units/quantities.h"
 
 namespace mvemcal {
 namespace {
@@ -116,6 +118,66 @@ TEST(DynoLog, TrailingSeparatorsAreNotExtraFields) {
   const DynoLog log = ReadDynoLog(Write("trailing.csv", trailing), {});
   ASSERT_EQ(log.rows(), reference.rows());
   for (const auto& [q, v] : reference.values) EXPECT_EQ(log.at(q), v) << q;
+}
+
+// Every quantity of the table (model/units/quantities.h) reads in its SI unit, and a value
+// outside the limits its row declares is refused at its line, with the row's words. Those
+// the reader derives through engine.json (throttle_position, injection_time) are tested
+// below with an engine.
+TEST(DynoLog, EveryQuantityOfTheTableReadsAndHoldsItsLimits) {
+  int checked = 0;
+  for (const QuantityInfo& q : CanonicalQuantities()) {
+    const std::string name = q.name;
+    if (name == "time" || name == "throttle_position" || name == "injection_time") continue;
+    SCOPED_TRACE(name);
+    const QuantityLimits& l = q.limits;
+    const double value = std::isfinite(l.upper) ? 0.5 * (std::max(l.lower, 0.0) + l.upper)
+                         : l.plausible != nullptr ? l.typical
+                                                  : 1.0;
+    const std::string header = fmt::format("time[s],{}[{}]\n", name, SiSymbol(q.dimension));
+    ReadOptions options;
+    const DynoLog log = ReadDynoLog(
+        Write("quantity_" + name + ".csv",
+              header + fmt::format("0,{:.17g}\n0.1,{:.17g}\n", value, value)),
+        options);
+    ASSERT_TRUE(log.has(name));
+    EXPECT_EQ(log.at(name)[1], value);
+    if (l.expected == nullptr || !std::isfinite(l.lower) || name == "throttle_angle") continue;
+    const double below = l.strict_lower ? l.lower : l.lower - 1.0;
+    const std::string path = Write("quantity_bad_" + name + ".csv",
+                                   header + fmt::format("0,{:.17g}\n0.1,{:.17g}\n", value, below));
+    try {
+      ReadDynoLog(path, options);
+      ADD_FAILURE() << "read " << below;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(path + ":3"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(l.expected), std::string::npos) << e.what();
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+}
+
+// What stands in for a quantity a point's log lacks is the table's: lambda 1, the throttle's
+// inlet and the exhaust at the logged ambient, the ambient at engine.json's; nothing for a
+// measured quantity.
+TEST(DynoLog, StandInsFollowTheQuantityTable) {
+  EngineSpec engine = Engine();
+  engine.ambient_pressure = 98e3;
+  engine.ambient_temperature = 290.0;
+  OperatingPoint p;
+  p.mean = {{"engine_speed", 300.0}, {"ambient_pressure", 101e3}, {"lambda", 0.9}};
+  EXPECT_EQ(MeanOrStandIn(p, "lambda", engine), 0.9);
+  EXPECT_EQ(MeanOrStandIn(p, "exhaust_pressure", engine), 101e3);
+  EXPECT_EQ(MeanOrStandIn(p, "throttle_inlet_pressure", engine), 101e3);
+  EXPECT_EQ(MeanOrStandIn(p, "throttle_inlet_temperature", engine), 290.0);
+  EXPECT_EQ(MeanOrStandIn(p, "ambient_temperature", engine), 290.0);
+  p.mean.erase("lambda");
+  p.mean.erase("ambient_pressure");
+  EXPECT_EQ(MeanOrStandIn(p, "lambda", engine), 1.0);
+  EXPECT_EQ(MeanOrStandIn(p, "exhaust_pressure", engine), 98e3);
+  EXPECT_TRUE(std::isnan(MeanOrStandIn(p, "air_mass_flow", engine)));
+  EXPECT_TRUE(std::isnan(MeanOrStandIn(p, "not_a_quantity", engine)));
 }
 
 TEST(DynoLog, UnitsOfHeadersConvert) {

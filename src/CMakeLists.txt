@@ -9,7 +9,7 @@ add_library(mvemcal_model
   model/units/units.cc model/units/quantities.cc
   model/forms/registry.cc model/forms/plausibility.cc model/forms/form_parts.cc
   model/expression/expression.cc model/expression/expression_form.cc
-  model/common/json_location.cc model/engine/engine_spec.cc
+  model/common/json_location.cc model/common/staged_directory.cc model/engine/engine_spec.cc
   model/params/parameter_set.cc
   model/scenario/scenario.cc)
 target_include_directories(mvemcal_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
@@ -44,7 +44,7 @@ target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE
 
 # report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.
 add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc
-  report/report_text.cc)
+  report/report_text.cc report/run_report.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
                                      PRIVATE mvemcal_warnings)
 

@@ -17,7 +17,9 @@
 #include <vector>
 
 #include "fitters/select/calibrate.h"
+#include "model/common/staged_directory.h"
 #include "fitters/select/compare.h"
+#include "report/run_report.h"
 #include "validation/validation.h"
 
 namespace mvemcal {
@@ -46,51 +48,5 @@ struct RunSummary {
 };
 
 RunSummary RunPipeline(const RunOptions& options);
-
-// A fit as its diagnostics show it: the observations it fitted, its predictions there, its
-// inputs per observation by name with unit, and its per-point statistics.
-struct DiagnosedFit {
-  std::string slot, form_id, response;  // response: "air mass flow [kg/s]"
-  std::vector<double> observed, predicted;
-  std::vector<std::pair<std::string, std::vector<double>>> inputs;
-  PointDiagnostics points;
-};
-
-// `mvemcal fit ... --report DIR`: one fit's report directory, written whole (StagedDirectory):
-// index.html with its parameter table, its diagnostics (AddFitDiagnostics) and the bands of
-// its curves (validation/bands.h), FIT.json, points_<slot>.csv. Returns the files written.
-std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit& diagnosed,
-                                        const EngineSpec& engine, const std::string& dir);
-
-// A report directory written whole or not at all: files go into a hidden sibling of
-// `target` (".NAME.partial-PID"), which Commit moves into place (the previous report is
-// moved aside first and removed after, or put back if the move fails); without Commit the
-// destructor removes it. An InputError, before anything is written, for a target that is a
-// file, a symbolic link, the working directory or one it lies in, or a non-empty directory
-// that is not a report (reports carry a ".mvemcal-report" file): nothing but a report is
-// ever replaced.
-class StagedDirectory {
- public:
-  explicit StagedDirectory(const std::string& target);
-  ~StagedDirectory();
-  StagedDirectory(const StagedDirectory&) = delete;
-  StagedDirectory& operator=(const StagedDirectory&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  // Moves the staged files into place and rewrites `written` (staged paths) to their final
-  // paths.
-  void Commit(std::vector<std::string>* written);
-
- private:
-  std::filesystem::path target_, path_;
-  std::string shown_;  // the target as given, for the paths reported
-  bool committed_ = false;
-};
-
-// The report's first section ("What to trust"), one sentence each: every slot not validated
-// (its pick fails a physics check: "NOT VALIDATED") or only plausible (rank deficient), or
-// that every slot is validated; the largest table-6.1 error against a measured run; each
-// replayed run's RMS errors.
-std::vector<std::string> TrustStatement(const Calibration& calibration,
-                                        const ValidationResult& validation);
 
 }  // namespace mvemcal

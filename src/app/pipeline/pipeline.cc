@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <thread>
 
 #include "app/cli/progress.h"
@@ -72,177 +73,231 @@ std::vector<std::string> CampaignSkips(const Campaign& campaign) {
   return skipped;
 }
 
-}  // namespace
+// The run's stages in sequence, each a call on the values the ones before made (in the
+// shape of a reconstruction controller's Run()): the campaign, the calibration, the
+// parameter set, the fits' figures, the validation (with those figures rendered meanwhile),
+// its figures, the pages. Everything is written into a staging directory beside --out and
+// moved into place at the end: a run that fails or is interrupted leaves the previous report
+// (or nothing), never a mix of the two.
+class Run {
+ public:
+  explicit Run(const RunOptions& o) : o_(o), progress_("run", o.quiet) {
+    figures_.set_png(false);
+  }
 
-RunSummary RunPipeline(const RunOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
-  RunSummary summary;
-  auto last = start;
-  auto stage = [&](const std::string& name) {
+  RunSummary Execute() {
+    const Campaign campaign = ReadCampaign();
+    const Calibration cal = Estimate(campaign);
+    const ParameterSet params = WriteParameterSet(campaign, cal);
+    const FitFigures fit_figures = QueueFitFigures(campaign, cal, params);
+    const ValidationResult v = ValidateAndDraw(campaign, params);
+    WritePages(campaign, cal, v, fit_figures);
+    staged_->Commit(&summary_.written);
+    Stage("pages");
+    summary_.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    return std::move(summary_);
+  }
+
+ private:
+  struct FitFigures {
+    std::vector<std::string> diagnosed;  // the slots whose diagnostics are drawn
+    std::vector<Figure> dynamics, bands;
+  };
+
+  void Stage(const std::string& name) {
     const auto now = std::chrono::steady_clock::now();
-    summary.stages.push_back({name, std::chrono::duration<double>(now - last).count()});
-    last = now;
-  };
-  Progress progress("run", o.quiet);
-  progress.Update(0.0, "reading the logs");
-  // The steady points of every log, found once: every stage below takes them from here.
-  const Campaign campaign = BuildCampaign(LoadDataset(o.dataset, o.relax), o.steady);
-  const Dataset& d = campaign.dataset();
-  summary.dataset = d.name;
-  const std::vector<std::string> skipped = CampaignSkips(campaign);
-  // Everything is written into a staging directory beside --out and moved into place at the
-  // end: a run that fails or is interrupted leaves the previous report (or nothing), never a
-  // mix of the two.
-  StagedDirectory staged(o.out);
-  const fs::path& out = staged.path();
-  fs::create_directories(out / "compare");
-  fs::create_directories(out / "figures");
-  auto write = [&](const fs::path& path, const std::string& text) {
+    summary_.stages.push_back({name, std::chrono::duration<double>(now - last_).count()});
+    last_ = now;
+  }
+  void Write(const fs::path& path, const std::string& text) {
     WriteFileAtomically(path.string(), text);
-    summary.written.push_back(path.string());
-  };
+    summary_.written.push_back(path.string());
+  }
 
-  // The logs and what they feed.
-  const std::vector<std::vector<std::string>> logs_rows = LogsTable(campaign);
-  std::string logs_csv = "file,rows,steady_points,feeds\n";
-  for (const std::vector<std::string>& r : logs_rows) {
-    logs_csv += fmt::format("{}\n", fmt::join(r, ","));
+  // The logs, their steady points found once (every stage below takes them from here), and
+  // what they feed (logs.csv); the staging directory once the campaign can be run.
+  Campaign ReadCampaign() {
+    progress_.Update(0.0, "reading the logs");
+    Campaign campaign = BuildCampaign(LoadDataset(o_.dataset, o_.relax), o_.steady);
+    summary_.dataset = campaign.dataset().name;
+    skipped_ = CampaignSkips(campaign);
+    staged_.emplace(o_.out);
+    out_ = staged_->path();
+    fs::create_directories(out_ / "compare");
+    fs::create_directories(out_ / "figures");
+    logs_rows_ = LogsTable(campaign);
+    std::string logs_csv = "file,rows,steady_points,feeds\n";
+    for (const std::vector<std::string>& r : logs_rows_) {
+      logs_csv += fmt::format("{}\n", fmt::join(r, ","));
+    }
+    Write(out_ / "logs.csv", logs_csv);
+    Stage("read and check the logs");
+    return campaign;
   }
-  write(out / "logs.csv", logs_csv);
-  stage("read and check the logs");
 
-  // Estimation: the one orchestrator (fitters/select/calibrate.h), each of its stages timed.
-  CalibrationOptions copts;
-  copts.folds = o.folds;
-  copts.seed = o.seed;
-  copts.chosen = o.chosen;
-  const std::string command_line = "mvemcal run " + o.dataset;
-  copts.command_line = command_line;
-  std::string current = "compare";
-  copts.progress = [&](double f, const std::string& what) {
-    stage(current);
-    current = what;
-    progress.Update(0.05 + 0.6 * f, what);
-  };
-  const Calibration cal = Calibrate(campaign, copts);
-  stage(current);
-  summary.warnings = skipped;
-  for (const std::string& w : cal.warnings) summary.warnings.push_back(w);
-  summary.not_validated = cal.NotValidated();
-  // Every figure of the run, rendered by one gnuplot process next to the validation.
-  GnuplotBatch figures;
-  figures.set_png(false);
-  for (const SlotChoice& c : cal.slots) {
-    const ComparisonFiles files =
-        WriteComparison(c.result, (out / "compare" / c.slot).string(), 6, &figures,
-                        /*every_candidate_panel=*/false);
-    summary.written.insert(summary.written.end(), files.written.begin(), files.written.end());
-    for (const std::string& w : files.warnings) summary.warnings.push_back(w);
+  // The one orchestrator (fitters/select/calibrate.h), each of its stages timed; the
+  // comparisons' files and figures, the fits' tables.
+  Calibration Estimate(const Campaign& campaign) {
+    CalibrationOptions copts;
+    copts.folds = o_.folds;
+    copts.seed = o_.seed;
+    copts.chosen = o_.chosen;
+    copts.command_line = CommandLine();
+    std::string current = "compare";
+    copts.progress = [&](double f, const std::string& what) {
+      Stage(current);
+      current = what;
+      progress_.Update(0.05 + 0.6 * f, what);
+    };
+    Calibration cal = Calibrate(campaign, copts);
+    Stage(current);
+    summary_.warnings = skipped_;
+    for (const std::string& w : cal.warnings) summary_.warnings.push_back(w);
+    summary_.not_validated = cal.NotValidated();
+    for (const SlotChoice& c : cal.slots) {
+      const ComparisonFiles files =
+          WriteComparison(c.result, (out_ / "compare" / c.slot).string(), 6, &figures_,
+                          /*every_candidate_panel=*/false);
+      summary_.written.insert(summary_.written.end(), files.written.begin(), files.written.end());
+      for (const std::string& w : files.warnings) summary_.warnings.push_back(w);
+    }
+    for (const auto& [slot, fit] : cal.fits) {
+      summary_.forms[slot] = fit.form_id;
+      Write(out_ / fmt::format("fit_{}.csv", slot), FitCsv(fit));
+    }
+    return cal;
   }
-  for (const auto& [slot, fit] : cal.fits) {
-    summary.forms[slot] = fit.form_id;
-    write(out / fmt::format("fit_{}.csv", slot), FitCsv(fit));
-  }
-  ParameterSet params = cal.ToParameterSet(d.engine, (out / "parameters.json").string());
-  params.provenance["mvemcal_version"] = kVersion;
-  params.provenance["command_line"] = command_line;
-  // Every comparison's choice, the pressure slot's too (its f travels in the throttle slot).
-  for (const SlotChoice& c : cal.slots) {
-    const CandidateScore* p = c.picked();
-    if (p == nullptr) continue;
-    params.provenance["choices"][c.slot] = {{"form", p->id},
-                                            {"why", c.why},
-                                            {"validated", c.validated},
-                                            {"cv_rmse", p->cv_rmse},
-                                            {"metric", c.result.metric}};
-  }
-  write(out / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
 
-  // The fits' own figures (diagnostics, bands, the manifold fit) join the comparisons'.
-  std::vector<std::string> diagnosed;
-  std::vector<Figure> dynamics_figures;
-  std::vector<Figure> band_figures;
-  if (o.figures) {
-    diagnosed = AddDiagnostics(cal, out, &figures, &summary.written);
+  // parameters.json, with every comparison's choice (the pressure slot's too: its f travels
+  // in the throttle slot).
+  ParameterSet WriteParameterSet(const Campaign& campaign, const Calibration& cal) {
+    ParameterSet params =
+        cal.ToParameterSet(campaign.engine(), (out_ / "parameters.json").string());
+    params.provenance["mvemcal_version"] = kVersion;
+    params.provenance["command_line"] = CommandLine();
+    for (const SlotChoice& c : cal.slots) {
+      const CandidateScore* p = c.picked();
+      if (p == nullptr) continue;
+      params.provenance["choices"][c.slot] = {{"form", p->id},
+                                              {"why", c.why},
+                                              {"validated", c.validated},
+                                              {"cv_rmse", p->cv_rmse},
+                                              {"metric", c.result.metric}};
+    }
+    Write(out_ / "parameters.json", ParameterSetToJson(params).dump(2) + "\n");
+    return params;
+  }
+
+  // The fits' own figures (diagnostics, bands, the dynamics) join the comparisons' in the
+  // batch; without figures, the diagnostics' tables alone.
+  FitFigures QueueFitFigures(const Campaign& campaign, const Calibration& cal,
+                             const ParameterSet& params) {
+    FitFigures f;
+    if (!o_.figures) {
+      AddDiagnostics(cal, out_, nullptr, &summary_.written);
+      Stage("curves and bands");
+      return f;
+    }
+    f.diagnosed = AddDiagnostics(cal, out_, &figures_, &summary_.written);
     std::vector<double> speed, pm;
+    const Dataset& d = campaign.dataset();
     for (const OperatingPoint& p : SlotPointsFromLogs("ve", d.LogsFor("ve"), campaign)) {
       speed.push_back(MeanOr(p, "engine_speed", NAN));
       pm.push_back(MeanOr(p, "manifold_pressure", NAN));
     }
-    band_figures = AddBands(speed, pm, cal.fits, params, out / "figures", &figures);
-    dynamics_figures = AddDynamicsFigures(d, cal, params, out / "figures", &figures);
-  } else {
-    AddDiagnostics(cal, out, nullptr, &summary.written);  // the tables alone
+    f.bands = AddBands(speed, pm, cal.fits, params, out_ / "figures", &figures_);
+    f.dynamics = AddDynamicsFigures(d, cal, params, out_ / "figures", &figures_);
+    Stage("curves and bands");
+    return f;
   }
-  stage("curves and bands");
 
-  // Validation, with those figures rendered meanwhile.
-  progress.Update(0.7, "validate");
-  std::vector<std::string> drawn;
-  std::string figure_error;
-  std::thread renderer([&] {
-    // --no-figures: the comparisons' figures are collected and not drawn (without a batch
-    // WriteComparison would draw them itself).
-    if (o.figures && !figures.Run(&figure_error, &drawn)) drawn.clear();
-  });
-  // Joined on every path out, a throw included (a joinable thread's destructor terminates).
-  struct Joiner {
-    std::thread& thread;
-    ~Joiner() {
-      if (thread.joinable()) thread.join();
+  // The validation's tables, with the figures so far rendered meanwhile by one gnuplot
+  // process; then its own figures (the chapter-6 time series, the replays).
+  ValidationResult ValidateAndDraw(const Campaign& campaign, const ParameterSet& params) {
+    progress_.Update(0.7, "validate");
+    std::vector<std::string> drawn;
+    std::string figure_error;
+    std::thread renderer([&] {
+      // --no-figures: the comparisons' figures are collected and not drawn (without a batch
+      // WriteComparison would draw them itself).
+      if (o_.figures && !figures_.Run(&figure_error, &drawn)) drawn.clear();
+    });
+    // Joined on every path out, a throw included (a joinable thread's destructor terminates).
+    struct Joiner {
+      std::thread& thread;
+      ~Joiner() {
+        if (thread.joinable()) thread.join();
+      }
+    } join_renderer{renderer};
+    ValidationOptions vopts;
+    vopts.simulation.record = true;
+    ValidationResult v =
+        Validate(params,
+                 LookupTableModelLacks(campaign).empty() ? LookupTableParameters(campaign)
+                                                         : ParameterSet{},
+                 campaign, vopts);
+    Write(out_ / "table_6_1.csv", Table61Csv(v.table61));
+    if (!v.transient.empty()) Write(out_ / "transient.csv", TransientCsv(v.transient));
+    for (const ReplayResult& r : v.replays) {
+      Write(out_ / fmt::format("replay_{}.csv", r.name), ReplayCsv(r));
     }
-  } join_renderer{renderer};
-  ValidationOptions vopts;
-  vopts.simulation.record = true;
-  const ValidationResult v =
-      Validate(params,
-               LookupTableModelLacks(campaign).empty() ? LookupTableParameters(campaign)
-                                                       : ParameterSet{},
-               campaign, vopts);
-  write(out / "table_6_1.csv", Table61Csv(v.table61));
-  if (!v.transient.empty()) write(out / "transient.csv", TransientCsv(v.transient));
-  for (const ReplayResult& r : v.replays) {
-    write(out / fmt::format("replay_{}.csv", r.name), ReplayCsv(r));
-  }
-  write(out / "closure.csv", ClosureCsv(v.closure));
-  write(out / "closure_points.csv", ClosurePointsCsv(v.closure_points));
-  for (const std::string& n : v.notes) summary.warnings.push_back(n);
-  stage("validate");
+    Write(out_ / "closure.csv", ClosureCsv(v.closure));
+    Write(out_ / "closure_points.csv", ClosurePointsCsv(v.closure_points));
+    for (const std::string& n : v.notes) summary_.warnings.push_back(n);
+    Stage("validate");
 
-  // Figures.
-  progress.Update(0.85, "figures");
-  std::vector<std::string> replay_figures;
-  if (o.figures) {
-    GnuplotBatch batch;
-    batch.set_png(false);
-    AddTimeSeries(v, out / "figures", &batch);
-    replay_figures = AddReplayFigures(v, out / "figures", &batch);
-    std::string error;
-    if (!batch.Run(&error, &summary.written)) summary.warnings.push_back("figures: " + error);
+    progress_.Update(0.85, "figures");
+    if (o_.figures) {
+      GnuplotBatch batch;
+      batch.set_png(false);
+      AddTimeSeries(v, out_ / "figures", &batch);
+      replay_figures_ = AddReplayFigures(v, out_ / "figures", &batch);
+      std::string error;
+      if (!batch.Run(&error, &summary_.written)) summary_.warnings.push_back("figures: " + error);
+    }
+    renderer.join();
+    if (!figure_error.empty()) summary_.warnings.push_back("figures: " + figure_error);
+    summary_.written.insert(summary_.written.end(), drawn.begin(), drawn.end());
+    Stage("figures");
+    return v;
   }
-  renderer.join();
-  if (!figure_error.empty()) summary.warnings.push_back("figures: " + figure_error);
-  summary.written.insert(summary.written.end(), drawn.begin(), drawn.end());
-  stage("figures");
 
-  // The pages.
-  ReportPages pages;
-  AddHeadAndChoices(d, o.folds, o.seed, cal, v, skipped, &pages);
-  AddDynamicsLogsAndWarnings(cal, logs_rows, summary.warnings, &pages);
-  for (const Figure& f : dynamics_figures) {
-    pages.html += InlineSvg((out / "figures" / (f.name + ".svg")).string(), f.caption);
+  // index.html and summary.md (report/run_report.h), section by section.
+  void WritePages(const Campaign& campaign, const Calibration& cal, const ValidationResult& v,
+                  const FitFigures& fit_figures) {
+    const Dataset& d = campaign.dataset();
+    ReportPages pages;
+    AddHeadAndChoices(d, o_.folds, o_.seed, cal, v, skipped_, &pages);
+    AddDynamicsLogsAndWarnings(cal, logs_rows_, summary_.warnings, &pages);
+    for (const Figure& f : fit_figures.dynamics) {
+      pages.html += InlineSvg((out_ / "figures" / (f.name + ".svg")).string(), f.caption);
+    }
+    AddValidation(v, replay_figures_, out_, &pages);
+    pages.html += BandsHtml(fit_figures.bands, out_);
+    AddSlots(d, cal, out_, fit_figures.diagnosed, &pages);
+    Write(out_ / "summary.md", pages.md);
+    pages.html += FilesSection(out_, summary_.written);
+    Write(out_ / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));
   }
-  AddValidation(v, replay_figures, out, &pages);
-  pages.html += BandsHtml(band_figures, out);
-  AddSlots(d, cal, out, diagnosed, &pages);
-  write(out / "summary.md", pages.md);
-  pages.html += FilesSection(out, summary.written);
-  write(out / "index.html", HtmlPage("mvemcal report: " + d.name, pages.html));
-  staged.Commit(&summary.written);
-  stage("pages");
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return summary;
-}
 
+  std::string CommandLine() const { return "mvemcal run " + o_.dataset; }
+
+  const RunOptions& o_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_ = start_;
+  RunSummary summary_;
+  Progress progress_;
+  std::optional<StagedDirectory> staged_;
+  fs::path out_;  // the staging directory
+  GnuplotBatch figures_;  // every figure of the fits, rendered by one gnuplot process
+  std::vector<std::string> skipped_;
+  std::vector<std::vector<std::string>> logs_rows_;
+  std::vector<std::string> replay_figures_;
+};
+
+}  // namespace
+
+RunSummary RunPipeline(const RunOptions& options) { return Run(options).Execute(); }
 
 }  // namespace mvemcal

@@ -10,6 +10,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/progress.h"
+#include "app/cli/input_options.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -26,11 +27,8 @@
 namespace mvemcal {
 namespace {
 
-struct CompareCommandOptions {
+struct CompareCommandOptions : LogInputFlags {
   std::string slot;
-  std::string engine;
-  std::vector<std::string> data;
-  std::string columns;
   std::vector<std::string> forms;
   std::vector<std::string> expr;
   std::string start;
@@ -52,9 +50,7 @@ void RegisterCompareCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare", "Rank every candidate form of a slot on the same data (CV RMSE, AICc, BIC, ...)");
   cmd->add_option("slot", o->slot, ComparedSlotNames())->required();
-  cmd->add_option("--engine", o->engine, "engine.json")->required();
-  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
-  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  AddLogInputOptions(cmd, o.get());
   cmd->add_option("--forms", o->forms,
                   "Candidates: all, or form ids as `mvemcal forms` prints them (a throttle G*F "
                   "is kept when G*F, G or F is listed)")

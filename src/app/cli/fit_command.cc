@@ -18,6 +18,7 @@
 #include "app/cli/commands.h"
 #include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
+#include "app/cli/input_options.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -154,12 +155,9 @@ struct FitCustomOptions {
   std::string report;
 };
 
-struct FitThrottleOptions {
+struct FitThrottleOptions : LogInputFlags {
   std::vector<std::string> expr;
   std::string start;
-  std::string engine;
-  std::vector<std::string> data;
-  std::string columns;
   std::string form =
       FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle), DefaultFormId(Slot::kPressure)).id();
   bool no_normalise = false;
@@ -186,9 +184,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
     cmd->add_option("--g", *g_form, "The throttle angle form fitted with it")
         ->capture_default_str();
   }
-  cmd->add_option("--engine", o->engine, "engine.json")->required();
-  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
-  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  AddLogInputOptions(cmd, o.get());
   cmd->add_option("--form", o->form,
                   pressure ? "The pressure form F, as `mvemcal forms` prints it"
                            : "G*F (M_thr g f) or CD*AREA (the physical C_d A_thr isentropic "
@@ -276,10 +272,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
   });
 }
 
-struct FitSlotOptions {
-  std::string engine;
-  std::vector<std::string> data;
-  std::string columns;
+struct FitSlotOptions : LogInputFlags {
   std::string form;
   std::string friction_form = DefaultFormId(Slot::kFriction);
   std::string pumping_form = DefaultFormId(Slot::kPumping);
@@ -311,9 +304,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
   const std::string slot = d.name;
   auto o = std::make_shared<FitSlotOptions>();
   CLI::App* cmd = fit->add_subcommand(slot, d.summary);
-  cmd->add_option("--engine", o->engine, "engine.json")->required();
-  cmd->add_option("--data", o->data, "Dyno log CSVs (steady tables or time series)")->required();
-  cmd->add_option("--columns", o->columns, "Column map JSON for foreign column names");
+  AddLogInputOptions(cmd, o.get());
   const bool motoring = d.feed == SlotFeed::kMotoring;
   if (d.NamesOneForm()) cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
   if (d.TakesCompanion(Slot::kFriction)) {
@@ -488,17 +479,13 @@ void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
 
 void RegisterFitRotational(CLI::App* fit, const SlotDescriptor& slot,
                            const std::string& command_line) {
-  struct RotationalOptions {
-    std::string engine, columns, out, report;
-    std::vector<std::string> data;
+  struct RotationalOptions : LogInputFlags {
+    std::string out, report;
     RelaxOptions relax;
   };
   auto ro = std::make_shared<RotationalOptions>();
   CLI::App* m = fit->add_subcommand(slot.name, slot.summary);
-  m->add_option("--engine", ro->engine, "engine.json")->required();
-  m->add_option("--data", ro->data, "Load-step time series; several: their windows pooled")
-      ->required();
-  m->add_option("--columns", ro->columns, "Column map JSON for foreign column names");
+  AddLogInputOptions(m, ro.get(), "Load-step time series; several: their windows pooled");
   AddRelaxOptions(m, &ro->relax);
   m->add_option("--out", ro->out, "Fit result JSON")->required()->check(OutputFile());
   m->add_option("--report", ro->report, kReportHelp)->check(OutputDirectory());

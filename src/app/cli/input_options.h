@@ -1,0 +1,22 @@
+#pragma once
+// --engine, --data and --columns, declared once for the commands that fit or compare dyno
+// logs (fit throttle, fit pressure, fit <slot>, fit rotational, compare); with the row checks
+// (relax_options.h) and the steady-state windows (steady_options.h), a command's inputs.
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+namespace mvemcal {
+
+struct LogInputFlags {
+  std::string engine;             // engine.json
+  std::vector<std::string> data;  // the dyno logs
+  std::string columns;            // a column map JSON for foreign column names
+};
+
+void AddLogInputOptions(CLI::App* cmd, LogInputFlags* flags,
+                        const std::string& data_help = "Dyno log CSVs (steady tables or time "
+                                                       "series)");
+
+}  // namespace mvemcal

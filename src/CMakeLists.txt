@@ -27,7 +27,8 @@ add_library(mvemcal_data
   data/dynolog/slot_table.cc data/dynolog/mat_log.cc
   data/dynolog/dataset.cc
   data/scenario/scenario_file.cc data/scenario/replay.cc
-  data/synth/reference_engine.cc)
+  data/synth/reference_engine.cc data/synth/test_cell.cc data/synth/campaign.cc
+  data/synth/campaign_readme.cc data/synth/boosted_engine.cc)
 target_include_directories(mvemcal_data PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads PkgConfig::MATIO
                       mvemcal_warnings)

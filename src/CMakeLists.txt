@@ -45,7 +45,7 @@ target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE
 
 # report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.
 add_library(mvemcal_report report/gnuplot.cc report/compare_report.cc report/html.cc
-  report/report_text.cc report/run_report.cc)
+  report/report_text.cc report/run_report.cc report/validation_tables.cc)
 target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validation
                                      PRIVATE mvemcal_warnings)
 

@@ -29,6 +29,7 @@
 #include "report/compare_report.h"
 #include "report/gnuplot.h"
 #include "report/html.h"
+#include "report/validation_tables.h"
 #include "report/report_text.h"
 #include "validation/bands.h"
 

@@ -11,17 +11,11 @@
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/steady_state.h"
-#include "model/common/csv_field.h"
 #include "model/common/error.h"
 #include "model/common/quantile.h"
 
 namespace mvemcal {
 namespace {
-
-// A +/- cell: empty when not determined (NaN).
-std::string U95(double v, const char* format) {
-  return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string();
-}
 
 // The median of a log's column over the samples with time in [t0, t1]; NaN when none.
 double WindowMedian(const DynoLog& log, const std::string& q, double t0, double t1) {
@@ -771,77 +765,6 @@ void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const st
   result->transient.insert(result->transient.end(), e.begin(), e.end());
 }
 
-std::string ReplayCsv(const ReplayResult& r) {
-  struct Q {
-    const char* column;  // the log's, and the trace's (TraceValueOf)
-    const char* header;  // unit in brackets
-    double scale;
-  };
-  static const Q qs[] = {{"engine_speed", "engine_speed[rpm]", kRadPerSecToRpm},
-                         {"throttle_angle", "throttle_angle[deg]", kRadToDeg},
-                         {"manifold_pressure", "manifold_pressure[kPa]", 1e-3},
-                         {"air_mass_flow", "air_mass_flow[g/s]", 1e3},
-                         {"brake_torque", "brake_torque[N*m]", 1.0},
-                         {"load_power", "load_power[kW]", 1e-3}};
-  const DynoLog& run = *r.run;
-  std::string out = "time[s]";
-  for (const Q& q : qs) {
-    if (run.has(q.column)) out += fmt::format(",measured_{}", q.header);
-    out += fmt::format(",simulated_{}", q.header);
-  }
-  out += "\n";
-  const Column& t = run.at("time");
-  for (size_t i = 0; i < t.size(); ++i) {
-    const double ts = t[i] - t.front();
-    if (ts > r.simulation.samples.back().time + 1e-9) break;
-    const TraceSample& x = r.simulation.At(ts);
-    out += fmt::format("{:.6g}", ts);
-    for (const Q& q : qs) {
-      if (run.has(q.column)) out += fmt::format(",{:.6g}", run.at(q.column)[i] * q.scale);
-      out += fmt::format(",{:.6g}", TraceValueOf(q.column)(x) * q.scale);
-    }
-    out += "\n";
-  }
-  return out;
-}
-
-std::string Table61Csv(const std::vector<Table61Row>& rows) {
-  std::string out =
-      "quantity,unit,scenario,phase,time[s],simulation,simulation_u95,experimental,error_pct,"
-      "error_pct_u95,u95_note,experimental_source,lookup_model,lookup_error_pct,u95_caveat\n";
-  for (const Table61Row& r : rows) {
-    // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
-    // dyno): empty experimental and error cells.
-    out += fmt::format(
-        "{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit,
-        CsvField(r.scenario), CsvField(r.phase), r.time, r.simulation, U95(r.simulation_u95, "{:.3g}"),
-        U95(r.experimental, "{:.6g}"), U95(r.error_pct, "{:.4g}"), U95(r.error_u95, "{:.3g}"),
-        r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"", r.experimental_source,
-        U95(r.lookup_model, "{:.6g}"), U95(r.lookup_error_pct, "{:.4g}"),
-        r.u95_caveat.empty() ? "" : "\"at a bound (" + r.u95_caveat + ")\"");
-  }
-  return out;
-}
-
-std::string TransientCsv(const std::vector<TransientError>& rows) {
-  std::string out = "scenario,quantity,unit,samples,rms,max_abs,rms_pct\n";
-  for (const TransientError& r : rows) {
-    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", CsvField(r.scenario), r.quantity, r.unit,
-                       r.samples, r.rms, r.max_abs, r.rms_pct);
-  }
-  return out;
-}
-
-std::string TransientMarkdown(const std::vector<TransientError>& rows) {
-  std::string out =
-      "| run | quantity | RMS error | max error | RMS % of mean |\n|---|---|---|---|---|\n";
-  for (const TransientError& r : rows) {
-    out += fmt::format("| {} | {} [{}] | {:.3g} | {:.3g} | {:.2f} |\n", r.scenario, r.quantity,
-                       r.unit, r.rms, r.max_abs, r.rms_pct);
-  }
-  return out;
-}
-
 std::string ScenarioNameOf(const DynoLog& log) {
   for (const std::string& m : log.metadata) {
     const size_t at = m.find("scenario:");
@@ -862,71 +785,6 @@ const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenari
     if (ScenarioNameOf(log) == scenario_name && log.has("time")) return &log;
   }
   return nullptr;
-}
-
-std::string Table61Markdown(const std::vector<Table61Row>& rows) {
-  std::string out =
-      "| quantity | phase | simulation | +/- (95 %) | experimental | error % | +/- | "
-      "lookup-table model | its error % |\n|---|---|---|---|---|---|---|---|---|\n";
-  for (const Table61Row& r : rows) {
-    const std::string nd = "not determined";
-    const std::string nm = "not measured";
-    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {} | {} | {} | {} | {} |\n", r.quantity,
-                       r.unit, r.phase, r.simulation,
-                       r.u95_note.empty() ? U95(r.simulation_u95, "{:.2g}") : nd,
-                       std::isnan(r.experimental) ? nm : fmt::format("{:.4g}", r.experimental),
-                       std::isnan(r.error_pct) ? "" : fmt::format("{:.2f}", r.error_pct),
-                       r.u95_note.empty() ? U95(r.error_u95, "{:.2f}") : nd,
-                       U95(r.lookup_model, "{:.4g}"), U95(r.lookup_error_pct, "{:.2f}"));
-  }
-  return out;
-}
-
-std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
-  std::string out =
-      "quantity,region,points,median_abs_error_pct,p95_abs_error_pct,worst_error_pct,"
-      "median_u95_pct,u95_note\n";
-  for (const ClosureSummary& r : rows) {
-    const char* note = !r.u95_computed                   ? "not computed"
-                       : std::isfinite(r.median_u95_pct) ? ""
-                                                         : "not determined (rank deficient)";
-    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{},{}\n", r.quantity, r.region, r.points,
-                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                       U95(r.median_u95_pct, "{:.3g}"), note);
-  }
-  return out;
-}
-
-std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points) {
-  std::string out =
-      "line,region,engine_speed[rpm],throttle_angle[deg],measured_pm[kPa],model_pm[kPa],"
-      "model_pm_u95[kPa],measured_air_flow[kg/s],model_air_flow[kg/s],model_air_flow_u95[kg/s],"
-      "measured_torque[N*m],model_torque[N*m],model_torque_u95[N*m],status,"
-      "load_driven_angle[deg],load_driven_pm[kPa],load_driven_air_flow[kg/s]\n";
-  for (const ClosurePoint& c : points) {
-    out += fmt::format(
-        "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{},{:.5g},{:.5g},{},{:.5g},"
-        "{:.5g},{},{},{},{},{}\n",
-        c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm,
-        U95(c.pm_u95, "{:.3g}"), c.measured_flow, c.model_flow, U95(c.flow_u95, "{:.3g}"),
-        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), c.ok ? "ok" : c.why,
-        U95(c.load_angle_deg, "{:.4g}"), U95(c.load_pm, "{:.5g}"), U95(c.load_flow, "{:.5g}"));
-  }
-  return out;
-}
-
-std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
-  std::string out =
-      "| quantity | region | points | median abs error % | p95 abs error % | worst error % | "
-      "median +/- % |\n|---|---|---|---|---|---|---|\n";
-  for (const ClosureSummary& r : rows) {
-    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
-                       r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                       !r.u95_computed                   ? std::string("not computed")
-                       : std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
-                                                         : std::string("not determined"));
-  }
-  return out;
 }
 
 }  // namespace mvemcal

@@ -198,19 +198,10 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
 void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
                const SimulationOptions& simulation, ValidationResult* result);
 
-// A replay's measured and simulated signals at the run's samples (time from the run's start).
-std::string ReplayCsv(const ReplayResult& r);
-std::string Table61Csv(const std::vector<Table61Row>& rows);
-std::string TransientCsv(const std::vector<TransientError>& rows);
-std::string TransientMarkdown(const std::vector<TransientError>& rows);
 // The scenario a log's metadata names ("# scenario: 3000 rpm"), or empty.
 std::string ScenarioNameOf(const DynoLog& log);
 // The dataset's measured run of a scenario case: a log feeding "validation" whose metadata
 // names "scenario: <name>"; null when there is none.
 const DynoLog* MeasuredRunFor(const Dataset& dataset, const std::string& scenario_name);
-std::string Table61Markdown(const std::vector<Table61Row>& rows);
-std::string ClosureCsv(const std::vector<ClosureSummary>& rows);
-std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points);
-std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows);
 
 }  // namespace mvemcal

@@ -18,66 +18,10 @@
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
+#include "report/validation_tables.h"
 #include "validation/validation.h"
 
 namespace mvemcal {
-
-std::string ValidationMarkdown(const ValidationResult& v) {
-  std::string out = "# Validation\n\n";
-  if (!v.table61.empty()) {
-    out +=
-        "## Table 6.1: fitted model (simulation) against the measured runs (experimental)\n\n"
-        "Error % = (simulation - experimental) / simulation * 100 (eq 6.5); +/- is the 95 % "
-        "interval of the simulation value from the parameter covariance (delta method); where "
-        "the dataset has no measured run of a case, the lookup-table model is the "
-        "experimental.\n\n";
-    out += Table61Markdown(v.table61);
-  }
-  if (!v.transient.empty()) {
-    out += "\n## Measured runs, whole\n\nThe fitted model's simulation against every sample "
-           "of each measured run (the first second left out).\n\n";
-    for (const ReplayResult& r : v.replays) {
-      out += fmt::format(
-          "- {}: replayed from its measured {}\n", r.name,
-          r.mode == ReplayMode::kSpeed
-              ? "speed (the model's controller on the throttle) and dyno load"
-          : r.mode == ReplayMode::kThrottle
-              ? "throttle angle (open loop) and dyno load"
-              : "speed, held by the dyno, and throttle angle (Pm, air flow and torque come out)");
-    }
-    if (!v.replays.empty()) out += "\n";
-    out += TransientMarkdown(v.transient);
-  }
-  if (!v.closure.empty()) {
-    out +=
-        "\n## Closure against the measured operating points\n\nThe fitted model's steady "
-        "state at each measured throttle angle and speed, against what was measured.\n\n";
-    out += ClosureMarkdown(v.closure);
-  }
-  if (!v.notes.empty()) {
-    out += "\n## Notes\n\n";
-    for (const std::string& n : v.notes) out += "- " + n + "\n";
-  }
-  return out;
-}
-
-void WriteValidation(const ValidationResult& v, const std::string& dir) {
-  namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  const fs::path d(dir);
-  if (!v.table61.empty()) WriteFileAtomically((d / "table_6_1.csv").string(), Table61Csv(v.table61));
-  if (!v.closure.empty()) {
-    WriteFileAtomically((d / "closure.csv").string(), ClosureCsv(v.closure));
-    WriteFileAtomically((d / "closure_points.csv").string(), ClosurePointsCsv(v.closure_points));
-  }
-  if (!v.transient.empty()) {
-    WriteFileAtomically((d / "transient.csv").string(), TransientCsv(v.transient));
-  }
-  for (const ReplayResult& r : v.replays) {
-    WriteFileAtomically((d / ("replay_" + r.name + ".csv")).string(), ReplayCsv(r));
-  }
-  WriteFileAtomically((d / "validation.md").string(), ValidationMarkdown(v));
-}
 
 void RegisterValidateCommand(CLI::App& app) {
   struct Options {

@@ -21,6 +21,7 @@
 #include "report/compare_report.h"
 #include "report/gnuplot.h"
 #include "report/html.h"
+#include "report/validation_tables.h"
 #include "report/run_report.h"
 
 namespace mvemcal {

@@ -1020,6 +1020,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   ThrottleFitOptions first = options;
   first.point_diagnostics = options.point_diagnostics && !reweighted;
   FitResult result = FitThrottleAtCut(all_points, c, first, &rows);
+  bool refitted = false;
   if (reweighted && result.converged) {
     // Reweighted once: the refit weighs by 1 / (the first fit's flow)^2, held fixed, and
     // starts from the first fit. That replaces the measurement's noise in the weights by the
@@ -1035,9 +1036,12 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     FitResult refit = FitThrottleAtCut(all_points, c, warm, &rows, &predicted);
     if (refit.converged) {
       result = std::move(refit);
-    } else if (options.point_diagnostics != first.point_diagnostics) {
-      result = FitThrottleAtCut(all_points, c, options, &rows);  // with its diagnostics
+      refitted = true;
     }
+  }
+  // Without the refit the first pass is the fit: with its diagnostics.
+  if (!refitted && options.point_diagnostics != first.point_diagnostics) {
+    result = FitThrottleAtCut(all_points, c, options, &rows);
   }
   if (!cut_note.empty()) result.notes.insert(result.notes.begin(), cut_note);
   return result;

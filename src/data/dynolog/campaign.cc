@@ -2,30 +2,39 @@
 
 #include <fmt/format.h>
 
-#include "model/common/demand.h"
 #include "model/common/error.h"
 
 namespace mvemcal {
 
+namespace {
+
+// What tells two logs apart: the file, its rows and its quantities.
+std::string KeyOf(const DynoLog& log) {
+  std::string key = log.path + "\n" + std::to_string(log.rows());
+  for (const auto& column : log.values) key += "\n" + column.first;
+  return key;
+}
+
+}  // namespace
+
 Campaign::Campaign(Dataset dataset, const SteadyStateOptions& steady)
     : dataset_(std::move(dataset)), steady_(steady) {
   if (std::string why; !steady_.IsValid(&why)) throw InputError("steady-state options: " + why);
-  for (const DynoLog& log : dataset_.logs) {
-    if (by_path_.count(log.path) != 0) continue;  // a log listed twice is one log
-    Steady& s = by_path_[log.path];
-    if (log.is_time_series()) {
-      s.windows = FindSteadyWindows(log, steady_);
-      s.points = AverageWindows(log, s.windows);
-    } else {
-      s.points = OperatingPoints(log, steady_);
-    }
-  }
+  for (const DynoLog& log : dataset_.logs) Of(log);
 }
 
 const Campaign::Steady& Campaign::Of(const DynoLog& log) const {
-  const auto it = by_path_.find(log.path);
-  MVEMCAL_DEMAND(it != by_path_.end());
-  return it->second;
+  const std::lock_guard<std::mutex> lock(*mutex_);
+  const std::string key = KeyOf(log);
+  if (const auto it = by_log_.find(key); it != by_log_.end()) return it->second;
+  Steady s;
+  if (log.is_time_series()) {
+    s.windows = FindSteadyWindows(log, steady_);
+    s.points = AverageWindows(log, s.windows);
+  } else {
+    s.points = OperatingPoints(log, steady_);
+  }
+  return by_log_.emplace(key, std::move(s)).first->second;
 }
 
 const std::vector<SteadyWindow>& Campaign::WindowsOf(const DynoLog& log) const {

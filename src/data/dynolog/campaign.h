@@ -7,6 +7,8 @@
 // fit.
 
 #include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -27,8 +29,11 @@ class Campaign {
   const EngineSpec& engine() const { return dataset_.engine; }
   const SteadyStateOptions& steady() const { return steady_; }
 
-  // A log of the campaign (by its path): its steady windows (empty for a table of steady
-  // points) and its operating points (OperatingPoints: the windows' averages, or the rows).
+  // A log's steady windows (empty for a table of steady points) and its operating points
+  // (OperatingPoints: the windows' averages, or the rows). A log is known by its path, rows
+  // and quantities (a file listed twice with other column maps is two logs); the dataset's
+  // logs are found when the campaign is built, any other log the first time it is asked for
+  // (thread-safe).
   const std::vector<SteadyWindow>& WindowsOf(const DynoLog& log) const;
   const std::vector<OperatingPoint>& PointsOf(const DynoLog& log) const;
   // The points of those of `logs` of a kind (fired: not motoring), in order.
@@ -43,7 +48,8 @@ class Campaign {
 
   Dataset dataset_;
   SteadyStateOptions steady_;
-  std::map<std::string, Steady> by_path_;
+  mutable std::map<std::string, Steady> by_log_;  // nodes stay put: references remain valid
+  mutable std::unique_ptr<std::mutex> mutex_ = std::make_unique<std::mutex>();
 };
 
 // The campaign of a dataset directory's logs (LoadDataset).

@@ -10,10 +10,11 @@
 namespace mvemcal {
 namespace {
 
-const std::vector<std::string> kThrottleReads = {"throttle_angle", "manifold_pressure",
-                                                 "air_mass_flow", "ambient_pressure",
-                                                 "ambient_temperature"};
-const std::vector<std::string> kLossReads = {"engine_speed", "manifold_pressure", "brake_torque"};
+std::vector<std::string> ThrottleReads() {
+  return {"throttle_angle", "manifold_pressure", "air_mass_flow", "ambient_pressure",
+          "ambient_temperature"};
+}
+std::vector<std::string> LossReads() { return {"engine_speed", "manifold_pressure", "brake_torque"}; }
 
 // The slots of the throttle fit: M_thr g(phi) f(Pm/P0) against the steady air flow.
 SlotDescriptor ThrottleSlot() {
@@ -23,7 +24,7 @@ SlotDescriptor ThrottleSlot() {
   d.family = Slot::kThrottleAngle;
   d.fitter = SlotFitter::kThrottle;
   d.compared = d.manifest = true;
-  d.reads = kThrottleReads;
+  d.reads = ThrottleReads();
   d.min_rows = 8;
   d.observed = "air_mass_flow";
   return d;
@@ -72,7 +73,7 @@ SlotDescriptor FrictionSlot() {
   d.fitted_as = d.parameters = "losses";
   d.family = Slot::kFriction;
   d.compared = d.manifest = true;
-  d.reads = kLossReads;
+  d.reads = LossReads();
   d.feed = SlotFeed::kMotoring;
   d.min_rows = 3;
   d.response = "loss power, motoring [W]";

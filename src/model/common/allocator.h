@@ -13,11 +13,12 @@
 
 namespace mvemcal {
 
-// Large blocks from the heap (not mmap) up to 64 MB, and the heap's top kept up to 256 MB.
+// Large blocks from the heap (not mmap) up to 32 MB (glibc's ceiling on 64-bit systems), and
+// the heap's top kept up to 256 MB. Where glibc refuses the first, neither is set (the trim
+// threshold alone would freeze the mmap threshold at its 128 kB start).
 inline void KeepFreedMemoryForReuse() {
 #if defined(__GLIBC__)
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  if (mallopt(M_MMAP_THRESHOLD, 32 << 20) == 1) mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
 }
 

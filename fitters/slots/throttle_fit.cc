@@ -73,16 +73,42 @@ class ThrottleModel : public RowModel {
 };
 
 // m = C_d(phi; theta) A(phi) K P0/sqrt(R T0) f_isentropic(pr), K the choked flow function.
+// K P0 / sqrt(R T0) at the points' reference inlet: the choked flow per unit area.
+double ChokedFlowPerArea(const ThrottlePoints& points, const Constants& c) {
+  const double g = c.gamma;
+  const double psi_choked =
+      std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * (g - 1.0)));
+  return points.reference_pressure / std::sqrt(c.gas_constant * points.reference_temperature) *
+         psi_choked;
+}
+
+// Below its upstream pressure a manifold draws air through the throttle, so a flow of zero
+// or less there is a sensor dropout or a sign slip, not a measurement; under relative
+// weighting one such point outweighs all the others (M_thr went from 0.085 to -7.3 kg/s).
+// An InputError naming the first such point of `rows` (all the points when null).
+void RequireThrottleFlows(const ThrottlePoints& points, const std::vector<size_t>* rows) {
+  const size_t n = rows != nullptr ? rows->size() : points.size();
+  for (size_t k = 0; k < n; ++k) {
+    const size_t i = rows != nullptr ? (*rows)[k] : k;
+    if (points.pressure_ratio[i] < 0.99 && !(points.flow[i] > 0.0)) {
+      const std::string where = ThrottlePointWhere(points, i);
+      throw InputError(fmt::format(
+          "{}{}air_mass_flow is {:g} g/s at Pm/P0 = {:.3f}: below its upstream pressure the "
+          "manifold draws air through the throttle, so this is a sensor dropout or a sign slip; "
+          "leave the point out{}",
+          where, where.empty() ? "" : ": ", points.flow[i] * 1e3, points.pressure_ratio[i],
+          where.empty() ? "" : " with --exclude " + where));
+    }
+  }
+}
+
 class PhysicalThrottleModel : public RowModel {
  public:
   PhysicalThrottleModel(const ThrottlePoints& points, const Constants& c, const FormInfo& cd,
                         const FormInfo& area)
       : points_(points), c_(c), cd_(cd) {
     const double g = c.gamma;
-    const double psi_choked =
-        std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * (g - 1.0)));
-    const double k = points.reference_pressure /
-                     std::sqrt(c.gas_constant * points.reference_temperature) * psi_choked;
+    const double k = ChokedFlowPerArea(points, c);
     // Everything but C_d, per point.
     for (size_t i = 0; i < points.size(); ++i) {
       double a = 0.0;
@@ -993,20 +1019,7 @@ ThrottleFitOptions ThrottleFitOptionsOf(const std::string& form, const std::stri
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& given) {
-  // Below its upstream pressure a manifold draws air through the throttle, so a flow of zero
-  // or less there is a sensor dropout or a sign slip, not a measurement; under relative
-  // weighting one such point outweighs all the others (M_thr went from 0.085 to -7.3 kg/s).
-  for (size_t i = 0; i < all_points.size(); ++i) {
-    if (all_points.pressure_ratio[i] < 0.99 && !(all_points.flow[i] > 0.0)) {
-      const std::string where = ThrottlePointWhere(all_points, i);
-      throw InputError(fmt::format(
-          "{}{}air_mass_flow is {:g} g/s at Pm/P0 = {:.3f}: below its upstream pressure the "
-          "manifold draws air through the throttle, so this is a sensor dropout or a sign slip; "
-          "leave the point out{}",
-          where, where.empty() ? "" : ": ", all_points.flow[i] * 1e3, all_points.pressure_ratio[i],
-          where.empty() ? "" : " with --exclude " + where));
-    }
-  }
+  RequireThrottleFlows(all_points, nullptr);
   ThrottleFitOptions options = given;
   std::string cut_note;
   if (!options.max_pressure_ratio) {
@@ -1117,12 +1130,7 @@ std::optional<std::vector<double>> ThrottleSubsetFits::Fit(const std::vector<siz
     throw InputError(fmt::format("the throttle fit of {} needs more than {} points, got {}",
                                  s.form, s.k, rows.size()));
   }
-  for (size_t i : rows) {
-    if (points_.pressure_ratio[i] < 0.99 && !(points_.flow[i] > 0.0)) {
-      throw InputError(fmt::format("a throttle flow of {:g} kg/s below Pm/P0 0.99",
-                                   points_.flow[i]));  // as FitThrottle refuses it
-    }
-  }
+  RequireThrottleFlows(points_, &rows);  // as FitThrottle refuses them
   // Every point is a row (the cut is 1): a point's row is its index.
   NormalSums sums;
   AccumulateNormalSums(s.used, s.rows, &rows, 0, rows.size(), &sums);
@@ -1144,11 +1152,7 @@ ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants&
     const FormInfo& cd = RequireForm(options.cd_form, Slot::kDischarge);
     const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
     MVEMCAL_DEMAND(values.size() == cd.params.size());
-    const double g = c.gamma;
-    const double psi_choked =
-        std::sqrt(g) * std::pow(2.0 / (g + 1.0), (g + 1.0) / (2.0 * (g - 1.0)));
-    const double k = points.reference_pressure /
-                     std::sqrt(c.gas_constant * points.reference_temperature) * psi_choked;
+    const double k = ChokedFlowPerArea(points, c);
     for (size_t i = 0; i < points.size(); ++i) {
       double cd_value = 0.0, a = 0.0;
       cd.evaluate(c, values.data(), &points.angle[i], &cd_value);

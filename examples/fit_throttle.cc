@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
 
     ThrottleFitOptions options;  // g.cos3 * f.crossley_cook; Pm/P0 cut chosen by 5-fold CV
     const FitResult fit = FitThrottle(points, engine.FormConstants(), options);
+    fit.ThrowIfNotFitted();  // too few points, a sensor dropout: exit 2 with the reason
     std::cout << Report(fit);
 
     // The fitted flow at 30 deg and Pm/P0 = 0.8 (inside the sweep), at the engine's ambient.
@@ -50,7 +51,7 @@ int main(int argc, char** argv) {
     for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
     const double flow = PredictThrottle(at, engine.FormConstants(), options, values)[0];
     std::cout << "air flow at 30 deg, Pm/P0 0.8: " << flow * 1e3 << " g/s\n";
-    return fit.converged ? 0 : 1;
+    return fit.converged() ? 0 : 1;
   } catch (const InputError& e) {
     std::cerr << e.what() << "\n";
     return 2;

@@ -92,7 +92,7 @@ nlohmann::json ToJson(const FitResult& r) {
   }
   j["correlation"] = corr;
   j["rank"] = r.rank;
-  j["converged"] = r.converged;
+  j["converged"] = r.converged();
   j["solver_summary"] = r.solver_summary;
   j["warnings"] = r.warnings;
   if (!r.notes.empty()) j["notes"] = r.notes;
@@ -162,8 +162,20 @@ SlotParameters ToSlotParameters(const FitResult& r) {
   return s;
 }
 
+FitResult NotFitted(std::string why) {
+  FitResult r;
+  r.termination = FitTermination::kNotFitted;
+  r.message = std::move(why);
+  return r;
+}
+
+void FitResult::ThrowIfNotFitted() const {
+  if (!fitted()) throw InputError(message);
+}
+
 std::string FitResult::BriefReport() const {
-  std::string ended = !converged         ? std::string("NOT converged")
+  std::string ended = !fitted()          ? "NOT fitted: " + message
+                      : !converged()      ? std::string("NOT converged")
                       : iterations > 0 ? fmt::format("converged in {} iterations", iterations)
                                        : std::string("solved directly");
   if (rank_deficient) ended += fmt::format(", rank {} of {} free parameters", rank, stats.k);
@@ -212,7 +224,7 @@ std::string Report(const FitResult& r) {
     }
     out += any ? "\n" : " none\n";
   }
-  out += fmt::format("  {}: {}\n", r.converged ? "converged" : "NOT converged", r.solver_summary);
+  out += fmt::format("  {}: {}\n", r.converged() ? "converged" : "NOT converged", r.solver_summary);
   for (const std::string& w : r.warnings) out += "  warning: " + w + "\n";
   for (const std::string& n : r.notes) out += "  note: " + n + "\n";
   return out;

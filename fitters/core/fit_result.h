@@ -80,6 +80,18 @@ struct InputFile {
   std::string sha256;
 };
 
+// How a fit ended, as Ceres' TerminationType: an outcome its caller reads, never an exception
+// it has to catch (a candidate the data cannot fit, a fold with too few points). The user's
+// own errors (an unknown form, a bad option) stay InputError.
+enum class FitTermination {
+  kNotFitted,       // nothing was solved: the data cannot carry the fit; `message` says why
+                    // (too few points for its free parameters, a model not finite at its
+                    // start, a quantity the logs lack)
+  kConverged,       // the solver's tolerances were met, or the fit was solved directly
+  kIterationLimit,  // stopped by the iteration limit (its cost had fallen; the estimate stands)
+  kFailed,          // the solver stopped without a usable step (Ceres' FAILURE)
+};
+
 struct FitResult {
   std::string slot;
   std::string form_id;
@@ -90,7 +102,10 @@ struct FitResult {
   Eigen::MatrixXd correlation;  // over all parameters (fixed ones have 0 off-diagonal, 1 diag)
   int rank = 0;                 // numerical rank of the Jacobian of the free parameters
   bool rank_deficient = false;  // rank below the free parameters: some direction undetermined
-  bool converged = false;
+  FitTermination termination = FitTermination::kNotFitted;
+  // Why the fit ended as it did where it did not converge: the solver's message, or what
+  // kept it from being fitted. Empty when converged.
+  std::string message;
   int iterations = 0;  // solver iterations of the kept solve (0: a direct solve)
   std::string solver_summary;
   std::vector<std::string> warnings;
@@ -103,12 +118,20 @@ struct FitResult {
   PointDiagnostics points;
   std::vector<ExcludedPoint> excluded;
 
+  bool converged() const { return termination == FitTermination::kConverged; }
+  bool fitted() const { return termination != FitTermination::kNotFitted; }
+  // The user's boundary (a `fit` command, the Python module): a fit the data could not carry
+  // becomes the InputError it is there (exit 2, the message naming the log where it can).
+  void ThrowIfNotFitted() const;
   const ParameterEstimate& param(const std::string& name) const;
   // One line, as Ceres' Summary::BriefReport: slot and form, n and k, RMSE and R^2, and how
   // the solve ended ("converged in 12 iterations", "solved directly", "NOT converged"), with
   // the rank where the data do not determine every free parameter.
   std::string BriefReport() const;
 };
+
+// A fit the data cannot carry: nothing solved, and why.
+FitResult NotFitted(std::string why);
 
 nlohmann::json ToJson(const FitResult& result);
 // The parameter set's entry of a fit: form, grid, values, covariance (from the standard

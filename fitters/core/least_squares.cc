@@ -661,7 +661,7 @@ bool NeedsRestart(const RowModel& model, const std::vector<ParameterSpec>& specs
                   const FitResult& result) {
   const int k_free = static_cast<int>(
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
-  if (!result.converged) return true;
+  if (!result.converged()) return true;
   if (result.rank >= k_free) return false;
   FitResult at_start;
   FillStatistics(model, specs, first_start, options, &at_start);
@@ -758,7 +758,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   const size_t free = static_cast<size_t>(
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
   if (model.rows() <= free) {
-    throw InputError(fmt::format(
+    return NotFitted(fmt::format(
         "{} observations for {} free parameters: a fit needs more observations than free "
         "parameters (for its residual variance, and so its intervals); add data, or fix "
         "parameters",
@@ -767,7 +767,7 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   std::vector<double> x;
   for (const ParameterSpec& p : specs) x.push_back(p.start);
   if (const size_t bad = FirstNonFiniteRow(model, x); bad < model.rows()) {
-    throw InputError(fmt::format(
+    return NotFitted(fmt::format(
         "the model is not finite at its start values on observation {} of {}: check the "
         "expression, the start values and the range of the data",
         bad + 1, model.rows()));
@@ -782,10 +782,15 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   ceres::Solver::Summary summary = solve(&x, options.initial_trust_region_radius);
   auto finish = [&](const std::vector<double>& values, const ceres::Solver::Summary& sum) {
     FitResult r;
-    r.converged = sum.termination_type == ceres::CONVERGENCE;
+    r.termination = sum.termination_type == ceres::CONVERGENCE      ? FitTermination::kConverged
+                    : sum.termination_type == ceres::NO_CONVERGENCE ? FitTermination::kIterationLimit
+                                                                    : FitTermination::kFailed;
     r.solver_summary = sum.BriefReport();
     r.iterations = static_cast<int>(sum.iterations.size());
-    if (!r.converged) r.warnings.push_back("the solver did not converge: " + sum.message);
+    if (!r.converged()) {
+      r.message = sum.message;
+      r.warnings.push_back("the solver did not converge: " + sum.message);
+    }
     FillStatistics(model, specs, values, options, &r);
     return r;
   };

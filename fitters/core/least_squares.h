@@ -96,9 +96,10 @@ struct LeastSquaresOptions {
 size_t FirstNonFiniteRow(const RowModel& model, const std::vector<double>& params);
 
 // Fits and fills every field of FitResult but slot, form_id, expression and provenance.
-// Bad input, an InputError before any work: no more observations than free parameters (no
-// residual variance, so no intervals), or a model that is not finite at its start (y = b1/0,
-// the log of a negative): the solver has nothing to work from.
+// Options that are not valid are the user's error (InputError). Data the fit cannot work
+// from give a result that is not fitted (FitTermination::kNotFitted), before any work: no
+// more observations than free parameters (no residual variance, so no intervals), or a model
+// that is not finite at its start (y = b1/0, the log of a negative).
 FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec>& params,
                           const LeastSquaresOptions& options);
 

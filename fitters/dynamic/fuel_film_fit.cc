@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model/common/error.h"
+#include "model/common/expected.h"
 #include "fitters/core/least_squares.h"
 #include "model/forms/registry.h"
 
@@ -23,10 +24,11 @@ struct FilmData {
   std::vector<std::vector<double>> column;  // the other inputs' columns
 };
 
-FilmData DataFor(const DynoLog& log, const EngineSpec& engine, const FormInfo& form) {
+// The log's samples for the form, or why the log cannot carry the fit.
+Expected<FilmData> DataFor(const DynoLog& log, const EngineSpec& engine, const FormInfo& form) {
   for (const char* q : {"time", "air_mass_flow", "fuel_mass_flow", "lambda"}) {
     if (!log.has(q)) {
-      throw InputError(log.path, 0, 0, fmt::format("the fuel-film fit needs {} in the log", q));
+      return InputError(log.path, 0, 0, fmt::format("the fuel-film fit needs {} in the log", q));
     }
   }
   FilmData d;
@@ -50,17 +52,17 @@ FilmData DataFor(const DynoLog& log, const EngineSpec& engine, const FormInfo& f
       d.source.push_back(static_cast<int>(d.column.size()));
       d.column.emplace_back(d.time.size(), engine.manifold_temperature);
     } else {
-      throw InputError(log.path, 0, 0,
-                       fmt::format("the fuel-film fit of {} needs {} in the log", form.id, s.name));
+      return InputError(log.path, 0, 0,
+                        fmt::format("the fuel-film fit of {} needs {} in the log", form.id, s.name));
     }
   }
   for (size_t i = 1; i < d.time.size(); ++i) {
     if (!(d.time[i] > d.time[i - 1])) {
-      throw InputError(log.path, i < log.lines.size() ? log.lines[i] : 0, 0,
-                       "time must increase from row to row");
+      return InputError(log.path, i < log.lines.size() ? log.lines[i] : 0, 0,
+                        "time must increase from row to row");
     }
   }
-  if (d.time.size() < 20) throw InputError(log.path, 0, 0, "the fuel-film fit needs 20 samples");
+  if (d.time.size() < 20) return InputError(log.path, 0, 0, "the fuel-film fit needs 20 samples");
   return d;
 }
 
@@ -140,7 +142,7 @@ const FormInfo& FilmForm(const std::string& id) {
 std::vector<double> PredictFuelFilmLambda(const DynoLog& log, const EngineSpec& engine,
                                           const std::string& form, const std::vector<double>& p) {
   const FormInfo& f = FilmForm(form);
-  const FuelFilmModel model(DataFor(log, engine, f), f, engine.FormConstants(),
+  const FuelFilmModel model(DataFor(log, engine, f).OrThrow(), f, engine.FormConstants(),
                             engine.fuel.stoichiometric_afr);
   std::vector<double> out(model.rows());
   model.Predict(p.data(), 0, out.size(), out.data());
@@ -150,7 +152,9 @@ std::vector<double> PredictFuelFilmLambda(const DynoLog& log, const EngineSpec& 
 FitResult FitFuelFilm(const DynoLog& log, const EngineSpec& engine,
                       const FuelFilmFitRequest& request) {
   const FormInfo& form = FilmForm(request.form);
-  FilmData data = DataFor(log, engine, form);
+  Expected<FilmData> read = DataFor(log, engine, form);
+  if (!read.ok()) return NotFitted(read.why().what());
+  FilmData data = std::move(read).value();
   std::map<std::string, double> fixed = request.fixed;
   std::vector<std::string> warnings;
   if (form.id == "fuel_film.aquino" && fixed.count("f2") == 0 && fixed.count("f1") == 0) {

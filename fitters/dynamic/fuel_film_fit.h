@@ -31,6 +31,9 @@ struct FuelFilmFitRequest {
   std::map<std::string, double> fixed;  // parameters held at a value
 };
 
+// Not fitted (with why, the log named) where the log cannot carry the fit: a quantity it
+// lacks, time that does not increase, under 20 samples. A request naming no fuel-film form
+// or fixing a parameter the form lacks is an InputError.
 FitResult FitFuelFilm(const DynoLog& log, const EngineSpec& engine,
                       const FuelFilmFitRequest& request = {});
 

@@ -6,21 +6,44 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
+#include <optional>
 
 #include "fitters/core/least_squares.h"
 #include "fitters/dynamic/one_parameter.h"
+#include "model/common/demand.h"
 #include "model/common/error.h"
 #include "model/common/quantile.h"
 #include "model/tables/lookup_table.h"
 
 namespace mvemcal {
 
-std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& model, double volume) {
-  for (const char* q : {"time", "throttle_angle", "engine_speed", "manifold_pressure"}) {
+namespace {
+
+// "FILE: the FIT fit needs Q in the log" for the first of `needed` the log lacks.
+std::optional<std::string> Lacked(const DynoLog& log, std::initializer_list<const char*> needed,
+                                  const char* fit) {
+  for (const char* q : needed) {
     if (!log.has(q)) {
-      throw InputError(log.path, 0, 0, fmt::format("the manifold fit needs {} in the log", q));
+      return InputError::Format(log.path, 0, 0,
+                                fmt::format("the {} fit needs {} in the log", fit, q));
     }
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<std::string> WhyNoManifoldFit(const DynoLog& log) {
+  return Lacked(log, {"time", "throttle_angle", "engine_speed", "manifold_pressure"}, "manifold");
+}
+
+std::optional<std::string> WhyNoCrankshaftFit(const DynoLog& log) {
+  return Lacked(log, {"time", "engine_speed", "brake_torque", "load_power"}, "crankshaft");
+}
+
+std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& model, double volume) {
+  if (std::optional<std::string> why = WhyNoManifoldFit(log)) throw InputError(*why);
   const Column& t = log.at("time");
   const Column& phi = log.at("throttle_angle");
   const Column& n = log.at("engine_speed");
@@ -81,7 +104,10 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
 }
 
 FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model) {
-  if (logs.empty()) throw std::logic_error("FitManifoldVolume: no log");
+  MVEMCAL_DEMAND(!logs.empty());
+  for (const DynoLog& log : logs) {
+    if (std::optional<std::string> why = WhyNoManifoldFit(log)) return NotFitted(*why);
+  }
   // Every log integrated from its own first sample, the residuals of all of them together.
   auto residuals = [&](double v) {
     std::vector<double> r;
@@ -129,11 +155,7 @@ namespace {
 
 // T_b - P_load / w + bias at every sample of a load-step log.
 std::vector<double> NetTorque(const DynoLog& log, double bias) {
-  for (const char* q : {"time", "engine_speed", "brake_torque", "load_power"}) {
-    if (!log.has(q)) {
-      throw InputError(log.path, 0, 0, fmt::format("the crankshaft fit needs {} in the log", q));
-    }
-  }
+  if (std::optional<std::string> why = WhyNoCrankshaftFit(log)) throw InputError(*why);
   const Column& w = log.at("engine_speed");
   const Column& tq = log.at("brake_torque");
   const Column& load = log.at("load_power");
@@ -214,14 +236,20 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
 }
 
 FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
-  if (logs.empty()) throw std::logic_error("FitCrankshaftInertia: no log");
+  MVEMCAL_DEMAND(!logs.empty());
+  for (const DynoLog& log : logs) {
+    if (std::optional<std::string> why = WhyNoCrankshaftFit(log)) return NotFitted(*why);
+  }
   constexpr double kWindow = 0.5;
   std::vector<double> x, y;
   size_t jumps = 0;
   for (const DynoLog& log : logs) CrankshaftWindows(log, kWindow, &x, &y, &jumps);
   const DynoLog& log = logs.front();  // for messages
   const Eigen::Index n = static_cast<Eigen::Index>(x.size());
-  if (n < 4) throw InputError(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log");
+  if (n < 4) {
+    return NotFitted(
+        InputError::Format(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log"));
+  }
   Eigen::MatrixXd X(n, 2);
   Eigen::VectorXd Y(n);
   for (Eigen::Index k = 0; k < n; ++k) {
@@ -236,8 +264,8 @@ FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   const Eigen::Matrix2d cov_beta = s2 * (X.transpose() * X).inverse();
   const double slope = beta(0);
   if (!(slope > 0.0)) {
-    throw InputError(log.path, 0, 0,
-                     "the speed does not follow the torque balance (slope <= 0): no load steps?");
+    return NotFitted(InputError::Format(
+        log.path, 0, 0, "the speed does not follow the torque balance (slope <= 0): no load steps?"));
   }
   const double inertia = 1.0 / slope, bias = beta(1) * inertia / kWindow;
   // Delta method: (I, b) = (1/s, c I / L).
@@ -264,7 +292,7 @@ FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   result.rank = 2;
   result.slot = "rotational";
   result.form_id = "rotational.crankshaft";
-  result.converged = true;
+  result.termination = FitTermination::kConverged;
   WarnIfWorseThanConstant(&result);
   result.solver_summary = fmt::format(
       "least squares over {} windows of {:g} s from {} log{}: speed change against the integral "

@@ -8,6 +8,8 @@
 // statistics from the Jacobian by central differences. The steps carry the information;
 // steady stretches only check the static fit.
 
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
@@ -16,7 +18,13 @@
 
 namespace mvemcal {
 
-// Over every log (each integrated from its own first sample), or one.
+// Why a log cannot carry the manifold fit (the first quantity it lacks, its file named), or
+// the crankshaft fit; nullopt when it can.
+std::optional<std::string> WhyNoManifoldFit(const DynoLog& log);
+std::optional<std::string> WhyNoCrankshaftFit(const DynoLog& log);
+
+// Over every log (each integrated from its own first sample), or one. Not fitted (with why)
+// where a log lacks what the fit needs.
 FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model);
 FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model);
 
@@ -25,7 +33,9 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
 
 // The rotational slot from a load-step log (time, speed, brake torque, load power): the
 // inertia I of 4.76, I dw/dt = T_b - P_load / w, and a constant torque bias of the sensors.
-// The windows of every log pooled (one inertia, one bias), or of one.
+// The windows of every log pooled (one inertia, one bias), or of one. Not fitted (with why)
+// where a log lacks what the fit needs, the logs give under 2 s, or the speed does not follow
+// the torque (no load steps).
 FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs);
 FitResult FitCrankshaftInertia(const DynoLog& log);
 

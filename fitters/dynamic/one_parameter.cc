@@ -23,7 +23,7 @@ FitResult FitOneParameter(const std::function<Eigen::VectorXd(double)>& residual
   FitResult result;
   StatisticsFromJacobian(J, r, observed, std::vector<double>(observed.size(), 1.0), {s}, {p},
                          LeastSquaresOptions{}, &result);
-  result.converged = true;
+  result.termination = FitTermination::kConverged;
   // Samples of a time series are correlated: the per-point outlier rule does not apply.
   result.points = PointDiagnostics();
   result.residuals.assign(r.data(), r.data() + r.size());

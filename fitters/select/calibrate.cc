@@ -195,18 +195,12 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const Campaign& c
   const ThrottlePoints points =
       ThrottlePointsFromLogs(logs, campaign, engine.ambient_pressure, engine.ambient_temperature);
   const Constants c = engine.FormConstants();
-  PressureRatioCut cut;
-  FitResult refit;
-  try {
-    cut = ChoosePressureRatioCut(points, c, o);
-    o.max_pressure_ratio = cut.chosen;
-    refit = FitThrottle(points, c, o);
-  } catch (const InputError&) {
-    return compared;  // the comparison's fit stands
-  }
+  const PressureRatioCut cut = ChoosePressureRatioCut(points, c, o);
+  o.max_pressure_ratio = cut.chosen;
+  FitResult refit = FitThrottle(points, c, o);
   // The comparison's fit stands unless the refit converged with a positive scale (its
   // ranking scores, checks and predictions are of the comparison's cut).
-  if (!refit.converged || refit.params.empty() || !(refit.params[0].value > 0.0)) {
+  if (!refit.converged() || refit.params.empty() || !(refit.params[0].value > 0.0)) {
     return compared;
   }
   refit.notes.insert(refit.notes.begin(), cut.Describe());
@@ -304,24 +298,19 @@ Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
     choice.slot = slot;
     ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
     if (s->family == Slot::kPressure) throttle.max_pressure_ratio = throttle_cut;
-    ComparisonProblem problem;
-    try {
-      problem = ProblemFromLogs(slot, logs, campaign, d.engine, selection, throttle);
-    } catch (const InputError& e) {
-      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
+    Expected<ComparisonProblem> built =
+        TryProblemFromLogs(slot, logs, campaign, d.engine, selection, throttle);
+    if (!built.ok()) {
+      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, built.why().what()));
       continue;
     }
+    const ComparisonProblem& problem = built.value();
     // More folds than points is the user's option, not the data's: the run stops.
     if (static_cast<size_t>(copts.folds) > problem.observed.size()) {
       throw InputError(fmt::format("--cv {}: more folds than the {} points of the {} comparison",
                                    copts.folds, problem.observed.size(), slot));
     }
-    try {
-      choice.result = Compare(problem, copts);
-    } catch (const InputError& e) {
-      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, e.what()));
-      continue;
-    }
+    choice.result = Compare(problem, copts);
     if (const auto it = o.chosen.find(slot); it != o.chosen.end()) {
       ChooseByUser(it->second, &choice);
     } else {
@@ -356,13 +345,14 @@ Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
   auto dynamic = [&](const std::string& slot, bool is_dynamics,
                      const std::function<FitResult()>& fit) {
     progress(0.92, "fit " + slot);
-    try {
-      keep(slot, fit());
-      if (is_dynamics) cal.dynamics.push_back(slot);
-    } catch (const InputError& e) {
-      cal.warnings.push_back(fmt::format("{}: not fitted ({}); {}", slot, e.what(),
+    FitResult result = fit();
+    if (!result.fitted()) {
+      cal.warnings.push_back(fmt::format("{}: not fitted ({}); {}", slot, result.message,
                                          SlotDescriptorOf(slot, "calibrate").when_absent));
+      return;
     }
+    keep(slot, std::move(result));
+    if (is_dynamics) cal.dynamics.push_back(slot);
   };
   if (d.by_slot.count(SlotDescriptorOf("spark", "calibrate").logs_of) != 0)
     dynamic("spark", false, [&] { return FitSparkMap(campaign); });

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
@@ -309,6 +310,13 @@ ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constan
 
 ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
                                  const EngineSpec& engine, const CandidateSelection& selection) {
+  return TrySlotComparison(slot, points, engine, selection).OrThrow();
+}
+
+Expected<ComparisonProblem> TrySlotComparison(const std::string& slot,
+                                              const std::vector<OperatingPoint>& points,
+                                              const EngineSpec& engine,
+                                              const CandidateSelection& selection) {
   ComparisonProblem problem;
   problem.slot = slot;
   auto shared_points = std::make_shared<const std::vector<OperatingPoint>>(points);
@@ -364,7 +372,15 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   }
   if (requests.empty()) throw InputError(fmt::format("--forms: no {} form matches", slot));
   {
-    const SlotProblem base = BuildSlotProblem(points, engine, requests.front());
+    // The response and its weights are the slot's, whichever candidate: the first whose
+    // inputs the logs have (or why none has).
+    std::optional<Expected<SlotProblem>> built;
+    for (const SlotFitRequest& r : requests) {
+      built.emplace(TryBuildSlotProblem(points, engine, r));
+      if (built->ok()) break;
+    }
+    if (!built->ok()) return built->why();
+    const SlotProblem& base = built->value();
     for (size_t i = 0; i < points.size(); ++i) {
       problem.observed.push_back(base.model->observed(i));
       problem.weight.push_back(base.model->weight(i));
@@ -446,10 +462,11 @@ std::vector<OperatingPoint> SlotPointsFromLogs(const std::string& slot,
 
 namespace {
 
-ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoLog>& logs,
-                                const Campaign& campaign, const EngineSpec& engine,
-                                CandidateSelection selection,
-                                const ThrottleFitOptions& throttle_base) {
+Expected<ComparisonProblem> ProblemOfSlot(const std::string& slot,
+                                          const std::vector<DynoLog>& logs,
+                                          const Campaign& campaign, const EngineSpec& engine,
+                                          CandidateSelection selection,
+                                          const ThrottleFitOptions& throttle_base) {
   const Constants c = engine.FormConstants();
   const SlotDescriptor* d = FindSlotDescriptor(slot);
   if (d == nullptr || !d->compared) {
@@ -457,14 +474,16 @@ ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoL
         fmt::format("compare: unknown slot '{}': expected {}", slot, ComparedSlotNames()));
   }
   if (d->fitter == SlotFitter::kThrottle) {
-    const ThrottlePoints points =
-        ThrottlePointsFromLogs(logs, campaign, engine.ambient_pressure, engine.ambient_temperature);
+    Expected<ThrottlePoints> read = TryThrottlePointsFromLogs(
+        logs, campaign, engine.ambient_pressure, engine.ambient_temperature);
+    if (!read.ok()) return read.why();
+    const ThrottlePoints& points = read.value();
     return d->family == Slot::kPressure ? PressureComparison(points, c, selection, throttle_base)
                                         : ThrottleComparison(points, c, selection, throttle_base);
   }
   const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs, campaign);
   if (d->feed == SlotFeed::kMotoring && points.empty()) {
-    throw InputError(fmt::format(
+    return InputError(fmt::format(
         "compare {}: no motoring (fuel cut) log among the data: the losses are compared on "
         "motoring brake torque",
         slot));
@@ -477,10 +496,11 @@ ComparisonProblem ProblemOfSlot(const std::string& slot, const std::vector<DynoL
     note = fmt::format("{} fired and {} motoring points",
                        points.size() - static_cast<size_t>(motoring), motoring);
   }
-  if (points.empty())
-    throw InputError(fmt::format("compare {}: no operating points in the data", slot));
-  ComparisonProblem problem = SlotComparison(slot, points, engine, selection);
-  if (!note.empty()) problem.notes.push_back(note);
+  if (points.empty()) {
+    return InputError(fmt::format("compare {}: no operating points in the data", slot));
+  }
+  Expected<ComparisonProblem> problem = TrySlotComparison(slot, points, engine, selection);
+  if (problem.ok() && !note.empty()) problem.value().notes.push_back(note);
   return problem;
 }
 
@@ -497,8 +517,19 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
                                   const Campaign& campaign, const EngineSpec& engine,
                                   CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base) {
-  ComparisonProblem problem =
+  return TryProblemFromLogs(slot, logs, campaign, engine, std::move(selection), throttle_base)
+      .OrThrow();
+}
+
+Expected<ComparisonProblem> TryProblemFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs,
+                                               const Campaign& campaign, const EngineSpec& engine,
+                                               CandidateSelection selection,
+                                               const ThrottleFitOptions& throttle_base) {
+  Expected<ComparisonProblem> built =
       ProblemOfSlot(slot, logs, campaign, engine, selection, throttle_base);
+  if (!built.ok()) return built;
+  const ComparisonProblem& problem = built.value();
   // Every form asked for names a candidate (or a part of one: G or F of G*F), never dropped.
   std::vector<std::string> unknown;
   for (const std::string& f : selection.forms) {
@@ -515,7 +546,7 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
                                  fmt::join(unknown, ", "), unknown.size() == 1 ? "names" : "name",
                                  slot));
   }
-  return problem;
+  return built;
 }
 
 }  // namespace mvemcal

@@ -48,6 +48,11 @@ ComparisonProblem PressureComparison(const ThrottlePoints& points, const Constan
 // slot: ve, thermal, friction, pumping or load.
 ComparisonProblem SlotComparison(const std::string& slot, const std::vector<OperatingPoint>& points,
                                  const EngineSpec& engine, const CandidateSelection& selection);
+// The same, or why there is none: no candidate's inputs are in the logs.
+Expected<ComparisonProblem> TrySlotComparison(const std::string& slot,
+                                              const std::vector<OperatingPoint>& points,
+                                              const EngineSpec& engine,
+                                              const CandidateSelection& selection);
 
 // The steady points a slot's fit takes from dyno logs, the same for `fit` and `compare`:
 // thermal the fired points with the motoring ones (one problem for eta_i and the losses; a
@@ -70,6 +75,13 @@ ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<Dyn
                                   const Campaign& campaign, const EngineSpec& engine,
                                   CandidateSelection selection,
                                   const ThrottleFitOptions& throttle_base);
+// The same, or why the campaign's logs give none (no points for the slot, no motoring log,
+// a quantity they lack); a selection that names no candidate is an InputError.
+Expected<ComparisonProblem> TryProblemFromLogs(const std::string& slot,
+                                               const std::vector<DynoLog>& logs,
+                                               const Campaign& campaign, const EngineSpec& engine,
+                                               CandidateSelection selection,
+                                               const ThrottleFitOptions& throttle_base);
 // The same of logs on their own (default steady-state options).
 ComparisonProblem ProblemFromLogs(const std::string& slot, const std::vector<DynoLog>& logs,
                                   const EngineSpec& engine, CandidateSelection selection,

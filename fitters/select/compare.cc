@@ -38,12 +38,17 @@ double WeightedRmse(const ComparisonProblem& p, const std::vector<size_t>& rows,
 
 // A fit stopped by the iteration limit whose cost had fallen still predicts.
 bool AtIterationLimit(const FitResult& r) {
-  return !r.converged && std::isfinite(r.stats.rss) &&
-         r.solver_summary.find("NO_CONVERGENCE") != std::string::npos;
+  return r.termination == FitTermination::kIterationLimit && std::isfinite(r.stats.rss);
 }
 
+// Too few rows, a model not finite at its start, an input the logs lack: the candidate's
+// failure, as a solve that did not converge is.
 bool Converged(const FitResult& r, std::string* why) {
-  if (!r.converged) {
+  if (!r.fitted()) {
+    *why = r.message;
+    return false;
+  }
+  if (!r.converged()) {
     *why = "did not converge: " + r.solver_summary;
     return false;
   }
@@ -60,14 +65,9 @@ void Score(const ComparisonProblem& problem, const Candidate& c, CandidateScore*
   s->id = c.id;
   std::vector<size_t> all(n);
   std::iota(all.begin(), all.end(), size_t{0});
-  try {
-    s->fit = c.fit(all, nullptr);
-    if (!Converged(s->fit, &s->failure)) return;
-    s->prediction = c.predict(s->fit);
-  } catch (const InputError& e) {  // too few rows, a bad start: the candidate's failure
-    s->failure = e.what();
-    return;
-  }
+  s->fit = c.fit(all, nullptr);
+  if (!Converged(s->fit, &s->failure)) return;
+  s->prediction = c.predict(s->fit);
   s->ok = true;
   // Effective parameters: the identifiable directions of a rank-deficient fit.
   s->k = s->fit.rank > 0 ? std::min<size_t>(s->fit.stats.k, static_cast<size_t>(s->fit.rank))
@@ -119,17 +119,13 @@ void RunSubFit(const ComparisonProblem& problem, const Candidate& c, const Candi
     if (train.size() == n) return;  // no ends to predict
   }
   out->done = true;
-  try {
-    const FitResult r = c.fit(train, &s.fit);
-    // A fit stopped by the iteration limit still predicts (its cost had fallen); it is
-    // counted and said, not taken as a failure.
-    out->at_limit = AtIterationLimit(r);
-    if (!out->at_limit && !Converged(r, &out->why)) return;
-    out->prediction = c.predict(r);
-    out->ok = true;
-  } catch (const InputError& e) {  // too few rows, a bad start: the candidate's failure
-    out->why = e.what();
-  }
+  const FitResult r = c.fit(train, &s.fit);
+  // A fit stopped by the iteration limit still predicts (its cost had fallen); it is
+  // counted and said, not taken as a failure.
+  out->at_limit = AtIterationLimit(r);
+  if (!out->at_limit && !Converged(r, &out->why)) return;
+  out->prediction = c.predict(r);
+  out->ok = true;
 }
 
 // K-fold cross-validation (every row predicted by the fit that did not see it) and the

@@ -23,7 +23,7 @@ struct FitAllReport {
 
 // The spark map (slot "spark", form spark.map) from the fired steady points of the logs that
 // feed the thermal slot and log spark_advance: the engine's spark schedule, which the
-// simulator runs by default. InputError when no fired point logs spark.
+// simulator runs by default. Not fitted (with why) when no fired point logs spark.
 FitResult FitSparkMap(const Campaign& campaign);
 
 FitAllReport FitAll(const std::string& dataset_directory);

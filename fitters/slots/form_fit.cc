@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
 #include "fitters/core/penalised.h"
 #include "fitters/slots/map_spacing.h"
+#include "model/common/demand.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
 #include "model/forms/registry.h"
@@ -95,31 +97,42 @@ class SumOfForms : public RowModel {
   std::vector<double> weights_;
 };
 
-// A form's inputs at a point; where the log has none, what stands in for them
-// (MeanOrStandIn: lambda 1, the throttle inlet and the exhaust at the ambient, the ambient at
-// engine.json's).
-std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const EngineSpec& engine,
-                             const std::string& slot) {
-  std::vector<double> x;
-  for (const Signal& s : f.inputs) {
-    if (const auto it = p.mean.find(s.name); it != p.mean.end()) {
-      x.push_back(it->second);
-    } else if (const double v = MeanOrStandIn(p, s.name, engine); !std::isnan(v)) {
-      x.push_back(v);
-    } else {
-      // Which forms of the family would do without it.
+// A form's input at a point; where the log has none, what stands in for it (MeanOrStandIn:
+// lambda 1, the throttle inlet and the exhaust at the ambient, the ambient at engine.json's);
+// NaN where nothing does.
+double InputOf(const Signal& s, const OperatingPoint& p, const EngineSpec& engine) {
+  if (const auto it = p.mean.find(s.name); it != p.mean.end()) return it->second;
+  return MeanOrStandIn(p, s.name, engine);
+}
+
+// The first point's log that lacks an input of f which nothing stands in for, and which forms
+// of the family would do without it.
+std::optional<InputError> LackedInput(const FormInfo& f, const std::vector<OperatingPoint>& points,
+                                      const EngineSpec& engine, const std::string& slot) {
+  for (const OperatingPoint& p : points) {
+    for (const Signal& s : f.inputs) {
+      if (!std::isnan(InputOf(s, p, engine))) continue;
       std::string without;
       for (const FormInfo* other : FormsOf(f.slot)) {
         const bool takes = std::any_of(other->inputs.begin(), other->inputs.end(),
                                        [&](const Signal& o) { return o.name == s.name; });
         if (!takes) without += (without.empty() ? "" : ", ") + other->id;
       }
-      throw InputError(
+      return InputError(
           p.file, 0, 0,
           fmt::format(
               "the {} fit of {} needs {}, which this log lacks{}", slot, f.id, s.name,
               without.empty() ? std::string() : "; forms that take no " + s.name + ": " + without));
     }
+  }
+  return std::nullopt;
+}
+
+std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const EngineSpec& engine) {
+  std::vector<double> x;
+  for (const Signal& s : f.inputs) {
+    x.push_back(InputOf(s, p, engine));
+    MVEMCAL_DEMAND(!std::isnan(x.back()));  // LackedInput said so first
   }
   return x;
 }
@@ -206,7 +219,7 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
                                 : std::numeric_limits<double>::infinity());
   st.bic = loglik + edf * std::log(nn);
   result.rank = static_cast<int>(K);
-  result.converged = true;
+  result.termination = FitTermination::kConverged;
   WarnIfWorseThanConstant(&result);
   result.solver_summary = fmt::format(
       "penalised least squares: second differences of the map cells weighted {:.3g} along "
@@ -237,6 +250,11 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
 
 SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                              const SlotFitRequest& request) {
+  return TryBuildSlotProblem(points, engine, request).OrThrow();
+}
+
+Expected<SlotProblem> TryBuildSlotProblem(const std::vector<OperatingPoint>& points,
+                                          const EngineSpec& engine, const SlotFitRequest& request) {
   SlotProblem problem;
   const Constants c = engine.FormConstants();
   std::vector<Term> terms;
@@ -245,7 +263,7 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
   auto add_term = [&](const FormInfo& f, double sign, bool fuel) {
     Term t{&f, specs.size(), sign, fuel, {}};
     problem.parts.push_back({&f, specs.size()});
-    for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, engine, request.slot));
+    for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, engine));
     for (const Parameter& q : f.params) {
       ParameterSpec s{q.name, q.unit, q.value, q.lower, q.upper, false};
       if (auto it = request.fixed.find(q.name); it != request.fixed.end()) {
@@ -295,6 +313,11 @@ SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const En
                                 id.empty() ? DefaultFormId(term.family) : id, term.family);
     ids.push_back(f->id);
     terms_of.push_back(f);
+  }
+  for (const FormInfo* f : terms_of) {
+    if (std::optional<InputError> lacked = LackedInput(*f, points, engine, request.slot)) {
+      return *std::move(lacked);
+    }
   }
   for (size_t k = 0; k < d->terms.size(); ++k) {
     add_term(*terms_of[k], d->terms[k].sign, d->terms[k].times_fuel_power);
@@ -346,7 +369,9 @@ namespace {
 
 FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                         const SlotFitRequest& request) {
-  const SlotProblem problem = BuildSlotProblem(points, engine, request);
+  Expected<SlotProblem> built = TryBuildSlotProblem(points, engine, request);
+  if (!built.ok()) return NotFitted(built.why().what());
+  const SlotProblem problem = std::move(built).value();
   const bool has_map = std::any_of(problem.parts.begin(), problem.parts.end(),
                                    [](const SlotProblem::Part& p) { return p.form->is_map(); });
   const bool affine =
@@ -372,7 +397,7 @@ FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineS
     }
   }
   if (points.size() <= needed) {
-    throw InputError(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
+    return NotFitted(fmt::format("the {} fit of {} needs more than {} operating points, got {}",
                                  request.slot, problem.form_id, needed, points.size()));
   }
   FitResult result = smoothed
@@ -412,13 +437,18 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
 }
 
 MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& spacing) {
-  if (points.empty()) throw InputError("a map grid needs operating points");
+  return TryMapGridOf(points, spacing).OrThrow();
+}
+
+Expected<MapGrid> TryMapGridOf(const std::vector<OperatingPoint>& points,
+                               const MapSpacing& spacing) {
+  if (points.empty()) return InputError("a map grid needs operating points");
   std::vector<double> speed, pressure;
   for (const OperatingPoint& p : points) {
     speed.push_back(NeedMean(p, "engine_speed", "map"));
     pressure.push_back(NeedMean(p, "manifold_pressure", "map"));
     if (!std::isfinite(speed.back()) || !std::isfinite(pressure.back())) {
-      throw InputError(
+      return InputError(
           fmt::format("a map grid needs finite speeds and pressures (line {})", p.first_line));
     }
   }
@@ -439,22 +469,25 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& s
   }
   auto round_to = [](double v, double step) { return std::round(v / step) * step; };
   // Evenly at `step` from the step at or below the lowest value to the one at or above the
-  // highest (two nodes at least).
+  // highest (two nodes at least); empty above 61 nodes, which `too_fine` says.
   auto stepped = [](double lo_value, double hi_value, double step) {
     const double lo = std::floor(lo_value / step + 1e-9) * step;
     const double hi = std::max(std::ceil(hi_value / step - 1e-9) * step, lo + step);
-    if ((hi - lo) / step > 60.0) {
-      throw InputError(fmt::format(
-          "engine.json's map_grid: a step of {:g} gives {:.0f} nodes over the data's range: at "
-          "most 61 per axis (the penalised solve is dense in the cells)",
-          step, (hi - lo) / step + 1));
-    }
     std::vector<double> nodes;
+    if ((hi - lo) / step > 60.0) return nodes;
     for (double x = lo; x <= hi + 1e-9 * step; x += step) nodes.push_back(x);
     return nodes;
   };
+  auto too_fine = [](double lo_value, double hi_value, double step) {
+    const double nodes = (std::ceil(hi_value / step - 1e-9) - std::floor(lo_value / step + 1e-9));
+    return InputError(fmt::format(
+        "engine.json's map_grid: a step of {:g} gives {:.0f} nodes over the data's range: at "
+        "most 61 per axis (the penalised solve is dense in the cells)",
+        step, nodes + 1));
+  };
   if (spacing.speed_step > 0.0) {
     grid.speed = stepped(speed.front(), speed.back(), spacing.speed_step);
+    if (grid.speed.empty()) return too_fine(speed.front(), speed.back(), spacing.speed_step);
   } else if (levels.size() >= 2 && levels.size() <= 12) {
     for (const auto& [sum, count] : levels) {
       grid.speed.push_back(round_to(sum / count / rpm, 10.0) * rpm);
@@ -468,6 +501,7 @@ MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& s
   const auto [pmin, pmax] = std::minmax_element(pressure.begin(), pressure.end());
   if (spacing.pressure_step > 0.0) {
     grid.pressure = stepped(*pmin, *pmax, spacing.pressure_step);
+    if (grid.pressure.empty()) return too_fine(*pmin, *pmax, spacing.pressure_step);
     return grid;
   }
   const double lo = std::floor(*pmin * 1e-3), hi = std::max(std::ceil(*pmax * 1e-3), lo + 1.0);

@@ -18,6 +18,7 @@
 #include "data/dynolog/steady_state.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
+#include "model/common/expected.h"
 #include "model/engine/engine_spec.h"
 #include "model/forms/registry.h"
 
@@ -74,6 +75,9 @@ struct SlotFitRequest {
   }
 };
 
+// Not fitted (FitResult::termination, with why) where the points cannot carry the fit: too
+// few for its free parameters, a model not finite at its start, an input a log lacks that
+// nothing stands in for. A request that names no form of the slot is an InputError.
 FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                   const SlotFitRequest& request);
 
@@ -89,6 +93,9 @@ FitResult FitSlot(const std::vector<OperatingPoint>& points, const EngineSpec& e
 // With a spacing (engine.json's "map_grid"), evenly at those steps over the envelope, from
 // the step below the lowest to the step above the highest logged value.
 MapGrid MapGridOf(const std::vector<OperatingPoint>& points, const MapSpacing& spacing = {});
+// The same, or why there is none (no points, a spacing finer than 61 nodes per axis).
+Expected<MapGrid> TryMapGridOf(const std::vector<OperatingPoint>& points,
+                               const MapSpacing& spacing = {});
 
 // The model of a slot fit over given points, for fitting, prediction (cross-validation,
 // reports) and the physics checks of each part.
@@ -105,6 +112,9 @@ struct SlotProblem {
 };
 SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                              const SlotFitRequest& request);
+// The same, or the log that lacks an input of the forms which nothing stands in for.
+Expected<SlotProblem> TryBuildSlotProblem(const std::vector<OperatingPoint>& points,
+                                          const EngineSpec& engine, const SlotFitRequest& request);
 
 // The slot's prediction at each point with the parameter values of a fit (in its order).
 std::vector<double> PredictSlot(const std::vector<OperatingPoint>& points, const EngineSpec& engine,

@@ -7,7 +7,7 @@
 
 #include "fitters/core/folds.h"
 #include "fitters/core/one_se_rule.h"
-#include "model/common/error.h"
+#include "model/common/expected.h"
 
 namespace mvemcal {
 
@@ -38,7 +38,9 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
     return out;
   }
   const double default_step = out.grid.pressure[1] - out.grid.pressure[0];
-  const SlotProblem all = BuildSlotProblem(points, engine, request);
+  Expected<SlotProblem> built = TryBuildSlotProblem(points, engine, request);
+  if (!built.ok()) return out;  // the fit says why
+  const SlotProblem all = std::move(built).value();
   out.form = all.form_id;
   // A smoothed map (FitSlot's penalised path: every part linear, no robust loss) is a linear
   // smoother; any other fit is cross-validated by folds.
@@ -58,59 +60,54 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
       r.map_grid = out.grid;  // the default grid itself (its nodes evenly over the envelope)
       spacing.pressure_step = default_step;
     } else {
-      try {
-        r.map_grid = MapGridOf(points, spacing);
-      } catch (const InputError&) {
-        continue;  // more than 61 nodes
-      }
+      Expected<MapGrid> grid = TryMapGridOf(points, spacing);
+      if (!grid.ok()) continue;  // more than 61 nodes
+      r.map_grid = std::move(grid).value();
     }
     if (!grids.empty() && r.map_grid.pressure.size() == grids.back().pressure.size()) continue;
     std::vector<double> e2(points.size(), 0.0);
     bool ok = true;
-    try {
-      // A smoothed map is a linear smoother at its REML weights: its leave-one-out residuals
-      // are e_i / (1 - h_i) from the one fit, with the penalised hat matrix's h_i (the PRESS
-      // residuals of the fit's own diagnostics).
-      const FitResult whole = FitSlot(points, engine, r);
-      if (smoothed && whole.points.leverage.size() == points.size() &&
-          whole.residuals.size() == points.size()) {
+    // A smoothed map is a linear smoother at its REML weights: its leave-one-out residuals
+    // are e_i / (1 - h_i) from the one fit, with the penalised hat matrix's h_i (the PRESS
+    // residuals of the fit's own diagnostics).
+    const FitResult whole = FitSlot(points, engine, r);
+    ok = whole.fitted();
+    if (smoothed && whole.points.leverage.size() == points.size() &&
+        whole.residuals.size() == points.size()) {
+      for (size_t i = 0; i < points.size(); ++i) {
+        const double e =
+            whole.residuals[i] / (1.0 - std::min(whole.points.leverage[i], 1 - 1e-9));
+        e2[i] = all.model->weight(i) * e * e;
+        ok = ok && std::isfinite(e2[i]);
+      }
+    } else {
+      // Otherwise K folds, every fold on the grid of all the points.
+      for (int k = 0; k < options.folds && ok; ++k) {
+        std::vector<OperatingPoint> train, test;
+        std::vector<size_t> test_rows;
         for (size_t i = 0; i < points.size(); ++i) {
-          const double e =
-              whole.residuals[i] / (1.0 - std::min(whole.points.leverage[i], 1 - 1e-9));
+          if (fold[i] == k) {
+            test.push_back(points[i]);
+            test_rows.push_back(i);
+          } else {
+            train.push_back(points[i]);
+          }
+        }
+        const FitResult fit = FitSlot(train, engine, r);
+        if (!fit.converged()) {
+          ok = false;
+          break;
+        }
+        std::vector<double> values;
+        for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
+        const std::vector<double> predicted = PredictSlot(test, engine, r, values);
+        for (size_t j = 0; j < test_rows.size(); ++j) {
+          const size_t i = test_rows[j];
+          const double e = all.model->observed(i) - predicted[j];
           e2[i] = all.model->weight(i) * e * e;
           ok = ok && std::isfinite(e2[i]);
         }
-      } else {
-        // Otherwise K folds, every fold on the grid of all the points.
-        for (int k = 0; k < options.folds && ok; ++k) {
-          std::vector<OperatingPoint> train, test;
-          std::vector<size_t> test_rows;
-          for (size_t i = 0; i < points.size(); ++i) {
-            if (fold[i] == k) {
-              test.push_back(points[i]);
-              test_rows.push_back(i);
-            } else {
-              train.push_back(points[i]);
-            }
-          }
-          const FitResult fit = FitSlot(train, engine, r);
-          if (!fit.converged) {
-            ok = false;
-            break;
-          }
-          std::vector<double> values;
-          for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
-          const std::vector<double> predicted = PredictSlot(test, engine, r, values);
-          for (size_t j = 0; j < test_rows.size(); ++j) {
-            const size_t i = test_rows[j];
-            const double e = all.model->observed(i) - predicted[j];
-            e2[i] = all.model->weight(i) * e * e;
-            ok = ok && std::isfinite(e2[i]);
-          }
-        }
       }
-    } catch (const InputError&) {
-      ok = false;
     }
     if (!ok) continue;
     SpacingScore s;

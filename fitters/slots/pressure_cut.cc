@@ -8,7 +8,6 @@
 
 #include "fitters/core/folds.h"
 #include "fitters/core/one_se_rule.h"
-#include "model/common/error.h"
 #include "model/forms/form_parts.h"
 
 namespace mvemcal {
@@ -158,26 +157,23 @@ PressureRatioCut ChoosePressureRatioCut(const ThrottlePoints& points, const Cons
         sample.pressure_ratio.begin(), sample.pressure_ratio.end(),
         [&](double pr) { return pr <= cut; }));
     std::vector<double> e2;
-    try {
-      for (int k = 0; k < options.folds; ++k) {
-        std::vector<size_t> train, test;
-        for (size_t r = 0; r < scored; ++r) {
-          if (fold[r] != k && sample.pressure_ratio[r] <= cut) train.push_back(r);
-          if (fold[r] == k) test.push_back(r);
-        }
-        const std::optional<std::vector<double>> values = fits.Fit(train);
-        if (!values) break;
-        const std::vector<double> predicted =
-            SteadyPressureRatio(SubsetOf(sample, test), c, reference, *values);
-        for (size_t j = 0; j < test.size(); ++j) {
-          const double e = predicted[j] - sample.pressure_ratio[test[j]];
-          e2.push_back(e * e);
-        }
+    for (int k = 0; k < options.folds; ++k) {
+      std::vector<size_t> train, test;
+      for (size_t r = 0; r < scored; ++r) {
+        if (fold[r] != k && sample.pressure_ratio[r] <= cut) train.push_back(r);
+        if (fold[r] == k) test.push_back(r);
       }
-    } catch (const InputError&) {
-      continue;  // too few points at this cut in some fold
+      const std::optional<std::vector<double>> values = fits.Fit(train);
+      if (!values) break;
+      const std::vector<double> predicted =
+          SteadyPressureRatio(SubsetOf(sample, test), c, reference, *values);
+      for (size_t j = 0; j < test.size(); ++j) {
+        const double e = predicted[j] - sample.pressure_ratio[test[j]];
+        e2.push_back(e * e);
+      }
     }
-    if (e2.size() != scored) continue;  // a fold fit did not converge
+    // A fold fit that did not converge, or had too few points at this cut.
+    if (e2.size() != scored) continue;
     double sum = 0.0;
     for (double v : e2) sum += v;
     score.cv_rms = std::sqrt(sum / static_cast<double>(scored));

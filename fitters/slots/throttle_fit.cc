@@ -85,21 +85,23 @@ double ChokedFlowPerArea(const ThrottlePoints& points, const Constants& c) {
 // Below its upstream pressure a manifold draws air through the throttle, so a flow of zero
 // or less there is a sensor dropout or a sign slip, not a measurement; under relative
 // weighting one such point outweighs all the others (M_thr went from 0.085 to -7.3 kg/s).
-// An InputError naming the first such point of `rows` (all the points when null).
-void RequireThrottleFlows(const ThrottlePoints& points, const std::vector<size_t>* rows) {
+// Why the first such point of `rows` (all the points when null) cannot be fitted; empty when
+// there is none.
+std::string ThrottleFlowProblem(const ThrottlePoints& points, const std::vector<size_t>* rows) {
   const size_t n = rows != nullptr ? rows->size() : points.size();
   for (size_t k = 0; k < n; ++k) {
     const size_t i = rows != nullptr ? (*rows)[k] : k;
     if (points.pressure_ratio[i] < 0.99 && !(points.flow[i] > 0.0)) {
       const std::string where = ThrottlePointWhere(points, i);
-      throw InputError(fmt::format(
+      return fmt::format(
           "{}{}air_mass_flow is {:g} g/s at Pm/P0 = {:.3f}: below its upstream pressure the "
           "manifold draws air through the throttle, so this is a sensor dropout or a sign slip; "
           "leave the point out{}",
           where, where.empty() ? "" : ": ", points.flow[i] * 1e3, points.pressure_ratio[i],
-          where.empty() ? "" : " with --exclude " + where));
+          where.empty() ? "" : " with --exclude " + where);
     }
   }
+  return {};
 }
 
 class PhysicalThrottleModel : public RowModel {
@@ -321,7 +323,7 @@ FitResult FitPhysicalThrottle(const UsedPoints& used, const Constants& c,
   const FormInfo& area = RequireForm(options.area_form, Slot::kThrottleArea);
   const ThrottlePoints points = used.Copy();
   if (points.size() <= cd.params.size() + 1) {
-    throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
+    return NotFitted(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
                                  cd.id, area.id, cd.params.size() + 1, points.size()));
   }
   std::vector<ParameterSpec> specs = SpecsOf(cd);
@@ -611,7 +613,7 @@ FitResult FitStreamed(const UsedPoints& used, const StreamedRows& rows,
   StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss, 0.0L)),
                                 static_cast<double>(tss), used.size(), a_specs, *a, least_squares,
                                 &fit);
-  fit.converged = true;
+  fit.termination = FitTermination::kConverged;
   fit.solver_summary = "linear in its coefficients: one direct solve";
   if (diagnostics && fit.stats.s2 > 0 && fit.rank == static_cast<int>(kg)) {
     const Eigen::MatrixXd gram_inverse =
@@ -675,7 +677,7 @@ FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const
   // crawling along a kink, and the fallback below is cheaper.
   if (projected) polish.max_iterations = std::min(polish.max_iterations, 25);
   FitResult fit = FitLeastSquares(model, a_specs, polish);
-  if (!projected || fit.converged) return fit;
+  if (!projected || fit.converged() || !fit.fitted()) return fit;
   // A kink in f (Hendricks' switch at p_c) can hold the projection where the joint problem
   // crawls: first the joint fit on from where the polish stopped, with the full budget; then,
   // if that does not converge either, the joint fit from the literature start. The lower
@@ -685,7 +687,7 @@ FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const
   auto keep_better = [&](FitResult candidate) {
     const bool lower = candidate.stats.rss < fit.stats.rss * (1.0 - 1e-9);
     const bool tie = !lower && candidate.stats.rss <= fit.stats.rss * (1.0 + 1e-9);
-    if (lower || (tie && candidate.converged)) fit = std::move(candidate);
+    if (lower || (tie && candidate.converged())) fit = std::move(candidate);
   };
   std::vector<ParameterSpec> from_polish = a_specs;
   for (size_t j = 0; j < from_polish.size(); ++j) from_polish[j].start = fit.params[j].value;
@@ -695,7 +697,7 @@ FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const
   LeastSquaresOptions onward = options.least_squares;
   onward.max_iterations = std::min(onward.max_iterations, 100);
   keep_better(FitLeastSquares(model, from_polish, onward));
-  if (!fit.converged) keep_better(FitLeastSquares(model, default_specs, options.least_squares));
+  if (!fit.converged()) keep_better(FitLeastSquares(model, default_specs, options.least_squares));
   return fit;
 }
 
@@ -908,15 +910,21 @@ ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p
 
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Campaign& campaign,
                                       double p_ref, double t_ref) {
+  return TryThrottlePointsFromLogs(logs, campaign, p_ref, t_ref).OrThrow();
+}
+
+Expected<ThrottlePoints> TryThrottlePointsFromLogs(const std::vector<DynoLog>& logs,
+                                                   const Campaign& campaign, double p_ref,
+                                                   double t_ref) {
   ThrottlePoints points;
   for (const DynoLog& log : logs) {
     for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow",
                           "ambient_pressure", "ambient_temperature"}) {
       if (!log.has(q)) {
-        throw InputError(log.path, 0, 0,
-                         fmt::format("the throttle fit needs {} (give it or an engine "
-                                     "with defaults)",
-                                     q));
+        return InputError(log.path, 0, 0,
+                          fmt::format("the throttle fit needs {} (give it or an engine "
+                                      "with defaults)",
+                                      q));
       }
     }
     // The throttle's upstream state: the logged inlet (a boosted engine's, after the
@@ -968,7 +976,7 @@ FitResult FitThrottleAtCut(const ThrottlePoints& all_points, const Constants& c,
   const size_t n = used.size();
   const size_t k = 1 + g.params.size() + f.params.size();
   if (n < k + 1) {
-    throw InputError(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
+    return NotFitted(fmt::format("the throttle fit of {} x {} needs more than {} points, got {}",
                                  g.id, f.id, k, n));
   }
   std::vector<double> basis_open;
@@ -1019,7 +1027,9 @@ ThrottleFitOptions ThrottleFitOptionsOf(const std::string& form, const std::stri
 
 FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
                       const ThrottleFitOptions& given) {
-  RequireThrottleFlows(all_points, nullptr);
+  if (std::string why = ThrottleFlowProblem(all_points, nullptr); !why.empty()) {
+    return NotFitted(std::move(why));
+  }
   ThrottleFitOptions options = given;
   std::string cut_note;
   if (!options.max_pressure_ratio) {
@@ -1034,7 +1044,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
   first.point_diagnostics = options.point_diagnostics && !reweighted;
   FitResult result = FitThrottleAtCut(all_points, c, first, &rows);
   bool refitted = false;
-  if (reweighted && result.converged) {
+  if (reweighted && result.converged()) {
     // Reweighted once: the refit weighs by 1 / (the first fit's flow)^2, held fixed, and
     // starts from the first fit. That replaces the measurement's noise in the weights by the
     // fit's far smaller error, which removes the bias (0.4 % -> 0.004 % in the test); further
@@ -1047,7 +1057,7 @@ FitResult FitThrottle(const ThrottlePoints& all_points, const Constants& c,
     ThrottleFitOptions warm = options;
     warm.start = values;
     FitResult refit = FitThrottleAtCut(all_points, c, warm, &rows, &predicted);
-    if (refit.converged) {
+    if (refit.converged()) {
       result = std::move(refit);
       refitted = true;
     }
@@ -1120,17 +1130,14 @@ ThrottleSubsetFits::~ThrottleSubsetFits() = default;
 std::optional<std::vector<double>> ThrottleSubsetFits::Fit(const std::vector<size_t>& rows) const {
   if (!streamed_) {
     const FitResult fit = FitThrottle(SubsetOf(points_, rows), constants_, options_);
-    if (!fit.converged) return std::nullopt;
+    if (!fit.converged()) return std::nullopt;
     std::vector<double> values;
     for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
     return values;
   }
   const Rows& s = *streamed_;
-  if (rows.size() < s.k + 1) {
-    throw InputError(fmt::format("the throttle fit of {} needs more than {} points, got {}",
-                                 s.form, s.k, rows.size()));
-  }
-  RequireThrottleFlows(points_, &rows);  // as FitThrottle refuses them
+  // Too few points, or one FitThrottle refuses: no fit, as FitThrottle's.
+  if (rows.size() < s.k + 1 || !ThrottleFlowProblem(points_, &rows).empty()) return std::nullopt;
   // Every point is a row (the cut is 1): a point's row is its index.
   NormalSums sums;
   AccumulateNormalSums(s.used, s.rows, &rows, 0, rows.size(), &sums);

@@ -33,6 +33,7 @@
 #include "data/dynolog/steady_state.h"
 #include "fitters/core/fit_result.h"
 #include "fitters/core/least_squares.h"
+#include "model/common/expected.h"
 #include "model/forms/constants.h"
 #include "model/forms/registry.h"
 
@@ -59,6 +60,11 @@ struct ThrottlePoints {
 // The logs' points are the campaign's (each log one of its own).
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Campaign& campaign,
                                       double reference_pressure, double reference_temperature);
+// The same, or the log that lacks what the throttle fit needs.
+Expected<ThrottlePoints> TryThrottlePointsFromLogs(const std::vector<DynoLog>& logs,
+                                                   const Campaign& campaign,
+                                                   double reference_pressure,
+                                                   double reference_temperature);
 // The same of logs on their own, with these steady-state options.
 ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double reference_pressure,
                                       double reference_temperature,
@@ -105,6 +111,9 @@ struct ThrottleFitOptions {
 // cd.X*area.Y; an InputError naming `what` (the option it came from) for anything else.
 ThrottleFitOptions ThrottleFitOptionsOf(const std::string& form, const std::string& what);
 
+// Not fitted (FitResult::termination, with why) where the points cannot carry the fit: too
+// few for its parameters, or a flow of zero or less below the upstream pressure (a sensor
+// dropout, named by file and line). Options that name no form are an InputError.
 FitResult FitThrottle(const ThrottlePoints& points, const Constants& constants,
                       const ThrottleFitOptions& options);
 
@@ -129,8 +138,8 @@ class ThrottleSubsetFits {
   ThrottleSubsetFits(const ThrottlePoints& points, const Constants& constants,
                      const ThrottleFitOptions& options);
   ~ThrottleSubsetFits();
-  // The fit on points[rows]; nullopt when it does not converge; an InputError when the
-  // subset has too few points, as FitThrottle.
+  // The fit on points[rows]; nullopt where FitThrottle's would not converge or not fit (too
+  // few points, a flow it refuses).
   std::optional<std::vector<double>> Fit(const std::vector<size_t>& rows) const;
 
  private:

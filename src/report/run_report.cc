@@ -396,12 +396,8 @@ std::vector<Figure> AddDynamicsFigures(const Dataset& d, const Calibration& cal,
     const std::vector<DynoLog> logs = d.LogsFor("rotational");
     for (size_t k = 0; k < logs.size() && k < 3; ++k) {
       const DynoLog& log = logs[k];
-      std::vector<double> speed;
-      try {
-        speed = IntegrateCrankshaftSpeed(log, inertia, bias);
-      } catch (const InputError&) {
-        continue;  // a log without torque or load: the fit said so
-      }
+      if (WhyNoCrankshaftFit(log)) continue;  // a log without torque or load: the fit said so
+      const std::vector<double> speed = IntegrateCrankshaftSpeed(log, inertia, bias);
       add(fmt::format("dynamics_rotational_{}", k + 1),
           fmt::format("engine speed over {}: measured against the fitted crankshaft (I {:.3g} "
                       "kg*m^2)",
@@ -893,7 +889,7 @@ std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit
   html += fmt::format("<p>{} observations, {} free parameters, R^2 {}, RMSE {} ({}).{}</p>\n",
                       fit.stats.n, fit.stats.k, Num(fit.stats.r2), Num(fit.stats.rmse),
                       fit.stats.relative ? "of relative residuals" : HtmlEscape(diagnosed.response),
-                      fit.converged ? "" : " The fit did NOT converge.");
+                      fit.converged() ? "" : " The fit did NOT converge.");
   if (!fit.warnings.empty() || !error.empty()) {
     html += "<ul>\n";
     for (const std::string& w : fit.warnings) html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";

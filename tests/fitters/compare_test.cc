@@ -205,7 +205,7 @@ TEST(Compare, FailingCandidateIsListedNotFatal) {
     for (size_t i : rows) m += p.observed[i];
     r.params.push_back({});
     r.params[0].value = m / static_cast<double>(rows.size());
-    r.converged = true;
+    r.termination = FitTermination::kConverged;
     r.stats.n = rows.size();
     r.stats.k = 1;
     r.stats.rss = 1.0;
@@ -217,8 +217,8 @@ TEST(Compare, FailingCandidateIsListedNotFatal) {
   };
   Candidate bad = good;
   bad.id = "broken";
-  bad.fit = [](const std::vector<size_t>&, const FitResult*) -> FitResult {
-    throw InputError("too few rows for this form");
+  bad.fit = [](const std::vector<size_t>&, const FitResult*) {
+    return NotFitted("too few rows for this form");  // a status, not an exception
   };
   p.candidates = {bad, good};
   const ComparisonResult r = Compare(p, CompareOptions{});

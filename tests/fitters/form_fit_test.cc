@@ -120,6 +120,17 @@ TEST(MapGrid, ASweepGetsTenEvenNodesAndBadInputAnError) {
   EXPECT_EQ(g.pressure.size(), 5u);  // 20-70 kPa, 12.5 apart
   EXPECT_THROW(MapGridOf({}), InputError);
   EXPECT_THROW(MapGridOf(GridPoints({{2000, NAN}})), InputError);
+  // The same as an outcome: no grid, and why.
+  const Expected<MapGrid> none = TryMapGridOf({});
+  ASSERT_FALSE(none.ok());
+  EXPECT_EQ(std::string(none.why().what()), "a map grid needs operating points");
+  MapSpacing fine;
+  fine.pressure_step = 100.0;  // 1 kPa over 20-70 kPa is fine, 100 Pa is 501 nodes
+  const Expected<MapGrid> too_fine = TryMapGridOf(GridPoints(sweep), fine);
+  ASSERT_FALSE(too_fine.ok());
+  EXPECT_NE(std::string(too_fine.why().what()).find("gives 501 nodes"), std::string::npos)
+      << too_fine.why().what();
+  EXPECT_TRUE(TryMapGridOf(GridPoints(sweep)).ok());
   EXPECT_THROW(MapFormOnGrid(RequireForm("ve.map", Slot::kVolumetricEfficiency),
                              {{100.0, 100.0}, {20e3, 40e3}}),
                InputError);
@@ -136,7 +147,7 @@ TEST(FormFit, VolumetricEfficiencyRecoversKnownTruth) {
   r.slot = "ve";
   r.form = "ve.hendricks_linear";
   const FitResult fit = FitSlot(VePoints(41, 0.0), synth::ReferenceEngineSpec(), r);
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   const double truth[] = {0.80, 0.10, 0.02, -0.004};
   for (int j = 0; j < 4; ++j) {
     EXPECT_NEAR(fit.params[static_cast<size_t>(j)].value, truth[j],
@@ -254,7 +265,7 @@ TEST(FormFit, BundledLoadCurveRecoversTheRoadLoad) {
   SlotFitRequest r;
   r.slot = "load";
   const FitResult fit = FitSlot(OperatingPoints(Bundled("load_curve.csv", engine), {}), engine, r);
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   // Truth: p6 = 0.42 kW/krpm^3 (truth.json); noise 0.3 % on power.
   EXPECT_NEAR(fit.params[0].value, 0.42, 3 * fit.params[0].std_error + 1e-3);
 }
@@ -299,18 +310,25 @@ TEST(FormFit, AMissingInputNamesTheFormsThatDoWithoutIt) {
   SlotFitRequest thermal;
   thermal.slot = "thermal";
   thermal.form = "eta_i.hendricks_normalised";
-  try {
-    FitSlot(map, engine, thermal);
-    ADD_FAILURE() << "expected an InputError";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("speed_load_map.csv"), std::string::npos) << what;
-    EXPECT_NE(what.find("needs spark_advance"), std::string::npos) << what;
-    EXPECT_NE(what.find("eta_i.chang"), std::string::npos) << what;
-    EXPECT_EQ(what.find("line"), std::string::npos) << what;
-  }
+  // An outcome, not an exception: not fitted, and why; an InputError at the user's boundary.
+  const FitResult lacks = FitSlot(map, engine, thermal);
+  EXPECT_EQ(lacks.termination, FitTermination::kNotFitted);
+  const std::string& what = lacks.message;
+  EXPECT_NE(what.find("speed_load_map.csv"), std::string::npos) << what;
+  EXPECT_NE(what.find("needs spark_advance"), std::string::npos) << what;
+  EXPECT_NE(what.find("eta_i.chang"), std::string::npos) << what;
+  EXPECT_EQ(what.find("line"), std::string::npos) << what;
+  EXPECT_THROW(lacks.ThrowIfNotFitted(), InputError);
+  // Too few points for the free parameters: not fitted, with the counts.
+  const FitResult few = FitSlot({map.begin(), map.begin() + 3}, engine, thermal);
+  EXPECT_FALSE(few.fitted());
   thermal.form = "eta_i.chang";  // takes no spark
-  EXPECT_NO_THROW(FitSlot(map, engine, thermal));
+  const FitResult chang = FitSlot(map, engine, thermal);
+  EXPECT_TRUE(chang.converged()) << chang.BriefReport();
+  const FitResult chang_few = FitSlot({map.begin(), map.begin() + 3}, engine, thermal);
+  EXPECT_FALSE(chang_few.fitted());
+  EXPECT_NE(chang_few.message.find("needs more than"), std::string::npos) << chang_few.message;
+  EXPECT_NE(chang_few.BriefReport().find("NOT fitted: " + chang_few.message), std::string::npos);
 }
 
 TEST(FormFit, BundledMotoringAndMapFitsConverge) {
@@ -319,7 +337,7 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   losses.slot = "losses";
   losses.pumping_form = "pumping.hendricks";  // the data's form
   const FitResult l = FitSlot(OperatingPoints(Bundled("motoring.csv", engine), {}), engine, losses);
-  EXPECT_TRUE(l.converged) << l.solver_summary;
+  EXPECT_TRUE(l.converged()) << l.solver_summary;
   EXPECT_GT(l.stats.r2, 0.95);
   // The truth's friction at 3000 rpm: FMEP (0.55 + 0.33 + 0.252) bar * 2.27 L * 25 rev/s / 2
   // = 1.132e5 * 2.2698e-3 * 12.5 = 3.21 kW. (Friction and pumping share n-only terms, so the
@@ -333,7 +351,7 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   SlotFitRequest ve;
   ve.slot = "ve";
   const FitResult v = FitSlot(map, engine, ve);
-  EXPECT_TRUE(v.converged);
+  EXPECT_TRUE(v.converged());
   EXPECT_GT(v.stats.r2, 0.5);
   SlotFitRequest thermal;
   thermal.slot = "thermal";
@@ -342,7 +360,7 @@ TEST(FormFit, BundledMotoringAndMapFitsConverge) {
   // Losses from the motoring fit, held fixed.
   for (const ParameterEstimate& p : l.params) thermal.fixed[p.name] = p.value;
   const FitResult t = FitSlot(map, engine, thermal);
-  EXPECT_TRUE(t.converged || !t.warnings.empty()) << t.solver_summary;
+  EXPECT_TRUE(t.converged() || !t.warnings.empty()) << t.solver_summary;
   EXPECT_GT(t.stats.r2, 0.9);
 }
 
@@ -484,7 +502,7 @@ TEST(FormFit, ThermalWillansIntervalsCoverTheTruth) {
       if (name != "h1" && name != "h2" && name != "h3") r.fixed[name] = h[j];
     }
     const FitResult fit = FitSlot(points, e, r);
-    converged += fit.converged ? 1 : 0;
+    converged += fit.converged() ? 1 : 0;
     const double truth[] = {h[0],        h[1],        h[2],       friction[0],
                             friction[1], friction[2], pumping[0], pumping[1]};
     // The free parameters in the fit's order: h1-h3, then the losses'.

@@ -93,7 +93,7 @@ TEST(FuelFilmFit, RecoversAquinoFromTipInsWithCoverage) {
     DynoLog log = truth;
     for (double& v : log.values.at("lambda")) v += 0.003 * rng.Normal();
     const FitResult fit = FitFuelFilm(log, e);
-    converged += fit.converged ? 1 : 0;
+    converged += fit.converged() ? 1 : 0;
     ASSERT_TRUE(fit.param("f2").fixed);
     const char* names[3] = {"f1", "f3", "f4"};
     for (int j = 0; j < 3; ++j) {
@@ -112,18 +112,30 @@ TEST(FuelFilmFit, RecoversAquinoFromTipInsWithCoverage) {
   }
 }
 
-TEST(FuelFilmFit, MissingColumnsAndUnknownParametersAreInputErrors) {
+// An unknown parameter is the user's error; a log that lacks what the form needs is an
+// outcome: not fitted, with why (the log named), and an InputError only at the boundary.
+TEST(FuelFilmFit, UnknownParametersAreInputErrorsAndMissingColumnsAreNotFitted) {
   const EngineSpec e = synth::ReferenceEngineSpec();
   DynoLog log = TruthLog(e);
+  log.path = "film.csv";
   FuelFilmFitRequest bad;
   bad.fixed["f9"] = 1.0;
   EXPECT_THROW(FitFuelFilm(log, e, bad), InputError);
   log.values.erase("lambda");
-  EXPECT_THROW(FitFuelFilm(log, e), InputError);
+  const FitResult no_lambda = FitFuelFilm(log, e);
+  EXPECT_EQ(no_lambda.termination, FitTermination::kNotFitted);
+  EXPECT_FALSE(no_lambda.converged());
+  EXPECT_EQ(no_lambda.message, "film.csv: the fuel-film fit needs lambda in the log");
+  EXPECT_TRUE(no_lambda.params.empty());
+  EXPECT_THROW(no_lambda.ThrowIfNotFitted(), InputError);
   DynoLog hs = TruthLog(e);
   FuelFilmFitRequest r;
   r.form = "fuel_film.hendricks_sorenson";  // needs engine_speed and manifold_pressure
-  EXPECT_THROW(FitFuelFilm(hs, e, r), InputError);
+  const FitResult lacks = FitFuelFilm(hs, e, r);
+  EXPECT_FALSE(lacks.fitted());
+  EXPECT_NE(lacks.message.find("fuel_film.hendricks_sorenson needs"), std::string::npos)
+      << lacks.message;
+  EXPECT_NO_THROW(FitFuelFilm(TruthLog(e), e).ThrowIfNotFitted());
 }
 
 }  // namespace

@@ -92,7 +92,7 @@ TEST(LeastSquares, StraightLineMatchesClosedFormOls) {
   for (size_t i = 0; i < x.size(); ++i) rss += std::pow(y[i] - a - b * x[i], 2);
   const double s = std::sqrt(rss / (n - 2));
   const FitResult fit = FitLeastSquares(LambdaModel(LambdaModel::kLine, x, y), Specs({0, 0}), {});
-  ASSERT_TRUE(fit.converged) << fit.solver_summary;
+  ASSERT_TRUE(fit.converged()) << fit.solver_summary;
   EXPECT_TRUE(Near(fit.params[0].value, a, 1e-10));
   EXPECT_TRUE(Near(fit.params[1].value, b, 1e-10));
   EXPECT_TRUE(Near(fit.params[1].std_error, s / std::sqrt(sxx), 1e-8));
@@ -168,6 +168,31 @@ TEST(LeastSquares, RankDeficiencyIsDetectedAndNamed) {
   EXPECT_TRUE(Near(fit.params[0].value * fit.params[1].value, 3.0, 1e-3));
   EXPECT_NE(fit.BriefReport().find("rank 2 of 3 free parameters"), std::string::npos)
       << fit.BriefReport();
+}
+
+// What the data cannot carry is an outcome the caller reads (Ceres' termination and message),
+// not an exception: as many points as free parameters, a model not finite at its start.
+TEST(LeastSquares, DataThatCannotCarryTheFitGiveANotFittedResult) {
+  const FitResult two = FitLeastSquares(LambdaModel(LambdaModel::kLine, {1, 2}, {1, 2}),
+                                        Specs({0, 0}), {});
+  EXPECT_EQ(two.termination, FitTermination::kNotFitted);
+  EXPECT_FALSE(two.converged());
+  EXPECT_TRUE(two.params.empty());
+  EXPECT_EQ(two.message.rfind("2 observations for 2 free parameters", 0), 0u) << two.message;
+  std::vector<ParameterSpec> one_free = Specs({0, 1});
+  one_free[1].fixed = true;
+  EXPECT_TRUE(FitLeastSquares(LambdaModel(LambdaModel::kLine, {1, 2}, {1, 2}), one_free, {})
+                  .converged());
+  const std::vector<double> x = {0, 1, 2, 3}, y = {1, 0.5, 0.25, 0.125};
+  const FitResult nan_start =
+      FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), Specs({NAN, 1}), {});
+  EXPECT_FALSE(nan_start.fitted());
+  EXPECT_NE(nan_start.message.find("not finite at its start values on observation 1 of 4"),
+            std::string::npos)
+      << nan_start.message;
+  EXPECT_EQ(FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), Specs({1, 0.5}), {})
+                .termination,
+            FitTermination::kConverged);
 }
 
 TEST(LeastSquares, FixedParametersAndBounds) {
@@ -277,7 +302,7 @@ TEST(LeastSquares, RobustLossIntervalsCoverUnderOutliers) {
     for (int o = 0; o < 2; ++o) y[static_cast<size_t>(where(rng))] += 1.0;
     const FitResult f =
         FitLeastSquares(LambdaModel(LambdaModel::kExponential, x, y), Specs({4, 0.2}), robust);
-    ASSERT_TRUE(f.converged);
+    ASSERT_TRUE(f.converged());
     for (int j = 0; j < 2; ++j) {
       const ParameterEstimate& e = f.params[static_cast<size_t>(j)];
       covered[j] += e.ci_low <= truth[j] && truth[j] <= e.ci_high;

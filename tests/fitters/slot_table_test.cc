@@ -160,7 +160,7 @@ TEST(SlotTable, EverySlotFitsTheBundledCampaignAsDeclaredAndPredictsTheTruth) {
         fit = FitFuelFilm(logs.front(), d.engine);
         break;
     }
-    EXPECT_TRUE(fit.converged);
+    EXPECT_TRUE(fit.converged());
     if (*s.parameters != '\0' && std::string(s.parameters) == s.name) {
       set.slots[s.name] = ToSlotParameters(fit);
       set.slots[s.name].slot = s.name;

@@ -64,7 +64,7 @@ ThrottlePoints Synthetic(uint64_t seed, double noise, size_t per_speed = 84,
 TEST(ThrottleFit, RecoversKnownTruthWithNormalisedG) {
   const ThrottlePoints points = Synthetic(31, 0.01);
   const FitResult fit = FitThrottle(points, Constants{}, {});
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   EXPECT_EQ(fit.params[0].name, "M_thr");
   EXPECT_NEAR(fit.params[0].value, kTruthM, 3 * fit.params[0].std_error);
   for (size_t j = 0; j < 4; ++j) {
@@ -137,7 +137,7 @@ TEST(ThrottleFit, VariableProjectionEqualsTheJointFit) {
     joint.fast_path = false;
     const FitResult a = FitThrottle(points, Constants{}, o);
     const FitResult b = FitThrottle(points, Constants{}, joint);
-    ASSERT_TRUE(a.converged) << form;
+    ASSERT_TRUE(a.converged()) << form;
     EXPECT_LE(a.stats.rss, b.stats.rss * (1.0 + 1e-9)) << form;
     for (size_t j = 0; j < a.params.size(); ++j) {
       EXPECT_TRUE(Near(a.params[j].value, b.params[j].value, 1e-6, 1e-9))
@@ -216,7 +216,7 @@ TEST(ThrottleFit, PressureFormIntervalsCoverTheTruth) {
   for (int r = 0; r < 200; ++r) {
     const FitResult fit =
         FitThrottle(Synthetic(1200 + r, 0.01, 30, "f.cho_hedrick", {6.0}), Constants{}, o);
-    converged += fit.converged ? 1 : 0;
+    converged += fit.converged() ? 1 : 0;
     const ParameterEstimate& k = fit.params.back();
     ASSERT_EQ(k.name, "k");
     covered_k += k.ci_low <= 6.0 && 6.0 <= k.ci_high ? 1 : 0;
@@ -270,14 +270,14 @@ TEST(ThrottleFit, NonlinearFormsAndTheBundledSweep) {
       // against 0.047 for g.cos3 x f.hendricks).
       const std::string what = std::string(g) + " x " + f + ": " + fit.solver_summary;
       if (std::string(f) != "f.hendricks") {
-        EXPECT_TRUE(fit.converged) << what;
+        EXPECT_TRUE(fit.converged()) << what;
       }
       EXPECT_GT(fit.params[0].value, 0.0) << what;
       // Relative residuals; 1 - cos(phi) has no shape parameter to follow the truth's area
       // and C_d (18-27 %).
       EXPECT_LT(fit.stats.rmse, std::string(g) == "g.one_minus_cos" ? 0.3 : 0.04) << what;
       std::printf("%s x %s: rmse %.4f %s\n", g, f, fit.stats.rmse,
-                  fit.converged ? "converged" : "not converged");
+                  fit.converged() ? "converged" : "not converged");
     }
   }
 }
@@ -307,7 +307,7 @@ TEST(ThrottleFit, PhysicalFormRecoversTheDischargeCoefficient) {
   o.cd_form = "cd.constant";
   o.area_form = "area.moskwa";
   const FitResult fit = FitThrottle(points, c, o);
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   EXPECT_EQ(fit.form_id, "cd.constant*area.moskwa");
   EXPECT_NEAR(fit.params[0].value, 0.7, 3 * fit.params[0].std_error);
   EXPECT_LT(fit.params[0].std_error, 0.002);
@@ -380,7 +380,7 @@ TEST(ThrottleFit, BoostedEngineTakesTheThrottleInletAsUpstream) {
   }
   EXPECT_GT(highest_pm_over_ambient, 1.8);
   const FitResult fit = FitThrottle(points, c, {});
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   EXPECT_TRUE(Near(fit.params[0].value, kTruthM, 1e-6)) << fit.params[0].value;
 
   // The same log without the inlet columns: the manifold pressure above ambient is named.

@@ -83,7 +83,7 @@ TEST(Bands, VolumetricEfficiencyBandsCoverTheTruthAndNewMeasurements) {
     fit_request.slot = "ve";
     fit_request.form = "ve.hendricks_linear";
     const FitResult fit = FitSlot(VePoints(&rng), synth::ReferenceEngineSpec(), fit_request);
-    ASSERT_TRUE(fit.converged);
+    ASSERT_TRUE(fit.converged());
     ParameterSet set = BundledFit();
     set.engine = synth::ReferenceEngineSpec();
     set.slots["ve"] = ToSlotParameters(fit);
@@ -233,7 +233,7 @@ TEST(Bands, ALossesFitAloneBandsItsOwnCurve) {
   SlotFitRequest request;
   request.slot = "losses";
   const FitResult fit = FitSlot(points, engine, request);
-  ASSERT_TRUE(fit.converged);
+  ASSERT_TRUE(fit.converged());
   ParameterSet set;
   set.engine = engine;
   set.slots["losses"] = ToSlotParameters(fit);

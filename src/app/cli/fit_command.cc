@@ -102,7 +102,7 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
   result.command_line = command_line;
   WriteFileAtomically(out, ToJson(result).dump(2) + "\n");
   std::cout << Report(result);
-  if (!result.converged) {
+  if (!result.converged()) {
     throw UntrustedResult(
         fmt::format("the {} fit did not converge: {}", result.slot, result.solver_summary));
   }
@@ -249,6 +249,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
         FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
           return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
         });
+    result.ThrowIfNotFitted();
     result.slot = slot.name;
     AddRelaxedWarnings(logs, &result.warnings);
     if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
@@ -386,6 +387,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
       for (size_t i : kept) subset.push_back(points[i]);
       return FitSlot(subset, engine, request);
     });
+    result.ThrowIfNotFitted();
     result.inputs = inputs;
     AddRelaxedWarnings(logs, &result.warnings);
     if (!o->report.empty()) {
@@ -462,6 +464,7 @@ void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
     const std::vector<DynoLog> logs = ReadLogs(mo->data, read);
     const Mvem model = Mvem::FromPartialParameterSet(set);
     FitResult result = FitManifoldVolume(logs, model);
+    result.ThrowIfNotFitted();
     AddRelaxedWarnings(logs, &result.warnings);
     if (!mo->report.empty() && !result.params.empty()) {
       // Pm measured against integrated with the fitted volume.
@@ -496,6 +499,7 @@ void RegisterFitRotational(CLI::App* fit, const SlotDescriptor& slot,
                                             "the crankshaft fit");
     const std::vector<DynoLog> logs = ReadLogs(ro->data, read);
     FitResult result = FitCrankshaftInertia(logs);
+    result.ThrowIfNotFitted();
     AddRelaxedWarnings(logs, &result.warnings);
     if (!ro->report.empty()) {
       // The speed measured against integrated with the fitted inertia and bias.
@@ -545,6 +549,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const SlotDescriptor& slot,
     }
     const DynoLog log = ReadDynoLog(fo->data, read);
     FitResult result = FitFuelFilm(log, engine, request);
+    result.ThrowIfNotFitted();
     for (std::string& w : RelaxedWarnings(log)) result.warnings.push_back(std::move(w));
     if (!fo->report.empty()) {
       // Lambda measured against the film model's with the fitted parameters.
@@ -624,6 +629,7 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
     }
     CustomFitRows rows;
     FitResult result = FitCustom(request, &rows);
+    result.ThrowIfNotFitted();
     if (!o->report.empty()) {
       DiagnosedFit d{"custom", result.expression, Expression::Parse(o->expr, "--expr").target(),
                      rows.observed, {}, rows.variables, result.points};

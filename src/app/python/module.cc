@@ -313,6 +313,7 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
     {
       py::gil_scoped_release release;
       fit.result = FitThrottle(points, fit.engine.FormConstants(), fit.throttle_options);
+      fit.result.ThrowIfNotFitted();
     }
     fit.result.slot = d.name;
     if (const std::string travel = NoThrottleGeometryWarning(fit.engine); !travel.empty()) {
@@ -328,6 +329,7 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
     {
       py::gil_scoped_release release;
       fit.result = FitSlot(points, fit.engine, fit.request);
+      fit.result.ThrowIfNotFitted();
     }
     // A map's cells sit on the grid the fit chose: predict uses that one.
     fit.request.map_grid = fit.result.grid;
@@ -340,11 +342,11 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
   fit.result.version = kVersion;
   fit.result.command_line = fmt::format("python: mvemcal.fit('{}', ...)", slot);
   fit.json = ToJson(fit.result);
-  if (!fit.result.converged || fit.result.rank_deficient) {
+  if (!fit.result.converged() || fit.result.rank_deficient) {
     py::module_::import("warnings")
         .attr("warn")(
             fmt::format("the {} fit {}", slot,
-                        !fit.result.converged ? "did not converge: " + fit.result.solver_summary
+                        !fit.result.converged() ? "did not converge: " + fit.result.solver_summary
                                               : "is not identified (rank deficient)"),
             py::module_::import("builtins").attr("RuntimeWarning"));
   }

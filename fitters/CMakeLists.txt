@@ -16,6 +16,7 @@ add_library(mvemcal_estimation
   select/compare.cc
   select/candidates.cc
   select/calibrate.cc
+  select/fit_service.cc
   tables/lookup_model.cc
   dynamic/one_parameter.cc
   dynamic/manifold_fit.cc

@@ -30,6 +30,7 @@
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
+#include "fitters/select/fit_service.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
@@ -68,24 +69,6 @@ DiagnosedFit TraceDiagnosis(const FitResult& fit, const std::string& response,
     }
   }
   return d;
-}
-
-// The rows of the points a fit used, in its order: row k is the point whose place is
-// fit.points.where[k] (each place taken once, in order, so a file given twice maps row by
-// row). Empty, and the report shows no diagnostics, when a place is missing or unknown, or the
-// fit kept no residuals.
-std::vector<size_t> RowsOfFit(const std::vector<std::string>& where, const FitResult& fit) {
-  std::map<std::string, std::deque<size_t>> at;
-  for (size_t i = 0; i < where.size(); ++i) at[where[i]].push_back(i);
-  std::vector<size_t> rows;
-  for (const std::string& w : fit.points.where) {
-    auto it = at.find(w);
-    if (w.empty() || it == at.end() || it->second.empty()) return {};
-    rows.push_back(it->second.front());
-    it->second.pop_front();
-  }
-  if (rows.size() != fit.residuals.size()) return {};
-  return rows;
 }
 
 // The fit's report directory (WriteFitReport), with the version and command line --out gets.
@@ -132,6 +115,40 @@ std::vector<DynoLog> ReadLogs(const std::vector<std::string>& paths, const ReadO
   std::vector<DynoLog> logs;
   for (const std::string& path : paths) logs.push_back(ReadDynoLog(path, read));
   return logs;
+}
+
+// The fit service's request of a fit command: its logs read as the slot's fit reads them,
+// with --columns and --relax; the points --exclude and --exclude-flagged leave.
+FitRequest CommandFitRequest(const SlotDescriptor& slot, const LogInputFlags& input,
+                             const RelaxOptions& relax, const SteadyFlags& steady,
+                             const ExcludeOptions& exclude) {
+  FitRequest request;
+  request.slot = &slot;
+  request.engine = LoadEngineSpec(input.engine);
+  const ReadOptions standard = mvemcal::FitReadOptions(slot, request.engine);
+  const ReadOptions read =
+      FitReadOptions(request.engine, input.columns, relax, standard.required, standard.use);
+  request.logs = ReadLogs(input.data, read);
+  request.steady = steady.Get();
+  request.select = [exclude, data = input.data](const std::vector<std::string>& where,
+                                                const FitOfRows& fit) {
+    return FitWithExclusions(where, exclude, data, fit);
+  };
+  return request;
+}
+
+// The fit, its report (--report) and FIT.json; exit 2 where the data cannot carry it.
+void WriteOutcome(FitOutcome outcome, const EngineSpec& engine, const std::string& report,
+                  const std::string& out, const std::string& command_line) {
+  FitResult& result = outcome.result;
+  result.ThrowIfNotFitted();
+  if (!report.empty()) {
+    const DiagnosedFit diagnosed{result.slot,        result.form_id,       outcome.response,
+                                 outcome.observed,   outcome.predicted,    outcome.inputs,
+                                 result.points};
+    Report(result, diagnosed, engine, report, command_line);
+  }
+  WriteFit(std::move(result), out, command_line);
 }
 
 struct FitCustomOptions {
@@ -218,14 +235,9 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
       RequireForm(o->form, Slot::kPressure);
       o->form = FormParts::Throttle(*g_form, o->form).id();
     }
-    const EngineSpec engine = LoadEngineSpec(o->engine);
-    const ReadOptions read = FitReadOptions(
-        engine, o->columns, o->relax, {"throttle_angle", "manifold_pressure", "air_mass_flow"},
-        "the throttle fit");
-    const std::vector<DynoLog> logs = ReadLogs(o->data, read);
-    const ThrottlePoints points = ThrottlePointsFromLogs(
-        logs, engine.ambient_pressure, engine.ambient_temperature, o->steady.Get());
-    ThrottleFitOptions options = ThrottleFitOptionsOf(o->form, "--form");
+    FitRequest request = CommandFitRequest(slot, *o, o->relax, o->steady, o->exclude);
+    ThrottleFitOptions& options = request.throttle;
+    options = ThrottleFitOptionsOf(o->form, "--form");
     options.normalise = !o->no_normalise;
     std::map<std::string, double> start;
     for (const auto& [name, value] : ParseAssignments(o->start, "--start")) start[name] = value;
@@ -243,33 +255,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
     options.max_pressure_ratio = PressureRatioCutOption(o->max_pressure_ratio);
     options.least_squares.loss = o->loss;
     options.least_squares.loss_scale = o->loss_scale;
-    std::vector<std::string> where(points.size());
-    for (size_t i = 0; i < points.size(); ++i) where[i] = ThrottlePointWhere(points, i);
-    FitResult result =
-        FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
-          return FitThrottle(SubsetOf(points, kept), engine.FormConstants(), options);
-        });
-    result.ThrowIfNotFitted();
-    result.slot = slot.name;
-    AddRelaxedWarnings(logs, &result.warnings);
-    if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
-      result.warnings.insert(result.warnings.begin(), travel);
-    }
-    if (!o->report.empty()) {
-      DiagnosedFit diagnosed{result.slot, result.form_id, "air mass flow [kg/s]", {}, {}, {},
-                             result.points};
-      const std::vector<size_t> rows = RowsOfFit(where, result);
-      if (!rows.empty()) {
-        const ThrottlePoints used = SubsetOf(points, rows);
-        diagnosed.observed = used.flow;
-        for (size_t k = 0; k < rows.size(); ++k) {
-          diagnosed.predicted.push_back(used.flow[k] - result.residuals[k]);
-        }
-        diagnosed.inputs = ThrottleInputs(used);
-      }
-      Report(result, diagnosed, engine, o->report, command_line);
-    }
-    WriteFit(std::move(result), o->out, command_line);
+    WriteOutcome(FitFromLogs(request), request.engine, o->report, o->out, command_line);
   });
 }
 
@@ -306,7 +292,6 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
   auto o = std::make_shared<FitSlotOptions>();
   CLI::App* cmd = fit->add_subcommand(slot, d.summary);
   AddLogInputOptions(cmd, o.get());
-  const bool motoring = d.feed == SlotFeed::kMotoring;
   if (d.NamesOneForm()) cmd->add_option("--form", o->form, "Form id as `mvemcal forms` prints it");
   if (d.TakesCompanion(Slot::kFriction)) {
     cmd->add_option("--friction-form", o->friction_form, "Friction form")->capture_default_str();
@@ -328,35 +313,11 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
   AddExcludeOptions(cmd, &o->exclude);
   cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
   cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
-  cmd->callback([o, slot, &d, motoring, command_line]() {
-    const EngineSpec engine = LoadEngineSpec(o->engine);
-    ReadOptions read =
-        FitReadOptions(engine, o->columns, o->relax, {}, fmt::format("the {} fit", slot));
-    // The thermal fit reads motoring logs too: what every log must have is the losses'.
-    read.required =
-        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("losses", "fit").reads : d.reads;
-    std::vector<DynoLog> logs;
-    FitResult result;
-    std::vector<InputFile> inputs;
-    for (const std::string& path : o->data) {
-      DynoLog log = ReadDynoLog(path, read);
-      if (motoring && !IsMotoring(log)) {
-        throw InputError(path, 0, 0,
-                         fmt::format("the {} fit takes motoring (fuel cut) logs: expected a "
-                                     "'# motoring' or '# fuel cut' comment line or a "
-                                     "fuel_mass_flow column of zeros",
-                                     slot));
-      }
-      logs.push_back(std::move(log));
-      inputs.push_back({path, Sha256OfFile(path)});
-    }
-    // The points `compare` takes too (thermal: the fired and the motoring ones).
-    const std::vector<OperatingPoint> points =
-        SlotPointsFromLogs(slot, logs, CampaignOfLogs(logs, engine, o->steady.Get()));
-    SlotFitRequest request;
+  cmd->callback([o, slot, &d, command_line]() {
+    FitRequest service = CommandFitRequest(d, *o, o->relax, o->steady, o->exclude);
+    SlotFitRequest& request = service.forms;
     // friction and pumping are fitted together from motoring torque (the losses fit), the
     // named one with --form, the other with its default or --friction-form / --pumping-form.
-    request.slot = d.fitted_as;
     request.friction_form = o->friction_form;
     request.pumping_form = o->pumping_form;
     if (!o->form.empty()) request.FormOf(d.family) = o->form;
@@ -380,36 +341,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
     CheckStartValues(o->expr, start);
     request.least_squares.loss = o->loss;
     request.least_squares.loss_scale = o->loss_scale;
-    std::vector<std::string> where;
-    for (const OperatingPoint& p : points) where.push_back(p.where());
-    result = FitWithExclusions(where, o->exclude, o->data, [&](const std::vector<size_t>& kept) {
-      std::vector<OperatingPoint> subset;
-      for (size_t i : kept) subset.push_back(points[i]);
-      return FitSlot(subset, engine, request);
-    });
-    result.ThrowIfNotFitted();
-    result.inputs = inputs;
-    AddRelaxedWarnings(logs, &result.warnings);
-    if (!o->report.empty()) {
-      DiagnosedFit diagnosed{result.slot, result.form_id,
-                             *d.response != '\0' ? d.response : "response",
-                             {}, {}, {}, result.points};
-      std::vector<OperatingPoint> used;
-      for (size_t i : RowsOfFit(where, result)) used.push_back(points[i]);
-      if (!used.empty()) {
-        const SlotProblem problem = BuildSlotProblem(used, engine, request);
-        std::vector<double> rpm, kpa;
-        for (size_t k = 0; k < used.size(); ++k) {
-          diagnosed.observed.push_back(problem.model->observed(k));
-          diagnosed.predicted.push_back(diagnosed.observed.back() - result.residuals[k]);
-          rpm.push_back(MeanOr(used[k], "engine_speed", NAN) * kRadPerSecToRpm);
-          kpa.push_back(MeanOr(used[k], "manifold_pressure", NAN) * 1e-3);
-        }
-        diagnosed.inputs = {{"engine speed [rpm]", rpm}, {"manifold pressure [kPa]", kpa}};
-      }
-      Report(result, diagnosed, engine, o->report, command_line);
-    }
-    WriteFit(std::move(result), o->out, command_line);
+    WriteOutcome(FitFromLogs(service), service.engine, o->report, o->out, command_line);
   });
 }
 

@@ -34,6 +34,7 @@
 #include "fitters/core/fit_result.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
+#include "fitters/select/fit_service.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "model/common/error.h"
@@ -285,15 +286,11 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
             py::handle columns, py::handle relax, const std::string& g) {
   Fit fit;
   fit.slot = slot;
-  fit.engine = LoadEngineSpec(PathOf(engine));
-  ReadOptions read;
-  read.engine = &fit.engine;
-  read.column_map = ColumnMapOf(columns);
-  read.relax = RelaxOf(relax);
-  read.use = fmt::format("the {} fit", slot);
-  const std::string form_id = form.is_none() ? "" : form.cast<std::string>();
-  std::vector<DynoLog> logs;
   const SlotDescriptor& d = SlotDescriptorOf(slot, "fit");
+  FitRequest request;  // the fit service's, as `mvemcal fit <slot>` makes it
+  request.slot = &d;
+  request.engine = LoadEngineSpec(PathOf(engine));
+  const std::string form_id = form.is_none() ? "" : form.cast<std::string>();
   if (d.fitter == SlotFitter::kThrottle) {
     // As `fit throttle --form G*F` and `fit pressure --form F --g G` take them.
     const ThrottleFitOptions defaults;
@@ -305,40 +302,29 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
       id = FormParts::Throttle(RequireForm(g, Slot::kThrottleAngle).id, f).id();
     }
     fit.throttle = true;
-    fit.throttle_options = ThrottleFitOptionsOf(id, "form");
-    read.required = {"throttle_angle", "manifold_pressure", "air_mass_flow"};
-    logs = LogsOf(data, read);
-    const ThrottlePoints points = ThrottlePointsFromLogs(logs, fit.engine.ambient_pressure,
-                                                         fit.engine.ambient_temperature, {});
-    {
-      py::gil_scoped_release release;
-      fit.result = FitThrottle(points, fit.engine.FormConstants(), fit.throttle_options);
-      fit.result.ThrowIfNotFitted();
-    }
-    fit.result.slot = d.name;
-    if (const std::string travel = NoThrottleGeometryWarning(fit.engine); !travel.empty()) {
-      fit.result.warnings.insert(fit.result.warnings.begin(), travel);
-    }
+    request.throttle = ThrottleFitOptionsOf(id, "form");
   } else if (d.fitter == SlotFitter::kForms) {
-    read.required =
-        d.feed == SlotFeed::kFiredAndMotoring ? SlotDescriptorOf("losses", "fit").reads : d.reads;
-    logs = LogsOf(data, read);
-    fit.request.slot = d.fitted_as;
-    if (!form_id.empty()) fit.request.FormOf(d.family) = form_id;
-    const std::vector<OperatingPoint> points = SlotPointsFromLogs(slot, logs);
-    {
-      py::gil_scoped_release release;
-      fit.result = FitSlot(points, fit.engine, fit.request);
-      fit.result.ThrowIfNotFitted();
-    }
-    // A map's cells sit on the grid the fit chose: predict uses that one.
-    fit.request.map_grid = fit.result.grid;
+    if (!form_id.empty()) request.forms.FormOf(d.family) = form_id;
   } else {
     throw InputError(fmt::format(
         "fit: the {} slot is fitted from time series with a parameter set: use `mvemcal fit {}`",
         slot, slot));
   }
-  AddRelaxedWarnings(logs, &fit.result.warnings);
+  ReadOptions read = FitReadOptions(d, request.engine);
+  read.column_map = ColumnMapOf(columns);
+  read.relax = RelaxOf(relax);
+  request.logs = LogsOf(data, read);
+  {
+    py::gil_scoped_release release;
+    fit.result = FitFromLogs(request).result;
+    fit.result.ThrowIfNotFitted();
+  }
+  fit.engine = request.engine;
+  fit.throttle_options = request.throttle;
+  fit.request = request.forms;
+  fit.request.slot = d.fitted_as;
+  // A map's cells sit on the grid the fit chose: predict uses that one.
+  fit.request.map_grid = fit.result.grid;
   fit.result.version = kVersion;
   fit.result.command_line = fmt::format("python: mvemcal.fit('{}', ...)", slot);
   fit.json = ToJson(fit.result);

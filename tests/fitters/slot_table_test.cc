@@ -21,6 +21,7 @@
 #include "fitters/dynamic/fuel_film_fit.h"
 #include "fitters/dynamic/manifold_fit.h"
 #include "fitters/select/candidates.h"
+#include "fitters/select/fit_service.h"
 #include "fitters/slots/form_fit.h"
 #include "fitters/slots/throttle_fit.h"
 #include "model/forms/form_parts.h"
@@ -91,6 +92,27 @@ TEST(SlotTable, EverySlotFitsTheBundledCampaignAsDeclaredAndPredictsTheTruth) {
       continue;
     }
     FitResult fit;
+    // The steady slots through the fit service, as `mvemcal fit <slot>` and Python fit them.
+    FitRequest service;
+    service.slot = &s;
+    service.engine = d.engine;
+    // A motoring slot is given its motoring logs, as `mvemcal fit friction --data` takes them.
+    for (const DynoLog& log : logs) {
+      if (s.feed != SlotFeed::kMotoring || IsMotoring(log)) service.logs.push_back(log);
+    }
+    FitOutcome outcome;
+    if (s.fitter == SlotFitter::kForms || s.fitter == SlotFitter::kThrottle) {
+      outcome = FitFromLogs(service);
+      // Its report's values are the fit's: measured minus fitted is each residual.
+      ASSERT_EQ(outcome.observed.size(), outcome.result.residuals.size());
+      ASSERT_EQ(outcome.predicted.size(), outcome.observed.size());
+      for (size_t k = 0; k < outcome.observed.size(); ++k) {
+        EXPECT_NEAR(outcome.observed[k] - outcome.predicted[k], outcome.result.residuals[k],
+                    1e-12 * std::abs(outcome.observed[k]));
+      }
+      // Named as the slot it fits (friction and pumping: the losses fit that holds both).
+      EXPECT_EQ(outcome.result.slot, s.fitter == SlotFitter::kThrottle ? s.name : s.fitted_as);
+    }
     switch (s.fitter) {
       case SlotFitter::kForms: {
         const SlotDescriptor& problem = FittedAs(s);
@@ -100,7 +122,8 @@ TEST(SlotTable, EverySlotFitsTheBundledCampaignAsDeclaredAndPredictsTheTruth) {
         r.slot = s.fitted_as;
         const std::vector<OperatingPoint> points = SlotPointsFromLogs(s.name, logs);
         ASSERT_GE(points.size(), s.min_rows);
-        fit = FitSlot(points, d.engine, r);
+        fit = outcome.result;
+        EXPECT_EQ(outcome.observed.size(), points.size());
         // The default of each family, composed as the problem's terms are.
         std::vector<std::string> ids;
         for (const SlotTerm& t : problem.terms) ids.push_back(DefaultFormId(t.family));
@@ -120,7 +143,7 @@ TEST(SlotTable, EverySlotFitsTheBundledCampaignAsDeclaredAndPredictsTheTruth) {
                                                              d.engine.ambient_temperature, {});
         ASSERT_GE(points.size(), s.min_rows);
         const ThrottleFitOptions o;
-        fit = FitThrottle(points, c, o);
+        fit = outcome.result;
         EXPECT_EQ(fit.form_id, FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle),
                                                    DefaultFormId(Slot::kPressure))
                                    .id());

@@ -22,7 +22,10 @@ target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
 # and the synthetic reference campaign (its truth engine is its own code, independent of
 # the model under test).
 add_library(mvemcal_data
-  data/dynolog/dyno_log.cc data/dynolog/steady_state.cc data/dynolog/log_uses.cc
+  data/dynolog/dyno_log.cc data/dynolog/csv_lexer.cc data/dynolog/log_header.cc
+  data/dynolog/row_checks.cc data/dynolog/relaxations.cc data/dynolog/derived_columns.cc
+  data/dynolog/log_from_columns.cc data/dynolog/numeric_table.cc
+  data/dynolog/steady_state.cc data/dynolog/log_uses.cc
   data/dynolog/campaign.cc
   data/dynolog/slot_table.cc data/dynolog/mat_log.cc
   data/dynolog/dataset.cc

@@ -43,7 +43,8 @@ target_link_libraries(mvemcal_sim PUBLIC mvemcal_model Boost::headers PRIVATE mv
 # estimation: fitters/ (its own CMakeLists), mvemcal_estimation.
 
 # validation: table 6.1, closure, uncertainty.
-add_library(mvemcal_validation validation/validation.cc validation/bands.cc)
+add_library(mvemcal_validation validation/validation.cc validation/uncertainty.cc
+  validation/table61.cc validation/closure.cc validation/replays.cc validation/bands.cc)
 target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE mvemcal_warnings)
 
 # report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.

@@ -57,7 +57,9 @@ target_link_libraries(mvemcal_report PUBLIC mvemcal_estimation mvemcal_validatio
 # mvemcal_fmu_model is the simulator's model behind the FMU's variables; mvemcal_fmi2 the
 # FMI 2.0 shared library over it that every FMU carries (only the fmi2* functions exported),
 # built beside the mvemcal executable, which packs it.
-add_library(mvemcal_fmu_model export/fmu/fmu_model.cc)
+# modelDescription.xml is written by mvemcal_export (export/fmu/fmu_description.cc), which
+# the module does not carry.
+add_library(mvemcal_fmu_model export/fmu/fmu_model.cc export/fmu/fmu_layout.cc)
 target_link_libraries(mvemcal_fmu_model PUBLIC mvemcal_sim PRIVATE mvemcal_warnings)
 add_library(mvemcal_fmi2 MODULE export/fmu/fmi2_api.cc)
 target_link_libraries(mvemcal_fmi2 PRIVATE mvemcal_fmu_model mvemcal_warnings)
@@ -67,7 +69,8 @@ set_target_properties(mvemcal_fmi2 PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY
 target_link_options(mvemcal_fmi2 PRIVATE
   -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/export/fmu/fmi2.map -Wl,--as-needed)
 
-add_library(mvemcal_export export/dcm.cc export/fmu/fmu_archive.cc)
+add_library(mvemcal_export export/dcm.cc export/fmu/fmu_archive.cc
+  export/fmu/fmu_description.cc)
 target_link_libraries(mvemcal_export PUBLIC mvemcal_sim
                                      PRIVATE mvemcal_fmu_model mvemcal_estimation PkgConfig::LIBZIP
                                              mvemcal_warnings)

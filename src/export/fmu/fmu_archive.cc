@@ -11,6 +11,7 @@
 #include <sstream>
 #include <vector>
 
+#include "export/fmu/fmu_description.h"
 #include "export/fmu/fmu_model.h"
 #include "fitters/core/fit_result.h"
 #include "model/common/error.h"

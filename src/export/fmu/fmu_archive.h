@@ -1,6 +1,6 @@
 #pragma once
 // `mvemcal export fmu`: the FMU file (a zip, written with libzip) of a parameter set:
-//   modelDescription.xml                  the variables (export/fmu/fmu_model.h)
+//   modelDescription.xml                  the variables (export/fmu/fmu_description.h)
 //   binaries/linux64/<identifier>.so      the model's shared library (fmi2_api.cc)
 //   resources/parameters.json             the parameter set, byte for byte
 //   resources/mvemcal-fmu.json            the GUID and the mvemcal version that wrote it

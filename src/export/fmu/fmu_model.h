@@ -55,11 +55,9 @@ struct FmuLayout {
 // The variables of the FMU of a set.
 FmuLayout FmuLayoutOf(const ParameterSet& set);
 
-// modelDescription.xml for Model Exchange and Co-Simulation, both with model identifier
-// `model_identifier` (a C identifier: the binary's name).
-std::string FmuModelDescription(const ParameterSet& set, const FmuLayout& layout,
-                                const std::string& model_identifier, const std::string& guid,
-                                const std::string& generation_tool);
+// The XML's name of a causality ("input"); the model's messages name it too. The model
+// description (modelDescription.xml) is export/fmu/fmu_description.h.
+const char* CausalityName(FmuVariable::Causality c);
 
 // A call the model cannot take (a NaN input, a value reference that does not exist, a step
 // that does not go on): the message for the importer's logger.

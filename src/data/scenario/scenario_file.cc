@@ -37,7 +37,8 @@ double Quantity(const nlohmann::json& j, Dimension dim, const std::string& key,
   throw InputError(path, 0, 0, fmt::format("\"{}\": expected a number or a quantity string", key));
 }
 
-void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
+// Every key of `j` one a scenario knows.
+void CheckKeys(const nlohmann::json& j, const std::string& path) {
   static const char* kKeys[] = {
       "name",           "end_time",     "output_interval",    "initial_speed", "speed",
       "load_steps",     "lambda",       "spark_advance",      "controller",    "speed_trace",
@@ -49,6 +50,11 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
       throw InputError(path, 0, 0, fmt::format("unknown key \"{}\" in the scenario", key));
     }
   }
+}
+
+// The name, the start (steady or ambient), the duration, the output interval and the initial
+// speed.
+void ApplyStart(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("name")) s->name = j["name"].get<std::string>();
   if (j.contains("initial_state")) {
     const nlohmann::json& v = j["initial_state"];
@@ -66,6 +72,10 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
     s->initial_speed =
         Quantity(j["initial_speed"], Dimension::kAngularSpeed, "initial_speed", path);
   }
+}
+
+// The speed changes (sorted by time) and the load steps.
+void ApplySpeedAndLoad(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("speed")) {
     s->speed.clear();
     for (const auto& e : j["speed"]) {
@@ -89,6 +99,10 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
       s->load_steps.push_back(l);
     }
   }
+}
+
+// The engine's inputs: lambda, spark advance, EGR, the throttle inlet and the exhaust.
+void ApplyInputs(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("lambda"))
     s->lambda = Quantity(j["lambda"], Dimension::kDimensionless, "lambda", path);
   if (j.contains("spark_advance")) {
@@ -115,6 +129,10 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
     s->exhaust_pressure =
         Quantity(j["exhaust_pressure"], Dimension::kPressure, "exhaust_pressure", path);
   }
+}
+
+// The solver: its relative tolerance and its stepper.
+void ApplySolver(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("relative_tolerance")) {
     if (!j["relative_tolerance"].is_number()) {
       throw InputError(path, 0, 0, "\"relative_tolerance\": expected a number");
@@ -134,6 +152,10 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
       throw InputError(path, 0, 0, "\"stepper\": expected \"rosenbrock4\" or \"dopri5\"");
     }
   }
+}
+
+// The PID speed controller's gains and time constants.
+void ApplyController(const nlohmann::json& j, const std::string& path, Scenario* s) {
   if (j.contains("controller")) {
     const nlohmann::json& c = j["controller"];
     s->has_controller = true;
@@ -149,6 +171,11 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
           Quantity(c["tracking"], Dimension::kTime, "controller.tracking", path);
     }
   }
+}
+
+// A measured speed or throttle trace (a log next to the scenario file), which also ends the
+// scenario at its last sample.
+void ApplyTraces(const nlohmann::json& j, const std::string& path, Scenario* s) {
   for (const char* key : {"speed_trace", "throttle_trace"}) {
     if (!j.contains(key)) continue;
     const std::filesystem::path file =
@@ -165,10 +192,14 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
     (quantity == "engine_speed" ? s->trace_speed : s->trace_throttle).assign(v.begin(), v.end());
     if (!s->trace_time.empty()) s->end_time = std::min(s->end_time, s->trace_time.back());
   }
+}
+
+// A positive duration and output interval, physical ranges, and a bound on the work and
+// memory a scenario asks for.
+void CheckRanges(const std::string& path, const Scenario* s) {
   if (!(s->end_time > 0)) throw InputError(path, 0, 0, "\"end_time\" must be positive");
   if (!(s->output_interval > 0))
     throw InputError(path, 0, 0, "\"output_interval\" must be positive");
-  // Physical ranges, and a bound on the work and memory a scenario asks for.
   auto check = [&](bool ok, const char* key, const std::string& expected) {
     if (!ok) throw InputError(path, 0, 0, fmt::format("\"{}\": expected {}", key, expected));
   };
@@ -192,6 +223,17 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
   check(std::isnan(s->inlet_temperature) ||
             (s->inlet_temperature >= 180.0 && s->inlet_temperature <= 1600.0),
         "throttle_inlet_temperature", "180 to 1600 K");
+}
+
+void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
+  CheckKeys(j, path);
+  ApplyStart(j, path, s);
+  ApplySpeedAndLoad(j, path, s);
+  ApplyInputs(j, path, s);
+  ApplySolver(j, path, s);
+  ApplyController(j, path, s);
+  ApplyTraces(j, path, s);
+  CheckRanges(path, s);
 }
 
 }  // namespace

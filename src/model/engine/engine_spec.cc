@@ -362,12 +362,10 @@ Constants EngineSpec::FormConstants() const {
   return c;
 }
 
-EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
-  const json root = ParseJsonText(text, source);
-  Validator v(text, source);
-  if (!root.is_object()) {
-    throw InputError(source, 1, 1, "engine.json must be a JSON object of keys and values");
-  }
+namespace {
+
+// The keys of engine.json and of its sections, each known; every section an object.
+void CheckEngineKeys(const json& root, const Validator& v) {
   CheckKnownKeys(
       root,
       {"name", "provenance", "cylinders", "bore", "stroke", "compression_ratio", "manifold_volume",
@@ -399,29 +397,26 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
              "e.g. \"3 g/s\")");
     }
   }
+}
 
-  EngineSpec e;
-  e.throttle.geometry_given = root.contains("throttle");
-  for (const char* key : {"name", "provenance"}) {
-    if (!root.contains(key)) continue;
-    if (!root[key].is_string()) v.Fail(key, fmt::format("key '{}' must be a string", key));
-    (std::string(key) == "name" ? e.name : e.provenance) = root[key].get<std::string>();
-  }
-
-  // cylinders: a positive integer.
+// cylinders: a positive integer.
+int ParseCylinders(const json& root, const Validator& v) {
   if (!root.contains("cylinders")) {
     v.Fail("cylinders", "missing required key 'cylinders' (number of cylinders, e.g. 4)");
   }
-  {
-    const json& n = root["cylinders"];
-    if (!n.is_number_integer() || n.get<long long>() < 1 || n.get<long long>() > 16) {
-      v.Fail("cylinders", fmt::format("key 'cylinders' = {} is implausible: expected an integer "
-                                      "from 1 to 16",
-                                      n.dump()));
-    }
-    e.cylinders = n.get<int>();
+  const json& n = root["cylinders"];
+  if (!n.is_number_integer() || n.get<long long>() < 1 || n.get<long long>() > 16) {
+    v.Fail("cylinders", fmt::format("key 'cylinders' = {} is implausible: expected an integer "
+                                    "from 1 to 16",
+                                    n.dump()));
   }
+  return n.get<int>();
+}
 
+// The scalar keys (ScalarKeys) into `e`, each in its range or defaulted; the throttle's
+// nominal travel without throttle geometry.
+void ParseScalarKeys(const json& root, const Validator& v, EngineSpec* e_out) {
+  EngineSpec& e = *e_out;
   for (const KeySpec& key : ScalarKeys()) {
     const json* value = v.Child(root, key.path);
     double& field = key.field(e);
@@ -465,8 +460,11 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
       e.defaulted.end()) {
     e.manifold_temperature = e.ambient_temperature;
   }
+}
 
-  // Relations between keys.
+// Relations between keys: the throttle's pin inside its bore, its closed angle below its open
+// one, a plausible displacement.
+void CheckRelations(const EngineSpec& e, const Validator& v) {
   if (e.throttle.geometry_given && e.throttle.pin_diameter >= e.throttle.bore) {
     v.Fail("throttle.pin_diameter",
            fmt::format("key 'throttle.pin_diameter' = {:g} mm must be "
@@ -486,6 +484,28 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
                                "outside 0.05-10 L",
                                displaced * 1e3));
   }
+}
+
+}  // namespace
+
+EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
+  const json root = ParseJsonText(text, source);
+  Validator v(text, source);
+  if (!root.is_object()) {
+    throw InputError(source, 1, 1, "engine.json must be a JSON object of keys and values");
+  }
+  CheckEngineKeys(root, v);
+
+  EngineSpec e;
+  e.throttle.geometry_given = root.contains("throttle");
+  for (const char* key : {"name", "provenance"}) {
+    if (!root.contains(key)) continue;
+    if (!root[key].is_string()) v.Fail(key, fmt::format("key '{}' must be a string", key));
+    (std::string(key) == "name" ? e.name : e.provenance) = root[key].get<std::string>();
+  }
+  e.cylinders = ParseCylinders(root, v);
+  ParseScalarKeys(root, v, &e);
+  CheckRelations(e, v);
 
   if (root.contains("columns")) e.columns = ParseColumns(root["columns"], "columns.", v);
   return e;

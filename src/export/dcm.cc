@@ -232,22 +232,19 @@ std::string WriteDcm(const std::vector<DcmEntry>& entries, const std::vector<std
   return out;
 }
 
-std::vector<DcmEntry> ReadDcm(const std::string& text, const std::string& source) {
-  std::vector<DcmEntry> out;
-  std::istringstream in(text);
-  std::string line;
+namespace {
+
+// One line of a DCM file as tokens with their columns (a quoted string is one token), and
+// the numbers, counts and texts among them: an InputError naming line and column where a
+// token is not one.
+struct DcmLine {
+  const std::string& source;
   int line_no = 0;
-  bool format_seen = false;
-  DcmEntry* open = nullptr;  // the block being read
-  size_t nx = 0, ny = 0;
-  auto fail = [&](size_t column, const std::string& what) {
-    throw InputError(source, line_no, static_cast<int>(column) + 1, what);
-  };
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    // Tokens with their columns; a quoted string is one token.
-    std::vector<std::pair<std::string, size_t>> tokens;
+  const std::string& line;
+  std::vector<std::pair<std::string, size_t>> tokens;
+
+  DcmLine(const std::string& source_, int line_no_, const std::string& line_)
+      : source(source_), line_no(line_no_), line(line_) {
     for (size_t i = 0; i < line.size();) {
       if (line[i] == ' ' || line[i] == '\t') {
         ++i;
@@ -256,7 +253,7 @@ std::vector<DcmEntry> ReadDcm(const std::string& text, const std::string& source
       const size_t start = i;
       if (line[i] == '"') {
         const size_t end = line.find('"', i + 1);
-        if (end == std::string::npos) fail(i, "a text without its closing '\"'");
+        if (end == std::string::npos) Fail(i, "a text without its closing '\"'");
         tokens.emplace_back(line.substr(i + 1, end - i - 1), start);
         i = end + 1;
         continue;
@@ -264,95 +261,132 @@ std::vector<DcmEntry> ReadDcm(const std::string& text, const std::string& source
       while (i < line.size() && line[i] != ' ' && line[i] != '\t') ++i;
       tokens.emplace_back(line.substr(start, i - start), start);
     }
-    if (tokens.empty() || tokens[0].first[0] == '*' || tokens[0].first[0] == '!' ||
-        tokens[0].first[0] == '.') {
-      continue;  // blank or comment
+  }
+
+  [[noreturn]] void Fail(size_t column, const std::string& what) const {
+    throw InputError(source, line_no, static_cast<int>(column) + 1, what);
+  }
+  bool BlankOrComment() const {
+    return tokens.empty() || tokens[0].first[0] == '*' || tokens[0].first[0] == '!' ||
+           tokens[0].first[0] == '.';
+  }
+  const std::string& key() const { return tokens[0].first; }
+  double Number(size_t k) const {
+    if (k >= tokens.size()) Fail(line.size(), "expected a number");
+    double v = 0.0;
+    const std::string& t = tokens[k].first;
+    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v)) {
+      Fail(tokens[k].second, fmt::format("'{}' is not a finite number", Printable(t)));
     }
-    const std::string& key = tokens[0].first;
-    auto number = [&](size_t k) {
-      if (k >= tokens.size()) fail(line.size(), "expected a number");
-      double v = 0.0;
-      const std::string& t = tokens[k].first;
-      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-      if (ec != std::errc() || end != t.data() + t.size() || !std::isfinite(v)) {
-        fail(tokens[k].second, fmt::format("'{}' is not a finite number", Printable(t)));
-      }
-      return v;
-    };
-    auto count = [&](size_t k) {
-      const double v = number(k);
-      if (!(v >= 1.0 && v <= 1e6) || v != std::floor(v)) {
-        fail(tokens[k].second, "expected a count of nodes from 1 to 10^6");
-      }
-      return static_cast<size_t>(v);
-    };
-    auto text_of = [&](size_t k) {
-      if (k >= tokens.size()) fail(line.size(), "expected a text in double quotes");
-      return tokens[k].first;
-    };
-    if (open == nullptr) {
-      if (key == "KONSERVIERUNG_FORMAT") {
-        if (tokens.size() < 2 || tokens[1].first != "2.0") {
-          fail(tokens.size() < 2 ? line.size() : tokens[1].second, "expected format 2.0");
-        }
-        format_seen = true;
-        continue;
-      }
-      if (!format_seen) fail(tokens[0].second, "expected KONSERVIERUNG_FORMAT 2.0 first");
-      DcmEntry e;
-      if (key == "FESTWERT") {
-        e.kind = DcmEntry::Kind::kValue;
-      } else if (key == "KENNLINIE") {
-        e.kind = DcmEntry::Kind::kCurve;
-        nx = count(2);
-      } else if (key == "KENNFELD") {
-        e.kind = DcmEntry::Kind::kMap;
-        nx = count(2);
-        ny = count(3);
-      } else {
-        fail(tokens[0].second,
-             fmt::format("'{}': expected FESTWERT, KENNLINIE or KENNFELD", Printable(key)));
-      }
-      e.name = text_of(1);
-      out.push_back(std::move(e));
-      open = &out.back();
-      continue;
+    return v;
+  }
+  size_t Count(size_t k) const {
+    const double v = Number(k);
+    if (!(v >= 1.0 && v <= 1e6) || v != std::floor(v)) {
+      Fail(tokens[k].second, "expected a count of nodes from 1 to 10^6");
     }
-    DcmEntry& e = *open;
-    if (key == "END") {
-      const size_t expected = e.kind == DcmEntry::Kind::kValue   ? 1
-                              : e.kind == DcmEntry::Kind::kCurve ? nx
-                                                                 : nx * ny;
-      if (e.values.size() != expected || (e.kind != DcmEntry::Kind::kValue && e.x.size() != nx) ||
-          (e.kind == DcmEntry::Kind::kMap && e.y.size() != ny)) {
-        fail(tokens[0].second,
+    return static_cast<size_t>(v);
+  }
+  std::string Text(size_t k) const {
+    if (k >= tokens.size()) Fail(line.size(), "expected a text in double quotes");
+    return tokens[k].first;
+  }
+};
+
+// A block's first line: FESTWERT, KENNLINIE or KENNFELD with its name and node counts.
+DcmEntry BlockHeader(const DcmLine& l, size_t* nx, size_t* ny) {
+  const std::string& key = l.key();
+  DcmEntry e;
+  if (key == "FESTWERT") {
+    e.kind = DcmEntry::Kind::kValue;
+  } else if (key == "KENNLINIE") {
+    e.kind = DcmEntry::Kind::kCurve;
+    *nx = l.Count(2);
+  } else if (key == "KENNFELD") {
+    e.kind = DcmEntry::Kind::kMap;
+    *nx = l.Count(2);
+    *ny = l.Count(3);
+  } else {
+    l.Fail(l.tokens[0].second,
+           fmt::format("'{}': expected FESTWERT, KENNLINIE or KENNFELD", Printable(key)));
+  }
+  e.name = l.Text(1);
+  return e;
+}
+
+// A line inside the block of `e` (nx by ny nodes as its header said); true at its END, which
+// checks that the block holds what its header promised.
+bool BlockLine(const DcmLine& l, size_t nx, size_t ny, DcmEntry* e_out) {
+  DcmEntry& e = *e_out;
+  const std::string& key = l.key();
+  if (key == "END") {
+    const size_t expected = e.kind == DcmEntry::Kind::kValue   ? 1
+                            : e.kind == DcmEntry::Kind::kCurve ? nx
+                                                               : nx * ny;
+    if (e.values.size() != expected || (e.kind != DcmEntry::Kind::kValue && e.x.size() != nx) ||
+        (e.kind == DcmEntry::Kind::kMap && e.y.size() != ny)) {
+      l.Fail(l.tokens[0].second,
              fmt::format("{} ends with {} values, {} x and {} y nodes: its header promised {}",
                          e.name, e.values.size(), e.x.size(), e.y.size(), expected));
-      }
-      open = nullptr;
-    } else if (key == "LANGNAME") {
-      e.description = text_of(1);
-    } else if (key == "EINHEIT_X") {
-      e.unit_x = text_of(1);
-    } else if (key == "EINHEIT_Y") {
-      e.unit_y = text_of(1);
-    } else if (key == "EINHEIT_W") {
-      e.unit_value = text_of(1);
-    } else if (key == "FUNKTION" || key == "DISPLAYNAME") {
-      // kept by calibration tools; nothing of the model
-    } else if (key == "ST/X" && e.kind != DcmEntry::Kind::kValue) {
-      for (size_t k = 1; k < tokens.size(); ++k) e.x.push_back(number(k));
-    } else if (key == "ST/Y" && e.kind == DcmEntry::Kind::kMap) {
-      if (e.values.size() != e.y.size() * nx) {
-        fail(tokens[0].second, fmt::format("ST/Y before the previous row's {} values", nx));
-      }
-      e.y.push_back(number(1));
-    } else if (key == "WERT") {
-      for (size_t k = 1; k < tokens.size(); ++k) e.values.push_back(number(k));
-    } else {
-      fail(tokens[0].second,
-           fmt::format("'{}' is not a keyword of {} (or END is missing)", Printable(key), e.name));
     }
+    return true;
+  }
+  if (key == "LANGNAME") {
+    e.description = l.Text(1);
+  } else if (key == "EINHEIT_X") {
+    e.unit_x = l.Text(1);
+  } else if (key == "EINHEIT_Y") {
+    e.unit_y = l.Text(1);
+  } else if (key == "EINHEIT_W") {
+    e.unit_value = l.Text(1);
+  } else if (key == "FUNKTION" || key == "DISPLAYNAME") {
+    // kept by calibration tools; nothing of the model
+  } else if (key == "ST/X" && e.kind != DcmEntry::Kind::kValue) {
+    for (size_t k = 1; k < l.tokens.size(); ++k) e.x.push_back(l.Number(k));
+  } else if (key == "ST/Y" && e.kind == DcmEntry::Kind::kMap) {
+    if (e.values.size() != e.y.size() * nx) {
+      l.Fail(l.tokens[0].second, fmt::format("ST/Y before the previous row's {} values", nx));
+    }
+    e.y.push_back(l.Number(1));
+  } else if (key == "WERT") {
+    for (size_t k = 1; k < l.tokens.size(); ++k) e.values.push_back(l.Number(k));
+  } else {
+    l.Fail(l.tokens[0].second,
+           fmt::format("'{}' is not a keyword of {} (or END is missing)", Printable(key), e.name));
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<DcmEntry> ReadDcm(const std::string& text, const std::string& source) {
+  std::vector<DcmEntry> out;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  bool format_seen = false;
+  DcmEntry* open = nullptr;  // the block being read
+  size_t nx = 0, ny = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const DcmLine l(source, line_no, line);
+    if (l.BlankOrComment()) continue;
+    if (open != nullptr) {
+      if (BlockLine(l, nx, ny, open)) open = nullptr;
+      continue;
+    }
+    if (l.key() == "KONSERVIERUNG_FORMAT") {
+      if (l.tokens.size() < 2 || l.tokens[1].first != "2.0") {
+        l.Fail(l.tokens.size() < 2 ? line.size() : l.tokens[1].second, "expected format 2.0");
+      }
+      format_seen = true;
+      continue;
+    }
+    if (!format_seen) l.Fail(l.tokens[0].second, "expected KONSERVIERUNG_FORMAT 2.0 first");
+    out.push_back(BlockHeader(l, &nx, &ny));
+    open = &out.back();
   }
   if (open != nullptr) {
     throw InputError(source, line_no, 0, fmt::format("{} has no END", open->name));

@@ -117,63 +117,69 @@ std::vector<std::string> PressureLabels(const std::vector<double>& pressures) {
   return labels;
 }
 
+// The throttle's bands: M_thr g(phi) and f(Pm/P0) of a product form, else the flow over the
+// angle at three pressure ratios.
+void AddThrottleBands(const ParameterSet& params, const BandRequest& request, const Mvem& model,
+                      int n, std::vector<BandFigure>* out_figures) {
+  std::vector<BandFigure>& out = *out_figures;
+  const Constants& c = model.constants();
+  const std::vector<double> angles = Linspace(c.closed_angle, c.open_angle, n);
+  std::vector<double> deg;
+  for (double a : angles) deg.push_back(a * kRadToDeg);
+  if (model.throttle().kind == ThrottleSubmodel::Kind::kProduct) {
+    FigureSpec g{{"band_throttle_g", "throttle",
+                  "throttle: M_thr g(phi), the flow at f = 1 and the reference inlet, with 95 % "
+                  "confidence and prediction bands",
+                  "throttle angle [deg]", "M_thr g(phi) [kg/s]", {}, {}},
+                 {"M_thr g(phi)"}, deg, angles, 1.0,
+                 [](const Mvem& m, size_t, double a) {
+                   const std::vector<FitJet> sig = ThrottleSignals(m, a, 0.5);
+                   return m.throttle().max_flow_jet * m.throttle().g(m.constants(), sig.data());
+                 },
+                 true};
+    out.push_back(Evaluate(params, request, std::move(g)));
+    const std::vector<double> ratios = Linspace(0.0, 1.0, n);
+    FigureSpec f{{"band_throttle_f", "throttle",
+                  "throttle: the pressure-ratio function f(Pm/P0), with 95 % confidence and "
+                  "prediction bands",
+                  "Pm/P0 [-]", "f(Pm/P0) [-]", {}, {}},
+                 {"f(Pm/P0)"}, ratios, ratios, 1.0,
+                 [](const Mvem& m, size_t, double r) {
+                   const std::vector<FitJet> sig = ThrottleSignals(m, m.constants().open_angle, r);
+                   return m.throttle().f(m.constants(), sig.data());
+                 },
+                 true};
+    out.push_back(Evaluate(params, request, std::move(f)));
+  } else {
+    const std::vector<double> ratios = {0.3, 0.6, 0.9};
+    FigureSpec flow{{"band_throttle_flow", "throttle",
+                     "throttle: the air flow over the angle at three Pm/P0 (reference inlet), "
+                     "with 95 % confidence and prediction bands",
+                     "throttle angle [deg]", "air mass flow [kg/s]", {}, {}},
+                    {"Pm/P0 0.3", "Pm/P0 0.6", "Pm/P0 0.9"}, deg, angles, 1.0,
+                    [ratios](const Mvem& m, size_t k, double a) {
+                      const ThrottleSubmodel& t = m.throttle();
+                      MvemInputs u;
+                      u.ambient_pressure = t.reference_pressure;
+                      u.ambient_temperature = t.reference_temperature;
+                      return m.ThrottleFlow(FitJet(a), FitJet(ratios[k] * t.reference_pressure),
+                                            u);
+                    },
+                    true};
+    out.push_back(Evaluate(params, request, std::move(flow)));
+  }
+}
+
 }  // namespace
 
 std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequest& request) {
   std::vector<BandFigure> out;
   const Mvem model = Mvem::FromPartialParameterSet(params);
-  const Constants& c = model.constants();
   const int n = std::max(2, request.samples);
   const std::vector<double> speeds = Linspace(request.speed_low, request.speed_high, n);
   std::vector<double> rpm;
   for (double w : speeds) rpm.push_back(w * kRadPerSecToRpm);
-  if (params.has("throttle")) {
-    const std::vector<double> angles = Linspace(c.closed_angle, c.open_angle, n);
-    std::vector<double> deg;
-    for (double a : angles) deg.push_back(a * kRadToDeg);
-    if (model.throttle().kind == ThrottleSubmodel::Kind::kProduct) {
-      FigureSpec g{{"band_throttle_g", "throttle",
-                    "throttle: M_thr g(phi), the flow at f = 1 and the reference inlet, with 95 % "
-                    "confidence and prediction bands",
-                    "throttle angle [deg]", "M_thr g(phi) [kg/s]", {}, {}},
-                   {"M_thr g(phi)"}, deg, angles, 1.0,
-                   [](const Mvem& m, size_t, double a) {
-                     const std::vector<FitJet> sig = ThrottleSignals(m, a, 0.5);
-                     return m.throttle().max_flow_jet * m.throttle().g(m.constants(), sig.data());
-                   },
-                   true};
-      out.push_back(Evaluate(params, request, std::move(g)));
-      const std::vector<double> ratios = Linspace(0.0, 1.0, n);
-      FigureSpec f{{"band_throttle_f", "throttle",
-                    "throttle: the pressure-ratio function f(Pm/P0), with 95 % confidence and "
-                    "prediction bands",
-                    "Pm/P0 [-]", "f(Pm/P0) [-]", {}, {}},
-                   {"f(Pm/P0)"}, ratios, ratios, 1.0,
-                   [](const Mvem& m, size_t, double r) {
-                     const std::vector<FitJet> sig = ThrottleSignals(m, m.constants().open_angle, r);
-                     return m.throttle().f(m.constants(), sig.data());
-                   },
-                   true};
-      out.push_back(Evaluate(params, request, std::move(f)));
-    } else {
-      const std::vector<double> ratios = {0.3, 0.6, 0.9};
-      FigureSpec flow{{"band_throttle_flow", "throttle",
-                       "throttle: the air flow over the angle at three Pm/P0 (reference inlet), "
-                       "with 95 % confidence and prediction bands",
-                       "throttle angle [deg]", "air mass flow [kg/s]", {}, {}},
-                      {"Pm/P0 0.3", "Pm/P0 0.6", "Pm/P0 0.9"}, deg, angles, 1.0,
-                      [ratios](const Mvem& m, size_t k, double a) {
-                        const ThrottleSubmodel& t = m.throttle();
-                        MvemInputs u;
-                        u.ambient_pressure = t.reference_pressure;
-                        u.ambient_temperature = t.reference_temperature;
-                        return m.ThrottleFlow(FitJet(a), FitJet(ratios[k] * t.reference_pressure),
-                                              u);
-                      },
-                      true};
-      out.push_back(Evaluate(params, request, std::move(flow)));
-    }
-  }
+  if (params.has("throttle")) AddThrottleBands(params, request, model, n, &out);
   const std::vector<std::string> labels = PressureLabels(request.pressures);
   auto over_speed = [&](const char* slot, const char* name, std::string title, const char* ylabel,
                         double scale, bool measured,

@@ -213,25 +213,11 @@ TruthModel BoostedTruth() {
   return truth;
 }
 
-void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
-  const TruthModel truth = BoostedTruth();
-  const EngineSpec& e = truth.engine;
-  Random rng(seed);
-  auto write = [&](const std::string& name, const std::string& text) {
-    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
-    out << text;
-  };
-  write("throttle_map.csv", BoostedMap(truth, rng));
-  write("motoring.csv", BoostedMotoring(truth, rng));
-  write("load_curve.csv", BoostedLoadCurve(truth, rng));
-  write("transients.csv", BoostedTransients(truth, rng));
-  // engine.json as the user knows the engine: no throttle geometry (a position sensor).
-  nlohmann::json engine = EngineSpecToJson(e);
-  engine.erase("throttle");
-  write("engine.json", engine.dump(2) + "\n");
-  const nlohmann::json manifest = {
+namespace {
+
+// manifest.json: which log feeds which slots.
+nlohmann::json BoostedManifest() {
+  return {
       {"engine", "engine.json"},
       {"logs",
        {{{"file", "throttle_map.csv"},
@@ -244,8 +230,12 @@ void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
         {{"file", "transients.csv"},
          {"kind", "time series, speed-controlled dyno, boosted"},
          {"feeds", {"manifold", "validation"}}}}}};
-  write("manifest.json", manifest.dump(2) + "\n");
-  const nlohmann::json truth_json = {
+}
+
+// truth.json: the truth model's coefficients, with the seed the data were drawn with.
+nlohmann::json BoostedTruthJson(const TruthModel& truth, uint64_t seed) {
+  const EngineSpec& e = truth.engine;
+  return {
       {"seed", seed},
       {"throttle",
        {{"bore_m", e.throttle.bore},
@@ -288,9 +278,11 @@ void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
         {"dead_time_s", e.injector.dead_time},
         {"pulses_per_cycle", e.injector.pulses_per_cycle}}},
       {"outliers", "throttle_map.csv data rows 40 and 101: +8 % air flow"}};
-  write("truth.json", truth_json.dump(2) + "\n");
-  write("README.md",
-        fmt::format(R"(# boosted-engine: a synthetic turbocharged campaign
+}
+
+// README.md: what the campaign is, and that it is synthetic.
+std::string BoostedReadme(const TruthModel& truth, uint64_t seed) {
+  return fmt::format(R"(# boosted-engine: a synthetic turbocharged campaign
 
 **These data are synthetic.** No engine was measured. They were written by
 `mvemcal generate-dataset --engine boosted --out datasets/boosted-engine --seed {seed}` from
@@ -319,10 +311,35 @@ boost, and a turbine back pressure P0 + {bp:g} kPa (m_e / 0.08 kg/s)^2.
 | load_curve.csv | steady points | road-load dyno p6 n^3, 10 positions | load |
 | transients.csv | 100 Hz time series | speed-controlled dyno at 2000, 3000, 4000 rpm, 30 s each, the throttle stepping 15-35-70-100-25-55 % every 5 s: into boost and out | manifold, validation (replayed with its speed and throttle) |
 )",
-                    fmt::arg("seed", seed), fmt::arg("boost", truth.boost_pa * 1e-3),
-                    fmt::arg("onset", truth.boost_onset), fmt::arg("spool", truth.spool_krpm),
-                    fmt::arg("ic", truth.intercooler_k_per_bar),
-                    fmt::arg("bp", truth.backpressure_pa * 1e-3)));
+                     fmt::arg("seed", seed), fmt::arg("boost", truth.boost_pa * 1e-3),
+                     fmt::arg("onset", truth.boost_onset), fmt::arg("spool", truth.spool_krpm),
+                     fmt::arg("ic", truth.intercooler_k_per_bar),
+                     fmt::arg("bp", truth.backpressure_pa * 1e-3));
+}
+
+}  // namespace
+
+void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
+  namespace fs = std::filesystem;
+  fs::create_directories(directory);
+  const TruthModel truth = BoostedTruth();
+  const EngineSpec& e = truth.engine;
+  Random rng(seed);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
+    out << text;
+  };
+  write("throttle_map.csv", BoostedMap(truth, rng));
+  write("motoring.csv", BoostedMotoring(truth, rng));
+  write("load_curve.csv", BoostedLoadCurve(truth, rng));
+  write("transients.csv", BoostedTransients(truth, rng));
+  // engine.json as the user knows the engine: no throttle geometry (a position sensor).
+  nlohmann::json engine = EngineSpecToJson(e);
+  engine.erase("throttle");
+  write("engine.json", engine.dump(2) + "\n");
+  write("manifest.json", BoostedManifest().dump(2) + "\n");
+  write("truth.json", BoostedTruthJson(truth, seed).dump(2) + "\n");
+  write("README.md", BoostedReadme(truth, seed));
 }
 
 }  // namespace mvemcal::synth

@@ -45,113 +45,139 @@ std::vector<std::string> FeedNames() {
   return names;
 }
 
-// DIR/manifest.json, strictly: every key known and of its type, each error at its line and
-// column; or, without one, every CSV of the directory in name order.
-Manifest ReadManifest(const std::string& dir) {
-  Manifest m;
-  const fs::path path = fs::path(dir) / "manifest.json";
-  m.from_file = fs::exists(path);
-  if (!m.from_file) {
-    for (const auto& f : fs::directory_iterator(dir)) {
-      if (f.path().extension() == ".csv") {
-        m.logs.push_back({f.path().filename().string(), "", {}, {}});
-      }
-    }
-    std::sort(m.logs.begin(), m.logs.end(),
-              [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
-    return m;
-  }
-  const std::string source = path.string();
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  const nlohmann::json root = ParseJsonText(text, source);
-  auto fail = [&](const std::string& pointer, const std::string& what) {
+// The manifest's text, and its errors at the line and column of a JSON pointer.
+struct ManifestText {
+  std::string source;
+  std::string text;
+
+  [[noreturn]] void Fail(const std::string& pointer, const std::string& what) const {
     const auto [line, column] = JsonLocation(text, pointer);
     throw InputError(source, line, column, what);
-  };
-  auto known = [&](const nlohmann::json& object, const std::string& pointer,
-                   const std::vector<std::string>& keys, const char* what) {
+  }
+  // Every key of `object` (at `pointer`) one of `keys`.
+  void Known(const nlohmann::json& object, const std::string& pointer,
+             const std::vector<std::string>& keys, const char* what) const {
     for (auto it = object.begin(); it != object.end(); ++it) {
       if (std::find(keys.begin(), keys.end(), it.key()) == keys.end()) {
-        fail(JsonPointerChild(pointer, it.key()),
+        Fail(JsonPointerChild(pointer, it.key()),
              fmt::format("unknown key '{}' in {}: expected one of {}", it.key(), what,
                          fmt::join(keys, ", ")));
       }
     }
-  };
-  auto string = [&](const nlohmann::json& object, const std::string& pointer, const char* key,
-                    const char* example) {
+  }
+  // object[key], a non-empty string.
+  std::string String(const nlohmann::json& object, const std::string& pointer, const char* key,
+                     const char* example) const {
     const nlohmann::json& v = object.at(key);
     if (!v.is_string() || v.get<std::string>().empty()) {
-      fail(JsonPointerChild(pointer, key),
+      Fail(JsonPointerChild(pointer, key),
            fmt::format("\"{}\" must be a non-empty string, e.g. \"{}\"; got {}", key, example,
                        v.dump()));
     }
     return v.get<std::string>();
-  };
-  if (!root.is_object() || !root.contains("logs") || !root["logs"].is_array()) {
-    fail(root.is_object() && root.contains("logs") ? "/logs" : "",
-         "expected an object with a \"logs\" array: {\"engine\": \"engine.json\", \"logs\": "
-         "[{\"file\": \"sweep.csv\", \"feeds\": [\"throttle\"]}]}");
   }
-  known(root, "", {"engine", "logs", "description"}, "the manifest");
-  if (root.contains("engine")) m.engine = string(root, "", "engine", "engine.json");
-  if (root.contains("description")) string(root, "", "description", "a dyno campaign");
+};
+
+// Without a manifest: every CSV of the directory, in name order.
+Manifest CsvFilesOf(const std::string& dir) {
+  Manifest m;
+  for (const auto& f : fs::directory_iterator(dir)) {
+    if (f.path().extension() == ".csv") {
+      m.logs.push_back({f.path().filename().string(), "", {}, {}});
+    }
+  }
+  std::sort(m.logs.begin(), m.logs.end(),
+            [](const LogEntry& a, const LogEntry& b) { return a.file < b.file; });
+  return m;
+}
+
+// A log entry's "relax": an array of check names (ParseRelaxations).
+void ReadRelax(const ManifestText& t, const nlohmann::json& relax, const std::string& relax_at,
+               Relaxations* out) {
+  if (!relax.is_array()) {
+    t.Fail(relax_at, fmt::format("\"relax\" must be an array of check names, e.g. "
+                                 "[\"duplicate-time\"]; got {}",
+                                 relax.dump().substr(0, 80)));
+  }
+  for (size_t r = 0; r < relax.size(); ++r) {
+    try {
+      if (!relax[r].is_string()) throw InputError("expected a check name");
+      ParseRelaxations(relax[r].get<std::string>(), out);
+    } catch (const InputError& error) {
+      t.Fail(JsonPointerChild(relax_at, r),
+             fmt::format("\"relax\" entry {}: {}", relax[r].dump().substr(0, 80),
+                         error.message()));
+    }
+  }
+}
+
+// A log entry's "feeds": an array of slot names (FeedNames).
+void ReadFeeds(const ManifestText& t, const nlohmann::json& feeds, const std::string& at,
+               const std::vector<std::string>& feed_names, std::vector<std::string>* out) {
+  if (!feeds.is_array()) {
+    t.Fail(JsonPointerChild(at, "feeds"),
+           fmt::format("\"feeds\" must be an array of slot names, e.g. [\"throttle\"]; got {}",
+                       feeds.dump().substr(0, 80)));
+  }
+  for (size_t f = 0; f < feeds.size(); ++f) {
+    const std::string name = feeds[f].is_string() ? feeds[f].get<std::string>() : "";
+    if (std::find(feed_names.begin(), feed_names.end(), name) == feed_names.end()) {
+      t.Fail(JsonPointerChild(JsonPointerChild(at, "feeds"), f),
+             fmt::format("unknown slot {} under \"feeds\": expected one of {}",
+                         feeds[f].dump().substr(0, 80), fmt::join(feed_names, ", ")));
+    }
+    out->push_back(name);
+  }
+}
+
+// Log entry k of the manifest.
+LogEntry ReadLogEntry(const ManifestText& t, const nlohmann::json& entry, size_t k,
+                      const std::vector<std::string>& feed_names) {
+  const std::string at = JsonPointerChild("/logs", k);
+  if (!entry.is_object() || !entry.contains("file")) {
+    t.Fail(at, fmt::format("log entry {} must be an object with a \"file\", e.g. {{\"file\": "
+                           "\"sweep.csv\", \"feeds\": [\"throttle\"]}}; got {}",
+                           k + 1, entry.dump().substr(0, 80)));
+  }
+  t.Known(entry, at, {"file", "columns", "feeds", "relax", "kind", "description"}, "a log entry");
+  LogEntry e;
+  e.file = t.String(entry, at, "file", "sweep.csv");
+  if (entry.contains("columns")) e.columns = t.String(entry, at, "columns", "sweep.columns.json");
+  if (entry.contains("kind")) t.String(entry, at, "kind", "steady points");
+  if (entry.contains("description")) t.String(entry, at, "description", "a throttle sweep");
+  if (entry.contains("relax")) {
+    ReadRelax(t, entry["relax"], JsonPointerChild(at, "relax"), &e.relax);
+  }
+  if (entry.contains("feeds")) ReadFeeds(t, entry["feeds"], at, feed_names, &e.feeds);
+  return e;
+}
+
+// DIR/manifest.json, strictly: every key known and of its type, each error at its line and
+// column; or, without one, every CSV of the directory in name order.
+Manifest ReadManifest(const std::string& dir) {
+  const fs::path path = fs::path(dir) / "manifest.json";
+  if (!fs::exists(path)) return CsvFilesOf(dir);
+  Manifest m;
+  m.from_file = true;
+  ManifestText t;
+  t.source = path.string();
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  t.text = buffer.str();
+  const nlohmann::json root = ParseJsonText(t.text, t.source);
+  if (!root.is_object() || !root.contains("logs") || !root["logs"].is_array()) {
+    t.Fail(root.is_object() && root.contains("logs") ? "/logs" : "",
+           "expected an object with a \"logs\" array: {\"engine\": \"engine.json\", \"logs\": "
+           "[{\"file\": \"sweep.csv\", \"feeds\": [\"throttle\"]}]}");
+  }
+  t.Known(root, "", {"engine", "logs", "description"}, "the manifest");
+  if (root.contains("engine")) m.engine = t.String(root, "", "engine", "engine.json");
+  if (root.contains("description")) t.String(root, "", "description", "a dyno campaign");
   const std::vector<std::string> feed_names = FeedNames();
   const nlohmann::json& logs = root["logs"];
   for (size_t k = 0; k < logs.size(); ++k) {
-    const std::string at = JsonPointerChild("/logs", k);
-    const nlohmann::json& entry = logs[k];
-    if (!entry.is_object() || !entry.contains("file")) {
-      fail(at, fmt::format("log entry {} must be an object with a \"file\", e.g. {{\"file\": "
-                           "\"sweep.csv\", \"feeds\": [\"throttle\"]}}; got {}",
-                           k + 1, entry.dump().substr(0, 80)));
-    }
-    known(entry, at, {"file", "columns", "feeds", "relax", "kind", "description"}, "a log entry");
-    LogEntry e;
-    e.file = string(entry, at, "file", "sweep.csv");
-    if (entry.contains("columns")) e.columns = string(entry, at, "columns", "sweep.columns.json");
-    if (entry.contains("kind")) string(entry, at, "kind", "steady points");
-    if (entry.contains("description")) string(entry, at, "description", "a throttle sweep");
-    if (entry.contains("relax")) {
-      const nlohmann::json& relax = entry["relax"];
-      const std::string relax_at = JsonPointerChild(at, "relax");
-      if (!relax.is_array()) {
-        fail(relax_at, fmt::format("\"relax\" must be an array of check names, e.g. "
-                                   "[\"duplicate-time\"]; got {}",
-                                   relax.dump().substr(0, 80)));
-      }
-      for (size_t r = 0; r < relax.size(); ++r) {
-        try {
-          if (!relax[r].is_string()) throw InputError("expected a check name");
-          ParseRelaxations(relax[r].get<std::string>(), &e.relax);
-        } catch (const InputError& error) {
-          fail(JsonPointerChild(relax_at, r),
-               fmt::format("\"relax\" entry {}: {}", relax[r].dump().substr(0, 80),
-                           error.message()));
-        }
-      }
-    }
-    if (entry.contains("feeds")) {
-      const nlohmann::json& feeds = entry["feeds"];
-      if (!feeds.is_array()) {
-        fail(JsonPointerChild(at, "feeds"),
-             fmt::format("\"feeds\" must be an array of slot names, e.g. [\"throttle\"]; got {}",
-                         feeds.dump().substr(0, 80)));
-      }
-      for (size_t f = 0; f < feeds.size(); ++f) {
-        const std::string name = feeds[f].is_string() ? feeds[f].get<std::string>() : "";
-        if (std::find(feed_names.begin(), feed_names.end(), name) == feed_names.end()) {
-          fail(JsonPointerChild(JsonPointerChild(at, "feeds"), f),
-               fmt::format("unknown slot {} under \"feeds\": expected one of {}",
-                           feeds[f].dump().substr(0, 80), fmt::join(feed_names, ", ")));
-        }
-        e.feeds.push_back(name);
-      }
-    }
-    m.logs.push_back(std::move(e));
+    m.logs.push_back(ReadLogEntry(t, logs[k], k, feed_names));
   }
   return m;
 }

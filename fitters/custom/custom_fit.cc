@@ -171,13 +171,8 @@ std::vector<ParameterSpec> CustomSpecs(const CustomFitRequest& request) {
   return specs;
 }
 
-}  // namespace
-
-FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
-  Expression model = Expression::Parse(request.expression, "--expr");
-  if (model.target().empty()) {
-    throw InputError("--expr: expected 'response = model', e.g. \"y = b1*(1-exp(-b2*x))\"");
-  }
+// The parameters, from --start; every --fix and --bound names one of them.
+std::vector<std::string> CustomParameters(const CustomFitRequest& request) {
   std::vector<std::string> parameters;
   for (const auto& [name, value] : request.start) parameters.push_back(name);
   if (parameters.empty()) throw InputError("--start: give a starting value for every parameter");
@@ -192,8 +187,13 @@ FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
       throw InputError(fmt::format("--bound: {} is not a parameter", name));
     }
   }
-  // The target side is an expression of the data alone.
-  Expression target = Expression::Parse(model.target(), "--expr (left side)");
+  return parameters;
+}
+
+// The data's variables: the model's names that are no parameter, then the target's (which
+// must use none).
+std::vector<std::string> CustomVariables(const Expression& model, const Expression& target,
+                                         const std::vector<std::string>& parameters) {
   std::vector<std::string> variables;
   for (const std::string& name : model.names()) {
     if (std::find(parameters.begin(), parameters.end(), name) == parameters.end())
@@ -206,6 +206,91 @@ FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
     if (std::find(variables.begin(), variables.end(), name) == variables.end())
       variables.push_back(name);
   }
+  return variables;
+}
+
+// Names that are neither parameters nor columns get one clear message.
+void CheckVariablesAreColumns(const CustomFitRequest& request,
+                              const std::vector<std::string>& variables) {
+  const NumericTable header = ReadNumericTable(request.data, {});
+  for (const std::string& name : variables) {
+    const bool is_column = std::any_of(
+        header.headers.begin(), header.headers.end(),
+        [&](const std::string& h) { return h == name || h.substr(0, h.find('[')) == name; });
+    if (!is_column) {
+      std::string have;
+      for (const std::string& h : header.headers) have += (have.empty() ? "" : ", ") + h;
+      throw InputError(
+          fmt::format("--expr: '{}' is neither a parameter (give it in --start) "
+                      "nor a column of {} (columns: {})",
+                      name, request.data, have));
+    }
+  }
+}
+
+// The rows as the fit reads them: the variables row by row (`width` a row), the response the
+// target gives, each in double and in long double, and the weights.
+struct CustomData {
+  size_t width = 1;
+  std::vector<double> data;
+  std::vector<long double> data_extended;
+  std::vector<double> observed;
+  std::vector<long double> observed_extended;
+  std::vector<double> weights;
+};
+
+CustomData CustomDataOf(const NumericTable& table, const std::vector<std::string>& variables,
+                        const Expression& target, const std::string& response,
+                        const std::string& weights_column) {
+  CustomData d;
+  const size_t n = table.rows();
+  const size_t width = std::max<size_t>(1, variables.size());
+  d.width = width;
+  d.data.assign(n * width, 0.0);
+  d.data_extended.assign(n * width, 0.0L);
+  for (size_t v = 0; v < variables.size(); ++v) {
+    const Column& c = table.columns.at(variables[v]);
+    const std::vector<long double>& ce = table.extended.at(variables[v]);
+    for (size_t i = 0; i < n; ++i) {
+      d.data[i * width + v] = c[i];
+      d.data_extended[i * width + v] = ce[i];
+    }
+  }
+  d.observed.resize(n);
+  d.observed_extended.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    d.observed_extended[i] =
+        target.Evaluate(static_cast<const long double*>(nullptr), &d.data_extended[i * width]);
+    d.observed[i] = target.Evaluate(static_cast<const double*>(nullptr), &d.data[i * width]);
+    if (!std::isfinite(d.observed[i])) {
+      throw InputError(table.path, table.lines[i], 0,
+                       fmt::format("the response {} is not finite on this row", response));
+    }
+  }
+  if (!weights_column.empty()) {
+    const Column& w = table.columns.at(weights_column);
+    d.weights.assign(w.begin(), w.end());
+    for (size_t i = 0; i < n; ++i) {
+      if (!(d.weights[i] >= 0.0)) {
+        throw InputError(table.path, table.lines[i], 0,
+                         fmt::format("weight {} must not be negative", d.weights[i]));
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
+  Expression model = Expression::Parse(request.expression, "--expr");
+  if (model.target().empty()) {
+    throw InputError("--expr: expected 'response = model', e.g. \"y = b1*(1-exp(-b2*x))\"");
+  }
+  const std::vector<std::string> parameters = CustomParameters(request);
+  // The target side is an expression of the data alone.
+  Expression target = Expression::Parse(model.target(), "--expr (left side)");
+  const std::vector<std::string> variables = CustomVariables(model, target, parameters);
   std::vector<std::string> columns = variables;
   if (!request.weights.empty()) columns.push_back(request.weights);
   for (const std::string& p : parameters) {
@@ -213,72 +298,24 @@ FitResult FitCustom(const CustomFitRequest& request, CustomFitRows* rows) {
       throw InputError(fmt::format("--start: parameter {} does not appear in the expression", p));
     }
   }
-  // Names that are neither parameters nor columns get one clear message.
-  {
-    const NumericTable header = ReadNumericTable(request.data, {});
-    for (const std::string& name : variables) {
-      const bool is_column = std::any_of(
-          header.headers.begin(), header.headers.end(),
-          [&](const std::string& h) { return h == name || h.substr(0, h.find('[')) == name; });
-      if (!is_column) {
-        std::string have;
-        for (const std::string& h : header.headers) have += (have.empty() ? "" : ", ") + h;
-        throw InputError(
-            fmt::format("--expr: '{}' is neither a parameter (give it in --start) "
-                        "nor a column of {} (columns: {})",
-                        name, request.data, have));
-      }
-    }
-  }
+  CheckVariablesAreColumns(request, variables);
   const NumericTable table = ReadNumericTable(request.data, columns, /*extended=*/true);
   model.Bind(parameters, variables);
   target.Bind({}, variables);
 
   const size_t n = table.rows();
-  const size_t width = std::max<size_t>(1, variables.size());
-  std::vector<double> data(n * width, 0.0);
-  std::vector<long double> data_extended(n * width, 0.0L);
-  for (size_t v = 0; v < variables.size(); ++v) {
-    const Column& c = table.columns.at(variables[v]);
-    const std::vector<long double>& ce = table.extended.at(variables[v]);
-    for (size_t i = 0; i < n; ++i) {
-      data[i * width + v] = c[i];
-      data_extended[i * width + v] = ce[i];
-    }
-  }
-  std::vector<double> observed(n);
-  std::vector<long double> observed_extended(n);
-  for (size_t i = 0; i < n; ++i) {
-    observed_extended[i] =
-        target.Evaluate(static_cast<const long double*>(nullptr), &data_extended[i * width]);
-    observed[i] = target.Evaluate(static_cast<const double*>(nullptr), &data[i * width]);
-    if (!std::isfinite(observed[i])) {
-      throw InputError(table.path, table.lines[i], 0,
-                       fmt::format("the response {} is not finite on this row", model.target()));
-    }
-  }
-  std::vector<double> weights;
-  if (!request.weights.empty()) {
-    const Column& w = table.columns.at(request.weights);
-    weights.assign(w.begin(), w.end());
-    for (size_t i = 0; i < n; ++i) {
-      if (!(weights[i] >= 0.0)) {
-        throw InputError(table.path, table.lines[i], 0,
-                         fmt::format("weight {} must not be negative", weights[i]));
-      }
-    }
-  }
+  CustomData d = CustomDataOf(table, variables, target, model.target(), request.weights);
   if (rows != nullptr) {
-    rows->observed = observed;
+    rows->observed = d.observed;
     for (const std::string& v : variables) {
       const Column& c = table.columns.at(v);
       rows->variables.push_back({v, std::vector<double>(c.begin(), c.end())});
     }
   }
   const std::vector<ParameterSpec> specs = CustomSpecs(request);
-  ExpressionModel row_model(std::move(model), parameters.size(), std::move(data),
-                            std::move(data_extended), width, std::move(observed),
-                            std::move(observed_extended), std::move(weights));
+  ExpressionModel row_model(std::move(model), parameters.size(), std::move(d.data),
+                            std::move(d.data_extended), d.width, std::move(d.observed),
+                            std::move(d.observed_extended), std::move(d.weights));
   std::vector<double> start;
   for (const ParameterSpec& p : specs) start.push_back(p.start);
   if (const size_t bad = FirstNonFiniteRow(row_model, start); bad < n) {

@@ -110,6 +110,7 @@ SlotParameters VeTable(const Campaign& campaign, const std::vector<DynoLog>& log
   r.form = "ve.map";
   const FitResult fit =
       FitSlot(campaign.PointsOf(logs, LogKind::kFired), campaign.dataset().engine, r);
+  fit.ThrowIfNotFitted();  // LookupTableModelLacks says first what the campaign lacks
   Eigen::VectorXd cells(static_cast<Eigen::Index>(fit.params.size()));
   for (size_t i = 0; i < fit.params.size(); ++i) {
     cells(static_cast<Eigen::Index>(i)) = fit.params[i].value;

@@ -103,35 +103,6 @@ Mvem Mvem::FromEngine(const EngineSpec& engine) {
   return m;
 }
 
-Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
-  ParameterSet full = set;
-  // Placeholders for the missing slots, never evaluated by the caller.
-  // Each the default forms of its families at their literature values (M_thr 0.1 kg/s).
-  auto placeholder = [&](const std::string& slot, const FormParts& parts) {
-    if (full.has(slot)) return;
-    SlotParameters p;
-    p.slot = slot;
-    p.form_id = parts.id();
-    if (parts.kind == FormParts::Kind::kThrottleProduct) p.values.push_back(0.1);
-    for (const std::string& id : parts.ids) {
-      for (double v : FindForm(id)->DefaultParams()) p.values.push_back(v);
-    }
-    full.slots[slot] = p;
-  };
-  placeholder("throttle", FormParts::Throttle(DefaultFormId(Slot::kThrottleAngle),
-                                              DefaultFormId(Slot::kPressure)));
-  placeholder("ve", FormParts::Parse(DefaultFormId(Slot::kVolumetricEfficiency)));
-  // eta_i alone where the set has a losses slot: the simulator takes the losses from there
-  // (a thermal form with its own losses would shadow them).
-  const std::string eta = DefaultFormId(Slot::kThermalEfficiency);
-  placeholder("thermal", full.has("losses")
-                             ? FormParts::Parse(eta)
-                             : FormParts::ThermalWithLosses(eta, DefaultFormId(Slot::kFriction),
-                                                            DefaultFormId(Slot::kPumping)));
-  placeholder("load", FormParts::Parse(DefaultFormId(Slot::kLoad)));
-  return FromParameterSet(full);
-}
-
 namespace {
 
 // A "table" slot entry as the simulator's lookup table over its named signals.
@@ -220,11 +191,10 @@ void Mvem::ThermalFromSet(const ParameterSet& set) {
       return;
     }
   }
-  if (!set.has("losses")) {
-    throw InputError(set.source, 0, 0,
-                     "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
-                     "fit with its friction and pumping forms");
-  }
+  if (set.has("losses")) LossesFromSet(set);
+}
+
+void Mvem::LossesFromSet(const ParameterSet& set) {
   const SlotParameters& lo = set.at("losses");
   if (lo.form_id == kTableFormId) {
     // One table of the whole loss power.
@@ -244,10 +214,27 @@ void Mvem::ThermalFromSet(const ParameterSet& set) {
 }
 
 Mvem Mvem::FromParameterSet(const ParameterSet& set) {
+  for (const char* slot : {"throttle", "ve", "thermal"}) set.at(slot);  // the set's error
+  Mvem m = FromPartialParameterSet(set);
+  if (m.friction_.empty()) {
+    throw InputError(set.source, 0, 0,
+                     "the parameter set has no losses: neither a \"losses\" slot nor a thermal "
+                     "fit with its friction and pumping forms");
+  }
+  return m;
+}
+
+Mvem Mvem::FromPartialParameterSet(const ParameterSet& set) {
   Mvem m = FromEngine(set.engine);
-  m.ThrottleFromSet(set);
-  m.ve_ = SingleFromSlot(set.at("ve"), Slot::kVolumetricEfficiency, set);
-  m.ThermalFromSet(set);
+  // A sub-model the set lacks stays absent: evaluating it is a broken invariant
+  // (SlotFunction's MVEMCAL_DEMAND), never a placeholder's made-up value.
+  if (set.has("throttle")) m.ThrottleFromSet(set);
+  if (set.has("ve")) m.ve_ = SingleFromSlot(set.at("ve"), Slot::kVolumetricEfficiency, set);
+  if (set.has("thermal")) {
+    m.ThermalFromSet(set);
+  } else if (set.has("losses")) {
+    m.LossesFromSet(set);
+  }
   // Without a load slot (a campaign without a load log) the model gives steady states and
   // replays against a measured load; its dyno load power is NaN, so no scenario runs on it.
   if (set.has("load")) m.load_ = SingleFromSlot(set.at("load"), Slot::kLoad, set);

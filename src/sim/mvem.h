@@ -50,8 +50,8 @@ using SimState = std::array<double, kStates>;
 // a table of the flow over (angle, Pm/P0); all at the reference ambient, scaled by
 // (P0/P0_ref) sqrt(T0_ref/T0).
 struct ThrottleSubmodel {
-  enum class Kind { kProduct, kPhysical, kTable };
-  Kind kind = Kind::kProduct;
+  enum class Kind { kAbsent, kProduct, kPhysical, kTable };  // absent: a partial set's
+  Kind kind = Kind::kAbsent;
   double max_flow = 0.1;              // M_thr [kg/s] (the parameter set's throttle value 0)
   FitJet max_flow_jet = FitJet(0.1);  // the same, seeded for exact derivatives
   bool max_flow_from_set = false;     // M_thr is the parameter set's throttle value 0
@@ -118,8 +118,9 @@ class Mvem {
   // "losses" slot, load; any of them a form or a "table"); InputError when a slot the
   // simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
-  // Only the slots the set has (throttle, ve, ...), the others left empty: for fitters of the
-  // dynamics that need some sub-models (the manifold's: throttle and ve).
+  // Only the sub-models the set has (throttle, ve, ...), the others absent (empty: evaluating
+  // one aborts as a broken invariant, MVEMCAL_DEMAND): for fitters of the dynamics that need
+  // some sub-models (the manifold's: throttle and ve) and the bands of a single fit.
   static Mvem FromPartialParameterSet(const ParameterSet& set);
   // An engine with default controller and no sub-models yet (tests, table models): set every
   // slot through the accessors before simulating.
@@ -207,8 +208,13 @@ class Mvem {
     sig[static_cast<int>(SimSignal::kSparkAdvance)] = s.spark_advance;
     s.pressure_ratio = sig[static_cast<int>(SimSignal::kPressureRatio)];
 
+    // A sub-model a partial set lacks gives NaN, as the load always has: what depends on it
+    // is NaN, never a made-up value.
+    auto eval = [&](const SlotFunction& f) {
+      return f.empty() ? T(std::numeric_limits<double>::quiet_NaN()) : f(c_, sig);
+    };
     s.throttle_flow = ThrottleFlowAt(sig, u);
-    s.eta_v = ve_(c_, sig);
+    s.eta_v = eval(ve_);
     {
       const T in[4] = {s.eta_v, w, pm, tm};
       SpeedDensityEngineFlow::Evaluate(c_, static_cast<const T*>(nullptr), in, &s.engine_flow);
@@ -227,9 +233,9 @@ class Mvem {
                    ? T(s.fresh_air_flow / (fuel * c_.stoichiometric_afr))
                    : T(u.lambda);
     sig[static_cast<int>(SimSignal::kLambda)] = s.lambda;
-    s.eta_i = eta_i_(c_, sig);
+    s.eta_i = eval(eta_i_);
     sig[static_cast<int>(SimSignal::kEngineFlow)] = s.engine_flow;
-    s.friction_power = friction_(c_, sig);
+    s.friction_power = eval(friction_);
     s.pumping_power = pumping_.empty() ? T(0.0) : pumping_(c_, sig);
     {
       const T in[5] = {s.fresh_air_flow, s.lambda, s.eta_i, s.friction_power, s.pumping_power};
@@ -243,8 +249,7 @@ class Mvem {
     s.loss_power = s.friction_power + s.pumping_power;
     s.load_power =
         (!std::isnan(u.load_override) ? T(u.load_override)
-         : load_.empty()              ? T(std::numeric_limits<double>::quiet_NaN())
-                                      : load_(c_, sig)) +
+                                      : eval(load_)) +
         u.load_step;
     s.net_power = s.brake_power - s.load_power;
     {
@@ -271,6 +276,7 @@ class Mvem {
   void ThrottleFromSet(const ParameterSet& set);
   // eta_i and the losses (the thermal fit's own, or the "losses" slot).
   void ThermalFromSet(const ParameterSet& set);
+  void LossesFromSet(const ParameterSet& set);
   // The spark advance [rad]: the input's, else the spark map's, else the eta_i form's best
   // spark (its MBT vertex), else 0.
   template <typename T>
@@ -361,8 +367,10 @@ class Mvem {
       }
       case ThrottleSubmodel::Kind::kTable:
         return throttle_.table(c_, sig) * ambient;
+      case ThrottleSubmodel::Kind::kAbsent:
+        break;
     }
-    return T(0.0);
+    return T(std::numeric_limits<double>::quiet_NaN());
   }
 
   static constexpr int kFilmStateInput = -1, kInjectedFuelInput = -2;

@@ -8,6 +8,7 @@
 #include <functional>
 #include <set>
 
+#include "model/forms/registry.h"
 #include "model/units/units.h"
 #include "validation/validation.h"
 
@@ -170,11 +171,31 @@ void AddThrottleBands(const ParameterSet& params, const BandRequest& request, co
   }
 }
 
+// The losses' pumping form may read the engine's air flow, which a volumetric efficiency
+// gives: where the set has losses (a losses slot, or the thermal fit's own) but no ve, the
+// default VE form at its literature values stands in, without uncertainty, and the losses
+// band says so. Nothing else stands in for a sub-model the set lacks.
+ParameterSet WithStandInVe(const ParameterSet& given) {
+  ParameterSet set = given;
+  if (set.has("ve") || (!set.has("losses") && !set.has("thermal"))) return set;
+  const FormInfo& f = RequireForm(DefaultFormId(Slot::kVolumetricEfficiency),
+                                  Slot::kVolumetricEfficiency);
+  SlotParameters ve;
+  ve.slot = "ve";
+  ve.form_id = f.id;
+  ve.values = f.DefaultParams();
+  const auto k = static_cast<Eigen::Index>(ve.values.size());
+  ve.covariance = Eigen::MatrixXd::Zero(k, k);
+  set.slots["ve"] = std::move(ve);
+  return set;
+}
+
 }  // namespace
 
 std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequest& request) {
   std::vector<BandFigure> out;
-  const Mvem model = Mvem::FromPartialParameterSet(params);
+  const ParameterSet evaluated = WithStandInVe(params);
+  const Mvem model = Mvem::FromPartialParameterSet(evaluated);
   const int n = std::max(2, request.samples);
   const std::vector<double> speeds = Linspace(request.speed_low, request.speed_high, n);
   std::vector<double> rpm;
@@ -191,7 +212,7 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
                    return q(SignalsAt(m, w, request.pressures[k]));
                  },
                  measured};
-    out.push_back(Evaluate(params, request, std::move(s)));
+    out.push_back(Evaluate(evaluated, request, std::move(s)));
     return true;
   };
   over_speed("ve", "band_ve",
@@ -216,7 +237,7 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
                       "confidence band",
              "loss power [kW]", 1e-3, losses,
              [](const MvemSignals<FitJet>& s) { return s.friction_power + s.pumping_power; });
-  if (losses && !params.has("ve") && !out.empty() && out.back().name == "band_losses") {
+  if (!params.has("ve") && !out.empty() && out.back().name == "band_losses") {
     out.back().notes.push_back(
         "a pumping form that reads the air flow takes the engine's, here from a default "
         "volumetric efficiency (the set has no ve slot)");
@@ -235,7 +256,7 @@ std::vector<BandFigure> SubModelBands(const ParameterSet& params, const BandRequ
                    return SignalsAt(m, w, m.engine().ambient_pressure * 0.5).load_power;
                  },
                  true};
-    out.push_back(Evaluate(params, request, std::move(s)));
+    out.push_back(Evaluate(evaluated, request, std::move(s)));
   }
   return out;
 }

@@ -55,11 +55,19 @@ std::vector<TransientError> TransientErrors(const std::string& name, const DynoL
 
 ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
                        const std::string& name, const SimulationOptions& simulation) {
+  return TryReplayRun(fitted, run, mode, name, simulation).OrThrow();
+}
+
+Expected<ReplayResult> TryReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
+                                    const std::string& name,
+                                    const SimulationOptions& simulation) {
   ReplayResult r;
   r.name = name;
   r.mode = mode;
   r.run = &run;
-  Scenario s = ReplayScenario(run, mode, name);
+  Expected<Scenario> scenario = TryReplayScenario(run, mode, name);
+  if (!scenario.ok()) return scenario.why();
+  Scenario s = std::move(scenario).value();
   // Samples at the log's own rate (its median step), at most 20000 of them.
   const Column& t = run.at("time");
   std::vector<double> dt;
@@ -68,7 +76,8 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
   SimulationOptions o = simulation;
   o.record = true;
   r.simulation = Simulate(fitted, s, o);
-  ThrowIfStalled(r.simulation);  // a replay that stops short is no replay
+  // A replay that stops short is no replay.
+  if (r.simulation.status.stalled) return InputError(r.simulation.status.message);
   r.errors = TransientErrors(name, run, r.simulation, t.front());
   // An input of the replay is not a result: the throttle angle in open loop, the speed when
   // the measured speed itself is the setpoint.
@@ -86,11 +95,19 @@ ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
   return r;
 }
 
-void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
-               const SimulationOptions& simulation, ValidationResult* result) {
-  result->replays.push_back(ReplayRun(fitted, run, mode, name, simulation));
+namespace {
+
+void Append(ReplayResult replay, ValidationResult* result) {
+  result->replays.push_back(std::move(replay));
   const std::vector<TransientError>& e = result->replays.back().errors;
   result->transient.insert(result->transient.end(), e.begin(), e.end());
+}
+
+}  // namespace
+
+void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
+               const SimulationOptions& simulation, ValidationResult* result) {
+  Append(ReplayRun(fitted, run, mode, name, simulation), result);
 }
 
 namespace validation {
@@ -108,11 +125,13 @@ void AddReplays(const Mvem& fitted, const Dataset& dataset, const ValidationOpti
       if (m.find("replay: dyno") != std::string::npos) mode = ReplayMode::kDyno;
     }
     const std::string name = std::filesystem::path(log.path).stem().string();
-    try {
-      AddReplay(fitted, log, mode, name, options.simulation, result);
-    } catch (const InputError& e) {  // a log the dataset lists but that cannot be replayed
-      result->notes.push_back(fmt::format("{}: not replayed: {}", name, e.what()));
+    // A log the dataset lists but that cannot be replayed: said, and the others replayed.
+    Expected<ReplayResult> replay = TryReplayRun(fitted, log, mode, name, options.simulation);
+    if (!replay.ok()) {
+      result->notes.push_back(fmt::format("{}: not replayed: {}", name, replay.why().what()));
+      continue;
     }
+    Append(std::move(replay).value(), result);
   }
 }
 

@@ -191,10 +191,16 @@ std::vector<double> MonteCarloStd(const ParameterSet& params,
 // throttle angle, throttle air flow and brake torque.
 std::vector<TransientError> TransientErrors(const std::string& name, const DynoLog& run,
                                             const Trace& simulation, double time_offset);
-// Replays `run` on `fitted`; InputError when the run lacks a column the mode needs.
-// AddReplay also appends it, and its errors to `transient`, to a result.
+// Replays `run` on `fitted`; InputError when the run lacks a column the mode needs, has
+// under two samples, or its simulation stalls. AddReplay also appends it, and its errors to
+// `transient`, to a result.
 ReplayResult ReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
                        const std::string& name, const SimulationOptions& simulation = {});
+// The same, or why the run cannot be replayed (an outcome: a dataset's log that cannot be
+// replayed is noted, the others are replayed).
+Expected<ReplayResult> TryReplayRun(const Mvem& fitted, const DynoLog& run, ReplayMode mode,
+                                    const std::string& name,
+                                    const SimulationOptions& simulation = {});
 void AddReplay(const Mvem& fitted, const DynoLog& run, ReplayMode mode, const std::string& name,
                const SimulationOptions& simulation, ValidationResult* result);
 

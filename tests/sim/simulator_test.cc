@@ -177,6 +177,54 @@ TEST(ParameterSet, EditedValuesAndTheMapGridRoundTrip) {
   EXPECT_EQ(after.ve()(after.constants(), signals), before.ve()(before.constants(), signals));
 }
 
+// A partial set's model has what the set has and nothing else: the manifold fit's throttle
+// and ve are the full model's, eta_i, the losses and the load are absent (no placeholder
+// values). In the model's signals an absent one is NaN, and so is all that depends on it;
+// evaluated on its own it aborts at the place (a broken invariant).
+TEST(Mvem, APartialSetLeavesWhatItLacksAbsent) {
+  const ParameterSet& full = testing::BundledFitAll();
+  ParameterSet part;
+  part.engine = full.engine;
+  part.slots["throttle"] = full.at("throttle");
+  part.slots["ve"] = full.at("ve");
+  const Mvem partial = Mvem::FromPartialParameterSet(part);
+  MvemInputs u;
+  u.ambient_pressure = full.engine.ambient_pressure;
+  u.ambient_temperature = full.engine.ambient_temperature;
+  const double angle = 20.0 * kDegToRad, pm = 50e3;
+  EXPECT_EQ(partial.ThrottleFlow(angle, pm, u), Bundled().ThrottleFlow(angle, pm, u));
+  double signals[kSimSignals] = {};
+  signals[static_cast<int>(SimSignal::kEngineSpeed)] = 3500.0 / kRadPerSecToRpm;
+  signals[static_cast<int>(SimSignal::kManifoldPressure)] = 43e3;
+  EXPECT_EQ(partial.ve()(partial.constants(), signals),
+            Bundled().ve()(Bundled().constants(), signals));
+  EXPECT_TRUE(partial.eta_i().empty());
+  EXPECT_TRUE(partial.friction().empty());
+  EXPECT_TRUE(partial.pumping().empty());
+  EXPECT_TRUE(partial.load().empty());
+  EXPECT_DEATH(partial.eta_i()(partial.constants(), signals), "evaluated before it was set");
+  MvemInputs at = u;
+  at.throttle_override = angle;
+  const SimState x = partial.InitialState(3000.0 * kRpm, at, pm, angle);
+  SimState dx{};
+  MvemSignals<double> s;
+  partial.CalcTimeDerivatives(x.data(), at, dx.data(), &s);
+  EXPECT_EQ(s.throttle_flow, Bundled().ThrottleFlow(angle, pm, at));
+  EXPECT_TRUE(std::isfinite(s.eta_v) && std::isfinite(s.engine_flow));
+  EXPECT_TRUE(std::isfinite(dx[kPm]));  // the manifold: all the manifold fit integrates
+  EXPECT_TRUE(std::isnan(s.eta_i));
+  EXPECT_TRUE(std::isnan(s.friction_power));
+  EXPECT_TRUE(std::isnan(s.brake_power));
+  EXPECT_TRUE(std::isnan(dx[kSpeed]));
+  // The full model needs what the simulator runs: the same set is refused, naming the slot.
+  try {
+    Mvem::FromParameterSet(part);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no \"thermal\" slot"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Simulator, LoadTraceReplacesTheLoadModel) {
   const Mvem& m = Bundled();
   Scenario s;

@@ -24,14 +24,19 @@ std::vector<std::string> ReplayColumns(ReplayMode mode) {
 }
 
 Scenario ReplayScenario(const DynoLog& run, ReplayMode mode, const std::string& name) {
+  return TryReplayScenario(run, mode, name).OrThrow();
+}
+
+Expected<Scenario> TryReplayScenario(const DynoLog& run, ReplayMode mode,
+                                     const std::string& name) {
   for (const std::string& q : ReplayColumns(mode)) {
     if (!run.has(q)) {
-      throw InputError(run.path, 0, 0,
-                       fmt::format("a {} replay needs the column '{}'", ReplayModeName(mode), q));
+      return InputError(run.path, 0, 0,
+                        fmt::format("a {} replay needs the column '{}'", ReplayModeName(mode), q));
     }
   }
   const Column& t = run.at("time");
-  if (t.size() < 2) throw InputError(run.path, 0, 0, "a replay needs at least two samples");
+  if (t.size() < 2) return InputError(run.path, 0, 0, "a replay needs at least two samples");
   Scenario s;
   s.name = name;
   s.trace_time.reserve(t.size());

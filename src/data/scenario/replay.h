@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
+#include "model/common/expected.h"
 #include "model/scenario/scenario.h"
 
 namespace mvemcal {
@@ -36,5 +37,8 @@ std::vector<std::string> ReplayColumns(ReplayMode mode);
 // The run as a scenario named `name`. InputError (naming the file) for a missing column or a
 // run shorter than two samples.
 Scenario ReplayScenario(const DynoLog& run, ReplayMode mode, const std::string& name);
+// The same, or why the run cannot be replayed.
+Expected<Scenario> TryReplayScenario(const DynoLog& run, ReplayMode mode,
+                                     const std::string& name);
 
 }  // namespace mvemcal

@@ -64,6 +64,18 @@ if(MVEMCAL_WARNINGS_AS_ERRORS)
   target_compile_options(mvemcal_warnings INTERFACE -Werror)
 endif()
 
+# The Jet-heavy units (the forms, the fits' residuals, the simulator's Jacobians and bands):
+# within their large evaluation functions GCC's default inlining limits leave Eigen's 8-wide
+# Jet arithmetic as out-of-line calls, a third of `mvemcal run`'s time; larger limits inline
+# it. Inlining changes no floating-point operation (no -ffast-math, and x86-64's baseline has
+# no FMA to contract into), so the results are bit for bit the same.
+function(mvemcal_inline_jets)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES
+      COMPILE_OPTIONS "--param=large-function-growth=2000;--param=inline-unit-growth=2000;--param=max-inline-insns-single=2000")
+  endif()
+endfunction()
+
 # Ceres' headers are third-party: keep their warnings out of ours.
 get_target_property(_ceres_inc Ceres::ceres INTERFACE_INCLUDE_DIRECTORIES)
 

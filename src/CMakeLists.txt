@@ -17,6 +17,7 @@ target_include_directories(mvemcal_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(mvemcal_model PUBLIC Ceres::ceres Eigen3::Eigen fmt::fmt
                                             nlohmann_json::nlohmann_json
                                      PRIVATE mvemcal_warnings)
+mvemcal_inline_jets(model/forms/registry.cc)  # every form's evaluation under Jet
 
 # data: dyno logs (on fast-cpp-csv-parser), steady-state windows, datasets, scenario files,
 # and the synthetic reference campaign (its truth engine is its own code, independent of
@@ -38,6 +39,7 @@ target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads
 
 # sim: the embedded MVEM, its steppers and the steady-state solver.
 add_library(mvemcal_sim sim/slot_function.cc sim/mvem.cc sim/simulator.cc sim/steady_state.cc)
+mvemcal_inline_jets(sim/simulator.cc sim/steady_state.cc)
 target_link_libraries(mvemcal_sim PUBLIC mvemcal_model Boost::headers PRIVATE mvemcal_warnings)
 
 # estimation: fitters/ (its own CMakeLists), mvemcal_estimation.
@@ -45,6 +47,7 @@ target_link_libraries(mvemcal_sim PUBLIC mvemcal_model Boost::headers PRIVATE mv
 # validation: table 6.1, closure, uncertainty.
 add_library(mvemcal_validation validation/validation.cc validation/uncertainty.cc
   validation/table61.cc validation/closure.cc validation/replays.cc validation/bands.cc)
+mvemcal_inline_jets(validation/bands.cc)
 target_link_libraries(mvemcal_validation PUBLIC mvemcal_sim mvemcal_data PRIVATE mvemcal_warnings)
 
 # report: ranking tables (text, CSV, Markdown), gnuplot figures, the HTML page.

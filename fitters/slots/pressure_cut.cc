@@ -26,52 +26,79 @@ std::vector<double> SteadyPressureRatio(const ThrottlePoints& at, const Constant
                                         const std::vector<double>& values) {
   const size_t n = at.size();
   const ThrottleFactors model = ThrottleFactorsAt(at, c, options, values);
-  auto h = [&](size_t j, double p) {
-    return model.angle[j] * model.pressure(p) - at.flow[j] * p / at.pressure_ratio[j];
+  // Every point's root at once, in lockstep: each round evaluates f at all the points still
+  // open in one call (each point's own steps are those of a root found alone).
+  auto h = [&](size_t j, double p, double fp) {
+    return model.angle[j] * fp - at.flow[j] * p / at.pressure_ratio[j];
   };
-  std::vector<double> out(n, 0.0);
+  std::vector<double> out(n, 0.0), lo(n), hi(n), h_lo(n), h_hi(n), p(n), step(n);
+  std::vector<int> side(n, 0);  // the end moved last: -1 lo, +1 hi
+  std::vector<double> x(n), fx(n);
+  // A fitted throttle balances near the measured ratio: bracket it there first, else the
+  // whole [0, 1].
   for (size_t j = 0; j < n; ++j) {
-    // A fitted throttle balances near the measured ratio: bracket it there first, else the
-    // whole [0, 1].
     const double m = at.pressure_ratio[j];
-    double lo = std::max(0.0, m - 0.02), hi = std::min(1.0, m + 0.02);
-    double h_lo = h(j, lo), h_hi = h(j, hi);
-    if (!(h_lo > 0.0 && h_hi < 0.0)) {
-      lo = 0.0;
-      hi = 1.0;
-      h_lo = h(j, lo);
-      h_hi = h(j, hi);
-      if (!(h_lo > 0.0)) continue;  // no flow above the engine's at p = 0: 0
-      if (!(h_hi < 0.0)) {          // the model still flows at p = 1: 1
+    lo[j] = std::max(0.0, m - 0.02);
+    hi[j] = std::min(1.0, m + 0.02);
+  }
+  model.pressure(lo.data(), n, x.data());
+  model.pressure(hi.data(), n, fx.data());
+  double f01[2];
+  const double ends[2] = {0.0, 1.0};
+  model.pressure(ends, 2, f01);
+  std::vector<size_t> open;
+  for (size_t j = 0; j < n; ++j) {
+    h_lo[j] = h(j, lo[j], x[j]);
+    h_hi[j] = h(j, hi[j], fx[j]);
+    if (!(h_lo[j] > 0.0 && h_hi[j] < 0.0)) {
+      lo[j] = 0.0;
+      hi[j] = 1.0;
+      h_lo[j] = h(j, 0.0, f01[0]);
+      h_hi[j] = h(j, 1.0, f01[1]);
+      if (!(h_lo[j] > 0.0)) continue;  // no flow above the engine's at p = 0: 0
+      if (!(h_hi[j] < 0.0)) {          // the model still flows at p = 1: 1
         out[j] = 1.0;
         continue;
       }
     }
-    double p = lo;
-    int side = 0;  // the end moved last: -1 lo, +1 hi
-    for (int iteration = 0; iteration < 100; ++iteration) {
-      double x = hi - h_hi * (hi - lo) / (h_hi - h_lo);
-      if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-      const double step = std::abs(x - p);
-      p = x;
-      const double hp = h(j, p);
-      if (hp > 0.0) {
-        lo = p;
-        h_lo = hp;
-        if (side == -1) h_hi *= 0.5;  // lo moved twice in a row: halve the end that stays
-        side = -1;
-      } else if (hp < 0.0) {
-        hi = p;
-        h_hi = hp;
-        if (side == +1) h_lo *= 0.5;
-        side = +1;
-      } else {
-        break;
-      }
-      if (step < 1e-13 || hi - lo < 1e-13) break;
-    }
-    out[j] = p;
+    p[j] = lo[j];
+    open.push_back(j);
   }
+  const std::vector<size_t> bracketed = open;
+  for (int iteration = 0; iteration < 100 && !open.empty(); ++iteration) {
+    for (size_t k = 0; k < open.size(); ++k) {
+      const size_t j = open[k];
+      double xj = hi[j] - h_hi[j] * (hi[j] - lo[j]) / (h_hi[j] - h_lo[j]);
+      if (!(xj > lo[j] && xj < hi[j])) xj = 0.5 * (lo[j] + hi[j]);
+      step[j] = std::abs(xj - p[j]);
+      p[j] = xj;
+      x[k] = xj;
+    }
+    model.pressure(x.data(), open.size(), fx.data());
+    size_t kept = 0;
+    for (size_t k = 0; k < open.size(); ++k) {
+      const size_t j = open[k];
+      const double hp = h(j, p[j], fx[k]);
+      bool done = false;
+      if (hp > 0.0) {
+        lo[j] = p[j];
+        h_lo[j] = hp;
+        if (side[j] == -1) h_hi[j] *= 0.5;  // lo moved twice in a row: halve the end that stays
+        side[j] = -1;
+      } else if (hp < 0.0) {
+        hi[j] = p[j];
+        h_hi[j] = hp;
+        if (side[j] == +1) h_lo[j] *= 0.5;
+        side[j] = +1;
+      } else {
+        done = true;
+      }
+      done = done || step[j] < 1e-13 || hi[j] - lo[j] < 1e-13;
+      if (!done) open[kept++] = j;
+    }
+    open.resize(kept);
+  }
+  for (size_t j : bracketed) out[j] = p[j];
   return out;
 }
 

@@ -1167,7 +1167,9 @@ ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants&
       out.angle[i] = cd_value * a * k * points.ambient_factor[i];
     }
     const double gamma = c.gamma;
-    out.pressure = [gamma](double pr) { return IsentropicPressureFunction(pr, gamma); };
+    out.pressure = [gamma](const double* pr, size_t n, double* y) {
+      for (size_t i = 0; i < n; ++i) y[i] = IsentropicPressureFunction(pr[i], gamma);
+    };
     return out;
   }
   const FormInfo* g =
@@ -1182,10 +1184,12 @@ ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants&
   }
   const std::vector<double> theta_f(values.begin() + 1 + static_cast<std::ptrdiff_t>(g->params.size()),
                                     values.end());
-  out.pressure = [f, c, theta_f](double pr) {
-    double y = 0.0;
-    f->evaluate(c, theta_f.data(), &pr, &y);
-    return y;
+  out.pressure = [f, c, theta_f](const double* pr, size_t n, double* y) {
+    if (f->evaluate_many) {
+      f->evaluate_many(c, theta_f.data(), pr, n, 1, y);
+      return;
+    }
+    for (size_t i = 0; i < n; ++i) f->evaluate(c, theta_f.data(), &pr[i], &y[i]);
   };
   return out;
 }

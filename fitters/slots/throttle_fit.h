@@ -156,7 +156,8 @@ class ThrottleSubsetFits {
 // (the steady Pm/P0 of the cut's choice): the angle's forms are evaluated once.
 struct ThrottleFactors {
   std::vector<double> angle;
-  std::function<double(double)> pressure;
+  // f (or the isentropic Psi) at n pressure ratios in one call.
+  std::function<void(const double* pressure_ratio, size_t n, double* out)> pressure;
 };
 ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants& constants,
                                   const ThrottleFitOptions& options,

@@ -366,8 +366,12 @@ struct NormalSums {
 template <size_t K>
 void AddBlock(size_t m, const double* basis, const double* fv, const double* amb,
               const double* flow, const double* root_weight, NormalSums* out) {
-  double bxtx[K][K] = {}, bxty[K] = {}, byty = 0.0, bw = 0.0, bwy = 0.0, bwyy = 0.0;
-  for (size_t i = 0; i < m; ++i) {
+  // L rows at a time, each into its own lane of the sums (independent additions the compiler
+  // turns into vector instructions), the lanes added up in order at the end.
+  constexpr size_t L = 4;
+  double bxtx[K][K][L] = {}, bxty[K][L] = {}, byty[L] = {}, bw[L] = {}, bwy[L] = {},
+         bwyy[L] = {};
+  auto row = [&](size_t i, size_t l) {
     const double sw = root_weight[i];
     const double w = sw * sw;
     const double scale = sw * fv[i] * amb[i];
@@ -375,22 +379,29 @@ void AddBlock(size_t m, const double* basis, const double* fv, const double* amb
     for (size_t j = 0; j < K; ++j) xi[j] = basis[i * K + j] * scale;
     const double yi = sw * flow[i];
     for (size_t p = 0; p < K; ++p) {
-      bxty[p] += xi[p] * yi;
-      for (size_t q = p; q < K; ++q) bxtx[p][q] += xi[p] * xi[q];
+      bxty[p][l] += xi[p] * yi;
+      for (size_t q = p; q < K; ++q) bxtx[p][q][l] += xi[p] * xi[q];
     }
-    byty += yi * yi;
-    bw += w;
-    bwy += w * flow[i];
-    bwyy += w * flow[i] * flow[i];
+    byty[l] += yi * yi;
+    bw[l] += w;
+    bwy[l] += w * flow[i];
+    bwyy[l] += w * flow[i] * flow[i];
+  };
+  size_t i = 0;
+  for (; i + L <= m; i += L) {
+    for (size_t l = 0; l < L; ++l) row(i + l, l);
   }
-  for (size_t p = 0; p < K; ++p) {
-    out->xty[p] += bxty[p];
-    for (size_t q = p; q < K; ++q) out->xtx[p][q] += bxtx[p][q];
+  for (; i < m; ++i) row(i, 0);
+  for (size_t l = 0; l < L; ++l) {
+    for (size_t p = 0; p < K; ++p) {
+      out->xty[p] += bxty[p][l];
+      for (size_t q = p; q < K; ++q) out->xtx[p][q] += bxtx[p][q][l];
+    }
+    out->yty += byty[l];
+    out->wsum += bw[l];
+    out->wy += bwy[l];
+    out->wyy += bwyy[l];
   }
-  out->yty += byty;
-  out->wsum += bw;
-  out->wy += bwy;
-  out->wyy += bwyy;
 }
 
 // The rows of the streamed solve without their weights, computed once per fit and shared by

@@ -51,18 +51,14 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
   const bool has_tm = log.has("manifold_temperature");
   const double tm0 = model.engine().manifold_temperature;
   const int rows = static_cast<int>(t.size());
-  MvemInputs u;
-  u.ambient_pressure = model.engine().ambient_pressure;
-  u.ambient_temperature = model.engine().ambient_temperature;
-  std::vector<std::pair<std::string, double MvemInputs::*>> logged;
-  for (const auto& [quantity, field] :
-       std::initializer_list<std::pair<const char*, double MvemInputs::*>>{
-           {"ambient_pressure", &MvemInputs::ambient_pressure},
-           {"ambient_temperature", &MvemInputs::ambient_temperature},
-           {"throttle_inlet_pressure", &MvemInputs::throttle_inlet_pressure},
-           {"throttle_inlet_temperature", &MvemInputs::throttle_inlet_temperature},
-           {"exhaust_pressure", &MvemInputs::exhaust_pressure}}) {
-    if (log.has(quantity)) logged.emplace_back(quantity, field);
+  // The inputs the log has (kInputQuantities), time-varying: a boosted engine's inlet
+  // pressure follows the turbocharger; the others at their defaults, the engine's ambient.
+  const MvemInputs u = InputsFrom(model.engine().ambient_pressure,
+                                  model.engine().ambient_temperature,
+                                  [](const char*) { return NAN; });
+  std::vector<std::pair<const Column*, double MvemInputs::*>> logged;
+  for (const InputQuantity& q : kInputQuantities) {
+    if (log.has(q.quantity)) logged.emplace_back(&log.at(q.quantity), q.member);
   }
   const double r = model.engine().gas_constant;
   const Constants& c = model.constants();
@@ -74,14 +70,13 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
     const double p = x[0] * 1e3;
     const double angle = at(phi, time), speed = at(n, time);
     const double tm = has_tm ? at(log.at("manifold_temperature"), time) : tm0;
-    // The upstream and exhaust states as logged, time-varying (a boosted engine's inlet
-    // pressure follows the turbocharger), else the engine's ambient.
     MvemInputs ut = u;
-    for (const auto& [quantity, field] : logged) ut.*field = at(log.at(quantity), time);
+    for (const auto& [column, member] : logged) ut.*member = at(*column, time);
     double sig[kSimSignals] = {};
     sig[static_cast<int>(SimSignal::kEngineSpeed)] = speed;
     sig[static_cast<int>(SimSignal::kManifoldPressure)] = p;
     sig[static_cast<int>(SimSignal::kManifoldTemperature)] = tm;
+    sig[static_cast<int>(SimSignal::kLambda)] = ut.lambda;
     sig[static_cast<int>(SimSignal::kAmbientPressure)] = ut.ambient_pressure;
     sig[static_cast<int>(SimSignal::kAmbientTemperature)] = ut.ambient_temperature;
     sig[static_cast<int>(SimSignal::kThrottleInletPressure)] = ut.inlet_pressure();

@@ -100,6 +100,37 @@ struct MvemInputs {
   }
 };
 
+// The log quantities the simulator takes as inputs, each once with its MvemInputs member.
+// Where a log has one, its value is the input; where not, the member's default stands (lambda
+// 1, the spark map, the throttle inlet and the exhaust at the ambient), the ambient itself
+// engine.json's.
+struct InputQuantity {
+  const char* quantity;
+  double MvemInputs::*member;
+};
+inline constexpr std::array<InputQuantity, 7> kInputQuantities = {{
+    {"lambda", &MvemInputs::lambda},
+    {"spark_advance", &MvemInputs::spark_advance},
+    {"ambient_pressure", &MvemInputs::ambient_pressure},
+    {"ambient_temperature", &MvemInputs::ambient_temperature},
+    {"throttle_inlet_pressure", &MvemInputs::throttle_inlet_pressure},
+    {"throttle_inlet_temperature", &MvemInputs::throttle_inlet_temperature},
+    {"exhaust_pressure", &MvemInputs::exhaust_pressure},
+}};
+
+// The inputs at an engine's ambient with every input quantity `value_of` gives (NaN: none;
+// `value_of` is called once per entry of kInputQuantities).
+template <typename ValueOf>
+MvemInputs InputsFrom(double ambient_pressure, double ambient_temperature, ValueOf&& value_of) {
+  MvemInputs u;
+  u.ambient_pressure = ambient_pressure;
+  u.ambient_temperature = ambient_temperature;
+  for (const InputQuantity& q : kInputQuantities) {
+    if (const double v = value_of(q.quantity); !std::isnan(v)) u.*q.member = v;
+  }
+  return u;
+}
+
 // Every algebraic signal at a state (SI).
 template <typename T>
 struct MvemSignals {

@@ -14,17 +14,10 @@
 namespace mvemcal {
 namespace {
 
+// The point's logged inputs (a boosted engine's throttle inlet and exhaust among them).
 MvemInputs InputsAt(const Mvem& m, const OperatingPoint& p) {
-  MvemInputs u;
-  u.lambda = MeanOr(p, "lambda", 1.0);
-  u.spark_advance = MeanOr(p, "spark_advance", NAN);
-  u.ambient_pressure = MeanOr(p, "ambient_pressure", m.engine().ambient_pressure);
-  u.ambient_temperature = MeanOr(p, "ambient_temperature", m.engine().ambient_temperature);
-  // A boosted engine's throttle inlet and the exhaust, where logged (NaN: the ambient).
-  u.throttle_inlet_pressure = MeanOr(p, "throttle_inlet_pressure", NAN);
-  u.throttle_inlet_temperature = MeanOr(p, "throttle_inlet_temperature", NAN);
-  u.exhaust_pressure = MeanOr(p, "exhaust_pressure", NAN);
-  return u;
+  return InputsFrom(m.engine().ambient_pressure, m.engine().ambient_temperature,
+                    [&p](const char* q) { return MeanOr(p, q, NAN); });
 }
 
 // The campaign's fired steady points with a throttle angle and a brake torque: the thermal

@@ -20,6 +20,7 @@
 #include "model/common/error.h"
 #include "model/forms/maps.h"
 #include "model/params/parameter_set.h"
+#include "model/units/quantities.h"
 #include "sim/steady_state.h"
 
 namespace mvemcal {
@@ -223,6 +224,39 @@ TEST(Mvem, APartialSetLeavesWhatItLacksAbsent) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("no \"thermal\" slot"), std::string::npos) << e.what();
   }
+}
+
+// The simulator's inputs are the quantity table's: each a canonical quantity, set from a value
+// where one is given, and where none is, what the table says stands in for it (the ambient for
+// the throttle inlet and the exhaust, lambda's neutral 1) is what the model runs.
+TEST(Mvem, ItsInputsAreTheQuantityTablesWithItsStandIns) {
+  for (const InputQuantity& q : kInputQuantities) {
+    SCOPED_TRACE(q.quantity);
+    const QuantityInfo* info = FindQuantity(q.quantity);
+    ASSERT_NE(info, nullptr);
+    const MvemInputs given = InputsFrom(101e3, 290.0, [&](const char* name) {
+      return std::string(name) == q.quantity ? 0.5 : NAN;
+    });
+    EXPECT_EQ(given.*q.member, 0.5);
+    const MvemInputs none = InputsFrom(101e3, 290.0, [](const char*) { return NAN; });
+    const double absent = none.*q.member;
+    if (info->stands_in != nullptr) {
+      EXPECT_TRUE(std::isnan(absent));  // the accessor gives the stand-in
+      const std::string by = info->stands_in;
+      const double stood = by == "ambient_pressure" ? 101e3 : 290.0;
+      const double run = q.member == &MvemInputs::throttle_inlet_pressure ? none.inlet_pressure()
+                         : q.member == &MvemInputs::throttle_inlet_temperature
+                             ? none.inlet_temperature()
+                             : none.back_pressure();
+      EXPECT_EQ(run, stood);
+    } else if (!std::isnan(info->neutral)) {
+      EXPECT_EQ(absent, info->neutral);
+    }
+  }
+  const MvemInputs none = InputsFrom(101e3, 290.0, [](const char*) { return NAN; });
+  EXPECT_EQ(none.ambient_pressure, 101e3);
+  EXPECT_EQ(none.ambient_temperature, 290.0);
+  EXPECT_TRUE(std::isnan(none.spark_advance));  // the spark map, else MBT
 }
 
 TEST(Simulator, LoadTraceReplacesTheLoadModel) {

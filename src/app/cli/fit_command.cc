@@ -48,10 +48,6 @@ namespace {
 
 // A fit's result stamped with the version and command line, written to `out` and shown; one
 // that stopped before converging then exits 3 (error.h).
-constexpr const char* kReportHelp =
-    "Also write a report directory: the parameters, the diagnostics (measured against "
-    "predicted, residuals against predicted and each input, QQ, per-point table) and the "
-    "fitted curves with 95 % bands, in index.html";
 
 // A dynamic fit as its report shows it: the logged `quantity` (times `scale`, the response's
 // unit) at every sample of every log, against `model` of the log, over time.
@@ -151,7 +147,7 @@ void WriteOutcome(FitOutcome outcome, const EngineSpec& engine, const std::strin
   WriteFit(std::move(result), out, command_line);
 }
 
-struct FitCustomOptions {
+struct FitCustomOptions : FitOutputFlags {
   std::string data;
   std::string expr;
   std::string start;
@@ -168,11 +164,9 @@ struct FitCustomOptions {
   int multistart = 0;
   unsigned long seed = 1;
   bool profile = false;
-  std::string out;
-  std::string report;
 };
 
-struct FitThrottleOptions : LogInputFlags {
+struct FitThrottleOptions : LogInputFlags, FitOutputFlags {
   std::vector<std::string> expr;
   std::string start;
   std::string form =
@@ -184,8 +178,6 @@ struct FitThrottleOptions : LogInputFlags {
   std::string loss = "none";
   double loss_scale = 0.02;
   ExcludeOptions exclude;
-  std::string out;
-  std::string report;
 };
 
 // `fit throttle`, and `fit pressure` (the same fit, named by its f: --form F with --g G,
@@ -224,8 +216,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
-  cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
-  cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(cmd, o.get());
   cmd->callback([o, g_form, pressure, &slot, command_line]() {
     if (pressure) {
       if (FormParts::Parse(o->form).kind != FormParts::Kind::kSingle) {
@@ -259,7 +250,7 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
   });
 }
 
-struct FitSlotOptions : LogInputFlags {
+struct FitSlotOptions : LogInputFlags, FitOutputFlags {
   std::string form;
   std::string friction_form = DefaultFormId(Slot::kFriction);
   std::string pumping_form = DefaultFormId(Slot::kPumping);
@@ -271,8 +262,6 @@ struct FitSlotOptions : LogInputFlags {
   std::string loss = "none";
   double loss_scale = 1.0;
   ExcludeOptions exclude;
-  std::string out;
-  std::string report;
 };
 
 // The slot a user expression's target names: eta_v -> ve, friction_power -> friction ...
@@ -311,8 +300,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
-  cmd->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
-  cmd->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(cmd, o.get());
   cmd->callback([o, slot, &d, command_line]() {
     FitRequest service = CommandFitRequest(d, *o, o->relax, o->steady, o->exclude);
     SlotFitRequest& request = service.forms;
@@ -372,8 +360,8 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
 
 void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
                          const std::string& command_line) {
-  struct ManifoldOptions {
-    std::string params, columns, out, report;
+  struct ManifoldOptions : FitOutputFlags {
+    std::string params, columns;
     std::vector<std::string> data;
     RelaxOptions relax;
   };
@@ -386,8 +374,7 @@ void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
       ->required();
   m->add_option("--columns", mo->columns, "Column map JSON for foreign column names");
   AddRelaxOptions(m, &mo->relax);
-  m->add_option("--out", mo->out, "Fit result JSON")->required()->check(OutputFile());
-  m->add_option("--report", mo->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(m, mo.get());
   m->callback([mo, &slot, command_line]() {
     const ParameterSet set = LoadParameterSet(mo->params);
     const ReadOptions read = FitReadOptions(
@@ -414,16 +401,14 @@ void RegisterFitManifold(CLI::App* fit, const SlotDescriptor& slot,
 
 void RegisterFitRotational(CLI::App* fit, const SlotDescriptor& slot,
                            const std::string& command_line) {
-  struct RotationalOptions : LogInputFlags {
-    std::string out, report;
+  struct RotationalOptions : LogInputFlags, FitOutputFlags {
     RelaxOptions relax;
   };
   auto ro = std::make_shared<RotationalOptions>();
   CLI::App* m = fit->add_subcommand(slot.name, slot.summary);
   AddLogInputOptions(m, ro.get(), "Load-step time series; several: their windows pooled");
   AddRelaxOptions(m, &ro->relax);
-  m->add_option("--out", ro->out, "Fit result JSON")->required()->check(OutputFile());
-  m->add_option("--report", ro->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(m, ro.get());
   m->callback([ro, command_line]() {
     const EngineSpec engine = LoadEngineSpec(ro->engine);
     const ReadOptions read = FitReadOptions(engine, ro->columns, ro->relax,
@@ -450,8 +435,8 @@ void RegisterFitRotational(CLI::App* fit, const SlotDescriptor& slot,
 
 void RegisterFitFuelFilm(CLI::App* fit, const SlotDescriptor& slot,
                          const std::string& command_line) {
-  struct FilmOptions {
-    std::string engine, data, columns, form = DefaultFormId(Slot::kFuelFilm), fix, out, report;
+  struct FilmOptions : FitOutputFlags {
+    std::string engine, data, columns, form = DefaultFormId(Slot::kFuelFilm), fix;
     RelaxOptions relax;
   };
   auto fo = std::make_shared<FilmOptions>();
@@ -467,8 +452,7 @@ void RegisterFitFuelFilm(CLI::App* fit, const SlotDescriptor& slot,
   m->add_option("--form", fo->form, "fuel_film.aquino or fuel_film.hendricks_sorenson")
       ->capture_default_str();
   m->add_option("--fix", fo->fix, "Hold parameters at a value, e.g. f2=0.0473");
-  m->add_option("--out", fo->out, "Fit result JSON")->required()->check(OutputFile());
-  m->add_option("--report", fo->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(m, fo.get());
   m->callback([fo, &slot, command_line]() {
     const EngineSpec engine = LoadEngineSpec(fo->engine);
     const ReadOptions read =
@@ -529,8 +513,7 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
                      "a Ceres polish; needs --bound for every free parameter");
   custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
   custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
-  custom->add_option("--out", o->out, "Fit result JSON")->required()->check(OutputFile());
-  custom->add_option("--report", o->report, kReportHelp)->check(OutputDirectory());
+  AddFitOutputOptions(custom, o.get());
   custom->callback([o, command_line]() {
     CustomFitRequest request;
     request.data = o->data;

@@ -19,4 +19,13 @@ void AddLogInputOptions(CLI::App* cmd, LogInputFlags* flags,
                         const std::string& data_help = "Dyno log CSVs (steady tables or time "
                                                        "series)");
 
+// --out FIT.json (required) and --report DIR, declared once for every `fit` command but
+// `fit all` (whose --out is a parameter set).
+struct FitOutputFlags {
+  std::string out;     // the fit result JSON
+  std::string report;  // the fit's report directory; empty: none
+};
+
+void AddFitOutputOptions(CLI::App* cmd, FitOutputFlags* flags);
+
 }  // namespace mvemcal

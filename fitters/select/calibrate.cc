@@ -224,6 +224,150 @@ double RefitThrottleAtItsCut(const std::vector<DynoLog>& logs, const Campaign& c
   return cut.chosen;
 }
 
+// The run's progress, when the options take it.
+void Progress(const CalibrationOptions& o, double f, const std::string& what) {
+  if (o.progress) o.progress(f, what);
+}
+
+// A fit kept in the calibration under `slot`, stamped with the version and the command line.
+void Keep(const CalibrationOptions& o, const std::string& slot, FitResult fit, Calibration* cal) {
+  fit.slot = slot;
+  fit.version = kVersion;
+  fit.command_line = o.command_line;
+  cal->fits[slot] = std::move(fit);
+}
+
+// One compared slot's comparison and its choice, carried into `selection` and kept in `cal`
+// (nothing when the slot has no logs, is not chosen under only_chosen, or is not compared).
+void CompareSlot(const Campaign& campaign, const SlotDescriptor* s, const CalibrationOptions& o,
+                 const CompareOptions& copts, CandidateSelection* selection,
+                 std::optional<double>* throttle_cut, Calibration* cal) {
+  const Dataset& d = campaign.dataset();
+  const std::string slot = s->name;
+  if (d.by_slot.count(s->logs_of) == 0) return;
+  const std::vector<DynoLog> logs = SlotLogs(d, *s, &cal->warnings);
+  if (o.only_chosen) {
+    const auto it = o.chosen.find(slot);
+    if (it == o.chosen.end()) return;
+    selection->forms = FormsOfChoice(it->second, *s);
+  }
+  SlotChoice choice;
+  choice.slot = slot;
+  ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
+  if (s->family == Slot::kPressure) throttle.max_pressure_ratio = *throttle_cut;
+  Expected<ComparisonProblem> built =
+      TryProblemFromLogs(slot, logs, campaign, d.engine, *selection, throttle);
+  if (!built.ok()) {
+    cal->warnings.push_back(fmt::format("{}: not compared: {}", slot, built.why().what()));
+    return;
+  }
+  const ComparisonProblem& problem = built.value();
+  // More folds than points is the user's option, not the data's: the run stops.
+  if (static_cast<size_t>(copts.folds) > problem.observed.size()) {
+    throw InputError(fmt::format("--cv {}: more folds than the {} points of the {} comparison",
+                                 copts.folds, problem.observed.size(), slot));
+  }
+  choice.result = Compare(problem, copts);
+  if (const auto it = o.chosen.find(slot); it != o.chosen.end()) {
+    ChooseByUser(it->second, &choice);
+  } else {
+    ChooseCandidate(&choice);
+  }
+  if (s->family == Slot::kThrottleAngle && choice.picked() != nullptr) {
+    *throttle_cut = RefitThrottleAtItsCut(logs, campaign, &choice);
+  }
+  if (choice.picked() != nullptr && !choice.validated) {
+    cal->warnings.push_back(
+        fmt::format("{}: not validated: every candidate fails a physics "
+                    "check; using {}",
+                    slot, choice.picked()->id));
+  }
+  CarryChoice(choice, selection);
+  cal->slots.push_back(std::move(choice));
+}
+
+// The compared slots in the table's order (pressure after throttle: it is ranked with the
+// chosen g; thermal after friction and pumping: it fits their chosen forms), each compared.
+void CompareSlots(const Campaign& campaign, const CalibrationOptions& o,
+                  const CompareOptions& copts, Calibration* cal) {
+  CandidateSelection selection;
+  std::vector<const SlotDescriptor*> compared;
+  for (const SlotDescriptor& s : SlotTable()) {
+    if (s.compared) compared.push_back(&s);
+  }
+  double step = 0.0;
+  std::optional<double> throttle_cut;
+  for (const SlotDescriptor* s : compared) {
+    Progress(o, 0.9 * step++ / static_cast<double>(compared.size()),
+             "compare " + std::string(s->name));
+    CompareSlot(campaign, s, o, copts, &selection, &throttle_cut, cal);
+  }
+}
+
+// The parameter set's static slots from the choices. The losses travel with the thermal
+// fit (one problem); a separate losses slot only where no thermal fit has them.
+void KeepStaticSlots(const CalibrationOptions& o, Calibration* cal) {
+  for (const SlotChoice& c : cal->slots) {
+    const std::string parameters = SlotDescriptorOf(c.slot, "calibrate").parameters;
+    if (c.picked() != nullptr && !parameters.empty()) Keep(o, parameters, *c.kept(), cal);
+  }
+  // The thermal fit's own losses (ETA-F-P, three parts, as the simulator takes them).
+  if (cal->fits.count("thermal") != 0 &&
+      FormParts::Parse(cal->fits.at("thermal").form_id).ids.size() == 3) {
+    cal->fits.erase("losses");
+  }
+}
+
+// A dynamic slot's fit kept (a dynamics slot listed as one), or a warning that engine.json's
+// values stand where it fails.
+void FitDynamicSlot(const CalibrationOptions& o, const std::string& slot, bool is_dynamics,
+                    const std::function<FitResult()>& fit, Calibration* cal) {
+  Progress(o, 0.92, "fit " + slot);
+  FitResult result = fit();
+  if (!result.fitted()) {
+    cal->warnings.push_back(fmt::format("{}: not fitted ({}); {}", slot, result.message,
+                                        SlotDescriptorOf(slot, "calibrate").when_absent));
+    return;
+  }
+  Keep(o, slot, std::move(result), cal);
+  if (is_dynamics) cal->dynamics.push_back(slot);
+}
+
+// The spark map, the dynamics (manifold, rotational) and the fuel film; engine.json's values
+// where they fail.
+void FitDynamicSlots(const Campaign& campaign, const CalibrationOptions& o, Calibration* cal) {
+  const Dataset& d = campaign.dataset();
+  if (d.by_slot.count(SlotDescriptorOf("spark", "calibrate").logs_of) != 0)
+    FitDynamicSlot(
+        o, "spark", false, [&] { return FitSparkMap(campaign); }, cal);
+  if (!o.dynamics) return;
+  const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
+  if (!manifold_logs.empty() && cal->fits.count("throttle") != 0 && cal->fits.count("ve") != 0) {
+    FitDynamicSlot(
+        o, "manifold", true,
+        [&] {
+          return FitManifoldVolume(manifold_logs, Mvem::FromPartialParameterSet(
+                                                      cal->ToParameterSet(d.engine, d.directory)));
+        },
+        cal);
+  }
+  const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
+  if (!rotational_logs.empty()) {
+    FitDynamicSlot(
+        o, "rotational", true, [&] { return FitCrankshaftInertia(rotational_logs); }, cal);
+  }
+  const std::vector<DynoLog> film_logs = d.LogsFor("fuel_film");
+  if (!film_logs.empty()) {
+    FitDynamicSlot(
+        o, "fuel_film", false, [&] { return FitFuelFilm(film_logs.front(), d.engine); }, cal);
+    if (film_logs.size() > 1) {
+      cal->warnings.push_back(fmt::format(
+          "fuel_film: fitted from {} alone; the fuel-film fit takes one log ({} more listed)",
+          film_logs.front().path, film_logs.size() - 1));
+    }
+  }
+}
+
 }  // namespace
 
 ParameterSet Calibration::ToParameterSet(const EngineSpec& engine,
@@ -258,9 +402,6 @@ Calibration Calibrate(const Dataset& dataset, const CalibrationOptions& o) {
 Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
   const Dataset& d = campaign.dataset();
   Calibration cal;
-  auto progress = [&](double f, const std::string& what) {
-    if (o.progress) o.progress(f, what);
-  };
   CheckChosenSlots(o.chosen);
   // What the relaxed row checks let through, log by log, before anything fitted from it.
   AddRelaxedWarnings(d.logs, &cal.relaxed);
@@ -269,118 +410,10 @@ Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
   copts.folds = o.folds;
   copts.seed = o.seed;
   if (std::string error; !copts.IsValid(&error)) throw InputError(error);
-  CandidateSelection selection;
-  auto keep = [&](const std::string& slot, FitResult fit) {
-    fit.slot = slot;
-    fit.version = kVersion;
-    fit.command_line = o.command_line;
-    cal.fits[slot] = std::move(fit);
-  };
-  // The compared slots in the table's order (pressure after throttle: it is ranked with the
-  // chosen g; thermal after friction and pumping: it fits their chosen forms).
-  std::vector<const SlotDescriptor*> compared;
-  for (const SlotDescriptor& s : SlotTable()) {
-    if (s.compared) compared.push_back(&s);
-  }
-  double step = 0.0;
-  std::optional<double> throttle_cut;
-  for (const SlotDescriptor* s : compared) {
-    const std::string slot = s->name;
-    progress(0.9 * step++ / static_cast<double>(compared.size()), "compare " + slot);
-    if (d.by_slot.count(s->logs_of) == 0) continue;
-    const std::vector<DynoLog> logs = SlotLogs(d, *s, &cal.warnings);
-    if (o.only_chosen) {
-      const auto it = o.chosen.find(slot);
-      if (it == o.chosen.end()) continue;
-      selection.forms = FormsOfChoice(it->second, *s);
-    }
-    SlotChoice choice;
-    choice.slot = slot;
-    ThrottleFitOptions throttle;  // the pressure slot is ranked at the throttle fit's cut
-    if (s->family == Slot::kPressure) throttle.max_pressure_ratio = throttle_cut;
-    Expected<ComparisonProblem> built =
-        TryProblemFromLogs(slot, logs, campaign, d.engine, selection, throttle);
-    if (!built.ok()) {
-      cal.warnings.push_back(fmt::format("{}: not compared: {}", slot, built.why().what()));
-      continue;
-    }
-    const ComparisonProblem& problem = built.value();
-    // More folds than points is the user's option, not the data's: the run stops.
-    if (static_cast<size_t>(copts.folds) > problem.observed.size()) {
-      throw InputError(fmt::format("--cv {}: more folds than the {} points of the {} comparison",
-                                   copts.folds, problem.observed.size(), slot));
-    }
-    choice.result = Compare(problem, copts);
-    if (const auto it = o.chosen.find(slot); it != o.chosen.end()) {
-      ChooseByUser(it->second, &choice);
-    } else {
-      ChooseCandidate(&choice);
-    }
-    if (s->family == Slot::kThrottleAngle && choice.picked() != nullptr) {
-      throttle_cut = RefitThrottleAtItsCut(logs, campaign, &choice);
-    }
-    if (choice.picked() != nullptr && !choice.validated) {
-      cal.warnings.push_back(
-          fmt::format("{}: not validated: every candidate fails a physics "
-                      "check; using {}",
-                      slot, choice.picked()->id));
-    }
-    CarryChoice(choice, &selection);
-    cal.slots.push_back(std::move(choice));
-  }
-
-  // The parameter set's static slots from the choices. The losses travel with the thermal
-  // fit (one problem); a separate losses slot only where no thermal fit has them.
-  for (const SlotChoice& c : cal.slots) {
-    const std::string parameters = SlotDescriptorOf(c.slot, "calibrate").parameters;
-    if (c.picked() != nullptr && !parameters.empty()) keep(parameters, *c.kept());
-  }
-  // The thermal fit's own losses (ETA-F-P, three parts, as the simulator takes them).
-  if (cal.fits.count("thermal") != 0 &&
-      FormParts::Parse(cal.fits.at("thermal").form_id).ids.size() == 3) {
-    cal.fits.erase("losses");
-  }
-
-  // The spark map, the dynamics and the fuel film; engine.json's values where they fail.
-  auto dynamic = [&](const std::string& slot, bool is_dynamics,
-                     const std::function<FitResult()>& fit) {
-    progress(0.92, "fit " + slot);
-    FitResult result = fit();
-    if (!result.fitted()) {
-      cal.warnings.push_back(fmt::format("{}: not fitted ({}); {}", slot, result.message,
-                                         SlotDescriptorOf(slot, "calibrate").when_absent));
-      return;
-    }
-    keep(slot, std::move(result));
-    if (is_dynamics) cal.dynamics.push_back(slot);
-  };
-  if (d.by_slot.count(SlotDescriptorOf("spark", "calibrate").logs_of) != 0)
-    dynamic("spark", false, [&] { return FitSparkMap(campaign); });
-  if (!o.dynamics) {
-    progress(1.0, "calibrated");
-    return cal;
-  }
-  const std::vector<DynoLog> manifold_logs = d.LogsFor("manifold");
-  if (!manifold_logs.empty() && cal.fits.count("throttle") != 0 && cal.fits.count("ve") != 0) {
-    dynamic("manifold", true, [&] {
-      return FitManifoldVolume(
-          manifold_logs, Mvem::FromPartialParameterSet(cal.ToParameterSet(d.engine, d.directory)));
-    });
-  }
-  const std::vector<DynoLog> rotational_logs = d.LogsFor("rotational");
-  if (!rotational_logs.empty()) {
-    dynamic("rotational", true, [&] { return FitCrankshaftInertia(rotational_logs); });
-  }
-  const std::vector<DynoLog> film_logs = d.LogsFor("fuel_film");
-  if (!film_logs.empty()) {
-    dynamic("fuel_film", false, [&] { return FitFuelFilm(film_logs.front(), d.engine); });
-    if (film_logs.size() > 1) {
-      cal.warnings.push_back(fmt::format(
-          "fuel_film: fitted from {} alone; the fuel-film fit takes one log ({} more listed)",
-          film_logs.front().path, film_logs.size() - 1));
-    }
-  }
-  progress(1.0, "calibrated");
+  CompareSlots(campaign, o, copts, &cal);
+  KeepStaticSlots(o, &cal);
+  FitDynamicSlots(campaign, o, &cal);
+  Progress(o, 1.0, "calibrated");
   return cal;
 }
 

@@ -313,6 +313,134 @@ ComparisonProblem SlotComparison(const std::string& slot, const std::vector<Oper
   return TrySlotComparison(slot, points, engine, selection).OrThrow();
 }
 
+namespace {
+
+// The companions of each candidate, noted: eta_i with the loss forms (or the losses held), a
+// loss form with the other one.
+void AddCompanionsNote(const SlotDescriptor& d, const CandidateSelection& selection,
+                       ComparisonProblem* problem) {
+  const bool with_losses = d.TakesCompanion(Slot::kFriction) && d.TakesCompanion(Slot::kPumping);
+  if (with_losses) {
+    problem->notes.push_back(
+        selection.fixed_losses.empty()
+            ? fmt::format("eta_i fitted jointly with {} and {} on the fired and the motoring "
+                          "points in one problem (motoring: brake = -(friction + pumping))",
+                          selection.friction_form, selection.pumping_form)
+            : "eta_i fitted with the losses held at the given values");
+  } else if (d.TakesCompanion(Slot::kPumping)) {
+    problem->notes.push_back("each friction form fitted with " + selection.pumping_form);
+  } else if (d.TakesCompanion(Slot::kFriction)) {
+    problem->notes.push_back("each pumping form fitted with " + selection.friction_form);
+  }
+}
+
+// A candidate's request: its form (a registered id or a user form) in the slot's own place.
+SlotFitRequest RequestOf(const SlotDescriptor& d, const CandidateSelection& selection,
+                         const std::string& id, std::shared_ptr<const FormInfo> custom) {
+  const bool with_losses = d.TakesCompanion(Slot::kFriction) && d.TakesCompanion(Slot::kPumping);
+  SlotFitRequest r;
+  r.slot = d.fitted_as;
+  r.friction_form = selection.friction_form;
+  r.pumping_form = selection.pumping_form;
+  if (custom) {
+    r.CustomOf(d.family) = std::move(custom);
+  } else {
+    r.FormOf(d.family) = id;
+  }
+  if (with_losses) r.fixed = selection.fixed_losses;
+  return r;
+}
+
+// Every candidate's request: the selected registered forms, then the user's expressions.
+std::vector<SlotFitRequest> RequestsOf(const std::string& slot, const SlotDescriptor& d,
+                                       const CandidateSelection& selection) {
+  std::vector<SlotFitRequest> requests;
+  for (const FormInfo* f : FormsOf(d.family)) {
+    if (Selected(selection, f->id)) requests.push_back(RequestOf(d, selection, f->id, nullptr));
+  }
+  // User candidates: "eta_v = ...", "eta_i = ...", "friction_power = ..." (kW) ...
+  for (const std::string& text : selection.expressions) {
+    requests.push_back(
+        RequestOf(d, selection, "",
+                  MakeExpressionForm(text, d.family, StartValuesFor(text, selection.start))));
+  }
+  if (requests.empty()) throw InputError(fmt::format("--forms: no {} form matches", slot));
+  return requests;
+}
+
+// The response and its weights are the slot's, whichever candidate: the first whose inputs
+// the logs have (or why none has); with the axes (engine speed, manifold pressure).
+std::optional<InputError> AddObservedAndAxes(const std::vector<OperatingPoint>& points,
+                                             const EngineSpec& engine,
+                                             const std::vector<SlotFitRequest>& requests,
+                                             ComparisonProblem* problem) {
+  std::optional<Expected<SlotProblem>> built;
+  for (const SlotFitRequest& r : requests) {
+    built.emplace(TryBuildSlotProblem(points, engine, r));
+    if (built->ok()) break;
+  }
+  if (!built->ok()) return built->why();
+  const SlotProblem& base = built->value();
+  for (size_t i = 0; i < points.size(); ++i) {
+    problem->observed.push_back(base.model->observed(i));
+    problem->weight.push_back(base.model->weight(i));
+    problem->axis_value.push_back(points[i].mean.at("engine_speed") * 30.0 / kPi);
+  }
+  problem->inputs = {{"engine speed [rpm]", problem->axis_value}, {"manifold pressure [kPa]", {}}};
+  for (const OperatingPoint& p : points) {
+    problem->inputs[1].second.push_back(MeanOr(p, "manifold_pressure", NAN) * 1e-3);
+  }
+  problem->axis = "engine speed [rpm]";
+  return std::nullopt;
+}
+
+// The candidate of a request: its fit on any rows, its predictions and its physics checks
+// (over `envelope`).
+Candidate CandidateOf(SlotFitRequest r,
+                      const std::shared_ptr<const std::vector<OperatingPoint>>& shared_points,
+                      const std::shared_ptr<const EngineSpec>& engine_copy, const Constants& c,
+                      const InputEnvelope& envelope) {
+  const std::vector<OperatingPoint>& points = *shared_points;
+  const EngineSpec& engine = *engine_copy;
+  Candidate cand;
+  const SlotProblem shape = BuildSlotProblem({}, engine, r);
+  cand.id = shape.form_id;
+  // A map's folds and the fit on all rows share one grid: the envelope of all the points.
+  if (std::any_of(shape.parts.begin(), shape.parts.end(),
+                  [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
+    r.map_grid = ChooseMapGrid(points, engine, r).grid;
+  }
+  // Fold and interior fits are the fit on all rows, on their rows: the same start (one at
+  // the full fit's optimum would leak the held-out rows into the fit through the flat
+  // directions of an over-parameterised form) and the same limits as `mvemcal fit`.
+  cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows, const FitResult*) {
+    std::vector<OperatingPoint> subset;
+    subset.reserve(rows.size());
+    for (size_t i : rows) subset.push_back((*shared_points)[i]);
+    return FitSlot(subset, *engine_copy, r);
+  };
+  cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
+    return PredictSlot(*shared_points, *engine_copy, r, Values(fit));
+  };
+  cand.check = [engine_copy, r, c, envelope](const FitResult& fit) {
+    const SlotProblem p = BuildSlotProblem({}, *engine_copy, r);
+    const std::vector<double> v = Values(fit);
+    std::vector<std::string> out;
+    for (const SlotProblem::Part& part : p.parts) {
+      const auto first = v.begin() + static_cast<std::ptrdiff_t>(part.offset);
+      const std::vector<std::string> f = Check(
+          *part.form,
+          std::vector<double>(first, first + static_cast<std::ptrdiff_t>(part.form->params.size())),
+          c, envelope);
+      out.insert(out.end(), f.begin(), f.end());
+    }
+    return out;
+  };
+  return cand;
+}
+
+}  // namespace
+
 Expected<ComparisonProblem> TrySlotComparison(const std::string& slot,
                                               const std::vector<OperatingPoint>& points,
                                               const EngineSpec& engine,
@@ -329,107 +457,16 @@ Expected<ComparisonProblem> TrySlotComparison(const std::string& slot,
     throw InputError(
         fmt::format("compare: unknown slot '{}': expected {}", slot, ComparedSlotNames()));
   }
-  const Slot form_slot = d->family;
   problem.response = d->response;
   problem.metric = d->metric;
-  // Each candidate with its companions: eta_i with the loss forms (or the losses held), a
-  // loss form with the other one.
-  const bool with_losses = d->TakesCompanion(Slot::kFriction) && d->TakesCompanion(Slot::kPumping);
-  if (with_losses) {
-    problem.notes.push_back(
-        selection.fixed_losses.empty()
-            ? fmt::format("eta_i fitted jointly with {} and {} on the fired and the motoring "
-                          "points in one problem (motoring: brake = -(friction + pumping))",
-                          selection.friction_form, selection.pumping_form)
-            : "eta_i fitted with the losses held at the given values");
-  } else if (d->TakesCompanion(Slot::kPumping)) {
-    problem.notes.push_back("each friction form fitted with " + selection.pumping_form);
-  } else if (d->TakesCompanion(Slot::kFriction)) {
-    problem.notes.push_back("each pumping form fitted with " + selection.friction_form);
-  }
-  // A candidate's request: its form (a registered id or a user form) in the slot's own place.
-  auto request = [&](const std::string& id, std::shared_ptr<const FormInfo> custom) {
-    SlotFitRequest r;
-    r.slot = d->fitted_as;
-    r.friction_form = selection.friction_form;
-    r.pumping_form = selection.pumping_form;
-    if (custom) {
-      r.CustomOf(form_slot) = std::move(custom);
-    } else {
-      r.FormOf(form_slot) = id;
-    }
-    if (with_losses) r.fixed = selection.fixed_losses;
-    return r;
-  };
-  std::vector<SlotFitRequest> requests;
-  for (const FormInfo* f : FormsOf(form_slot)) {
-    if (Selected(selection, f->id)) requests.push_back(request(f->id, nullptr));
-  }
-  // User candidates: "eta_v = ...", "eta_i = ...", "friction_power = ..." (kW) ...
-  for (const std::string& text : selection.expressions) {
-    requests.push_back(
-        request("", MakeExpressionForm(text, form_slot, StartValuesFor(text, selection.start))));
-  }
-  if (requests.empty()) throw InputError(fmt::format("--forms: no {} form matches", slot));
-  {
-    // The response and its weights are the slot's, whichever candidate: the first whose
-    // inputs the logs have (or why none has).
-    std::optional<Expected<SlotProblem>> built;
-    for (const SlotFitRequest& r : requests) {
-      built.emplace(TryBuildSlotProblem(points, engine, r));
-      if (built->ok()) break;
-    }
-    if (!built->ok()) return built->why();
-    const SlotProblem& base = built->value();
-    for (size_t i = 0; i < points.size(); ++i) {
-      problem.observed.push_back(base.model->observed(i));
-      problem.weight.push_back(base.model->weight(i));
-      problem.axis_value.push_back(points[i].mean.at("engine_speed") * 30.0 / kPi);
-    }
-    problem.inputs = {{"engine speed [rpm]", problem.axis_value}, {"manifold pressure [kPa]", {}}};
-    for (const OperatingPoint& p : points) {
-      problem.inputs[1].second.push_back(MeanOr(p, "manifold_pressure", NAN) * 1e-3);
-    }
-    problem.axis = "engine speed [rpm]";
+  AddCompanionsNote(*d, selection, &problem);
+  const std::vector<SlotFitRequest> requests = RequestsOf(slot, *d, selection);
+  if (std::optional<InputError> why = AddObservedAndAxes(points, engine, requests, &problem)) {
+    return *why;
   }
   auto engine_copy = std::make_shared<const EngineSpec>(engine);
-  for (SlotFitRequest r : requests) {
-    Candidate cand;
-    const SlotProblem shape = BuildSlotProblem({}, engine, r);
-    cand.id = shape.form_id;
-    // A map's folds and the fit on all rows share one grid: the envelope of all the points.
-    if (std::any_of(shape.parts.begin(), shape.parts.end(),
-                    [](const SlotProblem::Part& p) { return p.form->is_map(); })) {
-      r.map_grid = ChooseMapGrid(points, engine, r).grid;
-    }
-    // Fold and interior fits are the fit on all rows, on their rows: the same start (one at
-    // the full fit's optimum would leak the held-out rows into the fit through the flat
-    // directions of an over-parameterised form) and the same limits as `mvemcal fit`.
-    cand.fit = [shared_points, engine_copy, r](const std::vector<size_t>& rows, const FitResult*) {
-      std::vector<OperatingPoint> subset;
-      subset.reserve(rows.size());
-      for (size_t i : rows) subset.push_back((*shared_points)[i]);
-      return FitSlot(subset, *engine_copy, r);
-    };
-    cand.predict = [shared_points, engine_copy, r](const FitResult& fit) {
-      return PredictSlot(*shared_points, *engine_copy, r, Values(fit));
-    };
-    cand.check = [engine_copy, r, c, envelope](const FitResult& fit) {
-      const SlotProblem p = BuildSlotProblem({}, *engine_copy, r);
-      const std::vector<double> v = Values(fit);
-      std::vector<std::string> out;
-      for (const SlotProblem::Part& part : p.parts) {
-        const auto first = v.begin() + static_cast<std::ptrdiff_t>(part.offset);
-        const std::vector<std::string> f =
-            Check(*part.form,
-                  std::vector<double>(
-                      first, first + static_cast<std::ptrdiff_t>(part.form->params.size())),
-                  c, envelope);
-        out.insert(out.end(), f.begin(), f.end());
-      }
-      return out;
-    };
-    problem.candidates.push_back(std::move(cand));
+  for (const SlotFitRequest& r : requests) {
+    problem.candidates.push_back(CandidateOf(r, shared_points, engine_copy, c, envelope));
   }
   return problem;
 }

@@ -137,41 +137,54 @@ std::vector<double> InputsOf(const FormInfo& f, const OperatingPoint& p, const E
   return x;
 }
 
-// Penalised least squares of a model affine in its free parameters, one or more of which are
-// map cells: minimise sum w (y - offset - X b)^2 + sum_k lambda_k |D_k b|^2, D_k the second
-// differences of each map's cells along speed and along pressure (a bilinear map is not penalised,
-// so cells outside the data are extrapolated linearly instead of left undetermined), solved by
-// SolvePenalised: the weight by REML, the statistics with the effective number of parameters
-// and the Bayesian covariance.
-FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequest& request) {
+// A model affine in its free parameters, as the penalised solve takes it: its prediction with
+// the free ones at 0 (the fixed ones at their values), each free one's column X, the response
+// and its weights.
+struct AffineDesign {
+  std::vector<size_t> free;   // the free parameters
+  std::vector<int> position;  // each parameter's column in X; -1: fixed
+  std::vector<double> v0;     // the parameters with the free ones at 0
+  Eigen::VectorXd offset, y, w;
+  Eigen::MatrixXd X;
+};
+
+// The affine design of the problem's model over its first n rows.
+AffineDesign AffineDesignOf(const SlotProblem& problem, size_t n) {
   const RowModel& model = *problem.model;
   const std::vector<ParameterSpec>& specs = problem.specs;
-  std::vector<size_t> free;
-  std::vector<int> position(specs.size(), -1);
+  AffineDesign a;
+  a.position.assign(specs.size(), -1);
   for (size_t j = 0; j < specs.size(); ++j) {
     if (!specs[j].fixed) {
-      position[j] = static_cast<int>(free.size());
-      free.push_back(j);
+      a.position[j] = static_cast<int>(a.free.size());
+      a.free.push_back(j);
     }
   }
-  const Eigen::Index N = static_cast<Eigen::Index>(n), K = static_cast<Eigen::Index>(free.size());
-  std::vector<double> v0(specs.size());
-  for (size_t j = 0; j < specs.size(); ++j) v0[j] = specs[j].fixed ? specs[j].start : 0.0;
-  Eigen::VectorXd offset(N), y(N), w(N);
-  model.Predict(v0.data(), 0, n, offset.data());
-  Eigen::MatrixXd X(N, K);
+  const Eigen::Index N = static_cast<Eigen::Index>(n), K = static_cast<Eigen::Index>(a.free.size());
+  a.v0.resize(specs.size());
+  for (size_t j = 0; j < specs.size(); ++j) a.v0[j] = specs[j].fixed ? specs[j].start : 0.0;
+  a.offset.resize(N);
+  a.y.resize(N);
+  a.w.resize(N);
+  model.Predict(a.v0.data(), 0, n, a.offset.data());
+  a.X.resize(N, K);
   std::vector<double> column(n);
   for (Eigen::Index c = 0; c < K; ++c) {
-    std::vector<double> v = v0;
-    v[free[static_cast<size_t>(c)]] = 1.0;
+    std::vector<double> v = a.v0;
+    v[a.free[static_cast<size_t>(c)]] = 1.0;
     model.Predict(v.data(), 0, n, column.data());
-    for (Eigen::Index i = 0; i < N; ++i) X(i, c) = column[static_cast<size_t>(i)] - offset(i);
+    for (Eigen::Index i = 0; i < N; ++i) a.X(i, c) = column[static_cast<size_t>(i)] - a.offset(i);
   }
   for (Eigen::Index i = 0; i < N; ++i) {
-    y(i) = model.observed(static_cast<size_t>(i));
-    w(i) = model.weight(static_cast<size_t>(i));
+    a.y(i) = model.observed(static_cast<size_t>(i));
+    a.w(i) = model.weight(static_cast<size_t>(i));
   }
-  // Second differences along each axis of every map part.
+  return a;
+}
+
+// Second differences along each axis of every map part, over the K free parameters.
+Penalties MapPenalties(const SlotProblem& problem, const std::vector<int>& position,
+                       Eigen::Index K) {
   Penalties penalties = {Eigen::MatrixXd::Zero(K, K), Eigen::MatrixXd::Zero(K, K)};
   for (const SlotProblem::Part& part : problem.parts) {
     if (!part.form->is_map()) continue;
@@ -182,8 +195,64 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
         position.begin() + static_cast<std::ptrdiff_t>(part.offset + nx * ny));
     AddSecondDifferences(nx, ny, cells, &penalties);
   }
+  return penalties;
+}
+
+// A smoothed fit's statistics over n points with edf effective parameters.
+void FillSmoothedStatistics(size_t n, double edf, double rss, double s2, double tss,
+                            FitStatistics* st) {
+  st->n = n;
+  st->k = static_cast<size_t>(std::lround(edf));
+  st->rss = rss;
+  st->s2 = s2;
+  st->rmse = std::sqrt(rss / static_cast<double>(n));
+  st->r2 = tss > 0 ? 1.0 - rss / tss : std::numeric_limits<double>::quiet_NaN();
+  const double nn = static_cast<double>(n);
+  const double loglik = nn * std::log(std::max(rss, 1e-300) / nn);
+  st->aicc = loglik + 2.0 * edf +
+             (nn - edf - 1.0 > 0 ? 2.0 * edf * (edf + 1.0) / (nn - edf - 1.0)
+                                 : std::numeric_limits<double>::infinity());
+  st->bic = loglik + edf * std::log(nn);
+}
+
+// A smoothed fit's residuals and, where s2 > 0, its points' diagnostics with the penalised
+// leverages.
+void FillSmoothedResiduals(const AffineDesign& a, const Eigen::VectorXd& beta,
+                           const Eigen::MatrixXd& cov_free, double s2, double edf, size_t n,
+                           FitResult* result) {
+  const Eigen::Index N = static_cast<Eigen::Index>(n);
+  Eigen::VectorXd weighted(N);
+  for (Eigen::Index i = 0; i < N; ++i) {
+    result->residuals.push_back(a.y(i) - a.offset(i) - a.X.row(i).dot(beta));
+    weighted(i) = std::sqrt(a.w(i)) * result->residuals.back();
+  }
+  if (s2 > 0) {
+    // The penalised hat matrix H = X (X'WX + S)^-1 X'W; the Bayesian covariance is
+    // s^2 (X'WX + S)^-1, so h_i = w_i x_i' cov x_i / s^2, and its trace is the edf.
+    std::vector<double> leverage(n);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      leverage[static_cast<size_t>(i)] =
+          a.w(i) * a.X.row(i).dot(cov_free * a.X.row(i).transpose()) / s2;
+    }
+    FillPointDiagnostics(weighted, std::move(leverage), std::sqrt(s2), edf, &result->points);
+  }
+}
+
+// Penalised least squares of a model affine in its free parameters, one or more of which are
+// map cells: minimise sum w (y - offset - X b)^2 + sum_k lambda_k |D_k b|^2, D_k the second
+// differences of each map's cells along speed and along pressure (a bilinear map is not penalised,
+// so cells outside the data are extrapolated linearly instead of left undetermined), solved by
+// SolvePenalised: the weight by REML, the statistics with the effective number of parameters
+// and the Bayesian covariance.
+FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequest& request) {
+  const std::vector<ParameterSpec>& specs = problem.specs;
+  const AffineDesign a = AffineDesignOf(problem, n);
+  const std::vector<size_t>& free = a.free;
+  const Eigen::VectorXd &offset = a.offset, &y = a.y, &w = a.w;
+  const Eigen::Index K = static_cast<Eigen::Index>(free.size());
+  const Penalties penalties = MapPenalties(problem, a.position, K);
   const Eigen::VectorXd r0 = y - offset;
-  const PenalisedFit pf = SolvePenalised(X, r0, w, penalties, request.smoothness);
+  const PenalisedFit pf = SolvePenalised(a.X, r0, w, penalties, request.smoothness);
   const Eigen::VectorXd& beta = pf.beta;
   const double edf = pf.edf, rss = pf.rss;
   const std::string& how = pf.how;
@@ -195,29 +264,17 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
   const Eigen::MatrixXd& cov_free = pf.covariance;
   Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(specs.size()),
                                               static_cast<Eigen::Index>(specs.size()));
-  std::vector<double> values = v0;
-  for (Eigen::Index a = 0; a < K; ++a) {
-    values[free[static_cast<size_t>(a)]] = beta(a);
-    for (Eigen::Index b = 0; b < K; ++b) {
-      cov(static_cast<Eigen::Index>(free[static_cast<size_t>(a)]),
-          static_cast<Eigen::Index>(free[static_cast<size_t>(b)])) = cov_free(a, b);
+  std::vector<double> values = a.v0;
+  for (Eigen::Index i = 0; i < K; ++i) {
+    values[free[static_cast<size_t>(i)]] = beta(i);
+    for (Eigen::Index j = 0; j < K; ++j) {
+      cov(static_cast<Eigen::Index>(free[static_cast<size_t>(i)]),
+          static_cast<Eigen::Index>(free[static_cast<size_t>(j)])) = cov_free(i, j);
     }
   }
   FitResult result;
   FillParameterTable(specs, values, cov, /*full_rank=*/true, dof, &result);
-  FitStatistics& st = result.stats;
-  st.n = n;
-  st.k = static_cast<size_t>(std::lround(edf));
-  st.rss = rss;
-  st.s2 = s2;
-  st.rmse = std::sqrt(rss / static_cast<double>(n));
-  st.r2 = tss > 0 ? 1.0 - rss / tss : std::numeric_limits<double>::quiet_NaN();
-  const double nn = static_cast<double>(n);
-  const double loglik = nn * std::log(std::max(rss, 1e-300) / nn);
-  st.aicc = loglik + 2.0 * edf +
-            (nn - edf - 1.0 > 0 ? 2.0 * edf * (edf + 1.0) / (nn - edf - 1.0)
-                                : std::numeric_limits<double>::infinity());
-  st.bic = loglik + edf * std::log(nn);
+  FillSmoothedStatistics(n, edf, rss, s2, tss, &result.stats);
   result.rank = static_cast<int>(K);
   result.termination = FitTermination::kConverged;
   WarnIfWorseThanConstant(&result);
@@ -229,20 +286,7 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
       "map cells smoothed (weights {:.3g} and {:.3g}, {}): k, AICc and BIC use the {:.1f} "
       "effective parameters; intervals are conditional on the weights",
       pf.lambda[0], pf.lambda[1], how, edf));
-  Eigen::VectorXd weighted(N);
-  for (Eigen::Index i = 0; i < N; ++i) {
-    result.residuals.push_back(y(i) - offset(i) - X.row(i).dot(beta));
-    weighted(i) = std::sqrt(w(i)) * result.residuals.back();
-  }
-  if (s2 > 0) {
-    // The penalised hat matrix H = X (X'WX + S)^-1 X'W; the Bayesian covariance is
-    // s^2 (X'WX + S)^-1, so h_i = w_i x_i' cov x_i / s^2, and its trace is the edf.
-    std::vector<double> leverage(n);
-    for (Eigen::Index i = 0; i < N; ++i) {
-      leverage[static_cast<size_t>(i)] = w(i) * X.row(i).dot(cov_free * X.row(i).transpose()) / s2;
-    }
-    FillPointDiagnostics(weighted, std::move(leverage), std::sqrt(s2), edf, &result.points);
-  }
+  FillSmoothedResiduals(a, beta, cov_free, s2, edf, n, &result);
   return result;
 }
 

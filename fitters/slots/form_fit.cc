@@ -290,6 +290,85 @@ FitResult FitSmoothedMap(const SlotProblem& problem, size_t n, const SlotFitRequ
   return result;
 }
 
+// A form parameter's spec: held at the request's --fix value, or started at its --start one
+// (within the limits), or at the form's own start.
+ParameterSpec SpecOf(const Parameter& q, const SlotFitRequest& request) {
+  ParameterSpec s{q.name, q.unit, q.value, q.lower, q.upper, false};
+  if (auto it = request.fixed.find(q.name); it != request.fixed.end()) {
+    s.fixed = true;
+    s.start = it->second;
+  }
+  if (auto it = request.start.find(q.name); !s.fixed && it != request.start.end()) {
+    s.start = std::min(std::max(it->second, s.lower), s.upper);
+  }
+  return s;
+}
+
+// A user form or a registered one; a map on the request's grid or the points' (kept alive
+// by the problem; the registry's grid without either).
+const FormInfo& ChosenForm(const std::shared_ptr<const FormInfo>& custom, const std::string& id,
+                           Slot slot, const SlotFitRequest& request,
+                           const std::vector<OperatingPoint>& points, const EngineSpec& engine,
+                           SlotProblem* problem) {
+  const FormInfo& f = custom ? *custom : RequireForm(id, slot);
+  if (f.slot != slot) {
+    throw InputError(
+        fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot), SlotName(slot)));
+  }
+  if (custom) problem->owners.push_back(custom);
+  if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
+  problem->owners.push_back(MapFormOnGrid(
+      f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid) : request.map_grid));
+  return *problem->owners.back();
+}
+
+// The slot table's entry of a slot a form fit takes (one with terms), or the error naming
+// those that are.
+const SlotDescriptor& FormFitDescriptor(const std::string& slot) {
+  const SlotDescriptor* d = FindSlotDescriptor(slot);
+  if (d == nullptr || d->terms.empty()) {
+    std::vector<std::string> names;
+    for (const SlotDescriptor& s : SlotTable()) {
+      if (!s.terms.empty()) names.push_back(s.name);
+    }
+    throw InputError(
+        fmt::format("unknown slot '{}' for a form fit: expected {}", slot, fmt::join(names, ", ")));
+  }
+  return *d;
+}
+
+// The fuel power H_f m_f at a point: the logged fuel flow, or the air flow over lambda (1
+// where not logged) times the stoichiometric ratio.
+double FuelPowerAt(const OperatingPoint& p, const EngineSpec& engine, const SlotDescriptor& d) {
+  double fuel = 0.0;
+  if (p.mean.count("fuel_mass_flow") != 0) {
+    fuel = p.mean.at("fuel_mass_flow");
+  } else {
+    const double lambda = p.mean.count("lambda") != 0 ? p.mean.at("lambda") : 1.0;
+    fuel = NeedMean(p, "air_mass_flow", d.name) / (lambda * engine.fuel.stoichiometric_afr);
+  }
+  return fuel * engine.fuel.lower_heating_value;
+}
+
+// The id of the terms' forms together: ETA-F-P, F+P, or the one form's.
+std::string FormIdOf(const std::vector<std::string>& ids) {
+  if (ids.size() == 3) return FormParts::ThermalWithLosses(ids[0], ids[1], ids[2]).id();
+  if (ids.size() == 2) return FormParts::Losses(ids[0], ids[1]).id();
+  return ids[0];
+}
+
+// Every --fix names a parameter of the form.
+void CheckFixedAreParameters(const SlotFitRequest& request, const std::vector<ParameterSpec>& specs,
+                             const std::string& form_id) {
+  for (const auto& fixed : request.fixed) {
+    const std::string& name = fixed.first;
+    if (std::none_of(specs.begin(), specs.end(),
+                     [&](const ParameterSpec& s) { return s.name == name; })) {
+      throw InputError(fmt::format("--fix: {} is not a parameter of {}", name, form_id));
+    }
+  }
+}
+
 }  // namespace
 
 SlotProblem BuildSlotProblem(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
@@ -308,53 +387,20 @@ Expected<SlotProblem> TryBuildSlotProblem(const std::vector<OperatingPoint>& poi
     Term t{&f, specs.size(), sign, fuel, {}};
     problem.parts.push_back({&f, specs.size()});
     for (const OperatingPoint& p : points) t.inputs.push_back(InputsOf(f, p, engine));
-    for (const Parameter& q : f.params) {
-      ParameterSpec s{q.name, q.unit, q.value, q.lower, q.upper, false};
-      if (auto it = request.fixed.find(q.name); it != request.fixed.end()) {
-        s.fixed = true;
-        s.start = it->second;
-      }
-      if (auto it = request.start.find(q.name); !s.fixed && it != request.start.end()) {
-        s.start = std::min(std::max(it->second, s.lower), s.upper);
-      }
-      specs.push_back(s);
-    }
+    for (const Parameter& q : f.params) specs.push_back(SpecOf(q, request));
     terms.push_back(std::move(t));
   };
   std::string form_id;
   std::vector<const FormInfo*> terms_of;
-  // A user form or a registered one; a map on the request's grid or the points' (kept alive
-  // by the problem; the registry's grid without either).
-  auto Chosen = [&problem, &request, &points, &engine](
-                    const std::shared_ptr<const FormInfo>& custom, const std::string& id,
-                    Slot slot) -> const FormInfo& {
-    const FormInfo& f = custom ? *custom : RequireForm(id, slot);
-    if (f.slot != slot) {
-      throw InputError(
-          fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot), SlotName(slot)));
-    }
-    if (custom) problem.owners.push_back(custom);
-    if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
-    problem.owners.push_back(MapFormOnGrid(
-        f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid) : request.map_grid));
-    return *problem.owners.back();
-  };
   // The slot's terms, each a form of its family: the named one (or the user's) for the
   // slot's own family, the companions' for the losses, each family's default otherwise.
-  const SlotDescriptor* d = FindSlotDescriptor(request.slot);
-  if (d == nullptr || d->terms.empty()) {
-    std::vector<std::string> names;
-    for (const SlotDescriptor& s : SlotTable()) {
-      if (!s.terms.empty()) names.push_back(s.name);
-    }
-    throw InputError(fmt::format("unknown slot '{}' for a form fit: expected {}", request.slot,
-                                 fmt::join(names, ", ")));
-  }
+  const SlotDescriptor* d = &FormFitDescriptor(request.slot);
   std::vector<std::string> ids;
   for (const SlotTerm& term : d->terms) {
     const std::string& id = request.FormOf(term.family);
-    const FormInfo* f = &Chosen(request.CustomOf(term.family),
-                                id.empty() ? DefaultFormId(term.family) : id, term.family);
+    const FormInfo* f =
+        &ChosenForm(request.CustomOf(term.family), id.empty() ? DefaultFormId(term.family) : id,
+                    term.family, request, points, engine, &problem);
     ids.push_back(f->id);
     terms_of.push_back(f);
   }
@@ -371,29 +417,10 @@ Expected<SlotProblem> TryBuildSlotProblem(const std::vector<OperatingPoint>& poi
   for (const OperatingPoint& p : points) {
     response.push_back(d->response_at(p, engine));
     if (!fuelled) continue;
-    double fuel = 0.0;
-    if (p.mean.count("fuel_mass_flow") != 0) {
-      fuel = p.mean.at("fuel_mass_flow");
-    } else {
-      const double lambda = p.mean.count("lambda") != 0 ? p.mean.at("lambda") : 1.0;
-      fuel = NeedMean(p, "air_mass_flow", d->name) / (lambda * engine.fuel.stoichiometric_afr);
-    }
-    fuel_power.push_back(fuel * engine.fuel.lower_heating_value);
+    fuel_power.push_back(FuelPowerAt(p, engine, *d));
   }
-  if (ids.size() == 3) {
-    form_id = FormParts::ThermalWithLosses(ids[0], ids[1], ids[2]).id();
-  } else if (ids.size() == 2) {
-    form_id = FormParts::Losses(ids[0], ids[1]).id();
-  } else {
-    form_id = ids[0];
-  }
-  for (const auto& fixed : request.fixed) {
-    const std::string& name = fixed.first;
-    if (std::none_of(specs.begin(), specs.end(),
-                     [&](const ParameterSpec& s) { return s.name == name; })) {
-      throw InputError(fmt::format("--fix: {} is not a parameter of {}", name, form_id));
-    }
-  }
+  form_id = FormIdOf(ids);
+  CheckFixedAreParameters(request, specs, form_id);
   fuel_power.resize(response.size(), 0.0);
   // The dyno's absorbed power is measured with a relative error: weight by 1 / P^2.
   std::vector<double> weights;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "fitters/core/folds.h"
 #include "fitters/core/one_se_rule.h"
@@ -26,6 +27,65 @@ std::string MapSpacingChoice::Describe() const {
       grid.speed.size(), grid.pressure.size(), chosen_step * 1e-3, form, folds, 100.0 * tolerance,
       table);
 }
+
+namespace {
+
+// One spacing's cross-validated weighted squared errors, point by point, of the fit `r` on
+// its grid (`all` the problem on all the points, for the response and its weights); none
+// where a fit fails or an error is not finite.
+std::optional<std::vector<double>> CrossValidatedSquares(const std::vector<OperatingPoint>& points,
+                                                         const EngineSpec& engine,
+                                                         const SlotFitRequest& r,
+                                                         const SlotProblem& all, bool smoothed,
+                                                         const std::vector<int>& fold, int folds) {
+  std::vector<double> e2(points.size(), 0.0);
+  bool ok = true;
+  // A smoothed map is a linear smoother at its REML weights: its leave-one-out residuals
+  // are e_i / (1 - h_i) from the one fit, with the penalised hat matrix's h_i (the PRESS
+  // residuals of the fit's own diagnostics).
+  const FitResult whole = FitSlot(points, engine, r);
+  ok = whole.fitted();
+  if (smoothed && whole.points.leverage.size() == points.size() &&
+      whole.residuals.size() == points.size()) {
+    for (size_t i = 0; i < points.size(); ++i) {
+      const double e = whole.residuals[i] / (1.0 - std::min(whole.points.leverage[i], 1 - 1e-9));
+      e2[i] = all.model->weight(i) * e * e;
+      ok = ok && std::isfinite(e2[i]);
+    }
+  } else {
+    // Otherwise K folds, every fold on the grid of all the points.
+    for (int k = 0; k < folds && ok; ++k) {
+      std::vector<OperatingPoint> train, test;
+      std::vector<size_t> test_rows;
+      for (size_t i = 0; i < points.size(); ++i) {
+        if (fold[i] == k) {
+          test.push_back(points[i]);
+          test_rows.push_back(i);
+        } else {
+          train.push_back(points[i]);
+        }
+      }
+      const FitResult fit = FitSlot(train, engine, r);
+      if (!fit.converged()) {
+        ok = false;
+        break;
+      }
+      std::vector<double> values;
+      for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
+      const std::vector<double> predicted = PredictSlot(test, engine, r, values);
+      for (size_t j = 0; j < test_rows.size(); ++j) {
+        const size_t i = test_rows[j];
+        const double e = all.model->observed(i) - predicted[j];
+        e2[i] = all.model->weight(i) * e * e;
+        ok = ok && std::isfinite(e2[i]);
+      }
+    }
+  }
+  if (!ok) return std::nullopt;
+  return e2;
+}
+
+}  // namespace
 
 MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                                const SlotFitRequest& request, const SpacingChoiceOptions& options) {
@@ -65,59 +125,17 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
       r.map_grid = std::move(grid).value();
     }
     if (!grids.empty() && r.map_grid.pressure.size() == grids.back().pressure.size()) continue;
-    std::vector<double> e2(points.size(), 0.0);
-    bool ok = true;
-    // A smoothed map is a linear smoother at its REML weights: its leave-one-out residuals
-    // are e_i / (1 - h_i) from the one fit, with the penalised hat matrix's h_i (the PRESS
-    // residuals of the fit's own diagnostics).
-    const FitResult whole = FitSlot(points, engine, r);
-    ok = whole.fitted();
-    if (smoothed && whole.points.leverage.size() == points.size() &&
-        whole.residuals.size() == points.size()) {
-      for (size_t i = 0; i < points.size(); ++i) {
-        const double e =
-            whole.residuals[i] / (1.0 - std::min(whole.points.leverage[i], 1 - 1e-9));
-        e2[i] = all.model->weight(i) * e * e;
-        ok = ok && std::isfinite(e2[i]);
-      }
-    } else {
-      // Otherwise K folds, every fold on the grid of all the points.
-      for (int k = 0; k < options.folds && ok; ++k) {
-        std::vector<OperatingPoint> train, test;
-        std::vector<size_t> test_rows;
-        for (size_t i = 0; i < points.size(); ++i) {
-          if (fold[i] == k) {
-            test.push_back(points[i]);
-            test_rows.push_back(i);
-          } else {
-            train.push_back(points[i]);
-          }
-        }
-        const FitResult fit = FitSlot(train, engine, r);
-        if (!fit.converged()) {
-          ok = false;
-          break;
-        }
-        std::vector<double> values;
-        for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
-        const std::vector<double> predicted = PredictSlot(test, engine, r, values);
-        for (size_t j = 0; j < test_rows.size(); ++j) {
-          const size_t i = test_rows[j];
-          const double e = all.model->observed(i) - predicted[j];
-          e2[i] = all.model->weight(i) * e * e;
-          ok = ok && std::isfinite(e2[i]);
-        }
-      }
-    }
-    if (!ok) continue;
+    std::optional<std::vector<double>> e2 =
+        CrossValidatedSquares(points, engine, r, all, smoothed, fold, options.folds);
+    if (!e2) continue;
     SpacingScore s;
     s.pressure_step = spacing.pressure_step;
     s.nodes = r.map_grid.pressure.size();
     double sum = 0.0;
-    for (double v : e2) sum += v;
+    for (double v : *e2) sum += v;
     s.cv_rms = std::sqrt(sum / static_cast<double>(points.size()));
     out.scores.push_back(s);
-    squared.push_back(std::move(e2));
+    squared.push_back(std::move(*e2));
     grids.push_back(r.map_grid);
   }
   if (out.scores.empty()) return out;

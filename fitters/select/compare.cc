@@ -198,6 +198,99 @@ double ScoreColumn(const CandidateScore& s, const std::string& column) {
   return kNaN;
 }
 
+namespace {
+
+// Runs task(0) .. task(count - 1) on a small pool of threads (options.threads at most), each
+// finished task said to the progress (of total_tasks, `done` counting over the pool's runs);
+// the first exception out of a task stops the pool and is rethrown here.
+void RunPool(const ComparisonProblem& problem, const CompareOptions& options, size_t total_tasks,
+             std::atomic<size_t>* done, size_t count, const std::function<void(size_t)>& task) {
+  std::mutex mutex;
+  // A candidate's expected failure (InputError) is its own; anything else is a programming
+  // error, carried out of the pool and rethrown here (the command line's internal error).
+  std::exception_ptr internal;
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t i = next++; i < count; i = next++) {
+      try {
+        task(i);
+        const size_t finished = ++*done;
+        std::lock_guard<std::mutex> lock(mutex);
+        if (options.progress) {
+          options.progress(static_cast<double>(finished) / static_cast<double>(total_tasks),
+                           problem.candidates[i % problem.candidates.size()].id);
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!internal) internal = std::current_exception();
+        next = count;
+        return;
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(count)));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (internal) std::rethrow_exception(internal);
+}
+
+// The comparison's result before its ranking: the problem's description and data, the
+// options', and the scores, the converged ones ranked, the others failed.
+ComparisonResult ResultOf(const ComparisonProblem& problem, const CompareOptions& options,
+                          std::vector<CandidateScore> scores) {
+  ComparisonResult result;
+  result.slot = problem.slot;
+  result.response = problem.response;
+  result.axis = problem.axis;
+  result.metric = problem.metric;
+  result.rank_by = options.rank_by;
+  result.folds = options.folds;
+  result.seed = options.seed;
+  result.n = problem.observed.size();
+  result.reference_curves = problem.reference_curves;
+  result.notes = problem.notes;
+  result.observed = problem.observed;
+  result.axis_value = problem.axis_value;
+  result.inputs = problem.inputs;
+  for (CandidateScore& s : scores) (s.ok ? result.ranked : result.failed).push_back(std::move(s));
+  return result;
+}
+
+// Akaike weights over the candidates with a finite AICc.
+void AddAkaikeWeights(std::vector<CandidateScore>* ranked) {
+  double best_aicc = std::numeric_limits<double>::infinity();
+  for (const CandidateScore& s : *ranked) {
+    if (std::isfinite(s.aicc)) best_aicc = std::min(best_aicc, s.aicc);
+  }
+  double total = 0.0;
+  for (CandidateScore& s : *ranked) {
+    if (!std::isfinite(s.aicc)) continue;
+    s.delta_aicc = s.aicc - best_aicc;
+    total += std::exp(-0.5 * s.delta_aicc);
+  }
+  for (CandidateScore& s : *ranked) {
+    if (std::isfinite(s.delta_aicc)) s.akaike_weight = std::exp(-0.5 * s.delta_aicc) / total;
+  }
+}
+
+// The candidates ranked by a score column (ascending; the Akaike weight descending), NaN last,
+// ties in their order.
+void RankBy(const std::string& column, std::vector<CandidateScore>* ranked) {
+  const bool descending = column == "akaike_weight";
+  std::stable_sort(ranked->begin(), ranked->end(),
+                   [&](const CandidateScore& a, const CandidateScore& b) {
+                     const double x = ScoreColumn(a, column);
+                     const double y = ScoreColumn(b, column);
+                     if (std::isnan(x) != std::isnan(y)) return std::isnan(y);  // NaN last
+                     if (std::isnan(x)) return false;
+                     return descending ? x > y : x < y;
+                   });
+}
+
+}  // namespace
+
 ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions& options) {
   std::string error;
   if (!options.IsValid(&error)) throw InputError(error);
@@ -212,43 +305,13 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
   // Every fit is independent: a small pool of threads takes them in turn, first the fits on
   // all rows (the held-out fits need their iteration counts), then every fold and interior
   // fit of every candidate, so a slow candidate's folds spread over the threads.
-  std::mutex mutex;
   const size_t per = static_cast<size_t>(options.folds) + 1;
   const size_t total_tasks = scores.size() * (1 + per);
   std::atomic<size_t> done{0};
   std::vector<std::vector<SubFit>> subs(scores.size(), std::vector<SubFit>(per));
-  // A candidate's expected failure (InputError) is its own; anything else is a programming
-  // error, carried out of the pool and rethrown here (the command line's internal error).
-  std::exception_ptr internal;
-  auto run_pool = [&](size_t count, const std::function<void(size_t)>& task) {
-    std::atomic<size_t> next{0};
-    auto worker = [&] {
-      for (size_t i = next++; i < count; i = next++) {
-        try {
-          task(i);
-          const size_t finished = ++done;
-          std::lock_guard<std::mutex> lock(mutex);
-          if (options.progress) {
-            options.progress(static_cast<double>(finished) / static_cast<double>(total_tasks),
-                             problem.candidates[i % scores.size()].id);
-          }
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!internal) internal = std::current_exception();
-          next = count;
-          return;
-        }
-      }
-    };
-    const int threads = std::max(1, std::min<int>(options.threads, static_cast<int>(count)));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-    worker();
-    for (std::thread& t : pool) t.join();
-    if (internal) std::rethrow_exception(internal);
-  };
-  run_pool(scores.size(), [&](size_t i) { Score(problem, problem.candidates[i], &scores[i]); });
-  run_pool(scores.size() * per, [&](size_t t) {
+  RunPool(problem, options, total_tasks, &done, scores.size(),
+          [&](size_t i) { Score(problem, problem.candidates[i], &scores[i]); });
+  RunPool(problem, options, total_tasks, &done, scores.size() * per, [&](size_t t) {
     const size_t i = t % scores.size();
     if (!scores[i].ok) return;
     RunSubFit(problem, problem.candidates[i], scores[i], fold, options,
@@ -258,46 +321,9 @@ ComparisonResult Compare(const ComparisonProblem& problem, const CompareOptions&
     if (scores[i].ok) Aggregate(problem, fold, options, subs[i], &scores[i]);
   }
 
-  ComparisonResult result;
-  result.slot = problem.slot;
-  result.response = problem.response;
-  result.axis = problem.axis;
-  result.metric = problem.metric;
-  result.rank_by = options.rank_by;
-  result.folds = options.folds;
-  result.seed = options.seed;
-  result.n = n;
-  result.reference_curves = problem.reference_curves;
-  result.notes = problem.notes;
-  result.observed = problem.observed;
-  result.axis_value = problem.axis_value;
-  result.inputs = problem.inputs;
-  for (CandidateScore& s : scores) (s.ok ? result.ranked : result.failed).push_back(std::move(s));
-
-  // Akaike weights over the candidates with a finite AICc.
-  double best_aicc = std::numeric_limits<double>::infinity();
-  for (const CandidateScore& s : result.ranked) {
-    if (std::isfinite(s.aicc)) best_aicc = std::min(best_aicc, s.aicc);
-  }
-  double total = 0.0;
-  for (CandidateScore& s : result.ranked) {
-    if (!std::isfinite(s.aicc)) continue;
-    s.delta_aicc = s.aicc - best_aicc;
-    total += std::exp(-0.5 * s.delta_aicc);
-  }
-  for (CandidateScore& s : result.ranked) {
-    if (std::isfinite(s.delta_aicc)) s.akaike_weight = std::exp(-0.5 * s.delta_aicc) / total;
-  }
-
-  const bool descending = options.rank_by == "akaike_weight";
-  std::stable_sort(result.ranked.begin(), result.ranked.end(),
-                   [&](const CandidateScore& a, const CandidateScore& b) {
-                     const double x = ScoreColumn(a, options.rank_by);
-                     const double y = ScoreColumn(b, options.rank_by);
-                     if (std::isnan(x) != std::isnan(y)) return std::isnan(y);  // NaN last
-                     if (std::isnan(x)) return false;
-                     return descending ? x > y : x < y;
-                   });
+  ComparisonResult result = ResultOf(problem, options, std::move(scores));
+  AddAkaikeWeights(&result.ranked);
+  RankBy(options.rank_by, &result.ranked);
   return result;
 }
 

@@ -9,6 +9,9 @@ add_library(mvemcal_estimation
   core/penalised.cc
   custom/custom_fit.cc
   slots/throttle_fit.cc
+  slots/throttle_streamed.cc
+  slots/throttle_points.cc
+  slots/throttle_subsets.cc
   slots/pressure_cut.cc
   slots/map_spacing.cc
   slots/form_fit.cc

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "fitters/slots/pressure_cut.h"
+#include "fitters/slots/throttle_internal.h"
 #include "model/common/demand.h"
 #include "model/common/error.h"
 #include "model/forms/form_parts.h"
@@ -17,6 +18,16 @@
 #include "model/forms/registry.h"
 
 namespace mvemcal {
+
+using throttle_internal::BuildStreamedRows;
+using throttle_internal::FitStreamed;
+using throttle_internal::PredictStreamed;
+using throttle_internal::ScaleInG;
+using throttle_internal::Streamed;
+using throttle_internal::StreamedRows;
+using throttle_internal::ThrottleFlowProblem;
+using throttle_internal::UsedPoints;
+
 namespace {
 
 // m = scale * g(phi; theta_g) * f(pr; theta_f) * ambient, where `scale` is M_thr (or 1 in the
@@ -82,6 +93,10 @@ double ChokedFlowPerArea(const ThrottlePoints& points, const Constants& c) {
          psi_choked;
 }
 
+}  // namespace
+
+namespace throttle_internal {
+
 // Below its upstream pressure a manifold draws air through the throttle, so a flow of zero
 // or less there is a sensor dropout or a sign slip, not a measurement; under relative
 // weighting one such point outweighs all the others (M_thr went from 0.085 to -7.3 kg/s).
@@ -103,6 +118,10 @@ std::string ThrottleFlowProblem(const ThrottlePoints& points, const std::vector<
   }
   return {};
 }
+
+}  // namespace throttle_internal
+
+namespace {
 
 class PhysicalThrottleModel : public RowModel {
  public:
@@ -248,63 +267,6 @@ void AffineBasis(const FormInfo& form, const Constants& c, double x, double* g0,
   for (size_t j = 0; j < dp.size(); ++j) basis[j] = dp[j];
 }
 
-// The points a fit uses (Pm/P0 at or below the cut) and their weights, over all the points.
-class UsedPoints {
- public:
-  // The options' cut is resolved (FitThrottle).
-  // weight_flow: the flows relative errors are of (the model's), or null for the measured.
-  UsedPoints(const ThrottlePoints& all, const ThrottleFitOptions& options,
-             const std::vector<double>* weight_flow = nullptr)
-      : all_(all),
-        options_(options),
-        cut_(options.max_pressure_ratio.value()),
-        weight_flow_(weight_flow != nullptr ? *weight_flow : all.flow) {
-    for (double pr : all.pressure_ratio) dropped_ += pr > cut_ ? 1 : 0;
-  }
-  const ThrottlePoints& all() const { return all_; }
-  size_t dropped() const { return dropped_; }
-  size_t size() const { return all_.size() - dropped_; }
-  bool used(size_t i) const { return all_.pressure_ratio[i] <= cut_; }
-  double cut() const { return cut_; }
-  double weight(size_t i) const {
-    if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : all_.weight[i];
-    const double m = std::max(std::abs(weight_flow_[i]), 1e-6);
-    return 1.0 / (m * m);
-  }
-  // sqrt(weight(i)) without the square root where it is known (relative errors, none).
-  double root_weight(size_t i) const {
-    if (!options_.relative_errors) return all_.weight.empty() ? 1.0 : std::sqrt(all_.weight[i]);
-    return 1.0 / std::max(std::abs(weight_flow_[i]), 1e-6);
-  }
-  // The used points with their weights, for the paths that iterate over a copy.
-  ThrottlePoints Copy() const {
-    ThrottlePoints points;
-    points.inputs = all_.inputs;
-    points.reference_pressure = all_.reference_pressure;
-    points.reference_temperature = all_.reference_temperature;
-    for (size_t i = 0; i < all_.size(); ++i) {
-      if (!used(i)) continue;
-      points.angle.push_back(all_.angle[i]);
-      points.pressure_ratio.push_back(all_.pressure_ratio[i]);
-      points.ambient_factor.push_back(all_.ambient_factor[i]);
-      points.flow.push_back(all_.flow[i]);
-      points.weight.push_back(weight(i));
-      if (!all_.line.empty()) {
-        points.log.push_back(all_.log[i]);
-        points.line.push_back(all_.line[i]);
-      }
-    }
-    return points;
-  }
-
- private:
-  const ThrottlePoints& all_;
-  const ThrottleFitOptions& options_;
-  double cut_;
-  const std::vector<double>& weight_flow_;
-  size_t dropped_ = 0;
-};
-
 // M_thr, the wide-open choked flow.
 ParameterSpec ThrottleScaleSpec() { return {"M_thr", "kg/s", 0.1, 0.0, 5.0, false}; }
 
@@ -340,299 +302,6 @@ FitResult FitPhysicalThrottle(const UsedPoints& used, const Constants& c,
   result.form_id = FormParts::Throttle(cd.id, area.id).id();
   result.inputs = used.all().inputs;
   return result;
-}
-
-// Weighted sums of the streamed normal equations over a range of points.
-struct NormalSums {
-  static constexpr size_t kMaxColumns = 4;
-  long double xtx[kMaxColumns][kMaxColumns] = {};
-  long double xty[kMaxColumns] = {};
-  long double yty = 0.0L, wsum = 0.0L, wy = 0.0L, wyy = 0.0L;
-
-  void Add(const NormalSums& o) {
-    for (size_t p = 0; p < kMaxColumns; ++p) {
-      xty[p] += o.xty[p];
-      for (size_t q = 0; q < kMaxColumns; ++q) xtx[p][q] += o.xtx[p][q];
-    }
-    yty += o.yty;
-    wsum += o.wsum;
-    wy += o.wy;
-    wyy += o.wyy;
-  }
-};
-
-// One block's sums with the column count K known at compile time (unrolled), in double,
-// carried into `out` in long double.
-template <size_t K>
-void AddBlock(size_t m, const double* basis, const double* fv, const double* amb,
-              const double* flow, const double* root_weight, NormalSums* out) {
-  // L rows at a time, each into its own lane of the sums (independent additions the compiler
-  // turns into vector instructions), the lanes added up in order at the end.
-  constexpr size_t L = 4;
-  double bxtx[K][K][L] = {}, bxty[K][L] = {}, byty[L] = {}, bw[L] = {}, bwy[L] = {},
-         bwyy[L] = {};
-  auto row = [&](size_t i, size_t l) {
-    const double sw = root_weight[i];
-    const double w = sw * sw;
-    const double scale = sw * fv[i] * amb[i];
-    double xi[K];
-    for (size_t j = 0; j < K; ++j) xi[j] = basis[i * K + j] * scale;
-    const double yi = sw * flow[i];
-    for (size_t p = 0; p < K; ++p) {
-      bxty[p][l] += xi[p] * yi;
-      for (size_t q = p; q < K; ++q) bxtx[p][q][l] += xi[p] * xi[q];
-    }
-    byty[l] += yi * yi;
-    bw[l] += w;
-    bwy[l] += w * flow[i];
-    bwyy[l] += w * flow[i] * flow[i];
-  };
-  size_t i = 0;
-  for (; i + L <= m; i += L) {
-    for (size_t l = 0; l < L; ++l) row(i + l, l);
-  }
-  for (; i < m; ++i) row(i, 0);
-  for (size_t l = 0; l < L; ++l) {
-    for (size_t p = 0; p < K; ++p) {
-      out->xty[p] += bxty[p][l];
-      for (size_t q = p; q < K; ++q) out->xtx[p][q] += bxtx[p][q][l];
-    }
-    out->yty += byty[l];
-    out->wsum += bw[l];
-    out->wy += bwy[l];
-    out->wyy += bwyy[l];
-  }
-}
-
-// The rows of the streamed solve without their weights, computed once per fit and shared by
-// its passes (the fit, the reweighted refit, their predictions and the diagnostics): per used
-// point, g's basis b(phi) (a g without a fixed part) and f(Pm/P0).
-struct StreamedRows {
-  size_t kg = 0;
-  std::vector<size_t> index;  // the used points, into all the points
-  std::vector<double> basis;  // index.size() x kg
-  std::vector<double> fv;     // f(Pm/P0)
-  bool empty() const { return index.empty(); }
-};
-
-// Rows [first, last) of `rows`' used points, in blocks of 512 (the forms' batched loops).
-void FillStreamedRows(const ThrottlePoints& all, const Constants& c, const FormInfo& g,
-                      const FormInfo& f, size_t first, size_t last, StreamedRows* rows) {
-  constexpr size_t kBlock = 512;
-  const size_t kg = rows->kg;
-  std::array<double, kBlock> offset{}, angle{}, pr{};
-  for (size_t begin = first; begin < last; begin += kBlock) {
-    const size_t m = std::min(kBlock, last - begin);
-    for (size_t i = 0; i < m; ++i) {
-      angle[i] = all.angle[rows->index[begin + i]];
-      pr[i] = all.pressure_ratio[rows->index[begin + i]];
-    }
-    g.linear_basis(c, angle.data(), m, 1, offset.data(), &rows->basis[begin * kg]);
-    f.evaluate_many(c, nullptr, pr.data(), m, 1, &rows->fv[begin]);
-  }
-}
-
-// Split over two threads from 50000 points (the machines this runs on have two cores).
-bool TwoThreads(size_t points) {
-  return points >= 50000 && std::thread::hardware_concurrency() >= 2;
-}
-
-StreamedRows BuildStreamedRows(const UsedPoints& used, const Constants& c, const FormInfo& g,
-                               const FormInfo& f) {
-  StreamedRows rows;
-  rows.kg = g.params.size();
-  const ThrottlePoints& all = used.all();
-  rows.index.reserve(used.size());
-  for (size_t i = 0; i < all.size(); ++i) {
-    if (used.used(i)) rows.index.push_back(i);
-  }
-  const size_t n = rows.index.size();
-  rows.basis.resize(n * rows.kg);
-  rows.fv.resize(n);
-  if (TwoThreads(all.size())) {
-    // The halves start on a block boundary, so both threads fill whole blocks.
-    const size_t half = (n / 2) / 512 * 512;
-    std::thread worker(FillStreamedRows, std::cref(all), std::cref(c), std::cref(g),
-                       std::cref(f), half, n, &rows);
-    FillStreamedRows(all, c, g, f, 0, half, &rows);
-    worker.join();
-  } else {
-    FillStreamedRows(all, c, g, f, 0, n, &rows);
-  }
-  return rows;
-}
-
-// The sums over rows [first, last) of `rows`, or over the rows subset[first, last) when a
-// subset is given, in blocks of 512.
-void AccumulateNormalSums(const UsedPoints& used, const StreamedRows& rows,
-                          const std::vector<size_t>* subset, size_t first, size_t last,
-                          NormalSums* out) {
-  constexpr size_t kBlock = 512;
-  const ThrottlePoints& all = used.all();
-  const size_t kg = rows.kg;
-  std::array<double, kBlock> amb{}, flow{}, root_weight{}, fv_block{};
-  std::vector<double> basis_block(subset != nullptr ? kBlock * kg : 0);
-  for (size_t begin = first; begin < last; begin += kBlock) {
-    const size_t m = std::min(kBlock, last - begin);
-    for (size_t i = 0; i < m; ++i) {
-      const size_t r = subset != nullptr ? (*subset)[begin + i] : begin + i;
-      const size_t p = rows.index[r];
-      amb[i] = all.ambient_factor[p];
-      flow[i] = all.flow[p];
-      root_weight[i] = used.root_weight(p);
-      if (subset != nullptr) {
-        fv_block[i] = rows.fv[r];
-        for (size_t j = 0; j < kg; ++j) basis_block[i * kg + j] = rows.basis[r * kg + j];
-      }
-    }
-    const double* b = subset != nullptr ? basis_block.data() : &rows.basis[begin * kg];
-    const double* fv = subset != nullptr ? fv_block.data() : &rows.fv[begin];
-    switch (kg) {
-      case 1:
-        AddBlock<1>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
-        break;
-      case 2:
-        AddBlock<2>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
-        break;
-      case 3:
-        AddBlock<3>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
-        break;
-      default:
-        AddBlock<4>(m, b, fv, amb.data(), flow.data(), root_weight.data(), out);
-        break;
-    }
-  }
-}
-
-// Rows [first, last): weighted residuals into r, leverages into h.
-void StreamedDiagnosticsRange(const UsedPoints& used, const StreamedRows& rows,
-                              const std::vector<double>& a, const Eigen::MatrixXd& gram_inverse,
-                              size_t first, size_t last, double* r, double* h_out) {
-  const ThrottlePoints& all = used.all();
-  const size_t kg = rows.kg;
-  double gi[NormalSums::kMaxColumns][NormalSums::kMaxColumns] = {};
-  for (size_t p = 0; p < kg; ++p) {
-    for (size_t q = 0; q < kg; ++q) {
-      gi[p][q] = gram_inverse(static_cast<Eigen::Index>(p), static_cast<Eigen::Index>(q));
-    }
-  }
-  double x[NormalSums::kMaxColumns];
-  for (size_t row = first; row < last; ++row) {
-    const size_t p = rows.index[row];
-    const double scale = used.root_weight(p) * rows.fv[row] * all.ambient_factor[p];
-    double fit = 0.0;
-    for (size_t j = 0; j < kg; ++j) {
-      x[j] = rows.basis[row * kg + j] * scale;
-      fit += x[j] * a[j];
-    }
-    r[row] = used.root_weight(p) * all.flow[p] - fit;
-    double h = 0.0;
-    for (size_t j = 0; j < kg; ++j) {
-      double gx = 0.0;
-      for (size_t l = 0; l < kg; ++l) gx += gi[j][l] * x[l];
-      h += x[j] * gx;
-    }
-    h_out[row] = h;
-  }
-}
-
-// The per-point diagnostics of the streamed solve: h_i = x_i' (X'X)^-1 x_i and the residual
-// y_i - x_i'a over the rows (never stored with their weights), split over two threads from
-// 50000 points as the sums are.
-void StreamedDiagnostics(const UsedPoints& used, const StreamedRows& rows,
-                         const std::vector<double>& a, const Eigen::MatrixXd& gram_inverse,
-                         double s, PointDiagnostics* d) {
-  const size_t n = rows.index.size();
-  Eigen::VectorXd r(static_cast<Eigen::Index>(n));
-  std::vector<double> leverage(n);
-  if (TwoThreads(used.all().size())) {
-    std::thread worker(StreamedDiagnosticsRange, std::cref(used), std::cref(rows), std::cref(a),
-                       std::cref(gram_inverse), n / 2, n, r.data(), leverage.data());
-    StreamedDiagnosticsRange(used, rows, a, gram_inverse, 0, n / 2, r.data(), leverage.data());
-    worker.join();
-  } else {
-    StreamedDiagnosticsRange(used, rows, a, gram_inverse, 0, n, r.data(), leverage.data());
-  }
-  FillPointDiagnostics(r, std::move(leverage), s, static_cast<double>(rows.kg), d);
-}
-
-// Path 2, a linear g and an f without free parameters: streaming normal equations. Rows
-// x_i = sqrt(w_i) b(phi_i) f(pr_i) ambient_i are accumulated into X'X, X'y and y'y in long
-// double, so RSS = y'y - 2 a'X'y + a'X'Xa keeps its digits: one pass over the data, then a
-// k x k solve (column-scaled LDLT) and the statistics from the same k x k system.
-// The k x k system of the sums, column-scaled, and its solution.
-struct NormalSolve {
-  Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic> XtX;
-  Eigen::Matrix<long double, Eigen::Dynamic, 1> Xty;
-  Eigen::MatrixXd gram, A;
-  Eigen::VectorXd scale, sol;
-};
-
-NormalSolve SolveNormalSums(const NormalSums& sums, size_t kg) {
-  const Eigen::Index K = static_cast<Eigen::Index>(kg);
-  NormalSolve s;
-  s.XtX.resize(K, K);
-  s.Xty.resize(K);
-  for (Eigen::Index p = 0; p < K; ++p) {
-    s.Xty(p) = sums.xty[p];
-    for (Eigen::Index q = p; q < K; ++q) s.XtX(p, q) = s.XtX(q, p) = sums.xtx[p][q];
-  }
-  s.gram = s.XtX.cast<double>();
-  s.scale.resize(K);
-  for (Eigen::Index j = 0; j < K; ++j) {
-    s.scale(j) = s.gram(j, j) > 0 ? 1.0 / std::sqrt(s.gram(j, j)) : 1.0;
-  }
-  s.A = s.scale.asDiagonal() * s.gram * s.scale.asDiagonal();
-  s.sol = s.scale.asDiagonal() * s.A.ldlt().solve(s.scale.asDiagonal() * s.Xty.cast<double>());
-  return s;
-}
-
-FitResult FitStreamed(const UsedPoints& used, const StreamedRows& rows,
-                      const std::vector<ParameterSpec>& a_specs,
-                      const LeastSquaresOptions& least_squares, bool diagnostics,
-                      std::vector<double>* a) {
-  const size_t kg = rows.kg;
-  MVEMCAL_DEMAND(kg >= 1 && kg <= NormalSums::kMaxColumns);
-  const Eigen::Index K = static_cast<Eigen::Index>(kg);
-  const size_t n = rows.index.size();
-  NormalSums sums;
-  if (TwoThreads(used.all().size())) {
-    NormalSums second;
-    const size_t half = (n / 2) / 512 * 512;
-    std::thread worker(AccumulateNormalSums, std::cref(used), std::cref(rows), nullptr, half, n,
-                       &second);
-    AccumulateNormalSums(used, rows, nullptr, 0, half, &sums);
-    worker.join();
-    sums.Add(second);
-  } else {
-    AccumulateNormalSums(used, rows, nullptr, 0, n, &sums);
-  }
-  const NormalSolve solve = SolveNormalSums(sums, kg);
-  const auto& XtX = solve.XtX;
-  const auto& Xty = solve.Xty;
-  const Eigen::MatrixXd& gram = solve.gram;
-  const Eigen::MatrixXd& A = solve.A;
-  const Eigen::VectorXd& scale = solve.scale;
-  const Eigen::VectorXd& sol = solve.sol;
-  for (size_t j = 0; j < kg; ++j) (*a)[j] = sol(static_cast<Eigen::Index>(j));
-  const Eigen::Matrix<long double, Eigen::Dynamic, 1> al = sol.cast<long double>();
-  const long double rss = sums.yty - 2.0L * al.dot(Xty) + al.dot(XtX * al);
-  // Total sum of squares of the weighted observations about their weighted mean.
-  const long double mean = sums.wy / sums.wsum;
-  const long double tss = sums.wyy - sums.wsum * mean * mean;
-  FitResult fit;
-  StatisticsFromNormalEquations(gram, static_cast<double>(std::max(rss, 0.0L)),
-                                static_cast<double>(tss), used.size(), a_specs, *a, least_squares,
-                                &fit);
-  fit.termination = FitTermination::kConverged;
-  fit.solver_summary = "linear in its coefficients: one direct solve";
-  if (diagnostics && fit.stats.s2 > 0 && fit.rank == static_cast<int>(kg)) {
-    const Eigen::MatrixXd gram_inverse =
-        scale.asDiagonal() * A.ldlt().solve(Eigen::MatrixXd::Identity(K, K)) *
-        scale.asDiagonal();
-    StreamedDiagnostics(used, rows, *a, gram_inverse, std::sqrt(fit.stats.s2), &fit.points);
-  }
-  return fit;
 }
 
 // Variable projection for f's parameters alone; on convergence the starts of `a_specs`
@@ -761,6 +430,10 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
   }
 }
 
+}  // namespace
+
+namespace throttle_internal {
+
 // Whether the normalised fit takes the streamed path (path 2): a linear g of at most 4
 // coefficients, an f without parameters, no robust loss.
 bool Streamed(const FormInfo& g, const FormInfo& f, const ThrottleFitOptions& options) {
@@ -768,19 +441,9 @@ bool Streamed(const FormInfo& g, const FormInfo& f, const ThrottleFitOptions& op
          options.least_squares.loss == "none";
 }
 
-// M_thr g(phi) f(Pm/P0) ambient at the streamed rows' points with the fit's values (M_thr,
-// then g's coefficients), the measured flow at the points the rows leave out.
-std::vector<double> PredictStreamed(const ThrottlePoints& all, const StreamedRows& rows,
-                                    const std::vector<double>& values) {
-  std::vector<double> out = all.flow;
-  for (size_t r = 0; r < rows.index.size(); ++r) {
-    double g = 0.0;
-    for (size_t j = 0; j < rows.kg; ++j) g += values[1 + j] * rows.basis[r * rows.kg + j];
-    const size_t p = rows.index[r];
-    out[p] = values[0] * g * rows.fv[r] * all.ambient_factor[p];
-  }
-  return out;
-}
+}  // namespace throttle_internal
+
+namespace {
 
 // A linear g that carries the scale of M_thr (the polynomials), fitted normalised: the a's
 // (with f's parameters) by path 2, 3 or 4, reported as M_thr and g(open) = 1.
@@ -895,6 +558,10 @@ void NamePoints(const UsedPoints& used, FitResult* result) {
   }
 }
 
+}  // namespace
+
+namespace throttle_internal {
+
 // Whether a linear g has no fixed part (the polynomials), so its coefficients carry the
 // scale of M_thr; its basis at the open angle in `basis_open`.
 bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_open) {
@@ -912,54 +579,7 @@ bool ScaleInG(const FormInfo& g, const Constants& c, std::vector<double>* basis_
   return true;
 }
 
-}  // namespace
-
-ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, double p_ref, double t_ref,
-                                      const SteadyStateOptions& steady) {
-  return ThrottlePointsFromLogs(logs, CampaignOfLogs(logs, {}, steady), p_ref, t_ref);
-}
-
-ThrottlePoints ThrottlePointsFromLogs(const std::vector<DynoLog>& logs, const Campaign& campaign,
-                                      double p_ref, double t_ref) {
-  return TryThrottlePointsFromLogs(logs, campaign, p_ref, t_ref).OrThrow();
-}
-
-Expected<ThrottlePoints> TryThrottlePointsFromLogs(const std::vector<DynoLog>& logs,
-                                                   const Campaign& campaign, double p_ref,
-                                                   double t_ref) {
-  ThrottlePoints points;
-  for (const DynoLog& log : logs) {
-    for (const char* q : {"throttle_angle", "manifold_pressure", "air_mass_flow",
-                          "ambient_pressure", "ambient_temperature"}) {
-      if (!log.has(q)) {
-        return InputError(log.path, 0, 0,
-                          fmt::format("the throttle fit needs {} (give it or an engine "
-                                      "with defaults)",
-                                      q));
-      }
-    }
-    // The throttle's upstream state: the logged inlet (a boosted engine's, after the
-    // intercooler), else the ambient.
-    const char* upstream_p =
-        log.has("throttle_inlet_pressure") ? "throttle_inlet_pressure" : "ambient_pressure";
-    const char* upstream_t = log.has("throttle_inlet_temperature") ? "throttle_inlet_temperature"
-                                                                   : "ambient_temperature";
-    for (const OperatingPoint& p : campaign.PointsOf(log)) {
-      const double p0 = p.mean.at(upstream_p);
-      const double t0 = p.mean.at(upstream_t);
-      points.angle.push_back(p.mean.at("throttle_angle"));
-      points.pressure_ratio.push_back(p.mean.at("manifold_pressure") / p0);
-      points.ambient_factor.push_back(p0 / p_ref * std::sqrt(t_ref / t0));
-      points.flow.push_back(p.mean.at("air_mass_flow"));
-      points.log.push_back(static_cast<int>(points.inputs.size()));
-      points.line.push_back(p.first_line);
-    }
-    points.inputs.push_back({log.path, log.in_memory ? "" : Sha256OfFile(log.path)});
-  }
-  points.reference_pressure = p_ref;
-  points.reference_temperature = t_ref;
-  return points;
-}
+}  // namespace throttle_internal
 
 namespace {
 
@@ -1107,60 +727,6 @@ std::vector<double> PredictThrottle(const ThrottlePoints& points, const Constant
   return out;
 }
 
-struct ThrottleSubsetFits::Rows {
-  UsedPoints used;  // every point (the subsets are cut already), its weights
-  StreamedRows rows;
-  std::vector<double> basis_open;
-  size_t k = 0;  // the parameters of a fit
-  std::string form;
-};
-
-ThrottleSubsetFits::ThrottleSubsetFits(const ThrottlePoints& points, const Constants& c,
-                                       const ThrottleFitOptions& options)
-    : points_(points), constants_(c), options_(options) {
-  if (options_.physical || (options_.relative_errors && options_.model_weights) ||
-      options_.max_pressure_ratio != std::optional<double>(1.0) || !options_.normalise) {
-    return;
-  }
-  const FormInfo& g =
-      options_.g_custom ? *options_.g_custom : RequireForm(options_.g_form, Slot::kThrottleAngle);
-  const FormInfo& f =
-      options_.f_custom ? *options_.f_custom : RequireForm(options_.f_form, Slot::kPressure);
-  if (!Streamed(g, f, options_) || !g.linear_basis || !f.evaluate_many) return;
-  std::vector<double> basis_open;
-  if (!ScaleInG(g, c, &basis_open)) return;
-  streamed_ = std::unique_ptr<Rows>(
-      new Rows{UsedPoints(points_, options_), {}, basis_open, 1 + g.params.size(),
-                   FormParts::Throttle(g.id, f.id).id()});
-  streamed_->rows = BuildStreamedRows(streamed_->used, c, g, f);
-  if (streamed_->rows.index.size() != points_.size()) streamed_.reset();  // a point above 1
-}
-
-ThrottleSubsetFits::~ThrottleSubsetFits() = default;
-
-std::optional<std::vector<double>> ThrottleSubsetFits::Fit(const std::vector<size_t>& rows) const {
-  if (!streamed_) {
-    const FitResult fit = FitThrottle(SubsetOf(points_, rows), constants_, options_);
-    if (!fit.converged()) return std::nullopt;
-    std::vector<double> values;
-    for (const ParameterEstimate& p : fit.params) values.push_back(p.value);
-    return values;
-  }
-  const Rows& s = *streamed_;
-  // Too few points, or one FitThrottle refuses: no fit, as FitThrottle's.
-  if (rows.size() < s.k + 1 || !ThrottleFlowProblem(points_, &rows).empty()) return std::nullopt;
-  // Every point is a row (the cut is 1): a point's row is its index.
-  NormalSums sums;
-  AccumulateNormalSums(s.used, s.rows, &rows, 0, rows.size(), &sums);
-  const Eigen::VectorXd a = SolveNormalSums(sums, s.rows.kg).sol;
-  // As ReportNormalised reports them: M_thr = g's sum at the open angle, then a / M_thr.
-  double m = 0.0;
-  for (size_t j = 0; j < s.rows.kg; ++j) m += s.basis_open[j] * a(static_cast<Eigen::Index>(j));
-  std::vector<double> values = {m};
-  for (size_t j = 0; j < s.rows.kg; ++j) values.push_back(a(static_cast<Eigen::Index>(j)) / m);
-  return values;
-}
-
 ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants& c,
                                   const ThrottleFitOptions& options,
                                   const std::vector<double>& values) {
@@ -1202,38 +768,6 @@ ThrottleFactors ThrottleFactorsAt(const ThrottlePoints& points, const Constants&
     }
     for (size_t i = 0; i < n; ++i) f->evaluate(c, theta_f.data(), &pr[i], &y[i]);
   };
-  return out;
-}
-
-std::string ThrottlePointWhere(const ThrottlePoints& points, size_t i) {
-  if (points.line.empty()) return "";
-  return fmt::format("{}:{}", points.inputs.at(static_cast<size_t>(points.log[i])).path,
-                     points.line[i]);
-}
-
-std::vector<std::pair<std::string, std::vector<double>>> ThrottleInputs(
-    const ThrottlePoints& points) {
-  std::vector<double> deg;
-  for (double a : points.angle) deg.push_back(a * kRadToDeg);
-  return {{"throttle angle [deg]", std::move(deg)}, {"Pm/P0 [-]", points.pressure_ratio}};
-}
-
-ThrottlePoints SubsetOf(const ThrottlePoints& points, const std::vector<size_t>& rows) {
-  ThrottlePoints out;
-  out.inputs = points.inputs;
-  out.reference_pressure = points.reference_pressure;
-  out.reference_temperature = points.reference_temperature;
-  for (size_t i : rows) {
-    out.angle.push_back(points.angle[i]);
-    out.pressure_ratio.push_back(points.pressure_ratio[i]);
-    out.ambient_factor.push_back(points.ambient_factor[i]);
-    out.flow.push_back(points.flow[i]);
-    if (!points.weight.empty()) out.weight.push_back(points.weight[i]);
-    if (!points.line.empty()) {
-      out.log.push_back(points.log[i]);
-      out.line.push_back(points.line[i]);
-    }
-  }
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include "fitters/select/candidates.h"
 #include "fitters/slots/fit_all.h"
 #include "fitters/slots/pressure_cut.h"
+#include "fitters/tables/lookup_model.h"
 #include "model/common/error.h"
 #include "model/expression/expression_form.h"
 #include "model/forms/form_parts.h"
@@ -413,6 +414,10 @@ Calibration Calibrate(const Campaign& campaign, const CalibrationOptions& o) {
   CompareSlots(campaign, o, copts, &cal);
   KeepStaticSlots(o, &cal);
   FitDynamicSlots(campaign, o, &cal);
+  if (o.lookup_tables && LookupTableModelLacks(campaign).empty()) {
+    Progress(o, 0.98, "lookup tables");
+    cal.lookup_tables = LookupTableParameters(campaign);
+  }
   Progress(o, 1.0, "calibrated");
   return cal;
 }

@@ -40,6 +40,9 @@ struct CalibrationOptions {
   // The dynamics (manifold volume, crankshaft inertia) and the fuel film; false: the static
   // slots and the spark map only.
   bool dynamics = true;
+  // Also the lookup-table model, table 6.1's second reference (Calibration::lookup_tables),
+  // where the campaign has what it needs (LookupTableModelLacks).
+  bool lookup_tables = false;
   std::string command_line;  // recorded in each fit's provenance
   // Progress in [0, 1] with a stage name; the caller draws it (or not).
   std::function<void(double, const std::string&)> progress;
@@ -77,6 +80,8 @@ struct Calibration {
   // What the relaxed row checks let through in the logs (RelaxedWarnings; in `warnings` too,
   // and in the parameter set's provenance as "relaxed").
   std::vector<std::string> relaxed;
+  // The lookup-table model when asked for and the campaign carries it; empty otherwise.
+  ParameterSet lookup_tables;
   // The parameter set of these fits (typed: ToSlotParameters); ParameterSetToJson writes it.
   ParameterSet ToParameterSet(const EngineSpec& engine, const std::string& source) const;
   // "slot (form)" of every slot whose pick the rule could not validate, and every compared

@@ -91,7 +91,7 @@ class Run {
     const Calibration cal = Estimate(campaign);
     const ParameterSet params = WriteParameterSet(campaign, cal);
     const FitFigures fit_figures = QueueFitFigures(campaign, cal, params);
-    const ValidationResult v = ValidateAndDraw(campaign, params);
+    const ValidationResult v = ValidateAndDraw(campaign, params, cal.lookup_tables);
     WritePages(campaign, cal, v, fit_figures);
     staged_->Commit(&summary_.written);
     Stage("pages");
@@ -145,6 +145,7 @@ class Run {
     copts.seed = o_.seed;
     copts.chosen = o_.chosen;
     copts.command_line = CommandLine();
+    copts.lookup_tables = true;  // table 6.1's second reference
     std::string current = "compare";
     copts.progress = [&](double f, const std::string& what) {
       Stage(current);
@@ -215,7 +216,8 @@ class Run {
 
   // The validation's tables, with the figures so far rendered meanwhile by one gnuplot
   // process; then its own figures (the chapter-6 time series, the replays).
-  ValidationResult ValidateAndDraw(const Campaign& campaign, const ParameterSet& params) {
+  ValidationResult ValidateAndDraw(const Campaign& campaign, const ParameterSet& params,
+                                   const ParameterSet& lookup_tables) {
     progress_.Update(0.7, "validate");
     std::vector<std::string> drawn;
     std::string figure_error;
@@ -233,11 +235,7 @@ class Run {
     } join_renderer{renderer};
     ValidationOptions vopts;
     vopts.simulation.record = true;
-    ValidationResult v =
-        Validate(params,
-                 LookupTableModelLacks(campaign).empty() ? LookupTableParameters(campaign)
-                                                         : ParameterSet{},
-                 campaign, vopts);
+    ValidationResult v = Validate(params, lookup_tables, campaign, vopts);
     Write(out_ / "table_6_1.csv", Table61Csv(v.table61));
     if (!v.transient.empty()) Write(out_ / "transient.csv", TransientCsv(v.transient));
     for (const ReplayResult& r : v.replays) {

@@ -64,11 +64,11 @@ if(MVEMCAL_WARNINGS_AS_ERRORS)
   target_compile_options(mvemcal_warnings INTERFACE -Werror)
 endif()
 
-# The Jet-heavy units (the forms, the fits' residuals, the simulator's Jacobians and bands):
+# The Jet-heavy units (the forms under the fits' Jets, the simulator's Jacobians, the bands):
 # within their large evaluation functions GCC's default inlining limits leave Eigen's 8-wide
 # Jet arithmetic as out-of-line calls, a third of `mvemcal run`'s time; larger limits inline
-# it. Inlining changes no floating-point operation (no -ffast-math, and x86-64's baseline has
-# no FMA to contract into), so the results are bit for bit the same.
+# it. Inlining changes no floating-point operation on x86-64 (no -ffast-math, and its baseline
+# has no FMA to contract into), so the results there are bit for bit the same.
 function(mvemcal_inline_jets)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set_source_files_properties(${ARGN} DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTIES

@@ -169,8 +169,16 @@ FitResult NotFitted(std::string why) {
   return r;
 }
 
+FitResult NotFitted(const InputError& why) {
+  FitResult r = NotFitted(std::string(why.what()));
+  r.reason = std::make_shared<const InputError>(why);
+  return r;
+}
+
 void FitResult::ThrowIfNotFitted() const {
-  if (!fitted()) throw InputError(message);
+  if (fitted()) return;
+  if (reason) throw *reason;
+  throw InputError(message);
 }
 
 std::string FitResult::BriefReport() const {

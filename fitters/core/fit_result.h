@@ -6,10 +6,12 @@
 
 #include <Eigen/Dense>
 #include <limits>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "model/common/error.h"
 #include "model/forms/maps.h"
 #include "model/params/parameter_set.h"
 
@@ -106,6 +108,9 @@ struct FitResult {
   // Why the fit ended as it did where it did not converge: the solver's message, or what
   // kept it from being fitted. Empty when converged.
   std::string message;
+  // Not fitted for a log's reason: that log's InputError (its file and line), which
+  // ThrowIfNotFitted throws as it is; null otherwise.
+  std::shared_ptr<const InputError> reason;
   int iterations = 0;  // solver iterations of the kept solve (0: a direct solve)
   std::string solver_summary;
   std::vector<std::string> warnings;
@@ -130,8 +135,9 @@ struct FitResult {
   std::string BriefReport() const;
 };
 
-// A fit the data cannot carry: nothing solved, and why.
+// A fit the data cannot carry: nothing solved, and why (with the log's file and line).
 FitResult NotFitted(std::string why);
+FitResult NotFitted(const InputError& why);
 
 nlohmann::json ToJson(const FitResult& result);
 // The parameter set's entry of a fit: form, grid, values, covariance (from the standard

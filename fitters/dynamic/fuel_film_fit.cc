@@ -153,7 +153,7 @@ FitResult FitFuelFilm(const DynoLog& log, const EngineSpec& engine,
                       const FuelFilmFitRequest& request) {
   const FormInfo& form = FilmForm(request.form);
   Expected<FilmData> read = DataFor(log, engine, form);
-  if (!read.ok()) return NotFitted(read.why().what());
+  if (!read.ok()) return NotFitted(read.why());
   FilmData data = std::move(read).value();
   std::map<std::string, double> fixed = request.fixed;
   std::vector<std::string> warnings;

@@ -20,13 +20,12 @@ namespace mvemcal {
 
 namespace {
 
-// "FILE: the FIT fit needs Q in the log" for the first of `needed` the log lacks.
-std::optional<std::string> Lacked(const DynoLog& log, std::initializer_list<const char*> needed,
+// "the FIT fit needs Q in the log", of the log's file, for the first of `needed` it lacks.
+std::optional<InputError> Lacked(const DynoLog& log, std::initializer_list<const char*> needed,
                                   const char* fit) {
   for (const char* q : needed) {
     if (!log.has(q)) {
-      return InputError::Format(log.path, 0, 0,
-                                fmt::format("the {} fit needs {} in the log", fit, q));
+      return InputError(log.path, 0, 0, fmt::format("the {} fit needs {} in the log", fit, q));
     }
   }
   return std::nullopt;
@@ -34,16 +33,16 @@ std::optional<std::string> Lacked(const DynoLog& log, std::initializer_list<cons
 
 }  // namespace
 
-std::optional<std::string> WhyNoManifoldFit(const DynoLog& log) {
+std::optional<InputError> WhyNoManifoldFit(const DynoLog& log) {
   return Lacked(log, {"time", "throttle_angle", "engine_speed", "manifold_pressure"}, "manifold");
 }
 
-std::optional<std::string> WhyNoCrankshaftFit(const DynoLog& log) {
+std::optional<InputError> WhyNoCrankshaftFit(const DynoLog& log) {
   return Lacked(log, {"time", "engine_speed", "brake_torque", "load_power"}, "crankshaft");
 }
 
 std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& model, double volume) {
-  if (std::optional<std::string> why = WhyNoManifoldFit(log)) throw InputError(*why);
+  if (std::optional<InputError> why = WhyNoManifoldFit(log)) throw *why;
   const Column& t = log.at("time");
   const Column& phi = log.at("throttle_angle");
   const Column& n = log.at("engine_speed");
@@ -100,8 +99,13 @@ std::vector<double> SimulateManifoldPressure(const DynoLog& log, const Mvem& mod
 
 FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model) {
   MVEMCAL_DEMAND(!logs.empty());
+  if (model.throttle().kind == ThrottleSubmodel::Kind::kAbsent || model.ve().empty()) {
+    return NotFitted(
+        "the manifold fit integrates the fitted throttle and ve: the parameter set lacks " +
+        std::string(model.ve().empty() ? "its ve slot" : "its throttle slot"));
+  }
   for (const DynoLog& log : logs) {
-    if (std::optional<std::string> why = WhyNoManifoldFit(log)) return NotFitted(*why);
+    if (std::optional<InputError> why = WhyNoManifoldFit(log)) return NotFitted(*why);
   }
   // Every log integrated from its own first sample, the residuals of all of them together.
   auto residuals = [&](double v) {
@@ -150,7 +154,7 @@ namespace {
 
 // T_b - P_load / w + bias at every sample of a load-step log.
 std::vector<double> NetTorque(const DynoLog& log, double bias) {
-  if (std::optional<std::string> why = WhyNoCrankshaftFit(log)) throw InputError(*why);
+  if (std::optional<InputError> why = WhyNoCrankshaftFit(log)) throw *why;
   const Column& w = log.at("engine_speed");
   const Column& tq = log.at("brake_torque");
   const Column& load = log.at("load_power");
@@ -233,7 +237,7 @@ FitResult FitCrankshaftInertia(const DynoLog& log) {
 FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   MVEMCAL_DEMAND(!logs.empty());
   for (const DynoLog& log : logs) {
-    if (std::optional<std::string> why = WhyNoCrankshaftFit(log)) return NotFitted(*why);
+    if (std::optional<InputError> why = WhyNoCrankshaftFit(log)) return NotFitted(*why);
   }
   constexpr double kWindow = 0.5;
   std::vector<double> x, y;
@@ -242,8 +246,7 @@ FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   const DynoLog& log = logs.front();  // for messages
   const Eigen::Index n = static_cast<Eigen::Index>(x.size());
   if (n < 4) {
-    return NotFitted(
-        InputError::Format(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log"));
+    return NotFitted(InputError(log.path, 0, 0, "the crankshaft fit needs at least 2 s of log"));
   }
   Eigen::MatrixXd X(n, 2);
   Eigen::VectorXd Y(n);
@@ -259,7 +262,7 @@ FitResult FitCrankshaftInertia(const std::vector<DynoLog>& logs) {
   const Eigen::Matrix2d cov_beta = s2 * (X.transpose() * X).inverse();
   const double slope = beta(0);
   if (!(slope > 0.0)) {
-    return NotFitted(InputError::Format(
+    return NotFitted(InputError(
         log.path, 0, 0, "the speed does not follow the torque balance (slope <= 0): no load steps?"));
   }
   const double inertia = 1.0 / slope, bias = beta(1) * inertia / kWindow;

@@ -20,11 +20,11 @@ namespace mvemcal {
 
 // Why a log cannot carry the manifold fit (the first quantity it lacks, its file named), or
 // the crankshaft fit; nullopt when it can.
-std::optional<std::string> WhyNoManifoldFit(const DynoLog& log);
-std::optional<std::string> WhyNoCrankshaftFit(const DynoLog& log);
+std::optional<InputError> WhyNoManifoldFit(const DynoLog& log);
+std::optional<InputError> WhyNoCrankshaftFit(const DynoLog& log);
 
 // Over every log (each integrated from its own first sample), or one. Not fitted (with why)
-// where a log lacks what the fit needs.
+// where a log lacks what the fit needs, or the model its throttle or ve.
 FitResult FitManifoldVolume(const std::vector<DynoLog>& logs, const Mvem& model);
 FitResult FitManifoldVolume(const DynoLog& log, const Mvem& model);
 

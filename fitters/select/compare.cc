@@ -206,8 +206,8 @@ namespace {
 void RunPool(const ComparisonProblem& problem, const CompareOptions& options, size_t total_tasks,
              std::atomic<size_t>* done, size_t count, const std::function<void(size_t)>& task) {
   std::mutex mutex;
-  // A candidate's expected failure (InputError) is its own; anything else is a programming
-  // error, carried out of the pool and rethrown here (the command line's internal error).
+  // A candidate's expected failure is its fit's status; an exception (the user's error, a
+  // programming error) is carried out of the pool and rethrown here.
   std::exception_ptr internal;
   std::atomic<size_t> next{0};
   auto worker = [&] {

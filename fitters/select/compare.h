@@ -8,7 +8,9 @@
 //   not significant at 5 %, and the plausibility findings of the fitted forms.
 // A candidate is a pair of closures (fit on some rows, predict every row), so every slot
 // and user expressions plug in the same way (fitters/select/candidates.h builds them).
-// A candidate that throws or does not converge is reported with its reason, never dropped.
+// A candidate the data cannot fit (FitTermination::kNotFitted) or that does not converge is
+// reported with its reason, never dropped; an exception out of one (a user's error, a bug)
+// stops the comparison.
 
 #include <functional>
 #include <limits>

@@ -57,6 +57,7 @@ FitOutcome FitThrottleFromLogs(const FitRequest& request) {
   if (const std::string travel = NoThrottleGeometryWarning(engine); !travel.empty()) {
     out.result.warnings.insert(out.result.warnings.begin(), travel);
   }
+  if (!request.report_values) return out;
   if (const std::vector<size_t> rows = RowsOfFit(where, out.result); !rows.empty()) {
     const ThrottlePoints used = SubsetOf(points, rows);
     out.observed = used.flow;
@@ -97,6 +98,7 @@ FitOutcome FitFormsFromLogs(const FitRequest& request) {
   for (const DynoLog& log : request.logs) {
     if (!log.in_memory) out.result.inputs.push_back({log.path, Sha256OfFile(log.path)});
   }
+  if (!request.report_values) return out;
   std::vector<OperatingPoint> used;
   for (size_t i : RowsOfFit(where, out.result)) used.push_back(points[i]);
   if (used.empty()) return out;

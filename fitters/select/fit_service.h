@@ -38,6 +38,7 @@ struct FitRequest {
   ThrottleFitOptions throttle;  // the throttle and pressure slots
   SlotFitRequest forms;         // the form slots; its `slot` is the row's fitted_as
   PointSelection select;        // null: every point, one fit
+  bool report_values = true;    // FitOutcome's observed, predicted and inputs
 };
 
 struct FitOutcome {

@@ -20,8 +20,8 @@ FitResult FitSparkMap(const Campaign& campaign) {
     if (p.mean.count("spark_advance") != 0) points.push_back(std::move(p));
   }
   if (points.empty()) {
-    return NotFitted(InputError::Format(dataset.directory, 0, 0,
-                                        "no fired steady point logs spark_advance: no spark map"));
+    return NotFitted(InputError(dataset.directory, 0, 0,
+                                "no fired steady point logs spark_advance: no spark map"));
   }
   SlotFitRequest r;
   r.slot = "spark";

@@ -305,21 +305,27 @@ ParameterSpec SpecOf(const Parameter& q, const SlotFitRequest& request) {
 }
 
 // A user form or a registered one; a map on the request's grid or the points' (kept alive
-// by the problem; the registry's grid without either).
-const FormInfo& ChosenForm(const std::shared_ptr<const FormInfo>& custom, const std::string& id,
-                           Slot slot, const SlotFitRequest& request,
-                           const std::vector<OperatingPoint>& points, const EngineSpec& engine,
-                           SlotProblem* problem) {
+// by the problem; the registry's grid without either), or why the points give no grid.
+Expected<const FormInfo*> ChosenForm(const std::shared_ptr<const FormInfo>& custom,
+                                     const std::string& id, Slot slot,
+                                     const SlotFitRequest& request,
+                                     const std::vector<OperatingPoint>& points,
+                                     const EngineSpec& engine, SlotProblem* problem) {
   const FormInfo& f = custom ? *custom : RequireForm(id, slot);
   if (f.slot != slot) {
     throw InputError(
         fmt::format("{} is a {} form, not a {} form", f.id, SlotName(f.slot), SlotName(slot)));
   }
   if (custom) problem->owners.push_back(custom);
-  if (!f.is_map() || (request.map_grid.empty() && points.empty())) return f;
-  problem->owners.push_back(MapFormOnGrid(
-      f, request.map_grid.empty() ? MapGridOf(points, engine.map_grid) : request.map_grid));
-  return *problem->owners.back();
+  if (!f.is_map() || (request.map_grid.empty() && points.empty())) return &f;
+  if (!request.map_grid.empty()) {
+    problem->owners.push_back(MapFormOnGrid(f, request.map_grid));
+    return problem->owners.back().get();
+  }
+  Expected<MapGrid> grid = TryMapGridOf(points, engine.map_grid);
+  if (!grid.ok()) return grid.why();
+  problem->owners.push_back(MapFormOnGrid(f, grid.value()));
+  return problem->owners.back().get();
 }
 
 // The slot table's entry of a slot a form fit takes (one with terms), or the error naming
@@ -398,11 +404,12 @@ Expected<SlotProblem> TryBuildSlotProblem(const std::vector<OperatingPoint>& poi
   std::vector<std::string> ids;
   for (const SlotTerm& term : d->terms) {
     const std::string& id = request.FormOf(term.family);
-    const FormInfo* f =
-        &ChosenForm(request.CustomOf(term.family), id.empty() ? DefaultFormId(term.family) : id,
-                    term.family, request, points, engine, &problem);
-    ids.push_back(f->id);
-    terms_of.push_back(f);
+    Expected<const FormInfo*> f =
+        ChosenForm(request.CustomOf(term.family), id.empty() ? DefaultFormId(term.family) : id,
+                   term.family, request, points, engine, &problem);
+    if (!f.ok()) return f.why();
+    ids.push_back(f.value()->id);
+    terms_of.push_back(f.value());
   }
   for (const FormInfo* f : terms_of) {
     if (std::optional<InputError> lacked = LackedInput(*f, points, engine, request.slot)) {
@@ -441,7 +448,7 @@ namespace {
 FitResult FitSlotOnGrid(const std::vector<OperatingPoint>& points, const EngineSpec& engine,
                         const SlotFitRequest& request) {
   Expected<SlotProblem> built = TryBuildSlotProblem(points, engine, request);
-  if (!built.ok()) return NotFitted(built.why().what());
+  if (!built.ok()) return NotFitted(built.why());
   const SlotProblem problem = std::move(built).value();
   const bool has_map = std::any_of(problem.parts.begin(), problem.parts.end(),
                                    [](const SlotProblem::Part& p) { return p.form->is_map(); });
@@ -516,8 +523,8 @@ Expected<MapGrid> TryMapGridOf(const std::vector<OperatingPoint>& points,
   if (points.empty()) return InputError("a map grid needs operating points");
   std::vector<double> speed, pressure;
   for (const OperatingPoint& p : points) {
-    speed.push_back(NeedMean(p, "engine_speed", "map"));
-    pressure.push_back(NeedMean(p, "manifold_pressure", "map"));
+    speed.push_back(MeanOr(p, "engine_speed", NAN));
+    pressure.push_back(MeanOr(p, "manifold_pressure", NAN));
     if (!std::isfinite(speed.back()) || !std::isfinite(pressure.back())) {
       return InputError(
           fmt::format("a map grid needs finite speeds and pressures (line {})", p.first_line));

@@ -92,7 +92,9 @@ MapSpacingChoice ChooseMapGrid(const std::vector<OperatingPoint>& points, const 
   MapSpacingChoice out;
   out.folds = options.folds;
   out.tolerance = options.tolerance;
-  out.grid = MapGridOf(points, engine.map_grid);
+  Expected<MapGrid> engines = TryMapGridOf(points, engine.map_grid);
+  if (!engines.ok()) return out;  // no grid: the fit says why
+  out.grid = std::move(engines).value();
   if (engine.map_grid.pressure_step > 0.0 || points.size() < options.min_points ||
       out.grid.pressure.size() < 2) {
     return out;

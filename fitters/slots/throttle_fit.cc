@@ -365,6 +365,7 @@ FitResult FitJointScaled(const ThrottlePoints& points, const Constants& c, const
   // the bundled sweep g.cos3 x f.hendricks from the literature start: RSS 1.0 against 0.047)
   // is not a fit to keep.
   auto keep_better = [&](FitResult candidate) {
+    if (!candidate.fitted()) return;  // its RSS of 0 is no fit's
     const bool lower = candidate.stats.rss < fit.stats.rss * (1.0 - 1e-9);
     const bool tie = !lower && candidate.stats.rss <= fit.stats.rss * (1.0 + 1e-9);
     if (lower || (tie && candidate.converged())) fit = std::move(candidate);
@@ -476,6 +477,7 @@ FitResult FitNormalisedThrottle(const UsedPoints& used, const Constants& c, cons
                         &a);
   } else {
     a_fit = FitJointScaled(used.Copy(), c, g, f, a_specs, options);
+    if (!a_fit.fitted()) return a_fit;  // not finite at its start: the caller names it
     for (size_t j = 0; j < a.size(); ++j) a[j] = a_fit.params[j].value;
   }
   std::vector<ParameterSpec> out_specs = {ThrottleScaleSpec()};

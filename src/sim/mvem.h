@@ -149,9 +149,10 @@ class Mvem {
   // "losses" slot, load; any of them a form or a "table"); InputError when a slot the
   // simulator needs is missing.
   static Mvem FromParameterSet(const ParameterSet& set);
-  // Only the sub-models the set has (throttle, ve, ...), the others absent (empty: evaluating
-  // one aborts as a broken invariant, MVEMCAL_DEMAND): for fitters of the dynamics that need
-  // some sub-models (the manifold's: throttle and ve) and the bands of a single fit.
+  // Only the sub-models the set has (throttle, ve, ...), the others absent: NaN in the
+  // model's signals (and all that depends on them); a SlotFunction of one evaluated on its own
+  // aborts as a broken invariant (MVEMCAL_DEMAND). For fitters of the dynamics that need some
+  // sub-models (the manifold's: throttle and ve) and the bands of a single fit.
   static Mvem FromPartialParameterSet(const ParameterSet& set);
   // An engine with default controller and no sub-models yet (tests, table models): set every
   // slot through the accessors before simulating.

@@ -127,7 +127,12 @@ TEST(FuelFilmFit, UnknownParametersAreInputErrorsAndMissingColumnsAreNotFitted) 
   EXPECT_FALSE(no_lambda.converged());
   EXPECT_EQ(no_lambda.message, "film.csv: the fuel-film fit needs lambda in the log");
   EXPECT_TRUE(no_lambda.params.empty());
-  EXPECT_THROW(no_lambda.ThrowIfNotFitted(), InputError);
+  try {
+    no_lambda.ThrowIfNotFitted();
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.file(), "film.csv");  // the log's own error, file and all
+  }
   DynoLog hs = TruthLog(e);
   FuelFilmFitRequest r;
   r.form = "fuel_film.hendricks_sorenson";  // needs engine_speed and manifold_pressure

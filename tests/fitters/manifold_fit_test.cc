@@ -73,6 +73,19 @@ DynoLog Rows(const DynoLog& log, size_t begin, size_t end, const std::string& pa
   return out;
 }
 
+// A model without the ve (or the throttle) the manifold integrates cannot be fitted: said,
+// not an abort on the absent sub-model.
+TEST(ManifoldFit, AModelWithoutItsVeIsNotFitted) {
+  const Dataset d = LoadDataset(kDataset);
+  ParameterSet part;
+  part.engine = testing::BundledFitAll().engine;
+  part.slots["throttle"] = testing::BundledFitAll().at("throttle");
+  const FitResult fit =
+      FitManifoldVolume(d.LogsFor("manifold"), Mvem::FromPartialParameterSet(part));
+  EXPECT_FALSE(fit.fitted());
+  EXPECT_NE(fit.message.find("lacks its ve slot"), std::string::npos) << fit.message;
+}
+
 TEST(CrankshaftFit, PoolsTheWindowsOfEveryLog) {
   // The bundled load steps cut in two logs: the fit over both takes the windows of each (one
   // inertia, one bias), recovers the truth's 0.2 kg m^2 and is surer than either half.

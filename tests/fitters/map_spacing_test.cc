@@ -127,6 +127,13 @@ TEST(MapSpacing, EngineJsonsStepIsKeptAndFitSlotNotesAChoice) {
   ASSERT_EQ(c.grid.pressure.size(), 5u);  // 20, 40, ..., 100 kPa
   EXPECT_NEAR(c.grid.pressure[1] - c.grid.pressure[0], 20e3, 1e-6);
   EXPECT_TRUE(FitSlot(data, e, VeMap()).notes.empty());
+  // A step too fine for the data's range (100 Pa over about 80 kPa: over 61 nodes) is the
+  // data's outcome, not an exception: the fit is not fitted and says why.
+  e.map_grid.pressure_step = 100.0;
+  const FitResult fine = FitSlot(data, e, VeMap());
+  EXPECT_EQ(fine.termination, FitTermination::kNotFitted);
+  EXPECT_NE(fine.message.find("at most 61 per axis"), std::string::npos) << fine.message;
+  EXPECT_THROW(fine.ThrowIfNotFitted(), InputError);
 }
 
 }  // namespace

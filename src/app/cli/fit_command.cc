@@ -46,9 +46,6 @@
 namespace mvemcal {
 namespace {
 
-// A fit's result stamped with the version and command line, written to `out` and shown; one
-// that stopped before converging then exits 3 (error.h).
-
 // A dynamic fit as its report shows it: the logged `quantity` (times `scale`, the response's
 // unit) at every sample of every log, against `model` of the log, over time.
 DiagnosedFit TraceDiagnosis(const FitResult& fit, const std::string& response,
@@ -76,6 +73,8 @@ void Report(FitResult result, const DiagnosedFit& diagnosed, const EngineSpec& e
   std::cerr << fmt::format("wrote {} files; open {}/index.html\n", written.size(), dir);
 }
 
+// A fit's result stamped with the version and command line, written to `out` and shown; one
+// that stopped before converging then exits 3 (error.h).
 void WriteFit(FitResult result, const std::string& out, const std::string& command_line) {
   result.version = kVersion;
   result.command_line = command_line;

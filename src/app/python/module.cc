@@ -314,6 +314,7 @@ Fit FitLogs(const std::string& slot, py::handle data, py::handle engine, py::han
   read.column_map = ColumnMapOf(columns);
   read.relax = RelaxOf(relax);
   request.logs = LogsOf(data, read);
+  request.report_values = false;
   {
     py::gil_scoped_release release;
     fit.result = FitFromLogs(request).result;

@@ -8,6 +8,7 @@
 
 #include "app/cli/commands.h"
 #include "model/common/error.h"
+#include "model/common/output_path.h"
 #include "mvemcal/version.h"
 
 namespace mvemcal {
@@ -20,6 +21,54 @@ std::filesystem::path ExistingAncestor(std::filesystem::path p) {
   p = std::filesystem::absolute(p, ec).lexically_normal();
   while (!p.empty() && !std::filesystem::exists(p, ec) && p != p.root_path()) p = p.parent_path();
   return p;
+}
+
+// 1 for an option checked by OutputFile, 2 by OutputDirectory, 0 for the others.
+int OutputKind(CLI::Option* option) {
+  for (int i = 0;; ++i) {
+    try {
+      const std::string& name = option->get_validator(i)->get_name();
+      if (name == "OutputFile") return 1;
+      if (name == "OutputDirectory") return 2;
+    } catch (const CLI::OptionNotFound&) {
+      return 0;
+    }
+  }
+}
+
+// Every output of the command given (its options checked by OutputFile or OutputDirectory)
+// against every other value of it that names an existing file or directory, whichever
+// option or positional argument it came from: those are what the command reads.
+void CheckOutputsAgainstInputs(CLI::App& app) {
+  struct Output {
+    std::string option, path;
+    int kind;
+  };
+  std::vector<Output> outputs;
+  std::vector<std::string> inputs;
+  for (CLI::App* sub = &app; sub != nullptr;) {
+    for (CLI::Option* option : sub->get_options()) {
+      if (option->count() == 0) continue;
+      const int kind = OutputKind(option);
+      for (const std::string& value : option->results()) {
+        std::error_code ec;
+        if (kind != 0) {
+          outputs.push_back({option->get_name(), value, kind});
+        } else if (std::filesystem::exists(value, ec)) {
+          inputs.push_back(value);
+        }
+      }
+    }
+    const std::vector<CLI::App*> parsed = sub->get_subcommands();
+    sub = parsed.empty() ? nullptr : parsed.front();
+  }
+  for (const Output& o : outputs) {
+    if (o.kind == 1) {
+      CheckOutputFile(o.option, o.path, inputs);
+    } else {
+      CheckOutputDirectory(o.option, o.path, inputs);
+    }
+  }
 }
 
 }  // namespace
@@ -77,6 +126,8 @@ int RunMvemcal(int argc, char** argv) {
   RegisterValidateCommand(app);
   RegisterRunCommand(app);
   RegisterExportCommand(app);
+  // After every value is parsed and checked, before the command runs.
+  app.parse_complete_callback([&app] { CheckOutputsAgainstInputs(app); });
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

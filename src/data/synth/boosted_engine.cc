@@ -9,6 +9,8 @@
 
 #include "data/synth/reference_engine.h"
 #include "data/synth/test_cell.h"
+#include "model/common/atomic_file.h"
+#include "model/common/staged_directory.h"
 
 namespace mvemcal::synth {
 namespace {
@@ -320,14 +322,13 @@ boost, and a turbine back pressure P0 + {bp:g} kPa (m_e / 0.08 kg/s)^2.
 }  // namespace
 
 void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
+  // Whole or not at all, and only over a dataset generated before (StagedDirectory).
+  StagedDirectory staged(directory, StagedDirectory::Kind::kDataset);
   const TruthModel truth = BoostedTruth();
   const EngineSpec& e = truth.engine;
   Random rng(seed);
   auto write = [&](const std::string& name, const std::string& text) {
-    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
-    out << text;
+    WriteFileAtomically((staged.path() / name).string(), text);
   };
   write("throttle_map.csv", BoostedMap(truth, rng));
   write("motoring.csv", BoostedMotoring(truth, rng));
@@ -340,6 +341,7 @@ void WriteBoostedCampaign(const std::string& directory, uint64_t seed) {
   write("manifest.json", BoostedManifest().dump(2) + "\n");
   write("truth.json", BoostedTruthJson(truth, seed).dump(2) + "\n");
   write("README.md", BoostedReadme(truth, seed));
+  staged.Commit();
 }
 
 }  // namespace mvemcal::synth

@@ -10,6 +10,8 @@
 #include "data/synth/campaign_readme.h"
 #include "data/synth/reference_engine.h"
 #include "data/synth/test_cell.h"
+#include "model/common/atomic_file.h"
+#include "model/common/staged_directory.h"
 
 namespace mvemcal::synth {
 
@@ -275,12 +277,11 @@ void WriteDriveCycle(const TruthModel& truth, Random& rng, const Writer& write,
 
 void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel& truth,
                    CampaignParts parts) {
-  namespace fs = std::filesystem;
-  fs::create_directories(directory);
+  // Whole or not at all, and only over a dataset generated before (StagedDirectory).
+  StagedDirectory staged(directory, StagedDirectory::Kind::kDataset);
   Random rng(seed);
   auto write = [&](const std::string& name, const std::string& text) {
-    std::ofstream out(fs::path(directory) / name, std::ios::binary | std::ios::trunc);
-    out << text;
+    WriteFileAtomically((staged.path() / name).string(), text);
   };
   // In this order: each log draws its noise from the one generator after the one before.
   WriteThrottleSweeps(truth, rng, write);
@@ -295,6 +296,7 @@ void WriteCampaign(const std::string& directory, uint64_t seed, const TruthModel
     WriteDriveCycle(truth, rng, write, &validation_files);
   }
   WriteDescription(truth, seed, parts, validation_files, write);
+  staged.Commit();
 }
 
 }  // namespace mvemcal::synth

@@ -14,6 +14,7 @@
 #include "export/fmu/fmu_description.h"
 #include "export/fmu/fmu_model.h"
 #include "fitters/core/fit_result.h"
+#include "model/common/atomic_file.h"
 #include "model/common/error.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
@@ -35,6 +36,56 @@ bool IsIdentifier(const std::string& s) {
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') return false;
   }
   return true;
+}
+
+struct SourceFree {
+  void operator()(zip_source_t* s) const { zip_source_free(s); }
+};
+
+// The bytes of a zip archive of `entries` (and the FMU's directories), built in memory.
+std::string ZipArchive(const std::string& out, const std::map<std::string, std::string>& entries) {
+  auto fail = [&](const std::string& what, const std::string& why) {
+    throw InputError(out, 0, 0, fmt::format("cannot write the FMU ({}): {}", what, why));
+  };
+  zip_error_t error;
+  zip_error_init(&error);
+  const std::unique_ptr<zip_source_t, SourceFree> memory(
+      zip_source_buffer_create(nullptr, 0, 0, &error));
+  if (memory == nullptr) fail("memory", zip_error_strerror(&error));
+  zip_source_keep(memory.get());  // zip_close writes into it; it stays ours
+  zip_t* zip = zip_open_from_source(memory.get(), ZIP_TRUNCATE, &error);
+  if (zip == nullptr) {
+    zip_source_free(memory.get());  // the reference zip_open_from_source did not take
+    fail("opening", zip_error_strerror(&error));
+  }
+  auto fail_zip = [&](const std::string& what) {
+    const std::string why = zip_strerror(zip);
+    zip_discard(zip);
+    fail(what, why);
+  };
+  for (const char* dir : {"binaries/", "binaries/linux64/", "resources/"}) {
+    if (zip_dir_add(zip, dir, ZIP_FL_ENC_UTF_8) < 0) fail_zip(dir);
+  }
+  for (const auto& [name, bytes] : entries) {
+    zip_source_t* source = zip_source_buffer(zip, bytes.data(), bytes.size(), 0);
+    if (source == nullptr) fail_zip(name);
+    if (zip_file_add(zip, name.c_str(), source, ZIP_FL_ENC_UTF_8) < 0) {
+      zip_source_free(source);
+      fail_zip(name);
+    }
+  }
+  if (zip_close(zip) != 0) fail_zip("closing");  // the entries' bytes are read here
+  zip_stat_t st;
+  zip_stat_init(&st);
+  if (zip_source_stat(memory.get(), &st) != 0 || zip_source_open(memory.get()) != 0) {
+    fail("reading back", zip_error_strerror(zip_source_error(memory.get())));
+  }
+  std::string bytes(static_cast<size_t>(st.size), '\0');
+  const zip_int64_t n = zip_source_read(memory.get(), bytes.data(), st.size);
+  zip_source_close(memory.get());
+  if (n != static_cast<zip_int64_t>(st.size)) fail("reading back", "short read");
+  zip_error_fini(&error);
+  return bytes;
 }
 
 }  // namespace
@@ -81,36 +132,9 @@ FmuSummary WriteFmu(const std::string& params_path, const std::string& model_ide
           .dump(2) +
       "\n";
 
-  std::error_code ec;
-  if (std::filesystem::is_directory(out, ec)) {
-    throw InputError(out, 0, 0, "is a directory: cannot write the FMU over it");
-  }
-  int error = 0;
-  zip_t* zip = zip_open(out.c_str(), ZIP_CREATE | ZIP_TRUNCATE, &error);
-  if (zip == nullptr) {
-    zip_error_t e;
-    zip_error_init_with_code(&e, error);
-    const std::string why = zip_error_strerror(&e);
-    zip_error_fini(&e);
-    throw InputError(out, 0, 0, "cannot write the FMU: " + why);
-  }
-  auto fail = [&](const std::string& what) {
-    const std::string why = zip_strerror(zip);
-    zip_discard(zip);
-    throw InputError(out, 0, 0, fmt::format("cannot write the FMU ({}): {}", what, why));
-  };
-  for (const char* dir : {"binaries/", "binaries/linux64/", "resources/"}) {
-    if (zip_dir_add(zip, dir, ZIP_FL_ENC_UTF_8) < 0) fail(dir);
-  }
-  for (const auto& [name, bytes] : entries) {
-    zip_source_t* source = zip_source_buffer(zip, bytes.data(), bytes.size(), 0);
-    if (source == nullptr) fail(name);
-    if (zip_file_add(zip, name.c_str(), source, ZIP_FL_ENC_UTF_8) < 0) {
-      zip_source_free(source);
-      fail(name);
-    }
-  }
-  if (zip_close(zip) != 0) fail("closing");  // the entries' bytes are read here
+  // Zipped in memory and written as one file (atomic_file.h: synced, renamed into place, no
+  // temporaries of libzip's own beside it).
+  WriteFileAtomically(out, ZipArchive(out, entries));
   return {guid, layout.reals.size() + layout.booleans.size(), layout.states.size()};
 }
 

@@ -1,8 +1,12 @@
-// StagedDirectory after killed runs: a dead run's staging is removed, a live one's is kept,
-// and the previous report that a run killed between the fallback commit's two renames left
-// as .NAME.partial-PID.old (with no report in place) is put back, not removed.
+// StagedDirectory among writers that die or run beside each other: a second writer of the
+// same target is refused while the first is alive (a lock, not a PID, so it holds across
+// PID namespaces, where two writers may share a PID); once the first is killed (SIGKILL, no
+// cleanup), the next writer removes what it left (its staging directory and its lock file)
+// and puts back the previous report that a writer killed between the fallback commit's two
+// renames left as .NAME.partial-X.old with no report in place.
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,45 +23,56 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The PID of a process that has exited (and been reaped).
-pid_t DeadPid() {
+// A child process writing `target` through a StagedDirectory, alive (and holding its lock)
+// once this returns; -1 if it could not start.
+pid_t LiveWriter(const fs::path& target) {
+  int ready[2];
+  if (::pipe(ready) != 0) return -1;
   const pid_t pid = ::fork();
-  if (pid == 0) ::_exit(0);
-  ::waitpid(pid, nullptr, 0);
-  return pid;
+  if (pid == 0) {
+    ::close(ready[0]);
+    StagedDirectory staged(target.string());
+    std::ofstream(staged.path() / "index.html") << "the killed writer's\n";
+    const char byte = 1;
+    if (::write(ready[1], &byte, 1) != 1) ::_exit(1);
+    for (;;) ::pause();
+  }
+  ::close(ready[1]);
+  char byte = 0;
+  const bool started = ::read(ready[0], &byte, 1) == 1;
+  ::close(ready[0]);
+  return started ? pid : -1;
 }
 
-TEST(StagedDirectory, ClearsDeadRunsStagingAndRestoresAnOrphanedReport) {
+TEST(StagedDirectory, RefusesASecondWriterAndClearsWhatAKilledOneLeft) {
   const fs::path base = fs::path(::testing::TempDir()) / "staged_directory";
   fs::remove_all(base);
   fs::create_directories(base);
   const fs::path target = base / "out";
-  const std::string dead = std::to_string(DeadPid());
-  const fs::path orphan = base / (".out.partial-" + dead + ".old");
+  const pid_t writer = LiveWriter(target);
+  ASSERT_GT(writer, 0);
+  EXPECT_NE(testing::ErrorOf<InputError>([&] { StagedDirectory second(target.string()); })
+                .find("another mvemcal is writing"),
+            std::string::npos);
+  ::kill(writer, SIGKILL);
+  ::waitpid(writer, nullptr, 0);
+  size_t left = 0;  // its staging directory and its lock
+  for (const auto& e : fs::directory_iterator(base)) left += e.path().filename() != "out";
+  EXPECT_EQ(left, 2u);
+
+  const fs::path orphan = base / ".out.partial-Ab12Cd.old";
   fs::create_directories(orphan);
   std::ofstream(orphan / "index.html") << "the previous report\n";
   std::ofstream(orphan / ".mvemcal-report") << "x\n";
-  const fs::path abandoned = base / (".out.partial-" + dead);
-  fs::create_directories(abandoned);
-  const fs::path live = base / (".out.partial-" + std::to_string(::getpid() == 1 ? 2 : 1));
-  fs::create_directories(live);  // PID 1 (or 2) is alive
-  const fs::path huge = base / ".out.partial-99999999999999999999999";
-  fs::create_directories(huge);
   {
     StagedDirectory staged(target.string());
     EXPECT_EQ(testing::ReadFile((target / "index.html").string()), "the previous report\n");
-    EXPECT_FALSE(fs::exists(orphan));
-    EXPECT_FALSE(fs::exists(abandoned));
-    EXPECT_TRUE(fs::exists(live));
-    EXPECT_TRUE(fs::exists(huge));  // not a PID: not ours to judge
     std::ofstream(staged.path() / "index.html") << "the new report\n";
-    std::vector<std::string> written;
-    staged.Commit(&written);
+    staged.Commit();
   }
   EXPECT_EQ(testing::ReadFile((target / "index.html").string()), "the new report\n");
   for (const auto& e : fs::directory_iterator(base)) {
-    const std::string name = e.path().filename().string();
-    EXPECT_TRUE(name == "out" || e.path() == live || e.path() == huge) << name;
+    EXPECT_EQ(e.path().filename(), "out") << "left behind: " << e.path();
   }
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/test_util.h"
+#include "model/common/error.h"
 
 namespace mvemcal {
 namespace {

@@ -63,7 +63,8 @@ mvemcal_test(forms_test
   model/forms/form_parts_test.cc
   model/forms/plausibility_test.cc)
 mvemcal_test(engine_test model/engine/engine_spec_test.cc model/engine/json_location_test.cc
-  model/common/atomic_file_test.cc model/common/demand_test.cc)
+  model/common/atomic_file_test.cc model/common/demand_test.cc
+  model/common/output_path_test.cc)
 target_link_libraries(engine_test PRIVATE Threads::Threads)
 
 # data
@@ -112,7 +113,8 @@ mvemcal_test_whole(pipeline_test SOURCES app/pipeline/report_drift_test.cc
   app/pipeline/boosted_engine_test.cc app/pipeline/trust_statement_test.cc
   app/pipeline/report_page_test.cc app/pipeline/staged_directory_test.cc)
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
-  app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc)
+  app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc
+  app/cli/outputs_cli_test.cc)
 add_dependencies(cli_test mvemcal)
 
 # examples: the C++ example, run on the bundled sweep, against the truth engine

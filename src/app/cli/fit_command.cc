@@ -334,6 +334,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
 
 void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   auto dataset = std::make_shared<std::string>();
+  auto root = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto relax = std::make_shared<RelaxOptions>();
   auto steady = std::make_shared<SteadyFlags>();
@@ -342,10 +343,12 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   all->add_option("--dataset", *dataset, "Dataset directory (engine.json, logs, manifest.json)")
       ->required();
   all->add_option("--out", *out, "Parameter set JSON")->required()->check(OutputFile());
+  AddDataRootOption(all, root.get());
   AddRelaxOptions(all, relax.get());
   AddSteadyOptions(all, steady.get());
-  all->callback([dataset, out, relax, steady, command_line]() {
-    FitAllReport report = FitAll(BuildCampaign(LoadDataset(*dataset, relax->Get()), steady->Get()));
+  all->callback([dataset, root, out, relax, steady, command_line]() {
+    FitAllReport report =
+        FitAll(BuildCampaign(LoadDataset(*dataset, relax->Get(), *root), steady->Get()));
     report.parameter_set.provenance["mvemcal_version"] = kVersion;
     report.parameter_set.provenance["command_line"] = command_line;
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");

@@ -10,6 +10,13 @@ void AddLogInputOptions(CLI::App* cmd, LogInputFlags* flags, const std::string& 
   cmd->add_option("--columns", flags->columns, "Column map JSON for foreign column names");
 }
 
+void AddDataRootOption(CLI::App* cmd, std::string* root) {
+  cmd->add_option("--data-root", *root,
+                  "Let the dataset's manifest name files anywhere below this directory "
+                  "(default: only inside the dataset directory)")
+      ->check(CLI::ExistingDirectory);
+}
+
 void AddFitOutputOptions(CLI::App* cmd, FitOutputFlags* flags) {
   cmd->add_option("--out", flags->out, "Fit result JSON")->required()->check(OutputFile());
   cmd->add_option("--report", flags->report,

@@ -28,4 +28,7 @@ struct FitOutputFlags {
 
 void AddFitOutputOptions(CLI::App* cmd, FitOutputFlags* flags);
 
+// --data-root DIR, for the commands that read a dataset directory (LoadDataset's root).
+void AddDataRootOption(CLI::App* cmd, std::string* root);
+
 }  // namespace mvemcal

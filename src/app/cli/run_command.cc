@@ -10,6 +10,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/input_options.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -20,7 +21,7 @@ namespace mvemcal {
 
 void RegisterRunCommand(CLI::App& app) {
   struct Options {
-    std::string dataset, out;
+    std::string dataset, data_root, out;
     std::vector<std::string> forms;
     int folds = 5;
     unsigned long seed = 1;
@@ -44,6 +45,7 @@ void RegisterRunCommand(CLI::App& app) {
                   "throttle=g.poly3*f.isentropic");
   cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
+  AddDataRootOption(cmd, &o->data_root);
   AddRelaxOptions(cmd, &o->relax);
   AddSteadyOptions(cmd, &o->steady);
   cmd->add_flag("--no-figures", o->no_figures, "Skip the gnuplot figures");
@@ -63,6 +65,7 @@ void RegisterRunCommand(CLI::App& app) {
       throw InputError(r.dataset, 0, 0, "no such dataset directory");
     }
     r.out = o->out;
+    r.data_root = o->data_root;
     r.quiet = o->quiet;
     r.relax = o->relax.Get();
     r.steady = o->steady.Get();

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/input_options.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -25,7 +26,7 @@ namespace mvemcal {
 
 void RegisterValidateCommand(CLI::App& app) {
   struct Options {
-    std::string params, dataset, scenario, out, columns, replay = "speed";
+    std::string params, dataset, data_root, scenario, out, columns, replay = "speed";
     std::vector<std::string> data;
     RelaxOptions relax;
     SteadyFlags steady;
@@ -47,6 +48,7 @@ void RegisterValidateCommand(CLI::App& app) {
                   "throttle: the run's throttle angle, open loop; dyno: the run's speed held "
                   "by the dyno and its throttle angle (speed-controlled runs, boosted engines)")
       ->check(CLI::IsMember({"speed", "throttle", "dyno"}));
+  AddDataRootOption(cmd, &o->data_root);
   cmd->add_option("--columns", o->columns, "Column map JSON for the --data logs");
   AddRelaxOptions(cmd, &o->relax);
   AddSteadyOptions(cmd, &o->steady);
@@ -79,7 +81,7 @@ void RegisterValidateCommand(CLI::App& app) {
     Campaign campaign;  // declared before v, whose measured runs point into it
     ValidationResult v;
     if (!o->dataset.empty()) {
-      campaign = BuildCampaign(LoadDataset(o->dataset, o->relax.Get()), o->steady.Get());
+      campaign = BuildCampaign(LoadDataset(o->dataset, o->relax.Get(), o->data_root), o->steady.Get());
       // Without what the lookup-table model needs (a motoring log, say) the measured runs
       // are the only reference, and the notes say so.
       const std::string lacks = LookupTableModelLacks(campaign);

@@ -120,7 +120,7 @@ class Run {
   // what they feed (logs.csv); the staging directory once the campaign can be run.
   Campaign ReadCampaign() {
     progress_.Update(0.0, "reading the logs");
-    Campaign campaign = BuildCampaign(LoadDataset(o_.dataset, o_.relax), o_.steady);
+    Campaign campaign = BuildCampaign(LoadDataset(o_.dataset, o_.relax, o_.data_root), o_.steady);
     summary_.dataset = campaign.dataset().name;
     skipped_ = CampaignSkips(campaign);
     staged_.emplace(o_.out);

@@ -25,8 +25,9 @@
 namespace mvemcal {
 
 struct RunOptions {
-  std::string dataset;  // directory
-  std::string out;      // report directory
+  std::string dataset;    // directory
+  std::string data_root;  // where its manifest's paths may lead (empty: the directory)
+  std::string out;        // report directory
   // slot -> candidate id to use instead of the ranking's choice.
   std::map<std::string, std::string> chosen;
   int folds = 5;

@@ -45,10 +45,30 @@ std::vector<std::string> FeedNames() {
   return names;
 }
 
+// Why `file` (relative to the dataset directory `dir`) may not be read: it leads out of
+// `root` (the dataset directory, or the root a user named), by '..', an absolute path or a
+// symbolic link; empty when it stays inside.
+std::string OutsideRoot(const fs::path& dir, const std::string& root, const std::string& file) {
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(fs::absolute(root.empty() ? dir : fs::path(root)), ec);
+  const fs::path resolved = fs::weakly_canonical(fs::absolute(dir / file), ec);
+  const fs::path inside = resolved.lexically_relative(base);
+  if (!ec && !inside.empty() && *inside.begin() != ".." && inside != ".") return "";
+  return root.empty()
+             ? fmt::format("'{}' leads out of the dataset directory '{}': a dataset is its "
+                           "directory (give a path inside it, or name a root that holds the "
+                           "files with --data-root)",
+                           Printable(file), Printable(dir.string()))
+             : fmt::format("'{}' leads out of the data root '{}'", Printable(file),
+                           Printable(root));
+}
+
 // The manifest's text, and its errors at the line and column of a JSON pointer.
 struct ManifestText {
   std::string source;
   std::string text;
+  fs::path dir;      // the dataset directory
+  std::string root;  // where its paths may lead (empty: the directory)
 
   [[noreturn]] void Fail(const std::string& pointer, const std::string& what) const {
     const auto [line, column] = JsonLocation(text, pointer);
@@ -76,13 +96,23 @@ struct ManifestText {
     }
     return v.get<std::string>();
   }
+  // object[key], a non-empty string naming a file inside the root.
+  std::string Path(const nlohmann::json& object, const std::string& pointer, const char* key,
+                   const char* example) const {
+    const std::string file = String(object, pointer, key, example);
+    const std::string outside = OutsideRoot(dir, root, file);
+    if (!outside.empty()) Fail(JsonPointerChild(pointer, key), fmt::format("\"{}\": {}", key, outside));
+    return file;
+  }
 };
 
-// Without a manifest: every CSV of the directory, in name order.
-Manifest CsvFilesOf(const std::string& dir) {
+// Without a manifest: every CSV of the directory, in name order (none a link out of it).
+Manifest CsvFilesOf(const std::string& dir, const std::string& root) {
   Manifest m;
   for (const auto& f : fs::directory_iterator(dir)) {
     if (f.path().extension() == ".csv") {
+      const std::string outside = OutsideRoot(dir, root, f.path().filename().string());
+      if (!outside.empty()) throw InputError(f.path().string(), 0, 0, outside);
       m.logs.push_back({f.path().filename().string(), "", {}, {}});
     }
   }
@@ -141,8 +171,8 @@ LogEntry ReadLogEntry(const ManifestText& t, const nlohmann::json& entry, size_t
   }
   t.Known(entry, at, {"file", "columns", "feeds", "relax", "kind", "description"}, "a log entry");
   LogEntry e;
-  e.file = t.String(entry, at, "file", "sweep.csv");
-  if (entry.contains("columns")) e.columns = t.String(entry, at, "columns", "sweep.columns.json");
+  e.file = t.Path(entry, at, "file", "sweep.csv");
+  if (entry.contains("columns")) e.columns = t.Path(entry, at, "columns", "sweep.columns.json");
   if (entry.contains("kind")) t.String(entry, at, "kind", "steady points");
   if (entry.contains("description")) t.String(entry, at, "description", "a throttle sweep");
   if (entry.contains("relax")) {
@@ -154,13 +184,15 @@ LogEntry ReadLogEntry(const ManifestText& t, const nlohmann::json& entry, size_t
 
 // DIR/manifest.json, strictly: every key known and of its type, each error at its line and
 // column; or, without one, every CSV of the directory in name order.
-Manifest ReadManifest(const std::string& dir) {
+Manifest ReadManifest(const std::string& dir, const std::string& data_root) {
   const fs::path path = fs::path(dir) / "manifest.json";
-  if (!fs::exists(path)) return CsvFilesOf(dir);
+  if (!fs::exists(path)) return CsvFilesOf(dir, data_root);
   Manifest m;
   m.from_file = true;
   ManifestText t;
   t.source = path.string();
+  t.dir = dir;
+  t.root = data_root;
   std::ifstream in(path, std::ios::binary);
   std::stringstream buffer;
   buffer << in.rdbuf();
@@ -172,7 +204,7 @@ Manifest ReadManifest(const std::string& dir) {
            "[{\"file\": \"sweep.csv\", \"feeds\": [\"throttle\"]}]}");
   }
   t.Known(root, "", {"engine", "logs", "description"}, "the manifest");
-  if (root.contains("engine")) m.engine = t.String(root, "", "engine", "engine.json");
+  if (root.contains("engine")) m.engine = t.Path(root, "", "engine", "engine.json");
   if (root.contains("description")) t.String(root, "", "description", "a dyno campaign");
   const std::vector<std::string> feed_names = FeedNames();
   const nlohmann::json& logs = root["logs"];
@@ -247,15 +279,17 @@ std::vector<DynoLog> Dataset::LogsFor(const std::string& slot) const {
   return out;
 }
 
-Dataset LoadDataset(const std::string& dir, const Relaxations& relax) {
+Dataset LoadDataset(const std::string& dir, const Relaxations& relax, const std::string& root) {
   if (!fs::is_directory(dir)) throw InputError(dir, 0, 0, "not a dataset directory");
   Dataset d;
   d.directory = dir;
   d.name = fs::path(dir).lexically_normal().filename().string();
   if (d.name.empty() || d.name == ".")
     d.name = fs::path(dir).lexically_normal().parent_path().filename().string();
-  const Manifest manifest = ReadManifest(dir);
+  const Manifest manifest = ReadManifest(dir, root);
   d.from_manifest = manifest.from_file;
+  const std::string outside = OutsideRoot(dir, root, manifest.engine);  // the default's too
+  if (!outside.empty()) throw InputError((fs::path(dir) / manifest.engine).string(), 0, 0, outside);
   d.engine = LoadEngineSpec((fs::path(dir) / manifest.engine).string());
   for (const LogEntry& e : manifest.logs) {
     ReadOptions read;

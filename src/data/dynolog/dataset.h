@@ -37,6 +37,13 @@ struct Dataset {
 
 // Every log is read with `relax` and its manifest entry's "relax" (the row checks relaxed
 // for that file; what they let through is in each log's DynoLog::relaxed).
-Dataset LoadDataset(const std::string& directory, const Relaxations& relax = {});
+//
+// A dataset is its directory: every file it names (the manifest's "file", "columns" and
+// "engine", and without a manifest the CSVs listed) must resolve inside `directory`, after
+// '..' and symbolic links, or inside `root` when one is given (the CLI's --data-root, for
+// campaigns that share files). InputError otherwise, at the manifest's line and column:
+// nothing outside is read.
+Dataset LoadDataset(const std::string& directory, const Relaxations& relax = {},
+                    const std::string& root = "");
 
 }  // namespace mvemcal

@@ -87,8 +87,8 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   const std::string target = ResolveOutputFile("cannot write the output file", path);
   // A replaced file keeps its mode; a new one gets the umask's.
   struct stat existing {};
-  const mode_t mode = ::stat(target.c_str(), &existing) == 0 ? (existing.st_mode & 07777)
-                                                             : NewFileMode();
+  const mode_t mode =
+      ::stat(target.c_str(), &existing) == 0 ? (existing.st_mode & 07777) : NewFileMode();
   RemoveDeadTemporaries(target);
   std::string temporary;
   const int fd = LockedTemporary(target, &temporary);

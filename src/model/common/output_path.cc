@@ -42,16 +42,16 @@ std::string ResolveOutputFile(const std::string& option, const std::string& path
     const fs::path resolved = fs::canonical(path, ec);
     if (ec) {
       throw InputError(fmt::format(
-          "{}: '{}' is a symbolic link to a file that does not exist: give the file itself",
-          option, Printable(path)));
+          "{}: '{}' is a symbolic link to a file that does not exist: give the file itself", option,
+          Printable(path)));
     }
     target = resolved.string();
   }
   struct stat file {};
   if (::stat(target.c_str(), &file) == 0 && !S_ISREG(file.st_mode)) {
-    throw InputError(fmt::format(
-        "{}: '{}' is {}: give a regular file (mvemcal writes over nothing else)", option,
-        Printable(path), KindOf(file.st_mode)));
+    throw InputError(
+        fmt::format("{}: '{}' is {}: give a regular file (mvemcal writes over nothing else)",
+                    option, Printable(path), KindOf(file.st_mode)));
   }
   return target;
 }

@@ -79,7 +79,8 @@ int TakeLock(const fs::path& lock) {
       errno = error;
       return -1;
     }
-    struct stat held {}, now {};
+    struct stat held {
+    }, now{};
     if (::fstat(fd, &held) == 0 && ::stat(lock.c_str(), &now) == 0 && held.st_ino == now.st_ino &&
         held.st_dev == now.st_dev) {
       return fd;
@@ -120,8 +121,8 @@ StagedDirectory::StagedDirectory(const std::string& target, Kind kind) {
   const fs::path cwd = fs::current_path(ec).lexically_normal();
   const fs::path inside = cwd.lexically_relative(t);
   if (!t.has_relative_path() || (!inside.empty() && *inside.begin() != "..")) {
-    throw InputError(fmt::format(
-        "--out: '{}' holds the working directory: give a directory of its own", name));
+    throw InputError(
+        fmt::format("--out: '{}' holds the working directory: give a directory of its own", name));
   }
   if (fs::exists(t, ec) && !fs::is_empty(t, ec) && !IsOfKind(t, kind)) {
     throw InputError(fmt::format(
@@ -151,9 +152,9 @@ StagedDirectory::StagedDirectory(const std::string& target, Kind kind) {
     }
     path_ = pattern;
     ::chmod(path_.c_str(), 0755);  // mkdtemp's 0700 would hide it from the group
-    WriteFileAtomically((path_ / text.marker).string(),
-                        fmt::format("written by mvemcal; a {} replaced whole by the next one\n",
-                                    text.noun));
+    WriteFileAtomically(
+        (path_ / text.marker).string(),
+        fmt::format("written by mvemcal; a {} replaced whole by the next one\n", text.noun));
   } catch (const fs::filesystem_error& e) {
     Release();
     throw InputError(fmt::format("--out: cannot create '{}': {}", name, e.code().message()));

@@ -51,8 +51,9 @@ TEST(StagedDirectory, RefusesASecondWriterAndClearsWhatAKilledOneLeft) {
   const fs::path target = base / "out";
   const pid_t writer = LiveWriter(target);
   ASSERT_GT(writer, 0);
-  EXPECT_NE(testing::ErrorOf<InputError>([&] { StagedDirectory second(target.string()); })
-                .find("another mvemcal is writing"),
+  EXPECT_NE(testing::ErrorOf<InputError>([&] {
+              StagedDirectory second(target.string());
+            }).find("another mvemcal is writing"),
             std::string::npos);
   ::kill(writer, SIGKILL);
   ::waitpid(writer, nullptr, 0);

@@ -9,7 +9,7 @@ add_library(mvemcal_model
   model/units/units.cc model/units/quantities.cc
   model/forms/registry.cc model/forms/plausibility.cc model/forms/form_parts.cc
   model/expression/expression.cc model/expression/expression_form.cc
-  model/common/json_location.cc model/common/staged_directory.cc
+  model/common/json_location.cc model/common/read_file.cc model/common/staged_directory.cc
   model/common/atomic_file.cc model/common/output_path.cc model/engine/engine_spec.cc
   model/params/parameter_set.cc
   model/scenario/scenario.cc)

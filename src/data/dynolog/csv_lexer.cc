@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
@@ -10,6 +9,7 @@
 #include <limits>
 
 #include "model/common/error.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal::dynolog {
 
@@ -126,12 +126,9 @@ bool ParseNumber(std::string_view text, double* value) {
 }
 
 std::unique_ptr<io::LineReader> OpenLines(const std::string& path, const char* what) {
-  FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr) {
-    throw InputError(path, 0, 0, fmt::format("cannot open the {}: {}", what, std::strerror(errno)));
-  }
+  UniqueFile file = OpenInputFile(path, what, kMaxLogFileBytes);
   try {
-    return std::make_unique<io::LineReader>(path, file);
+    return std::make_unique<io::LineReader>(path, file.release());
   } catch (const io::error::base& e) {
     throw InputError(path, 0, 0, e.what());
   }

@@ -6,14 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "data/dynolog/log_uses.h"
 #include "data/dynolog/slot_table.h"
 #include "model/common/error.h"
 #include "model/common/json_location.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 namespace {
@@ -193,10 +192,7 @@ Manifest ReadManifest(const std::string& dir, const std::string& data_root) {
   t.source = path.string();
   t.dir = dir;
   t.root = data_root;
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  t.text = buffer.str();
+  t.text = ReadInputFile(t.source, "dataset manifest", kMaxJsonFileBytes);
   const nlohmann::json root = ParseJsonText(t.text, t.source);
   if (!root.is_object() || !root.contains("logs") || !root["logs"].is_array()) {
     t.Fail(root.is_object() && root.contains("logs") ? "/logs" : "",

@@ -5,15 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "data/dynolog/dyno_log.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
 #include "model/forms/form.h"
 #include "model/units/units.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 
@@ -239,11 +238,8 @@ void Apply(const nlohmann::json& j, const std::string& path, Scenario* s) {
 }  // namespace
 
 std::vector<Scenario> LoadScenarios(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the scenario");
-  std::stringstream text;
-  text << in.rdbuf();
-  const nlohmann::json j = ParseJsonText(text.str(), path);
+  const std::string text = ReadInputFile(path, "scenario", kMaxJsonFileBytes);
+  const nlohmann::json j = ParseJsonText(text, path);
   if (!j.is_object()) throw InputError(path, 1, 1, "expected a scenario object");
   Scenario base;
   std::vector<Scenario> out;

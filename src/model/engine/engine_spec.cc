@@ -9,18 +9,17 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <vector>
 
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
 #include "model/units/quantities.h"
 #include "model/units/units.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 namespace {
@@ -322,14 +321,6 @@ json ParseJsonText(const std::string& text, const std::string& source) {
   }
 }
 
-std::string ReadTextFile(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, fmt::format("cannot open the {}", what));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
                                                     const std::string& source) {
   const json root = ParseJsonText(text, source);
@@ -338,7 +329,7 @@ std::map<std::string, ColumnMapping> ParseColumnMap(const std::string& text,
 }
 
 std::map<std::string, ColumnMapping> LoadColumnMap(const std::string& path) {
-  return ParseColumnMap(ReadTextFile(path, "column map"), path);
+  return ParseColumnMap(ReadInputFile(path, "column map", kMaxJsonFileBytes), path);
 }
 
 double EngineSpec::DisplacedVolume() const {
@@ -512,7 +503,7 @@ EngineSpec ParseEngineSpec(const std::string& text, const std::string& source) {
 }
 
 EngineSpec LoadEngineSpec(const std::string& path) {
-  return ParseEngineSpec(ReadTextFile(path, "engine file"), path);
+  return ParseEngineSpec(ReadInputFile(path, "engine file", kMaxJsonFileBytes), path);
 }
 
 json EngineSpecToJson(const EngineSpec& e) {

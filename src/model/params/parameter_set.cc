@@ -4,11 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <functional>
-#include <sstream>
 
 #include "model/common/error.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 
@@ -200,11 +199,8 @@ ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& sourc
 }
 
 ParameterSet LoadParameterSet(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, 0, 0, "cannot open the parameter set");
-  std::stringstream text;
-  text << in.rdbuf();
-  return ParseParameterSet(ParseJsonText(text.str(), path), path);
+  const std::string text = ReadInputFile(path, "parameter set", kMaxJsonFileBytes);
+  return ParseParameterSet(ParseJsonText(text, path), path);
 }
 
 nlohmann::json ParameterSetToJson(const ParameterSet& set) {

@@ -4,10 +4,15 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <nlopt.hpp>
+#include <random>
 
 #include "model/common/error.h"
 
@@ -247,6 +252,9 @@ bool LeastSquaresOptions::IsValid(std::string* error) const {
   if (!(loss_scale > 0.0)) return bad("the loss scale must be positive");
   if (max_iterations < 1) return bad("max_iterations must be at least 1");
   if (rows_per_block < 1) return bad("rows_per_block must be at least 1");
+  if (multistart < 0 || multistart > kMaxMultistart) {
+    return bad(fmt::format("multistart must be in [0, {}], got {}", kMaxMultistart, multistart));
+  }
   return true;
 }
 
@@ -579,12 +587,59 @@ void StatisticsFromNormalEquations(const Eigen::MatrixXd& gram, double rss, doub
 
 namespace {
 
-// --multistart: NLopt's MLSL over the bounds of the free parameters, its best point the
-// start of the local solve (x); the note for the solver summary.
+// The k-th point of the Halton sequence in d dimensions (bases the first primes, again from
+// the first past 25 dimensions), shifted modulo 1 by `shift` (a Cranley-Patterson rotation,
+// drawn from the seed): quasi-random starts that cover the box evenly whatever their number.
+std::vector<double> HaltonPoint(size_t k, const std::vector<double>& shift) {
+  static constexpr unsigned kPrimes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29, 31, 37, 41,
+                                         43, 47, 53, 59, 61, 67, 71, 73, 79, 83, 89, 97};
+  std::vector<double> u(shift.size());
+  for (size_t d = 0; d < shift.size(); ++d) {
+    const unsigned base = kPrimes[d % std::size(kPrimes)];
+    double value = 0.0, digit = 1.0 / base;
+    for (size_t i = k + 1; i > 0; i /= base, digit /= base) {
+      value += static_cast<double>(i % base) * digit;
+    }
+    u[d] = std::fmod(value + shift[d], 1.0);
+  }
+  return u;
+}
+
+// The cost of the global search at the free parameters z (the others at `point`), its
+// evaluations counted for the progress callback.
+struct GlobalCost {
+  const RowModel* model;
+  std::vector<double> point;
+  const std::vector<size_t>* free;
+  std::vector<double> f;
+  const ProgressCallback* progress;
+  int evaluations;
+  int budget;
+
+  static double Of(unsigned, const double* z, double*, void* data) {
+    GlobalCost* c = static_cast<GlobalCost*>(data);
+    if (++c->evaluations % 64 == 0 && *c->progress) {
+      (*c->progress)(static_cast<double>(c->evaluations) / c->budget, "global search");
+    }
+    for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
+    c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());
+    double sum = 0.0;
+    for (size_t i = 0; i < c->f.size(); ++i) {
+      const double r = c->model->observed(i) - c->f[i];
+      sum += c->model->weight(i) * r * r;
+    }
+    return std::isfinite(sum) ? sum : std::numeric_limits<double>::max();
+  }
+};
+
+// --multistart N: N local searches (BOBYQA, kEvaluationsPerStart evaluations at most each)
+// within the bounds of the free parameters, the first from the given start, the others from
+// quasi-random points; the best point found is the start of the local solve (x). A cost
+// linear in N (NLopt's MLSL, used before, compares every sample with every other: ~N^3).
+// Returns the note for the solver summary.
 std::string GlobalSearch(const RowModel& model, const std::vector<ParameterSpec>& specs,
                          const LeastSquaresOptions& options, std::vector<double>* point) {
   std::vector<double>& x = *point;
-  const size_t n = model.rows();
   std::vector<size_t> free;
   for (size_t j = 0; j < specs.size(); ++j) {
     if (specs[j].fixed) continue;
@@ -596,58 +651,48 @@ std::string GlobalSearch(const RowModel& model, const std::vector<ParameterSpec>
     }
     free.push_back(j);
   }
-  if (!free.empty()) {
-    struct Context {
-      const RowModel* model;
-      std::vector<double> point;
-      const std::vector<size_t>* free;
-      std::vector<double> f;
-      const ProgressCallback* progress;
-      int evaluations;
-      int budget;
-    } ctx{&model, x, &free, std::vector<double>(n), &options.progress, 0, 200 * options.multistart};
-    auto cost = [](unsigned, const double* z, double*, void* data) -> double {
-      Context* c = static_cast<Context*>(data);
-      if (++c->evaluations % 64 == 0 && *c->progress) {
-        (*c->progress)(static_cast<double>(c->evaluations) / c->budget, "global search");
-      }
-      for (size_t k = 0; k < c->free->size(); ++k) c->point[(*c->free)[k]] = z[k];
-      c->model->Predict(c->point.data(), 0, c->f.size(), c->f.data());
-      double sum = 0.0;
-      for (size_t i = 0; i < c->f.size(); ++i) {
-        const double r = c->model->observed(i) - c->f[i];
-        sum += c->model->weight(i) * r * r;
-      }
-      return std::isfinite(sum) ? sum : std::numeric_limits<double>::max();
-    };
-    nlopt::srand(options.seed);
-    nlopt::opt global(nlopt::GN_MLSL_LDS, static_cast<unsigned>(free.size()));
-    nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(free.size()));
-    local.set_xtol_rel(1e-8);
-    local.set_maxeval(200);
-    global.set_local_optimizer(local);
-    std::vector<double> lo, hi, z;
-    for (size_t j : free) {
-      lo.push_back(specs[j].lower);
-      hi.push_back(specs[j].upper);
-      z.push_back(std::clamp(specs[j].start, specs[j].lower, specs[j].upper));
-    }
-    global.set_lower_bounds(lo);
-    global.set_upper_bounds(hi);
-    global.set_min_objective(cost, &ctx);
-    global.set_maxeval(200 * options.multistart);
-    double best = 0.0;
-    try {
-      global.optimize(z, best);
-    } catch (const std::exception&) {
-      // NLopt signals a reached budget or a roundoff stop by throwing in some versions;
-      // the best point found so far is in z either way.
-    }
-    for (size_t k = 0; k < free.size(); ++k) x[free[k]] = z[k];
-    return fmt::format(" (global search: NLopt MLSL, {} evaluations, seed {})",
-                       200 * options.multistart, options.seed);
+  if (free.empty()) return "";
+  const int per_start = LeastSquaresOptions::kEvaluationsPerStart;
+  GlobalCost cost{&model, x, &free, std::vector<double>(model.rows()), &options.progress, 0,
+                  per_start * options.multistart};
+  nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(free.size()));
+  std::vector<double> lo, hi, best_z;
+  for (size_t j : free) {
+    lo.push_back(specs[j].lower);
+    hi.push_back(specs[j].upper);
+    best_z.push_back(std::clamp(specs[j].start, specs[j].lower, specs[j].upper));
   }
-  return "";
+  local.set_lower_bounds(lo);
+  local.set_upper_bounds(hi);
+  local.set_min_objective(GlobalCost::Of, &cost);
+  local.set_xtol_rel(1e-8);
+  local.set_maxeval(per_start);
+  std::mt19937_64 random(options.seed);
+  std::vector<double> shift(free.size());
+  for (double& s : shift) s = static_cast<double>(random() >> 11) * 0x1.0p-53;
+  double best = std::numeric_limits<double>::infinity();
+  for (int start = 0; start < options.multistart; ++start) {
+    std::vector<double> z = best_z;
+    if (start > 0) {
+      const std::vector<double> u = HaltonPoint(static_cast<size_t>(start - 1), shift);
+      for (size_t k = 0; k < free.size(); ++k) z[k] = lo[k] + u[k] * (hi[k] - lo[k]);
+    }
+    double value = std::numeric_limits<double>::infinity();
+    try {
+      local.optimize(z, value);
+    } catch (const std::exception&) {
+      // NLopt signals a reached budget or a roundoff stop by throwing in some versions; z
+      // holds the best point of this search either way.
+      value = GlobalCost::Of(0, z.data(), nullptr, &cost);
+    }
+    if (value < best) {
+      best = value;
+      best_z = z;
+    }
+  }
+  for (size_t k = 0; k < free.size(); ++k) x[free[k]] = best_z[k];
+  return fmt::format(" (global search: {} BOBYQA searches, {} evaluations, seed {})",
+                     options.multistart, cost.evaluations, options.seed);
 }
 
 // The damped restart is for a solve that did not converge or ran into a flat region (an

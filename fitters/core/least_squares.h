@@ -76,10 +76,12 @@ struct LeastSquaresOptions {
   // exponential rate run off to infinity) or unconverged, solve again from the start with
   // this heavily damped initial trust region and keep the lower cost. 0 disables.
   double conservative_trust_region_radius = 1e-4;
-  // Global search: > 0 runs NLopt's MLSL (low-discrepancy starts, local BOBYQA) over the
-  // bounds, every free parameter needing finite bounds, with about 200 * multistart cost
-  // evaluations, then polishes the best point with Ceres. The same seed gives the same
-  // result.
+  // Global search: > 0 runs `multistart` local searches (NLopt's BOBYQA, at most
+  // kEvaluationsPerStart cost evaluations each) from quasi-random starts over the bounds,
+  // every free parameter needing finite bounds, then polishes the best point with Ceres: a
+  // cost linear in multistart, at most kMaxMultistart. The same seed gives the same result.
+  static constexpr int kEvaluationsPerStart = 200;
+  static constexpr int kMaxMultistart = 1000;
   int multistart = 0;
   ProgressCallback progress;  // over the global search's evaluations; may be empty
   unsigned long seed = 1;

@@ -39,6 +39,9 @@ struct ParameterEstimate {
 struct FitStatistics {
   size_t n = 0;       // observations
   size_t k = 0;       // free parameters
+  // Distinct points among the observations (a row repeated with the same values is one
+  // point); 0 where the fitter did not count them, then taken as n.
+  size_t distinct = 0;
   double rss = 0.0;   // weighted residual sum of squares (at the loss' inliers, plain)
   double s2 = 0.0;    // rss / (n - k)
   double rmse = 0.0;  // sqrt(rss / n)
@@ -49,6 +52,11 @@ struct FitStatistics {
   // Weighted by 1 / y^2 (the throttle's flow, the dyno load's power): rss, s2 and rmse are of
   // relative residuals, and s2 is the variance of a measurement's relative error.
   bool relative = false;
+
+  // The degrees of freedom of the residual variance: distinct points less free parameters.
+  double dof() const {
+    return static_cast<double>(distinct > 0 ? distinct : n) - static_cast<double>(k);
+  }
 };
 
 // Per observation of a fit (its rows, in order): the leverage h_i (the diagonal of the hat

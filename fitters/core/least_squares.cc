@@ -298,6 +298,7 @@ void FillStatistics(const RowModel& model, const std::vector<ParameterSpec>& spe
     observed[i] = model.observed(i);
     weights[i] = model.weight(i);
   }
+  result->stats.distinct = DistinctRows(model, values);
   StatisticsFromJacobian(-J, r, observed, weights, specs, values, options, result);
   if (options.loss != "none" && !result->rank_deficient) {
     RobustCovariance(J, r, specs, values, options, result);
@@ -405,7 +406,7 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   s.n = n;
   s.k = k;
   s.rss = rss;
-  const double dof = static_cast<double>(n) - static_cast<double>(k);
+  const double dof = s.dof();
   s.s2 = dof > 0 ? s.rss / dof : std::numeric_limits<double>::quiet_NaN();
   s.rmse = std::sqrt(s.rss / static_cast<double>(n));
   s.r2 = tss > 0 ? 1.0 - s.rss / tss : std::numeric_limits<double>::quiet_NaN();
@@ -477,7 +478,14 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
   WarnIfWorseThanConstant(result);
   if (dof <= 0) {
     result->warnings.push_back(fmt::format(
-        "{} observations for {} free parameters: no degrees of freedom for errors", n, k));
+        "{} observations ({} distinct) for {} free parameters: no degrees of freedom for "
+        "errors",
+        n, s.distinct > 0 ? s.distinct : n, k));
+  } else if (s.distinct > 0 && s.distinct < n) {
+    result->warnings.push_back(fmt::format(
+        "{} of the {} observations repeat another with the same values: the errors count "
+        "{} distinct points ({} degrees of freedom)",
+        n - s.distinct, n, s.distinct, dof));
   }
 }
 
@@ -730,8 +738,8 @@ void ProfileIntervals(const RowModel& model, const std::vector<ParameterSpec>& s
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
   if (options.loss != "none") {
     result.warnings.push_back("profile intervals are computed for plain least squares only");
-  } else if (result.rank == k_free && result.stats.n > result.stats.k) {
-    const double dof = static_cast<double>(result.stats.n - result.stats.k);
+  } else if (result.rank == k_free && result.stats.dof() > 0) {
+    const double dof = result.stats.dof();
     const boost::math::fisher_f_distribution<double> F(1.0, dof);
     const double threshold = result.stats.rss * (1.0 + boost::math::quantile(F, 0.95) / dof);
     LeastSquaresOptions inner = options;
@@ -783,6 +791,33 @@ void ProfileIntervals(const RowModel& model, const std::vector<ParameterSpec>& s
 
 }  // namespace
 
+size_t DistinctRows(const RowModel& model, const std::vector<double>& params) {
+  const size_t n = model.rows();
+  constexpr size_t kPoints = 3;  // params, and two points near them
+  std::vector<std::vector<double>> f(kPoints, std::vector<double>(n));
+  for (size_t p = 0; p < kPoints; ++p) {
+    std::vector<double> q = params;
+    for (size_t j = 0; j < q.size() && p > 0; ++j) {
+      const double nudge = 1e-3 * static_cast<double>(1 + (3 * j + 5 * p) % 7);
+      q[j] += nudge * (q[j] != 0.0 ? q[j] : 1.0);
+    }
+    model.Predict(q.data(), 0, n, f[p].data());
+  }
+  // Bit patterns (+0 and -0 as one), so that NaN predictions compare too.
+  const auto bits = [](double v) {
+    std::uint64_t b = 0;
+    if (v != 0.0) std::memcpy(&b, &v, sizeof b);
+    return b;
+  };
+  std::vector<std::array<std::uint64_t, 2 + kPoints>> keys(n);
+  for (size_t i = 0; i < n; ++i) {
+    keys[i] = {bits(model.observed(i)), bits(model.weight(i)), bits(f[0][i]), bits(f[1][i]),
+               bits(f[2][i])};
+  }
+  std::sort(keys.begin(), keys.end());
+  return static_cast<size_t>(std::unique(keys.begin(), keys.end()) - keys.begin());
+}
+
 size_t FirstNonFiniteRow(const RowModel& model, const std::vector<double>& params) {
   const size_t n = model.rows();
   std::vector<double> f(n);
@@ -802,15 +837,21 @@ FitResult FitLeastSquares(const RowModel& model, const std::vector<ParameterSpec
   }
   const size_t free = static_cast<size_t>(
       std::count_if(specs.begin(), specs.end(), [](const ParameterSpec& p) { return !p.fixed; }));
-  if (model.rows() <= free) {
-    return NotFitted(fmt::format(
-        "{} observations for {} free parameters: a fit needs more observations than free "
-        "parameters (for its residual variance, and so its intervals); add data, or fix "
-        "parameters",
-        model.rows(), free));
-  }
   std::vector<double> x;
   for (const ParameterSpec& p : specs) x.push_back(p.start);
+  if (const size_t distinct = model.rows() <= free ? model.rows() : DistinctRows(model, x);
+      distinct <= free) {
+    return NotFitted(fmt::format(
+        "{} observations{} for {} free parameters: a fit needs more distinct points than free "
+        "parameters (for its residual variance, and so its intervals); add data, or fix "
+        "parameters",
+        model.rows(),
+        distinct < model.rows()
+            ? fmt::format(", {} distinct (the others repeat one with the same values),",
+                          distinct)
+            : "",
+        free));
+  }
   if (const size_t bad = FirstNonFiniteRow(model, x); bad < model.rows()) {
     return NotFitted(fmt::format(
         "the model is not finite at its start values on observation {} of {}: check the "

@@ -94,6 +94,12 @@ struct LeastSquaresOptions {
   bool IsValid(std::string* error) const;
 };
 
+// The rows that are distinct points of a fit: rows that differ in their observation, their
+// weight or the model's prediction at `params` or at two points near them. A row repeated
+// with the same values (the same inputs, as far as the model sees them) is one point however
+// often it is given: it adds no degree of freedom.
+size_t DistinctRows(const RowModel& model, const std::vector<double>& params);
+
 // The first row at which the model's prediction at params is not finite; rows() if none.
 size_t FirstNonFiniteRow(const RowModel& model, const std::vector<double>& params);
 

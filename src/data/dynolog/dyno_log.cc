@@ -118,9 +118,9 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
       }
       if (time_index >= 0) {
         const double t = row[static_cast<size_t>(time_index)];
+        const Field& f =
+            fields[static_cast<size_t>(h->sources[static_cast<size_t>(time_index)].field)];
         if (!(t > previous_time)) {
-          const Field& f =
-              fields[static_cast<size_t>(h->sources[static_cast<size_t>(time_index)].field)];
           auto strict = [&] {
             return InputError(
                 path, line_no, static_cast<int>(f.begin - line_start) + 1,
@@ -135,6 +135,11 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
           Relaxed(kDuplicateTime, options.relax, log, strict);
           ++log->dropped_rows;
           continue;
+        }
+        if (t - previous_time < kMinTimeStep) {
+          throw InputError(path, line_no, static_cast<int>(f.begin - line_start) + 1,
+                           TimeStepMessage(t - previous_time,
+                                           fmt::format("line {}", previous_time_line)));
         }
         previous_time = t;
         previous_time_line = line_no;

@@ -143,6 +143,13 @@ bool TimeAdvances(const std::string& path, const std::vector<NamedColumn>& data,
       Relaxed(kDuplicateTime, options.relax, log, strict);
       return false;
     }
+    if (row[k] - *previous_time < kMinTimeStep) {
+      throw InputError(path, 0, 0,
+                       fmt::format("variable '{}', row {}: {}",
+                                   data[static_cast<size_t>(h.sources[k].field)].name, i + 1,
+                                   TimeStepMessage(row[k] - *previous_time,
+                                                   fmt::format("row {}", *previous_row))));
+    }
     *previous_time = row[k];
     *previous_row = i + 1;
   }

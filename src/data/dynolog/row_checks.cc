@@ -121,4 +121,12 @@ bool ParseRow(const LogHeader& h, const std::vector<Field>& fields, const char* 
   return true;
 }
 
+std::string TimeStepMessage(double step, const std::string& previous) {
+  return fmt::format(
+      "time step {:.3g} s after the previous row's ({}) is below the shortest a log may have, "
+      "{:g} s (a 1 MHz logger; test cells log at 1 kHz, indicating systems at 10 kHz at "
+      "most): is the time column in another unit than its header says?",
+      step, previous, kMinTimeStep);
+}
+
 }  // namespace mvemcal::dynolog

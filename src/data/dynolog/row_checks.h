@@ -41,6 +41,16 @@ inline bool Unrepresentable(double si) {
   return !std::isfinite(si) || (si != 0.0 && !std::isnormal(si));
 }
 
+// The shortest time step a log may have [s]: 1 us, a 1 MHz logger. Test cells log mean value
+// data at 1 kHz at most, indicating (crank-angle) systems at 10 kHz, 100 us; a smaller step
+// is a time column in another unit than its header says (us or ns logged as s), or time
+// stamps rounded to nothing.
+inline constexpr double kMinTimeStep = 1e-6;
+
+// What to say of a time `step` [s] below kMinTimeStep after the row at `previous` ("line 12",
+// "row 11").
+std::string TimeStepMessage(double step, const std::string& previous);
+
 // One data row's cells in SI into `row`, in the order of h.sources. False when the row is
 // to be dropped (--drop-invalid); an InputError naming the cell otherwise.
 // `implausible_kept`: the first source whose implausible value --relax range kept, -1 when

@@ -85,7 +85,7 @@ add_library(mvemcal_app
   app/cli/forms_command.cc app/cli/log_commands.cc app/cli/fit_command.cc
   app/cli/compare_command.cc app/cli/simulate_command.cc app/cli/validate_command.cc
   app/cli/run_command.cc app/cli/run.cc app/cli/exclusions.cc app/cli/relax_options.cc
-  app/cli/steady_options.cc app/cli/input_options.cc
+  app/cli/steady_options.cc app/cli/input_options.cc app/cli/option_checks.cc
   app/cli/export_command.cc)
 target_link_libraries(mvemcal_app PUBLIC mvemcal_report mvemcal_export mvemcal_validation
                                          mvemcal_estimation

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "app/cli/progress.h"
 #include "app/cli/input_options.h"
 #include "app/cli/relax_options.h"
@@ -62,7 +63,9 @@ void RegisterCompareCommand(CLI::App& app) {
   cmd->add_option("--start", o->start, "Start values of the --expr parameters, e.g. a0=1,a1=-1");
   cmd->add_option("--g", o->g_form, "The throttle angle form of the pressure comparison")
       ->capture_default_str();
-  cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
+  cmd->add_option("--cv", o->folds, "Folds of the cross-validation")
+      ->check(FiniteIn(2, kMaxFolds))
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
   cmd->add_option("--rank-by", o->rank_by,
                   "cv_rmse, rmse, aicc, bic, akaike_weight, extrapolation_rmse, max_abs_error, "
@@ -70,6 +73,7 @@ void RegisterCompareCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Throttle and pressure: leave out points with Pm/P0 above this")
+      ->check(FiniteIn(0, 1, OpenEnds::kLow))
       ->capture_default_str();
   AddRelaxOptions(cmd, &o->relax);
   AddSteadyOptions(cmd, &o->steady);

@@ -19,6 +19,7 @@
 #include "app/cli/exclusions.h"
 #include "app/cli/progress.h"
 #include "app/cli/input_options.h"
+#include "app/cli/option_checks.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -165,6 +166,17 @@ struct FitCustomOptions : FitOutputFlags {
   bool profile = false;
 };
 
+// --max-pressure-ratio of fit throttle and fit pressure: auto, or a number in (0, 1].
+CLI::Validator PressureRatioCutCheck() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        if (text == "auto") return "";
+        const std::string why = FiniteIn(0, 1, OpenEnds::kLow)(text);
+        return why.empty() ? "" : why + ", or auto";
+      },
+      "auto or in (0, 1]", "PressureRatioCut");
+}
+
 struct FitThrottleOptions : LogInputFlags, FitOutputFlags {
   std::vector<std::string> expr;
   std::string start;
@@ -209,10 +221,12 @@ void RegisterFitThrottle(CLI::App* fit, const SlotDescriptor& slot,
   cmd->add_option("--max-pressure-ratio", o->max_pressure_ratio,
                   "Leave out points with Pm/P0 above this; auto: the cut chosen by "
                   "cross-validation")
+      ->check(PressureRatioCutCheck())
       ->capture_default_str();
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (relative flow residual)")
+      ->check(FiniteIn(0, kNoUpperLimit, OpenEnds::kLow))
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
   AddFitOutputOptions(cmd, o.get());
@@ -297,6 +311,7 @@ void RegisterFitSlot(CLI::App* fit, const SlotDescriptor& d, const std::string& 
   cmd->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
   cmd->add_option("--loss-scale", o->loss_scale, "Loss scale (residual units)")
+      ->check(FiniteIn(0, kNoUpperLimit, OpenEnds::kLow))
       ->capture_default_str();
   AddExcludeOptions(cmd, &o->exclude);
   AddFitOutputOptions(cmd, o.get());
@@ -497,22 +512,30 @@ void RegisterFitCustom(CLI::App* fit, const std::string& command_line) {
   custom->add_option("--loss", o->loss, "Robust loss: none, huber, soft_l1, cauchy")
       ->capture_default_str();
   custom->add_option("--loss-scale", o->loss_scale, "Scale of the robust loss (residual units)")
+      ->check(FiniteIn(0, kNoUpperLimit, OpenEnds::kLow))
       ->capture_default_str();
   custom->add_option("--method", o->method, "Trust region: lm (Levenberg-Marquardt) or dogleg")
       ->capture_default_str();
   custom->add_option("--max-iterations", o->max_iterations, "Solver iteration limit")
+      ->check(FiniteIn(1, kMaxSolverIterations))
       ->capture_default_str();
   custom->add_flag("--nonmonotonic", o->nonmonotonic,
                    "Allow non-monotonic trust-region steps (can escape shallow valleys)");
   custom->add_option("--initial-radius", o->initial_radius, "Initial trust-region radius")
+      ->check(FiniteIn(0, kNoUpperLimit, OpenEnds::kLow))
       ->capture_default_str();
   custom
       ->add_option("--tolerance", o->tolerance,
                    "Relative function, gradient and parameter tolerance of the solver")
+      ->check(FiniteIn(0, 0.1, OpenEnds::kLow))
       ->capture_default_str();
-  custom->add_option("--multistart", o->multistart,
-                     "Global search over the bounds (NLopt MLSL) with ~200*N evaluations, then "
-                     "a Ceres polish; needs --bound for every free parameter");
+  custom
+      ->add_option("--multistart", o->multistart,
+                   fmt::format("Global search over the bounds: N local searches (BOBYQA, up to "
+                               "{} evaluations each) from quasi-random starts, then a Ceres "
+                               "polish; needs --bound for every free parameter; 0: none",
+                               LeastSquaresOptions::kEvaluationsPerStart))
+      ->check(FiniteIn(0, LeastSquaresOptions::kMaxMultistart));
   custom->add_option("--seed", o->seed, "Seed of the global search")->capture_default_str();
   custom->add_flag("--profile", o->profile, "Profile-likelihood 95 % intervals of every parameter");
   AddFitOutputOptions(custom, o.get());

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "model/common/error.h"
 #include "model/common/output_path.h"
 #include "mvemcal/version.h"
@@ -126,6 +127,7 @@ int RunMvemcal(int argc, char** argv) {
   RegisterValidateCommand(app);
   RegisterRunCommand(app);
   RegisterExportCommand(app);
+  RequireUtf8Arguments(&app);
   // After every value is parsed and checked, before the command runs.
   app.parse_complete_callback([&app] { CheckOutputsAgainstInputs(app); });
   try {

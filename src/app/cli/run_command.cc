@@ -11,6 +11,7 @@
 
 #include "app/cli/commands.h"
 #include "app/cli/input_options.h"
+#include "app/cli/option_checks.h"
 #include "app/cli/relax_options.h"
 #include "app/cli/steady_options.h"
 #include "app/pipeline/pipeline.h"
@@ -43,7 +44,9 @@ void RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--form", o->forms,
                   "Use this candidate for a slot instead of the ranking's choice, e.g. "
                   "throttle=g.poly3*f.isentropic");
-  cmd->add_option("--cv", o->folds, "Folds of the cross-validation")->capture_default_str();
+  cmd->add_option("--cv", o->folds, "Folds of the cross-validation")
+      ->check(FiniteIn(2, kMaxFolds))
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the fold assignment")->capture_default_str();
   AddDataRootOption(cmd, &o->data_root);
   AddRelaxOptions(cmd, &o->relax);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/cli/commands.h"
+#include "app/cli/option_checks.h"
 #include "data/scenario/scenario_file.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
@@ -37,7 +38,8 @@ void RegisterSimulateCommand(CLI::App& app) {
                   "(Dormand-Prince 5(4)); overrides the scenario's");
   cmd->add_option("--tolerance", o->tolerance,
                   "Relative (and scaled absolute) tolerance; overrides the scenario's (default "
-                  "1e-4)");
+                  "1e-4)")
+      ->check(FiniteIn(0, 0.1, OpenEnds::kBoth));
   cmd->add_option("--out", o->out, "Trace CSV: every state and signal over time")
       ->required()
       ->check(OutputFile());

@@ -1,5 +1,7 @@
 #include "app/cli/steady_options.h"
 
+#include "app/cli/option_checks.h"
+
 #include <cmath>
 #include <string>
 
@@ -26,23 +28,29 @@ SteadyStateOptions SteadyFlags::Get() const {
 void AddSteadyOptions(CLI::App* cmd, SteadyFlags* f) {
   const char* group = "Steady-state windows";
   cmd->add_option("--min-duration", f->min_duration, "Steady window minimum duration [s]")
+      ->check(FiniteIn(0, 3600, OpenEnds::kLow))
       ->capture_default_str()
       ->group(group);
   cmd->add_option("--smoothing", f->smoothing, "Moving-average width before the checks [s]")
+      ->check(FiniteIn(0, 600))
       ->capture_default_str()
       ->group(group);
   cmd->add_option("--speed-tol", f->speed_tolerance_rpm, "Steady: max - min of speed [rpm]")
+      ->check(FiniteIn(0, 1000, OpenEnds::kLow))
       ->capture_default_str()
       ->group(group);
   cmd->add_option("--pressure-tol", f->pressure_tolerance_kpa, "Steady: max - min of Pm [kPa]")
+      ->check(FiniteIn(0, 100, OpenEnds::kLow))
       ->capture_default_str()
       ->group(group);
   cmd->add_option("--throttle-tol", f->throttle_tolerance_deg,
                   "Steady: max - min of throttle [deg]")
+      ->check(FiniteIn(0, 90, OpenEnds::kLow))
       ->capture_default_str()
       ->group(group);
   cmd->add_option("--flow-tol", f->flow_tolerance_percent,
                   "Steady: (max - min)/min of air flow [%]")
+      ->check(FiniteIn(0, 100, OpenEnds::kLow))
       ->capture_default_str()
       ->group(group);
 }

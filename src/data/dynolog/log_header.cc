@@ -122,7 +122,8 @@ char* ReadToHeader(io::LineReader* reader, const std::string& path, DynoLog* log
       if (view.empty()) continue;
       if (view.front() == '#') {
         view.remove_prefix(1);
-        log->metadata.emplace_back(TrimView(view));
+        // Kept as valid UTF-8 (a Latin-1 comment's bytes as \xNN), for it reaches JSON.
+        log->metadata.push_back(Printable(TrimView(view)));
         continue;
       }
       *header_line = static_cast<int>(reader->get_file_line());

@@ -114,7 +114,7 @@ mvemcal_test_whole(pipeline_test SOURCES app/pipeline/report_drift_test.cc
   app/pipeline/report_page_test.cc app/pipeline/staged_directory_test.cc)
 mvemcal_test(cli_test app/cli/cli_test.cc app/cli/inspect_cli_test.cc app/cli/fit_cli_test.cc
   app/cli/simulate_cli_test.cc app/cli/compare_cli_test.cc app/cli/export_cli_test.cc
-  app/cli/outputs_cli_test.cc)
+  app/cli/outputs_cli_test.cc app/cli/limits_cli_test.cc)
 add_dependencies(cli_test mvemcal)
 
 # examples: the C++ example, run on the bundled sweep, against the truth engine

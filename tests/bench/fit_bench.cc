@@ -5,9 +5,12 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include "data/dynolog/dyno_log.h"
+#include "fitters/custom/custom_fit.h"
 #include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
 #include "fitters/select/compare.h"
@@ -179,6 +182,27 @@ void BM_CalibrateBundled(benchmark::State& state) {
   state.counters["fits"] = static_cast<double>(fits);
 }
 BENCHMARK(BM_CalibrateBundled)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// --multistart N on a six-point fit (the adversarial review's: 400 starts took over 60 s with
+// NLopt's MLSL, ~N^3): the cost must grow linearly in N, about 200 evaluations a start.
+void BM_MultistartCustomFit(benchmark::State& state) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "mvemcal_bench_multistart.csv").string();
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("y,x\n1.1,1\n1.9,2\n2.4,3\n2.8,4\n3.0,5\n3.2,6\n", f);
+    std::fclose(f);
+  }
+  CustomFitRequest request;
+  request.data = path;
+  request.expression = "y = b1*(1-exp(-b2*x))";
+  request.start = {{"b1", 1.0}, {"b2", 1.0}};
+  request.bounds = {{"b1", {0.0, 10.0}}, {"b2", {0.0, 5.0}}};
+  request.options.multistart = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(FitCustom(request));
+  state.SetComplexityN(state.range(0));
+}
+BENCHMARK(BM_MultistartCustomFit)->Arg(10)->Arg(40)->Unit(benchmark::kMillisecond)->Complexity();
 
 }  // namespace
 }  // namespace mvemcal

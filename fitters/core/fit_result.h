@@ -40,7 +40,9 @@ struct FitStatistics {
   size_t n = 0;       // observations
   size_t k = 0;       // free parameters
   // Distinct points among the observations (a row repeated with the same values is one
-  // point); 0 where the fitter did not count them, then taken as n.
+  // point); 0 where the fitter did not count them. A fit needs more distinct points than
+  // free parameters; its degrees of freedom count every row, as NIST's certified errors do
+  // (Chwirut1 and Nelson repeat rows as replicate measurements).
   size_t distinct = 0;
   double rss = 0.0;   // weighted residual sum of squares (at the loss' inliers, plain)
   double s2 = 0.0;    // rss / (n - k)
@@ -53,10 +55,8 @@ struct FitStatistics {
   // relative residuals, and s2 is the variance of a measurement's relative error.
   bool relative = false;
 
-  // The degrees of freedom of the residual variance: distinct points less free parameters.
-  double dof() const {
-    return static_cast<double>(distinct > 0 ? distinct : n) - static_cast<double>(k);
-  }
+  // The degrees of freedom of the residual variance.
+  double dof() const { return static_cast<double>(n) - static_cast<double>(k); }
 };
 
 // Per observation of a fit (its rows, in order): the leverage h_i (the diagonal of the hat

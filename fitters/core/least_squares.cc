@@ -483,9 +483,10 @@ void StatisticsFromR(const Eigen::MatrixXd& R, const Eigen::VectorXd& scale, dou
         n, s.distinct > 0 ? s.distinct : n, k));
   } else if (s.distinct > 0 && s.distinct < n) {
     result->warnings.push_back(fmt::format(
-        "{} of the {} observations repeat another with the same values: the errors count "
-        "{} distinct points ({} degrees of freedom)",
-        n - s.distinct, n, s.distinct, dof));
+        "{} of the {} observations repeat another with the same values ({} distinct points): "
+        "the errors take them as replicate measurements; a row given twice by mistake "
+        "makes them optimistic",
+        n - s.distinct, n, s.distinct));
   }
 }
 

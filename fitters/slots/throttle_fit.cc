@@ -411,14 +411,12 @@ void ReportNormalised(FitResult a_fit, const std::vector<double>& a,
   for (size_t j = kg; j < k_all; ++j) G(I(1 + j), I(j)) = 1.0;
   const Eigen::MatrixXd cov = G * cov_a * G.transpose();
   const bool full_rank = a_fit.rank == static_cast<int>(k_all);
-  // Degrees of freedom from the distinct points where the fit counted them.
-  const size_t points = a_fit.stats.distinct > 0 ? a_fit.stats.distinct : n;
   *result = std::move(a_fit);  // its residuals and point diagnostics (n of each) moved, not copied
   result->params.clear();
   std::vector<double> values = {M};
   for (size_t j = 0; j < kg; ++j) values.push_back(a[j] / M);
   for (size_t j = kg; j < k_all; ++j) values.push_back(a[j]);
-  const double dof = static_cast<double>(points) - static_cast<double>(k_all);
+  const double dof = static_cast<double>(n) - static_cast<double>(k_all);
   FillParameterTable(out_specs, values, cov, full_rank, dof, result);  // keeps the warnings
   for (size_t p = 1; p <= k_all; ++p) {
     ParameterEstimate& e = result->params[p];

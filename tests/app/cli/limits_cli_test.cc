@@ -196,14 +196,15 @@ TEST(LimitsCli, FitCountsDistinctPoints) {
   ExpectRefused(r, "2 observations, 1 distinct", "two identical rows");
   EXPECT_NE(r.err.find("more distinct points than free parameters"), std::string::npos) << r.err;
   EXPECT_FALSE(FileExists(dir + "/fit.json"));
-  // k + 1 = 2 distinct points (one repeated): fitted, its errors from 1 degree of freedom.
+  // k + 1 = 2 distinct points (one repeated): fitted, the repeat said.
   const std::string two = WriteText(dir + "/two.csv", "y,x\n1.5,1\n1.5,1\n1.9,2\n");
   const CommandResult ok = RunMvemcal("fit custom --data " + two + fit, "distinct_two");
   ASSERT_EQ(ok.exit_code, 0) << ok.err;
   const nlohmann::json j = nlohmann::json::parse(ReadFile(dir + "/fit.json"));
   const double se = j["parameters"][0]["std_error"].get<double>();
   EXPECT_TRUE(std::isfinite(se) && se > 1e-6) << se;
-  EXPECT_NE(j["warnings"].dump().find("count 2 distinct points (1 degrees of freedom)"),
+  EXPECT_NE(j["warnings"].dump().find(
+                "1 of the 3 observations repeat another with the same values (2 distinct points)"),
             std::string::npos)
       << j["warnings"].dump();
 }

@@ -109,8 +109,17 @@ TEST(SteadyState, SmoothingWiderThanTheLogIsRefused) {
 
   std::vector<double> time(2000), speed(2000, 3000 * kRpm);
   for (size_t i = 0; i < time.size(); ++i) time[i] = 1e-9 * static_cast<double>(i);
-  const DynoLog fast =
-      LogFromColumns("ns.csv", {{"time[s]", time}, {"engine_speed[rad/s]", speed}}, ReadOptions{});
+  // The readers refuse such a log (a step below kMinTimeStep, 1 us) at its row ...
+  const std::string read_message = ErrorOf<InputError>([&] {
+    LogFromColumns("ns.csv", {{"time[s]", time}, {"engine_speed[rad/s]", speed}}, ReadOptions{});
+  });
+  EXPECT_NE(read_message.find("row 2: time step 1e-09 s"), std::string::npos) << read_message;
+  // ... and the smoother still bounds its ring on one built in code.
+  DynoLog fast;
+  fast.path = "ns.csv";
+  fast.values["time"].assign(time.begin(), time.end());
+  fast.values["engine_speed"].assign(speed.begin(), speed.end());
+  for (size_t i = 0; i < time.size(); ++i) fast.lines.push_back(static_cast<int>(i) + 1);
   // Shorter than a held point: no windows, and nothing allocated for the 1 s width.
   EXPECT_TRUE(FindSteadyWindows(fast, SteadyStateOptions{}).empty());
   SteadyStateOptions short_hold;

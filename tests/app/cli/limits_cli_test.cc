@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 
 #include "common/test_util.h"
 
@@ -171,11 +172,12 @@ TEST(LimitsCli, NamesThatAreNotUtf8AreRefusedBeforeAnyWork) {
 
 TEST(LimitsCli, TimeStepsBelowALoggersAreRefusedWithTheirLine) {
   const std::string dir = Dir("time_step");
-  for (const std::string step : {"1e-9", "1e-12"}) {
+  const std::pair<std::string, std::string> steps[] = {{"1e-9", "1e-09"}, {"1e-12", "1e-12"}};
+  for (const auto& [step, shown] : steps) {
     const std::string log =
         WriteText(dir + "/fast.csv", "time[s],engine_speed[rpm]\n0,2000\n" + step + ",2000\n");
     const CommandResult r = RunMvemcal("inspect " + log, "time_step");
-    ExpectRefused(r, log + ":3:1: time step " + step + " s after the previous row's (line 2)",
+    ExpectRefused(r, log + ":3:1: time step " + shown + " s after the previous row's (line 2)",
                   step);
     EXPECT_NE(r.err.find("shortest a log may have, 1e-06 s"), std::string::npos) << r.err;
   }

@@ -29,6 +29,9 @@ find_package(Threads REQUIRED)
 # MATLAB .mat logs (libmatio-dev) through its pkg-config file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# zlib (zlib1g-dev, which libmatio-dev depends on): the level-5 reader inflates compressed
+# variables itself.
+pkg_check_modules(ZLIB REQUIRED IMPORTED_TARGET zlib)
 # FMU archives (libzip-dev).
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # The Python module (pybind11-dev) for the python3 that has Debian's numpy and pytest: where

@@ -29,14 +29,15 @@ add_library(mvemcal_data
   data/dynolog/log_from_columns.cc data/dynolog/numeric_table.cc
   data/dynolog/steady_state.cc data/dynolog/log_uses.cc
   data/dynolog/campaign.cc
-  data/dynolog/slot_table.cc data/dynolog/mat_log.cc
+  data/dynolog/slot_table.cc data/dynolog/mat_log.cc data/dynolog/mat_columns.cc
+  data/dynolog/mat5_reader.cc data/dynolog/mat73_reader.cc data/dynolog/child_process.cc
   data/dynolog/dataset.cc
   data/scenario/scenario_file.cc data/scenario/replay.cc
   data/synth/reference_engine.cc data/synth/test_cell.cc data/synth/campaign.cc
   data/synth/campaign_readme.cc data/synth/boosted_engine.cc)
 target_include_directories(mvemcal_data PRIVATE ${FCCP_INCLUDE_DIR})
 target_link_libraries(mvemcal_data PUBLIC mvemcal_model PRIVATE Threads::Threads PkgConfig::MATIO
-                      mvemcal_warnings)
+                      PkgConfig::ZLIB mvemcal_warnings)
 
 # sim: the embedded MVEM, its steppers and the steady-state solver.
 add_library(mvemcal_sim sim/slot_function.cc sim/mvem.cc sim/simulator.cc sim/steady_state.cc)

@@ -1,0 +1,28 @@
+#pragma once
+// Work that may crash, hang or exhaust memory on hostile input (a library parsing a damaged
+// file), run in a forked child process under resource limits: its output comes back through
+// a pipe, and whatever becomes of it, the parent is left standing with a one-line reason.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace mvemcal::dynolog {
+
+struct ChildLimits {
+  unsigned cpu_seconds = 60;                   // RLIMIT_CPU
+  int wall_seconds = 120;                      // killed after this long in all
+  uint64_t address_space = uint64_t{8} << 30;  // RLIMIT_AS (not under AddressSanitizer)
+  uint64_t max_output = uint64_t{4} << 30;     // killed when it writes more
+};
+
+// Runs `work` in a child: stdin, stdout and stderr on /dev/null (the library's diagnostics
+// never reach the user), no core file, the default action for crash signals, and `work`'s
+// result written to a pipe before the child ends with _exit. Returns true with that result
+// in `output`; false with `why` ("it crashed (signal 11)", "it ran out of time", "it ended
+// with status 1") when the child did not end normally or could not be started. An exception
+// leaving `work` ends the child with status 70.
+bool RunInChild(const std::function<std::string()>& work, const ChildLimits& limits,
+                std::string* output, std::string* why);
+
+}  // namespace mvemcal::dynolog

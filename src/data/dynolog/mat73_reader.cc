@@ -1,0 +1,145 @@
+#include "data/dynolog/mat73_reader.h"
+
+#include <fmt/format.h>
+#include <matio.h>
+
+#include <cstdint>
+#include <memory>
+
+#include "data/dynolog/child_process.h"
+#include "model/common/error.h"
+
+namespace mvemcal::dynolog {
+namespace {
+
+struct MatCloser {
+  void operator()(mat_t* m) const { Mat_Close(m); }
+};
+struct VarFree {
+  void operator()(matvar_t* v) const { Mat_VarFree(v); }
+};
+
+template <typename T>
+std::vector<double> Values(const matvar_t* v, size_t n) {
+  const T* data = static_cast<const T*>(v->data);
+  return std::vector<double>(data, data + n);
+}
+
+// A numeric variable's values as doubles; `why` set for what has none.
+std::vector<double> ValuesOf(const matvar_t* v, size_t n, std::string* why) {
+  if (v->data == nullptr && n > 0) {
+    *why = "has no data";
+    return {};
+  }
+  switch (v->data_type) {
+    case MAT_T_DOUBLE: return Values<double>(v, n);
+    case MAT_T_SINGLE: return Values<float>(v, n);
+    case MAT_T_INT8: return Values<int8_t>(v, n);
+    case MAT_T_UINT8: return Values<uint8_t>(v, n);
+    case MAT_T_INT16: return Values<int16_t>(v, n);
+    case MAT_T_UINT16: return Values<uint16_t>(v, n);
+    case MAT_T_INT32: return Values<int32_t>(v, n);
+    case MAT_T_UINT32: return Values<uint32_t>(v, n);
+    case MAT_T_INT64: return Values<int64_t>(v, n);
+    case MAT_T_UINT64: return Values<uint64_t>(v, n);
+    default: *why = "is not numeric"; return {};
+  }
+}
+
+bool IsNumericClass(matio_classes c) {
+  return c == MAT_C_DOUBLE || c == MAT_C_SINGLE || c == MAT_C_INT8 || c == MAT_C_UINT8 ||
+         c == MAT_C_INT16 || c == MAT_C_UINT16 || c == MAT_C_INT32 || c == MAT_C_UINT32 ||
+         c == MAT_C_INT64 || c == MAT_C_UINT64 || c == MAT_C_SPARSE;
+}
+
+void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* out);
+
+void CollectNumeric(const matvar_t* v, const std::string& name, MatColumns* out) {
+  const std::vector<size_t> dims(v->dims, v->dims + v->rank);
+  std::string why = v->isComplex                        ? "is complex"
+                    : v->class_type == MAT_C_SPARSE     ? "is sparse"
+                                                        : ShapeProblem(dims);
+  std::vector<double> values;
+  if (why.empty()) {
+    size_t n = 1;
+    for (size_t d : dims) n *= d;
+    values = ValuesOf(v, n, &why);
+  }
+  AddNumeric(name, dims, std::move(why), std::move(values), out);
+}
+
+void CollectStruct(const matvar_t* v, const std::string& name, int depth, MatColumns* out) {
+  size_t elements = 1;
+  for (int d = 0; d < v->rank; ++d) elements *= v->dims[d];
+  if (elements != 1) {
+    out->unusable.emplace_back(name, "is a struct array, not a 1x1 struct");
+    return;
+  }
+  matvar_t* s = const_cast<matvar_t*>(v);
+  const unsigned fields = Mat_VarGetNumberOfFields(s);
+  char* const* names = Mat_VarGetStructFieldnames(v);
+  for (unsigned f = 0; f < fields; ++f) {
+    const matvar_t* field = Mat_VarGetStructFieldByIndex(s, f, 0);
+    if (field != nullptr && names != nullptr && names[f] != nullptr) {
+      Collect(field, name + "." + names[f], depth + 1, out);
+    }
+  }
+}
+
+// A variable (or struct field) named `name`: its column, its fields, or its text.
+void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* out) {
+  if (IsNumericClass(v->class_type)) {
+    CollectNumeric(v, name, out);
+  } else if (v->class_type == MAT_C_STRUCT && depth < kMaxStructDepth) {
+    CollectStruct(v, name, depth, out);
+  } else if (v->class_type == MAT_C_CHAR && v->data != nullptr && v->rank == 2) {
+    const bool wide = v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16;
+    if (!wide && v->data_type != MAT_T_UINT8 && v->data_type != MAT_T_UTF8) return;
+    const size_t n = std::min(v->dims[0] * v->dims[1], kMaxTextLength);
+    std::vector<uint16_t> codes(n);
+    for (size_t i = 0; i < n; ++i) {
+      codes[i] = wide ? static_cast<const uint16_t*>(v->data)[i]
+                      : static_cast<const unsigned char*>(v->data)[i];
+    }
+    AddText(name, {v->dims[0], v->dims[1]}, codes, out);
+  }
+}
+
+// The child's work: 'C' and the columns, or 'E' and the reason the file cannot be read.
+std::string ReadInChild(const std::string& path) {
+  Mat_LogInitFunc("mvemcal", [](int, char*) {});
+  const std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (mat == nullptr || Mat_GetVersion(mat.get()) != MAT_FT_MAT73) {
+    return "Enot a MATLAB 7.3 .mat file that can be read (its HDF5 structure is damaged)";
+  }
+  // In the file's order, each read once. libmatio ends the sequence at the first variable
+  // whose description cannot be read, as its directory (Mat_GetDir) does.
+  MatColumns columns;
+  for (;;) {
+    const std::unique_ptr<matvar_t, VarFree> v(Mat_VarReadNext(mat.get()));
+    if (v == nullptr) break;
+    if (v->name != nullptr) Collect(v.get(), v->name, 0, &columns);
+  }
+  return "C" + Serialize(columns);
+}
+
+}  // namespace
+
+MatColumns ReadMat73(const std::string& path) {
+  std::string output, why;
+  if (!RunInChild([&path] { return ReadInChild(path); }, ChildLimits{}, &output, &why)) {
+    throw InputError(path, 0, 0,
+                     fmt::format("the HDF5 library failed reading this MATLAB 7.3 file ({}): "
+                                 "the file is damaged",
+                                 why));
+  }
+  if (!output.empty() && output[0] == 'E') throw InputError(path, 0, 0, output.substr(1));
+  MatColumns columns;
+  if (output.empty() || output[0] != 'C' || !Parse(output.substr(1), &columns)) {
+    throw InputError(path, 0, 0,
+                     "reading this MATLAB 7.3 file gave a malformed answer: the file is damaged");
+  }
+  return columns;
+}
+
+}  // namespace mvemcal::dynolog

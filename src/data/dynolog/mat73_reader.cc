@@ -4,6 +4,9 @@
 #include <matio.h>
 
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "data/dynolog/child_process.h"
@@ -123,9 +126,35 @@ std::string ReadInChild(const std::string& path) {
   return "C" + Serialize(columns);
 }
 
+// Where the file's HDF5 superblock (after MATLAB's 512-byte user block) says its data ends,
+// or 0 where it cannot be read: an end past the file's is a file cut short.
+uint64_t Hdf5End(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[64] = {};
+  in.seekg(512);
+  if (!in.read(reinterpret_cast<char*>(b), sizeof(b))) return 0;
+  if (std::memcmp(b, "\x89HDF\r\n\x1a\n", 8) != 0) return 0;
+  const int version = b[8];
+  const int offset_size = version <= 1 ? b[13] : b[9];
+  if (version > 3 || (offset_size != 4 && offset_size != 8)) return 0;
+  const int at = (version == 0 ? 24 : version == 1 ? 28 : 12) + 2 * offset_size;
+  uint64_t end = 0;
+  for (int i = 0; i < offset_size; ++i) end |= uint64_t{b[at + i]} << (8 * i);
+  return end;
+}
+
 }  // namespace
 
 MatColumns ReadMat73(const std::string& path) {
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  const uint64_t end = Hdf5End(path);
+  if (!ec && end > size) {
+    throw InputError(path, 0, 0,
+                     fmt::format("this MATLAB 7.3 file is cut short: its HDF5 data ends at byte {}, "
+                                 "the file after {}",
+                                 end, size));
+  }
   std::string output, why;
   if (!RunInChild([&path] { return ReadInChild(path); }, ChildLimits{}, &output, &why)) {
     throw InputError(path, 0, 0,

@@ -2,7 +2,8 @@
 // sweep written as a .mat (with libmatio: top-level vectors, one in a struct, integer and
 // single-precision classes) reads to the same SI values as its CSV, through a column map
 // that gives units and names a struct field path; bad files and variables exit 2 naming the
-// file and the variable.
+// file and the variable. Damaged files (cut short, sizes that disagree, a 7.3 file that
+// crashes HDF5) are refused with one line and nothing on stderr.
 
 #include "data/dynolog/mat_log.h"
 
@@ -10,6 +11,8 @@
 #include <matio.h>
 
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -47,9 +50,10 @@ matvar_t* MakeVar(const Var& v) {
 
 // Writes `vars` as top-level variables and `fields` inside a 1x1 struct `Data`.
 void WriteMat(const std::string& path, const std::vector<Var>& vars, const std::vector<Var>& fields,
-              const std::string& note = "", matio_compression compression = MAT_COMPRESSION_NONE) {
+              const std::string& note = "", matio_compression compression = MAT_COMPRESSION_NONE,
+              mat_ft version = MAT_FT_MAT5) {
   std::remove(path.c_str());
-  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
   ASSERT_NE(mat, nullptr);
   for (const Var& v : vars) {
     matvar_t* m = MakeVar(v);
@@ -228,6 +232,167 @@ TEST(MatLog, BadFilesAndVariablesNameTheFileAndTheVariable) {
   required.required = {"engine_speed"};
   WriteMat(path, base, fields);
   ExpectError(path, required, "'EngSpd'");
+}
+
+// The file's bytes, and a file of the first `size` of them.
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary) << bytes;
+}
+
+std::vector<double> Ramp(size_t n, double from) {
+  std::vector<double> v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = from + static_cast<double>(i);
+  return v;
+}
+
+// The InputError's message, with nothing printed on stderr.
+std::string QuietError(const std::string& path, const ReadOptions& o) {
+  ::testing::internal::CaptureStderr();
+  std::string what;
+  try {
+    ReadMatLog(path, o);
+  } catch (const InputError& e) {
+    what = e.what();
+  }
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_FALSE(what.empty()) << "expected an InputError for " << path;
+  EXPECT_EQ(what.find(path), 0u) << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  return what;
+}
+
+ReadOptions SpeedAndFlow() {
+  ReadOptions o;
+  o.column_map = {{"engine_speed", {"EngSpd", "rpm"}}, {"air_mass_flow", {"MAF", "g/s"}}};
+  return o;
+}
+
+// Cut inside a variable's data, plain and compressed: refused, naming the variable and the
+// byte where it begins (the size of the file of the variables before it), where the old
+// reader gave the rows of `MAF` the values of `EngSpd`.
+TEST(MatLog, AFileCutShortInsideAVariableIsRefusedNamingIt) {
+  const std::string dir = ::testing::TempDir();
+  for (const auto compression : {MAT_COMPRESSION_NONE, MAT_COMPRESSION_ZLIB}) {
+    SCOPED_TRACE(compression);
+    const std::string before = dir + "/mat_log_cut_before.mat", path = dir + "/mat_log_cut.mat";
+    WriteMat(before, {{"EngSpd", Ramp(500, 58065)}}, {}, "", compression);
+    WriteMat(path, {{"EngSpd", Ramp(500, 58065)}, {"MAF", Ramp(500, 10)}}, {}, "", compression);
+    const std::string bytes = Bytes(path);
+    const size_t at = Bytes(before).size();
+    const size_t cut = 100;  // past MAF's name
+    ASSERT_GT(bytes.size(), at + 8 + 2 * cut);
+    WriteBytes(path, bytes.substr(0, at + 8 + cut));
+    const std::string what = QuietError(path, SpeedAndFlow());
+    const std::string kind = compression == MAT_COMPRESSION_NONE ? "data" : "compressed data";
+    EXPECT_NE(what.find(fmt::format("variable 'MAF' at byte {}: its {} claims {} bytes, the file "
+                                    "ends after {}",
+                                    at, kind, bytes.size() - at - 8, cut)),
+              std::string::npos)
+        << what;
+  }
+}
+
+// Dimensions that claim 2^31-1 rows of a 3-row variable: refused by the sizes, before any
+// allocation (the old reader had libmatio allocate 16 GB for it). Only the error is
+// asserted; the check comes before the variable's data is read.
+TEST(MatLog, DimensionsThatClaimMoreThanTheDataAreRefused) {
+  const std::string path = ::testing::TempDir() + "/mat_log_dims.mat";
+  WriteMat(path, {{"EngSpd", {1000, 2000, 3000}}, {"MAF", {10, 20, 30}}}, {});
+  std::string bytes = Bytes(path);
+  // The first variable's element: tag (8), array flags (16), dimensions tag (8), rows.
+  const size_t rows = 128 + 8 + 16 + 8;
+  uint32_t n = 0;
+  std::memcpy(&n, &bytes[rows], 4);
+  ASSERT_EQ(n, 3u);
+  n = 0x7fffffff;
+  std::memcpy(&bytes[rows], &n, 4);
+  WriteBytes(path, bytes);
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find("variable 'EngSpd' at byte 128: its dimensions 2147483647x1 claim "
+                      "2147483647 values of 8 bytes, its real part has 24 bytes"),
+            std::string::npos)
+      << what;
+}
+
+// 2000 variables, read once each in file order (the old reader looked each up by name from
+// the file's start: 28 s); the bench (BM_ReadMatLog) measures the cost.
+TEST(MatLog, TwoThousandVariablesReadCorrectly) {
+  const std::string path = ::testing::TempDir() + "/mat_log_2000.mat";
+  for (const auto compression : {MAT_COMPRESSION_NONE, MAT_COMPRESSION_ZLIB}) {
+    std::vector<Var> vars;
+    for (int k = 0; k < 2000; ++k) vars.push_back({fmt::format("v{:04d}", k), Ramp(3, 1000 + k)});
+    WriteMat(path, vars, {}, "", compression);
+    ReadOptions o;
+    o.column_map = {{"time", {"v0000", "s"}},
+                    {"manifold_pressure", {"v1000", "Pa"}},
+                    {"engine_speed", {"v1999", "rpm"}}};
+    const DynoLog log = ReadMatLog(path, o);
+    ASSERT_EQ(log.rows(), 3u);
+    const auto& time = log.at("time");
+    const auto& pressure = log.at("manifold_pressure");
+    EXPECT_EQ(std::vector<double>(time.begin(), time.end()), (std::vector<double>{1000, 1001, 1002}));
+    EXPECT_EQ(std::vector<double>(pressure.begin(), pressure.end()),
+              (std::vector<double>{2000, 2001, 2002}));
+    const double rpm = 3.14159265358979323846 / 30;
+    EXPECT_NEAR(log.at("engine_speed")[2], 3001 * rpm, 1e-9);
+  }
+}
+
+// MATLAB 7.3 (HDF5), written by libmatio: the same columns, text and field paths as level 5,
+// read in the child process, with nothing on stderr.
+TEST(MatLog, Version73ReadsTheSameAsLevel5) {
+  const EngineSpec engine = LoadEngineSpec(kDataset + "/engine.json");
+  const auto c = SweepColumns();
+  const std::vector<Var> vars = {
+      {"EngSpd", c[0]}, {"MAF", c[3]}, {"Baro", c[4]}, {"Tamb", c[5]}, {"Tman", c[6]}};
+  const std::vector<Var> fields = {{"Thr", c[1], MAT_C_INT32}, {"MAP", c[2]}};
+  const std::string v5 = ::testing::TempDir() + "/mat_log_v5.mat";
+  const std::string v73 = ::testing::TempDir() + "/mat_log_v73.mat";
+  WriteMat(v5, vars, fields, "cell 4");
+  WriteMat(v73, vars, fields, "cell 4", MAT_COMPRESSION_NONE, MAT_FT_MAT73);
+  ASSERT_EQ(Bytes(v73).substr(0, 10), "MATLAB 7.3");
+  ::testing::internal::CaptureStderr();
+  const DynoLog a = ReadMatLog(v5, MatOptions(engine));
+  const DynoLog b = ReadMatLog(v73, MatOptions(engine));
+  EXPECT_EQ(::testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(a.values, b.values);
+  EXPECT_EQ(a.lines, b.lines);
+  EXPECT_EQ(b.metadata, std::vector<std::string>{"comment: cell 4"});
+}
+
+// A 7.3 file that crashes HDF5 1.10.8 (through libmatio 1.5.23's Mat_GetDir) in the process
+// that reads it: refused with one line naming the file, nothing on stderr. The fixture is a
+// file libmatio wrote (MAT_FT_MAT73, uncompressed: EngSpd, MAF, Baro each 20x1 doubles
+// 1000:100:2900, a 1x1 struct Data with fields Thr and MAP of the same values, and a char
+// comment "test cell 4"), with byte 3893 XORed with 0x6a: found by seeded random flips of
+// 1 to 6 bytes past the 512-byte user block (seed 862 flipped 4009^0xfd and 3893^0x6a; the
+// second alone segfaults), each read in a forked child.
+TEST(MatLog, AVersion73FileThatCrashesHdf5IsAnInputError) {
+  const std::string path = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data/hdf5_crash.mat";
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find("the HDF5 library failed reading this MATLAB 7.3 file (it crashed (signal "
+                      "11)): the file is damaged"),
+            std::string::npos)
+      << what;
+}
+
+// A 7.3 file cut in half: one line saying so, and none of HDF5's diagnostics.
+TEST(MatLog, ATruncatedVersion73FileIsOneLineWithoutDiagnostics) {
+  const std::string path = ::testing::TempDir() + "/mat_log_v73_cut.mat";
+  WriteMat(path, {{"EngSpd", Ramp(100, 1000)}, {"MAF", Ramp(100, 10)}}, {}, "",
+           MAT_COMPRESSION_NONE, MAT_FT_MAT73);
+  const std::string bytes = Bytes(path);
+  WriteBytes(path, bytes.substr(0, bytes.size() / 2));
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find(fmt::format("this MATLAB 7.3 file is cut short: its HDF5 data ends at byte "
+                                  "{}, the file after {}",
+                                  bytes.size(), bytes.size() / 2)),
+            std::string::npos)
+      << what;
 }
 
 }  // namespace

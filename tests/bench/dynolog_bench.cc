@@ -180,6 +180,36 @@ void BM_MatLoadVsBareReader(benchmark::State& state) {
 }
 BENCHMARK(BM_MatLoadVsBareReader)->Iterations(3)->Unit(benchmark::kMillisecond);
 
+// A .mat log of state.range(0) variables of 100 rows (level 5, or 7.3 read in the child
+// process), one of them mapped: the reader's cost per variable is to stay flat from 200
+// variables to 2000 (each read once, in file order).
+template <mat_ft kVersion>
+void BM_ReadMatLog(benchmark::State& state) {
+  const auto variables = static_cast<int>(state.range(0));
+  const std::string path =
+      (std::filesystem::temp_directory_path() /
+       fmt::format("mvemcal_bench_{}_variables_v{}.mat", variables, kVersion == MAT_FT_MAT5 ? 5 : 73))
+          .string();
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, kVersion);
+  std::vector<double> v(100, 3000.0);
+  size_t dims[2] = {v.size(), 1};
+  for (int k = 0; k < variables; ++k) {
+    matvar_t* m = Mat_VarCreate(fmt::format("v{:04d}", k).c_str(), MAT_C_DOUBLE, MAT_T_DOUBLE, 2,
+                                dims, v.data(), 0);
+    Mat_VarWrite(mat, m, MAT_COMPRESSION_NONE);
+    Mat_VarFree(m);
+  }
+  Mat_Close(mat);
+  ReadOptions options;
+  options.column_map = {{"engine_speed", {fmt::format("v{:04d}", variables - 1), "rpm"}}};
+  for (auto _ : state) benchmark::DoNotOptimize(ReadDynoLog(path, options).rows());
+  state.counters["us_per_variable"] = benchmark::Counter(
+      variables * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  std::filesystem::remove(path);
+}
+BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT5)->Arg(200)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT73)->Arg(200)->Arg(2000)->Unit(benchmark::kMillisecond);
+
 void BM_LoadOnly(benchmark::State& state) {
   size_t rows = 0;
   for (auto _ : state) MvemcalSeconds(BenchLog(), &rows);

@@ -10,8 +10,8 @@
 namespace mvemcal::dynolog {
 
 struct ChildLimits {
-  unsigned cpu_seconds = 60;                   // RLIMIT_CPU
-  int wall_seconds = 120;                      // killed after this long in all
+  unsigned cpu_seconds = 30;                   // RLIMIT_CPU
+  int wall_seconds = 60;                       // killed after this long in all
   uint64_t address_space = uint64_t{8} << 30;  // RLIMIT_AS (not under AddressSanitizer)
   uint64_t max_output = uint64_t{4} << 30;     // killed when it writes more
 };

@@ -9,7 +9,6 @@
 #include <fstream>
 #include <memory>
 
-#include "data/dynolog/child_process.h"
 #include "model/common/error.h"
 
 namespace mvemcal::dynolog {
@@ -145,7 +144,7 @@ uint64_t Hdf5End(const std::string& path) {
 
 }  // namespace
 
-MatColumns ReadMat73(const std::string& path) {
+MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
   std::error_code ec;
   const uint64_t size = std::filesystem::file_size(path, ec);
   const uint64_t end = Hdf5End(path);
@@ -156,7 +155,7 @@ MatColumns ReadMat73(const std::string& path) {
                                  end, size));
   }
   std::string output, why;
-  if (!RunInChild([&path] { return ReadInChild(path); }, ChildLimits{}, &output, &why)) {
+  if (!RunInChild([&path] { return ReadInChild(path); }, limits, &output, &why)) {
     throw InputError(path, 0, 0,
                      fmt::format("the HDF5 library failed reading this MATLAB 7.3 file ({}): "
                                  "the file is damaged",

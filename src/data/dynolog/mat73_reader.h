@@ -6,10 +6,11 @@
 
 #include <string>
 
+#include "data/dynolog/child_process.h"
 #include "data/dynolog/mat_columns.h"
 
 namespace mvemcal::dynolog {
 
-MatColumns ReadMat73(const std::string& path);
+MatColumns ReadMat73(const std::string& path, const ChildLimits& limits = {});
 
 }  // namespace mvemcal::dynolog

@@ -186,10 +186,10 @@ BENCHMARK(BM_MatLoadVsBareReader)->Iterations(3)->Unit(benchmark::kMillisecond);
 template <mat_ft kVersion>
 void BM_ReadMatLog(benchmark::State& state) {
   const auto variables = static_cast<int>(state.range(0));
-  const std::string path =
-      (std::filesystem::temp_directory_path() /
-       fmt::format("mvemcal_bench_{}_variables_v{}.mat", variables, kVersion == MAT_FT_MAT5 ? 5 : 73))
-          .string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            fmt::format("mvemcal_bench_{}_variables_v{}.mat", variables,
+                                        kVersion == MAT_FT_MAT5 ? 5 : 73))
+                               .string();
   mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, kVersion);
   std::vector<double> v(100, 3000.0);
   size_t dims[2] = {v.size(), 1};
@@ -203,8 +203,9 @@ void BM_ReadMatLog(benchmark::State& state) {
   ReadOptions options;
   options.column_map = {{"engine_speed", {fmt::format("v{:04d}", variables - 1), "rpm"}}};
   for (auto _ : state) benchmark::DoNotOptimize(ReadDynoLog(path, options).rows());
-  state.counters["us_per_variable"] = benchmark::Counter(
-      variables * 1e-6, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["us_per_variable"] =
+      benchmark::Counter(variables * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
+                                               benchmark::Counter::kInvert);
   std::filesystem::remove(path);
 }
 BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT5)->Arg(200)->Arg(2000)->Unit(benchmark::kMillisecond);

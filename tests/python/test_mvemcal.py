@@ -78,6 +78,17 @@ def test_errors_carry_file_line_and_column(tmp_path):
     assert e.value.file.endswith("missing.csv")
 
 
+def test_a_mat_file_that_crashes_hdf5_is_an_input_error(capfd):
+    # The 7.3 file segfaults HDF5 in the process that reads it; read in a child process, it
+    # is an InputError here, with none of HDF5's diagnostics on stderr.
+    damaged = os.path.join(ROOT, "tests", "data", "dynolog", "data", "hdf5_crash.mat")
+    with pytest.raises(mvemcal.InputError) as e:
+        mvemcal.read_log(damaged, columns={"engine_speed": {"column": "EngSpd", "unit": "rpm"}})
+    assert e.value.file == damaged
+    assert "the file is damaged" in str(e.value)
+    assert capfd.readouterr().err == ""
+
+
 def test_fit_matches_the_command_lines_fit_json(tmp_path):
     if not BINARY:
         pytest.skip("MVEMCAL_BINARY is not set (ctest sets it)")

@@ -67,7 +67,8 @@ bool WriteAll(int fd, const char* data, size_t size) {
 // output over the limit (the child is then killed).
 bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* output,
                 std::string* why) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(limits.wall_seconds);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(limits.wall_seconds);
   char buffer[65536];
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -76,7 +77,8 @@ bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* outpu
     const int ready = left.count() > 0 ? ::poll(&p, 1, static_cast<int>(left.count())) : 0;
     if (ready < 0 && errno == EINTR) continue;
     if (ready <= 0) {
-      *why = ready == 0 ? "it ran out of time" : fmt::format("poll failed: {}", std::strerror(errno));
+      *why =
+          ready == 0 ? "it ran out of time" : fmt::format("poll failed: {}", std::strerror(errno));
       ::kill(pid, SIGKILL);
       return false;
     }

@@ -20,9 +20,21 @@ namespace mvemcal::dynolog {
 namespace {
 
 enum Type : uint32_t {
-  kInt8 = 1, kUint8 = 2, kInt16 = 3, kUint16 = 4, kInt32 = 5, kUint32 = 6, kSingle = 7,
-  kDouble = 9, kInt64 = 12, kUint64 = 13, kMatrix = 14, kCompressed = 15, kUtf8 = 16,
-  kUtf16 = 17, kUtf32 = 18,
+  kInt8 = 1,
+  kUint8 = 2,
+  kInt16 = 3,
+  kUint16 = 4,
+  kInt32 = 5,
+  kUint32 = 6,
+  kSingle = 7,
+  kDouble = 9,
+  kInt64 = 12,
+  kUint64 = 13,
+  kMatrix = 14,
+  kCompressed = 15,
+  kUtf8 = 16,
+  kUtf16 = 17,
+  kUtf32 = 18,
 };
 enum Class : int { kStruct = 2, kChar = 4, kSparse = 5, kFirstNumeric = 6, kLastNumeric = 15 };
 
@@ -98,8 +110,10 @@ class InflateStream final : public Stream {
       const uInt step = static_cast<uInt>(std::min<uint64_t>(n, sizeof(scratch)));
       z_.next_out = out != nullptr ? out : scratch;
       z_.avail_out = step;
+      const uInt input = z_.avail_in;
       const int result = inflate(&z_, Z_NO_FLUSH);
-      if (result != Z_OK && result != Z_STREAM_END && result != Z_BUF_ERROR) {
+      const bool stuck = result == Z_BUF_ERROR && z_.avail_out == step && z_.avail_in == input;
+      if (stuck || (result != Z_OK && result != Z_STREAM_END && result != Z_BUF_ERROR)) {
         throw Broken{fmt::format("its compressed data is corrupt (zlib: {})",
                                  z_.msg != nullptr ? z_.msg : zError(result))};
       }
@@ -147,14 +161,15 @@ Tag NextTag(const Reader& r, uint64_t* left, const char* what) {
     t.type = first & 0xffff;
     t.bytes = first >> 16;
     t.small = true;
-    if (t.bytes > 4) throw Broken{fmt::format("its {} claims {} bytes in a small element", what, t.bytes)};
+    if (t.bytes > 4)
+      throw Broken{fmt::format("its {} claims {} bytes in a small element", what, t.bytes)};
     std::memcpy(t.data, b + 4, 4);
   } else {
     t.type = first;
     t.bytes = static_cast<uint32_t>(Unsigned(b + 4, 4, r.big));
     if (t.bytes > *left) {
-      throw Broken{fmt::format("its {} claims {} bytes, its matrix has {} left", what, t.bytes,
-                               *left)};
+      throw Broken{
+          fmt::format("its {} claims {} bytes, its matrix has {} left", what, t.bytes, *left)};
     }
   }
   return t;
@@ -180,8 +195,8 @@ void ReadData(const Reader& r, const Tag& t, uint64_t* left, const char* what,
   }
   if (out != nullptr) out->resize(t.bytes);
   if (!r.in->Read(t.bytes, out != nullptr ? out->data() : nullptr)) {
-    throw Broken{fmt::format("its {} claims {} bytes, {} ends before them", what, t.bytes,
-                             r.in->what())};
+    throw Broken{
+        fmt::format("its {} claims {} bytes, {} ends before them", what, t.bytes, r.in->what())};
   }
   *left -= t.bytes;
   const uint64_t padding = std::min<uint64_t>((8 - t.bytes % 8) % 8, *left);
@@ -201,14 +216,27 @@ std::vector<unsigned char> Data(const Reader& r, uint64_t* left, const char* wha
   return data;
 }
 
-
 int TypeSize(uint32_t type) {
   switch (type) {
-    case kInt8: case kUint8: case kUtf8: return 1;
-    case kInt16: case kUint16: case kUtf16: return 2;
-    case kInt32: case kUint32: case kSingle: case kUtf32: return 4;
-    case kDouble: case kInt64: case kUint64: return 8;
-    default: return 0;
+    case kInt8:
+    case kUint8:
+    case kUtf8:
+      return 1;
+    case kInt16:
+    case kUint16:
+    case kUtf16:
+      return 2;
+    case kInt32:
+    case kUint32:
+    case kSingle:
+    case kUtf32:
+      return 4;
+    case kDouble:
+    case kInt64:
+    case kUint64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -273,10 +301,18 @@ void ReadPart(const Reader& r, uint64_t* left, const Head& h, const char* what,
     const uint64_t u = Unsigned(p, size, r.big);
     p += size;
     switch (t.type) {
-      case kInt8: v = static_cast<int8_t>(u); break;
-      case kInt16: v = static_cast<int16_t>(u); break;
-      case kInt32: v = static_cast<int32_t>(u); break;
-      case kInt64: v = static_cast<double>(static_cast<int64_t>(u)); break;
+      case kInt8:
+        v = static_cast<int8_t>(u);
+        break;
+      case kInt16:
+        v = static_cast<int16_t>(u);
+        break;
+      case kInt32:
+        v = static_cast<int32_t>(u);
+        break;
+      case kInt64:
+        v = static_cast<double>(static_cast<int64_t>(u));
+        break;
       case kSingle: {
         const auto bits = static_cast<uint32_t>(u);
         float x;
@@ -284,16 +320,19 @@ void ReadPart(const Reader& r, uint64_t* left, const Head& h, const char* what,
         v = x;
         break;
       }
-      case kDouble: std::memcpy(&v, &u, sizeof(v)); break;
-      default: v = static_cast<double>(u);  // the unsigned types
+      case kDouble:
+        std::memcpy(&v, &u, sizeof(v));
+        break;
+      default:
+        v = static_cast<double>(u);  // the unsigned types
     }
   }
 }
 
 void ReadNumeric(const Reader& r, uint64_t* left, const Head& h, MatColumns* out) {
-  std::string why = h.complex                ? "is complex"
-                    : h.cls == kSparse       ? "is sparse"
-                                             : ShapeProblem(h.dims);
+  std::string why = h.complex          ? "is complex"
+                    : h.cls == kSparse ? "is sparse"
+                                       : ShapeProblem(h.dims);
   if (h.cls == kSparse) {  // row indices, column starts, values: unread
     Skip(r, left);
     AddNumeric(*r.where, h.dims, why, {}, out);
@@ -311,9 +350,10 @@ void ReadText(const Reader& r, uint64_t* left, const Head& h, MatColumns* out) {
   const int size = TypeSize(t.type);
   if (size != 1 && size != 2) throw Broken{fmt::format("its text has type {}", t.type)};
   if (t.type != kUtf8 && h.elements * static_cast<uint64_t>(size) != data.size()) {
-    throw Broken{fmt::format("its dimensions {} claim {} characters of {} bytes, its text has {} "
-                             "bytes",
-                             Dims(h.dims), h.elements, size, data.size())};
+    throw Broken{
+        fmt::format("its dimensions {} claim {} characters of {} bytes, its text has {} "
+                    "bytes",
+                    Dims(h.dims), h.elements, size, data.size())};
   }
   std::vector<uint16_t> codes;
   for (size_t i = 0; i + size <= data.size() && codes.size() < kMaxTextLength; i += size) {
@@ -332,8 +372,8 @@ void ReadStruct(const Reader& r, uint64_t* left, const Head& h, int depth, MatCo
   const uint64_t width = Unsigned(length.data(), 4, r.big);
   const std::vector<unsigned char> names = Data(r, left, "field names", kInt8);
   if (width == 0 ? !names.empty() : names.size() % width != 0) {
-    throw Broken{fmt::format("its field names ({} bytes) are not of {} bytes each", names.size(),
-                             width)};
+    throw Broken{
+        fmt::format("its field names ({} bytes) are not of {} bytes each", names.size(), width)};
   }
   const uint64_t fields = width == 0 ? 0 : names.size() / width;
   if (h.elements != 0 && fields > *left / 8 / h.elements) {
@@ -341,11 +381,15 @@ void ReadStruct(const Reader& r, uint64_t* left, const Head& h, int depth, MatCo
                              h.elements, fields, *left)};
   }
   const std::string self = *r.where;
-  if (h.elements != 1) out->unusable.emplace_back(self, "is a struct array, not a 1x1 struct");
-  if (h.elements != 1 || depth >= kMaxStructDepth) return Skip(r, left);
+  if (depth >= kMaxStructDepth) return Skip(r, left);
+  if (h.elements != 1) {
+    out->unusable.emplace_back(self, "is a struct array, not a 1x1 struct");
+    return Skip(r, left);
+  }
   for (uint64_t f = 0; f < fields; ++f) {
     const auto begin = names.begin() + static_cast<std::ptrdiff_t>(f * width);
-    const std::string field(begin, std::find(begin, begin + static_cast<std::ptrdiff_t>(width), '\0'));
+    const std::string field(begin,
+                            std::find(begin, begin + static_cast<std::ptrdiff_t>(width), '\0'));
     const Tag t = NextTag(r, left, "field");
     if (t.type != kMatrix || t.small) {
       throw Broken{fmt::format("its field '{}' has type {}, not a matrix", field, t.type)};
@@ -364,9 +408,7 @@ void ReadMatrix(const Reader& r, uint64_t bytes, const std::string& path, int de
   if (left == 0) return;  // an empty matrix: an unset struct field
   const Head h = ReadHead(r, &left);
   *r.where = path.empty() ? h.name : path;
-  if (h.cls >= kFirstNumeric && h.cls <= kLastNumeric) {
-    ReadNumeric(r, &left, h, out);
-  } else if (h.cls == kSparse) {
+  if (h.cls == kSparse || (h.cls >= kFirstNumeric && h.cls <= kLastNumeric)) {
     ReadNumeric(r, &left, h, out);
   } else if (h.cls == kChar) {
     ReadText(r, &left, h, out);
@@ -426,8 +468,8 @@ void ReadElement(FileStream* file, bool big, std::string* where, MatColumns* out
       }
     } catch (const Broken&) {
     }
-    throw Broken{fmt::format("its {} claims {} bytes, the file ends after {}", kind, bytes,
-                             present)};
+    throw Broken{
+        fmt::format("its {} claims {} bytes, the file ends after {}", kind, bytes, present)};
   }
   if (type == kCompressed) {
     ReadCompressed(file, big, bytes, present, where, out);
@@ -444,7 +486,6 @@ MatHeader ReadMatHeader(const std::string& path) {
   const std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   unsigned char b[128];
   if (f == nullptr || std::fread(b, 1, sizeof(b), f.get()) != sizeof(b)) return h;
-  if (b[126] != 'I' && b[126] != 'M') return h;
   if (!((b[126] == 'I' && b[127] == 'M') || (b[126] == 'M' && b[127] == 'I'))) return h;
   h.big_endian = b[126] == 'M';
   const auto version = static_cast<int>(Unsigned(b + 124, 2, h.big_endian));

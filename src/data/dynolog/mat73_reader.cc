@@ -34,17 +34,29 @@ std::vector<double> ValuesOf(const matvar_t* v, size_t n, std::string* why) {
     return {};
   }
   switch (v->data_type) {
-    case MAT_T_DOUBLE: return Values<double>(v, n);
-    case MAT_T_SINGLE: return Values<float>(v, n);
-    case MAT_T_INT8: return Values<int8_t>(v, n);
-    case MAT_T_UINT8: return Values<uint8_t>(v, n);
-    case MAT_T_INT16: return Values<int16_t>(v, n);
-    case MAT_T_UINT16: return Values<uint16_t>(v, n);
-    case MAT_T_INT32: return Values<int32_t>(v, n);
-    case MAT_T_UINT32: return Values<uint32_t>(v, n);
-    case MAT_T_INT64: return Values<int64_t>(v, n);
-    case MAT_T_UINT64: return Values<uint64_t>(v, n);
-    default: *why = "is not numeric"; return {};
+    case MAT_T_DOUBLE:
+      return Values<double>(v, n);
+    case MAT_T_SINGLE:
+      return Values<float>(v, n);
+    case MAT_T_INT8:
+      return Values<int8_t>(v, n);
+    case MAT_T_UINT8:
+      return Values<uint8_t>(v, n);
+    case MAT_T_INT16:
+      return Values<int16_t>(v, n);
+    case MAT_T_UINT16:
+      return Values<uint16_t>(v, n);
+    case MAT_T_INT32:
+      return Values<int32_t>(v, n);
+    case MAT_T_UINT32:
+      return Values<uint32_t>(v, n);
+    case MAT_T_INT64:
+      return Values<int64_t>(v, n);
+    case MAT_T_UINT64:
+      return Values<uint64_t>(v, n);
+    default:
+      *why = "is not numeric";
+      return {};
   }
 }
 
@@ -58,9 +70,9 @@ void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* 
 
 void CollectNumeric(const matvar_t* v, const std::string& name, MatColumns* out) {
   const std::vector<size_t> dims(v->dims, v->dims + v->rank);
-  std::string why = v->isComplex                        ? "is complex"
-                    : v->class_type == MAT_C_SPARSE     ? "is sparse"
-                                                        : ShapeProblem(dims);
+  std::string why = v->isComplex                    ? "is complex"
+                    : v->class_type == MAT_C_SPARSE ? "is sparse"
+                                                    : ShapeProblem(dims);
   std::vector<double> values;
   if (why.empty()) {
     size_t n = 1;
@@ -149,10 +161,11 @@ MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
   const uint64_t size = std::filesystem::file_size(path, ec);
   const uint64_t end = Hdf5End(path);
   if (!ec && end > size) {
-    throw InputError(path, 0, 0,
-                     fmt::format("this MATLAB 7.3 file is cut short: its HDF5 data ends at byte {}, "
-                                 "the file after {}",
-                                 end, size));
+    throw InputError(
+        path, 0, 0,
+        fmt::format("this MATLAB 7.3 file is cut short: its HDF5 data ends at byte {}, "
+                    "the file after {}",
+                    end, size));
   }
   std::string output, why;
   if (!RunInChild([&path] { return ReadInChild(path); }, limits, &output, &why)) {

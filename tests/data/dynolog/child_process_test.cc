@@ -18,7 +18,7 @@ namespace mvemcal::dynolog {
 namespace {
 
 std::string RunChild(const std::function<std::string()>& work, const ChildLimits& limits,
-                bool* ok) {
+                     bool* ok) {
   std::string output, why;
   ::testing::internal::CaptureStderr();
   *ok = RunInChild(work, limits, &output, &why);
@@ -29,31 +29,50 @@ std::string RunChild(const std::function<std::string()>& work, const ChildLimits
 TEST(ChildProcess, ReturnsTheOutputAndKeepsStderrAway) {
   bool ok = false;
   const std::string big(1 << 20, 'x');  // more than a pipe holds
-  EXPECT_EQ(RunChild([&] {
-              std::fprintf(stderr, "HDF5-DIAG: error\n");
-              return big;
-            },
-            {}, &ok),
+  EXPECT_EQ(RunChild(
+                [&] {
+                  std::fprintf(stderr, "HDF5-DIAG: error\n");
+                  return big;
+                },
+                {}, &ok),
             big);
   EXPECT_TRUE(ok);
 }
 
 TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
   bool ok = true;
-  EXPECT_EQ(RunChild([]() -> std::string { std::raise(SIGSEGV); return ""; }, {}, &ok),
+  EXPECT_EQ(RunChild(
+                []() -> std::string {
+                  std::raise(SIGSEGV);
+                  return "";
+                },
+                {}, &ok),
             "it crashed (signal 11)");
   EXPECT_FALSE(ok);
   EXPECT_EQ(RunChild([]() -> std::string { throw std::runtime_error("x"); }, {}, &ok),
             "it ended with status 70");
   ChildLimits brief;
   brief.wall_seconds = 1;
-  EXPECT_EQ(RunChild([] { ::sleep(30); return std::string(); }, brief, &ok), "it ran out of time");
+  EXPECT_EQ(RunChild(
+                [] {
+                  ::sleep(30);
+                  return std::string();
+                },
+                brief, &ok),
+            "it ran out of time");
   brief.wall_seconds = 30;
   brief.cpu_seconds = 1;
-  EXPECT_EQ(RunChild([] { for (volatile int i = 0;; i = i + 1) {} return std::string(); }, brief, &ok),
+  EXPECT_EQ(RunChild(
+                [] {
+                  for (volatile int i = 0;; i = i + 1) {
+                  }
+                  return std::string();
+                },
+                brief, &ok),
             "it ran out of time");
   brief.max_output = 100;
-  EXPECT_EQ(RunChild([] { return std::string(1000, 'x'); }, brief, &ok), "its output exceeds the limit");
+  EXPECT_EQ(RunChild([] { return std::string(1000, 'x'); }, brief, &ok),
+            "its output exceeds the limit");
 }
 
 TEST(MatColumns, RoundTripsAndRefusesEveryTruncation) {

@@ -334,7 +334,8 @@ TEST(MatLog, TwoThousandVariablesReadCorrectly) {
     ASSERT_EQ(log.rows(), 3u);
     const auto& time = log.at("time");
     const auto& pressure = log.at("manifold_pressure");
-    EXPECT_EQ(std::vector<double>(time.begin(), time.end()), (std::vector<double>{1000, 1001, 1002}));
+    EXPECT_EQ(std::vector<double>(time.begin(), time.end()),
+              (std::vector<double>{1000, 1001, 1002}));
     EXPECT_EQ(std::vector<double>(pressure.begin(), pressure.end()),
               (std::vector<double>{2000, 2001, 2002}));
     const double rpm = 3.14159265358979323846 / 30;

@@ -77,21 +77,21 @@ bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* outpu
     const int ready = left.count() > 0 ? ::poll(&p, 1, static_cast<int>(left.count())) : 0;
     if (ready < 0 && errno == EINTR) continue;
     if (ready <= 0) {
-      *why =
-          ready == 0 ? "it ran out of time" : fmt::format("poll failed: {}", std::strerror(errno));
+      *why = ready == 0 ? "ran out of time"
+                        : fmt::format("could not be waited for (poll: {})", std::strerror(errno));
       ::kill(pid, SIGKILL);
       return false;
     }
     const ssize_t n = ::read(fd, buffer, sizeof(buffer));
     if (n < 0 && errno == EINTR) continue;
     if (n < 0) {
-      *why = fmt::format("reading its output failed: {}", std::strerror(errno));
+      *why = fmt::format("could not be waited for (read: {})", std::strerror(errno));
       ::kill(pid, SIGKILL);
       return false;
     }
     if (n == 0) return true;
     if (output->size() + static_cast<size_t>(n) > limits.max_output) {
-      *why = "its output exceeds the limit";
+      *why = "wrote more than its output limit";
       ::kill(pid, SIGKILL);
       return false;
     }
@@ -103,15 +103,16 @@ bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* outpu
 std::string Reap(pid_t pid) {
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return fmt::format("its exit status is unknown: {}", std::strerror(errno));
+    if (errno != EINTR)
+      return fmt::format("could not be waited for (waitpid: {})", std::strerror(errno));
   }
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
-    if (sig == SIGXCPU) return "it ran out of time";
-    return fmt::format("it crashed (signal {})", sig);
+    if (sig == SIGXCPU) return "ran out of time";
+    return fmt::format("crashed (signal {})", sig);
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
-    return fmt::format("it ended with status {}", WEXITSTATUS(status));
+    return fmt::format("ended with status {}", WEXITSTATUS(status));
   }
   return "";
 }
@@ -123,12 +124,12 @@ bool RunInChild(const std::function<std::string()>& work, const ChildLimits& lim
   output->clear();
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
-    *why = fmt::format("no pipe: {}", std::strerror(errno));
+    *why = fmt::format("could not be started (pipe: {})", std::strerror(errno));
     return false;
   }
   const pid_t pid = ::fork();
   if (pid < 0) {
-    *why = fmt::format("no child process: {}", std::strerror(errno));
+    *why = fmt::format("could not be started (fork: {})", std::strerror(errno));
     ::close(fds[0]);
     ::close(fds[1]);
     return false;

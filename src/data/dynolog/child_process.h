@@ -19,9 +19,9 @@ struct ChildLimits {
 // Runs `work` in a child: stdin, stdout and stderr on /dev/null (the library's diagnostics
 // never reach the user), no core file, the default action for crash signals, and `work`'s
 // result written to a pipe before the child ends with _exit. Returns true with that result
-// in `output`; false with `why` ("it crashed (signal 11)", "it ran out of time", "it ended
-// with status 1") when the child did not end normally or could not be started. An exception
-// leaving `work` ends the child with status 70.
+// in `output`; false with `why`, what the child did instead, as a verb phrase ("crashed
+// (signal 11)", "ran out of time", "ended with status 1", "could not be started (fork:
+// ...)"). An exception leaving `work` ends the child with status 70.
 bool RunInChild(const std::function<std::string()>& work, const ChildLimits& limits,
                 std::string* output, std::string* why);
 

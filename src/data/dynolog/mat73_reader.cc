@@ -170,8 +170,8 @@ MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
   std::string output, why;
   if (!RunInChild([&path] { return ReadInChild(path); }, limits, &output, &why)) {
     throw InputError(path, 0, 0,
-                     fmt::format("the HDF5 library failed reading this MATLAB 7.3 file ({}): "
-                                 "the file is damaged",
+                     fmt::format("the HDF5 library {} reading this MATLAB 7.3 file: the file "
+                                 "is damaged",
                                  why));
   }
   if (!output.empty() && output[0] == 'E') throw InputError(path, 0, 0, output.substr(1));

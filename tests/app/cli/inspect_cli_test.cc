@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "common/test_util.h"
 #include "data/dynolog/malformed_cases.h"
@@ -46,6 +47,33 @@ TEST(InspectCli, EveryMalformedLogExitsTwoWithPlaceAndWritesNothing) {
     EXPECT_TRUE(r.out.empty()) << r.out;
     EXPECT_FALSE(FileExists(out));
     EXPECT_FALSE(TemporaryLeftBeside(out));
+  }
+}
+
+// Damaged .mat logs: a 7.3 file that segfaults HDF5 when read in-process (the fixture of
+// mat_log_test.cc) and a level-5 file cut inside its second variable (the fuzz seed's first
+// 300 bytes): exit 2 with one line naming the file, nothing on stdout.
+TEST(InspectCli, DamagedMatLogsExitTwoWithOneLine) {
+  const std::string cut = ::testing::TempDir() + "/inspect_cut.mat";
+  {
+    std::ifstream in(kData + "/../../../../fuzz/seeds/mat_log/plain.mat", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 300u);
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, 300);
+  }
+  const std::string crash = kData + "/hdf5_crash.mat";
+  for (const auto& [log, message] :
+       {std::pair<std::string, std::string>{crash,
+                                            "the HDF5 library crashed (signal 11) reading "
+                                            "this MATLAB 7.3 file: the file is damaged"},
+        {cut, "variable 'Tamb' at byte 232: its data claims 72 bytes, the file ends after 60"}}) {
+    SCOPED_TRACE(log);
+    const auto r = RunMvemcal("inspect " + log + " --engine " + kEngine, "inspect_mat");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(r.err.find("mvemcal: " + log + ": "), 0u) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
 

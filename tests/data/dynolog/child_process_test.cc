@@ -47,10 +47,10 @@ TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
                   return "";
                 },
                 {}, &ok),
-            "it crashed (signal 11)");
+            "crashed (signal 11)");
   EXPECT_FALSE(ok);
   EXPECT_EQ(RunChild([]() -> std::string { throw std::runtime_error("x"); }, {}, &ok),
-            "it ended with status 70");
+            "ended with status 70");
   ChildLimits brief;
   brief.wall_seconds = 1;
   EXPECT_EQ(RunChild(
@@ -59,7 +59,7 @@ TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
                   return std::string();
                 },
                 brief, &ok),
-            "it ran out of time");
+            "ran out of time");
   brief.wall_seconds = 30;
   brief.cpu_seconds = 1;
   EXPECT_EQ(RunChild(
@@ -69,10 +69,10 @@ TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
                   return std::string();
                 },
                 brief, &ok),
-            "it ran out of time");
+            "ran out of time");
   brief.max_output = 100;
   EXPECT_EQ(RunChild([] { return std::string(1000, 'x'); }, brief, &ok),
-            "its output exceeds the limit");
+            "wrote more than its output limit");
 }
 
 TEST(MatColumns, RoundTripsAndRefusesEveryTruncation) {

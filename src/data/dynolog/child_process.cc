@@ -46,6 +46,10 @@ bool WriteAll(int fd, const char* data, size_t size) {
   const int null = ::open("/dev/null", O_RDWR);
   if (null < 0) ::_exit(71);
   for (int fd : {STDIN_FILENO, STDOUT_FILENO, STDERR_FILENO}) ::dup2(null, fd);
+  // The parent's other descriptors (a pipe to another child among them) are not held open.
+  if (::dup2(out, 3) != 3) ::_exit(71);
+  out = 3;
+  ::close_range(4, ~0U, 0);
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGXCPU}) std::signal(sig, SIG_DFL);
   std::signal(SIGPIPE, SIG_IGN);
   Limit(RLIMIT_CORE, 0, 0);

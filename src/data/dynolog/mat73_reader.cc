@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <string_view>
 
 #include "model/common/error.h"
 
@@ -176,7 +177,7 @@ MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
   }
   if (!output.empty() && output[0] == 'E') throw InputError(path, 0, 0, output.substr(1));
   MatColumns columns;
-  if (output.empty() || output[0] != 'C' || !Parse(output.substr(1), &columns)) {
+  if (output.empty() || output[0] != 'C' || !Parse(std::string_view(output).substr(1), &columns)) {
     throw InputError(path, 0, 0,
                      "reading this MATLAB 7.3 file gave a malformed answer: the file is damaged");
   }

@@ -57,7 +57,7 @@ void PutString(const std::string& s, std::string* out) {
 // Reads from `bytes` at `*at`, each read checked against the bytes left.
 class Cursor {
  public:
-  explicit Cursor(const std::string& bytes) : bytes_(bytes) {}
+  explicit Cursor(std::string_view bytes) : bytes_(bytes) {}
   bool Size(uint64_t* n) {
     if (bytes_.size() - at_ < 8) return false;
     *n = 0;
@@ -72,7 +72,7 @@ class Cursor {
   bool String(std::string* s) {
     uint64_t n = 0;
     if (!Size(&n) || n > Left()) return false;
-    s->assign(bytes_, at_, n);
+    s->assign(bytes_.substr(at_, n));
     at_ += n;
     return true;
   }
@@ -87,7 +87,7 @@ class Cursor {
   uint64_t Left() const { return bytes_.size() - at_; }
 
  private:
-  const std::string& bytes_;
+  std::string_view bytes_;
   size_t at_ = 0;
 };
 
@@ -116,7 +116,7 @@ std::string Serialize(const MatColumns& c) {
   return out;
 }
 
-bool Parse(const std::string& bytes, MatColumns* c) {
+bool Parse(std::string_view bytes, MatColumns* c) {
   Cursor in(bytes);
   uint64_t magic = 0, n = 0;
   if (!in.Size(&magic) || magic != kMagic || !in.Count(16, &n)) return false;

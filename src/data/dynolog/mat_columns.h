@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -42,6 +43,6 @@ inline constexpr int kMaxStructDepth = 8;
 // The columns as bytes, and back: length-prefixed little-endian records. Parse checks every
 // length against the bytes left and returns false for a malformed stream.
 std::string Serialize(const MatColumns& columns);
-bool Parse(const std::string& bytes, MatColumns* columns);
+bool Parse(std::string_view bytes, MatColumns* columns);
 
 }  // namespace mvemcal::dynolog

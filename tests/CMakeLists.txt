@@ -71,7 +71,7 @@ target_link_libraries(engine_test PRIVATE Threads::Threads)
 set(MVEMCAL_TEST_LIBS mvemcal_data)
 mvemcal_test(dynolog_test data/dynolog/dyno_log_test.cc data/dynolog/steady_state_test.cc
   data/dynolog/mat_log_test.cc data/dynolog/child_process_test.cc)
-target_link_libraries(dynolog_test PRIVATE PkgConfig::MATIO)  # writes the .mat test files
+target_link_libraries(dynolog_test PRIVATE PkgConfig::MATIO PkgConfig::ZLIB)  # writes .mat files
 mvemcal_test(synth_test data/synth/reference_campaign_test.cc)
 
 # estimation

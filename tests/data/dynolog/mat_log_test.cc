@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstring>
@@ -314,6 +315,26 @@ TEST(MatLog, DimensionsThatClaimMoreThanTheDataAreRefused) {
   const std::string what = QuietError(path, SpeedAndFlow());
   EXPECT_NE(what.find("variable 'EngSpd' at byte 128: its dimensions 2147483647x1 claim "
                       "2147483647 values of 8 bytes, its real part has 24 bytes"),
+            std::string::npos)
+      << what;
+}
+
+// A compressed variable whose matrix claims more than a variable may inflate to (1 GiB):
+// refused by its claim, before inflating any of it.
+TEST(MatLog, ACompressedVariableOverTheInflateCapIsRefused) {
+  const std::string path = ::testing::TempDir() + "/mat_log_cap.mat";
+  WriteMat(path, {{"EngSpd", {1000}}}, {});
+  const std::string header = Bytes(path).substr(0, 128);
+  const uint32_t matrix[2] = {14, 0x50000000};  // miMATRIX of 1.25 GiB
+  std::vector<unsigned char> deflated(64);
+  uLongf size = deflated.size();
+  ASSERT_EQ(compress(deflated.data(), &size, reinterpret_cast<const Bytef*>(matrix), 8), Z_OK);
+  const uint32_t tag[2] = {15, static_cast<uint32_t>(size)};  // miCOMPRESSED
+  WriteBytes(path, header + std::string(reinterpret_cast<const char*>(tag), 8) +
+                       std::string(reinterpret_cast<const char*>(deflated.data()), size));
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find("the variable at byte 128: it inflates to 1342177280 bytes, more than the "
+                      "1073741824 a variable may have"),
             std::string::npos)
       << what;
 }

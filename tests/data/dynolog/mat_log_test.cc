@@ -11,6 +11,7 @@
 #include <matio.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -337,6 +338,51 @@ TEST(MatLog, ACompressedVariableOverTheInflateCapIsRefused) {
                       "1073741824 a variable may have"),
             std::string::npos)
       << what;
+}
+
+// A little-endian level-5 file of uncompressed double vectors, as a big-endian machine
+// writes it: the header's version and endian indicator, every tag, flag and dimension word,
+// and every double, byte-swapped.
+std::string BigEndian(const std::string& little) {
+  std::string big = little;
+  auto swap = [&](size_t at, size_t n) { std::reverse(big.begin() + at, big.begin() + at + n); };
+  auto word = [&](size_t at) {
+    uint32_t w;
+    std::memcpy(&w, &little[at], 4);
+    return w;
+  };
+  swap(124, 2);
+  std::swap(big[126], big[127]);
+  for (size_t at = 128; at < little.size(); at += 8 + word(at + 4)) {
+    const size_t end = at + 8 + word(at + 4);
+    swap(at, 4);
+    swap(at + 4, 4);
+    for (size_t e = at + 8; e < end;) {  // the matrix's parts
+      const uint32_t type = word(e), small = type >> 16, bytes = small != 0 ? small : word(e + 4);
+      swap(e, 4);
+      if (small != 0) {
+        e += 8;
+        continue;
+      }
+      swap(e + 4, 4);
+      const size_t size = type == 9 ? 8 : type == 5 || type == 6 ? 4 : 1;
+      for (size_t k = 0; k < bytes; k += size) swap(e + 8 + k, size);
+      e += 8 + (bytes + 7) / 8 * 8;
+    }
+  }
+  return big;
+}
+
+TEST(MatLog, ABigEndianFileReadsAsItsLittleEndianTwin) {
+  const std::string little = ::testing::TempDir() + "/mat_log_little.mat";
+  const std::string big = ::testing::TempDir() + "/mat_log_big.mat";
+  WriteMat(little, {{"EngSpd", {1000, 2000, 3000}}, {"MAF", {10.5, 20.25, 30.125}}}, {});
+  WriteBytes(big, BigEndian(Bytes(little)));
+  const DynoLog a = ReadMatLog(little, SpeedAndFlow());
+  const DynoLog b = ReadMatLog(big, SpeedAndFlow());
+  EXPECT_EQ(a.values, b.values);
+  ASSERT_EQ(b.rows(), 3u);
+  EXPECT_EQ(b.at("air_mass_flow")[2], 30.125e-3);
 }
 
 // 2000 variables, read once each in file order (the old reader looked each up by name from

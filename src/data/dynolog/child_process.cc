@@ -20,6 +20,9 @@
 #if defined(__SANITIZE_ADDRESS__)
 #define MVEMCAL_ASAN 1
 #endif
+#ifdef MVEMCAL_ASAN
+#include <sanitizer/common_interface_defs.h>
+#endif
 
 namespace mvemcal::dynolog {
 namespace {
@@ -54,7 +57,12 @@ bool WriteAll(int fd, const char* data, size_t size) {
   std::signal(SIGPIPE, SIG_IGN);
   Limit(RLIMIT_CORE, 0, 0);
   Limit(RLIMIT_CPU, limits.cpu_seconds, limits.cpu_seconds + 1);  // SIGXCPU, then SIGKILL
-#ifndef MVEMCAL_ASAN  // its shadow memory reserves terabytes of address space
+#ifdef MVEMCAL_ASAN
+  // Its shadow memory reserves terabytes of address space: no RLIMIT_AS. A report on the
+  // library's doings ends the child, and is not the report of a fuzzer's death callback
+  // (a crash input written for what the parent handles).
+  __sanitizer_set_death_callback(nullptr);
+#else
   Limit(RLIMIT_AS, limits.address_space, limits.address_space);
 #endif
   int status = 0;

@@ -64,8 +64,7 @@ TEST(InspectCli, DamagedMatLogsExitTwoWithOneLine) {
   const std::string crash = kData + "/hdf5_crash.mat";
   for (const auto& [log, message] :
        {std::pair<std::string, std::string>{crash,
-                                            "the HDF5 library crashed (signal 11) reading "
-                                            "this MATLAB 7.3 file: the file is damaged"},
+                                            "reading this MATLAB 7.3 file: the file is damaged"},
         {cut, "variable 'Tamb' at byte 232: its data claims 72 bytes, the file ends after 60"}}) {
     SCOPED_TRACE(log);
     const auto r = RunMvemcal("inspect " + log + " --engine " + kEngine, "inspect_mat");

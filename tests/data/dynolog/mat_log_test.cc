@@ -442,9 +442,9 @@ TEST(MatLog, Version73ReadsTheSameAsLevel5) {
 TEST(MatLog, AVersion73FileThatCrashesHdf5IsAnInputError) {
   const std::string path = std::string(MVEMCAL_TEST_DATA_DIR) + "/data/dynolog/data/hdf5_crash.mat";
   const std::string what = QuietError(path, SpeedAndFlow());
-  EXPECT_NE(what.find("the HDF5 library crashed (signal 11) reading this MATLAB 7.3 file: the "
-                      "file is damaged"),
-            std::string::npos)
+  // Under AddressSanitizer the child may end by its report instead ("ended with status 1").
+  EXPECT_NE(what.find(": the HDF5 library "), std::string::npos) << what;
+  EXPECT_NE(what.find(" reading this MATLAB 7.3 file: the file is damaged"), std::string::npos)
       << what;
 }
 

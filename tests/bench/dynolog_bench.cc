@@ -203,13 +203,20 @@ void BM_ReadMatLog(benchmark::State& state) {
   ReadOptions options;
   options.column_map = {{"engine_speed", {fmt::format("v{:04d}", variables - 1), "rpm"}}};
   for (auto _ : state) benchmark::DoNotOptimize(ReadDynoLog(path, options).rows());
-  state.counters["us_per_variable"] =
-      benchmark::Counter(variables * 1e-6, benchmark::Counter::kIsIterationInvariantRate |
-                                               benchmark::Counter::kInvert);
+  state.counters["per_variable"] = benchmark::Counter(
+      variables, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   std::filesystem::remove(path);
 }
-BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT5)->Arg(200)->Arg(2000)->Unit(benchmark::kMillisecond);
-BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT73)->Arg(200)->Arg(2000)->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT5)
+    ->Arg(200)
+    ->Arg(2000)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_ReadMatLog, MAT_FT_MAT73)
+    ->Arg(200)
+    ->Arg(2000)
+    ->UseRealTime()  // the child's time is not this process's CPU time
+    ->Unit(benchmark::kMillisecond);
 
 void BM_LoadOnly(benchmark::State& state) {
   size_t rows = 0;

@@ -8,8 +8,9 @@
 #include "model/engine/engine_spec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  // A header saying 7.3 would fork a child per input: fuzz_mat73_log's inputs.
-  if (size >= 128 && data[124] == 0x00 && data[125] == 0x02) return 0;
+  // A header saying 7.3 (in either byte order) would fork a child per input: those are
+  // fuzz_mat73_log's.
+  if (size >= 128 && data[124] + data[125] == 2 && (data[124] == 0 || data[125] == 0)) return 0;
   static const mvemcal::EngineSpec engine =
       mvemcal::LoadEngineSpec(MVEMCAL_SOURCE_DIR "/datasets/reference-engine/engine.json");
   const std::string& path = mvemcal::fuzz::InputFile(data, size, ".mat");

@@ -385,6 +385,37 @@ TEST(MatLog, ABigEndianFileReadsAsItsLittleEndianTwin) {
   EXPECT_EQ(b.at("air_mass_flow")[2], 30.125e-3);
 }
 
+// A level-5 data element as MATLAB writes it: tag (type, byte count), data, padding to 8.
+std::string Element(uint32_t type, const std::string& data) {
+  const uint32_t tag[2] = {type, static_cast<uint32_t>(data.size())};
+  return std::string(reinterpret_cast<const char*>(tag), 8) + data +
+         std::string((8 - data.size() % 8) % 8, '\0');
+}
+
+// MATLAB stores a double variable's values in a smaller type where they fit (here uint8,
+// and int16 for negative ones): legal, read as the doubles they are.
+TEST(MatLog, DoublesStoredInASmallerTypeReadAsDoubles) {
+  const std::string path = ::testing::TempDir() + "/mat_log_small_type.mat";
+  WriteMat(path, {{"EngSpd", {1000, 2000, 3000}}}, {});
+  const std::string file = Bytes(path);
+  auto matrix = [](const std::string& name, const std::string& real) {
+    const uint32_t flags[2] = {6, 0}, dims[2] = {3, 1};  // mxDOUBLE_CLASS, 3x1
+    return Element(14, Element(6, std::string(reinterpret_cast<const char*>(flags), 8)) +
+                           Element(5, std::string(reinterpret_cast<const char*>(dims), 8)) +
+                           Element(1, name) + real);
+  };
+  const int16_t offsets[3] = {-5, 0, 7};
+  WriteBytes(
+      path, file + matrix("MAF", Element(2, "\x0a\x14\x1e")) +
+                matrix("Tamb", Element(3, std::string(reinterpret_cast<const char*>(offsets), 6))));
+  ReadOptions o = SpeedAndFlow();
+  o.column_map["ambient_temperature"] = {"Tamb", "degC"};
+  const DynoLog log = ReadMatLog(path, o);
+  ASSERT_EQ(log.rows(), 3u);
+  EXPECT_DOUBLE_EQ(log.at("air_mass_flow")[2], 30e-3);
+  EXPECT_DOUBLE_EQ(log.at("ambient_temperature")[0], 268.15);
+}
+
 // 2000 variables, read once each in file order (the old reader looked each up by name from
 // the file's start: 28 s); the bench (BM_ReadMatLog) measures the cost.
 TEST(MatLog, TwoThousandVariablesReadCorrectly) {

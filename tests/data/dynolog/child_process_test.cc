@@ -64,7 +64,7 @@ TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
   brief.cpu_seconds = 1;
   EXPECT_EQ(RunChild(
                 [] {
-                  for (volatile int i = 0;; i = i + 1) {
+                  for (volatile unsigned i = 0;; i = i + 1) {  // unsigned: no overflow
                   }
                   return std::string();
                 },

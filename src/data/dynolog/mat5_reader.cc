@@ -278,6 +278,33 @@ Head ReadHead(const Reader& r, uint64_t* left) {
   return h;
 }
 
+// A stored value, its bytes read as an unsigned integer, as the double it is.
+double Value(uint64_t u, uint32_t type) {
+  switch (type) {
+    case kInt8:
+      return static_cast<int8_t>(u);
+    case kInt16:
+      return static_cast<int16_t>(u);
+    case kInt32:
+      return static_cast<int32_t>(u);
+    case kInt64:
+      return static_cast<double>(static_cast<int64_t>(u));
+    case kSingle: {
+      const auto bits = static_cast<uint32_t>(u);
+      float x;
+      std::memcpy(&x, &bits, sizeof(x));
+      return x;
+    }
+    case kDouble: {
+      double x;
+      std::memcpy(&x, &u, sizeof(x));
+      return x;
+    }
+    default:
+      return static_cast<double>(u);  // the unsigned types
+  }
+}
+
 // A numeric part of `elements` values: its tag and size checked against them; the values
 // decoded when `values` is not null.
 void ReadPart(const Reader& r, uint64_t* left, const Head& h, const char* what,
@@ -296,36 +323,8 @@ void ReadPart(const Reader& r, uint64_t* left, const Head& h, const char* what,
   ReadData(r, t, left, what, values != nullptr ? &data : nullptr);
   if (values == nullptr) return;
   values->resize(h.elements);
-  const unsigned char* p = data.data();
-  for (double& v : *values) {
-    const uint64_t u = Unsigned(p, size, r.big);
-    p += size;
-    switch (t.type) {
-      case kInt8:
-        v = static_cast<int8_t>(u);
-        break;
-      case kInt16:
-        v = static_cast<int16_t>(u);
-        break;
-      case kInt32:
-        v = static_cast<int32_t>(u);
-        break;
-      case kInt64:
-        v = static_cast<double>(static_cast<int64_t>(u));
-        break;
-      case kSingle: {
-        const auto bits = static_cast<uint32_t>(u);
-        float x;
-        std::memcpy(&x, &bits, sizeof(x));
-        v = x;
-        break;
-      }
-      case kDouble:
-        std::memcpy(&v, &u, sizeof(v));
-        break;
-      default:
-        v = static_cast<double>(u);  // the unsigned types
-    }
+  for (size_t i = 0; i < values->size(); ++i) {
+    (*values)[i] = Value(Unsigned(&data[i * static_cast<size_t>(size)], size, r.big), t.type);
   }
 }
 

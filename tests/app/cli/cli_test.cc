@@ -272,7 +272,7 @@ TEST(Cli, RunRefusesBadFoldCountsUpFrontAndWritesNothing) {
   const std::string out = ::testing::TempDir() + "/run_bad_cv";
   std::filesystem::remove_all(out);
   for (const auto& [cv, message] :
-       {std::pair<std::string, std::string>{"1", "--cv: need at least 2 folds, got 1"},
+       {std::pair<std::string, std::string>{"1", "--cv: '1': expected a finite number in [2, 1000]"},
         {"1000", "--cv 1000: more folds than the 163 points of the throttle comparison"}}) {
     const auto r = RunMvemcal("run " + dataset + " --cv " + cv + " --no-figures --out " + out,
                               "run_bad_cv");

@@ -137,7 +137,7 @@ TEST(CompareCli, BadUsageExitsTwoAndWritesNothing) {
   };
   const Case cases[] = {
       {"compare turbo" + data, "unknown slot 'turbo'"},
-      {"compare ve --cv 1" + data, "at least 2 folds"},
+      {"compare ve --cv 1" + data, "--cv: '1': expected a finite number in [2, 1000]"},
       {"compare ve --rank-by beauty" + data, "unknown column 'beauty'"},
       {"compare ve --forms ve.nope" + data, "no ve form matches"},
       // One unknown id beside a known one is named, not dropped.

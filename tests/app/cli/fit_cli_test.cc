@@ -109,8 +109,8 @@ TEST(FitCli, BadInputExitsTwoWithPlaceAndWritesNothing) {
 }
 
 // Repeated rows determine fewer combinations than there are parameters. Two rows for two
-// parameters leave no residual variance (bad input: exit 2, nothing written); three copies
-// of one row give a rank-1 fit, written with its warnings but exit 3 (not to be trusted).
+// parameters leave no residual variance, and three copies of one row are one distinct point
+// for two parameters: both bad input (exit 2, nothing written).
 TEST(FitCli, RepeatedRowsAreNoFitToTrust) {
   const std::string out = ::testing::TempDir() + "/fit_cli_repeated.json";
   const std::string two = ::testing::TempDir() + "/fit_cli_two_rows.csv";
@@ -124,11 +124,9 @@ TEST(FitCli, RepeatedRowsAreNoFitToTrust) {
   EXPECT_NE(r2.err.find("2 observations for 2 free parameters"), std::string::npos) << r2.err;
   EXPECT_FALSE(FileExists(out));
   const auto r3 = RunMvemcal("fit custom --data " + three + model, "fit_three_rows");
-  EXPECT_EQ(r3.exit_code, 3) << r3.err;
-  EXPECT_NE(r3.err.find("not identified: the data do not determine every free parameter (rank 1"),
-            std::string::npos)
-      << r3.err;
-  EXPECT_TRUE(FileExists(out));
+  EXPECT_EQ(r3.exit_code, 2) << r3.err;
+  EXPECT_NE(r3.err.find("3 observations, 1 distinct"), std::string::npos) << r3.err;
+  EXPECT_FALSE(FileExists(out));
 }
 
 TEST(FitCli, ThrottleOnTheBundledSweep) {
@@ -345,7 +343,9 @@ TEST(FitCli, FitsTakeTheSteadyWindowsInspectShows) {
                                   " --smoothing -1",
                               "fit_ve_bad_steady");
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("steady-state options"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("--smoothing: '-1': expected a finite number in [0, 600]"),
+            std::string::npos)
+      << bad.err;
 }
 
 TEST(FitCli, SlotFitsOnTheBundledEngine) {

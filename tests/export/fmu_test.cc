@@ -813,7 +813,7 @@ TEST(FmuExport, RefusesWhatItCannotWrite) {
             std::string::npos);
   EXPECT_NE(testing::ErrorOf<InputError>([&] {
               WriteFmu(kParams, "e", "/nonexistent.so", out);
-            }).find("cannot read the FMU binary"),
+            }).find("cannot open the FMU binary"),
             std::string::npos);
   EXPECT_FALSE(testing::FileExists(out));
   EXPECT_EQ(FmuIdentifierOf("Reference engine (2.0 l)"), "Reference_engine__2_0_l_");

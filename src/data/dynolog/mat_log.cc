@@ -9,6 +9,7 @@
 #include "data/dynolog/mat5_reader.h"
 #include "data/dynolog/mat73_reader.h"
 #include "model/common/error.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 
@@ -20,10 +21,7 @@ bool IsMatFile(const std::string& path) {
 }
 
 DynoLog ReadMatLog(const std::string& path, const ReadOptions& options) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(path, 0, 0, "cannot open log file: no such file");
-  }
+  OpenInputFile(path, "log file", kMaxLogFileBytes);  // a regular file, a UTF-8 name, the cap
   const dynolog::MatHeader header = dynolog::ReadMatHeader(path);
   if (header.version == 0) {
     throw InputError(path, 0, 0,

@@ -16,18 +16,16 @@
 #include "fitters/core/fit_result.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
+#include "model/common/read_file.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
 
 namespace mvemcal {
 namespace {
 
+// The parameter set and the FMU binary: regular files under the cap of a log's size.
 std::string ReadBytes(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, fmt::format("cannot read the {}", what));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return ReadInputFile(path, what, kMaxLogFileBytes);
 }
 
 bool IsIdentifier(const std::string& s) {

@@ -8,38 +8,15 @@
 
 namespace mvemcal {
 
-std::string HtmlEscape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string HtmlTable(const std::vector<std::string>& header,
                       const std::vector<std::vector<std::string>>& rows, bool numeric) {
   std::string out = "<table><thead><tr>";
-  for (const std::string& h : header) out += "<th>" + HtmlEscape(h) + "</th>";
+  for (const std::string& h : header) out += "<th>" + MarkupEscape(h) + "</th>";
   out += "</tr></thead><tbody>\n";
   for (const auto& row : rows) {
     out += "<tr>";
     for (size_t i = 0; i < row.size(); ++i) {
-      out += (numeric && i > 0 ? "<td class=\"n\">" : "<td>") + HtmlEscape(row[i]) + "</td>";
+      out += (numeric && i > 0 ? "<td class=\"n\">" : "<td>") + MarkupEscape(row[i]) + "</td>";
     }
     out += "</tr>\n";
   }
@@ -49,13 +26,13 @@ std::string HtmlTable(const std::vector<std::string>& header,
 std::string InlineSvg(const std::string& path, const std::string& caption) {
   std::ifstream in(path);
   // (Not the path: a report is written in a staging directory and moved into place.)
-  if (!in) return "<p class=\"note\">(figure not drawn: " + HtmlEscape(caption) + ")</p>\n";
+  if (!in) return "<p class=\"note\">(figure not drawn: " + MarkupEscape(caption) + ")</p>\n";
   std::stringstream text;
   text << in.rdbuf();
   std::string svg = text.str();
   const size_t start = svg.find("<svg");
   if (start != std::string::npos) svg = svg.substr(start);
-  return "<figure>" + svg + "<figcaption>" + HtmlEscape(caption) + "</figcaption></figure>\n";
+  return "<figure>" + svg + "<figcaption>" + MarkupEscape(caption) + "</figcaption></figure>\n";
 }
 
 std::string HtmlPage(const std::string& title, const std::string& body) {
@@ -88,7 +65,7 @@ std::string HtmlPage(const std::string& title, const std::string& body) {
       ".toc ol{{columns:2;margin:0.3em "
       "0}}\n.note{{color:#777}}\n.warn{{color:#a40}}\n.verdict{{border:1px solid #ccc;padding:0 "
       "1em;margin:1em 0}}\n</style></head><body>\n{}\n</body></html>\n",
-      HtmlEscape(title), sections);
+      MarkupEscape(title), sections);
 }
 
 namespace {
@@ -156,7 +133,7 @@ std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std:
     }
   }
   std::string out = "<table><thead><tr>";
-  for (const std::string& h : shown) out += "<th>" + HtmlEscape(h) + "</th>";
+  for (const std::string& h : shown) out += "<th>" + MarkupEscape(h) + "</th>";
   out += "</tr></thead><tbody>\n";
   for (size_t r = 0; r < max_rows && NextCsvRecord(csv, &pos, &fields); ++r) {
     out += "<tr>";
@@ -169,7 +146,7 @@ std::string CsvColumnsToHtmlTable(const std::string& csv, const std::vector<std:
       const bool integer = number && cell.find_first_not_of("-0123456789") == std::string::npos;
       out += number ? "<td class=\"n\">" +
                           (integer ? cell : fmt::format("{:.{}g}", v, significant)) + "</td>"
-                    : "<td>" + HtmlEscape(cell) + "</td>";
+                    : "<td>" + MarkupEscape(cell) + "</td>";
     }
     out += "</tr>\n";
   }

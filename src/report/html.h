@@ -1,12 +1,14 @@
 #pragma once
-// Small helpers for the self-contained HTML report: escaping, tables, inline SVG.
+// Small helpers for the self-contained HTML report: tables, inline SVG (text escaped by
+// model/common/markup_escape.h's MarkupEscape, included here).
 
 #include <string>
 #include <vector>
 
+#include "model/common/markup_escape.h"
+
 namespace mvemcal {
 
-std::string HtmlEscape(const std::string& text);
 // A table with a header row; cells are escaped. `numeric` right-aligns columns from 1 on.
 std::string HtmlTable(const std::vector<std::string>& header,
                       const std::vector<std::vector<std::string>>& rows, bool numeric = true);

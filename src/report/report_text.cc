@@ -98,7 +98,7 @@ std::string MarkdownInline(const std::string& text) {
     } else if (text[i] == '`') {
       const size_t end = text.find('`', i + 1);
       if (end != std::string::npos && end > i + 1) {
-        out += "<code>" + HtmlEscape(text.substr(i + 1, end - i - 1)) + "</code>";
+        out += "<code>" + MarkupEscape(text.substr(i + 1, end - i - 1)) + "</code>";
         i = end + 1;
         continue;
       }
@@ -106,7 +106,7 @@ std::string MarkdownInline(const std::string& text) {
     // Up to the next marker, escaped.
     const size_t next = std::min(text.find("**", i + 1), text.find('`', i + 1));
     const size_t stop = next == std::string::npos ? text.size() : next;
-    out += HtmlEscape(text.substr(i, stop - i));
+    out += MarkupEscape(text.substr(i, stop - i));
     i = stop;
   }
   return out;

@@ -615,11 +615,11 @@ void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Ca
   std::string& md = pages->md;
   std::string& html = pages->html;
   md = fmt::format("# mvemcal report: {}\n\n", d.name);
-  html = fmt::format("<h1>mvemcal report: {}</h1>\n", HtmlEscape(d.name));
+  html = fmt::format("<h1>mvemcal report: {}</h1>\n", MarkupEscape(d.name));
   html += fmt::format(
       "<p>Engine <b>{}</b> ({} cylinders, {:.3g} L). {} logs. mvemcal {}; {}-fold "
       "cross-validation, fold seed {}.</p>\n",
-      HtmlEscape(d.engine.name), d.engine.cylinders, d.engine.DisplacedVolume() * 1e3,
+      MarkupEscape(d.engine.name), d.engine.cylinders, d.engine.DisplacedVolume() * 1e3,
       d.logs.size(), kVersion, folds, seed);
   md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n", d.engine.name,
                     d.engine.cylinders, d.engine.DisplacedVolume() * 1e3, d.logs.size(), kVersion);
@@ -633,7 +633,7 @@ void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Ca
     md += "- " + line + "\n";
   }
   for (const std::string& line : skipped) {
-    html += fmt::format("<li class=\"warn\">{}</li>\n", HtmlEscape(line));
+    html += fmt::format("<li class=\"warn\">{}</li>\n", MarkupEscape(line));
     md += "- " + line + "\n";
   }
   html += "</ul></div>\n";
@@ -690,7 +690,7 @@ void AddDynamicsLogsAndWarnings(const Calibration& cal,
     html += "<h3>Warnings</h3><ul>\n";
     md += "\n## Warnings\n\n";
     for (const std::string& w : warnings) {
-      html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";
+      html += "<li class=\"warn\">" + MarkupEscape(w) + "</li>\n";
       md += "- " + w + "\n";
     }
     html += "</ul>\n";
@@ -727,7 +727,7 @@ void AddValidation(const ValidationResult& v, const std::vector<std::string>& re
         "<p class=\"warn\">The +/- of {} moves with {} at its bound: it treats the parameter as "
         "free, as its interval does, and a linearisation there can understate it (the column "
         "u95_caveat of table_6_1.csv).</p>\n",
-        HtmlEscape(fmt::format("{}", fmt::join(quantities, ", "))), HtmlEscape(bound));
+        MarkupEscape(fmt::format("{}", fmt::join(quantities, ", "))), MarkupEscape(bound));
   }
   if (!v.transient.empty()) {
     html +=
@@ -772,12 +772,12 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
   // Per slot: fit tables, ranking, figures.
   html += "<h2>Slots</h2>\n";
   for (const SlotChoice& r : cal.slots) {
-    html += fmt::format("<h3>{}</h3>\n<p>{}</p>\n", HtmlEscape(r.slot),
+    html += fmt::format("<h3>{}</h3>\n<p>{}</p>\n", MarkupEscape(r.slot),
                         MarkdownInline(Verdict(r.result)));
     md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
     if (r.picked() != nullptr) {
       html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
-                          HtmlEscape(r.picked()->id)) +
+                          MarkupEscape(r.picked()->id)) +
               FitHtmlTable(*r.kept());
     }
     html += fmt::format(
@@ -786,7 +786,7 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
                 "column is in <a href=\"compare/{0}/compare.csv\">compare/{0}/compare.csv</a>, "
                 "every candidate's parameters with their standard errors and correlations in "
                 "<a href=\"compare/{0}/compare.json\">compare/{0}/compare.json</a>):</p>\n",
-                HtmlEscape(r.slot), r.result.folds) +
+                MarkupEscape(r.slot), r.result.folds) +
             CsvColumnsToHtmlTable(RankingCsv(r.result),
                                   {"rank", "candidate", "status", "k", "n", "cv_rmse", "press_rmse",
                                    "r2", "adj_r2", "rel_p95_pct", "plausibility"},
@@ -795,7 +795,7 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
       html += "<p>Failed candidates:</p><ul>\n";
       for (const CandidateScore& f : r.result.failed) {
         html +=
-            fmt::format("<li><code>{}</code>: {}</li>\n", HtmlEscape(f.id), HtmlEscape(f.failure));
+            fmt::format("<li><code>{}</code>: {}</li>\n", MarkupEscape(f.id), MarkupEscape(f.failure));
       }
       html += "</ul>\n";
     }
@@ -809,17 +809,17 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
       const CandidateScore& p = *r.picked();
       const std::string table = "points_" + r.slot + ".csv";
       html += fmt::format(
-          "<p>Diagnostics of <code>{}</code>{}:</p>\n", HtmlEscape(p.id),
+          "<p>Diagnostics of <code>{}</code>{}:</p>\n", MarkupEscape(p.id),
           fs::exists(out / table)
               ? fmt::format(" (its per-point studentized residuals, leverages and Cook's "
                             "distances, flagged beyond +/-{:g}, are in <a href=\"{}\">{}</a>)",
-                            PointDiagnostics::kThreshold, HtmlEscape(table), HtmlEscape(table))
+                            PointDiagnostics::kThreshold, MarkupEscape(table), MarkupEscape(table))
               : std::string(" (no per-point statistics: the fit has none)"));
       html += DiagnosticsHtml(r.slot, out);
     }
   }
   html += fmt::format("<p class=\"note\">Generated by mvemcal {} from the dataset {}.</p>\n",
-                      kVersion, HtmlEscape(d.name));
+                      kVersion, MarkupEscape(d.name));
 }
 
 // Links to the report's tables, the parameter set and the Markdown summary (the figures are
@@ -836,7 +836,7 @@ std::string FilesSection(const fs::path& out, const std::vector<std::string>& wr
   std::sort(files.begin(), files.end());
   std::string html = "<h2>Files</h2>\n<p>" + lead + "</p><ul class=\"files\">\n";
   for (const std::string& f : files) {
-    html += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", HtmlEscape(f));
+    html += fmt::format("<li><a href=\"{0}\">{0}</a></li>\n", MarkupEscape(f));
   }
   return html + "</ul>\n";
 }
@@ -884,16 +884,16 @@ std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit
   std::vector<std::string> drawn;
   if (!batch.empty() && !batch.Run(&error, &drawn)) drawn.clear();
   written.insert(written.end(), drawn.begin(), drawn.end());
-  std::string html = fmt::format("<h1>mvemcal fit: {} ({})</h1>\n", HtmlEscape(fit.slot),
-                                 HtmlEscape(fit.form_id));
+  std::string html = fmt::format("<h1>mvemcal fit: {} ({})</h1>\n", MarkupEscape(fit.slot),
+                                 MarkupEscape(fit.form_id));
   html += fmt::format("<p>{} observations, {} free parameters, R^2 {}, RMSE {} ({}).{}</p>\n",
                       fit.stats.n, fit.stats.k, Num(fit.stats.r2), Num(fit.stats.rmse),
-                      fit.stats.relative ? "of relative residuals" : HtmlEscape(diagnosed.response),
+                      fit.stats.relative ? "of relative residuals" : MarkupEscape(diagnosed.response),
                       fit.converged() ? "" : " The fit did NOT converge.");
   if (!fit.warnings.empty() || !error.empty()) {
     html += "<ul>\n";
-    for (const std::string& w : fit.warnings) html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>\n";
-    if (!error.empty()) html += "<li class=\"warn\">figures: " + HtmlEscape(error) + "</li>\n";
+    for (const std::string& w : fit.warnings) html += "<li class=\"warn\">" + MarkupEscape(w) + "</li>\n";
+    if (!error.empty()) html += "<li class=\"warn\">figures: " + MarkupEscape(error) + "</li>\n";
     html += "</ul>\n";
   }
   html += "<h2>Parameters</h2>\n" + FitHtmlTable(fit);
@@ -904,7 +904,7 @@ std::vector<std::string> WriteFitReport(const FitResult& fit, const DiagnosedFit
       html += fmt::format(
           "<p>Per-point studentized residuals, leverages and Cook's distances, flagged beyond "
           "+/-{:g}: <a href=\"{}\">{}</a>.</p>\n",
-          PointDiagnostics::kThreshold, HtmlEscape(table), HtmlEscape(table));
+          PointDiagnostics::kThreshold, MarkupEscape(table), MarkupEscape(table));
     }
     html += DiagnosticsHtml(fit.slot, out);
   }

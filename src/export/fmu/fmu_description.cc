@@ -9,6 +9,8 @@
 #include <utility>
 #include <vector>
 
+#include "model/common/markup_escape.h"
+
 namespace mvemcal {
 namespace {
 
@@ -53,33 +55,6 @@ const char* DisplayUnitOf(const std::string& unit) {
   return nullptr;
 }
 
-std::string Xml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        // Control characters have no place in XML 1.0 text.
-        out += static_cast<unsigned char>(c) < 0x20 ? ' ' : c;
-    }
-  }
-  return out;
-}
-
 const char* VariabilityName(Variability v) {
   switch (v) {
     case Variability::kFixed:
@@ -99,21 +74,21 @@ std::string DescriptionHead(const ParameterSet& set, const std::string& model_id
   x += fmt::format(
       "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"{}\" guid=\"{}\" description=\"{}\" "
       "generationTool=\"{}\" variableNamingConvention=\"flat\" numberOfEventIndicators=\"0\">\n",
-      Xml(model_identifier), Xml(guid),
-      Xml("Mean value engine model of " + set.engine.name +
+      MarkupEscape(model_identifier), MarkupEscape(guid),
+      MarkupEscape("Mean value engine model of " + set.engine.name +
           " (throttle, manifold, crankshaft, PID speed controller, dyno load)"),
-      Xml(generation_tool));
+      MarkupEscape(generation_tool));
   const char* common =
       "canGetAndSetFMUstate=\"false\" canSerializeFMUstate=\"false\" "
       "providesDirectionalDerivative=\"false\" canNotUseMemoryManagementFunctions=\"true\" "
       "canBeInstantiatedOnlyOncePerProcess=\"false\" needsExecutionTool=\"false\"";
   x += fmt::format(
       "  <ModelExchange modelIdentifier=\"{}\" completedIntegratorStepNotNeeded=\"true\" {}/>\n",
-      Xml(model_identifier), common);
+      MarkupEscape(model_identifier), common);
   x += fmt::format(
       "  <CoSimulation modelIdentifier=\"{}\" canHandleVariableCommunicationStepSize=\"true\" "
       "canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" {}/>\n",
-      Xml(model_identifier), common);
+      MarkupEscape(model_identifier), common);
   return x;
 }
 
@@ -130,10 +105,10 @@ std::string UnitDefinitions(const FmuLayout& layout) {
     const auto it = std::find_if(known.begin(), known.end(),
                                  [&](const UnitDefinition& d) { return u == d.name; });
     if (it == known.end()) {
-      x += fmt::format("    <Unit name=\"{}\"/>\n", Xml(u));
+      x += fmt::format("    <Unit name=\"{}\"/>\n", MarkupEscape(u));
       continue;
     }
-    x += fmt::format("    <Unit name=\"{}\">\n      <BaseUnit", Xml(u));
+    x += fmt::format("    <Unit name=\"{}\">\n      <BaseUnit", MarkupEscape(u));
     auto exponent = [&](const char* name, int e) {
       if (e != 0) x += fmt::format(" {}=\"{}\"", name, e);
     };
@@ -164,7 +139,7 @@ std::string ModelVariables(const FmuLayout& layout) {
     x += fmt::format(
         "    <!-- {} -->\n    <ScalarVariable name=\"{}\" valueReference=\"{}\" "
         "description=\"{}\" causality=\"{}\" variability=\"{}\"",
-        index, Xml(v.name), vr, Xml(v.description), CausalityName(v.causality),
+        index, MarkupEscape(v.name), vr, MarkupEscape(v.description), CausalityName(v.causality),
         VariabilityName(v.variability));
     if (v.causality == Causality::kParameter) {
       x += " initial=\"exact\"";
@@ -176,7 +151,7 @@ std::string ModelVariables(const FmuLayout& layout) {
       x += fmt::format("<Boolean start=\"{}\"/>", v.start != 0.0 ? "true" : "false");
     } else {
       x += "<Real";
-      if (!v.unit.empty()) x += fmt::format(" unit=\"{}\"", Xml(v.unit));
+      if (!v.unit.empty()) x += fmt::format(" unit=\"{}\"", MarkupEscape(v.unit));
       if (const char* d = DisplayUnitOf(v.unit)) x += fmt::format(" displayUnit=\"{}\"", d);
       if (v.derivative_of >= 0) x += fmt::format(" derivative=\"{}\"", v.derivative_of + 1);
       if (v.has_start) x += fmt::format(" start=\"{:.17g}\"", v.start);

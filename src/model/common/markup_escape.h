@@ -1,0 +1,111 @@
+#pragma once
+// The escapes of text from the user (an engine, log, file, scenario or form name) written
+// into the project's markup: one for HTML and XML (index.html, the FMU's
+// modelDescription.xml), one for Markdown (summary.md, validation.md, compare.md, a
+// generated dataset's README). Both write control characters as \xNN (error.h's
+// Printable); XML 1.0 cannot carry most of them at all.
+
+#include <algorithm>
+#include <string>
+
+#include "model/common/error.h"
+
+namespace mvemcal {
+
+// Text for an HTML or XML element or a double- or single-quoted attribute: & < > " ' as
+// entities, control characters other than tab and newline as \xNN.
+inline std::string MarkupEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : Printable(text)) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+namespace markdown_detail {
+// Every control character as \xNN, tab and newline too: a line break would end a table row
+// or a list item.
+inline std::string OneLine(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      out += fmt::format("\\x{:02x}", u);
+    } else {
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+}  // namespace markdown_detail
+
+// Text for Markdown prose, a list item or a table cell: < > & as HTML entities (no raw HTML
+// reaches a renderer), the characters that open inline markup or end a table cell
+// (\ ` * [ ] |) backslash-escaped,
+// control characters and line breaks as \xNN.
+inline std::string MarkdownEscape(const std::string& text) {
+  std::string out;
+  for (const char c : markdown_detail::OneLine(text)) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '\\':
+      case '`':
+      case '*':
+      case '[':
+      case ']':
+      case '|':
+        out += '\\';
+        out += c;
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+// Text as a Markdown code span (HTML and emphasis are inert there): fenced by a run of
+// backticks longer than any inside, a pipe escaped (a table cell would end at it), control
+// characters and line breaks as \xNN.
+inline std::string MarkdownCode(const std::string& text) {
+  std::string body;
+  size_t run = 0, longest = 0;
+  for (const char c : markdown_detail::OneLine(text)) {
+    run = c == '`' ? run + 1 : 0;
+    longest = std::max(longest, run);
+    if (c == '|') body += '\\';
+    body += c;
+  }
+  const std::string fence(longest + 1, '`');
+  const bool pad = !body.empty() && (body.front() == '`' || body.back() == '`');
+  return fence + (pad ? " " : "") + body + (pad ? " " : "") + fence;
+}
+
+}  // namespace mvemcal

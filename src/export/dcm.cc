@@ -6,9 +6,11 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "model/common/error.h"
+#include "model/common/text_escape.h"
 #include "model/forms/form.h"
 #include "model/forms/maps.h"
 #include "sim/mvem.h"
@@ -19,14 +21,47 @@ namespace {
 // Pressure ratios of the throttle-flow curves.
 constexpr std::array<double, 5> kCurvePressureRatios = {0.30, 0.50, 0.70, 0.90, 0.95};
 
-// A DCM identifier from a slot and parameter name: [A-Za-z0-9_], others as '_'.
+bool IdentifierChar(char c) {
+  return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+}
+
+// A DCM identifier from a slot and parameter name: [A-Za-z0-9_], others as '_' (the names
+// mvemcal gives are of that alphabet already; a user's expression form may name its
+// parameters otherwise).
 std::string Identifier(const std::string& text) {
   std::string out = text;
   for (char& c : out) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
-    if (!ok) c = '_';
+    if (!IdentifierChar(c)) c = '_';
   }
   return out;
+}
+
+// What WriteDcm takes for a name: an ASAM identifier of letters, digits and underscores
+// (dots between its parts, as the standard allows), not starting with a digit.
+void CheckName(const std::string& name) {
+  const bool ok = !name.empty() && !(name.front() >= '0' && name.front() <= '9') &&
+                  name.front() != '.' && name.back() != '.' &&
+                  std::all_of(name.begin(), name.end(),
+                              [](char c) { return IdentifierChar(c) || c == '.'; });
+  if (!ok) {
+    throw InputError(fmt::format("'{}' is not a DCM name (letters, digits, '_' and '.')",
+                                 OneLine(name)));
+  }
+}
+
+// Every number of an entry finite: DCM has no inf or nan (ReadDcm refuses them).
+void CheckFinite(const DcmEntry& e) {
+  auto check = [&e](const std::vector<double>& v, const char* what) {
+    const auto bad = std::find_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
+    if (bad == v.end()) return;
+    throw InputError(fmt::format(
+        "{} ({}): {} {} of {} is {}: the parameter set gives no finite value there, and a DCM "
+        "holds finite numbers only",
+        e.name, OneLine(e.description), what, bad - v.begin() + 1, v.size(), *bad));
+  };
+  check(e.values, "value");
+  check(e.x, "x node");
+  check(e.y, "y node");
 }
 
 // Nodes from `first` to `last` by `step`, both ends included.
@@ -84,9 +119,10 @@ void WriteValues(const std::string& keyword, const std::vector<double>& values, 
   }
 }
 
+// A DCM text on its line: control characters as \xNN, a double quote as a single one.
 std::string Quoted(const std::string& text) {
   std::string out = "\"";
-  for (char c : text) out += c == '"' ? '\'' : (c == '\n' || c == '\r') ? ' ' : c;
+  for (char c : OneLine(text)) out += c == '"' ? '\'' : c;
   return out + "\"";
 }
 
@@ -169,7 +205,10 @@ std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid) {
     out.push_back(std::move(c));
   }
 
-  // Every scalar parameter; map cells ("cell_...") and table slots are the maps above.
+  // Every scalar parameter; map cells ("cell_...") and table slots are the maps above. Two
+  // parameters whose names map to one identifier (k.1 and k_1) are refused.
+  std::map<std::string, std::string> named;  // identifier -> the slot's parameter
+  for (const DcmEntry& entry : out) named.emplace(entry.name, "computed " + entry.name);
   for (const auto& [slot, p] : set.slots) {
     if (p.form_id == kTableFormId) continue;
     const nlohmann::json* fitted = p.fit.contains("parameters") && p.fit["parameters"].is_array()
@@ -179,6 +218,11 @@ std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid) {
       if (p.names[i].rfind("cell_", 0) == 0) continue;
       DcmEntry v;
       v.name = Identifier("MVEM_" + slot + "_" + p.names[i]);
+      const std::string what = slot + " parameter " + p.names[i];
+      if (const auto [it, fresh] = named.emplace(v.name, what); !fresh) {
+        throw InputError(fmt::format("the {} and the {} are both {} in a DCM: rename one",
+                                     OneLine(it->second), OneLine(what), v.name));
+      }
       v.description = fmt::format("{} of {} ({})", p.names[i], slot, p.form_id);
       if (fitted != nullptr && i < fitted->size() && (*fitted)[i].value("name", "") == p.names[i]) {
         v.unit_value = (*fitted)[i].value("unit", "");
@@ -192,9 +236,12 @@ std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid) {
 
 std::string WriteDcm(const std::vector<DcmEntry>& entries, const std::vector<std::string>& header) {
   std::string out;
-  for (const std::string& h : header) out += "* " + h + "\n";
+  // A comment stays one line: nothing in it can start a block.
+  for (const std::string& h : header) out += "* " + OneLine(h) + "\n";
   out += "\nKONSERVIERUNG_FORMAT 2.0\n";
   for (const DcmEntry& e : entries) {
+    CheckName(e.name);
+    CheckFinite(e);
     out += '\n';
     switch (e.kind) {
       case DcmEntry::Kind::kValue:

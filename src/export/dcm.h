@@ -13,7 +13,9 @@
 //   [deg] at the reference inlet state, at Pm/P0 = 0.30, 0.50, 0.70, 0.90 and 0.95; and,
 //   for a product form M_thr g(phi) f(Pm/P0), MVEM_throttle_g: g over the angle;
 // - FESTWERT MVEM_<slot>_<parameter> for every scalar parameter of every slot (map and
-//   table slots are their KENNFELDs), in the unit the fit reports it in.
+//   table slots are their KENNFELDs), in the unit the fit reports it in; a character of a
+//   parameter's name outside [A-Za-z0-9_] as '_', and two parameters of one name so (k.1
+//   and k_1) an InputError naming both.
 // Every entry carries LANGNAME (what it is) and its units.
 
 #include <string>
@@ -41,8 +43,10 @@ enum class DcmGrid { kData, kEngine };
 
 std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid);
 
-// The DCM text: a comment header (`header`, one '*' line each), then every entry. Values are
-// written to 17 significant digits, so that they read back exactly.
+// The DCM text: a comment header (`header`, one '*' line each, control characters and line
+// breaks as \xNN), then every entry. Values are written to 17 significant digits, so that
+// they read back exactly. InputError for an entry whose name is not a DCM identifier or
+// that holds a value that is not finite (naming it).
 std::string WriteDcm(const std::vector<DcmEntry>& entries, const std::vector<std::string>& header);
 
 // Reads DCM 2.0 FESTWERT, KENNLINIE and KENNFELD blocks (comment lines '*', '!' or '.';

@@ -107,7 +107,7 @@ std::string RankingCsv(const ComparisonResult& r) {
   std::string out =
       "rank,candidate,status,k,cv_rmse,rmse,max_abs_error,rel_median_pct,rel_p95_pct,aicc,bic,"
       "delta_aicc,akaike_weight,extrapolation_rmse,cv_failed_folds";
-  for (const std::string& e : extras) out += "," + e;
+  for (const std::string& e : extras) out += "," + CsvField(e);
   out += ",not_significant,plausibility,reason,n,r2,adj_r2,press_rmse\n";
   int rank = 0;
   for (const CandidateScore& s : r.ranked) {

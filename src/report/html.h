@@ -1,11 +1,11 @@
 #pragma once
 // Small helpers for the self-contained HTML report: tables, inline SVG (text escaped by
-// model/common/markup_escape.h's MarkupEscape, included here).
+// model/common/text_escape.h's MarkupEscape, included here).
 
 #include <string>
 #include <vector>
 
-#include "model/common/markup_escape.h"
+#include "model/common/text_escape.h"
 
 namespace mvemcal {
 

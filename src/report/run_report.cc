@@ -22,6 +22,7 @@
 #include "fitters/select/calibrate.h"
 #include "fitters/select/candidates.h"
 #include "model/common/atomic_file.h"
+#include "model/common/csv_field.h"
 #include "model/common/error.h"
 #include "model/common/staged_directory.h"
 #include "model/forms/maps.h"
@@ -214,8 +215,9 @@ std::string DiagnosticsHtml(const std::string& slot, const fs::path& out) {
 std::string FitCsv(const FitResult& f) {
   std::string out = "parameter,value,std_error,ci95_low,ci95_high,unit,fixed,at_bound\n";
   for (const ParameterEstimate& p : f.params) {
-    out += fmt::format("{},{:.9g},{},{},{},{},{},{}\n", p.name, p.value, Num(p.std_error, 6),
-                       Num(p.ci_low, 9), Num(p.ci_high, 9), p.unit, p.fixed ? "yes" : "no",
+    out += fmt::format("{},{:.9g},{},{},{},{},{},{}\n", CsvField(p.name), p.value,
+                       Num(p.std_error, 6), Num(p.ci_low, 9), Num(p.ci_high, 9), CsvField(p.unit),
+                       p.fixed ? "yes" : "no",
                        p.at_bound ? "yes" : "no");
   }
   return out;

@@ -62,14 +62,15 @@ std::string Table61Csv(const std::vector<Table61Row>& rows) {
   for (const Table61Row& r : rows) {
     // Not determined: empty +/- cells and the reason, never a number. Not measured (eta_i on a
     // dyno): empty experimental and error cells.
-    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n", r.quantity, r.unit,
-                       CsvField(r.scenario), CsvField(r.phase), r.time, r.simulation,
+    out += fmt::format("{},{},{},{},{:g},{:.6g},{},{},{},{},{},{},{},{},{}\n",
+                       CsvField(r.quantity), CsvField(r.unit), CsvField(r.scenario),
+                       CsvField(r.phase), r.time, r.simulation,
                        U95(r.simulation_u95, "{:.3g}"), U95(r.experimental, "{:.6g}"),
                        U95(r.error_pct, "{:.4g}"), U95(r.error_u95, "{:.3g}"),
-                       r.u95_note.empty() ? "" : "\"not determined (" + r.u95_note + ")\"",
-                       r.experimental_source, U95(r.lookup_model, "{:.6g}"),
+                       r.u95_note.empty() ? "" : CsvField("not determined (" + r.u95_note + ")"),
+                       CsvField(r.experimental_source), U95(r.lookup_model, "{:.6g}"),
                        U95(r.lookup_error_pct, "{:.4g}"),
-                       r.u95_caveat.empty() ? "" : "\"at a bound (" + r.u95_caveat + ")\"");
+                       r.u95_caveat.empty() ? "" : CsvField("at a bound (" + r.u95_caveat + ")"));
   }
   return out;
 }
@@ -77,8 +78,8 @@ std::string Table61Csv(const std::vector<Table61Row>& rows) {
 std::string TransientCsv(const std::vector<TransientError>& rows) {
   std::string out = "scenario,quantity,unit,samples,rms,max_abs,rms_pct\n";
   for (const TransientError& r : rows) {
-    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", CsvField(r.scenario), r.quantity,
-                       r.unit, r.samples, r.rms, r.max_abs, r.rms_pct);
+    out += fmt::format("{},{},{},{},{:.4g},{:.4g},{:.3g}\n", CsvField(r.scenario),
+                       CsvField(r.quantity), CsvField(r.unit), r.samples, r.rms, r.max_abs, r.rms_pct);
   }
   return out;
 }
@@ -119,9 +120,9 @@ std::string ClosureCsv(const std::vector<ClosureSummary>& rows) {
     const char* note = !r.u95_computed                   ? "not computed"
                        : std::isfinite(r.median_u95_pct) ? ""
                                                          : "not determined (rank deficient)";
-    out += fmt::format("{},\"{}\",{},{:.4g},{:.4g},{:.4g},{},{}\n", r.quantity, r.region, r.points,
-                       r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
-                       U95(r.median_u95_pct, "{:.3g}"), note);
+    out += fmt::format("{},{},{},{:.4g},{:.4g},{:.4g},{},{}\n", CsvField(r.quantity),
+                       CsvField(r.region), r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
+                       U95(r.median_u95_pct, "{:.3g}"), CsvField(note));
   }
   return out;
 }
@@ -134,11 +135,11 @@ std::string ClosurePointsCsv(const std::vector<ClosurePoint>& points) {
       "load_driven_angle[deg],load_driven_pm[kPa],load_driven_air_flow[kg/s]\n";
   for (const ClosurePoint& c : points) {
     out += fmt::format(
-        "{},\"{}\",{:.5g},{:.4g},{:.5g},{:.5g},{},{:.5g},{:.5g},{},{:.5g},"
+        "{},{},{:.5g},{:.4g},{:.5g},{:.5g},{},{:.5g},{:.5g},{},{:.5g},"
         "{:.5g},{},{},{},{},{}\n",
-        c.line, c.region, c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm,
+        c.line, CsvField(c.region), c.speed_rpm, c.angle_deg, c.measured_pm, c.model_pm,
         U95(c.pm_u95, "{:.3g}"), c.measured_flow, c.model_flow, U95(c.flow_u95, "{:.3g}"),
-        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), c.ok ? "ok" : c.why,
+        c.measured_torque, c.model_torque, U95(c.torque_u95, "{:.3g}"), CsvField(c.ok ? "ok" : c.why),
         U95(c.load_angle_deg, "{:.4g}"), U95(c.load_pm, "{:.5g}"), U95(c.load_flow, "{:.5g}"));
   }
   return out;

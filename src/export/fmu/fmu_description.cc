@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "model/common/markup_escape.h"
+#include "model/common/text_escape.h"
 
 namespace mvemcal {
 namespace {

@@ -218,6 +218,11 @@ nlohmann::json ParameterSetToJson(const ParameterSet& set) {
       if (i == params.size()) params.push_back(nlohmann::json::object());
       nlohmann::json& p = params[i];
       p["name"] = i < s.names.size() ? s.names[i] : fmt::format("p{}", i);
+      if (!std::isfinite(s.values[i])) {
+        throw InputError(fmt::format("the {} entry's parameter {} is {}: a parameter set holds "
+                                     "finite values only",
+                                     name, Printable(p["name"].get<std::string>()), s.values[i]));
+      }
       p["value"] = s.values[i];
     }
     slots[name] = entry;

@@ -80,7 +80,9 @@ ParameterSet ParseParameterSet(const nlohmann::json& j, const std::string& sourc
 ParameterSet LoadParameterSet(const std::string& path);
 // Each slot's record (its fit as read or made: statistics, standard errors, provenance) with
 // the typed values written over it (form, expression, grid, every parameter's name and
-// value), so an edited value round-trips.
+// value), so an edited value round-trips. A value that is not finite (JSON has no inf or
+// nan: it would be written as null, which ParseParameterSet refuses) is an InputError naming
+// the slot and the parameter.
 nlohmann::json ParameterSetToJson(const ParameterSet& set);
 
 }  // namespace mvemcal

@@ -1,9 +1,10 @@
 #pragma once
 // The escapes of text from the user (an engine, log, file, scenario or form name) written
-// into the project's markup: one for HTML and XML (index.html, the FMU's
+// into the project's text formats: one for HTML and XML (index.html, the FMU's
 // modelDescription.xml), one for Markdown (summary.md, validation.md, compare.md, a
-// generated dataset's README). Both write control characters as \xNN (error.h's
-// Printable); XML 1.0 cannot carry most of them at all.
+// generated dataset's README), and the one line of a line-oriented format (a DCM's comments
+// and texts). All write control characters as \xNN (error.h's Printable); XML 1.0 cannot
+// carry most of them at all. CSV fields have theirs in csv_field.h.
 
 #include <algorithm>
 #include <string>
@@ -41,9 +42,8 @@ inline std::string MarkupEscape(const std::string& text) {
   return out;
 }
 
-namespace markdown_detail {
-// Every control character as \xNN, tab and newline too: a line break would end a table row
-// or a list item.
+// Text that must stay on its line (a DCM comment or text, a Markdown table cell or list
+// item): every control character as \xNN, tab, carriage return and newline too.
 inline std::string OneLine(const std::string& text) {
   std::string out;
   for (const char c : text) {
@@ -56,7 +56,6 @@ inline std::string OneLine(const std::string& text) {
   }
   return out;
 }
-}  // namespace markdown_detail
 
 // Text for Markdown prose, a list item or a table cell: < > & as HTML entities (no raw HTML
 // reaches a renderer), the characters that open inline markup or end a table cell
@@ -64,7 +63,7 @@ inline std::string OneLine(const std::string& text) {
 // control characters and line breaks as \xNN.
 inline std::string MarkdownEscape(const std::string& text) {
   std::string out;
-  for (const char c : markdown_detail::OneLine(text)) {
+  for (const char c : OneLine(text)) {
     switch (c) {
       case '&':
         out += "&amp;";
@@ -97,7 +96,7 @@ inline std::string MarkdownEscape(const std::string& text) {
 inline std::string MarkdownCode(const std::string& text) {
   std::string body;
   size_t run = 0, longest = 0;
-  for (const char c : markdown_detail::OneLine(text)) {
+  for (const char c : OneLine(text)) {
     run = c == '`' ? run + 1 : 0;
     longest = std::max(longest, run);
     if (c == '|') body += '\\';

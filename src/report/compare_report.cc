@@ -10,6 +10,7 @@
 #include <set>
 
 #include "model/common/atomic_file.h"
+#include "model/common/text_escape.h"
 #include "report/gnuplot.h"
 
 namespace mvemcal {
@@ -26,14 +27,6 @@ std::string Num(double v, int digits = 4) {
 std::string Join(const std::vector<std::string>& v, const std::string& sep) {
   std::string out;
   for (size_t i = 0; i < v.size(); ++i) out += (i ? sep : "") + v[i];
-  return out;
-}
-
-// CSV field: quoted when it holds a comma, quote or newline.
-// Markdown table cell: pipes escaped.
-std::string Cell(const std::string& s) {
-  std::string out;
-  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
 }
 
@@ -167,12 +160,13 @@ nlohmann::json RankingJson(const ComparisonResult& r) {
 std::string Verdict(const ComparisonResult& r) {
   if (r.ranked.empty()) return "No candidate converged; see the failures below.";
   const CandidateScore& best = r.ranked.front();
-  std::string v = fmt::format("**`{}`** ranks first by {} ({} = {}", best.id, r.rank_by, r.rank_by,
+  std::string v = fmt::format("**{}** ranks first by {} ({} = {}", MarkdownCode(best.id), r.rank_by,
+                              r.rank_by,
                               Num(ScoreColumn(best, r.rank_by)));
   if (r.ranked.size() > 1) {
     const CandidateScore& second = r.ranked[1];
     const double a = ScoreColumn(best, r.rank_by), b = ScoreColumn(second, r.rank_by);
-    v += fmt::format("; the runner-up {} has {}", second.id, Num(b));
+    v += fmt::format("; the runner-up {} has {}", MarkdownEscape(second.id), Num(b));
     if (std::isfinite(a) && std::isfinite(b) && a != 0.0) {
       v += fmt::format(", {:.1f} % {}", 100.0 * std::abs(b - a) / std::abs(a),
                        b >= a ? "worse" : "better");
@@ -191,14 +185,17 @@ std::string Verdict(const ComparisonResult& r) {
         return x < y;
       });
   if (heaviest->id != best.id && std::isfinite(heaviest->akaike_weight)) {
-    v += fmt::format("By AICc {} is preferred ({:.0f} % of the weight). ", heaviest->id,
+    v += fmt::format("By AICc {} is preferred ({:.0f} % of the weight). ",
+                     MarkdownEscape(heaviest->id),
                      100.0 * heaviest->akaike_weight);
   }
   v += best.findings.empty()
            ? "Its fitted forms pass every physics check. "
-           : fmt::format("Its fitted forms fail physics checks: {}. ", Join(best.findings, "; "));
+           : fmt::format("Its fitted forms fail physics checks: {}. ",
+                         MarkdownEscape(Join(best.findings, "; ")));
   if (!best.not_significant.empty()) {
-    v += fmt::format("Terms not significant at 5 %: {}. ", Join(best.not_significant, ", "));
+    v += fmt::format("Terms not significant at 5 %: {}. ",
+                     MarkdownEscape(Join(best.not_significant, ", ")));
   }
   const auto extrap = std::min_element(
       r.ranked.begin(), r.ranked.end(), [](const CandidateScore& a, const CandidateScore& b) {
@@ -210,7 +207,8 @@ std::string Verdict(const ComparisonResult& r) {
     v += fmt::format(
         "Fitted on the interior of the {} range and asked for its ends, {} extrapolates best "
         "({}; the winner: {}).",
-        r.axis, extrap->id, Num(extrap->extrapolation_rmse), Num(best.extrapolation_rmse));
+        r.axis, MarkdownEscape(extrap->id), Num(extrap->extrapolation_rmse),
+        Num(best.extrapolation_rmse));
   }
   if (!r.failed.empty())
     v += fmt::format(" {} candidate(s) failed (listed below).", r.failed.size());
@@ -231,21 +229,21 @@ std::string RankingMarkdown(const ComparisonResult& r) {
   int rank = 0;
   for (const CandidateScore& s : r.ranked) {
     out += fmt::format(
-        "| {} | `{}` | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ++rank,
-        Cell(s.id), s.k, Num(s.cv_rmse), Num(s.rmse), Num(s.max_abs_error), Num(s.rel_median, 3),
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", ++rank,
+        MarkdownCode(s.id), s.k, Num(s.cv_rmse), Num(s.rmse), Num(s.max_abs_error), Num(s.rel_median, 3),
         Num(s.rel_p95, 3), Num(s.aicc, 6), Num(s.bic, 6), Num(s.delta_aicc, 3),
-        Num(s.akaike_weight, 2), Num(s.extrapolation_rmse), Cell(Join(s.not_significant, ", ")),
-        Cell(Plausibility(s)));
+        Num(s.akaike_weight, 2), Num(s.extrapolation_rmse), MarkdownEscape(Join(s.not_significant, ", ")),
+        MarkdownEscape(Plausibility(s)));
   }
   const std::vector<std::string> extras = ExtraNames(r);
   if (!extras.empty()) {
     out += "\n| candidate |";
-    for (const std::string& e : extras) out += " " + e + " |";
+    for (const std::string& e : extras) out += " " + MarkdownEscape(e) + " |";
     out += "\n|---|";
     for (size_t i = 0; i < extras.size(); ++i) out += "---|";
     out += "\n";
     for (const CandidateScore& s : r.ranked) {
-      out += "| `" + Cell(s.id) + "` |";
+      out += "| " + MarkdownCode(s.id) + " |";
       for (const std::string& e : extras) {
         const auto it = s.extras.find(e);
         out += " " + (it == s.extras.end() ? std::string() : Num(it->second)) + " |";
@@ -255,11 +253,13 @@ std::string RankingMarkdown(const ComparisonResult& r) {
   }
   if (!r.failed.empty()) {
     out += "\n## Failed candidates\n\n";
-    for (const CandidateScore& s : r.failed) out += fmt::format("- `{}`: {}\n", s.id, s.failure);
+    for (const CandidateScore& s : r.failed) {
+      out += fmt::format("- {}: {}\n", MarkdownCode(s.id), MarkdownEscape(s.failure));
+    }
   }
   if (!r.notes.empty()) {
     out += "\n## Notes\n\n";
-    for (const std::string& n : r.notes) out += "- " + n + "\n";
+    for (const std::string& n : r.notes) out += "- " + MarkdownEscape(n) + "\n";
   }
   return out;
 }

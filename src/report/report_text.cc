@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "report/html.h"
@@ -103,10 +104,30 @@ std::string MarkdownInline(const std::string& text) {
         continue;
       }
     }
-    // Up to the next marker, escaped.
-    const size_t next = std::min(text.find("**", i + 1), text.find('`', i + 1));
-    const size_t stop = next == std::string::npos ? text.size() : next;
-    out += MarkupEscape(text.substr(i, stop - i));
+    // Up to the next marker, escaped; what MarkdownEscape wrote (a backslash escape, &lt;,
+    // &gt;, &amp;) read back first.
+    std::string plain;
+    size_t stop = i;
+    while (stop < text.size() &&
+           (stop == i || (text[stop] != '`' && text.compare(stop, 2, "**") != 0))) {
+      if (text[stop] == '\\' && stop + 1 < text.size() &&
+          std::ispunct(static_cast<unsigned char>(text[stop + 1]))) {
+        plain += text[stop + 1];
+        stop += 2;
+        continue;
+      }
+      const char* entity = text.compare(stop, 4, "&lt;") == 0    ? "<"
+                           : text.compare(stop, 4, "&gt;") == 0  ? ">"
+                           : text.compare(stop, 5, "&amp;") == 0 ? "&"
+                                                                 : nullptr;
+      if (entity != nullptr) {
+        plain += entity;
+        stop += *entity == '&' ? 5 : 4;
+        continue;
+      }
+      plain += text[stop++];
+    }
+    out += MarkupEscape(plain);
     i = stop;
   }
   return out;

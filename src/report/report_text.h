@@ -22,7 +22,8 @@ Rounded RoundToError(double value, double std_error, int digits = 4);
 std::string RoundLike(double value, double std_error, int digits = 4);
 
 // Text with inline Markdown (**bold**, `code`) as escaped HTML (<strong>, <code>); anything
-// else is escaped as it is. An unpaired marker stays literal.
+// else is escaped as it is, what MarkdownEscape wrote (model/common/text_escape.h: a
+// backslash escape, &lt;, &gt;, &amp;) read back first. An unpaired marker stays literal.
 std::string MarkdownInline(const std::string& text);
 
 }  // namespace mvemcal

@@ -519,26 +519,28 @@ std::string BandsHtml(const std::vector<Figure>& figures, const fs::path& out) {
   return html;
 }
 
+// Markdown lines (the page renders them by MarkdownInline): the names in them, a log's, a
+// scenario's or a form's, through MarkdownEscape.
 std::vector<std::string> TrustStatement(const Calibration& cal, const ValidationResult& v) {
   std::vector<std::string> out;
   bool all = true;
   for (const SlotChoice& c : cal.slots) {
     const CandidateScore* p = c.picked();
     if (p == nullptr) {
-      out.push_back(fmt::format("{}: NO FORM: {}.", c.slot, c.why));
+      out.push_back(fmt::format("{}: NO FORM: {}.", c.slot, MarkdownEscape(c.why)));
       all = false;
     } else if (!c.validated) {
       out.push_back(fmt::format(
           "{}: NOT VALIDATED. No candidate passes every physics check on the data's envelope; "
           "{} is used, and what it predicts is not to be trusted.",
-          c.slot, p->id));
+          c.slot, MarkdownEscape(p->id)));
       all = false;
     } else if (!FullRank(*c.kept())) {
       out.push_back(fmt::format(
           "{}: {} is plausible but rank deficient: the data do not determine every parameter, "
           "so its predictions hold and its separate parameter values do not; the +/- of what "
           "depends on them reads \"not determined\".",
-          c.slot, p->id));
+          c.slot, MarkdownEscape(p->id)));
       all = false;
     }
   }
@@ -556,7 +558,8 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
       const size_t i = f->points.flagged[k];
       where += fmt::format(
           "{}{} ({:+.1f})", where.empty() ? "" : ", ",
-          i < f->points.where.size() ? f->points.where[i] : fmt::format("row {}", i + 1),
+          MarkdownEscape(i < f->points.where.size() ? f->points.where[i]
+                                                    : fmt::format("row {}", i + 1)),
           f->points.studentized[i]);
     }
     if (f->points.flagged.size() > 5) where += ", ...";
@@ -576,7 +579,8 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
     out.push_back(fmt::format(
         "Against the measured runs (table 6.1, steady phase ends): the largest error is {:+.2f} "
         "% ({}, {}, {}).",
-        worst->error_pct, worst->quantity, worst->scenario, worst->phase));
+        worst->error_pct, worst->quantity, MarkdownEscape(worst->scenario),
+        MarkdownEscape(worst->phase)));
   } else if (!v.table61.empty()) {
     out.push_back(
         "Table 6.1 is against the lookup-table model only: the dataset has no measured "
@@ -588,7 +592,8 @@ std::vector<std::string> TrustStatement(const Calibration& cal, const Validation
       parts += fmt::format("{}{} {:.2f} %", parts.empty() ? "" : ", ", e.quantity, e.rms_pct);
     }
     out.push_back(
-        fmt::format("Replaying {} (RMS error in % of the measured mean): {}.", r.name, parts));
+        fmt::format("Replaying {} (RMS error in % of the measured mean): {}.",
+                    MarkdownEscape(r.name), parts));
   }
   return out;
 }
@@ -616,14 +621,15 @@ void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Ca
                        ReportPages* pages) {
   std::string& md = pages->md;
   std::string& html = pages->html;
-  md = fmt::format("# mvemcal report: {}\n\n", d.name);
+  md = fmt::format("# mvemcal report: {}\n\n", MarkdownEscape(d.name));
   html = fmt::format("<h1>mvemcal report: {}</h1>\n", MarkupEscape(d.name));
   html += fmt::format(
       "<p>Engine <b>{}</b> ({} cylinders, {:.3g} L). {} logs. mvemcal {}; {}-fold "
       "cross-validation, fold seed {}.</p>\n",
       MarkupEscape(d.engine.name), d.engine.cylinders, d.engine.DisplacedVolume() * 1e3,
       d.logs.size(), kVersion, folds, seed);
-  md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n", d.engine.name,
+  md += fmt::format("Engine {} ({} cylinders, {:.3g} L), {} logs, mvemcal {}.\n\n",
+                    MarkdownEscape(d.engine.name),
                     d.engine.cylinders, d.engine.DisplacedVolume() * 1e3, d.logs.size(), kVersion);
   // What to trust, first.
   html += "<div class=\"verdict\"><p><b>What to trust</b></p><ul>\n";
@@ -636,7 +642,7 @@ void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Ca
   }
   for (const std::string& line : skipped) {
     html += fmt::format("<li class=\"warn\">{}</li>\n", MarkupEscape(line));
-    md += "- " + line + "\n";
+    md += "- " + MarkdownEscape(line) + "\n";
   }
   html += "</ul></div>\n";
   md += "\n";
@@ -650,8 +656,9 @@ void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Ca
     if (p == nullptr) continue;
     const std::string n = std::to_string(c.result.ranked.size() + c.result.failed.size());
     pick_rows.push_back({c.slot, p->id, Num(p->cv_rmse), Num(p->rmse), c.result.metric, n, c.why});
-    md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {} |\n", c.slot, p->id, Num(p->cv_rmse),
-                      Num(p->rmse), c.result.metric, n, c.why);
+    md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", MarkdownEscape(c.slot),
+                      MarkdownCode(p->id), Num(p->cv_rmse), Num(p->rmse),
+                      MarkdownEscape(c.result.metric), n, MarkdownEscape(c.why));
   }
   html += "<h2>Summary</h2>\n" +
           HtmlTable({"slot", "chosen form", "CV RMSE", "RMSE", "metric", "candidates", "why"},
@@ -679,8 +686,9 @@ void AddDynamicsLogsAndWarnings(const Calibration& cal,
                       fmt::format("[{}, {}]", RoundLike(p.ci_low, p.std_error),
                                   RoundLike(p.ci_high, p.std_error)),
                       p.unit, f.solver_summary});
-      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.slot, p.name, Num(p.value),
-                        Num(p.std_error), ci, p.unit, f.solver_summary);
+      md += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", MarkdownEscape(f.slot),
+                        MarkdownEscape(p.name), Num(p.value), Num(p.std_error), ci,
+                        MarkdownEscape(p.unit), MarkdownEscape(f.solver_summary));
     }
     html += "<h3>Dynamics</h3>\n" +
             HtmlTable({"slot", "parameter", "value", "std error", "95 % interval", "unit", "how"},
@@ -693,7 +701,7 @@ void AddDynamicsLogsAndWarnings(const Calibration& cal,
     md += "\n## Warnings\n\n";
     for (const std::string& w : warnings) {
       html += "<li class=\"warn\">" + MarkupEscape(w) + "</li>\n";
-      md += "- " + w + "\n";
+      md += "- " + MarkdownEscape(w) + "\n";
     }
     html += "</ul>\n";
   }
@@ -776,7 +784,7 @@ void AddSlots(const Dataset& d, const Calibration& cal, const fs::path& out,
   for (const SlotChoice& r : cal.slots) {
     html += fmt::format("<h3>{}</h3>\n<p>{}</p>\n", MarkupEscape(r.slot),
                         MarkdownInline(Verdict(r.result)));
-    md += fmt::format("\n## {}\n\n{}\n", r.slot, Verdict(r.result));
+    md += fmt::format("\n## {}\n\n{}\n", MarkdownEscape(r.slot), Verdict(r.result));
     if (r.picked() != nullptr) {
       html += fmt::format("<p>Fitted parameters of <code>{}</code>:</p>\n",
                           MarkupEscape(r.picked()->id)) +

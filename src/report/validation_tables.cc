@@ -8,6 +8,7 @@
 
 #include "model/common/atomic_file.h"
 #include "model/common/csv_field.h"
+#include "model/common/text_escape.h"
 #include "model/units/units.h"
 #include "sim/simulator.h"
 
@@ -88,8 +89,9 @@ std::string TransientMarkdown(const std::vector<TransientError>& rows) {
   std::string out =
       "| run | quantity | RMS error | max error | RMS % of mean |\n|---|---|---|---|---|\n";
   for (const TransientError& r : rows) {
-    out += fmt::format("| {} | {} [{}] | {:.3g} | {:.3g} | {:.2f} |\n", r.scenario, r.quantity,
-                       r.unit, r.rms, r.max_abs, r.rms_pct);
+    out += fmt::format("| {} | {} [{}] | {:.3g} | {:.3g} | {:.2f} |\n",
+                       MarkdownEscape(r.scenario), MarkdownEscape(r.quantity),
+                       MarkdownEscape(r.unit), r.rms, r.max_abs, r.rms_pct);
   }
   return out;
 }
@@ -101,8 +103,9 @@ std::string Table61Markdown(const std::vector<Table61Row>& rows) {
   for (const Table61Row& r : rows) {
     const std::string nd = "not determined";
     const std::string nm = "not measured";
-    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {} | {} | {} | {} | {} |\n", r.quantity,
-                       r.unit, r.phase, r.simulation,
+    out += fmt::format("| {} [{}] | {} | {:.4g} | {} | {} | {} | {} | {} | {} |\n",
+                       MarkdownEscape(r.quantity), MarkdownEscape(r.unit), MarkdownEscape(r.phase),
+                       r.simulation,
                        r.u95_note.empty() ? U95(r.simulation_u95, "{:.2g}") : nd,
                        std::isnan(r.experimental) ? nm : fmt::format("{:.4g}", r.experimental),
                        std::isnan(r.error_pct) ? "" : fmt::format("{:.2f}", r.error_pct),
@@ -150,7 +153,8 @@ std::string ClosureMarkdown(const std::vector<ClosureSummary>& rows) {
       "| quantity | region | points | median abs error % | p95 abs error % | worst error % | "
       "median +/- % |\n|---|---|---|---|---|---|---|\n";
   for (const ClosureSummary& r : rows) {
-    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n", r.quantity, r.region,
+    out += fmt::format("| {} | {} | {} | {:.2f} | {:.2f} | {:.2f} | {} |\n",
+                       MarkdownEscape(r.quantity), MarkdownEscape(r.region),
                        r.points, r.median_abs_pct, r.p95_abs_pct, r.worst_pct,
                        !r.u95_computed                   ? std::string("not computed")
                        : std::isfinite(r.median_u95_pct) ? fmt::format("{:.2f}", r.median_u95_pct)
@@ -176,7 +180,7 @@ std::string ValidationMarkdown(const ValidationResult& v) {
         "of each measured run (the first second left out).\n\n";
     for (const ReplayResult& r : v.replays) {
       out += fmt::format(
-          "- {}: replayed from its measured {}\n", r.name,
+          "- {}: replayed from its measured {}\n", MarkdownEscape(r.name),
           r.mode == ReplayMode::kSpeed
               ? "speed (the model's controller on the throttle) and dyno load"
           : r.mode == ReplayMode::kThrottle
@@ -194,7 +198,7 @@ std::string ValidationMarkdown(const ValidationResult& v) {
   }
   if (!v.notes.empty()) {
     out += "\n## Notes\n\n";
-    for (const std::string& n : v.notes) out += "- " + n + "\n";
+    for (const std::string& n : v.notes) out += "- " + MarkdownEscape(n) + "\n";
   }
   return out;
 }

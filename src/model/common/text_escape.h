@@ -59,11 +59,16 @@ inline std::string OneLine(const std::string& text) {
 
 // Text for Markdown prose, a list item or a table cell: < > & as HTML entities (no raw HTML
 // reaches a renderer), the characters that open inline markup or end a table cell
-// (\ ` * [ ] |) backslash-escaped,
-// control characters and line breaks as \xNN.
+// (\ ` * [ ] |) backslash-escaped, control characters and line breaks as \xNN (its
+// backslash as it is: "\x" is no Markdown escape, and reads as written).
 inline std::string MarkdownEscape(const std::string& text) {
   std::string out;
-  for (const char c : OneLine(text)) {
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      out += OneLine(std::string(1, c));
+      continue;
+    }
     switch (c) {
       case '&':
         out += "&amp;";

@@ -119,9 +119,11 @@ void RegisterCompareCommand(CLI::App& app) {
     AddRelaxedWarnings(logs, &result.notes);
     ComparisonFiles files = WriteComparison(result, staged.path().string());
     staged.Commit(&files.written);
-    std::cout << RankingText(result);
-    for (const std::string& w : files.warnings) std::cerr << "mvemcal: warning: " << w << '\n';
-    std::cout << fmt::format("wrote {} files to {}\n", files.written.size(), o->out);
+    std::cout << Printable(RankingText(result));
+    for (const std::string& w : files.warnings) {
+      std::cerr << "mvemcal: warning: " << Printable(w) << '\n';
+    }
+    std::cout << fmt::format("wrote {} files to {}\n", files.written.size(), Printable(o->out));
   });
 }
 

@@ -13,6 +13,7 @@
 #include "export/dcm.h"
 #include "export/fmu/fmu_archive.h"
 #include "model/common/atomic_file.h"
+#include "model/common/error.h"
 #include "model/params/parameter_set.h"
 #include "mvemcal/version.h"
 
@@ -46,7 +47,8 @@ void RegisterExportFmu(CLI::App& cmd) {
     if (name.empty()) name = FmuIdentifierOf(LoadParameterSet(o->params).engine.name);
     const FmuSummary s =
         WriteFmu(o->params, name, o->binary.empty() ? DefaultFmuBinary() : o->binary, o->out);
-    std::cout << fmt::format("wrote {} ({}: {} variables, {} states, GUID {})\n", o->out, name,
+    std::cout << fmt::format("wrote {} ({}: {} variables, {} states, GUID {})\n",
+                             Printable(o->out), Printable(name),
                              s.variables, s.states, s.guid);
   });
 }
@@ -84,7 +86,7 @@ void RegisterExportCommand(CLI::App& app) {
                     set.engine.ambient_temperature, o->grid),
     };
     WriteFileAtomically(o->out, WriteDcm(entries, header));
-    std::cout << fmt::format("wrote {} entries to {}\n", entries.size(), o->out);
+    std::cout << fmt::format("wrote {} entries to {}\n", entries.size(), Printable(o->out));
   });
   RegisterExportFmu(*cmd);
 }

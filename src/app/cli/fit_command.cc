@@ -71,7 +71,7 @@ void Report(FitResult result, const DiagnosedFit& diagnosed, const EngineSpec& e
   result.version = kVersion;
   result.command_line = command_line;
   const std::vector<std::string> written = WriteFitReport(result, diagnosed, engine, dir);
-  std::cerr << fmt::format("wrote {} files; open {}/index.html\n", written.size(), dir);
+  std::cerr << fmt::format("wrote {} files; open {}/index.html\n", written.size(), Printable(dir));
 }
 
 // A fit's result stamped with the version and command line, written to `out` and shown; one
@@ -80,7 +80,7 @@ void WriteFit(FitResult result, const std::string& out, const std::string& comma
   result.version = kVersion;
   result.command_line = command_line;
   WriteFileAtomically(out, ToJson(result).dump(2) + "\n");
-  std::cout << Report(result);
+  std::cout << Printable(Report(result));
   if (!result.converged()) {
     throw UntrustedResult(
         fmt::format("the {} fit did not converge: {}", result.slot, result.solver_summary));
@@ -367,7 +367,7 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
     report.parameter_set.provenance["mvemcal_version"] = kVersion;
     report.parameter_set.provenance["command_line"] = command_line;
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");
-    std::cout << report.text;
+    std::cout << Printable(report.text);
     if (!report.not_validated.empty()) {
       throw UntrustedResult(
           fmt::format("not validated: {}", fmt::join(report.not_validated, ", ")));

@@ -121,13 +121,18 @@ void RunInspect(const InspectOptions& o) {
   // The windows and points the fits take with these options.
   const Campaign campaign = CampaignOfLogs({log}, {}, steady);
 
-  std::cout << fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
-                           log.is_time_series() ? "time series" : "table of steady points");
-  for (const std::string& m : log.metadata) std::cout << "  # " << m << '\n';
+  // Text from the log (its path, '#' lines, headers) through Printable (error.h): an escape
+  // sequence in it is shown as \x1b, never sent to the terminal.
+  std::cout << Printable(fmt::format("{}: {} rows, {}\n", log.path, log.rows(),
+                                     log.is_time_series() ? "time series"
+                                                          : "table of steady points"));
+  for (const std::string& m : log.metadata) std::cout << "  # " << Printable(m) << '\n';
   if (const std::string boost = BoostWarning(log); !boost.empty()) {
-    std::cout << "  warning: " << boost << '\n';
+    std::cout << "  warning: " << Printable(boost) << '\n';
   }
-  for (const std::string& w : RelaxedWarnings(log)) std::cout << "  warning: " << w << '\n';
+  for (const std::string& w : RelaxedWarnings(log)) {
+    std::cout << "  warning: " << Printable(w) << '\n';
+  }
   std::cout << fmt::format("\n  {:<22} {:<26} {:<10} {:>12} {:>12} {:>12}  {}\n", "quantity",
                            "column", "file unit", "min", "mean", "max", "shown in");
   for (const LogColumn& c : log.columns) {
@@ -139,14 +144,15 @@ void RunInspect(const InspectOptions& o) {
                                : c.derived ? "(" + c.unit + ")"
                                            : fmt::format("{} (col {})", c.header, c.field);
     std::cout << fmt::format("  {:<22} {:<26} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}  {}\n",
-                             c.quantity, source, c.defaulted || c.derived ? "" : c.unit,
+                             c.quantity, Printable(source),
+                             Printable(c.defaulted || c.derived ? "" : c.unit),
                              Show(c.quantity, *lo), Show(c.quantity, sum / v.size()),
                              Show(c.quantity, *hi), DisplayUnit(c.quantity));
   }
   if (!log.ignored_columns.empty()) {
     std::string list;
     for (const std::string& c : log.ignored_columns) list += (list.empty() ? "" : ", ") + c;
-    std::cout << "  ignored columns: " << list << '\n';
+    std::cout << "  ignored columns: " << Printable(list) << '\n';
   }
 
   if (log.is_time_series()) {
@@ -184,13 +190,14 @@ void RunInspect(const InspectOptions& o) {
   if (!o.points_out.empty()) {
     const std::vector<OperatingPoint>& points = campaign.PointsOf(log);
     WritePoints(o.points_out, log, points);
-    std::cout << fmt::format("\n  wrote {} operating points to {}\n", points.size(), o.points_out);
+    std::cout << fmt::format("\n  wrote {} operating points to {}\n", points.size(),
+                             Printable(o.points_out));
   }
 
   std::cout << "\n  slots this log can feed:\n";
   for (const LogUse& use : LogUses(log)) {
     std::cout << fmt::format("    {:<11} {:<4} {}\n", use.slot, use.feeds ? "yes" : "no",
-                             use.reason);
+                             Printable(use.reason));
   }
 }
 

@@ -87,14 +87,19 @@ void RegisterRunCommand(CLI::App& app) {
     r.seed = o->seed;
     r.figures = !o->no_figures;
     const RunSummary s = RunPipeline(r);
-    std::cout << fmt::format("mvemcal run: {} in {:.2f} s\n", s.dataset, s.seconds);
+    // Names from the dataset through Printable (error.h): no escape sequence reaches the
+    // terminal.
+    std::cout << fmt::format("mvemcal run: {} in {:.2f} s\n", Printable(s.dataset), s.seconds);
     std::string stages;
     for (const auto& [name, t] : s.stages)
       stages += fmt::format("{}{} {:.2f} s", stages.empty() ? "" : ", ", name, t);
     std::cout << "  " << stages << "\n";
-    for (const auto& [slot, form] : s.forms) std::cout << fmt::format("  {:<9} {}\n", slot, form);
-    for (const std::string& w : s.warnings) std::cout << "  warning: " << w << "\n";
-    std::cout << fmt::format("wrote {} files; open {}/index.html\n", s.written.size(), r.out);
+    for (const auto& [slot, form] : s.forms) {
+      std::cout << fmt::format("  {:<9} {}\n", slot, Printable(form));
+    }
+    for (const std::string& w : s.warnings) std::cout << "  warning: " << Printable(w) << "\n";
+    std::cout << fmt::format("wrote {} files; open {}/index.html\n", s.written.size(),
+                             Printable(r.out));
     if (!s.not_validated.empty()) {
       throw UntrustedResult(fmt::format("not validated: {} (see \"What to trust\" in the report)",
                                         fmt::join(s.not_validated, ", ")));

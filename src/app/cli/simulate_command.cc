@@ -85,11 +85,11 @@ void RegisterSimulateCommand(CLI::App& app) {
       std::cout << fmt::format(
           "{:<12} {:>6} steps ({})  end: {:7.1f} rpm  Pm {:6.2f} kPa  throttle {:5.2f} deg  brake "
           "{:6.2f} kW\n",
-          t.name, t.steps, StepperName(t.stepper), end.state[kSpeed] * kRadPerSecToRpm,
+          Printable(t.name), t.steps, StepperName(t.stepper), end.state[kSpeed] * kRadPerSecToRpm,
           end.state[kPm] * 1e-3, end.signals.throttle_angle * kRadToDeg,
           end.signals.brake_power * 1e-3);
     }
-    std::cout << fmt::format("wrote {}\n", o->out);
+    std::cout << fmt::format("wrote {}\n", Printable(o->out));
   });
 }
 

@@ -111,7 +111,7 @@ void RegisterValidateCommand(CLI::App& app) {
     WriteValidation(v, staged.path().string());
     std::vector<std::string> written;
     staged.Commit(&written);
-    std::cout << ValidationMarkdown(v);
+    std::cout << Printable(ValidationMarkdown(v));
   });
 }
 

@@ -615,6 +615,15 @@ std::vector<std::vector<std::string>> LogsTable(const Campaign& campaign) {
   return rows;
 }
 
+std::string LogsCsv(const std::vector<std::vector<std::string>>& rows) {
+  std::string csv = "file,rows,steady_points,feeds\n";
+  for (const std::vector<std::string>& r : rows) {
+    // The file and the slots are text; rows and steady points are counts.
+    csv += fmt::format("{},{},{},{}\n", CsvField(r.at(0)), r.at(1), r.at(2), CsvField(r.at(3)));
+  }
+  return csv;
+}
+
 // Title, what to trust, the chosen forms.
 void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Calibration& cal,
                        const ValidationResult& v, const std::vector<std::string>& skipped,

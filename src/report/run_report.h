@@ -76,6 +76,8 @@ std::string BandsHtml(const std::vector<Figure>& figures, const std::filesystem:
 
 // Per log: file, rows, steady points, the slots it feeds.
 std::vector<std::vector<std::string>> LogsTable(const Campaign& campaign);
+// logs.csv: LogsTable's rows, the file and the slots through CsvField (csv_field.h).
+std::string LogsCsv(const std::vector<std::vector<std::string>>& rows);
 
 // Title, what to trust, the chosen forms.
 void AddHeadAndChoices(const Dataset& d, int folds, unsigned long seed, const Calibration& cal,

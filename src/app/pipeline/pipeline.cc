@@ -16,7 +16,6 @@
 #include "fitters/select/candidates.h"
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
-#include "model/common/csv_field.h"
 #include "model/common/error.h"
 #include "mvemcal/version.h"
 #include "report/compare_report.h"
@@ -129,12 +128,7 @@ class Run {
     fs::create_directories(out_ / "compare");
     fs::create_directories(out_ / "figures");
     logs_rows_ = LogsTable(campaign);
-    std::string logs_csv = "file,rows,steady_points,feeds\n";
-    for (const std::vector<std::string>& r : logs_rows_) {
-      // file and feeds are text; rows and steady points are counts.
-      logs_csv += fmt::format("{},{},{},{}\n", CsvField(r[0]), r[1], r[2], CsvField(r[3]));
-    }
-    Write(out_ / "logs.csv", logs_csv);
+    Write(out_ / "logs.csv", LogsCsv(logs_rows_));
     Stage("read and check the logs");
     return campaign;
   }

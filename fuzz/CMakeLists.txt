@@ -20,3 +20,7 @@ mvemcal_fuzzer(fuzz_scenario mvemcal_data)
 mvemcal_fuzzer(fuzz_mat_log mvemcal_data)
 mvemcal_fuzzer(fuzz_mat73_log mvemcal_data)
 mvemcal_fuzzer(fuzz_manifest mvemcal_data)
+# The DCM reader is export/dcm.cc alone (on the simulator's model); compiled in, rather than
+# linking mvemcal_export and the estimation layer it brings.
+mvemcal_fuzzer(fuzz_dcm mvemcal_sim)
+target_sources(fuzz_dcm PRIVATE ${PROJECT_SOURCE_DIR}/src/export/dcm.cc)

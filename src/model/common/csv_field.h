@@ -5,7 +5,8 @@
 //   Printable), so that no escape sequence or carriage return reaches a terminal or a cell;
 // - a field that begins with '=', '+', '-', '@', a tab or a carriage return gets a leading
 //   apostrophe (the OWASP rule against CSV injection: a spreadsheet would take it for a
-//   formula);
+//   formula), unless it is that one character alone, which computes nothing (the unit "-"
+//   stays "-");
 // - per RFC 4180 the field is then as it is, or in double quotes (doubled inside) when it
 //   holds a comma, a quote, a carriage return or a newline.
 // Numbers are not text: they are formatted into the row directly (a negative number stays
@@ -19,7 +20,7 @@ namespace mvemcal {
 
 inline std::string CsvField(const std::string& text) {
   std::string s = Printable(text);
-  if (!s.empty() && std::string("=+-@\t\r").find(s.front()) != std::string::npos) {
+  if (s.size() > 1 && std::string("=+-@\t\r").find(s.front()) != std::string::npos) {
     s.insert(s.begin(), '\'');
   }
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;

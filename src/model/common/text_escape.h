@@ -13,8 +13,8 @@
 
 namespace mvemcal {
 
-// Text for an HTML or XML element or a double- or single-quoted attribute: & < > " ' as
-// entities, control characters other than tab and newline as \xNN.
+// Text for an HTML or XML element or a double-quoted attribute (the only kind written): & <
+// > " as entities, control characters other than tab and newline as \xNN.
 inline std::string MarkupEscape(const std::string& text) {
   std::string out;
   out.reserve(text.size());
@@ -31,9 +31,6 @@ inline std::string MarkupEscape(const std::string& text) {
         break;
       case '"':
         out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
         break;
       default:
         out += c;

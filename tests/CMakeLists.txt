@@ -94,7 +94,7 @@ mvemcal_test_whole(validate_test SOURCES validation/validation_test.cc
 # report
 set(MVEMCAL_TEST_LIBS mvemcal_report)
 mvemcal_test(report_test report/report_text_test.cc report/compare_report_test.cc
-             report/gnuplot_test.cc)
+             report/gnuplot_test.cc report/escape_test.cc)
 
 # export (the truth engine of data/synth for what the exported maps predict)
 set(MVEMCAL_TEST_LIBS mvemcal_export mvemcal_data)

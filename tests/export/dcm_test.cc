@@ -9,9 +9,11 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <tuple>
 
@@ -135,6 +137,95 @@ TEST(Dcm, EngineGridTakesEngineJsonSpacings) {
   ASSERT_EQ(map.y.size(), 9u);   // 20, 30, ..., 100 kPa
   EXPECT_NEAR(map.x[1], 1500.0, 1e-9);
   EXPECT_NEAR(map.y.back(), 100.0, 1e-9);
+}
+
+// The lines of a DCM that open a block, as the reader would take them (the first word of a
+// line that is not a comment).
+std::vector<std::string> BlockLines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '*') continue;
+    for (const char* key : {"FESTWERT ", "KENNLINIE ", "KENNFELD "}) {
+      if (line.compare(start, std::string(key).size(), key) == 0) out.push_back(line.substr(start));
+    }
+  }
+  return out;
+}
+
+// A newline in a header line (the engine's name, the file's) stays in its comment: the file
+// holds exactly the computed blocks with their values, and no line opens a block that the
+// writer did not write.
+TEST(Dcm, ALineBreakInTheHeaderCannotAddABlock) {
+  const std::vector<DcmEntry> computed =
+      DcmOfParameterSet(LoadParameterSet(kParams), DcmGrid::kData);
+  const std::string forged =
+      "evil\nFESTWERT MVEM_throttle_M_thr\n   WERT 0\nEND\r\nKONSERVIERUNG_FORMAT 2.0\n"
+      "FESTWERT MVEM_forged\n   WERT 42\nEND\n\x1b[2J";
+  const std::string text = WriteDcm(computed, {"mvemcal: " + forged + " of p.json", forged});
+  const std::vector<DcmEntry> read = ReadDcm(text, "engine.dcm");
+  ASSERT_EQ(read.size(), computed.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].name, computed[i].name);
+    ASSERT_EQ(read[i].values.size(), computed[i].values.size()) << computed[i].name;
+    for (size_t k = 0; k < read[i].values.size(); ++k) {
+      EXPECT_NEAR(read[i].values[k], computed[i].values[k],
+                  1e-9 * std::abs(computed[i].values[k]))
+          << computed[i].name;
+    }
+  }
+  const std::vector<std::string> blocks = BlockLines(text);
+  ASSERT_EQ(blocks.size(), computed.size());
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    EXPECT_NE(blocks[i].find(" " + computed[i].name), std::string::npos) << blocks[i];
+  }
+  EXPECT_EQ(text.find("MVEM_forged\n"), std::string::npos);
+  EXPECT_EQ(text.find('\x1b'), std::string::npos);
+  EXPECT_NE(text.find("* mvemcal: evil\\x0aFESTWERT MVEM_throttle_M_thr\\x0a"), std::string::npos)
+      << text.substr(0, 300);
+  // Every line before the format line is a comment.
+  const std::string head = text.substr(0, text.find("KONSERVIERUNG_FORMAT 2.0\n\n"));
+  std::istringstream in(head);
+  for (std::string line; std::getline(in, line);) {
+    EXPECT_TRUE(line.empty() || line.rfind("* ", 0) == 0) << line;
+  }
+}
+
+// Parameter names that map to one DCM name (k.1 and k_1: MVEM_rotational_k_1; the rotational
+// slot's parameters are read by name, so a set may carry more) are refused, naming both,
+// rather than one overwriting the other in a calibration tool.
+TEST(Dcm, TwoParametersOfOneDcmNameAreRefusedNamingBoth) {
+  ParameterSet set = LoadParameterSet(kParams);
+  SlotParameters& rotational = set.slots.at("rotational");
+  rotational.names.insert(rotational.names.end(), {"k.1", "k_1"});
+  rotational.values.insert(rotational.values.end(), {1.0, 2.0});
+  const std::string message =
+      testing::ErrorOf<InputError>([&] { DcmOfParameterSet(set, DcmGrid::kData); });
+  EXPECT_NE(message.find("rotational parameter k.1"), std::string::npos) << message;
+  EXPECT_NE(message.find("rotational parameter k_1"), std::string::npos) << message;
+  EXPECT_NE(message.find("MVEM_rotational_k_1"), std::string::npos) << message;
+}
+
+// M_thr = 1e308 makes the throttle flow curves inf: the writer refuses (the reader would
+// refuse the file), naming the entry, and names a FESTWERT that is not finite itself.
+TEST(Dcm, ValuesThatAreNotFiniteAreRefusedNamingTheEntry) {
+  ParameterSet set = LoadParameterSet(kParams);
+  SlotParameters& throttle = set.slots.at("throttle");
+  const auto m_thr = std::find(throttle.names.begin(), throttle.names.end(), "M_thr");
+  ASSERT_NE(m_thr, throttle.names.end());
+  throttle.values[m_thr - throttle.names.begin()] = 1e308;
+  const std::vector<DcmEntry> entries = DcmOfParameterSet(set, DcmGrid::kData);
+  const std::string message = testing::ErrorOf<InputError>([&] { WriteDcm(entries, {}); });
+  EXPECT_NE(message.find("MVEM_throttle_flow_PR030"), std::string::npos) << message;
+  EXPECT_NE(message.find("is inf"), std::string::npos) << message;
+
+  DcmEntry value;
+  value.name = "MVEM_load_p6";
+  value.values = {NAN};
+  const std::string nan = testing::ErrorOf<InputError>([&] { WriteDcm({value}, {}); });
+  EXPECT_NE(nan.find("MVEM_load_p6"), std::string::npos) << nan;
+  EXPECT_NE(nan.find("is nan"), std::string::npos) << nan;
 }
 
 TEST(Dcm, MalformedFilesAreRefusedAtTheirLine) {

@@ -28,6 +28,8 @@
 #include "common/test_util.h"
 #include "export/fmu/fmi2.h"
 #include "export/fmu/fmu_archive.h"
+#include "export/fmu/fmu_description.h"
+#include "export/fmu/fmu_model.h"
 #include "model/common/error.h"
 #include "model/forms/form.h"
 #include "model/params/parameter_set.h"
@@ -735,6 +737,27 @@ TEST_F(Fmu, BadCallsReturnErrorsWithALoggerMessage) {
   EXPECT_EQ(api_->fmi2DoStep(nullptr, 0.0, 1e-3, fmi2True), fmi2Error);
   api_->fmi2FreeInstance(c);
   api_->fmi2FreeInstance(nullptr);
+}
+
+// An engine named with markup, quotes and control characters: modelDescription.xml is still
+// well-formed XML 1.0 (which cannot carry most control characters at all), and its
+// description reads back with the markup as text and the control characters as \xNN.
+TEST(FmuExport, DescriptionEscapesTheEngineName) {
+  ParameterSet set = LoadParameterSet(kParams);
+  set.engine.name = "<script>alert('x')</script> \"q\" & \x1b[2J\x01";
+  const std::string xml =
+      FmuModelDescription(set, FmuLayoutOf(set), "engine", "{guid}", "mvemcal test");
+  EXPECT_EQ(xml.find("<script"), std::string::npos);
+  EXPECT_EQ(xml.find('\x1b'), std::string::npos);
+  EXPECT_EQ(xml.find('\x01'), std::string::npos);
+  xmlDoc* doc = xmlReadMemory(xml.data(), static_cast<int>(xml.size()), "modelDescription.xml",
+                              nullptr, XML_PARSE_NONET);
+  ASSERT_NE(doc, nullptr) << "not well-formed XML";
+  const std::string description = Attributes(xmlDocGetRootElement(doc))["description"];
+  xmlFreeDoc(doc);
+  EXPECT_NE(description.find("<script>alert('x')</script> \"q\" & \\x1b[2J\\x01"),
+            std::string::npos)
+      << description;
 }
 
 TEST(FmuExport, FuelFilmGivesLambdaActualAndAFilmState) {

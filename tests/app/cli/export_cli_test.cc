@@ -11,10 +11,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "common/test_util.h"
 #include "export/dcm.h"
 #include "export/fmu/fmu_archive.h"
+#include "model/params/parameter_set.h"
 
 namespace mvemcal {
 namespace {
@@ -53,6 +55,47 @@ TEST(ExportCli, BadUsageExitsTwoAndWritesNothing) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_FALSE(FileExists(out));
   }
+}
+
+// The engine's name and the file's, with line breaks and a forged block in them, stay in the
+// DCM's header comments: the file reads back as the blocks the set gives, no more.
+TEST(ExportCli, DcmNamesWithLineBreaksStayInTheirComment) {
+  const std::string forged = "x\nFESTWERT MVEM_forged\n   WERT 42\nEND\n";
+  nlohmann::json set = nlohmann::json::parse(ReadFile(kParams));
+  set["engine"]["name"] = "engine " + forged;
+  const std::string params = ::testing::TempDir() + "/export_cli_\nFESTWERT MVEM_file\nEND\n.json";
+  std::ofstream(params) << set.dump();
+  const std::string out = ::testing::TempDir() + "/export_cli_forged.dcm";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("export dcm --params '" + params + "' --out " + out, "export_forged");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string text = ReadFile(out);
+  const std::vector<DcmEntry> read = ReadDcm(text, out);
+  const std::vector<DcmEntry> computed =
+      DcmOfParameterSet(LoadParameterSet(kParams), DcmGrid::kData);
+  ASSERT_EQ(read.size(), computed.size());
+  for (size_t i = 0; i < read.size(); ++i) EXPECT_EQ(read[i].name, computed[i].name);
+  EXPECT_EQ(text.find("\nFESTWERT MVEM_forged"), std::string::npos);
+  EXPECT_EQ(text.find("\nFESTWERT MVEM_file"), std::string::npos);
+  EXPECT_NE(text.find("engine x\\x0aFESTWERT MVEM_forged"), std::string::npos)
+      << text.substr(0, 300);
+  std::remove(params.c_str());
+}
+
+// A set whose throttle flow is not finite (M_thr = 1e308): exit 2 naming the entry, no file.
+TEST(ExportCli, DcmOfValuesThatAreNotFiniteExitsTwo) {
+  nlohmann::json set = nlohmann::json::parse(ReadFile(kParams));
+  for (nlohmann::json& p : set["slots"]["throttle"]["parameters"]) {
+    if (p["name"] == "M_thr") p["value"] = 1e308;
+  }
+  const std::string params = ::testing::TempDir() + "/export_cli_m_thr.json";
+  std::ofstream(params) << set.dump();
+  const std::string out = ::testing::TempDir() + "/export_cli_inf.dcm";
+  std::remove(out.c_str());
+  const auto r = RunMvemcal("export dcm --params " + params + " --out " + out, "export_inf");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("MVEM_throttle_flow_PR030"), std::string::npos) << r.err;
+  EXPECT_FALSE(FileExists(out));
 }
 
 TEST(ExportCli, FmuOfTheBundledEngine) {

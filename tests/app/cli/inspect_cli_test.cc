@@ -74,6 +74,23 @@ TEST(InspectCli, DamagedMatLogsExitTwoWithOneLine) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
+
+// An escape sequence in a log's file name and in its '#' lines reaches the terminal as
+// \x1b, never as the byte.
+TEST(InspectCli, ControlCharactersOfTheLogArePrintedAsEscapes) {
+  const std::string log = ::testing::TempDir() + "/inspect_\x1b[31mred.csv";
+  {
+    std::ifstream in(kData + "/valid.csv");
+    std::ofstream out(log);
+    out << "# note \x1b]0;title\x07\n" << in.rdbuf();
+  }
+  const auto r = RunMvemcal("inspect '" + log + "' --engine " + kEngine, "inspect_escape");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("inspect_\\x1b[31mred.csv"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("# note \\x1b]0;title\\x07"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find('\x1b'), std::string::npos);
+  EXPECT_EQ(r.out.find('\x07'), std::string::npos);
+  std::remove(log.c_str());
 }
 
 TEST(InspectCli, MissingColumnOrRowsForASlotExitTwo) {

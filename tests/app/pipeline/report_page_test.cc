@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,7 @@
 
 #include "app/pipeline/pipeline.h"
 #include "common/bundled_report.h"
+#include "common/test_util.h"
 
 namespace mvemcal {
 namespace {
@@ -207,6 +209,34 @@ TEST(ReportPage, OneSelfContainedDocumentWithinItsBudgets) {
   EXPECT_EQ(Count(bare_page.str(), "<svg"), 0u);
   EXPECT_EQ(Count(bare_page.str(), ".partial"), 0u);
   EXPECT_NE(bare_page.str().find("figure not drawn"), std::string::npos);
+}
+
+// Every CSV of the bundled report, parsed by RFC 4180 apart from the writers: each row as
+// wide as its header; no number neutralised as a formula (a negative one stays -1.5, and the
+// points tables have some).
+TEST(ReportPage, EveryCsvKeepsItsRowsToTheHeaderAndItsNumbersNumeric) {
+  const fs::path& report = testing::BundledReportWithoutFigures();
+  size_t negative = 0, files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(report)) {
+    if (e.path().extension() != ".csv") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    ++files;
+    const auto rows = testing::ParseCsvRfc4180(testing::ReadFile(e.path().string()));
+    ASSERT_FALSE(rows.empty());
+    for (const std::vector<std::string>& row : rows) {
+      ASSERT_EQ(row.size(), rows.front().size());
+      for (const std::string& cell : row) {
+        EXPECT_FALSE(cell.size() > 2 && cell[0] == '\'' && cell[1] == '-' &&
+                     std::isdigit(static_cast<unsigned char>(cell[2])))
+            << cell;
+        const bool points = e.path().filename().string().rfind("points_", 0) == 0;
+        negative += points && cell.size() > 1 && cell[0] == '-' &&
+                    std::isdigit(static_cast<unsigned char>(cell[1]));
+      }
+    }
+  }
+  EXPECT_GT(files, 10u);
+  EXPECT_GT(negative, 0u);
 }
 
 }  // namespace

@@ -26,8 +26,8 @@ bool IdentifierChar(char c) {
 }
 
 // A DCM identifier from a slot and parameter name: [A-Za-z0-9_], others as '_' (the names
-// mvemcal gives are of that alphabet already; a user's expression form may name its
-// parameters otherwise).
+// mvemcal's forms give are of that alphabet already; a parameter set is the user's file, and
+// a slot read by name may carry others).
 std::string Identifier(const std::string& text) {
   std::string out = text;
   for (char& c : out) {
@@ -36,8 +36,9 @@ std::string Identifier(const std::string& text) {
   return out;
 }
 
-// What WriteDcm takes for a name: an ASAM identifier of letters, digits and underscores
-// (dots between its parts, as the standard allows), not starting with a digit.
+// What WriteDcm takes for a name: letters, digits, underscores and dots between them (the
+// alphabet of DcmEntry::name), not starting with a digit: one token that no line of the file
+// can be broken at.
 void CheckName(const std::string& name) {
   const bool ok = !name.empty() && !(name.front() >= '0' && name.front() <= '9') &&
                   name.front() != '.' && name.back() != '.' &&

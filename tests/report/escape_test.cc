@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "fitters/select/calibrate.h"
 #include "model/common/csv_field.h"
 #include "model/common/text_escape.h"
+#include "model/params/parameter_set.h"
 #include "report/html.h"
 #include "report/report_text.h"
 #include "report/run_report.h"
@@ -148,6 +150,21 @@ TEST(ReportMarkdown, ANameStaysInItsTableCell) {
   EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 3) << md;
   EXPECT_EQ(MarkdownCode("a`b|c"), "``a`b\\|c``");
   EXPECT_EQ(MarkdownInline(MarkdownEscape("a <b> & `c` *d*")), "a &lt;b&gt; &amp; `c` *d*");
+}
+
+// parameters.json: a value that is not finite would be written as null (JSON has no inf or
+// nan), which the reader refuses; the writer refuses it, naming the slot and parameter.
+TEST(ParameterSetJson, RefusesAValueThatIsNotFinite) {
+  ParameterSet set;
+  SlotParameters load;
+  load.slot = "load";
+  load.form_id = "load.cubic";
+  load.names = {"p6"};
+  load.values = {INFINITY};
+  set.slots["load"] = load;
+  const std::string message =
+      mvemcal::testing::ErrorOf<InputError>([&] { ParameterSetToJson(set); });
+  EXPECT_NE(message.find("load entry's parameter p6 is inf"), std::string::npos) << message;
 }
 
 }  // namespace

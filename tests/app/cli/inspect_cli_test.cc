@@ -74,6 +74,7 @@ TEST(InspectCli, DamagedMatLogsExitTwoWithOneLine) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
+}
 
 // An escape sequence in a log's file name and in its '#' lines reaches the terminal as
 // \x1b, never as the byte.

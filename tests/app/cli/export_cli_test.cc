@@ -123,7 +123,7 @@ TEST(ExportCli, FmuRefusesWhatItCannotBuild) {
   std::ofstream(no_load) << set.dump();
   const std::pair<std::string, std::string> cases[] = {
       {"--params " + kParams + " --name 2stroke", "is not a model identifier"},
-      {"--params " + kParams + " --binary /nonexistent.so", "cannot read the FMU binary"},
+      {"--params " + kParams + " --binary /nonexistent.so", "cannot open the FMU binary"},
       {"--params " + no_load, "no load slot"},
       {"--params /nonexistent.json", "/nonexistent.json"}};
   for (const auto& [args, message] : cases) {

@@ -299,6 +299,10 @@ struct DcmLine {
         continue;
       }
       const size_t start = i;
+      if (tokens.empty() && (line[i] == '*' || line[i] == '!' || line[i] == '.')) {
+        tokens.emplace_back(line.substr(i), start);  // a comment: read as it is, quotes too
+        return;
+      }
       if (line[i] == '"') {
         const size_t end = line.find('"', i + 1);
         if (end == std::string::npos) Fail(i, "a text without its closing '\"'");

@@ -192,6 +192,17 @@ TEST(Dcm, ALineBreakInTheHeaderCannotAddABlock) {
   }
 }
 
+// A comment is text to the end of its line, quotes included (found by fuzz_dcm: a header
+// with one '"', as an engine named 2" would give, was refused by the reader of the DCM that
+// mvemcal itself wrote).
+TEST(Dcm, AQuoteInACommentIsPartOfTheComment) {
+  const std::vector<DcmEntry> computed =
+      DcmOfParameterSet(LoadParameterSet(kParams), DcmGrid::kData);
+  const std::string text = WriteDcm(computed, {"engine 2\" bore \"x", "FESTWERT a \"b"});
+  EXPECT_EQ(ReadDcm(text, "engine.dcm").size(), computed.size());
+  EXPECT_EQ(ReadDcm("* one \"\n! two \"\nKONSERVIERUNG_FORMAT 2.0\n", "c.dcm").size(), 0u);
+}
+
 // Parameter names that map to one DCM name (k.1 and k_1: MVEM_rotational_k_1; the rotational
 // slot's parameters are read by name, so a set may carry more) are refused, naming both,
 // rather than one overwriting the other in a calibration tool.

@@ -39,11 +39,11 @@ inline std::string ReadFile(const std::string& path) {
 
 inline bool FileExists(const std::string& path) { return std::ifstream(path).good(); }
 
-// Whether a temporary of the atomic writer (PATH.tmp.XXXXXX) was left beside path.
+// Whether a temporary of the atomic writer (PATH.mvemcal-tmp.XXXXXX) was left beside path.
 inline bool TemporaryLeftBeside(const std::string& path) {
   namespace fs = std::filesystem;
   const fs::path p(path);
-  const std::string prefix = p.filename().string() + ".tmp";
+  const std::string prefix = p.filename().string() + ".mvemcal-tmp.";
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {

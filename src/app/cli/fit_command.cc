@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "app/cli/commands.h"
@@ -37,6 +38,7 @@
 #include "fitters/slots/throttle_fit.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
+#include "model/common/output_path.h"
 #include "model/engine/engine_spec.h"
 #include "model/expression/expression.h"
 #include "model/expression/expression_form.h"
@@ -362,8 +364,9 @@ void RegisterFitAll(CLI::App* fit, const std::string& command_line) {
   AddRelaxOptions(all, relax.get());
   AddSteadyOptions(all, steady.get());
   all->callback([dataset, root, out, relax, steady, command_line]() {
-    FitAllReport report =
-        FitAll(BuildCampaign(LoadDataset(*dataset, relax->Get(), *root), steady->Get()));
+    Dataset d = LoadDataset(*dataset, relax->Get(), *root);
+    CheckOutputFile("--out", *out, d.files);  // the files the manifest names, too
+    FitAllReport report = FitAll(BuildCampaign(std::move(d), steady->Get()));
     report.parameter_set.provenance["mvemcal_version"] = kVersion;
     report.parameter_set.provenance["command_line"] = command_line;
     WriteFileAtomically(*out, ParameterSetToJson(report.parameter_set).dump(2) + "\n");

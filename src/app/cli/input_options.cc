@@ -12,7 +12,7 @@ void AddLogInputOptions(CLI::App* cmd, LogInputFlags* flags, const std::string& 
 
 void AddDataRootOption(CLI::App* cmd, std::string* root) {
   cmd->add_option("--data-root", *root,
-                  "Let the dataset's manifest name files anywhere below this directory "
+                  "Let the dataset's manifest also name files anywhere below this directory "
                   "(default: only inside the dataset directory)")
       ->check(CLI::ExistingDirectory);
 }

@@ -22,6 +22,7 @@
 #include "data/synth/reference_engine.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
+#include "model/common/output_path.h"
 #include "model/engine/engine_spec.h"
 #include "model/units/quantities.h"
 #include "model/units/units.h"
@@ -38,6 +39,12 @@ struct InspectOptions {
   std::string use_slot;    // --for SLOT: require what that slot's fit needs
   std::string points_out;  // --points-out FILE: the operating points as a CSV
 };
+
+// The metadata file written beside the points of --points-out PATH: PATH's stem + .meta.json.
+std::string MetaPathOf(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".meta.json")).string();
+}
 
 // Writes the operating points as a canonical steady-points CSV, SI units, with each
 // quantity's standard deviation and the sample count. Temporary file, then rename.
@@ -70,9 +77,7 @@ void WritePoints(const std::string& path, const DynoLog& log,
   nlohmann::json meta = {{"operating_points_of", log.path},
                          {"written_by", "mvemcal inspect --points-out"},
                          {"metadata", log.metadata}};
-  const std::filesystem::path p(path);
-  WriteFileAtomically((p.parent_path() / (p.stem().string() + ".meta.json")).string(),
-                      meta.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  WriteFileAtomically(MetaPathOf(path), meta.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   WriteFileAtomically(path, text);
 }
 
@@ -103,6 +108,10 @@ double Show(const std::string& quantity, double si) {
 }
 
 void RunInspect(const InspectOptions& o) {
+  // The metadata beside --points-out is an output too (the command line checked the points).
+  if (!o.points_out.empty()) {
+    CheckOutputFile("--points-out", MetaPathOf(o.points_out), {o.log, o.engine, o.columns});
+  }
   std::unique_ptr<EngineSpec> engine;
   if (!o.engine.empty()) engine = std::make_unique<EngineSpec>(LoadEngineSpec(o.engine));
   ReadOptions read;

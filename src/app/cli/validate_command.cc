@@ -18,6 +18,7 @@
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
+#include "model/common/output_path.h"
 #include "model/engine/engine_spec.h"
 #include "report/validation_tables.h"
 #include "validation/validation.h"
@@ -81,7 +82,9 @@ void RegisterValidateCommand(CLI::App& app) {
     Campaign campaign;  // declared before v, whose measured runs point into it
     ValidationResult v;
     if (!o->dataset.empty()) {
-      campaign = BuildCampaign(LoadDataset(o->dataset, o->relax.Get(), o->data_root), o->steady.Get());
+      campaign =
+          BuildCampaign(LoadDataset(o->dataset, o->relax.Get(), o->data_root), o->steady.Get());
+      CheckOutputDirectory("--out", o->out, campaign.dataset().files);
       // Without what the lookup-table model needs (a motoring log, say) the measured runs
       // are the only reference, and the notes say so.
       const std::string lacks = LookupTableModelLacks(campaign);

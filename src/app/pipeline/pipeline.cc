@@ -17,6 +17,7 @@
 #include "fitters/tables/lookup_model.h"
 #include "model/common/atomic_file.h"
 #include "model/common/error.h"
+#include "model/common/output_path.h"
 #include "mvemcal/version.h"
 #include "report/compare_report.h"
 #include "report/gnuplot.h"
@@ -123,6 +124,7 @@ class Run {
     Campaign campaign = BuildCampaign(LoadDataset(o_.dataset, o_.relax, o_.data_root), o_.steady);
     summary_.dataset = campaign.dataset().name;
     skipped_ = CampaignSkips(campaign);
+    CheckOutputDirectory("--out", o_.out, campaign.dataset().files);
     staged_.emplace(o_.out);
     out_ = staged_->path();
     fs::create_directories(out_ / "compare");

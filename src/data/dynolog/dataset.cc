@@ -44,22 +44,30 @@ std::vector<std::string> FeedNames() {
   return names;
 }
 
-// Why `file` (relative to the dataset directory `dir`) may not be read: it leads out of
-// `root` (the dataset directory, or the root a user named), by '..', an absolute path or a
-// symbolic link; empty when it stays inside.
-std::string OutsideRoot(const fs::path& dir, const std::string& root, const std::string& file) {
+// Whether `path` (resolved) lies below directory `base`.
+bool Below(const fs::path& path, const fs::path& base) {
   std::error_code ec;
-  const fs::path base = fs::weakly_canonical(fs::absolute(root.empty() ? dir : fs::path(root)), ec);
-  const fs::path resolved = fs::weakly_canonical(fs::absolute(dir / file), ec);
-  const fs::path inside = resolved.lexically_relative(base);
-  if (!ec && !inside.empty() && *inside.begin() != ".." && inside != ".") return "";
+  const fs::path inside =
+      fs::weakly_canonical(path, ec).lexically_relative(fs::weakly_canonical(base, ec));
+  return !ec && !inside.empty() && *inside.begin() != ".." && inside != ".";
+}
+
+// Why `file` (relative to the dataset directory `dir`) may not be read: it leads out of the
+// dataset directory and of `root` (a root the user named, or none), by '..', an absolute
+// path or a symbolic link; empty when it stays inside.
+std::string OutsideRoot(const fs::path& dir, const std::string& root, const std::string& file) {
+  const fs::path path = fs::absolute(dir / file);
+  if (Below(path, fs::absolute(dir)) || (!root.empty() && Below(path, fs::absolute(root)))) {
+    return "";
+  }
   return root.empty()
              ? fmt::format("'{}' leads out of the dataset directory '{}': a dataset is its "
                            "directory (give a path inside it, or name a root that holds the "
                            "files with --data-root)",
                            Printable(file), Printable(dir.string()))
-             : fmt::format("'{}' leads out of the data root '{}'", Printable(file),
-                           Printable(root));
+             : fmt::format("'{}' leads out of the dataset directory '{}' and of the data root "
+                           "'{}'",
+                           Printable(file), Printable(dir.string()), Printable(root));
 }
 
 // The manifest's text, and its errors at the line and column of a JSON pointer.
@@ -284,15 +292,21 @@ Dataset LoadDataset(const std::string& dir, const Relaxations& relax, const std:
     d.name = fs::path(dir).lexically_normal().parent_path().filename().string();
   const Manifest manifest = ReadManifest(dir, root);
   d.from_manifest = manifest.from_file;
+  if (d.from_manifest) d.files.push_back((fs::path(dir) / "manifest.json").string());
   const std::string outside = OutsideRoot(dir, root, manifest.engine);  // the default's too
   if (!outside.empty()) throw InputError((fs::path(dir) / manifest.engine).string(), 0, 0, outside);
-  d.engine = LoadEngineSpec((fs::path(dir) / manifest.engine).string());
+  d.files.push_back((fs::path(dir) / manifest.engine).string());
+  d.engine = LoadEngineSpec(d.files.back());
   for (const LogEntry& e : manifest.logs) {
     ReadOptions read;
     read.engine = &d.engine;
     read.relax = relax | e.relax;
-    if (!e.columns.empty()) read.column_map = LoadColumnMap((fs::path(dir) / e.columns).string());
-    DynoLog log = ReadDynoLog((fs::path(dir) / e.file).string(), read);
+    if (!e.columns.empty()) {
+      d.files.push_back((fs::path(dir) / e.columns).string());
+      read.column_map = LoadColumnMap(d.files.back());
+    }
+    d.files.push_back((fs::path(dir) / e.file).string());
+    DynoLog log = ReadDynoLog(d.files.back(), read);
     std::vector<std::string> feeds = e.feeds;
     if (feeds.empty()) {
       for (const LogUse& u : LogUses(log)) {

@@ -22,6 +22,9 @@ struct Dataset {
   std::vector<DynoLog> logs;                           // in manifest (or file name) order
   std::map<std::string, std::vector<size_t>> by_slot;  // slot -> indices into logs
   bool from_manifest = false;
+  // Every file read: the manifest (if any), engine.json, column maps and logs. No output may
+  // be one of them (CheckOutputFile, CheckOutputDirectory).
+  std::vector<std::string> files;
 
   // The logs that feed a slot (empty when none).
   std::vector<DynoLog> LogsFor(const std::string& slot) const;

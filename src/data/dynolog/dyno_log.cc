@@ -136,7 +136,7 @@ void ReadRows(io::LineReader* reader, const std::string& path, const ReadOptions
           ++log->dropped_rows;
           continue;
         }
-        if (t - previous_time < kMinTimeStep) {
+        if (BelowMinTimeStep(t - previous_time)) {
           throw InputError(path, line_no, static_cast<int>(f.begin - line_start) + 1,
                            TimeStepMessage(t - previous_time,
                                            fmt::format("line {}", previous_time_line)));

@@ -143,7 +143,7 @@ bool TimeAdvances(const std::string& path, const std::vector<NamedColumn>& data,
       Relaxed(kDuplicateTime, options.relax, log, strict);
       return false;
     }
-    if (row[k] - *previous_time < kMinTimeStep) {
+    if (BelowMinTimeStep(row[k] - *previous_time)) {
       throw InputError(path, 0, 0,
                        fmt::format("variable '{}', row {}: {}",
                                    data[static_cast<size_t>(h.sources[k].field)].name, i + 1,

@@ -47,6 +47,10 @@ inline bool Unrepresentable(double si) {
 // stamps rounded to nothing.
 inline constexpr double kMinTimeStep = 1e-6;
 
+// A step shorter than kMinTimeStep, with room for the rounding of the time stamps' difference
+// (10.000001 - 10 is 9.99999997e-7 in double: a 1 MHz log is not refused).
+inline bool BelowMinTimeStep(double step) { return step < kMinTimeStep * (1.0 - 1e-6); }
+
 // What to say of a time `step` [s] below kMinTimeStep after the row at `previous` ("line 12",
 // "row 11").
 std::string TimeStepMessage(double step, const std::string& previous);

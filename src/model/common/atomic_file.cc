@@ -35,10 +35,14 @@ mode_t NewFileMode() {
   return 0644;
 }
 
-// The temporaries of `target` ("NAME.tmp.XXXXXX") whose writer is gone: their lock is free.
-// A live writer holds its lock from creation to rename, so only dead ones are removed.
+// The name of a temporary of `target` but its last six characters (mkstemp's).
+std::string TemporaryPrefix(const std::string& target) { return target + ".mvemcal-tmp."; }
+
+// The temporaries of `target` ("NAME.mvemcal-tmp.XXXXXX", this user's) whose writer is gone:
+// their lock is free. A live writer holds its lock from creation to rename, so only dead ones
+// are removed.
 void RemoveDeadTemporaries(const fs::path& target) {
-  const std::string prefix = target.filename().string() + ".tmp.";
+  const std::string prefix = TemporaryPrefix(target.filename().string());
   const fs::path dir = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -47,7 +51,8 @@ void RemoveDeadTemporaries(const fs::path& target) {
     const int fd = ::open(e.path().c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK);
     if (fd < 0) continue;
     struct stat st {};
-    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_uid == ::geteuid() &&
+        ::flock(fd, LOCK_EX | LOCK_NB) == 0) {
       ::unlink(e.path().c_str());
     }
     ::close(fd);
@@ -58,7 +63,7 @@ void RemoveDeadTemporaries(const fs::path& target) {
 // that found it before the lock was taken may have removed it: then another is made).
 int LockedTemporary(const std::string& target, std::string* name) {
   for (int attempt = 0; attempt < 8; ++attempt) {
-    std::string pattern = target + ".tmp.XXXXXX";
+    std::string pattern = TemporaryPrefix(target) + "XXXXXX";
     std::vector<char> buffer(pattern.begin(), pattern.end());
     buffer.push_back('\0');
     const int fd = ::mkostemp(buffer.data(), O_CLOEXEC);  // not inherited by gnuplot

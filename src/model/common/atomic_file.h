@@ -4,7 +4,7 @@
 // puts it in place; the directory is synced after the rename. An error, a crash or a power
 // cut therefore leaves either the old file or the new one, never a part of it.
 //
-// A temporary is locked (flock) by its writer for its whole life, so the temporaries of a
+// A temporary ("PATH.mvemcal-tmp.XXXXXX") is locked (flock) by its writer for its whole life, so the temporaries of a
 // writer that was killed (SIGKILL, a power cut) are provably dead: the next write of the
 // same PATH removes them. PATH is resolved as ResolveOutputFile does (output_path.h): a
 // symbolic link is written through, a file that is not a regular one is never replaced.

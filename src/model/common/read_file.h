@@ -14,7 +14,7 @@ namespace mvemcal {
 
 // The caps (docs/limits.md): a JSON input is a page of settings, a log a campaign's rows.
 inline constexpr std::uint64_t kMaxJsonFileBytes = std::uint64_t{64} << 20;  // 64 MiB
-inline constexpr std::uint64_t kMaxLogFileBytes = std::uint64_t{256} << 20;  // 256 MiB
+inline constexpr std::uint64_t kMaxLogFileBytes = std::uint64_t{2} << 30;  // 2 GiB
 
 struct FileCloser {
   void operator()(std::FILE* file) const { std::fclose(file); }

@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -54,7 +55,14 @@ void RemoveAbandonedStaging(const fs::path& target) {
   std::error_code ec;
   std::vector<fs::path> found;
   for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
-    if (e.path().filename().string().rfind(prefix, 0) == 0) found.push_back(e.path());
+    const std::string name = e.path().filename().string();
+    // mkdtemp's six characters, and ".old" after them: not a staging of another target
+    // whose name begins like this one's (".NAME.partial-X.partial-XXXXXX").
+    const size_t rest = name.size() - std::min(name.size(), prefix.size());
+    if (name.rfind(prefix, 0) == 0 &&
+        (rest == 6 || (rest == 10 && name.substr(name.size() - 4) == ".old"))) {
+      found.push_back(e.path());
+    }
   }
   for (const fs::path& p : found) {
     const bool old = p.extension() == ".old";

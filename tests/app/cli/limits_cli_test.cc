@@ -135,7 +135,7 @@ TEST(LimitsCli, FilesAboveTheirCapAreRefused) {
   std::filesystem::resize_file(engine, (std::uintmax_t{64} << 20) + 1);
   const std::string log = dir + "/sweep.csv";
   std::ofstream(log).close();
-  std::filesystem::resize_file(log, (std::uintmax_t{256} << 20) + 1);
+  std::filesystem::resize_file(log, (std::uintmax_t{2} << 30) + 1);
   const CommandResult big_json =
       RunBounded("fit throttle --engine " + engine + " --data " + kDataset +
                      "/throttle_sweep.csv --out " + dir + "/f.json",
@@ -146,7 +146,7 @@ TEST(LimitsCli, FilesAboveTheirCapAreRefused) {
       RunBounded("fit throttle --engine " + kDataset + "/engine.json --data " + log + " --out " +
                      dir + "/f.json",
                  "big_log");
-  ExpectRefused(big_log, log + ": the log file is 256 MiB, above the limit of 256 MiB", "log");
+  ExpectRefused(big_log, log + ": the log file is 2048 MiB, above the limit of 2048 MiB", "log");
   EXPECT_FALSE(FileExists(dir + "/f.json"));
 }
 
@@ -186,6 +186,11 @@ TEST(LimitsCli, TimeStepsBelowALoggersAreRefusedWithTheirLine) {
       WriteText(dir + "/indicating.csv", "time[s],engine_speed[rpm]\n0,2000\n1e-4,2000\n");
   const CommandResult r = RunMvemcal("inspect " + log, "time_step_ok");
   EXPECT_EQ(r.err.find("time step"), std::string::npos) << r.err;
+  // 1 MHz, the shortest step, at 10 s: 10.000001 - 10 is 9.99999997e-7 in double.
+  const std::string mhz = WriteText(dir + "/mhz.csv",
+                                    "time[s],engine_speed[rpm]\n10,2000\n10.000001,2000\n");
+  const CommandResult r_mhz = RunMvemcal("inspect " + mhz, "time_step_mhz");
+  EXPECT_EQ(r_mhz.err.find("time step"), std::string::npos) << r_mhz.err;
 }
 
 TEST(LimitsCli, FitCountsDistinctPoints) {

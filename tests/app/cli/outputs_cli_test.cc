@@ -65,6 +65,33 @@ TEST(OutputsCli, AnOutputThatIsAnInputIsRefusedBeforeAnyWorkAndTheInputKept) {
   EXPECT_TRUE(fs::is_symlink(dir / "params_link.json"));
 }
 
+// What a dataset reads (its manifest's files) and what inspect writes beside its points
+// (NAME.meta.json) are inputs and outputs too.
+TEST(OutputsCli, TheFilesADatasetReadsAndTheMetadataBesideThePointsAreChecked) {
+  const fs::path d = Fresh("dataset_files");
+  for (const char* f : {"engine.json", "throttle_sweep.csv", "manifest.json"}) {
+    fs::copy_file(kDataset + "/" + f, d / f);
+  }
+  std::ofstream(d / "manifest.json")
+      << R"({"logs": [{"file": "throttle_sweep.csv", "feeds": ["throttle"]}]})" << "\n";
+  const std::string sweep = ReadFile((d / "throttle_sweep.csv").string());
+  const auto r = RunMvemcal("fit all --dataset " + d.string() + " --out " +
+                                (d / "throttle_sweep.csv").string(),
+                            "dataset_file_as_output");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("is also an input"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadFile((d / "throttle_sweep.csv").string()), sweep);
+
+  const std::string columns = (d / "points.meta.json").string();
+  std::ofstream(columns) << "{}\n";
+  const auto meta = RunMvemcal("inspect " + (d / "throttle_sweep.csv").string() + " --columns " +
+                                   columns + " --points-out " + (d / "points.csv").string(),
+                               "meta_as_output");
+  EXPECT_EQ(meta.exit_code, 2) << meta.err;
+  EXPECT_EQ(ReadFile(columns), "{}\n");
+  EXPECT_FALSE(fs::exists(d / "points.csv"));
+}
+
 TEST(OutputsCli, AReportDirectoryHoldingAnInputIsRefused) {
   const fs::path report = Fresh("report");
   std::ofstream(report / ".mvemcal-report") << "x\n";
@@ -140,15 +167,17 @@ TEST(OutputsCli, ADatasetIsItsDirectory) {
   const fs::path d = root / "campaign";
   fs::create_directories(d);
   fs::copy_file(kDataset + "/engine.json", d / "engine.json");
-  fs::copy_file(kDataset + "/throttle_sweep.csv", root / "outside.csv");
+  fs::create_directories(root / "shared");
+  fs::copy_file(kDataset + "/throttle_sweep.csv", root / "shared" / "outside.csv");
   auto manifest = [&](const std::string& file) {
     std::ofstream(d / "manifest.json") << "{\n  \"logs\": [\n    {\"file\": \"" << file
                                        << "\", \"feeds\": [\"throttle\"]}\n  ]\n}\n";
   };
-  fs::create_symlink(root / "outside.csv", d / "link.csv");
+  fs::create_symlink(root / "shared" / "outside.csv", d / "link.csv");
   const std::string out = (root / "set.json").string();
   for (const std::string& file :
-       {std::string("../outside.csv"), (root / "outside.csv").string(), std::string("link.csv")}) {
+       {std::string("../shared/outside.csv"), (root / "shared" / "outside.csv").string(),
+        std::string("link.csv")}) {
     manifest(file);
     const auto r = RunMvemcal("fit all --dataset " + d.string() + " --out " + out, "outside");
     EXPECT_EQ(r.exit_code, 2) << file << "\n" << r.err;
@@ -157,7 +186,8 @@ TEST(OutputsCli, ADatasetIsItsDirectory) {
     EXPECT_FALSE(fs::exists(out));
   }
   const auto allowed = RunMvemcal(
-      "fit all --dataset " + d.string() + " --data-root " + root.string() + " --out " + out,
+      "fit all --dataset " + d.string() + " --data-root " + (root / "shared").string() +
+          " --out " + out,
       "outside_allowed");
   EXPECT_TRUE(allowed.exit_code == 0 || allowed.exit_code == 3) << allowed.err;
   EXPECT_TRUE(fs::exists(out));

@@ -9,7 +9,9 @@
 
 #include "model/common/output_path.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -116,14 +118,25 @@ TEST_F(OutputPathTest, TheWriterWritesThroughALinkAndReplacesNothingElse) {
   EXPECT_FALSE(fs::exists(dir_ / "missing"));
 }
 
-TEST_F(OutputPathTest, AKilledWritersTemporaryIsRemovedByTheNextWrite) {
+TEST_F(OutputPathTest, AKilledWritersTemporaryIsRemovedByTheNextWriteALiveOnesIsNot) {
   // A temporary as a writer killed before its rename leaves it (its lock went with it); a
-  // live writer's (locked) is left alone.
-  std::ofstream(dir_ / "b.tmp.AbC123") << "partial";
+  // live writer's (locked, here by this process through another descriptor) is left alone,
+  // and so is a file of a name like it that is not a temporary.
+  const fs::path dead = dir_ / "b.mvemcal-tmp.AbC123";
+  const fs::path live = dir_ / "b.mvemcal-tmp.XyZ789";
+  const fs::path mine = dir_ / "b.tmp.backup";
+  for (const fs::path& p : {dead, live, mine}) std::ofstream(p) << "partial";
+  const int held = ::open(live.c_str(), O_RDONLY);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX), 0);
   WriteFileAtomically((dir_ / "b").string(), "b2\n");
-  EXPECT_FALSE(fs::exists(dir_ / "b.tmp.AbC123"));
-  EXPECT_FALSE(testing::TemporaryLeftBeside((dir_ / "b").string()));
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(mine));
+  ::close(held);
   EXPECT_EQ(testing::ReadFile((dir_ / "b").string()), "b2\n");
+  WriteFileAtomically((dir_ / "b").string(), "b3\n");  // its writer gone now
+  EXPECT_FALSE(testing::TemporaryLeftBeside((dir_ / "b").string()));
 }
 
 }  // namespace

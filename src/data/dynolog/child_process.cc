@@ -55,8 +55,13 @@ bool WriteAll(int fd, const char* data, size_t size) {
   ::close_range(4, ~0U, 0);
   for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, SIGXCPU}) std::signal(sig, SIG_DFL);
   std::signal(SIGPIPE, SIG_IGN);
+  sigset_t xcpu;
+  sigemptyset(&xcpu);
+  sigaddset(&xcpu, SIGXCPU);
+  ::sigprocmask(SIG_UNBLOCK, &xcpu, nullptr);  // a parent's thread may have it blocked
   Limit(RLIMIT_CORE, 0, 0);
-  Limit(RLIMIT_CPU, limits.cpu_seconds, limits.cpu_seconds + 1);  // SIGXCPU, then SIGKILL
+  // SIGXCPU at the soft limit, SIGKILL a second later where `work` ignores or blocks it.
+  Limit(RLIMIT_CPU, limits.cpu_seconds, limits.cpu_seconds + 1);
 #ifdef MVEMCAL_ASAN
   // Its shadow memory reserves terabytes of address space: no RLIMIT_AS. A report on the
   // library's doings ends the child, and is not the report of a fuzzer's death callback
@@ -78,7 +83,7 @@ bool WriteAll(int fd, const char* data, size_t size) {
 // Reads the child's output until it closes the pipe; false with `why` on a timeout or an
 // output over the limit (the child is then killed).
 bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* output,
-                std::string* why) {
+                std::string* why, const std::function<void(std::string_view)>& on_read) {
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::seconds(limits.wall_seconds);
   char buffer[65536];
@@ -108,19 +113,66 @@ bool ReadOutput(int fd, pid_t pid, const ChildLimits& limits, std::string* outpu
       return false;
     }
     output->append(buffer, static_cast<size_t>(n));
+    if (on_read) on_read(std::string_view(buffer, static_cast<size_t>(n)));
   }
 }
 
-// The child's end, as a reason; empty for a normal exit with status 0.
-std::string Reap(pid_t pid) {
+// The child, from its fork to its end: on every way out of RunInChild (an exception from
+// the reading among them) its pipe is closed and it is killed and reaped, never left blocked
+// in a write to a pipe no one reads.
+class ChildGuard {
+ public:
+  ChildGuard(pid_t pid, int fd) : pid_(pid), fd_(fd) {}
+  ~ChildGuard() {
+    Close();
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      Wait(nullptr);
+    }
+  }
+  ChildGuard(const ChildGuard&) = delete;
+  ChildGuard& operator=(const ChildGuard&) = delete;
+
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+  // Waits for the child's end: its status and CPU time, or false with errno set.
+  bool Wait(int* status, rusage* usage = nullptr) {
+    int s = 0;
+    rusage u{};
+    while (::wait4(pid_, &s, 0, &u) < 0) {
+      if (errno != EINTR) return false;
+    }
+    pid_ = -1;
+    if (status != nullptr) *status = s;
+    if (usage != nullptr) *usage = u;
+    return true;
+  }
+
+ private:
+  pid_t pid_;
+  int fd_;
+};
+
+double Seconds(const timeval& t) {
+  return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+}
+
+// The child's end, as a reason; empty for a normal exit with status 0. A SIGKILL after the
+// child used its CPU seconds is RLIMIT_CPU's hard limit (SIGXCPU ignored or blocked).
+std::string Reap(ChildGuard* child, const ChildLimits& limits) {
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR)
-      return fmt::format("could not be waited for (waitpid: {})", std::strerror(errno));
+  rusage usage{};
+  if (!child->Wait(&status, &usage)) {
+    return fmt::format("could not be waited for (waitpid: {})", std::strerror(errno));
   }
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
-    if (sig == SIGXCPU) return "ran out of time";
+    const double cpu = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
+    if (sig == SIGXCPU || (sig == SIGKILL && cpu >= static_cast<double>(limits.cpu_seconds))) {
+      return "ran out of time";
+    }
     return fmt::format("crashed (signal {})", sig);
   }
   if (WIFEXITED(status) && WEXITSTATUS(status) != 0) {
@@ -132,7 +184,8 @@ std::string Reap(pid_t pid) {
 }  // namespace
 
 bool RunInChild(const std::function<std::string()>& work, const ChildLimits& limits,
-                std::string* output, std::string* why) {
+                std::string* output, std::string* why,
+                const std::function<void(std::string_view)>& on_read) {
   output->clear();
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
@@ -151,9 +204,10 @@ bool RunInChild(const std::function<std::string()>& work, const ChildLimits& lim
     Child(work, limits, fds[1]);
   }
   ::close(fds[1]);
-  const bool read = ReadOutput(fds[0], pid, limits, output, why);
-  ::close(fds[0]);
-  const std::string end = Reap(pid);
+  ChildGuard child(pid, fds[0]);
+  const bool read = ReadOutput(fds[0], pid, limits, output, why, on_read);
+  child.Close();
+  const std::string end = Reap(&child, limits);
   if (!read) return false;
   if (!end.empty()) *why = end;
   return end.empty();

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace mvemcal::dynolog {
 
@@ -21,8 +22,13 @@ struct ChildLimits {
 // result written to a pipe before the child ends with _exit. Returns true with that result
 // in `output`; false with `why`, what the child did instead, as a verb phrase ("crashed
 // (signal 11)", "ran out of time", "ended with status 1", "could not be started (fork:
-// ...)"). An exception leaving `work` ends the child with status 70.
+// ...)"). An exception leaving `work` ends the child with status 70. A child killed by
+// RLIMIT_CPU (SIGXCPU, or SIGKILL where it ignored that) "ran out of time". `on_read`, where
+// given, sees each piece of output as it arrives; whatever leaves RunInChild (an exception
+// from `on_read` or from growing `output`), the child is killed and reaped and the pipe
+// closed.
 bool RunInChild(const std::function<std::string()>& work, const ChildLimits& limits,
-                std::string* output, std::string* why);
+                std::string* output, std::string* why,
+                const std::function<void(std::string_view)>& on_read = {});
 
 }  // namespace mvemcal::dynolog

@@ -5,10 +5,14 @@
 #include "data/dynolog/child_process.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -70,9 +74,52 @@ TEST(ChildProcess, ACrashAnExceptionOrAHangIsAReason) {
                 },
                 brief, &ok),
             "ran out of time");
+  // A child that ignores SIGXCPU is killed by the hard limit (SIGKILL) a second later: out of
+  // time too, not "crashed (signal 9)".
+  EXPECT_EQ(RunChild(
+                [] {
+                  std::signal(SIGXCPU, SIG_IGN);
+                  for (volatile unsigned i = 0;; i = i + 1) {
+                  }
+                  return std::string();
+                },
+                brief, &ok),
+            "ran out of time");
   brief.max_output = 100;
   EXPECT_EQ(RunChild([] { return std::string(1000, 'x'); }, brief, &ok),
             "wrote more than its output limit");
+}
+
+size_t OpenFds() {
+  const auto fds = std::filesystem::directory_iterator("/proc/self/fd");
+  return static_cast<size_t>(std::distance(begin(fds), end(fds)));
+}
+
+// The parent's reading throws (as growing the output may, with bad_alloc) while the child is
+// blocked writing the rest of 1 MiB to the pipe: the child is killed and reaped and the
+// pipe's end closed, not left behind.
+TEST(ChildProcess, AThrowWhileReadingLeavesNoChildAndNoDescriptor) {
+  const size_t before = OpenFds();
+  pid_t pid = 0;
+  std::string output, why;
+  const auto work = [] { return std::to_string(::getpid()) + " " + std::string(1 << 20, 'x'); };
+  const auto reading = [&](std::string_view piece) {
+    pid = static_cast<pid_t>(std::stol(std::string(piece.substr(0, 12))));
+    throw std::runtime_error("injected");
+  };
+  EXPECT_THROW(RunInChild(work, {}, &output, &why, reading), std::runtime_error);
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  errno = 0;
+  const pid_t waited = ::waitpid(pid, &status, WNOHANG);
+  EXPECT_EQ(waited, -1) << "the child is still there";
+  EXPECT_EQ(errno, ECHILD);  // reaped: no child of that id
+  if (waited == 0) {  // left behind by the old code: kill it, not to leave a process
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+  }
+  EXPECT_FALSE(std::filesystem::exists("/proc/" + std::to_string(pid)));
+  EXPECT_EQ(OpenFds(), before);
 }
 
 TEST(MatColumns, RoundTripsAndRefusesEveryTruncation) {

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "model/common/error.h"
@@ -134,13 +135,23 @@ class InflateStream final : public Stream {
   bool ended_ = false;
 };
 
-// A variable's reading: its stream, byte order, and the name (a field's path) that an
-// error names, set as soon as it is known.
+// A variable's reading: its stream, byte order, the name (a field's path) that an error
+// names, set as soon as it is known, and the values decoded in the file so far, of at most
+// `max_values`.
 struct Reader {
   Stream* in;
   bool big;
   std::string* where;
+  uint64_t* values;
+  uint64_t max_values;
 };
+
+// What is read at a time: a claimed byte count is never allocated at once, only the bytes
+// that arrive, so an inflated stream that ends early costs what it inflated.
+constexpr uint64_t kChunk = uint64_t{1} << 20;
+// The small parts of a matrix: dimensions (int32 each), a name, a struct's field names.
+constexpr uint64_t kMaxDimensions = 32;
+constexpr uint64_t kMaxNameBytes = uint64_t{64} << 10;
 
 struct Tag {
   uint32_t type = 0;
@@ -186,17 +197,25 @@ void Skip(const Reader& r, uint64_t* left) {
   *left = 0;
 }
 
-// An element's data (skipped where `out` is null) and its padding to 8 bytes.
-void ReadData(const Reader& r, const Tag& t, uint64_t* left, const char* what,
-              std::vector<unsigned char>* out) {
+// An element's data and its padding to 8 bytes: the first `keep` bytes of the data handed
+// to `take` in pieces of at most kChunk (a multiple of 8) as they are read, the rest skipped.
+using Take = std::function<void(const unsigned char*, size_t)>;
+void ReadData(const Reader& r, const Tag& t, uint64_t* left, const char* what, uint64_t keep,
+              const Take& take) {
   if (t.small) {
-    if (out != nullptr) out->assign(t.data, t.data + t.bytes);
+    if (take) take(t.data, std::min<uint64_t>(t.bytes, keep));
     return;
   }
-  if (out != nullptr) out->resize(t.bytes);
-  if (!r.in->Read(t.bytes, out != nullptr ? out->data() : nullptr)) {
-    throw Broken{
-        fmt::format("its {} claims {} bytes, {} ends before them", what, t.bytes, r.in->what())};
+  const uint64_t kept = take ? std::min<uint64_t>(t.bytes, keep) : 0;
+  std::vector<unsigned char> chunk(std::min(kept, kChunk));
+  for (uint64_t done = 0; done < t.bytes;) {
+    const uint64_t n = done < kept ? std::min(kept - done, kChunk) : t.bytes - done;
+    if (!r.in->Read(n, done < kept ? chunk.data() : nullptr)) {
+      throw Broken{
+          fmt::format("its {} claims {} bytes, {} ends before them", what, t.bytes, r.in->what())};
+    }
+    if (done < kept) take(chunk.data(), n);
+    done += n;
   }
   *left -= t.bytes;
   const uint64_t padding = std::min<uint64_t>((8 - t.bytes % 8) % 8, *left);
@@ -204,15 +223,21 @@ void ReadData(const Reader& r, const Tag& t, uint64_t* left, const char* what,
   SkipRest(r, padding);
 }
 
+// A small part's bytes: refused where it claims more than `max`.
 std::vector<unsigned char> Data(const Reader& r, uint64_t* left, const char* what, uint32_t type,
-                                Tag* tag = nullptr) {
+                                uint64_t max) {
   const Tag t = NextTag(r, left, what);
   if (type != 0 && t.type != type) {
     throw Broken{fmt::format("its {} has type {}, expected {}", what, t.type, type)};
   }
+  if (t.bytes > max) {
+    throw Broken{fmt::format("its {} claims {} bytes, more than the {} it may have", what,
+                             t.bytes, max)};
+  }
   std::vector<unsigned char> data;
-  ReadData(r, t, left, what, &data);
-  if (tag != nullptr) *tag = t;
+  ReadData(r, t, left, what, max, [&data](const unsigned char* p, size_t n) {
+    data.insert(data.end(), p, p + n);
+  });
   return data;
 }
 
@@ -257,12 +282,12 @@ struct Head {
 
 Head ReadHead(const Reader& r, uint64_t* left) {
   Head h;
-  const std::vector<unsigned char> flags = Data(r, left, "array flags", 0);
+  const std::vector<unsigned char> flags = Data(r, left, "array flags", 0, 64);
   if (flags.size() != 8) throw Broken{"its array flags are not 8 bytes"};
   const uint32_t f = static_cast<uint32_t>(Unsigned(flags.data(), 4, r.big));
   h.cls = static_cast<int>(f & 0xff);
   h.complex = (f & 0x0800) != 0;
-  const std::vector<unsigned char> d = Data(r, left, "dimensions", kInt32);
+  const std::vector<unsigned char> d = Data(r, left, "dimensions", kInt32, 4 * kMaxDimensions);
   if (d.size() < 8 || d.size() % 4 != 0) throw Broken{"its dimensions are not 2 or more int32"};
   bool overflow = false;
   for (size_t i = 0; i < d.size(); i += 4) {
@@ -273,7 +298,7 @@ Head ReadHead(const Reader& r, uint64_t* left) {
     h.elements *= static_cast<uint64_t>(n);
   }
   if (overflow) throw Broken{fmt::format("its dimensions {} overflow a count", Dims(h.dims))};
-  const std::vector<unsigned char> name = Data(r, left, "name", kInt8);
+  const std::vector<unsigned char> name = Data(r, left, "name", kInt8, kMaxNameBytes);
   h.name.assign(name.begin(), std::find(name.begin(), name.end(), '\0'));
   return h;
 }
@@ -319,13 +344,19 @@ void ReadPart(const Reader& r, uint64_t* left, const Head& h, const char* what,
     throw Broken{fmt::format("its dimensions {} claim {} values of {} bytes, its {} has {} bytes",
                              Dims(h.dims), h.elements, size, what, t.bytes)};
   }
-  std::vector<unsigned char> data;
-  ReadData(r, t, left, what, values != nullptr ? &data : nullptr);
-  if (values == nullptr) return;
-  values->resize(h.elements);
-  for (size_t i = 0; i < values->size(); ++i) {
-    (*values)[i] = Value(Unsigned(&data[i * static_cast<size_t>(size)], size, r.big), t.type);
+  if (values == nullptr) return ReadData(r, t, left, what, 0, nullptr);
+  if (h.elements > r.max_values - *r.values) {
+    throw Broken{fmt::format("its {} values bring the file's to {}, more than the {} a file may "
+                             "have",
+                             h.elements, *r.values + h.elements, r.max_values)};
   }
+  *r.values += h.elements;
+  // Decoded as the bytes arrive: the values grow with the data read, not with the claim.
+  ReadData(r, t, left, what, t.bytes, [&](const unsigned char* p, size_t n) {
+    for (size_t i = 0; i + static_cast<size_t>(size) <= n; i += static_cast<size_t>(size)) {
+      values->push_back(Value(Unsigned(p + i, size, r.big), t.type));
+    }
+  });
 }
 
 void ReadNumeric(const Reader& r, uint64_t* left, const Head& h, MatColumns* out) {
@@ -343,21 +374,25 @@ void ReadNumeric(const Reader& r, uint64_t* left, const Head& h, MatColumns* out
   AddNumeric(*r.where, h.dims, std::move(why), std::move(values), out);
 }
 
+// Only the characters a metadata line keeps are held; the rest are read past.
 void ReadText(const Reader& r, uint64_t* left, const Head& h, MatColumns* out) {
-  Tag t;
-  const std::vector<unsigned char> data = Data(r, left, "text", 0, &t);
+  const Tag t = NextTag(r, left, "text");
   const int size = TypeSize(t.type);
   if (size != 1 && size != 2) throw Broken{fmt::format("its text has type {}", t.type)};
-  if (t.type != kUtf8 && h.elements * static_cast<uint64_t>(size) != data.size()) {
+  if (t.type != kUtf8 && h.elements * static_cast<uint64_t>(size) != t.bytes) {
     throw Broken{
         fmt::format("its dimensions {} claim {} characters of {} bytes, its text has {} "
                     "bytes",
-                    Dims(h.dims), h.elements, size, data.size())};
+                    Dims(h.dims), h.elements, size, t.bytes)};
   }
   std::vector<uint16_t> codes;
-  for (size_t i = 0; i + size <= data.size() && codes.size() < kMaxTextLength; i += size) {
-    codes.push_back(static_cast<uint16_t>(Unsigned(&data[i], size, r.big)));
-  }
+  ReadData(r, t, left, "text", kMaxTextLength * static_cast<uint64_t>(size),
+           [&](const unsigned char* p, size_t n) {
+             for (size_t i = 0; i + static_cast<size_t>(size) <= n;
+                  i += static_cast<size_t>(size)) {
+               codes.push_back(static_cast<uint16_t>(Unsigned(p + i, size, r.big)));
+             }
+           });
   AddText(*r.where, h.dims, codes, out);
 }
 
@@ -366,10 +401,10 @@ void ReadMatrix(const Reader& r, uint64_t bytes, const std::string& path, int de
 
 // A struct's field names and, for a 1x1 struct, its fields as columns "name.field".
 void ReadStruct(const Reader& r, uint64_t* left, const Head& h, int depth, MatColumns* out) {
-  const std::vector<unsigned char> length = Data(r, left, "field name length", kInt32);
+  const std::vector<unsigned char> length = Data(r, left, "field name length", kInt32, 64);
   if (length.size() != 4) throw Broken{"its field name length is not one int32"};
   const uint64_t width = Unsigned(length.data(), 4, r.big);
-  const std::vector<unsigned char> names = Data(r, left, "field names", kInt8);
+  const std::vector<unsigned char> names = Data(r, left, "field names", kInt8, kMaxNameBytes);
   if (width == 0 ? !names.empty() : names.size() % width != 0) {
     throw Broken{
         fmt::format("its field names ({} bytes) are not of {} bytes each", names.size(), width)};
@@ -423,10 +458,11 @@ struct FileCloser {
 
 // A compressed variable: one matrix element, inflated as it is read. `present` of its
 // `bytes` are in the file; where that is fewer, only its name is read, for the error.
-void ReadCompressed(FileStream* file, bool big, uint64_t bytes, uint64_t present,
-                    std::string* where, MatColumns* out) {
+void ReadCompressed(FileStream* file, const Reader& in, uint64_t bytes, uint64_t present,
+                    MatColumns* out) {
   InflateStream z(file, std::min(bytes, present));
-  const Reader r{&z, big, where};
+  const Reader r{&z, in.big, in.where, in.values, in.max_values};
+  std::string* where = in.where;
   uint64_t room = UINT64_MAX;
   const Tag t = NextTag(r, &room, "compressed matrix");
   if (t.type != kMatrix || t.small) {
@@ -445,9 +481,10 @@ void ReadCompressed(FileStream* file, bool big, uint64_t bytes, uint64_t present
 }
 
 // The top-level element at the file's position, read whole; Broken for damage.
-void ReadElement(FileStream* file, bool big, std::string* where, MatColumns* out) {
+void ReadElement(FileStream* file, bool big, std::string* where, uint64_t* values,
+                 uint64_t max_values, MatColumns* out) {
   const uint64_t at = file->at();
-  const Reader r{file, big, where};
+  const Reader r{file, big, where, values, max_values};
   unsigned char b[8];
   if (!file->Read(8, b)) throw Broken{"the file ends inside its tag"};
   const uint32_t type = static_cast<uint32_t>(Unsigned(b, 4, big));
@@ -460,7 +497,7 @@ void ReadElement(FileStream* file, bool big, std::string* where, MatColumns* out
   if (bytes > present) {  // cut short: named where its name is there, then refused
     try {
       if (type == kCompressed) {
-        ReadCompressed(file, big, bytes, present, where, out);
+        ReadCompressed(file, r, bytes, present, out);
       } else {
         uint64_t left = present;
         *where = ReadHead(r, &left).name;
@@ -471,7 +508,7 @@ void ReadElement(FileStream* file, bool big, std::string* where, MatColumns* out
         fmt::format("its {} claims {} bytes, the file ends after {}", kind, bytes, present)};
   }
   if (type == kCompressed) {
-    ReadCompressed(file, big, bytes, present, where, out);
+    ReadCompressed(file, r, bytes, present, out);
   } else {
     ReadMatrix(r, bytes, "", 0, out);
   }
@@ -492,7 +529,7 @@ MatHeader ReadMatHeader(const std::string& path) {
   return h;
 }
 
-MatColumns ReadMat5(const std::string& path, const MatHeader& header) {
+MatColumns ReadMat5(const std::string& path, const MatHeader& header, uint64_t max_values) {
   std::error_code ec;
   const uint64_t size = std::filesystem::file_size(path, ec);
   const std::unique_ptr<std::FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
@@ -500,6 +537,7 @@ MatColumns ReadMat5(const std::string& path, const MatHeader& header) {
   FileStream file(f.get(), size);
   MatColumns out;
   std::string where;
+  uint64_t values = 0;
   try {
     file.Seek(128);
   } catch (const Broken& b) {
@@ -509,7 +547,7 @@ MatColumns ReadMat5(const std::string& path, const MatHeader& header) {
     const uint64_t at = file.at();
     where.clear();
     try {
-      ReadElement(&file, header.big_endian, &where, &out);
+      ReadElement(&file, header.big_endian, &where, &values, max_values, &out);
     } catch (const Broken& b) {
       const std::string who = where.empty() ? "the variable" : fmt::format("variable '{}'", where);
       throw InputError(path, 0, 0, fmt::format("{} at byte {}: {}", who, at, b.why));

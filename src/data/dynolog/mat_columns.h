@@ -40,6 +40,12 @@ void AddText(const std::string& name, const std::vector<size_t>& dims,
 // Struct fields deeper than this are not read.
 inline constexpr int kMaxStructDepth = 8;
 
+// The values a file's columns may have in all, as doubles: 256 Mi, 2 GiB (a log of 2000
+// channels of 100 000 rows each has 200 M). A value stored in one byte takes 8 as a double,
+// so this, and not the file's size or a variable's inflated size, bounds the memory decoded
+// values take; a file over it is refused naming the variable that brings it there.
+inline constexpr uint64_t kMaxDecodedValues = uint64_t{1} << 28;
+
 // The columns as bytes, and back: length-prefixed little-endian records. Parse checks every
 // length against the bytes left and returns false for a malformed stream.
 std::string Serialize(const MatColumns& columns);

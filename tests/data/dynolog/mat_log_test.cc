@@ -9,6 +9,9 @@
 
 #include <gtest/gtest.h>
 #include <matio.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -20,6 +23,7 @@
 #include <vector>
 
 #include "data/dynolog/dyno_log.h"
+#include "data/dynolog/mat5_reader.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
 
@@ -338,6 +342,128 @@ TEST(MatLog, ACompressedVariableOverTheInflateCapIsRefused) {
                       "1073741824 a variable may have"),
             std::string::npos)
       << what;
+}
+
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define MVEMCAL_TEST_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define MVEMCAL_TEST_ASAN 1
+#endif
+
+// A compressed file: the header of a level-5 file, then one miCOMPRESSED element of `matrix`
+// deflated.
+std::string CompressedFile(const std::string& path, const std::string& matrix) {
+  WriteMat(path, {{"EngSpd", {1000}}}, {});
+  const std::string header = Bytes(path).substr(0, 128);
+  std::vector<unsigned char> deflated(compressBound(matrix.size()));
+  uLongf size = deflated.size();
+  EXPECT_EQ(compress(deflated.data(), &size, reinterpret_cast<const Bytef*>(matrix.data()),
+                     matrix.size()),
+            Z_OK);
+  const uint32_t tag[2] = {15, static_cast<uint32_t>(size)};  // miCOMPRESSED
+  return header + std::string(reinterpret_cast<const char*>(tag), 8) +
+         std::string(reinterpret_cast<const char*>(deflated.data()), size);
+}
+
+const std::string kName("EngSpd\0\0", 8);  // a name padded to 8
+
+std::string Words(uint32_t a, uint32_t b) {
+  const uint32_t w[2] = {a, b};
+  return std::string(reinterpret_cast<const char*>(w), 8);
+}
+
+// A compressed variable whose matrix claims nearly the inflate cap (1 GiB of doubles) and
+// whose stream ends 16 bytes into its data: the 174-byte file is refused, and the reading
+// holds what it inflated, not the claim (the old reader allocated the claimed 1 GiB
+// first). Read in a forked child whose address space is limited to 256 MiB more than it
+// uses: a claim-sized allocation fails there (bad_alloc, exit 2), the refusal exits 0.
+// Not under AddressSanitizer, whose shadow memory needs terabytes of address space.
+TEST(MatLog, ACompressedVariableThatEndsEarlyIsRefusedWithoutItsClaimedMemory) {
+#ifdef MVEMCAL_TEST_ASAN
+  GTEST_SKIP() << "RLIMIT_AS cannot bound an AddressSanitizer process";
+#else
+  const std::string path = ::testing::TempDir() + "/mat_log_claim.mat";
+  const uint32_t n = (uint32_t{1} << 27) - 8;  // values: 8n + 56 bytes of matrix < 1 GiB
+  const std::string matrix = Words(14, 56 + 8 * n) + Words(6, 8) + Words(6, 0) +  // double
+                             Words(5, 8) + Words(n, 1) + Words(1, 6) + kName +
+                             Words(9, 8 * n) + std::string(16, '\x11');
+  WriteBytes(path, CompressedFile(path, matrix));
+  const std::string expected = fmt::format(
+      "variable 'EngSpd' at byte 128: its real part claims {} bytes, its compressed data ends "
+      "before them",
+      8 * n);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    unsigned long pages = 0;  // NOLINT(runtime/int): statm's unit
+    std::FILE* statm = std::fopen("/proc/self/statm", "r");
+    if (statm == nullptr || std::fscanf(statm, "%lu", &pages) != 1) ::_exit(5);
+    std::fclose(statm);
+    const rlim_t limit = pages * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) + (rlim_t{256} << 20);
+    const rlimit r{limit, limit};
+    if (::setrlimit(RLIMIT_AS, &r) != 0) ::_exit(6);
+    try {
+      dynolog::ReadMat5(path, dynolog::ReadMatHeader(path));
+    } catch (const InputError& e) {
+      ::_exit(std::string(e.what()).find(expected) != std::string::npos ? 0 : 3);
+    } catch (...) {
+      ::_exit(2);
+    }
+    ::_exit(4);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: an allocation failed; 3: another error than: "
+                                    << expected;
+  // The same file read here: the message itself.
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find(expected), std::string::npos) << what;
+#endif
+}
+
+// The small parts of a matrix have caps of their own: a name claiming 1 MiB of a compressed
+// variable is refused by its claim.
+TEST(MatLog, ANameOverItsCapIsRefused) {
+  const std::string path = ::testing::TempDir() + "/mat_log_long_name.mat";
+  const std::string matrix = Words(14, 32 + 8 + (1u << 20)) + Words(6, 8) + Words(6, 0) +
+                             Words(5, 8) + Words(1, 1) + Words(1, 1u << 20) + kName;
+  WriteBytes(path, CompressedFile(path, matrix));
+  const std::string what = QuietError(path, SpeedAndFlow());
+  EXPECT_NE(what.find("the variable at byte 128: its name claims 1048576 bytes, more than the "
+                      "65536 it may have"),
+            std::string::npos)
+      << what;
+}
+
+// The values a file decodes in all are capped (kMaxDecodedValues; lowered here to 250):
+// three variables of 100 values are refused at the third, named with its offset, plain and
+// compressed; at 300 they are read.
+TEST(MatLog, AFileOverTheTotalOfValuesIsRefusedNamingTheVariable) {
+  const std::string dir = ::testing::TempDir();
+  const std::vector<Var> vars = {{"v0", Ramp(100, 0)}, {"v1", Ramp(100, 1)}, {"v2", Ramp(100, 2)}};
+  const std::string path = dir + "/mat_log_total.mat", before = dir + "/mat_log_total_2.mat";
+  for (const auto compression : {MAT_COMPRESSION_NONE, MAT_COMPRESSION_ZLIB}) {
+    SCOPED_TRACE(compression);
+    WriteMat(before, {vars[0], vars[1]}, {}, "", compression);
+    WriteMat(path, vars, {}, "", compression);
+    const dynolog::MatHeader header = dynolog::ReadMatHeader(path);
+    EXPECT_EQ(dynolog::ReadMat5(path, header, 300).columns.size(), 3u);
+    try {
+      dynolog::ReadMat5(path, header, 250);
+      ADD_FAILURE() << "expected an InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fmt::format(
+                    "variable 'v2' at byte {}: its 100 values bring the file's to 300, more "
+                    "than the 250 a file may have",
+                    Bytes(before).size())),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // A little-endian level-5 file of uncompressed double vectors, as a big-endian machine

@@ -8,7 +8,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string& path = mvemcal::fuzz::InputFile(data, size, ".mat");
-  mvemcal::dynolog::ChildLimits limits;
+  mvemcal::dynolog::ChildLimits limits = mvemcal::dynolog::Mat73Limits();
   limits.cpu_seconds = 3;
   limits.wall_seconds = 5;
   mvemcal::ReadOptions options;

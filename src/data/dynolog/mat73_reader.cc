@@ -67,9 +67,20 @@ bool IsNumericClass(matio_classes c) {
          c == MAT_C_INT64 || c == MAT_C_UINT64 || c == MAT_C_SPARSE;
 }
 
-void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* out);
+// The values decoded in the file so far, of at most `max`; over it, the variable that
+// brought it there is thrown as a reason.
+struct Budget {
+  uint64_t used = 0, max = kMaxDecodedValues;
+};
+struct OverBudget {
+  std::string why;
+};
 
-void CollectNumeric(const matvar_t* v, const std::string& name, MatColumns* out) {
+void Collect(const matvar_t* v, const std::string& name, int depth, Budget* budget,
+             MatColumns* out);
+
+void CollectNumeric(const matvar_t* v, const std::string& name, Budget* budget,
+                    MatColumns* out) {
   const std::vector<size_t> dims(v->dims, v->dims + v->rank);
   std::string why = v->isComplex                    ? "is complex"
                     : v->class_type == MAT_C_SPARSE ? "is sparse"
@@ -78,12 +89,19 @@ void CollectNumeric(const matvar_t* v, const std::string& name, MatColumns* out)
   if (why.empty()) {
     size_t n = 1;
     for (size_t d : dims) n *= d;
+    if (n > budget->max - budget->used) {
+      throw OverBudget{fmt::format("variable '{}': its {} values bring the file's to {}, more "
+                                   "than the {} a file may have",
+                                   name, n, budget->used + n, budget->max)};
+    }
+    budget->used += n;
     values = ValuesOf(v, n, &why);
   }
   AddNumeric(name, dims, std::move(why), std::move(values), out);
 }
 
-void CollectStruct(const matvar_t* v, const std::string& name, int depth, MatColumns* out) {
+void CollectStruct(const matvar_t* v, const std::string& name, int depth, Budget* budget,
+                   MatColumns* out) {
   size_t elements = 1;
   for (int d = 0; d < v->rank; ++d) elements *= v->dims[d];
   if (elements != 1) {
@@ -96,17 +114,18 @@ void CollectStruct(const matvar_t* v, const std::string& name, int depth, MatCol
   for (unsigned f = 0; f < fields; ++f) {
     const matvar_t* field = Mat_VarGetStructFieldByIndex(s, f, 0);
     if (field != nullptr && names != nullptr && names[f] != nullptr) {
-      Collect(field, name + "." + names[f], depth + 1, out);
+      Collect(field, name + "." + names[f], depth + 1, budget, out);
     }
   }
 }
 
 // A variable (or struct field) named `name`: its column, its fields, or its text.
-void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* out) {
+void Collect(const matvar_t* v, const std::string& name, int depth, Budget* budget,
+             MatColumns* out) {
   if (IsNumericClass(v->class_type)) {
-    CollectNumeric(v, name, out);
+    CollectNumeric(v, name, budget, out);
   } else if (v->class_type == MAT_C_STRUCT && depth < kMaxStructDepth) {
-    CollectStruct(v, name, depth, out);
+    CollectStruct(v, name, depth, budget, out);
   } else if (v->class_type == MAT_C_CHAR && v->data != nullptr && v->rank == 2) {
     const bool wide = v->data_type == MAT_T_UINT16 || v->data_type == MAT_T_UTF16;
     if (!wide && v->data_type != MAT_T_UINT8 && v->data_type != MAT_T_UTF8) return;
@@ -121,7 +140,7 @@ void Collect(const matvar_t* v, const std::string& name, int depth, MatColumns* 
 }
 
 // The child's work: 'C' and the columns, or 'E' and the reason the file cannot be read.
-std::string ReadInChild(const std::string& path) {
+std::string ReadInChild(const std::string& path, uint64_t max_values) {
   Mat_LogInitFunc("mvemcal", [](int, char*) {});
   const std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (mat == nullptr || Mat_GetVersion(mat.get()) != MAT_FT_MAT73) {
@@ -130,10 +149,16 @@ std::string ReadInChild(const std::string& path) {
   // In the file's order, each read once. libmatio ends the sequence at the first variable
   // whose description cannot be read, as its directory (Mat_GetDir) does.
   MatColumns columns;
+  Budget budget;
+  budget.max = max_values;
   for (;;) {
     const std::unique_ptr<matvar_t, VarFree> v(Mat_VarReadNext(mat.get()));
     if (v == nullptr) break;
-    if (v->name != nullptr) Collect(v.get(), v->name, 0, &columns);
+    try {
+      if (v->name != nullptr) Collect(v.get(), v->name, 0, &budget, &columns);
+    } catch (const OverBudget& e) {
+      return "E" + e.why;
+    }
   }
   return "C" + Serialize(columns);
 }
@@ -157,7 +182,13 @@ uint64_t Hdf5End(const std::string& path) {
 
 }  // namespace
 
-MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
+ChildLimits Mat73Limits() {
+  ChildLimits limits;
+  limits.max_output = kMaxMat73Output;
+  return limits;
+}
+
+MatColumns ReadMat73(const std::string& path, const ChildLimits& limits, uint64_t max_values) {
   std::error_code ec;
   const uint64_t size = std::filesystem::file_size(path, ec);
   const uint64_t end = Hdf5End(path);
@@ -169,7 +200,7 @@ MatColumns ReadMat73(const std::string& path, const ChildLimits& limits) {
                     end, size));
   }
   std::string output, why;
-  if (!RunInChild([&path] { return ReadInChild(path); }, limits, &output, &why)) {
+  if (!RunInChild([&] { return ReadInChild(path, max_values); }, limits, &output, &why)) {
     throw InputError(path, 0, 0,
                      fmt::format("the HDF5 library {} reading this MATLAB 7.3 file: the file "
                                  "is damaged",

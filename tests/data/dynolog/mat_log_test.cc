@@ -24,6 +24,7 @@
 
 #include "data/dynolog/dyno_log.h"
 #include "data/dynolog/mat5_reader.h"
+#include "data/dynolog/mat73_reader.h"
 #include "model/common/error.h"
 #include "model/engine/engine_spec.h"
 
@@ -440,8 +441,8 @@ TEST(MatLog, ANameOverItsCapIsRefused) {
 }
 
 // The values a file decodes in all are capped (kMaxDecodedValues; lowered here to 250):
-// three variables of 100 values are refused at the third, named with its offset, plain and
-// compressed; at 300 they are read.
+// three variables of 100 values are refused at the third, named with its offset, in level 5
+// plain and compressed, and in 7.3 (read in the child); at 300 they are read.
 TEST(MatLog, AFileOverTheTotalOfValuesIsRefusedNamingTheVariable) {
   const std::string dir = ::testing::TempDir();
   const std::vector<Var> vars = {{"v0", Ramp(100, 0)}, {"v1", Ramp(100, 1)}, {"v2", Ramp(100, 2)}};
@@ -463,6 +464,17 @@ TEST(MatLog, AFileOverTheTotalOfValuesIsRefusedNamingTheVariable) {
                 std::string::npos)
           << e.what();
     }
+  }
+  WriteMat(path, vars, {}, "", MAT_COMPRESSION_NONE, MAT_FT_MAT73);
+  EXPECT_EQ(dynolog::ReadMat73(path, dynolog::Mat73Limits(), 300).columns.size(), 3u);
+  try {
+    dynolog::ReadMat73(path, dynolog::Mat73Limits(), 250);
+    ADD_FAILURE() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("variable 'v2': its 100 values bring the file's to 300, "
+                                         "more than the 250 a file may have"),
+              std::string::npos)
+        << e.what();
   }
 }
 

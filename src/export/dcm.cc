@@ -127,6 +127,36 @@ std::string Quoted(const std::string& text) {
   return out + "\"";
 }
 
+// Every scalar parameter of `set`, after the computed entries of `out`; map cells
+// ("cell_...") and table slots are the maps. Two parameters whose names map to one identifier
+// (k.1 and k_1) are refused.
+void AppendScalarParameters(const ParameterSet& set, std::vector<DcmEntry>* out) {
+  std::map<std::string, std::string> named;  // identifier -> the slot's parameter
+  for (const DcmEntry& entry : *out) named.emplace(entry.name, "computed " + entry.name);
+  for (const auto& [slot, p] : set.slots) {
+    if (p.form_id == kTableFormId) continue;
+    const nlohmann::json* fitted = p.fit.contains("parameters") && p.fit["parameters"].is_array()
+                                       ? &p.fit["parameters"]
+                                       : nullptr;
+    for (size_t i = 0; i < p.names.size() && i < p.values.size(); ++i) {
+      if (p.names[i].rfind("cell_", 0) == 0) continue;
+      DcmEntry v;
+      v.name = Identifier("MVEM_" + slot + "_" + p.names[i]);
+      const std::string what = slot + " parameter " + p.names[i];
+      if (const auto [it, fresh] = named.emplace(v.name, what); !fresh) {
+        throw InputError(fmt::format("the {} and the {} are both {} in a DCM: rename one",
+                                     OneLine(it->second), OneLine(what), v.name));
+      }
+      v.description = fmt::format("{} of {} ({})", p.names[i], slot, p.form_id);
+      if (fitted != nullptr && i < fitted->size() && (*fitted)[i].value("name", "") == p.names[i]) {
+        v.unit_value = (*fitted)[i].value("unit", "");
+      }
+      v.values = {p.values[i]};
+      out->push_back(std::move(v));
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid) {
@@ -206,32 +236,7 @@ std::vector<DcmEntry> DcmOfParameterSet(const ParameterSet& set, DcmGrid grid) {
     out.push_back(std::move(c));
   }
 
-  // Every scalar parameter; map cells ("cell_...") and table slots are the maps above. Two
-  // parameters whose names map to one identifier (k.1 and k_1) are refused.
-  std::map<std::string, std::string> named;  // identifier -> the slot's parameter
-  for (const DcmEntry& entry : out) named.emplace(entry.name, "computed " + entry.name);
-  for (const auto& [slot, p] : set.slots) {
-    if (p.form_id == kTableFormId) continue;
-    const nlohmann::json* fitted = p.fit.contains("parameters") && p.fit["parameters"].is_array()
-                                       ? &p.fit["parameters"]
-                                       : nullptr;
-    for (size_t i = 0; i < p.names.size() && i < p.values.size(); ++i) {
-      if (p.names[i].rfind("cell_", 0) == 0) continue;
-      DcmEntry v;
-      v.name = Identifier("MVEM_" + slot + "_" + p.names[i]);
-      const std::string what = slot + " parameter " + p.names[i];
-      if (const auto [it, fresh] = named.emplace(v.name, what); !fresh) {
-        throw InputError(fmt::format("the {} and the {} are both {} in a DCM: rename one",
-                                     OneLine(it->second), OneLine(what), v.name));
-      }
-      v.description = fmt::format("{} of {} ({})", p.names[i], slot, p.form_id);
-      if (fitted != nullptr && i < fitted->size() && (*fitted)[i].value("name", "") == p.names[i]) {
-        v.unit_value = (*fitted)[i].value("unit", "");
-      }
-      v.values = {p.values[i]};
-      out.push_back(std::move(v));
-    }
-  }
+  AppendScalarParameters(set, &out);
   return out;
 }
 

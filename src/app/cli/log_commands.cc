@@ -108,10 +108,6 @@ double Show(const std::string& quantity, double si) {
 }
 
 void RunInspect(const InspectOptions& o) {
-  // The metadata beside --points-out is an output too (the command line checked the points).
-  if (!o.points_out.empty()) {
-    CheckOutputFile("--points-out", MetaPathOf(o.points_out), {o.log, o.engine, o.columns});
-  }
   std::unique_ptr<EngineSpec> engine;
   if (!o.engine.empty()) engine = std::make_unique<EngineSpec>(LoadEngineSpec(o.engine));
   ReadOptions read;
@@ -228,7 +224,13 @@ void RegisterInspectCommand(CLI::App& app) {
                   "Write the operating points (steady windows, or the rows of a table) as CSV")
       ->check(OutputFile());
   AddSteadyOptions(cmd, &o->steady);
-  cmd->callback([o]() { RunInspect(*o); });
+  cmd->callback([o]() {
+    // The metadata beside --points-out is an output too (the command line checked the points).
+    if (!o->points_out.empty()) {
+      CheckOutputFile("--points-out", MetaPathOf(o->points_out), {o->log, o->engine, o->columns});
+    }
+    RunInspect(*o);
+  });
 }
 
 void RegisterGenerateCommand(CLI::App& app) {

@@ -7,21 +7,12 @@
 #include <system_error>
 
 #include "model/common/error.h"
+#include "model/common/read_file.h"
 
 namespace mvemcal {
 namespace {
 
 namespace fs = std::filesystem;
-
-// What a file that is not a regular one is, for the message.
-const char* KindOf(mode_t mode) {
-  if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
 
 // A path as a comparable whole: symbolic links resolved where the path exists, the missing
 // tail kept as written.
@@ -51,7 +42,7 @@ std::string ResolveOutputFile(const std::string& option, const std::string& path
   if (::stat(target.c_str(), &file) == 0 && !S_ISREG(file.st_mode)) {
     throw InputError(
         fmt::format("{}: '{}' is {}: give a regular file (mvemcal writes over nothing else)",
-                    option, Printable(path), KindOf(file.st_mode)));
+                    option, Printable(path), FileKindOf(file.st_mode)));
   }
   return target;
 }

@@ -17,16 +17,16 @@ std::string Mebibytes(std::uint64_t bytes) {
   return fmt::format("{:.4g} MiB", static_cast<double>(bytes) / (1 << 20));
 }
 
-const char* KindOf(mode_t mode) {
+}  // namespace
+
+const char* FileKindOf(mode_t mode) {
   if (S_ISDIR(mode)) return "a directory";
-  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISFIFO(mode)) return "a FIFO (named pipe)";
   if (S_ISCHR(mode)) return "a character device";
   if (S_ISBLK(mode)) return "a block device";
   if (S_ISSOCK(mode)) return "a socket";
   return "not a regular file";
 }
-
-}  // namespace
 
 UniqueFile OpenInputFile(const std::string& path, const char* what, std::uint64_t max_bytes) {
   if (!IsUtf8(path)) {
@@ -46,7 +46,7 @@ UniqueFile OpenInputFile(const std::string& path, const char* what, std::uint64_
     why = fmt::format("cannot read the {}: {}", what, std::strerror(errno));
   } else if (!S_ISREG(st.st_mode)) {
     why = fmt::format("the {} is {}: expected a regular file of at most {}", what,
-                      KindOf(st.st_mode), Mebibytes(max_bytes));
+                      FileKindOf(st.st_mode), Mebibytes(max_bytes));
   } else if (static_cast<std::uint64_t>(st.st_size) > max_bytes) {
     why = fmt::format("the {} is {}, above the limit of {} for it", what,
                       Mebibytes(static_cast<std::uint64_t>(st.st_size)), Mebibytes(max_bytes));

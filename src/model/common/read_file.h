@@ -5,6 +5,8 @@
 // would be read until memory runs out) and a file above its size cap are each an InputError
 // naming the file, before a byte is read.
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -20,6 +22,10 @@ struct FileCloser {
   void operator()(std::FILE* file) const { std::fclose(file); }
 };
 using UniqueFile = std::unique_ptr<std::FILE, FileCloser>;
+
+// What a file that is not a regular one is, for a message: "a FIFO (named pipe)", "a
+// character device", ...
+const char* FileKindOf(mode_t mode);
 
 // Opens path for reading: a regular file of at most max_bytes, else an InputError(path, 0, 0,
 // ...) that says what was expected. `what` names the input: "engine file", "log file".

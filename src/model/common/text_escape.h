@@ -13,27 +13,33 @@
 
 namespace mvemcal {
 
+// & < > as the HTML entities every escape below writes for them; false for other characters.
+inline bool AppendEntity(char c, std::string* out) {
+  switch (c) {
+    case '&':
+      *out += "&amp;";
+      return true;
+    case '<':
+      *out += "&lt;";
+      return true;
+    case '>':
+      *out += "&gt;";
+      return true;
+    default:
+      return false;
+  }
+}
+
 // Text for an HTML or XML element or a double-quoted attribute (the only kind written): & <
 // > " as entities, control characters other than tab and newline as \xNN.
 inline std::string MarkupEscape(const std::string& text) {
   std::string out;
   out.reserve(text.size());
   for (const char c : Printable(text)) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
+    if (c == '"') {
+      out += "&quot;";
+    } else if (!AppendEntity(c, &out)) {
+      out += c;
     }
   }
   return out;
@@ -66,16 +72,8 @@ inline std::string MarkdownEscape(const std::string& text) {
       out += OneLine(std::string(1, c));
       continue;
     }
+    if (AppendEntity(c, &out)) continue;
     switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
       case '\\':
       case '`':
       case '*':
